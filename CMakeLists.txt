@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.22)
+project(skelmorph VERSION 0.1.0 LANGUAGES CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(SKELMORPH_TOP_LEVEL ON)
+else()
+  set(SKELMORPH_TOP_LEVEL OFF)
+endif()
+option(SKELMORPH_BUILD_TESTS "Build the GoogleTest suites" ${SKELMORPH_TOP_LEVEL})
+option(SKELMORPH_BUILD_BENCH "Build the Google Benchmark programs" ${SKELMORPH_TOP_LEVEL})
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Warnings for every target of the project, in one place.
+add_library(skelmorph_warnings INTERFACE)
+target_compile_options(skelmorph_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+add_subdirectory(libmorph)
+add_subdirectory(libskin)
+add_subdirectory(apps/skelmorph)
+
+if(SKELMORPH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SKELMORPH_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,28 @@
+// Shared pieces of the skelmorph command line program.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "morph/curve.h"
+
+namespace app {
+
+/// Bad input named by the user (unreadable file, malformed value): exit code 2.
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads a curve file; any failure becomes BadInput naming the file.
+std::vector<morph::Vec3> readCurveArg(const std::string& path);
+
+/// Frames of "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1); throws BadInput.
+std::vector<int> parseFrameRange(const std::string& text);
+
+void addBlendCommand(CLI::App& root);
+void addRunCommand(CLI::App& root);
+
+}  // namespace app

@@ -1,0 +1,17 @@
+add_library(morph
+  src/curve.cpp
+  src/curve_io.cpp
+  src/resample.cpp
+  src/rotation.cpp
+  src/frames.cpp
+  src/field.cpp
+  src/intrinsic.cpp
+  src/blend.cpp
+  src/timeline.cpp
+  src/shapes.cpp
+)
+add_library(morph::morph ALIAS morph)
+target_include_directories(morph PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(morph PUBLIC Eigen3::Eigen PRIVATE skelmorph_warnings)

@@ -1,0 +1,91 @@
+// Blending two key curves with the moving-frame method of [Lazarus 1995]
+// (F. Lazarus, "A Geometrically Based Approach to 3D Skeleton Curve Blending",
+// INRIA RR-2458, 1995): methods Q and A of section 6, twist (5.1) and speed (5.2)
+// fields, straightening (5.3).
+#pragma once
+
+#include <vector>
+
+#include "morph/curve.h"
+#include "morph/field.h"
+#include "morph/frames.h"
+#include "morph/intrinsic.h"
+#include "morph/rotation.h"
+
+namespace morph {
+
+enum class Method {
+  Q,  ///< slerp of the progressions q_i: linear angular velocity (section 2.3)
+  A,  ///< lerp of the angles alpha_i, theta_i (and phi_i): curvature and torsion (eq. 10)
+};
+
+enum class TwistMode {
+  Separate,  ///< frames and twist interpolated apart: geometry independent of the twist
+  Global,    ///< the twisted progression is interpolated: the twist changes the geometry
+};
+
+enum class Roll {
+  Frenet,   ///< each key starts with its Frenet frame at the first bend (the paper)
+  Minimal,  ///< the second key is rolled to minimise the deformation measure
+};
+
+struct BlendOptions {
+  Method method = Method::Q;            ///< Q (default) or A
+  FrameType frame = FrameType::Rpaf;    ///< adapted frame of both keys (default RPAF)
+  TwistMode twistMode = TwistMode::Separate;  ///< how twist fields blend (default separate)
+  Roll roll = Roll::Frenet;             ///< initial frame choice of the second key
+  ScalarField speed;                    ///< speed a(u) > 0 along the curve; empty = uniform
+};
+
+/// A key curve: its points and an optional twist field (radians about the tangent).
+struct Key {
+  std::vector<Vec3> points;
+  ScalarField twist;
+};
+
+/// Blends two keys with the same number of points. Construction encodes both keys and
+/// prepares every per-edge interpolant once; evaluate() is O(n) and allocation-free when
+/// handed a Curve of the right size.
+class Blender {
+ public:
+  /// Throws InvalidCurve for a bad key (naming "key 0" or "key 1") and InvalidArgument
+  /// when the point counts differ or the speed field is not positive.
+  Blender(const Key& key0, const Key& key1, const BlendOptions& options = {});
+  /// From already encoded keys (same edge count, same frame type).
+  Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options = {});
+
+  /// The blended curve at time t in [0, 1]: points and frames (twist included).
+  void evaluate(double t, Curve& out) const;
+  Curve evaluate(double t) const;
+
+  int pointCount() const { return static_cast<int>(length0_.size()) + 1; }
+  /// Roll applied to the second key's frames (radians; 0 unless Roll::Minimal).
+  double roll() const { return roll_; }
+
+ private:
+  void prepare(const Intrinsic& k0, const Intrinsic& k1);
+
+  BlendOptions options_;
+  double roll_ = 0;
+  Vec3 P0a_, P0b_;
+  Slerp R0_;
+  std::vector<double> length0_, length1_;
+  std::vector<Slerp> q_;                       // method Q
+  std::vector<double> alpha0_, alpha1_, theta0_, theta1_, phi0_, phi1_;  // method A
+  bool hasPhi_ = false;
+  std::vector<double> twist0_, twist1_;        // output twist (separate mode)
+  bool hasTwist_ = false;
+  std::vector<double> speedEdge_, speedJoint_; // a at edge midpoints / at inner vertices
+  double speedStart_ = 1;
+};
+
+/// One-call blend of two keys at time t.
+Curve blend(const Key& key0, const Key& key1, double t, const BlendOptions& options = {});
+
+/// Paper section 5.3: animates `points` into the straight segment of the same length,
+/// s = 0 gives the curve, s = 1 the segment along its first edge. It blends the curve with
+/// itself under a constant twist of pi (method Q, global twist) at t = s / 2. The segment
+/// is exact when every turning angle is below pi / 2 (finer sampling otherwise).
+Curve straighten(const std::vector<Vec3>& points, double s);
+
+}  // namespace morph

@@ -1,0 +1,146 @@
+#include "morph/blend.h"
+
+#include <cmath>
+#include <string>
+
+#include "morph/error.h"
+#include "morph/rotation.h"
+
+namespace morph {
+namespace {
+
+bool anyNonZero(const std::vector<double>& v) {
+  for (double x : v)
+    if (x != 0.0) return true;
+  return false;
+}
+
+}  // namespace
+
+Blender::Blender(const Key& key0, const Key& key1, const BlendOptions& options)
+    : options_(options) {
+  validatePolyline(key0.points, "key 0");
+  validatePolyline(key1.points, "key 1");
+  if (key0.points.size() != key1.points.size())
+    throw InvalidArgument("keys have " + std::to_string(key0.points.size()) + " and " +
+                          std::to_string(key1.points.size()) +
+                          " points; resample both to the same count to blend them");
+  key0.twist.validate("key 0 twist field");
+  key1.twist.validate("key 1 twist field");
+  prepare(encode(key0.points, options.frame, key0.twist),
+          encode(key1.points, options.frame, key1.twist));
+}
+
+Blender::Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options)
+    : options_(options) {
+  if (key0.length.size() != key1.length.size())
+    throw InvalidArgument("keys have " + std::to_string(key0.length.size()) + " and " +
+                          std::to_string(key1.length.size()) + " edges");
+  if (key0.frame != key1.frame) throw InvalidArgument("keys are encoded with different frames");
+  prepare(key0, key1);
+}
+
+void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
+  options_.speed.validate("speed field");
+  for (std::size_t k = 0; k < options_.speed.value.size(); ++k)
+    if (!(options_.speed.value[k] > 0))
+      throw InvalidArgument("speed field: value " + std::to_string(options_.speed.value[k]) +
+                            " of entry " + std::to_string(k) + " must be > 0");
+  Intrinsic k0 = key0, k1 = key1;
+  if (options_.roll == Roll::Minimal) {
+    roll_ = minimalRoll(k0, k1);
+    k1 = rolled(k1, roll_);
+  }
+  if (options_.twistMode == TwistMode::Global) {
+    k0 = bakeTwist(k0);
+    k1 = bakeTwist(k1);
+  }
+  const std::size_t n = k0.length.size();
+  P0a_ = k0.P0;
+  P0b_ = k1.P0;
+  R0_ = Slerp(k0.R0, k1.R0);
+  length0_ = k0.length;
+  length1_ = k1.length;
+  if (options_.method == Method::Q) {
+    q_.resize(n - 1);
+    for (std::size_t i = 0; i + 1 < n; ++i) q_[i] = Slerp(k0.q[i], k1.q[i]);
+  } else {
+    alpha0_ = k0.alpha;
+    alpha1_ = k1.alpha;
+    theta0_ = k0.theta;
+    theta1_ = k1.theta;
+    phi0_ = k0.phi;
+    phi1_ = k1.phi;
+    hasPhi_ = anyNonZero(phi0_) || anyNonZero(phi1_);
+  }
+  twist0_ = k0.twist;
+  twist1_ = k1.twist;
+  hasTwist_ = anyNonZero(twist0_) || anyNonZero(twist1_);
+  if (!options_.speed.empty()) {
+    // The speed field lives on the first key's normalised arc length.
+    const double L = k0.totalLength();
+    speedEdge_.resize(n);
+    speedJoint_.resize(n - 1);
+    speedStart_ = options_.speed(0.0);
+    double s = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      speedEdge_[i] = options_.speed((s + 0.5 * k0.length[i]) / L);
+      s += k0.length[i];
+      if (i + 1 < n) speedJoint_[i] = options_.speed(s / L);
+    }
+  }
+}
+
+// Reconstruction at time t, [Lazarus 1995] section 6: P_{t,0} lerped and R_{t,0} slerped,
+// then R_{t,i+1} = R_{t,i} r_{t,i} (eq. 8) and P_{t,i+1} = P_{t,i} + R_{t,i} gamma_{t,i} (eq. 1)
+// with gamma_{t,i} = ((1 - t)|e_{0,i}| + t |e_{1,i}|, 0, 0) (eq. 2).
+void Blender::evaluate(double t, Curve& out) const {
+  if (!std::isfinite(t)) throw InvalidArgument("blend time t is not finite");
+  const std::size_t n = length0_.size();
+  out.points.resize(n + 1);
+  out.frames.resize(n);
+  const bool speed = !speedEdge_.empty();
+  const double t0 = speed ? speedLaw(speedStart_, t) : t;
+  out.points[0] = (1 - t0) * P0a_ + t0 * P0b_;
+  Quat R = R0_(t0);
+  const bool methodQ = options_.method == Method::Q;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double te = speed ? speedLaw(speedEdge_[i], t) : t;
+    const double gamma = (1 - te) * length0_[i] + te * length1_[i];
+    out.frames[i] = hasTwist_ ? R * rotX((1 - te) * twist0_[i] + te * twist1_[i]) : R;
+    out.points[i + 1] = out.points[i] + gamma * firstColumn(R);
+    if (i + 1 == n) break;
+    const double tj = speed ? speedLaw(speedJoint_[i], t) : t;
+    Quat r;
+    if (methodQ) {
+      r = q_[i](tj);  // slerp of q_{0,i}, q_{1,i} on the short arc
+    } else {
+      // eq. 10 with alpha and theta lerped (and the frame's own twist phi for Frenet frames)
+      r = swingQuat((1 - tj) * alpha0_[i] + tj * alpha1_[i],
+                    (1 - tj) * theta0_[i] + tj * theta1_[i]);
+      if (hasPhi_) r = r * rotX((1 - tj) * phi0_[i] + tj * phi1_[i]);
+    }
+    R = (R * r).normalized();
+  }
+}
+
+Curve Blender::evaluate(double t) const {
+  Curve out;
+  evaluate(t, out);
+  return out;
+}
+
+Curve blend(const Key& key0, const Key& key1, double t, const BlendOptions& options) {
+  return Blender(key0, key1, options).evaluate(t);
+}
+
+Curve straighten(const std::vector<Vec3>& points, double s) {
+  BlendOptions options;
+  options.method = Method::Q;
+  options.twistMode = TwistMode::Global;
+  const Key key0{points, {}};
+  const Key key1{points, ScalarField::constant(M_PI)};
+  return Blender(key0, key1, options).evaluate(0.5 * s);
+}
+
+}  // namespace morph

@@ -1,0 +1,268 @@
+#include "morph/curve_io.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string_view>
+
+#include "morph/error.h"
+
+namespace morph {
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+std::vector<std::string_view> tokens(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+    if (i > start) out.push_back(line.substr(start, i - start));
+  }
+  return out;
+}
+
+bool parseDouble(std::string_view token, double& value) {
+  const char* end = token.data() + token.size();
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  const auto result = std::from_chars(token.data(), end, value);
+  return result.ec == std::errc() && result.ptr == end;
+}
+
+bool parseLong(std::string_view token, long& value) {
+  const char* end = token.data() + token.size();
+  const auto result = std::from_chars(token.data(), end, value);
+  return result.ec == std::errc() && result.ptr == end;
+}
+
+// A line without its comment, carriage return and surrounding blanks.
+std::string_view content(const std::string& raw) {
+  std::string_view line(raw);
+  const std::size_t hash = line.find('#');
+  if (hash != std::string_view::npos) line = line.substr(0, hash);
+  while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t'))
+    line.remove_suffix(1);
+  return line;
+}
+
+std::string quoted(std::string_view s) {
+  std::string out = "'";
+  for (char c : s.substr(0, 60)) out += (static_cast<unsigned char>(c) < 32 || c == 127) ? '?' : c;
+  if (s.size() > 60) out += "...";
+  return out + "'";
+}
+
+Vec3 parsePoint(const std::vector<std::string_view>& tok, std::size_t first, const std::string& name,
+                std::size_t lineNo, std::string_view line) {
+  Vec3 p;
+  for (int k = 0; k < 3; ++k) {
+    if (!parseDouble(tok[first + k], p[k]))
+      throw ParseError(name, lineNo, "expected a number, got " + quoted(tok[first + k]) + " in " +
+                                         quoted(line));
+    if (!std::isfinite(p[k]))
+      throw ParseError(name, lineNo, "coordinate " + quoted(tok[first + k]) + " is not finite");
+  }
+  return p;
+}
+
+void requireTwoPoints(const std::vector<Vec3>& points, const std::string& name) {
+  if (points.size() < 2)
+    throw InvalidCurve(name + ": has " + std::to_string(points.size()) +
+                       " point(s); a curve needs at least 2");
+}
+
+}  // namespace
+
+std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
+  std::vector<Vec3> points;
+  std::string raw;
+  std::size_t lineNo = 0;
+  while (std::getline(in, raw)) {
+    ++lineNo;
+    const std::string_view line = content(raw);
+    const std::vector<std::string_view> tok = tokens(line);
+    if (tok.empty()) continue;
+    if (tok.size() != 3)
+      throw ParseError(name, lineNo, "expected three numbers 'x y z', got " + quoted(line));
+    points.push_back(parsePoint(tok, 0, name, lineNo, line));
+  }
+  if (in.bad()) throw IoError(name + ": read error");
+  requireTwoPoints(points, name);
+  return points;
+}
+
+std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
+  std::vector<Vec3> vertices;
+  std::vector<std::vector<long>> lines;  // 0-based vertex indices of each 'l' element
+  std::vector<std::size_t> lineNos;
+  bool faces = false;
+  std::string raw;
+  std::size_t lineNo = 0;
+  while (std::getline(in, raw)) {
+    ++lineNo;
+    const std::string_view line = content(raw);
+    const std::vector<std::string_view> tok = tokens(line);
+    if (tok.empty()) continue;
+    if (tok[0] == "v") {
+      if (tok.size() != 4 && tok.size() != 5)
+        throw ParseError(name, lineNo, "expected 'v x y z', got " + quoted(line));
+      vertices.push_back(parsePoint(tok, 1, name, lineNo, line));
+    } else if (tok[0] == "l") {
+      if (tok.size() < 3)
+        throw ParseError(name, lineNo, "a polyline 'l' needs at least two vertex indices");
+      std::vector<long> element;
+      for (std::size_t k = 1; k < tok.size(); ++k) {
+        long index = 0;
+        const std::string_view head = tok[k].substr(0, tok[k].find('/'));
+        if (!parseLong(head, index) || index == 0)
+          throw ParseError(name, lineNo, "bad vertex index " + quoted(tok[k]));
+        const long n = static_cast<long>(vertices.size());
+        const long resolved = index > 0 ? index - 1 : n + index;
+        if (resolved < 0 || resolved >= n)
+          throw ParseError(name, lineNo, "vertex index " + std::to_string(index) +
+                                             " refers to no vertex defined so far (" +
+                                             std::to_string(n) + " defined)");
+        element.push_back(resolved);
+      }
+      lines.push_back(std::move(element));
+      lineNos.push_back(lineNo);
+    } else if (tok[0] == "f") {
+      faces = true;
+    }
+  }
+  if (in.bad()) throw IoError(name + ": read error");
+  if (lines.empty()) {
+    if (faces) throw ParseError(name, lineNo, "has faces but no polyline ('l' line)");
+    requireTwoPoints(vertices, name);
+    return vertices;  // bare vertex list: the points in file order
+  }
+  // Chain every 'l' element into one open path (exporters often write one edge a line).
+  const std::size_t nv = vertices.size();
+  std::vector<std::vector<long>> adjacent(nv);
+  std::vector<std::size_t> adjacentLine(nv, 0);
+  for (std::size_t e = 0; e < lines.size(); ++e)
+    for (std::size_t k = 0; k + 1 < lines[e].size(); ++k) {
+      const long a = lines[e][k], b = lines[e][k + 1];
+      for (long v : {a, b}) {
+        adjacent[v].push_back(v == a ? b : a);
+        adjacentLine[v] = lineNos[e];
+        if (adjacent[v].size() > 2)
+          throw ParseError(name, lineNos[e], "vertex " + std::to_string(v + 1) +
+                                                 " joins more than two polyline edges; expected one "
+                                                 "open polyline");
+      }
+    }
+  long start = lines[0][0];
+  if (adjacent[start].size() == 2) {
+    start = -1;
+    for (std::size_t v = 0; v < nv && start < 0; ++v)
+      if (adjacent[v].size() == 1) start = static_cast<long>(v);
+    if (start < 0)
+      throw ParseError(name, lineNos[0], "the polyline is closed; expected an open curve");
+  }
+  std::vector<Vec3> points;
+  std::vector<bool> used(nv, false);
+  long prev = -1, cur = start;
+  std::size_t edges = 0;
+  for (const auto& element : lines) edges += element.size() - 1;
+  while (cur >= 0) {
+    if (used[cur])
+      throw ParseError(name, adjacentLine[cur], "the polyline revisits vertex " +
+                                                    std::to_string(cur + 1));
+    used[cur] = true;
+    points.push_back(vertices[cur]);
+    long next = -1;
+    for (long v : adjacent[cur])
+      if (v != prev) next = v;
+    prev = cur;
+    cur = next;
+  }
+  if (points.size() != edges + 1)
+    throw ParseError(name, lineNos.back(), "the 'l' lines do not form one connected polyline");
+  return points;
+}
+
+std::vector<Vec3> readPolyline(const std::string& path) {
+  const std::string ext = lowerExtension(path);
+  if (ext != ".xyz" && ext != ".obj")
+    throw IoError(path + ": unknown curve format '" + ext + "' (expected .xyz or .obj)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  return ext == ".xyz" ? readXyz(in, path) : readObj(in, path);
+}
+
+void writeFileAtomic(const std::string& path, const std::string& contents) {
+  static std::atomic<unsigned> counter{0};
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError(path + ": cannot write: " + std::strerror(errno));
+  auto fail = [&](const char* step) {
+    const int err = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw IoError(path + ": " + step + " failed: " + std::strerror(err));
+  };
+  const char* data = contents.data();
+  std::size_t left = contents.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, data, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write");
+    }
+    data += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) fail("fsync");
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw IoError(path + ": close failed: " + std::strerror(err));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw IoError(path + ": rename failed: " + std::strerror(err));
+  }
+}
+
+void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
+  const std::string ext = lowerExtension(path);
+  if (ext != ".xyz" && ext != ".obj")
+    throw IoError(path + ": unknown curve format '" + ext + "' (expected .xyz or .obj)");
+  std::string out;
+  out.reserve(points.size() * 64 + 64);
+  char buf[128];
+  const char* prefix = ext == ".obj" ? "v " : "";
+  out += ext == ".obj" ? "# skelmorph polyline\n" : "# skelmorph polyline: x y z\n";
+  for (const Vec3& p : points) {
+    std::snprintf(buf, sizeof buf, "%s%.17g %.17g %.17g\n", prefix, p.x(), p.y(), p.z());
+    out += buf;
+  }
+  if (ext == ".obj") {
+    out += "l";
+    for (std::size_t i = 0; i < points.size(); ++i) out += " " + std::to_string(i + 1);
+    out += "\n";
+  }
+  writeFileAtomic(path, out);
+}
+
+}  // namespace morph

@@ -1,0 +1,164 @@
+#include "morph/intrinsic.h"
+
+#include <cmath>
+#include <string>
+
+#include "frames_detail.h"
+#include "morph/error.h"
+#include "morph/rotation.h"
+
+namespace morph {
+
+double Intrinsic::totalLength() const {
+  double total = 0;
+  for (double l : length) total += l;
+  return total;
+}
+
+Intrinsic encode(const std::vector<Vec3>& points, FrameType frame, const ScalarField& twist) {
+  twist.validate("twist field");
+  detail::Propagation p = detail::propagate(points, frame);
+  Intrinsic key;
+  key.frame = frame;
+  key.P0 = points[0];
+  key.R0 = p.frames[0];
+  key.length = edgeLengths(points);
+  key.q = std::move(p.q);
+  key.alpha = std::move(p.alpha);
+  key.theta = std::move(p.theta);
+  key.phi = std::move(p.phi);
+  const std::size_t n = key.length.size();
+  key.twist.assign(n, 0.0);
+  if (!twist.empty()) {
+    const double L = key.totalLength();
+    double s = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      key.twist[i] = twist((s + 0.5 * key.length[i]) / L);  // at the edge midpoint
+      s += key.length[i];
+    }
+  }
+  return key;
+}
+
+Intrinsic rolled(const Intrinsic& key, double rho) {
+  Intrinsic out = key;
+  const Quat r = rotX(rho), rInv = rotX(-rho);
+  out.R0 = (key.R0 * r).normalized();
+  for (std::size_t i = 0; i < key.q.size(); ++i) {
+    out.q[i] = (rInv * key.q[i] * r).normalized();
+    out.theta[i] = key.theta[i] - rho;
+  }
+  return out;
+}
+
+Intrinsic bakeTwist(const Intrinsic& key) {
+  Intrinsic out = key;
+  const std::vector<double>& tw = key.twist;
+  out.R0 = (key.R0 * rotX(tw[0])).normalized();
+  for (std::size_t i = 0; i < key.q.size(); ++i) {
+    out.q[i] = (rotX(-tw[i]) * key.q[i] * rotX(tw[i + 1])).normalized();
+    out.theta[i] = key.theta[i] - tw[i];
+    out.phi[i] = key.phi[i] + tw[i + 1] - tw[i];
+  }
+  out.twist.assign(key.twist.size(), 0.0);
+  return out;
+}
+
+Curve reconstruct(const Intrinsic& key, bool withTwist) {
+  const std::size_t n = key.length.size();
+  Curve out;
+  out.points.resize(n + 1);
+  out.frames.resize(n);
+  Quat R = key.R0;
+  out.points[0] = key.P0;
+  for (std::size_t i = 0; i < n; ++i) {
+    out.frames[i] = withTwist ? (R * rotX(key.twist[i])) : R;
+    out.points[i + 1] = out.points[i] + key.length[i] * firstColumn(R);  // eq. 1
+    if (i + 1 < n) R = (R * key.q[i]).normalized();                       // eq. 8
+  }
+  return out;
+}
+
+double deformationMeasure(const Intrinsic& k0, const Intrinsic& k1) {
+  if (k0.q.size() != k1.q.size())
+    throw InvalidArgument("deformation measure: keys have " + std::to_string(k0.length.size()) +
+                          " and " + std::to_string(k1.length.size()) + " edges");
+  double total = 0;
+  for (std::size_t i = 0; i < k0.q.size(); ++i) total += sphereDistance(k0.q[i], k1.q[i]);
+  return total;
+}
+
+double minimalRoll(const Intrinsic& k0, const Intrinsic& k1) {
+  if (k0.q.size() != k1.q.size())
+    throw InvalidArgument("minimal roll: keys have " + std::to_string(k0.length.size()) + " and " +
+                          std::to_string(k1.length.size()) + " edges");
+  // q0 . (rotX(-rho) q1 rotX(rho)) = A + B cos(rho) + C sin(rho): conjugation turns the
+  // (y, z) part of q1 by -rho about x and keeps w and x.
+  const std::size_t m = k0.q.size();
+  std::vector<double> A(m), B(m), C(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    const Quat &a = k0.q[i], &b = k1.q[i];
+    A[i] = a.w() * b.w() + a.x() * b.x();
+    B[i] = a.y() * b.y() + a.z() * b.z();
+    C[i] = a.y() * b.z() - a.z() * b.y();
+  }
+  auto measure = [&](double rho) {
+    const double c = std::cos(rho), s = std::sin(rho);
+    double total = 0;
+    for (std::size_t i = 0; i < m; ++i)
+      total += std::acos(std::min(1.0, std::abs(A[i] + B[i] * c + C[i] * s)));
+    return total;
+  };
+  // d/drho of the measure: sum of -sign(x) x' / sqrt(1 - x^2), x' = -B sin + C cos.
+  auto slope = [&](double rho) {
+    const double c = std::cos(rho), s = std::sin(rho);
+    double total = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double x = A[i] + B[i] * c + C[i] * s, dx = -B[i] * s + C[i] * c;
+      const double root = std::sqrt(std::max(1.0 - x * x, 1e-300));
+      total -= (x < 0 ? -dx : dx) / root;
+    }
+    return total;
+  };
+  // Every local minimum of a fine grid, refined by bisection on the slope's sign change
+  // (function values alone cannot locate a minimum better than sqrt(epsilon)).
+  constexpr int kGrid = 720;
+  const double step = 2.0 * M_PI / kGrid;
+  std::vector<double> grid(kGrid);
+  for (int k = 0; k < kGrid; ++k) grid[k] = measure(-M_PI + step * k);
+  std::vector<std::pair<double, double>> minima;  // (measure, rho)
+  for (int k = 0; k < kGrid; ++k) {
+    const double prev = grid[(k + kGrid - 1) % kGrid], next = grid[(k + 1) % kGrid];
+    if (!(grid[k] <= prev && grid[k] <= next)) continue;
+    const double center = -M_PI + step * k;
+    double lo = center - step, hi = center + step;
+    double rho = center;
+    if (slope(lo) < 0 && slope(hi) > 0) {
+      for (int it = 0; it < 100 && hi - lo > 1e-15; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (slope(mid) > 0 ? hi : lo) = mid;
+      }
+      rho = 0.5 * (lo + hi);
+    }
+    const double value = measure(rho);
+    minima.push_back(value <= grid[k] ? std::pair{value, rho} : std::pair{grid[k], center});
+  }
+  // Ties (symmetric keys) go to the smallest roll, then to the positive one, so that the
+  // choice does not depend on rounding.
+  double bestValue = minima.front().first;
+  for (const auto& mv : minima) bestValue = std::min(bestValue, mv.first);
+  double best = 0;
+  bool found = false;
+  for (const auto& [value, raw] : minima) {
+    if (value > bestValue + 1e-9 * (1.0 + bestValue)) continue;
+    const double rho = std::remainder(raw, 2.0 * M_PI);
+    if (!found || std::abs(rho) < std::abs(best) - 1e-9 ||
+        (std::abs(std::abs(rho) - std::abs(best)) <= 1e-9 && rho > best)) {
+      best = rho;
+      found = true;
+    }
+  }
+  return best;
+}
+
+}  // namespace morph

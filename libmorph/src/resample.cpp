@@ -1,0 +1,161 @@
+#include "morph/resample.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "morph/error.h"
+
+namespace morph {
+namespace {
+
+// 8-point Gauss-Legendre on [-1, 1].
+constexpr double kNode[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
+                             0.9602898564975363};
+constexpr double kWeight[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
+                               0.1012285362903763};
+
+}  // namespace
+
+CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
+  validatePolyline(points, "spline points");
+  const std::size_t n = points.size();  // n knots, n - 1 segments
+  knots_.resize(n);
+  knots_[0] = 0;
+  for (std::size_t k = 1; k < n; ++k) knots_[k] = knots_[k - 1] + (points[k] - points[k - 1]).norm();
+  // Second derivatives M_k from h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} =
+  // 6 (d_k - d_{k-1}), with not-a-knot ends (third derivative continuous at the second and
+  // the second-to-last knot): M_0 = ((h_0 + h_1) M_1 - h_0 M_2) / h_1 and its mirror.
+  // Solved for M_1..M_{n-2} by the Thomas algorithm. Three points give one parabola.
+  std::vector<Vec3> M(n, Vec3::Zero());
+  std::vector<double> h(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k) h[k] = knots_[k + 1] - knots_[k];
+  auto rhs = [&](std::size_t k) {
+    return Vec3(6 * ((points[k + 1] - points[k]) / h[k] - (points[k] - points[k - 1]) / h[k - 1]));
+  };
+  if (n == 3) {
+    M[0] = M[1] = M[2] = rhs(1) / (3 * (h[0] + h[1]));
+  } else if (n > 3) {
+    const std::size_t m = n - 2;  // unknowns M_1..M_{n-2}, row r is knot r + 1
+    std::vector<double> lower(m), diag(m), upper(m);
+    std::vector<Vec3> r(m);
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      lower[k - 1] = h[k - 1];
+      diag[k - 1] = 2 * (h[k - 1] + h[k]);
+      upper[k - 1] = h[k];
+      r[k - 1] = rhs(k);
+    }
+    diag[0] += h[0] * (h[0] + h[1]) / h[1];
+    upper[0] -= h[0] * h[0] / h[1];
+    const double ha = h[n - 3], hb = h[n - 2];
+    diag[m - 1] += hb * (ha + hb) / ha;
+    lower[m - 1] -= hb * hb / ha;
+    for (std::size_t k = 1; k < m; ++k) {
+      const double w = lower[k] / diag[k - 1];
+      diag[k] -= w * upper[k - 1];
+      r[k] -= w * r[k - 1];
+    }
+    M[m] = r[m - 1] / diag[m - 1];
+    for (std::size_t k = m - 1; k >= 1; --k) M[k] = (r[k - 1] - upper[k - 1] * M[k + 1]) / diag[k - 1];
+    M[0] = ((h[0] + h[1]) * M[1] - h[0] * M[2]) / h[1];
+    M[n - 1] = ((ha + hb) * M[n - 2] - hb * M[n - 3]) / ha;
+  }
+  a_.resize(n - 1);
+  b_.resize(n - 1);
+  c_.resize(n - 1);
+  d_.resize(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    a_[k] = points[k];
+    b_[k] = (points[k + 1] - points[k]) / h[k] - h[k] * (2 * M[k] + M[k + 1]) / 6;
+    c_[k] = M[k] / 2;
+    d_[k] = (M[k + 1] - M[k]) / (6 * h[k]);
+  }
+  table_.assign((n - 1) * kSub + 1, 0.0);
+  cumulative_.assign(n, 0.0);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double sub = (knots_[k + 1] - knots_[k]) / kSub;
+    for (int j = 0; j < kSub; ++j) {
+      const double u0 = knots_[k] + j * sub;
+      const std::size_t idx = k * kSub + j;
+      table_[idx + 1] = table_[idx] + segmentArcLength(static_cast<int>(k), u0, u0 + sub);
+    }
+    cumulative_[k + 1] = table_[(k + 1) * kSub];
+  }
+}
+
+int CubicSpline::segmentOf(double u) const {
+  const int last = static_cast<int>(knots_.size()) - 2;
+  const int k = static_cast<int>(std::upper_bound(knots_.begin(), knots_.end(), u) - knots_.begin()) - 1;
+  return std::clamp(k, 0, last);
+}
+
+Vec3 CubicSpline::eval(double u) const {
+  const int k = segmentOf(u);
+  const double h = u - knots_[k];
+  return a_[k] + h * (b_[k] + h * (c_[k] + h * d_[k]));
+}
+
+Vec3 CubicSpline::derivative(double u) const {
+  const int k = segmentOf(u);
+  const double h = u - knots_[k];
+  return b_[k] + h * (2 * c_[k] + 3 * h * d_[k]);
+}
+
+double CubicSpline::segmentArcLength(int k, double u0, double u1) const {
+  const double mid = 0.5 * (u0 + u1), half = 0.5 * (u1 - u0);
+  double total = 0;
+  for (int j = 0; j < 4; ++j) {
+    for (double sign : {-1.0, 1.0}) {
+      const double h = mid + sign * half * kNode[j] - knots_[k];
+      total += kWeight[j] * (b_[k] + h * (2 * c_[k] + 3 * h * d_[k])).norm();
+    }
+  }
+  return total * half;
+}
+
+double CubicSpline::arcLengthAt(double u) const {
+  u = std::clamp(u, knots_.front(), knots_.back());
+  const int k = segmentOf(u);
+  const double h = (knots_[k + 1] - knots_[k]) / kSub;
+  const int j = std::min(kSub - 1, static_cast<int>((u - knots_[k]) / h));
+  const double u0 = knots_[k] + j * h;
+  return table_[k * kSub + j] + segmentArcLength(k, u0, u);
+}
+
+double CubicSpline::parameterAtArcLength(double s) const {
+  if (s <= 0) return knots_.front();
+  if (s >= length()) return knots_.back();
+  const std::size_t idx =
+      std::min<std::size_t>(std::upper_bound(table_.begin(), table_.end(), s) - table_.begin() - 1,
+                            table_.size() - 2);
+  const int k = static_cast<int>(idx / kSub), j = static_cast<int>(idx % kSub);
+  const double h = (knots_[k + 1] - knots_[k]) / kSub;
+  double lo = knots_[k] + j * h, hi = lo + h;
+  const double base = table_[idx], uStart = lo;
+  // Newton on arc(u) - s with a bisection safeguard inside [lo, hi].
+  double u = lo + h * (s - base) / (table_[idx + 1] - base);
+  for (int it = 0; it < 50; ++it) {
+    const double f = base + segmentArcLength(k, uStart, u) - s;
+    if (f > 0) hi = u; else lo = u;
+    const double speed = derivative(u).norm();
+    double next = speed > 0 ? u - f / speed : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - u) <= 1e-15 * std::max(1.0, std::abs(u))) return next;
+    u = next;
+  }
+  return u;
+}
+
+std::vector<Vec3> resampleArcLength(const std::vector<Vec3>& points, int count) {
+  if (count < 2)
+    throw InvalidArgument("resampling needs at least 2 samples, got " + std::to_string(count));
+  const CubicSpline spline(points);
+  std::vector<Vec3> out(count);
+  const double L = spline.length();
+  for (int k = 0; k < count; ++k) out[k] = spline.eval(spline.parameterAtArcLength(L * k / (count - 1)));
+  out.front() = points.front();
+  out.back() = points.back();
+  return out;
+}
+
+}  // namespace morph

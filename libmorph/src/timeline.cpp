@@ -1,0 +1,227 @@
+#include "morph/timeline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "morph/error.h"
+#include "morph/resample.h"
+#include "morph/rotation.h"
+
+namespace morph {
+namespace {
+
+// Cubic Bezier on the 3-sphere by De Casteljau with slerps.
+Quat bezier(const Quat& p0, const Quat& p1, const Quat& p2, const Quat& p3, double t) {
+  const Quat a = slerp(p0, p1, t), b = slerp(p1, p2, t), c = slerp(p2, p3, t);
+  return slerp(slerp(a, b, t), slerp(b, c, t), t).normalized();
+}
+
+// Finite-difference tangents of a Catmull-Rom spline over non-uniform times.
+std::vector<double> catmullRomTangents(const std::vector<double>& x, const std::vector<double>& y) {
+  const std::size_t n = x.size();
+  std::vector<double> m(n);
+  m[0] = (y[1] - y[0]) / (x[1] - x[0]);
+  m[n - 1] = (y[n - 1] - y[n - 2]) / (x[n - 1] - x[n - 2]);
+  for (std::size_t k = 1; k + 1 < n; ++k) m[k] = (y[k + 1] - y[k - 1]) / (x[k + 1] - x[k - 1]);
+  return m;
+}
+
+// One scalar per key and per element, with Hermite tangents in time.
+struct ScalarTrack {
+  std::vector<std::vector<double>> value, slope;  // [key][element]
+  void build(const std::vector<double>& times, const std::vector<std::vector<double>>& perKey,
+             bool monotone) {
+    const std::size_t K = perKey.size(), n = perKey[0].size();
+    value = perKey;
+    slope.assign(K, std::vector<double>(n));
+    std::vector<double> y(K);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < K; ++k) y[k] = perKey[k][i];
+      const std::vector<double> m = monotone ? monotoneTangents(times, y) : catmullRomTangents(times, y);
+      for (std::size_t k = 0; k < K; ++k) slope[k][i] = m[k];
+    }
+  }
+  double at(const std::vector<double>& times, std::size_t k, std::size_t i, double time) const {
+    return hermite(times[k], times[k + 1], value[k][i], value[k + 1][i], slope[k][i],
+                   slope[k + 1][i], time);
+  }
+};
+
+// Per element, the keys' quaternions (hemisphere-aligned) and per segment the two inner
+// Bezier control points q_k exp(h w_k / 3) and q_{k+1} exp(-h w_{k+1} / 3), where w_k is the
+// body angular velocity estimated by finite differences; one w_k serves both sides: C1.
+struct QuatTrack {
+  std::vector<std::vector<Quat>> key, out, in;  // [key or segment][element]
+  void build(const std::vector<double>& times, std::vector<std::vector<Quat>> perKey) {
+    const std::size_t K = perKey.size(), n = perKey[0].size();
+    for (std::size_t k = 1; k < K; ++k)
+      for (std::size_t i = 0; i < n; ++i)
+        if (perKey[k - 1][i].coeffs().dot(perKey[k][i].coeffs()) < 0)
+          perKey[k][i].coeffs() = -perKey[k][i].coeffs();
+    key = perKey;
+    out.assign(K - 1, std::vector<Quat>(n));
+    in.assign(K - 1, std::vector<Quat>(n));
+    std::vector<Vec3> w(K);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::vector<Vec3> d(K - 1);  // log(q_k^{-1} q_{k+1}) / h_k
+      for (std::size_t k = 0; k + 1 < K; ++k)
+        d[k] = logMap(key[k][i].conjugate() * key[k + 1][i]) / (times[k + 1] - times[k]);
+      w[0] = d[0];
+      w[K - 1] = d[K - 2];
+      for (std::size_t k = 1; k + 1 < K; ++k)
+        w[k] = (d[k - 1] * (times[k] - times[k - 1]) + d[k] * (times[k + 1] - times[k])) /
+               (times[k + 1] - times[k - 1]);
+      for (std::size_t k = 0; k + 1 < K; ++k) {
+        const double h = times[k + 1] - times[k];
+        out[k][i] = (key[k][i] * expMap(w[k] * (h / 3))).normalized();
+        in[k][i] = (key[k + 1][i] * expMap(-w[k + 1] * (h / 3))).normalized();
+      }
+    }
+  }
+  Quat at(std::size_t k, std::size_t i, double t) const {
+    return bezier(key[k][i], out[k][i], in[k][i], key[k + 1][i], t);
+  }
+};
+
+}  // namespace
+
+struct Timeline::Smooth {
+  Method method = Method::Q;
+  bool hasPhi = false, hasTwist = false;
+  ScalarTrack length, alpha, theta, phi, twist, p0x, p0y, p0z;
+  QuatTrack q, R0;
+};
+
+Timeline::~Timeline() = default;
+Timeline::Timeline(Timeline&&) noexcept = default;
+Timeline& Timeline::operator=(Timeline&&) noexcept = default;
+
+Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
+                   const TimelineOptions& options)
+    : times_(times), options_(options) {
+  if (keys.size() < 2)
+    throw InvalidArgument("a timeline needs at least 2 keys, got " + std::to_string(keys.size()));
+  if (times.size() != keys.size())
+    throw InvalidArgument("a timeline needs one time per key: " + std::to_string(keys.size()) +
+                          " keys, " + std::to_string(times.size()) + " times");
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    if (!std::isfinite(times[k])) throw InvalidArgument("time of key " + std::to_string(k) + " is not finite");
+    if (k > 0 && !(times[k] > times[k - 1]))
+      throw InvalidArgument("key times must increase strictly: key " + std::to_string(k) + " at " +
+                            std::to_string(times[k]) + " follows " + std::to_string(times[k - 1]));
+  }
+  if (options.samples != 0 && options.samples < 2)
+    throw InvalidArgument("samples must be >= 2 (or 0 to keep the points), got " +
+                          std::to_string(options.samples));
+  const bool smooth = options.interp == TimelineOptions::Interp::Smooth;
+  if (smooth && !options.blend.speed.empty())
+    throw InvalidArgument("a speed field applies to linear timelines only");
+
+  // Encode every key once; with Roll::Minimal each key is rolled against the previous one.
+  std::vector<Intrinsic> enc;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const std::string name = "key " + std::to_string(k);
+    validatePolyline(keys[k].points, name.c_str());
+    keys[k].twist.validate((name + " twist field").c_str());
+    const std::vector<Vec3> pts = options.samples >= 2 ? resampleArcLength(keys[k].points, options.samples)
+                                                       : keys[k].points;
+    if (k > 0 && pts.size() != enc[0].length.size() + 1)
+      throw InvalidArgument(name + " has " + std::to_string(pts.size()) + " points but key 0 has " +
+                            std::to_string(enc[0].length.size() + 1) +
+                            "; set samples to resample the keys to one count");
+    enc.push_back(encode(pts, options.blend.frame, keys[k].twist));
+    if (k > 0 && options.blend.roll == Roll::Minimal)
+      enc[k] = rolled(enc[k], minimalRoll(enc[k - 1], enc[k]));
+  }
+  BlendOptions pair = options.blend;
+  pair.roll = Roll::Frenet;  // rolls are already applied, consistently across segments
+
+  if (!smooth) {
+    segments_.reserve(keys.size() - 1);
+    for (std::size_t k = 0; k + 1 < keys.size(); ++k) segments_.emplace_back(enc[k], enc[k + 1], pair);
+    return;
+  }
+
+  smooth_ = std::make_unique<Smooth>();
+  Smooth& s = *smooth_;
+  s.method = pair.method;
+  const std::size_t K = enc.size();
+  std::vector<std::vector<double>> len(K), al(K), th(K), ph(K), tw(K), px(K), py(K), pz(K);
+  std::vector<std::vector<Quat>> qs(K), r0(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    const Intrinsic key = pair.twistMode == TwistMode::Global ? bakeTwist(enc[k]) : enc[k];
+    len[k] = key.length;
+    al[k] = key.alpha;
+    th[k] = key.theta;
+    ph[k] = key.phi;
+    tw[k] = key.twist;
+    px[k] = {key.P0.x()};
+    py[k] = {key.P0.y()};
+    pz[k] = {key.P0.z()};
+    qs[k] = key.q;
+    r0[k] = {key.R0};
+    for (double v : key.phi) s.hasPhi = s.hasPhi || v != 0.0;
+    for (double v : key.twist) s.hasTwist = s.hasTwist || v != 0.0;
+  }
+  s.length.build(times_, len, true);
+  s.twist.build(times_, tw, true);
+  s.p0x.build(times_, px, false);
+  s.p0y.build(times_, py, false);
+  s.p0z.build(times_, pz, false);
+  s.R0.build(times_, r0);
+  if (s.method == Method::Q) {
+    if (!qs[0].empty()) s.q.build(times_, qs);
+  } else if (!al[0].empty()) {
+    s.alpha.build(times_, al, true);
+    s.theta.build(times_, th, true);
+    s.phi.build(times_, ph, true);
+  }
+}
+
+int Timeline::pointCount() const {
+  if (smooth_) return static_cast<int>(smooth_->length.value[0].size()) + 1;
+  return segments_.front().pointCount();
+}
+
+void Timeline::evaluate(double time, Curve& out) const {
+  if (!std::isfinite(time)) throw InvalidArgument("timeline time is not finite");
+  const std::size_t K = times_.size();
+  time = std::clamp(time, times_.front(), times_.back());
+  const std::size_t k = std::min<std::size_t>(
+      std::upper_bound(times_.begin(), times_.end(), time) - times_.begin() - 1, K - 2);
+  const double t = (time - times_[k]) / (times_[k + 1] - times_[k]);
+  if (!smooth_) {
+    segments_[k].evaluate(t, out);
+    return;
+  }
+  const Smooth& s = *smooth_;
+  const std::size_t n = s.length.value[0].size();
+  out.points.resize(n + 1);
+  out.frames.resize(n);
+  out.points[0] = Vec3(s.p0x.at(times_, k, 0, time), s.p0y.at(times_, k, 0, time),
+                       s.p0z.at(times_, k, 0, time));
+  Quat R = s.R0.at(k, 0, t);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double gamma = s.length.at(times_, k, i, time);
+    out.frames[i] = s.hasTwist ? R * rotX(s.twist.at(times_, k, i, time)) : R;
+    out.points[i + 1] = out.points[i] + gamma * firstColumn(R);
+    if (i + 1 == n) break;
+    Quat r;
+    if (s.method == Method::Q) {
+      r = s.q.at(k, i, t);
+    } else {
+      r = swingQuat(s.alpha.at(times_, k, i, time), s.theta.at(times_, k, i, time));
+      if (s.hasPhi) r = r * rotX(s.phi.at(times_, k, i, time));
+    }
+    R = (R * r).normalized();
+  }
+}
+
+Curve Timeline::evaluate(double time) const {
+  Curve out;
+  evaluate(time, out);
+  return out;
+}
+
+}  // namespace morph

@@ -1,0 +1,15 @@
+include(GoogleTest)
+add_executable(morph_tests
+  test_curves.cpp
+  test_curve_io.cpp
+  test_resample.cpp
+  test_rotation.cpp
+  test_frames.cpp
+  test_blend.cpp
+  test_timeline.cpp
+)
+target_link_libraries(morph_tests PRIVATE morph::morph GTest::gtest_main skelmorph_warnings)
+target_compile_definitions(morph_tests PRIVATE SKELMORPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(morph_tests DISCOVERY_TIMEOUT 60)
+
+add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Command line contract of skelmorph (DESIGN.md): exit codes, messages, outputs.
+set -u
+bin="$1"
+data="$2"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0
+fail=0
+check() {  # check NAME EXPECTED_RC COMMAND...
+  local name="$1" want="$2"
+  shift 2
+  "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  local rc=$?
+  if [ "$rc" -eq "$want" ]; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL $name: exit $rc, expected $want"; cat "$tmp/stderr"; fi
+}
+says() {  # says NAME TEXT: stderr of the last check contains TEXT
+  if grep -qF -- "$2" "$tmp/stderr"; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL $1: stderr lacks '$2'"; cat "$tmp/stderr"; fi
+}
+
+check help 0 "$bin" --help
+check blend-help 0 "$bin" blend --help
+grep -q "Example" "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL blend help has no example"; }
+check no-command 2 "$bin"
+check unknown-option 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --t 0.5 --bogus -o "$tmp/x.xyz"
+check missing-t 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" -o "$tmp/x.xyz"
+check t-out-of-range 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --t 1.5 -o "$tmp/x.xyz"
+check bad-method 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --t 0.5 --method z -o "$tmp/x.xyz"
+check missing-input 2 "$bin" blend "$tmp/nope.xyz" "$data/helix.obj" --t 0.5 -o "$tmp/x.xyz"
+says missing-input "nope.xyz"
+check malformed-input 2 "$bin" blend "$data/malformed.xyz" "$data/arc.xyz" --t 0.5 -o "$tmp/x.xyz"
+says malformed-input "malformed.xyz:4:"
+check duplicate-points 2 "$bin" blend "$data/duplicate.xyz" "$data/arc.xyz" --t 0.5 --samples 20 -o "$tmp/x.xyz"
+says duplicate-points "coincide"
+check count-mismatch 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --t 0.5 -o "$tmp/x.xyz"
+says count-mismatch "--samples"
+check nan-twist 2 "$bin" blend "$data/arc.xyz" "$data/arc.xyz" --t 0.5 --twist nan -o "$tmp/x.xyz"
+[ ! -e "$tmp/x.xyz" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: output written on bad input"; }
+check unwritable 1 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --t 0.5 --samples 30 -o "$tmp/no/dir/x.xyz"
+says unwritable "$tmp/no/dir/x.xyz"
+
+check blend-samples 0 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --t 0.5 --samples 30 --method a -o "$tmp/mid.obj"
+[ "$(grep -c '^v ' "$tmp/mid.obj")" -eq 30 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: mid.obj lacks 30 vertices"; }
+# blend at t = 1 gives the second key back.
+check blend-end 0 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --t 1 -o "$tmp/end.xyz"
+awk 'NR==FNR { if ($1 !~ /^#/) a[n++] = $0; next } $1 !~ /^#/ { split(a[m++], p, " "); for (k = 1; k <= 3; k++) { d = p[k] - $k; if (d < 0) d = -d; if (d > 1e-9) bad = 1 } } END { exit bad }' \
+  "$data/arc_rev.xyz" "$tmp/end.xyz" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: t=1 is not the second key"; }
+# Paper 5.3: a curve blended with itself under a pi twist (global, Q) is straight at t = 1/2.
+check straighten 0 "$bin" blend "$data/arc.xyz" "$data/arc.xyz" --t 0.5 --twist 3.141592653589793 --twist-mode global -o "$tmp/s.xyz"
+awk 'BEGIN { n = 0 } $1 !~ /^#/ { x[n] = $1; y[n] = $2; z[n] = $3; n++ } END {
+  ux = x[n-1] - x[0]; uy = y[n-1] - y[0]; uz = z[n-1] - z[0]; L = sqrt(ux*ux + uy*uy + uz*uz);
+  for (i = 0; i < n; i++) { dx = x[i] - x[0]; dy = y[i] - y[0]; dz = z[i] - z[0];
+    cx = dy*uz - dz*uy; cy = dz*ux - dx*uz; cz = dx*uy - dy*ux;
+    if (sqrt(cx*cx + cy*cy + cz*cz) / L > 1e-9 * L) exit 1 } }' "$tmp/s.xyz" \
+  && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: pi-twist blend is not straight"; }
+
+check run-demo 0 "$bin" run --out "$tmp/out" --quiet
+[ "$(ls "$tmp/out" | grep -c '^fig5\.[0-9][0-9][0-9][0-9]\.obj$')" -eq 48 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: demo did not write 48 frames"; ls "$tmp/out"; }
+[ -s "$tmp/stderr" ] && { fail=$((fail + 1)); echo "FAIL: --quiet printed"; } || pass=$((pass + 1))
+check run-subset 0 "$bin" run --out "$tmp/sub" --frames 1-48:10
+[ "$(ls "$tmp/sub" | wc -l)" -eq 5 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: 1-48:10 is not 5 frames"; }
+cmp -s "$tmp/sub/fig5.0011.obj" "$tmp/out/fig5.0011.obj" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: subset frame differs from the full run"; }
+check run-threads 0 "$bin" run --out "$tmp/one" --threads 1 --quiet
+diff -r "$tmp/one" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: output depends on the thread count"; }
+check run-bad-frames 2 "$bin" run --out "$tmp/x" --frames 9-3
+check run-scene 2 "$bin" run "$data/arc.xyz" --out "$tmp/x"
+check run-unwritable 1 "$bin" run --out /proc/skelmorph-no --quiet
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,145 @@
+// .xyz and .obj polylines: round trips, errors with file:line, atomic writes.
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "fixtures.h"
+#include "morph/curve_io.h"
+#include "morph/error.h"
+
+using namespace morph;
+namespace fs = std::filesystem;
+
+namespace {
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    char tmpl[] = "/tmp/skelmorph-test-XXXXXX";
+    path = ::mkdtemp(tmpl);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::permissions(path, fs::perms::owner_all, ec);
+    fs::remove_all(path, ec);
+  }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+};
+void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+std::size_t fileCount(const fs::path& dir) {
+  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+}  // namespace
+
+TEST(CurveIo, RoundTripIsExact) {
+  TempDir dir;
+  std::mt19937 rng(3);
+  const std::vector<Vec3> pts = fixtures::randomCurve(rng, 57);
+  for (const char* name : {"c.xyz", "c.obj", "C.OBJ"}) {
+    writePolyline(dir.file(name), pts);
+    const std::vector<Vec3> back = readPolyline(dir.file(name));
+    ASSERT_EQ(back.size(), pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(back[i], pts[i]) << name << " " << i;
+  }
+  EXPECT_EQ(fileCount(dir.path), 3u);  // no temporaries left behind
+}
+
+TEST(CurveIo, CommentsBlanksAndCrlf) {
+  std::istringstream in("# a curve\n\n1 2 3   # first\r\n\t4 5 6\r\n  \n7 8 9");
+  const std::vector<Vec3> pts = readXyz(in, "mem.xyz");
+  ASSERT_EQ(pts.size(), 3u);
+  EXPECT_EQ(pts[2], Vec3(7, 8, 9));
+}
+
+TEST(CurveIo, MalformedLineNamesFileAndLine) {
+  struct Case {
+    const char* text;
+    std::size_t line;
+    const char* says;
+  };
+  for (const Case& c : {Case{"1 2 3\n4 5 6\n1 2 x\n", 3, "expected a number"},
+                        Case{"1 2 3\n4 5\n", 2, "expected three numbers"},
+                        Case{"1 2 3\n4 5 6 7\n", 2, "expected three numbers"},
+                        Case{"1 2 3\nnan 0 0\n", 2, "not finite"},
+                        Case{"1 2 3\n4 5 inf\n", 2, "not finite"}}) {
+    std::istringstream in(c.text);
+    try {
+      readXyz(in, "bad.xyz");
+      FAIL() << "accepted: " << c.text;
+    } catch (const ParseError& e) {
+      EXPECT_EQ(e.line(), c.line) << c.text;
+      EXPECT_EQ(e.file(), "bad.xyz");
+      EXPECT_NE(std::string(e.what()).find("bad.xyz:" + std::to_string(c.line) + ": "), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << e.what();
+    }
+  }
+  std::istringstream one("1 2 3\n");
+  EXPECT_THROW(readXyz(one, "one.xyz"), InvalidCurve);
+  std::istringstream empty("");
+  EXPECT_THROW(readXyz(empty, "empty.xyz"), InvalidCurve);
+  std::istringstream binary(std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10));
+  EXPECT_THROW(readXyz(binary, "bin.xyz"), ParseError);
+}
+
+TEST(CurveIo, ObjPolylinesChainedInOrder) {
+  // Exporters often write one 'l' per edge, not in order; negative indices are relative.
+  std::istringstream in(
+      "o curve\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 1 1 1\nl 3 4\nl 1 2\nl 2 3\nvn 0 0 1\n");
+  const std::vector<Vec3> pts = readObj(in, "m.obj");
+  ASSERT_EQ(pts.size(), 4u);
+  EXPECT_EQ(pts[0], Vec3(0, 0, 0));
+  EXPECT_EQ(pts[3], Vec3(1, 1, 1));
+  std::istringstream rel("v 0 0 0\nv 1 0 0\nv 2 0 0\nl -3 -2 -1\n");
+  EXPECT_EQ(readObj(rel, "r.obj").size(), 3u);
+}
+
+TEST(CurveIo, ObjErrors) {
+  for (const char* text : {"v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nl 1 2\nl 2 3\nl 2 4\n",  // branch
+                           "v 0 0 0\nv 1 0 0\nl 1 5\n",                                 // index
+                           "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n",                      // mesh
+                           "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nl 1 2\nl 3 4\n",          // gaps
+                           "v 0 0\n"}) {
+    std::istringstream in(text);
+    EXPECT_THROW(readObj(in, "e.obj"), ParseError) << text;
+  }
+  std::istringstream idx("v 0 0 0\nv 1 0 0\nl 1 5\n");
+  try {
+    readObj(idx, "e.obj");
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 3u);
+  }
+}
+
+TEST(CurveIo, MissingUnreadableAndUnknownFiles) {
+  TempDir dir;
+  try {
+    readPolyline(dir.file("missing.xyz"));
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.xyz"), std::string::npos);
+  }
+  EXPECT_THROW(readPolyline(dir.file("curve.txt")), IoError);
+  EXPECT_THROW(readPolyline(dir.path.string() + "/"), IoError);
+}
+
+TEST(CurveIo, FailedWriteLeavesNothing) {
+  TempDir dir;
+  const std::vector<Vec3> pts = fixtures::helix(5);
+  EXPECT_THROW(writePolyline(dir.file("no/such/folder/c.xyz"), pts), IoError);
+  EXPECT_THROW(writePolyline(dir.file("c.ply"), pts), IoError);
+  if (::geteuid() != 0) {  // root writes anywhere; the permission case needs a normal user
+    fs::permissions(dir.path, fs::perms::owner_read | fs::perms::owner_exec);
+    EXPECT_THROW(writePolyline(dir.file("c.xyz"), pts), IoError);
+    fs::permissions(dir.path, fs::perms::owner_all);
+  }
+  EXPECT_EQ(fileCount(dir.path), 0u);
+  // Replacing an existing file is atomic: afterwards it holds the new curve only.
+  writePolyline(dir.file("c.xyz"), fixtures::helix(9));
+  writePolyline(dir.file("c.xyz"), pts);
+  EXPECT_EQ(readPolyline(dir.file("c.xyz")).size(), 5u);
+  EXPECT_EQ(fileCount(dir.path), 1u);
+}

@@ -1,0 +1,72 @@
+// Interpolating cubic spline and uniform arc-length resampling.
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "morph/error.h"
+#include "morph/resample.h"
+
+using namespace morph;
+
+TEST(Spline, InterpolatesItsPoints) {
+  for (const auto& c : fixtures::testCurves(12)) {
+    const CubicSpline s(c.points);
+    for (std::size_t k = 0; k < c.points.size(); ++k)
+      EXPECT_LT((s.eval(s.knots()[k]) - c.points[k]).norm(), 1e-12) << c.name;
+    EXPECT_GE(s.length(), polylineLength(c.points) - 1e-12);  // a curve is longer than its chords
+  }
+}
+
+TEST(Spline, StraightLineIsExact) {
+  const std::vector<Vec3> pts{Vec3(0, 0, 0), Vec3(1, 2, 2), Vec3(1.5, 3, 3), Vec3(3, 6, 6)};
+  const CubicSpline s(pts);
+  EXPECT_NEAR(s.length(), 9.0, 1e-12);
+  const std::vector<Vec3> r = resampleArcLength(pts, 10);
+  for (int k = 0; k < 10; ++k) EXPECT_LT((r[k] - Vec3(1, 2, 2) * (k / 3.0)).norm(), 1e-12);
+}
+
+TEST(Spline, ArcLengthInverse) {
+  const CubicSpline s(fixtures::knotLike(15));
+  for (double f : {0.0, 0.1, 0.37, 0.5, 0.99, 1.0}) {
+    const double target = f * s.length();
+    EXPECT_NEAR(s.arcLengthAt(s.parameterAtArcLength(target)), target, 1e-10);
+  }
+}
+
+TEST(Resample, UniformInArcLengthAndKeepsEnds) {
+  for (const auto& c : fixtures::testCurves(13)) {
+    for (int count : {2, 7, 40, 101}) {
+      const std::vector<Vec3> r = resampleArcLength(c.points, count);
+      ASSERT_EQ(r.size(), static_cast<std::size_t>(count));
+      EXPECT_EQ(r.front(), c.points.front());
+      EXPECT_EQ(r.back(), c.points.back());
+      // Spline arc length between consecutive samples is L / (count - 1).
+      const CubicSpline s(c.points);
+      const double step = s.length() / (count - 1);
+      for (int k = 0; k < count; ++k) {
+        const double u = s.parameterAtArcLength(k * step);
+        EXPECT_LT((s.eval(u) - r[k]).norm(), 1e-12 * s.length());
+        EXPECT_NEAR(s.arcLengthAt(u), k * step, 1e-9 * s.length()) << c.name;
+      }
+    }
+  }
+}
+
+TEST(Resample, ApproximatesTheUnderlyingCurve) {
+  // 24 points of a circle of radius 2: the spline stays within 1e-3 of the circle and the
+  // resampled chords of a circle at equal arc length are equal.
+  const std::vector<Vec3> pts = fixtures::planarArc(24);
+  const std::vector<Vec3> r = resampleArcLength(pts, 200);
+  for (const Vec3& p : r) EXPECT_NEAR(p.norm(), 2.0, 1e-3);
+  const std::vector<double> l = edgeLengths(r);
+  for (double x : l) EXPECT_NEAR(x, l[0], 1e-4 * l[0]);
+}
+
+TEST(Resample, RejectsBadInput) {
+  EXPECT_THROW(resampleArcLength(fixtures::helix(10), 1), InvalidArgument);
+  std::vector<Vec3> dup = fixtures::helix(10);
+  dup[5] = dup[4];
+  EXPECT_THROW(resampleArcLength(dup, 20), InvalidCurve);
+  std::vector<Vec3> nan = fixtures::helix(10);
+  nan[2].x() = NAN;
+  EXPECT_THROW(resampleArcLength(nan, 20), InvalidCurve);
+}
