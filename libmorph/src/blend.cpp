@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "kernels.h"
 #include "morph/error.h"
 #include "morph/rotation.h"
 
@@ -93,34 +94,65 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
 
 // Reconstruction at time t, [Lazarus 1995] section 6: P_{t,0} lerped and R_{t,0} slerped,
 // then R_{t,i+1} = R_{t,i} r_{t,i} (eq. 8) and P_{t,i+1} = P_{t,i} + R_{t,i} gamma_{t,i} (eq. 1)
-// with gamma_{t,i} = ((1 - t)|e_{0,i}| + t |e_{1,i}|, 0, 0) (eq. 2).
+// with gamma_{t,i} = ((1 - t)|e_{0,i}| + t |e_{1,i}|, 0, 0) (eq. 2). The propagation is a
+// serial chain, so the loop keeps it short: the product pairs its sums and the frame is
+// renormalised (one Newton step, no sqrt) every 16 edges, which holds |R| - 1 below 1e-14.
 void Blender::evaluate(double t, Curve& out) const {
+  using detail::Q4;
   if (!std::isfinite(t)) throw InvalidArgument("blend time t is not finite");
   const std::size_t n = length0_.size();
   out.points.resize(n + 1);
   out.frames.resize(n);
   const bool speed = !speedEdge_.empty();
-  const double t0 = speed ? speedLaw(speedStart_, t) : t;
-  out.points[0] = (1 - t0) * P0a_ + t0 * P0b_;
-  Quat R = R0_(t0);
-  const bool methodQ = options_.method == Method::Q;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double te = speed ? speedLaw(speedEdge_[i], t) : t;
-    const double gamma = (1 - te) * length0_[i] + te * length1_[i];
-    out.frames[i] = hasTwist_ ? R * rotX((1 - te) * twist0_[i] + te * twist1_[i]) : R;
-    out.points[i + 1] = out.points[i] + gamma * firstColumn(R);
-    if (i + 1 == n) break;
-    const double tj = speed ? speedLaw(speedJoint_[i], t) : t;
-    Quat r;
-    if (methodQ) {
-      r = q_[i](tj);  // slerp of q_{0,i}, q_{1,i} on the short arc
-    } else {
-      // eq. 10 with alpha and theta lerped (and the frame's own twist phi for Frenet frames)
-      r = swingQuat((1 - tj) * alpha0_[i] + tj * alpha1_[i],
-                    (1 - tj) * theta0_[i] + tj * theta1_[i]);
-      if (hasPhi_) r = r * rotX((1 - tj) * phi0_[i] + tj * phi1_[i]);
+
+  // Pass 1, independent per joint: the progressions r_{t,i}, parked in frames[i + 1].
+  Quat* frames = out.frames.data();
+  if (options_.method == Method::Q) {
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      // slerp of q_{0,i}, q_{1,i} on the short arc: cos(t Omega) q0 + sin(t Omega) u
+      const double tj = speed ? speedLaw(speedJoint_[i], t) : t;
+      const Slerp& q = q_[i];
+      double s, c;
+      detail::sinCosHalfPi(tj * q.Omega, s, c);
+      frames[i + 1].coeffs() = c * q.q0 + s * q.u;
     }
-    R = (R * r).normalized();
+  } else {
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      // eq. 10 with alpha and theta lerped (and the frame's own twist phi for Frenet frames)
+      const double tj = speed ? speedLaw(speedJoint_[i], t) : t;
+      double sa, ca, st, ct;
+      detail::sinCosHalfPi(0.5 * ((1 - tj) * alpha0_[i] + tj * alpha1_[i]), sa, ca);
+      detail::sinCos((1 - tj) * theta0_[i] + tj * theta1_[i], st, ct);
+      Q4 r{ca, 0.0, -sa * st, sa * ct};
+      if (hasPhi_) {
+        double sp, cp;
+        detail::sinCos(0.5 * ((1 - tj) * phi0_[i] + tj * phi1_[i]), sp, cp);
+        r = detail::mul(r, Q4{cp, sp, 0, 0});
+      }
+      frames[i + 1] = detail::toQuat(r);
+    }
+  }
+
+  // Pass 2, the propagation chain.
+  const double t0 = speed ? speedLaw(speedStart_, t) : t;
+  Vec3 P = (1 - t0) * P0a_ + t0 * P0b_;
+  out.points[0] = P;
+  Q4 R = detail::toQ4(R0_(t0));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) {
+      R = detail::mul(R, detail::toQ4(frames[i]));
+      if ((i & 15) == 0) R = detail::renormalize(R);
+    }
+    const double te = speed ? speedLaw(speedEdge_[i], t) : t;
+    if (hasTwist_) {
+      double s, c;
+      detail::sinCos(0.5 * ((1 - te) * twist0_[i] + te * twist1_[i]), s, c);
+      frames[i] = detail::toQuat(detail::mul(R, Q4{c, s, 0, 0}));
+    } else {
+      frames[i] = detail::toQuat(R);
+    }
+    P += ((1 - te) * length0_[i] + te * length1_[i]) * detail::tangent(R);
+    out.points[i + 1] = P;
   }
 }
 
