@@ -63,8 +63,14 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
   length0_ = k0.length;
   length1_ = k1.length;
   if (options_.method == Method::Q) {
-    q_.resize(n - 1);
-    for (std::size_t i = 0; i + 1 < n; ++i) q_[i] = Slerp(k0.q[i], k1.q[i]);
+    const std::size_t m = n - 1;
+    slerp_.assign(9 * m, 0.0);
+    for (std::size_t i = 0; i < m; ++i) {
+      const Slerp q(k0.q[i], k1.q[i]);
+      const double plane[9] = {q.Omega, q.q0[3], q.q0[0], q.q0[1], q.q0[2],
+                               q.u[3],  q.u[0],  q.u[1],  q.u[2]};
+      for (int k = 0; k < 9; ++k) slerp_[k * m + i] = plane[k];
+    }
   } else {
     alpha0_ = k0.alpha;
     alpha1_ = k1.alpha;
@@ -108,29 +114,14 @@ void Blender::evaluate(double t, Curve& out) const {
   // Pass 1, independent per joint: the progressions r_{t,i}, parked in frames[i + 1].
   Quat* frames = out.frames.data();
   if (options_.method == Method::Q) {
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      // slerp of q_{0,i}, q_{1,i} on the short arc: cos(t Omega) q0 + sin(t Omega) u
-      const double tj = speed ? speedLaw(speedJoint_[i], t) : t;
-      const Slerp& q = q_[i];
-      double s, c;
-      detail::sinCosHalfPi(tj * q.Omega, s, c);
-      frames[i + 1].coeffs() = c * q.q0 + s * q.u;
-    }
-  } else {
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      // eq. 10 with alpha and theta lerped (and the frame's own twist phi for Frenet frames)
-      const double tj = speed ? speedLaw(speedJoint_[i], t) : t;
-      double sa, ca, st, ct;
-      detail::sinCosHalfPi(0.5 * ((1 - tj) * alpha0_[i] + tj * alpha1_[i]), sa, ca);
-      detail::sinCos((1 - tj) * theta0_[i] + tj * theta1_[i], st, ct);
-      Q4 r{ca, 0.0, -sa * st, sa * ct};
-      if (hasPhi_) {
-        double sp, cp;
-        detail::sinCos(0.5 * ((1 - tj) * phi0_[i] + tj * phi1_[i]), sp, cp);
-        r = detail::mul(r, Q4{cp, sp, 0, 0});
-      }
-      frames[i + 1] = detail::toQuat(r);
-    }
+    // slerp of q_{0,i}, q_{1,i} on the short arc: cos(t Omega) q0 + sin(t Omega) u
+    if (n > 1)
+      detail::slerpJoints(n - 1, t, speed ? speedJoint_.data() : nullptr, slerp_.data(),
+                          frames[1].coeffs().data());
+  } else if (n > 1) {
+    detail::swingJoints(n - 1, t, speed ? speedJoint_.data() : nullptr, alpha0_.data(),
+                        alpha1_.data(), theta0_.data(), theta1_.data(),
+                        hasPhi_ ? phi0_.data() : nullptr, phi1_.data(), frames[1].coeffs().data());
   }
 
   // Pass 2, the propagation chain.

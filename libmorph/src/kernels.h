@@ -75,4 +75,16 @@ inline void sinCos(double x, double& s, double& c) {
   c = (ch - sh) * (ch + sh);
 }
 
+/// Method Q's progressions for m joints: out[4 i .. 4 i + 3] = (x, y, z, w) of
+/// cos(t_i Omega_i) q0_i + sin(t_i Omega_i) u_i, with t_i = speedLaw(a_i, t) when `speed`
+/// (a_i per joint) is given, else t. `planes` holds Omega, q0 (w, x, y, z), u (w, x, y, z) as
+/// 9 consecutive arrays of m values. Built for AVX2 and plain x86-64 with the same rounding.
+void slerpJoints(std::size_t m, double t, const double* speed, const double* planes, double* out);
+
+/// Method A's progressions for m joints, eq. 10 with alpha and theta (and phi, when phi0 is
+/// given) lerped at t_i: out[4 i ..] = (x, y, z, w) of S(alpha, theta) rotX(phi).
+void swingJoints(std::size_t m, double t, const double* speed, const double* alpha0,
+                 const double* alpha1, const double* theta0, const double* theta1,
+                 const double* phi0, const double* phi1, double* out);
+
 }  // namespace morph::detail

@@ -70,7 +70,8 @@ class Blender {
   Vec3 P0a_, P0b_;
   Slerp R0_;
   std::vector<double> length0_, length1_;
-  std::vector<Slerp> q_;                       // method Q
+  std::vector<double> slerp_;  // method Q, per joint: Omega, q0 (w, x, y, z), u (w, x, y, z), in
+                               // 9 planes of joints - 1 values each (structure of arrays)
   std::vector<double> alpha0_, alpha1_, theta0_, theta1_, phi0_, phi1_;  // method A
   bool hasPhi_ = false;
   std::vector<double> twist0_, twist1_;        // output twist (separate mode)
