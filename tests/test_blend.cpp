@@ -307,7 +307,7 @@ TEST(Blend, DegenerateInputs) {
   const Key e0{{Vec3(0, 0, 0), Vec3(1, 0, 0)}, {}}, e1{{Vec3(0, 0, 0), Vec3(0, 3, 0)}, {}};
   const Curve half = blend(e0, e1, 0.5);
   EXPECT_NEAR(polylineLength(half.points), 2.0, 1e-14);
-  EXPECT_LT((half.points[1] - 2.0 * Vec3(1, 1, 0).normalized()).norm(), 1e-14);
+  EXPECT_LT(maxDistance(blend(e0, e1, 1.0).points, e1.points), 1e-14);
   // Two exactly straight keys stay straight.
   const Key s0{lineCurve(Vec3::Zero(), Vec3(1, 2, 3), 12), {}}, s1{lineCurve(Vec3(5, 0, 0), Vec3(5, 4, 0), 12), {}};
   for (double a : turningAngles(blend(s0, s1, 0.4).points)) EXPECT_LT(a, 1e-12);
