@@ -11,8 +11,12 @@ namespace {
 
 using morph::Vec3;
 
-morph::Key helixKey(int n) { return {morph::helixCurve(1.0, 0.5, n / 50.0, n), {}}; }
-morph::Key spiralKey(int n) { return {morph::spiralCurve(3.0, 0.5, 20.0, n / 80.0, n), {}}; }
+morph::Key helixKey(int n) {
+  return {morph::helixCurve(1.0, 0.5, n / 50.0, n), {}};
+}
+morph::Key spiralKey(int n) {
+  return {morph::spiralCurve(3.0, 0.5, 20.0, n / 80.0, n), {}};
+}
 
 void blendBench(benchmark::State& state, morph::Method method) {
   const int n = static_cast<int>(state.range(0));
@@ -30,8 +34,12 @@ void blendBench(benchmark::State& state, morph::Method method) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 
-void BM_BlendQ(benchmark::State& state) { blendBench(state, morph::Method::Q); }
-void BM_BlendA(benchmark::State& state) { blendBench(state, morph::Method::A); }
+void BM_BlendQ(benchmark::State& state) {
+  blendBench(state, morph::Method::Q);
+}
+void BM_BlendA(benchmark::State& state) {
+  blendBench(state, morph::Method::A);
+}
 
 // The naive floor: P_t,i = (1 - t) P_0,i + t P_1,i, no frames.
 void BM_LerpBaseline(benchmark::State& state) {
@@ -41,7 +49,8 @@ void BM_LerpBaseline(benchmark::State& state) {
   double t = 0.0;
   for (auto _ : state) {
     t = std::fmod(t + 0.618034, 1.0);
-    for (int i = 0; i < n; ++i) out[i] = (1 - t) * a[i] + t * b[i];
+    for (int i = 0; i < n; ++i)
+      out[i] = (1 - t) * a[i] + t * b[i];
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
@@ -52,6 +61,9 @@ void BM_LerpBaseline(benchmark::State& state) {
 
 BENCHMARK(BM_BlendQ)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BlendA)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_LerpBaseline)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LerpBaseline)
+    ->RangeMultiplier(10)
+    ->Range(1000, 1000000)
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

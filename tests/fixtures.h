@@ -21,14 +21,16 @@ struct TestCurve {
 /// Samples a curve given by its arc-length parametrisation p(s), s in [0, L], at n points.
 inline std::vector<Vec3> sampleByArcLength(const std::function<Vec3(double)>& p, double L, int n) {
   std::vector<Vec3> out(n);
-  for (int k = 0; k < n; ++k) out[k] = p(L * k / (n - 1));
+  for (int k = 0; k < n; ++k)
+    out[k] = p(L * k / (n - 1));
   return out;
 }
 
 inline std::vector<Vec3> sampleByParameter(const std::function<Vec3(double)>& p, double a, double b,
                                            int n) {
   std::vector<Vec3> out(n);
-  for (int k = 0; k < n; ++k) out[k] = p(a + (b - a) * k / (n - 1));
+  for (int k = 0; k < n; ++k)
+    out[k] = p(a + (b - a) * k / (n - 1));
   return out;
 }
 
@@ -40,8 +42,8 @@ inline std::vector<Vec3> planarArc(int n) {
                            1.5 * M_PI, n);
 }
 inline std::vector<Vec3> helix(int n) {
-  return sampleByParameter(
-      [](double a) { return Vec3(std::cos(a), std::sin(a), a / (2 * M_PI)); }, 0, 4 * M_PI, n);
+  return sampleByParameter([](double a) { return Vec3(std::cos(a), std::sin(a), a / (2 * M_PI)); },
+                           0, 4 * M_PI, n);
 }
 /// An open trefoil: the knot with a gap, so it is an open curve.
 inline std::vector<Vec3> knotLike(int n) {
@@ -80,9 +82,12 @@ inline std::vector<Vec3> hairpin(int n) {
 }
 
 inline std::vector<TestCurve> testCurves(int n = 40) {
-  return {{"straight", straight(n)},   {"planar_arc", planarArc(n)},
-          {"helix", helix(n)},         {"knot_like", knotLike(n)},
-          {"straight_in_bent", straightInBent(n)}, {"hairpin", hairpin(n)}};
+  return {{"straight", straight(n)},
+          {"planar_arc", planarArc(n)},
+          {"helix", helix(n)},
+          {"knot_like", knotLike(n)},
+          {"straight_in_bent", straightInBent(n)},
+          {"hairpin", hairpin(n)}};
 }
 
 /// A random walk with steps in [0.5, 1.5] turning by at most maxTurn radians at each point.
@@ -105,26 +110,28 @@ struct Rigid {
   Vec3 d;
   std::vector<Vec3> apply(const std::vector<Vec3>& pts) const {
     std::vector<Vec3> out;
-    for (const Vec3& p : pts) out.push_back(R * p + d);
+    for (const Vec3& p : pts)
+      out.push_back(R * p + d);
     return out;
   }
 };
 inline Rigid randomRigid(std::mt19937& rng) {
   std::normal_distribution<double> gauss(0, 1);
-  const morph::Quat q =
-      morph::Quat(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();
+  const morph::Quat q = morph::Quat(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();
   return {q.toRotationMatrix(), Vec3(5 * gauss(rng), 5 * gauss(rng), 5 * gauss(rng))};
 }
 
 inline double maxDistance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   double d = 0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) d = std::max(d, (a[i] - b[i]).norm());
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
+    d = std::max(d, (a[i] - b[i]).norm());
   return a.size() == b.size() ? d : INFINITY;
 }
 
 inline double maxAbsDiff(const std::vector<double>& a, const std::vector<double>& b) {
   double d = 0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
+    d = std::max(d, std::abs(a[i] - b[i]));
   return a.size() == b.size() ? d : INFINITY;
 }
 

@@ -42,7 +42,8 @@ std::vector<std::pair<std::string, std::pair<Key, Key>>> keyPairs() {
   std::vector<std::pair<std::string, std::pair<Key, Key>>> out;
   const auto curves = testCurves(40);
   for (const auto& a : curves)
-    for (const auto& b : curves) out.push_back({a.name + "->" + b.name, {{a.points, {}}, {b.points, {}}}});
+    for (const auto& b : curves)
+      out.push_back({a.name + "->" + b.name, {{a.points, {}}, {b.points, {}}}});
   std::mt19937 rng(2024);
   for (int k = 0; k < 6; ++k) {
     Key a{fixtures::randomCurve(rng, 40), {}}, b{fixtures::randomCurve(rng, 40), {}};
@@ -51,7 +52,9 @@ std::vector<std::pair<std::string, std::pair<Key, Key>>> keyPairs() {
   return out;
 }
 
-double lengthOf(const Key& k) { return polylineLength(k.points); }
+double lengthOf(const Key& k) {
+  return polylineLength(k.points);
+}
 
 }  // namespace
 
@@ -60,8 +63,10 @@ TEST(Blend, EndsAreTheKeys) {
     for (const auto& [name, keys] : keyPairs()) {
       const Blender b(keys.first, keys.second, v.options);
       const double tol = 1e-10 * std::max(lengthOf(keys.first), lengthOf(keys.second));
-      EXPECT_LT(maxDistance(b.evaluate(0.0).points, keys.first.points), tol) << v.name << " " << name;
-      EXPECT_LT(maxDistance(b.evaluate(1.0).points, keys.second.points), tol) << v.name << " " << name;
+      EXPECT_LT(maxDistance(b.evaluate(0.0).points, keys.first.points), tol)
+          << v.name << " " << name;
+      EXPECT_LT(maxDistance(b.evaluate(1.0).points, keys.second.points), tol)
+          << v.name << " " << name;
     }
 }
 
@@ -98,7 +103,8 @@ TEST(Blend, ShapeIndependentOfKeyPlacement) {
                                     ap = turningAngles(p);
           for (std::size_t i = 0; i < dp.size(); ++i)
             if (ap[i] > 1e-3 && ap[i + 1] > 1e-3)
-              EXPECT_NEAR(std::remainder(dp[i] - dq[i], 2 * M_PI), 0.0, 1e-7) << v.name << " " << name;
+              EXPECT_NEAR(std::remainder(dp[i] - dq[i], 2 * M_PI), 0.0, 1e-7)
+                  << v.name << " " << name;
         }
       }
     }
@@ -110,7 +116,8 @@ TEST(Blend, MethodALerpsTurningAnglesExactly) {
   o.method = Method::A;
   for (const auto& [name, keys] : keyPairs()) {
     const Blender b(keys.first, keys.second, o);
-    const std::vector<double> a0 = turningAngles(keys.first.points), a1 = turningAngles(keys.second.points);
+    const std::vector<double> a0 = turningAngles(keys.first.points),
+                              a1 = turningAngles(keys.second.points);
     for (double t : {0.2, 0.5, 0.9}) {
       const std::vector<double> at = turningAngles(b.evaluate(t).points);
       for (std::size_t i = 0; i < at.size(); ++i)
@@ -124,7 +131,8 @@ TEST(Blend, MethodQStraightensUnderAPiTwist) {
   // Q) is at t = 1/2 a straight segment of the same length, along the first edge.
   std::vector<fixtures::TestCurve> curves = testCurves(40);
   std::mt19937 rng(5);
-  for (int k = 0; k < 5; ++k) curves.push_back({"random", fixtures::randomCurve(rng, 60, 1.2)});
+  for (int k = 0; k < 5; ++k)
+    curves.push_back({"random", fixtures::randomCurve(rng, 60, 1.2)});
   for (const auto& c : curves) {
     BlendOptions o;
     o.twistMode = TwistMode::Global;
@@ -132,7 +140,8 @@ TEST(Blend, MethodQStraightensUnderAPiTwist) {
     const Curve mid = b.evaluate(0.5);
     const double L = polylineLength(c.points);
     EXPECT_NEAR(polylineLength(mid.points), L, 1e-10 * L) << c.name;
-    for (double a : turningAngles(mid.points)) EXPECT_LT(a, 1e-9) << c.name;
+    for (double a : turningAngles(mid.points))
+      EXPECT_LT(a, 1e-9) << c.name;
     const Vec3 dir = (c.points[1] - c.points[0]).normalized();
     EXPECT_LT((mid.points.back() - (c.points[0] + L * dir)).norm(), 1e-9 * L) << c.name;
     // The one-call helper does the same.
@@ -220,7 +229,8 @@ TEST(Blend, SpeedFieldSweepsAlongTheCurve) {
 TEST(Blend, MinimalRollMinimisesTheDeformationMeasure) {
   std::mt19937 rng(17);
   for (int trial = 0; trial < 6; ++trial) {
-    const Intrinsic k0 = encode(fixtures::randomCurve(rng, 50)), k1 = encode(fixtures::randomCurve(rng, 50));
+    const Intrinsic k0 = encode(fixtures::randomCurve(rng, 50)),
+                    k1 = encode(fixtures::randomCurve(rng, 50));
     const double rho = minimalRoll(k0, k1);
     const double best = deformationMeasure(k0, rolled(k1, rho));
     for (int j = 0; j < 3600; ++j)
@@ -243,15 +253,18 @@ TEST(Blend, ConvergesAsTheSamplingStepGoesToZero) {
     o.method = m;
     std::vector<double> gap;
     for (int n : {10, 20, 40, 80, 160}) {
-      const Blender coarse(Key{resampleArcLength(ctrl0, n + 1), {}}, Key{resampleArcLength(ctrl1, n + 1), {}}, o);
+      const Blender coarse(Key{resampleArcLength(ctrl0, n + 1), {}},
+                           Key{resampleArcLength(ctrl1, n + 1), {}}, o);
       const Blender fine(Key{resampleArcLength(ctrl0, 2 * n + 1), {}},
                          Key{resampleArcLength(ctrl1, 2 * n + 1), {}}, o);
       const std::vector<Vec3> c = coarse.evaluate(0.5).points, f = fine.evaluate(0.5).points;
       double d = 0;
-      for (int k = 0; k <= n; ++k) d = std::max(d, (c[k] - f[2 * k]).norm());
+      for (int k = 0; k <= n; ++k)
+        d = std::max(d, (c[k] - f[2 * k]).norm());
       gap.push_back(d);
     }
-    for (std::size_t k = 1; k < gap.size(); ++k) EXPECT_LT(gap[k], 0.7 * gap[k - 1]) << k;
+    for (std::size_t k = 1; k < gap.size(); ++k)
+      EXPECT_LT(gap[k], 0.7 * gap[k - 1]) << k;
     EXPECT_LT(gap.back(), 0.01 * polylineLength(resampleArcLength(ctrl0, 100)));
   }
 }
@@ -299,7 +312,8 @@ TEST(Blend, DegenerateInputs) {
     EXPECT_LT(maxDistance(b.evaluate(0.0).points, reversal.points), 1e-12);
     for (double t : {0.25, 0.5, 0.75}) {
       const Curve c = b.evaluate(t);
-      for (const Vec3& p : c.points) EXPECT_TRUE(p.allFinite());
+      for (const Vec3& p : c.points)
+        EXPECT_TRUE(p.allFinite());
       EXPECT_EQ(maxDistance(c.points, again.evaluate(t).points), 0.0);
     }
   }
@@ -309,8 +323,10 @@ TEST(Blend, DegenerateInputs) {
   EXPECT_NEAR(polylineLength(half.points), 2.0, 1e-14);
   EXPECT_LT(maxDistance(blend(e0, e1, 1.0).points, e1.points), 1e-14);
   // Two exactly straight keys stay straight.
-  const Key s0{lineCurve(Vec3::Zero(), Vec3(1, 2, 3), 12), {}}, s1{lineCurve(Vec3(5, 0, 0), Vec3(5, 4, 0), 12), {}};
-  for (double a : turningAngles(blend(s0, s1, 0.4).points)) EXPECT_LT(a, 1e-12);
+  const Key s0{lineCurve(Vec3::Zero(), Vec3(1, 2, 3), 12), {}},
+      s1{lineCurve(Vec3(5, 0, 0), Vec3(5, 4, 0), 12), {}};
+  for (double a : turningAngles(blend(s0, s1, 0.4).points))
+    EXPECT_LT(a, 1e-12);
 }
 
 TEST(Blend, EvaluateAllocatesNothingWithABuffer) {

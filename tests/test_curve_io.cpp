@@ -29,9 +29,12 @@ struct TempDir {
   }
   std::string file(const std::string& name) const { return (path / name).string(); }
 };
-void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
 std::size_t fileCount(const fs::path& dir) {
-  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+  return static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
 }
 }  // namespace
 
@@ -43,7 +46,8 @@ TEST(CurveIo, RoundTripIsExact) {
     writePolyline(dir.file(name), pts);
     const std::vector<Vec3> back = readPolyline(dir.file(name));
     ASSERT_EQ(back.size(), pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(back[i], pts[i]) << name << " " << i;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      EXPECT_EQ(back[i], pts[i]) << name << " " << i;
   }
   EXPECT_EQ(fileCount(dir.path), 3u);  // no temporaries left behind
 }
@@ -61,11 +65,11 @@ TEST(CurveIo, MalformedLineNamesFileAndLine) {
     std::size_t line;
     const char* says;
   };
-  for (const Case& c : {Case{"1 2 3\n4 5 6\n1 2 x\n", 3, "expected a number"},
-                        Case{"1 2 3\n4 5\n", 2, "expected three numbers"},
-                        Case{"1 2 3\n4 5 6 7\n", 2, "expected three numbers"},
-                        Case{"1 2 3\nnan 0 0\n", 2, "not finite"},
-                        Case{"1 2 3\n4 5 inf\n", 2, "not finite"}}) {
+  for (const Case& c :
+       {Case{"1 2 3\n4 5 6\n1 2 x\n", 3, "expected a number"},
+        Case{"1 2 3\n4 5\n", 2, "expected three numbers"},
+        Case{"1 2 3\n4 5 6 7\n", 2, "expected three numbers"},
+        Case{"1 2 3\nnan 0 0\n", 2, "not finite"}, Case{"1 2 3\n4 5 inf\n", 2, "not finite"}}) {
     std::istringstream in(c.text);
     try {
       readXyz(in, "bad.xyz");
@@ -73,7 +77,8 @@ TEST(CurveIo, MalformedLineNamesFileAndLine) {
     } catch (const ParseError& e) {
       EXPECT_EQ(e.line(), c.line) << c.text;
       EXPECT_EQ(e.file(), "bad.xyz");
-      EXPECT_NE(std::string(e.what()).find("bad.xyz:" + std::to_string(c.line) + ": "), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find("bad.xyz:" + std::to_string(c.line) + ": "),
+                std::string::npos);
       EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << e.what();
     }
   }
@@ -81,7 +86,10 @@ TEST(CurveIo, MalformedLineNamesFileAndLine) {
   EXPECT_THROW(readXyz(one, "one.xyz"), InvalidCurve);
   std::istringstream empty("");
   EXPECT_THROW(readXyz(empty, "empty.xyz"), InvalidCurve);
-  std::istringstream binary(std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10));
+  std::istringstream binary(
+      std::string("\x7f"
+                  "ELF\x02\x01\x01\0\0\0",
+                  10));
   EXPECT_THROW(readXyz(binary, "bin.xyz"), ParseError);
 }
 
@@ -99,9 +107,9 @@ TEST(CurveIo, ObjPolylinesChainedInOrder) {
 
 TEST(CurveIo, ObjErrors) {
   for (const char* text : {"v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nl 1 2\nl 2 3\nl 2 4\n",  // branch
-                           "v 0 0 0\nv 1 0 0\nl 1 5\n",                                 // index
-                           "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n",                      // mesh
-                           "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nl 1 2\nl 3 4\n",          // gaps
+                           "v 0 0 0\nv 1 0 0\nl 1 5\n",                                  // index
+                           "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n",                       // mesh
+                           "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nl 1 2\nl 3 4\n",         // gaps
                            "v 0 0\n"}) {
     std::istringstream in(text);
     EXPECT_THROW(readObj(in, "e.obj"), ParseError) << text;

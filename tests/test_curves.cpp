@@ -44,17 +44,21 @@ TEST(Curve, MeasuresOfAHelix) {
   const std::vector<Vec3> pts = fixtures::helix(n);
   const double h = 4 * M_PI / (n - 1), c = 1 / (2 * M_PI);
   const double chord = std::sqrt(2 - 2 * std::cos(h) + c * c * h * h);
-  for (double l : edgeLengths(pts)) EXPECT_NEAR(l, chord, 1e-12);
+  for (double l : edgeLengths(pts))
+    EXPECT_NEAR(l, chord, 1e-12);
   EXPECT_NEAR(polylineLength(pts), (n - 1) * chord, 1e-10);
   const std::vector<double> alpha = turningAngles(pts), tau = dihedralAngles(pts);
-  for (double a : alpha) EXPECT_NEAR(a, alpha[0], 1e-12);
-  for (double t : tau) EXPECT_NEAR(t, tau[0], 1e-12);
+  for (double a : alpha)
+    EXPECT_NEAR(a, alpha[0], 1e-12);
+  for (double t : tau)
+    EXPECT_NEAR(t, tau[0], 1e-12);
   EXPECT_GT(tau[0], 0);  // right-handed helix: positive torsion
 }
 
 TEST(Curve, Generators) {
   const std::vector<Vec3> arc = arcCurve(2.0, M_PI, 21);
-  for (const Vec3& p : arc) EXPECT_NEAR(p.norm(), 2.0, 1e-14);
+  for (const Vec3& p : arc)
+    EXPECT_NEAR(p.norm(), 2.0, 1e-14);
   EXPECT_THROW(lineCurve(Vec3::Zero(), Vec3::UnitX(), 1), InvalidArgument);
   const std::vector<Vec3> sp = spiralCurve(2.0, 1.0, 3.0, 2.0, 11);
   EXPECT_NEAR(sp.front().norm(), 2.0, 1e-14);

@@ -104,7 +104,8 @@ TEST(Intrinsic, ThetaIsDefinedOnStraightStretches) {
     if (k.alpha[i] == 0.0 && i > 0) EXPECT_EQ(k.theta[i], k.theta[i - 1]) << i;  // carried
   }
   const Intrinsic s = encode(fixtures::straight(10));
-  for (double th : s.theta) EXPECT_EQ(th, 0.0);
+  for (double th : s.theta)
+    EXPECT_EQ(th, 0.0);
 }
 
 TEST(Intrinsic, ReversalIsHandledDeterministically) {
@@ -114,7 +115,8 @@ TEST(Intrinsic, ReversalIsHandledDeterministically) {
   const Intrinsic a = encode(pts), b = encode(pts);
   EXPECT_NEAR(a.alpha[1], M_PI, 1e-12);
   EXPECT_EQ(a.theta[1], a.theta[0]);
-  for (std::size_t i = 0; i < a.q.size(); ++i) EXPECT_EQ(a.q[i].coeffs(), b.q[i].coeffs());
+  for (std::size_t i = 0; i < a.q.size(); ++i)
+    EXPECT_EQ(a.q[i].coeffs(), b.q[i].coeffs());
   EXPECT_LT(fixtures::maxDistance(reconstruct(a).points, pts), 1e-12);
 }
 

@@ -21,7 +21,8 @@ TEST(Spline, StraightLineIsExact) {
   const CubicSpline s(pts);
   EXPECT_NEAR(s.length(), 9.0, 1e-12);
   const std::vector<Vec3> r = resampleArcLength(pts, 10);
-  for (int k = 0; k < 10; ++k) EXPECT_LT((r[k] - Vec3(1, 2, 2) * (k / 3.0)).norm(), 1e-12);
+  for (int k = 0; k < 10; ++k)
+    EXPECT_LT((r[k] - Vec3(1, 2, 2) * (k / 3.0)).norm(), 1e-12);
 }
 
 TEST(Spline, ArcLengthInverse) {
@@ -56,9 +57,11 @@ TEST(Resample, ApproximatesTheUnderlyingCurve) {
   // resampled chords of a circle at equal arc length are equal.
   const std::vector<Vec3> pts = fixtures::planarArc(24);
   const std::vector<Vec3> r = resampleArcLength(pts, 200);
-  for (const Vec3& p : r) EXPECT_NEAR(p.norm(), 2.0, 1e-3);
+  for (const Vec3& p : r)
+    EXPECT_NEAR(p.norm(), 2.0, 1e-3);
   const std::vector<double> l = edgeLengths(r);
-  for (double x : l) EXPECT_NEAR(x, l[0], 1e-4 * l[0]);
+  for (double x : l)
+    EXPECT_NEAR(x, l[0], 1e-4 * l[0]);
 }
 
 TEST(Resample, RejectsBadInput) {

@@ -12,7 +12,9 @@ Quat randomQuat(std::mt19937& rng) {
   std::normal_distribution<double> g(0, 1);
   return Quat(g(rng), g(rng), g(rng), g(rng)).normalized();
 }
-double angleBetween(const Quat& a, const Quat& b) { return a.angularDistance(b); }
+double angleBetween(const Quat& a, const Quat& b) {
+  return a.angularDistance(b);
+}
 }  // namespace
 
 TEST(Rotation, SlerpEndpointsUnitNormAndConstantSpeed) {

@@ -21,7 +21,8 @@ double kink(const Timeline& tl, double tau, double h) {
   const std::vector<Vec3> a = tl.evaluate(tau - h).points, b = tl.evaluate(tau).points,
                           c = tl.evaluate(tau + h).points;
   double d = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, ((c[i] - b[i]) - (b[i] - a[i])).norm() / h);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    d = std::max(d, ((c[i] - b[i]) - (b[i] - a[i])).norm() / h);
   return d;
 }
 }  // namespace
@@ -36,7 +37,7 @@ TEST(Timeline, PassesThroughEveryKey) {
       const Timeline tl(keys, kTimes, o);
       for (std::size_t k = 0; k < keys.size(); ++k)
         EXPECT_LT(maxDistance(tl.evaluate(kTimes[k]).points, keys[k].points), 1e-9) << k;
-      EXPECT_LT(maxDistance(tl.evaluate(-100).points, keys[0].points), 1e-9);   // clamped
+      EXPECT_LT(maxDistance(tl.evaluate(-100).points, keys[0].points), 1e-9);  // clamped
       EXPECT_LT(maxDistance(tl.evaluate(1000).points, keys[3].points), 1e-9);
     }
 }
@@ -66,7 +67,8 @@ TEST(Timeline, SmoothIsC1AtTheKeys) {
     }
     // The lengths stay positive and within the keys' range (monotone Hermite).
     for (double time = 1; time <= 48; time += 0.25)
-      for (double l : edgeLengths(ts.evaluate(time).points)) EXPECT_GT(l, 0);
+      for (double l : edgeLengths(ts.evaluate(time).points))
+        EXPECT_GT(l, 0);
   }
 }
 
@@ -80,7 +82,8 @@ TEST(Timeline, SmoothWithTwoKeysIsLinear) {
     BlendOptions bo;
     bo.method = m;
     const Blender b(keys[0], keys[1], bo);
-    for (double t : {0.2, 0.5, 0.7}) EXPECT_LT(maxDistance(ts.evaluate(10 * t).points, b.evaluate(t).points), 1e-9);
+    for (double t : {0.2, 0.5, 0.7})
+      EXPECT_LT(maxDistance(ts.evaluate(10 * t).points, b.evaluate(t).points), 1e-9);
   }
 }
 

@@ -61,7 +61,8 @@ void addRunCommand(CLI::App& root) {
                      "the embedded demo");
     std::vector<int> frames;
     if (args->frames.empty()) {
-      for (int f = 1; f <= kDemoFrames; ++f) frames.push_back(f);
+      for (int f = 1; f <= kDemoFrames; ++f)
+        frames.push_back(f);
     } else {
       frames = parseFrameRange(args->frames);
     }

@@ -23,7 +23,8 @@ std::vector<morph::Vec3> readCurveArg(const std::string& path) {
 }
 
 std::vector<int> parseFrameRange(const std::string& text) {
-  const std::string usage = "--frames '" + text + "': expected FIRST-LAST or FIRST-LAST:STEP or FRAME";
+  const std::string usage =
+      "--frames '" + text + "': expected FIRST-LAST or FIRST-LAST:STEP or FRAME";
   std::string range = text, stepText = "1";
   if (const std::size_t colon = text.find(':'); colon != std::string::npos) {
     range = text.substr(0, colon);
@@ -40,7 +41,8 @@ std::vector<int> parseFrameRange(const std::string& text) {
   if (!parseInt(stepText, step) || step < 1) throw BadInput(usage + " (STEP must be >= 1)");
   if (last < first) throw BadInput("--frames '" + text + "': LAST is before FIRST");
   std::vector<int> frames;
-  for (long f = first; f <= last; f += step) frames.push_back(static_cast<int>(f));
+  for (long f = first; f <= last; f += step)
+    frames.push_back(static_cast<int>(f));
   return frames;
 }
 

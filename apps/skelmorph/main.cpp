@@ -5,9 +5,10 @@
 #include "morph/error.h"
 
 int main(int argc, char** argv) {
-  CLI::App root{"skelmorph: blend 3D skeleton curves with the moving-frame method of "
-                "F. Lazarus (INRIA RR-2458, 1995)",
-                "skelmorph"};
+  CLI::App root{
+      "skelmorph: blend 3D skeleton curves with the moving-frame method of "
+      "F. Lazarus (INRIA RR-2458, 1995)",
+      "skelmorph"};
   root.require_subcommand(1);
   root.footer("Run 'skelmorph COMMAND --help' for the options of a command.");
   app::addBlendCommand(root);

@@ -69,7 +69,8 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
       const Slerp q(k0.q[i], k1.q[i]);
       const double plane[9] = {q.Omega, q.q0[3], q.q0[0], q.q0[1], q.q0[2],
                                q.u[3],  q.u[0],  q.u[1],  q.u[2]};
-      for (int k = 0; k < 9; ++k) slerp_[k * m + i] = plane[k];
+      for (int k = 0; k < 9; ++k)
+        slerp_[k * m + i] = plane[k];
     }
   } else {
     alpha0_ = k0.alpha;

@@ -15,8 +15,8 @@ void validatePolyline(const std::vector<Vec3>& points, const char* what, double 
   Vec3 lo = points[0], hi = points[0];
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite())
-      throw InvalidCurve(name + ": point " + std::to_string(i) + " has a NaN or infinite coordinate",
-                         i);
+      throw InvalidCurve(
+          name + ": point " + std::to_string(i) + " has a NaN or infinite coordinate", i);
     lo = lo.cwiseMin(points[i]);
     hi = hi.cwiseMax(points[i]);
   }
@@ -34,13 +34,15 @@ void validatePolyline(const std::vector<Vec3>& points, const char* what, double 
 
 double polylineLength(const std::vector<Vec3>& points) {
   double total = 0;
-  for (std::size_t i = 0; i + 1 < points.size(); ++i) total += (points[i + 1] - points[i]).norm();
+  for (std::size_t i = 0; i + 1 < points.size(); ++i)
+    total += (points[i + 1] - points[i]).norm();
   return total;
 }
 
 std::vector<double> edgeLengths(const std::vector<Vec3>& points) {
   std::vector<double> out;
-  for (std::size_t i = 0; i + 1 < points.size(); ++i) out.push_back((points[i + 1] - points[i]).norm());
+  for (std::size_t i = 0; i + 1 < points.size(); ++i)
+    out.push_back((points[i + 1] - points[i]).norm());
   return out;
 }
 

@@ -24,7 +24,8 @@ std::string lowerExtension(const std::string& path) {
   const std::size_t dot = path.find_last_of('.');
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
   std::string ext = path.substr(dot);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -32,9 +33,11 @@ std::vector<std::string_view> tokens(std::string_view line) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t'))
+      ++i;
     const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t')
+      ++i;
     if (i > start) out.push_back(line.substr(start, i - start));
   }
   return out;
@@ -65,18 +68,19 @@ std::string_view content(const std::string& raw) {
 
 std::string quoted(std::string_view s) {
   std::string out = "'";
-  for (char c : s.substr(0, 60)) out += (static_cast<unsigned char>(c) < 32 || c == 127) ? '?' : c;
+  for (char c : s.substr(0, 60))
+    out += (static_cast<unsigned char>(c) < 32 || c == 127) ? '?' : c;
   if (s.size() > 60) out += "...";
   return out + "'";
 }
 
-Vec3 parsePoint(const std::vector<std::string_view>& tok, std::size_t first, const std::string& name,
-                std::size_t lineNo, std::string_view line) {
+Vec3 parsePoint(const std::vector<std::string_view>& tok, std::size_t first,
+                const std::string& name, std::size_t lineNo, std::string_view line) {
   Vec3 p;
   for (int k = 0; k < 3; ++k) {
     if (!parseDouble(tok[first + k], p[k]))
-      throw ParseError(name, lineNo, "expected a number, got " + quoted(tok[first + k]) + " in " +
-                                         quoted(line));
+      throw ParseError(name, lineNo,
+                       "expected a number, got " + quoted(tok[first + k]) + " in " + quoted(line));
     if (!std::isfinite(p[k]))
       throw ParseError(name, lineNo, "coordinate " + quoted(tok[first + k]) + " is not finite");
   }
@@ -137,9 +141,10 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
         const long n = static_cast<long>(vertices.size());
         const long resolved = index > 0 ? index - 1 : n + index;
         if (resolved < 0 || resolved >= n)
-          throw ParseError(name, lineNo, "vertex index " + std::to_string(index) +
-                                             " refers to no vertex defined so far (" +
-                                             std::to_string(n) + " defined)");
+          throw ParseError(name, lineNo,
+                           "vertex index " + std::to_string(index) +
+                               " refers to no vertex defined so far (" + std::to_string(n) +
+                               " defined)");
         element.push_back(resolved);
       }
       lines.push_back(std::move(element));
@@ -165,9 +170,10 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
         adjacent[v].push_back(v == a ? b : a);
         adjacentLine[v] = lineNos[e];
         if (adjacent[v].size() > 2)
-          throw ParseError(name, lineNos[e], "vertex " + std::to_string(v + 1) +
-                                                 " joins more than two polyline edges; expected one "
-                                                 "open polyline");
+          throw ParseError(name, lineNos[e],
+                           "vertex " + std::to_string(v + 1) +
+                               " joins more than two polyline edges; expected one "
+                               "open polyline");
       }
     }
   long start = lines[0][0];
@@ -182,11 +188,12 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
   std::vector<bool> used(nv, false);
   long prev = -1, cur = start;
   std::size_t edges = 0;
-  for (const auto& element : lines) edges += element.size() - 1;
+  for (const auto& element : lines)
+    edges += element.size() - 1;
   while (cur >= 0) {
     if (used[cur])
-      throw ParseError(name, adjacentLine[cur], "the polyline revisits vertex " +
-                                                    std::to_string(cur + 1));
+      throw ParseError(name, adjacentLine[cur],
+                       "the polyline revisits vertex " + std::to_string(cur + 1));
     used[cur] = true;
     points.push_back(vertices[cur]);
     long next = -1;
@@ -211,7 +218,8 @@ std::vector<Vec3> readPolyline(const std::string& path) {
 
 void writeFileAtomic(const std::string& path, const std::string& contents) {
   static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const std::string tmp =
+      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) throw IoError(path + ": cannot write: " + std::strerror(errno));
   auto fail = [&](const char* step) {
@@ -259,7 +267,8 @@ void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
   }
   if (ext == ".obj") {
     out += "l";
-    for (std::size_t i = 0; i < points.size(); ++i) out += " " + std::to_string(i + 1);
+    for (std::size_t i = 0; i < points.size(); ++i)
+      out += " " + std::to_string(i + 1);
     out += "\n";
   }
   writeFileAtomic(path, out);

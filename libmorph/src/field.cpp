@@ -30,7 +30,8 @@ std::vector<double> monotoneTangents(const std::vector<double>& x, const std::ve
   std::vector<double> m(n, 0.0);
   if (n < 2) return m;
   std::vector<double> d(n - 1);
-  for (std::size_t k = 0; k + 1 < n; ++k) d[k] = (y[k + 1] - y[k]) / (x[k + 1] - x[k]);
+  for (std::size_t k = 0; k + 1 < n; ++k)
+    d[k] = (y[k + 1] - y[k]) / (x[k + 1] - x[k]);
   m[0] = d[0];
   m[n - 1] = d[n - 2];
   for (std::size_t k = 1; k + 1 < n; ++k) {

@@ -34,7 +34,8 @@ Vec3 fallbackBinormal(const Vec3& T) {
 
 std::vector<Vec3> unitTangents(const std::vector<Vec3>& points) {
   std::vector<Vec3> T(points.size() - 1);
-  for (std::size_t i = 0; i + 1 < points.size(); ++i) T[i] = (points[i + 1] - points[i]).normalized();
+  for (std::size_t i = 0; i + 1 < points.size(); ++i)
+    T[i] = (points[i + 1] - points[i]).normalized();
   return T;
 }
 
@@ -100,7 +101,8 @@ Propagation propagate(const std::vector<Vec3>& points, FrameType type) {
       if (defined[i]) {
         if (!anyDefined) {
           // Leading straight edges take the first defined binormal angle.
-          for (std::size_t k = 0; k < i; ++k) out.theta[k] = theta;
+          for (std::size_t k = 0; k < i; ++k)
+            out.theta[k] = theta;
           anyDefined = true;
         }
         thetaLast = theta;

@@ -11,7 +11,8 @@ namespace morph {
 
 double Intrinsic::totalLength() const {
   double total = 0;
-  for (double l : length) total += l;
+  for (double l : length)
+    total += l;
   return total;
 }
 
@@ -74,7 +75,7 @@ Curve reconstruct(const Intrinsic& key, bool withTwist) {
   for (std::size_t i = 0; i < n; ++i) {
     out.frames[i] = withTwist ? (R * rotX(key.twist[i])) : R;
     out.points[i + 1] = out.points[i] + key.length[i] * firstColumn(R);  // eq. 1
-    if (i + 1 < n) R = (R * key.q[i]).normalized();                       // eq. 8
+    if (i + 1 < n) R = (R * key.q[i]).normalized();                      // eq. 8
   }
   return out;
 }
@@ -84,7 +85,8 @@ double deformationMeasure(const Intrinsic& k0, const Intrinsic& k1) {
     throw InvalidArgument("deformation measure: keys have " + std::to_string(k0.length.size()) +
                           " and " + std::to_string(k1.length.size()) + " edges");
   double total = 0;
-  for (std::size_t i = 0; i < k0.q.size(); ++i) total += sphereDistance(k0.q[i], k1.q[i]);
+  for (std::size_t i = 0; i < k0.q.size(); ++i)
+    total += sphereDistance(k0.q[i], k1.q[i]);
   return total;
 }
 
@@ -125,7 +127,8 @@ double minimalRoll(const Intrinsic& k0, const Intrinsic& k1) {
   constexpr int kGrid = 720;
   const double step = 2.0 * M_PI / kGrid;
   std::vector<double> grid(kGrid);
-  for (int k = 0; k < kGrid; ++k) grid[k] = measure(-M_PI + step * k);
+  for (int k = 0; k < kGrid; ++k)
+    grid[k] = measure(-M_PI + step * k);
   std::vector<std::pair<double, double>> minima;  // (measure, rho)
   for (int k = 0; k < kGrid; ++k) {
     const double prev = grid[(k + kGrid - 1) % kGrid], next = grid[(k + 1) % kGrid];
@@ -146,7 +149,8 @@ double minimalRoll(const Intrinsic& k0, const Intrinsic& k1) {
   // Ties (symmetric keys) go to the smallest roll, then to the positive one, so that the
   // choice does not depend on rounding.
   double bestValue = minima.front().first;
-  for (const auto& mv : minima) bestValue = std::min(bestValue, mv.first);
+  for (const auto& mv : minima)
+    bestValue = std::min(bestValue, mv.first);
   double best = 0;
   bool found = false;
   for (const auto& [value, raw] : minima) {

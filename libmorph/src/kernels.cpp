@@ -7,9 +7,9 @@ namespace morph::detail {
 // No contraction to FMA here (the project builds with -ffp-contract=off through
 // -std=c++17), so the AVX2 clone rounds exactly like the default one.
 __attribute__((target_clones("avx2", "default"))) void slerpJoints(std::size_t m, double t,
-                                                                    const double* speed,
-                                                                    const double* planes,
-                                                                    double* out) {
+                                                                   const double* speed,
+                                                                   const double* planes,
+                                                                   double* out) {
   const double* Omega = planes;
   const double *aw = planes + m, *ax = planes + 2 * m, *ay = planes + 3 * m, *az = planes + 4 * m;
   const double *bw = planes + 5 * m, *bx = planes + 6 * m, *by = planes + 7 * m,
@@ -23,9 +23,11 @@ __attribute__((target_clones("avx2", "default"))) void slerpJoints(std::size_t m
     out[4 * i + 3] = c * aw[i] + s * bw[i];
   };
   if (speed) {
-    for (std::size_t i = 0; i < m; ++i) joint(i, speedLaw(speed[i], t));
+    for (std::size_t i = 0; i < m; ++i)
+      joint(i, speedLaw(speed[i], t));
   } else {
-    for (std::size_t i = 0; i < m; ++i) joint(i, t);
+    for (std::size_t i = 0; i < m; ++i)
+      joint(i, t);
   }
 }
 
@@ -63,10 +65,14 @@ __attribute__((target_clones("avx2", "default"))) void swingJoints(
     std::size_t m, double t, const double* speed, const double* alpha0, const double* alpha1,
     const double* theta0, const double* theta1, const double* phi0, const double* phi1,
     double* out) {
-  if (speed && phi0) swingLoop<true, true>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
-  else if (speed) swingLoop<true, false>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
-  else if (phi0) swingLoop<false, true>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
-  else swingLoop<false, false>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
+  if (speed && phi0)
+    swingLoop<true, true>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
+  else if (speed)
+    swingLoop<true, false>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
+  else if (phi0)
+    swingLoop<false, true>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
+  else
+    swingLoop<false, false>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
 }
 
 }  // namespace morph::detail

@@ -12,8 +12,12 @@ struct Q4 {
   double w, x, y, z;
 };
 
-inline Q4 toQ4(const Quat& q) { return {q.w(), q.x(), q.y(), q.z()}; }
-inline Quat toQuat(const Q4& q) { return Quat(q.w, q.x, q.y, q.z); }
+inline Q4 toQ4(const Quat& q) {
+  return {q.w(), q.x(), q.y(), q.z()};
+}
+inline Quat toQuat(const Q4& q) {
+  return Quat(q.w, q.x, q.y, q.z);
+}
 
 /// Hamilton product a * b.
 inline Q4 mul(const Q4& a, const Q4& b) {
@@ -46,8 +50,10 @@ inline void sinCosQuarterPi(double h, double& s, double& c) {
                    c10 = -1.0 / 3628800, c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0,
                    c16 = 1.0 / 20922789888000.0;
   const double z = h * h, z2 = z * z, z4 = z2 * z2;
-  const double ps = ((s3 + s5 * z) + z2 * (s7 + s9 * z)) + z4 * ((s11 + s13 * z) + z2 * (s15 + s17 * z));
-  const double pc = ((c2 + c4 * z) + z2 * (c6 + c8 * z)) + z4 * ((c10 + c12 * z) + z2 * (c14 + c16 * z));
+  const double ps =
+      ((s3 + s5 * z) + z2 * (s7 + s9 * z)) + z4 * ((s11 + s13 * z) + z2 * (s15 + s17 * z));
+  const double pc =
+      ((c2 + c4 * z) + z2 * (c6 + c8 * z)) + z4 * ((c10 + c12 * z) + z2 * (c14 + c16 * z));
   s = h + (h * z) * ps;
   c = 1.0 + z * pc;
 }

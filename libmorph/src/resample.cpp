@@ -22,14 +22,16 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
   const std::size_t n = points.size();  // n knots, n - 1 segments
   knots_.resize(n);
   knots_[0] = 0;
-  for (std::size_t k = 1; k < n; ++k) knots_[k] = knots_[k - 1] + (points[k] - points[k - 1]).norm();
+  for (std::size_t k = 1; k < n; ++k)
+    knots_[k] = knots_[k - 1] + (points[k] - points[k - 1]).norm();
   // Second derivatives M_k from h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} =
   // 6 (d_k - d_{k-1}), with not-a-knot ends (third derivative continuous at the second and
   // the second-to-last knot): M_0 = ((h_0 + h_1) M_1 - h_0 M_2) / h_1 and its mirror.
   // Solved for M_1..M_{n-2} by the Thomas algorithm. Three points give one parabola.
   std::vector<Vec3> M(n, Vec3::Zero());
   std::vector<double> h(n - 1);
-  for (std::size_t k = 0; k + 1 < n; ++k) h[k] = knots_[k + 1] - knots_[k];
+  for (std::size_t k = 0; k + 1 < n; ++k)
+    h[k] = knots_[k + 1] - knots_[k];
   auto rhs = [&](std::size_t k) {
     return Vec3(6 * ((points[k + 1] - points[k]) / h[k] - (points[k] - points[k - 1]) / h[k - 1]));
   };
@@ -56,7 +58,8 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
       r[k] -= w * r[k - 1];
     }
     M[m] = r[m - 1] / diag[m - 1];
-    for (std::size_t k = m - 1; k >= 1; --k) M[k] = (r[k - 1] - upper[k - 1] * M[k + 1]) / diag[k - 1];
+    for (std::size_t k = m - 1; k >= 1; --k)
+      M[k] = (r[k - 1] - upper[k - 1] * M[k + 1]) / diag[k - 1];
     M[0] = ((h[0] + h[1]) * M[1] - h[0] * M[2]) / h[1];
     M[n - 1] = ((ha + hb) * M[n - 2] - hb * M[n - 3]) / ha;
   }
@@ -85,7 +88,8 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
 
 int CubicSpline::segmentOf(double u) const {
   const int last = static_cast<int>(knots_.size()) - 2;
-  const int k = static_cast<int>(std::upper_bound(knots_.begin(), knots_.end(), u) - knots_.begin()) - 1;
+  const int k =
+      static_cast<int>(std::upper_bound(knots_.begin(), knots_.end(), u) - knots_.begin()) - 1;
   return std::clamp(k, 0, last);
 }
 
@@ -125,9 +129,8 @@ double CubicSpline::arcLengthAt(double u) const {
 double CubicSpline::parameterAtArcLength(double s) const {
   if (s <= 0) return knots_.front();
   if (s >= length()) return knots_.back();
-  const std::size_t idx =
-      std::min<std::size_t>(std::upper_bound(table_.begin(), table_.end(), s) - table_.begin() - 1,
-                            table_.size() - 2);
+  const std::size_t idx = std::min<std::size_t>(
+      std::upper_bound(table_.begin(), table_.end(), s) - table_.begin() - 1, table_.size() - 2);
   const int k = static_cast<int>(idx / kSub), j = static_cast<int>(idx % kSub);
   const double h = (knots_[k + 1] - knots_[k]) / kSub;
   double lo = knots_[k] + j * h, hi = lo + h;
@@ -136,7 +139,10 @@ double CubicSpline::parameterAtArcLength(double s) const {
   double u = lo + h * (s - base) / (table_[idx + 1] - base);
   for (int it = 0; it < 50; ++it) {
     const double f = base + segmentArcLength(k, uStart, u) - s;
-    if (f > 0) hi = u; else lo = u;
+    if (f > 0)
+      hi = u;
+    else
+      lo = u;
     const double speed = derivative(u).norm();
     double next = speed > 0 ? u - f / speed : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
@@ -152,7 +158,8 @@ std::vector<Vec3> resampleArcLength(const std::vector<Vec3>& points, int count) 
   const CubicSpline spline(points);
   std::vector<Vec3> out(count);
   const double L = spline.length();
-  for (int k = 0; k < count; ++k) out[k] = spline.eval(spline.parameterAtArcLength(L * k / (count - 1)));
+  for (int k = 0; k < count; ++k)
+    out[k] = spline.eval(spline.parameterAtArcLength(L * k / (count - 1)));
   out.front() = points.front();
   out.back() = points.back();
   return out;

@@ -4,7 +4,9 @@
 
 namespace morph {
 
-Quat rotX(double angle) { return Quat(std::cos(0.5 * angle), std::sin(0.5 * angle), 0.0, 0.0); }
+Quat rotX(double angle) {
+  return Quat(std::cos(0.5 * angle), std::sin(0.5 * angle), 0.0, 0.0);
+}
 
 // eq. 10 of [Lazarus 1995]: the progression about b = (0, -sin theta, cos theta).
 Quat swingQuat(double alpha, double theta) {
@@ -60,7 +62,9 @@ Quat Slerp::operator()(double t) const {
   return out;
 }
 
-Quat slerp(const Quat& q0, const Quat& q1, double t) { return Slerp(q0, q1)(t); }
+Quat slerp(const Quat& q0, const Quat& q1, double t) {
+  return Slerp(q0, q1)(t);
+}
 
 double sphereDistance(const Quat& q0, const Quat& q1) {
   const double c = std::abs(q0.coeffs().dot(q1.coeffs()));

@@ -8,7 +8,8 @@
 namespace morph {
 namespace {
 void checkCount(int count) {
-  if (count < 2) throw InvalidArgument("a curve needs at least 2 samples, got " + std::to_string(count));
+  if (count < 2)
+    throw InvalidArgument("a curve needs at least 2 samples, got " + std::to_string(count));
 }
 }  // namespace
 

@@ -23,7 +23,8 @@ std::vector<double> catmullRomTangents(const std::vector<double>& x, const std::
   std::vector<double> m(n);
   m[0] = (y[1] - y[0]) / (x[1] - x[0]);
   m[n - 1] = (y[n - 1] - y[n - 2]) / (x[n - 1] - x[n - 2]);
-  for (std::size_t k = 1; k + 1 < n; ++k) m[k] = (y[k + 1] - y[k - 1]) / (x[k + 1] - x[k - 1]);
+  for (std::size_t k = 1; k + 1 < n; ++k)
+    m[k] = (y[k + 1] - y[k - 1]) / (x[k + 1] - x[k - 1]);
   return m;
 }
 
@@ -37,9 +38,12 @@ struct ScalarTrack {
     slope.assign(K, std::vector<double>(n));
     std::vector<double> y(K);
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t k = 0; k < K; ++k) y[k] = perKey[k][i];
-      const std::vector<double> m = monotone ? monotoneTangents(times, y) : catmullRomTangents(times, y);
-      for (std::size_t k = 0; k < K; ++k) slope[k][i] = m[k];
+      for (std::size_t k = 0; k < K; ++k)
+        y[k] = perKey[k][i];
+      const std::vector<double> m =
+          monotone ? monotoneTangents(times, y) : catmullRomTangents(times, y);
+      for (std::size_t k = 0; k < K; ++k)
+        slope[k][i] = m[k];
     }
   }
   double at(const std::vector<double>& times, std::size_t k, std::size_t i, double time) const {
@@ -106,7 +110,8 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     throw InvalidArgument("a timeline needs one time per key: " + std::to_string(keys.size()) +
                           " keys, " + std::to_string(times.size()) + " times");
   for (std::size_t k = 0; k < times.size(); ++k) {
-    if (!std::isfinite(times[k])) throw InvalidArgument("time of key " + std::to_string(k) + " is not finite");
+    if (!std::isfinite(times[k]))
+      throw InvalidArgument("time of key " + std::to_string(k) + " is not finite");
     if (k > 0 && !(times[k] > times[k - 1]))
       throw InvalidArgument("key times must increase strictly: key " + std::to_string(k) + " at " +
                             std::to_string(times[k]) + " follows " + std::to_string(times[k - 1]));
@@ -124,8 +129,8 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     const std::string name = "key " + std::to_string(k);
     validatePolyline(keys[k].points, name.c_str());
     keys[k].twist.validate((name + " twist field").c_str());
-    const std::vector<Vec3> pts = options.samples >= 2 ? resampleArcLength(keys[k].points, options.samples)
-                                                       : keys[k].points;
+    const std::vector<Vec3> pts =
+        options.samples >= 2 ? resampleArcLength(keys[k].points, options.samples) : keys[k].points;
     if (k > 0 && pts.size() != enc[0].length.size() + 1)
       throw InvalidArgument(name + " has " + std::to_string(pts.size()) + " points but key 0 has " +
                             std::to_string(enc[0].length.size() + 1) +
@@ -139,7 +144,8 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
 
   if (!smooth) {
     segments_.reserve(keys.size() - 1);
-    for (std::size_t k = 0; k + 1 < keys.size(); ++k) segments_.emplace_back(enc[k], enc[k + 1], pair);
+    for (std::size_t k = 0; k + 1 < keys.size(); ++k)
+      segments_.emplace_back(enc[k], enc[k + 1], pair);
     return;
   }
 
@@ -161,8 +167,10 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     pz[k] = {key.P0.z()};
     qs[k] = key.q;
     r0[k] = {key.R0};
-    for (double v : key.phi) s.hasPhi = s.hasPhi || v != 0.0;
-    for (double v : key.twist) s.hasTwist = s.hasTwist || v != 0.0;
+    for (double v : key.phi)
+      s.hasPhi = s.hasPhi || v != 0.0;
+    for (double v : key.twist)
+      s.hasTwist = s.hasTwist || v != 0.0;
   }
   s.length.build(times_, len, true);
   s.twist.build(times_, tw, true);

@@ -30,11 +30,11 @@ enum class Roll {
 };
 
 struct BlendOptions {
-  Method method = Method::Q;            ///< Q (default) or A
-  FrameType frame = FrameType::Rpaf;    ///< adapted frame of both keys (default RPAF)
+  Method method = Method::Q;                  ///< Q (default) or A
+  FrameType frame = FrameType::Rpaf;          ///< adapted frame of both keys (default RPAF)
   TwistMode twistMode = TwistMode::Separate;  ///< how twist fields blend (default separate)
-  Roll roll = Roll::Frenet;             ///< initial frame choice of the second key
-  ScalarField speed;                    ///< speed a(u) > 0 along the curve; empty = uniform
+  Roll roll = Roll::Frenet;                   ///< initial frame choice of the second key
+  ScalarField speed;                          ///< speed a(u) > 0 along the curve; empty = uniform
 };
 
 /// A key curve: its points and an optional twist field (radians about the tangent).
@@ -74,9 +74,9 @@ class Blender {
                                // 9 planes of joints - 1 values each (structure of arrays)
   std::vector<double> alpha0_, alpha1_, theta0_, theta1_, phi0_, phi1_;  // method A
   bool hasPhi_ = false;
-  std::vector<double> twist0_, twist1_;        // output twist (separate mode)
+  std::vector<double> twist0_, twist1_;  // output twist (separate mode)
   bool hasTwist_ = false;
-  std::vector<double> speedEdge_, speedJoint_; // a at edge midpoints / at inner vertices
+  std::vector<double> speedEdge_, speedJoint_;  // a at edge midpoints / at inner vertices
   double speedStart_ = 1;
 };
 

@@ -34,6 +34,8 @@ double hermite(double x0, double x1, double y0, double y1, double m0, double m1,
 /// The speed law of the paper's section 5.2: f(t) = a t / (a t + 1 - t) for a speed a > 0.
 /// f(0) = 0 and f(1) = 1 exactly, f'(t) = a / (a t + 1 - t)^2 > 0, f'(0) = a, f'(1) = 1/a;
 /// a = 1 is the uniform blend, a > 1 changes early, a < 1 late. C-infinity on [0, 1].
-inline double speedLaw(double a, double t) { return a * t / (a * t + (1.0 - t)); }
+inline double speedLaw(double a, double t) {
+  return a * t / (a * t + (1.0 - t));
+}
 
 }  // namespace morph

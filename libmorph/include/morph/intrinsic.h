@@ -19,14 +19,14 @@ namespace morph {
 /// 0 or pi, carried from the last defined value (the first defined one at the start, 0
 /// for a curve with no bend).
 struct Intrinsic {
-  Vec3 P0 = Vec3::Zero();         ///< first point (world units)
-  Quat R0 = Quat::Identity();     ///< frame of edge 0
-  std::vector<double> length;     ///< |e_i|, n values (world units)
-  std::vector<Quat> q;            ///< progressions r_i, n - 1 values, w >= 0 not enforced
-  std::vector<double> alpha;      ///< turning angles, radians in [0, pi], n - 1 values
-  std::vector<double> theta;      ///< binormal angles of eq. 10, radians, unwrapped
-  std::vector<double> phi;        ///< twist of the progression about T, radians
-  std::vector<double> twist;      ///< twist field value on each edge (radians), n values
+  Vec3 P0 = Vec3::Zero();      ///< first point (world units)
+  Quat R0 = Quat::Identity();  ///< frame of edge 0
+  std::vector<double> length;  ///< |e_i|, n values (world units)
+  std::vector<Quat> q;         ///< progressions r_i, n - 1 values, w >= 0 not enforced
+  std::vector<double> alpha;   ///< turning angles, radians in [0, pi], n - 1 values
+  std::vector<double> theta;   ///< binormal angles of eq. 10, radians, unwrapped
+  std::vector<double> phi;     ///< twist of the progression about T, radians
+  std::vector<double> twist;   ///< twist field value on each edge (radians), n values
   FrameType frame = FrameType::Rpaf;
 
   int edgeCount() const { return static_cast<int>(length.size()); }

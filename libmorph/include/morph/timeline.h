@@ -13,9 +13,9 @@ struct TimelineOptions {
     Linear,  ///< the paper's blend between the two neighbouring keys
     Smooth,  ///< every interpolated quantity C1 in time across keys (see below)
   };
-  BlendOptions blend;             ///< method, frames, twist mode, roll, speed (linear only)
-  Interp interp = Interp::Linear; ///< default linear
-  int samples = 0;                ///< resample every key to this many points (0: keep, >= 2)
+  BlendOptions blend;              ///< method, frames, twist mode, roll, speed (linear only)
+  Interp interp = Interp::Linear;  ///< default linear
+  int samples = 0;                 ///< resample every key to this many points (0: keep, >= 2)
 };
 
 /// Keys at strictly increasing times (any unit, typically frames). `Smooth` uses monotone
@@ -44,8 +44,8 @@ class Timeline {
   struct Smooth;
   std::vector<double> times_;
   TimelineOptions options_;
-  std::vector<Blender> segments_;      // linear
-  std::unique_ptr<Smooth> smooth_;     // smooth
+  std::vector<Blender> segments_;   // linear
+  std::unique_ptr<Smooth> smooth_;  // smooth
 };
 
 }  // namespace morph
