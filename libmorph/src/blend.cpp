@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "kernels.h"
 #include "morph/error.h"
@@ -127,25 +128,35 @@ void Blender::evaluate(double t, Curve& out) const {
 
   // Pass 2, the propagation chain.
   const double t0 = speed ? speedLaw(speedStart_, t) : t;
-  Vec3 P = (1 - t0) * P0a_ + t0 * P0b_;
+  const Vec3 P = (1 - t0) * P0a_ + t0 * P0b_;
   out.points[0] = P;
-  Q4 R = detail::toQ4(R0_(t0));
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i > 0) {
-      R = detail::mul(R, detail::toQ4(frames[i]));
-      if ((i & 15) == 0) R = detail::renormalize(R);
+  const Q4 R0 = detail::toQ4(R0_(t0));
+  // Method A without a twist part multiplies by pure swings (x = 0): a shorter product.
+  auto chain = [&](auto swingOnly, Q4 R, Vec3 P) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0) {
+        if constexpr (decltype(swingOnly)::value)
+          R = detail::mulSwing(R, detail::toQ4(frames[i]));
+        else
+          R = detail::mul(R, detail::toQ4(frames[i]));
+        if ((i & 15) == 0) R = detail::renormalize(R);
+      }
+      const double te = speed ? speedLaw(speedEdge_[i], t) : t;
+      if (hasTwist_) {
+        double s, c;
+        detail::sinCos(0.5 * ((1 - te) * twist0_[i] + te * twist1_[i]), s, c);
+        frames[i] = detail::toQuat(detail::mul(R, Q4{c, s, 0, 0}));
+      } else {
+        frames[i] = detail::toQuat(R);
+      }
+      P += ((1 - te) * length0_[i] + te * length1_[i]) * detail::tangent(R);
+      out.points[i + 1] = P;
     }
-    const double te = speed ? speedLaw(speedEdge_[i], t) : t;
-    if (hasTwist_) {
-      double s, c;
-      detail::sinCos(0.5 * ((1 - te) * twist0_[i] + te * twist1_[i]), s, c);
-      frames[i] = detail::toQuat(detail::mul(R, Q4{c, s, 0, 0}));
-    } else {
-      frames[i] = detail::toQuat(R);
-    }
-    P += ((1 - te) * length0_[i] + te * length1_[i]) * detail::tangent(R);
-    out.points[i + 1] = P;
-  }
+  };
+  if (options_.method == Method::A && !hasPhi_)
+    chain(std::true_type{}, R0, P);
+  else
+    chain(std::false_type{}, R0, P);
 }
 
 Curve Blender::evaluate(double t) const {

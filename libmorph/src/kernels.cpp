@@ -6,7 +6,7 @@ namespace morph::detail {
 
 // No contraction to FMA here (the project builds with -ffp-contract=off through
 // -std=c++17), so the AVX2 clone rounds exactly like the default one.
-__attribute__((target_clones("avx2", "default"))) void slerpJoints(std::size_t m, double t,
+__attribute__((target_clones("avx512f", "avx2", "default"))) void slerpJoints(std::size_t m, double t,
                                                                    const double* speed,
                                                                    const double* planes,
                                                                    double* out) {
@@ -61,7 +61,7 @@ inline void swingLoop(std::size_t m, double t, const double* speed, const double
 
 }  // namespace
 
-__attribute__((target_clones("avx2", "default"))) void swingJoints(
+__attribute__((target_clones("avx512f", "avx2", "default"))) void swingJoints(
     std::size_t m, double t, const double* speed, const double* alpha0, const double* alpha1,
     const double* theta0, const double* theta1, const double* phi0, const double* phi1,
     double* out) {

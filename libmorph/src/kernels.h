@@ -39,23 +39,21 @@ inline Vec3 tangent(const Q4& q) {
               2.0 * (q.x * q.z - q.w * q.y));
 }
 
-/// sin and cos of |h| <= pi/4 (+1e-9) by their Taylor series to degree 17 and 16
-/// (truncation below 3e-18), evaluated with Estrin's scheme for a short dependency chain.
-/// Exact at h = 0.
+/// sin and cos of |h| <= pi/4 (+1e-9): minimax polynomials of degree 13 and 14 on
+/// [-pi/4, pi/4] (the classic coefficients of Sun's fdlibm kernels, error below 1 ulp of the
+/// polynomial part), evaluated with Estrin's scheme for a short dependency chain. Exact at 0.
 inline void sinCosQuarterPi(double h, double& s, double& c) {
-  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
-                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0,
-                   s17 = 1.0 / 355687428096000.0;
-  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
-                   c10 = -1.0 / 3628800, c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0,
-                   c16 = 1.0 / 20922789888000.0;
+  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
   const double z = h * h, z2 = z * z, z4 = z2 * z2;
-  const double ps =
-      ((s3 + s5 * z) + z2 * (s7 + s9 * z)) + z4 * ((s11 + s13 * z) + z2 * (s15 + s17 * z));
-  const double pc =
-      ((c2 + c4 * z) + z2 * (c6 + c8 * z)) + z4 * ((c10 + c12 * z) + z2 * (c14 + c16 * z));
+  const double ps = (S1 + S2 * z) + z2 * (S3 + S4 * z) + z4 * (S5 + S6 * z);
+  const double pc = (C1 + C2 * z) + z2 * (C3 + C4 * z) + z4 * (C5 + C6 * z);
   s = h + (h * z) * ps;
-  c = 1.0 + z * pc;
+  c = (1.0 - 0.5 * z) + z2 * pc;
 }
 
 /// sin and cos of |x| <= pi/2: the half angle, then sin 2h = 2 s c, cos 2h = (c - s)(c + s).
@@ -86,6 +84,12 @@ inline void sinCos(double x, double& s, double& c) {
 /// (a_i per joint) is given, else t. `planes` holds Omega, q0 (w, x, y, z), u (w, x, y, z) as
 /// 9 consecutive arrays of m values. Built for AVX2 and plain x86-64 with the same rounding.
 void slerpJoints(std::size_t m, double t, const double* speed, const double* planes, double* out);
+
+/// Hamilton product a * b for b = (w, 0, y, z), a swing of eq. 10 (no twist part).
+inline Q4 mulSwing(const Q4& a, const Q4& b) {
+  return {a.w * b.w - (a.y * b.y + a.z * b.z), a.x * b.w + (a.y * b.z - a.z * b.y),
+          (a.w * b.y + a.y * b.w) - a.x * b.z, (a.w * b.z + a.z * b.w) + a.x * b.y};
+}
 
 /// Method A's progressions for m joints, eq. 10 with alpha and theta (and phi, when phi0 is
 /// given) lerped at t_i: out[4 i ..] = (x, y, z, w) of S(alpha, theta) rotX(phi).
