@@ -102,9 +102,10 @@ TEST(Blend, ShapeIndependentOfKeyPlacement) {
           const std::vector<double> dp = dihedralAngles(p), dq = dihedralAngles(q),
                                     ap = turningAngles(p);
           for (std::size_t i = 0; i < dp.size(); ++i)
-            if (ap[i] > 1e-3 && ap[i + 1] > 1e-3)
+            if (ap[i] > 1e-3 && ap[i + 1] > 1e-3) {
               EXPECT_NEAR(std::remainder(dp[i] - dq[i], 2 * M_PI), 0.0, 1e-7)
                   << v.name << " " << name;
+            }
         }
       }
     }

@@ -75,7 +75,9 @@ TEST(Intrinsic, EncodeThenReconstructGivesTheKeyBack) {
       EXPECT_LT(fixtures::maxDistance(back.points, c.points), 1e-12 * L) << c.name;
       for (std::size_t i = 0; i < k.alpha.size(); ++i) {
         EXPECT_NEAR(k.alpha[i], turningAngles(c.points)[i], 1e-9) << c.name;
-        if (i > 0) EXPECT_LE(std::abs(k.theta[i] - k.theta[i - 1]), M_PI + 1e-12);
+        if (i > 0) {
+          EXPECT_LE(std::abs(k.theta[i] - k.theta[i - 1]), M_PI + 1e-12);
+        }
         const Quat again = swingQuat(k.alpha[i], k.theta[i]) * rotX(k.phi[i]);
         EXPECT_LT(again.angularDistance(k.q[i]), 1e-7) << c.name;
       }
@@ -101,7 +103,9 @@ TEST(Intrinsic, ThetaIsDefinedOnStraightStretches) {
   const Intrinsic k = encode(pts);
   for (std::size_t i = 0; i < k.alpha.size(); ++i) {
     EXPECT_TRUE(std::isfinite(k.theta[i]));
-    if (k.alpha[i] == 0.0 && i > 0) EXPECT_EQ(k.theta[i], k.theta[i - 1]) << i;  // carried
+    if (k.alpha[i] == 0.0 && i > 0) {
+      EXPECT_EQ(k.theta[i], k.theta[i - 1]) << i;  // carried
+    }
   }
   const Intrinsic s = encode(fixtures::straight(10));
   for (double th : s.theta)

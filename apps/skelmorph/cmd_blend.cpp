@@ -14,9 +14,15 @@ void addBlendCommand(CLI::App& root) {
     double t = 0;
     int samples = 0;
     double twist = 0;
-    std::string method = "q", twistMode = "separate", frame = "rpaf", roll = "frenet";
+    std::string method, twistMode, frame, roll;
   };
   auto args = std::make_shared<Args>();
+  // The defaults shown by --help are those of morph::BlendOptions.
+  const morph::BlendOptions defaults;
+  args->method = defaults.method == morph::Method::A ? "a" : "q";
+  args->twistMode = defaults.twistMode == morph::TwistMode::Global ? "global" : "separate";
+  args->frame = defaults.frame == morph::FrameType::Frenet ? "frenet" : "rpaf";
+  args->roll = defaults.roll == morph::Roll::Minimal ? "minimal" : "frenet";
   CLI::App* cmd = root.add_subcommand("blend", "Blend key curve A into key curve B at time t");
   cmd->add_option("A", args->a, "first key curve (.xyz or .obj), t = 0")->required();
   cmd->add_option("B", args->b, "second key curve (.xyz or .obj), t = 1")->required();

@@ -5,11 +5,9 @@
 namespace morph::detail {
 
 // No contraction to FMA here (the project builds with -ffp-contract=off through
-// -std=c++17), so the AVX2 clone rounds exactly like the default one.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void slerpJoints(std::size_t m, double t,
-                                                                   const double* speed,
-                                                                   const double* planes,
-                                                                   double* out) {
+// -std=c++17), so the AVX-512 and AVX2 clones round exactly like the default one.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void slerpJoints(
+    std::size_t m, double t, const double* speed, const double* planes, double* out) {
   const double* Omega = planes;
   const double *aw = planes + m, *ax = planes + 2 * m, *ay = planes + 3 * m, *az = planes + 4 * m;
   const double *bw = planes + 5 * m, *bx = planes + 6 * m, *by = planes + 7 * m,

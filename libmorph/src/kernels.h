@@ -82,7 +82,7 @@ inline void sinCos(double x, double& s, double& c) {
 /// Method Q's progressions for m joints: out[4 i .. 4 i + 3] = (x, y, z, w) of
 /// cos(t_i Omega_i) q0_i + sin(t_i Omega_i) u_i, with t_i = speedLaw(a_i, t) when `speed`
 /// (a_i per joint) is given, else t. `planes` holds Omega, q0 (w, x, y, z), u (w, x, y, z) as
-/// 9 consecutive arrays of m values. Built for AVX2 and plain x86-64 with the same rounding.
+/// 9 consecutive arrays of m values. Built for AVX-512, AVX2 and x86-64, rounding alike.
 void slerpJoints(std::size_t m, double t, const double* speed, const double* planes, double* out);
 
 /// Hamilton product a * b for b = (w, 0, y, z), a swing of eq. 10 (no twist part).
