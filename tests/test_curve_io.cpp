@@ -29,9 +29,6 @@ struct TempDir {
   }
   std::string file(const std::string& name) const { return (path / name).string(); }
 };
-void writeText(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
 std::size_t fileCount(const fs::path& dir) {
   return static_cast<std::size_t>(
       std::distance(fs::directory_iterator(dir), fs::directory_iterator()));

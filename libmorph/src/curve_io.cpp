@@ -93,22 +93,29 @@ void requireTwoPoints(const std::vector<Vec3>& points, const std::string& name) 
                        " point(s); a curve needs at least 2");
 }
 
-}  // namespace
-
-std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
-  std::vector<Vec3> points;
+// Calls f(lineNo, line, tokens) for every line that has content after comments are cut.
+template <class F>
+void forEachContentLine(std::istream& in, const std::string& name, F&& f) {
   std::string raw;
   std::size_t lineNo = 0;
   while (std::getline(in, raw)) {
     ++lineNo;
     const std::string_view line = content(raw);
     const std::vector<std::string_view> tok = tokens(line);
-    if (tok.empty()) continue;
+    if (!tok.empty()) f(lineNo, line, tok);
+  }
+  if (in.bad()) throw IoError(name + ": read error");
+}
+
+}  // namespace
+
+std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
+  std::vector<Vec3> points;
+  forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
     if (tok.size() != 3)
       throw ParseError(name, lineNo, "expected three numbers 'x y z', got " + quoted(line));
     points.push_back(parsePoint(tok, 0, name, lineNo, line));
-  }
-  if (in.bad()) throw IoError(name + ": read error");
+  });
   requireTwoPoints(points, name);
   return points;
 }
@@ -118,13 +125,9 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
   std::vector<std::vector<long>> lines;  // 0-based vertex indices of each 'l' element
   std::vector<std::size_t> lineNos;
   bool faces = false;
-  std::string raw;
-  std::size_t lineNo = 0;
-  while (std::getline(in, raw)) {
-    ++lineNo;
-    const std::string_view line = content(raw);
-    const std::vector<std::string_view> tok = tokens(line);
-    if (tok.empty()) continue;
+  std::size_t lastLine = 0;
+  forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
+    lastLine = lineNo;
     if (tok[0] == "v") {
       if (tok.size() != 4 && tok.size() != 5)
         throw ParseError(name, lineNo, "expected 'v x y z', got " + quoted(line));
@@ -152,10 +155,9 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
     } else if (tok[0] == "f") {
       faces = true;
     }
-  }
-  if (in.bad()) throw IoError(name + ": read error");
+  });
   if (lines.empty()) {
-    if (faces) throw ParseError(name, lineNo, "has faces but no polyline ('l' line)");
+    if (faces) throw ParseError(name, lastLine, "has faces but no polyline ('l' line)");
     requireTwoPoints(vertices, name);
     return vertices;  // bare vertex list: the points in file order
   }
