@@ -20,6 +20,7 @@ list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMesh REQUIRED)
 
 # Warnings for every target of the project, in one place.
 add_library(skelmorph_warnings INTERFACE)

@@ -1,5 +1,13 @@
-# The skin library (generalized cylinders, convolution surfaces) lands with issues 3 and 4;
-# until then skin::skin is an interface target that forwards morph::morph.
-add_library(skin INTERFACE)
+add_library(skin
+  src/profile.cpp
+  src/mesh.cpp
+  src/mesh_io.cpp
+  src/tube.cpp
+)
 add_library(skin::skin ALIAS skin)
-target_link_libraries(skin INTERFACE morph::morph)
+target_include_directories(skin PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(skin PUBLIC morph::morph PRIVATE OpenMeshCore TBB::tbb skelmorph_warnings)
+# OpenMesh's headers are not clean under -Wextra -Wpedantic.
+set_source_files_properties(src/mesh_io.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-maybe-uninitialized")

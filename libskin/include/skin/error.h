@@ -1,0 +1,35 @@
+// Typed exceptions of the skin library; every one is also a morph::Error, so a caller can
+// catch both libraries' failures in one place.
+#pragma once
+
+#include <string>
+
+#include "morph/error.h"
+
+namespace skin {
+
+/// Base of every exception thrown by libskin.
+class Error : public morph::Error {
+ public:
+  explicit Error(const std::string& what) : morph::Error(what) {}
+};
+
+/// A cross-section that cannot be swept: too few points, repeated points, self-crossing.
+class InvalidProfile : public Error {
+ public:
+  explicit InvalidProfile(const std::string& what) : Error(what) {}
+};
+
+/// Options out of range (radius <= 0, sides < 3, ...); the message names the option.
+class InvalidOptions : public Error {
+ public:
+  explicit InvalidOptions(const std::string& what) : Error(what) {}
+};
+
+/// A mesh file that cannot be written or read; the message names the path.
+class MeshIoError : public Error {
+ public:
+  explicit MeshIoError(const std::string& what) : Error(what) {}
+};
+
+}  // namespace skin

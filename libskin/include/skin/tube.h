@@ -1,0 +1,59 @@
+// Generalized cylinders: a cross-section swept along a skeleton curve and its moving frame
+// (the paper's figures sweep a square; [Lazarus 1995] section 6).
+#pragma once
+
+#include <functional>
+
+#include "morph/curve.h"
+#include "morph/field.h"
+#include "skin/mesh.h"
+#include "skin/profile.h"
+
+namespace skin {
+
+enum class Caps {
+  None,   ///< open ends
+  Flat,   ///< the end rings closed by a planar cap (a centre fan, or ear clipping)
+  Round,  ///< a half sphere of `capRings` rings (scaled profile) and a pole
+};
+
+enum class UvUnits {
+  World,       ///< u: profile arc length times the radius, v: skeleton arc length
+  Normalized,  ///< u in [0, 1] around the profile, v in [0, 1] along the skeleton
+};
+
+/// A place where the tube folds over itself: rings cross inside a bend.
+struct TightBend {
+  int vertex = 0;            ///< skeleton vertex index
+  double arcLength = 0;      ///< arc length of that vertex from the start (world units)
+  double radiusCurvature = 0;  ///< r kappa there, > 1 (see TubeOptions::limitRadius)
+  double radius = 0;         ///< the radius asked for (world units, times the profile extent)
+  double limitedTo = 0;      ///< the radius used when limitRadius is set, else = radius
+};
+
+struct TubeOptions {
+  Profile profile = Profile::circle(16);  ///< cross-section (default: 16-sided circle)
+  /// Radius (world units) over normalised arc length; default 1 everywhere. Values > 0.
+  morph::ScalarField radius = morph::ScalarField::constant(1.0);
+  Caps caps = Caps::Flat;                 ///< default flat
+  int capRings = 8;                       ///< rings of a round cap, pole excluded (>= 1)
+  UvUnits uvUnits = UvUnits::World;       ///< default world units
+  /// Where r kappa > 1, shrink the radius at that vertex to just below 1 / kappa.
+  bool limitRadius = false;
+  /// Called once per tight bend (after the mesh is built), on the calling thread.
+  std::function<void(const TightBend&)> onTightBend;
+};
+
+/// Sweeps the profile along `curve` (at least 2 points; frames as from morph, twist
+/// included; empty frames are computed as RPAF). Rings sit at the vertices, oriented by the
+/// frame halfway between the two neighbouring edge frames and stretched by 1 / cos(alpha/2)
+/// across the bend, so that a joint is mitred and each edge's own cross-section keeps the
+/// radius (the stretch is capped at alpha = 170 degrees). Discrete curvature at vertex i:
+/// kappa_i = 2 tan(alpha_i / 2) / min(|e_{i-1}|, |e_i|); at r kappa > 1 a ring reaches past the
+/// middle of an adjacent edge and crosses its neighbour inside the bend.
+/// The vertex count and connectivity depend only on the point count, the profile size, the
+/// caps and capRings: every frame of an animated skeleton gives the same topology.
+/// Rings are built in parallel (TBB) for long curves.
+Mesh buildTube(const morph::Curve& curve, const TubeOptions& options = {});
+
+}  // namespace skin

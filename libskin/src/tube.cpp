@@ -1,0 +1,263 @@
+#include "skin/tube.h"
+
+#include <cmath>
+#include <string>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "morph/frames.h"
+#include "morph/rotation.h"
+#include "skin/error.h"
+
+namespace skin {
+namespace {
+
+using Eigen::Vector2f;
+using Eigen::Vector3f;
+using morph::Quat;
+
+constexpr double kMaxHalfBend = 85.0 * M_PI / 180.0;  // mitre stretch cap: 1 / cos(85 deg)
+
+// Everything a ring needs, per skeleton vertex.
+struct RingFrame {
+  Vec3 center, T, Y, Z;  // ring plane axes Y, Z; T its normal
+  Vec3 across;           // unit in-plane direction across the bend (zero when straight)
+  double stretch = 1;    // mitre factor along `across`
+  double radius = 0, dr = 0, s = 0;
+};
+
+}  // namespace
+
+Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
+  morph::validatePolyline(curve.points, "tube skeleton");
+  const int n = static_cast<int>(curve.points.size()) - 1;  // edges
+  std::vector<Quat> frames = curve.frames;
+  if (frames.empty()) frames = morph::computeFrames(curve.points, morph::FrameType::Rpaf);
+  if (static_cast<int>(frames.size()) != n)
+    throw InvalidOptions("tube skeleton has " + std::to_string(n) + " edges but " +
+                         std::to_string(frames.size()) + " frames");
+  if (o.capRings < 1)
+    throw InvalidOptions("capRings must be >= 1, got " + std::to_string(o.capRings));
+  o.radius.validate("tube radius field");
+  if (o.radius.empty()) throw InvalidOptions("tube radius field is empty");
+  for (std::size_t k = 0; k < o.radius.value.size(); ++k)
+    if (!(o.radius.value[k] > 0))
+      throw InvalidOptions("tube radius " + std::to_string(o.radius.value[k]) + " (entry " +
+                           std::to_string(k) + ") must be > 0");
+
+  const Profile& profile = o.profile;
+  const int M = profile.size();
+  std::vector<double> s(n + 1, 0.0), len(n);
+  for (int i = 0; i < n; ++i) {
+    len[i] = (curve.points[i + 1] - curve.points[i]).norm();
+    s[i + 1] = s[i] + len[i];
+  }
+  const double L = s[n];
+
+  // Ring frames, radii and the tight-bend report (serial: O(n), cheap).
+  std::vector<RingFrame> ring(n + 1);
+  std::vector<TightBend> bends;
+  for (int i = 0; i <= n; ++i) {
+    RingFrame& f = ring[i];
+    f.center = curve.points[i];
+    f.s = s[i];
+    f.radius = o.radius(s[i] / L);
+    const Quat q = i == 0 ? frames[0] : i == n ? frames[n - 1]
+                                                : morph::slerp(frames[i - 1], frames[i], 0.5);
+    const Eigen::Matrix3d m = q.toRotationMatrix();
+    f.T = m.col(0);
+    f.Y = m.col(1);
+    f.Z = m.col(2);
+    f.across = Vec3::Zero();
+    if (i > 0 && i < n) {
+      const Vec3 t0 = (curve.points[i] - curve.points[i - 1]) / len[i - 1];
+      const Vec3 t1 = (curve.points[i + 1] - curve.points[i]) / len[i];
+      const Vec3 c = t0.cross(t1);
+      const double alpha = std::atan2(c.norm(), t0.dot(t1));
+      if (c.norm() > 1e-12) {
+        f.across = c.normalized().cross(f.T).normalized();
+        f.stretch = 1.0 / std::cos(std::min(0.5 * alpha, kMaxHalfBend));
+      }
+      const double kappa = 2.0 * std::tan(std::min(0.5 * alpha, 0.5 * M_PI - 1e-9)) /
+                           std::min(len[i - 1], len[i]);
+      const double rk = f.radius * profile.extent() * kappa;
+      if (rk > 1.0) {
+        TightBend b{i, s[i], rk, f.radius, f.radius};
+        if (o.limitRadius) {
+          f.radius = 0.999 / (kappa * profile.extent());
+          b.limitedTo = f.radius;
+        }
+        bends.push_back(b);
+      }
+    }
+  }
+  for (int i = 0; i <= n; ++i) {
+    const int a = std::max(i - 1, 0), b = std::min(i + 1, n);
+    ring[i].dr = (ring[b].radius - ring[a].radius) / (s[b] - s[a]);
+  }
+
+  // Vertex layout: (n + 1) rings of M, then the caps.
+  const int K = o.capRings;
+  const bool star = profile.starShapedAboutOrigin();
+  const int capVerts = o.caps == Caps::Flat ? (star ? 1 : 0) : o.caps == Caps::Round ? (K - 1) * M + 1 : 0;
+  const std::size_t nv = static_cast<std::size_t>(n + 1) * M + 2 * capVerts;
+  Mesh mesh;
+  mesh.positions.resize(nv);
+  mesh.normals.resize(nv);
+  mesh.uv.resize(nv);
+  mesh.seamU.resize(nv);
+  const bool world = o.uvUnits == UvUnits::World;
+  const double perimeter = profile.perimeter();
+
+  // A vertex of the profile scaled by `scale` and lifted by `lift` along `D` around ring f.
+  auto place = [&](std::size_t v, const RingFrame& f, int j, double scale, const Vec3& D,
+                   double lift, double cosPhi, double sinPhi, double vCoord) {
+    const Vec2& p = profile.points()[j];
+    const Vec2& pn = profile.normals()[j];
+    Vec3 off = f.radius * scale * (p.x() * f.Y + p.y() * f.Z);
+    Vec3 nrm = pn.x() * f.Y + pn.y() * f.Z;
+    if (f.stretch != 1.0) {
+      off += (f.stretch - 1.0) * off.dot(f.across) * f.across;
+      nrm += (1.0 / f.stretch - 1.0) * nrm.dot(f.across) * f.across;  // inverse transpose
+    }
+    nrm.normalize();
+    // Radius changing along the curve tilts the side normal towards -T by r' (p . n).
+    Vec3 side = nrm - f.dr * p.dot(pn) * f.T;
+    side.normalize();
+    const Vec3 normal = (cosPhi * side + sinPhi * D).normalized();
+    mesh.positions[v] = f.center + off + lift * D;
+    mesh.normals[v] = normal.cast<float>();
+    const double uEnd = world ? perimeter * f.radius : 1.0;
+    mesh.uv[v] = Vector2f(static_cast<float>(profile.perimeterFraction()[j] * uEnd),
+                          static_cast<float>(vCoord));
+    mesh.seamU[v] = j == 0 ? static_cast<float>(uEnd) : mesh.uv[v].x();
+  };
+  auto vOf = [&](double arc) { return world ? arc : arc / L; };
+
+  auto buildRings = [&](int i0, int i1) {
+    for (int i = i0; i < i1; ++i)
+      for (int j = 0; j < M; ++j)
+        place(static_cast<std::size_t>(i) * M + j, ring[i], j, 1.0, ring[i].T, 0.0, 1.0, 0.0,
+              vOf(ring[i].s));
+  };
+  if (n + 1 >= 4096) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n + 1, 1024),
+                      [&](const tbb::blocked_range<int>& r) { buildRings(r.begin(), r.end()); });
+  } else {
+    buildRings(0, n + 1);
+  }
+
+  // Tube triangles: quad (i, j) -> (a, b, c), (a, c, d); the seam is at j = M - 1 -> 0.
+  const std::size_t tubeTris = static_cast<std::size_t>(n) * M * 2;
+  const std::size_t capTris = o.caps == Caps::None ? 0
+                              : o.caps == Caps::Flat ? (star ? M : M - 2)
+                                                     : static_cast<std::size_t>(2 * (K - 1) + 1) * M;
+  mesh.triangles.resize(tubeTris + 2 * capTris);
+  mesh.seamCorners.assign(mesh.triangles.size(), 0);
+  auto quadStrip = [&](std::size_t tri, int ringA, int ringB, bool flip) {
+    // ringA and ringB are first-vertex indices of two rings of M vertices.
+    for (int j = 0; j < M; ++j) {
+      const int jn = (j + 1) % M;
+      const int a = ringA + j, b = ringA + jn, c = ringB + jn, d = ringB + j;
+      const std::uint8_t seamB = j == M - 1;  // b and c sit at j = 0 on the far side
+      if (!flip) {
+        mesh.triangles[tri] = {a, b, c};
+        mesh.seamCorners[tri++] = seamB ? 0b110 : 0;
+        mesh.triangles[tri] = {a, c, d};
+        mesh.seamCorners[tri++] = seamB ? 0b010 : 0;
+      } else {
+        mesh.triangles[tri] = {a, c, b};
+        mesh.seamCorners[tri++] = seamB ? 0b110 : 0;
+        mesh.triangles[tri] = {a, d, c};
+        mesh.seamCorners[tri++] = seamB ? 0b100 : 0;
+      }
+    }
+  };
+  auto buildStrips = [&](int i0, int i1) {
+    for (int i = i0; i < i1; ++i) quadStrip(static_cast<std::size_t>(i) * M * 2, i * M, (i + 1) * M, false);
+  };
+  if (n >= 4096) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024),
+                      [&](const tbb::blocked_range<int>& r) { buildStrips(r.begin(), r.end()); });
+  } else {
+    buildStrips(0, n);
+  }
+
+  // Caps. `end` 0 is the start (outward -T), 1 the end (outward +T).
+  std::size_t tri = tubeTris;
+  std::size_t vert = static_cast<std::size_t>(n + 1) * M;
+  for (int end = 0; end < 2 && o.caps != Caps::None; ++end) {
+    const RingFrame& f = ring[end == 0 ? 0 : n];
+    const int base = end == 0 ? 0 : n * M;
+    const Vec3 D = end == 0 ? Vec3(-f.T) : f.T;
+    const bool flip = end == 0;
+    if (o.caps == Caps::Flat) {
+      if (star) {
+        const int c = static_cast<int>(vert);
+        mesh.positions[vert] = f.center;
+        mesh.normals[vert] = D.cast<float>();
+        mesh.uv[vert] = Vector2f(static_cast<float>(0.5 * (world ? perimeter * f.radius : 1.0)),
+                                 static_cast<float>(vOf(f.s)));
+        mesh.seamU[vert] = mesh.uv[vert].x();
+        ++vert;
+        for (int j = 0; j < M; ++j) {
+          const int jn = (j + 1) % M;
+          const std::uint8_t seam = j == M - 1;
+          if (flip) {
+            mesh.triangles[tri] = {c, base + jn, base + j};
+            mesh.seamCorners[tri++] = seam ? 0b010 : 0;
+          } else {
+            mesh.triangles[tri] = {c, base + j, base + jn};
+            mesh.seamCorners[tri++] = seam ? 0b100 : 0;
+          }
+        }
+      } else {
+        for (const auto& t : triangulatePolygon(profile.points())) {
+          if (flip)
+            mesh.triangles[tri++] = {base + t[0], base + t[2], base + t[1]};
+          else
+            mesh.triangles[tri++] = {base + t[0], base + t[1], base + t[2]};
+        }
+      }
+      continue;
+    }
+    // Round: rings k = 1 .. K - 1 at phi = k pi / (2K), then the pole at phi = pi / 2.
+    int prev = base;
+    for (int k = 1; k < K; ++k) {
+      const double phi = 0.5 * M_PI * k / K;
+      const int first = static_cast<int>(vert);
+      const double arc = end == 0 ? -f.radius * phi : L + f.radius * phi;
+      for (int j = 0; j < M; ++j)
+        place(vert++, f, j, std::cos(phi), D, f.radius * std::sin(phi), std::cos(phi),
+              std::sin(phi), vOf(arc));
+      quadStrip(tri, prev, first, flip);
+      tri += 2 * M;
+      prev = first;
+    }
+    const int pole = static_cast<int>(vert);
+    mesh.positions[vert] = f.center + f.radius * D;
+    mesh.normals[vert] = D.cast<float>();
+    mesh.uv[vert] = Vector2f(static_cast<float>(0.5 * (world ? perimeter * f.radius : 1.0)),
+                             static_cast<float>(vOf(end == 0 ? -f.radius * M_PI / 2
+                                                              : L + f.radius * M_PI / 2)));
+    mesh.seamU[vert] = mesh.uv[vert].x();
+    ++vert;
+    for (int j = 0; j < M; ++j) {
+      const int jn = (j + 1) % M;
+      const std::uint8_t seam = j == M - 1;
+      if (flip) {
+        mesh.triangles[tri] = {prev + j, pole, prev + jn};
+        mesh.seamCorners[tri++] = seam ? 0b100 : 0;
+      } else {
+        mesh.triangles[tri] = {prev + j, prev + jn, pole};
+        mesh.seamCorners[tri++] = seam ? 0b010 : 0;
+      }
+    }
+  }
+  if (o.onTightBend)
+    for (const TightBend& b : bends) o.onTightBend(b);
+  return mesh;
+}
+
+}  // namespace skin

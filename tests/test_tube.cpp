@@ -1,0 +1,246 @@
+// Generalized cylinders (skin::buildTube): analytic oracles over the shared test curves.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "fixtures.h"
+#include "morph/blend.h"
+#include "morph/frames.h"
+#include "morph/rotation.h"
+#include "morph/shapes.h"
+#include "skin/error.h"
+#include "skin/mesh_io.h"
+#include "skin/tube.h"
+
+using namespace skin;
+using morph::Curve;
+using morph::Quat;
+namespace fs = std::filesystem;
+
+namespace {
+Curve curveOf(const std::vector<Vec3>& pts) { return Curve{pts, morph::computeFrames(pts, morph::FrameType::Rpaf)}; }
+
+TubeOptions tubeOptions(double r, Profile profile = Profile::circle(16), Caps caps = Caps::Flat) {
+  TubeOptions o;
+  o.profile = std::move(profile);
+  o.radius = morph::ScalarField::constant(r);
+  o.caps = caps;
+  return o;
+}
+
+// Distance from p to the line through a and b.
+double lineDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = (b - a).normalized();
+  return (p - a - (p - a).dot(d) * d).norm();
+}
+}  // namespace
+
+TEST(Tube, StraightPrismVolume) {
+  // A straight tube of M sides with flat caps is a prism: (M/2) sin(2 pi / M) r^2 L.
+  const Curve c = curveOf(morph::lineCurve(Vec3(1, 2, 3), Vec3(4, -2, 15), 11));
+  const double L = morph::polylineLength(c.points);
+  for (int M : {3, 4, 8, 32})
+    for (double r : {0.1, 1.0, 2.5}) {
+      const Mesh m = buildTube(c, tubeOptions(r, Profile::circle(M)));
+      const double expected = 0.5 * M * std::sin(2 * M_PI / M) * r * r * L;
+      EXPECT_NEAR(signedVolume(m), expected, 1e-9 * expected) << M << " " << r;
+    }
+}
+
+TEST(Tube, CappedTubesAreClosedAndOutward) {
+  for (const auto& tc : fixtures::testCurves(40))
+    for (Caps caps : {Caps::Flat, Caps::Round})
+      for (const Profile& p : {Profile::circle(12), Profile::square()}) {
+        const Mesh m = buildTube(curveOf(tc.points), tubeOptions(0.03, p, caps));
+        const Topology t = topology(m);
+        EXPECT_TRUE(t.closedOrientedManifold()) << tc.name;
+        EXPECT_EQ(t.euler(), 2) << tc.name;
+        EXPECT_GT(signedVolume(m), 0) << tc.name;
+        // Roughly the prism volume: area times length.
+        const double approx = p.area() * 0.03 * 0.03 * morph::polylineLength(tc.points);
+        EXPECT_NEAR(signedVolume(m), approx, 0.1 * approx) << tc.name;
+      }
+  const Mesh open = buildTube(curveOf(fixtures::helix(20)), tubeOptions(0.1, Profile::circle(8), Caps::None));
+  EXPECT_EQ(topology(open).boundaryEdges, 16u);
+}
+
+TEST(Tube, RingsSitOnTheSkeletonAndNormalsPointAway) {
+  for (const auto& tc : fixtures::testCurves(40)) {
+    const int M = 10;
+    const Mesh m = buildTube(curveOf(tc.points), tubeOptions(0.05, Profile::circle(M), Caps::None));
+    for (std::size_t i = 0; i < tc.points.size(); ++i) {
+      Vec3 centroid = Vec3::Zero();
+      for (int j = 0; j < M; ++j) centroid += m.positions[i * M + j] / M;
+      EXPECT_LT((centroid - tc.points[i]).norm(), 1e-12) << tc.name << " ring " << i;
+      for (int j = 0; j < M; ++j) {
+        const Vec3 out = m.positions[i * M + j] - tc.points[i];
+        EXPECT_GT(m.normals[i * M + j].cast<double>().dot(out.normalized()), 0.5) << tc.name;
+      }
+    }
+  }
+}
+
+TEST(Tube, JointsAreMitred) {
+  // At a bend every ring point is at distance r from both neighbouring edges' axes.
+  for (double bend : {0.3, 1.0, M_PI / 2, 2.0}) {
+    const std::vector<Vec3> pts{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1 + std::cos(bend), std::sin(bend), 0)};
+    const Mesh m = buildTube(curveOf(pts), tubeOptions(0.2, Profile::circle(24), Caps::None));
+    for (int j = 0; j < 24; ++j) {
+      const Vec3& p = m.positions[24 + j];
+      EXPECT_NEAR(lineDistance(p, pts[0], pts[1]), 0.2, 1e-12) << bend;
+      EXPECT_NEAR(lineDistance(p, pts[1], pts[2]), 0.2, 1e-12) << bend;
+    }
+  }
+}
+
+TEST(Tube, RoundCapIsAHalfSphere) {
+  const Curve c = curveOf(morph::lineCurve(Vec3::Zero(), Vec3(0, 0, 3), 4));
+  const double r = 0.7;
+  TubeOptions o = tubeOptions(r, Profile::circle(96), Caps::Round);
+  o.capRings = 48;
+  const Mesh m = buildTube(c, o);
+  const std::size_t tubeVerts = 4 * 96;
+  for (std::size_t v = tubeVerts; v < m.vertexCount(); ++v) {
+    const Vec3& p = m.positions[v];
+    const Vec3 end = p.z() < 1.5 ? Vec3::Zero() : Vec3(0, 0, 3);
+    EXPECT_NEAR((p - end).norm(), r, 1e-12);
+    EXPECT_GT(m.normals[v].cast<double>().dot((p - end).normalized()), 0.999);
+  }
+  // Cylinder plus a sphere, polygonised: within 0.2 percent at this resolution.
+  const double expected = M_PI * r * r * 3 + 4.0 / 3 * M_PI * r * r * r;
+  EXPECT_NEAR(signedVolume(m), expected, 2e-3 * expected);
+}
+
+TEST(Tube, RadiusFieldScalesTheProfile) {
+  const Curve c = curveOf(morph::lineCurve(Vec3::Zero(), Vec3(10, 0, 0), 11));
+  TubeOptions o = tubeOptions(1.0, Profile::circle(8), Caps::None);
+  o.radius = morph::ScalarField{{0.0, 1.0}, {1.0, 2.0}};
+  const Mesh m = buildTube(c, o);
+  for (int i = 0; i <= 10; ++i)
+    for (int j = 0; j < 8; ++j)
+      EXPECT_NEAR((m.positions[i * 8 + j] - c.points[i]).norm(), 1.0 + i / 10.0, 1e-12);
+  o.radius.value[1] = 0.0;
+  EXPECT_THROW(buildTube(c, o), InvalidOptions);
+}
+
+TEST(Tube, TwistTurnsTheSquare) {
+  const std::vector<Vec3> pts = morph::lineCurve(Vec3::Zero(), Vec3(0, 0, 5), 6);
+  const Mesh plain = buildTube(curveOf(pts), tubeOptions(1.0, Profile::square(), Caps::None));
+  for (double phi : {0.3, 1.0, 2.5}) {
+    // The twist field of a blend, separate mode: the frames turn by phi, the curve does not.
+    const morph::Key k0{pts, morph::ScalarField::constant(phi)};
+    const Curve twisted = morph::blend(k0, k0, 0.0);
+    const Mesh m = buildTube(twisted, tubeOptions(1.0, Profile::square(), Caps::None));
+    for (int i = 0; i < 6; ++i) {
+      const Vec3 a = m.positions[i * 4] - pts[i], b = plain.positions[i * 4] - pts[i];
+      const double angle = std::atan2(b.cross(a).dot(Vec3::UnitZ()), a.dot(b));
+      EXPECT_NEAR(angle, phi, 1e-12) << i;
+    }
+  }
+}
+
+TEST(Tube, TightBendReport) {
+  std::vector<TightBend> seen;
+  TubeOptions o = tubeOptions(0.4, Profile::circle(12));
+  o.onTightBend = [&](const TightBend& b) { seen.push_back(b); };
+  buildTube(curveOf(fixtures::hairpin(40)), o);  // the hairpin's bend radius is 0.3
+  ASSERT_FALSE(seen.empty());
+  for (const TightBend& b : seen) {
+    EXPECT_GT(b.radiusCurvature, 1.0);
+    EXPECT_EQ(b.limitedTo, b.radius);
+  }
+  seen.clear();
+  o.radius = morph::ScalarField::constant(0.5);
+  buildTube(curveOf(fixtures::planarArc(40)), o);  // arc radius 2
+  EXPECT_TRUE(seen.empty());
+  // Limiting the radius brings r kappa below 1 at each reported vertex.
+  o.radius = morph::ScalarField::constant(0.4);
+  o.limitRadius = true;
+  buildTube(curveOf(fixtures::hairpin(40)), o);
+  ASSERT_FALSE(seen.empty());
+  for (const TightBend& b : seen) {
+    EXPECT_LT(b.limitedTo, b.radius);
+    EXPECT_LT(b.limitedTo / b.radius * b.radiusCurvature, 1.0);
+  }
+}
+
+TEST(Tube, SameTopologyOnEveryFrame) {
+  const morph::Blender blender(morph::Key{fixtures::helix(30), {}}, morph::Key{fixtures::knotLike(30), {}});
+  const Mesh first = buildTube(blender.evaluate(0.0), tubeOptions(0.1, Profile::circle(8), Caps::Round));
+  for (double t : {0.25, 0.5, 1.0}) {
+    const Mesh m = buildTube(blender.evaluate(t), tubeOptions(0.1, Profile::circle(8), Caps::Round));
+    EXPECT_EQ(m.vertexCount(), first.vertexCount());
+    EXPECT_EQ(m.triangles, first.triangles);
+  }
+}
+
+TEST(Tube, UvFollowArcLength) {
+  const Curve c = curveOf(fixtures::planarArc(30));
+  const double L = morph::polylineLength(c.points);
+  TubeOptions o = tubeOptions(0.2, Profile::circle(8), Caps::None);
+  o.uvUnits = UvUnits::Normalized;
+  const Mesh n = buildTube(c, o);
+  EXPECT_FLOAT_EQ(n.uv.back().y(), 1.0f);
+  EXPECT_FLOAT_EQ(n.uv.front().y(), 0.0f);
+  EXPECT_FLOAT_EQ(n.uv[3].x(), 3.0f / 8);
+  o.uvUnits = UvUnits::World;
+  const Mesh w = buildTube(c, o);
+  EXPECT_NEAR(w.uv.back().y(), L, 1e-5 * L);
+  // The seam: the corners past the last column take u = perimeter * r, not 0.
+  const double perimeter = o.profile.perimeter() * 0.2;
+  EXPECT_NEAR(w.cornerUv(2 * 7, 1).x(), perimeter, 1e-6);
+}
+
+TEST(Profile, ValidationAndOrientation) {
+  EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 0)}), InvalidProfile);
+  EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 0), Vec2(1, 0), Vec2(0, 1)}), InvalidProfile);
+  EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 1), Vec2(1, 0), Vec2(0, 1)}), InvalidProfile);  // bow tie
+  EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 0), Vec2(2, 0)}), InvalidProfile);
+  EXPECT_THROW(Profile::circle(2), InvalidOptions);
+  const Profile cw = Profile::polygon({Vec2(0, 1), Vec2(1, 0), Vec2(0, -1), Vec2(-1, 0)});
+  EXPECT_NEAR(cw.area(), 2.0, 1e-15);
+  EXPECT_NEAR(Profile::square().area(), 2.0, 1e-15);
+  // An L-shaped (non-convex) profile: ear clipping gives a closed cap.
+  const Profile ell = Profile::polygon({Vec2(-0.5, -0.5), Vec2(0.5, -0.5), Vec2(0.5, -0.1), Vec2(-0.1, -0.1),
+                                        Vec2(-0.1, 0.5), Vec2(-0.5, 0.5)});
+  EXPECT_FALSE(ell.starShapedAboutOrigin());
+  const Mesh m = buildTube(curveOf(fixtures::helix(20)), tubeOptions(0.1, ell));
+  EXPECT_TRUE(topology(m).closedOrientedManifold());
+  EXPECT_NEAR(signedVolume(m), ell.area() * 0.01 * morph::polylineLength(fixtures::helix(20)), 0.05 * ell.area() * 0.01 * morph::polylineLength(fixtures::helix(20)));
+}
+
+TEST(MeshIo, EveryFormatRoundTrips) {
+  char tmpl[] = "/tmp/skelmorph-mesh-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  const Mesh m = buildTube(curveOf(fixtures::knotLike(25)), tubeOptions(0.2, Profile::circle(10), Caps::Round));
+  for (const char* ext : {".obj", ".ply", ".off", ".stl", ".OBJ"}) {
+    const std::string path = (dir / (std::string("tube") + ext)).string();
+    writeMesh(path, m);
+    Mesh back;
+    const MeshFileInfo info = readMesh(path, &back);
+    EXPECT_EQ(info.vertices, m.vertexCount()) << ext;
+    EXPECT_EQ(info.faces, m.triangleCount()) << ext;
+    if (std::string(ext) == ".obj" || std::string(ext) == ".ply") {
+      EXPECT_TRUE(info.normals) << ext;
+      EXPECT_TRUE(info.texcoords) << ext;
+    }
+    if (std::string(ext) != ".stl") {  // STL's reader merges and reorders vertices
+      double d = 0;
+      for (std::size_t v = 0; v < m.vertexCount(); ++v) d = std::max(d, (back.positions[v] - m.positions[v]).norm());
+      EXPECT_LT(d, 1e-6) << ext;
+    }
+    EXPECT_NEAR(signedVolume(back), signedVolume(m), 1e-5 * signedVolume(m)) << ext;
+  }
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 5u);  // no temporaries, no material files
+  EXPECT_THROW(writeMesh((dir / "no/such/dir/t.obj").string(), m), MeshIoError);
+  EXPECT_THROW(writeMesh((dir / "t.fbx").string(), m), MeshIoError);
+  try {
+    readMesh((dir / "missing.ply").string());
+    FAIL();
+  } catch (const MeshIoError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.ply"), std::string::npos);
+  }
+  fs::remove_all(dir);
+}
