@@ -65,5 +65,3 @@ BENCHMARK(BM_LerpBaseline)
     ->RangeMultiplier(10)
     ->Range(1000, 1000000)
     ->Unit(benchmark::kMicrosecond);
-
-BENCHMARK_MAIN();

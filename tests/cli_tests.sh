@@ -68,5 +68,20 @@ check run-bad-frames 2 "$bin" run --out "$tmp/x" --frames 9-3
 check run-scene 2 "$bin" run "$data/arc.xyz" --out "$tmp/x"
 check run-unwritable 1 "$bin" run --out /proc/skelmorph-no --quiet
 
+check tube-help 0 "$bin" tube --help
+check tube 0 "$bin" tube "$data/helix.obj" --radius 0.1 --sides 12 --caps round -o "$tmp/tube.ply"
+[ -s "$tmp/tube.ply" ] && head -c 3 "$tmp/tube.ply" | grep -q ply && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: tube.ply missing"; }
+check tube-obj 0 "$bin" tube "$data/arc.xyz" --radius 0.1 --profile square -o "$tmp/tube.obj"
+[ "$(grep -c '^v ' "$tmp/tube.obj")" -eq $((24 * 4 + 2)) ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: square tube vertex count"; }
+check tube-tight 0 "$bin" tube "$data/helix.obj" --radius 1.5 -o "$tmp/tight.obj"
+says tube-tight "tight bend at vertex"
+check tube-bad-radius 2 "$bin" tube "$data/helix.obj" --radius 0 -o "$tmp/x.obj"
+check tube-bad-profile 2 "$bin" tube "$data/helix.obj" --radius 0.1 --profile "$data/malformed.xyz" -o "$tmp/x.obj"
+says tube-bad-profile "malformed.xyz:2:"
+check tube-unwritable 1 "$bin" tube "$data/helix.obj" --radius 0.1 -o "$tmp/no/dir/x.obj"
+says tube-unwritable "$tmp/no/dir/x.obj"
+check tube-format 2 "$bin" tube "$data/helix.obj" --radius 0.1 -o "$tmp/x.fbx"
+[ ! -e "$tmp/x.obj" ] && [ -z "$(ls "$tmp" | grep tmp-)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: partial output left"; }
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

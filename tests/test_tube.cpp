@@ -18,7 +18,9 @@ using morph::Quat;
 namespace fs = std::filesystem;
 
 namespace {
-Curve curveOf(const std::vector<Vec3>& pts) { return Curve{pts, morph::computeFrames(pts, morph::FrameType::Rpaf)}; }
+Curve curveOf(const std::vector<Vec3>& pts) {
+  return Curve{pts, morph::computeFrames(pts, morph::FrameType::Rpaf)};
+}
 
 TubeOptions tubeOptions(double r, Profile profile = Profile::circle(16), Caps caps = Caps::Flat) {
   TubeOptions o;
@@ -60,7 +62,8 @@ TEST(Tube, CappedTubesAreClosedAndOutward) {
         const double approx = p.area() * 0.03 * 0.03 * morph::polylineLength(tc.points);
         EXPECT_NEAR(signedVolume(m), approx, 0.1 * approx) << tc.name;
       }
-  const Mesh open = buildTube(curveOf(fixtures::helix(20)), tubeOptions(0.1, Profile::circle(8), Caps::None));
+  const Mesh open =
+      buildTube(curveOf(fixtures::helix(20)), tubeOptions(0.1, Profile::circle(8), Caps::None));
   EXPECT_EQ(topology(open).boundaryEdges, 16u);
 }
 
@@ -70,7 +73,8 @@ TEST(Tube, RingsSitOnTheSkeletonAndNormalsPointAway) {
     const Mesh m = buildTube(curveOf(tc.points), tubeOptions(0.05, Profile::circle(M), Caps::None));
     for (std::size_t i = 0; i < tc.points.size(); ++i) {
       Vec3 centroid = Vec3::Zero();
-      for (int j = 0; j < M; ++j) centroid += m.positions[i * M + j] / M;
+      for (int j = 0; j < M; ++j)
+        centroid += m.positions[i * M + j] / M;
       EXPECT_LT((centroid - tc.points[i]).norm(), 1e-12) << tc.name << " ring " << i;
       for (int j = 0; j < M; ++j) {
         const Vec3 out = m.positions[i * M + j] - tc.points[i];
@@ -83,7 +87,8 @@ TEST(Tube, RingsSitOnTheSkeletonAndNormalsPointAway) {
 TEST(Tube, JointsAreMitred) {
   // At a bend every ring point is at distance r from both neighbouring edges' axes.
   for (double bend : {0.3, 1.0, M_PI / 2, 2.0}) {
-    const std::vector<Vec3> pts{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1 + std::cos(bend), std::sin(bend), 0)};
+    const std::vector<Vec3> pts{Vec3(0, 0, 0), Vec3(1, 0, 0),
+                                Vec3(1 + std::cos(bend), std::sin(bend), 0)};
     const Mesh m = buildTube(curveOf(pts), tubeOptions(0.2, Profile::circle(24), Caps::None));
     for (int j = 0; j < 24; ++j) {
       const Vec3& p = m.positions[24 + j];
@@ -165,10 +170,13 @@ TEST(Tube, TightBendReport) {
 }
 
 TEST(Tube, SameTopologyOnEveryFrame) {
-  const morph::Blender blender(morph::Key{fixtures::helix(30), {}}, morph::Key{fixtures::knotLike(30), {}});
-  const Mesh first = buildTube(blender.evaluate(0.0), tubeOptions(0.1, Profile::circle(8), Caps::Round));
+  const morph::Blender blender(morph::Key{fixtures::helix(30), {}},
+                               morph::Key{fixtures::knotLike(30), {}});
+  const Mesh first =
+      buildTube(blender.evaluate(0.0), tubeOptions(0.1, Profile::circle(8), Caps::Round));
   for (double t : {0.25, 0.5, 1.0}) {
-    const Mesh m = buildTube(blender.evaluate(t), tubeOptions(0.1, Profile::circle(8), Caps::Round));
+    const Mesh m =
+        buildTube(blender.evaluate(t), tubeOptions(0.1, Profile::circle(8), Caps::Round));
     EXPECT_EQ(m.vertexCount(), first.vertexCount());
     EXPECT_EQ(m.triangles, first.triangles);
   }
@@ -194,25 +202,28 @@ TEST(Tube, UvFollowArcLength) {
 TEST(Profile, ValidationAndOrientation) {
   EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 0)}), InvalidProfile);
   EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 0), Vec2(1, 0), Vec2(0, 1)}), InvalidProfile);
-  EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 1), Vec2(1, 0), Vec2(0, 1)}), InvalidProfile);  // bow tie
+  EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 1), Vec2(1, 0), Vec2(0, 1)}),
+               InvalidProfile);  // bow tie
   EXPECT_THROW(Profile::polygon({Vec2(0, 0), Vec2(1, 0), Vec2(2, 0)}), InvalidProfile);
   EXPECT_THROW(Profile::circle(2), InvalidOptions);
   const Profile cw = Profile::polygon({Vec2(0, 1), Vec2(1, 0), Vec2(0, -1), Vec2(-1, 0)});
   EXPECT_NEAR(cw.area(), 2.0, 1e-15);
   EXPECT_NEAR(Profile::square().area(), 2.0, 1e-15);
   // An L-shaped (non-convex) profile: ear clipping gives a closed cap.
-  const Profile ell = Profile::polygon({Vec2(-0.5, -0.5), Vec2(0.5, -0.5), Vec2(0.5, -0.1), Vec2(-0.1, -0.1),
-                                        Vec2(-0.1, 0.5), Vec2(-0.5, 0.5)});
+  const Profile ell = Profile::polygon({Vec2(-0.5, -0.5), Vec2(0.5, -0.5), Vec2(0.5, -0.1),
+                                        Vec2(-0.1, -0.1), Vec2(-0.1, 0.5), Vec2(-0.5, 0.5)});
   EXPECT_FALSE(ell.starShapedAboutOrigin());
   const Mesh m = buildTube(curveOf(fixtures::helix(20)), tubeOptions(0.1, ell));
   EXPECT_TRUE(topology(m).closedOrientedManifold());
-  EXPECT_NEAR(signedVolume(m), ell.area() * 0.01 * morph::polylineLength(fixtures::helix(20)), 0.05 * ell.area() * 0.01 * morph::polylineLength(fixtures::helix(20)));
+  EXPECT_NEAR(signedVolume(m), ell.area() * 0.01 * morph::polylineLength(fixtures::helix(20)),
+              0.05 * ell.area() * 0.01 * morph::polylineLength(fixtures::helix(20)));
 }
 
 TEST(MeshIo, EveryFormatRoundTrips) {
   char tmpl[] = "/tmp/skelmorph-mesh-XXXXXX";
   const fs::path dir = ::mkdtemp(tmpl);
-  const Mesh m = buildTube(curveOf(fixtures::knotLike(25)), tubeOptions(0.2, Profile::circle(10), Caps::Round));
+  const Mesh m = buildTube(curveOf(fixtures::knotLike(25)),
+                           tubeOptions(0.2, Profile::circle(10), Caps::Round));
   for (const char* ext : {".obj", ".ply", ".off", ".stl", ".OBJ"}) {
     const std::string path = (dir / (std::string("tube") + ext)).string();
     writeMesh(path, m);
@@ -226,13 +237,15 @@ TEST(MeshIo, EveryFormatRoundTrips) {
     }
     if (std::string(ext) != ".stl") {  // STL's reader merges and reorders vertices
       double d = 0;
-      for (std::size_t v = 0; v < m.vertexCount(); ++v) d = std::max(d, (back.positions[v] - m.positions[v]).norm());
+      for (std::size_t v = 0; v < m.vertexCount(); ++v)
+        d = std::max(d, (back.positions[v] - m.positions[v]).norm());
       EXPECT_LT(d, 1e-6) << ext;
     }
     EXPECT_NEAR(signedVolume(back), signedVolume(m), 1e-5 * signedVolume(m)) << ext;
   }
   std::size_t files = 0;
-  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  for (const auto& e : fs::directory_iterator(dir))
+    files += e.is_regular_file();
   EXPECT_EQ(files, 5u);  // no temporaries, no material files
   EXPECT_THROW(writeMesh((dir / "no/such/dir/t.obj").string(), m), MeshIoError);
   EXPECT_THROW(writeMesh((dir / "t.fbx").string(), m), MeshIoError);

@@ -24,5 +24,6 @@ std::vector<int> parseFrameRange(const std::string& text);
 
 void addBlendCommand(CLI::App& root);
 void addRunCommand(CLI::App& root);
+void addTubeCommand(CLI::App& root);
 
 }  // namespace app

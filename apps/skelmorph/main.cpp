@@ -3,6 +3,7 @@
 
 #include "app.h"
 #include "morph/error.h"
+#include "skin/error.h"
 
 int main(int argc, char** argv) {
   CLI::App root{
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
   root.footer("Run 'skelmorph COMMAND --help' for the options of a command.");
   app::addBlendCommand(root);
   app::addRunCommand(root);
+  app::addTubeCommand(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -25,6 +27,9 @@ int main(int argc, char** argv) {
   } catch (const app::BadInput& e) {
     std::cerr << "skelmorph: " << e.what() << "\n";
     return 2;
+  } catch (const skin::MeshIoError& e) {  // output could not be written
+    std::cerr << "skelmorph: " << e.what() << "\n";
+    return 1;
   } catch (const morph::IoError& e) {
     std::cerr << "skelmorph: " << e.what() << "\n";
     return 1;

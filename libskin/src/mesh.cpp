@@ -47,7 +47,8 @@ Topology topology(const Mesh& mesh) {
   for (std::size_t i = 0; i < half.size();) {
     std::size_t j = i;
     int forward = 0;
-    while (j < half.size() && half[j].first == half[i].first) forward += half[j++].second;
+    while (j < half.size() && half[j].first == half[i].first)
+      forward += half[j++].second;
     const std::size_t count = j - i;
     ++out.edges;
     if (count == 1) ++out.boundaryEdges;

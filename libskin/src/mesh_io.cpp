@@ -27,7 +27,8 @@ using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 
 std::string lowerExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -94,7 +95,8 @@ void writeMesh(const std::string& path, const Mesh& mesh) {
   std::error_code ec;
   if (!OpenMesh::IO::write_mesh(om, tmp.string(), opt, 10)) {
     std::filesystem::remove(tmp, ec);
-    throw MeshIoError(path + ": cannot write the mesh (folder missing, not writable, or disk full)");
+    throw MeshIoError(path +
+                      ": cannot write the mesh (folder missing, not writable, or disk full)");
   }
   std::filesystem::rename(tmp, target, ec);
   if (ec) {
@@ -110,8 +112,7 @@ MeshFileInfo readMesh(const std::string& path, Mesh* out) {
   opt += OpenMesh::IO::Options::VertexNormal;
   opt += OpenMesh::IO::Options::VertexTexCoord;
   if (!std::filesystem::exists(path)) throw MeshIoError(path + ": no such file");
-  if (!OpenMesh::IO::read_mesh(om, path, opt))
-    throw MeshIoError(path + ": cannot read the mesh");
+  if (!OpenMesh::IO::read_mesh(om, path, opt)) throw MeshIoError(path + ": cannot read the mesh");
   MeshFileInfo info;
   info.vertices = om.n_vertices();
   info.faces = om.n_faces();

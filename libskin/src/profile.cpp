@@ -10,11 +10,14 @@
 namespace skin {
 namespace {
 
-double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 double signedArea(const std::vector<Vec2>& p) {
   double a = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) a += cross(p[i], p[(i + 1) % p.size()]);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    a += cross(p[i], p[(i + 1) % p.size()]);
   return 0.5 * a;
 }
 
@@ -71,8 +74,7 @@ Profile Profile::square() {
 
 Profile Profile::polygon(std::vector<Vec2> points, double rotation) {
   const std::size_t m = points.size();
-  if (m < 3)
-    throw InvalidProfile("a profile needs at least 3 points, got " + std::to_string(m));
+  if (m < 3) throw InvalidProfile("a profile needs at least 3 points, got " + std::to_string(m));
   if (!std::isfinite(rotation)) throw InvalidProfile("profile rotation is not finite");
   double scale = 0;
   for (std::size_t j = 0; j < m; ++j) {
@@ -95,7 +97,8 @@ Profile Profile::polygon(std::vector<Vec2> points, double rotation) {
     }
   if (area < 0) std::reverse(points.begin() + 1, points.end());  // keep point 0 first
   const double c = std::cos(rotation), s = std::sin(rotation);
-  for (Vec2& p : points) p = Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+  for (Vec2& p : points)
+    p = Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y());
   return Profile(std::move(points));
 }
 
@@ -133,7 +136,8 @@ Profile Profile::fromFile(const std::string& path, double rotation) {
 
 std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Vec2>& p) {
   std::vector<int> idx(p.size());
-  for (std::size_t j = 0; j < p.size(); ++j) idx[j] = static_cast<int>(j);
+  for (std::size_t j = 0; j < p.size(); ++j)
+    idx[j] = static_cast<int>(j);
   std::vector<std::array<int, 3>> out;
   auto inside = [&](const Vec2& q, const Vec2& a, const Vec2& b, const Vec2& c) {
     return cross(b - a, q - a) >= 0 && cross(c - b, q - b) >= 0 && cross(a - c, q - c) >= 0;

@@ -1,6 +1,10 @@
 #include "skin/tube.h"
 
+#include <sys/mman.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include <tbb/blocked_range.h>
@@ -17,6 +21,22 @@ using Eigen::Vector2f;
 using Eigen::Vector3f;
 using morph::Quat;
 
+// Large fresh buffers get transparent huge pages where the kernel offers them (madvise
+// mode): on the first frame, mapping 4 KiB pages one fault at a time costs more than
+// building the mesh.
+template <class T>
+void resizeLarge(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n && n * sizeof(T) >= (std::size_t(8) << 20)) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    const std::uintptr_t page = 4096, begin = reinterpret_cast<std::uintptr_t>(v.data());
+    const std::uintptr_t first = (begin + page - 1) / page * page;
+    const std::uintptr_t last = (begin + n * sizeof(T)) / page * page;
+    if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  }
+  v.resize(n);
+}
+
 constexpr double kMaxHalfBend = 85.0 * M_PI / 180.0;  // mitre stretch cap: 1 / cos(85 deg)
 
 // Everything a ring needs, per skeleton vertex.
@@ -29,7 +49,7 @@ struct RingFrame {
 
 }  // namespace
 
-Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
+void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   morph::validatePolyline(curve.points, "tube skeleton");
   const int n = static_cast<int>(curve.points.size()) - 1;  // edges
   std::vector<Quat> frames = curve.frames;
@@ -63,8 +83,9 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
     f.center = curve.points[i];
     f.s = s[i];
     f.radius = o.radius(s[i] / L);
-    const Quat q = i == 0 ? frames[0] : i == n ? frames[n - 1]
-                                                : morph::slerp(frames[i - 1], frames[i], 0.5);
+    const Quat q = i == 0   ? frames[0]
+                   : i == n ? frames[n - 1]
+                            : morph::slerp(frames[i - 1], frames[i], 0.5);
     const Eigen::Matrix3d m = q.toRotationMatrix();
     f.T = m.col(0);
     f.Y = m.col(1);
@@ -79,8 +100,8 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
         f.across = c.normalized().cross(f.T).normalized();
         f.stretch = 1.0 / std::cos(std::min(0.5 * alpha, kMaxHalfBend));
       }
-      const double kappa = 2.0 * std::tan(std::min(0.5 * alpha, 0.5 * M_PI - 1e-9)) /
-                           std::min(len[i - 1], len[i]);
+      const double kappa =
+          2.0 * std::tan(std::min(0.5 * alpha, 0.5 * M_PI - 1e-9)) / std::min(len[i - 1], len[i]);
       const double rk = f.radius * profile.extent() * kappa;
       if (rk > 1.0) {
         TightBend b{i, s[i], rk, f.radius, f.radius};
@@ -100,13 +121,14 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
   // Vertex layout: (n + 1) rings of M, then the caps.
   const int K = o.capRings;
   const bool star = profile.starShapedAboutOrigin();
-  const int capVerts = o.caps == Caps::Flat ? (star ? 1 : 0) : o.caps == Caps::Round ? (K - 1) * M + 1 : 0;
+  const int capVerts = o.caps == Caps::Flat    ? (star ? 1 : 0)
+                       : o.caps == Caps::Round ? (K - 1) * M + 1
+                                               : 0;
   const std::size_t nv = static_cast<std::size_t>(n + 1) * M + 2 * capVerts;
-  Mesh mesh;
-  mesh.positions.resize(nv);
-  mesh.normals.resize(nv);
-  mesh.uv.resize(nv);
-  mesh.seamU.resize(nv);
+  resizeLarge(mesh.positions, nv);
+  resizeLarge(mesh.normals, nv);
+  resizeLarge(mesh.uv, nv);
+  resizeLarge(mesh.seamU, nv);
   const bool world = o.uvUnits == UvUnits::World;
   const double perimeter = profile.perimeter();
 
@@ -151,10 +173,12 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
   // Tube triangles: quad (i, j) -> (a, b, c), (a, c, d); the seam is at j = M - 1 -> 0.
   const std::size_t tubeTris = static_cast<std::size_t>(n) * M * 2;
   const std::size_t capTris = o.caps == Caps::None ? 0
-                              : o.caps == Caps::Flat ? (star ? M : M - 2)
-                                                     : static_cast<std::size_t>(2 * (K - 1) + 1) * M;
-  mesh.triangles.resize(tubeTris + 2 * capTris);
-  mesh.seamCorners.assign(mesh.triangles.size(), 0);
+                              : o.caps == Caps::Flat
+                                  ? (star ? M : M - 2)
+                                  : static_cast<std::size_t>(2 * (K - 1) + 1) * M;
+  resizeLarge(mesh.triangles, tubeTris + 2 * capTris);
+  resizeLarge(mesh.seamCorners, mesh.triangles.size());
+  std::fill(mesh.seamCorners.begin(), mesh.seamCorners.end(), std::uint8_t(0));
   auto quadStrip = [&](std::size_t tri, int ringA, int ringB, bool flip) {
     // ringA and ringB are first-vertex indices of two rings of M vertices.
     for (int j = 0; j < M; ++j) {
@@ -175,7 +199,8 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
     }
   };
   auto buildStrips = [&](int i0, int i1) {
-    for (int i = i0; i < i1; ++i) quadStrip(static_cast<std::size_t>(i) * M * 2, i * M, (i + 1) * M, false);
+    for (int i = i0; i < i1; ++i)
+      quadStrip(static_cast<std::size_t>(i) * M * 2, i * M, (i + 1) * M, false);
   };
   if (n >= 4096) {
     tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024),
@@ -238,9 +263,9 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
     const int pole = static_cast<int>(vert);
     mesh.positions[vert] = f.center + f.radius * D;
     mesh.normals[vert] = D.cast<float>();
-    mesh.uv[vert] = Vector2f(static_cast<float>(0.5 * (world ? perimeter * f.radius : 1.0)),
-                             static_cast<float>(vOf(end == 0 ? -f.radius * M_PI / 2
-                                                              : L + f.radius * M_PI / 2)));
+    mesh.uv[vert] = Vector2f(
+        static_cast<float>(0.5 * (world ? perimeter * f.radius : 1.0)),
+        static_cast<float>(vOf(end == 0 ? -f.radius * M_PI / 2 : L + f.radius * M_PI / 2)));
     mesh.seamU[vert] = mesh.uv[vert].x();
     ++vert;
     for (int j = 0; j < M; ++j) {
@@ -256,7 +281,13 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& o) {
     }
   }
   if (o.onTightBend)
-    for (const TightBend& b : bends) o.onTightBend(b);
+    for (const TightBend& b : bends)
+      o.onTightBend(b);
+}
+
+Mesh buildTube(const morph::Curve& curve, const TubeOptions& options) {
+  Mesh mesh;
+  buildTube(curve, options, mesh);
   return mesh;
 }
 

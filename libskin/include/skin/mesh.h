@@ -18,12 +18,12 @@ using Vec3 = morph::Vec3;
 /// Texture coordinates are per vertex; where a triangle crosses the profile's seam (u wraps
 /// from its end back to 0) the corners flagged in `seamCorners` take `seamU` instead of uv.x.
 struct Mesh {
-  std::vector<Vec3> positions;             ///< world units
-  std::vector<Eigen::Vector3f> normals;    ///< unit, outward, one per vertex
-  std::vector<Eigen::Vector2f> uv;         ///< (u around, v along) per vertex
-  std::vector<float> seamU;                ///< u of each vertex seen from the seam's far side
+  std::vector<Vec3> positions;           ///< world units
+  std::vector<Eigen::Vector3f> normals;  ///< unit, outward, one per vertex
+  std::vector<Eigen::Vector2f> uv;       ///< (u around, v along) per vertex
+  std::vector<float> seamU;              ///< u of each vertex seen from the seam's far side
   std::vector<std::array<int, 3>> triangles;
-  std::vector<std::uint8_t> seamCorners;   ///< per triangle, bit k: corner k uses seamU
+  std::vector<std::uint8_t> seamCorners;  ///< per triangle, bit k: corner k uses seamU
 
   std::size_t vertexCount() const { return positions.size(); }
   std::size_t triangleCount() const { return triangles.size(); }
@@ -42,7 +42,9 @@ struct Topology {
   std::size_t boundaryEdges = 0;     ///< edges with one triangle
   std::size_t nonManifoldEdges = 0;  ///< edges with more than two triangles
   std::size_t misorientedEdges = 0;  ///< interior edges traversed twice in the same direction
-  long euler() const { return static_cast<long>(vertices) - static_cast<long>(edges) + static_cast<long>(faces); }
+  long euler() const {
+    return static_cast<long>(vertices) - static_cast<long>(edges) + static_cast<long>(faces);
+  }
   /// Every edge has exactly two triangles that traverse it in opposite directions.
   bool closedOrientedManifold() const {
     return boundaryEdges == 0 && nonManifoldEdges == 0 && misorientedEdges == 0;

@@ -24,20 +24,20 @@ enum class UvUnits {
 
 /// A place where the tube folds over itself: rings cross inside a bend.
 struct TightBend {
-  int vertex = 0;            ///< skeleton vertex index
-  double arcLength = 0;      ///< arc length of that vertex from the start (world units)
+  int vertex = 0;              ///< skeleton vertex index
+  double arcLength = 0;        ///< arc length of that vertex from the start (world units)
   double radiusCurvature = 0;  ///< r kappa there, > 1 (see TubeOptions::limitRadius)
-  double radius = 0;         ///< the radius asked for (world units, times the profile extent)
-  double limitedTo = 0;      ///< the radius used when limitRadius is set, else = radius
+  double radius = 0;           ///< the radius asked for (world units, times the profile extent)
+  double limitedTo = 0;        ///< the radius used when limitRadius is set, else = radius
 };
 
 struct TubeOptions {
   Profile profile = Profile::circle(16);  ///< cross-section (default: 16-sided circle)
   /// Radius (world units) over normalised arc length; default 1 everywhere. Values > 0.
   morph::ScalarField radius = morph::ScalarField::constant(1.0);
-  Caps caps = Caps::Flat;                 ///< default flat
-  int capRings = 8;                       ///< rings of a round cap, pole excluded (>= 1)
-  UvUnits uvUnits = UvUnits::World;       ///< default world units
+  Caps caps = Caps::Flat;            ///< default flat
+  int capRings = 8;                  ///< rings of a round cap, pole excluded (>= 1)
+  UvUnits uvUnits = UvUnits::World;  ///< default world units
   /// Where r kappa > 1, shrink the radius at that vertex to just below 1 / kappa.
   bool limitRadius = false;
   /// Called once per tight bend (after the mesh is built), on the calling thread.
@@ -55,5 +55,9 @@ struct TubeOptions {
 /// caps and capRings: every frame of an animated skeleton gives the same topology.
 /// Rings are built in parallel (TBB) for long curves.
 Mesh buildTube(const morph::Curve& curve, const TubeOptions& options = {});
+
+/// The same into `out`, reusing its buffers: frame after frame of an animation the sizes do
+/// not change, so nothing is allocated.
+void buildTube(const morph::Curve& curve, const TubeOptions& options, Mesh& out);
 
 }  // namespace skin
