@@ -169,6 +169,22 @@ TEST(Tube, TightBendReport) {
   }
 }
 
+TEST(Tube, LongCurvesBuildInParallelAlike) {
+  // 6000 rings take the TBB path; the result is closed and every ring sits on its vertex.
+  const std::vector<Vec3> pts = morph::helixCurve(1.0, 0.3, 40.0, 6000);
+  const Mesh m = buildTube(curveOf(pts), tubeOptions(0.02, Profile::circle(6), Caps::Round));
+  EXPECT_TRUE(topology(m).closedOrientedManifold());
+  EXPECT_EQ(topology(m).euler(), 2);
+  for (std::size_t i = 0; i < pts.size(); i += 97) {
+    Vec3 centroid = Vec3::Zero();
+    for (int j = 0; j < 6; ++j) centroid += m.positions[i * 6 + j] / 6.0;
+    EXPECT_LT((centroid - pts[i]).norm(), 1e-12);
+  }
+  Mesh again;
+  buildTube(curveOf(pts), tubeOptions(0.02, Profile::circle(6), Caps::Round), again);
+  EXPECT_EQ(again.positions, m.positions);
+}
+
 TEST(Tube, SameTopologyOnEveryFrame) {
   const morph::Blender blender(morph::Key{fixtures::helix(30), {}},
                                morph::Key{fixtures::knotLike(30), {}});
