@@ -177,7 +177,8 @@ TEST(Tube, LongCurvesBuildInParallelAlike) {
   EXPECT_EQ(topology(m).euler(), 2);
   for (std::size_t i = 0; i < pts.size(); i += 97) {
     Vec3 centroid = Vec3::Zero();
-    for (int j = 0; j < 6; ++j) centroid += m.positions[i * 6 + j] / 6.0;
+    for (int j = 0; j < 6; ++j)
+      centroid += m.positions[i * 6 + j] / 6.0;
     EXPECT_LT((centroid - pts[i]).norm(), 1e-12);
   }
   Mesh again;

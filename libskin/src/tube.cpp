@@ -212,6 +212,23 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   // Caps. `end` 0 is the start (outward -T), 1 the end (outward +T).
   std::size_t tri = tubeTris;
   std::size_t vert = static_cast<std::size_t>(n + 1) * M;
+  // A centre or pole vertex at `p` with normal D, and the fan joining it to a ring.
+  auto apex = [&](const Vec3& p, const Vec3& D, double radius, double arc) {
+    mesh.positions[vert] = p;
+    mesh.normals[vert] = D.cast<float>();
+    mesh.uv[vert] = Vector2f(static_cast<float>(0.5 * (world ? perimeter * radius : 1.0)),
+                             static_cast<float>(vOf(arc)));
+    mesh.seamU[vert] = mesh.uv[vert].x();
+    return static_cast<int>(vert++);
+  };
+  auto fan = [&](int ringFirst, int top, bool flip) {
+    for (int j = 0; j < M; ++j) {
+      const int a = ringFirst + j, b = ringFirst + (j + 1) % M;
+      const bool seam = j == M - 1;  // b sits at j = 0 on the far side
+      mesh.triangles[tri] = flip ? std::array<int, 3>{a, top, b} : std::array<int, 3>{a, b, top};
+      mesh.seamCorners[tri++] = seam ? (flip ? 0b100 : 0b010) : 0;
+    }
+  };
   for (int end = 0; end < 2 && o.caps != Caps::None; ++end) {
     const RingFrame& f = ring[end == 0 ? 0 : n];
     const int base = end == 0 ? 0 : n * M;
@@ -219,24 +236,7 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
     const bool flip = end == 0;
     if (o.caps == Caps::Flat) {
       if (star) {
-        const int c = static_cast<int>(vert);
-        mesh.positions[vert] = f.center;
-        mesh.normals[vert] = D.cast<float>();
-        mesh.uv[vert] = Vector2f(static_cast<float>(0.5 * (world ? perimeter * f.radius : 1.0)),
-                                 static_cast<float>(vOf(f.s)));
-        mesh.seamU[vert] = mesh.uv[vert].x();
-        ++vert;
-        for (int j = 0; j < M; ++j) {
-          const int jn = (j + 1) % M;
-          const std::uint8_t seam = j == M - 1;
-          if (flip) {
-            mesh.triangles[tri] = {c, base + jn, base + j};
-            mesh.seamCorners[tri++] = seam ? 0b010 : 0;
-          } else {
-            mesh.triangles[tri] = {c, base + j, base + jn};
-            mesh.seamCorners[tri++] = seam ? 0b100 : 0;
-          }
-        }
+        fan(base, apex(f.center, D, f.radius, f.s), flip);
       } else {
         for (const auto& t : triangulatePolygon(profile.points())) {
           if (flip)
@@ -260,25 +260,8 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
       tri += 2 * M;
       prev = first;
     }
-    const int pole = static_cast<int>(vert);
-    mesh.positions[vert] = f.center + f.radius * D;
-    mesh.normals[vert] = D.cast<float>();
-    mesh.uv[vert] = Vector2f(
-        static_cast<float>(0.5 * (world ? perimeter * f.radius : 1.0)),
-        static_cast<float>(vOf(end == 0 ? -f.radius * M_PI / 2 : L + f.radius * M_PI / 2)));
-    mesh.seamU[vert] = mesh.uv[vert].x();
-    ++vert;
-    for (int j = 0; j < M; ++j) {
-      const int jn = (j + 1) % M;
-      const std::uint8_t seam = j == M - 1;
-      if (flip) {
-        mesh.triangles[tri] = {prev + j, pole, prev + jn};
-        mesh.seamCorners[tri++] = seam ? 0b100 : 0;
-      } else {
-        mesh.triangles[tri] = {prev + j, prev + jn, pole};
-        mesh.seamCorners[tri++] = seam ? 0b010 : 0;
-      }
-    }
+    const double poleArc = end == 0 ? -f.radius * M_PI / 2 : L + f.radius * M_PI / 2;
+    fan(prev, apex(f.center + f.radius * D, D, f.radius, poleArc), flip);
   }
   if (o.onTightBend)
     for (const TightBend& b : bends)
