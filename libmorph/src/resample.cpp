@@ -5,17 +5,9 @@
 #include <string>
 
 #include "morph/error.h"
+#include "morph/quadrature.h"
 
 namespace morph {
-namespace {
-
-// 8-point Gauss-Legendre on [-1, 1].
-constexpr double kNode[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
-                             0.9602898564975363};
-constexpr double kWeight[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
-                               0.1012285362903763};
-
-}  // namespace
 
 CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
   validatePolyline(points, "spline points");
@@ -106,15 +98,12 @@ Vec3 CubicSpline::derivative(double u) const {
 }
 
 double CubicSpline::segmentArcLength(int k, double u0, double u1) const {
-  const double mid = 0.5 * (u0 + u1), half = 0.5 * (u1 - u0);
-  double total = 0;
-  for (int j = 0; j < 4; ++j) {
-    for (double sign : {-1.0, 1.0}) {
-      const double h = mid + sign * half * kNode[j] - knots_[k];
-      total += kWeight[j] * (b_[k] + h * (2 * c_[k] + 3 * h * d_[k])).norm();
-    }
-  }
-  return total * half;
+  return gaussLegendre8(
+      [&](double u) {
+        const double h = u - knots_[k];
+        return (b_[k] + h * (2 * c_[k] + 3 * h * d_[k])).norm();
+      },
+      u0, u1);
 }
 
 double CubicSpline::arcLengthAt(double u) const {
