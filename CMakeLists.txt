@@ -21,6 +21,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMesh REQUIRED)
+find_package(OpenVDB REQUIRED)
 
 # Warnings for every target of the project, in one place.
 add_library(skelmorph_warnings INTERFACE)

@@ -2,7 +2,8 @@
 #   make demo   install what is missing, build, run the embedded demo into ./out
 #   make test   install what is missing, build, run the whole test suite
 DEPS := cmake ninja-build g++ pkg-config libeigen3-dev libtbb-dev libcli11-dev \
-        libgtest-dev libgmock-dev libbenchmark-dev libopenmesh-dev
+        libgtest-dev libgmock-dev libbenchmark-dev libopenmesh-dev \
+        libopenvdb-dev libboost-iostreams-dev
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 BUILD_DIR ?= build
 JOBS ?= 2

@@ -1,4 +1,4 @@
-add_library(morph
+add_library(morph STATIC
   src/curve.cpp
   src/curve_io.cpp
   src/resample.cpp

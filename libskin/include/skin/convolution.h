@@ -1,0 +1,114 @@
+// Convolution implicit surfaces around skeleton curves, sampled into sparse OpenVDB grids.
+//
+// Field: F(p) = sum over curves c of w_c [ sum over segments of
+//   int_0^1 (1 / r(t)) k(|p - P(t)| / (lambda r(t))) |e| dt  +  sum over free ends of
+//   (1/2) F_line(|p - P_end|; r_end) ],
+// with the compact polynomial kernel k(x) = (1 - x^2)^3 for x < 1 (the family of Hornus,
+// Angelidis and Cani 2003 and of Wyvill's soft objects), r(t) linear along each segment and
+// the 1 / r weighting that makes the field scale-invariant (the idea of SCALIS, Zanni et al.
+// 2013). For an infinite straight line of radius r the field is, at distance d,
+//   F_line(d) = (32/35) lambda (1 - d^2 / (lambda r)^2)^(7/2),
+// so the iso-value T = F_line(r) puts the surface exactly at distance r whatever r is. Each
+// free end adds half of F_line around its end point: the missing half line, made round, so
+// the side of the tube keeps radius r up to the end plane and a very short segment is a
+// sphere of radius r. Ends lying on another curve (branches) get no such term.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include <openvdb/openvdb.h>
+
+#include "morph/curve.h"
+#include "morph/field.h"
+#include "skin/error.h"
+#include "skin/mesh.h"
+
+namespace skin {
+
+/// One skeleton curve of a convolution surface.
+struct ConvolutionCurve {
+  std::vector<Vec3> points;                                       ///< at least 2
+  morph::ScalarField radius = morph::ScalarField::constant(1.0);  ///< world units, > 0
+  double weight = 1.0;                                            ///< scales its field, > 0
+};
+
+struct ConvolutionOptions {
+  double voxelSize = 0.05;  ///< world units, > 0
+  double lambda = 1.2;      ///< kernel support / radius, > 1: larger blends more and bulges more
+  double halfWidth = 3.0;   ///< narrow-band half width of `surface`, voxels, >= 2
+  int frame = 0;            ///< written as the grids' "frame" metadata
+  /// Refuse (before allocating) when the estimated active voxels exceed this.
+  double maxActiveVoxels = 4e8;
+  /// Called now and then with the fraction done; return false to cancel (throws Cancelled).
+  std::function<bool(double)> progress;
+};
+
+/// The field of a set of curves; thread-safe to evaluate.
+class ConvolutionField {
+ public:
+  /// Throws InvalidCurve / InvalidOptions naming the curve.
+  ConvolutionField(const std::vector<ConvolutionCurve>& curves, double lambda);
+  double operator()(const Vec3& p) const;
+  /// The iso-value T = F_line(r), the same for every radius.
+  double isoValue() const { return iso_; }
+  double lambda() const { return lambda_; }
+
+  struct Segment {
+    Vec3 a, e;      // start and edge vector
+    double ra, dr;  // radius at a, and its change over the segment
+    double weight;
+  };
+  struct Cap {
+    Vec3 c;
+    double r, weight;
+  };
+  /// The segment integral by 8-point Gauss-Legendre on the exact support interval.
+  double segmentField(const Segment& s, const Vec3& p) const;
+  /// The same by composite Gauss-Legendre with `pieces` pieces (the accuracy reference).
+  double segmentFieldReference(const Segment& s, const Vec3& p, int pieces) const;
+  double capField(const Cap& c, const Vec3& p) const;
+  const std::vector<Segment>& segments() const { return segments_; }
+  const std::vector<Cap>& caps() const { return caps_; }
+
+ private:
+  friend struct ConvolutionGridBuilder;
+  std::vector<Segment> segments_;
+  std::vector<Cap> caps_;
+  double lambda_, iso_;
+};
+
+/// The grids of one frame: `surface` (narrow-band level set, unit gradient, background =
+/// halfWidth voxels in world units) and `density` (fog volume, 0 outside, 1 inside).
+struct ConvolutionGrids {
+  openvdb::FloatGrid::Ptr surface, density;
+  std::size_t leavesEvaluated = 0;  ///< 8^3 blocks where the field was computed
+};
+
+/// Samples the surface sparsely: only the leaf nodes that the iso-surface passes near are
+/// evaluated (found by a breadth-first walk over leaves from seeds on every segment), each
+/// with the short list of segments that reach it, in parallel with TBB. Work grows as the
+/// area over the voxel size squared. Calls openvdb::initialize().
+ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
+                          const ConvolutionOptions& options);
+
+/// The same field over every voxel of the bounding box (the naive baseline of the
+/// benchmarks); returns the field grid, not a level set.
+openvdb::FloatGrid::Ptr convolveDense(const std::vector<ConvolutionCurve>& curves,
+                                      const ConvolutionOptions& options);
+
+/// Polygonises a level set (tools::volumeToMesh, adaptivity in [0, 1]) into a triangle mesh
+/// with outward orientation and area-weighted vertex normals.
+Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity = 0.0,
+                  double isovalue = 0.0);
+
+/// Writes grids to a .vdb file (Blosc compression when OpenVDB has it), atomically.
+void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids);
+
+/// Thrown when the progress callback asks to stop.
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error("cancelled") {}
+};
+
+}  // namespace skin

@@ -1,0 +1,486 @@
+#include "skin/convolution.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <openvdb/io/File.h>
+#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/LevelSetUtil.h>
+#include <openvdb/tools/SignedFloodFill.h>
+#include <openvdb/tools/VolumeToMesh.h>
+#include <tbb/parallel_for.h>
+
+#include <unistd.h>
+
+#include "morph/error.h"
+#include "morph/quadrature.h"
+#include "skin/error.h"
+
+namespace skin {
+namespace {
+
+using openvdb::Coord;
+
+constexpr int kLeafDim = 8;     // OpenVDB FloatTree leaf: 8^3 voxels
+constexpr int kCellLeaves = 4;  // acceleration cell: 4^3 leaves
+
+// (1 - x)^(7/2) for x = d^2 / R^2 in [0, 1).
+double pow35(double oneMinusX) {
+  return oneMinusX * oneMinusX * oneMinusX * std::sqrt(oneMinusX);
+}
+
+std::uint64_t key(const Coord& c) {
+  return (std::uint64_t(std::uint32_t(c.x()) & 0x1fffff) << 42) |
+         (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) |
+         (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
+}
+
+int floorDiv(int a, int b) {
+  return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
+}  // namespace
+
+ConvolutionField::ConvolutionField(const std::vector<ConvolutionCurve>& curves, double lambda)
+    : lambda_(lambda) {
+  if (!(lambda > 1.0) || !std::isfinite(lambda))
+    throw InvalidOptions("kernel support lambda must be > 1, got " + std::to_string(lambda));
+  if (curves.empty()) throw InvalidOptions("a convolution surface needs at least one curve");
+  iso_ = 32.0 / 35.0 * lambda * pow35(1.0 - 1.0 / (lambda * lambda));
+  std::vector<std::vector<double>> radii(curves.size());
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const std::string name = "convolution curve " + std::to_string(c);
+    const ConvolutionCurve& cv = curves[c];
+    morph::validatePolyline(cv.points, name.c_str());
+    cv.radius.validate((name + " radius").c_str());
+    if (cv.radius.empty()) throw InvalidOptions(name + ": radius field is empty");
+    for (double r : cv.radius.value)
+      if (!(r > 0)) throw InvalidOptions(name + ": radius " + std::to_string(r) + " must be > 0");
+    if (!(cv.weight > 0) || !std::isfinite(cv.weight))
+      throw InvalidOptions(name + ": weight must be > 0");
+    const double L = morph::polylineLength(cv.points);
+    double s = 0;
+    for (std::size_t i = 0; i < cv.points.size(); ++i) {
+      if (i > 0) s += (cv.points[i] - cv.points[i - 1]).norm();
+      radii[c].push_back(cv.radius(s / L));
+    }
+    for (std::size_t i = 0; i + 1 < cv.points.size(); ++i)
+      segments_.push_back({cv.points[i], cv.points[i + 1] - cv.points[i], radii[c][i],
+                           radii[c][i + 1] - radii[c][i], cv.weight});
+  }
+  // Free ends: an end that lies on another curve is a branch point and gets no cap.
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const std::vector<Vec3>& pts = curves[c].points;
+    for (int end = 0; end < 2; ++end) {
+      const std::size_t i = end == 0 ? 0 : pts.size() - 1;
+      const Vec3 p = pts[i];
+      const double tol = 1e-6 * radii[c][i];
+      bool attached = false;
+      for (std::size_t o = 0; o < curves.size() && !attached; ++o) {
+        if (o == c) continue;
+        const std::vector<Vec3>& q = curves[o].points;
+        for (std::size_t k = 0; k + 1 < q.size() && !attached; ++k) {
+          const Vec3 e = q[k + 1] - q[k];
+          const double t = std::clamp((p - q[k]).dot(e) / e.squaredNorm(), 0.0, 1.0);
+          attached = (p - q[k] - t * e).norm() <= tol;
+        }
+      }
+      if (!attached) caps_.push_back({p, radii[c][i], curves[c].weight});
+    }
+  }
+}
+
+double ConvolutionField::segmentField(const Segment& s, const Vec3& p) const {
+  const Vec3 d = p - s.a;
+  const double l2 = s.e.squaredNorm(), len = std::sqrt(l2), lam2 = lambda_ * lambda_;
+  // Support: |d - t e|^2 < lambda^2 (ra + t dr)^2, i.e. A t^2 + B t + C < 0.
+  const double A = l2 - lam2 * s.dr * s.dr;
+  const double B = -2.0 * (s.e.dot(d) + lam2 * s.ra * s.dr);
+  const double C = d.squaredNorm() - lam2 * s.ra * s.ra;
+  auto integrand = [&](double t) {
+    const double r = s.ra + t * s.dr;
+    const double x = (d - t * s.e).squaredNorm() / (lam2 * r * r);
+    if (x >= 1.0) return 0.0;
+    const double k = 1.0 - x;
+    return k * k * k / r;
+  };
+  double total = 0;
+  auto add = [&](double t0, double t1) {
+    t0 = std::max(t0, 0.0);
+    t1 = std::min(t1, 1.0);
+    if (!(t1 > t0)) return;
+    // A radius that changes fast over the interval makes the integrand less polynomial:
+    // split it so that r varies by under 25 percent on each piece.
+    const double rmin = std::min(s.ra + t0 * s.dr, s.ra + t1 * s.dr);
+    const int pieces = std::clamp(int(std::ceil(4.0 * std::abs(s.dr) * (t1 - t0) / rmin)), 1, 16);
+    for (int k = 0; k < pieces; ++k)
+      total += morph::gaussLegendre8(integrand, t0 + (t1 - t0) * k / pieces,
+                                     t0 + (t1 - t0) * (k + 1) / pieces);
+  };
+  if (std::abs(A) > 1e-12 * l2) {
+    const double disc = B * B - 4 * A * C;
+    if (disc <= 0) {
+      if (A < 0) add(0.0, 1.0);  // inside the support everywhere
+    } else {
+      const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+      double r1 = q / A, r2 = C / q;
+      if (r1 > r2) std::swap(r1, r2);
+      if (A > 0) {
+        add(r1, r2);
+      } else {
+        add(0.0, r1);
+        add(r2, 1.0);
+      }
+    }
+  } else if (B != 0) {
+    const double root = -C / B;
+    if (B > 0)
+      add(0.0, root);
+    else
+      add(root, 1.0);
+  } else if (C < 0) {
+    add(0.0, 1.0);
+  }
+  return s.weight * len * total;
+}
+
+double ConvolutionField::segmentFieldReference(const Segment& s, const Vec3& p, int pieces) const {
+  const Vec3 d = p - s.a;
+  const double lam2 = lambda_ * lambda_;
+  double total = 0;
+  for (int k = 0; k < pieces; ++k)
+    total += morph::gaussLegendre8(
+        [&](double t) {
+          const double r = s.ra + t * s.dr;
+          const double x = (d - t * s.e).squaredNorm() / (lam2 * r * r);
+          return x >= 1.0 ? 0.0 : (1 - x) * (1 - x) * (1 - x) / r;
+        },
+        double(k) / pieces, double(k + 1) / pieces);
+  return s.weight * s.e.norm() * total;
+}
+
+double ConvolutionField::capField(const Cap& c, const Vec3& p) const {
+  const double x = (p - c.c).squaredNorm() / (lambda_ * lambda_ * c.r * c.r);
+  return x >= 1.0 ? 0.0 : c.weight * 16.0 / 35.0 * lambda_ * pow35(1.0 - x);
+}
+
+double ConvolutionField::operator()(const Vec3& p) const {
+  double f = 0;
+  for (const Segment& s : segments_)
+    f += segmentField(s, p);
+  for (const Cap& c : caps_)
+    f += capField(c, p);
+  return f;
+}
+
+// The sparse sampler: leaves found by a breadth-first walk, segments found through a grid of
+// cells of 4^3 leaves.
+struct ConvolutionGridBuilder {
+  const ConvolutionField& field;
+  double h;
+  std::unordered_map<std::uint64_t, std::vector<int>> cells;  // >= 0 segment, < 0 cap (~index)
+  double rmax = 0;
+
+  ConvolutionGridBuilder(const ConvolutionField& f, double voxel) : field(f), h(voxel) {
+    const double cellWorld = kCellLeaves * kLeafDim * h;
+    auto insert = [&](const Vec3& lo, const Vec3& hi, int id) {
+      const Coord a(int(std::floor(lo.x() / cellWorld)), int(std::floor(lo.y() / cellWorld)),
+                    int(std::floor(lo.z() / cellWorld)));
+      const Coord b(int(std::floor(hi.x() / cellWorld)), int(std::floor(hi.y() / cellWorld)),
+                    int(std::floor(hi.z() / cellWorld)));
+      for (int x = a.x(); x <= b.x(); ++x)
+        for (int y = a.y(); y <= b.y(); ++y)
+          for (int z = a.z(); z <= b.z(); ++z)
+            cells[key(Coord(x, y, z))].push_back(id);
+    };
+    const double lam = f.lambda();
+    for (std::size_t i = 0; i < f.segments().size(); ++i) {
+      const auto& s = f.segments()[i];
+      const double R = lam * std::max(s.ra, s.ra + s.dr);
+      rmax = std::max(rmax, std::max(s.ra, s.ra + s.dr));
+      const Vec3 b = s.a + s.e;
+      insert(s.a.cwiseMin(b) - Vec3::Constant(R), s.a.cwiseMax(b) + Vec3::Constant(R), int(i));
+    }
+    for (std::size_t i = 0; i < f.caps().size(); ++i) {
+      const auto& c = f.caps()[i];
+      insert(c.c - Vec3::Constant(lam * c.r), c.c + Vec3::Constant(lam * c.r), ~int(i));
+    }
+  }
+
+  // Candidates whose support reaches the leaf at `origin` (index space).
+  void candidates(const Coord& origin, std::vector<int>& out, double& rLocal) const {
+    out.clear();
+    rLocal = 0;
+    const Coord cell(floorDiv(origin.x(), kLeafDim * kCellLeaves),
+                     floorDiv(origin.y(), kLeafDim * kCellLeaves),
+                     floorDiv(origin.z(), kLeafDim * kCellLeaves));
+    const auto it = cells.find(key(cell));
+    if (it == cells.end()) return;
+    const Vec3 center = (Vec3(origin.x(), origin.y(), origin.z()) + Vec3::Constant(3.5)) * h;
+    const double halfDiag = std::sqrt(3.0) * 3.5 * h;
+    const double lam = field.lambda();
+    for (int id : it->second) {
+      if (id >= 0) {
+        const auto& s = field.segments()[id];
+        const double t = std::clamp((center - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
+        const double R = lam * std::max(s.ra, s.ra + s.dr);
+        if ((center - s.a - t * s.e).norm() > R + halfDiag) continue;
+        rLocal = std::max(rLocal, s.ra + t * s.dr);
+      } else {
+        const auto& c = field.caps()[~id];
+        if ((center - c.c).norm() > lam * c.r + halfDiag) continue;
+        rLocal = std::max(rLocal, c.r);
+      }
+      out.push_back(id);
+    }
+  }
+
+  double value(const std::vector<int>& ids, const Vec3& p) const {
+    double f = 0;
+    for (int id : ids)
+      f += id >= 0 ? field.segmentField(field.segments()[id], p)
+                   : field.capField(field.caps()[~id], p);
+    return f;
+  }
+
+  // |dF_line / dd| at d = r: converts T - F into an approximate distance.
+  double slope(double r) const {
+    const double lam = field.lambda();
+    return 32.0 / 5.0 * std::pow(1.0 - 1.0 / (lam * lam), 2.5) / (lam * r);
+  }
+};
+
+ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
+                          const ConvolutionOptions& o) {
+  openvdb::initialize();
+  if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
+    throw InvalidOptions("voxel size must be > 0 (world units), got " +
+                         std::to_string(o.voxelSize));
+  if (!(o.halfWidth >= 2)) throw InvalidOptions("narrow-band half width must be >= 2 voxels");
+  const ConvolutionField field(curves, o.lambda);
+  const double h = o.voxelSize;
+  // Estimate before allocating: a shell of leaves around a tube of the curves' area.
+  double area = 0;
+  for (const auto& s : field.segments())
+    area += 2 * M_PI * (s.ra + 0.5 * s.dr) * s.e.norm();
+  for (const auto& c : field.caps())
+    area += 2 * M_PI * c.r * c.r;
+  const double leafWorld = kLeafDim * h;
+  const double estimate = 3.0 * area / (leafWorld * leafWorld) * 512.0 * 1.5;
+  if (estimate > o.maxActiveVoxels)
+    throw InvalidOptions("voxel size " + std::to_string(h) + " would need about " +
+                         std::to_string(static_cast<long long>(estimate)) + " active voxels (" +
+                         std::to_string(estimate * 12 / double(1 << 30)) + " GiB); the limit is " +
+                         std::to_string(static_cast<long long>(o.maxActiveVoxels)));
+  ConvolutionGridBuilder builder(field, h);
+  const double T = field.isoValue();
+  const float bw = static_cast<float>(o.halfWidth * h);
+  const double keepBand = (o.halfWidth + 1.0) * h;
+
+  // Seeds on the ideal tube around every segment and cap.
+  auto leafOf = [&](const Vec3& p) {
+    return Coord(int(std::floor(p.x() / h + 0.5)), int(std::floor(p.y() / h + 0.5)),
+                 int(std::floor(p.z() / h + 0.5))) &
+           ~(kLeafDim - 1);
+  };
+  std::unordered_set<std::uint64_t> visited;
+  std::vector<Coord> wave;
+  auto visit = [&](const Coord& c) {
+    if (visited.insert(key(c)).second) wave.push_back(c);
+  };
+  for (const auto& s : field.segments()) {
+    const Vec3 t = s.e.normalized();
+    Vec3 u = t.unitOrthogonal(), v = t.cross(u);
+    const int steps = std::max(1, int(std::ceil(s.e.norm() / (2 * h))));
+    for (int k = 0; k <= steps; ++k) {
+      const double f = double(k) / steps, r = s.ra + f * s.dr;
+      const Vec3 c = s.a + f * s.e;
+      for (const Vec3& dir : {u, Vec3(-u), v, Vec3(-v)})
+        visit(leafOf(c + r * dir));
+    }
+  }
+  for (const auto& c : field.caps())
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {-1.0, 1.0})
+        visit(leafOf(c.c + sign * 0.7 * c.r * Vec3::Unit(axis)));
+
+  openvdb::FloatGrid::Ptr phi = openvdb::FloatGrid::create(bw);
+  phi->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  phi->setGridClass(openvdb::GRID_LEVEL_SET);
+  auto acc = phi->getAccessor();
+  std::size_t evaluated = 0;
+  struct LeafResult {
+    std::array<float, 512> phi;
+    bool keep = false;
+  };
+  while (!wave.empty()) {
+    std::vector<LeafResult> results(wave.size());
+    tbb::parallel_for(std::size_t(0), wave.size(), [&](std::size_t w) {
+      thread_local std::vector<int> ids;
+      double rLocal = 0;
+      builder.candidates(wave[w], ids, rLocal);
+      LeafResult& out = results[w];
+      if (ids.empty()) {
+        out.phi.fill(bw);
+        return;
+      }
+      const double slope = builder.slope(rLocal);
+      const Coord& o0 = wave[w];
+      int n = 0;
+      for (int x = 0; x < kLeafDim; ++x)
+        for (int y = 0; y < kLeafDim; ++y)
+          for (int z = 0; z < kLeafDim; ++z, ++n) {
+            const Vec3 p = Vec3(o0.x() + x, o0.y() + y, o0.z() + z) * h;
+            const double d = (T - builder.value(ids, p)) / slope;
+            if (std::abs(d) < keepBand) out.keep = true;
+            out.phi[n] = static_cast<float>(std::clamp(d, -double(bw), double(bw)));
+          }
+    });
+    evaluated += wave.size();
+    std::vector<Coord> next;
+    for (std::size_t w = 0; w < wave.size(); ++w) {
+      if (!results[w].keep) continue;
+      openvdb::FloatTree::LeafNodeType* leaf = acc.touchLeaf(wave[w]);
+      for (int n = 0; n < 512; ++n)
+        leaf->setValueOn(n, results[w].phi[n]);
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const Coord c = wave[w].offsetBy(dx * kLeafDim, dy * kLeafDim, dz * kLeafDim);
+            if (visited.insert(key(c)).second) next.push_back(c);
+          }
+    }
+    wave.swap(next);
+    if (o.progress && !o.progress(std::min(0.9, evaluated / std::max(1.0, estimate / 512.0))))
+      throw Cancelled();
+  }
+  openvdb::tools::signedFloodFill(phi->tree());
+
+  ConvolutionGrids grids;
+  grids.leavesEvaluated = evaluated;
+  grids.surface = openvdb::tools::levelSetRebuild(*phi, 0.0f, float(o.halfWidth));
+  grids.surface->setName("surface");
+  grids.surface->setGridClass(openvdb::GRID_LEVEL_SET);
+  grids.density = grids.surface->deepCopy();
+  openvdb::tools::sdfToFogVolume(*grids.density);
+  grids.density->setName("density");
+  for (const auto& g : {grids.surface, grids.density}) {
+    g->insertMeta("creator", openvdb::StringMetadata("skelmorph"));
+    g->insertMeta("frame", openvdb::Int32Metadata(o.frame));
+  }
+  if (o.progress && !o.progress(1.0)) throw Cancelled();
+  return grids;
+}
+
+openvdb::FloatGrid::Ptr convolveDense(const std::vector<ConvolutionCurve>& curves,
+                                      const ConvolutionOptions& o) {
+  openvdb::initialize();
+  const ConvolutionField field(curves, o.lambda);
+  const double h = o.voxelSize;
+  ConvolutionGridBuilder builder(field, h);
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  for (const auto& s : field.segments()) {
+    const double R = o.lambda * std::max(s.ra, s.ra + s.dr);
+    lo = lo.cwiseMin(s.a.cwiseMin(s.a + s.e) - Vec3::Constant(R));
+    hi = hi.cwiseMax(s.a.cwiseMax(s.a + s.e) + Vec3::Constant(R));
+  }
+  const Coord a(int(std::floor(lo.x() / h)), int(std::floor(lo.y() / h)),
+                int(std::floor(lo.z() / h)));
+  const Coord b(int(std::ceil(hi.x() / h)), int(std::ceil(hi.y() / h)), int(std::ceil(hi.z() / h)));
+  openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  std::mutex m;
+  // Every voxel of the box, leaf by leaf, with the same candidate lists as the sparse path.
+  std::vector<Coord> leaves;
+  for (int x = a.x() & ~7; x <= b.x(); x += 8)
+    for (int y = a.y() & ~7; y <= b.y(); y += 8)
+      for (int z = a.z() & ~7; z <= b.z(); z += 8)
+        leaves.push_back(Coord(x, y, z));
+  tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t w) {
+    thread_local std::vector<int> ids;
+    double rLocal = 0;
+    builder.candidates(leaves[w], ids, rLocal);
+    std::array<float, 512> values;
+    int n = 0;
+    for (int x = 0; x < 8; ++x)
+      for (int y = 0; y < 8; ++y)
+        for (int z = 0; z < 8; ++z, ++n)
+          values[n] =
+              ids.empty()
+                  ? 0.0f
+                  : float(builder.value(
+                        ids, Vec3(leaves[w].x() + x, leaves[w].y() + y, leaves[w].z() + z) * h));
+    std::lock_guard<std::mutex> lock(m);
+    auto* leaf = grid->tree().touchLeaf(leaves[w]);
+    for (int k = 0; k < 512; ++k)
+      leaf->setValueOn(k, values[k]);
+  });
+  return grid;
+}
+
+Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double isovalue) {
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> tris;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(surface, points, tris, quads, isovalue, adaptivity);
+  Mesh m;
+  m.positions.reserve(points.size());
+  for (const auto& p : points)
+    m.positions.push_back(Vec3(p.x(), p.y(), p.z()));
+  for (const auto& t : tris)
+    m.triangles.push_back({int(t[0]), int(t[1]), int(t[2])});
+  for (const auto& q : quads) {
+    m.triangles.push_back({int(q[0]), int(q[1]), int(q[2])});
+    m.triangles.push_back({int(q[0]), int(q[2]), int(q[3])});
+  }
+  // volumeToMesh's winding depends on whether inside is below or above the isovalue: fix
+  // it by the sign of the enclosed volume.
+  if (signedVolume(m) < 0)
+    for (auto& t : m.triangles)
+      std::swap(t[1], t[2]);
+  std::vector<Vec3> n(m.positions.size(), Vec3::Zero());
+  for (const auto& t : m.triangles) {
+    const Vec3 fn =
+        (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+    for (int k = 0; k < 3; ++k)
+      n[t[k]] += fn;  // area weighted
+  }
+  m.normals.resize(n.size());
+  for (std::size_t v = 0; v < n.size(); ++v)
+    m.normals[v] = (n[v].norm() > 0 ? Vec3(n[v].normalized()) : Vec3::UnitZ()).cast<float>();
+  m.uv.assign(m.positions.size(), Eigen::Vector2f::Zero());
+  m.seamU.assign(m.positions.size(), 0.0f);
+  m.seamCorners.assign(m.triangles.size(), 0);
+  return m;
+}
+
+void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids) {
+  openvdb::initialize();
+  static std::atomic<unsigned> counter{0};
+  const std::string tmp =
+      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  try {
+    openvdb::io::File file(tmp);
+    if (openvdb::io::Archive::hasBloscCompression())
+      file.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+    file.write(grids);
+    file.close();
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw MeshIoError(path + ": cannot write the VDB file: " + e.what());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw MeshIoError(path + ": cannot rename the finished file into place: " + ec.message());
+  }
+}
+
+}  // namespace skin

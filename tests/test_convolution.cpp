@@ -1,0 +1,234 @@
+// Convolution surfaces: radius, spheres, bulge at bends and branches, sparse sampling.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <openvdb/io/File.h>
+#include <openvdb/tools/GridOperators.h>
+#include <openvdb/tools/Interpolation.h>
+
+#include "fixtures.h"
+#include "morph/shapes.h"
+#include "skin/convolution.h"
+#include "skin/error.h"
+
+using namespace skin;
+namespace fs = std::filesystem;
+
+namespace {
+
+ConvolutionCurve curveOf(std::vector<Vec3> pts, double r) {
+  return {std::move(pts), morph::ScalarField::constant(r), 1.0};
+}
+
+// First zero crossing of the level set from `from` along `dir` (world units), by sampling
+// with trilinear interpolation every step.
+double crossing(const openvdb::FloatGrid& g, const Vec3& from, const Vec3& dir, double maxT,
+                double step) {
+  openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> s(g);
+  auto at = [&](double t) {
+    const Vec3 p = from + t * dir;
+    return double(s.wsSample(openvdb::Vec3d(p.x(), p.y(), p.z())));
+  };
+  double prev = at(0);
+  for (double t = step; t <= maxT; t += step) {
+    const double v = at(t);
+    if (prev < 0 && v >= 0) return t - step + step * (-prev) / (v - prev);
+    prev = v;
+  }
+  return -1;
+}
+
+double distanceToPolylines(const Vec3& p, const std::vector<std::vector<Vec3>>& lines) {
+  double best = INFINITY;
+  for (const auto& q : lines)
+    for (std::size_t k = 0; k + 1 < q.size(); ++k) {
+      const Vec3 e = q[k + 1] - q[k];
+      const double t = std::clamp((p - q[k]).dot(e) / e.squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (p - q[k] - t * e).norm());
+    }
+  return best;
+}
+
+}  // namespace
+
+TEST(Convolution, QuadratureMatchesAHighOrderReference) {
+  // Radius varying along the segment: the 8-point rule on the exact support interval
+  // against 400 pieces of the same rule.
+  const ConvolutionField f({curveOf({Vec3(0, 0, 0), Vec3(1, 0.2, 0)}, 0.3)}, 1.2);
+  ConvolutionField::Segment s{Vec3(0, 0, 0), Vec3(1, 0.2, 0.1), 0.2, 0.25, 1.0};
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-0.6, 1.6);
+  int nonzero = 0;
+  for (int k = 0; k < 400; ++k) {
+    const Vec3 p(u(rng), 0.4 * u(rng), 0.4 * u(rng));
+    const double ref = f.segmentFieldReference(s, p, 400);
+    if (ref < 1e-6) continue;
+    ++nonzero;
+    EXPECT_NEAR(f.segmentField(s, p), ref, 1e-6 * ref) << p.transpose();
+  }
+  EXPECT_GT(nonzero, 50);
+}
+
+TEST(Convolution, LongStraightCurveHasTheRequestedRadius) {
+  for (double r : {0.15, 0.4})
+    for (double hOverR : {0.25, 0.1}) {
+      ConvolutionOptions o;
+      o.voxelSize = r * hOverR;
+      const ConvolutionGrids g =
+          convolve({curveOf({Vec3(-10 * r, 0, 0), Vec3(10 * r, 0, 0)}, r)}, o);
+      for (const Vec3& dir : {Vec3(0, 1, 0), Vec3(0, 0, -1), Vec3(0, 0.6, 0.8)}) {
+        const double d = crossing(*g.surface, Vec3(0.3 * r, 0, 0), dir, 2 * r, o.voxelSize / 8);
+        EXPECT_NEAR(d, r, 0.5 * o.voxelSize) << r << " " << hOverR;
+      }
+    }
+}
+
+TEST(Convolution, VeryShortSegmentIsASphere) {
+  const double r = 0.5;
+  ConvolutionOptions o;
+  o.voxelSize = r / 8;
+  const ConvolutionGrids g = convolve({curveOf({Vec3(1, 2, 3), Vec3(1 + 1e-5, 2, 3)}, r)}, o);
+  for (const Vec3& dir : {Vec3(1, 0, 0), Vec3(0, -1, 0), Vec3(0.48, 0.6, 0.64)})
+    EXPECT_NEAR(crossing(*g.surface, Vec3(1, 2, 3), dir.normalized(), 2 * r, o.voxelSize / 8), r,
+                0.5 * o.voxelSize);
+}
+
+TEST(Convolution, BulgeAtABendAndABranchStaysWithinFivePercent) {
+  const double r = 0.3;
+  ConvolutionOptions o;
+  o.voxelSize = r / 25;
+  const std::vector<Vec3> bend{Vec3(-3, 0, 0), Vec3(0, 0, 0), Vec3(0, 3, 0)};
+  const std::vector<Vec3> trunk{Vec3(-3, 0, 0), Vec3(3, 0, 0)},
+      branch{Vec3(0, 0, 0), Vec3(0, 0, 3)};
+  for (const auto& lines :
+       {std::vector<std::vector<Vec3>>{bend}, std::vector<std::vector<Vec3>>{trunk, branch}}) {
+    std::vector<ConvolutionCurve> curves;
+    for (const auto& l : lines)
+      curves.push_back(curveOf(l, r));
+    const Mesh m = meshLevelSet(*convolve(curves, o).surface);
+    double worst = 0;
+    for (const Vec3& p : m.positions)
+      worst = std::max(worst, distanceToPolylines(p, lines));
+    EXPECT_LT(worst, 1.05 * r) << lines.size() << " curve(s)";
+    EXPECT_GT(worst, 0.98 * r);
+  }
+}
+
+TEST(Convolution, MeshIsClosedAndOutward) {
+  for (const auto& tc : fixtures::testCurves(30)) {
+    ConvolutionOptions o;
+    o.voxelSize = 0.04;
+    const ConvolutionGrids g = convolve({curveOf(tc.points, 0.12)}, o);
+    for (double adaptivity : {0.0, 0.3}) {
+      const Mesh m = meshLevelSet(*g.surface, adaptivity);
+      const Topology t = topology(m);
+      EXPECT_TRUE(t.closedOrientedManifold()) << tc.name << " " << adaptivity;
+      EXPECT_GT(signedVolume(m), 0) << tc.name;
+      for (std::size_t v = 0; v < m.vertexCount(); v += 37) {
+        // Outward: the normal points away from the nearest skeleton point.
+        const Vec3 p = m.positions[v];
+        double best = INFINITY;
+        Vec3 nearest;
+        for (std::size_t k = 0; k + 1 < tc.points.size(); ++k) {
+          const Vec3 e = tc.points[k + 1] - tc.points[k];
+          const double s = std::clamp((p - tc.points[k]).dot(e) / e.squaredNorm(), 0.0, 1.0);
+          const Vec3 q = tc.points[k] + s * e;
+          if ((p - q).norm() < best) best = (p - q).norm(), nearest = q;
+        }
+        EXPECT_GT(m.normals[v].cast<double>().dot((p - nearest).normalized()), 0.0) << tc.name;
+      }
+    }
+  }
+}
+
+TEST(Convolution, LevelSetHasUnitGradientInTheBand) {
+  ConvolutionOptions o;
+  o.voxelSize = 0.03;
+  const ConvolutionGrids g = convolve({curveOf(fixtures::helix(40), 0.2)}, o);
+  EXPECT_EQ(g.surface->getGridClass(), openvdb::GRID_LEVEL_SET);
+  EXPECT_NEAR(g.surface->background(), 3 * 0.03, 1e-7);
+  const openvdb::VectorGrid::Ptr grad = openvdb::tools::gradient(*g.surface);
+  auto acc = grad->getConstAccessor();
+  int inBand = 0, unit = 0;
+  for (auto it = g.surface->cbeginValueOn(); it; ++it) {
+    if (std::abs(*it) > 2 * 0.03) continue;
+    ++inBand;
+    unit += std::abs(acc.getValue(it.getCoord()).length() - 1.0) < 0.1;
+  }
+  EXPECT_GT(inBand, 1000);
+  EXPECT_GT(unit, 0.95 * inBand);
+}
+
+TEST(Convolution, SparseWorkGrowsWithTheArea) {
+  // Halving the voxel size multiplies the active voxels by about 4, not 8.
+  std::vector<double> count;
+  for (double h : {0.04, 0.02, 0.01}) {
+    ConvolutionOptions o;
+    o.voxelSize = h;
+    const ConvolutionGrids g = convolve({curveOf(fixtures::knotLike(40), 0.15)}, o);
+    count.push_back(double(g.surface->activeVoxelCount()));
+  }
+  for (std::size_t k = 1; k < count.size(); ++k) {
+    EXPECT_GT(count[k] / count[k - 1], 3.5);
+    EXPECT_LT(count[k] / count[k - 1], 4.6);
+  }
+}
+
+TEST(Convolution, VdbRoundTrip) {
+  ConvolutionOptions o;
+  o.voxelSize = 0.05;
+  o.frame = 17;
+  const ConvolutionGrids g = convolve({curveOf(fixtures::planarArc(20), 0.2)}, o);
+  char tmpl[] = "/tmp/skelmorph-vdb-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  const std::string path = (dir / "arc.0017.vdb").string();
+  writeVdb(path, {g.surface, g.density});
+  writeVdb(path, {g.surface, g.density});  // replacing an existing file
+  openvdb::io::File file(path);
+  file.open();
+  openvdb::FloatGrid::Ptr s = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("surface"));
+  openvdb::FloatGrid::Ptr d = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("density"));
+  file.close();
+  ASSERT_TRUE(s && d);
+  EXPECT_EQ(s->getGridClass(), openvdb::GRID_LEVEL_SET);
+  EXPECT_EQ(d->getGridClass(), openvdb::GRID_FOG_VOLUME);
+  EXPECT_NEAR(s->voxelSize()[0], 0.05, 1e-12);
+  EXPECT_EQ(s->metaValue<std::string>("creator"), "skelmorph");
+  EXPECT_EQ(s->metaValue<int32_t>("frame"), 17);
+  EXPECT_EQ(s->activeVoxelCount(), g.surface->activeVoxelCount());
+  auto a = s->getConstAccessor();
+  auto b = g.surface->getConstAccessor();
+  for (auto it = g.surface->cbeginValueOn(); it; ++it)
+    ASSERT_EQ(a.getValue(it.getCoord()), *it);
+  auto fog = d->getConstAccessor();
+  EXPECT_EQ(fog.getValue(openvdb::Coord(0, 0, 0)), 0.0f);         // the arc's centre is outside
+  EXPECT_FLOAT_EQ(fog.getValue(openvdb::Coord(40, 0, 0)), 1.0f);  // on the arc: inside
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);
+  EXPECT_THROW(writeVdb((dir / "no/dir/x.vdb").string(), {g.surface}), MeshIoError);
+  fs::remove_all(dir);
+}
+
+TEST(Convolution, RejectsBadInputBeforeAllocating) {
+  ConvolutionOptions o;
+  o.voxelSize = 0;
+  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), InvalidOptions);
+  o.voxelSize = 1e-6;
+  try {
+    convolve({curveOf(fixtures::helix(10), 0.1)}, o);
+    FAIL();
+  } catch (const InvalidOptions& e) {
+    EXPECT_NE(std::string(e.what()).find("active voxels"), std::string::npos) << e.what();
+  }
+  o.voxelSize = 0.05;
+  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), -1)}, o), InvalidOptions);
+  EXPECT_THROW(convolve({}, o), InvalidOptions);
+  std::vector<Vec3> nan = fixtures::helix(10);
+  nan[3].x() = NAN;
+  EXPECT_THROW(convolve({curveOf(nan, 0.1)}, o), morph::InvalidCurve);
+  o.lambda = 1.0;
+  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), InvalidOptions);
+}
