@@ -129,7 +129,7 @@ TEST(Convolution, MeshIsClosedAndOutward) {
         // Outward: the normal points away from the nearest skeleton point.
         const Vec3 p = m.positions[v];
         double best = INFINITY;
-        Vec3 nearest;
+        Vec3 nearest = Vec3::Zero();
         for (std::size_t k = 0; k + 1 < tc.points.size(); ++k) {
           const Vec3 e = tc.points[k + 1] - tc.points[k];
           const double s = std::clamp((p - tc.points[k]).dot(e) / e.squaredNorm(), 0.0, 1.0);
@@ -166,7 +166,7 @@ TEST(Convolution, SparseWorkGrowsWithTheArea) {
   for (double h : {0.04, 0.02, 0.01}) {
     ConvolutionOptions o;
     o.voxelSize = h;
-    const ConvolutionGrids g = convolve({curveOf(fixtures::knotLike(40), 0.15)}, o);
+    const ConvolutionGrids g = convolve({curveOf(fixtures::knotLike(40), 0.3)}, o);
     count.push_back(double(g.surface->activeVoxelCount()));
   }
   for (std::size_t k = 1; k < count.size(); ++k) {

@@ -25,5 +25,6 @@ std::vector<int> parseFrameRange(const std::string& text);
 void addBlendCommand(CLI::App& root);
 void addRunCommand(CLI::App& root);
 void addTubeCommand(CLI::App& root);
+void addConvolveCommand(CLI::App& root);
 
 }  // namespace app

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app::addBlendCommand(root);
   app::addRunCommand(root);
   app::addTubeCommand(root);
+  app::addConvolveCommand(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -9,7 +9,7 @@
 #include <unordered_set>
 
 #include <openvdb/io/File.h>
-#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/GridOperators.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
@@ -240,6 +240,23 @@ struct ConvolutionGridBuilder {
     }
   }
 
+  // Distance from p to the nearest tube surface |p - P(t)| - r(t) of the candidates: the
+  // distance outside the kernels' support, where F = 0 says nothing.
+  double tubeDistance(const std::vector<int>& ids, const Vec3& p) const {
+    double best = INFINITY;
+    for (int id : ids) {
+      if (id >= 0) {
+        const auto& s = field.segments()[id];
+        const double t = std::clamp((p - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
+        best = std::min(best, (p - s.a - t * s.e).norm() - (s.ra + t * s.dr));
+      } else {
+        const auto& c = field.caps()[~id];
+        best = std::min(best, (p - c.c).norm() - c.r);
+      }
+    }
+    return best;
+  }
+
   double value(const std::vector<int>& ids, const Vec3& p) const {
     double f = 0;
     for (int id : ids)
@@ -248,10 +265,14 @@ struct ConvolutionGridBuilder {
     return f;
   }
 
-  // |dF_line / dd| at d = r: converts T - F into an approximate distance.
-  double slope(double r) const {
+  // The signed distance to the surface that a straight line of radius r with field F would
+  // have: F_line inverted, d = lambda r sqrt(1 - (F / (32/35 lambda))^(2/7)), minus r. Exact
+  // around straight tubes, zero exactly where F = T whatever r is, monotone in F.
+  double lineDistance(double F, double r) const {
     const double lam = field.lambda();
-    return 32.0 / 5.0 * std::pow(1.0 - 1.0 / (lam * lam), 2.5) / (lam * r);
+    const double ratio = F / (32.0 / 35.0 * lam);
+    if (ratio >= 1.0) return -r;
+    return lam * r * std::sqrt(1.0 - std::pow(ratio, 2.0 / 7.0)) - r;
   }
 };
 
@@ -278,7 +299,6 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                          std::to_string(estimate * 12 / double(1 << 30)) + " GiB); the limit is " +
                          std::to_string(static_cast<long long>(o.maxActiveVoxels)));
   ConvolutionGridBuilder builder(field, h);
-  const double T = field.isoValue();
   const float bw = static_cast<float>(o.halfWidth * h);
   const double keepBand = (o.halfWidth + 1.0) * h;
 
@@ -329,16 +349,16 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
         out.phi.fill(bw);
         return;
       }
-      const double slope = builder.slope(rLocal);
       const Coord& o0 = wave[w];
       int n = 0;
       for (int x = 0; x < kLeafDim; ++x)
         for (int y = 0; y < kLeafDim; ++y)
           for (int z = 0; z < kLeafDim; ++z, ++n) {
             const Vec3 p = Vec3(o0.x() + x, o0.y() + y, o0.z() + z) * h;
-            const double d = (T - builder.value(ids, p)) / slope;
+            const double F = builder.value(ids, p);
+            const double d = F > 0 ? builder.lineDistance(F, rLocal) : builder.tubeDistance(ids, p);
             if (std::abs(d) < keepBand) out.keep = true;
-            out.phi[n] = static_cast<float>(std::clamp(d, -double(bw), double(bw)));
+            out.phi[n] = static_cast<float>(d);
           }
     });
     evaluated += wave.size();
@@ -359,11 +379,38 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
     if (o.progress && !o.progress(std::min(0.9, evaluated / std::max(1.0, estimate / 512.0))))
       throw Cancelled();
   }
-  openvdb::tools::signedFloodFill(phi->tree());
+  // phi is a monotone function of F, zero exactly on the surface, and a distance around
+  // straight tubes; elsewhere its slope drifts from 1 (curvature, joints, ends). Dividing by
+  // the length of its gradient (central differences) makes it a distance to first order
+  // without moving the zero set; then the band is trimmed to halfWidth voxels.
+  const openvdb::VectorGrid::Ptr grad = openvdb::tools::gradient(*phi);
+  openvdb::FloatGrid::Ptr sdf = phi;
+  {
+    auto gacc = grad->getConstAccessor();
+    std::vector<openvdb::FloatTree::LeafNodeType*> leaves;
+    sdf->tree().getNodes(leaves);
+    tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
+      auto ga = gacc;  // one accessor per task
+      auto* leaf = leaves[k];
+      for (openvdb::Index n = 0; n < openvdb::FloatTree::LeafNodeType::SIZE; ++n) {
+        if (!leaf->isValueOn(n)) continue;
+        const double g = ga.getValue(leaf->offsetToGlobalCoord(n)).length();
+        const float d = float(leaf->getValue(n) / std::clamp(g, 0.5, 2.0));
+        if (std::abs(d) < bw)
+          leaf->setValueOnly(n, d);
+        else
+          leaf->setValueOff(n, d < 0 ? -bw : bw);
+      }
+    });
+  }
+  sdf->setGridClass(openvdb::GRID_LEVEL_SET);
+  sdf->tree().root().setBackground(bw, true);
+  openvdb::tools::signedFloodFill(sdf->tree());
+  sdf->tree().prune();
 
   ConvolutionGrids grids;
   grids.leavesEvaluated = evaluated;
-  grids.surface = openvdb::tools::levelSetRebuild(*phi, 0.0f, float(o.halfWidth));
+  grids.surface = sdf;
   grids.surface->setName("surface");
   grids.surface->setGridClass(openvdb::GRID_LEVEL_SET);
   grids.density = grids.surface->deepCopy();

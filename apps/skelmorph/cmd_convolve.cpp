@@ -1,0 +1,68 @@
+// skelmorph convolve CURVE... --radius R --voxel H: a convolution surface as VDB and mesh.
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "app.h"
+#include "skin/convolution.h"
+#include "skin/mesh_io.h"
+
+namespace app {
+
+void addConvolveCommand(CLI::App& root) {
+  struct Args {
+    std::vector<std::string> curves;
+    std::string vdb, mesh;
+    double radius = 0, voxel = 0, adaptivity = 0, lambda = 0;
+    int frame = 0;
+  };
+  auto args = std::make_shared<Args>();
+  const skin::ConvolutionOptions defaults;
+  args->lambda = defaults.lambda;
+  CLI::App* cmd = root.add_subcommand(
+      "convolve", "Blend curves into one convolution implicit surface: OpenVDB grids and a mesh");
+  cmd->add_option("CURVE", args->curves, "skeleton curves (.xyz or .obj); they blend")->required();
+  cmd->add_option("--radius", args->radius, "surface radius around each curve (world units)")
+      ->required();
+  cmd->add_option("--voxel", args->voxel, "voxel size (world units)")->required();
+  cmd->add_option("--adaptivity", args->adaptivity, "mesh adaptivity in [0, 1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--lambda", args->lambda,
+                  "kernel support over radius, > 1: more blending, more bulge at joints")
+      ->capture_default_str();
+  cmd->add_option("--frame", args->frame, "frame number stored in the grids' metadata")
+      ->capture_default_str();
+  cmd->add_option("-o,--output", args->vdb, "VDB file with grids 'surface' and 'density'");
+  cmd->add_option("--mesh", args->mesh, "mesh of the surface: .obj, .ply, .off or .stl");
+  cmd->footer("Example:\n  skelmorph convolve trunk.xyz branch.xyz --radius 0.1 --voxel 0.01 "
+              "-o tree.vdb --mesh tree.obj\n");
+  cmd->callback([args]() {
+    if (!(args->radius > 0) || !std::isfinite(args->radius))
+      throw BadInput("--radius must be a positive number of world units");
+    if (!(args->voxel > 0) || !std::isfinite(args->voxel))
+      throw BadInput("--voxel must be a positive number of world units");
+    if (args->vdb.empty() && args->mesh.empty())
+      throw BadInput("nothing to write: give -o OUT.vdb and/or --mesh OUT.obj");
+    if (!args->vdb.empty() && std::filesystem::path(args->vdb).extension() != ".vdb")
+      throw BadInput(args->vdb + ": the grids are written as .vdb");
+    std::vector<skin::ConvolutionCurve> curves;
+    for (const std::string& path : args->curves)
+      curves.push_back({readCurveArg(path), morph::ScalarField::constant(args->radius), 1.0});
+    skin::ConvolutionOptions o;
+    o.voxelSize = args->voxel;
+    o.lambda = args->lambda;
+    o.frame = args->frame;
+    skin::ConvolutionGrids grids;
+    try {
+      grids = skin::convolve(curves, o);
+    } catch (const skin::InvalidOptions& e) {
+      throw BadInput(e.what());
+    }
+    if (!args->vdb.empty()) skin::writeVdb(args->vdb, {grids.surface, grids.density});
+    if (!args->mesh.empty())
+      skin::writeMesh(args->mesh, skin::meshLevelSet(*grids.surface, args->adaptivity));
+  });
+}
+
+}  // namespace app
