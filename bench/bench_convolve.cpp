@@ -1,7 +1,7 @@
 // Convolution surfaces: BM_Convolve samples the field sparsely (leaf walk), rebuilds the
 // level set, makes the fog volume and meshes it; BM_ConvolveDense evaluates the same field
-// at every voxel of the bounding box and meshes that. A 200-vertex open trefoil, radius 3
-// percent of its extent, voxel size 1/256 of its extent, all cores.
+// at every voxel of the bounding box and meshes that (naive, and with segment lists). A 200-vertex
+// open trefoil, radius 3 percent of its extent, voxel size 1/256 of its extent, all cores.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -16,7 +16,7 @@ struct Setup {
   double extent = 0;
 };
 
-Setup trefoil() {
+Setup trefoil(int resolution) {
   Setup s;
   std::vector<skin::Vec3> p;
   for (int k = 0; k < 200; ++k) {
@@ -25,15 +25,16 @@ Setup trefoil() {
                            -std::sin(3 * t)));
   }
   skin::Vec3 lo = p[0], hi = p[0];
-  for (const auto& q : p) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  for (const auto& q : p)
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
   s.extent = (hi - lo).maxCoeff();
   s.curves.push_back({p, morph::ScalarField::constant(0.03 * s.extent), 1.0});
-  s.options.voxelSize = s.extent / 256;
+  s.options.voxelSize = s.extent / resolution;
   return s;
 }
 
 void BM_Convolve(benchmark::State& state) {
-  const Setup s = trefoil();
+  const Setup s = trefoil(static_cast<int>(state.range(0)));
   std::size_t triangles = 0, voxels = 0;
   for (auto _ : state) {
     const skin::ConvolutionGrids g = skin::convolve(s.curves, s.options);
@@ -46,11 +47,12 @@ void BM_Convolve(benchmark::State& state) {
 }
 
 void BM_ConvolveDense(benchmark::State& state) {
-  const Setup s = trefoil();
+  const bool indexed = state.range(0) != 0;
+  const Setup s = trefoil(static_cast<int>(state.range(1)));
   const double iso = skin::ConvolutionField(s.curves, s.options.lambda).isoValue();
   std::size_t triangles = 0, voxels = 0;
   for (auto _ : state) {
-    const openvdb::FloatGrid::Ptr f = skin::convolveDense(s.curves, s.options);
+    const openvdb::FloatGrid::Ptr f = skin::convolveDense(s.curves, s.options, indexed);
     const skin::Mesh m = skin::meshLevelSet(*f, 0.0, iso);
     triangles = m.triangleCount();
     voxels = f->activeVoxelCount();
@@ -61,5 +63,14 @@ void BM_ConvolveDense(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Convolve)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ConvolveDense)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+// Arg: the extent over the voxel size.
+BENCHMARK(BM_Convolve)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: 0 every voxel evaluates the whole field (naive), 1 with the sparse path's per-block
+// segment lists; the extent over the voxel size.
+BENCHMARK(BM_ConvolveDense)
+    ->Args({0, 256})
+    ->Args({1, 256})
+    ->Args({1, 512})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);

@@ -35,8 +35,9 @@ void addConvolveCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("-o,--output", args->vdb, "VDB file with grids 'surface' and 'density'");
   cmd->add_option("--mesh", args->mesh, "mesh of the surface: .obj, .ply, .off or .stl");
-  cmd->footer("Example:\n  skelmorph convolve trunk.xyz branch.xyz --radius 0.1 --voxel 0.01 "
-              "-o tree.vdb --mesh tree.obj\n");
+  cmd->footer(
+      "Example:\n  skelmorph convolve trunk.xyz branch.xyz --radius 0.1 --voxel 0.01 "
+      "-o tree.vdb --mesh tree.obj\n");
   cmd->callback([args]() {
     if (!(args->radius > 0) || !std::isfinite(args->radius))
       throw BadInput("--radius must be a positive number of world units");

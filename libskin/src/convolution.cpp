@@ -425,7 +425,7 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
 }
 
 openvdb::FloatGrid::Ptr convolveDense(const std::vector<ConvolutionCurve>& curves,
-                                      const ConvolutionOptions& o) {
+                                      const ConvolutionOptions& o, bool indexed) {
   openvdb::initialize();
   const ConvolutionField field(curves, o.lambda);
   const double h = o.voxelSize;
@@ -442,7 +442,7 @@ openvdb::FloatGrid::Ptr convolveDense(const std::vector<ConvolutionCurve>& curve
   openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
   grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
   std::mutex m;
-  // Every voxel of the box, leaf by leaf, with the same candidate lists as the sparse path.
+  // Every voxel of the box, leaf by leaf: the whole field, or the sparse path's segment lists.
   std::vector<Coord> leaves;
   for (int x = a.x() & ~7; x <= b.x(); x += 8)
     for (int y = a.y() & ~7; y <= b.y(); y += 8)
@@ -451,17 +451,17 @@ openvdb::FloatGrid::Ptr convolveDense(const std::vector<ConvolutionCurve>& curve
   tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t w) {
     thread_local std::vector<int> ids;
     double rLocal = 0;
-    builder.candidates(leaves[w], ids, rLocal);
+    if (indexed) builder.candidates(leaves[w], ids, rLocal);
     std::array<float, 512> values;
     int n = 0;
     for (int x = 0; x < 8; ++x)
       for (int y = 0; y < 8; ++y)
-        for (int z = 0; z < 8; ++z, ++n)
-          values[n] =
-              ids.empty()
-                  ? 0.0f
-                  : float(builder.value(
-                        ids, Vec3(leaves[w].x() + x, leaves[w].y() + y, leaves[w].z() + z) * h));
+        for (int z = 0; z < 8; ++z, ++n) {
+          const Vec3 p = Vec3(leaves[w].x() + x, leaves[w].y() + y, leaves[w].z() + z) * h;
+          values[n] = !indexed      ? float(field(p))
+                      : ids.empty() ? 0.0f
+                                    : float(builder.value(ids, p));
+        }
     std::lock_guard<std::mutex> lock(m);
     auto* leaf = grid->tree().touchLeaf(leaves[w]);
     for (int k = 0; k < 512; ++k)

@@ -92,10 +92,12 @@ struct ConvolutionGrids {
 ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                           const ConvolutionOptions& options);
 
-/// The same field over every voxel of the bounding box (the naive baseline of the
-/// benchmarks); returns the field grid, not a level set.
+/// The same field over every voxel of the bounding box of the kernels' support (the
+/// baselines of the benchmarks); returns the field grid F, not a level set. `indexed`: each
+/// 8^3 block uses the segment lists of the sparse path; otherwise every voxel evaluates
+/// ConvolutionField::operator() over all segments (the naive dense sampling).
 openvdb::FloatGrid::Ptr convolveDense(const std::vector<ConvolutionCurve>& curves,
-                                      const ConvolutionOptions& options);
+                                      const ConvolutionOptions& options, bool indexed = true);
 
 /// Polygonises a level set (tools::volumeToMesh, adaptivity in [0, 1]) into a triangle mesh
 /// with outward orientation and area-weighted vertex normals.
