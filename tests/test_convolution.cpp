@@ -212,6 +212,22 @@ TEST(Convolution, VdbRoundTrip) {
   fs::remove_all(dir);
 }
 
+TEST(Convolution, ProgressReportsAndCancels) {
+  ConvolutionOptions o;
+  o.voxelSize = 0.02;
+  std::vector<double> seen;
+  o.progress = [&](double f) {
+    seen.push_back(f);
+    return true;
+  };
+  convolve({curveOf(fixtures::helix(30), 0.1)}, o);
+  ASSERT_GE(seen.size(), 2u);
+  EXPECT_EQ(seen.back(), 1.0);
+  for (std::size_t k = 1; k < seen.size(); ++k) EXPECT_GE(seen[k], seen[k - 1]);
+  o.progress = [](double f) { return f < 0.2; };
+  EXPECT_THROW(convolve({curveOf(fixtures::helix(30), 0.1)}, o), Cancelled);
+}
+
 TEST(Convolution, RejectsBadInputBeforeAllocating) {
   ConvolutionOptions o;
   o.voxelSize = 0;
