@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include <openvdb/io/File.h>
 #include <openvdb/tools/GridOperators.h>
@@ -185,6 +186,14 @@ TEST(Convolution, VdbRoundTrip) {
   const std::string path = (dir / "arc.0017.vdb").string();
   writeVdb(path, {g.surface, g.density});
   writeVdb(path, {g.surface, g.density});  // replacing an existing file
+  const std::string twin = (dir / "twin.vdb").string();
+  writeVdb(twin, {g.surface, g.density});
+  auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(path), bytes(twin));  // no random UUID: the same grids give the same file
+  fs::remove(twin);
   openvdb::io::File file(path);
   file.open();
   openvdb::FloatGrid::Ptr s = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("surface"));

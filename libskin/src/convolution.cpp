@@ -1,6 +1,7 @@
 #include "skin/convolution.h"
 
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -506,6 +507,45 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
   return m;
 }
 
+namespace {
+
+// OpenVDB stamps every file with a random UUID (36 characters right after the 21-byte
+// header start), so two runs never give the same bytes. Replace it by one derived from a
+// hash of the rest of the file: identical grids, identical files, and the UUID still tells
+// different contents apart.
+void makeUuidDeterministic(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "r+b");
+  if (!f) return;
+  std::string data;
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.append(buf, n);
+  constexpr std::size_t kAt = 21, kLen = 36;
+  bool looksLikeUuid = data.size() > kAt + kLen;
+  for (std::size_t i = 0; looksLikeUuid && i < kLen; ++i) {
+    const char c = data[kAt + i];
+    looksLikeUuid = (i == 8 || i == 13 || i == 18 || i == 23) ? c == '-' : std::isxdigit(static_cast<unsigned char>(c));
+  }
+  if (looksLikeUuid) {
+    std::uint64_t h1 = 1469598103934665603ull, h2 = 1099511628211ull;  // two FNV-1a streams
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      if (i >= kAt && i < kAt + kLen) continue;
+      const auto c = static_cast<unsigned char>(data[i]);
+      h1 = (h1 ^ c) * 1099511628211ull;
+      h2 = (h2 ^ c) * 14029467366897019727ull;
+    }
+    char uuid[40];
+    std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1 >> 32),
+                  unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
+                  static_cast<unsigned long long>(h2 & 0xffffffffffffull));
+    std::fseek(f, long(kAt), SEEK_SET);
+    std::fwrite(uuid, 1, kLen, f);
+  }
+  std::fclose(f);
+}
+
+}  // namespace
+
 void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids) {
   openvdb::initialize();
   static std::atomic<unsigned> counter{0};
@@ -517,6 +557,7 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids) {
       file.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
     file.write(grids);
     file.close();
+    makeUuidDeterministic(tmp);
   } catch (const std::exception& e) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
