@@ -22,6 +22,7 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(OpenVDB REQUIRED)
+find_package(tomlplusplus REQUIRED)
 
 # Warnings for every target of the project, in one place.
 add_library(skelmorph_warnings INTERFACE)

@@ -17,3 +17,8 @@ add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGE
 add_executable(skin_tests test_tube.cpp test_convolution.cpp)
 target_link_libraries(skin_tests PRIVATE skin::skin morph::morph GTest::gtest_main skelmorph_warnings)
 gtest_discover_tests(skin_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(scene_tests test_scene.cpp)
+target_link_libraries(scene_tests PRIVATE skelmorph_scene GTest::gtest_main skelmorph_warnings)
+target_compile_definitions(scene_tests PRIVATE SKELMORPH_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60)

@@ -57,15 +57,22 @@ awk 'BEGIN { n = 0 } $1 !~ /^#/ { x[n] = $1; y[n] = $2; z[n] = $3; n++ } END {
   && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: pi-twist blend is not straight"; }
 
 check run-demo 0 "$bin" run --out "$tmp/out" --quiet
-[ "$(ls "$tmp/out" | grep -c '^fig5\.[0-9][0-9][0-9][0-9]\.obj$')" -eq 48 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: demo did not write 48 frames"; ls "$tmp/out"; }
+[ "$(ls "$tmp/out" | grep -c '^fig5\.[0-9][0-9][0-9][0-9]\.obj$')" -eq 48 ] && [ "$(ls "$tmp/out" | grep -c '^fig5_blob\.[0-9][0-9][0-9][0-9]\.vdb$')" -eq 48 ] && [ "$(ls "$tmp/out" | grep -c '^fig5_tube\.[0-9][0-9][0-9][0-9]\.obj$')" -eq 48 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: demo did not write 48 frames"; ls "$tmp/out"; }
 [ -s "$tmp/stderr" ] && { fail=$((fail + 1)); echo "FAIL: --quiet printed"; } || pass=$((pass + 1))
 check run-subset 0 "$bin" run --out "$tmp/sub" --frames 1-48:10
-[ "$(ls "$tmp/sub" | wc -l)" -eq 5 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: 1-48:10 is not 5 frames"; }
-cmp -s "$tmp/sub/fig5.0011.obj" "$tmp/out/fig5.0011.obj" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: subset frame differs from the full run"; }
+[ "$(ls "$tmp/sub" | wc -l)" -eq 20 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: 1-48:10 is not 5 frames"; }
+cmp -s "$tmp/sub/fig5.0011.obj" "$tmp/out/fig5.0011.obj" && cmp -s "$tmp/sub/fig5_blob.0011.vdb" "$tmp/out/fig5_blob.0011.vdb" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: subset frame differs from the full run"; }
 check run-threads 0 "$bin" run --out "$tmp/one" --threads 1 --quiet
 diff -r "$tmp/one" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: output depends on the thread count"; }
 check run-bad-frames 2 "$bin" run --out "$tmp/x" --frames 9-3
 check run-scene 2 "$bin" run "$data/arc.xyz" --out "$tmp/x"
+says run-scene "arc.xyz:"
+# Resume: delete some frames, rerun with --skip-existing, compare with the full run.
+cp -r "$tmp/out" "$tmp/resume" && rm "$tmp/resume/fig5.0007.obj" "$tmp/resume/fig5_blob.0030.vdb" "$tmp/resume/fig5_tube.0048.obj"
+check run-resume 0 "$bin" run --out "$tmp/resume" --skip-existing --quiet
+diff -r "$tmp/resume" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: resumed run differs"; }
+check check-demo-scene 0 "$bin" check "$data/../../scenes/fig5.toml"
+grep -q "a run writes" "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: check printed no summary"; }
 check run-unwritable 1 "$bin" run --out /proc/skelmorph-no --quiet
 
 check tube-help 0 "$bin" tube --help
@@ -90,6 +97,16 @@ check convolve-tiny-voxel 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxe
 says convolve-tiny-voxel "active voxels"
 [ ! -e "$tmp/big.vdb" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: refused run left a file"; }
 check convolve-unwritable 1 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o "$tmp/no/dir/c.vdb"
+
+# Every scene of scenes/ runs (two frames each) and writes what check announces.
+for scene in "$data"/../../scenes/*.toml; do
+  name=$(basename "$scene" .toml)
+  perFrame=$("$bin" check "$scene" | sed -n 's/^a run writes \([0-9]*\) file(s) a frame.*/\1/p')
+  first=$(sed -n 's/^frames = \[\([-0-9]*\),.*/\1/p' "$scene")
+  check "scene-$name" 0 "$bin" run "$scene" --out "$tmp/scenes/$name" --frames "$first-$((first + 1))" --quiet
+  [ -n "$perFrame" ] && [ "$(ls "$tmp/scenes/$name" | wc -l)" -eq $((2 * perFrame)) ] && pass=$((pass + 1)) \
+    || { fail=$((fail + 1)); echo "FAIL: scene $name wrote $(ls "$tmp/scenes/$name" | wc -l) files, expected 2 x $perFrame"; }
+done
 
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

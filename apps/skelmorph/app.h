@@ -26,5 +26,6 @@ void addBlendCommand(CLI::App& root);
 void addRunCommand(CLI::App& root);
 void addTubeCommand(CLI::App& root);
 void addConvolveCommand(CLI::App& root);
+void addCheckCommand(CLI::App& root);
 
 }  // namespace app

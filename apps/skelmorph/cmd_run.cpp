@@ -1,5 +1,4 @@
-// skelmorph run: the frame sequence generator. Until scene files land (issue 5) it runs the
-// embedded demo: the paper's figure 5, a segment becoming a spiral.
+// skelmorph run [SCENE] and skelmorph check SCENE: the frame sequence generator.
 #include <unistd.h>
 
 #include <atomic>
@@ -13,108 +12,199 @@
 #include <tbb/parallel_for.h>
 
 #include "app.h"
-#include "morph/blend.h"
 #include "morph/curve_io.h"
 #include "morph/error.h"
-#include "morph/shapes.h"
+#include "scene.h"
+#include "skin/mesh_io.h"
 
 namespace app {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kDemoFrames = 48;
-constexpr int kDemoSamples = 40;
-
 std::string frameName(const std::string& dir, const std::string& name, int frame,
                       const std::string& ext) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, ".%04d", frame);
+  std::snprintf(buf, sizeof buf, ".%04d.", frame);
   return (fs::path(dir) / (name + buf + ext)).string();
+}
+
+scene::Scene loadScene(const std::string& path) {
+  if (path.empty()) return scene::parse(scene::demoScene(), "<embedded demo>", ".");
+  return scene::load(path);
+}
+
+// The files one frame writes, in a fixed order.
+std::vector<std::string> frameFiles(const scene::Scene& s, const std::string& dir, int f) {
+  std::vector<std::string> out;
+  if (s.curveFormat != "none")
+    for (const auto& sk : s.skeletons)
+      if (sk.writeCurve) out.push_back(frameName(dir, sk.name, f, s.curveFormat));
+  for (const auto& t : s.tubes)
+    out.push_back(frameName(dir, t.name, f, s.meshFormat));
+  for (const auto& c : s.convolutions) {
+    if (s.vdb) out.push_back(frameName(dir, c.name, f, "vdb"));
+    if (c.mesh) out.push_back(frameName(dir, c.name, f, s.meshFormat));
+  }
+  return out;
 }
 
 }  // namespace
 
 void addRunCommand(CLI::App& root) {
   struct Args {
-    std::string scene, frames, out = "out";
+    std::string scene, frames, out;
     int threads = 0;
     bool skipExisting = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = root.add_subcommand(
       "run", "Write every frame of a scene; with no SCENE, the embedded demo (paper figure 5)");
-  cmd->add_option("SCENE", args->scene, "scene file (scene files arrive with issue 5)");
-  cmd->add_option("--frames", args->frames, "frames to write: FIRST-LAST or FIRST-LAST:STEP")
-      ->default_str("all frames of the scene (demo: 1-48)");
-  cmd->add_option("--out", args->out, "output folder, created if missing")->capture_default_str();
+  cmd->add_option("SCENE", args->scene, "scene file (.toml, see docs/scene-format.md)");
+  cmd->add_option("--frames", args->frames, "frames to write: FIRST-LAST, FIRST-LAST:STEP or FRAME")
+      ->default_str("the scene's frames");
+  cmd->add_option("--out", args->out, "output folder, created if missing")
+      ->default_str("the scene's [output] folder");
   cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   cmd->add_flag("--skip-existing", args->skipExisting, "keep frame files that already exist");
   cmd->add_flag("--quiet", args->quiet, "print nothing but errors");
-  cmd->footer("Example:\n  skelmorph run --out out --frames 1-48:4\n");
+  cmd->footer("Example:\n  skelmorph run scenes/fig5.toml --out out --frames 1-48:4\n");
   cmd->callback([args]() {
-    if (!args->scene.empty())
-      throw BadInput(args->scene +
-                     ": scene files are not supported by this build yet; run without SCENE for "
-                     "the embedded demo");
-    std::vector<int> frames;
-    if (args->frames.empty()) {
-      for (int f = 1; f <= kDemoFrames; ++f)
-        frames.push_back(f);
-    } else {
-      frames = parseFrameRange(args->frames);
-    }
+    const scene::Scene s = loadScene(args->scene);
+    const std::vector<int> frames =
+        args->frames.empty()
+            ? parseFrameRange(std::to_string(s.first) + "-" + std::to_string(s.last))
+            : parseFrameRange(args->frames);
+    const std::string dir = args->out.empty() ? s.folder : args->out;
     std::error_code ec;
-    fs::create_directories(args->out, ec);
-    if (ec || !fs::is_directory(args->out))
-      throw morph::IoError(args->out + ": cannot create the output folder: " + ec.message());
-
-    // Figure 5 of [Lazarus 1995]: a line segment transformed into a spiral, method Q.
-    const morph::Key segment{morph::lineCurve({0, 0, 0}, {0, 0, 6}, kDemoSamples), {}};
-    const morph::Key spiral{morph::spiralCurve(2.0, 0.4, 1.5, 2.5, kDemoSamples), {}};
-    const morph::Blender blender(segment, spiral);
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir))
+      throw morph::IoError(dir + ": cannot create the output folder" +
+                           (ec ? ": " + ec.message() : ""));
+    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
 
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0)
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     args->threads);
     const auto start = std::chrono::steady_clock::now();
-    std::atomic<std::size_t> written{0}, skipped{0}, bytes{0};
+    std::atomic<std::size_t> written{0}, kept{0}, bytes{0};
+    std::vector<std::atomic<int>> tightFrames(s.tubes.size());
     std::mutex log;
     const bool tty = ::isatty(STDERR_FILENO) != 0;
     std::size_t done = 0;
+    auto write = [&](const std::string& path, auto&& writer) {
+      if (args->skipExisting && fs::exists(path)) {
+        ++kept;
+        return;
+      }
+      writer(path);
+      ++written;
+      bytes += fs::file_size(path);
+    };
     tbb::parallel_for(std::size_t(0), frames.size(), [&](std::size_t k) {
       const int f = frames[k];
-      const std::string path = frameName(args->out, "fig5", f, ".obj");
-      if (args->skipExisting && fs::exists(path)) {
-        ++skipped;
+      bool all = args->skipExisting;
+      for (const std::string& p : frameFiles(s, dir, f))
+        all = all && fs::exists(p);
+      if (all) {
+        kept += frameFiles(s, dir, f).size();
       } else {
-        const double t = std::clamp((f - 1.0) / (kDemoFrames - 1.0), 0.0, 1.0);
-        morph::writePolyline(path, blender.evaluate(t).points);
-        ++written;
-        bytes += fs::file_size(path);
+        const std::vector<morph::Curve> curves = scene::evaluate(s, timelines, f);
+        if (s.curveFormat != "none")
+          for (std::size_t i = 0; i < s.skeletons.size(); ++i)
+            if (s.skeletons[i].writeCurve)
+              write(frameName(dir, s.skeletons[i].name, f, s.curveFormat),
+                    [&](const std::string& p) { morph::writePolyline(p, curves[i].points); });
+        for (std::size_t t = 0; t < s.tubes.size(); ++t) {
+          skin::TubeOptions o = s.tubes[t].options;
+          bool tight = false;
+          o.onTightBend = [&](const skin::TightBend&) { tight = true; };
+          write(frameName(dir, s.tubes[t].name, f, s.meshFormat), [&](const std::string& p) {
+            skin::writeMesh(p, skin::buildTube(curves[s.tubes[t].skeleton], o));
+          });
+          if (tight) ++tightFrames[t];
+        }
+        for (const scene::Convolution& c : s.convolutions) {
+          std::vector<skin::ConvolutionCurve> cc;
+          for (int i : c.skeletons)
+            cc.push_back({curves[i].points, c.radius, 1.0});
+          skin::ConvolutionOptions o = c.options;
+          o.frame = f;
+          const skin::ConvolutionGrids g = skin::convolve(cc, o);
+          if (s.vdb)
+            write(frameName(dir, c.name, f, "vdb"), [&](const std::string& p) {
+              skin::writeVdb(p, {g.surface, g.density});
+            });
+          if (c.mesh)
+            write(frameName(dir, c.name, f, s.meshFormat), [&](const std::string& p) {
+              skin::writeMesh(p, skin::meshLevelSet(*g.surface, c.adaptivity));
+            });
+        }
       }
       if (args->quiet) return;
       std::lock_guard<std::mutex> lock(log);
       ++done;
       if (tty) {
+        const double sec =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double rate = done / std::max(sec, 1e-9);
         const int width = 30, filled = static_cast<int>(width * done / frames.size());
-        std::cerr << "\r[" << std::string(filled, '#') << std::string(width - filled, ' ') << "] "
-                  << done << "/" << frames.size() << std::flush;
+        std::fprintf(stderr, "\r[%s%s] %zu/%zu frames, %.1f/s, ETA %.0f s ",
+                     std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(),
+                     done, frames.size(), rate, (frames.size() - done) / std::max(rate, 1e-9));
       } else {
-        std::cerr << "frame " << f << " " << path << "\n";
+        std::cerr << "frame " << f << " done (" << done << "/" << frames.size() << ")\n";
       }
     });
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!args->quiet) {
       if (tty) std::cerr << "\n";
+      for (std::size_t t = 0; t < s.tubes.size(); ++t)
+        if (tightFrames[t] > 0)
+          std::cerr << "skelmorph: warning: tube '" << s.tubes[t].name
+                    << "' folds in tight bends on " << tightFrames[t]
+                    << " frame(s); set limit_radius = true or a smaller radius\n";
       std::cerr << "skelmorph: " << frames.size() << " frames, " << written << " files written ("
-                << bytes << " bytes), " << skipped << " kept, " << seconds << " s; files in "
-                << fs::absolute(args->out).string() << "/fig5.####.obj\n";
+                << bytes << " bytes), " << kept << " kept, " << seconds << " s; files in "
+                << fs::absolute(dir).string() << "\n";
     }
+  });
+}
+
+void addCheckCommand(CLI::App& root) {
+  auto path = std::make_shared<std::string>();
+  CLI::App* cmd = root.add_subcommand("check", "Validate a scene and print what a run would write");
+  cmd->add_option("SCENE", *path, "scene file (.toml)")->required();
+  cmd->footer("Example:\n  skelmorph check scenes/fig5.toml\n");
+  cmd->callback([path]() {
+    const scene::Scene s = scene::load(*path);
+    scene::buildTimelines(s);  // encodes every key: bad curves fail here, before any run
+    std::cout << *path << ": valid, version 1\n"
+              << "frames " << s.first << "-" << s.last << " at " << s.fps << " fps ("
+              << (s.last - s.first + 1) << " frames), output folder " << s.folder << "\n";
+    for (const auto& sk : s.skeletons) {
+      std::cout << "skeleton " << sk.name << ": " << sk.keys.size() << " key(s) at frames";
+      for (const auto& k : sk.keys)
+        std::cout << " " << k.frame;
+      std::cout << ", "
+                << (sk.options.samples ? std::to_string(sk.options.samples)
+                                       : std::to_string(sk.keys[0].points.size()))
+                << " points, method " << (sk.options.blend.method == morph::Method::Q ? "q" : "a")
+                << (sk.parent >= 0 ? ", child of " + s.skeletons[sk.parent].name : "") << "\n";
+    }
+    for (const auto& t : s.tubes)
+      std::cout << "tube " << t.name << " on " << s.skeletons[t.skeleton].name << ": "
+                << t.options.profile.size() << " sides\n";
+    for (const auto& c : s.convolutions)
+      std::cout << "convolution " << c.name << ": " << c.skeletons.size() << " skeleton(s), voxel "
+                << c.options.voxelSize << "\n";
+    const std::size_t perFrame = frameFiles(s, s.folder, s.first).size();
+    std::cout << "a run writes " << perFrame << " file(s) a frame, "
+              << perFrame * std::size_t(s.last - s.first + 1) << " in all, named NAME.####.EXT\n";
   });
 }
 

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app::addRunCommand(root);
   app::addTubeCommand(root);
   app::addConvolveCommand(root);
+  app::addCheckCommand(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,81 @@
+// Scene files (TOML, version 1): skeletons with key curves on a timeline, their skins and
+// outputs. Format reference: docs/scene-format.md.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "morph/error.h"
+#include "morph/timeline.h"
+#include "skin/convolution.h"
+#include "skin/tube.h"
+
+namespace scene {
+
+/// A scene that cannot be used; the message starts with "file:line:column: ".
+class SceneError : public morph::Error {
+ public:
+  explicit SceneError(const std::string& what) : morph::Error(what) {}
+};
+
+struct Key {
+  double frame = 0;
+  std::vector<morph::Vec3> points;  ///< world units (the parent's local frame for children)
+  morph::ScalarField twist;         ///< radians over normalised arc length
+};
+
+struct Skeleton {
+  std::string name;
+  std::vector<Key> keys;
+  morph::TimelineOptions options;
+  int parent = -1;      ///< index of the parent skeleton, -1 for none
+  double attachAt = 0;  ///< normalised arc length on the parent
+  bool writeCurve = true;
+};
+
+struct Tube {
+  std::string name;
+  int skeleton = 0;
+  skin::TubeOptions options;
+};
+
+struct Convolution {
+  std::string name;
+  std::vector<int> skeletons;
+  morph::ScalarField radius;
+  skin::ConvolutionOptions options;
+  double adaptivity = 0;
+  bool mesh = true;
+};
+
+struct Scene {
+  std::string path;  ///< for messages
+  double fps = 24;
+  int first = 1, last = 48;
+  std::string folder = "out";       ///< output folder, relative to the working directory
+  std::string curveFormat = "obj";  ///< "obj", "xyz" or "none"
+  std::string meshFormat = "obj";   ///< "obj", "ply", "off" or "stl"
+  bool vdb = true;
+  std::vector<Skeleton> skeletons;  ///< in dependency order: parents before children
+  std::vector<Tube> tubes;
+  std::vector<Convolution> convolutions;
+};
+
+/// Parses and validates a scene. `name` is used in messages, `baseDir` resolves key files.
+/// Throws SceneError naming file:line:column and what was expected.
+Scene parse(const std::string& text, const std::string& name, const std::string& baseDir);
+/// Reads and parses a scene file.
+Scene load(const std::string& path);
+
+/// The embedded demo: the paper's figure 5 (a segment becoming a spiral) with a tube and a
+/// convolution skin.
+const char* demoScene();
+
+/// The skeleton curves of every skeleton at `frame` (hierarchy applied), in scene order.
+std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Timeline>& timelines,
+                                   double frame);
+/// One timeline per skeleton (keys encoded once).
+std::vector<morph::Timeline> buildTimelines(const Scene& s);
+
+}  // namespace scene

@@ -1,0 +1,223 @@
+// Scene files: errors with positions, and every scene of scenes/ against what the paper
+// says of its figure.
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "morph/curve.h"
+#include "morph/resample.h"
+#include "scene.h"
+#include "skin/tube.h"
+
+using morph::Vec3;
+using scene::SceneError;
+
+namespace {
+
+std::string sceneFile(const std::string& name) {
+  return std::string(SKELMORPH_SCENES) + "/" + name;
+}
+
+// The message of the SceneError that parsing `text` throws ("" when it parses).
+std::string errorOf(const std::string& text) {
+  try {
+    scene::parse(text, "s.toml", ".");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kMinimal = R"(version = 1
+[[skeleton]]
+name = "a"
+  [[skeleton.key]]
+  frame = 1
+  line = { from = [0, 0, 0], to = [1, 0, 0] }
+  [[skeleton.key]]
+  frame = 5
+  arc = { radius = 1, angle = 2 }
+)";
+
+}  // namespace
+
+TEST(Scene, ErrorsNameLineColumnAndWhat) {
+  struct Case {
+    std::string text, says;
+  };
+  const std::string key1 = "[[skeleton]]\nname = \"a\"\n  [[skeleton.key]]\n  frame = 1\n";
+  for (const Case& c : std::vector<Case>{
+           {"version = 1\nfoo = 3\n", "s.toml:2:1: unknown key 'foo' in the scene"},
+           {"version = 1\n[timeline]\nfsp = 24\n",
+            "s.toml:3:1: unknown key 'fsp' in [timeline] (did you mean 'fps'?)"},
+           {"version = 1\n[timeline]\nfps = -2\n", "s.toml:3:7: fps is -2; expected > 0"},
+           {"version = 1\n[timeline]\nframes = [9, 3]\n",
+            "s.toml:3:10: frames: the last frame is before the first"},
+           {"version = 2\n", "s.toml:1:11: version 2 is not supported"},
+           {"[timeline]\n", "needs 'version'"},
+           {"version = 1\n[output\n", "s.toml:2:"},
+           {"version = 1\n" + key1 + "  line = { from = [0, 0], to = [1, 0, 0] }\n",
+            "s.toml:6:19: skeleton 'a' key 0 line from must be [x, y, z]"},
+           {"version = 1\n" + key1 + "  circle = 3\n", "s.toml:6:3: unknown key 'circle'"},
+           {"version = 1\n" + key1 + "  arc = { radius = 0, angle = 1 }\n",
+            "skeleton 'a' key 0 arc radius is 0; expected > 0"},
+           {"version = 1\n" + key1 + "  points = [[0, 0, 0], [0, 0, 0]]\n", "coincide"},
+           {"version = 1\n" + key1 + "  file = \"no/such.xyz\"\n",
+            "s.toml:6:10: ./no/such.xyz: cannot open"},
+           {"version = 1\n" + key1 +
+                "  line = { from = [0, 0, 0], to = [1, 0, 0] }\n  arc = { radius = 1, angle = 1 "
+                "}\n",
+            "has both 'line' and 'arc'"},
+           {std::string(kMinimal) + "[[tube]]\nname = \"t\"\nskeleton = \"b\"\nradius = 1\n",
+            "s.toml:12:12: tube 't' skeleton names skeleton 'b', which the scene does not define"},
+           {std::string(kMinimal) + "[[tube]]\nname = \"a\"\nskeleton = \"a\"\nradius = 1\n",
+            "s.toml:11:8: name 'a' is used twice"},
+           {std::string(kMinimal) + "[[tube]]\nname = \"t\"\nskeleton = \"a\"\nradius = -1\n",
+            "tube 't' radius is -1; expected > 0"},
+           {std::string(kMinimal) +
+                "[[convolution]]\nname = \"c\"\nskeletons = [\"a\"]\nradius = 0.1\nvoxel = 0\n",
+            "convolution 'c' voxel is 0; expected > 0"},
+           {std::string(kMinimal) +
+                "  [[skeleton.key]]\n  frame = 3\n  line = { from = [0, 0, 0], to = [1, 0, 0] }\n",
+            "key frames must increase"},
+       }) {
+    EXPECT_NE(errorOf(c.text).find(c.says), std::string::npos)
+        << "scene:\n"
+        << c.text << "\nmessage: " << errorOf(c.text) << "\nexpected: " << c.says;
+  }
+  EXPECT_EQ(errorOf(kMinimal), "");
+  EXPECT_THROW(scene::load("/no/such/scene.toml"), SceneError);
+}
+
+TEST(Scene, DifferentCountsNeedSamples) {
+  const std::string text =
+      "version = 1\n[[skeleton]]\nname = \"a\"\n  [[skeleton.key]]\n  frame = 1\n"
+      "  line = { from = [0, 0, 0], to = [1, 0, 0], samples = 10 }\n"
+      "  [[skeleton.key]]\n  frame = 2\n  line = { from = [0, 0, 0], to = [1, 0, 0], samples = 12 "
+      "}\n";
+  EXPECT_NE(errorOf(text).find("s.toml:7:3: skeleton 'a' key 1 has 12 points, key 0 has 10"),
+            std::string::npos)
+      << errorOf(text);
+  const std::string fixed =
+      std::string(text).insert(text.find("  [[skeleton.key]]"), "samples = 20\n");
+  EXPECT_EQ(errorOf(fixed), "");
+}
+
+TEST(Scene, TheDemoIsFigureFive) {
+  const scene::Scene demo = scene::parse(scene::demoScene(), "demo", ".");
+  const scene::Scene file = scene::load(sceneFile("fig5.toml"));
+  ASSERT_EQ(demo.skeletons.size(), 1u);
+  const auto td = scene::buildTimelines(demo), tf = scene::buildTimelines(file);
+  for (int f = demo.first; f <= demo.last; f += 7)
+    EXPECT_EQ(scene::evaluate(demo, td, f)[0].points, scene::evaluate(file, tf, f)[0].points);
+  // Length linear in time between the keys (section 2.2).
+  const auto& k = demo.skeletons[0].keys;
+  const double L0 = morph::polylineLength(scene::evaluate(demo, td, k[0].frame)[0].points);
+  const double L1 = morph::polylineLength(scene::evaluate(demo, td, k[1].frame)[0].points);
+  for (int f = 1; f <= 48; f += 5) {
+    const double t = (f - k[0].frame) / (k[1].frame - k[0].frame);
+    EXPECT_NEAR(morph::polylineLength(scene::evaluate(demo, td, f)[0].points),
+                (1 - t) * L0 + t * L1, 1e-9 * L1);
+  }
+}
+
+TEST(Scene, PaperFigures) {
+  // Figure 5 right: the accelerated blend reaches the keys but not at uniform speed.
+  {
+    const scene::Scene s = scene::load(sceneFile("fig5_accelerated.toml"));
+    const auto tl = scene::buildTimelines(s);
+    const scene::Scene u = scene::load(sceneFile("fig5.toml"));
+    const auto tu = scene::buildTimelines(u);
+    EXPECT_LT(fixtures::maxDistance(scene::evaluate(s, tl, 48)[0].points,
+                                    scene::evaluate(u, tu, 48)[0].points),
+              1e-9);
+    EXPECT_GT(fixtures::maxDistance(scene::evaluate(s, tl, 20)[0].points,
+                                    scene::evaluate(u, tu, 20)[0].points),
+              0.1);
+  }
+  // Figure 6: straight at frame 25 (t = 1/2), same length.
+  {
+    const scene::Scene s = scene::load(sceneFile("fig6_straighten.toml"));
+    const auto tl = scene::buildTimelines(s);
+    const auto c0 = scene::evaluate(s, tl, 1)[0], c = scene::evaluate(s, tl, 25)[0];
+    for (double a : morph::turningAngles(c.points))
+      EXPECT_LT(a, 1e-9);
+    EXPECT_NEAR(morph::polylineLength(c.points), morph::polylineLength(c0.points), 1e-9);
+  }
+  // Figure 7: method A interpolates the turning angles linearly.
+  {
+    const scene::Scene s = scene::load(sceneFile("fig7_method_a.toml"));
+    const auto tl = scene::buildTimelines(s);
+    const auto a0 = morph::turningAngles(scene::evaluate(s, tl, 1)[0].points);
+    const auto a1 = morph::turningAngles(scene::evaluate(s, tl, 9)[0].points);
+    const auto a = morph::turningAngles(scene::evaluate(s, tl, 4)[0].points);
+    for (std::size_t i = 0; i < a.size(); ++i)
+      EXPECT_NEAR(a[i], 0.625 * a0[i] + 0.375 * a1[i], 1e-9);
+  }
+  // Figures 8 and 10: 40 and 10 points give close shapes.
+  {
+    const scene::Scene s40 = scene::load(sceneFile("fig8_method_q.toml"));
+    const scene::Scene s10 = scene::load(sceneFile("fig10_ten_points.toml"));
+    const auto t40 = scene::buildTimelines(s40), t10 = scene::buildTimelines(s10);
+    for (int f : {3, 5, 7}) {
+      const auto p40 = scene::evaluate(s40, t40, f)[0].points,
+                 p10 = scene::evaluate(s10, t10, f)[0].points;
+      const auto r40 = morph::resampleArcLength(p40, 50), r10 = morph::resampleArcLength(p10, 50);
+      EXPECT_LT(fixtures::maxDistance(r40, r10), 0.08 * morph::polylineLength(p40)) << f;
+    }
+  }
+  // Figures 11 and 12: the twisted first key changes the geometry (global twist) and both
+  // methods give different in-betweens; the keys are still the keys.
+  {
+    const scene::Scene a = scene::load(sceneFile("fig11_twist_a.toml"));
+    const scene::Scene q = scene::load(sceneFile("fig12_twist_q.toml"));
+    const scene::Scene plain = scene::load(sceneFile("fig8_method_q.toml"));
+    const auto ta = scene::buildTimelines(a), tq = scene::buildTimelines(q),
+               tp = scene::buildTimelines(plain);
+    EXPECT_LT(fixtures::maxDistance(scene::evaluate(q, tq, 9)[0].points,
+                                    scene::evaluate(plain, tp, 9)[0].points),
+              1e-9);
+    EXPECT_GT(fixtures::maxDistance(scene::evaluate(q, tq, 5)[0].points,
+                                    scene::evaluate(plain, tp, 5)[0].points),
+              0.05);
+    EXPECT_GT(fixtures::maxDistance(scene::evaluate(a, ta, 5)[0].points,
+                                    scene::evaluate(q, tq, 5)[0].points),
+              0.05);
+  }
+}
+
+TEST(Scene, ChildrenFollowTheirParent) {
+  const scene::Scene s = scene::load(sceneFile("creature.toml"));
+  const auto tl = scene::buildTimelines(s);
+  ASSERT_EQ(s.skeletons[0].name, "trunk");
+  for (int f : {1, 20, 50, 96}) {
+    const auto curves = scene::evaluate(s, tl, f);
+    const auto& trunk = curves[0].points;
+    // The arm starts on the trunk, at 70 percent of its length.
+    for (std::size_t i = 1; i < curves.size(); ++i) {
+      const Vec3 root = curves[i].points.front();
+      double best = INFINITY, along = 0, s0 = 0;
+      for (std::size_t k = 0; k + 1 < trunk.size(); ++k) {
+        const Vec3 e = trunk[k + 1] - trunk[k];
+        const double t = std::clamp((root - trunk[k]).dot(e) / e.squaredNorm(), 0.0, 1.0);
+        const double d = (root - trunk[k] - t * e).norm();
+        if (d < best) best = d, along = s0 + t * e.norm();
+        s0 += e.norm();
+      }
+      EXPECT_LT(best, 1e-9) << s.skeletons[i].name << " frame " << f;
+      EXPECT_NEAR(along / morph::polylineLength(trunk), 0.7, 1e-9);
+    }
+  }
+}
+
+TEST(Scene, TentacleTubesKeepTheirTopology) {
+  const scene::Scene s = scene::load(sceneFile("tentacles.toml"));
+  const auto tl = scene::buildTimelines(s);
+  std::vector<std::array<int, 3>> first;
+  for (int f : {1, 30, 72}) {
+    const auto curves = scene::evaluate(s, tl, f);
+    const skin::Mesh m = skin::buildTube(curves[s.tubes[0].skeleton], s.tubes[0].options);
+    EXPECT_TRUE(skin::topology(m).closedOrientedManifold());
+    if (first.empty()) first = m.triangles;
+    EXPECT_EQ(m.triangles, first);
+  }
+}
