@@ -108,5 +108,32 @@ for scene in "$data"/../../scenes/*.toml; do
     || { fail=$((fail + 1)); echo "FAIL: scene $name wrote $(ls "$tmp/scenes/$name" | wc -l) files, expected 2 x $perFrame"; }
 done
 
+# The SLURM array script: three chunks of the demo scene give the same files as one run.
+for task in 0 1 2; do
+  SLURM_ARRAY_TASK_ID=$task SKELMORPH="$bin" SLURM_CPUS_PER_TASK=1 \
+    bash "$data/../../scripts/slurm/skelmorph-array.sh" "$data/../../scenes/fig5.toml" "$tmp/farm" 3 >/dev/null 2>&1
+done
+diff -r "$tmp/farm" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: farm chunks differ from a single run"; }
+
+# Kill a run with SIGKILL part-way: every finished file is complete, and a rerun with
+# --skip-existing ends byte-identical to an uninterrupted run.
+for delay in 0.3 0.8; do
+  rm -rf "$tmp/killed"
+  "$bin" run --out "$tmp/killed" --quiet --threads 2 &
+  pid=$!
+  sleep "$delay"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  ok=1
+  for f in "$tmp/killed"/*; do
+    [ -e "$f" ] || continue
+    case "$f" in *.tmp-*) continue ;; esac
+    cmp -s "$f" "$tmp/out/$(basename "$f")" || { ok=0; echo "FAIL: $f is not the finished file"; }
+  done
+  [ "$ok" -eq 1 ] && pass=$((pass + 1)) || fail=$((fail + 1))
+  check "resume-after-kill-$delay" 0 "$bin" run --out "$tmp/killed" --skip-existing --quiet
+  diff -r "$tmp/killed" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: resumed run after kill differs"; diff -rq "$tmp/killed" "$tmp/out" | head -3; }
+done
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

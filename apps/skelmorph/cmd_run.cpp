@@ -1,5 +1,9 @@
 // skelmorph run [SCENE] and skelmorph check SCENE: the frame sequence generator.
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
 
 #include <atomic>
 #include <chrono>
@@ -49,6 +53,24 @@ std::vector<std::string> frameFiles(const scene::Scene& s, const std::string& di
   return out;
 }
 
+// Temporaries of writes that a killed run left behind ("NAME.tmp-PID-N..." with a PID that
+// is no longer running): removed before a run starts, so a resumed run ends clean.
+std::size_t removeStaleTemporaries(const std::string& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const std::size_t at = name.find(".tmp-");
+    if (at == std::string::npos || !e.is_regular_file()) continue;
+    const long pid = std::strtol(name.c_str() + at + 5, nullptr, 10);
+    if (pid <= 0 || (::kill(pid_t(pid), 0) != 0 && errno == ESRCH)) {
+      fs::remove(e.path(), ec);
+      removed += !ec;
+    }
+  }
+  return removed;
+}
+
 }  // namespace
 
 void addRunCommand(CLI::App& root) {
@@ -84,6 +106,9 @@ void addRunCommand(CLI::App& root) {
       throw morph::IoError(dir + ": cannot create the output folder" +
                            (ec ? ": " + ec.message() : ""));
     const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    const std::size_t stale = removeStaleTemporaries(dir);
+    if (stale > 0 && !args->quiet)
+      std::cerr << "skelmorph: removed " << stale << " unfinished file(s) of an earlier run\n";
 
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0)

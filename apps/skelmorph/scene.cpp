@@ -544,8 +544,8 @@ std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Time
     const int parent = s.skeletons[i].parent;
     if (parent < 0) continue;
     // A child lives in the parent's frame at its attachment point.
-    Vec3 P;
-    morph::Quat R;
+    Vec3 P = curves[parent].points.front();
+    morph::Quat R = curves[parent].frames.front();
     frameAt(curves[parent], s.skeletons[i].attachAt, P, R);
     for (Vec3& p : curves[i].points)
       p = P + R * p;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
@@ -32,8 +33,17 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
+// OpenMesh's readers and writers are process-wide singletons with per-call state (file
+// names, options): concurrent writes from the frames of a run race on them. Every OpenMesh
+// IO call holds this lock; the conversion before it runs in parallel.
+std::mutex& openMeshIo() {
+  static std::mutex m;
+  return m;
+}
+
 // OpenMesh reports through its own log streams; the library never prints.
 void quietOpenMesh() {
+  std::lock_guard<std::mutex> lock(openMeshIo());
   omerr().disable();
   omlog().disable();
   omout().disable();
@@ -93,7 +103,12 @@ void writeMesh(const std::string& path, const Mesh& mesh) {
       target.parent_path() / (target.stem().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
                               std::to_string(counter++) + target.extension().string());
   std::error_code ec;
-  if (!OpenMesh::IO::write_mesh(om, tmp.string(), opt, 10)) {
+  bool ok = false;
+  {
+    std::lock_guard<std::mutex> lock(openMeshIo());
+    ok = OpenMesh::IO::write_mesh(om, tmp.string(), opt, 10);
+  }
+  if (!ok) {
     std::filesystem::remove(tmp, ec);
     throw MeshIoError(path +
                       ": cannot write the mesh (folder missing, not writable, or disk full)");
