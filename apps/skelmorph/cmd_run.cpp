@@ -26,31 +26,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string frameName(const std::string& dir, const std::string& name, int frame,
-                      const std::string& ext) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, ".%04d.", frame);
-  return (fs::path(dir) / (name + buf + ext)).string();
-}
-
 scene::Scene loadScene(const std::string& path) {
   if (path.empty()) return scene::parse(scene::demoScene(), "<embedded demo>", ".");
   return scene::load(path);
-}
-
-// The files one frame writes, in a fixed order.
-std::vector<std::string> frameFiles(const scene::Scene& s, const std::string& dir, int f) {
-  std::vector<std::string> out;
-  if (s.curveFormat != "none")
-    for (const auto& sk : s.skeletons)
-      if (sk.writeCurve) out.push_back(frameName(dir, sk.name, f, s.curveFormat));
-  for (const auto& t : s.tubes)
-    out.push_back(frameName(dir, t.name, f, s.meshFormat));
-  for (const auto& c : s.convolutions) {
-    if (s.vdb) out.push_back(frameName(dir, c.name, f, "vdb"));
-    if (c.mesh) out.push_back(frameName(dir, c.name, f, s.meshFormat));
-  }
-  return out;
 }
 
 // Temporaries of writes that a killed run left behind ("NAME.tmp-PID-N..." with a PID that
@@ -120,55 +98,14 @@ void addRunCommand(CLI::App& root) {
     std::mutex log;
     const bool tty = ::isatty(STDERR_FILENO) != 0;
     std::size_t done = 0;
-    auto write = [&](const std::string& path, auto&& writer) {
-      if (args->skipExisting && fs::exists(path)) {
-        ++kept;
-        return;
-      }
-      writer(path);
-      ++written;
-      bytes += fs::file_size(path);
-    };
     tbb::parallel_for(std::size_t(0), frames.size(), [&](std::size_t k) {
       const int f = frames[k];
-      bool all = args->skipExisting;
-      for (const std::string& p : frameFiles(s, dir, f))
-        all = all && fs::exists(p);
-      if (all) {
-        kept += frameFiles(s, dir, f).size();
-      } else {
-        const std::vector<morph::Curve> curves = scene::evaluate(s, timelines, f);
-        if (s.curveFormat != "none")
-          for (std::size_t i = 0; i < s.skeletons.size(); ++i)
-            if (s.skeletons[i].writeCurve)
-              write(frameName(dir, s.skeletons[i].name, f, s.curveFormat),
-                    [&](const std::string& p) { morph::writePolyline(p, curves[i].points); });
-        for (std::size_t t = 0; t < s.tubes.size(); ++t) {
-          skin::TubeOptions o = s.tubes[t].options;
-          bool tight = false;
-          o.onTightBend = [&](const skin::TightBend&) { tight = true; };
-          write(frameName(dir, s.tubes[t].name, f, s.meshFormat), [&](const std::string& p) {
-            skin::writeMesh(p, skin::buildTube(curves[s.tubes[t].skeleton], o));
-          });
-          if (tight) ++tightFrames[t];
-        }
-        for (const scene::Convolution& c : s.convolutions) {
-          std::vector<skin::ConvolutionCurve> cc;
-          for (int i : c.skeletons)
-            cc.push_back({curves[i].points, c.radius, 1.0});
-          skin::ConvolutionOptions o = c.options;
-          o.frame = f;
-          const skin::ConvolutionGrids g = skin::convolve(cc, o);
-          if (s.vdb)
-            write(frameName(dir, c.name, f, "vdb"), [&](const std::string& p) {
-              skin::writeVdb(p, {g.surface, g.density});
-            });
-          if (c.mesh)
-            write(frameName(dir, c.name, f, s.meshFormat), [&](const std::string& p) {
-              skin::writeMesh(p, skin::meshLevelSet(*g.surface, c.adaptivity));
-            });
-        }
-      }
+      const scene::FrameStats st = scene::writeFrame(s, timelines, f, dir, args->skipExisting);
+      written += st.written;
+      kept += st.kept;
+      bytes += st.bytes;
+      for (int t : st.tightTubes)
+        ++tightFrames[t];
       if (args->quiet) return;
       std::lock_guard<std::mutex> lock(log);
       ++done;
@@ -227,7 +164,7 @@ void addCheckCommand(CLI::App& root) {
     for (const auto& c : s.convolutions)
       std::cout << "convolution " << c.name << ": " << c.skeletons.size() << " skeleton(s), voxel "
                 << c.options.voxelSize << "\n";
-    const std::size_t perFrame = frameFiles(s, s.folder, s.first).size();
+    const std::size_t perFrame = scene::frameFiles(s, s.folder, s.first).size();
     std::cout << "a run writes " << perFrame << " file(s) a frame, "
               << perFrame * std::size_t(s.last - s.first + 1) << " in all, named NAME.####.EXT\n";
   });

@@ -1,6 +1,7 @@
 #include "scene.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,6 +13,7 @@
 #include "morph/resample.h"
 #include "morph/rotation.h"
 #include "morph/shapes.h"
+#include "skin/mesh_io.h"
 
 namespace scene {
 namespace {
@@ -553,6 +555,87 @@ std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Time
       q = (R * q).normalized();
   }
   return curves;
+}
+
+std::string frameName(const std::string& dir, const std::string& name, int frame,
+                      const std::string& ext) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, ".%04d.", frame);
+  return (fs::path(dir) / (name + buf + ext)).string();
+}
+
+std::vector<std::string> frameFiles(const Scene& s, const std::string& dir, int f) {
+  std::vector<std::string> out;
+  if (s.curveFormat != "none")
+    for (const auto& sk : s.skeletons)
+      if (sk.writeCurve) out.push_back(frameName(dir, sk.name, f, s.curveFormat));
+  for (const auto& t : s.tubes)
+    out.push_back(frameName(dir, t.name, f, s.meshFormat));
+  for (const auto& c : s.convolutions) {
+    if (s.vdb) out.push_back(frameName(dir, c.name, f, "vdb"));
+    if (c.mesh) out.push_back(frameName(dir, c.name, f, s.meshFormat));
+  }
+  return out;
+}
+
+FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
+                      const std::string& dir, bool skipExisting) {
+  FrameStats stats;
+  if (skipExisting) {
+    const std::vector<std::string> files = frameFiles(s, dir, f);
+    if (std::all_of(files.begin(), files.end(),
+                    [](const std::string& p) { return fs::exists(p); })) {
+      stats.kept = files.size();
+      return stats;
+    }
+  }
+  auto write = [&](const std::string& path, auto&& writer) {
+    if (skipExisting && fs::exists(path)) {
+      ++stats.kept;
+      return;
+    }
+    writer(path);
+    ++stats.written;
+    stats.bytes += fs::file_size(path);
+  };
+  const std::vector<morph::Curve> curves = evaluate(s, timelines, f);
+  if (s.curveFormat != "none")
+    for (std::size_t i = 0; i < s.skeletons.size(); ++i)
+      if (s.skeletons[i].writeCurve)
+        write(frameName(dir, s.skeletons[i].name, f, s.curveFormat),
+              [&](const std::string& p) { morph::writePolyline(p, curves[i].points); });
+  for (std::size_t t = 0; t < s.tubes.size(); ++t) {
+    skin::TubeOptions o = s.tubes[t].options;
+    bool tight = false;
+    o.onTightBend = [&](const skin::TightBend&) { tight = true; };
+    write(frameName(dir, s.tubes[t].name, f, s.meshFormat), [&](const std::string& p) {
+      skin::writeMesh(p, skin::buildTube(curves[s.tubes[t].skeleton], o));
+    });
+    if (tight) stats.tightTubes.push_back(int(t));
+  }
+  for (const Convolution& c : s.convolutions) {
+    const std::string vdbPath = frameName(dir, c.name, f, "vdb");
+    const std::string meshPath = frameName(dir, c.name, f, s.meshFormat);
+    const bool needVdb = s.vdb && !(skipExisting && fs::exists(vdbPath));
+    const bool needMesh = c.mesh && !(skipExisting && fs::exists(meshPath));
+    if (!needVdb && !needMesh) {
+      stats.kept += s.vdb + c.mesh;
+      continue;
+    }
+    std::vector<skin::ConvolutionCurve> cc;
+    for (int i : c.skeletons)
+      cc.push_back({curves[i].points, c.radius, 1.0});
+    skin::ConvolutionOptions o = c.options;
+    o.frame = f;
+    const skin::ConvolutionGrids g = skin::convolve(cc, o);
+    if (s.vdb)
+      write(vdbPath, [&](const std::string& p) { skin::writeVdb(p, {g.surface, g.density}); });
+    if (c.mesh)
+      write(meshPath, [&](const std::string& p) {
+        skin::writeMesh(p, skin::meshLevelSet(*g.surface, c.adaptivity));
+      });
+  }
+  return stats;
 }
 
 const char* demoScene() {

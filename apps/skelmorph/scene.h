@@ -78,4 +78,19 @@ std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Time
 /// One timeline per skeleton (keys encoded once).
 std::vector<morph::Timeline> buildTimelines(const Scene& s);
 
+/// `dir/NAME.####.EXT` for a frame.
+std::string frameName(const std::string& dir, const std::string& name, int frame,
+                      const std::string& ext);
+/// The files one frame writes, in a fixed order.
+std::vector<std::string> frameFiles(const Scene& s, const std::string& dir, int frame);
+
+struct FrameStats {
+  std::size_t written = 0, kept = 0, bytes = 0;
+  std::vector<int> tightTubes;  ///< indices of tubes that fold in a tight bend on this frame
+};
+/// Computes and writes every output of one frame (atomically); with `skipExisting` the files
+/// that exist are kept. Thread-safe: frames run in parallel.
+FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+                      const std::string& dir, bool skipExisting);
+
 }  // namespace scene
