@@ -98,6 +98,12 @@ says convolve-tiny-voxel "active voxels"
 [ ! -e "$tmp/big.vdb" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: refused run left a file"; }
 check convolve-unwritable 1 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o "$tmp/no/dir/c.vdb"
 
+printf 'version = 1\n[timeline]\nfsp = 24\n' > "$tmp/bad.toml"
+check check-bad-scene 2 "$bin" check "$tmp/bad.toml"
+says check-bad-scene "bad.toml:3:1: unknown key 'fsp' in [timeline] (did you mean 'fps'?)"
+check run-bad-scene 2 "$bin" run "$tmp/bad.toml" --out "$tmp/badout"
+[ ! -e "$tmp/badout" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused scene created output"; }
+
 # Every scene of scenes/ runs (two frames each) and writes what check announces.
 for scene in "$data"/../../scenes/*.toml; do
   name=$(basename "$scene" .toml)
