@@ -232,7 +232,8 @@ TEST(Convolution, ProgressReportsAndCancels) {
   convolve({curveOf(fixtures::helix(30), 0.1)}, o);
   ASSERT_GE(seen.size(), 2u);
   EXPECT_EQ(seen.back(), 1.0);
-  for (std::size_t k = 1; k < seen.size(); ++k) EXPECT_GE(seen[k], seen[k - 1]);
+  for (std::size_t k = 1; k < seen.size(); ++k)
+    EXPECT_GE(seen[k], seen[k - 1]);
   o.progress = [](double f) { return f < 0.2; };
   EXPECT_THROW(convolve({curveOf(fixtures::helix(30), 0.1)}, o), Cancelled);
 }

@@ -519,12 +519,15 @@ void makeUuidDeterministic(const std::string& path) {
   std::string data;
   char buf[1 << 16];
   std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.append(buf, n);
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
+    data.append(buf, n);
   constexpr std::size_t kAt = 21, kLen = 36;
   bool looksLikeUuid = data.size() > kAt + kLen;
   for (std::size_t i = 0; looksLikeUuid && i < kLen; ++i) {
     const char c = data[kAt + i];
-    looksLikeUuid = (i == 8 || i == 13 || i == 18 || i == 23) ? c == '-' : std::isxdigit(static_cast<unsigned char>(c));
+    looksLikeUuid = (i == 8 || i == 13 || i == 18 || i == 23)
+                        ? c == '-'
+                        : std::isxdigit(static_cast<unsigned char>(c));
   }
   if (looksLikeUuid) {
     std::uint64_t h1 = 1469598103934665603ull, h2 = 1099511628211ull;  // two FNV-1a streams
