@@ -23,6 +23,8 @@ find_package(CLI11 REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
 
 # Warnings for every target of the project, in one place.
 add_library(skelmorph_warnings INTERFACE)

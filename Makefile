@@ -3,7 +3,8 @@
 #   make test   install what is missing, build, run the whole test suite
 DEPS := cmake ninja-build g++ pkg-config libeigen3-dev libtbb-dev libcli11-dev \
         libgtest-dev libgmock-dev libbenchmark-dev libopenmesh-dev \
-        libopenvdb-dev libboost-iostreams-dev libtomlplusplus-dev
+        libopenvdb-dev libboost-iostreams-dev libtomlplusplus-dev \
+        libopenexr-dev libpng-dev
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 BUILD_DIR ?= build
 JOBS ?= 2

@@ -29,3 +29,31 @@ void BM_DemoFrame(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_DemoFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+namespace {
+
+// A 640x360 preview of the demo's middle frame at one sample per pixel: the tube mesh and
+// the convolution level set, ray cast (BVH and LevelSetRayIntersector), all cores.
+void BM_Preview(benchmark::State& state) {
+  scene::Scene s = scene::parse(scene::demoScene(), "demo", ".");
+  s.preview.enabled = true;
+  s.preview.render.samples = static_cast<int>(state.range(0));
+  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const skin::Camera camera = scene::previewCamera(s, timelines);
+  skin::Renderer r;
+  // Skins built once: the benchmark measures the rendering.
+  const skin::Image warm = scene::renderFrame(s, timelines, 24, camera, s.preview.render);
+  benchmark::DoNotOptimize(warm.rgba.data());
+  const auto curves = scene::evaluate(s, timelines, 24);
+  r.addMesh(skin::buildTube(curves[0], s.tubes[0].options));
+  std::vector<skin::ConvolutionCurve> cc{{curves[0].points, s.convolutions[0].radius, 1.0}};
+  r.addLevelSet(skin::convolve(cc, s.convolutions[0].options).surface);
+  for (auto _ : state) {
+    const skin::Image img = r.render(camera, s.preview.render);
+    benchmark::DoNotOptimize(img.rgba.data());
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_Preview)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -110,7 +110,7 @@ for scene in "$data"/../../scenes/*.toml; do
   perFrame=$("$bin" check "$scene" | sed -n 's/^a run writes \([0-9]*\) file(s) a frame.*/\1/p')
   first=$(sed -n 's/^frames = \[\([-0-9]*\),.*/\1/p' "$scene")
   check "scene-$name" 0 "$bin" run "$scene" --out "$tmp/scenes/$name" --frames "$first-$((first + 1))" --quiet
-  [ -n "$perFrame" ] && [ "$(ls "$tmp/scenes/$name" | wc -l)" -eq $((2 * perFrame)) ] && pass=$((pass + 1)) \
+  [ -n "$perFrame" ] && [ "$(ls "$tmp/scenes/$name" | grep -c '\.[0-9][0-9][0-9][0-9]\.')" -eq $((2 * perFrame)) ] && pass=$((pass + 1)) \
     || { fail=$((fail + 1)); echo "FAIL: scene $name wrote $(ls "$tmp/scenes/$name" | wc -l) files, expected 2 x $perFrame"; }
 done
 
@@ -140,6 +140,16 @@ for delay in 0.3 0.8; do
   check "resume-after-kill-$delay" 0 "$bin" run --out "$tmp/killed" --skip-existing --quiet
   diff -r "$tmp/killed" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: resumed run after kill differs"; diff -rq "$tmp/killed" "$tmp/out" | head -3; }
 done
+
+# Previews: EXR and PNG a frame, the contact sheet and the figure of a scene that asks.
+check run-preview 0 "$bin" run --out "$tmp/pv" --preview --frames 1-48:24 --quiet
+[ -s "$tmp/pv/preview.0025.exr" ] && [ -s "$tmp/pv/preview.0025.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: preview files missing"; }
+[ -s "$tmp/scenes/fig7_method_a/preview.sheet.png" ] && [ -s "$tmp/scenes/fig7_method_a/preview.figure.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: sheet or figure missing"; }
+check render-vdb 0 "$bin" render "$tmp/out/fig5_blob.0024.vdb" -o "$tmp/blob.png" --width 64 --height 48
+[ -s "$tmp/blob.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: render wrote nothing"; }
+check render-mesh 0 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/tube.exr" --width 64 --height 48
+check render-missing 2 "$bin" render "$tmp/none.vdb" -o "$tmp/x.png"
+check render-format 2 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/x.jpg"
 
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -27,5 +27,15 @@ void addRunCommand(CLI::App& root);
 void addTubeCommand(CLI::App& root);
 void addConvolveCommand(CLI::App& root);
 void addCheckCommand(CLI::App& root);
+void addRenderCommand(CLI::App& root);
+
+/// A growing axis-aligned box.
+struct Vec3Bounds {
+  morph::Vec3 lo = morph::Vec3::Constant(1e300), hi = morph::Vec3::Constant(-1e300);
+  void add(const morph::Vec3& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+};
 
 }  // namespace app

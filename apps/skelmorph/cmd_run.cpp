@@ -55,7 +55,7 @@ void addRunCommand(CLI::App& root) {
   struct Args {
     std::string scene, frames, out;
     int threads = 0;
-    bool skipExisting = false, quiet = false;
+    bool skipExisting = false, quiet = false, preview = false, noPreview = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = root.add_subcommand(
@@ -70,9 +70,14 @@ void addRunCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_flag("--skip-existing", args->skipExisting, "keep frame files that already exist");
   cmd->add_flag("--quiet", args->quiet, "print nothing but errors");
+  cmd->add_flag("--preview", args->preview, "render every frame as EXR and PNG (scene [preview])");
+  cmd->add_flag("--no-preview", args->noPreview, "do not render, whatever the scene says")
+      ->excludes(cmd->get_option("--preview"));
   cmd->footer("Example:\n  skelmorph run scenes/fig5.toml --out out --frames 1-48:4\n");
   cmd->callback([args]() {
-    const scene::Scene s = loadScene(args->scene);
+    scene::Scene s = loadScene(args->scene);
+    if (args->preview) s.preview.enabled = true;
+    if (args->noPreview) s.preview.enabled = false;
     const std::vector<int> frames =
         args->frames.empty()
             ? parseFrameRange(std::to_string(s.first) + "-" + std::to_string(s.last))
@@ -88,6 +93,7 @@ void addRunCommand(CLI::App& root) {
     if (stale > 0 && !args->quiet)
       std::cerr << "skelmorph: removed " << stale << " unfinished file(s) of an earlier run\n";
 
+    const skin::Camera camera = scene::previewCamera(s, timelines);  // fixed for the sequence
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0)
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -100,7 +106,8 @@ void addRunCommand(CLI::App& root) {
     std::size_t done = 0;
     tbb::parallel_for(std::size_t(0), frames.size(), [&](std::size_t k) {
       const int f = frames[k];
-      const scene::FrameStats st = scene::writeFrame(s, timelines, f, dir, args->skipExisting);
+      const scene::FrameStats st = scene::writeFrame(s, timelines, f, dir, args->skipExisting,
+                                                     s.preview.enabled ? &camera : nullptr);
       written += st.written;
       kept += st.kept;
       bytes += st.bytes;
@@ -121,6 +128,7 @@ void addRunCommand(CLI::App& root) {
         std::cerr << "frame " << f << " done (" << done << "/" << frames.size() << ")\n";
       }
     });
+    if (s.preview.enabled) written += scene::writeSheets(s, timelines, dir, camera);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!args->quiet) {

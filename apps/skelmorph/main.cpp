@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app::addTubeCommand(root);
   app::addConvolveCommand(root);
   app::addCheckCommand(root);
+  app::addRenderCommand(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -217,7 +217,7 @@ class Parser {
     }
     Scene s;
     s.path = file_;
-    checkKeys(root, {"version", "timeline", "output", "skeleton", "tube", "convolution"},
+    checkKeys(root, {"version", "timeline", "output", "skeleton", "tube", "convolution", "preview"},
               "the scene");
     const int version = integer(require(root, "version", "the scene"), "version", 1, 1000);
     if (version != 1)
@@ -462,6 +462,49 @@ class Parser {
         s.convolutions.push_back(std::move(c));
       }
     }
+    if (const toml::node* n = root.get("preview")) {
+      const toml::table* t = n->as_table();
+      if (!t) fail(n->source(), "[preview] must be a table");
+      checkKeys(
+          *t,
+          {"enabled", "name", "width", "height", "samples", "curves", "camera", "sheet", "figure"},
+          "[preview]");
+      Preview& p = s.preview;
+      if (const toml::node* f = t->get("enabled")) p.enabled = boolean(*f, "preview enabled");
+      if (const toml::node* f = t->get("name")) {
+        p.name = text(*f, "preview name");
+        claim(*f, p.name);
+      } else {
+        claim(*n, p.name);
+      }
+      if (const toml::node* f = t->get("width"))
+        p.render.width = integer(*f, "preview width", 1, 16384);
+      if (const toml::node* f = t->get("height"))
+        p.render.height = integer(*f, "preview height", 1, 16384);
+      if (const toml::node* f = t->get("samples"))
+        p.render.samples = integer(*f, "preview samples", 1, 1024);
+      if (const toml::node* f = t->get("curves")) p.curves = boolean(*f, "preview curves");
+      if (const toml::node* f = t->get("sheet")) p.sheet = integer(*f, "preview sheet", 0, 1000);
+      if (const toml::node* f = t->get("figure")) p.figure = integer(*f, "preview figure", 0, 1000);
+      if (const toml::node* f = t->get("camera")) {
+        const toml::table* ct = f->as_table();
+        if (!ct) fail(f->source(), "preview camera must be a table");
+        checkKeys(*ct, {"position", "target", "up", "fov", "orthographic", "height"},
+                  "preview camera");
+        skin::Camera c;
+        c.position = vec3(require(*ct, "position", "preview camera"), "camera position");
+        c.target = vec3(require(*ct, "target", "preview camera"), "camera target");
+        if ((c.position - c.target).norm() == 0)
+          fail(ct->source(), "camera position and target coincide");
+        if (const toml::node* g = ct->get("up")) c.up = vec3(*g, "camera up");
+        if (const toml::node* g = ct->get("fov")) c.fov = number(*g, "camera fov", 0, 179, true);
+        if (const toml::node* g = ct->get("orthographic"))
+          c.orthographic = boolean(*g, "camera orthographic");
+        if (const toml::node* g = ct->get("height"))
+          c.height = number(*g, "camera height", 0, 1e308, true);
+        p.camera = c;
+      }
+    }
     return s;
   }
 
@@ -575,11 +618,129 @@ std::vector<std::string> frameFiles(const Scene& s, const std::string& dir, int 
     if (s.vdb) out.push_back(frameName(dir, c.name, f, "vdb"));
     if (c.mesh) out.push_back(frameName(dir, c.name, f, s.meshFormat));
   }
+  if (s.preview.enabled) {
+    out.push_back(frameName(dir, s.preview.name, f, "exr"));
+    out.push_back(frameName(dir, s.preview.name, f, "png"));
+  }
   return out;
 }
 
+namespace {
+
+// Everything a frame's skins are made of, built once for writing and rendering.
+struct FrameSkins {
+  std::vector<morph::Curve> curves;
+  std::vector<skin::Mesh> tubes;
+  std::vector<bool> tight;
+  std::vector<skin::ConvolutionGrids> grids;
+};
+
+FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timelines, int f) {
+  FrameSkins k;
+  k.curves = evaluate(s, timelines, f);
+  for (const Tube& t : s.tubes) {
+    skin::TubeOptions o = t.options;
+    bool tight = false;
+    o.onTightBend = [&](const skin::TightBend&) { tight = true; };
+    k.tubes.push_back(skin::buildTube(k.curves[t.skeleton], o));
+    k.tight.push_back(tight);
+  }
+  for (const Convolution& c : s.convolutions) {
+    std::vector<skin::ConvolutionCurve> cc;
+    for (int i : c.skeletons)
+      cc.push_back({k.curves[i].points, c.radius, 1.0});
+    skin::ConvolutionOptions o = c.options;
+    o.frame = f;
+    k.grids.push_back(skin::convolve(cc, o));
+  }
+  return k;
+}
+
+skin::Image renderSkins(const Scene& s, const FrameSkins& k, const skin::Camera& camera,
+                        const skin::RenderOptions& options) {
+  skin::Renderer r;
+  for (const skin::Mesh& m : k.tubes)
+    r.addMesh(m);
+  for (const auto& g : k.grids)
+    r.addLevelSet(g.surface);
+  skin::Image img = r.render(camera, options);
+  if (s.preview.curves)
+    for (const morph::Curve& c : k.curves)
+      skin::drawCurve(img, camera, options, c.points, Eigen::Vector3f(0.6f, 0.05f, 0.02f));
+  return img;
+}
+
+}  // namespace
+
+skin::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+                        const skin::Camera& camera, const skin::RenderOptions& options) {
+  return renderSkins(s, buildSkins(s, timelines, frame), camera, options);
+}
+
+skin::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>& timelines) {
+  if (s.preview.camera) return *s.preview.camera;
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  for (int f = s.first; f <= s.last; ++f)
+    for (const morph::Curve& c : evaluate(s, timelines, f))
+      for (const Vec3& p : c.points)
+        lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  double margin = 0;
+  for (const Tube& t : s.tubes)
+    for (double v : t.options.radius.value)
+      margin = std::max(margin, v * t.options.profile.extent());
+  for (const Convolution& c : s.convolutions)
+    for (double v : c.radius.value)
+      margin = std::max(margin, v * c.options.lambda);
+  if (!lo.allFinite()) lo = hi = Vec3::Zero();
+  return skin::frameBounds(lo - Vec3::Constant(margin), hi + Vec3::Constant(margin), 35,
+                           double(s.preview.render.width) / s.preview.render.height);
+}
+
+std::size_t writeSheets(const Scene& s, const std::vector<morph::Timeline>& timelines,
+                        const std::string& dir, const skin::Camera& camera) {
+  std::size_t files = 0;
+  const int frames = s.last - s.first + 1;
+  if (s.preview.sheet > 0) {
+    const int n = std::min(s.preview.sheet, frames);
+    skin::RenderOptions tile = s.preview.render;
+    tile.width = std::max(1, tile.width / 4);
+    tile.height = std::max(1, tile.height / 4);
+    std::vector<skin::Image> tiles(n);
+    std::vector<int> labels(n);
+    for (int k = 0; k < n; ++k) {
+      labels[k] = n == 1 ? s.first : s.first + int(std::lround(double(k) * (frames - 1) / (n - 1)));
+      tiles[k] = renderFrame(s, timelines, labels[k], camera, tile);
+    }
+    const int columns = int(std::ceil(std::sqrt(double(n))));
+    skin::writePng((fs::path(dir) / (s.preview.name + ".sheet.png")).string(),
+                   skin::contactSheet(tiles, labels, columns));
+    ++files;
+  }
+  if (s.preview.figure > 0) {
+    // The paper's figures: the curves of several times, dark blue (first) to yellow (last).
+    skin::Image img;
+    img.width = s.preview.render.width;
+    img.height = s.preview.render.height;
+    img.rgba.assign(std::size_t(img.width) * img.height, {1, 1, 1, 1});
+    img.z.assign(img.rgba.size(), INFINITY);
+    img.normal.assign(img.rgba.size(), Eigen::Vector3f::Zero());
+    const int n = std::min(s.preview.figure, frames);
+    for (int k = 0; k < n; ++k) {
+      const double u = n == 1 ? 0.0 : double(k) / (n - 1);
+      const int f = s.first + int(std::lround(u * (frames - 1)));
+      const Eigen::Vector3f color = (1 - float(u)) * Eigen::Vector3f(0.02f, 0.04f, 0.35f) +
+                                    float(u) * Eigen::Vector3f(0.95f, 0.8f, 0.05f);
+      for (const morph::Curve& c : evaluate(s, timelines, f))
+        skin::drawCurve(img, camera, s.preview.render, c.points, color);
+    }
+    skin::writePng((fs::path(dir) / (s.preview.name + ".figure.png")).string(), img);
+    ++files;
+  }
+  return files;
+}
+
 FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
-                      const std::string& dir, bool skipExisting) {
+                      const std::string& dir, bool skipExisting, const skin::Camera* camera) {
   FrameStats stats;
   if (skipExisting) {
     const std::vector<std::string> files = frameFiles(s, dir, f);
@@ -598,42 +759,34 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
     ++stats.written;
     stats.bytes += fs::file_size(path);
   };
-  const std::vector<morph::Curve> curves = evaluate(s, timelines, f);
+  const FrameSkins k = buildSkins(s, timelines, f);
   if (s.curveFormat != "none")
     for (std::size_t i = 0; i < s.skeletons.size(); ++i)
       if (s.skeletons[i].writeCurve)
         write(frameName(dir, s.skeletons[i].name, f, s.curveFormat),
-              [&](const std::string& p) { morph::writePolyline(p, curves[i].points); });
+              [&](const std::string& p) { morph::writePolyline(p, k.curves[i].points); });
   for (std::size_t t = 0; t < s.tubes.size(); ++t) {
-    skin::TubeOptions o = s.tubes[t].options;
-    bool tight = false;
-    o.onTightBend = [&](const skin::TightBend&) { tight = true; };
-    write(frameName(dir, s.tubes[t].name, f, s.meshFormat), [&](const std::string& p) {
-      skin::writeMesh(p, skin::buildTube(curves[s.tubes[t].skeleton], o));
-    });
-    if (tight) stats.tightTubes.push_back(int(t));
+    write(frameName(dir, s.tubes[t].name, f, s.meshFormat),
+          [&](const std::string& p) { skin::writeMesh(p, k.tubes[t]); });
+    if (k.tight[t]) stats.tightTubes.push_back(int(t));
   }
-  for (const Convolution& c : s.convolutions) {
-    const std::string vdbPath = frameName(dir, c.name, f, "vdb");
-    const std::string meshPath = frameName(dir, c.name, f, s.meshFormat);
-    const bool needVdb = s.vdb && !(skipExisting && fs::exists(vdbPath));
-    const bool needMesh = c.mesh && !(skipExisting && fs::exists(meshPath));
-    if (!needVdb && !needMesh) {
-      stats.kept += s.vdb + c.mesh;
-      continue;
-    }
-    std::vector<skin::ConvolutionCurve> cc;
-    for (int i : c.skeletons)
-      cc.push_back({curves[i].points, c.radius, 1.0});
-    skin::ConvolutionOptions o = c.options;
-    o.frame = f;
-    const skin::ConvolutionGrids g = skin::convolve(cc, o);
+  for (std::size_t c = 0; c < s.convolutions.size(); ++c) {
+    const Convolution& cv = s.convolutions[c];
     if (s.vdb)
-      write(vdbPath, [&](const std::string& p) { skin::writeVdb(p, {g.surface, g.density}); });
-    if (c.mesh)
-      write(meshPath, [&](const std::string& p) {
-        skin::writeMesh(p, skin::meshLevelSet(*g.surface, c.adaptivity));
+      write(frameName(dir, cv.name, f, "vdb"), [&](const std::string& p) {
+        skin::writeVdb(p, {k.grids[c].surface, k.grids[c].density});
       });
+    if (cv.mesh)
+      write(frameName(dir, cv.name, f, s.meshFormat), [&](const std::string& p) {
+        skin::writeMesh(p, skin::meshLevelSet(*k.grids[c].surface, cv.adaptivity));
+      });
+  }
+  if (camera && s.preview.enabled) {
+    const skin::Image img = renderSkins(s, k, *camera, s.preview.render);
+    write(frameName(dir, s.preview.name, f, "exr"),
+          [&](const std::string& p) { skin::writeExr(p, img); });
+    write(frameName(dir, s.preview.name, f, "png"),
+          [&](const std::string& p) { skin::writePng(p, img); });
   }
   return stats;
 }

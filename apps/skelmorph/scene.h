@@ -9,6 +9,7 @@
 #include "morph/error.h"
 #include "morph/timeline.h"
 #include "skin/convolution.h"
+#include "skin/render.h"
 #include "skin/tube.h"
 
 namespace scene {
@@ -49,6 +50,16 @@ struct Convolution {
   bool mesh = true;
 };
 
+struct Preview {
+  bool enabled = false;          ///< [preview] enabled; `run --preview` / `--no-preview` override
+  std::string name = "preview";  ///< files NAME.####.exr / .png, NAME.sheet.png, NAME.figure.png
+  skin::RenderOptions render;    ///< width, height, samples
+  bool curves = true;            ///< draw the skeleton curves over the render
+  std::optional<skin::Camera> camera;  ///< given, or framed on the whole sequence
+  int sheet = 0;                       ///< frames in the contact sheet (0: none)
+  int figure = 0;                      ///< curves of this many times in one image (0: none)
+};
+
 struct Scene {
   std::string path;  ///< for messages
   double fps = 24;
@@ -60,6 +71,7 @@ struct Scene {
   std::vector<Skeleton> skeletons;  ///< in dependency order: parents before children
   std::vector<Tube> tubes;
   std::vector<Convolution> convolutions;
+  Preview preview;
 };
 
 /// Parses and validates a scene. `name` is used in messages, `baseDir` resolves key files.
@@ -90,7 +102,22 @@ struct FrameStats {
 };
 /// Computes and writes every output of one frame (atomically); with `skipExisting` the files
 /// that exist are kept. Thread-safe: frames run in parallel.
+/// With `camera`, the preview of the frame is rendered and written too.
 FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
-                      const std::string& dir, bool skipExisting);
+                      const std::string& dir, bool skipExisting,
+                      const skin::Camera* camera = nullptr);
+
+/// The preview camera: the scene's, or one framed on the bounds of every frame's curves
+/// (widened by the largest skin radius), fixed for the whole sequence.
+skin::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>& timelines);
+
+/// Renders one frame's skins (tubes, convolution surfaces) and, if asked, its curves.
+skin::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+                        const skin::Camera& camera, const skin::RenderOptions& options);
+
+/// The contact sheet (`preview.sheet` evenly spaced frames, quarter size, numbered) and the
+/// figure (`preview.figure` curves from dark blue to yellow), written into `dir`.
+std::size_t writeSheets(const Scene& s, const std::vector<morph::Timeline>& timelines,
+                        const std::string& dir, const skin::Camera& camera);
 
 }  // namespace scene
