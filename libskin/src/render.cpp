@@ -86,7 +86,7 @@ struct Renderer::Bvh {
     Eigen::Vector3f na, nb, nc;
   };
   struct Node {
-    Eigen::Vector3d lo, hi;
+    Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
     int first = 0, count = 0, right = 0;  // leaf: [first, first + count); inner: left = this + 1
   };
   std::vector<Tri> tris;
