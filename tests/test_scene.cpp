@@ -221,3 +221,22 @@ TEST(Scene, TentacleTubesKeepTheirTopology) {
     EXPECT_EQ(m.triangles, first);
   }
 }
+
+TEST(Scene, PreviewCameraIsFixedForTheSequence) {
+  scene::Scene s = scene::load(sceneFile("fig5.toml"));
+  s.preview.enabled = true;
+  const auto tl = scene::buildTimelines(s);
+  const skin::Camera a = scene::previewCamera(s, tl), b = scene::previewCamera(s, tl);
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.target, b.target);
+  // Every frame's curve stays inside the picture.
+  for (int f = s.first; f <= s.last; f += 3)
+    for (const Vec3& p : scene::evaluate(s, tl, f)[0].points) {
+      double x, y, d;
+      ASSERT_TRUE(skin::Renderer::project(a, s.preview.render, p, x, y, d));
+      EXPECT_GE(x, 0);
+      EXPECT_LE(x, s.preview.render.width);
+      EXPECT_GE(y, 0);
+      EXPECT_LE(y, s.preview.render.height);
+    }
+}
