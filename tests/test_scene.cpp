@@ -230,8 +230,9 @@ TEST(Scene, PreviewCameraIsFixedForTheSequence) {
   EXPECT_EQ(a.position, b.position);
   EXPECT_EQ(a.target, b.target);
   // Every frame's curve stays inside the picture.
-  for (int f = s.first; f <= s.last; f += 3)
-    for (const Vec3& p : scene::evaluate(s, tl, f)[0].points) {
+  for (int f = s.first; f <= s.last; f += 3) {
+    const std::vector<morph::Curve> curves = scene::evaluate(s, tl, f);
+    for (const Vec3& p : curves[0].points) {
       double x, y, d;
       ASSERT_TRUE(skin::Renderer::project(a, s.preview.render, p, x, y, d));
       EXPECT_GE(x, 0);
@@ -239,4 +240,5 @@ TEST(Scene, PreviewCameraIsFixedForTheSequence) {
       EXPECT_GE(y, 0);
       EXPECT_LE(y, s.preview.render.height);
     }
+  }
 }
