@@ -151,5 +151,29 @@ check render-mesh 0 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/tube.ex
 check render-missing 2 "$bin" render "$tmp/none.vdb" -o "$tmp/x.png"
 check render-format 2 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/x.jpg"
 
+# SIGINT: the frames in flight finish, exit code 130, every file complete.
+rm -rf "$tmp/int"
+"$bin" run --out "$tmp/int" --threads 1 >/dev/null 2>"$tmp/int.err" &
+pid=$!
+sleep 0.4
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" -eq 130 ] && grep -q "interrupted" "$tmp/int.err" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT gave exit $rc"; cat "$tmp/int.err"; }
+[ -z "$(ls "$tmp/int" | grep tmp-)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT left temporaries"; }
+[ "$(ls "$tmp/int" | wc -l)" -lt "$(ls "$tmp/out" | wc -l)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT did not stop the run"; }
+for f in "$tmp/int"/*; do cmp -s "$f" "$tmp/out/$(basename "$f")" || { fail=$((fail + 1)); echo "FAIL: $f incomplete after SIGINT"; }; done
+
+# A file size limit (a full disk): a clean error naming the file, exit 1, nothing left.
+( ulimit -f 16; "$bin" tube "$data/helix.obj" --radius 0.1 --sides 64 -o "$tmp/big/huge.obj" ) >/dev/null 2>"$tmp/big.err" || true
+mkdir -p "$tmp/big"
+( ulimit -f 16; exec "$bin" tube "$data/helix.obj" --radius 0.1 --sides 64 --caps round -o "$tmp/big/huge.obj" ) 2>"$tmp/big.err"
+rc=$?
+[ "$rc" -eq 1 ] && grep -q "huge.obj" "$tmp/big.err" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: file size limit gave exit $rc"; cat "$tmp/big.err"; }
+[ -z "$(ls "$tmp/big")" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a partial file was left: $(ls "$tmp/big")"; }
+( ulimit -f 16; exec "$bin" blend "$data/arc.xyz" "$data/arc.xyz" --t 0.5 --samples 20000 -o "$tmp/big/c.xyz" ) 2>"$tmp/big.err"
+rc=$?
+[ "$rc" -eq 1 ] && [ -z "$(ls "$tmp/big")" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: curve write under a size limit: exit $rc, left $(ls "$tmp/big")"; }
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -16,6 +16,14 @@ struct BadInput : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The run was stopped by SIGINT after the frames in flight: exit code 130.
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+/// SIGINT sets a flag that long loops poll (interrupted()); a second SIGINT kills at once.
+void installInterruptHandler();
+bool interrupted();
+
 /// Reads a curve file; any failure becomes BadInput naming the file.
 std::vector<morph::Vec3> readCurveArg(const std::string& path);
 

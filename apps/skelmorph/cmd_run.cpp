@@ -105,6 +105,7 @@ void addRunCommand(CLI::App& root) {
     const bool tty = ::isatty(STDERR_FILENO) != 0;
     std::size_t done = 0;
     tbb::parallel_for(std::size_t(0), frames.size(), [&](std::size_t k) {
+      if (interrupted()) return;  // stop after the frames in flight
       const int f = frames[k];
       const scene::FrameStats st = scene::writeFrame(s, timelines, f, dir, args->skipExisting,
                                                      s.preview.enabled ? &camera : nullptr);
@@ -128,6 +129,10 @@ void addRunCommand(CLI::App& root) {
         std::cerr << "frame " << f << " done (" << done << "/" << frames.size() << ")\n";
       }
     });
+    if (interrupted())
+      throw Interrupted("interrupted: " + std::to_string(done) + " of " +
+                        std::to_string(frames.size()) +
+                        " frames finished; rerun with --skip-existing to complete");
     if (s.preview.enabled) written += scene::writeSheets(s, timelines, dir, camera);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

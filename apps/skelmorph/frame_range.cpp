@@ -1,4 +1,6 @@
 #include <charconv>
+#include <csignal>
+#include <cstdlib>
 
 #include "app.h"
 #include "morph/curve_io.h"
@@ -6,11 +8,23 @@
 
 namespace app {
 namespace {
+volatile std::sig_atomic_t gInterrupted = 0;
+extern "C" void onInterrupt(int) {
+  if (gInterrupted) std::_Exit(130);
+  gInterrupted = 1;
+}
 bool parseInt(const std::string& s, int& v) {
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 }  // namespace
+
+void installInterruptHandler() {
+  std::signal(SIGINT, onInterrupt);
+}
+bool interrupted() {
+  return gInterrupted != 0;
+}
 
 std::vector<morph::Vec3> readCurveArg(const std::string& path) {
   try {

@@ -1,4 +1,5 @@
 // skelmorph: animate 3D skeleton curves ([Lazarus 1995]) and the surfaces around them.
+#include <csignal>
 #include <iostream>
 
 #include "app.h"
@@ -6,6 +7,10 @@
 #include "skin/error.h"
 
 int main(int argc, char** argv) {
+  // A file size limit (ulimit -f) must fail the write with EFBIG, which the atomic writers
+  // turn into a clean error, instead of killing the process mid-file.
+  std::signal(SIGXFSZ, SIG_IGN);
+  app::installInterruptHandler();
   CLI::App root{
       "skelmorph: blend 3D skeleton curves with the moving-frame method of "
       "F. Lazarus (INRIA RR-2458, 1995)",
@@ -27,6 +32,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "skelmorph: " << e.what() << "\n(see 'skelmorph --help')\n";
     return 2;
+  } catch (const app::Interrupted& e) {
+    std::cerr << "skelmorph: " << e.what() << "\n";
+    return 130;
   } catch (const app::BadInput& e) {
     std::cerr << "skelmorph: " << e.what() << "\n";
     return 2;

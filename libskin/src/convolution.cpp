@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 
 #include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/tools/GridOperators.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -18,6 +20,7 @@
 
 #include <unistd.h>
 
+#include "morph/curve_io.h"
 #include "morph/error.h"
 #include "morph/quadrature.h"
 #include "skin/error.h"
@@ -513,64 +516,51 @@ namespace {
 // header start), so two runs never give the same bytes. Replace it by one derived from a
 // hash of the rest of the file: identical grids, identical files, and the UUID still tells
 // different contents apart.
-void makeUuidDeterministic(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "r+b");
-  if (!f) return;
-  std::string data;
-  char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
-    data.append(buf, n);
+void makeUuidDeterministic(std::string& data) {
   constexpr std::size_t kAt = 21, kLen = 36;
   bool looksLikeUuid = data.size() > kAt + kLen;
   for (std::size_t i = 0; looksLikeUuid && i < kLen; ++i) {
     const char c = data[kAt + i];
     looksLikeUuid = (i == 8 || i == 13 || i == 18 || i == 23)
                         ? c == '-'
-                        : std::isxdigit(static_cast<unsigned char>(c));
+                        : std::isxdigit(static_cast<unsigned char>(c)) != 0;
   }
-  if (looksLikeUuid) {
-    std::uint64_t h1 = 1469598103934665603ull, h2 = 1099511628211ull;  // two FNV-1a streams
-    for (std::size_t i = 0; i < data.size(); ++i) {
-      if (i >= kAt && i < kAt + kLen) continue;
-      const auto c = static_cast<unsigned char>(data[i]);
-      h1 = (h1 ^ c) * 1099511628211ull;
-      h2 = (h2 ^ c) * 14029467366897019727ull;
-    }
-    char uuid[40];
-    std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1 >> 32),
-                  unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
-                  static_cast<unsigned long long>(h2 & 0xffffffffffffull));
-    std::fseek(f, long(kAt), SEEK_SET);
-    std::fwrite(uuid, 1, kLen, f);
+  if (!looksLikeUuid) return;
+  std::uint64_t h1 = 1469598103934665603ull, h2 = 1099511628211ull;  // two FNV-1a streams
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (i >= kAt && i < kAt + kLen) continue;
+    const auto c = static_cast<unsigned char>(data[i]);
+    h1 = (h1 ^ c) * 1099511628211ull;
+    h2 = (h2 ^ c) * 14029467366897019727ull;
   }
-  std::fclose(f);
+  char uuid[40];
+  std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1 >> 32),
+                unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
+                static_cast<unsigned long long>(h2 & 0xffffffffffffull));
+  data.replace(kAt, kLen, uuid, kLen);
 }
 
 }  // namespace
 
 void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids) {
   openvdb::initialize();
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp =
-      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  // Encoded in memory (the file format of io::File, through io::Stream), then written by
+  // morph::writeFileAtomic: every write checked, synced, renamed into place.
+  std::ostringstream os(std::ios::out | std::ios::binary);
   try {
-    openvdb::io::File file(tmp);
+    openvdb::io::Stream stream(os);
     if (openvdb::io::Archive::hasBloscCompression())
-      file.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-    file.write(grids);
-    file.close();
-    makeUuidDeterministic(tmp);
+      stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+    stream.write(grids);
   } catch (const std::exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw MeshIoError(path + ": cannot write the VDB file: " + e.what());
+    throw MeshIoError(path + ": cannot encode the VDB grids: " + e.what());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw MeshIoError(path + ": cannot rename the finished file into place: " + ec.message());
+  std::string data = os.str();
+  makeUuidDeterministic(data);
+  try {
+    morph::writeFileAtomic(path, data);
+  } catch (const morph::IoError& e) {
+    throw MeshIoError(e.what());
   }
 }
 

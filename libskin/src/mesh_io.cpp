@@ -7,11 +7,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <sstream>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Utils/Endian.hh>
 
+#include "morph/curve_io.h"
 #include "skin/error.h"
 
 namespace skin {
@@ -97,26 +99,20 @@ void writeMesh(const std::string& path, const Mesh& mesh) {
                       "' (expected .obj, .ply, .off or .stl)");
   }
   const OMesh om = toOpenMesh(mesh);
-  static std::atomic<unsigned> counter{0};
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp =
-      target.parent_path() / (target.stem().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                              std::to_string(counter++) + target.extension().string());
-  std::error_code ec;
+  // OpenMesh writes into memory; the file itself goes through morph::writeFileAtomic, which
+  // checks every write (a full disk or a size limit is an error, not a truncated file),
+  // syncs, and renames into place.
+  std::ostringstream os(std::ios::out | std::ios::binary);
   bool ok = false;
   {
     std::lock_guard<std::mutex> lock(openMeshIo());
-    ok = OpenMesh::IO::write_mesh(om, tmp.string(), opt, 10);
+    ok = OpenMesh::IO::write_mesh(om, os, ext, opt, 10);
   }
-  if (!ok) {
-    std::filesystem::remove(tmp, ec);
-    throw MeshIoError(path +
-                      ": cannot write the mesh (folder missing, not writable, or disk full)");
-  }
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw MeshIoError(path + ": cannot rename the finished file into place: " + ec.message());
+  if (!ok || !os) throw MeshIoError(path + ": cannot encode the mesh as '" + ext + "'");
+  try {
+    morph::writeFileAtomic(path, os.str());
+  } catch (const morph::IoError& e) {
+    throw MeshIoError(e.what());
   }
 }
 
