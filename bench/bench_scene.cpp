@@ -42,8 +42,6 @@ void BM_Preview(benchmark::State& state) {
   const skin::Camera camera = scene::previewCamera(s, timelines);
   skin::Renderer r;
   // Skins built once: the benchmark measures the rendering.
-  const skin::Image warm = scene::renderFrame(s, timelines, 24, camera, s.preview.render);
-  benchmark::DoNotOptimize(warm.rgba.data());
   const auto curves = scene::evaluate(s, timelines, 24);
   r.addMesh(skin::buildTube(curves[0], s.tubes[0].options));
   std::vector<skin::ConvolutionCurve> cc{{curves[0].points, s.convolutions[0].radius, 1.0}};

@@ -16,12 +16,18 @@ morph::Curve helix(int n) {
   return {p, morph::computeFrames(p, morph::FrameType::Rpaf)};
 }
 
-void BM_Tube(benchmark::State& state) {
-  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-  const morph::Curve c = helix(static_cast<int>(state.range(0)));
+// A circle profile of range(1) sides, radius 0.05.
+skin::TubeOptions tubeOptions(const benchmark::State& state) {
   skin::TubeOptions o;
   o.profile = skin::Profile::circle(static_cast<int>(state.range(1)));
   o.radius = morph::ScalarField::constant(0.05);
+  return o;
+}
+
+void BM_Tube(benchmark::State& state) {
+  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const morph::Curve c = helix(static_cast<int>(state.range(0)));
+  const skin::TubeOptions o = tubeOptions(state);
   skin::Mesh m = skin::buildTube(c, o);  // warm: the buffers exist, as after the first frame
   for (auto _ : state) {
     skin::buildTube(c, o, m);  // reused buffers, as frame after frame of an animation
@@ -35,9 +41,7 @@ void BM_Tube(benchmark::State& state) {
 void BM_TubeCold(benchmark::State& state) {
   const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   const morph::Curve c = helix(static_cast<int>(state.range(0)));
-  skin::TubeOptions o;
-  o.profile = skin::Profile::circle(static_cast<int>(state.range(1)));
-  o.radius = morph::ScalarField::constant(0.05);
+  const skin::TubeOptions o = tubeOptions(state);
   for (auto _ : state) {
     skin::Mesh m = skin::buildTube(c, o);
     benchmark::DoNotOptimize(m.positions.data());
@@ -47,9 +51,7 @@ void BM_TubeCold(benchmark::State& state) {
 
 void BM_TubeToFile(benchmark::State& state) {
   const morph::Curve c = helix(static_cast<int>(state.range(0)));
-  skin::TubeOptions o;
-  o.profile = skin::Profile::circle(static_cast<int>(state.range(1)));
-  o.radius = morph::ScalarField::constant(0.05);
+  const skin::TubeOptions o = tubeOptions(state);
   const skin::Mesh m = skin::buildTube(c, o);
   for (auto _ : state)
     skin::writeMesh("/tmp/skelmorph_bench_tube.ply", m);

@@ -332,16 +332,17 @@ class Parser {
         s.skeletons.push_back(std::move(sk));
       }
     }
-    auto skeletonIndex = [&](const toml::node& n, const std::string& name,
-                             const std::string& what) {
+    // The skeleton named by the string at `n` (as it stands now in s.skeletons).
+    auto findSkeleton = [&](const toml::node& n, const std::string& what) {
+      const std::string name = text(n, what);
       for (std::size_t i = 0; i < s.skeletons.size(); ++i)
         if (s.skeletons[i].name == name) return int(i);
       fail(n.source(), what + " names skeleton '" + name + "', which the scene does not define");
     };
     for (std::size_t i = 0; i < s.skeletons.size(); ++i)
       if (!parentNames[i].empty())
-        s.skeletons[i].parent = skeletonIndex(*parentNodes[i], parentNames[i],
-                                              "skeleton '" + s.skeletons[i].name + "' parent");
+        s.skeletons[i].parent =
+            findSkeleton(*parentNodes[i], "skeleton '" + s.skeletons[i].name + "' parent");
     // Parents before children; a cycle is an error.
     std::vector<int> order, state(s.skeletons.size(), 0);
     std::function<void(int)> visit = [&](int i) {
@@ -365,12 +366,6 @@ class Parser {
       if (sorted.back().parent >= 0) sorted.back().parent = newIndex[sorted.back().parent];
     }
     s.skeletons = std::move(sorted);
-    auto findSkeleton = [&](const toml::node& n, const std::string& what) {
-      const std::string name = text(n, what);
-      for (std::size_t i = 0; i < s.skeletons.size(); ++i)
-        if (s.skeletons[i].name == name) return int(i);
-      fail(n.source(), what + " names skeleton '" + name + "', which the scene does not define");
-    };
     if (const toml::node* n = root.get("tube")) {
       const toml::array* arr = n->as_array();
       if (!arr) fail(n->source(), "tube must be an array of tables: [[tube]]");

@@ -188,7 +188,6 @@ struct ConvolutionGridBuilder {
   const ConvolutionField& field;
   double h;
   std::unordered_map<std::uint64_t, std::vector<int>> cells;  // >= 0 segment, < 0 cap (~index)
-  double rmax = 0;
 
   ConvolutionGridBuilder(const ConvolutionField& f, double voxel) : field(f), h(voxel) {
     const double cellWorld = kCellLeaves * kLeafDim * h;
@@ -206,7 +205,6 @@ struct ConvolutionGridBuilder {
     for (std::size_t i = 0; i < f.segments().size(); ++i) {
       const auto& s = f.segments()[i];
       const double R = lam * std::max(s.ra, s.ra + s.dr);
-      rmax = std::max(rmax, std::max(s.ra, s.ra + s.dr));
       const Vec3 b = s.a + s.e;
       insert(s.a.cwiseMin(b) - Vec3::Constant(R), s.a.cwiseMax(b) + Vec3::Constant(R), int(i));
     }
