@@ -9,13 +9,16 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 BUILD_DIR ?= build
 JOBS ?= 2
 
-.PHONY: all deps configure build demo test sanitize bench clean
+FUZZ_DEPS := clang-14 libclang-rt-14-dev
+FUZZ_SECONDS ?= 60
+
+.PHONY: all deps fuzz-deps configure build demo test sanitize fuzz bench clean
 
 all: build
 
-deps:
+deps fuzz-deps:
 	@missing=""; \
-	for p in $(DEPS); do \
+	for p in $(if $(filter fuzz-deps,$@),$(FUZZ_DEPS),$(DEPS)); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
@@ -44,8 +47,22 @@ sanitize: deps
 	cmake --build build-asan -j $(JOBS)
 	ctest --test-dir build-asan --output-on-failure -j $(JOBS) --timeout 900
 
+# libFuzzer (clang, with ASan and UBSan) on the scene parser and the curve readers, each for
+# FUZZ_SECONDS from the seeds (scenes/, tests/data, tests/fuzz/seeds). Crashes are written to
+# build-fuzz/artifacts; copy each into tests/fuzz/regressions/ once it is fixed.
+FUZZ_RUN = mkdir -p build-fuzz/corpus/$(1) build-fuzz/artifacts && \
+	build-fuzz/tests/fuzz/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
+	  -print_final_stats=1 -artifact_prefix=build-fuzz/artifacts/$(1)- \
+	  build-fuzz/corpus/$(1) $(2) tests/fuzz/seeds/$(1) tests/fuzz/regressions/$(1)
+fuzz: deps fuzz-deps
+	CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DSKELMORPH_FUZZ=ON -DSKELMORPH_BUILD_TESTS=OFF -DSKELMORPH_BUILD_BENCH=OFF
+	cmake --build build-fuzz -j $(JOBS) --target fuzz_scene fuzz_curve
+	$(call FUZZ_RUN,scene,scenes)
+	$(call FUZZ_RUN,curve,tests/data)
+
 bench: build
 	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
-	rm -rf $(BUILD_DIR) build-asan out
+	rm -rf $(BUILD_DIR) build-asan build-fuzz out

@@ -104,6 +104,17 @@ says check-bad-scene "bad.toml:3:1: unknown key 'fsp' in [timeline] (did you mea
 check run-bad-scene 2 "$bin" run "$tmp/bad.toml" --out "$tmp/badout"
 [ ! -e "$tmp/badout" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused scene created output"; }
 
+# A folder where a file is expected, and a scene too large to be one: refused before reading.
+mkdir -p "$tmp/folder.toml" "$tmp/folder.xyz"
+check scene-is-folder 2 "$bin" check "$tmp/folder.toml"
+says scene-is-folder "folder.toml: is a directory, not a scene file"
+check curve-is-folder 2 "$bin" blend "$tmp/folder.xyz" "$data/arc.xyz" --t 0.5 -o "$tmp/f.xyz"
+says curve-is-folder "folder.xyz: is a directory, not a curve file"
+truncate -s 65M "$tmp/huge.toml"
+check scene-too-large 2 "$bin" run "$tmp/huge.toml" --out "$tmp/hugeout"
+says scene-too-large "huge.toml: the scene is 65 MiB; the largest accepted is 64 MiB"
+check blend-too-many-samples 2 "$bin" blend "$data/arc.xyz" "$data/arc.xyz" --t 0.5 --samples 10000001 -o "$tmp/f.xyz"
+
 # Every scene of scenes/ runs (two frames each) and writes what check announces.
 for scene in "$data"/../../scenes/*.toml; do
   name=$(basename "$scene" .toml)
@@ -121,24 +132,38 @@ for task in 0 1 2; do
 done
 diff -r "$tmp/farm" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: farm chunks differ from a single run"; }
 
-# Kill a run with SIGKILL part-way: every finished file is complete, and a rerun with
-# --skip-existing ends byte-identical to an uninterrupted run.
-for delay in 0.3 0.8; do
-  rm -rf "$tmp/killed"
-  "$bin" run --out "$tmp/killed" --quiet --threads 2 &
-  pid=$!
-  sleep "$delay"
-  kill -9 "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null
-  ok=1
-  for f in "$tmp/killed"/*; do
+# Kill runs with SIGKILL at random moments: after each kill every finished file is complete
+# (anything else is a temporary of the dead process), the next run (itself killed at a random
+# moment half of the time) removes those temporaries, and a last --skip-existing run ends
+# byte-identical to an uninterrupted run. SKELMORPH_KILL_SEED replays a sequence.
+seed=${SKELMORPH_KILL_SEED:-$$}
+RANDOM=$seed
+echo "kill test seed $seed (SKELMORPH_KILL_SEED=$seed replays it)"
+onlyCompleteFiles() {  # $1: folder of a killed run
+  local f ok=1
+  for f in "$1"/*; do
     [ -e "$f" ] || continue
     case "$f" in *.tmp-*) continue ;; esac
-    cmp -s "$f" "$tmp/out/$(basename "$f")" || { ok=0; echo "FAIL: $f is not the finished file"; }
+    cmp -s "$f" "$tmp/out/$(basename "$f")" || { ok=0; echo "FAIL: $f is not the finished file (seed $seed)"; }
   done
   [ "$ok" -eq 1 ] && pass=$((pass + 1)) || fail=$((fail + 1))
-  check "resume-after-kill-$delay" 0 "$bin" run --out "$tmp/killed" --skip-existing --quiet
-  diff -r "$tmp/killed" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: resumed run after kill differs"; diff -rq "$tmp/killed" "$tmp/out" | head -3; }
+}
+for round in 1 2 3 4 5 6; do
+  rm -rf "$tmp/killed"
+  for attempt in 1 2; do
+    [ "$attempt" -eq 2 ] && [ $((RANDOM % 2)) -eq 0 ] && break
+    ms=$((RANDOM % 1000))
+    [ $((RANDOM % 3)) -eq 0 ] && ms=$((ms + 1000))  # now and then later, in the big frames
+    delay=$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))
+    "$bin" run --out "$tmp/killed" --quiet --threads 2 --skip-existing &
+    pid=$!
+    sleep "$delay"
+    kill -9 "$pid" 2>/dev/null
+    wait "$pid" 2>/dev/null
+    onlyCompleteFiles "$tmp/killed"
+  done
+  check "resume-after-kill-$round" 0 "$bin" run --out "$tmp/killed" --skip-existing --quiet
+  diff -r "$tmp/killed" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: resumed run after kills differs (seed $seed)"; diff -rq "$tmp/killed" "$tmp/out" | head -3; }
 done
 
 # Previews: EXR and PNG a frame, the contact sheet and the figure of a scene that asks.

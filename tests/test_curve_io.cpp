@@ -129,6 +129,63 @@ TEST(CurveIo, MissingUnreadableAndUnknownFiles) {
   }
   EXPECT_THROW(readPolyline(dir.file("curve.txt")), IoError);
   EXPECT_THROW(readPolyline(dir.path.string() + "/"), IoError);
+  std::filesystem::create_directory(dir.file("folder.xyz"));
+  try {
+    readPolyline(dir.file("folder.xyz"));
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("folder.xyz: is a directory"), std::string::npos);
+  }
+}
+
+// An endless stream of one character, stored nowhere: a file without line breaks.
+class EndlessBuf : public std::streambuf {
+ public:
+  EndlessBuf() { setg(block_, block_, block_ + sizeof block_); }
+
+ private:
+  int_type underflow() override {
+    setg(block_, block_, block_ + sizeof block_);
+    return traits_type::to_int_type(block_[0]);
+  }
+  char block_[1 << 16] = {};
+};
+
+TEST(CurveIo, LimitsRefuseHugeInputs) {
+  // More points than kMaxCurvePoints: refused at the line that crosses the limit.
+  std::string many;
+  many.reserve(6 * (kMaxCurvePoints + 1));
+  for (int i = 0; i <= kMaxCurvePoints; ++i)
+    many += "0 0 0\n";
+  for (bool obj : {false, true}) {
+    std::istringstream in(obj ? std::string() : many);
+    if (obj) {
+      std::string v;
+      v.reserve(8 * (kMaxCurvePoints + 1));
+      for (int i = 0; i <= kMaxCurvePoints; ++i)
+        v += "v 0 0 0\n";
+      in.str(v);
+    }
+    try {
+      obj ? readObj(in, "big.obj") : readXyz(in, "big.xyz");
+      FAIL() << "accepted more than kMaxCurvePoints";
+    } catch (const ParseError& e) {
+      EXPECT_EQ(e.line(), std::size_t(kMaxCurvePoints) + 1);
+      EXPECT_NE(std::string(e.what()).find("the largest curve accepted has 10000000"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  // A line that never ends: refused once it passes the line limit, not when memory runs out.
+  EndlessBuf endless;
+  std::istream stream(&endless);
+  try {
+    readXyz(stream, "noline.xyz");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 1u);
+    EXPECT_NE(std::string(e.what()).find("line is longer than 256 MiB"), std::string::npos);
+  }
 }
 
 TEST(CurveIo, FailedWriteLeavesNothing) {

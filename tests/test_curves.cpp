@@ -35,6 +35,12 @@ TEST(Curve, ValidateRejectsTooFewAndCoincidentPoints) {
     EXPECT_EQ(e.pointIndex(), 4u);
     EXPECT_NE(std::string(e.what()).find("points 3 and 4 coincide"), std::string::npos) << e.what();
   }
+  std::vector<Vec3> huge(std::size_t(kMaxCurvePoints) + 1);
+  for (std::size_t i = 0; i < huge.size(); ++i)
+    huge[i] = Vec3(double(i), 0, 0);
+  EXPECT_THROW(validatePolyline(huge), InvalidCurve);
+  huge.pop_back();
+  EXPECT_NO_THROW(validatePolyline(huge));
 }
 
 TEST(Curve, MeasuresOfAHelix) {

@@ -72,4 +72,11 @@ TEST(Resample, RejectsBadInput) {
   std::vector<Vec3> nan = fixtures::helix(10);
   nan[2].x() = NAN;
   EXPECT_THROW(resampleArcLength(nan, 20), InvalidCurve);
+  // Above the largest curve: refused before anything is allocated.
+  try {
+    resampleArcLength(fixtures::helix(10), kMaxCurvePoints + 1);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("the largest curve accepted"), std::string::npos);
+  }
 }

@@ -53,6 +53,8 @@ TEST(Scene, ErrorsNameLineColumnAndWhat) {
            {"version = 1\n[timeline]\nframes = [9, 3]\n",
             "s.toml:3:10: frames: the last frame is before the first"},
            {"version = 2\n", "s.toml:1:11: version 2 is not supported"},
+           {"version = 1\n[timeline]\nfps = 30\n",
+            "s.toml:1:1: the scene defines no [[skeleton]]; there is nothing to animate"},
            {"[timeline]\n", "needs 'version'"},
            {"version = 1\n[output\n", "s.toml:2:"},
            {"version = 1\n" + key1 + "  line = { from = [0, 0], to = [1, 0, 0] }\n",

@@ -35,7 +35,7 @@ void addBlendCommand(CLI::App& root) {
   cmd->add_option("--samples", args->samples,
                   "resample both keys to N points by arc length (default: use the points as "
                   "given; both keys must then have the same count)")
-      ->check(CLI::Range(2, 100000000));
+      ->check(CLI::Range(2, morph::kMaxCurvePoints));
   cmd->add_option("--twist", args->twist,
                   "constant twist (radians) about the tangent added to the second key's frames")
       ->capture_default_str();

@@ -156,7 +156,7 @@ class Parser {
     const std::string w = what + " " + kind;
     auto samples = [&](const toml::table& t) {
       const toml::node* n = t.get("samples");
-      return n ? integer(*n, w + " samples", 2, 10000000) : 40;
+      return n ? integer(*n, w + " samples", 2, morph::kMaxCurvePoints) : 40;
     };
     try {
       if (kind == "points") {
@@ -274,7 +274,7 @@ class Parser {
         const std::string w = "skeleton '" + sk.name + "'";
         morph::TimelineOptions& o = sk.options;
         if (const toml::node* f = t->get("samples"))
-          o.samples = integer(*f, w + " samples", 2, 10000000);
+          o.samples = integer(*f, w + " samples", 2, morph::kMaxCurvePoints);
         if (const toml::node* f = t->get("method"))
           o.blend.method =
               choice(*f, w + " method", {"q", "a"}) == "a" ? morph::Method::A : morph::Method::Q;
@@ -332,6 +332,8 @@ class Parser {
         s.skeletons.push_back(std::move(sk));
       }
     }
+    if (s.skeletons.empty())
+      fail(root.source(), "the scene defines no [[skeleton]]; there is nothing to animate");
     // The skeleton named by the string at `n` (as it stands now in s.skeletons).
     auto findSkeleton = [&](const toml::node& n, const std::string& what) {
       const std::string name = text(n, what);
@@ -539,13 +541,24 @@ void frameAt(const morph::Curve& c, double u, Vec3& P, morph::Quat& R) {
   }
 }
 
+[[noreturn]] void tooLarge(const std::string& name, std::uintmax_t bytes) {
+  throw SceneError(name + ": the scene is " + std::to_string(bytes >> 20) +
+                   " MiB; the largest accepted is " + std::to_string(kMaxSceneBytes >> 20) +
+                   " MiB (put long curves in key files: file = \"key.xyz\")");
+}
+
 }  // namespace
 
 Scene parse(const std::string& text, const std::string& name, const std::string& baseDir) {
+  if (text.size() > kMaxSceneBytes) tooLarge(name, text.size());
   return Parser(name, baseDir).parse(text);
 }
 
 Scene load(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw SceneError(path + ": is a directory, not a scene file");
+  const std::uintmax_t bytes = fs::file_size(path, ec);
+  if (!ec && bytes > kMaxSceneBytes) tooLarge(path, bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open the scene for reading");
   std::ostringstream ss;

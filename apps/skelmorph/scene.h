@@ -2,6 +2,7 @@
 // outputs. Format reference: docs/scene-format.md.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,6 +78,9 @@ struct Scene {
 /// Parses and validates a scene. `name` is used in messages, `baseDir` resolves key files.
 /// Throws SceneError naming file:line:column and what was expected.
 Scene parse(const std::string& text, const std::string& name, const std::string& baseDir);
+/// The largest scene file read (bytes); long curves belong in key files.
+inline constexpr std::uintmax_t kMaxSceneBytes = std::uintmax_t(64) << 20;
+
 /// Reads and parses a scene file.
 Scene load(const std::string& path);
 

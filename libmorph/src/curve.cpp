@@ -12,6 +12,10 @@ void validatePolyline(const std::vector<Vec3>& points, const char* what, double 
   if (points.size() < 2)
     throw InvalidCurve(name + " has " + std::to_string(points.size()) +
                        " point(s); at least 2 are needed");
+  if (points.size() > static_cast<std::size_t>(kMaxCurvePoints))
+    throw InvalidCurve(name + " has " + std::to_string(points.size()) +
+                       " points; the largest curve accepted has " +
+                       std::to_string(kMaxCurvePoints));
   Vec3 lo = points[0], hi = points[0];
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite())

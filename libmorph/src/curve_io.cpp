@@ -1,6 +1,7 @@
 #include "morph/curve_io.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -93,12 +94,42 @@ void requireTwoPoints(const std::vector<Vec3>& points, const std::string& name) 
                        " point(s); a curve needs at least 2");
 }
 
+// The longest line read: an 'l' element joining kMaxCurvePoints vertices fits easily.
+constexpr std::size_t kMaxLineBytes = std::size_t(1) << 28;
+
+// std::getline with a bound, so that a file without line breaks cannot take all memory.
+bool readLine(std::istream& in, std::string& line, const std::string& name, std::size_t lineNo) {
+  line.clear();
+  std::streambuf* buf = in.rdbuf();
+  for (;;) {
+    const int c = buf->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      in.setstate(std::ios::eofbit);
+      return !line.empty();
+    }
+    if (c == '\n') return true;
+    line.push_back(static_cast<char>(c));
+    if (line.size() > kMaxLineBytes)
+      throw ParseError(name, lineNo,
+                       "line is longer than " + std::to_string(kMaxLineBytes >> 20) +
+                           " MiB; is this a curve file?");
+  }
+}
+
+void requireRoomForPoint(std::size_t count, const std::string& name, std::size_t lineNo) {
+  if (count >= static_cast<std::size_t>(kMaxCurvePoints))
+    throw ParseError(name, lineNo,
+                     "more than " + std::to_string(kMaxCurvePoints) +
+                         " points; the largest curve accepted has " +
+                         std::to_string(kMaxCurvePoints));
+}
+
 // Calls f(lineNo, line, tokens) for every line that has content after comments are cut.
 template <class F>
 void forEachContentLine(std::istream& in, const std::string& name, F&& f) {
   std::string raw;
   std::size_t lineNo = 0;
-  while (std::getline(in, raw)) {
+  while (readLine(in, raw, name, lineNo + 1)) {
     ++lineNo;
     const std::string_view line = content(raw);
     const std::vector<std::string_view> tok = tokens(line);
@@ -114,6 +145,7 @@ std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
   forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
     if (tok.size() != 3)
       throw ParseError(name, lineNo, "expected three numbers 'x y z', got " + quoted(line));
+    requireRoomForPoint(points.size(), name, lineNo);
     points.push_back(parsePoint(tok, 0, name, lineNo, line));
   });
   requireTwoPoints(points, name);
@@ -131,6 +163,7 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
     if (tok[0] == "v") {
       if (tok.size() != 4 && tok.size() != 5)
         throw ParseError(name, lineNo, "expected 'v x y z', got " + quoted(line));
+      requireRoomForPoint(vertices.size(), name, lineNo);
       vertices.push_back(parsePoint(tok, 1, name, lineNo, line));
     } else if (tok[0] == "l") {
       if (tok.size() < 3)
@@ -215,6 +248,9 @@ std::vector<Vec3> readPolyline(const std::string& path) {
     throw IoError(path + ": unknown curve format '" + ext + "' (expected .xyz or .obj)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw IoError(path + ": is a directory, not a curve file");
   return ext == ".xyz" ? readXyz(in, path) : readObj(in, path);
 }
 

@@ -144,6 +144,10 @@ double CubicSpline::parameterAtArcLength(double s) const {
 std::vector<Vec3> resampleArcLength(const std::vector<Vec3>& points, int count) {
   if (count < 2)
     throw InvalidArgument("resampling needs at least 2 samples, got " + std::to_string(count));
+  if (count > kMaxCurvePoints)
+    throw InvalidArgument("resampling to " + std::to_string(count) +
+                          " samples; the largest curve accepted has " +
+                          std::to_string(kMaxCurvePoints));
   const CubicSpline spline(points);
   std::vector<Vec3> out(count);
   const double L = spline.length();

@@ -19,9 +19,13 @@ struct Curve {
   std::vector<Quat> frames;
 };
 
-/// Throws InvalidCurve unless there are at least 2 points, all coordinates are finite
-/// and no edge is shorter than relTol times the curve's bounding-box diagonal.
-/// The message names the offending point index (0-based); `what` prefixes it.
+/// The largest curve accepted, in points: files, resampling, scenes and the library refuse
+/// more. A blend of two keys this size peaks at about 4.4 GiB (docs/reliability.md).
+inline constexpr int kMaxCurvePoints = 10'000'000;
+
+/// Throws InvalidCurve unless there are at least 2 and at most kMaxCurvePoints points, all
+/// coordinates are finite and no edge is shorter than relTol times the curve's bounding-box
+/// diagonal. The message names the offending point index (0-based); `what` prefixes it.
 void validatePolyline(const std::vector<Vec3>& points, const char* what = "curve",
                       double relTol = 1e-12);
 

@@ -1,0 +1,22 @@
+# Fuzz targets. With SKELMORPH_FUZZ (clang: make fuzz) they link libFuzzer; otherwise each is
+# built with a replay driver and CTest runs it over the seeds and every regression input.
+set(FUZZ_DATA ${PROJECT_SOURCE_DIR}/tests/data)
+foreach(target scene curve)
+  if(SKELMORPH_FUZZ)
+    add_executable(fuzz_${target} fuzz_${target}.cpp)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(fuzz_${target} fuzz_${target}.cpp fuzz_replay.cpp)
+  endif()
+  target_compile_definitions(fuzz_${target} PRIVATE SKELMORPH_FUZZ_DATA="${FUZZ_DATA}")
+  target_link_libraries(fuzz_${target} PRIVATE skelmorph_warnings)
+endforeach()
+target_link_libraries(fuzz_scene PRIVATE skelmorph_scene)
+target_link_libraries(fuzz_curve PRIVATE morph::morph)
+
+if(NOT SKELMORPH_FUZZ)
+  add_test(NAME fuzz_scene_replay COMMAND fuzz_scene ${PROJECT_SOURCE_DIR}/scenes
+           ${CMAKE_CURRENT_SOURCE_DIR}/seeds/scene ${CMAKE_CURRENT_SOURCE_DIR}/regressions/scene)
+  add_test(NAME fuzz_curve_replay COMMAND fuzz_curve ${FUZZ_DATA}
+           ${CMAKE_CURRENT_SOURCE_DIR}/seeds/curve ${CMAKE_CURRENT_SOURCE_DIR}/regressions/curve)
+endif()

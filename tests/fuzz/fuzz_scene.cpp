@@ -1,0 +1,34 @@
+// Fuzz target: the scene parser and validator on arbitrary bytes, then, for a scene it
+// accepts, the timelines and the skeleton curves of the first and last frames. Anything but
+// a morph::Error (SceneError and the library's errors derive from it) is a bug, and so are a
+// curve that is not finite and two outputs of a frame with the same file name.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+#include "morph/error.h"
+#include "scene.h"
+
+#ifndef SKELMORPH_FUZZ_DATA
+#define SKELMORPH_FUZZ_DATA "."
+#endif
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const scene::Scene s = scene::parse(text, "fuzz.toml", SKELMORPH_FUZZ_DATA);
+    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    for (int frame : {s.first, s.last}) {
+      for (const morph::Curve& c : scene::evaluate(s, timelines, frame))
+        for (const morph::Vec3& p : c.points)
+          if (!p.allFinite()) std::abort();
+      std::vector<std::string> files = scene::frameFiles(s, "out", frame);
+      std::sort(files.begin(), files.end());
+      if (std::adjacent_find(files.begin(), files.end()) != files.end()) std::abort();
+    }
+  } catch (const morph::Error&) {
+  }
+  return 0;
+}
