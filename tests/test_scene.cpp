@@ -104,6 +104,32 @@ TEST(Scene, DifferentCountsNeedSamples) {
   EXPECT_EQ(errorOf(fixed), "");
 }
 
+TEST(Scene, KeyPointLimitRefusesBeforeMakingTheCurve) {
+  const std::string text =
+      "version = 1\n[[skeleton]]\nname = \"a\"\n  [[skeleton.key]]\n  frame = 1\n"
+      "  line = { from = [0, 0, 0], to = [1, 0, 0], samples = 60 }\n"
+      "  [[skeleton.key]]\n  frame = 2\n  line = { from = [0, 0, 0], to = [2, 0, 0], samples = 60 "
+      "}\n";
+  scene::Limits small;
+  small.keyPoints = 100;
+  try {
+    scene::parse(text, "s.toml", ".", small);
+    FAIL() << "accepted 120 key points with a limit of 100";
+  } catch (const scene::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml:9:56: skeleton 'a' key 1 line brings the scene's "
+                                         "keys to 120 points; the largest scene accepted has 100"),
+              std::string::npos)
+        << e.what();
+  }
+  small.keyPoints = 120;
+  EXPECT_EQ(scene::parse(text, "s.toml", ".", small).skeletons[0].keys.size(), 2u);
+  // Resampling counts too: samples = 30 on the skeleton adds 30 a key.
+  const std::string resampled =
+      std::string(text).insert(text.find("  [[skeleton.key]]"), "samples = 30\n");
+  EXPECT_THROW(scene::parse(resampled, "s.toml", ".", small), scene::SceneError);
+  EXPECT_GT(scene::Limits().keyPoints, 2 * static_cast<long long>(morph::kMaxCurvePoints));
+}
+
 TEST(Scene, TheDemoIsFigureFive) {
   const scene::Scene demo = scene::parse(scene::demoScene(), "demo", ".");
   const scene::Scene file = scene::load(sceneFile("fig5.toml"));

@@ -23,8 +23,8 @@ using morph::Vec3;
 
 class Parser {
  public:
-  Parser(std::string file, std::string baseDir)
-      : file_(std::move(file)), base_(std::move(baseDir)) {}
+  Parser(std::string file, std::string baseDir, const Limits& limits)
+      : file_(std::move(file)), base_(std::move(baseDir)), limits_(limits) {}
 
   [[noreturn]] void fail(const toml::source_region& r, const std::string& msg) const {
     throw SceneError(file_ + ":" + std::to_string(r.begin.line) + ":" +
@@ -139,6 +139,15 @@ class Parser {
     return f;
   }
 
+  // Counts `count` more key points against Limits::keyPoints, before they are made.
+  void claimKeyPoints(long long count, const toml::node& n, const std::string& what) const {
+    keyPoints_ += count;
+    if (keyPoints_ > limits_.keyPoints)
+      fail(n.source(), what + " brings the scene's keys to " + std::to_string(keyPoints_) +
+                           " points; the largest scene accepted has " +
+                           std::to_string(limits_.keyPoints) + " key points in all");
+  }
+
   std::vector<Vec3> keyCurve(const toml::table& k, const std::string& what) const {
     static const std::vector<std::string> sources{"points", "file",   "line",  "arc",
                                                   "helix",  "spiral", "spline"};
@@ -156,11 +165,14 @@ class Parser {
     const std::string w = what + " " + kind;
     auto samples = [&](const toml::table& t) {
       const toml::node* n = t.get("samples");
-      return n ? integer(*n, w + " samples", 2, morph::kMaxCurvePoints) : 40;
+      const int count = n ? integer(*n, w + " samples", 2, morph::kMaxCurvePoints) : 40;
+      claimKeyPoints(count, n ? *n : *src, w);
+      return count;
     };
     try {
       if (kind == "points") {
         pts = points(*src, w);
+        claimKeyPoints(static_cast<long long>(pts.size()), *src, w);
       } else if (kind == "file") {
         const fs::path p = fs::path(base_) / text(*src, w);
         try {
@@ -168,6 +180,7 @@ class Parser {
         } catch (const morph::Error& e) {
           fail(src->source(), e.what());
         }
+        claimKeyPoints(static_cast<long long>(pts.size()), *src, w);
       } else {
         const toml::table* t = src->as_table();
         if (!t) fail(src->source(), w + " must be a table, e.g. { radius = 1, ... }");
@@ -319,6 +332,7 @@ class Parser {
           if (!sk.keys.empty() && !(key.frame > sk.keys.back().frame))
             fail(fn.source(),
                  kw + " is at frame " + std::to_string(key.frame) + "; key frames must increase");
+          if (o.samples != 0) claimKeyPoints(o.samples, *kt, kw + " resampled");
           key.points = keyCurve(*kt, kw);
           if (const toml::node* tw = kt->get("twist"))
             key.twist = field(*tw, kw + " twist", -1e308, false);
@@ -523,6 +537,8 @@ class Parser {
   }
 
   std::string file_, base_;
+  Limits limits_;
+  mutable long long keyPoints_ = 0;  // key points made so far
 };
 
 // The point and frame at normalised arc length u of a curve with frames.
@@ -549,12 +565,13 @@ void frameAt(const morph::Curve& c, double u, Vec3& P, morph::Quat& R) {
 
 }  // namespace
 
-Scene parse(const std::string& text, const std::string& name, const std::string& baseDir) {
+Scene parse(const std::string& text, const std::string& name, const std::string& baseDir,
+            const Limits& limits) {
   if (text.size() > kMaxSceneBytes) tooLarge(name, text.size());
-  return Parser(name, baseDir).parse(text);
+  return Parser(name, baseDir, limits).parse(text);
 }
 
-Scene load(const std::string& path) {
+Scene load(const std::string& path, const Limits& limits) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw SceneError(path + ": is a directory, not a scene file");
   const std::uintmax_t bytes = fs::file_size(path, ec);
@@ -564,7 +581,7 @@ Scene load(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw SceneError(path + ": read error");
-  return parse(ss.str(), path, std::filesystem::path(path).parent_path().string());
+  return parse(ss.str(), path, std::filesystem::path(path).parent_path().string(), limits);
 }
 
 std::vector<morph::Timeline> buildTimelines(const Scene& s) {

@@ -75,14 +75,22 @@ struct Scene {
   Preview preview;
 };
 
+/// What a scene may ask for, checked while it is read, before anything that large is made.
+struct Limits {
+  /// Points of every key curve of the scene (as given or generated, and again once resampled
+  /// to `samples`). A run peaks at about 190 bytes a key point: 5e7 is about 9.5 GiB.
+  long long keyPoints = 50'000'000;
+};
+
 /// Parses and validates a scene. `name` is used in messages, `baseDir` resolves key files.
 /// Throws SceneError naming file:line:column and what was expected.
-Scene parse(const std::string& text, const std::string& name, const std::string& baseDir);
+Scene parse(const std::string& text, const std::string& name, const std::string& baseDir,
+            const Limits& limits = {});
 /// The largest scene file read (bytes); long curves belong in key files.
 inline constexpr std::uintmax_t kMaxSceneBytes = std::uintmax_t(64) << 20;
 
 /// Reads and parses a scene file.
-Scene load(const std::string& path);
+Scene load(const std::string& path, const Limits& limits = {});
 
 /// The embedded demo: the paper's figure 5 (a segment becoming a spiral) with a tube and a
 /// convolution skin.

@@ -18,7 +18,11 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const scene::Scene s = scene::parse(text, "fuzz.toml", SKELMORPH_FUZZ_DATA);
+    // Small scenes only: the limits themselves are tested apart, and a fuzzer's inputs should
+    // run in milliseconds.
+    scene::Limits limits;
+    limits.keyPoints = 100000;
+    const scene::Scene s = scene::parse(text, "fuzz.toml", SKELMORPH_FUZZ_DATA, limits);
     const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
     for (int frame : {s.first, s.last}) {
       for (const morph::Curve& c : scene::evaluate(s, timelines, frame))
