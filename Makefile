@@ -12,7 +12,7 @@ JOBS ?= 2
 FUZZ_DEPS := clang-14 libclang-rt-14-dev
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps fuzz-deps configure build demo test sanitize fuzz bench clean
+.PHONY: all deps fuzz-deps configure build demo test sanitize tsan fuzz bench clean
 
 all: build
 
@@ -47,6 +47,15 @@ sanitize: deps
 	cmake --build build-asan -j $(JOBS)
 	ctest --test-dir build-asan --output-on-failure -j $(JOBS) --timeout 900
 
+# ThreadSanitizer over the whole suite: the parallel paths are frames in parallel (scene and
+# command line tests), the convolution's leaf waves, ring building of long tubes and render tiles.
+tsan: deps
+	cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKELMORPH_BUILD_BENCH=OFF \
+	  -DCMAKE_CXX_FLAGS="-fsanitize=thread -DSKELMORPH_NO_CLONES" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread"
+	cmake --build build-tsan -j $(JOBS)
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+	  ctest --test-dir build-tsan --output-on-failure -j $(JOBS) --timeout 1800
+
 # libFuzzer (clang, with ASan and UBSan) on the scene parser and the curve readers, each for
 # FUZZ_SECONDS from the seeds (scenes/, tests/data, tests/fuzz/seeds). Crashes are written to
 # build-fuzz/artifacts; copy each into tests/fuzz/regressions/ once it is fixed.
@@ -65,4 +74,4 @@ bench: build
 	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
-	rm -rf $(BUILD_DIR) build-asan build-fuzz out
+	rm -rf $(BUILD_DIR) build-asan build-tsan build-fuzz out

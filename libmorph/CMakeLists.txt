@@ -1,5 +1,6 @@
 add_library(morph STATIC
   src/curve.cpp
+  src/atomic_file.cpp
   src/curve_io.cpp
   src/resample.cpp
   src/rotation.cpp

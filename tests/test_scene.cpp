@@ -130,6 +130,27 @@ TEST(Scene, KeyPointLimitRefusesBeforeMakingTheCurve) {
   EXPECT_GT(scene::Limits().keyPoints, 2 * static_cast<long long>(morph::kMaxCurvePoints));
 }
 
+TEST(Scene, TubeTrianglesOfAFrameAreLimited) {
+  const std::string text =
+      "version = 1\n[[skeleton]]\nname = \"a\"\nsamples = 101\n  [[skeleton.key]]\n  frame = 1\n"
+      "  line = { from = [0, 0, 0], to = [1, 0, 0] }\n"
+      "[[tube]]\nname = \"t1\"\nskeleton = \"a\"\nsides = 10\nradius = 0.1\ncaps = \"none\"\n"
+      "[[tube]]\nname = \"t2\"\nskeleton = \"a\"\nsides = 10\nradius = 0.1\ncaps = \"none\"\n";
+  scene::Limits small;
+  small.frameTriangles = 3000;  // each tube has 100 * 10 * 2 = 2000
+  try {
+    scene::parse(text, "s.toml", ".", small);
+    FAIL() << "accepted 4000 tube triangles a frame with a limit of 3000";
+  } catch (const scene::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml:15:8: tube 't2' brings the tubes of a frame to "
+                                         "4000 triangles; the limit is 3000"),
+              std::string::npos)
+        << e.what();
+  }
+  small.frameTriangles = 4000;
+  EXPECT_EQ(scene::parse(text, "s.toml", ".", small).tubes.size(), 2u);
+}
+
 TEST(Scene, TheDemoIsFigureFive) {
   const scene::Scene demo = scene::parse(scene::demoScene(), "demo", ".");
   const scene::Scene file = scene::load(sceneFile("fig5.toml"));

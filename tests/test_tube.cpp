@@ -1,7 +1,11 @@
 // Generalized cylinders (skin::buildTube): analytic oracles over the shared test curves.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "fixtures.h"
 #include "morph/blend.h"
@@ -186,6 +190,31 @@ TEST(Tube, LongCurvesBuildInParallelAlike) {
   EXPECT_EQ(again.positions, m.positions);
 }
 
+TEST(Tube, SizeIsKnownBeforehandAndLimited) {
+  const Curve c = curveOf(fixtures::helix(30));
+  for (Caps caps : {Caps::None, Caps::Flat, Caps::Round})
+    for (const Profile& p : {Profile::circle(7), Profile::square()}) {
+      const TubeOptions o = tubeOptions(0.1, p, caps);
+      const TubeSize size = tubeSize(c.points.size(), o);
+      const Mesh m = buildTube(c, o);
+      EXPECT_EQ(size.vertices, m.vertexCount());
+      EXPECT_EQ(size.triangles, m.triangleCount());
+    }
+  TubeOptions o = tubeOptions(0.1, Profile::circle(8), Caps::None);
+  o.maxTriangles = 29 * 8 * 2 - 1;  // one fewer than the tube needs
+  Mesh out;
+  try {
+    buildTube(c, o, out);
+    FAIL() << "a tube above maxTriangles was built";
+  } catch (const InvalidOptions& e) {
+    EXPECT_NE(std::string(e.what()).find("the tube would have 464 triangles"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(out.triangleCount(), 0u);  // refused before anything was allocated
+  o.maxTriangles += 1;
+  EXPECT_EQ(buildTube(c, o).triangleCount(), 464u);
+}
+
 TEST(Tube, SameTopologyOnEveryFrame) {
   const morph::Blender blender(morph::Key{fixtures::helix(30), {}},
                                morph::Key{fixtures::knotLike(30), {}});
@@ -234,6 +263,70 @@ TEST(Profile, ValidationAndOrientation) {
   EXPECT_TRUE(topology(m).closedOrientedManifold());
   EXPECT_NEAR(signedVolume(m), ell.area() * 0.01 * morph::polylineLength(fixtures::helix(20)),
               0.05 * ell.area() * 0.01 * morph::polylineLength(fixtures::helix(20)));
+}
+
+// The writers' own layout, read without OpenMesh: binary sizes from the headers, and every
+// OBJ face corner's texture coordinate equal to the mesh's (seam corners included).
+TEST(MeshIo, FilesHoldExactlyTheMesh) {
+  char tmpl[] = "/tmp/skelmorph-mesh-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  TubeOptions o = tubeOptions(0.2, Profile::circle(10), Caps::Round);
+  o.uvUnits = UvUnits::Normalized;
+  const Mesh m = buildTube(curveOf(fixtures::knotLike(25)), o);
+  std::size_t seamCorners = 0;
+  for (std::uint8_t c : m.seamCorners)
+    seamCorners += (c & 1) + (c >> 1 & 1) + (c >> 2 & 1);
+  ASSERT_GT(seamCorners, 0u);
+  const std::size_t nv = m.vertexCount(), nf = m.triangleCount();
+
+  writeMesh((dir / "t.ply").string(), m);
+  std::ifstream ply(dir / "t.ply", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(ply)), std::istreambuf_iterator<char>());
+  const std::size_t body = bytes.find("end_header\n") + 11;
+  EXPECT_NE(bytes.find("element vertex " + std::to_string(nv) + "\n"), std::string::npos);
+  EXPECT_EQ(bytes.size() - body, nv * (3 * 8 + 3 * 4 + 2 * 4) + nf * (1 + 3 * 4));
+  double x0 = 0;
+  std::memcpy(&x0, bytes.data() + body, 8);
+  EXPECT_EQ(x0, m.positions[0].x());  // doubles, bit for bit
+
+  writeMesh((dir / "t.stl").string(), m);
+  EXPECT_EQ(fs::file_size(dir / "t.stl"), 84 + 50 * nf);
+
+  writeMesh((dir / "t.obj").string(), m);
+  std::ifstream obj(dir / "t.obj");
+  std::vector<Eigen::Vector2f> vt;
+  std::size_t v = 0, vn = 0, faces = 0, corners = 0, wrong = 0;
+  for (std::string line; std::getline(obj, line);) {
+    std::istringstream in(line);
+    std::string tag;
+    in >> tag;
+    if (tag == "v") ++v;
+    if (tag == "vn") ++vn;
+    if (tag == "vt") {
+      float u = 0, w = 0;
+      in >> u >> w;
+      vt.emplace_back(u, w);
+    }
+    if (tag == "f") {
+      for (int k = 0; k < 3; ++k) {
+        std::string c;
+        in >> c;
+        int a = 0, t = 0, n = 0;
+        ASSERT_EQ(std::sscanf(c.c_str(), "%d/%d/%d", &a, &t, &n), 3) << line;
+        ++corners;
+        wrong += a != m.triangles[faces][k] + 1 || n != a || t < 1 || std::size_t(t) > vt.size() ||
+                 vt[t - 1] != m.cornerUv(faces, k);
+      }
+      ++faces;
+    }
+  }
+  EXPECT_EQ(v, nv);
+  EXPECT_EQ(vn, nv);
+  EXPECT_GT(vt.size(), nv);  // the seam's own coordinates
+  EXPECT_EQ(faces, nf);
+  EXPECT_EQ(corners, 3 * nf);
+  EXPECT_EQ(wrong, 0u);
+  fs::remove_all(dir);
 }
 
 TEST(MeshIo, EveryFormatRoundTrips) {

@@ -61,8 +61,16 @@ void addConvolveCommand(CLI::App& root) {
       throw BadInput(e.what());
     }
     if (!args->vdb.empty()) skin::writeVdb(args->vdb, {grids.surface, grids.density});
-    if (!args->mesh.empty())
-      skin::writeMesh(args->mesh, skin::meshLevelSet(*grids.surface, args->adaptivity));
+    std::cout << "surface: " << grids.surface->activeVoxelCount()
+              << " active voxels, density: " << grids.density->activeVoxelCount()
+              << " active voxels";
+    if (!args->mesh.empty()) {
+      const skin::Mesh mesh = skin::meshLevelSet(*grids.surface, args->adaptivity);
+      skin::writeMesh(args->mesh, mesh);
+      std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()
+                << " triangles";
+    }
+    std::cout << "\n";
   });
 }
 

@@ -382,6 +382,7 @@ class Parser {
       if (sorted.back().parent >= 0) sorted.back().parent = newIndex[sorted.back().parent];
     }
     s.skeletons = std::move(sorted);
+    double tubeTriangles = 0;
     if (const toml::node* n = root.get("tube")) {
       const toml::array* arr = n->as_array();
       if (!arr) fail(n->source(), "tube must be an array of tables: [[tube]]");
@@ -442,6 +443,19 @@ class Parser {
                           : skin::UvUnits::Normalized;
         if (const toml::node* f = t->get("limit_radius"))
           o.limitRadius = boolean(*f, w + " limit_radius");
+        // The tubes of a frame are built together: their triangles count against one limit.
+        const Skeleton& sk = s.skeletons[tube.skeleton];
+        const std::size_t points =
+            sk.options.samples ? std::size_t(sk.options.samples) : sk.keys[0].points.size();
+        tubeTriangles += double(skin::tubeSize(points, o).triangles);
+        if (tubeTriangles > limits_.frameTriangles)
+          fail(nameNode.source(),
+               w + " brings the tubes of a frame to " +
+                   std::to_string(static_cast<long long>(tubeTriangles)) +
+                   " triangles; the limit is " +
+                   std::to_string(static_cast<long long>(limits_.frameTriangles)) +
+                   ": fewer sides or fewer samples");
+        o.maxTriangles = limits_.frameTriangles;
         s.tubes.push_back(std::move(tube));
       }
     }

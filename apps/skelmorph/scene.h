@@ -80,6 +80,8 @@ struct Limits {
   /// Points of every key curve of the scene (as given or generated, and again once resampled
   /// to `samples`). A run peaks at about 190 bytes a key point: 5e7 is about 9.5 GiB.
   long long keyPoints = 50'000'000;
+  /// Triangles of all the tubes of one frame (skin::TubeOptions::maxTriangles, about 8 GiB).
+  double frameTriangles = 2e8;
 };
 
 /// Parses and validates a scene. `name` is used in messages, `baseDir` resolves key files.

@@ -1,15 +1,11 @@
 #include "morph/curve_io.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -254,62 +250,34 @@ std::vector<Vec3> readPolyline(const std::string& path) {
   return ext == ".xyz" ? readXyz(in, path) : readObj(in, path);
 }
 
-void writeFileAtomic(const std::string& path, const std::string& contents) {
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp =
-      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw IoError(path + ": cannot write: " + std::strerror(errno));
-  auto fail = [&](const char* step) {
-    const int err = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw IoError(path + ": " + step + " failed: " + std::strerror(err));
-  };
-  const char* data = contents.data();
-  std::size_t left = contents.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, data, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("write");
-    }
-    data += n;
-    left -= static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) fail("fsync");
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw IoError(path + ": close failed: " + std::strerror(err));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw IoError(path + ": rename failed: " + std::strerror(err));
-  }
-}
-
 void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
   const std::string ext = lowerExtension(path);
   if (ext != ".xyz" && ext != ".obj")
     throw IoError(path + ": unknown curve format '" + ext + "' (expected .xyz or .obj)");
-  std::string out;
-  out.reserve(points.size() * 64 + 64);
-  char buf[128];
-  const char* prefix = ext == ".obj" ? "v " : "";
-  out += ext == ".obj" ? "# skelmorph polyline\n" : "# skelmorph polyline: x y z\n";
+  const bool obj = ext == ".obj";
+  AtomicFile file(path);
+  file.write(obj ? "# skelmorph polyline\n" : "# skelmorph polyline: x y z\n");
+  char line[128];
   for (const Vec3& p : points) {
-    std::snprintf(buf, sizeof buf, "%s%.17g %.17g %.17g\n", prefix, p.x(), p.y(), p.z());
-    out += buf;
+    char* out = line;
+    if (obj) *out++ = 'v', *out++ = ' ';
+    for (int k = 0; k < 3; ++k) {
+      out = std::to_chars(out, line + sizeof line, p[k]).ptr;  // shortest exact form
+      *out++ = k < 2 ? ' ' : '\n';
+    }
+    file.write(line, static_cast<std::size_t>(out - line));
   }
-  if (ext == ".obj") {
-    out += "l";
-    for (std::size_t i = 0; i < points.size(); ++i)
-      out += " " + std::to_string(i + 1);
-    out += "\n";
+  if (obj) {
+    file.write("l");
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      char* out = line;
+      *out++ = ' ';
+      out = std::to_chars(out, line + sizeof line, i + 1).ptr;
+      file.write(line, static_cast<std::size_t>(out - line));
+    }
+    file.write("\n");
   }
-  writeFileAtomic(path, out);
+  file.commit();
 }
 
 }  // namespace morph

@@ -2,12 +2,20 @@
 
 #include "morph/field.h"
 
+// One clone per instruction set, picked at load time by an ifunc resolver. ThreadSanitizer
+// builds (make tsan) go without: an instrumented resolver runs before TSan is initialised.
+#ifdef SKELMORPH_NO_CLONES
+#define SKELMORPH_CLONES
+#else
+#define SKELMORPH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+
 namespace morph::detail {
 
 // No contraction to FMA here (the project builds with -ffp-contract=off through
 // -std=c++17), so the AVX-512 and AVX2 clones round exactly like the default one.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void slerpJoints(
-    std::size_t m, double t, const double* speed, const double* planes, double* out) {
+SKELMORPH_CLONES void slerpJoints(std::size_t m, double t, const double* speed,
+                                  const double* planes, double* out) {
   const double* Omega = planes;
   const double *aw = planes + m, *ax = planes + 2 * m, *ay = planes + 3 * m, *az = planes + 4 * m;
   const double *bw = planes + 5 * m, *bx = planes + 6 * m, *by = planes + 7 * m,
@@ -59,10 +67,10 @@ inline void swingLoop(std::size_t m, double t, const double* speed, const double
 
 }  // namespace
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void swingJoints(
-    std::size_t m, double t, const double* speed, const double* alpha0, const double* alpha1,
-    const double* theta0, const double* theta1, const double* phi0, const double* phi1,
-    double* out) {
+SKELMORPH_CLONES void swingJoints(std::size_t m, double t, const double* speed,
+                                  const double* alpha0, const double* alpha1, const double* theta0,
+                                  const double* theta1, const double* phi0, const double* phi1,
+                                  double* out) {
   if (speed && phi0)
     swingLoop<true, true>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
   else if (speed)

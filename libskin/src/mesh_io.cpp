@@ -1,19 +1,17 @@
 #include "skin/mesh_io.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
-#include <cstdio>
+#include <charconv>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <mutex>
-#include <sstream>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Core/Utils/Endian.hh>
 
-#include "morph/curve_io.h"
+#include "morph/atomic_file.h"
 #include "skin/error.h"
 
 namespace skin {
@@ -35,9 +33,8 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-// OpenMesh's readers and writers are process-wide singletons with per-call state (file
-// names, options): concurrent writes from the frames of a run race on them. Every OpenMesh
-// IO call holds this lock; the conversion before it runs in parallel.
+// OpenMesh's readers are process-wide singletons with per-call state (file names,
+// options): concurrent reads race on them. Every OpenMesh IO call holds this lock.
 std::mutex& openMeshIo() {
   static std::mutex m;
   return m;
@@ -51,66 +48,213 @@ void quietOpenMesh() {
   omout().disable();
 }
 
-OMesh toOpenMesh(const Mesh& m) {
-  OMesh om;
-  om.reserve(m.positions.size(), 3 * m.triangles.size() / 2 + 1, m.triangles.size());
-  std::vector<OMesh::VertexHandle> vh(m.positions.size());
-  for (std::size_t v = 0; v < m.positions.size(); ++v) {
-    const Vec3& p = m.positions[v];
-    vh[v] = om.add_vertex(OMesh::Point(p.x(), p.y(), p.z()));
-    const Eigen::Vector3f& n = m.normals[v];
-    om.set_normal(vh[v], OMesh::Normal(n.x(), n.y(), n.z()));
-    om.set_texcoord2D(vh[v], OMesh::TexCoord2D(m.uv[v].x(), m.uv[v].y()));
+// Formatting into a line buffer: std::to_chars gives the shortest form that reads back to
+// the same value.
+struct Line {
+  char buf[512];
+  char* end = buf;
+  Line& text(const char* s) {
+    while (*s)
+      *end++ = *s++;
+    return *this;
   }
-  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
-    const auto& t = m.triangles[f];
-    const OMesh::FaceHandle fh = om.add_face(vh[t[0]], vh[t[1]], vh[t[2]]);
-    if (!fh.is_valid()) throw MeshIoError("triangle " + std::to_string(f) + " is not manifold");
-    // Corner texture coordinates on the halfedges that point at each corner.
-    for (OMesh::FaceHalfedgeIter h = om.fh_iter(fh); h.is_valid(); ++h) {
-      const int v = om.to_vertex_handle(*h).idx();
-      const int k = v == t[0] ? 0 : v == t[1] ? 1 : 2;
-      const Eigen::Vector2f c = m.cornerUv(f, k);
-      om.set_texcoord2D(*h, OMesh::TexCoord2D(c.x(), c.y()));
+  template <class T>
+  Line& num(T v) {
+    end = std::to_chars(end, buf + sizeof buf, v).ptr;
+    return *this;
+  }
+  Line& sp() {
+    *end++ = ' ';
+    return *this;
+  }
+  void flushTo(morph::AtomicFile& f) {
+    f.write(buf, static_cast<std::size_t>(end - buf));
+    end = buf;
+  }
+};
+
+bool hasNormals(const Mesh& m) {
+  return m.normals.size() == m.positions.size();
+}
+bool hasUv(const Mesh& m) {
+  return m.uv.size() == m.positions.size();
+}
+
+void checkIndices(const Mesh& m, const std::string& path) {
+  const std::size_t nv = m.positions.size();
+  if (nv > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw MeshIoError(path + ": more vertices than a 32-bit index holds");
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    for (int v : m.triangles[f])
+      if (v < 0 || static_cast<std::size_t>(v) >= nv)
+        throw MeshIoError(path + ": triangle " + std::to_string(f) + " refers to vertex " +
+                          std::to_string(v) + " of " + std::to_string(nv));
+}
+
+// Wavefront OBJ: v, vn, vt per vertex; the corners on the profile's seam get a vt of their
+// own (u from the far side), so textures do not smear across the seam.
+void writeObj(morph::AtomicFile& f, const Mesh& m) {
+  const bool normals = hasNormals(m), uv = hasUv(m);
+  const std::size_t nv = m.positions.size();
+  Line l;
+  l.text("# skelmorph mesh: ").num(nv).text(" vertices, ").num(m.triangles.size());
+  l.text(" triangles\n").flushTo(f);
+  for (const Vec3& p : m.positions)
+    l.text("v ").num(p.x()).sp().num(p.y()).sp().num(p.z()).text("\n").flushTo(f);
+  if (normals)
+    for (const Eigen::Vector3f& n : m.normals)
+      l.text("vn ").num(n.x()).sp().num(n.y()).sp().num(n.z()).text("\n").flushTo(f);
+  std::vector<int> seamVt;  // vt index (0-based) of a vertex seen from the seam's far side
+  if (uv) {
+    for (const Eigen::Vector2f& t : m.uv)
+      l.text("vt ").num(t.x()).sp().num(t.y()).text("\n").flushTo(f);
+    if (m.seamCorners.size() == m.triangles.size() && m.seamU.size() == nv) {
+      seamVt.assign(nv, -1);
+      int next = static_cast<int>(nv);
+      for (std::size_t t = 0; t < m.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) {
+          const int v = m.triangles[t][k];
+          if ((m.seamCorners[t] >> k & 1) && seamVt[v] < 0) {
+            seamVt[v] = next++;
+            l.text("vt ").num(m.seamU[v]).sp().num(m.uv[v].y()).text("\n").flushTo(f);
+          }
+        }
     }
   }
-  return om;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    l.text("f");
+    for (int k = 0; k < 3; ++k) {
+      const int v = m.triangles[t][k];
+      l.sp().num(v + 1);
+      if (uv || normals) {
+        l.text("/");
+        if (uv) {
+          const bool seam = !seamVt.empty() && (m.seamCorners[t] >> k & 1);
+          l.num((seam ? seamVt[v] : v) + 1);
+        }
+        if (normals) l.text("/").num(v + 1);
+      }
+    }
+    l.text("\n").flushTo(f);
+  }
+}
+
+// Little-endian binary records, gathered in blocks before they go to the file.
+class Records {
+ public:
+  explicit Records(morph::AtomicFile& f) : file_(f) { block_.reserve(kBlock); }
+  template <class T>
+  void put(T v) {
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "PLY and STL records are LE");
+    const char* p = reinterpret_cast<const char*>(&v);
+    block_.insert(block_.end(), p, p + sizeof v);
+  }
+  void endRecord() {
+    if (block_.size() >= kBlock - 64) finish();
+  }
+  void finish() {
+    file_.write(block_.data(), block_.size());
+    block_.clear();
+  }
+
+ private:
+  static constexpr std::size_t kBlock = 1 << 16;
+  morph::AtomicFile& file_;
+  std::vector<char> block_;
+};
+
+// Binary little-endian PLY: double x y z, float nx ny nz, float u v, int triangle lists.
+void writePly(morph::AtomicFile& f, const Mesh& m) {
+  const bool normals = hasNormals(m), uv = hasUv(m);
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment skelmorph\n";
+  header += "element vertex " + std::to_string(m.positions.size()) + "\n";
+  header += "property double x\nproperty double y\nproperty double z\n";
+  if (normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
+  if (uv) header += "property float u\nproperty float v\n";
+  header += "element face " + std::to_string(m.triangles.size()) + "\n";
+  header += "property list uchar int vertex_indices\nend_header\n";
+  f.write(header);
+  Records r(f);
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    for (int k = 0; k < 3; ++k)
+      r.put(m.positions[v][k]);
+    if (normals)
+      for (int k = 0; k < 3; ++k)
+        r.put(m.normals[v][k]);
+    if (uv)
+      for (int k = 0; k < 2; ++k)
+        r.put(m.uv[v][k]);
+    r.endRecord();
+  }
+  for (const auto& t : m.triangles) {
+    r.put(std::uint8_t(3));
+    for (int k = 0; k < 3; ++k)
+      r.put(std::int32_t(t[k]));
+    r.endRecord();
+  }
+  r.finish();
+}
+
+// OFF (NOFF with per-vertex normals).
+void writeOff(morph::AtomicFile& f, const Mesh& m) {
+  const bool normals = hasNormals(m);
+  Line l;
+  l.text(normals ? "NOFF\n" : "OFF\n").num(m.positions.size()).sp().num(m.triangles.size());
+  l.text(" 0\n").flushTo(f);
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    const Vec3& p = m.positions[v];
+    l.num(p.x()).sp().num(p.y()).sp().num(p.z());
+    if (normals) {
+      const Eigen::Vector3f& n = m.normals[v];
+      l.sp().num(n.x()).sp().num(n.y()).sp().num(n.z());
+    }
+    l.text("\n").flushTo(f);
+  }
+  for (const auto& t : m.triangles)
+    l.text("3 ").num(t[0]).sp().num(t[1]).sp().num(t[2]).text("\n").flushTo(f);
+}
+
+// Binary STL: an 80-byte header, the count, then per triangle its unit normal and corners
+// (float) and a zero attribute.
+void writeStl(morph::AtomicFile& f, const Mesh& m, const std::string& path) {
+  if (m.triangles.size() > std::numeric_limits<std::uint32_t>::max())
+    throw MeshIoError(path + ": more triangles than binary STL can hold");
+  char header[80] = {};
+  std::memcpy(header, "skelmorph binary STL", 20);
+  f.write(header, sizeof header);
+  Records r(f);
+  r.put(static_cast<std::uint32_t>(m.triangles.size()));
+  for (const auto& t : m.triangles) {
+    const Vec3 &a = m.positions[t[0]], &b = m.positions[t[1]], &c = m.positions[t[2]];
+    const Vec3 cross = (b - a).cross(c - a);
+    const Vec3 n = cross.norm() > 0 ? Vec3(cross.normalized()) : Vec3::Zero();
+    for (const Vec3* p : {&n, &a, &b, &c})
+      for (int k = 0; k < 3; ++k)
+        r.put(static_cast<float>((*p)[k]));
+    r.put(std::uint16_t(0));
+    r.endRecord();
+  }
+  r.finish();
 }
 
 }  // namespace
 
 void writeMesh(const std::string& path, const Mesh& mesh) {
-  quietOpenMesh();
   const std::string ext = lowerExtension(path);
-  OpenMesh::IO::Options opt;
-  if (ext == ".obj") {
-    opt += OpenMesh::IO::Options::VertexNormal;
-    opt += OpenMesh::IO::Options::FaceTexCoord;  // per-corner UVs: the seam stays right
-  } else if (ext == ".ply") {
-    opt += OpenMesh::IO::Options::Binary;
-    opt += OpenMesh::IO::Options::VertexNormal;
-    opt += OpenMesh::IO::Options::VertexTexCoord;
-  } else if (ext == ".off") {
-    opt += OpenMesh::IO::Options::VertexNormal;
-  } else if (ext == ".stl") {
-    opt += OpenMesh::IO::Options::Binary;
-  } else {
+  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
     throw MeshIoError(path + ": unknown mesh format '" + ext +
                       "' (expected .obj, .ply, .off or .stl)");
-  }
-  const OMesh om = toOpenMesh(mesh);
-  // OpenMesh writes into memory; the file itself goes through morph::writeFileAtomic, which
-  // checks every write (a full disk or a size limit is an error, not a truncated file),
-  // syncs, and renames into place.
-  std::ostringstream os(std::ios::out | std::ios::binary);
-  bool ok = false;
-  {
-    std::lock_guard<std::mutex> lock(openMeshIo());
-    ok = OpenMesh::IO::write_mesh(om, os, ext, opt, 10);
-  }
-  if (!ok || !os) throw MeshIoError(path + ": cannot encode the mesh as '" + ext + "'");
+  checkIndices(mesh, path);
+  // Written straight into the atomic file, every write checked (a full disk or a size limit
+  // is an error, not a truncated file), then synced and renamed into place. No lock: the
+  // frames of a run write in parallel.
   try {
-    morph::writeFileAtomic(path, os.str());
+    morph::AtomicFile file(path);
+    if (ext == ".obj") writeObj(file, mesh);
+    if (ext == ".ply") writePly(file, mesh);
+    if (ext == ".off") writeOff(file, mesh);
+    if (ext == ".stl") writeStl(file, mesh, path);
+    file.commit();
   } catch (const morph::IoError& e) {
     throw MeshIoError(e.what());
   }
@@ -123,7 +267,12 @@ MeshFileInfo readMesh(const std::string& path, Mesh* out) {
   opt += OpenMesh::IO::Options::VertexNormal;
   opt += OpenMesh::IO::Options::VertexTexCoord;
   if (!std::filesystem::exists(path)) throw MeshIoError(path + ": no such file");
-  if (!OpenMesh::IO::read_mesh(om, path, opt)) throw MeshIoError(path + ": cannot read the mesh");
+  bool ok = false;
+  {
+    std::lock_guard<std::mutex> lock(openMeshIo());
+    ok = OpenMesh::IO::read_mesh(om, path, opt);
+  }
+  if (!ok) throw MeshIoError(path + ": cannot read the mesh");
   MeshFileInfo info;
   info.vertices = om.n_vertices();
   info.faces = om.n_faces();

@@ -49,8 +49,28 @@ struct RingFrame {
 
 }  // namespace
 
+TubeSize tubeSize(std::size_t points, const TubeOptions& o) {
+  const std::size_t n = points - 1, M = static_cast<std::size_t>(o.profile.size());
+  const std::size_t K = static_cast<std::size_t>(std::max(o.capRings, 1));
+  const bool star = o.profile.starShapedAboutOrigin();
+  const std::size_t capVerts = o.caps == Caps::Flat    ? (star ? 1 : 0)
+                               : o.caps == Caps::Round ? (K - 1) * M + 1
+                                                       : 0;
+  const std::size_t capTris = o.caps == Caps::None   ? 0
+                              : o.caps == Caps::Flat ? (star ? M : M - 2)
+                                                     : (2 * (K - 1) + 1) * M;
+  return {(n + 1) * M + 2 * capVerts, n * M * 2 + 2 * capTris};
+}
+
 void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   morph::validatePolyline(curve.points, "tube skeleton");
+  const TubeSize size = tubeSize(curve.points.size(), o);
+  if (double(size.triangles) > o.maxTriangles)
+    throw InvalidOptions("the tube would have " + std::to_string(size.triangles) +
+                         " triangles (about " + std::to_string(size.triangles * 41 >> 30) +
+                         " GiB); the limit is " +
+                         std::to_string(static_cast<long long>(o.maxTriangles)) +
+                         ": fewer sides or fewer skeleton points");
   const int n = static_cast<int>(curve.points.size()) - 1;  // edges
   std::vector<Quat> frames = curve.frames;
   if (frames.empty()) frames = morph::computeFrames(curve.points, morph::FrameType::Rpaf);
@@ -124,7 +144,7 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   const int capVerts = o.caps == Caps::Flat    ? (star ? 1 : 0)
                        : o.caps == Caps::Round ? (K - 1) * M + 1
                                                : 0;
-  const std::size_t nv = static_cast<std::size_t>(n + 1) * M + 2 * capVerts;
+  const std::size_t nv = size.vertices;
   resizeLarge(mesh.positions, nv);
   resizeLarge(mesh.normals, nv);
   resizeLarge(mesh.uv, nv);
@@ -172,11 +192,8 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
 
   // Tube triangles: quad (i, j) -> (a, b, c), (a, c, d); the seam is at j = M - 1 -> 0.
   const std::size_t tubeTris = static_cast<std::size_t>(n) * M * 2;
-  const std::size_t capTris = o.caps == Caps::None ? 0
-                              : o.caps == Caps::Flat
-                                  ? (star ? M : M - 2)
-                                  : static_cast<std::size_t>(2 * (K - 1) + 1) * M;
-  resizeLarge(mesh.triangles, tubeTris + 2 * capTris);
+  const std::size_t capTris = (size.triangles - tubeTris) / 2;
+  resizeLarge(mesh.triangles, size.triangles);
   resizeLarge(mesh.seamCorners, mesh.triangles.size());
   std::fill(mesh.seamCorners.begin(), mesh.seamCorners.end(), std::uint8_t(0));
   auto quadStrip = [&](std::size_t tri, int ringA, int ringB, bool flip) {

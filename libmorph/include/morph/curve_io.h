@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "morph/atomic_file.h"
 #include "morph/curve.h"
 
 namespace morph {
@@ -19,13 +20,9 @@ std::vector<Vec3> readPolyline(const std::string& path);
 std::vector<Vec3> readXyz(std::istream& in, const std::string& name);
 std::vector<Vec3> readObj(std::istream& in, const std::string& name);
 
-/// Writes a polyline, format by extension (.xyz or .obj), with 17 significant digits so
-/// that a read gives back the same doubles. The write is atomic (temporary file in the
+/// Writes a polyline, format by extension (.xyz or .obj), each coordinate in the shortest
+/// form that reads back to the same double. The write is atomic (temporary file in the
 /// same folder, then rename); on failure no file is left and IoError names the path.
 void writePolyline(const std::string& path, const std::vector<Vec3>& points);
-
-/// Writes `contents` to `path` atomically: a temporary sibling, flushed, then renamed.
-/// Throws IoError naming the path when any step fails; the temporary is removed.
-void writeFileAtomic(const std::string& path, const std::string& contents);
 
 }  // namespace morph

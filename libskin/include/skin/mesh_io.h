@@ -1,5 +1,7 @@
-// Mesh files through OpenMesh IO, by extension: .obj (normals, UVs), binary .ply (normals,
-// UVs), .off (normals), binary .stl.
+// Mesh files by extension: .obj (normals, UVs with a seam), binary .ply (normals, UVs),
+// .off (normals), binary .stl. Written by skelmorph's own streaming writers (OpenMesh's
+// needed a halfedge copy and an in-memory image of the file, and is not thread-safe); read
+// through OpenMesh.
 #pragma once
 
 #include <string>

@@ -42,7 +42,17 @@ struct TubeOptions {
   bool limitRadius = false;
   /// Called once per tight bend (after the mesh is built), on the calling thread.
   std::function<void(const TightBend&)> onTightBend;
+  /// Refuse (before allocating) a tube with more triangles: a tube takes about 41 bytes a
+  /// triangle while it is built and written, so the default is about 8 GiB.
+  double maxTriangles = 2e8;
 };
+
+/// The vertex and triangle counts of the tube over a curve of `points` points (they depend
+/// on nothing else but the options' profile size, caps and capRings).
+struct TubeSize {
+  std::size_t vertices = 0, triangles = 0;
+};
+TubeSize tubeSize(std::size_t points, const TubeOptions& options);
 
 /// Sweeps the profile along `curve` (at least 2 points; frames as from morph, twist
 /// included; empty frames are computed as RPAF). Rings sit at the vertices, oriented by the
