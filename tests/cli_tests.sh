@@ -115,6 +115,12 @@ check scene-too-large 2 "$bin" run "$tmp/huge.toml" --out "$tmp/hugeout"
 says scene-too-large "huge.toml: the scene is 65 MiB; the largest accepted is 64 MiB"
 check blend-too-many-samples 2 "$bin" blend "$data/arc.xyz" "$data/arc.xyz" --t 0.5 --samples 10000001 -o "$tmp/f.xyz"
 
+# A memory budget smaller than a frame: one frame at a time, the same files.
+check run-small-memory 0 "$bin" run --out "$tmp/mem" --threads 2 --memory 0.001 --frames 1-8
+says run-small-memory "running one frame at a time"
+for f in "$tmp/mem"/*; do cmp -s "$f" "$tmp/out/$(basename "$f")" || { fail=$((fail + 1)); echo "FAIL: $f differs under a small memory budget"; }; done
+check run-bad-memory 2 "$bin" run --out "$tmp/mem" --memory -3
+
 # Every scene of scenes/ runs (two frames each) and writes what check announces.
 for scene in "$data"/../../scenes/*.toml; do
   name=$(basename "$scene" .toml)

@@ -5,15 +5,18 @@
 #include <cerrno>
 #include <cstdlib>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include "app.h"
 #include "morph/curve_io.h"
@@ -49,12 +52,40 @@ std::size_t removeStaleTemporaries(const std::string& dir) {
   return removed;
 }
 
+// Bytes the frames in flight may take: a fraction of the memory available now, and no more
+// than the cgroup's limit (a container or a SLURM job's --mem).
+double memoryBudget() {
+  double available = 0;
+  std::ifstream meminfo("/proc/meminfo");
+  for (std::string key; meminfo >> key;) {
+    double kb = 0;
+    meminfo >> kb;
+    if (key == "MemAvailable:") available = kb * 1024;
+    meminfo.ignore(64, '\n');
+  }
+  std::ifstream cgroup("/sys/fs/cgroup/memory.max");
+  double limit = 0;
+  if (cgroup >> limit && limit > 0) available = std::min(available > 0 ? available : limit, limit);
+  if (!(available > 0)) available = 4.0 * (1 << 30);  // unknown: assume a small machine
+  return 0.8 * available;
+}
+
+std::string gib(double bytes) {
+  char buf[32];
+  if (bytes >= double(1 << 30))
+    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1 << 30));
+  else
+    std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
+  return buf;
+}
+
 }  // namespace
 
 void addRunCommand(CLI::App& root) {
   struct Args {
     std::string scene, frames, out;
     int threads = 0;
+    double memory = 0;
     bool skipExisting = false, quiet = false, preview = false, noPreview = false;
   };
   auto args = std::make_shared<Args>();
@@ -68,6 +99,10 @@ void addRunCommand(CLI::App& root) {
   cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
+  cmd->add_option("--memory", args->memory,
+                  "GiB the frames in flight may take (default: 80 % of the available memory, "
+                  "within the cgroup's limit); fewer frames run at once when they need more")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--skip-existing", args->skipExisting, "keep frame files that already exist");
   cmd->add_flag("--quiet", args->quiet, "print nothing but errors");
   cmd->add_flag("--preview", args->preview, "render every frame as EXR and PNG (scene [preview])");
@@ -98,14 +133,36 @@ void addRunCommand(CLI::App& root) {
     if (args->threads > 0)
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     args->threads);
+    // Frames in flight: as many as there are threads, unless memory holds fewer.
+    const double perFrame = scene::frameBytes(s, timelines);
+    const double budget = args->memory > 0 ? args->memory * double(1 << 30) : memoryBudget();
+    const int threads = args->threads > 0 ? args->threads : tbb::this_task_arena::max_concurrency();
+    const std::size_t fit = perFrame > 0 ? static_cast<std::size_t>(budget / perFrame) : 1 << 20;
+    const std::size_t inFlight =
+        std::max<std::size_t>(1, std::min({fit, std::size_t(threads), frames.size()}));
+    if (!args->quiet && fit < std::size_t(threads) && frames.size() > 1) {
+      if (fit == 0)
+        std::cerr << "skelmorph: warning: a frame takes about " << gib(perFrame) << ", more than "
+                  << gib(budget) << " of memory; running one frame at a time\n";
+      else
+        std::cerr << "skelmorph: a frame takes about " << gib(perFrame) << ": " << inFlight
+                  << " frame(s) in flight fit in " << gib(budget) << "\n";
+    }
     const auto start = std::chrono::steady_clock::now();
     std::atomic<std::size_t> written{0}, kept{0}, bytes{0};
     std::vector<std::atomic<int>> tightFrames(s.tubes.size());
     std::mutex log;
     const bool tty = ::isatty(STDERR_FILENO) != 0;
     std::size_t done = 0;
-    tbb::parallel_for(std::size_t(0), frames.size(), [&](std::size_t k) {
-      if (interrupted()) return;  // stop after the frames in flight
+    std::size_t next = 0;
+    auto produce = [&](tbb::flow_control& fc) -> std::size_t {
+      if (next == frames.size() || interrupted()) {  // stop after the frames in flight
+        fc.stop();
+        return 0;
+      }
+      return next++;
+    };
+    auto work = [&](std::size_t k) {
       const int f = frames[k];
       const scene::FrameStats st = scene::writeFrame(s, timelines, f, dir, args->skipExisting,
                                                      s.preview.enabled ? &camera : nullptr);
@@ -128,7 +185,12 @@ void addRunCommand(CLI::App& root) {
       } else {
         std::cerr << "frame " << f << " done (" << done << "/" << frames.size() << ")\n";
       }
-    });
+    };
+    // A pipeline, not a parallel loop: at most inFlight frames are built at once, while every
+    // thread stays free for the work inside a frame (convolution leaves, tube rings, tiles).
+    tbb::parallel_pipeline(
+        inFlight, tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, produce) &
+                      tbb::make_filter<std::size_t, void>(tbb::filter_mode::parallel, work));
     if (interrupted())
       throw Interrupted("interrupted: " + std::to_string(done) + " of " +
                         std::to_string(frames.size()) +

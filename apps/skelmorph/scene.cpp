@@ -711,6 +711,38 @@ skin::Image renderSkins(const Scene& s, const FrameSkins& k, const skin::Camera&
 
 }  // namespace
 
+double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines) {
+  // Measured peaks (docs/reliability.md): an evaluated curve point with its frame and
+  // scratch, a tube triangle built and written, a pixel of the preview.
+  constexpr double kCurvePoint = 100, kTubeTriangle = 41, kPixel = 64;
+  std::vector<double> frames{double(s.first), double(s.last)};
+  for (const Skeleton& sk : s.skeletons)
+    for (const Key& k : sk.keys)
+      if (k.frame > s.first && k.frame < s.last) frames.push_back(k.frame);
+  std::sort(frames.begin(), frames.end());
+  frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+  double most = 0;
+  for (double f : frames) {
+    const std::vector<morph::Curve> curves = evaluate(s, timelines, f);
+    double bytes = 0;
+    for (const morph::Curve& c : curves)
+      bytes += kCurvePoint * double(c.points.size());
+    for (const Tube& t : s.tubes)
+      bytes += kTubeTriangle *
+               double(skin::tubeSize(curves[t.skeleton].points.size(), t.options).triangles);
+    for (const Convolution& c : s.convolutions) {
+      std::vector<skin::ConvolutionCurve> cc;
+      for (int i : c.skeletons)
+        cc.push_back({curves[i].points, c.radius, 1.0});
+      bytes += skin::kBytesPerEstimatedVoxel * skin::estimateActiveVoxels(cc, c.options);
+    }
+    if (s.preview.enabled)
+      bytes += kPixel * double(s.preview.render.width) * double(s.preview.render.height);
+    most = std::max(most, bytes);
+  }
+  return most;
+}
+
 skin::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
                         const skin::Camera& camera, const skin::RenderOptions& options) {
   return renderSkins(s, buildSkins(s, timelines, frame), camera, options);

@@ -121,6 +121,11 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
                       const std::string& dir, bool skipExisting,
                       const skin::Camera* camera = nullptr);
 
+/// About how many bytes one frame takes while it is built and written: its curves, tubes,
+/// convolution grids and meshes and preview, the largest over the key frames. `run` keeps
+/// no more frames in flight than the machine's memory holds.
+double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines);
+
 /// The preview camera: the scene's, or one framed on the bounds of every frame's curves
 /// (widened by the largest skin radius), fixed for the whole sequence.
 skin::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>& timelines);

@@ -278,6 +278,29 @@ struct ConvolutionGridBuilder {
   }
 };
 
+namespace {
+
+// Estimate before allocating: a shell of leaves around a tube of the curves' area.
+double shellEstimate(const ConvolutionField& field, double h) {
+  double area = 0;
+  for (const auto& s : field.segments())
+    area += 2 * M_PI * (s.ra + 0.5 * s.dr) * s.e.norm();
+  for (const auto& c : field.caps())
+    area += 2 * M_PI * c.r * c.r;
+  const double leafWorld = kLeafDim * h;
+  return 3.0 * area / (leafWorld * leafWorld) * 512.0 * 1.5;
+}
+
+}  // namespace
+
+double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
+                            const ConvolutionOptions& o) {
+  if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
+    throw InvalidOptions("voxel size must be > 0 (world units), got " +
+                         std::to_string(o.voxelSize));
+  return shellEstimate(ConvolutionField(curves, o.lambda), o.voxelSize);
+}
+
 ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                           const ConvolutionOptions& o) {
   openvdb::initialize();
@@ -287,18 +310,12 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   if (!(o.halfWidth >= 2)) throw InvalidOptions("narrow-band half width must be >= 2 voxels");
   const ConvolutionField field(curves, o.lambda);
   const double h = o.voxelSize;
-  // Estimate before allocating: a shell of leaves around a tube of the curves' area.
-  double area = 0;
-  for (const auto& s : field.segments())
-    area += 2 * M_PI * (s.ra + 0.5 * s.dr) * s.e.norm();
-  for (const auto& c : field.caps())
-    area += 2 * M_PI * c.r * c.r;
-  const double leafWorld = kLeafDim * h;
-  const double estimate = 3.0 * area / (leafWorld * leafWorld) * 512.0 * 1.5;
+  const double estimate = shellEstimate(field, h);
   if (estimate > o.maxActiveVoxels)
     throw InvalidOptions("voxel size " + std::to_string(h) + " would need about " +
                          std::to_string(static_cast<long long>(estimate)) + " active voxels (" +
-                         std::to_string(estimate * 12 / double(1 << 30)) + " GiB); the limit is " +
+                         std::to_string(estimate * kBytesPerEstimatedVoxel / double(1 << 30)) +
+                         " GiB); the limit is " +
                          std::to_string(static_cast<long long>(o.maxActiveVoxels)));
   ConvolutionGridBuilder builder(field, h);
   const float bw = static_cast<float>(o.halfWidth * h);

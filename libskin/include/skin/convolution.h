@@ -85,6 +85,13 @@ struct ConvolutionGrids {
   std::size_t leavesEvaluated = 0;  ///< 8^3 blocks where the field was computed
 };
 
+/// The active voxels convolve() expects to make (a shell of leaves around the curves' tubes);
+/// it refuses above ConvolutionOptions::maxActiveVoxels. A frame peaks at about
+/// kBytesPerEstimatedVoxel bytes per voxel of this estimate (measured, docs/reliability.md).
+double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
+                            const ConvolutionOptions& options);
+inline constexpr double kBytesPerEstimatedVoxel = 13;
+
 /// Samples the surface sparsely: only the leaf nodes that the iso-surface passes near are
 /// evaluated (found by a breadth-first walk over leaves from seeds on every segment), each
 /// with the short list of segments that reach it, in parallel with TBB. Work grows as the
