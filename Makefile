@@ -48,9 +48,13 @@ sanitize: deps
 	ctest --test-dir build-asan --output-on-failure -j $(JOBS) --timeout 900
 
 # ThreadSanitizer over the whole suite: the parallel paths are frames in parallel (scene and
-# command line tests), the convolution's leaf waves, ring building of long tubes and render tiles.
+# command line tests), the convolution's leaf waves, ring building of long tubes and render
+# tiles. Debian's libtbb is not built with TSan and drowns the run in false reports
+# (docs/reliability.md): give a TSan-built oneTBB with TSAN_TBB_DIR=/path/lib/cmake/TBB.
+TSAN_TBB_DIR ?=
 tsan: deps
 	cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKELMORPH_BUILD_BENCH=OFF \
+	  $(if $(TSAN_TBB_DIR),-DTBB_DIR=$(TSAN_TBB_DIR)) \
 	  -DCMAKE_CXX_FLAGS="-fsanitize=thread -DSKELMORPH_NO_CLONES" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread"
 	cmake --build build-tsan -j $(JOBS)
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \

@@ -15,7 +15,7 @@ gtest_discover_tests(morph_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 add_executable(skin_tests test_tube.cpp test_convolution.cpp test_render.cpp)
-target_link_libraries(skin_tests PRIVATE skin::skin morph::morph OpenEXR::OpenEXR GTest::gtest_main skelmorph_warnings)
+target_link_libraries(skin_tests PRIVATE skin::skin morph::morph TBB::tbb OpenEXR::OpenEXR GTest::gtest_main skelmorph_warnings)
 gtest_discover_tests(skin_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(scene_tests test_scene.cpp)

@@ -175,6 +175,8 @@ done
 # Previews: EXR and PNG a frame, the contact sheet and the figure of a scene that asks.
 check run-preview 0 "$bin" run --out "$tmp/pv" --preview --frames 1-48:24 --quiet
 [ -s "$tmp/pv/preview.0025.exr" ] && [ -s "$tmp/pv/preview.0025.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: preview files missing"; }
+check run-preview-one-thread 0 "$bin" run --out "$tmp/pv1" --preview --frames 1-48:24 --quiet --threads 1
+diff -r "$tmp/pv1" "$tmp/pv" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: previews depend on the thread count"; diff -rq "$tmp/pv1" "$tmp/pv" | head -3; }
 [ -s "$tmp/scenes/fig7_method_a/preview.sheet.png" ] && [ -s "$tmp/scenes/fig7_method_a/preview.figure.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: sheet or figure missing"; }
 check render-vdb 0 "$bin" render "$tmp/out/fig5_blob.0024.vdb" -o "$tmp/blob.png" --width 64 --height 48
 [ -s "$tmp/blob.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: render wrote nothing"; }

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <tbb/global_control.h>
+
 #include "fixtures.h"
 #include "morph/blend.h"
 #include "morph/frames.h"
@@ -188,6 +190,16 @@ TEST(Tube, LongCurvesBuildInParallelAlike) {
   Mesh again;
   buildTube(curveOf(pts), tubeOptions(0.02, Profile::circle(6), Caps::Round), again);
   EXPECT_EQ(again.positions, m.positions);
+  // One thread: the same mesh, to the bit, as the parallel build.
+  Mesh serial;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    buildTube(curveOf(pts), tubeOptions(0.02, Profile::circle(6), Caps::Round), serial);
+  }
+  EXPECT_EQ(serial.positions, m.positions);
+  EXPECT_EQ(serial.normals, m.normals);
+  EXPECT_EQ(serial.triangles, m.triangles);
+  EXPECT_EQ(serial.seamCorners, m.seamCorners);
 }
 
 TEST(Tube, SizeIsKnownBeforehandAndLimited) {
