@@ -141,10 +141,7 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   // Vertex layout: (n + 1) rings of M, then the caps.
   const int K = o.capRings;
   const bool star = profile.starShapedAboutOrigin();
-  const int capVerts = o.caps == Caps::Flat    ? (star ? 1 : 0)
-                       : o.caps == Caps::Round ? (K - 1) * M + 1
-                                               : 0;
-  const std::size_t nv = size.vertices;
+  const std::size_t nv = size.vertices;  // tubeSize: the rings, then each cap's vertices
   resizeLarge(mesh.positions, nv);
   resizeLarge(mesh.normals, nv);
   resizeLarge(mesh.uv, nv);
@@ -192,7 +189,6 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
 
   // Tube triangles: quad (i, j) -> (a, b, c), (a, c, d); the seam is at j = M - 1 -> 0.
   const std::size_t tubeTris = static_cast<std::size_t>(n) * M * 2;
-  const std::size_t capTris = (size.triangles - tubeTris) / 2;
   resizeLarge(mesh.triangles, size.triangles);
   resizeLarge(mesh.seamCorners, mesh.triangles.size());
   std::fill(mesh.seamCorners.begin(), mesh.seamCorners.end(), std::uint8_t(0));
