@@ -99,6 +99,8 @@ says convolve-tiny-voxel "active voxels"
 check convolve-unwritable 1 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o "$tmp/no/dir/c.vdb"
 
 printf 'version = 1\n[timeline]\nfsp = 24\n' > "$tmp/bad.toml"
+check check-demo 0 "$bin" check "$data/../../scenes/fig5.toml"
+grep -q "^a frame takes about [0-9.]* MiB of memory while it is built$" "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: check does not give the frame's memory"; cat "$tmp/stdout"; }
 check check-bad-scene 2 "$bin" check "$tmp/bad.toml"
 says check-bad-scene "bad.toml:3:1: unknown key 'fsp' in [timeline] (did you mean 'fps'?)"
 check run-bad-scene 2 "$bin" run "$tmp/bad.toml" --out "$tmp/badout"

@@ -219,7 +219,8 @@ void addCheckCommand(CLI::App& root) {
   cmd->footer("Example:\n  skelmorph check scenes/fig5.toml\n");
   cmd->callback([path]() {
     const scene::Scene s = scene::load(*path);
-    scene::buildTimelines(s);  // encodes every key: bad curves fail here, before any run
+    // Encodes every key: bad curves fail here, before any run.
+    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
     std::cout << *path << ": valid, version 1\n"
               << "frames " << s.first << "-" << s.last << " at " << s.fps << " fps ("
               << (s.last - s.first + 1) << " frames), output folder " << s.folder << "\n";
@@ -241,7 +242,9 @@ void addCheckCommand(CLI::App& root) {
                 << c.options.voxelSize << "\n";
     const std::size_t perFrame = scene::frameFiles(s, s.folder, s.first).size();
     std::cout << "a run writes " << perFrame << " file(s) a frame, "
-              << perFrame * std::size_t(s.last - s.first + 1) << " in all, named NAME.####.EXT\n";
+              << perFrame * std::size_t(s.last - s.first + 1) << " in all, named NAME.####.EXT\n"
+              << "a frame takes about " << gib(scene::frameBytes(s, timelines))
+              << " of memory while it is built\n";
   });
 }
 

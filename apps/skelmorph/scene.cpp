@@ -713,8 +713,10 @@ skin::Image renderSkins(const Scene& s, const FrameSkins& k, const skin::Camera&
 
 double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines) {
   // Measured peaks (docs/reliability.md): an evaluated curve point with its frame and
-  // scratch, a tube triangle built and written, a pixel of the preview.
+  // scratch, a tube triangle built and written, a pixel of the preview, and what a small
+  // frame takes besides (grids' trees, encoders: the creature scene's frame, 15 MB).
   constexpr double kCurvePoint = 100, kTubeTriangle = 41, kPixel = 64;
+  constexpr double kFrame = 16 << 20;
   std::vector<double> frames{double(s.first), double(s.last)};
   for (const Skeleton& sk : s.skeletons)
     for (const Key& k : sk.keys)
@@ -724,7 +726,7 @@ double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines)
   double most = 0;
   for (double f : frames) {
     const std::vector<morph::Curve> curves = evaluate(s, timelines, f);
-    double bytes = 0;
+    double bytes = kFrame;
     for (const morph::Curve& c : curves)
       bytes += kCurvePoint * double(c.points.size());
     for (const Tube& t : s.tubes)

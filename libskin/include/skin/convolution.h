@@ -90,7 +90,7 @@ struct ConvolutionGrids {
 /// kBytesPerEstimatedVoxel bytes per voxel of this estimate (measured, docs/reliability.md).
 double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
                             const ConvolutionOptions& options);
-inline constexpr double kBytesPerEstimatedVoxel = 13;
+inline constexpr double kBytesPerEstimatedVoxel = 14;
 
 /// Samples the surface sparsely: only the leaf nodes that the iso-surface passes near are
 /// evaluated (found by a breadth-first walk over leaves from seeds on every segment), each
