@@ -2,6 +2,10 @@
 // says of its figure.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+
 #include "fixtures.h"
 #include "morph/curve.h"
 #include "morph/resample.h"
@@ -88,6 +92,31 @@ TEST(Scene, ErrorsNameLineColumnAndWhat) {
   }
   EXPECT_EQ(errorOf(kMinimal), "");
   EXPECT_THROW(scene::load("/no/such/scene.toml"), SceneError);
+}
+
+// Every prefix of a real scene (a file cut short by a full disk or a failed copy) and bytes
+// that are no text at all: the scene parses, or SceneError names s.toml:line:column.
+TEST(Scene, TruncatedAndBinaryScenesFailWithAPosition) {
+  std::ifstream in(sceneFile("creature.toml"));
+  const std::string full((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(full.size(), 1000u);
+  std::size_t refused = 0;
+  for (std::size_t cut = 0; cut < full.size(); cut += 7) {
+    const std::string e = errorOf(full.substr(0, cut));
+    if (e.empty()) continue;
+    ++refused;
+    unsigned line = 0, column = 0;
+    EXPECT_EQ(std::sscanf(e.c_str(), "s.toml:%u:%u: ", &line, &column), 2) << e;
+    EXPECT_GE(line, 1u) << e;
+  }
+  EXPECT_GT(refused, full.size() / 7 / 2);  // most cuts break it
+  std::string binary(4096, '\0');
+  for (std::size_t i = 0; i < binary.size(); ++i)
+    binary[i] = static_cast<char>((i * 2654435761u) >> 13);
+  for (const std::string& b : {binary, std::string("version = 1\n") + binary}) {
+    const std::string e = errorOf(b);
+    EXPECT_EQ(e.rfind("s.toml:", 0), 0u) << e;
+  }
 }
 
 TEST(Scene, DifferentCountsNeedSamples) {
