@@ -228,10 +228,8 @@ void addCheckCommand(CLI::App& root) {
       std::cout << "skeleton " << sk.name << ": " << sk.keys.size() << " key(s) at frames";
       for (const auto& k : sk.keys)
         std::cout << " " << k.frame;
-      std::cout << ", "
-                << (sk.options.samples ? std::to_string(sk.options.samples)
-                                       : std::to_string(sk.keys[0].points.size()))
-                << " points, method " << (sk.options.blend.method == morph::Method::Q ? "q" : "a")
+      std::cout << ", " << scene::pointCount(sk) << " points, method "
+                << (sk.options.blend.method == morph::Method::Q ? "q" : "a")
                 << (sk.parent >= 0 ? ", child of " + s.skeletons[sk.parent].name : "") << "\n";
     }
     for (const auto& t : s.tubes)

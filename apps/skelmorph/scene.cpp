@@ -444,10 +444,8 @@ class Parser {
         if (const toml::node* f = t->get("limit_radius"))
           o.limitRadius = boolean(*f, w + " limit_radius");
         // The tubes of a frame are built together: their triangles count against one limit.
-        const Skeleton& sk = s.skeletons[tube.skeleton];
-        const std::size_t points =
-            sk.options.samples ? std::size_t(sk.options.samples) : sk.keys[0].points.size();
-        tubeTriangles += double(skin::tubeSize(points, o).triangles);
+        tubeTriangles +=
+            double(skin::tubeSize(pointCount(s.skeletons[tube.skeleton]), o).triangles);
         if (tubeTriangles > limits_.frameTriangles)
           fail(nameNode.source(),
                w + " brings the tubes of a frame to " +
@@ -666,6 +664,15 @@ std::vector<std::string> frameFiles(const Scene& s, const std::string& dir, int 
 
 namespace {
 
+// The skeleton curves a convolution skin blends, with its radius field.
+std::vector<skin::ConvolutionCurve> convolutionCurves(const Convolution& c,
+                                                      const std::vector<morph::Curve>& curves) {
+  std::vector<skin::ConvolutionCurve> cc;
+  for (int i : c.skeletons)
+    cc.push_back({curves[i].points, c.radius, 1.0});
+  return cc;
+}
+
 // Everything a frame's skins are made of, built once for writing and rendering.
 struct FrameSkins {
   std::vector<morph::Curve> curves;
@@ -685,9 +692,7 @@ FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timeli
     k.tight.push_back(tight);
   }
   for (const Convolution& c : s.convolutions) {
-    std::vector<skin::ConvolutionCurve> cc;
-    for (int i : c.skeletons)
-      cc.push_back({k.curves[i].points, c.radius, 1.0});
+    const std::vector<skin::ConvolutionCurve> cc = convolutionCurves(c, k.curves);
     skin::ConvolutionOptions o = c.options;
     o.frame = f;
     k.grids.push_back(skin::convolve(cc, o));
@@ -732,12 +737,9 @@ double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines)
     for (const Tube& t : s.tubes)
       bytes += kTubeTriangle *
                double(skin::tubeSize(curves[t.skeleton].points.size(), t.options).triangles);
-    for (const Convolution& c : s.convolutions) {
-      std::vector<skin::ConvolutionCurve> cc;
-      for (int i : c.skeletons)
-        cc.push_back({curves[i].points, c.radius, 1.0});
-      bytes += skin::kBytesPerEstimatedVoxel * skin::estimateActiveVoxels(cc, c.options);
-    }
+    for (const Convolution& c : s.convolutions)
+      bytes += skin::kBytesPerEstimatedVoxel *
+               skin::estimateActiveVoxels(convolutionCurves(c, curves), c.options);
     if (s.preview.enabled)
       bytes += kPixel * double(s.preview.render.width) * double(s.preview.render.height);
     most = std::max(most, bytes);

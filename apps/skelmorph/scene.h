@@ -36,6 +36,11 @@ struct Skeleton {
   bool writeCurve = true;
 };
 
+/// The point count of the skeleton's curve on every frame: `samples`, or key 0's count.
+inline std::size_t pointCount(const Skeleton& sk) {
+  return sk.options.samples ? std::size_t(sk.options.samples) : sk.keys[0].points.size();
+}
+
 struct Tube {
   std::string name;
   int skeleton = 0;

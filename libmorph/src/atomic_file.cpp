@@ -50,7 +50,6 @@ void AtomicFile::flush() {
     }
     data += n;
     left -= static_cast<std::size_t>(n);
-    written_ += static_cast<std::size_t>(n);
   }
   buffer_.clear();
 }

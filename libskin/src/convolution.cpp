@@ -280,6 +280,12 @@ struct ConvolutionGridBuilder {
 
 namespace {
 
+void checkVoxelSize(const ConvolutionOptions& o) {
+  if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
+    throw InvalidOptions("voxel size must be > 0 (world units), got " +
+                         std::to_string(o.voxelSize));
+}
+
 // Estimate before allocating: a shell of leaves around a tube of the curves' area.
 double shellEstimate(const ConvolutionField& field, double h) {
   double area = 0;
@@ -295,18 +301,14 @@ double shellEstimate(const ConvolutionField& field, double h) {
 
 double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
                             const ConvolutionOptions& o) {
-  if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
-    throw InvalidOptions("voxel size must be > 0 (world units), got " +
-                         std::to_string(o.voxelSize));
+  checkVoxelSize(o);
   return shellEstimate(ConvolutionField(curves, o.lambda), o.voxelSize);
 }
 
 ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                           const ConvolutionOptions& o) {
   openvdb::initialize();
-  if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
-    throw InvalidOptions("voxel size must be > 0 (world units), got " +
-                         std::to_string(o.voxelSize));
+  checkVoxelSize(o);
   if (!(o.halfWidth >= 2)) throw InvalidOptions("narrow-band half width must be >= 2 voxels");
   const ConvolutionField field(curves, o.lambda);
   const double h = o.voxelSize;

@@ -23,8 +23,6 @@ class AtomicFile {
 
   void write(const void* data, std::size_t bytes);
   void write(std::string_view text) { write(text.data(), text.size()); }
-  /// Bytes written so far.
-  std::size_t size() const { return written_ + buffer_.size(); }
   void commit();
 
  private:
@@ -33,7 +31,6 @@ class AtomicFile {
 
   std::string path_, tmp_;
   int fd_ = -1;
-  std::size_t written_ = 0;
   std::vector<char> buffer_;
 };
 
