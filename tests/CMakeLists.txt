@@ -22,3 +22,8 @@ add_executable(scene_tests test_scene.cpp)
 target_link_libraries(scene_tests PRIVATE skelmorph_scene GTest::gtest_main skelmorph_warnings)
 target_compile_definitions(scene_tests PRIVATE SKELMORPH_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60)
+
+# Every scene and the demo, hashed file by file against the recorded list: refactors keep
+# outputs byte-identical (tests/output_hashes.sh ... write updates the list on purpose).
+add_test(NAME output_hashes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/output_hashes.sh $<TARGET_FILE:skelmorph>
+         ${PROJECT_SOURCE_DIR}/scenes check ${CMAKE_CURRENT_SOURCE_DIR}/data/output_hashes.sha256)
