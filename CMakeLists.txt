@@ -17,6 +17,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
@@ -37,13 +38,20 @@ if(SKELMORPH_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Warnings for every target of the project, in one place.
+# Warnings for every target of the project, in one place (not part of the installed package).
 add_library(skelmorph_warnings INTERFACE)
 target_compile_options(skelmorph_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-add_subdirectory(libmorph)
-add_subdirectory(libskin)
+# Each folder is one stage of the data flow (docs/architecture.md); a stage links only the
+# stages before it.
+add_subdirectory(libio)       # skelmorph::io       atomic writer, formats, errors, interrupter
+add_subdirectory(libmorph)    # skelmorph::morph    curves, frames, blending, timelines
+add_subdirectory(libskin)     # skelmorph::skin     profiles, tubes, meshes (Eigen + TBB only)
+add_subdirectory(libvdb)      # skelmorph::vdb      convolution surfaces, VDB files (OpenVDB)
+add_subdirectory(libpreview)  # skelmorph::preview  renders, EXR, PNG, mesh reading (OpenMesh)
+add_subdirectory(libscene)    # skelmorph::scene    scene files, frame outputs, budget
 add_subdirectory(apps/skelmorph)
+include(cmake/install.cmake)
 
 if(SKELMORPH_BUILD_TESTS)
   enable_testing()

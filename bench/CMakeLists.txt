@@ -1,2 +1,4 @@
-add_executable(skelmorph_bench main.cpp bench_blend.cpp bench_tube.cpp bench_convolve.cpp bench_scene.cpp)
-target_link_libraries(skelmorph_bench PRIVATE morph::morph skin::skin skelmorph_scene TBB::tbb benchmark::benchmark skelmorph_warnings)
+add_executable(skelmorph_bench main.cpp bench_blend.cpp bench_tube.cpp bench_convolve.cpp
+               convolve_dense.cpp bench_scene.cpp)
+target_link_libraries(skelmorph_bench PRIVATE skelmorph::scene skelmorph::vdb skelmorph::skin
+                      skelmorph::morph TBB::tbb benchmark::benchmark skelmorph_warnings)

@@ -6,25 +6,26 @@
 
 #include <cmath>
 
-#include "skin/convolution.h"
+#include "convolve_dense.h"
+#include "vdb/convolution.h"
 
 namespace {
 
 struct Setup {
-  std::vector<skin::ConvolutionCurve> curves;
-  skin::ConvolutionOptions options;
+  std::vector<vdb::ConvolutionCurve> curves;
+  vdb::ConvolutionOptions options;
   double extent = 0;
 };
 
 Setup trefoil(int resolution) {
   Setup s;
-  std::vector<skin::Vec3> p;
+  std::vector<vdb::Vec3> p;
   for (int k = 0; k < 200; ++k) {
     const double t = 1.8 * M_PI * k / 199;
-    p.push_back(skin::Vec3(std::sin(t) + 2 * std::sin(2 * t), std::cos(t) - 2 * std::cos(2 * t),
+    p.push_back(vdb::Vec3(std::sin(t) + 2 * std::sin(2 * t), std::cos(t) - 2 * std::cos(2 * t),
                            -std::sin(3 * t)));
   }
-  skin::Vec3 lo = p[0], hi = p[0];
+  vdb::Vec3 lo = p[0], hi = p[0];
   for (const auto& q : p)
     lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
   s.extent = (hi - lo).maxCoeff();
@@ -37,8 +38,8 @@ void BM_Convolve(benchmark::State& state) {
   const Setup s = trefoil(static_cast<int>(state.range(0)));
   std::size_t triangles = 0, voxels = 0;
   for (auto _ : state) {
-    const skin::ConvolutionGrids g = skin::convolve(s.curves, s.options);
-    const skin::Mesh m = skin::meshLevelSet(*g.surface);
+    const vdb::ConvolutionGrids g = vdb::convolve(s.curves, s.options);
+    const vdb::Mesh m = vdb::meshLevelSet(*g.surface);
     triangles = m.triangleCount();
     voxels = g.surface->activeVoxelCount();
   }
@@ -49,11 +50,11 @@ void BM_Convolve(benchmark::State& state) {
 void BM_ConvolveDense(benchmark::State& state) {
   const bool indexed = state.range(0) != 0;
   const Setup s = trefoil(static_cast<int>(state.range(1)));
-  const double iso = skin::ConvolutionField(s.curves, s.options.lambda).isoValue();
+  const double iso = vdb::ConvolutionField(s.curves, s.options.lambda).isoValue();
   std::size_t triangles = 0, voxels = 0;
   for (auto _ : state) {
-    const openvdb::FloatGrid::Ptr f = skin::convolveDense(s.curves, s.options, indexed);
-    const skin::Mesh m = skin::meshLevelSet(*f, 0.0, iso);
+    const openvdb::FloatGrid::Ptr f = bench::convolveDense(s.curves, s.options, indexed);
+    const vdb::Mesh m = vdb::meshLevelSet(*f, 0.0, iso);
     triangles = m.triangleCount();
     voxels = f->activeVoxelCount();
   }

@@ -5,7 +5,11 @@
 
 #include <filesystem>
 
-#include "scene.h"
+#include "scene/evaluate.h"
+#include "scene/outputs.h"
+#include "scene/preview.h"
+#include "skin/tube.h"
+#include "vdb/convolution.h"
 
 namespace {
 
@@ -39,15 +43,16 @@ void BM_Preview(benchmark::State& state) {
   s.preview.enabled = true;
   s.preview.render.samples = static_cast<int>(state.range(0));
   const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
-  const skin::Camera camera = scene::previewCamera(s, timelines);
-  skin::Renderer r;
+  const preview::Camera camera = scene::previewCamera(s, timelines);
+  preview::Renderer r;
   // Skins built once: the benchmark measures the rendering.
   const auto curves = scene::evaluate(s, timelines, 24);
   r.addMesh(skin::buildTube(curves[0], s.tubes[0].options));
-  std::vector<skin::ConvolutionCurve> cc{{curves[0].points, s.convolutions[0].radius, 1.0}};
-  r.addLevelSet(skin::convolve(cc, s.convolutions[0].options).surface);
+  r.addLevelSet(
+      vdb::convolve(scene::convolutionCurves(s.convolutions[0], curves), s.convolutions[0].options)
+          .surface);
   for (auto _ : state) {
-    const skin::Image img = r.render(camera, s.preview.render);
+    const preview::Image img = r.render(camera, s.preview.render);
     benchmark::DoNotOptimize(img.rgba.data());
   }
 }

@@ -1,6 +1,5 @@
-add_library(morph STATIC
+add_library(skelmorph_morph STATIC
   src/curve.cpp
-  src/atomic_file.cpp
   src/curve_io.cpp
   src/resample.cpp
   src/rotation.cpp
@@ -12,10 +11,13 @@ add_library(morph STATIC
   src/shapes.cpp
   src/kernels.cpp
 )
-add_library(morph::morph ALIAS morph)
-target_include_directories(morph PUBLIC
+add_library(skelmorph::morph ALIAS skelmorph_morph)
+set_target_properties(skelmorph_morph PROPERTIES EXPORT_NAME morph)
+target_include_directories(skelmorph_morph PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(morph PUBLIC Eigen3::Eigen PRIVATE skelmorph_warnings)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(skelmorph_morph PUBLIC skelmorph::io Eigen3::Eigen
+                      PRIVATE $<BUILD_INTERFACE:skelmorph_warnings>)
 # The AVX2 and default clones of the kernels must round alike: never contract to FMA.
 set_source_files_properties(src/kernels.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+install(DIRECTORY include/morph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,15 +1,15 @@
-add_library(skin STATIC
+# Generalized cylinders: profiles, tubes, the indexed mesh and its writers. Eigen and TBB only.
+add_library(skelmorph_skin STATIC
   src/profile.cpp
   src/mesh.cpp
   src/mesh_io.cpp
   src/tube.cpp
-  src/convolution.cpp
-  src/render.cpp
 )
-add_library(skin::skin ALIAS skin)
-target_include_directories(skin PUBLIC
+add_library(skelmorph::skin ALIAS skelmorph_skin)
+set_target_properties(skelmorph_skin PROPERTIES EXPORT_NAME skin)
+target_include_directories(skelmorph_skin PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(skin PUBLIC morph::morph OpenVDB::openvdb PRIVATE OpenMeshCore TBB::tbb OpenEXR::OpenEXR PNG::PNG skelmorph_warnings)
-# OpenMesh's headers are not clean under -Wextra -Wpedantic.
-set_source_files_properties(src/mesh_io.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-maybe-uninitialized")
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(skelmorph_skin PUBLIC skelmorph::morph skelmorph::io
+                      PRIVATE TBB::tbb $<BUILD_INTERFACE:skelmorph_warnings>)
+install(DIRECTORY include/skin DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -88,7 +88,7 @@ says tube-bad-profile "malformed.xyz:2:"
 check tube-unwritable 1 "$bin" tube "$data/helix.obj" --radius 0.1 -o "$tmp/no/dir/x.obj"
 says tube-unwritable "$tmp/no/dir/x.obj"
 check tube-format 2 "$bin" tube "$data/helix.obj" --radius 0.1 -o "$tmp/x.fbx"
-[ ! -e "$tmp/x.obj" ] && [ -z "$(ls "$tmp" | grep tmp-)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: partial output left"; }
+[ ! -e "$tmp/x.obj" ] && [ -z "$(ls "$tmp" | grep skelmorph-tmp)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: partial output left"; }
 check convolve-help 0 "$bin" convolve --help
 check convolve 0 "$bin" convolve "$data/arc.xyz" "$data/helix.obj" --radius 0.15 --voxel 0.05 -o "$tmp/c.vdb" --mesh "$tmp/c.obj"
 [ -s "$tmp/c.vdb" ] && [ "$(grep -c '^f ' "$tmp/c.obj")" -gt 100 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: convolve outputs"; }
@@ -151,7 +151,7 @@ onlyCompleteFiles() {  # $1: folder of a killed run
   local f ok=1
   for f in "$1"/*; do
     [ -e "$f" ] || continue
-    case "$f" in *.tmp-*) continue ;; esac
+    case "$f" in *.skelmorph-tmp.*) continue ;; esac
     cmp -s "$f" "$tmp/out/$(basename "$f")" || { ok=0; echo "FAIL: $f is not the finished file (seed $seed)"; }
   done
   [ "$ok" -eq 1 ] && pass=$((pass + 1)) || fail=$((fail + 1))
@@ -195,7 +195,7 @@ kill -INT "$pid"
 wait "$pid"
 rc=$?
 [ "$rc" -eq 130 ] && grep -q "interrupted" "$tmp/int.err" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT gave exit $rc"; cat "$tmp/int.err"; }
-[ -z "$(ls "$tmp/int" | grep tmp-)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT left temporaries"; }
+[ -z "$(ls "$tmp/int" | grep skelmorph-tmp)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT left temporaries"; }
 [ "$(ls "$tmp/int" | wc -l)" -lt "$(ls "$tmp/out" | wc -l)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT did not stop the run"; }
 for f in "$tmp/int"/*; do cmp -s "$f" "$tmp/out/$(basename "$f")" || { fail=$((fail + 1)); echo "FAIL: $f incomplete after SIGINT"; }; done
 

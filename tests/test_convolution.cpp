@@ -10,9 +10,13 @@
 
 #include "fixtures.h"
 #include "morph/shapes.h"
-#include "skin/convolution.h"
+#include "io/error.h"
+#include "io/interrupter.h"
 #include "skin/error.h"
+#include "vdb/convolution.h"
+#include "vdb/vdb_io.h"
 
+using namespace vdb;
 using namespace skin;
 namespace fs = std::filesystem;
 
@@ -217,7 +221,7 @@ TEST(Convolution, VdbRoundTrip) {
   for (const auto& e : fs::directory_iterator(dir))
     files += e.is_regular_file();
   EXPECT_EQ(files, 1u);
-  EXPECT_THROW(writeVdb((dir / "no/dir/x.vdb").string(), {g.surface}), MeshIoError);
+  EXPECT_THROW(writeVdb((dir / "no/dir/x.vdb").string(), {g.surface}), io::OutputError);
   fs::remove_all(dir);
 }
 
@@ -225,17 +229,23 @@ TEST(Convolution, ProgressReportsAndCancels) {
   ConvolutionOptions o;
   o.voxelSize = 0.02;
   std::vector<double> seen;
-  o.progress = [&](double f) {
-    seen.push_back(f);
-    return true;
-  };
+  // Reports every fraction; stops once it has seen one past 0.2.
+  struct Recorder : io::Interrupter {
+    std::vector<double>* seen;
+    double stopAfter = 2;
+    void progress(double f) override { seen->push_back(f); }
+    bool stopRequested() const override { return !seen->empty() && seen->back() > stopAfter; }
+  } recorder;
+  recorder.seen = &seen;
+  o.interrupter = &recorder;
   convolve({curveOf(fixtures::helix(30), 0.1)}, o);
   ASSERT_GE(seen.size(), 2u);
   EXPECT_EQ(seen.back(), 1.0);
   for (std::size_t k = 1; k < seen.size(); ++k)
     EXPECT_GE(seen[k], seen[k - 1]);
-  o.progress = [](double f) { return f < 0.2; };
-  EXPECT_THROW(convolve({curveOf(fixtures::helix(30), 0.1)}, o), Cancelled);
+  seen.clear();
+  recorder.stopAfter = 0.2;
+  EXPECT_THROW(convolve({curveOf(fixtures::helix(30), 0.1)}, o), io::Interrupted);
 }
 
 TEST(Convolution, RejectsBadInputBeforeAllocating) {

@@ -10,6 +10,7 @@
 
 #include "fixtures.h"
 #include "morph/curve_io.h"
+#include "io/error.h"
 #include "morph/error.h"
 
 using namespace morph;
@@ -124,16 +125,16 @@ TEST(CurveIo, MissingUnreadableAndUnknownFiles) {
   try {
     readPolyline(dir.file("missing.xyz"));
     FAIL();
-  } catch (const IoError& e) {
+  } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("missing.xyz"), std::string::npos);
   }
-  EXPECT_THROW(readPolyline(dir.file("curve.txt")), IoError);
-  EXPECT_THROW(readPolyline(dir.path.string() + "/"), IoError);
+  EXPECT_THROW(readPolyline(dir.file("curve.txt")), io::InputError);
+  EXPECT_THROW(readPolyline(dir.path.string() + "/"), io::InputError);
   std::filesystem::create_directory(dir.file("folder.xyz"));
   try {
     readPolyline(dir.file("folder.xyz"));
     FAIL();
-  } catch (const IoError& e) {
+  } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("folder.xyz: is a directory"), std::string::npos);
   }
 }
@@ -191,11 +192,11 @@ TEST(CurveIo, LimitsRefuseHugeInputs) {
 TEST(CurveIo, FailedWriteLeavesNothing) {
   TempDir dir;
   const std::vector<Vec3> pts = fixtures::helix(5);
-  EXPECT_THROW(writePolyline(dir.file("no/such/folder/c.xyz"), pts), IoError);
-  EXPECT_THROW(writePolyline(dir.file("c.ply"), pts), IoError);
+  EXPECT_THROW(writePolyline(dir.file("no/such/folder/c.xyz"), pts), io::OutputError);
+  EXPECT_THROW(writePolyline(dir.file("c.ply"), pts), io::InputError);
   if (::geteuid() != 0) {  // root writes anywhere; the permission case needs a normal user
     fs::permissions(dir.path, fs::perms::owner_read | fs::perms::owner_exec);
-    EXPECT_THROW(writePolyline(dir.file("c.xyz"), pts), IoError);
+    EXPECT_THROW(writePolyline(dir.file("c.xyz"), pts), io::OutputError);
     fs::permissions(dir.path, fs::perms::owner_all);
   }
   EXPECT_EQ(fileCount(dir.path), 0u);

@@ -8,10 +8,12 @@
 #include <ImfInputFile.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
-#include "skin/convolution.h"
-#include "skin/error.h"
-#include "skin/render.h"
+#include "io/error.h"
+#include "preview/render.h"
+#include "vdb/convolution.h"
 
+using namespace preview;
+using namespace vdb;
 using namespace skin;
 namespace fs = std::filesystem;
 
@@ -123,8 +125,8 @@ TEST(Render, ImagesRoundTrip) {
   const Image sheet = contactSheet({img, img, img}, {1, 12, 24}, 2);
   EXPECT_EQ(sheet.width, 128);
   EXPECT_EQ(sheet.height, 72);
-  EXPECT_THROW(writePng((dir / "no/dir/x.png").string(), img), MeshIoError);
-  EXPECT_THROW(writeExr((dir / "no/dir/x.exr").string(), img), MeshIoError);
+  EXPECT_THROW(writePng((dir / "no/dir/x.png").string(), img), io::OutputError);
+  EXPECT_THROW(writeExr((dir / "no/dir/x.exr").string(), img), io::OutputError);
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir))
     files += e.is_regular_file();

@@ -9,7 +9,10 @@
 #include "fixtures.h"
 #include "morph/curve.h"
 #include "morph/resample.h"
-#include "scene.h"
+#include "scene/evaluate.h"
+#include "scene/outputs.h"
+#include "scene/preview.h"
+#include "scene/scene.h"
 #include "skin/tube.h"
 
 using morph::Vec3;
@@ -68,7 +71,7 @@ TEST(Scene, ErrorsNameLineColumnAndWhat) {
             "skeleton 'a' key 0 arc radius is 0; expected > 0"},
            {"version = 1\n" + key1 + "  points = [[0, 0, 0], [0, 0, 0]]\n", "coincide"},
            {"version = 1\n" + key1 + "  file = \"no/such.xyz\"\n",
-            "s.toml:6:10: ./no/such.xyz: cannot open"},
+            "s.toml:6:10: ./no/such.xyz: no such file"},
            {"version = 1\n" + key1 +
                 "  line = { from = [0, 0, 0], to = [1, 0, 0] }\n  arc = { radius = 1, angle = 1 "
                 "}\n",
@@ -304,7 +307,7 @@ TEST(Scene, PreviewCameraIsFixedForTheSequence) {
   scene::Scene s = scene::load(sceneFile("fig5.toml"));
   s.preview.enabled = true;
   const auto tl = scene::buildTimelines(s);
-  const skin::Camera a = scene::previewCamera(s, tl), b = scene::previewCamera(s, tl);
+  const preview::Camera a = scene::previewCamera(s, tl), b = scene::previewCamera(s, tl);
   EXPECT_EQ(a.position, b.position);
   EXPECT_EQ(a.target, b.target);
   // Every frame's curve stays inside the picture.
@@ -312,7 +315,7 @@ TEST(Scene, PreviewCameraIsFixedForTheSequence) {
     const std::vector<morph::Curve> curves = scene::evaluate(s, tl, f);
     for (const Vec3& p : curves[0].points) {
       double x, y, d;
-      ASSERT_TRUE(skin::Renderer::project(a, s.preview.render, p, x, y, d));
+      ASSERT_TRUE(preview::Renderer::project(a, s.preview.render, p, x, y, d));
       EXPECT_GE(x, 0);
       EXPECT_LE(x, s.preview.render.width);
       EXPECT_GE(y, 0);

@@ -14,11 +14,15 @@
 #include "morph/frames.h"
 #include "morph/rotation.h"
 #include "morph/shapes.h"
+#include "io/error.h"
+#include "preview/mesh_read.h"
 #include "skin/error.h"
 #include "skin/mesh_io.h"
 #include "skin/tube.h"
 
 using namespace skin;
+using preview::MeshFileInfo;
+using preview::readMesh;
 using morph::Curve;
 using morph::Quat;
 namespace fs = std::filesystem;
@@ -369,12 +373,12 @@ TEST(MeshIo, EveryFormatRoundTrips) {
   for (const auto& e : fs::directory_iterator(dir))
     files += e.is_regular_file();
   EXPECT_EQ(files, 5u);  // no temporaries, no material files
-  EXPECT_THROW(writeMesh((dir / "no/such/dir/t.obj").string(), m), MeshIoError);
-  EXPECT_THROW(writeMesh((dir / "t.fbx").string(), m), MeshIoError);
+  EXPECT_THROW(writeMesh((dir / "no/such/dir/t.obj").string(), m), io::OutputError);
+  EXPECT_THROW(writeMesh((dir / "t.fbx").string(), m), io::InputError);
   try {
     readMesh((dir / "missing.ply").string());
     FAIL();
-  } catch (const MeshIoError& e) {
+  } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("missing.ply"), std::string::npos);
   }
   fs::remove_all(dir);

@@ -1,40 +1,41 @@
-// Shared pieces of the skelmorph command line program.
+// Shared pieces of the skelmorph command line program: the commands, signals, arguments.
 #pragma once
 
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "io/interrupter.h"
 #include "morph/curve.h"
+#include "scene/scene.h"
 
 namespace app {
 
-/// Bad input named by the user (unreadable file, malformed value): exit code 2.
-struct BadInput : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-/// The run was stopped by SIGINT after the frames in flight: exit code 130.
-struct Interrupted : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-/// SIGINT sets a flag that long loops poll (interrupted()); a second SIGINT kills at once.
-void installInterruptHandler();
+/// SIGINT and SIGTERM ask the work to stop: every library call polls the interrupter below
+/// and throws io::Interrupted (exit 128 + signal). A second signal ends the process at once.
+void installSignalHandlers();
+/// The process's interrupter: stopRequested() once a signal came, signal() its number.
+io::Interrupter* signalInterrupter();
 bool interrupted();
 
-/// Reads a curve file; any failure becomes BadInput naming the file.
+/// Reads and validates a curve file (io::InputError or morph::Error naming the file).
 std::vector<morph::Vec3> readCurveArg(const std::string& path);
 
-/// Frames of "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1); throws BadInput.
+/// The scene file at `path`, or the embedded demo when `path` is empty.
+scene::Scene loadSceneArg(const std::string& path);
+
+/// "1.5 GiB" or "12.0 MiB".
+std::string gib(double bytes);
+
+/// Frames of "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1); throws io::InputError.
 std::vector<int> parseFrameRange(const std::string& text);
 
 void addBlendCommand(CLI::App& root);
 void addRunCommand(CLI::App& root);
+void addCheckCommand(CLI::App& root);
 void addTubeCommand(CLI::App& root);
 void addConvolveCommand(CLI::App& root);
-void addCheckCommand(CLI::App& root);
 void addRenderCommand(CLI::App& root);
 
 /// A growing axis-aligned box.

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "app.h"
+#include "io/error.h"
 #include "morph/blend.h"
 #include "morph/curve_io.h"
 #include "morph/resample.h"
@@ -64,11 +65,11 @@ void addBlendCommand(CLI::App& root) {
       k0.points = morph::resampleArcLength(k0.points, args->samples);
       k1.points = morph::resampleArcLength(k1.points, args->samples);
     } else if (k0.points.size() != k1.points.size()) {
-      throw BadInput(args->a + " has " + std::to_string(k0.points.size()) + " points and " +
+      throw io::InputError(args->a + " has " + std::to_string(k0.points.size()) + " points and " +
                      args->b + " has " + std::to_string(k1.points.size()) +
                      "; pass --samples N to resample both");
     }
-    if (!std::isfinite(args->twist)) throw BadInput("--twist must be a finite angle in radians");
+    if (!std::isfinite(args->twist)) throw io::InputError("--twist must be a finite angle in radians");
     if (args->twist != 0) k1.twist = morph::ScalarField::constant(args->twist);
     morph::BlendOptions options;
     options.method = args->method == "a" ? morph::Method::A : morph::Method::Q;

@@ -1,11 +1,13 @@
 // skelmorph convolve CURVE... --radius R --voxel H: a convolution surface as VDB and mesh.
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 
 #include "app.h"
-#include "skin/convolution.h"
+#include "io/error.h"
+#include "io/format.h"
 #include "skin/mesh_io.h"
+#include "vdb/convolution.h"
+#include "vdb/vdb_io.h"
 
 namespace app {
 
@@ -17,7 +19,7 @@ void addConvolveCommand(CLI::App& root) {
     int frame = 0;
   };
   auto args = std::make_shared<Args>();
-  const skin::ConvolutionOptions defaults;
+  const vdb::ConvolutionOptions defaults;
   args->lambda = defaults.lambda;
   CLI::App* cmd = root.add_subcommand(
       "convolve", "Blend curves into one convolution implicit surface: OpenVDB grids and a mesh");
@@ -40,32 +42,29 @@ void addConvolveCommand(CLI::App& root) {
       "-o tree.vdb --mesh tree.obj\n");
   cmd->callback([args]() {
     if (!(args->radius > 0) || !std::isfinite(args->radius))
-      throw BadInput("--radius must be a positive number of world units");
+      throw io::InputError("--radius must be a positive number of world units");
     if (!(args->voxel > 0) || !std::isfinite(args->voxel))
-      throw BadInput("--voxel must be a positive number of world units");
+      throw io::InputError("--voxel must be a positive number of world units");
     if (args->vdb.empty() && args->mesh.empty())
-      throw BadInput("nothing to write: give -o OUT.vdb and/or --mesh OUT.obj");
-    if (!args->vdb.empty() && std::filesystem::path(args->vdb).extension() != ".vdb")
-      throw BadInput(args->vdb + ": the grids are written as .vdb");
-    std::vector<skin::ConvolutionCurve> curves;
+      throw io::InputError("nothing to write: give -o OUT.vdb and/or --mesh OUT.obj");
+    // Every output is checked before any work: a bad --mesh must not leave a .vdb behind.
+    if (!args->vdb.empty()) io::requireFormat(args->vdb, {io::Format::Vdb}, "grid");
+    if (!args->mesh.empty()) skin::requireMeshFormat(args->mesh);
+    std::vector<vdb::ConvolutionCurve> curves;
     for (const std::string& path : args->curves)
       curves.push_back({readCurveArg(path), morph::ScalarField::constant(args->radius), 1.0});
-    skin::ConvolutionOptions o;
+    vdb::ConvolutionOptions o;
     o.voxelSize = args->voxel;
     o.lambda = args->lambda;
     o.frame = args->frame;
-    skin::ConvolutionGrids grids;
-    try {
-      grids = skin::convolve(curves, o);
-    } catch (const skin::InvalidOptions& e) {
-      throw BadInput(e.what());
-    }
-    if (!args->vdb.empty()) skin::writeVdb(args->vdb, {grids.surface, grids.density});
+    o.interrupter = signalInterrupter();
+    const vdb::ConvolutionGrids grids = vdb::convolve(curves, o);
+    if (!args->vdb.empty()) vdb::writeVdb(args->vdb, {grids.surface, grids.density});
     std::cout << "surface: " << grids.surface->activeVoxelCount()
               << " active voxels, density: " << grids.density->activeVoxelCount()
               << " active voxels";
     if (!args->mesh.empty()) {
-      const skin::Mesh mesh = skin::meshLevelSet(*grids.surface, args->adaptivity);
+      const skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
       skin::writeMesh(args->mesh, mesh);
       std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()
                 << " triangles";

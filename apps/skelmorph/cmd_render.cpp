@@ -1,19 +1,17 @@
 // skelmorph render FILE.vdb|FILE.obj -o OUT.png|OUT.exr: a preview of one file.
-#include <filesystem>
-
-#include <openvdb/io/File.h>
-
 #include "app.h"
-#include "skin/convolution.h"
-#include "skin/mesh_io.h"
-#include "skin/render.h"
+#include "io/error.h"
+#include "io/format.h"
+#include "preview/mesh_read.h"
+#include "preview/render.h"
+#include "vdb/vdb_io.h"
 
 namespace app {
 
 void addRenderCommand(CLI::App& root) {
   struct Args {
     std::string in, out;
-    skin::RenderOptions options;
+    preview::RenderOptions options;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -33,56 +31,34 @@ void addRenderCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->footer("Example:\n  skelmorph render out/fig5_blob.0024.vdb -o blob.png --samples 4\n");
   cmd->callback([args]() {
-    const std::string ext = std::filesystem::path(args->out).extension().string();
-    if (ext != ".png" && ext != ".exr")
-      throw BadInput(args->out + ": the image must be .png or .exr");
-    if (!std::filesystem::exists(args->in)) throw BadInput(args->in + ": no such file");
-    skin::Renderer r;
+    const io::Format image = io::requireFormat(args->out, {io::Format::Png, io::Format::Exr}, "image");
+    preview::Renderer r;
     Vec3Bounds bounds;
-    if (std::filesystem::path(args->in).extension() == ".vdb") {
-      openvdb::initialize();
-      openvdb::GridPtrVecPtr grids;
-      try {
-        openvdb::io::File file(args->in);
-        file.open();
-        grids = file.getGrids();
-        file.close();
-      } catch (const std::exception& e) {
-        throw BadInput(args->in + ": cannot read the VDB file: " + e.what());
-      }
-      std::size_t levelSets = 0;
-      for (const auto& g : *grids) {
-        auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
-        if (!f || f->getGridClass() != openvdb::GRID_LEVEL_SET) continue;
+    if (io::formatOf(args->in) == io::Format::Vdb) {
+      for (const openvdb::FloatGrid::Ptr& f : vdb::readLevelSets(args->in)) {
         const openvdb::CoordBBox box = f->evalActiveVoxelBoundingBox();
         const openvdb::Vec3d lo = f->indexToWorld(box.min()), hi = f->indexToWorld(box.max());
         bounds.add(morph::Vec3(lo.x(), lo.y(), lo.z()));
         bounds.add(morph::Vec3(hi.x(), hi.y(), hi.z()));
         r.addLevelSet(f);
-        ++levelSets;
       }
-      if (levelSets == 0) throw BadInput(args->in + ": holds no float level set grid");
     } else {
       skin::Mesh m;
-      try {
-        skin::readMesh(args->in, &m);
-      } catch (const morph::Error& e) {
-        throw BadInput(e.what());
-      }
-      if (m.triangles.empty()) throw BadInput(args->in + ": has no triangles");
+      preview::readMesh(args->in, &m);
+      if (m.triangles.empty()) throw io::InputError(args->in + ": has no triangles");
       if (m.normals.size() != m.positions.size())
         m.normals.assign(m.positions.size(), Eigen::Vector3f::UnitZ());
       for (const auto& p : m.positions)
         bounds.add(p);
       r.addMesh(m);
     }
-    const skin::Camera camera = skin::frameBounds(
+    const preview::Camera camera = preview::frameBounds(
         bounds.lo, bounds.hi, 35, double(args->options.width) / args->options.height);
-    const skin::Image img = r.render(camera, args->options);
-    if (ext == ".png")
-      skin::writePng(args->out, img);
+    const preview::Image img = r.render(camera, args->options);
+    if (image == io::Format::Png)
+      preview::writePng(args->out, img);
     else
-      skin::writeExr(args->out, img);
+      preview::writeExr(args->out, img);
   });
 }
 

@@ -1,4 +1,4 @@
-// skelmorph run [SCENE] and skelmorph check SCENE: the frame sequence generator.
+// skelmorph run [SCENE]: the frame sequence generator.
 #include <signal.h>
 #include <unistd.h>
 
@@ -17,39 +17,48 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include "app.h"
-#include "morph/curve_io.h"
-#include "morph/error.h"
-#include "scene.h"
-#include "skin/mesh_io.h"
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "scene/budget.h"
+#include "scene/evaluate.h"
+#include "scene/outputs.h"
+#include "scene/preview.h"
 
 namespace app {
 namespace {
 
 namespace fs = std::filesystem;
 
-scene::Scene loadScene(const std::string& path) {
-  if (path.empty()) return scene::parse(scene::demoScene(), "<embedded demo>", ".");
-  return scene::load(path);
-}
+// Stops the frames of a run: on SIGINT or SIGTERM, or once a frame has failed.
+class RunInterrupter final : public io::Interrupter {
+ public:
+  bool stopRequested() const override { return failed_ || interrupted(); }
+  int signal() const override { return signalInterrupter()->signal(); }
+  void fail() { failed_ = true; }
 
-// Temporaries of writes that a killed run left behind ("NAME.tmp-PID-N..." with a PID that
-// is no longer running): removed before a run starts, so a resumed run ends clean.
-std::size_t removeStaleTemporaries(const std::string& dir) {
-  std::size_t removed = 0;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    const std::size_t at = name.find(".tmp-");
-    if (at == std::string::npos || !e.is_regular_file()) continue;
-    const long pid = std::strtol(name.c_str() + at + 5, nullptr, 10);
-    if (pid <= 0 || (::kill(pid_t(pid), 0) != 0 && errno == ESRCH)) {
-      fs::remove(e.path(), ec);
-      removed += !ec;
-    }
+ private:
+  std::atomic<bool> failed_{false};
+};
+
+// "12 of 48 frames complete (1-10, 13, 20)".
+std::string describeComplete(std::vector<int> done, std::size_t total) {
+  std::sort(done.begin(), done.end());
+  std::string text = std::to_string(done.size()) + " of " + std::to_string(total) +
+                     " frames complete";
+  if (done.empty()) return text;
+  text += " (";
+  for (std::size_t i = 0; i < done.size();) {
+    std::size_t j = i;
+    while (j + 1 < done.size() && done[j + 1] == done[j] + 1)
+      ++j;
+    text += (i ? ", " : "") + std::to_string(done[i]) +
+            (j > i ? "-" + std::to_string(done[j]) : "");
+    i = j + 1;
   }
-  return removed;
+  return text + ")";
 }
 
 // Bytes the frames in flight may take: a fraction of the memory available now, and no more
@@ -68,15 +77,6 @@ double memoryBudget() {
   if (cgroup >> limit && limit > 0) available = std::min(available > 0 ? available : limit, limit);
   if (!(available > 0)) available = 4.0 * (1 << 30);  // unknown: assume a small machine
   return 0.8 * available;
-}
-
-std::string gib(double bytes) {
-  char buf[32];
-  if (bytes >= double(1 << 30))
-    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1 << 30));
-  else
-    std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
-  return buf;
 }
 
 }  // namespace
@@ -110,7 +110,7 @@ void addRunCommand(CLI::App& root) {
       ->excludes(cmd->get_option("--preview"));
   cmd->footer("Example:\n  skelmorph run scenes/fig5.toml --out out --frames 1-48:4\n");
   cmd->callback([args]() {
-    scene::Scene s = loadScene(args->scene);
+    scene::Scene s = loadSceneArg(args->scene);
     if (args->preview) s.preview.enabled = true;
     if (args->noPreview) s.preview.enabled = false;
     const std::vector<int> frames =
@@ -121,14 +121,16 @@ void addRunCommand(CLI::App& root) {
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec || !fs::is_directory(dir))
-      throw morph::IoError(dir + ": cannot create the output folder" +
+      throw io::OutputError(dir + ": cannot create the output folder" +
                            (ec ? ": " + ec.message() : ""));
     const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
-    const std::size_t stale = removeStaleTemporaries(dir);
+    const std::size_t stale = io::removeDeadTemporaries(dir);
     if (stale > 0 && !args->quiet)
       std::cerr << "skelmorph: removed " << stale << " unfinished file(s) of an earlier run\n";
 
-    const skin::Camera camera = scene::previewCamera(s, timelines);  // fixed for the sequence
+    // The camera is fixed for the sequence; framing it evaluates every frame, so only for previews.
+    const preview::Camera camera =
+        s.preview.enabled ? scene::previewCamera(s, timelines) : preview::Camera{};
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0)
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -153,10 +155,12 @@ void addRunCommand(CLI::App& root) {
     std::vector<std::atomic<int>> tightFrames(s.tubes.size());
     std::mutex log;
     const bool tty = ::isatty(STDERR_FILENO) != 0;
-    std::size_t done = 0;
+    std::vector<int> complete;  // frames whose every file is in place
+    std::exception_ptr firstError;
+    RunInterrupter stop;  // a signal, or a frame that failed: the others stop cleanly
     std::size_t next = 0;
     auto produce = [&](tbb::flow_control& fc) -> std::size_t {
-      if (next == frames.size() || interrupted()) {  // stop after the frames in flight
+      if (next == frames.size() || stop.stopRequested()) {
         fc.stop();
         return 0;
       }
@@ -164,16 +168,34 @@ void addRunCommand(CLI::App& root) {
     };
     auto work = [&](std::size_t k) {
       const int f = frames[k];
-      const scene::FrameStats st = scene::writeFrame(s, timelines, f, dir, args->skipExisting,
-                                                     s.preview.enabled ? &camera : nullptr);
+      scene::FrameStats st;
+      try {
+        // Each frame in a context of its own: when another frame fails, the pipeline is
+        // cancelled, and that must not cut short the parallel loops inside this frame (a
+        // cut-short loop leaves grids half computed); this frame stops at `stop` instead.
+        tbb::task_group_context context(tbb::task_group_context::isolated);
+        tbb::task_group group(context);
+        group.run_and_wait([&] {
+          st = scene::writeFrame(s, timelines, f, dir, args->skipExisting,
+                                 s.preview.enabled ? &camera : nullptr, &stop);
+        });
+      } catch (const io::Interrupted&) {
+        return;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(log);
+        if (!firstError) firstError = std::current_exception();
+        stop.fail();
+        return;
+      }
       written += st.written;
       kept += st.kept;
       bytes += st.bytes;
       for (int t : st.tightTubes)
         ++tightFrames[t];
-      if (args->quiet) return;
       std::lock_guard<std::mutex> lock(log);
-      ++done;
+      complete.push_back(f);
+      if (args->quiet) return;
+      const std::size_t done = complete.size();
       if (tty) {
         const double sec =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -191,15 +213,19 @@ void addRunCommand(CLI::App& root) {
     tbb::parallel_pipeline(
         inFlight, tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, produce) &
                       tbb::make_filter<std::size_t, void>(tbb::filter_mode::parallel, work));
+    if (tty && !args->quiet && !complete.empty()) std::cerr << "\n";
+    if (firstError) {
+      std::cerr << "skelmorph: " << describeComplete(complete, frames.size()) << "\n";
+      std::rethrow_exception(firstError);
+    }
     if (interrupted())
-      throw Interrupted("interrupted: " + std::to_string(done) + " of " +
-                        std::to_string(frames.size()) +
-                        " frames finished; rerun with --skip-existing to complete");
+      throw io::Interrupted(signalInterrupter()->signal(),
+                            "interrupted: " + describeComplete(complete, frames.size()) +
+                                "; rerun with --skip-existing to complete");
     if (s.preview.enabled) written += scene::writeSheets(s, timelines, dir, camera);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!args->quiet) {
-      if (tty) std::cerr << "\n";
       for (std::size_t t = 0; t < s.tubes.size(); ++t)
         if (tightFrames[t] > 0)
           std::cerr << "skelmorph: warning: tube '" << s.tubes[t].name
@@ -209,40 +235,6 @@ void addRunCommand(CLI::App& root) {
                 << bytes << " bytes), " << kept << " kept, " << seconds << " s; files in "
                 << fs::absolute(dir).string() << "\n";
     }
-  });
-}
-
-void addCheckCommand(CLI::App& root) {
-  auto path = std::make_shared<std::string>();
-  CLI::App* cmd = root.add_subcommand("check", "Validate a scene and print what a run would write");
-  cmd->add_option("SCENE", *path, "scene file (.toml)")->required();
-  cmd->footer("Example:\n  skelmorph check scenes/fig5.toml\n");
-  cmd->callback([path]() {
-    const scene::Scene s = scene::load(*path);
-    // Encodes every key: bad curves fail here, before any run.
-    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
-    std::cout << *path << ": valid, version 1\n"
-              << "frames " << s.first << "-" << s.last << " at " << s.fps << " fps ("
-              << (s.last - s.first + 1) << " frames), output folder " << s.folder << "\n";
-    for (const auto& sk : s.skeletons) {
-      std::cout << "skeleton " << sk.name << ": " << sk.keys.size() << " key(s) at frames";
-      for (const auto& k : sk.keys)
-        std::cout << " " << k.frame;
-      std::cout << ", " << scene::pointCount(sk) << " points, method "
-                << (sk.options.blend.method == morph::Method::Q ? "q" : "a")
-                << (sk.parent >= 0 ? ", child of " + s.skeletons[sk.parent].name : "") << "\n";
-    }
-    for (const auto& t : s.tubes)
-      std::cout << "tube " << t.name << " on " << s.skeletons[t.skeleton].name << ": "
-                << t.options.profile.size() << " sides\n";
-    for (const auto& c : s.convolutions)
-      std::cout << "convolution " << c.name << ": " << c.skeletons.size() << " skeleton(s), voxel "
-                << c.options.voxelSize << "\n";
-    const std::size_t perFrame = scene::frameFiles(s, s.folder, s.first).size();
-    std::cout << "a run writes " << perFrame << " file(s) a frame, "
-              << perFrame * std::size_t(s.last - s.first + 1) << " in all, named NAME.####.EXT\n"
-              << "a frame takes about " << gib(scene::frameBytes(s, timelines))
-              << " of memory while it is built\n";
   });
 }
 

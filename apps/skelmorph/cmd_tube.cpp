@@ -1,11 +1,10 @@
 // skelmorph tube CURVE --radius R: a generalized cylinder around one curve.
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 
 #include "app.h"
 #include "morph/frames.h"
-#include "skin/error.h"
+#include "io/error.h"
 #include "skin/mesh_io.h"
 #include "skin/tube.h"
 
@@ -53,27 +52,18 @@ void addTubeCommand(CLI::App& root) {
       "Example:\n  skelmorph tube spine.xyz --radius 0.2 --sides 24 --caps round -o spine.ply\n");
   cmd->callback([args]() {
     if (!(args->radius > 0) || !std::isfinite(args->radius))
-      throw BadInput("--radius must be a positive number of world units");
-    if (!std::isfinite(args->rotation)) throw BadInput("--rotation must be finite");
-    std::string ext = std::filesystem::path(args->out).extension().string();
-    for (char& ch : ext)
-      ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
-      throw BadInput(args->out + ": unknown mesh format '" + ext +
-                     "' (expected .obj, .ply, .off or .stl)");
+      throw io::InputError("--radius must be a positive number of world units");
+    if (!std::isfinite(args->rotation)) throw io::InputError("--rotation must be finite");
+    skin::requireMeshFormat(args->out);  // before any work
     skin::TubeOptions o;
-    try {
-      if (args->profile == "circle") {
-        o.profile = skin::Profile::circle(args->sides);
-        if (args->rotation != 0)
-          o.profile = skin::Profile::polygon(o.profile.points(), args->rotation);
-      } else if (args->profile == "square") {
-        o.profile = skin::Profile::polygon(skin::Profile::square().points(), args->rotation);
-      } else {
-        o.profile = skin::Profile::fromFile(args->profile, args->rotation);
-      }
-    } catch (const morph::Error& e) {
-      throw BadInput(e.what());
+    if (args->profile == "circle") {
+      o.profile = skin::Profile::circle(args->sides);
+      if (args->rotation != 0)
+        o.profile = skin::Profile::polygon(o.profile.points(), args->rotation);
+    } else if (args->profile == "square") {
+      o.profile = skin::Profile::polygon(skin::Profile::square().points(), args->rotation);
+    } else {
+      o.profile = skin::Profile::fromFile(args->profile, args->rotation);
     }
     o.radius = morph::ScalarField::constant(args->radius);
     o.caps = args->caps == "none"   ? skin::Caps::None

@@ -3,14 +3,13 @@
 #include <iostream>
 
 #include "app.h"
-#include "morph/error.h"
-#include "skin/error.h"
+#include "io/error.h"
 
 int main(int argc, char** argv) {
-  // A file size limit (ulimit -f) must fail the write with EFBIG, which the atomic writers
-  // turn into a clean error, instead of killing the process mid-file.
+  // A file size limit (ulimit -f) must fail the write with EFBIG, which the atomic writer
+  // turns into a clean error, instead of killing the process mid-file.
   std::signal(SIGXFSZ, SIG_IGN);
-  app::installInterruptHandler();
+  app::installSignalHandlers();
   CLI::App root{
       "skelmorph: blend 3D skeleton curves with the moving-frame method of "
       "F. Lazarus (INRIA RR-2458, 1995)",
@@ -23,6 +22,8 @@ int main(int argc, char** argv) {
   app::addConvolveCommand(root);
   app::addCheckCommand(root);
   app::addRenderCommand(root);
+  // Exit codes (DESIGN.md): 0 done, 1 the work failed (an output), 2 bad usage or input,
+  // 128 + signal when stopped by SIGINT (130) or SIGTERM (143).
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -32,19 +33,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "skelmorph: " << e.what() << "\n(see 'skelmorph --help')\n";
     return 2;
-  } catch (const app::Interrupted& e) {
+  } catch (const io::Interrupted& e) {
     std::cerr << "skelmorph: " << e.what() << "\n";
-    return 130;
-  } catch (const app::BadInput& e) {
-    std::cerr << "skelmorph: " << e.what() << "\n";
-    return 2;
-  } catch (const skin::MeshIoError& e) {  // output could not be written
+    return 128 + (e.signal() > 0 ? e.signal() : SIGINT);
+  } catch (const io::OutputError& e) {
     std::cerr << "skelmorph: " << e.what() << "\n";
     return 1;
-  } catch (const morph::IoError& e) {
-    std::cerr << "skelmorph: " << e.what() << "\n";
-    return 1;
-  } catch (const morph::Error& e) {  // invalid curves and arguments: bad input
+  } catch (const io::InputError& e) {
     std::cerr << "skelmorph: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

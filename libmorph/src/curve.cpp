@@ -1,5 +1,7 @@
 #include "morph/curve.h"
 
+#include <algorithm>
+
 #include <cmath>
 #include <string>
 
@@ -72,6 +74,21 @@ std::vector<double> dihedralAngles(const std::vector<Vec3>& points) {
     out.push_back(std::atan2(n0.cross(n1).dot(e1.normalized()), n0.dot(n1)));
   }
   return out;
+}
+
+void frameAt(const Curve& c, double u, Vec3& P, Quat& R) {
+  const double L = polylineLength(c.points), target = std::clamp(u, 0.0, 1.0) * L;
+  double s = 0;
+  for (std::size_t i = 0; i + 1 < c.points.size(); ++i) {
+    const double l = (c.points[i + 1] - c.points[i]).norm();
+    if (s + l >= target || i + 2 == c.points.size()) {
+      const double f = l > 0 ? std::clamp((target - s) / l, 0.0, 1.0) : 0.0;
+      P = (1 - f) * c.points[i] + f * c.points[i + 1];
+      R = c.frames[i];
+      return;
+    }
+    s += l;
+  }
 }
 
 }  // namespace morph

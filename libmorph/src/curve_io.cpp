@@ -1,7 +1,5 @@
 #include "morph/curve_io.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -11,20 +9,13 @@
 #include <sstream>
 #include <string_view>
 
+#include "io/atomic_file.h"
+#include "io/format.h"
+#include "io/input.h"
 #include "morph/error.h"
 
 namespace morph {
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 std::vector<std::string_view> tokens(std::string_view line) {
   std::vector<std::string_view> out;
@@ -131,7 +122,7 @@ void forEachContentLine(std::istream& in, const std::string& name, F&& f) {
     const std::vector<std::string_view> tok = tokens(line);
     if (!tok.empty()) f(lineNo, line, tok);
   }
-  if (in.bad()) throw IoError(name + ": read error");
+  if (in.bad()) throw io::InputError(name + ": read error");
 }
 
 }  // namespace
@@ -239,23 +230,17 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
 }
 
 std::vector<Vec3> readPolyline(const std::string& path) {
-  const std::string ext = lowerExtension(path);
-  if (ext != ".xyz" && ext != ".obj")
-    throw IoError(path + ": unknown curve format '" + ext + "' (expected .xyz or .obj)");
+  const io::Format f = io::requireFormat(path, {io::Format::Xyz, io::Format::Obj}, "curve");
+  io::requireRegularFile(path, "curve");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open for reading: " + std::strerror(errno));
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
-    throw IoError(path + ": is a directory, not a curve file");
-  return ext == ".xyz" ? readXyz(in, path) : readObj(in, path);
+  if (!in) throw io::InputError(path + ": cannot open for reading: " + std::strerror(errno));
+  return f == io::Format::Xyz ? readXyz(in, path) : readObj(in, path);
 }
 
 void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
-  const std::string ext = lowerExtension(path);
-  if (ext != ".xyz" && ext != ".obj")
-    throw IoError(path + ": unknown curve format '" + ext + "' (expected .xyz or .obj)");
-  const bool obj = ext == ".obj";
-  AtomicFile file(path);
+  const bool obj =
+      io::requireFormat(path, {io::Format::Xyz, io::Format::Obj}, "curve") == io::Format::Obj;
+  io::AtomicFile file(path);
   file.write(obj ? "# skelmorph polyline\n" : "# skelmorph polyline: x y z\n");
   char line[128];
   for (const Vec3& p : points) {

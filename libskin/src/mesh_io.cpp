@@ -4,49 +4,15 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
 #include <limits>
-#include <mutex>
 
-#include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-
-#include "morph/atomic_file.h"
+#include "io/atomic_file.h"
+#include "io/format.h"
+#include "io/error.h"
 #include "skin/error.h"
 
 namespace skin {
 namespace {
-
-struct Traits : OpenMesh::DefaultTraits {
-  using Point = OpenMesh::Vec3d;
-  using Normal = OpenMesh::Vec3f;
-  using TexCoord2D = OpenMesh::Vec2f;
-  VertexAttributes(OpenMesh::Attributes::Normal | OpenMesh::Attributes::TexCoord2D);
-  HalfedgeAttributes(OpenMesh::Attributes::TexCoord2D | OpenMesh::Attributes::PrevHalfedge);
-};
-using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
-
-std::string lowerExtension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
-// OpenMesh's readers are process-wide singletons with per-call state (file names,
-// options): concurrent reads race on them. Every OpenMesh IO call holds this lock.
-std::mutex& openMeshIo() {
-  static std::mutex m;
-  return m;
-}
-
-// OpenMesh reports through its own log streams; the library never prints.
-void quietOpenMesh() {
-  std::lock_guard<std::mutex> lock(openMeshIo());
-  omerr().disable();
-  omlog().disable();
-  omout().disable();
-}
 
 // Formatting into a line buffer: std::to_chars gives the shortest form that reads back to
 // the same value.
@@ -67,7 +33,7 @@ struct Line {
     *end++ = ' ';
     return *this;
   }
-  void flushTo(morph::AtomicFile& f) {
+  void flushTo(io::AtomicFile& f) {
     f.write(buf, static_cast<std::size_t>(end - buf));
     end = buf;
   }
@@ -83,17 +49,17 @@ bool hasUv(const Mesh& m) {
 void checkIndices(const Mesh& m, const std::string& path) {
   const std::size_t nv = m.positions.size();
   if (nv > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-    throw MeshIoError(path + ": more vertices than a 32-bit index holds");
+    throw io::OutputError(path + ": more vertices than a 32-bit index holds");
   for (std::size_t f = 0; f < m.triangles.size(); ++f)
     for (int v : m.triangles[f])
       if (v < 0 || static_cast<std::size_t>(v) >= nv)
-        throw MeshIoError(path + ": triangle " + std::to_string(f) + " refers to vertex " +
+        throw io::OutputError(path + ": triangle " + std::to_string(f) + " refers to vertex " +
                           std::to_string(v) + " of " + std::to_string(nv));
 }
 
 // Wavefront OBJ: v, vn, vt per vertex; the corners on the profile's seam get a vt of their
 // own (u from the far side), so textures do not smear across the seam.
-void writeObj(morph::AtomicFile& f, const Mesh& m) {
+void writeObj(io::AtomicFile& f, const Mesh& m) {
   const bool normals = hasNormals(m), uv = hasUv(m);
   const std::size_t nv = m.positions.size();
   Line l;
@@ -142,7 +108,7 @@ void writeObj(morph::AtomicFile& f, const Mesh& m) {
 // Little-endian binary records, gathered in blocks before they go to the file.
 class Records {
  public:
-  explicit Records(morph::AtomicFile& f) : file_(f) { block_.reserve(kBlock); }
+  explicit Records(io::AtomicFile& f) : file_(f) { block_.reserve(kBlock); }
   template <class T>
   void put(T v) {
     static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "PLY and STL records are LE");
@@ -159,12 +125,12 @@ class Records {
 
  private:
   static constexpr std::size_t kBlock = 1 << 16;
-  morph::AtomicFile& file_;
+  io::AtomicFile& file_;
   std::vector<char> block_;
 };
 
 // Binary little-endian PLY: double x y z, float nx ny nz, float u v, int triangle lists.
-void writePly(morph::AtomicFile& f, const Mesh& m) {
+void writePly(io::AtomicFile& f, const Mesh& m) {
   const bool normals = hasNormals(m), uv = hasUv(m);
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment skelmorph\n";
   header += "element vertex " + std::to_string(m.positions.size()) + "\n";
@@ -196,7 +162,7 @@ void writePly(morph::AtomicFile& f, const Mesh& m) {
 }
 
 // OFF (NOFF with per-vertex normals).
-void writeOff(morph::AtomicFile& f, const Mesh& m) {
+void writeOff(io::AtomicFile& f, const Mesh& m) {
   const bool normals = hasNormals(m);
   Line l;
   l.text(normals ? "NOFF\n" : "OFF\n").num(m.positions.size()).sp().num(m.triangles.size());
@@ -216,9 +182,9 @@ void writeOff(morph::AtomicFile& f, const Mesh& m) {
 
 // Binary STL: an 80-byte header, the count, then per triangle its unit normal and corners
 // (float) and a zero attribute.
-void writeStl(morph::AtomicFile& f, const Mesh& m, const std::string& path) {
+void writeStl(io::AtomicFile& f, const Mesh& m, const std::string& path) {
   if (m.triangles.size() > std::numeric_limits<std::uint32_t>::max())
-    throw MeshIoError(path + ": more triangles than binary STL can hold");
+    throw io::OutputError(path + ": more triangles than binary STL can hold");
   char header[80] = {};
   std::memcpy(header, "skelmorph binary STL", 20);
   f.write(header, sizeof header);
@@ -240,64 +206,22 @@ void writeStl(morph::AtomicFile& f, const Mesh& m, const std::string& path) {
 }  // namespace
 
 void writeMesh(const std::string& path, const Mesh& mesh) {
-  const std::string ext = lowerExtension(path);
-  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
-    throw MeshIoError(path + ": unknown mesh format '" + ext +
-                      "' (expected .obj, .ply, .off or .stl)");
+  const io::Format format = requireMeshFormat(path);
   checkIndices(mesh, path);
   // Written straight into the atomic file, every write checked (a full disk or a size limit
   // is an error, not a truncated file), then synced and renamed into place. No lock: the
   // frames of a run write in parallel.
-  try {
-    morph::AtomicFile file(path);
-    if (ext == ".obj") writeObj(file, mesh);
-    if (ext == ".ply") writePly(file, mesh);
-    if (ext == ".off") writeOff(file, mesh);
-    if (ext == ".stl") writeStl(file, mesh, path);
-    file.commit();
-  } catch (const morph::IoError& e) {
-    throw MeshIoError(e.what());
-  }
+  io::AtomicFile file(path);
+  if (format == io::Format::Obj) writeObj(file, mesh);
+  if (format == io::Format::Ply) writePly(file, mesh);
+  if (format == io::Format::Off) writeOff(file, mesh);
+  if (format == io::Format::Stl) writeStl(file, mesh, path);
+  file.commit();
 }
 
-MeshFileInfo readMesh(const std::string& path, Mesh* out) {
-  quietOpenMesh();
-  OMesh om;
-  OpenMesh::IO::Options opt;
-  opt += OpenMesh::IO::Options::VertexNormal;
-  opt += OpenMesh::IO::Options::VertexTexCoord;
-  if (!std::filesystem::exists(path)) throw MeshIoError(path + ": no such file");
-  bool ok = false;
-  {
-    std::lock_guard<std::mutex> lock(openMeshIo());
-    ok = OpenMesh::IO::read_mesh(om, path, opt);
-  }
-  if (!ok) throw MeshIoError(path + ": cannot read the mesh");
-  MeshFileInfo info;
-  info.vertices = om.n_vertices();
-  info.faces = om.n_faces();
-  info.normals = opt.vertex_has_normal();
-  info.texcoords = opt.vertex_has_texcoord() || opt.face_has_texcoord();
-  if (out) {
-    *out = Mesh{};
-    for (const auto& v : om.vertices()) {
-      const OMesh::Point p = om.point(v);
-      out->positions.push_back(Vec3(p[0], p[1], p[2]));
-      const OMesh::Normal n = om.normal(v);
-      out->normals.push_back(Eigen::Vector3f(n[0], n[1], n[2]));
-      const OMesh::TexCoord2D t = om.texcoord2D(v);
-      out->uv.push_back(Eigen::Vector2f(t[0], t[1]));
-      out->seamU.push_back(t[0]);
-    }
-    for (const auto& f : om.faces()) {
-      std::array<int, 3> t{};
-      int k = 0;
-      for (const auto& v : om.fv_range(f))
-        if (k < 3) t[k++] = v.idx();
-      out->triangles.push_back(t);
-    }
-  }
-  return info;
+io::Format requireMeshFormat(const std::string& path) {
+  return io::requireFormat(path, {io::Format::Obj, io::Format::Ply, io::Format::Off, io::Format::Stl},
+                           "mesh");
 }
 
 }  // namespace skin

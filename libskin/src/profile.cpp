@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "morph/error.h"
+#include "io/error.h"
+#include "io/input.h"
 #include "skin/error.h"
 
 namespace skin {
@@ -103,8 +105,9 @@ Profile Profile::polygon(std::vector<Vec2> points, double rotation) {
 }
 
 Profile Profile::fromFile(const std::string& path, double rotation) {
+  io::requireRegularFile(path, "profile");
   std::ifstream in(path);
-  if (!in) throw MeshIoError(path + ": cannot open the profile for reading");
+  if (!in) throw io::InputError(path + ": cannot open the profile for reading");
   std::vector<Vec2> points;
   std::string raw;
   std::size_t line = 0;

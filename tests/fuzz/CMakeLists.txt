@@ -11,8 +11,8 @@ foreach(target scene curve)
   target_compile_definitions(fuzz_${target} PRIVATE SKELMORPH_FUZZ_DATA="${FUZZ_DATA}")
   target_link_libraries(fuzz_${target} PRIVATE skelmorph_warnings)
 endforeach()
-target_link_libraries(fuzz_scene PRIVATE skelmorph_scene)
-target_link_libraries(fuzz_curve PRIVATE morph::morph)
+target_link_libraries(fuzz_scene PRIVATE skelmorph::scene)
+target_link_libraries(fuzz_curve PRIVATE skelmorph::morph)
 
 if(NOT SKELMORPH_FUZZ)
   add_test(NAME fuzz_scene_replay COMMAND fuzz_scene ${PROJECT_SOURCE_DIR}/scenes

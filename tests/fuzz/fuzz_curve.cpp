@@ -10,6 +10,7 @@
 
 #include "morph/blend.h"
 #include "morph/curve_io.h"
+#include "io/error.h"
 #include "morph/error.h"
 #include "morph/intrinsic.h"
 
@@ -26,7 +27,7 @@ void exercise(const std::vector<morph::Vec3>& points) {
   morph::Intrinsic code;
   try {
     code = morph::encode(points);
-  } catch (const morph::Error&) {
+  } catch (const io::InputError&) {
     return;  // coincident points and the like: refused with a message
   }
   requireFinite(morph::reconstruct(code));
@@ -50,7 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const std::vector<morph::Vec3> points =
           obj ? morph::readObj(in, "fuzz.obj") : morph::readXyz(in, "fuzz.xyz");
       exercise(points);
-    } catch (const morph::Error&) {
+    } catch (const io::InputError&) {
     }
   }
   return 0;

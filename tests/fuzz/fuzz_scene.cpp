@@ -8,8 +8,10 @@
 #include <cstdlib>
 #include <string>
 
+#include "io/error.h"
 #include "morph/error.h"
-#include "scene.h"
+#include "scene/evaluate.h"
+#include "scene/outputs.h"
 
 #ifndef SKELMORPH_FUZZ_DATA
 #define SKELMORPH_FUZZ_DATA "."
@@ -28,11 +30,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (const morph::Curve& c : scene::evaluate(s, timelines, frame))
         for (const morph::Vec3& p : c.points)
           if (!p.allFinite()) std::abort();
-      std::vector<std::string> files = scene::frameFiles(s, "out", frame);
+      std::vector<std::string> files;
+      for (const scene::Output& o : scene::frameOutputs(s, "out", frame))
+        files.push_back(o.path);
       std::sort(files.begin(), files.end());
       if (std::adjacent_find(files.begin(), files.end()) != files.end()) std::abort();
     }
-  } catch (const morph::Error&) {
+  } catch (const io::InputError&) {  // bad input, said so: fine
   }
   return 0;
 }

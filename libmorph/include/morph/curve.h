@@ -42,4 +42,8 @@ std::vector<double> turningAngles(const std::vector<Vec3>& points);
 /// i = 0..n-3; 0 where a plane is undefined (collinear edges).
 std::vector<double> dihedralAngles(const std::vector<Vec3>& points);
 
+/// The point at normalised arc length u (clamped to [0, 1]) of a curve with frames, and the
+/// frame R_i of the edge that holds it: where a child skeleton attaches to its parent.
+void frameAt(const Curve& curve, double u, Vec3& point, Quat& frame);
+
 }  // namespace morph

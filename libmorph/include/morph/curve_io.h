@@ -6,13 +6,12 @@
 #include <string>
 #include <vector>
 
-#include "morph/atomic_file.h"
 #include "morph/curve.h"
 
 namespace morph {
 
 /// Reads a polyline, format by extension (.xyz or .obj, case-insensitive). Throws
-/// IoError when the file cannot be read, ParseError naming file:line for a malformed
+/// io::InputError when the file cannot be read or is not a regular file, ParseError naming file:line for a malformed
 /// line, InvalidCurve for fewer than 2 points or non-finite coordinates.
 std::vector<Vec3> readPolyline(const std::string& path);
 
@@ -22,7 +21,7 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name);
 
 /// Writes a polyline, format by extension (.xyz or .obj), each coordinate in the shortest
 /// form that reads back to the same double. The write is atomic (temporary file in the
-/// same folder, then rename); on failure no file is left and IoError names the path.
+/// same folder, then rename); on failure no file is left and io::OutputError names the path.
 void writePolyline(const std::string& path, const std::vector<Vec3>& points);
 
 }  // namespace morph

@@ -3,15 +3,17 @@
 #pragma once
 
 #include <cstddef>
-#include <stdexcept>
 #include <string>
+
+#include "io/error.h"
 
 namespace morph {
 
-/// Base of every exception thrown by libmorph.
-class Error : public std::runtime_error {
+/// Base of every exception thrown by libmorph: all are bad input (a curve, an option), so
+/// they are io::InputError; files that cannot be read or written throw io's own errors.
+class Error : public io::InputError {
  public:
-  explicit Error(const std::string& what) : std::runtime_error(what) {}
+  explicit Error(const std::string& what) : io::InputError(what) {}
 };
 
 /// A curve that cannot be blended: too few points, non-finite or coincident points.
@@ -44,12 +46,6 @@ class ParseError : public Error {
  private:
   std::string file_;
   std::size_t line_;
-};
-
-/// A file that cannot be opened, read, written or renamed; the message names it.
-class IoError : public Error {
- public:
-  explicit IoError(const std::string& what) : Error(what) {}
 };
 
 }  // namespace morph

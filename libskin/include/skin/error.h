@@ -1,5 +1,5 @@
-// Typed exceptions of the skin library; every one is also a morph::Error, so a caller can
-// catch both libraries' failures in one place.
+// Typed exceptions of the skin library; every one is also a morph::Error (bad input), so a
+// caller can catch both libraries' failures in one place. Files: io::InputError, io::OutputError.
 #pragma once
 
 #include <string>
@@ -24,12 +24,6 @@ class InvalidProfile : public Error {
 class InvalidOptions : public Error {
  public:
   explicit InvalidOptions(const std::string& what) : Error(what) {}
-};
-
-/// A mesh file that cannot be written or read; the message names the path.
-class MeshIoError : public Error {
- public:
-  explicit MeshIoError(const std::string& what) : Error(what) {}
 };
 
 }  // namespace skin

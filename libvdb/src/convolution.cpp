@@ -1,51 +1,33 @@
-#include "skin/convolution.h"
+#include "vdb/convolution.h"
+
+#include "vdb/segment_index.h"
 
 #include <atomic>
-#include <cctype>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <mutex>
-#include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 
-#include <openvdb/io/File.h>
-#include <openvdb/io/Stream.h>
 #include <openvdb/tools/GridOperators.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/parallel_for.h>
 
-#include <unistd.h>
-
-#include "morph/curve_io.h"
 #include "morph/error.h"
 #include "morph/quadrature.h"
 #include "skin/error.h"
 
-namespace skin {
+namespace vdb {
 namespace {
 
 using openvdb::Coord;
-
-constexpr int kLeafDim = 8;     // OpenVDB FloatTree leaf: 8^3 voxels
-constexpr int kCellLeaves = 4;  // acceleration cell: 4^3 leaves
+using detail::key;
+using detail::kLeafDim;
 
 // (1 - x)^(7/2) for x = d^2 / R^2 in [0, 1).
 double pow35(double oneMinusX) {
   return oneMinusX * oneMinusX * oneMinusX * std::sqrt(oneMinusX);
-}
-
-std::uint64_t key(const Coord& c) {
-  return (std::uint64_t(std::uint32_t(c.x()) & 0x1fffff) << 42) |
-         (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) |
-         (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
-}
-
-int floorDiv(int a, int b) {
-  return a >= 0 ? a / b : -((-a + b - 1) / b);
 }
 
 }  // namespace
@@ -184,99 +166,6 @@ double ConvolutionField::operator()(const Vec3& p) const {
 
 // The sparse sampler: leaves found by a breadth-first walk, segments found through a grid of
 // cells of 4^3 leaves.
-struct ConvolutionGridBuilder {
-  const ConvolutionField& field;
-  double h;
-  std::unordered_map<std::uint64_t, std::vector<int>> cells;  // >= 0 segment, < 0 cap (~index)
-
-  ConvolutionGridBuilder(const ConvolutionField& f, double voxel) : field(f), h(voxel) {
-    const double cellWorld = kCellLeaves * kLeafDim * h;
-    auto insert = [&](const Vec3& lo, const Vec3& hi, int id) {
-      const Coord a(int(std::floor(lo.x() / cellWorld)), int(std::floor(lo.y() / cellWorld)),
-                    int(std::floor(lo.z() / cellWorld)));
-      const Coord b(int(std::floor(hi.x() / cellWorld)), int(std::floor(hi.y() / cellWorld)),
-                    int(std::floor(hi.z() / cellWorld)));
-      for (int x = a.x(); x <= b.x(); ++x)
-        for (int y = a.y(); y <= b.y(); ++y)
-          for (int z = a.z(); z <= b.z(); ++z)
-            cells[key(Coord(x, y, z))].push_back(id);
-    };
-    const double lam = f.lambda();
-    for (std::size_t i = 0; i < f.segments().size(); ++i) {
-      const auto& s = f.segments()[i];
-      const double R = lam * std::max(s.ra, s.ra + s.dr);
-      const Vec3 b = s.a + s.e;
-      insert(s.a.cwiseMin(b) - Vec3::Constant(R), s.a.cwiseMax(b) + Vec3::Constant(R), int(i));
-    }
-    for (std::size_t i = 0; i < f.caps().size(); ++i) {
-      const auto& c = f.caps()[i];
-      insert(c.c - Vec3::Constant(lam * c.r), c.c + Vec3::Constant(lam * c.r), ~int(i));
-    }
-  }
-
-  // Candidates whose support reaches the leaf at `origin` (index space).
-  void candidates(const Coord& origin, std::vector<int>& out, double& rLocal) const {
-    out.clear();
-    rLocal = 0;
-    const Coord cell(floorDiv(origin.x(), kLeafDim * kCellLeaves),
-                     floorDiv(origin.y(), kLeafDim * kCellLeaves),
-                     floorDiv(origin.z(), kLeafDim * kCellLeaves));
-    const auto it = cells.find(key(cell));
-    if (it == cells.end()) return;
-    const Vec3 center = (Vec3(origin.x(), origin.y(), origin.z()) + Vec3::Constant(3.5)) * h;
-    const double halfDiag = std::sqrt(3.0) * 3.5 * h;
-    const double lam = field.lambda();
-    for (int id : it->second) {
-      if (id >= 0) {
-        const auto& s = field.segments()[id];
-        const double t = std::clamp((center - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
-        const double R = lam * std::max(s.ra, s.ra + s.dr);
-        if ((center - s.a - t * s.e).norm() > R + halfDiag) continue;
-        rLocal = std::max(rLocal, s.ra + t * s.dr);
-      } else {
-        const auto& c = field.caps()[~id];
-        if ((center - c.c).norm() > lam * c.r + halfDiag) continue;
-        rLocal = std::max(rLocal, c.r);
-      }
-      out.push_back(id);
-    }
-  }
-
-  // Distance from p to the nearest tube surface |p - P(t)| - r(t) of the candidates: the
-  // distance outside the kernels' support, where F = 0 says nothing.
-  double tubeDistance(const std::vector<int>& ids, const Vec3& p) const {
-    double best = INFINITY;
-    for (int id : ids) {
-      if (id >= 0) {
-        const auto& s = field.segments()[id];
-        const double t = std::clamp((p - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
-        best = std::min(best, (p - s.a - t * s.e).norm() - (s.ra + t * s.dr));
-      } else {
-        const auto& c = field.caps()[~id];
-        best = std::min(best, (p - c.c).norm() - c.r);
-      }
-    }
-    return best;
-  }
-
-  double value(const std::vector<int>& ids, const Vec3& p) const {
-    double f = 0;
-    for (int id : ids)
-      f += id >= 0 ? field.segmentField(field.segments()[id], p)
-                   : field.capField(field.caps()[~id], p);
-    return f;
-  }
-
-  // The signed distance to the surface that a straight line of radius r with field F would
-  // have: F_line inverted, d = lambda r sqrt(1 - (F / (32/35 lambda))^(2/7)), minus r. Exact
-  // around straight tubes, zero exactly where F = T whatever r is, monotone in F.
-  double lineDistance(double F, double r) const {
-    const double lam = field.lambda();
-    const double ratio = F / (32.0 / 35.0 * lam);
-    if (ratio >= 1.0) return -r;
-    return lam * r * std::sqrt(1.0 - std::pow(ratio, 2.0 / 7.0)) - r;
-  }
-};
 
 namespace {
 
@@ -319,7 +208,7 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                          std::to_string(estimate * kBytesPerEstimatedVoxel / double(1 << 30)) +
                          " GiB); the limit is " +
                          std::to_string(static_cast<long long>(o.maxActiveVoxels)));
-  ConvolutionGridBuilder builder(field, h);
+  SegmentIndex builder(field, h);
   const float bw = static_cast<float>(o.halfWidth * h);
   const double keepBand = (o.halfWidth + 1.0) * h;
 
@@ -397,8 +286,8 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
           }
     }
     wave.swap(next);
-    if (o.progress && !o.progress(std::min(0.9, evaluated / std::max(1.0, estimate / 512.0))))
-      throw Cancelled();
+    io::reportProgress(o.interrupter, std::min(0.9, evaluated / std::max(1.0, estimate / 512.0)));
+    io::checkInterrupt(o.interrupter);
   }
   // phi is a monotone function of F, zero exactly on the surface, and a distance around
   // straight tubes; elsewhere its slope drifts from 1 (curvature, joints, ends). Dividing by
@@ -441,54 +330,8 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
     g->insertMeta("creator", openvdb::StringMetadata("skelmorph"));
     g->insertMeta("frame", openvdb::Int32Metadata(o.frame));
   }
-  if (o.progress && !o.progress(1.0)) throw Cancelled();
+  io::reportProgress(o.interrupter, 1.0);
   return grids;
-}
-
-openvdb::FloatGrid::Ptr convolveDense(const std::vector<ConvolutionCurve>& curves,
-                                      const ConvolutionOptions& o, bool indexed) {
-  openvdb::initialize();
-  const ConvolutionField field(curves, o.lambda);
-  const double h = o.voxelSize;
-  ConvolutionGridBuilder builder(field, h);
-  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
-  for (const auto& s : field.segments()) {
-    const double R = o.lambda * std::max(s.ra, s.ra + s.dr);
-    lo = lo.cwiseMin(s.a.cwiseMin(s.a + s.e) - Vec3::Constant(R));
-    hi = hi.cwiseMax(s.a.cwiseMax(s.a + s.e) + Vec3::Constant(R));
-  }
-  const Coord a(int(std::floor(lo.x() / h)), int(std::floor(lo.y() / h)),
-                int(std::floor(lo.z() / h)));
-  const Coord b(int(std::ceil(hi.x() / h)), int(std::ceil(hi.y() / h)), int(std::ceil(hi.z() / h)));
-  openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
-  grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
-  std::mutex m;
-  // Every voxel of the box, leaf by leaf: the whole field, or the sparse path's segment lists.
-  std::vector<Coord> leaves;
-  for (int x = a.x() & ~7; x <= b.x(); x += 8)
-    for (int y = a.y() & ~7; y <= b.y(); y += 8)
-      for (int z = a.z() & ~7; z <= b.z(); z += 8)
-        leaves.push_back(Coord(x, y, z));
-  tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t w) {
-    thread_local std::vector<int> ids;
-    double rLocal = 0;
-    if (indexed) builder.candidates(leaves[w], ids, rLocal);
-    std::array<float, 512> values;
-    int n = 0;
-    for (int x = 0; x < 8; ++x)
-      for (int y = 0; y < 8; ++y)
-        for (int z = 0; z < 8; ++z, ++n) {
-          const Vec3 p = Vec3(leaves[w].x() + x, leaves[w].y() + y, leaves[w].z() + z) * h;
-          values[n] = !indexed      ? float(field(p))
-                      : ids.empty() ? 0.0f
-                                    : float(builder.value(ids, p));
-        }
-    std::lock_guard<std::mutex> lock(m);
-    auto* leaf = grid->tree().touchLeaf(leaves[w]);
-    for (int k = 0; k < 512; ++k)
-      leaf->setValueOn(k, values[k]);
-  });
-  return grid;
 }
 
 Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double isovalue) {
@@ -527,58 +370,4 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
   return m;
 }
 
-namespace {
-
-// OpenVDB stamps every file with a random UUID (36 characters right after the 21-byte
-// header start), so two runs never give the same bytes. Replace it by one derived from a
-// hash of the rest of the file: identical grids, identical files, and the UUID still tells
-// different contents apart.
-void makeUuidDeterministic(std::string& data) {
-  constexpr std::size_t kAt = 21, kLen = 36;
-  bool looksLikeUuid = data.size() > kAt + kLen;
-  for (std::size_t i = 0; looksLikeUuid && i < kLen; ++i) {
-    const char c = data[kAt + i];
-    looksLikeUuid = (i == 8 || i == 13 || i == 18 || i == 23)
-                        ? c == '-'
-                        : std::isxdigit(static_cast<unsigned char>(c)) != 0;
-  }
-  if (!looksLikeUuid) return;
-  std::uint64_t h1 = 1469598103934665603ull, h2 = 1099511628211ull;  // two FNV-1a streams
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (i >= kAt && i < kAt + kLen) continue;
-    const auto c = static_cast<unsigned char>(data[i]);
-    h1 = (h1 ^ c) * 1099511628211ull;
-    h2 = (h2 ^ c) * 14029467366897019727ull;
-  }
-  char uuid[40];
-  std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1 >> 32),
-                unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
-                static_cast<unsigned long long>(h2 & 0xffffffffffffull));
-  data.replace(kAt, kLen, uuid, kLen);
-}
-
-}  // namespace
-
-void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids) {
-  openvdb::initialize();
-  // Encoded in memory (the file format of io::File, through io::Stream), then written by
-  // morph::writeFileAtomic: every write checked, synced, renamed into place.
-  std::ostringstream os(std::ios::out | std::ios::binary);
-  try {
-    openvdb::io::Stream stream(os);
-    if (openvdb::io::Archive::hasBloscCompression())
-      stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-    stream.write(grids);
-  } catch (const std::exception& e) {
-    throw MeshIoError(path + ": cannot encode the VDB grids: " + e.what());
-  }
-  std::string data = os.str();
-  makeUuidDeterministic(data);
-  try {
-    morph::writeFileAtomic(path, data);
-  } catch (const morph::IoError& e) {
-    throw MeshIoError(e.what());
-  }
-}
-
-}  // namespace skin
+}  // namespace vdb

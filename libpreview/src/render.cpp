@@ -1,11 +1,8 @@
-#include "skin/render.h"
-
-#include <unistd.h>
+#include "preview/render.h"
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 
 #include <Imath/half.h>
@@ -13,14 +10,18 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
+#include <ImfStdIO.h>
 #include <openvdb/tools/RayIntersector.h>
 #include <png.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/input.h"
 #include "skin/error.h"
 
-namespace skin {
+namespace preview {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -52,23 +53,6 @@ Ray cameraRay(const Camera& c, const CameraBasis& b, const RenderOptions& o, dou
     return {c.position + x * hh * b.aspect * b.r + y * hh * b.u, b.f};
   }
   return {c.position, (b.f + x * b.tanHalf * b.aspect * b.r + y * b.tanHalf * b.u).normalized()};
-}
-
-std::string tmpSibling(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  const std::filesystem::path p(path);
-  return (p.parent_path() / (p.stem().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                             std::to_string(counter++) + p.extension().string()))
-      .string();
-}
-
-void renameInto(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw MeshIoError(path + ": cannot rename the finished file into place");
-  }
 }
 
 float toSrgb(float v) {
@@ -204,7 +188,7 @@ void Renderer::addMesh(const Mesh& m) {
 
 void Renderer::addLevelSet(openvdb::FloatGrid::ConstPtr grid) {
   if (!grid || grid->getGridClass() != openvdb::GRID_LEVEL_SET)
-    throw InvalidOptions("only level set grids can be ray cast");
+    throw skin::InvalidOptions("only level set grids can be ray cast");
   grids_.push_back(std::move(grid));
 }
 
@@ -229,7 +213,7 @@ bool Renderer::project(const Camera& c, const RenderOptions& o, const Vec3& p, d
 
 Image Renderer::render(const Camera& c, const RenderOptions& o) const {
   if (o.width < 1 || o.height < 1 || o.samples < 1)
-    throw InvalidOptions("render size and samples must be >= 1");
+    throw skin::InvalidOptions("render size and samples must be >= 1");
   Image img;
   img.width = o.width;
   img.height = o.height;
@@ -314,7 +298,8 @@ void drawCurve(Image& img, const Camera& c, const RenderOptions& o, const std::v
 }
 
 void writeExr(const std::string& path, const Image& img) {
-  const std::string tmp = tmpSibling(path);
+  // Encoded in memory, then written by the atomic writer (checked, synced, renamed).
+  Imf::StdOSStream encoded;
   try {
     Imf::Header header(img.width, img.height);
     for (const char* ch : {"R", "G", "B", "A", "N.X", "N.Y", "N.Z"})
@@ -336,15 +321,13 @@ void writeExr(const std::string& path, const Image& img) {
     fb.insert("Z",
               Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(img.z.data())),
                          sizeof(float), sizeof(float) * img.width));
-    Imf::OutputFile file(tmp.c_str(), header);
+    Imf::OutputFile file(encoded, header);
     file.setFrameBuffer(fb);
     file.writePixels(img.height);
   } catch (const std::exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw MeshIoError(path + ": cannot write the EXR image: " + e.what());
+    throw io::OutputError(path + ": cannot encode the EXR image: " + e.what());
   }
-  renameInto(tmp, path);
+  io::writeFileAtomic(path, encoded.str());
 }
 
 void writePng(const std::string& path, const Image& img) {
@@ -360,27 +343,31 @@ void writePng(const std::string& path, const Image& img) {
   image.width = png_uint_32(img.width);
   image.height = png_uint_32(img.height);
   image.format = PNG_FORMAT_RGBA;
-  const std::string tmp = tmpSibling(path);
-  if (!png_image_write_to_file(&image, tmp.c_str(), 0, px.data(), 4 * img.width, nullptr)) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw MeshIoError(path + ": cannot write the PNG image: " + image.message);
-  }
-  renameInto(tmp, path);
+  // Encoded in memory (the size asked first), then written by the atomic writer.
+  png_alloc_size_t bytes = 0;
+  if (!png_image_write_to_memory(&image, nullptr, &bytes, 0, px.data(), 4 * img.width, nullptr))
+    throw io::OutputError(path + ": cannot encode the PNG image: " + image.message);
+  std::string encoded(bytes, '\0');
+  if (!png_image_write_to_memory(&image, encoded.data(), &bytes, 0, px.data(), 4 * img.width,
+                                 nullptr))
+    throw io::OutputError(path + ": cannot encode the PNG image: " + image.message);
+  encoded.resize(bytes);
+  io::writeFileAtomic(path, encoded);
 }
 
 void readPngSize(const std::string& path, int& width, int& height) {
+  io::requireRegularFile(path, "PNG image");
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&image, path.c_str()))
-    throw MeshIoError(path + ": cannot read the PNG image: " + image.message);
+    throw io::InputError(path + ": cannot read the PNG image: " + image.message);
   width = int(image.width);
   height = int(image.height);
   png_image_free(&image);
 }
 
 Image contactSheet(const std::vector<Image>& tiles, const std::vector<int>& labels, int columns) {
-  if (tiles.empty()) throw InvalidOptions("a contact sheet needs at least one image");
+  if (tiles.empty()) throw skin::InvalidOptions("a contact sheet needs at least one image");
   const int w = tiles[0].width, h = tiles[0].height;
   const int rows = (int(tiles.size()) + columns - 1) / columns;
   Image sheet;
@@ -432,4 +419,4 @@ Camera frameBounds(const Vec3& lo, const Vec3& hi, double fov, double aspect) {
   return c;
 }
 
-}  // namespace skin
+}  // namespace preview

@@ -1,5 +1,6 @@
 // Scene files (TOML, version 1): skeletons with key curves on a timeline, their skins and
-// outputs. Format reference: docs/scene-format.md.
+// outputs. Format reference: docs/scene-format.md. What a scene makes of a frame:
+// scene/evaluate.h (curves), scene/outputs.h (files), scene/budget.h, scene/preview.h.
 #pragma once
 
 #include <cstdint>
@@ -9,16 +10,27 @@
 
 #include "morph/error.h"
 #include "morph/timeline.h"
-#include "skin/convolution.h"
-#include "skin/render.h"
+#include "preview/render.h"
 #include "skin/tube.h"
+#include "vdb/convolution.h"
 
 namespace scene {
 
-/// A scene that cannot be used; the message starts with "file:line:column: ".
+/// A scene that cannot be used; the message starts with "file:line:column: " when a place
+/// in the file is at fault (line() and column() are then > 0, 1-based).
 class SceneError : public morph::Error {
  public:
   explicit SceneError(const std::string& what) : morph::Error(what) {}
+  SceneError(const std::string& file, int line, int column, const std::string& what)
+      : morph::Error(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " +
+                     what),
+        line_(line),
+        column_(column) {}
+  int line() const { return line_; }
+  int column() const { return column_; }
+
+ private:
+  int line_ = 0, column_ = 0;
 };
 
 struct Key {
@@ -51,7 +63,7 @@ struct Convolution {
   std::string name;
   std::vector<int> skeletons;
   morph::ScalarField radius;
-  skin::ConvolutionOptions options;
+  vdb::ConvolutionOptions options;
   double adaptivity = 0;
   bool mesh = true;
 };
@@ -59,9 +71,9 @@ struct Convolution {
 struct Preview {
   bool enabled = false;          ///< [preview] enabled; `run --preview` / `--no-preview` override
   std::string name = "preview";  ///< files NAME.####.exr / .png, NAME.sheet.png, NAME.figure.png
-  skin::RenderOptions render;    ///< width, height, samples
+  preview::RenderOptions render;    ///< width, height, samples
   bool curves = true;            ///< draw the skeleton curves over the render
-  std::optional<skin::Camera> camera;  ///< given, or framed on the whole sequence
+  std::optional<preview::Camera> camera;  ///< given, or framed on the whole sequence
   int sheet = 0;                       ///< frames in the contact sheet (0: none)
   int figure = 0;                      ///< curves of this many times in one image (0: none)
 };
@@ -89,6 +101,9 @@ struct Limits {
   double frameTriangles = 2e8;
 };
 
+/// The deepest parent chain a scene may have (ancestors of one skeleton).
+inline constexpr std::size_t kMaxHierarchyDepth = 1000;
+
 /// Parses and validates a scene. `name` is used in messages, `baseDir` resolves key files.
 /// Throws SceneError naming file:line:column and what was expected.
 Scene parse(const std::string& text, const std::string& name, const std::string& baseDir,
@@ -99,49 +114,8 @@ inline constexpr std::uintmax_t kMaxSceneBytes = std::uintmax_t(64) << 20;
 /// Reads and parses a scene file.
 Scene load(const std::string& path, const Limits& limits = {});
 
-/// The embedded demo: the paper's figure 5 (a segment becoming a spiral) with a tube and a
-/// convolution skin.
+/// The embedded demo: scenes/fig5.toml as it stood at configure time, the paper's figure 5
+/// (a segment becoming a spiral) with a tube and a convolution skin.
 const char* demoScene();
-
-/// The skeleton curves of every skeleton at `frame` (hierarchy applied), in scene order.
-std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                                   double frame);
-/// One timeline per skeleton (keys encoded once).
-std::vector<morph::Timeline> buildTimelines(const Scene& s);
-
-/// `dir/NAME.####.EXT` for a frame.
-std::string frameName(const std::string& dir, const std::string& name, int frame,
-                      const std::string& ext);
-/// The files one frame writes, in a fixed order.
-std::vector<std::string> frameFiles(const Scene& s, const std::string& dir, int frame);
-
-struct FrameStats {
-  std::size_t written = 0, kept = 0, bytes = 0;
-  std::vector<int> tightTubes;  ///< indices of tubes that fold in a tight bend on this frame
-};
-/// Computes and writes every output of one frame (atomically); with `skipExisting` the files
-/// that exist are kept. Thread-safe: frames run in parallel.
-/// With `camera`, the preview of the frame is rendered and written too.
-FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
-                      const std::string& dir, bool skipExisting,
-                      const skin::Camera* camera = nullptr);
-
-/// About how many bytes one frame takes while it is built and written: its curves, tubes,
-/// convolution grids and meshes and preview, the largest over the key frames. `run` keeps
-/// no more frames in flight than the machine's memory holds.
-double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines);
-
-/// The preview camera: the scene's, or one framed on the bounds of every frame's curves
-/// (widened by the largest skin radius), fixed for the whole sequence.
-skin::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>& timelines);
-
-/// Renders one frame's skins (tubes, convolution surfaces) and, if asked, its curves.
-skin::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
-                        const skin::Camera& camera, const skin::RenderOptions& options);
-
-/// The contact sheet (`preview.sheet` evenly spaced frames, quarter size, numbered) and the
-/// figure (`preview.figure` curves from dark blue to yellow), written into `dir`.
-std::size_t writeSheets(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                        const std::string& dir, const skin::Camera& camera);
 
 }  // namespace scene

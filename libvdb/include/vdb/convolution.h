@@ -14,17 +14,21 @@
 // sphere of radius r. Ends lying on another curve (branches) get no such term.
 #pragma once
 
-#include <functional>
 #include <vector>
 
 #include <openvdb/openvdb.h>
 
+#include "io/interrupter.h"
 #include "morph/curve.h"
 #include "morph/field.h"
 #include "skin/error.h"
 #include "skin/mesh.h"
 
-namespace skin {
+namespace vdb {
+
+using morph::Vec3;
+using skin::InvalidOptions;
+using skin::Mesh;
 
 /// One skeleton curve of a convolution surface.
 struct ConvolutionCurve {
@@ -40,8 +44,8 @@ struct ConvolutionOptions {
   int frame = 0;            ///< written as the grids' "frame" metadata
   /// Refuse (before allocating) when the estimated active voxels exceed this.
   double maxActiveVoxels = 4e8;
-  /// Called now and then with the fraction done; return false to cancel (throws Cancelled).
-  std::function<bool(double)> progress;
+  /// Told the fraction done now and then and polled to stop (throws io::Interrupted).
+  io::Interrupter* interrupter = nullptr;
 };
 
 /// The field of a set of curves; thread-safe to evaluate.
@@ -72,7 +76,7 @@ class ConvolutionField {
   const std::vector<Cap>& caps() const { return caps_; }
 
  private:
-  friend struct ConvolutionGridBuilder;
+  friend struct SegmentIndex;
   std::vector<Segment> segments_;
   std::vector<Cap> caps_;
   double lambda_, iso_;
@@ -99,25 +103,9 @@ inline constexpr double kBytesPerEstimatedVoxel = 14;
 ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                           const ConvolutionOptions& options);
 
-/// The same field over every voxel of the bounding box of the kernels' support (the
-/// baselines of the benchmarks); returns the field grid F, not a level set. `indexed`: each
-/// 8^3 block uses the segment lists of the sparse path; otherwise every voxel evaluates
-/// ConvolutionField::operator() over all segments (the naive dense sampling).
-openvdb::FloatGrid::Ptr convolveDense(const std::vector<ConvolutionCurve>& curves,
-                                      const ConvolutionOptions& options, bool indexed = true);
-
 /// Polygonises a level set (tools::volumeToMesh, adaptivity in [0, 1]) into a triangle mesh
 /// with outward orientation and area-weighted vertex normals.
 Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity = 0.0,
                   double isovalue = 0.0);
 
-/// Writes grids to a .vdb file (Blosc compression when OpenVDB has it), atomically.
-void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids);
-
-/// Thrown when the progress callback asks to stop.
-class Cancelled : public Error {
- public:
-  Cancelled() : Error("cancelled") {}
-};
-
-}  // namespace skin
+}  // namespace vdb

@@ -12,7 +12,11 @@
 
 #include "skin/mesh.h"
 
-namespace skin {
+namespace preview {
+
+using skin::Mesh;
+using skin::Vec3;
+
 
 struct Camera {
   Vec3 position{6, -8, 5};  ///< world units
@@ -67,7 +71,8 @@ class Renderer {
 void drawCurve(Image& image, const Camera& camera, const RenderOptions& options,
                const std::vector<Vec3>& points, const Eigen::Vector3f& color);
 
-/// Writes channels R, G, B, A (half), Z (float), N.X, N.Y, N.Z (half), atomically.
+/// Writes channels R, G, B, A (half), Z (float), N.X, N.Y, N.Z (half), atomically (through
+/// io::AtomicFile); throws io::OutputError naming the path.
 void writeExr(const std::string& path, const Image& image);
 /// Writes 8-bit sRGB RGBA PNG (libpng), atomically.
 void writePng(const std::string& path, const Image& image);
@@ -78,4 +83,4 @@ void readPngSize(const std::string& path, int& width, int& height);
 /// (digits only, a built-in 3x5 pixel font scaled by 2).
 Image contactSheet(const std::vector<Image>& tiles, const std::vector<int>& labels, int columns);
 
-}  // namespace skin
+}  // namespace preview

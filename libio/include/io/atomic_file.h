@@ -1,0 +1,62 @@
+// Files that appear whole or not at all: written to a temporary sibling, every write checked,
+// synced, then renamed into place. Every output file of skelmorph goes through this.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace io {
+
+/// A file written in pieces and put in place atomically. The data goes through a buffer to
+/// the temporary `temporaryName(PATH)`; commit() flushes, syncs and renames it to PATH.
+/// Destroyed without commit() (an exception, a cancelled frame) the temporary is removed.
+/// Every failure (cannot create, disk full, size limit, rename) throws OutputError naming PATH.
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::string& path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void write(const void* data, std::size_t bytes);
+  void write(std::string_view text) { write(text.data(), text.size()); }
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  void flush();
+  [[noreturn]] void fail(const char* step);
+
+  std::string path_, tmp_;
+  int fd_ = -1;
+  std::vector<char> buffer_;
+};
+
+/// Writes `contents` to `path` atomically (an AtomicFile written at once).
+void writeFileAtomic(const std::string& path, std::string_view contents);
+
+/// The one pattern of skelmorph's temporaries: `PATH.skelmorph-tmp.HOST.PID.RANDOM`, with
+/// this host's name, this process's id and 16 random hex digits (unique across the machines
+/// that share a folder).
+std::string temporaryName(const std::string& path);
+
+/// What a file name says when it is one of skelmorph's temporaries.
+struct TemporaryInfo {
+  std::string target;  ///< the file name it would have been renamed to
+  std::string host;
+  long pid = 0;
+};
+/// Parses a file name (no folder) of the temporary pattern exactly; false for anything else.
+bool parseTemporaryName(const std::string& fileName, TemporaryInfo& info);
+
+/// Removes from `dir` the temporaries that provably belong to no running writer: skelmorph's
+/// exact pattern, written on this host by a process that no longer exists. Others' files,
+/// other hosts' temporaries and live writers' are left alone. Returns how many it removed.
+std::size_t removeDeadTemporaries(const std::string& dir);
+
+/// This machine's host name as used in temporaries (letters, digits, '-' and '.').
+const std::string& hostName();
+
+}  // namespace io

@@ -1,0 +1,162 @@
+#include "io/atomic_file.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "io/error.h"
+
+namespace io {
+namespace {
+
+constexpr std::size_t kBufferBytes = std::size_t(1) << 20;
+constexpr const char* kMarker = ".skelmorph-tmp.";
+
+bool hostChar(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+         c == '.';
+}
+
+}  // namespace
+
+const std::string& hostName() {
+  static const std::string name = [] {
+    char buf[256] = {};
+    std::string h = ::gethostname(buf, sizeof buf - 1) == 0 ? buf : "";
+    for (char& c : h)
+      if (!hostChar(c)) c = '-';
+    return h.empty() ? std::string("localhost") : h;
+  }();
+  return name;
+}
+
+std::string temporaryName(const std::string& path) {
+  static std::atomic<std::uint64_t> counter{0};
+  thread_local std::mt19937_64 random{std::random_device{}() ^
+                                      (std::uint64_t(::getpid()) << 32) ^ counter++};
+  char tail[64];
+  std::snprintf(tail, sizeof tail, ".%ld.%016llx", long(::getpid()),
+                static_cast<unsigned long long>(random()));
+  return path + kMarker + hostName() + tail;
+}
+
+bool parseTemporaryName(const std::string& name, TemporaryInfo& info) {
+  const std::size_t at = name.rfind(kMarker);
+  if (at == std::string::npos || at == 0) return false;
+  const std::string rest = name.substr(at + std::strlen(kMarker));  // HOST.PID.RANDOM
+  const std::size_t r = rest.rfind('.');
+  if (r == std::string::npos || r == 0 || rest.size() - r - 1 != 16) return false;
+  for (std::size_t i = r + 1; i < rest.size(); ++i)
+    if (!std::isxdigit(static_cast<unsigned char>(rest[i]))) return false;
+  const std::size_t p = rest.rfind('.', r - 1);
+  if (p == std::string::npos || p == 0 || p + 1 == r) return false;
+  long pid = 0;
+  for (std::size_t i = p + 1; i < r; ++i) {
+    if (rest[i] < '0' || rest[i] > '9' || pid > 1'000'000'000) return false;
+    pid = pid * 10 + (rest[i] - '0');
+  }
+  for (std::size_t i = 0; i < p; ++i)
+    if (!hostChar(rest[i])) return false;
+  if (pid <= 0) return false;
+  info.target = name.substr(0, at);
+  info.host = rest.substr(0, p);
+  info.pid = pid;
+  return true;
+}
+
+std::size_t removeDeadTemporaries(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    TemporaryInfo t;
+    std::error_code fe;
+    if (!e.is_regular_file(fe) || !parseTemporaryName(e.path().filename().string(), t)) continue;
+    if (t.host != hostName()) continue;                  // another machine's: cannot tell
+    if (::kill(pid_t(t.pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours)
+    if (fs::remove(e.path(), fe)) ++removed;
+  }
+  return removed;
+}
+
+AtomicFile::AtomicFile(const std::string& path) : path_(path), tmp_(temporaryName(path)) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw OutputError(path + ": cannot write: " + std::strerror(errno));
+  buffer_.reserve(kBufferBytes);
+}
+
+AtomicFile::~AtomicFile() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(tmp_.c_str());
+  }
+}
+
+void AtomicFile::fail(const char* step) {
+  const int err = errno;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  throw OutputError(path_ + ": " + step + " failed: " + std::strerror(err));
+}
+
+void AtomicFile::flush() {
+  const char* data = buffer_.data();
+  std::size_t left = buffer_.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd_, data, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write");
+    }
+    data += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  buffer_.clear();
+}
+
+void AtomicFile::write(const void* data, std::size_t bytes) {
+  if (fd_ < 0) throw OutputError(path_ + ": write after the file was committed or failed");
+  const char* p = static_cast<const char*>(data);
+  while (bytes > 0) {
+    const std::size_t room = kBufferBytes - buffer_.size();
+    const std::size_t take = bytes < room ? bytes : room;
+    buffer_.insert(buffer_.end(), p, p + take);
+    p += take;
+    bytes -= take;
+    if (buffer_.size() == kBufferBytes) flush();
+  }
+}
+
+void AtomicFile::commit() {
+  if (fd_ < 0) throw OutputError(path_ + ": commit after the file was committed or failed");
+  flush();
+  if (::fsync(fd_) != 0) fail("fsync");
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp_.c_str());
+    throw OutputError(path_ + ": close failed: " + std::strerror(err));
+  }
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp_.c_str());
+    throw OutputError(path_ + ": rename failed: " + std::strerror(err));
+  }
+}
+
+void writeFileAtomic(const std::string& path, std::string_view contents) {
+  AtomicFile file(path);
+  file.write(contents);
+  file.commit();
+}
+
+}  // namespace io

@@ -1,0 +1,26 @@
+# Scene files: parse, evaluate (timelines and hierarchy), a frame's outputs, the memory
+# budget, previews of a sequence. The demo is scenes/fig5.toml, embedded at configure time.
+set(SKELMORPH_DEMO_FILE ${PROJECT_SOURCE_DIR}/scenes/fig5.toml)
+file(READ ${SKELMORPH_DEMO_FILE} SKELMORPH_DEMO_SCENE)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SKELMORPH_DEMO_FILE})
+configure_file(src/demo.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/demo.cpp @ONLY)
+
+add_library(skelmorph_scene STATIC
+  src/parse.cpp
+  src/evaluate.cpp
+  src/outputs.cpp
+  src/budget.cpp
+  src/preview.cpp
+  src/frame_skins.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/demo.cpp
+)
+add_library(skelmorph::scene ALIAS skelmorph_scene)
+set_target_properties(skelmorph_scene PROPERTIES EXPORT_NAME scene)
+target_include_directories(skelmorph_scene PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(skelmorph_scene
+  PUBLIC skelmorph::morph skelmorph::skin skelmorph::vdb skelmorph::preview skelmorph::io
+  PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:skelmorph_warnings>)
+install(DIRECTORY include/scene DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

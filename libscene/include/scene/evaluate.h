@@ -1,0 +1,25 @@
+// A scene's skeletons on a frame: the key curves encoded once into timelines, then blended
+// and placed in their parents' frames.
+#pragma once
+
+#include <vector>
+
+#include "morph/curve.h"
+#include "morph/timeline.h"
+#include "scene/scene.h"
+
+namespace scene {
+
+/// One timeline per skeleton (keys encoded once). Throws SceneError naming the skeleton.
+std::vector<morph::Timeline> buildTimelines(const Scene& s);
+
+/// The skeleton curves of every skeleton at `frame` (hierarchy applied: a child lives in its
+/// parent's frame at its attachment point), in scene order.
+std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Timeline>& timelines,
+                                   double frame);
+
+/// The skeleton curves a convolution skin blends, with its radius field.
+std::vector<vdb::ConvolutionCurve> convolutionCurves(const Convolution& c,
+                                                     const std::vector<morph::Curve>& curves);
+
+}  // namespace scene

@@ -1,0 +1,53 @@
+#include "scene/evaluate.h"
+
+namespace scene {
+
+std::vector<morph::Timeline> buildTimelines(const Scene& s) {
+  std::vector<morph::Timeline> out;
+  for (const Skeleton& sk : s.skeletons) {
+    std::vector<morph::Key> keys;
+    std::vector<double> times;
+    for (const Key& k : sk.keys) {
+      keys.push_back({k.points, k.twist});
+      times.push_back(k.frame);
+    }
+    if (keys.size() == 1) {  // one key: the same curve on every frame
+      keys.push_back(keys[0]);
+      times.push_back(times[0] + 1);
+    }
+    try {
+      out.emplace_back(keys, times, sk.options);
+    } catch (const morph::Error& e) {
+      throw SceneError(s.path + ": skeleton '" + sk.name + "': " + e.what());
+    }
+  }
+  return out;
+}
+
+std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Timeline>& timelines,
+                                   double frame) {
+  std::vector<morph::Curve> curves(s.skeletons.size());
+  for (std::size_t i = 0; i < s.skeletons.size(); ++i) {
+    timelines[i].evaluate(frame, curves[i]);
+    const int parent = s.skeletons[i].parent;
+    if (parent < 0) continue;
+    morph::Vec3 P = curves[parent].points.front();
+    morph::Quat R = curves[parent].frames.front();
+    morph::frameAt(curves[parent], s.skeletons[i].attachAt, P, R);
+    for (morph::Vec3& p : curves[i].points)
+      p = P + R * p;
+    for (morph::Quat& q : curves[i].frames)
+      q = (R * q).normalized();
+  }
+  return curves;
+}
+
+std::vector<vdb::ConvolutionCurve> convolutionCurves(const Convolution& c,
+                                                     const std::vector<morph::Curve>& curves) {
+  std::vector<vdb::ConvolutionCurve> cc;
+  for (int i : c.skeletons)
+    cc.push_back({curves[i].points, c.radius, 1.0});
+  return cc;
+}
+
+}  // namespace scene

@@ -1,0 +1,28 @@
+// Everything a frame's skins are made of, built once for writing and rendering.
+#pragma once
+
+#include <vector>
+
+#include "io/interrupter.h"
+#include "morph/timeline.h"
+#include "preview/render.h"
+#include "scene/scene.h"
+#include "skin/mesh.h"
+#include "vdb/convolution.h"
+
+namespace scene::detail {
+
+struct FrameSkins {
+  std::vector<morph::Curve> curves;
+  std::vector<skin::Mesh> tubes;
+  std::vector<bool> tight;  ///< per tube: it folds in a tight bend
+  std::vector<vdb::ConvolutionGrids> grids;
+};
+
+FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+                      io::Interrupter* interrupter = nullptr);
+
+preview::Image renderSkins(const Scene& s, const FrameSkins& k, const preview::Camera& camera,
+                           const preview::RenderOptions& options);
+
+}  // namespace scene::detail

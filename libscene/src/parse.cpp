@@ -1,0 +1,625 @@
+#include "scene/scene.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <unordered_map>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "io/input.h"
+#include "morph/curve_io.h"
+#include "morph/resample.h"
+#include "morph/rotation.h"
+#include "morph/shapes.h"
+
+namespace scene {
+namespace {
+
+namespace fs = std::filesystem;
+using morph::Vec3;
+
+class Parser {
+ public:
+  Parser(std::string file, std::string baseDir, const Limits& limits)
+      : file_(std::move(file)), base_(std::move(baseDir)), limits_(limits) {}
+
+  [[noreturn]] void fail(const toml::source_region& r, const std::string& msg) const {
+    throw SceneError(file_, int(r.begin.line), int(r.begin.column), msg);
+  }
+
+  // Unknown keys are errors, with the nearest known key suggested.
+  void checkKeys(const toml::table& t, const std::vector<std::string>& allowed,
+                 const std::string& what) const {
+    for (auto&& [k, v] : t) {
+      const std::string key(k.str());
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      std::string best;
+      std::size_t bestD = 4;
+      for (const std::string& a : allowed) {
+        const std::size_t d = distance(key, a);
+        if (d < bestD) bestD = d, best = a;
+      }
+      fail(k.source(), "unknown key '" + key + "' in " + what +
+                           (best.empty() ? "" : " (did you mean '" + best + "'?)"));
+    }
+  }
+
+  const toml::node& require(const toml::table& t, const char* key, const std::string& what) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(t.source(), what + " needs '" + key + "'");
+    return *n;
+  }
+
+  double number(const toml::node& n, const std::string& what) const {
+    std::optional<double> v;
+    if (n.is_integer()) v = double(*n.value<int64_t>());
+    if (n.is_floating_point()) v = *n.value<double>();
+    if (!v) fail(n.source(), what + " must be a number");
+    if (!std::isfinite(*v)) fail(n.source(), what + " must be finite");
+    return *v;
+  }
+  double number(const toml::node& n, const std::string& what, double lo, double hi,
+                bool openLo = false) const {
+    const double v = number(n, what);
+    if (v < lo || v > hi || (openLo && v == lo)) {
+      std::ostringstream os;
+      os << what << " is " << v << "; expected " << (openLo ? "> " : ">= ") << lo;
+      if (hi < 1e300) os << " and <= " << hi;
+      fail(n.source(), os.str());
+    }
+    return v;
+  }
+  int integer(const toml::node& n, const std::string& what, long lo, long hi) const {
+    if (!n.is_integer()) fail(n.source(), what + " must be a whole number");
+    const long v = long(*n.value<int64_t>());
+    if (v < lo || v > hi)
+      fail(n.source(), what + " is " + std::to_string(v) + "; expected " + std::to_string(lo) +
+                           " to " + std::to_string(hi));
+    return int(v);
+  }
+  bool boolean(const toml::node& n, const std::string& what) const {
+    if (!n.is_boolean()) fail(n.source(), what + " must be true or false");
+    return *n.value<bool>();
+  }
+  std::string text(const toml::node& n, const std::string& what) const {
+    if (!n.is_string()) fail(n.source(), what + " must be a string");
+    return *n.value<std::string>();
+  }
+  std::string choice(const toml::node& n, const std::string& what,
+                     const std::vector<std::string>& options) const {
+    const std::string v = text(n, what);
+    if (std::find(options.begin(), options.end(), v) != options.end()) return v;
+    std::string list;
+    for (const auto& o : options)
+      list += (list.empty() ? "" : ", ") + ("'" + o + "'");
+    fail(n.source(), what + " is '" + v + "'; expected one of " + list);
+  }
+  Vec3 vec3(const toml::node& n, const std::string& what) const {
+    const toml::array* a = n.as_array();
+    if (!a || a->size() != 3) fail(n.source(), what + " must be [x, y, z]");
+    return Vec3(number((*a)[0], what), number((*a)[1], what), number((*a)[2], what));
+  }
+  std::vector<Vec3> points(const toml::node& n, const std::string& what) const {
+    const toml::array* a = n.as_array();
+    if (!a) fail(n.source(), what + " must be an array of [x, y, z]");
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < a->size(); ++i)
+      out.push_back(vec3((*a)[i], what + " point " + std::to_string(i)));
+    return out;
+  }
+  // A number (constant) or {positions = [...], values = [...], interp = "linear"|"smooth"}.
+  morph::ScalarField field(const toml::node& n, const std::string& what, double minValue,
+                           bool openMin) const {
+    if (n.is_number())
+      return morph::ScalarField::constant(number(n, what, minValue, 1e308, openMin));
+    const toml::table* t = n.as_table();
+    if (!t) fail(n.source(), what + " must be a number or {positions = [...], values = [...]}");
+    checkKeys(*t, {"positions", "values", "interp"}, what);
+    morph::ScalarField f;
+    const toml::array* pos = require(*t, "positions", what).as_array();
+    const toml::array* val = require(*t, "values", what).as_array();
+    if (!pos || !val) fail(t->source(), what + ": positions and values must be arrays");
+    if (pos->size() != val->size() || pos->empty())
+      fail(t->source(), what + ": " + std::to_string(pos->size()) + " positions and " +
+                            std::to_string(val->size()) + " values; expected as many, at least 1");
+    for (std::size_t k = 0; k < pos->size(); ++k) {
+      f.position.push_back(number((*pos)[k], what + " position", 0.0, 1.0));
+      if (k > 0 && !(f.position[k] > f.position[k - 1]))
+        fail((*pos)[k].source(), what + ": positions must increase");
+      f.value.push_back(number((*val)[k], what + " value", minValue, 1e308, openMin));
+    }
+    if (const toml::node* i = t->get("interp"))
+      f.interp = choice(*i, what + " interp", {"linear", "smooth"}) == "smooth"
+                     ? morph::ScalarField::Interp::Smooth
+                     : morph::ScalarField::Interp::Linear;
+    return f;
+  }
+
+  // Counts `count` more key points against Limits::keyPoints, before they are made.
+  void claimKeyPoints(long long count, const toml::node& n, const std::string& what) const {
+    keyPoints_ += count;
+    if (keyPoints_ > limits_.keyPoints)
+      fail(n.source(), what + " brings the scene's keys to " + std::to_string(keyPoints_) +
+                           " points; the largest scene accepted has " +
+                           std::to_string(limits_.keyPoints) + " key points in all");
+  }
+
+  std::vector<Vec3> keyCurve(const toml::table& k, const std::string& what) const {
+    static const std::vector<std::string> sources{"points", "file",   "line",  "arc",
+                                                  "helix",  "spiral", "spline"};
+    const toml::node* src = nullptr;
+    std::string kind;
+    for (const std::string& s : sources)
+      if (const toml::node* n = k.get(s)) {
+        if (src)
+          fail(n->source(), what + " has both '" + kind + "' and '" + s + "'; give one curve");
+        src = n, kind = s;
+      }
+    if (!src)
+      fail(k.source(), what + " needs a curve: points, file, line, arc, helix, spiral or spline");
+    std::vector<Vec3> pts;
+    const std::string w = what + " " + kind;
+    auto samples = [&](const toml::table& t) {
+      const toml::node* n = t.get("samples");
+      const int count = n ? integer(*n, w + " samples", 2, morph::kMaxCurvePoints) : 40;
+      claimKeyPoints(count, n ? *n : *src, w);
+      return count;
+    };
+    try {
+      if (kind == "points") {
+        pts = points(*src, w);
+        claimKeyPoints(static_cast<long long>(pts.size()), *src, w);
+      } else if (kind == "file") {
+        const fs::path p = fs::path(base_) / text(*src, w);
+        try {
+          pts = morph::readPolyline(p.string());
+        } catch (const io::InputError& e) {
+          fail(src->source(), e.what());
+        }
+        claimKeyPoints(static_cast<long long>(pts.size()), *src, w);
+      } else {
+        const toml::table* t = src->as_table();
+        if (!t) fail(src->source(), w + " must be a table, e.g. { radius = 1, ... }");
+        if (kind == "line") {
+          checkKeys(*t, {"from", "to", "samples"}, w);
+          pts = morph::lineCurve(vec3(require(*t, "from", w), w + " from"),
+                                 vec3(require(*t, "to", w), w + " to"), samples(*t));
+        } else if (kind == "arc") {
+          checkKeys(*t, {"radius", "angle", "samples"}, w);
+          pts = morph::arcCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
+                                number(require(*t, "angle", w), w + " angle", 0, 1e308, true),
+                                samples(*t));
+        } else if (kind == "helix") {
+          checkKeys(*t, {"radius", "pitch", "turns", "samples"}, w);
+          pts = morph::helixCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
+                                  number(require(*t, "pitch", w), w + " pitch"),
+                                  number(require(*t, "turns", w), w + " turns", 0, 1e308, true),
+                                  samples(*t));
+        } else if (kind == "spiral") {
+          checkKeys(*t, {"r0", "r1", "height", "turns", "samples"}, w);
+          pts = morph::spiralCurve(number(require(*t, "r0", w), w + " r0", 0, 1e308),
+                                   number(require(*t, "r1", w), w + " r1", 0, 1e308),
+                                   number(require(*t, "height", w), w + " height"),
+                                   number(require(*t, "turns", w), w + " turns", 0, 1e308, true),
+                                   samples(*t));
+        } else {  // spline through control points
+          checkKeys(*t, {"points", "samples"}, w);
+          pts = morph::resampleArcLength(points(require(*t, "points", w), w + " points"),
+                                         samples(*t));
+        }
+      }
+      morph::validatePolyline(pts, w.c_str());
+    } catch (const SceneError&) {
+      throw;
+    } catch (const io::InputError& e) {
+      fail(src->source(), e.what());
+    }
+    return pts;
+  }
+
+  // The scene: one function per TOML table, in the order of docs/scene-format.md.
+  Scene parse(const std::string& textIn) {
+    toml::table root;
+    try {
+      root = toml::parse(textIn, file_);
+    } catch (const toml::parse_error& e) {
+      fail(e.source(), std::string(e.description()));
+    }
+    Scene s;
+    s.path = file_;
+    checkKeys(root, {"version", "timeline", "output", "skeleton", "tube", "convolution", "preview"},
+              "the scene");
+    const int version = integer(require(root, "version", "the scene"), "version", 1, 1000);
+    if (version != 1)
+      fail(root.get("version")->source(), "version " + std::to_string(version) +
+                                              " is not supported; this skelmorph reads version 1");
+    if (const toml::node* n = root.get("timeline")) timeline(*n, s);
+    if (const toml::node* n = root.get("output")) output(*n, s);
+    if (const toml::node* n = root.get("skeleton")) skeletons(*n, s);
+    if (s.skeletons.empty())
+      fail(root.source(), "the scene defines no [[skeleton]]; there is nothing to animate");
+    hierarchy(s);
+    if (const toml::node* n = root.get("tube")) tubes(*n, s);
+    if (const toml::node* n = root.get("convolution")) convolutions(*n, s);
+    if (const toml::node* n = root.get("preview")) preview(*n, s);
+    return s;
+  }
+
+  // Output names are letters, digits, '_' and '-', and unique across the scene.
+  void claim(const toml::node& n, const std::string& name) {
+    if (name.empty() || name.find_first_not_of(
+                            "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                            std::string::npos)
+      fail(n.source(), "name '" + name + "' must be letters, digits, '_' or '-'");
+    if (!names_.insert(name).second) fail(n.source(), "name '" + name + "' is used twice");
+  }
+
+  // The skeleton named by the string at `n` (an index into the sorted s.skeletons).
+  int findSkeleton(const toml::node& n, const std::string& what) const {
+    const std::string name = text(n, what);
+    const auto it = skeletonIndex_.find(name);
+    if (it == skeletonIndex_.end())
+      fail(n.source(), what + " names skeleton '" + name + "', which the scene does not define");
+    return it->second;
+  }
+
+  // Parents resolved by name (a map), then skeletons sorted parents before children (the
+  // order of a depth-first walk up each chain, without recursion); a cycle or more than
+  // kMaxHierarchyDepth ancestors is an error at the skeleton's 'parent'.
+  void hierarchy(Scene& s) {
+    const std::size_t n = s.skeletons.size();
+    for (std::size_t i = 0; i < n; ++i)
+      skeletonIndex_[s.skeletons[i].name] = int(i);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!parentNames_[i].empty())
+        s.skeletons[i].parent =
+            findSkeleton(*parentNodes_[i], "skeleton '" + s.skeletons[i].name + "' parent");
+    std::vector<int> order, state(n, 0), chain;  // state: 0 new, 1 on the chain, 2 placed
+    for (std::size_t start = 0; start < n; ++start) {
+      chain.clear();
+      for (int i = int(start); i >= 0 && state[i] != 2; i = s.skeletons[i].parent) {
+        if (state[i] == 1)
+          fail(parentNodes_[i]->source(),
+               "skeleton '" + s.skeletons[i].name + "' is its own ancestor");
+        state[i] = 1;
+        chain.push_back(i);
+      }
+      for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+        state[*it] = 2;
+        order.push_back(*it);
+      }
+    }
+    std::vector<std::size_t> depth(n, 0);  // ancestors; parents come first in `order`
+    for (int i : order)
+      if (const int p = s.skeletons[i].parent; p >= 0 && (depth[i] = depth[p] + 1) > kMaxHierarchyDepth)
+        fail(parentNodes_[i]->source(), "skeleton '" + s.skeletons[i].name + "' has more than " +
+                                            std::to_string(kMaxHierarchyDepth) +
+                                            " ancestors; the deepest hierarchy accepted");
+    std::vector<int> newIndex(n);
+    for (std::size_t k = 0; k < order.size(); ++k)
+      newIndex[order[k]] = int(k);
+    std::vector<Skeleton> sorted;
+    sorted.reserve(n);
+    for (int i : order) {
+      sorted.push_back(std::move(s.skeletons[i]));
+      if (sorted.back().parent >= 0) sorted.back().parent = newIndex[sorted.back().parent];
+    }
+    s.skeletons = std::move(sorted);
+    skeletonIndex_.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      skeletonIndex_[s.skeletons[i].name] = int(i);
+  }
+
+  void timeline(const toml::node& n, Scene& s) const {
+    const toml::table* t = n.as_table();
+    if (!t) fail(n.source(), "[timeline] must be a table");
+    checkKeys(*t, {"fps", "frames"}, "[timeline]");
+    if (const toml::node* f = t->get("fps")) s.fps = number(*f, "fps", 0, 1e6, true);
+    if (const toml::node* f = t->get("frames")) {
+      const toml::array* a = f->as_array();
+      if (!a || a->size() != 2) fail(f->source(), "frames must be [first, last]");
+      s.first = integer((*a)[0], "first frame", -1000000, 1000000);
+      s.last = integer((*a)[1], "last frame", -1000000, 1000000);
+      if (s.last < s.first) fail(f->source(), "frames: the last frame is before the first");
+    }
+  }
+
+  void output(const toml::node& n, Scene& s) const {
+    const toml::table* t = n.as_table();
+    if (!t) fail(n.source(), "[output] must be a table");
+    checkKeys(*t, {"folder", "curves", "meshes", "vdb"}, "[output]");
+    if (const toml::node* f = t->get("folder")) s.folder = text(*f, "folder");
+    if (const toml::node* f = t->get("curves"))
+      s.curveFormat = choice(*f, "curves", {"obj", "xyz", "none"});
+    if (const toml::node* f = t->get("meshes"))
+      s.meshFormat = choice(*f, "meshes", {"obj", "ply", "off", "stl"});
+    if (const toml::node* f = t->get("vdb")) s.vdb = boolean(*f, "vdb");
+  }
+
+  void skeletons(const toml::node& n, Scene& s) {
+    const toml::array* arr = n.as_array();
+    if (!arr) fail(n.source(), "skeleton must be an array of tables: [[skeleton]]");
+    for (const toml::node& item : *arr) {
+      const toml::table* t = item.as_table();
+      if (!t) fail(item.source(), "each [[skeleton]] must be a table");
+      checkKeys(*t,
+                {"name", "samples", "method", "frame", "roll", "interpolation", "twist_mode",
+                 "speed", "parent", "at", "write_curve", "key"},
+                "[[skeleton]]");
+      Skeleton sk;
+      const toml::node& nameNode = require(*t, "name", "[[skeleton]]");
+      sk.name = text(nameNode, "name");
+      claim(nameNode, sk.name);
+      const std::string w = "skeleton '" + sk.name + "'";
+      morph::TimelineOptions& o = sk.options;
+      if (const toml::node* f = t->get("samples"))
+        o.samples = integer(*f, w + " samples", 2, morph::kMaxCurvePoints);
+      if (const toml::node* f = t->get("method"))
+        o.blend.method =
+            choice(*f, w + " method", {"q", "a"}) == "a" ? morph::Method::A : morph::Method::Q;
+      if (const toml::node* f = t->get("frame"))
+        o.blend.frame = choice(*f, w + " frame", {"rpaf", "frenet"}) == "frenet"
+                            ? morph::FrameType::Frenet
+                            : morph::FrameType::Rpaf;
+      if (const toml::node* f = t->get("roll"))
+        o.blend.roll = choice(*f, w + " roll", {"frenet", "minimal"}) == "minimal"
+                           ? morph::Roll::Minimal
+                           : morph::Roll::Frenet;
+      if (const toml::node* f = t->get("interpolation"))
+        o.interp = choice(*f, w + " interpolation", {"linear", "smooth"}) == "smooth"
+                       ? morph::TimelineOptions::Interp::Smooth
+                       : morph::TimelineOptions::Interp::Linear;
+      if (const toml::node* f = t->get("twist_mode"))
+        o.blend.twistMode = choice(*f, w + " twist_mode", {"separate", "global"}) == "global"
+                                ? morph::TwistMode::Global
+                                : morph::TwistMode::Separate;
+      if (const toml::node* f = t->get("speed")) {
+        o.blend.speed = field(*f, w + " speed", 0.0, true);
+        if (o.interp == morph::TimelineOptions::Interp::Smooth)
+          fail(f->source(), w + ": a speed field needs interpolation = \"linear\"");
+      }
+      if (const toml::node* f = t->get("write_curve"))
+        sk.writeCurve = boolean(*f, w + " write_curve");
+      if (const toml::node* f = t->get("at")) sk.attachAt = number(*f, w + " at", 0.0, 1.0);
+      parentNames_.push_back(t->get("parent") ? text(*t->get("parent"), w + " parent") : "");
+      parentNodes_.push_back(t->get("parent"));
+      const toml::array* keys = require(*t, "key", w).as_array();
+      if (!keys || keys->empty()) fail(t->source(), w + " needs at least one [[skeleton.key]]");
+      for (std::size_t i = 0; i < keys->size(); ++i) {
+        const toml::table* kt = (*keys)[i].as_table();
+        const std::string kw = w + " key " + std::to_string(i);
+        if (!kt) fail((*keys)[i].source(), kw + " must be a table");
+        checkKeys(
+            *kt, {"frame", "twist", "points", "file", "line", "arc", "helix", "spiral", "spline"},
+            kw);
+        Key key;
+        const toml::node& fn = require(*kt, "frame", kw);
+        key.frame = number(fn, kw + " frame");
+        if (!sk.keys.empty() && !(key.frame > sk.keys.back().frame))
+          fail(fn.source(),
+               kw + " is at frame " + std::to_string(key.frame) + "; key frames must increase");
+        if (o.samples != 0) claimKeyPoints(o.samples, *kt, kw + " resampled");
+        key.points = keyCurve(*kt, kw);
+        if (const toml::node* tw = kt->get("twist"))
+          key.twist = field(*tw, kw + " twist", -1e308, false);
+        if (o.samples == 0 && !sk.keys.empty() && key.points.size() != sk.keys[0].points.size())
+          fail(kt->source(), kw + " has " + std::to_string(key.points.size()) +
+                                 " points, key 0 has " +
+                                 std::to_string(sk.keys[0].points.size()) +
+                                 "; set samples to resample the keys");
+        sk.keys.push_back(std::move(key));
+      }
+      s.skeletons.push_back(std::move(sk));
+    }
+  }
+
+  void tubes(const toml::node& n, Scene& s) {
+    const toml::array* arr = n.as_array();
+    if (!arr) fail(n.source(), "tube must be an array of tables: [[tube]]");
+    for (const toml::node& item : *arr) {
+      const toml::table* t = item.as_table();
+      if (!t) fail(item.source(), "each [[tube]] must be a table");
+      checkKeys(*t,
+                {"name", "skeleton", "radius", "sides", "profile", "rotation", "caps",
+                 "cap_rings", "uv", "limit_radius"},
+                "[[tube]]");
+      Tube tube;
+      const toml::node& nameNode = require(*t, "name", "[[tube]]");
+      tube.name = text(nameNode, "name");
+      claim(nameNode, tube.name);
+      const std::string w = "tube '" + tube.name + "'";
+      tube.skeleton = findSkeleton(require(*t, "skeleton", w), w + " skeleton");
+      skin::TubeOptions& o = tube.options;
+      o.radius = field(require(*t, "radius", w), w + " radius", 0.0, true);
+      const int sides = t->get("sides") ? integer(*t->get("sides"), w + " sides", 3, 100000) : 16;
+      const double rotation =
+          t->get("rotation") ? number(*t->get("rotation"), w + " rotation") : 0.0;
+      try {
+        o.profile = skin::Profile::circle(sides);
+        if (const toml::node* p = t->get("profile")) {
+          if (p->is_string()) {
+            const std::string kind = choice(*p, w + " profile", {"circle", "square"});
+            if (kind == "square") o.profile = skin::Profile::square();
+          } else if (const toml::array* a = p->as_array()) {
+            std::vector<skin::Vec2> poly;
+            for (const toml::node& q : *a) {
+              const toml::array* yz = q.as_array();
+              if (!yz || yz->size() != 2) fail(q.source(), w + " profile points must be [y, z]");
+              poly.push_back(
+                  skin::Vec2(number((*yz)[0], w + " profile"), number((*yz)[1], w + " profile")));
+            }
+            o.profile = skin::Profile::polygon(poly);
+          } else {
+            fail(p->source(), w + " profile must be \"circle\", \"square\" or [[y, z], ...]");
+          }
+        }
+        if (rotation != 0) o.profile = skin::Profile::polygon(o.profile.points(), rotation);
+      } catch (const SceneError&) {
+        throw;
+      } catch (const io::InputError& e) {
+        fail(t->source(), w + ": " + e.what());
+      }
+      if (const toml::node* f = t->get("caps")) {
+        const std::string c = choice(*f, w + " caps", {"none", "flat", "round"});
+        o.caps = c == "none"   ? skin::Caps::None
+                 : c == "flat" ? skin::Caps::Flat
+                               : skin::Caps::Round;
+      }
+      if (const toml::node* f = t->get("cap_rings"))
+        o.capRings = integer(*f, w + " cap_rings", 1, 10000);
+      if (const toml::node* f = t->get("uv"))
+        o.uvUnits = choice(*f, w + " uv", {"world", "normalized"}) == "world"
+                        ? skin::UvUnits::World
+                        : skin::UvUnits::Normalized;
+      if (const toml::node* f = t->get("limit_radius"))
+        o.limitRadius = boolean(*f, w + " limit_radius");
+      // The tubes of a frame are built together: their triangles count against one limit.
+      tubeTriangles_ +=
+          double(skin::tubeSize(pointCount(s.skeletons[tube.skeleton]), o).triangles);
+      if (tubeTriangles_ > limits_.frameTriangles)
+        fail(nameNode.source(),
+             w + " brings the tubes of a frame to " +
+                 std::to_string(static_cast<long long>(tubeTriangles_)) +
+                 " triangles; the limit is " +
+                 std::to_string(static_cast<long long>(limits_.frameTriangles)) +
+                 ": fewer sides or fewer samples");
+      o.maxTriangles = limits_.frameTriangles;
+      s.tubes.push_back(std::move(tube));
+    }
+  }
+
+  void convolutions(const toml::node& n, Scene& s) {
+    const toml::array* arr = n.as_array();
+    if (!arr) fail(n.source(), "convolution must be an array of tables: [[convolution]]");
+    for (const toml::node& item : *arr) {
+      const toml::table* t = item.as_table();
+      if (!t) fail(item.source(), "each [[convolution]] must be a table");
+      checkKeys(*t, {"name", "skeletons", "radius", "voxel", "lambda", "adaptivity", "mesh"},
+                "[[convolution]]");
+      Convolution c;
+      const toml::node& nameNode = require(*t, "name", "[[convolution]]");
+      c.name = text(nameNode, "name");
+      claim(nameNode, c.name);
+      const std::string w = "convolution '" + c.name + "'";
+      const toml::array* sks = require(*t, "skeletons", w).as_array();
+      if (!sks || sks->empty())
+        fail(t->source(), w + " skeletons must be a non-empty array of names");
+      for (const toml::node& q : *sks)
+        c.skeletons.push_back(findSkeleton(q, w + " skeletons"));
+      c.radius = field(require(*t, "radius", w), w + " radius", 0.0, true);
+      c.options.voxelSize = number(require(*t, "voxel", w), w + " voxel", 0.0, 1e308, true);
+      if (const toml::node* f = t->get("lambda"))
+        c.options.lambda = number(*f, w + " lambda", 1.0, 100.0, true);
+      if (const toml::node* f = t->get("adaptivity"))
+        c.adaptivity = number(*f, w + " adaptivity", 0.0, 1.0);
+      if (const toml::node* f = t->get("mesh")) c.mesh = boolean(*f, w + " mesh");
+      s.convolutions.push_back(std::move(c));
+    }
+  }
+
+  void preview(const toml::node& n, Scene& s) {
+    const toml::table* t = n.as_table();
+    if (!t) fail(n.source(), "[preview] must be a table");
+    checkKeys(
+        *t,
+        {"enabled", "name", "width", "height", "samples", "curves", "camera", "sheet", "figure"},
+        "[preview]");
+    Preview& p = s.preview;
+    if (const toml::node* f = t->get("enabled")) p.enabled = boolean(*f, "preview enabled");
+    if (const toml::node* f = t->get("name")) {
+      p.name = text(*f, "preview name");
+      claim(*f, p.name);
+    } else {
+      claim(n, p.name);
+    }
+    if (const toml::node* f = t->get("width"))
+      p.render.width = integer(*f, "preview width", 1, 16384);
+    if (const toml::node* f = t->get("height"))
+      p.render.height = integer(*f, "preview height", 1, 16384);
+    if (const toml::node* f = t->get("samples"))
+      p.render.samples = integer(*f, "preview samples", 1, 1024);
+    if (const toml::node* f = t->get("curves")) p.curves = boolean(*f, "preview curves");
+    if (const toml::node* f = t->get("sheet")) p.sheet = integer(*f, "preview sheet", 0, 1000);
+    if (const toml::node* f = t->get("figure")) p.figure = integer(*f, "preview figure", 0, 1000);
+    if (const toml::node* f = t->get("camera")) {
+      const toml::table* ct = f->as_table();
+      if (!ct) fail(f->source(), "preview camera must be a table");
+      checkKeys(*ct, {"position", "target", "up", "fov", "orthographic", "height"},
+                "preview camera");
+      preview::Camera c;
+      c.position = vec3(require(*ct, "position", "preview camera"), "camera position");
+      c.target = vec3(require(*ct, "target", "preview camera"), "camera target");
+      if ((c.position - c.target).norm() == 0)
+        fail(ct->source(), "camera position and target coincide");
+      if (const toml::node* g = ct->get("up")) c.up = vec3(*g, "camera up");
+      if (const toml::node* g = ct->get("fov")) c.fov = number(*g, "camera fov", 0, 179, true);
+      if (const toml::node* g = ct->get("orthographic"))
+        c.orthographic = boolean(*g, "camera orthographic");
+      if (const toml::node* g = ct->get("height"))
+        c.height = number(*g, "camera height", 0, 1e308, true);
+      p.camera = c;
+    }
+  }
+
+ private:
+  static std::size_t distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> d(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j)
+      d[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t prev = d[0];
+      d[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t cur = d[j];
+        d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] != b[j - 1])});
+        prev = cur;
+      }
+    }
+    return d[b.size()];
+  }
+
+  std::string file_, base_;
+  Limits limits_;
+  mutable long long keyPoints_ = 0;  // key points made so far
+  std::set<std::string> names_;      // every output name
+  std::vector<std::string> parentNames_;  // per skeleton as read, "" for none
+  std::vector<const toml::node*> parentNodes_;
+  std::unordered_map<std::string, int> skeletonIndex_;
+  double tubeTriangles_ = 0;  // triangles of the tubes of one frame
+};
+
+[[noreturn]] void tooLarge(const std::string& name, std::uintmax_t bytes) {
+  throw SceneError(name + ": the scene is " + std::to_string(bytes >> 20) +
+                   " MiB; the largest accepted is " + std::to_string(kMaxSceneBytes >> 20) +
+                   " MiB (put long curves in key files: file = \"key.xyz\")");
+}
+
+}  // namespace
+
+Scene parse(const std::string& text, const std::string& name, const std::string& baseDir,
+            const Limits& limits) {
+  if (text.size() > kMaxSceneBytes) tooLarge(name, text.size());
+  return Parser(name, baseDir, limits).parse(text);
+}
+
+Scene load(const std::string& path, const Limits& limits) {
+  std::string text;
+  try {
+    io::requireRegularFile(path, "scene");
+    std::error_code ec;
+    const std::uintmax_t bytes = fs::file_size(path, ec);
+    if (!ec && bytes > kMaxSceneBytes) tooLarge(path, bytes);
+    text = io::readFile(path, kMaxSceneBytes, "scene");
+  } catch (const SceneError&) {
+    throw;
+  } catch (const io::InputError& e) {
+    throw SceneError(e.what());
+  }
+  return parse(text, path, fs::path(path).parent_path().string(), limits);
+}
+
+}  // namespace scene

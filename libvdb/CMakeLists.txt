@@ -1,0 +1,11 @@
+# Convolution surfaces in OpenVDB grids: the field, the sparse sampler, level-set meshing and
+# .vdb files.
+add_library(skelmorph_vdb STATIC src/convolution.cpp src/vdb_io.cpp)
+add_library(skelmorph::vdb ALIAS skelmorph_vdb)
+set_target_properties(skelmorph_vdb PROPERTIES EXPORT_NAME vdb)
+target_include_directories(skelmorph_vdb PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(skelmorph_vdb PUBLIC skelmorph::skin skelmorph::morph skelmorph::io OpenVDB::openvdb
+                      PRIVATE TBB::tbb $<BUILD_INTERFACE:skelmorph_warnings>)
+install(DIRECTORY include/vdb DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,129 @@
+// The segment index of a convolution field: which segments and caps reach each 8^3 leaf (a
+// hash of cells of 4^3 leaves), and the field, distances and line inversion evaluated over
+// such a short list. Shared by vdb::convolve and the dense baselines of bench/.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include <openvdb/openvdb.h>
+
+#include "vdb/convolution.h"
+
+namespace vdb {
+namespace detail {
+
+using openvdb::Coord;
+constexpr int kLeafDim = 8;     // OpenVDB FloatTree leaf: 8^3 voxels
+constexpr int kCellLeaves = 4;  // acceleration cell: 4^3 leaves
+
+inline std::uint64_t key(const Coord& c) {
+  return (std::uint64_t(std::uint32_t(c.x()) & 0x1fffff) << 42) |
+         (std::uint64_t(std::uint32_t(c.y()) & 0x1fffff) << 21) |
+         (std::uint64_t(std::uint32_t(c.z()) & 0x1fffff));
+}
+
+inline int floorDiv(int a, int b) {
+  return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
+}  // namespace detail
+
+struct SegmentIndex {
+  const ConvolutionField& field;
+  double h;
+  std::unordered_map<std::uint64_t, std::vector<int>> cells;  // >= 0 segment, < 0 cap (~index)
+
+  SegmentIndex(const ConvolutionField& f, double voxel) : field(f), h(voxel) {
+    const double cellWorld = detail::kCellLeaves * detail::kLeafDim * h;
+    auto insert = [&](const Vec3& lo, const Vec3& hi, int id) {
+      const openvdb::Coord a(int(std::floor(lo.x() / cellWorld)), int(std::floor(lo.y() / cellWorld)),
+                    int(std::floor(lo.z() / cellWorld)));
+      const openvdb::Coord b(int(std::floor(hi.x() / cellWorld)), int(std::floor(hi.y() / cellWorld)),
+                    int(std::floor(hi.z() / cellWorld)));
+      for (int x = a.x(); x <= b.x(); ++x)
+        for (int y = a.y(); y <= b.y(); ++y)
+          for (int z = a.z(); z <= b.z(); ++z)
+            cells[detail::key(openvdb::Coord(x, y, z))].push_back(id);
+    };
+    const double lam = f.lambda();
+    for (std::size_t i = 0; i < f.segments().size(); ++i) {
+      const auto& s = f.segments()[i];
+      const double R = lam * std::max(s.ra, s.ra + s.dr);
+      const Vec3 b = s.a + s.e;
+      insert(s.a.cwiseMin(b) - Vec3::Constant(R), s.a.cwiseMax(b) + Vec3::Constant(R), int(i));
+    }
+    for (std::size_t i = 0; i < f.caps().size(); ++i) {
+      const auto& c = f.caps()[i];
+      insert(c.c - Vec3::Constant(lam * c.r), c.c + Vec3::Constant(lam * c.r), ~int(i));
+    }
+  }
+
+  // Candidates whose support reaches the leaf at `origin` (index space).
+  void candidates(const openvdb::Coord& origin, std::vector<int>& out, double& rLocal) const {
+    out.clear();
+    rLocal = 0;
+    const openvdb::Coord cell(detail::floorDiv(origin.x(), detail::kLeafDim * detail::kCellLeaves),
+                     detail::floorDiv(origin.y(), detail::kLeafDim * detail::kCellLeaves),
+                     detail::floorDiv(origin.z(), detail::kLeafDim * detail::kCellLeaves));
+    const auto it = cells.find(detail::key(cell));
+    if (it == cells.end()) return;
+    const Vec3 center = (Vec3(origin.x(), origin.y(), origin.z()) + Vec3::Constant(3.5)) * h;
+    const double halfDiag = std::sqrt(3.0) * 3.5 * h;
+    const double lam = field.lambda();
+    for (int id : it->second) {
+      if (id >= 0) {
+        const auto& s = field.segments()[id];
+        const double t = std::clamp((center - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
+        const double R = lam * std::max(s.ra, s.ra + s.dr);
+        if ((center - s.a - t * s.e).norm() > R + halfDiag) continue;
+        rLocal = std::max(rLocal, s.ra + t * s.dr);
+      } else {
+        const auto& c = field.caps()[~id];
+        if ((center - c.c).norm() > lam * c.r + halfDiag) continue;
+        rLocal = std::max(rLocal, c.r);
+      }
+      out.push_back(id);
+    }
+  }
+
+  // Distance from p to the nearest tube surface |p - P(t)| - r(t) of the candidates: the
+  // distance outside the kernels' support, where F = 0 says nothing.
+  double tubeDistance(const std::vector<int>& ids, const Vec3& p) const {
+    double best = INFINITY;
+    for (int id : ids) {
+      if (id >= 0) {
+        const auto& s = field.segments()[id];
+        const double t = std::clamp((p - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
+        best = std::min(best, (p - s.a - t * s.e).norm() - (s.ra + t * s.dr));
+      } else {
+        const auto& c = field.caps()[~id];
+        best = std::min(best, (p - c.c).norm() - c.r);
+      }
+    }
+    return best;
+  }
+
+  double value(const std::vector<int>& ids, const Vec3& p) const {
+    double f = 0;
+    for (int id : ids)
+      f += id >= 0 ? field.segmentField(field.segments()[id], p)
+                   : field.capField(field.caps()[~id], p);
+    return f;
+  }
+
+  // The signed distance to the surface that a straight line of radius r with field F would
+  // have: F_line inverted, d = lambda r sqrt(1 - (F / (32/35 lambda))^(2/7)), minus r. Exact
+  // around straight tubes, zero exactly where F = T whatever r is, monotone in F.
+  double lineDistance(double F, double r) const {
+    const double lam = field.lambda();
+    const double ratio = F / (32.0 / 35.0 * lam);
+    if (ratio >= 1.0) return -r;
+    return lam * r * std::sqrt(1.0 - std::pow(ratio, 2.0 / 7.0)) - r;
+  }
+};
+
+}  // namespace vdb

@@ -1,0 +1,20 @@
+// .vdb files: grids encoded in memory and written through io::AtomicFile, with a UUID
+// derived from the content so that identical grids give identical files.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <openvdb/openvdb.h>
+
+namespace vdb {
+
+/// Writes grids to a .vdb file (Blosc compression when OpenVDB has it), atomically. Throws
+/// io::OutputError naming the path.
+void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids);
+
+/// The float level-set grids of a .vdb file (read whole). Throws io::InputError naming the
+/// path when it cannot be read or holds none.
+std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path);
+
+}  // namespace vdb
