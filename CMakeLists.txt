@@ -16,8 +16,12 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 include(GNUInstallDirs)
+# Debian's FindOpenVDB.cmake (with its FindTBB and FindOpenEXR) is off CMake's module path;
+# the installed package config (cmake/install.cmake) adds the same folder.
+set(SKELMORPH_OPENVDB_MODULE_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB
+    CACHE PATH "Folder of FindOpenVDB.cmake")
+list(APPEND CMAKE_MODULE_PATH ${SKELMORPH_OPENVDB_MODULE_DIR})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)

@@ -12,7 +12,7 @@ JOBS ?= 2
 FUZZ_DEPS := clang-14 libclang-rt-14-dev
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps fuzz-deps configure build demo test sanitize tsan fuzz bench clean
+.PHONY: all deps fuzz-deps configure build demo test dcc-test sanitize tsan fuzz bench clean
 
 all: build
 
@@ -38,6 +38,34 @@ demo: build
 
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# skelmorph's files in their real client: headless Blender (Debian's blender, installed when
+# missing) imports a run's tube with the stock Mesh Cache modifier on its .pc2 and .mdd, the
+# skeleton OBJ, a PLY, the VDB sequence and its velocity grid, the EXR previews
+# (tests/dcc/blender_check.py). About a minute once Blender is installed.
+dcc-test: build
+	@command -v blender >/dev/null 2>&1 || { echo "installing Debian packages: blender"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends blender; }
+	tests/dcc/run.sh $(BUILD_DIR)/apps/skelmorph/skelmorph
+
+# The SLURM scripts against a real one-node cluster on localhost (tests/farm/farm_test.sh):
+# Debian's slurm-wlm and munge (installed when missing), munged, slurmctld and slurmd started
+# in the foreground with their own folders, real job arrays, then stopped. As root (through
+# sudo otherwise). A few minutes.
+FARM_DEPS := slurm-wlm munge
+.PHONY: farm-test
+farm-test: build
+	@missing=""; \
+	for p in $(FARM_DEPS); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+	$(SUDO) tests/farm/farm_test.sh $(BUILD_DIR)/apps/skelmorph/skelmorph
 
 # The whole suite under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer.
 SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined

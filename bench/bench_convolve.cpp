@@ -1,10 +1,18 @@
-// Convolution surfaces: BM_Convolve samples the field sparsely (leaf walk), rebuilds the
-// level set, makes the fog volume and meshes it; BM_ConvolveDense evaluates the same field
-// at every voxel of the bounding box and meshes that (naive, and with segment lists). A 200-vertex
-// open trefoil, radius 3 percent of its extent, voxel size 1/256 of its extent, all cores.
+// Convolution surfaces. BM_Convolve samples the field sparsely, builds the level set and the fog
+// volume and meshes the level set, on a 200-vertex open trefoil (radius 3 percent of its extent,
+// voxel 1/256 and 1/512 of it); BM_ConvolveDense evaluates the same field at every voxel of the
+// bounding box and meshes that (naive, and with segment lists). BM_ConvolveHelix and its peer
+// BM_ParticleUnion (OpenVDB's tools::ParticlesToLevelSet: a sphere of radius r every voxel along
+// the curve) make the surface of the same helix at the same voxel size and mesh it the same way
+// (vdb::meshLevelSet). All cores unless --benchmark_filter picks a /threads variant.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <memory>
+
+#include <openvdb/tools/LevelSetUtil.h>
+#include <openvdb/tools/ParticlesToLevelSet.h>
+#include <tbb/global_control.h>
 
 #include "convolve_dense.h"
 #include "vdb/convolution.h"
@@ -23,7 +31,7 @@ Setup trefoil(int resolution) {
   for (int k = 0; k < 200; ++k) {
     const double t = 1.8 * M_PI * k / 199;
     p.push_back(vdb::Vec3(std::sin(t) + 2 * std::sin(2 * t), std::cos(t) - 2 * std::cos(2 * t),
-                           -std::sin(3 * t)));
+                          -std::sin(3 * t)));
   }
   vdb::Vec3 lo = p[0], hi = p[0];
   for (const auto& q : p)
@@ -32,6 +40,30 @@ Setup trefoil(int resolution) {
   s.curves.push_back({p, morph::ScalarField::constant(0.03 * s.extent), 1.0});
   s.options.voxelSize = s.extent / resolution;
   return s;
+}
+
+// The helix of issue 12: (0.4 cos 6s, 0.4 sin 6s, s), s in [0, 1], 200 segments, r = 0.05.
+constexpr double kHelixRadius = 0.05;
+vdb::Vec3 helixPoint(double s) {
+  return vdb::Vec3(0.4 * std::cos(6 * s), 0.4 * std::sin(6 * s), s);
+}
+std::vector<vdb::Vec3> helixPolyline() {
+  std::vector<vdb::Vec3> p;
+  for (int k = 0; k <= 200; ++k)
+    p.push_back(helixPoint(k / 200.0));
+  return p;
+}
+
+// Voxel size from the benchmark argument, in 1/10000 world units (80 -> 0.008).
+double voxelOf(const benchmark::State& state) {
+  return state.range(0) * 1e-4;
+}
+
+// Runs on state.range(1) threads (0: all).
+std::unique_ptr<tbb::global_control> threadsOf(const benchmark::State& state) {
+  if (state.range(1) <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               std::size_t(state.range(1)));
 }
 
 void BM_Convolve(benchmark::State& state) {
@@ -62,6 +94,63 @@ void BM_ConvolveDense(benchmark::State& state) {
   state.counters["voxels"] = double(voxels);
 }
 
+void BM_ConvolveHelix(benchmark::State& state) {
+  const auto threads = threadsOf(state);
+  const std::vector<vdb::ConvolutionCurve> curves{
+      {helixPolyline(), morph::ScalarField::constant(kHelixRadius), 1.0}};
+  vdb::ConvolutionOptions o;
+  o.voxelSize = voxelOf(state);
+  std::size_t triangles = 0, voxels = 0, evaluations = 0;
+  for (auto _ : state) {
+    const vdb::ConvolutionGrids g = vdb::convolve(curves, o);
+    const vdb::Mesh m = vdb::meshLevelSet(*g.surface);
+    triangles = m.triangleCount();
+    voxels = g.surface->activeVoxelCount();
+    evaluations = g.fieldEvaluations;
+  }
+  state.counters["triangles"] = double(triangles);
+  state.counters["active_voxels"] = double(voxels);
+  state.counters["field_evaluations"] = double(evaluations);
+}
+
+// The peer: spheres of radius r, one every voxel along the helix (by its parameter, whose speed
+// is constant), rasterised by OpenVDB into a level set of the same half width, then meshed.
+struct Spheres {
+  using PosType = openvdb::Vec3R;
+  std::vector<openvdb::Vec3R> centers;
+  std::size_t size() const { return centers.size(); }
+  void getPos(std::size_t n, openvdb::Vec3R& p) const { p = centers[n]; }
+  void getPosRad(std::size_t n, openvdb::Vec3R& p, openvdb::Real& r) const {
+    p = centers[n];
+    r = kHelixRadius;
+  }
+};
+
+void BM_ParticleUnion(benchmark::State& state) {
+  const auto threads = threadsOf(state);
+  const double h = voxelOf(state), length = std::sqrt(0.4 * 0.4 * 36 + 1);  // |P'| s in [0, 1]
+  Spheres spheres;
+  const int n = int(std::ceil(length / h));
+  for (int k = 0; k <= n; ++k) {
+    const vdb::Vec3 p = helixPoint(double(k) / n);
+    spheres.centers.push_back(openvdb::Vec3R(p.x(), p.y(), p.z()));
+  }
+  openvdb::initialize();
+  std::size_t triangles = 0, voxels = 0;
+  for (auto _ : state) {
+    openvdb::FloatGrid::Ptr grid = openvdb::createLevelSet<openvdb::FloatGrid>(h, 3.0);
+    openvdb::tools::ParticlesToLevelSet<openvdb::FloatGrid> raster(*grid);
+    raster.rasterizeSpheres(spheres, kHelixRadius);
+    raster.finalize(true);
+    const vdb::Mesh m = vdb::meshLevelSet(*grid);
+    triangles = m.triangleCount();
+    voxels = grid->activeVoxelCount();
+  }
+  state.counters["triangles"] = double(triangles);
+  state.counters["active_voxels"] = double(voxels);
+  state.counters["spheres"] = double(spheres.size());
+}
+
 }  // namespace
 
 // Arg: the extent over the voxel size.
@@ -75,3 +164,12 @@ BENCHMARK(BM_ConvolveDense)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
+// Args: the voxel size in 1/10000 (80 = 0.008 ... 10 = 0.001); threads (0: all).
+BENCHMARK(BM_ConvolveHelix)
+    ->ArgsProduct({{80, 40, 20, 10}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ParticleUnion)
+    ->ArgsProduct({{80, 40, 20, 10}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

@@ -12,6 +12,8 @@ add_library(skelmorph_scene STATIC
   src/budget.cpp
   src/preview.cpp
   src/frame_skins.cpp
+  src/caches.cpp
+  src/record.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/demo.cpp
 )
 add_library(skelmorph::scene ALIAS skelmorph_scene)
@@ -23,4 +25,7 @@ target_include_directories(skelmorph_scene PUBLIC
 target_link_libraries(skelmorph_scene
   PUBLIC skelmorph::morph skelmorph::skin skelmorph::vdb skelmorph::preview skelmorph::io
   PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:skelmorph_warnings>)
+# Records (scene/record.h) name the version that wrote each output.
+set_source_files_properties(src/record.cpp PROPERTIES
+  COMPILE_DEFINITIONS SKELMORPH_VERSION="${PROJECT_VERSION}")
 install(DIRECTORY include/scene DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -7,10 +7,16 @@ add_executable(morph_tests
   test_frames.cpp
   test_blend.cpp
   test_timeline.cpp
+  test_field.cpp
 )
 target_link_libraries(morph_tests PRIVATE skelmorph::morph GTest::gtest_main skelmorph_warnings)
 target_compile_definitions(morph_tests PRIVATE SKELMORPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(morph_tests DISCOVERY_TIMEOUT 60)
+
+# The IO layer alone: links nothing but skelmorph::io.
+add_executable(io_tests test_io.cpp)
+target_link_libraries(io_tests PRIVATE skelmorph::io GTest::gtest_main skelmorph_warnings)
+gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
@@ -19,12 +25,33 @@ target_link_libraries(skin_tests PRIVATE skelmorph::skin skelmorph::vdb skelmorp
                       OpenEXR::OpenEXR GTest::gtest_main skelmorph_warnings)
 gtest_discover_tests(skin_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(scene_tests test_scene.cpp)
+add_executable(scene_tests test_scene.cpp test_outputs.cpp test_scene_docs.cpp)
 target_link_libraries(scene_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
-target_compile_definitions(scene_tests PRIVATE SKELMORPH_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+target_compile_definitions(scene_tests PRIVATE SKELMORPH_SCENES="${PROJECT_SOURCE_DIR}/scenes"
+                           SKELMORPH_DOCS="${PROJECT_SOURCE_DIR}/docs")
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60)
 
 # Every scene and the demo, hashed file by file against the recorded list: refactors keep
 # outputs byte-identical (tests/output_hashes.sh ... write updates the list on purpose).
 add_test(NAME output_hashes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/output_hashes.sh $<TARGET_FILE:skelmorph>
          ${PROJECT_SOURCE_DIR}/scenes check ${CMAKE_CURRENT_SOURCE_DIR}/data/output_hashes.sha256)
+
+# The installed package as a user's project sees it: install into a temporary prefix, build
+# tests/consumer against it, run it, and check that skelmorph::skin alone loads no OpenVDB,
+# OpenEXR, libpng or OpenMesh (ldd).
+add_test(NAME package_consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/test_package.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_COMMAND})
+string(REPLACE ";" " " _skelmorph_launcher "${CMAKE_CXX_COMPILER_LAUNCHER}")
+set_tests_properties(package_consumer PROPERTIES PROCESSORS 2 TIMEOUT 600 ENVIRONMENT
+  "SKELMORPH_CXX=${CMAKE_CXX_COMPILER};SKELMORPH_CXX_FLAGS=${CMAKE_CXX_FLAGS};SKELMORPH_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS};SKELMORPH_LAUNCHER=${_skelmorph_launcher}")
+
+# What DCC tools read: point caches, velocity grids, PLY seams, up axes (issue 13).
+add_executable(dcc_tests test_dcc.cpp)
+target_link_libraries(dcc_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
+gtest_discover_tests(dcc_tests DISCOVERY_TIMEOUT 60)
+
+# Records of what made each output (scene/record.h), the --skip-existing keep decision.
+add_executable(record_tests test_record.cpp)
+target_link_libraries(record_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
+gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60)

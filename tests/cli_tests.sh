@@ -62,6 +62,13 @@ check run-demo 0 "$bin" run --out "$tmp/out" --quiet
 check run-subset 0 "$bin" run --out "$tmp/sub" --frames 1-48:10
 [ "$(ls "$tmp/sub" | wc -l)" -eq 20 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: 1-48:10 is not 5 frames"; }
 cmp -s "$tmp/sub/fig5.0011.obj" "$tmp/out/fig5.0011.obj" && cmp -s "$tmp/sub/fig5_blob.0011.vdb" "$tmp/out/fig5_blob.0011.vdb" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: subset frame differs from the full run"; }
+check cache-missing-frames 2 "$bin" cache "$data/../../scenes/fig5.toml" --out "$tmp/sub"
+says cache-missing-frames "fig5_tube.0002.obj: missing"
+[ ! -e "$tmp/sub/fig5_tube.pc2" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: cache wrote with frames missing"; }
+[ -s "$tmp/out/fig5_tube.pc2" ] && [ "$(head -c 11 "$tmp/out/fig5_tube.pc2")" = POINTCACHE2 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a whole run wrote no point cache"; }
+check run-up-y 0 "$bin" run --out "$tmp/up" --frames 5 --up y --quiet
+awk 'NR==FNR { if ($1 == "v") { y[n] = $3; z[n] = $4; n++ } next } $1 == "v" { if ($3 != z[m] || $4 != -y[m]) bad = 1; m++ } END { exit bad || m != n }' \
+  "$tmp/out/fig5.0005.obj" "$tmp/up/fig5.0005.obj" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --up y is not (x, z, -y)"; }
 check run-threads 0 "$bin" run --out "$tmp/one" --threads 1 --quiet
 diff -r "$tmp/one" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: output depends on the thread count"; }
 check run-bad-frames 2 "$bin" run --out "$tmp/x" --frames 9-3
@@ -133,12 +140,100 @@ for scene in "$data"/../../scenes/*.toml; do
     || { fail=$((fail + 1)); echo "FAIL: scene $name wrote $(ls "$tmp/scenes/$name" | wc -l) files, expected 2 x $perFrame"; }
 done
 
-# The SLURM array script: three chunks of the demo scene give the same files as one run.
+# --chunk I/N: N contiguous chunks of the frames, every frame exactly once, the same bytes as
+# one run (the point caches are the full run's alone: `skelmorph cache` assembles them after).
 for task in 0 1 2; do
-  SLURM_ARRAY_TASK_ID=$task SKELMORPH="$bin" SLURM_CPUS_PER_TASK=1 \
-    bash "$data/../../scripts/slurm/skelmorph-array.sh" "$data/../../scenes/fig5.toml" "$tmp/farm" 3 >/dev/null 2>&1
+  check "chunk-$task" 0 "$bin" run --out "$tmp/chunks" --chunk "$task/3" --threads 1
 done
-diff -r "$tmp/farm" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: farm chunks differ from a single run"; }
+says chunk-2 "chunk 2/3: frames 33-48 (16)"
+# A chunk writes no point cache; 'cache' assembles it from the frame files, as run does.
+[ ! -e "$tmp/chunks/fig5_tube.pc2" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a farm chunk wrote a point cache"; }
+check cache-farm 0 "$bin" cache "$data/../../scenes/fig5.toml" --out "$tmp/chunks" --quiet
+diff -r "$tmp/chunks" "$tmp/out" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: 3 chunks differ from a single run"; diff -rq "$tmp/chunks" "$tmp/out" | head -3; }
+# Uneven chunks of a --frames list: 10 frames in 4 chunks are 1-2, 3-5, 6-7, 8-10.
+spans=""
+for task in 0 1 2 3; do
+  check "chunk-uneven-$task" 0 "$bin" run --out "$tmp/uneven" --frames 1-10 --chunk "$task/4"
+  spans="$spans $(sed -n 's/^skelmorph: chunk [0-9]*\/4: frames \([-0-9]*\) .*/\1/p' "$tmp/stderr")"
+done
+[ "$spans" = " 1-2 3-5 6-7 8-10" ] && [ "$(ls "$tmp/uneven" | grep -c '^fig5\.[0-9]*\.obj$')" -eq 10 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: 10 frames in 4 chunks gave '$spans'"; }
+for bad in 3/3 1/0 -1/3 1 a/b 0/3x 1/3/3 ""; do
+  check "chunk-bad-'$bad'" 2 "$bin" run --out "$tmp/badchunk" --chunk "$bad"
+done
+says "chunk-bad-''" "expected I/N"
+check chunk-too-many 2 "$bin" run --out "$tmp/badchunk" --chunk 0/49
+says chunk-too-many "48 frame(s) to split"
+# --frames outside the scene's range, or absurd: refused at once, nothing created.
+check frames-past-end 2 "$bin" run --out "$tmp/badchunk" --frames 40-60
+says frames-past-end "frames 40-60 are outside the scene's frames 1-48"
+check frames-before-start 2 "$bin" run --out "$tmp/badchunk" --frames 0
+says frames-before-start "outside the scene's frames 1-48"
+check frames-absurd 2 timeout 10 "$bin" run --out "$tmp/badchunk" --frames -2000000000-2000000000:1
+says frames-absurd "outside the scene's frames"
+check frames-overflow 2 "$bin" run --out "$tmp/badchunk" --frames 1-99999999999
+[ ! -e "$tmp/badchunk" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused --chunk or --frames created the output folder"; }
+# The SLURM script outside SLURM: CHUNKS must be 1 (the real cluster: tests/farm/farm_test.sh).
+check slurm-script-no-array 2 env -u SLURM_JOB_ID -u SLURM_ARRAY_JOB_ID SKELMORPH="$bin" bash "$data/../../scripts/slurm/skelmorph-array.sh" "$data/../../scenes/fig5.toml" "$tmp/farm" 3
+says slurm-script-no-array "CHUNKS is 3"
+check slurm-script-zero 2 env SKELMORPH="$bin" bash "$data/../../scripts/slurm/skelmorph-array.sh" "$data/../../scenes/fig5.toml" "$tmp/farm" 0
+says slurm-script-zero "CHUNKS is 0"
+[ ! -e "$tmp/farm" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused script run wrote $tmp/farm"; }
+
+# Records (docs/farm.md): --skip-existing keeps only files made from the scene as it is now.
+# An edit of the tube re-renders the tube's files alone; the curves and the convolution stay.
+cat >"$tmp/rec.toml" <<'EOF'
+version = 1
+[timeline]
+frames = [1, 4]
+[[skeleton]]
+name = "k"
+samples = 20
+  [[skeleton.key]]
+  frame = 1
+  line = { from = [0, 0, 0], to = [0, 0, 2] }
+  [[skeleton.key]]
+  frame = 4
+  arc = { radius = 1.0, angle = 2.0, samples = 20 }
+[[tube]]
+name = "k_tube"
+skeleton = "k"
+radius = 0.1
+[[convolution]]
+name = "k_blob"
+skeletons = ["k"]
+radius = 0.15
+voxel = 0.08
+EOF
+check record-first 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --quiet
+[ "$(ls -A "$tmp/rec/.skelmorph" | grep -c '\.record$')" -eq 16 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: not one record per frame file: $(ls -A "$tmp/rec/.skelmorph" | head -3)"; }
+cp -a "$tmp/rec" "$tmp/rec.before"
+touch -d '2001-01-01 00:00' "$tmp"/rec/k*.*
+check record-unchanged 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --skip-existing
+says record-unchanged "16 kept, 0 stale rewritten"
+[ -z "$(find "$tmp/rec" -maxdepth 1 -name 'k*.[0-9]*.*' -newermt '2002-01-01')" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: an unchanged scene rewrote frames"; }
+sed -i 's/^radius = 0.1$/radius = 0.2/' "$tmp/rec.toml"
+check record-edited 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --skip-existing
+says record-edited "4 existing file(s) were stale"
+says record-edited "12 kept, 4 stale rewritten"
+newer=$(find "$tmp/rec" -maxdepth 1 -name 'k*.[0-9]*.*' -newermt '2002-01-01' | sort | xargs -n1 basename | tr '\n' ' ')
+[ "$newer" = "k_tube.0001.obj k_tube.0002.obj k_tube.0003.obj k_tube.0004.obj " ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the edit rewrote '$newer', expected the 4 tube frames"; }
+for f in "$tmp"/rec/k_tube.*.obj; do cmp -s "$f" "$tmp/rec.before/$(basename "$f")" && { fail=$((fail + 1)); echo "FAIL: $f is still the old tube"; }; done
+check record-fresh 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec.fresh" --quiet
+diff -r "$tmp/rec" "$tmp/rec.fresh" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: resumed edited scene differs from a fresh run"; diff -rq "$tmp/rec" "$tmp/rec.fresh" | head -3; }
+# The output folder is not in the records: another folder's files, copied here, are kept.
+rm -rf "$tmp/rec.copy" && cp -a "$tmp/rec.fresh" "$tmp/rec.copy"
+check record-moved 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec.copy" --skip-existing
+says record-moved "16 kept, 0 stale rewritten"
+# A file without its record, and a file changed after its record: both stale.
+rm "$tmp/rec/.skelmorph/k.0002.obj.record"
+echo "# edited by hand" >>"$tmp/rec/k_blob.0003.obj"
+check record-damaged 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --skip-existing
+says record-damaged "2 existing file(s) were stale"
+diff -r "$tmp/rec" "$tmp/rec.fresh" >/dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: damaged files not restored"; diff -rq "$tmp/rec" "$tmp/rec.fresh" | head -3; }
+# A key moved to another frame: every file of the skeleton and its skins is stale.
+sed -i 's/^  frame = 4$/  frame = 3/' "$tmp/rec.toml"
+check record-key 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --skip-existing
+says record-key "16 existing file(s) were stale"
 
 # Kill runs with SIGKILL at random moments: after each kill every finished file is complete
 # (anything else is a temporary of the dead process), the next run (itself killed at a random
@@ -186,7 +281,7 @@ check render-mesh 0 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/tube.ex
 check render-missing 2 "$bin" render "$tmp/none.vdb" -o "$tmp/x.png"
 check render-format 2 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/x.jpg"
 
-# SIGINT: the frames in flight finish, exit code 130, every file complete.
+# SIGINT: the frames in flight stop, exit code 130, every file left is complete.
 rm -rf "$tmp/int"
 "$bin" run --out "$tmp/int" --threads 1 >/dev/null 2>"$tmp/int.err" &
 pid=$!
@@ -198,6 +293,44 @@ rc=$?
 [ -z "$(ls "$tmp/int" | grep skelmorph-tmp)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT left temporaries"; }
 [ "$(ls "$tmp/int" | wc -l)" -lt "$(ls "$tmp/out" | wc -l)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT did not stop the run"; }
 for f in "$tmp/int"/*; do cmp -s "$f" "$tmp/out/$(basename "$f")" || { fail=$((fail + 1)); echo "FAIL: $f incomplete after SIGINT"; }; done
+
+# SIGINT and SIGTERM stop every command within a second, even inside one long convolution,
+# tube or render: exit 130 / 143, no file and no temporary left. (SKELMORPH_STOP_MS widens
+# the bound for sanitizer builds.)
+stop_ms=${SKELMORPH_STOP_MS:-1000}
+awk 'BEGIN { for (i = 0; i < 100000; i++) { s = i / 100000; printf "%.9f %.9f %.9f\n", cos(60 * s), sin(60 * s), 10 * s } }' >"$tmp/long.xyz"
+stops() {  # stops NAME SIGNAL WANT_RC DELAY COMMAND...: signal after DELAY s, time the stop
+  # (a `run` keeps its complete frames: only temporaries count as left behind there)
+  local name=$1 sig=$2 want=$3 delay=$4
+  shift 4
+  rm -rf "$tmp/stop" && mkdir -p "$tmp/stop"
+  "$@" >/dev/null 2>"$tmp/stop.err" &
+  local pid=$!
+  sleep "$delay"
+  if ! kill -0 "$pid" 2>/dev/null; then
+    fail=$((fail + 1)); echo "FAIL $name: finished before the signal (make it longer)"; wait "$pid"; return
+  fi
+  local t0 t1 rc
+  t0=$(date +%s%N)
+  kill "-$sig" "$pid"
+  wait "$pid"
+  rc=$?
+  t1=$(date +%s%N)
+  local ms=$(((t1 - t0) / 1000000))
+  local left
+  left=$(ls -A "$tmp/stop")
+  case "$name" in run-*) left=$(ls -A "$tmp/stop" | grep skelmorph-tmp) ;; esac
+  if [ "$rc" -eq "$want" ] && [ "$ms" -le "$stop_ms" ] && [ -z "$left" ]; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1)); echo "FAIL $name: exit $rc (expected $want) after $ms ms (limit $stop_ms), left: $left"; cat "$tmp/stop.err"
+  fi
+}
+stops convolve-term TERM 143 1 "$bin" convolve "$tmp/long.xyz" --radius 0.05 --voxel 0.002 -o "$tmp/stop/c.vdb" --mesh "$tmp/stop/c.obj"
+stops convolve-int INT 130 1 "$bin" convolve "$tmp/long.xyz" --radius 0.05 --voxel 0.002 -o "$tmp/stop/c.vdb"
+stops tube-term TERM 143 0.5 "$bin" tube "$tmp/long.xyz" --radius 0.01 --sides 100 -o "$tmp/stop/t.ply"
+stops render-term TERM 143 1 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/stop/r.png" --width 4000 --height 4000 --samples 16
+stops run-term TERM 143 1 "$bin" run --out "$tmp/stop" --threads 2
 
 # A file size limit (a full disk): a clean error naming the file, exit 1, nothing left.
 ( ulimit -f 16; "$bin" tube "$data/helix.obj" --radius 0.1 --sides 64 -o "$tmp/big/huge.obj" ) >/dev/null 2>"$tmp/big.err" || true

@@ -1,6 +1,9 @@
-// Convolution surfaces: radius, spheres, bulge at bends and branches, sparse sampling.
+// Convolution surfaces: radius, spheres, capsules, bulge at bends and branches, narrow-band
+// sampling, cancellation.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -9,9 +12,9 @@
 #include <openvdb/tools/Interpolation.h>
 
 #include "fixtures.h"
-#include "morph/shapes.h"
 #include "io/error.h"
 #include "io/interrupter.h"
+#include "morph/shapes.h"
 #include "skin/error.h"
 #include "vdb/convolution.h"
 #include "vdb/vdb_io.h"
@@ -55,6 +58,16 @@ double distanceToPolylines(const Vec3& p, const std::vector<std::vector<Vec3>>& 
   return best;
 }
 
+// The helix of issue 12: (0.4 cos 6s, 0.4 sin 6s, s), s in [0, 1], 200 segments.
+std::vector<Vec3> issueHelix() {
+  std::vector<Vec3> p;
+  for (int k = 0; k <= 200; ++k) {
+    const double s = k / 200.0;
+    p.push_back(Vec3(0.4 * std::cos(6 * s), 0.4 * std::sin(6 * s), s));
+  }
+  return p;
+}
+
 }  // namespace
 
 TEST(Convolution, QuadratureMatchesAHighOrderReference) {
@@ -73,6 +86,58 @@ TEST(Convolution, QuadratureMatchesAHighOrderReference) {
     EXPECT_NEAR(f.segmentField(s, p), ref, 1e-6 * ref) << p.transpose();
   }
   EXPECT_GT(nonzero, 50);
+}
+
+TEST(Convolution, ClosedFormMatchesTheQuadratureAtConstantRadius) {
+  // Constant radius takes the closed form; 400 pieces of the 8-point rule are the reference
+  // (exact on the degree-6 integrand except on the piece where the support ends).
+  const ConvolutionField f({curveOf({Vec3(0, 0, 0), Vec3(1, 0.2, 0)}, 0.3)}, 1.2);
+  for (double len : {1.0, 0.05, 1e-4}) {
+    ConvolutionField::Segment s{Vec3(0.1, 0, 0), len * Vec3(0.6, 0.64, 0.48), 0.2, 0.0, 1.5};
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1, 1), along(-0.3, 1.3);
+    int nonzero = 0;
+    for (int k = 0; k < 400; ++k) {
+      // Around the segment, within 1.3 of the support radius lambda r = 0.24.
+      const Vec3 p = s.a + along(rng) * s.e + 0.31 * Vec3(u(rng), u(rng), u(rng));
+      const double ref = f.segmentFieldReference(s, p, 400);
+      if (ref < 1e-9 * len) {
+        EXPECT_LT(f.segmentField(s, p), 1e-9 * len + 1e-12);
+        continue;
+      }
+      ++nonzero;
+      EXPECT_NEAR(f.segmentField(s, p), ref, 1e-7 * ref + 1e-12) << len << " " << p.transpose();
+    }
+    EXPECT_GT(nonzero, 40) << len;
+  }
+}
+
+TEST(Convolution, StraightTubeWithFreeEndsIsACapsuleOfTheField) {
+  // The end terms: on a straight curve the field is F_line of the distance to the segment, so
+  // it equals T on the capsule of radius r (side, end plane, hemispheres), for long and short
+  // segments and for any lambda.
+  for (double lambda : {1.2, 1.6})
+    for (double len : {3.0, 0.4, 1e-4}) {
+      const double r = 0.25;
+      const Vec3 a(0.2, -0.1, 0.3), t = Vec3(1, 2, 2) / 3.0;
+      const ConvolutionField f({curveOf({a, a + len * t}, r)}, lambda);
+      ASSERT_EQ(f.caps().size(), 2u);
+      const Vec3 u = t.unitOrthogonal(), v = t.cross(u);
+      std::mt19937 rng(11);
+      std::uniform_real_distribution<double> unit(0, 1);
+      for (int k = 0; k < 300; ++k) {
+        // A point of the capsule: along the axis from -r to len + r, at distance r.
+        const double s = -r + (len + 2 * r) * unit(rng), phi = 2 * M_PI * unit(rng);
+        const double axial = std::clamp(s, 0.0, len), off = s - axial;
+        const Vec3 radial = std::cos(phi) * u + std::sin(phi) * v;
+        const Vec3 p = a + axial * t + off * t + std::sqrt(r * r - off * off) * radial;
+        EXPECT_NEAR(f(p), f.isoValue(), 1e-9 * f.isoValue()) << lambda << " " << len << " " << s;
+        // Inside and outside by one percent of r along the capsule's normal.
+        const Vec3 n = (p - a - axial * t).normalized();
+        EXPECT_GT(f(p - 0.01 * r * n), f.isoValue());
+        EXPECT_LT(f(p + 0.01 * r * n), f.isoValue());
+      }
+    }
 }
 
 TEST(Convolution, LongStraightCurveHasTheRequestedRadius) {
@@ -117,7 +182,49 @@ TEST(Convolution, BulgeAtABendAndABranchStaysWithinFivePercent) {
       worst = std::max(worst, distanceToPolylines(p, lines));
     EXPECT_LT(worst, 1.05 * r) << lines.size() << " curve(s)";
     EXPECT_GT(worst, 0.98 * r);
+    std::cout << (lines.size() == 1 ? "bend" : "branch") << ": farthest vertex " << worst / r
+              << " r\n";
   }
+}
+
+TEST(Convolution, CapsAreHemispheresAndTheBentSideHasRadiusR) {
+  // The helix of issue 12 at voxel r / 25, its mesh vertices against the skeleton: past an end
+  // plane (the cap) the distance to the end point is r within 1 percent; behind it (the side,
+  // the bend, the junction of cap and body) the distance to the polyline is r within 0.5.
+  const double r = 0.05;
+  const std::vector<Vec3> pts = issueHelix();
+  ConvolutionOptions o;
+  o.voxelSize = r / 25;
+  const Mesh m = meshLevelSet(*convolve({curveOf(pts, r)}, o).surface);
+  const Vec3 end[2] = {pts.front(), pts.back()};
+  const Vec3 out[2] = {(pts[0] - pts[1]).normalized(),
+                       (pts[pts.size() - 1] - pts[pts.size() - 2]).normalized()};
+  double capLo = INFINITY, capHi = 0, sideLo = INFINITY, sideHi = 0, junctionHi = 0;
+  int cap = 0, junction = 0;
+  for (const Vec3& p : m.positions) {
+    int e = -1;
+    for (int k = 0; k < 2; ++k)
+      if ((p - end[k]).dot(out[k]) > 0 && (p - end[k]).norm() < 2 * r) e = k;
+    if (e >= 0) {
+      const double d = (p - end[e]).norm() / r;
+      capLo = std::min(capLo, d), capHi = std::max(capHi, d), ++cap;
+      continue;
+    }
+    const double d = distanceToPolylines(p, {pts}) / r;
+    sideLo = std::min(sideLo, d), sideHi = std::max(sideHi, d);
+    for (int k = 0; k < 2; ++k)
+      if ((p - end[k]).dot(out[k]) > -r && (p - end[k]).norm() < 2 * r)
+        junctionHi = std::max(junctionHi, std::abs(d - 1)), ++junction;
+  }
+  EXPECT_GT(cap, 200);
+  EXPECT_GT(junction, 200);
+  EXPECT_GT(capLo, 0.99);
+  EXPECT_LT(capHi, 1.01);
+  EXPECT_GT(sideLo, 0.995);
+  EXPECT_LT(sideHi, 1.005);
+  EXPECT_LT(junctionHi, 0.005);
+  std::cout << "cap [" << capLo << ", " << capHi << "] r, side [" << sideLo << ", " << sideHi
+            << "] r, junction within " << junctionHi << " r\n";
 }
 
 TEST(Convolution, MeshIsClosedAndOutward) {
@@ -166,18 +273,92 @@ TEST(Convolution, LevelSetHasUnitGradientInTheBand) {
 }
 
 TEST(Convolution, SparseWorkGrowsWithTheArea) {
-  // Halving the voxel size multiplies the active voxels by about 4, not 8.
-  std::vector<double> count;
+  // Halving the voxel size multiplies the active voxels by about 4, not 8, and so the work:
+  // the points where the field is computed and the segment terms computed there, at radii of
+  // 7.5, 15 and 30 voxels (where the volume inside the tube still grows by 8).
+  std::vector<double> active, evaluations, integrals, leaves;
   for (double h : {0.04, 0.02, 0.01}) {
     ConvolutionOptions o;
     o.voxelSize = h;
     const ConvolutionGrids g = convolve({curveOf(fixtures::knotLike(40), 0.3)}, o);
-    count.push_back(double(g.surface->activeVoxelCount()));
+    active.push_back(double(g.surface->activeVoxelCount()));
+    evaluations.push_back(double(g.fieldEvaluations));
+    integrals.push_back(double(g.segmentIntegrals));
+    leaves.push_back(double(g.surface->tree().leafCount()));
+    EXPECT_LE(g.surface->tree().leafCount(), g.leavesEvaluated);
   }
-  for (std::size_t k = 1; k < count.size(); ++k) {
-    EXPECT_GT(count[k] / count[k - 1], 3.5);
-    EXPECT_LT(count[k] / count[k - 1], 4.6);
+  for (std::size_t k = 1; k < active.size(); ++k) {
+    EXPECT_GT(active[k] / active[k - 1], 3.5);
+    EXPECT_LT(active[k] / active[k - 1], 4.6);
+    EXPECT_GT(evaluations[k] / evaluations[k - 1], 3.0);
+    EXPECT_LT(evaluations[k] / evaluations[k - 1], 4.4) << k;
+    EXPECT_LT(integrals[k] / integrals[k - 1], 4.4) << k;
+    EXPECT_LT(leaves[k] / leaves[k - 1], 4.6) << k;
+    std::cout << "halving " << k << ": active x" << active[k] / active[k - 1] << ", evaluations x"
+              << evaluations[k] / evaluations[k - 1] << ", segment terms x"
+              << integrals[k] / integrals[k - 1] << "\n";
   }
+}
+
+TEST(Convolution, InsideIsTilesAndFogIsOne) {
+  // A thick straight tube (radius 20 voxels): the level set's inside is tiles of -background,
+  // the fog's is active tiles of 1, and no leaf lies wholly inside.
+  const double r = 0.4;
+  ConvolutionOptions o;
+  o.voxelSize = r / 20;
+  const ConvolutionGrids g = convolve({curveOf({Vec3(-2, 0, 0), Vec3(2, 0, 0)}, r)}, o);
+  const float bw = float(g.surface->background());
+  auto s = g.surface->getConstAccessor();
+  auto d = g.density->getConstAccessor();
+  for (int x = -80; x <= 80; x += 8) {
+    const openvdb::Coord axis(x, 0, 0);
+    EXPECT_EQ(s.getValue(axis), -bw) << x;
+    EXPECT_LT(s.getValueDepth(axis), int(openvdb::FloatTree::DEPTH) - 1) << x;  // a tile
+    EXPECT_EQ(d.getValue(axis), 1.0f);
+    EXPECT_TRUE(d.isValueOn(axis));
+  }
+  for (auto leaf = g.surface->tree().cbeginLeaf(); leaf; ++leaf) {
+    bool band = false;
+    for (auto v = leaf->cbeginValueOn(); v && !band; ++v)
+      band = std::abs(*v) < bw;
+    EXPECT_TRUE(band) << leaf->origin();
+  }
+  EXPECT_GT(g.density->tree().activeTileCount(), 100u);
+}
+
+TEST(Convolution, StopsWithinAFractionOfASecond) {
+  // One long convolution (the helix at a fine voxel) asked to stop from its worker threads
+  // after some polls: it throws Interrupted soon after, not at the end of a pass.
+  struct Later : io::Interrupter {
+    mutable std::atomic<int> polls{0};
+    mutable std::atomic<long long> stoppedAt{0};
+    bool stopRequested() const override {
+      if (++polls < 200) return false;
+      long long expected = 0;
+      stoppedAt.compare_exchange_strong(
+          expected, std::chrono::steady_clock::now().time_since_epoch().count());
+      return true;
+    }
+    int signal() const override { return 2; }
+  } later;
+  ConvolutionOptions o;
+  o.voxelSize = 0.0012;
+  o.interrupter = &later;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    convolve({curveOf(issueHelix(), 0.05)}, o);
+    FAIL() << "not interrupted";
+  } catch (const io::Interrupted& e) {
+    EXPECT_EQ(e.signal(), 2);
+  }
+  const auto now = std::chrono::steady_clock::now();
+  const double latency =
+      std::chrono::duration<double>(now.time_since_epoch()).count() -
+      std::chrono::duration<double>(std::chrono::steady_clock::duration(later.stoppedAt.load()))
+          .count();
+  EXPECT_LT(latency, 0.25) << "after " << std::chrono::duration<double>(now - start).count()
+                           << " s";
+  std::cout << "stopped " << latency * 1e3 << " ms after the request\n";
 }
 
 TEST(Convolution, VdbRoundTrip) {

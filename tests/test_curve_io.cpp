@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "fixtures.h"
-#include "morph/curve_io.h"
 #include "io/error.h"
+#include "morph/curve_io.h"
 #include "morph/error.h"
 
 using namespace morph;
@@ -205,4 +205,97 @@ TEST(CurveIo, FailedWriteLeavesNothing) {
   writePolyline(dir.file("c.xyz"), pts);
   EXPECT_EQ(readPolyline(dir.file("c.xyz")).size(), 5u);
   EXPECT_EQ(fileCount(dir.path), 1u);
+}
+
+// Curves as DCC tools export them (issue 13): one 'l' per edge written, objects picked by
+// name, NURBS / B-spline and Bezier curves evaluated, anything else refused at its line.
+TEST(CurveIo, ObjCurvesAreWrittenOneEdgePerLine) {
+  TempDir dir;
+  const std::vector<Vec3> pts = fixtures::knotLike(9);
+  writePolyline(dir.file("c.obj"), pts);
+  std::ifstream in(dir.file("c.obj"));
+  std::size_t edges = 0;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("l ", 0) == 0) {
+      ++edges;
+      EXPECT_EQ(line, "l " + std::to_string(edges) + " " + std::to_string(edges + 1));
+    }
+  EXPECT_EQ(edges, pts.size() - 1);
+  EXPECT_EQ(readPolyline(dir.file("c.obj")), pts);
+}
+
+TEST(CurveIo, ObjObjectsArePickedByName) {
+  const std::string text =
+      "o First\nv 0 0 0\nv 1 0 0\nv 2 0 0\nl 1 2 3\n"
+      "o Second Curve\nv 0 1 0\nv 0 2 0\nl 4 5\n"
+      "o Mesh\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 6 7 8\n";
+  std::istringstream a(text), b(text), none(text), missing(text);
+  EXPECT_EQ(readObj(a, "m.obj", "First").size(), 3u);
+  EXPECT_EQ(readObj(b, "m.obj", "Second Curve").back(), Vec3(0, 2, 0));
+  try {
+    readObj(none, "m.obj");
+    FAIL();
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'First', 'Second Curve'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--object"), std::string::npos);
+  }
+  EXPECT_THROW(readObj(missing, "m.obj", "Third"), io::InputError);
+  std::istringstream mesh(text);
+  EXPECT_THROW(readObj(mesh, "m.obj", "Mesh"), ParseError);
+}
+
+// A clamped cubic B-spline with 4 control points is the cubic Bezier of those points;
+// its ends are the end control points, and a degree 1 B-spline is its control polygon.
+TEST(CurveIo, ObjBsplineAndBezierCurvesAreEvaluated) {
+  const std::string cps = "v 0 0 0\nv 1 2 0\nv 3 2 0\nv 4 0 1\n";
+  std::istringstream bspline("o NurbsCurve\n" + cps +
+                             "cstype bspline\ndeg 3\ncurv 0.0 1.0 1 2 3 4\n"
+                             "parm u 0 0 0 0 1 1 1 1\nend\n");
+  std::istringstream bezier("o BezierCurve\n" + cps +
+                            "cstype bezier\ndeg 3\ncurv 0 1 1 2 3 4\nend\n");
+  const std::vector<Vec3> p = readObj(bspline, "n.obj"), q = readObj(bezier, "b.obj");
+  ASSERT_EQ(p.size(), 17u);  // 16 samples per knot span, both ends
+  ASSERT_EQ(q.size(), 17u);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double t = double(i) / 16;
+    const Vec3 exact = std::pow(1 - t, 3) * Vec3(0, 0, 0) +
+                       3 * t * (1 - t) * (1 - t) * Vec3(1, 2, 0) +
+                       3 * t * t * (1 - t) * Vec3(3, 2, 0) + t * t * t * Vec3(4, 0, 1);
+    EXPECT_LT((p[i] - exact).norm(), 1e-12) << i;
+    EXPECT_LT((q[i] - exact).norm(), 1e-12) << i;
+  }
+  // Rational: a quarter circle as a quadratic with the middle weight sqrt(1/2).
+  std::istringstream circle(
+      "v 1 0 0 1\nv 1 1 0 0.7071067811865476\nv 0 1 0 1\n"
+      "cstype rat bspline\ndeg 2\ncurv 0 1 1 2 3\nparm u 0 0 0 1 1 1\nend\n");
+  for (const Vec3& x : readObj(circle, "r.obj"))
+    EXPECT_NEAR(x.norm(), 1.0, 1e-12);
+  std::istringstream linear(
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\ncstype bspline\ndeg 1\n"
+      "curv 0 2 1 2 3\nparm u 0 0 1 2 2\nend\n");
+  const std::vector<Vec3> l = readObj(linear, "l.obj");
+  EXPECT_EQ(l.front(), Vec3(0, 0, 0));
+  EXPECT_EQ(l[16], Vec3(1, 0, 0));
+  EXPECT_EQ(l.back(), Vec3(1, 1, 0));
+}
+
+TEST(CurveIo, ObjFreeFormErrorsNameTheLine) {
+  const std::string cps = "v 0 0 0\nv 1 2 0\nv 3 2 0\nv 4 0 1\n";
+  const std::pair<const char*, std::size_t> cases[] = {
+      {"cstype bspline\ndeg 3\ncurv 0 1 1 2 3 4\nparm u 0 0 0 1 1 1\nend\n", 7},  // knots
+      {"cstype cardinal\n", 5},                                                   // type
+      {"cstype bspline\ndeg 3\ncurv 0 1 1 2 3 4\nparm u 0 0 0 0 1 1 1 1\n", 8},   // no end
+      {"cstype bspline\ndeg 3\nsurf 0 1 0 1 1 2 3 4\n", 7},                       // surface
+      {"curv 0 1 1 2 3 4\n", 5},                                                  // no cstype
+      {"cstype bezier\ndeg 2\ncurv 0 1 1 2 3 4\nend\n", 7},                       // 1 + 2k
+  };
+  for (const auto& [body, line] : cases) {
+    std::istringstream in(cps + body);
+    try {
+      readObj(in, "f.obj");
+      ADD_FAILURE() << body;
+    } catch (const ParseError& e) {
+      EXPECT_EQ(e.line(), line) << body << e.what();
+    }
+  }
 }

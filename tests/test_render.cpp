@@ -109,15 +109,28 @@ TEST(Render, ImagesRoundTrip) {
   const fs::path dir = ::mkdtemp(tmpl);
   writeExr((dir / "f.0001.exr").string(), img);
   writePng((dir / "f.0001.png").string(), img);
+  writeExrPasses((dir / "f.passes.0001.exr").string(), img);
+  // The image: plain RGBA (what Blender loads as one image), nothing else.
   Imf::InputFile in((dir / "f.0001.exr").string().c_str());
   const Imf::ChannelList& ch = in.header().channels();
-  for (const char* name : {"R", "G", "B", "A", "N.X", "N.Y", "N.Z"}) {
+  std::size_t channels = 0;
+  for (auto it = ch.begin(); it != ch.end(); ++it)
+    ++channels;
+  EXPECT_EQ(channels, 4u);
+  for (const char* name : {"R", "G", "B", "A"}) {
     ASSERT_NE(ch.findChannel(name), nullptr) << name;
     EXPECT_EQ(ch.findChannel(name)->type, Imf::HALF) << name;
   }
-  ASSERT_NE(ch.findChannel("Z"), nullptr);
-  EXPECT_EQ(ch.findChannel("Z")->type, Imf::FLOAT);
   EXPECT_EQ(in.header().dataWindow().max.x + 1, 64);
+  // The passes, named as Blender's render passes.
+  Imf::InputFile passes((dir / "f.passes.0001.exr").string().c_str());
+  const Imf::ChannelList& pch = passes.header().channels();
+  for (const char* name : {"ViewLayer.Normal.X", "ViewLayer.Normal.Y", "ViewLayer.Normal.Z"}) {
+    ASSERT_NE(pch.findChannel(name), nullptr) << name;
+    EXPECT_EQ(pch.findChannel(name)->type, Imf::HALF) << name;
+  }
+  ASSERT_NE(pch.findChannel("ViewLayer.Depth.Z"), nullptr);
+  EXPECT_EQ(pch.findChannel("ViewLayer.Depth.Z")->type, Imf::FLOAT);
   int w = 0, h = 0;
   readPngSize((dir / "f.0001.png").string(), w, h);
   EXPECT_EQ(w, 64);
@@ -130,6 +143,6 @@ TEST(Render, ImagesRoundTrip) {
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir))
     files += e.is_regular_file();
-  EXPECT_EQ(files, 2u);
+  EXPECT_EQ(files, 3u);
   fs::remove_all(dir);
 }

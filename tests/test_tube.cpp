@@ -10,21 +10,21 @@
 #include <tbb/global_control.h>
 
 #include "fixtures.h"
+#include "io/error.h"
 #include "morph/blend.h"
 #include "morph/frames.h"
 #include "morph/rotation.h"
 #include "morph/shapes.h"
-#include "io/error.h"
 #include "preview/mesh_read.h"
 #include "skin/error.h"
 #include "skin/mesh_io.h"
 #include "skin/tube.h"
 
 using namespace skin;
-using preview::MeshFileInfo;
-using preview::readMesh;
 using morph::Curve;
 using morph::Quat;
+using preview::MeshFileInfo;
+using preview::readMesh;
 namespace fs = std::filesystem;
 
 namespace {
@@ -299,8 +299,10 @@ TEST(MeshIo, FilesHoldExactlyTheMesh) {
   std::ifstream ply(dir / "t.ply", std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(ply)), std::istreambuf_iterator<char>());
   const std::size_t body = bytes.find("end_header\n") + 11;
-  EXPECT_NE(bytes.find("element vertex " + std::to_string(nv) + "\n"), std::string::npos);
-  EXPECT_EQ(bytes.size() - body, nv * (3 * 8 + 3 * 4 + 2 * 4) + nf * (1 + 3 * 4));
+  const std::size_t plyVertices = fileVertices(m, io::Format::Ply).size();  // seams twice
+  EXPECT_GT(plyVertices, nv);
+  EXPECT_NE(bytes.find("element vertex " + std::to_string(plyVertices) + "\n"), std::string::npos);
+  EXPECT_EQ(bytes.size() - body, plyVertices * (3 * 8 + 3 * 4 + 2 * 4) + nf * (1 + 3 * 4));
   double x0 = 0;
   std::memcpy(&x0, bytes.data() + body, 8);
   EXPECT_EQ(x0, m.positions[0].x());  // doubles, bit for bit
@@ -355,7 +357,10 @@ TEST(MeshIo, EveryFormatRoundTrips) {
     writeMesh(path, m);
     Mesh back;
     const MeshFileInfo info = readMesh(path, &back);
-    EXPECT_EQ(info.vertices, m.vertexCount()) << ext;
+    // PLY's UVs are per vertex: its seam vertices are written twice (after the others).
+    EXPECT_EQ(info.vertices, std::string(ext) == ".ply" ? fileVertices(m, io::Format::Ply).size()
+                                                        : m.vertexCount())
+        << ext;
     EXPECT_EQ(info.faces, m.triangleCount()) << ext;
     if (std::string(ext) == ".obj" || std::string(ext) == ".ply") {
       EXPECT_TRUE(info.normals) << ext;

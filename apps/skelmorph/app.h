@@ -7,6 +7,8 @@
 #include <CLI/CLI.hpp>
 
 #include "io/interrupter.h"
+#include "io/names.h"
+#include "morph/axes.h"
 #include "morph/curve.h"
 #include "scene/scene.h"
 
@@ -19,8 +21,21 @@ void installSignalHandlers();
 io::Interrupter* signalInterrupter();
 bool interrupted();
 
-/// Reads and validates a curve file (io::InputError or morph::Error naming the file).
-std::vector<morph::Vec3> readCurveArg(const std::string& path);
+/// Reads and validates a curve file (io::InputError or morph::Error naming the file);
+/// `object` picks an object of an OBJ file ("" the only one).
+std::vector<morph::Vec3> readCurveArg(const std::string& path, const std::string& object = "");
+
+/// The options a DCC user needs on blend, tube and convolve: --object NAME (once for every
+/// OBJ input, or once per input in order) and --up z|y (the axes of the written files).
+struct DccOptions {
+  std::vector<std::string> objects;
+  std::string up = "z";
+  /// The object of input k of n ("" when none was given); throws io::InputError when the
+  /// count of --object is neither 1 nor n.
+  std::string object(std::size_t k, std::size_t n) const;
+  morph::UpAxis upAxis() const;
+};
+void addDccOptions(CLI::App* cmd, DccOptions& options);
 
 /// The scene file at `path`, or the embedded demo when `path` is empty.
 scene::Scene loadSceneArg(const std::string& path);
@@ -28,6 +43,13 @@ scene::Scene loadSceneArg(const std::string& path);
 /// "1.5 GiB" or "12.0 MiB".
 std::string gib(double bytes);
 
+/// "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1), parsed without making the list (check
+/// its bounds before frames()); throws io::InputError.
+struct FrameSpec {
+  int first = 0, last = 0, step = 1;
+  std::vector<int> frames() const;
+};
+FrameSpec parseFrameSpec(const std::string& text);
 /// Frames of "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1); throws io::InputError.
 std::vector<int> parseFrameRange(const std::string& text);
 
@@ -37,6 +59,17 @@ void addCheckCommand(CLI::App& root);
 void addTubeCommand(CLI::App& root);
 void addConvolveCommand(CLI::App& root);
 void addRenderCommand(CLI::App& root);
+void addCacheCommand(CLI::App& root);
+
+/// An option that takes one of the names of an enum's table (shared with the scene parser);
+/// its default, shown by --help, is the value `value` holds (from an Options struct).
+template <class E, std::size_t N>
+CLI::Option* addEnumOption(CLI::App* cmd, const std::string& name, E& value,
+                           const io::NameTable<E, N>& table, const std::string& help) {
+  return cmd->add_option(name, value, help)
+      ->transform(CLI::CheckedTransformer(io::nameMap(table)))
+      ->default_str(io::nameOf(table, value));
+}
 
 /// A growing axis-aligned box.
 struct Vec3Bounds {

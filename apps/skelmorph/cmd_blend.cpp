@@ -15,24 +15,17 @@ void addBlendCommand(CLI::App& root) {
     double t = 0;
     int samples = 0;
     double twist = 0;
-    std::string method, twistMode, frame, roll;
+    morph::BlendOptions options;  // the defaults --help shows
+    DccOptions dcc;
   };
   auto args = std::make_shared<Args>();
-  // The defaults shown by --help are those of morph::BlendOptions.
-  const morph::BlendOptions defaults;
-  args->method = defaults.method == morph::Method::A ? "a" : "q";
-  args->twistMode = defaults.twistMode == morph::TwistMode::Global ? "global" : "separate";
-  args->frame = defaults.frame == morph::FrameType::Frenet ? "frenet" : "rpaf";
-  args->roll = defaults.roll == morph::Roll::Minimal ? "minimal" : "frenet";
   CLI::App* cmd = root.add_subcommand("blend", "Blend key curve A into key curve B at time t");
   cmd->add_option("A", args->a, "first key curve (.xyz or .obj), t = 0")->required();
   cmd->add_option("B", args->b, "second key curve (.xyz or .obj), t = 1")->required();
   cmd->add_option("--t", args->t, "blend time in [0, 1]")->required()->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--method", args->method,
-                  "q: slerp of the frame progressions (linear angular velocity); a: lerp of "
-                  "turning and binormal angles (curvature, torsion)")
-      ->check(CLI::IsMember({"q", "a"}))
-      ->capture_default_str();
+  addEnumOption(cmd, "--method", args->options.method, morph::kMethodNames,
+                "q: slerp of the frame progressions (linear angular velocity); a: lerp of "
+                "turning and binormal angles (curvature, torsion)");
   cmd->add_option("--samples", args->samples,
                   "resample both keys to N points by arc length (default: use the points as "
                   "given; both keys must then have the same count)")
@@ -40,45 +33,37 @@ void addBlendCommand(CLI::App& root) {
   cmd->add_option("--twist", args->twist,
                   "constant twist (radians) about the tangent added to the second key's frames")
       ->capture_default_str();
-  cmd->add_option("--twist-mode", args->twistMode,
-                  "separate: twist interpolated apart, geometry unchanged; global: the twisted "
-                  "progression is interpolated (paper 5.1)")
-      ->check(CLI::IsMember({"separate", "global"}))
-      ->capture_default_str();
-  cmd->add_option("--frame", args->frame, "adapted frame of both keys: rpaf or frenet")
-      ->check(CLI::IsMember({"rpaf", "frenet"}))
-      ->capture_default_str();
-  cmd->add_option("--roll", args->roll,
-                  "frenet: both keys start with the Frenet frame at their first bend; minimal: "
-                  "roll the second key to minimise the deformation measure")
-      ->check(CLI::IsMember({"frenet", "minimal"}))
-      ->capture_default_str();
+  addEnumOption(cmd, "--twist-mode", args->options.twistMode, morph::kTwistModeNames,
+                "separate: twist interpolated apart, geometry unchanged; global: the twisted "
+                "progression is interpolated (paper 5.1)");
+  addEnumOption(cmd, "--frame", args->options.frame, morph::kFrameTypeNames,
+                "adapted frame of both keys: rpaf or frenet");
+  addEnumOption(cmd, "--roll", args->options.roll, morph::kRollNames,
+                "frenet: both keys start with the Frenet frame at their first bend; minimal: "
+                "roll the second key to minimise the deformation measure");
   cmd->add_option("-o,--output", args->out, "output curve (.xyz or .obj), written atomically")
       ->required();
+  addDccOptions(cmd, args->dcc);
   cmd->footer(
       "Example:\n  skelmorph blend segment.xyz spiral.obj --t 0.5 --samples 40 -o mid.obj\n"
       "  skelmorph blend key.xyz key.xyz --t 0.5 --twist 3.141592653589793 --twist-mode global "
       "-o straight.xyz\n");
   cmd->callback([args]() {
-    morph::Key k0{readCurveArg(args->a), {}}, k1{readCurveArg(args->b), {}};
+    morph::Key k0{readCurveArg(args->a, args->dcc.object(0, 2)), {}},
+        k1{readCurveArg(args->b, args->dcc.object(1, 2)), {}};
     if (args->samples >= 2) {
       k0.points = morph::resampleArcLength(k0.points, args->samples);
       k1.points = morph::resampleArcLength(k1.points, args->samples);
     } else if (k0.points.size() != k1.points.size()) {
       throw io::InputError(args->a + " has " + std::to_string(k0.points.size()) + " points and " +
-                     args->b + " has " + std::to_string(k1.points.size()) +
-                     "; pass --samples N to resample both");
+                           args->b + " has " + std::to_string(k1.points.size()) +
+                           "; pass --samples N to resample both");
     }
-    if (!std::isfinite(args->twist)) throw io::InputError("--twist must be a finite angle in radians");
+    if (!std::isfinite(args->twist))
+      throw io::InputError("--twist must be a finite angle in radians");
     if (args->twist != 0) k1.twist = morph::ScalarField::constant(args->twist);
-    morph::BlendOptions options;
-    options.method = args->method == "a" ? morph::Method::A : morph::Method::Q;
-    options.twistMode =
-        args->twistMode == "global" ? morph::TwistMode::Global : morph::TwistMode::Separate;
-    options.frame = args->frame == "frenet" ? morph::FrameType::Frenet : morph::FrameType::Rpaf;
-    options.roll = args->roll == "minimal" ? morph::Roll::Minimal : morph::Roll::Frenet;
-    const morph::Curve c = morph::blend(k0, k1, args->t, options);
-    morph::writePolyline(args->out, c.points);
+    const morph::Curve c = morph::blend(k0, k1, args->t, args->options);
+    morph::writePolyline(args->out, morph::toUpAxis(c.points, args->dcc.upAxis()));
   });
 }
 

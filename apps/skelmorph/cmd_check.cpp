@@ -1,5 +1,7 @@
-// skelmorph check SCENE: validate a scene and say what a run would write.
+// skelmorph check SCENE [--json]: validate a scene and say what a run would write.
+#include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "app.h"
 #include "scene/budget.h"
@@ -7,17 +9,75 @@
 #include "scene/outputs.h"
 
 namespace app {
+namespace {
+
+// A JSON string literal (RFC 8259: quote, backslash and control characters escaped).
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// One JSON object a line of fields, for the farm script and other tools (docs/farm.md).
+void printJson(const scene::Scene& s, const std::string& path, double frameBytes) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "{\n  \"scene\": " << quoted(path) << ",\n  \"version\": 1,\n  \"fps\": " << s.fps
+    << ",\n  \"first\": " << s.first << ",\n  \"last\": " << s.last
+    << ",\n  \"frames\": " << (s.last - s.first + 1) << ",\n  \"folder\": " << quoted(s.folder)
+    << ",\n  \"frame_bytes\": " << static_cast<long long>(frameBytes) << ",\n  \"skeletons\": [";
+  for (std::size_t i = 0; i < s.skeletons.size(); ++i)
+    o << (i ? ", " : "") << quoted(s.skeletons[i].name);
+  o << "],\n  \"outputs\": [";
+  const std::vector<scene::Output> outputs = scene::frameOutputs(s, s.folder, s.first);
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const scene::Output& out = outputs[i];
+    o << (i ? "," : "")
+      << "\n    {\"kind\": " << quoted(io::nameOf(scene::kOutputKindNames, out.kind))
+      << ", \"name\": " << quoted(out.name) << ", \"ext\": " << quoted(out.ext)
+      << ", \"pattern\": " << quoted(scene::framePattern(s.folder, out.name, out.ext)) << "}";
+  }
+  o << (outputs.empty() ? "" : "\n  ") << "]\n}\n";
+  std::cout << o.str();
+}
+
+}  // namespace
 
 void addCheckCommand(CLI::App& root) {
-  auto path = std::make_shared<std::string>();
+  struct Args {
+    std::string path;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
   CLI::App* cmd = root.add_subcommand("check", "Validate a scene and print what a run would write");
-  cmd->add_option("SCENE", *path, "scene file (.toml)")->required();
-  cmd->footer("Example:\n  skelmorph check scenes/fig5.toml\n");
-  cmd->callback([path]() {
-    const scene::Scene s = scene::load(*path);
+  cmd->add_option("SCENE", args->path, "scene file (.toml)")->required();
+  cmd->add_flag("--json", args->json,
+                "print a JSON summary instead: frame range, fps, folder, every output's name "
+                "pattern, the bytes a frame takes");
+  cmd->footer(
+      "Example:\n  skelmorph check scenes/fig5.toml\n  skelmorph check scenes/fig5.toml --json\n");
+  cmd->callback([args]() {
+    const scene::Scene s = scene::load(args->path);
     // Encodes every key: bad curves fail here, before any run.
     const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
-    std::cout << *path << ": valid, version 1\n"
+    const double frameBytes = scene::frameBytes(s, timelines);
+    if (args->json) {
+      printJson(s, args->path, frameBytes);
+      return;
+    }
+    std::cout << args->path << ": valid, version 1\n"
               << "frames " << s.first << "-" << s.last << " at " << s.fps << " fps ("
               << (s.last - s.first + 1) << " frames), output folder " << s.folder << "\n";
     for (const auto& sk : s.skeletons) {
@@ -25,7 +85,7 @@ void addCheckCommand(CLI::App& root) {
       for (const auto& k : sk.keys)
         std::cout << " " << k.frame;
       std::cout << ", " << scene::pointCount(sk) << " points, method "
-                << (sk.options.blend.method == morph::Method::Q ? "q" : "a")
+                << io::nameOf(morph::kMethodNames, sk.options.blend.method)
                 << (sk.parent >= 0 ? ", child of " + s.skeletons[sk.parent].name : "") << "\n";
     }
     for (const auto& t : s.tubes)
@@ -37,8 +97,7 @@ void addCheckCommand(CLI::App& root) {
     const std::size_t perFrame = scene::frameOutputs(s, s.folder, s.first).size();
     std::cout << "a run writes " << perFrame << " file(s) a frame, "
               << perFrame * std::size_t(s.last - s.first + 1) << " in all, named NAME.####.EXT\n"
-              << "a frame takes about " << gib(scene::frameBytes(s, timelines))
-              << " of memory while it is built\n";
+              << "a frame takes about " << gib(frameBytes) << " of memory while it is built\n";
   });
 }
 

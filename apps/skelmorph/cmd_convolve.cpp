@@ -8,6 +8,7 @@
 #include "skin/mesh_io.h"
 #include "vdb/convolution.h"
 #include "vdb/vdb_io.h"
+#include "vdb/velocity.h"
 
 namespace app {
 
@@ -17,6 +18,8 @@ void addConvolveCommand(CLI::App& root) {
     std::string vdb, mesh;
     double radius = 0, voxel = 0, adaptivity = 0, lambda = 0;
     int frame = 0;
+    std::string velocity = "velocity";
+    DccOptions dcc;
   };
   auto args = std::make_shared<Args>();
   const vdb::ConvolutionOptions defaults;
@@ -37,6 +40,10 @@ void addConvolveCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("-o,--output", args->vdb, "VDB file with grids 'surface' and 'density'");
   cmd->add_option("--mesh", args->mesh, "mesh of the surface: .obj, .ply, .off or .stl");
+  cmd->add_option("--velocity", args->velocity,
+                  "name of the .vdb's velocity grid (zero: the curves do not move here)")
+      ->capture_default_str();
+  addDccOptions(cmd, args->dcc);
   cmd->footer(
       "Example:\n  skelmorph convolve trunk.xyz branch.xyz --radius 0.1 --voxel 0.01 "
       "-o tree.vdb --mesh tree.obj\n");
@@ -51,21 +58,38 @@ void addConvolveCommand(CLI::App& root) {
     if (!args->vdb.empty()) io::requireFormat(args->vdb, {io::Format::Vdb}, "grid");
     if (!args->mesh.empty()) skin::requireMeshFormat(args->mesh);
     std::vector<vdb::ConvolutionCurve> curves;
-    for (const std::string& path : args->curves)
-      curves.push_back({readCurveArg(path), morph::ScalarField::constant(args->radius), 1.0});
+    for (std::size_t k = 0; k < args->curves.size(); ++k)
+      curves.push_back({readCurveArg(args->curves[k], args->dcc.object(k, args->curves.size())),
+                        morph::ScalarField::constant(args->radius), 1.0});
     vdb::ConvolutionOptions o;
     o.voxelSize = args->voxel;
     o.lambda = args->lambda;
     o.frame = args->frame;
     o.interrupter = signalInterrupter();
     const vdb::ConvolutionGrids grids = vdb::convolve(curves, o);
-    if (!args->vdb.empty()) vdb::writeVdb(args->vdb, {grids.surface, grids.density});
+    const morph::UpAxis up = args->dcc.upAxis();
+    if (!args->vdb.empty()) {
+      std::vector<vdb::MovingCurve> still;
+      for (const auto& c : curves)
+        still.push_back({c.points, std::vector<morph::Vec3>(c.points.size(), morph::Vec3::Zero())});
+      vdb::VelocityOptions vo;
+      vo.name = args->velocity;
+      vo.frame = args->frame;
+      vo.interrupter = signalInterrupter();
+      const openvdb::GridBase::Ptr velocity = vdb::velocityGrid(*grids.density, still, vo);
+      vdb::writeVdb(args->vdb,
+                    {vdb::withUpAxis(grids.surface, up), vdb::withUpAxis(grids.density, up),
+                     vdb::withUpAxis(velocity, up)},
+                    signalInterrupter());
+    }
     std::cout << "surface: " << grids.surface->activeVoxelCount()
               << " active voxels, density: " << grids.density->activeVoxelCount()
               << " active voxels";
     if (!args->mesh.empty()) {
-      const skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
-      skin::writeMesh(args->mesh, mesh);
+      skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
+      mesh.uv.clear(), mesh.seamU.clear(), mesh.seamCorners.clear();  // no texture coordinates
+      skin::toUpAxis(mesh, up);
+      skin::writeMesh(args->mesh, mesh, signalInterrupter());
       std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()
                 << " triangles";
     }

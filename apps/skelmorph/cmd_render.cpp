@@ -31,7 +31,8 @@ void addRenderCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->footer("Example:\n  skelmorph render out/fig5_blob.0024.vdb -o blob.png --samples 4\n");
   cmd->callback([args]() {
-    const io::Format image = io::requireFormat(args->out, {io::Format::Png, io::Format::Exr}, "image");
+    const io::Format image =
+        io::requireFormat(args->out, {io::Format::Png, io::Format::Exr}, "image");
     preview::Renderer r;
     Vec3Bounds bounds;
     if (io::formatOf(args->in) == io::Format::Vdb) {
@@ -54,6 +55,7 @@ void addRenderCommand(CLI::App& root) {
     }
     const preview::Camera camera = preview::frameBounds(
         bounds.lo, bounds.hi, 35, double(args->options.width) / args->options.height);
+    args->options.interrupter = signalInterrupter();
     const preview::Image img = r.render(camera, args->options);
     if (image == io::Format::Png)
       preview::writePng(args->out, img);

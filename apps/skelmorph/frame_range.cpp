@@ -17,10 +17,33 @@ bool parseInt(const std::string& s, int& v) {
 
 }  // namespace
 
-std::vector<morph::Vec3> readCurveArg(const std::string& path) {
-  std::vector<morph::Vec3> points = morph::readPolyline(path);
+std::vector<morph::Vec3> readCurveArg(const std::string& path, const std::string& object) {
+  std::vector<morph::Vec3> points = morph::readPolyline(path, object);
   morph::validatePolyline(points, path.c_str());
   return points;
+}
+
+std::string DccOptions::object(std::size_t k, std::size_t n) const {
+  if (objects.empty()) return "";
+  if (objects.size() == 1) return objects[0];
+  if (objects.size() != n)
+    throw io::InputError("--object is given " + std::to_string(objects.size()) + " times for " +
+                         std::to_string(n) + " curve inputs; give it once, or once per input");
+  return objects[k];
+}
+
+morph::UpAxis DccOptions::upAxis() const {
+  return up == "y" ? morph::UpAxis::Y : morph::UpAxis::Z;
+}
+
+void addDccOptions(CLI::App* cmd, DccOptions& o) {
+  cmd->add_option("--object", o.objects,
+                  "object of an OBJ curve input to read ('o NAME'): once for all inputs or once "
+                  "per input; default the file's only object with a curve");
+  cmd->add_option("--up", o.up,
+                  "up axis of the written files: z (as computed) or y (Houdini, Maya)")
+      ->check(CLI::IsMember({"z", "y"}))
+      ->capture_default_str();
 }
 
 scene::Scene loadSceneArg(const std::string& path) {
@@ -37,8 +60,7 @@ std::string gib(double bytes) {
   return buf;
 }
 
-
-std::vector<int> parseFrameRange(const std::string& text) {
+FrameSpec parseFrameSpec(const std::string& text) {
   const std::string usage =
       "--frames '" + text + "': expected FIRST-LAST or FIRST-LAST:STEP or FRAME";
   std::string range = text, stepText = "1";
@@ -46,20 +68,31 @@ std::vector<int> parseFrameRange(const std::string& text) {
     range = text.substr(0, colon);
     stepText = text.substr(colon + 1);
   }
-  int first = 0, last = 0, step = 1;
+  FrameSpec spec;
   const std::size_t dash = range.find('-', 1);  // a leading '-' is a sign
   if (dash == std::string::npos) {
-    if (!parseInt(range, first)) throw io::InputError(usage);
-    last = first;
-  } else if (!parseInt(range.substr(0, dash), first) || !parseInt(range.substr(dash + 1), last)) {
+    if (!parseInt(range, spec.first)) throw io::InputError(usage);
+    spec.last = spec.first;
+  } else if (!parseInt(range.substr(0, dash), spec.first) ||
+             !parseInt(range.substr(dash + 1), spec.last)) {
     throw io::InputError(usage);
   }
-  if (!parseInt(stepText, step) || step < 1) throw io::InputError(usage + " (STEP must be >= 1)");
-  if (last < first) throw io::InputError("--frames '" + text + "': LAST is before FIRST");
-  std::vector<int> frames;
+  if (!parseInt(stepText, spec.step) || spec.step < 1)
+    throw io::InputError(usage + " (STEP must be >= 1)");
+  if (spec.last < spec.first) throw io::InputError("--frames '" + text + "': LAST is before FIRST");
+  return spec;
+}
+
+std::vector<int> FrameSpec::frames() const {
+  std::vector<int> out;
+  out.reserve(static_cast<std::size_t>((long long)last - first) / step + 1);
   for (long f = first; f <= last; f += step)
-    frames.push_back(static_cast<int>(f));
-  return frames;
+    out.push_back(static_cast<int>(f));
+  return out;
+}
+
+std::vector<int> parseFrameRange(const std::string& text) {
+  return parseFrameSpec(text).frames();
 }
 
 }  // namespace app

@@ -1,6 +1,7 @@
 // skelmorph: animate 3D skeleton curves ([Lazarus 1995]) and the surfaces around them.
 #include <csignal>
 #include <iostream>
+#include <string>
 
 #include "app.h"
 #include "io/error.h"
@@ -22,8 +23,24 @@ int main(int argc, char** argv) {
   app::addConvolveCommand(root);
   app::addCheckCommand(root);
   app::addRenderCommand(root);
+  app::addCacheCommand(root);
   // Exit codes (DESIGN.md): 0 done, 1 the work failed (an output), 2 bad usage or input,
   // 128 + signal when stopped by SIGINT (130) or SIGTERM (143).
+  // CLI11 drops empty values ("--chunk ''" would silently mean no chunk): no option or
+  // argument of skelmorph takes an empty value, so one is bad usage.
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool emptyArg = arg.empty(),
+               emptyInline = arg.size() > 2 && arg.back() == '=' && arg.rfind("--", 0) == 0;
+    if (emptyArg || emptyInline) {
+      std::cerr << "skelmorph: "
+                << (emptyInline ? arg.substr(0, arg.size() - 1)
+                                : (i > 1 ? std::string(argv[i - 1]) : std::string("an argument")))
+                << ": an empty value; expected I/N, a number, a path or a name\n"
+                << "(see 'skelmorph --help')\n";
+      return 2;
+    }
+  }
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -39,8 +39,8 @@ const std::string& hostName() {
 
 std::string temporaryName(const std::string& path) {
   static std::atomic<std::uint64_t> counter{0};
-  thread_local std::mt19937_64 random{std::random_device{}() ^
-                                      (std::uint64_t(::getpid()) << 32) ^ counter++};
+  thread_local std::mt19937_64 random{std::random_device{}() ^ (std::uint64_t(::getpid()) << 32) ^
+                                      counter++};
   char tail[64];
   std::snprintf(tail, sizeof tail, ".%ld.%016llx", long(::getpid()),
                 static_cast<unsigned long long>(random()));
@@ -79,14 +79,20 @@ std::size_t removeDeadTemporaries(const std::string& dir) {
     TemporaryInfo t;
     std::error_code fe;
     if (!e.is_regular_file(fe) || !parseTemporaryName(e.path().filename().string(), t)) continue;
-    if (t.host != hostName()) continue;                  // another machine's: cannot tell
-    if (::kill(pid_t(t.pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours)
+    const auto written = e.last_write_time(fe);
+    const bool abandoned =
+        !fe && fs::file_time_type::clock::now() - written > kAbandonedTemporaryAge;
+    if (!abandoned) {
+      if (t.host != hostName()) continue;  // another machine's, recently written: may be live
+      if (::kill(pid_t(t.pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours)
+    }
     if (fs::remove(e.path(), fe)) ++removed;
   }
   return removed;
 }
 
-AtomicFile::AtomicFile(const std::string& path) : path_(path), tmp_(temporaryName(path)) {
+AtomicFile::AtomicFile(const std::string& path, const Interrupter* interrupter)
+    : path_(path), tmp_(temporaryName(path)), interrupter_(interrupter) {
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd_ < 0) throw OutputError(path + ": cannot write: " + std::strerror(errno));
   buffer_.reserve(kBufferBytes);
@@ -107,7 +113,16 @@ void AtomicFile::fail(const char* step) {
   throw OutputError(path_ + ": " + step + " failed: " + std::strerror(err));
 }
 
+void AtomicFile::checkStop() {
+  if (!interrupter_ || !interrupter_->stopRequested()) return;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  throw Interrupted(interrupter_->signal(), path_ + ": interrupted; not written");
+}
+
 void AtomicFile::flush() {
+  checkStop();
   const char* data = buffer_.data();
   std::size_t left = buffer_.size();
   while (left > 0) {
@@ -139,6 +154,7 @@ void AtomicFile::commit() {
   if (fd_ < 0) throw OutputError(path_ + ": commit after the file was committed or failed");
   flush();
   if (::fsync(fd_) != 0) fail("fsync");
+  checkStop();  // the last moment a stop can keep the file from appearing
   const int fd = fd_;
   fd_ = -1;
   if (::close(fd) != 0) {
@@ -153,8 +169,9 @@ void AtomicFile::commit() {
   }
 }
 
-void writeFileAtomic(const std::string& path, std::string_view contents) {
-  AtomicFile file(path);
+void writeFileAtomic(const std::string& path, std::string_view contents,
+                     const Interrupter* interrupter) {
+  AtomicFile file(path, interrupter);
   file.write(contents);
   file.commit();
 }

@@ -139,49 +139,119 @@ std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
   return points;
 }
 
-std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
-  std::vector<Vec3> vertices;
+namespace {
+
+// Parameter values a free-form curve is evaluated at, per non-empty knot span (B-spline) or
+// per segment (Bezier), span ends included (docs/scene-format.md, "Curves from DCC tools").
+constexpr int kSamplesPerSpan = 16;
+
+// Homogeneous control point (w x, w y, w z, w).
+using Vec4 = Eigen::Vector4d;
+
+// One free-form curve of an OBJ file: 'cstype', 'deg', 'curv', 'parm u', 'end'.
+struct FreeForm {
+  bool bezier = false, rational = false;
+  int degree = -1;
+  double u0 = 0, u1 = 1;
+  std::vector<long> controls;  // 0-based vertex indices
+  std::vector<double> knots;   // 'parm u'
+  std::size_t line = 0;        // of 'curv'
+};
+
+// The point of a B-spline at u by de Boor's algorithm (knots U, degree p, span k with
+// U[k] <= u < U[k+1]), in homogeneous coordinates.
+Vec4 deBoor(const std::vector<Vec4>& P, const std::vector<double>& U, int p, std::size_t k,
+            double u) {
+  std::vector<Vec4> d(std::size_t(p) + 1);
+  for (int j = 0; j <= p; ++j)
+    d[j] = P[k - p + j];
+  for (int r = 1; r <= p; ++r)
+    for (int j = p; j >= r; --j) {
+      const std::size_t i = k - p + j;
+      const double den = U[i + p - r + 1] - U[i];
+      const double a = den > 0 ? (u - U[i]) / den : 0.0;
+      d[j] = (1 - a) * d[j - 1] + a * d[j];
+    }
+  return d[p];
+}
+
+std::vector<Vec3> evaluateFreeForm(const FreeForm& c, const std::vector<Vec3>& vertices,
+                                   const std::vector<double>& weights, const std::string& name) {
+  const int p = c.degree;
+  const std::size_t n = c.controls.size();
+  std::vector<Vec4> P(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = c.rational ? weights[c.controls[i]] : 1.0;
+    if (!(w > 0) || !std::isfinite(w))
+      throw ParseError(name, c.line,
+                       "control point " + std::to_string(c.controls[i] + 1) + " has weight " +
+                           std::to_string(w) + "; expected > 0");
+    P[i] << w * vertices[c.controls[i]], w;
+  }
+  std::vector<Vec3> out;
+  auto emit = [&](const Vec4& q) {
+    const Vec3 x = q.head<3>() / q[3];
+    if (out.empty() || (x - out.back()).norm() > 0) out.push_back(x);
+  };
+  if (c.bezier) {
+    if (p < 1 || n < std::size_t(p) + 1 || (n - 1) % std::size_t(p) != 0)
+      throw ParseError(name, c.line,
+                       "a Bezier curve of degree " + std::to_string(p) + " needs " + "1 + k * " +
+                           std::to_string(p) + " control points, got " + std::to_string(n));
+    for (std::size_t s = 0; s + 1 < n; s += std::size_t(p))
+      for (int k = s == 0 ? 0 : 1; k <= kSamplesPerSpan; ++k) {
+        const double t = double(k) / kSamplesPerSpan;
+        std::vector<Vec4> d(P.begin() + long(s), P.begin() + long(s) + p + 1);
+        for (int r = 1; r <= p; ++r)  // de Casteljau
+          for (int j = 0; j + r <= p; ++j)
+            d[j] = (1 - t) * d[j] + t * d[j + 1];
+        emit(d[0]);
+      }
+    return out;
+  }
+  const std::vector<double>& U = c.knots;
+  if (p < 1 || n < std::size_t(p) + 1)
+    throw ParseError(name, c.line,
+                     "a B-spline of degree " + std::to_string(p) + " needs at least " +
+                         std::to_string(p + 1) + " control points, got " + std::to_string(n));
+  if (U.size() != n + std::size_t(p) + 1)
+    throw ParseError(name, c.line,
+                     "a B-spline of degree " + std::to_string(p) + " with " + std::to_string(n) +
+                         " control points needs " + std::to_string(n + p + 1) +
+                         " knots in 'parm u', got " + std::to_string(U.size()));
+  for (std::size_t i = 1; i < U.size(); ++i)
+    if (U[i] < U[i - 1]) throw ParseError(name, c.line, "the knots of 'parm u' decrease");
+  if (!(c.u0 < c.u1) || c.u0 < U[p] || c.u1 > U[n])
+    throw ParseError(name, c.line,
+                     "the parameter range of 'curv' must lie in [" + std::to_string(U[p]) + ", " +
+                         std::to_string(U[n]) + "] and increase");
+  // Every non-empty knot span that meets [u0, u1], sampled uniformly, its ends included.
+  for (std::size_t k = std::size_t(p); k < n; ++k) {
+    const double a = std::max(U[k], c.u0), b = std::min(U[k + 1], c.u1);
+    if (!(b > a)) continue;
+    for (int j = out.empty() ? 0 : 1; j <= kSamplesPerSpan; ++j)
+      emit(deBoor(P, U, p, k, a + (b - a) * j / kSamplesPerSpan));
+  }
+  return out;
+}
+
+// What one 'o' object of an OBJ file holds.
+struct ObjObject {
+  std::string name;
+  std::size_t line = 0;
   std::vector<std::vector<long>> lines;  // 0-based vertex indices of each 'l' element
   std::vector<std::size_t> lineNos;
+  std::vector<std::vector<Vec3>> curves;  // free-form curves, evaluated
+  std::vector<std::size_t> curveLines;
   bool faces = false;
-  std::size_t lastLine = 0;
-  forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
-    lastLine = lineNo;
-    if (tok[0] == "v") {
-      if (tok.size() != 4 && tok.size() != 5)
-        throw ParseError(name, lineNo, "expected 'v x y z', got " + quoted(line));
-      requireRoomForPoint(vertices.size(), name, lineNo);
-      vertices.push_back(parsePoint(tok, 1, name, lineNo, line));
-    } else if (tok[0] == "l") {
-      if (tok.size() < 3)
-        throw ParseError(name, lineNo, "a polyline 'l' needs at least two vertex indices");
-      std::vector<long> element;
-      for (std::size_t k = 1; k < tok.size(); ++k) {
-        long index = 0;
-        const std::string_view head = tok[k].substr(0, tok[k].find('/'));
-        if (!parseLong(head, index) || index == 0)
-          throw ParseError(name, lineNo, "bad vertex index " + quoted(tok[k]));
-        const long n = static_cast<long>(vertices.size());
-        const long resolved = index > 0 ? index - 1 : n + index;
-        if (resolved < 0 || resolved >= n)
-          throw ParseError(name, lineNo,
-                           "vertex index " + std::to_string(index) +
-                               " refers to no vertex defined so far (" + std::to_string(n) +
-                               " defined)");
-        element.push_back(resolved);
-      }
-      lines.push_back(std::move(element));
-      lineNos.push_back(lineNo);
-    } else if (tok[0] == "f") {
-      faces = true;
-    }
-  });
-  if (lines.empty()) {
-    if (faces) throw ParseError(name, lastLine, "has faces but no polyline ('l' line)");
-    requireTwoPoints(vertices, name);
-    return vertices;  // bare vertex list: the points in file order
-  }
-  // Chain every 'l' element into one open path (exporters often write one edge a line).
+  bool hasCurves() const { return !lines.empty() || !curves.empty(); }
+};
+
+// Chains 'l' elements (one long line or one per edge) into one open path.
+std::vector<Vec3> chainPolylines(const ObjObject& o, const std::vector<Vec3>& vertices,
+                                 const std::string& name) {
+  const auto& lines = o.lines;
+  const auto& lineNos = o.lineNos;
   const std::size_t nv = vertices.size();
   std::vector<std::vector<long>> adjacent(nv);
   std::vector<std::size_t> adjacentLine(nv, 0);
@@ -225,16 +295,184 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name) {
     cur = next;
   }
   if (points.size() != edges + 1)
-    throw ParseError(name, lineNos.back(), "the 'l' lines do not form one connected polyline");
+    throw ParseError(name, lineNos.back(),
+                     "the 'l' lines " +
+                         std::string(o.name.empty() ? "" : "of object '" + o.name + "' ") +
+                         "do not form one connected polyline");
   return points;
 }
 
-std::vector<Vec3> readPolyline(const std::string& path) {
+std::string objectList(const std::vector<ObjObject>& objects) {
+  std::string list;
+  for (const ObjObject& o : objects)
+    if (o.hasCurves()) list += (list.empty() ? "'" : ", '") + o.name + "'";
+  return list;
+}
+
+}  // namespace
+
+std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::string& object) {
+  std::vector<Vec3> vertices;
+  std::vector<double> weights;
+  std::vector<ObjObject> objects(1);  // objects[0]: what comes before any 'o'
+  bool anyFaces = false;
+  std::size_t lastLine = 0;
+  FreeForm state;  // cstype and deg carry over from curve to curve
+  bool haveCstype = false;
+  FreeForm* open = nullptr;  // a 'curv' waiting for its 'end'
+  FreeForm current;
+  auto resolve = [&](std::string_view token, std::size_t lineNo) {
+    long index = 0;
+    const std::string_view head = token.substr(0, token.find('/'));
+    if (!parseLong(head, index) || index == 0)
+      throw ParseError(name, lineNo, "bad vertex index " + quoted(token));
+    const long n = static_cast<long>(vertices.size());
+    const long resolved = index > 0 ? index - 1 : n + index;
+    if (resolved < 0 || resolved >= n)
+      throw ParseError(name, lineNo,
+                       "vertex index " + std::to_string(index) +
+                           " refers to no vertex defined so far (" + std::to_string(n) +
+                           " defined)");
+    return resolved;
+  };
+  auto number = [&](std::string_view token, std::size_t lineNo, std::string_view line) {
+    double v = 0;
+    if (!parseDouble(token, v) || !std::isfinite(v))
+      throw ParseError(name, lineNo,
+                       "expected a number, got " + quoted(token) + " in " + quoted(line));
+    return v;
+  };
+  forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
+    lastLine = lineNo;
+    const std::string_view tag = tok[0];
+    if (line.back() == '\\')
+      throw ParseError(name, lineNo, "line continuations ('\\') are not supported");
+    if (open && tag != "parm" && tag != "end" && tag != "curv")
+      throw ParseError(name, lineNo,
+                       "expected 'parm u' or 'end' after the 'curv' of line " +
+                           std::to_string(open->line) + ", got " + quoted(line));
+    if (tag == "v") {
+      if (tok.size() != 4 && tok.size() != 5)
+        throw ParseError(name, lineNo, "expected 'v x y z [w]', got " + quoted(line));
+      requireRoomForPoint(vertices.size(), name, lineNo);
+      vertices.push_back(parsePoint(tok, 1, name, lineNo, line));
+      weights.push_back(tok.size() == 5 ? number(tok[4], lineNo, line) : 1.0);
+    } else if (tag == "o") {
+      ObjObject o;
+      for (std::size_t k = 1; k < tok.size(); ++k)
+        o.name += (k > 1 ? " " : "") + std::string(tok[k]);
+      o.line = lineNo;
+      objects.push_back(std::move(o));
+    } else if (tag == "l") {
+      if (tok.size() < 3)
+        throw ParseError(name, lineNo, "a polyline 'l' needs at least two vertex indices");
+      std::vector<long> element;
+      for (std::size_t k = 1; k < tok.size(); ++k)
+        element.push_back(resolve(tok[k], lineNo));
+      objects.back().lines.push_back(std::move(element));
+      objects.back().lineNos.push_back(lineNo);
+    } else if (tag == "f") {
+      objects.back().faces = anyFaces = true;
+    } else if (tag == "cstype") {
+      std::size_t k = 1;
+      state.rational = tok.size() > 2 && tok[1] == "rat";
+      if (state.rational) ++k;
+      if (tok.size() != k + 1 || (tok[k] != "bspline" && tok[k] != "bezier"))
+        throw ParseError(name, lineNo,
+                         "unsupported curve type " + quoted(line) +
+                             "; expected 'cstype [rat] bspline' or 'cstype [rat] bezier'");
+      state.bezier = tok[k] == "bezier";
+      haveCstype = true;
+    } else if (tag == "deg") {
+      long d = 0;
+      if (tok.size() < 2 || !parseLong(tok[1], d) || d < 1 || d > 32)
+        throw ParseError(name, lineNo, "expected 'deg N' with N from 1 to 32, got " + quoted(line));
+      state.degree = int(d);
+    } else if (tag == "curv") {
+      if (open)
+        throw ParseError(
+            name, lineNo,
+            "a 'curv' before the 'end' of the one on line " + std::to_string(open->line));
+      if (!haveCstype || state.degree < 0)
+        throw ParseError(name, lineNo, "a 'curv' needs 'cstype' and 'deg' before it");
+      if (tok.size() < 5)
+        throw ParseError(name, lineNo, "expected 'curv u0 u1 v1 v2 ...', got " + quoted(line));
+      current = state;
+      current.line = lineNo;
+      current.u0 = number(tok[1], lineNo, line);
+      current.u1 = number(tok[2], lineNo, line);
+      for (std::size_t k = 3; k < tok.size(); ++k)
+        current.controls.push_back(resolve(tok[k], lineNo));
+      open = &current;
+    } else if (tag == "parm") {
+      if (!open) throw ParseError(name, lineNo, "a 'parm' outside a 'curv' ... 'end' block");
+      if (tok.size() < 2 || tok[1] != "u")
+        throw ParseError(name, lineNo, "expected 'parm u k0 k1 ...', got " + quoted(line));
+      for (std::size_t k = 2; k < tok.size(); ++k)
+        open->knots.push_back(number(tok[k], lineNo, line));
+    } else if (tag == "end") {
+      if (!open) throw ParseError(name, lineNo, "an 'end' without a 'curv'");
+      objects.back().curves.push_back(evaluateFreeForm(*open, vertices, weights, name));
+      objects.back().curveLines.push_back(open->line);
+      open = nullptr;
+    } else if (tag == "surf" || tag == "curv2" || tag == "bmat" || tag == "step" || tag == "trim" ||
+               tag == "hole" || tag == "scrv" || tag == "sp" || tag == "con") {
+      throw ParseError(name, lineNo,
+                       "unsupported free-form statement " + quoted(line) +
+                           "; skelmorph reads polylines ('l') and 'curv' curves");
+    }
+  });
+  if (open)
+    throw ParseError(name, lastLine,
+                     "the 'curv' of line " + std::to_string(open->line) + " has no 'end'");
+  if (objects[0].hasCurves() || objects[0].faces) objects[0].name = "";
+  std::size_t withCurves = 0;
+  for (const ObjObject& o : objects)
+    withCurves += o.hasCurves();
+  const ObjObject* chosen = nullptr;
+  if (!object.empty()) {
+    for (const ObjObject& o : objects)
+      if (o.line > 0 && o.name == object) chosen = &o;
+    if (!chosen)
+      throw io::InputError(
+          name + ": has no object '" + object + "'" +
+          (withCurves ? " (objects with curves: " + objectList(objects) + ")" : ""));
+    if (!chosen->hasCurves())
+      throw ParseError(name, chosen->line,
+                       "object '" + object + "' holds no curve ('l' or 'curv')");
+  } else if (withCurves > 1) {
+    throw io::InputError(name + ": holds " + std::to_string(withCurves) + " objects with curves (" +
+                         objectList(objects) +
+                         "); pick one with object = \"NAME\" in a scene or --object NAME");
+  } else {
+    for (const ObjObject& o : objects)
+      if (o.hasCurves()) chosen = &o;
+  }
+  if (!chosen) {
+    if (anyFaces) throw ParseError(name, lastLine, "has faces but no polyline ('l' line)");
+    requireTwoPoints(vertices, name);
+    return vertices;  // bare vertex list: the points in file order
+  }
+  const std::string what = chosen->name.empty() ? "" : "object '" + chosen->name + "' ";
+  if (chosen->curves.size() + (chosen->lines.empty() ? 0 : 1) > 1)
+    throw ParseError(name,
+                     chosen->curves.empty() ? chosen->lineNos.back() : chosen->curveLines.back(),
+                     what + "holds more than one curve; expected one open curve");
+  std::vector<Vec3> points =
+      chosen->curves.empty() ? chainPolylines(*chosen, vertices, name) : chosen->curves[0];
+  requireTwoPoints(points, name);
+  return points;
+}
+
+std::vector<Vec3> readPolyline(const std::string& path, const std::string& object) {
   const io::Format f = io::requireFormat(path, {io::Format::Xyz, io::Format::Obj}, "curve");
   io::requireRegularFile(path, "curve");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw io::InputError(path + ": cannot open for reading: " + std::strerror(errno));
-  return f == io::Format::Xyz ? readXyz(in, path) : readObj(in, path);
+  if (f == io::Format::Xyz && !object.empty())
+    throw io::InputError(path + ": an .xyz file holds one curve; object '" + object +
+                         "' applies to .obj files only");
+  return f == io::Format::Xyz ? readXyz(in, path) : readObj(in, path, object);
 }
 
 void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
@@ -252,16 +490,12 @@ void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
     }
     file.write(line, static_cast<std::size_t>(out - line));
   }
-  if (obj) {
-    file.write("l");
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      char* out = line;
-      *out++ = ' ';
-      out = std::to_chars(out, line + sizeof line, i + 1).ptr;
-      file.write(line, static_cast<std::size_t>(out - line));
+  // One 'l' per edge: every OBJ importer reads that whole (Blender 3.4's default importer
+  // keeps only the first edge of a long 'l' line).
+  if (obj)
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      file.write("l " + std::to_string(i) + " " + std::to_string(i + 1) + "\n");
     }
-    file.write("\n");
-  }
   file.commit();
 }
 

@@ -6,6 +6,8 @@
 #include <limits>
 
 #include <Imath/half.h>
+#include <cstring>
+
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -217,8 +219,12 @@ Image Renderer::render(const Camera& c, const RenderOptions& o) const {
   Image img;
   img.width = o.width;
   img.height = o.height;
+  // Large images take seconds to allocate (page faults): polled between the buffers.
+  io::checkInterrupt(o.interrupter);
   img.rgba.assign(std::size_t(o.width) * o.height, {0, 0, 0, 0});
+  io::checkInterrupt(o.interrupter);
   img.z.assign(img.rgba.size(), kInf);
+  io::checkInterrupt(o.interrupter);
   img.normal.assign(img.rgba.size(), Eigen::Vector3f::Zero());
   const CameraBasis b = basis(c, o);
   using Intersector = openvdb::tools::LevelSetRayIntersector<openvdb::FloatGrid>;
@@ -228,13 +234,21 @@ Image Renderer::render(const Camera& c, const RenderOptions& o) const {
   const Vec3 key = (-b.f + 0.6 * b.u - 0.5 * b.r).normalized();
   const Vec3 fill = (-b.f - 0.2 * b.u + 0.8 * b.r).normalized();
   const int k = std::max(1, int(std::round(std::sqrt(double(o.samples)))));
+  // Rows of tiles done, for progress (a row of one tile counts once per tile).
+  const double rows = double(o.height) * std::ceil(double(o.width) / 16);
+  std::atomic<std::size_t> rowsDone{0};
   tbb::parallel_for(
       tbb::blocked_range2d<int>(0, o.height, 16, 0, o.width, 16),
       [&](const tbb::blocked_range2d<int>& tile) {
         std::vector<Intersector> lsri;
         for (const auto& p : prototypes)
           lsri.push_back(*p);  // one accessor per task
-        for (int y = tile.rows().begin(); y < tile.rows().end(); ++y)
+        for (int y = tile.rows().begin(); y < tile.rows().end(); ++y) {
+          // Polled per row: the partitioner may hand out blocks much larger than the grain.
+          if (o.interrupter) {
+            if (o.interrupter->stopRequested()) return;  // thrown after the loop
+            o.interrupter->progress(double(rowsDone++) / double(rows));
+          }
           for (int x = tile.cols().begin(); x < tile.cols().end(); ++x) {
             std::array<float, 4> acc{0, 0, 0, 0};
             float zNear = kInf;
@@ -272,7 +286,10 @@ Image Renderer::render(const Camera& c, const RenderOptions& o) const {
             img.z[i] = zNear;
             img.normal[i] = nNear;
           }
+        }
       });
+  io::checkInterrupt(o.interrupter);
+  io::reportProgress(o.interrupter, 1.0);
   return img;
 }
 
@@ -297,30 +314,26 @@ void drawCurve(Image& img, const Camera& c, const RenderOptions& o, const std::v
   }
 }
 
-void writeExr(const std::string& path, const Image& img) {
-  // Encoded in memory, then written by the atomic writer (checked, synced, renamed).
+namespace {
+
+// One EXR image with the given channels (half or float planes, row 0 at the top), encoded in
+// memory, then written by the atomic writer (checked, synced, renamed).
+struct ExrChannel {
+  std::string name;
+  Imf::PixelType type;
+  std::vector<char> plane;
+};
+
+void writeChannels(const std::string& path, const Image& img, std::vector<ExrChannel>& channels) {
   Imf::StdOSStream encoded;
   try {
     Imf::Header header(img.width, img.height);
-    for (const char* ch : {"R", "G", "B", "A", "N.X", "N.Y", "N.Z"})
-      header.channels().insert(ch, Imf::Channel(Imf::HALF));
-    header.channels().insert("Z", Imf::Channel(Imf::FLOAT));
-    const std::size_t n = img.rgba.size();
-    std::vector<half> planes(7 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int ch = 0; ch < 4; ++ch)
-        planes[ch * n + i] = half(img.rgba[i][ch]);
-      for (int ch = 0; ch < 3; ++ch)
-        planes[(4 + ch) * n + i] = half(img.normal[i][ch]);
-    }
     Imf::FrameBuffer fb;
-    const char* names[7] = {"R", "G", "B", "A", "N.X", "N.Y", "N.Z"};
-    for (int ch = 0; ch < 7; ++ch)
-      fb.insert(names[ch], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(&planes[ch * n]),
-                                      sizeof(half), sizeof(half) * img.width));
-    fb.insert("Z",
-              Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(img.z.data())),
-                         sizeof(float), sizeof(float) * img.width));
+    for (ExrChannel& c : channels) {
+      const std::size_t bytes = c.type == Imf::HALF ? sizeof(half) : sizeof(float);
+      header.channels().insert(c.name.c_str(), Imf::Channel(c.type));
+      fb.insert(c.name.c_str(), Imf::Slice(c.type, c.plane.data(), bytes, bytes * img.width));
+    }
     Imf::OutputFile file(encoded, header);
     file.setFrameBuffer(fb);
     file.writePixels(img.height);
@@ -328,6 +341,39 @@ void writeExr(const std::string& path, const Image& img) {
     throw io::OutputError(path + ": cannot encode the EXR image: " + e.what());
   }
   io::writeFileAtomic(path, encoded.str());
+}
+
+template <class F>
+ExrChannel halfChannel(const std::string& name, std::size_t n, F value) {
+  ExrChannel c{name, Imf::HALF, std::vector<char>(n * sizeof(half))};
+  half* h = reinterpret_cast<half*>(c.plane.data());
+  for (std::size_t i = 0; i < n; ++i)
+    h[i] = half(value(i));
+  return c;
+}
+
+}  // namespace
+
+void writeExr(const std::string& path, const Image& img) {
+  const std::size_t n = img.rgba.size();
+  std::vector<ExrChannel> channels;
+  for (int ch = 0; ch < 4; ++ch)
+    channels.push_back(
+        halfChannel(std::string(1, "RGBA"[ch]), n, [&](std::size_t i) { return img.rgba[i][ch]; }));
+  writeChannels(path, img, channels);
+}
+
+void writeExrPasses(const std::string& path, const Image& img) {
+  const std::size_t n = img.rgba.size();
+  std::vector<ExrChannel> channels;
+  ExrChannel z{std::string(kPassLayer) + ".Depth.Z", Imf::FLOAT,
+               std::vector<char>(n * sizeof(float))};
+  std::memcpy(z.plane.data(), img.z.data(), n * sizeof(float));
+  channels.push_back(std::move(z));
+  for (int ch = 0; ch < 3; ++ch)
+    channels.push_back(halfChannel(std::string(kPassLayer) + ".Normal." + "XYZ"[ch], n,
+                                   [&](std::size_t i) { return img.normal[i][ch]; }));
+  writeChannels(path, img, channels);
 }
 
 void writePng(const std::string& path, const Image& img) {

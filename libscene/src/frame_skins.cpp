@@ -14,6 +14,7 @@ FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timeli
     skin::TubeOptions o = t.options;
     bool tight = false;
     o.onTightBend = [&](const skin::TightBend&) { tight = true; };
+    o.interrupter = interrupter;
     k.tubes.push_back(skin::buildTube(k.curves[t.skeleton], o));
     k.tight.push_back(tight);
   }

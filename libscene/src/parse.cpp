@@ -5,12 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <unordered_map>
 #include <sstream>
+#include <unordered_map>
 
 #include <toml++/toml.h>
 
 #include "io/input.h"
+#include "io/names.h"
 #include "morph/curve_io.h"
 #include "morph/resample.h"
 #include "morph/rotation.h"
@@ -89,13 +90,14 @@ class Parser {
     if (!n.is_string()) fail(n.source(), what + " must be a string");
     return *n.value<std::string>();
   }
-  std::string choice(const toml::node& n, const std::string& what,
-                     const std::vector<std::string>& options) const {
+  // One of the names of an enum's table (the same table as the command line's).
+  template <class E, std::size_t N>
+  E choice(const toml::node& n, const std::string& what, const io::NameTable<E, N>& table) const {
     const std::string v = text(n, what);
-    if (std::find(options.begin(), options.end(), v) != options.end()) return v;
+    if (const std::optional<E> e = io::valueOf(table, v)) return *e;
     std::string list;
-    for (const auto& o : options)
-      list += (list.empty() ? "" : ", ") + ("'" + o + "'");
+    for (const auto& o : table)
+      list += (list.empty() ? "" : ", ") + ("'" + std::string(o.name) + "'");
     fail(n.source(), what + " is '" + v + "'; expected one of " + list);
   }
   Vec3 vec3(const toml::node& n, const std::string& what) const {
@@ -133,9 +135,7 @@ class Parser {
       f.value.push_back(number((*val)[k], what + " value", minValue, 1e308, openMin));
     }
     if (const toml::node* i = t->get("interp"))
-      f.interp = choice(*i, what + " interp", {"linear", "smooth"}) == "smooth"
-                     ? morph::ScalarField::Interp::Smooth
-                     : morph::ScalarField::Interp::Linear;
+      f.interp = choice(*i, what + " interp", morph::kFieldInterpNames);
     return f;
   }
 
@@ -161,11 +161,15 @@ class Parser {
       }
     if (!src)
       fail(k.source(), what + " needs a curve: points, file, line, arc, helix, spiral or spline");
+    if (const toml::node* o = k.get("object"); o && kind != "file")
+      fail(o->source(),
+           what + ": 'object' picks an object of an OBJ 'file'; this key has '" + kind + "'");
     std::vector<Vec3> pts;
     const std::string w = what + " " + kind;
     auto samples = [&](const toml::table& t) {
       const toml::node* n = t.get("samples");
-      const int count = n ? integer(*n, w + " samples", 2, morph::kMaxCurvePoints) : 40;
+      const int count =
+          n ? integer(*n, w + " samples", 2, morph::kMaxCurvePoints) : morph::kGeneratorSamples;
       claimKeyPoints(count, n ? *n : *src, w);
       return count;
     };
@@ -175,8 +179,9 @@ class Parser {
         claimKeyPoints(static_cast<long long>(pts.size()), *src, w);
       } else if (kind == "file") {
         const fs::path p = fs::path(base_) / text(*src, w);
+        const toml::node* object = k.get("object");
         try {
-          pts = morph::readPolyline(p.string());
+          pts = morph::readPolyline(p.string(), object ? text(*object, w + " object") : "");
         } catch (const io::InputError& e) {
           fail(src->source(), e.what());
         }
@@ -295,7 +300,8 @@ class Parser {
     }
     std::vector<std::size_t> depth(n, 0);  // ancestors; parents come first in `order`
     for (int i : order)
-      if (const int p = s.skeletons[i].parent; p >= 0 && (depth[i] = depth[p] + 1) > kMaxHierarchyDepth)
+      if (const int p = s.skeletons[i].parent;
+          p >= 0 && (depth[i] = depth[p] + 1) > kMaxHierarchyDepth)
         fail(parentNodes_[i]->source(), "skeleton '" + s.skeletons[i].name + "' has more than " +
                                             std::to_string(kMaxHierarchyDepth) +
                                             " ancestors; the deepest hierarchy accepted");
@@ -331,13 +337,26 @@ class Parser {
   void output(const toml::node& n, Scene& s) const {
     const toml::table* t = n.as_table();
     if (!t) fail(n.source(), "[output] must be a table");
-    checkKeys(*t, {"folder", "curves", "meshes", "vdb"}, "[output]");
+    checkKeys(*t, {"folder", "curves", "meshes", "vdb", "up_axis", "mdd", "velocity"}, "[output]");
     if (const toml::node* f = t->get("folder")) s.folder = text(*f, "folder");
     if (const toml::node* f = t->get("curves"))
-      s.curveFormat = choice(*f, "curves", {"obj", "xyz", "none"});
+      s.curveFormat = io::nameOf(kCurveFormatNames, choice(*f, "curves", kCurveFormatNames));
     if (const toml::node* f = t->get("meshes"))
-      s.meshFormat = choice(*f, "meshes", {"obj", "ply", "off", "stl"});
+      s.meshFormat = io::nameOf(kMeshFormatNames, choice(*f, "meshes", kMeshFormatNames));
     if (const toml::node* f = t->get("vdb")) s.vdb = boolean(*f, "vdb");
+    if (const toml::node* f = t->get("up_axis")) s.up = choice(*f, "up_axis", morph::kUpAxisNames);
+    if (const toml::node* f = t->get("mdd")) s.mdd = boolean(*f, "mdd");
+    if (const toml::node* f = t->get("velocity")) {
+      s.velocity = text(*f, "velocity");
+      if (s.velocity.empty() ||
+          s.velocity.find_first_not_of(
+              "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
+              std::string::npos ||
+          s.velocity == "surface" || s.velocity == "density")
+        fail(f->source(), "velocity is '" + s.velocity +
+                              "'; expected a grid name of letters, digits and '_' other than "
+                              "'surface' and 'density' (Blender reads 'velocity', Houdini 'vel')");
+    }
   }
 
   void skeletons(const toml::node& n, Scene& s) {
@@ -359,24 +378,15 @@ class Parser {
       if (const toml::node* f = t->get("samples"))
         o.samples = integer(*f, w + " samples", 2, morph::kMaxCurvePoints);
       if (const toml::node* f = t->get("method"))
-        o.blend.method =
-            choice(*f, w + " method", {"q", "a"}) == "a" ? morph::Method::A : morph::Method::Q;
+        o.blend.method = choice(*f, w + " method", morph::kMethodNames);
       if (const toml::node* f = t->get("frame"))
-        o.blend.frame = choice(*f, w + " frame", {"rpaf", "frenet"}) == "frenet"
-                            ? morph::FrameType::Frenet
-                            : morph::FrameType::Rpaf;
+        o.blend.frame = choice(*f, w + " frame", morph::kFrameTypeNames);
       if (const toml::node* f = t->get("roll"))
-        o.blend.roll = choice(*f, w + " roll", {"frenet", "minimal"}) == "minimal"
-                           ? morph::Roll::Minimal
-                           : morph::Roll::Frenet;
+        o.blend.roll = choice(*f, w + " roll", morph::kRollNames);
       if (const toml::node* f = t->get("interpolation"))
-        o.interp = choice(*f, w + " interpolation", {"linear", "smooth"}) == "smooth"
-                       ? morph::TimelineOptions::Interp::Smooth
-                       : morph::TimelineOptions::Interp::Linear;
+        o.interp = choice(*f, w + " interpolation", morph::kTimelineInterpNames);
       if (const toml::node* f = t->get("twist_mode"))
-        o.blend.twistMode = choice(*f, w + " twist_mode", {"separate", "global"}) == "global"
-                                ? morph::TwistMode::Global
-                                : morph::TwistMode::Separate;
+        o.blend.twistMode = choice(*f, w + " twist_mode", morph::kTwistModeNames);
       if (const toml::node* f = t->get("speed")) {
         o.blend.speed = field(*f, w + " speed", 0.0, true);
         if (o.interp == morph::TimelineOptions::Interp::Smooth)
@@ -393,9 +403,10 @@ class Parser {
         const toml::table* kt = (*keys)[i].as_table();
         const std::string kw = w + " key " + std::to_string(i);
         if (!kt) fail((*keys)[i].source(), kw + " must be a table");
-        checkKeys(
-            *kt, {"frame", "twist", "points", "file", "line", "arc", "helix", "spiral", "spline"},
-            kw);
+        checkKeys(*kt,
+                  {"frame", "twist", "points", "file", "object", "line", "arc", "helix", "spiral",
+                   "spline"},
+                  kw);
         Key key;
         const toml::node& fn = require(*kt, "frame", kw);
         key.frame = number(fn, kw + " frame");
@@ -408,8 +419,7 @@ class Parser {
           key.twist = field(*tw, kw + " twist", -1e308, false);
         if (o.samples == 0 && !sk.keys.empty() && key.points.size() != sk.keys[0].points.size())
           fail(kt->source(), kw + " has " + std::to_string(key.points.size()) +
-                                 " points, key 0 has " +
-                                 std::to_string(sk.keys[0].points.size()) +
+                                 " points, key 0 has " + std::to_string(sk.keys[0].points.size()) +
                                  "; set samples to resample the keys");
         sk.keys.push_back(std::move(key));
       }
@@ -424,8 +434,8 @@ class Parser {
       const toml::table* t = item.as_table();
       if (!t) fail(item.source(), "each [[tube]] must be a table");
       checkKeys(*t,
-                {"name", "skeleton", "radius", "sides", "profile", "rotation", "caps",
-                 "cap_rings", "uv", "limit_radius"},
+                {"name", "skeleton", "radius", "sides", "profile", "rotation", "caps", "cap_rings",
+                 "uv", "limit_radius"},
                 "[[tube]]");
       Tube tube;
       const toml::node& nameNode = require(*t, "name", "[[tube]]");
@@ -435,15 +445,16 @@ class Parser {
       tube.skeleton = findSkeleton(require(*t, "skeleton", w), w + " skeleton");
       skin::TubeOptions& o = tube.options;
       o.radius = field(require(*t, "radius", w), w + " radius", 0.0, true);
-      const int sides = t->get("sides") ? integer(*t->get("sides"), w + " sides", 3, 100000) : 16;
+      const int sides = t->get("sides") ? integer(*t->get("sides"), w + " sides", 3, 100000)
+                                        : o.profile.size();  // TubeOptions' default
       const double rotation =
           t->get("rotation") ? number(*t->get("rotation"), w + " rotation") : 0.0;
       try {
-        o.profile = skin::Profile::circle(sides);
+        o.profile = skin::Profile::named(skin::ProfileShape::Circle, sides);
         if (const toml::node* p = t->get("profile")) {
           if (p->is_string()) {
-            const std::string kind = choice(*p, w + " profile", {"circle", "square"});
-            if (kind == "square") o.profile = skin::Profile::square();
+            o.profile =
+                skin::Profile::named(choice(*p, w + " profile", skin::kProfileShapeNames), sides);
           } else if (const toml::array* a = p->as_array()) {
             std::vector<skin::Vec2> poly;
             for (const toml::node& q : *a) {
@@ -464,29 +475,22 @@ class Parser {
         fail(t->source(), w + ": " + e.what());
       }
       if (const toml::node* f = t->get("caps")) {
-        const std::string c = choice(*f, w + " caps", {"none", "flat", "round"});
-        o.caps = c == "none"   ? skin::Caps::None
-                 : c == "flat" ? skin::Caps::Flat
-                               : skin::Caps::Round;
+        o.caps = choice(*f, w + " caps", skin::kCapsNames);
       }
       if (const toml::node* f = t->get("cap_rings"))
         o.capRings = integer(*f, w + " cap_rings", 1, 10000);
       if (const toml::node* f = t->get("uv"))
-        o.uvUnits = choice(*f, w + " uv", {"world", "normalized"}) == "world"
-                        ? skin::UvUnits::World
-                        : skin::UvUnits::Normalized;
+        o.uvUnits = choice(*f, w + " uv", skin::kUvUnitsNames);
       if (const toml::node* f = t->get("limit_radius"))
         o.limitRadius = boolean(*f, w + " limit_radius");
       // The tubes of a frame are built together: their triangles count against one limit.
-      tubeTriangles_ +=
-          double(skin::tubeSize(pointCount(s.skeletons[tube.skeleton]), o).triangles);
+      tubeTriangles_ += double(skin::tubeSize(pointCount(s.skeletons[tube.skeleton]), o).triangles);
       if (tubeTriangles_ > limits_.frameTriangles)
-        fail(nameNode.source(),
-             w + " brings the tubes of a frame to " +
-                 std::to_string(static_cast<long long>(tubeTriangles_)) +
-                 " triangles; the limit is " +
-                 std::to_string(static_cast<long long>(limits_.frameTriangles)) +
-                 ": fewer sides or fewer samples");
+        fail(nameNode.source(), w + " brings the tubes of a frame to " +
+                                    std::to_string(static_cast<long long>(tubeTriangles_)) +
+                                    " triangles; the limit is " +
+                                    std::to_string(static_cast<long long>(limits_.frameTriangles)) +
+                                    ": fewer sides or fewer samples");
       o.maxTriangles = limits_.frameTriangles;
       s.tubes.push_back(std::move(tube));
     }
@@ -584,8 +588,8 @@ class Parser {
 
   std::string file_, base_;
   Limits limits_;
-  mutable long long keyPoints_ = 0;  // key points made so far
-  std::set<std::string> names_;      // every output name
+  mutable long long keyPoints_ = 0;       // key points made so far
+  std::set<std::string> names_;           // every output name
   std::vector<std::string> parentNames_;  // per skeleton as read, "" for none
   std::vector<const toml::node*> parentNodes_;
   std::unordered_map<std::string, int> skeletonIndex_;

@@ -12,6 +12,14 @@ Eigen::Vector2f Mesh::cornerUv(std::size_t f, int k) const {
   return t;
 }
 
+void toUpAxis(Mesh& mesh, morph::UpAxis up) {
+  if (up == morph::UpAxis::Z) return;
+  for (Vec3& p : mesh.positions)
+    p = morph::toUpAxis(p, up);
+  for (Eigen::Vector3f& n : mesh.normals)
+    n = morph::toUpAxis(n.cast<double>(), up).cast<float>();
+}
+
 double signedVolume(const Mesh& mesh) {
   double six = 0;
   for (const auto& t : mesh.triangles) {

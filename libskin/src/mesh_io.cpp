@@ -7,8 +7,8 @@
 #include <limits>
 
 #include "io/atomic_file.h"
-#include "io/format.h"
 #include "io/error.h"
+#include "io/format.h"
 #include "skin/error.h"
 
 namespace skin {
@@ -54,7 +54,7 @@ void checkIndices(const Mesh& m, const std::string& path) {
     for (int v : m.triangles[f])
       if (v < 0 || static_cast<std::size_t>(v) >= nv)
         throw io::OutputError(path + ": triangle " + std::to_string(f) + " refers to vertex " +
-                          std::to_string(v) + " of " + std::to_string(nv));
+                              std::to_string(v) + " of " + std::to_string(nv));
 }
 
 // Wavefront OBJ: v, vn, vt per vertex; the corners on the profile's seam get a vt of their
@@ -129,33 +129,58 @@ class Records {
   std::vector<char> block_;
 };
 
-// Binary little-endian PLY: double x y z, float nx ny nz, float u v, int triangle lists.
+// The copy of each seam vertex (its u seen from the seam's far side), numbered from nv in
+// the order of the triangles' corners: seamCopy[v] is that number, or -1.
+std::vector<int> seamCopies(const Mesh& m) {
+  std::vector<int> copy;
+  if (!hasUv(m) || m.seamCorners.size() != m.triangles.size() ||
+      m.seamU.size() != m.positions.size())
+    return copy;
+  copy.assign(m.positions.size(), -1);
+  int next = static_cast<int>(m.positions.size());
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int v = m.triangles[t][k];
+      if ((m.seamCorners[t] >> k & 1) && copy[v] < 0) copy[v] = next++;
+    }
+  return copy;
+}
+
+// Binary little-endian PLY: double x y z, float nx ny nz, float s t (the names Blender reads),
+// int triangle lists. UVs are per vertex in PLY: each seam vertex is written twice, the copy
+// with the u of the seam's far side, and the seam's corners use the copy.
 void writePly(io::AtomicFile& f, const Mesh& m) {
   const bool normals = hasNormals(m), uv = hasUv(m);
+  const std::vector<int> copy = seamCopies(m);
+  const std::vector<int> vertices = fileVertices(m, io::Format::Ply);
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment skelmorph\n";
-  header += "element vertex " + std::to_string(m.positions.size()) + "\n";
+  header += "element vertex " + std::to_string(vertices.size()) + "\n";
   header += "property double x\nproperty double y\nproperty double z\n";
   if (normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
-  if (uv) header += "property float u\nproperty float v\n";
+  if (uv) header += "property float s\nproperty float t\n";
   header += "element face " + std::to_string(m.triangles.size()) + "\n";
   header += "property list uchar int vertex_indices\nend_header\n";
   f.write(header);
   Records r(f);
-  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const int v = vertices[i];
     for (int k = 0; k < 3; ++k)
       r.put(m.positions[v][k]);
     if (normals)
       for (int k = 0; k < 3; ++k)
         r.put(m.normals[v][k]);
-    if (uv)
-      for (int k = 0; k < 2; ++k)
-        r.put(m.uv[v][k]);
+    if (uv) {
+      r.put(i < m.positions.size() ? m.uv[v].x() : m.seamU[v]);
+      r.put(m.uv[v].y());
+    }
     r.endRecord();
   }
-  for (const auto& t : m.triangles) {
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
     r.put(std::uint8_t(3));
-    for (int k = 0; k < 3; ++k)
-      r.put(std::int32_t(t[k]));
+    for (int k = 0; k < 3; ++k) {
+      const int v = m.triangles[t][k];
+      r.put(std::int32_t(!copy.empty() && (m.seamCorners[t] >> k & 1) ? copy[v] : v));
+    }
     r.endRecord();
   }
   r.finish();
@@ -205,13 +230,13 @@ void writeStl(io::AtomicFile& f, const Mesh& m, const std::string& path) {
 
 }  // namespace
 
-void writeMesh(const std::string& path, const Mesh& mesh) {
+void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter* interrupter) {
   const io::Format format = requireMeshFormat(path);
   checkIndices(mesh, path);
   // Written straight into the atomic file, every write checked (a full disk or a size limit
   // is an error, not a truncated file), then synced and renamed into place. No lock: the
   // frames of a run write in parallel.
-  io::AtomicFile file(path);
+  io::AtomicFile file(path, interrupter);
   if (format == io::Format::Obj) writeObj(file, mesh);
   if (format == io::Format::Ply) writePly(file, mesh);
   if (format == io::Format::Off) writeOff(file, mesh);
@@ -219,9 +244,26 @@ void writeMesh(const std::string& path, const Mesh& mesh) {
   file.commit();
 }
 
+std::vector<int> fileVertices(const Mesh& mesh, io::Format format) {
+  std::vector<int> out;
+  if (format != io::Format::Obj && format != io::Format::Ply && format != io::Format::Off)
+    return out;
+  out.resize(mesh.positions.size());
+  for (std::size_t v = 0; v < out.size(); ++v)
+    out[v] = static_cast<int>(v);
+  if (format == io::Format::Ply) {
+    const std::vector<int> copy = seamCopies(mesh);
+    out.resize(out.size() +
+               std::size_t(std::count_if(copy.begin(), copy.end(), [](int c) { return c >= 0; })));
+    for (std::size_t v = 0; v < copy.size(); ++v)
+      if (copy[v] >= 0) out[std::size_t(copy[v])] = static_cast<int>(v);
+  }
+  return out;
+}
+
 io::Format requireMeshFormat(const std::string& path) {
-  return io::requireFormat(path, {io::Format::Obj, io::Format::Ply, io::Format::Off, io::Format::Stl},
-                           "mesh");
+  return io::requireFormat(
+      path, {io::Format::Obj, io::Format::Ply, io::Format::Off, io::Format::Stl}, "mesh");
 }
 
 }  // namespace skin

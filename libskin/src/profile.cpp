@@ -4,9 +4,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "morph/error.h"
 #include "io/error.h"
 #include "io/input.h"
+#include "morph/error.h"
 #include "skin/error.h"
 
 namespace skin {
@@ -102,6 +102,10 @@ Profile Profile::polygon(std::vector<Vec2> points, double rotation) {
   for (Vec2& p : points)
     p = Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y());
   return Profile(std::move(points));
+}
+
+Profile Profile::named(ProfileShape shape, int sides) {
+  return shape == ProfileShape::Square ? square() : circle(sides);
 }
 
 Profile Profile::fromFile(const std::string& path, double rotation) {

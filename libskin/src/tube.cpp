@@ -175,6 +175,7 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   auto vOf = [&](double arc) { return world ? arc : arc / L; };
 
   auto buildRings = [&](int i0, int i1) {
+    if (o.interrupter && o.interrupter->stopRequested()) return;  // checked after the loop
     for (int i = i0; i < i1; ++i)
       for (int j = 0; j < M; ++j)
         place(static_cast<std::size_t>(i) * M + j, ring[i], j, 1.0, ring[i].T, 0.0, 1.0, 0.0,
@@ -186,6 +187,8 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   } else {
     buildRings(0, n + 1);
   }
+  io::checkInterrupt(o.interrupter);
+  io::reportProgress(o.interrupter, 0.5);
 
   // Tube triangles: quad (i, j) -> (a, b, c), (a, c, d); the seam is at j = M - 1 -> 0.
   const std::size_t tubeTris = static_cast<std::size_t>(n) * M * 2;
@@ -212,6 +215,7 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
     }
   };
   auto buildStrips = [&](int i0, int i1) {
+    if (o.interrupter && o.interrupter->stopRequested()) return;  // checked after the loop
     for (int i = i0; i < i1; ++i)
       quadStrip(static_cast<std::size_t>(i) * M * 2, i * M, (i + 1) * M, false);
   };
@@ -221,6 +225,7 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   } else {
     buildStrips(0, n);
   }
+  io::checkInterrupt(o.interrupter);
 
   // Caps. `end` 0 is the start (outward -T), 1 the end (outward +T).
   std::size_t tri = tubeTris;

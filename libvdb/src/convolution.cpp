@@ -2,17 +2,19 @@
 
 #include "vdb/segment_index.h"
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
-#include <mutex>
-#include <unordered_map>
-#include <unordered_set>
+#include <iterator>
+#include <memory>
 
-#include <openvdb/tools/GridOperators.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "morph/error.h"
 #include "morph/quadrature.h"
@@ -21,13 +23,47 @@
 namespace vdb {
 namespace {
 
-using openvdb::Coord;
 using detail::key;
 using detail::kLeafDim;
+using openvdb::Coord;
 
 // (1 - x)^(7/2) for x = d^2 / R^2 in [0, 1).
 double pow35(double oneMinusX) {
   return oneMinusX * oneMinusX * oneMinusX * std::sqrt(oneMinusX);
+}
+
+// G(v) = int_0^v (c - y^2)^3 dy = c^3 v - c^2 v^3 + (3/5) c v^5 - v^7 / 7: the kernel
+// integrated along a straight line at normalised distance c = 1 - rho^2 / (lambda r)^2 from it,
+// v the arc length over lambda r. G(sqrt c) = (16/35) c^(7/2), half of F_line / lambda.
+double chordIntegral(double c, double v) {
+  const double v2 = v * v;
+  return v * (c * c * c - v2 * (c * c - v2 * (0.6 * c - v2 / 7.0)));
+}
+
+// A constant-radius segment made ready for the closed form of segmentField at many points.
+struct LineTerm {
+  double ax, ay, az, ex, ey, ez;           // start, edge
+  double l2, invL2, invR2, scale, weight;  // |e|^2, 1 / |e|^2, 1 / R^2, |e| / R, w lambda
+};
+
+constexpr int kBlockVoxels = 64;
+
+// F += the closed form of every term at the 64 points (px, py, pz), written without branches
+// so that it runs on vectors of points (two doubles with SSE2, four with AVX2: the same bits).
+__attribute__((target_clones("avx2", "default"))) void addLineTerms(
+    const std::vector<LineTerm>& terms, const double* __restrict px, const double* __restrict py,
+    const double* __restrict pz, double* __restrict F) {
+  for (const LineTerm& s : terms)
+    for (int v = 0; v < kBlockVoxels; ++v) {
+      const double dx = px[v] - s.ax, dy = py[v] - s.ay, dz = pz[v] - s.az;
+      const double tc = (dx * s.ex + dy * s.ey + dz * s.ez) * s.invL2;
+      const double c = 1.0 - (dx * dx + dy * dy + dz * dz - tc * tc * s.l2) * s.invR2;
+      const double w = std::sqrt(c > 0.0 ? c : 0.0);
+      const double lo = -tc * s.scale, hi = (1.0 - tc) * s.scale;
+      const double v0 = lo > -w ? lo : -w, v1 = hi < w ? hi : w;
+      const double g = chordIntegral(c, v1) - chordIntegral(c, v0);
+      F[v] += s.weight * (v1 > v0 ? g : 0.0);
+    }
 }
 
 }  // namespace
@@ -39,6 +75,7 @@ ConvolutionField::ConvolutionField(const std::vector<ConvolutionCurve>& curves, 
   if (curves.empty()) throw InvalidOptions("a convolution surface needs at least one curve");
   iso_ = 32.0 / 35.0 * lambda * pow35(1.0 - 1.0 / (lambda * lambda));
   std::vector<std::vector<double>> radii(curves.size());
+  std::vector<std::size_t> firstSegment(curves.size());
   for (std::size_t c = 0; c < curves.size(); ++c) {
     const std::string name = "convolution curve " + std::to_string(c);
     const ConvolutionCurve& cv = curves[c];
@@ -55,35 +92,57 @@ ConvolutionField::ConvolutionField(const std::vector<ConvolutionCurve>& curves, 
       if (i > 0) s += (cv.points[i] - cv.points[i - 1]).norm();
       radii[c].push_back(cv.radius(s / L));
     }
+    firstSegment[c] = segments_.size();
     for (std::size_t i = 0; i + 1 < cv.points.size(); ++i)
       segments_.push_back({cv.points[i], cv.points[i + 1] - cv.points[i], radii[c][i],
                            radii[c][i + 1] - radii[c][i], cv.weight});
   }
-  // Free ends: an end that lies on another curve is a branch point and gets no cap.
+  // Free ends: an end that lies on another curve (a branch point), or on its own curve away
+  // from its own edge (a closed loop), is attached and gets no end term.
   for (std::size_t c = 0; c < curves.size(); ++c) {
     const std::vector<Vec3>& pts = curves[c].points;
+    const std::size_t n = pts.size();
     for (int end = 0; end < 2; ++end) {
-      const std::size_t i = end == 0 ? 0 : pts.size() - 1;
+      const std::size_t i = end == 0 ? 0 : n - 1;
+      const std::size_t ownEdge = firstSegment[c] + (end == 0 ? 0 : n - 2);
       const Vec3 p = pts[i];
       const double tol = 1e-6 * radii[c][i];
       bool attached = false;
-      for (std::size_t o = 0; o < curves.size() && !attached; ++o) {
-        if (o == c) continue;
-        const std::vector<Vec3>& q = curves[o].points;
-        for (std::size_t k = 0; k + 1 < q.size() && !attached; ++k) {
-          const Vec3 e = q[k + 1] - q[k];
-          const double t = std::clamp((p - q[k]).dot(e) / e.squaredNorm(), 0.0, 1.0);
-          attached = (p - q[k] - t * e).norm() <= tol;
-        }
+      for (std::size_t k = 0; k < segments_.size() && !attached; ++k) {
+        if (k == ownEdge) continue;
+        const Segment& s = segments_[k];
+        const double t = std::clamp((p - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
+        attached = (p - s.a - t * s.e).norm() <= tol;
       }
-      if (!attached) caps_.push_back({p, radii[c][i], curves[c].weight});
+      if (attached) continue;
+      const Vec3 outward = (end == 0 ? pts[0] - pts[1] : pts[n - 1] - pts[n - 2]).normalized();
+      caps_.push_back({p, outward, radii[c][i], curves[c].weight});
     }
   }
 }
 
+namespace {
+bool constantRadius(const ConvolutionField::Segment& s) {
+  return std::abs(s.dr) <= 1e-9 * s.ra;
+}
+}  // namespace
+
 double ConvolutionField::segmentField(const Segment& s, const Vec3& p) const {
   const Vec3 d = p - s.a;
   const double l2 = s.e.squaredNorm(), len = std::sqrt(l2), lam2 = lambda_ * lambda_;
+  if (constantRadius(s)) {
+    // Constant radius: with tc the parameter of the foot of p, rho its distance to the line
+    // and c = 1 - rho^2 / R^2, the integrand is (c - v^2)^3 in v = (t - tc) |e| / R, so the
+    // integral over the support |v| < sqrt(c) clipped to the segment is lambda (G(v1) - G(v0)).
+    const double R = lambda_ * (s.ra + 0.5 * s.dr);
+    const double tc = d.dot(s.e) / l2;
+    const double c = 1.0 - std::max(d.squaredNorm() - tc * tc * l2, 0.0) / (R * R);
+    if (c <= 0) return 0.0;
+    const double w = std::sqrt(c), scale = len / R;
+    const double v0 = std::max(-w, -tc * scale), v1 = std::min(w, (1.0 - tc) * scale);
+    if (!(v1 > v0)) return 0.0;
+    return s.weight * lambda_ * (chordIntegral(c, v1) - chordIntegral(c, v0));
+  }
   // Support: |d - t e|^2 < lambda^2 (ra + t dr)^2, i.e. A t^2 + B t + C < 0.
   const double A = l2 - lam2 * s.dr * s.dr;
   const double B = -2.0 * (s.e.dot(d) + lam2 * s.ra * s.dr);
@@ -150,9 +209,25 @@ double ConvolutionField::segmentFieldReference(const Segment& s, const Vec3& p, 
   return s.weight * s.e.norm() * total;
 }
 
-double ConvolutionField::capField(const Cap& c, const Vec3& p) const {
-  const double x = (p - c.c).squaredNorm() / (lambda_ * lambda_ * c.r * c.r);
-  return x >= 1.0 ? 0.0 : c.weight * 16.0 / 35.0 * lambda_ * pow35(1.0 - x);
+// The end term. With a the signed distance of p past the end plane (along the outward tangent
+// t), rho its distance to the extended axis, R = lambda r and c = 1 - rho^2 / R^2:
+//   behind the plane (a <= 0): C = lambda (G(sqrt c) - G(|a| / R)), the field of the half line
+//     that would continue the edge beyond the end;
+//   past it (a > 0): C = F_line(|p - P_end|) - lambda (G(sqrt c) - G(a / R)), the field of a
+//     line through the end point at p's distance minus that of the half line behind the end.
+// On a straight end the total is F_line(capsule distance), so the surface is the capsule of
+// radius r; C is continuous and C^1 across the plane, >= 0, and vanishes beyond R of P_end.
+double ConvolutionField::capField(const Cap& cap, const Vec3& p) const {
+  const Vec3 d = p - cap.c;
+  const double R2 = lambda_ * lambda_ * cap.r * cap.r, dist2 = d.squaredNorm();
+  if (dist2 >= R2) return 0.0;
+  const double a = d.dot(cap.t);
+  const double c = 1.0 - (dist2 - a * a) / R2;
+  const double tail =
+      chordIntegral(c, std::sqrt(c)) - chordIntegral(c, std::abs(a) / std::sqrt(R2));
+  const double C =
+      a <= 0 ? lambda_ * tail : 32.0 / 35.0 * lambda_ * pow35(1.0 - dist2 / R2) - lambda_ * tail;
+  return cap.weight * C;
 }
 
 double ConvolutionField::operator()(const Vec3& p) const {
@@ -164,10 +239,15 @@ double ConvolutionField::operator()(const Vec3& p) const {
   return f;
 }
 
-// The sparse sampler: leaves found by a breadth-first walk, segments found through a grid of
-// cells of 4^3 leaves.
+// The narrow-band sampler. Voxels are evaluated in blocks of 4^3, eight to a leaf; a block is
+// evaluated when the ideal tubes and the field at its centre say the band may cross it, and
+// then every block that a band voxel on a face of an evaluated block looks into (the closure),
+// so the band is complete whatever the pre-tests missed.
 
 namespace {
+
+using LeafNode = openvdb::FloatTree::LeafNodeType;
+constexpr int kBlockDim = 4;
 
 void checkVoxelSize(const ConvolutionOptions& o) {
   if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
@@ -184,6 +264,237 @@ double shellEstimate(const ConvolutionField& field, double h) {
     area += 2 * M_PI * c.r * c.r;
   const double leafWorld = kLeafDim * h;
   return 3.0 * area / (leafWorld * leafWorld) * 512.0 * 1.5;
+}
+
+// A stop request seen by any task, polled per task from the worker threads (the interrupter
+// is thread-safe and cheap); the loop's caller throws after the loop.
+class StopFlag {
+ public:
+  explicit StopFlag(io::Interrupter* interrupter) : interrupter_(interrupter) {}
+  bool poll() {
+    if (!interrupter_) return false;
+    if (stop_.load(std::memory_order_relaxed)) return true;
+    if (!interrupter_->stopRequested()) return false;
+    stop_.store(true, std::memory_order_relaxed);
+    return true;
+  }
+  void throwIfStopped() {
+    if (stop_.load(std::memory_order_relaxed)) throw io::Interrupted(interrupter_->signal());
+    io::checkInterrupt(interrupter_);
+  }
+
+ private:
+  io::Interrupter* interrupter_;
+  std::atomic<bool> stop_{false};
+};
+
+// One leaf of the band while it is sampled: the raw distance phi (world units) of its
+// evaluated blocks, block b = 4 bx + 2 by + bz holding voxels [4 bx, 4 bx + 4) x ...
+struct LeafWork {
+  Coord origin;
+  std::uint8_t evaluated = 0;  // bit b: block b evaluated
+  std::uint8_t checked = 0;    // bit b: block b's faces looked at by the closure
+  std::array<float, 512> phi;
+};
+
+std::uint64_t leafKey(const Coord& origin) {
+  return key(Coord(origin.x() >> 3, origin.y() >> 3, origin.z() >> 3));
+}
+int blockOf(int x, int y, int z) {
+  return 4 * (x >> 2) + 2 * (y >> 2) + (z >> 2);
+}
+Coord blockCorner(int b) {
+  return Coord(4 * (b >> 2), 4 * ((b >> 1) & 1), 4 * (b & 1));
+}
+int offsetOf(int x, int y, int z) {
+  return (x << 6) | (y << 3) | z;
+}
+
+class Sampler {
+ public:
+  Sampler(const ConvolutionField& field, const SegmentIndex& index, const ConvolutionOptions& o)
+      : field_(field), index_(index), h_(o.voxelSize), keepBand_((o.halfWidth + 1.0) * h_) {}
+
+  double keepBand() const { return keepBand_; }
+
+  // The leaf's candidates: segments and end terms whose support, grown by the band, reaches it.
+  void leafCandidates(const Coord& origin, std::vector<int>& ids) const {
+    double rLocal;
+    index_.candidates(origin, ids, rLocal, keepBand_);
+  }
+
+  // The whole-leaf pre-test: may the band cross the leaf, from the ideal tubes?
+  bool leafMayHoldBand(const Coord& origin, const std::vector<int>& ids) const {
+    if (ids.empty()) return false;
+    double r;
+    const Vec3 center = world(origin) + Vec3::Constant(3.5 * h_);
+    const double D = index_.tubeDistance(ids, center, &r);
+    return std::abs(D) <= std::sqrt(3.0) * 3.5 * h_ + keepBand_ + deviation(r);
+  }
+
+  // Evaluates block b of the leaf (forced), or only when its pre-tests pass. ids: the leaf's
+  // candidates; blockIds: scratch.
+  void sampleBlock(LeafWork& leaf, int b, const std::vector<int>& ids, std::vector<int>& blockIds,
+                   bool forced) {
+    const Coord o = leaf.origin + blockCorner(b);
+    const Vec3 center = world(o) + Vec3::Constant(1.5 * h_);
+    const double halfDiag = std::sqrt(3.0) * 1.5 * h_;
+    double r;
+    const double D = blockCandidates(ids, center, halfDiag, blockIds, r);
+    if (!forced) {
+      if (blockIds.empty() || std::abs(D) > halfDiag + keepBand_ + deviation(r)) return;
+      // Near the surface phi's slope is close to a distance's: 1.1 half diagonals cover what
+      // the band can reach in the block, and what a steeper phi hides the closure finds.
+      count(1, blockIds.size());
+      if (std::abs(phi(blockIds, center, r)) > keepBand_ + 1.1 * halfDiag) return;
+    }
+    // The constant-radius segments by the vectorised closed form, the other terms one by one.
+    thread_local std::vector<LineTerm> lines;
+    lines.clear();
+    double px[kBlockVoxels], py[kBlockVoxels], pz[kBlockVoxels], F[kBlockVoxels];
+    for (int v = 0; v < kBlockVoxels; ++v) {
+      px[v] = (o.x() + (v >> 4)) * h_;
+      py[v] = (o.y() + ((v >> 2) & 3)) * h_;
+      pz[v] = (o.z() + (v & 3)) * h_;
+      F[v] = 0;
+    }
+    const double lam = field_.lambda();
+    for (int id : blockIds) {
+      if (id >= 0 && constantRadius(field_.segments()[id])) {
+        const auto& sg = field_.segments()[id];
+        const double R = lam * (sg.ra + 0.5 * sg.dr), l2 = sg.e.squaredNorm();
+        lines.push_back({sg.a.x(), sg.a.y(), sg.a.z(), sg.e.x(), sg.e.y(), sg.e.z(), l2, 1.0 / l2,
+                         1.0 / (R * R), std::sqrt(l2) / R, sg.weight * lam});
+        continue;
+      }
+      for (int v = 0; v < kBlockVoxels; ++v) {
+        const Vec3 p(px[v], py[v], pz[v]);
+        F[v] += id >= 0 ? field_.segmentField(field_.segments()[id], p)
+                        : field_.capField(field_.caps()[~id], p);
+      }
+    }
+    addLineTerms(lines, px, py, pz, F);
+    for (int v = 0; v < kBlockVoxels; ++v) {
+      const int n =
+          offsetOf((o.x() & 7) + (v >> 4), (o.y() & 7) + ((v >> 2) & 3), (o.z() & 7) + (v & 3));
+      leaf.phi[n] = static_cast<float>(
+          F[v] > 0 ? index_.lineDistance(F[v], r)
+                   : std::min(index_.tubeDistance(blockIds, Vec3(px[v], py[v], pz[v])), 1e6));
+    }
+    count(kBlockDim * kBlockDim * kBlockDim, blockIds.size());
+    leaf.evaluated |= std::uint8_t(1u << b);
+  }
+
+  std::size_t fieldEvaluations() const { return evaluations_.load(); }
+  std::size_t segmentIntegrals() const { return integrals_.load(); }
+
+ private:
+  Vec3 world(const Coord& c) const { return Vec3(c.x(), c.y(), c.z()) * h_; }
+
+  // How far the convolution surface may sit from the ideal tube of radius r for the pre-tests
+  // (bends bulge by under 5 percent); the closure covers the rest.
+  double deviation(double r) const { return 0.1 * r + h_; }
+
+  // The candidates that reach a block (support grown by the band), and the tube distance of
+  // its centre with the radius of the nearest tube.
+  double blockCandidates(const std::vector<int>& ids, const Vec3& center, double halfDiag,
+                         std::vector<int>& out, double& rNearest) const {
+    out.clear();
+    const double lam = field_.lambda(), reach = halfDiag + keepBand_;
+    double best = INFINITY;
+    rNearest = 0;
+    for (int id : ids) {
+      if (id >= 0) {
+        const auto& s = field_.segments()[id];
+        const double t = std::clamp((center - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
+        const double dist = (center - s.a - t * s.e).norm(), r = s.ra + t * s.dr;
+        if (dist - r < best) best = dist - r, rNearest = r;
+        if (dist > lam * std::max(s.ra, s.ra + s.dr) + reach) continue;
+      } else {
+        const auto& c = field_.caps()[~id];
+        if ((center - c.c).norm() > lam * c.r + reach) continue;
+      }
+      out.push_back(id);
+    }
+    return best;
+  }
+
+  // The raw distance at p: the inverted line field where F > 0, the distance to the nearest
+  // tube outside every support, where F = 0 says nothing.
+  double phi(const std::vector<int>& ids, const Vec3& p, double r) const {
+    const double F = index_.value(ids, p);
+    if (F > 0) return index_.lineDistance(F, r);
+    return std::min(index_.tubeDistance(ids, p), 1e6);
+  }
+
+  void count(std::size_t points, std::size_t terms) {
+    evaluations_.fetch_add(points, std::memory_order_relaxed);
+    integrals_.fetch_add(points * terms, std::memory_order_relaxed);
+  }
+
+  const ConvolutionField& field_;
+  const SegmentIndex& index_;
+  double h_, keepBand_;
+  std::atomic<std::size_t> evaluations_{0}, integrals_{0};
+};
+
+// The leaves of the band sorted by key, for lookups from many threads.
+class LeafTable {
+ public:
+  void rebuild(const std::vector<std::unique_ptr<LeafWork>>& leaves) {
+    keys_.resize(leaves.size());
+    tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
+      keys_[k] = {leafKey(leaves[k]->origin), leaves[k].get()};
+    });
+    tbb::parallel_sort(keys_.begin(), keys_.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+  }
+  LeafWork* find(const Coord& origin) const {
+    const std::uint64_t k = leafKey(origin);
+    const auto it = std::lower_bound(keys_.begin(), keys_.end(), k,
+                                     [](const auto& e, std::uint64_t v) { return e.first < v; });
+    return it != keys_.end() && it->first == k ? it->second : nullptr;
+  }
+
+ private:
+  std::vector<std::pair<std::uint64_t, LeafWork*>> keys_;
+};
+
+// A block that the closure asks for: leaf origin and block index.
+struct BlockRequest {
+  Coord origin;
+  int block;
+};
+
+// The blocks that band voxels on the faces of the leaf's unchecked evaluated blocks look into
+// and that are not evaluated yet.
+void closureRequests(LeafWork& leaf, const LeafTable& table, double keepBand,
+                     std::vector<BlockRequest>& out) {
+  const std::uint8_t todo = leaf.evaluated & ~leaf.checked;
+  leaf.checked |= todo;
+  for (int b = 0; b < 8; ++b) {
+    if (!(todo >> b & 1)) continue;
+    const Coord corner = blockCorner(b);
+    for (int axis = 0; axis < 3; ++axis)
+      for (int side = 0; side < 2; ++side) {
+        bool band = false;
+        for (int u = 0; u < kBlockDim && !band; ++u)
+          for (int v = 0; v < kBlockDim && !band; ++v) {
+            Coord c = corner;
+            c[axis] += side ? kBlockDim - 1 : 0;
+            c[(axis + 1) % 3] += u;
+            c[(axis + 2) % 3] += v;
+            band = std::abs(leaf.phi[offsetOf(c.x(), c.y(), c.z())]) < keepBand;
+          }
+        if (!band) continue;
+        Coord next = leaf.origin + corner;
+        next[axis] += side ? kBlockDim : -1;
+        const Coord origin = next & ~(kLeafDim - 1);
+        const int nb = blockOf(next.x() & 7, next.y() & 7, next.z() & 7);
+        const LeafWork* other = origin == leaf.origin ? &leaf : table.find(origin);
+        if (!other || !(other->evaluated >> nb & 1)) out.push_back({origin, nb});
+      }
+  }
 }
 
 }  // namespace
@@ -208,121 +519,182 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                          std::to_string(estimate * kBytesPerEstimatedVoxel / double(1 << 30)) +
                          " GiB); the limit is " +
                          std::to_string(static_cast<long long>(o.maxActiveVoxels)));
-  SegmentIndex builder(field, h);
+  const SegmentIndex index(field, h);
+  Sampler sampler(field, index, o);
+  StopFlag stop(o.interrupter);
   const float bw = static_cast<float>(o.halfWidth * h);
-  const double keepBand = (o.halfWidth + 1.0) * h;
+  const double keepBand = sampler.keepBand();
 
-  // Seeds on the ideal tube around every segment and cap.
-  auto leafOf = [&](const Vec3& p) {
-    return Coord(int(std::floor(p.x() / h + 0.5)), int(std::floor(p.y() / h + 0.5)),
-                 int(std::floor(p.z() / h + 0.5))) &
-           ~(kLeafDim - 1);
-  };
-  std::unordered_set<std::uint64_t> visited;
-  std::vector<Coord> wave;
-  auto visit = [&](const Coord& c) {
-    if (visited.insert(key(c)).second) wave.push_back(c);
-  };
-  for (const auto& s : field.segments()) {
-    const Vec3 t = s.e.normalized();
-    Vec3 u = t.unitOrthogonal(), v = t.cross(u);
-    const int steps = std::max(1, int(std::ceil(s.e.norm() / (2 * h))));
-    for (int k = 0; k <= steps; ++k) {
-      const double f = double(k) / steps, r = s.ra + f * s.dr;
-      const Vec3 c = s.a + f * s.e;
-      for (const Vec3& dir : {u, Vec3(-u), v, Vec3(-v)})
-        visit(leafOf(c + r * dir));
-    }
+  // 1. Every leaf of every cell of the index: the blocks the pre-tests let through, in chunks
+  // of cells so that progress is told now and then.
+  using LeafList = std::vector<std::unique_ptr<LeafWork>>;
+  tbb::enumerable_thread_specific<LeafList> found;
+  tbb::enumerable_thread_specific<std::vector<int>> scratchIds, scratchBlock;
+  const std::vector<Coord>& cells = index.cellCoords;
+  const std::size_t chunks = std::clamp<std::size_t>(cells.size() / 64, 1, 8);
+  for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
+    tbb::parallel_for(
+        cells.size() * chunk / chunks, cells.size() * (chunk + 1) / chunks, [&](std::size_t k) {
+          if (stop.poll()) return;
+          std::vector<int>& ids = scratchIds.local();
+          std::vector<int>& blockIds = scratchBlock.local();
+          const Coord first = index.cellOrigin(cells[k]);
+          std::unique_ptr<LeafWork> leaf;
+          for (int i = 0; i < detail::kCellLeaves * detail::kCellLeaves * detail::kCellLeaves;
+               ++i) {
+            const Coord origin =
+                first.offsetBy(kLeafDim * (i >> 4), kLeafDim * ((i >> 2) & 3), kLeafDim * (i & 3));
+            sampler.leafCandidates(origin, ids);
+            if (!sampler.leafMayHoldBand(origin, ids)) continue;
+            if (!leaf) leaf = std::make_unique<LeafWork>();
+            leaf->origin = origin;
+            for (int b = 0; b < 8; ++b)
+              sampler.sampleBlock(*leaf, b, ids, blockIds, false);
+            if (leaf->evaluated) found.local().push_back(std::move(leaf));
+          }
+        });
+    stop.throwIfStopped();
+    io::reportProgress(o.interrupter, 0.6 * (chunk + 1) / chunks);
   }
-  for (const auto& c : field.caps())
-    for (int axis = 0; axis < 3; ++axis)
-      for (double sign : {-1.0, 1.0})
-        visit(leafOf(c.c + sign * 0.7 * c.r * Vec3::Unit(axis)));
+  LeafList leaves;
+  for (LeafList& l : found)
+    std::move(l.begin(), l.end(), std::back_inserter(leaves));
+  found.clear();
 
-  openvdb::FloatGrid::Ptr phi = openvdb::FloatGrid::create(bw);
-  phi->setTransform(openvdb::math::Transform::createLinearTransform(h));
-  phi->setGridClass(openvdb::GRID_LEVEL_SET);
-  auto acc = phi->getAccessor();
-  std::size_t evaluated = 0;
-  struct LeafResult {
-    std::array<float, 512> phi;
-    bool keep = false;
-  };
-  while (!wave.empty()) {
-    std::vector<LeafResult> results(wave.size());
-    tbb::parallel_for(std::size_t(0), wave.size(), [&](std::size_t w) {
-      thread_local std::vector<int> ids;
-      double rLocal = 0;
-      builder.candidates(wave[w], ids, rLocal);
-      LeafResult& out = results[w];
-      if (ids.empty()) {
-        out.phi.fill(bw);
-        return;
-      }
-      const Coord& o0 = wave[w];
-      int n = 0;
-      for (int x = 0; x < kLeafDim; ++x)
-        for (int y = 0; y < kLeafDim; ++y)
-          for (int z = 0; z < kLeafDim; ++z, ++n) {
-            const Vec3 p = Vec3(o0.x() + x, o0.y() + y, o0.z() + z) * h;
-            const double F = builder.value(ids, p);
-            const double d = F > 0 ? builder.lineDistance(F, rLocal) : builder.tubeDistance(ids, p);
-            if (std::abs(d) < keepBand) out.keep = true;
-            out.phi[n] = static_cast<float>(d);
-          }
-    });
-    evaluated += wave.size();
-    std::vector<Coord> next;
-    for (std::size_t w = 0; w < wave.size(); ++w) {
-      if (!results[w].keep) continue;
-      openvdb::FloatTree::LeafNodeType* leaf = acc.touchLeaf(wave[w]);
-      for (int n = 0; n < 512; ++n)
-        leaf->setValueOn(n, results[w].phi[n]);
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            const Coord c = wave[w].offsetBy(dx * kLeafDim, dy * kLeafDim, dz * kLeafDim);
-            if (visited.insert(key(c)).second) next.push_back(c);
-          }
-    }
-    wave.swap(next);
-    io::reportProgress(o.interrupter, std::min(0.9, evaluated / std::max(1.0, estimate / 512.0)));
-    io::checkInterrupt(o.interrupter);
-  }
-  // phi is a monotone function of F, zero exactly on the surface, and a distance around
-  // straight tubes; elsewhere its slope drifts from 1 (curvature, joints, ends). Dividing by
-  // the length of its gradient (central differences) makes it a distance to first order
-  // without moving the zero set; then the band is trimmed to halfWidth voxels.
-  const openvdb::VectorGrid::Ptr grad = openvdb::tools::gradient(*phi);
-  openvdb::FloatGrid::Ptr sdf = phi;
-  {
-    auto gacc = grad->getConstAccessor();
-    std::vector<openvdb::FloatTree::LeafNodeType*> leaves;
-    sdf->tree().getNodes(leaves);
+  // 2. The closure: evaluate every block that a band voxel on a face of an evaluated block
+  // looks into, until there is none.
+  LeafTable table;
+  table.rebuild(leaves);
+  for (;;) {
+    tbb::enumerable_thread_specific<std::vector<BlockRequest>> asked;
     tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
-      auto ga = gacc;  // one accessor per task
-      auto* leaf = leaves[k];
-      for (openvdb::Index n = 0; n < openvdb::FloatTree::LeafNodeType::SIZE; ++n) {
-        if (!leaf->isValueOn(n)) continue;
-        const double g = ga.getValue(leaf->offsetToGlobalCoord(n)).length();
-        const float d = float(leaf->getValue(n) / std::clamp(g, 0.5, 2.0));
-        if (std::abs(d) < bw)
-          leaf->setValueOnly(n, d);
-        else
-          leaf->setValueOff(n, d < 0 ? -bw : bw);
-      }
+      if (stop.poll()) return;
+      closureRequests(*leaves[k], table, keepBand, asked.local());
     });
+    stop.throwIfStopped();
+    std::vector<BlockRequest> requests;
+    for (auto& a : asked)
+      requests.insert(requests.end(), a.begin(), a.end());
+    if (requests.empty()) break;
+    std::sort(requests.begin(), requests.end(), [](const BlockRequest& a, const BlockRequest& b) {
+      return leafKey(a.origin) < leafKey(b.origin) ||
+             (leafKey(a.origin) == leafKey(b.origin) && a.block < b.block);
+    });
+    // One task per leaf asked for: the leaf (new ones appended) and the blocks it needs.
+    std::vector<std::pair<LeafWork*, std::uint8_t>> tasks;
+    const std::size_t before = leaves.size();
+    for (std::size_t k = 0; k < requests.size(); ++k) {
+      if (k == 0 || !(requests[k].origin == requests[k - 1].origin)) {
+        LeafWork* leaf = table.find(requests[k].origin);
+        if (!leaf) {
+          leaves.push_back(std::make_unique<LeafWork>());
+          leaf = leaves.back().get();
+          leaf->origin = requests[k].origin;
+        }
+        tasks.push_back({leaf, 0});
+      }
+      tasks.back().second |= std::uint8_t(1u << requests[k].block);
+    }
+    tbb::parallel_for(std::size_t(0), tasks.size(), [&](std::size_t k) {
+      if (stop.poll()) return;
+      std::vector<int>& ids = scratchIds.local();
+      LeafWork& leaf = *tasks[k].first;
+      sampler.leafCandidates(leaf.origin, ids);
+      for (int b = 0; b < 8; ++b)
+        if ((tasks[k].second >> b & 1) && !(leaf.evaluated >> b & 1))
+          sampler.sampleBlock(leaf, b, ids, scratchBlock.local(), true);
+    });
+    stop.throwIfStopped();
+    if (leaves.size() != before) table.rebuild(leaves);
   }
+  io::reportProgress(o.interrupter, 0.7);
+
+  // 3. phi is a monotone function of F, zero exactly on the surface, and a distance around
+  // straight tubes and capsules; elsewhere its slope drifts from 1 (curvature, joints).
+  // Dividing by the length of its gradient (central differences) makes it a distance to first
+  // order without moving the zero set. Voxels within halfWidth voxels are active, the others
+  // are set inactive and signedFloodFill gives them and the inside tiles their sign.
+  std::vector<LeafNode*> nodes(leaves.size(), nullptr);
+  tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
+    if (stop.poll()) return;
+    const LeafWork& w = *leaves[k];
+    // phi of the leaf and of the face layers of its neighbours, 10^3 with a margin of one
+    // voxel; NaN where nothing was evaluated.
+    constexpr int P = kLeafDim + 2;
+    std::array<float, P * P * P> pad;
+    pad.fill(NAN);
+    auto padded = [](int x, int y, int z) { return ((x + 1) * P + (y + 1)) * P + (z + 1); };
+    auto copy = [&](const LeafWork& from, int x, int y, int z, int px, int py, int pz) {
+      if (from.evaluated >> blockOf(x, y, z) & 1)
+        pad[padded(px, py, pz)] = from.phi[offsetOf(x, y, z)];
+    };
+    for (int n = 0; n < 512; ++n)
+      copy(w, n >> 6, (n >> 3) & 7, n & 7, n >> 6, (n >> 3) & 7, n & 7);
+    for (int axis = 0; axis < 3; ++axis)
+      for (int side = 0; side < 2; ++side) {
+        Coord c = w.origin;
+        c[axis] += side ? kLeafDim : -kLeafDim;
+        const LeafWork* next = table.find(c);
+        if (!next) continue;
+        for (int u = 0; u < kLeafDim; ++u)
+          for (int v = 0; v < kLeafDim; ++v) {
+            Coord from, to;
+            from[axis] = side ? 0 : kLeafDim - 1;
+            to[axis] = side ? kLeafDim : -1;
+            from[(axis + 1) % 3] = to[(axis + 1) % 3] = u;
+            from[(axis + 2) % 3] = to[(axis + 2) % 3] = v;
+            copy(*next, from.x(), from.y(), from.z(), to.x(), to.y(), to.z());
+          }
+      }
+    auto node = std::make_unique<LeafNode>(w.origin, bw, false);
+    bool any = false;
+    for (int n = 0; n < 512; ++n) {
+      const int x = n >> 6, y = (n >> 3) & 7, z = n & 7;
+      const int i = padded(x, y, z);
+      const float p = pad[i];
+      if (std::isnan(p)) continue;
+      if (!(std::abs(p) < keepBand)) {
+        node->setValueOff(n, p < 0 ? -bw : bw);
+        continue;
+      }
+      // Central differences, one-sided next to what was not evaluated.
+      double g2 = 0;
+      for (int stride : {P * P, P, 1}) {
+        const float lo = pad[i - stride], hi = pad[i + stride];
+        const double slope = std::isnan(lo)   ? (std::isnan(hi) ? 0.0 : double(hi) - p)
+                             : std::isnan(hi) ? double(p) - lo
+                                              : 0.5 * (double(hi) - lo);
+        g2 += slope * slope;
+      }
+      const float d = float(p / std::clamp(std::sqrt(g2) / h, 0.5, 2.0));
+      if (std::abs(d) < bw) {
+        node->setValueOn(n, d);
+        any = true;
+      } else {
+        node->setValueOff(n, d < 0 ? -bw : bw);
+      }
+    }
+    if (any) nodes[k] = node.release();
+  });
+  openvdb::FloatGrid::Ptr sdf = openvdb::FloatGrid::create(bw);
+  sdf->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  for (LeafNode* node : nodes)
+    if (node) sdf->tree().addLeaf(node);  // the tree owns it
+  stop.throwIfStopped();
+  ConvolutionGrids grids;
+  grids.leavesEvaluated = leaves.size();
+  grids.fieldEvaluations = sampler.fieldEvaluations();
+  grids.segmentIntegrals = sampler.segmentIntegrals();
+  leaves.clear();
+  io::reportProgress(o.interrupter, 0.8);
+
   sdf->setGridClass(openvdb::GRID_LEVEL_SET);
-  sdf->tree().root().setBackground(bw, true);
   openvdb::tools::signedFloodFill(sdf->tree());
   sdf->tree().prune();
+  stop.throwIfStopped();
 
-  ConvolutionGrids grids;
-  grids.leavesEvaluated = evaluated;
   grids.surface = sdf;
   grids.surface->setName("surface");
-  grids.surface->setGridClass(openvdb::GRID_LEVEL_SET);
   grids.density = grids.surface->deepCopy();
   openvdb::tools::sdfToFogVolume(*grids.density);
   grids.density->setName("density");
@@ -330,6 +702,7 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
     g->insertMeta("creator", openvdb::StringMetadata("skelmorph"));
     g->insertMeta("frame", openvdb::Int32Metadata(o.frame));
   }
+  stop.throwIfStopped();
   io::reportProgress(o.interrupter, 1.0);
   return grids;
 }

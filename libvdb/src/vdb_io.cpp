@@ -44,7 +44,8 @@ void makeUuidDeterministic(std::string& data) {
 
 }  // namespace
 
-void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids) {
+void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
+              const io::Interrupter* interrupter) {
   openvdb::initialize();
   // Encoded in memory (the file format of io::File, through io::Stream), then written by
   // io::writeFileAtomic: every write checked, synced, renamed into place.
@@ -59,7 +60,7 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids) {
   }
   std::string data = os.str();
   makeUuidDeterministic(data);
-  io::writeFileAtomic(path, data);
+  io::writeFileAtomic(path, data, interrupter);
 }
 
 std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {

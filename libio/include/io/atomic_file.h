@@ -2,10 +2,13 @@
 // synced, then renamed into place. Every output file of skelmorph goes through this.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "io/interrupter.h"
 
 namespace io {
 
@@ -13,9 +16,11 @@ namespace io {
 /// the temporary `temporaryName(PATH)`; commit() flushes, syncs and renames it to PATH.
 /// Destroyed without commit() (an exception, a cancelled frame) the temporary is removed.
 /// Every failure (cannot create, disk full, size limit, rename) throws OutputError naming PATH.
+/// With an interrupter, every flush (1 MiB) and the commit poll it: a stop removes the
+/// temporary and throws Interrupted, so a long write stops at once and leaves nothing.
 class AtomicFile {
  public:
-  explicit AtomicFile(const std::string& path);
+  explicit AtomicFile(const std::string& path, const Interrupter* interrupter = nullptr);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
@@ -29,13 +34,17 @@ class AtomicFile {
   void flush();
   [[noreturn]] void fail(const char* step);
 
+  void checkStop();
+
   std::string path_, tmp_;
+  const Interrupter* interrupter_;
   int fd_ = -1;
   std::vector<char> buffer_;
 };
 
 /// Writes `contents` to `path` atomically (an AtomicFile written at once).
-void writeFileAtomic(const std::string& path, std::string_view contents);
+void writeFileAtomic(const std::string& path, std::string_view contents,
+                     const Interrupter* interrupter = nullptr);
 
 /// The one pattern of skelmorph's temporaries: `PATH.skelmorph-tmp.HOST.PID.RANDOM`, with
 /// this host's name, this process's id and 16 random hex digits (unique across the machines
@@ -51,9 +60,16 @@ struct TemporaryInfo {
 /// Parses a file name (no folder) of the temporary pattern exactly; false for anything else.
 bool parseTemporaryName(const std::string& fileName, TemporaryInfo& info);
 
-/// Removes from `dir` the temporaries that provably belong to no running writer: skelmorph's
-/// exact pattern, written on this host by a process that no longer exists. Others' files,
-/// other hosts' temporaries and live writers' are left alone. Returns how many it removed.
+/// A temporary not written for this long is abandoned, whatever host wrote it: a writer
+/// opens its temporary only once the data is computed and writes it at least every 1 MiB,
+/// so no live writer leaves one untouched for a day (docs/farm.md).
+inline constexpr std::chrono::hours kAbandonedTemporaryAge{24};
+
+/// Removes from `dir` the temporaries that belong to no running writer: skelmorph's exact
+/// pattern, and either written on this host by a process that no longer exists, or last
+/// modified more than kAbandonedTemporaryAge ago (any host: a node that died with a shared
+/// folder). Others' files and recent temporaries of other hosts or of live writers are left
+/// alone. Returns how many it removed.
 std::size_t removeDeadTemporaries(const std::string& dir);
 
 /// This machine's host name as used in temporaries (letters, digits, '-' and '.').

@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "io/names.h"
 #include "morph/curve.h"
 #include "morph/field.h"
 #include "morph/frames.h"
@@ -28,6 +29,13 @@ enum class Roll {
   Frenet,   ///< each key starts with its Frenet frame at the first bend (the paper)
   Minimal,  ///< the second key is rolled to minimise the deformation measure
 };
+
+/// Names in scenes and on the command line (the first is not necessarily the default).
+inline constexpr io::NameTable<Method, 2> kMethodNames{{{Method::Q, "q"}, {Method::A, "a"}}};
+inline constexpr io::NameTable<TwistMode, 2> kTwistModeNames{
+    {{TwistMode::Separate, "separate"}, {TwistMode::Global, "global"}}};
+inline constexpr io::NameTable<Roll, 2> kRollNames{
+    {{Roll::Frenet, "frenet"}, {Roll::Minimal, "minimal"}}};
 
 struct BlendOptions {
   Method method = Method::Q;                  ///< Q (default) or A

@@ -1,5 +1,7 @@
 // Reading and writing polylines: `.xyz` text (one "x y z" a line, '#' comments) and
-// Wavefront `.obj` ("v" lines joined by "l" polylines).
+// Wavefront `.obj`: "v" lines joined by "l" polylines (one long line or one per edge), or a
+// free-form curve ("cstype [rat] bspline|bezier", "deg", "curv", "parm u", "end", as DCC
+// exporters write NURBS and Bezier curves) evaluated into a polyline; "o" picks an object.
 #pragma once
 
 #include <iosfwd>
@@ -11,13 +13,20 @@
 namespace morph {
 
 /// Reads a polyline, format by extension (.xyz or .obj, case-insensitive). Throws
-/// io::InputError when the file cannot be read or is not a regular file, ParseError naming file:line for a malformed
-/// line, InvalidCurve for fewer than 2 points or non-finite coordinates.
-std::vector<Vec3> readPolyline(const std::string& path);
+/// io::InputError when the file cannot be read or is not a regular file, ParseError naming
+/// file:line for a malformed line, InvalidCurve for fewer than 2 points or non-finite coordinates.
+/// `object` names an OBJ object ("o NAME"); empty: the file's only object with a curve (a
+/// file with several is refused, naming them).
+std::vector<Vec3> readPolyline(const std::string& path, const std::string& object = "");
 
 /// The same from a stream; `name` is used in messages, `obj` picks the format.
 std::vector<Vec3> readXyz(std::istream& in, const std::string& name);
-std::vector<Vec3> readObj(std::istream& in, const std::string& name);
+/// Free-form curves are evaluated at 16 parameter values per non-empty knot span (B-spline,
+/// de Boor, weights from "v x y z w" when rational) or per segment (Bezier, de Casteljau),
+/// span ends included and repeated points dropped. Unsupported statements (surfaces,
+/// other curve types) throw ParseError naming the line, never a silent misreading.
+std::vector<Vec3> readObj(std::istream& in, const std::string& name,
+                          const std::string& object = "");
 
 /// Writes a polyline, format by extension (.xyz or .obj), each coordinate in the shortest
 /// form that reads back to the same double. The write is atomic (temporary file in the

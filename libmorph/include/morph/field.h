@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include "io/names.h"
+
 namespace morph {
 
 /// A scalar field over the normalised arc length u in [0, 1] (0 at the first point,
@@ -23,6 +25,9 @@ struct ScalarField {
   void validate(const char* what) const;
   double operator()(double u) const;
 };
+
+inline constexpr io::NameTable<ScalarField::Interp, 2> kFieldInterpNames{
+    {{ScalarField::Interp::Linear, "linear"}, {ScalarField::Interp::Smooth, "smooth"}}};
 
 /// Tangents of a C1 monotone cubic Hermite through (x_k, y_k) (Fritsch-Carlson limiter:
 /// zero at local extrema, |m| <= 3 min(|d_{k-1}|, |d_k|)); x strictly increasing.

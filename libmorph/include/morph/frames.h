@@ -3,6 +3,8 @@
 
 #include <vector>
 
+#include "io/names.h"
+
 #include "morph/curve.h"
 
 namespace morph {
@@ -12,6 +14,9 @@ enum class FrameType {
   Rpaf,    ///< relatively parallel adapted frame, eq. 9: rotate as little as possible
   Frenet,  ///< Frenet frame (t, n, b) of section 3.1, b_i = T_i x T_{i+1} / |T_i x T_{i+1}|
 };
+
+inline constexpr io::NameTable<FrameType, 2> kFrameTypeNames{
+    {{FrameType::Rpaf, "rpaf"}, {FrameType::Frenet, "frenet"}}};
 
 /// |T_i x T_{i+1}| below this counts as "no bend": the binormal is undefined there.
 constexpr double kBendEpsilon = 1e-10;

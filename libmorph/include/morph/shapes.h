@@ -7,6 +7,9 @@
 
 namespace morph {
 
+/// Points of a generated key curve when a scene does not say (`samples` of line, arc, ...).
+inline constexpr int kGeneratorSamples = 40;
+
 /// `count` points evenly spaced on the segment from a to b (world units).
 std::vector<Vec3> lineCurve(const Vec3& a, const Vec3& b, int count);
 /// Planar circular arc of `radius` in the xy plane, from angle 0 to `angle` radians.

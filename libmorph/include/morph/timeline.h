@@ -18,6 +18,9 @@ struct TimelineOptions {
   int samples = 0;                 ///< resample every key to this many points (0: keep, >= 2)
 };
 
+inline constexpr io::NameTable<TimelineOptions::Interp, 2> kTimelineInterpNames{
+    {{TimelineOptions::Interp::Linear, "linear"}, {TimelineOptions::Interp::Smooth, "smooth"}}};
+
 /// Keys at strictly increasing times (any unit, typically frames). `Smooth` uses monotone
 /// cubic Hermite (Fritsch-Carlson, C1, no overshoot) in time on the edge lengths and
 /// angles and the twist, Catmull-Rom on the first point, and cubic Bezier quaternion

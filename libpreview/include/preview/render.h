@@ -10,13 +10,13 @@
 
 #include <openvdb/openvdb.h>
 
+#include "io/interrupter.h"
 #include "skin/mesh.h"
 
 namespace preview {
 
 using skin::Mesh;
 using skin::Vec3;
-
 
 struct Camera {
   Vec3 position{6, -8, 5};  ///< world units
@@ -37,6 +37,8 @@ struct RenderOptions {
   int width = 640, height = 360;              ///< pixels
   int samples = 1;                            ///< rays per pixel (stratified, fixed pattern)
   Eigen::Vector3f color{0.8f, 0.78f, 0.74f};  ///< surface albedo
+  /// Told the fraction of tiles done and polled per tile (io::Interrupted).
+  io::Interrupter* interrupter = nullptr;
 };
 
 /// A rendered frame: linear RGBA (alpha 0 where no surface), depth Z (distance from the camera
@@ -71,9 +73,16 @@ class Renderer {
 void drawCurve(Image& image, const Camera& camera, const RenderOptions& options,
                const std::vector<Vec3>& points, const Eigen::Vector3f& color);
 
-/// Writes channels R, G, B, A (half), Z (float), N.X, N.Y, N.Z (half), atomically (through
-/// io::AtomicFile); throws io::OutputError naming the path.
+/// Writes a plain RGBA image (channels R, G, B, A, half), the form Blender's image loader
+/// and every viewer open as one image, atomically; throws io::OutputError naming the path.
 void writeExr(const std::string& path, const Image& image);
+/// The view layer of writeExrPasses, as Blender names its render passes.
+inline constexpr const char* kPassLayer = "ViewLayer";
+/// Writes depth and normals as a multilayer EXR named the way Blender writes render passes:
+/// `ViewLayer.Depth.Z` (float, distance along the ray, world units, +inf where empty) and
+/// `ViewLayer.Normal.X/Y/Z` (half, world normals); Blender's compositor Image node shows the
+/// sockets Depth and Normal, Nuke the layers ViewLayer.Depth and ViewLayer.Normal.
+void writeExrPasses(const std::string& path, const Image& image);
 /// Writes 8-bit sRGB RGBA PNG (libpng), atomically.
 void writePng(const std::string& path, const Image& image);
 /// Reads an 8-bit PNG's size (for tests and tools).

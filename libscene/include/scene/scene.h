@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "io/format.h"
+#include "io/names.h"
+#include "morph/axes.h"
 #include "morph/error.h"
 #include "morph/timeline.h"
 #include "preview/render.h"
@@ -69,14 +72,22 @@ struct Convolution {
 };
 
 struct Preview {
-  bool enabled = false;          ///< [preview] enabled; `run --preview` / `--no-preview` override
-  std::string name = "preview";  ///< files NAME.####.exr / .png, NAME.sheet.png, NAME.figure.png
-  preview::RenderOptions render;    ///< width, height, samples
-  bool curves = true;            ///< draw the skeleton curves over the render
+  bool enabled = false;           ///< [preview] enabled; `run --preview` / `--no-preview` override
+  std::string name = "preview";   ///< files NAME.####.exr / .png, NAME.sheet.png, NAME.figure.png
+  preview::RenderOptions render;  ///< width, height, samples
+  bool curves = true;             ///< draw the skeleton curves over the render
   std::optional<preview::Camera> camera;  ///< given, or framed on the whole sequence
-  int sheet = 0;                       ///< frames in the contact sheet (0: none)
-  int figure = 0;                      ///< curves of this many times in one image (0: none)
+  int sheet = 0;                          ///< frames in the contact sheet (0: none)
+  int figure = 0;                         ///< curves of this many times in one image (0: none)
 };
+
+/// The names `[output] curves` and `meshes` take ("none": no curve files).
+inline constexpr io::NameTable<io::Format, 3> kCurveFormatNames{
+    {{io::Format::Obj, "obj"}, {io::Format::Xyz, "xyz"}, {io::Format::Unknown, "none"}}};
+inline constexpr io::NameTable<io::Format, 4> kMeshFormatNames{{{io::Format::Obj, "obj"},
+                                                                {io::Format::Ply, "ply"},
+                                                                {io::Format::Off, "off"},
+                                                                {io::Format::Stl, "stl"}}};
 
 struct Scene {
   std::string path;  ///< for messages
@@ -86,7 +97,10 @@ struct Scene {
   std::string curveFormat = "obj";  ///< "obj", "xyz" or "none"
   std::string meshFormat = "obj";   ///< "obj", "ply", "off" or "stl"
   bool vdb = true;
-  std::vector<Skeleton> skeletons;  ///< in dependency order: parents before children
+  morph::UpAxis up = morph::UpAxis::Z;  ///< [output] up_axis: every written file follows it
+  bool mdd = false;                     ///< [output] mdd: also NAME.mdd beside each NAME.pc2
+  std::string velocity = "velocity";    ///< [output] velocity: the .vdb's vec3s grid name
+  std::vector<Skeleton> skeletons;      ///< in dependency order: parents before children
   std::vector<Tube> tubes;
   std::vector<Convolution> convolutions;
   Preview preview;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "morph/axes.h"
 #include "morph/curve.h"
 
 namespace skin {
@@ -20,7 +21,7 @@ using Vec3 = morph::Vec3;
 struct Mesh {
   std::vector<Vec3> positions;           ///< world units
   std::vector<Eigen::Vector3f> normals;  ///< unit, outward, one per vertex
-  std::vector<Eigen::Vector2f> uv;       ///< (u around, v along) per vertex
+  std::vector<Eigen::Vector2f> uv;       ///< (u around, v along) per vertex; empty: none
   std::vector<float> seamU;              ///< u of each vertex seen from the seam's far side
   std::vector<std::array<int, 3>> triangles;
   std::vector<std::uint8_t> seamCorners;  ///< per triangle, bit k: corner k uses seamU
@@ -30,6 +31,9 @@ struct Mesh {
   /// The texture coordinate of corner k of triangle f.
   Eigen::Vector2f cornerUv(std::size_t f, int k) const;
 };
+
+/// The mesh in the files' axes (morph/axes.h): positions and normals turned alike.
+void toUpAxis(Mesh& mesh, morph::UpAxis up);
 
 /// Signed volume enclosed (world units cubed); > 0 for a closed mesh with outward triangles.
 double signedVolume(const Mesh& mesh);

@@ -7,9 +7,19 @@
 
 #include <Eigen/Core>
 
+#include "io/names.h"
+
 namespace skin {
 
 using Vec2 = Eigen::Vector2d;
+
+/// The profiles a scene or the command line names.
+enum class ProfileShape {
+  Circle,  ///< Profile::circle(sides)
+  Square,  ///< Profile::square(), the paper's figures
+};
+inline constexpr io::NameTable<ProfileShape, 2> kProfileShapeNames{
+    {{ProfileShape::Circle, "circle"}, {ProfileShape::Square, "square"}}};
 
 /// A simple closed polygon in the (y, z) plane of a frame, counter-clockwise seen from the
 /// tangent (+x), at unit scale: the tube radius multiplies it. The polygon is not repeated
@@ -21,6 +31,8 @@ class Profile {
   /// The square of the paper's figures: corners (+-1, +-1) / sqrt(2), on the unit circle,
   /// sides along the frame axes.
   static Profile square();
+  /// The named shape; `sides` is used by the circle only.
+  static Profile named(ProfileShape shape, int sides);
   /// Any simple polygon, in either orientation (made counter-clockwise), turned by
   /// `rotation` radians about the tangent. Throws InvalidProfile for fewer than 3 points,
   /// non-finite or repeated points, zero area or crossing edges.

@@ -4,6 +4,9 @@
 
 #include <functional>
 
+#include "io/interrupter.h"
+#include "io/names.h"
+
 #include "morph/curve.h"
 #include "morph/field.h"
 #include "skin/mesh.h"
@@ -21,6 +24,11 @@ enum class UvUnits {
   World,       ///< u: profile arc length times the radius, v: skeleton arc length
   Normalized,  ///< u in [0, 1] around the profile, v in [0, 1] along the skeleton
 };
+
+inline constexpr io::NameTable<Caps, 3> kCapsNames{
+    {{Caps::None, "none"}, {Caps::Flat, "flat"}, {Caps::Round, "round"}}};
+inline constexpr io::NameTable<UvUnits, 2> kUvUnitsNames{
+    {{UvUnits::World, "world"}, {UvUnits::Normalized, "normalized"}}};
 
 /// A place where the tube folds over itself: rings cross inside a bend.
 struct TightBend {
@@ -45,6 +53,8 @@ struct TubeOptions {
   /// Refuse (before allocating) a tube with more triangles: a tube takes about 41 bytes a
   /// triangle while it is built and written, so the default is about 8 GiB.
   double maxTriangles = 2e8;
+  /// Polled while the rings and strips are built (io::Interrupted: `out` is then unusable).
+  io::Interrupter* interrupter = nullptr;
 };
 
 /// The vertex and triangle counts of the tube over a curve of `points` points (they depend

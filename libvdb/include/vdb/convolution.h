@@ -1,17 +1,17 @@
 // Convolution implicit surfaces around skeleton curves, sampled into sparse OpenVDB grids.
 //
 // Field: F(p) = sum over curves c of w_c [ sum over segments of
-//   int_0^1 (1 / r(t)) k(|p - P(t)| / (lambda r(t))) |e| dt  +  sum over free ends of
-//   (1/2) F_line(|p - P_end|; r_end) ],
+//   int_0^1 (1 / r(t)) k(|p - P(t)| / (lambda r(t))) |e| dt  +  sum over free ends of C_end(p) ],
 // with the compact polynomial kernel k(x) = (1 - x^2)^3 for x < 1 (the family of Hornus,
 // Angelidis and Cani 2003 and of Wyvill's soft objects), r(t) linear along each segment and
 // the 1 / r weighting that makes the field scale-invariant (the idea of SCALIS, Zanni et al.
 // 2013). For an infinite straight line of radius r the field is, at distance d,
 //   F_line(d) = (32/35) lambda (1 - d^2 / (lambda r)^2)^(7/2),
-// so the iso-value T = F_line(r) puts the surface exactly at distance r whatever r is. Each
-// free end adds half of F_line around its end point: the missing half line, made round, so
-// the side of the tube keeps radius r up to the end plane and a very short segment is a
-// sphere of radius r. Ends lying on another curve (branches) get no such term.
+// so the iso-value T = F_line(r) puts the surface exactly at distance r whatever r is. The end
+// term C_end makes a straight end exact: behind the end plane it is the field of the missing
+// half line (the last edge extended), beyond it F_line(|p - P_end|) minus the field of the half
+// line behind, so a straight tube with free ends is exactly a capsule (a hemisphere of radius r
+// on each end, docs/convolution.md). Ends lying on another curve (branches) get no such term.
 #pragma once
 
 #include <vector>
@@ -64,10 +64,11 @@ class ConvolutionField {
     double weight;
   };
   struct Cap {
-    Vec3 c;
+    Vec3 c, t;  // end point, outward unit tangent of its edge
     double r, weight;
   };
-  /// The segment integral by 8-point Gauss-Legendre on the exact support interval.
+  /// The segment integral on the exact support interval: in closed form when the radius is
+  /// constant along the segment, else by 8-point Gauss-Legendre on pieces.
   double segmentField(const Segment& s, const Vec3& p) const;
   /// The same by composite Gauss-Legendre with `pieces` pieces (the accuracy reference).
   double segmentFieldReference(const Segment& s, const Vec3& p, int pieces) const;
@@ -83,10 +84,13 @@ class ConvolutionField {
 };
 
 /// The grids of one frame: `surface` (narrow-band level set, unit gradient, background =
-/// halfWidth voxels in world units) and `density` (fog volume, 0 outside, 1 inside).
+/// halfWidth voxels in world units, the inside as tiles of -background) and `density` (fog
+/// volume, 0 outside, 1 inside, the inside as active tiles), and what the sampling cost.
 struct ConvolutionGrids {
   openvdb::FloatGrid::Ptr surface, density;
-  std::size_t leavesEvaluated = 0;  ///< 8^3 blocks where the field was computed
+  std::size_t leavesEvaluated = 0;   ///< 8^3 leaves where the field was computed somewhere
+  std::size_t fieldEvaluations = 0;  ///< points where F was computed
+  std::size_t segmentIntegrals = 0;  ///< segment and end terms computed at those points
 };
 
 /// The active voxels convolve() expects to make (a shell of leaves around the curves' tubes);
@@ -96,10 +100,11 @@ double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
                             const ConvolutionOptions& options);
 inline constexpr double kBytesPerEstimatedVoxel = 14;
 
-/// Samples the surface sparsely: only the leaf nodes that the iso-surface passes near are
-/// evaluated (found by a breadth-first walk over leaves from seeds on every segment), each
-/// with the short list of segments that reach it, in parallel with TBB. Work grows as the
-/// area over the voxel size squared. Calls openvdb::initialize().
+/// Samples the surface in its narrow band only: blocks of 4^3 voxels near the ideal tubes
+/// whose field at the centre says the band may cross them, then every block the band runs
+/// into, each with the short list of segments that reach it, in parallel with TBB; the inside
+/// becomes tiles. Work and memory grow as the area over the voxel size squared. Polls
+/// options.interrupter inside the parallel loops. Calls openvdb::initialize().
 ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                           const ConvolutionOptions& options);
 

@@ -1,5 +1,5 @@
-// The segment index of a convolution field: which segments and caps reach each 8^3 leaf (a
-// hash of cells of 4^3 leaves), and the field, distances and line inversion evaluated over
+// The segment index of a convolution field: which segments and end terms reach each 8^3 leaf
+// (a hash of cells of 4^3 leaves), and the field, distances and line inversion evaluated over
 // such a short list. Shared by vdb::convolve and the dense baselines of bench/.
 #pragma once
 
@@ -36,18 +36,25 @@ struct SegmentIndex {
   const ConvolutionField& field;
   double h;
   std::unordered_map<std::uint64_t, std::vector<int>> cells;  // >= 0 segment, < 0 cap (~index)
+  std::vector<openvdb::Coord> cellCoords;                     // every key of `cells`, once
 
   SegmentIndex(const ConvolutionField& f, double voxel) : field(f), h(voxel) {
     const double cellWorld = detail::kCellLeaves * detail::kLeafDim * h;
     auto insert = [&](const Vec3& lo, const Vec3& hi, int id) {
-      const openvdb::Coord a(int(std::floor(lo.x() / cellWorld)), int(std::floor(lo.y() / cellWorld)),
-                    int(std::floor(lo.z() / cellWorld)));
-      const openvdb::Coord b(int(std::floor(hi.x() / cellWorld)), int(std::floor(hi.y() / cellWorld)),
-                    int(std::floor(hi.z() / cellWorld)));
+      const openvdb::Coord a(int(std::floor(lo.x() / cellWorld)),
+                             int(std::floor(lo.y() / cellWorld)),
+                             int(std::floor(lo.z() / cellWorld)));
+      const openvdb::Coord b(int(std::floor(hi.x() / cellWorld)),
+                             int(std::floor(hi.y() / cellWorld)),
+                             int(std::floor(hi.z() / cellWorld)));
       for (int x = a.x(); x <= b.x(); ++x)
         for (int y = a.y(); y <= b.y(); ++y)
-          for (int z = a.z(); z <= b.z(); ++z)
-            cells[detail::key(openvdb::Coord(x, y, z))].push_back(id);
+          for (int z = a.z(); z <= b.z(); ++z) {
+            const openvdb::Coord c(x, y, z);
+            auto [it, fresh] = cells.try_emplace(detail::key(c));
+            if (fresh) cellCoords.push_back(c);
+            it->second.push_back(id);
+          }
     };
     const double lam = f.lambda();
     for (std::size_t i = 0; i < f.segments().size(); ++i) {
@@ -62,17 +69,25 @@ struct SegmentIndex {
     }
   }
 
-  // Candidates whose support reaches the leaf at `origin` (index space).
-  void candidates(const openvdb::Coord& origin, std::vector<int>& out, double& rLocal) const {
+  /// The index-space origin of the first leaf of a cell of cellCoords.
+  openvdb::Coord cellOrigin(const openvdb::Coord& cell) const {
+    const int n = detail::kLeafDim * detail::kCellLeaves;
+    return openvdb::Coord(cell.x() * n, cell.y() * n, cell.z() * n);
+  }
+
+  // Candidates whose support, grown by `margin` (world units), reaches the leaf at `origin`
+  // (index space); rLocal is the largest radius among them.
+  void candidates(const openvdb::Coord& origin, std::vector<int>& out, double& rLocal,
+                  double margin = 0) const {
     out.clear();
     rLocal = 0;
     const openvdb::Coord cell(detail::floorDiv(origin.x(), detail::kLeafDim * detail::kCellLeaves),
-                     detail::floorDiv(origin.y(), detail::kLeafDim * detail::kCellLeaves),
-                     detail::floorDiv(origin.z(), detail::kLeafDim * detail::kCellLeaves));
+                              detail::floorDiv(origin.y(), detail::kLeafDim * detail::kCellLeaves),
+                              detail::floorDiv(origin.z(), detail::kLeafDim * detail::kCellLeaves));
     const auto it = cells.find(detail::key(cell));
     if (it == cells.end()) return;
     const Vec3 center = (Vec3(origin.x(), origin.y(), origin.z()) + Vec3::Constant(3.5)) * h;
-    const double halfDiag = std::sqrt(3.0) * 3.5 * h;
+    const double halfDiag = std::sqrt(3.0) * 3.5 * h + margin;
     const double lam = field.lambda();
     for (int id : it->second) {
       if (id >= 0) {
@@ -90,20 +105,20 @@ struct SegmentIndex {
     }
   }
 
-  // Distance from p to the nearest tube surface |p - P(t)| - r(t) of the candidates: the
-  // distance outside the kernels' support, where F = 0 says nothing.
-  double tubeDistance(const std::vector<int>& ids, const Vec3& p) const {
-    double best = INFINITY;
+  // Distance from p to the nearest tube surface |p - P(t)| - r(t) of the candidates (the
+  // capsule of each segment; end terms add nothing to it), and that tube's radius at its
+  // nearest point.
+  double tubeDistance(const std::vector<int>& ids, const Vec3& p,
+                      double* rNearest = nullptr) const {
+    double best = INFINITY, rBest = 0;
     for (int id : ids) {
-      if (id >= 0) {
-        const auto& s = field.segments()[id];
-        const double t = std::clamp((p - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
-        best = std::min(best, (p - s.a - t * s.e).norm() - (s.ra + t * s.dr));
-      } else {
-        const auto& c = field.caps()[~id];
-        best = std::min(best, (p - c.c).norm() - c.r);
-      }
+      if (id < 0) continue;
+      const auto& s = field.segments()[id];
+      const double t = std::clamp((p - s.a).dot(s.e) / s.e.squaredNorm(), 0.0, 1.0);
+      const double r = s.ra + t * s.dr, d = (p - s.a - t * s.e).norm() - r;
+      if (d < best) best = d, rBest = r;
     }
+    if (rNearest) *rNearest = rBest;
     return best;
   }
 
@@ -117,12 +132,13 @@ struct SegmentIndex {
 
   // The signed distance to the surface that a straight line of radius r with field F would
   // have: F_line inverted, d = lambda r sqrt(1 - (F / (32/35 lambda))^(2/7)), minus r. Exact
-  // around straight tubes, zero exactly where F = T whatever r is, monotone in F.
+  // around straight tubes and capsules, zero exactly where F = T whatever r is, monotone in F.
   double lineDistance(double F, double r) const {
     const double lam = field.lambda();
     const double ratio = F / (32.0 / 35.0 * lam);
     if (ratio >= 1.0) return -r;
-    return lam * r * std::sqrt(1.0 - std::pow(ratio, 2.0 / 7.0)) - r;
+    // powf: phi is stored as a float, and the double pow would take a fifth of the sampling.
+    return lam * r * std::sqrt(1.0 - double(std::pow(float(ratio), 2.0f / 7.0f))) - r;
   }
 };
 

@@ -7,11 +7,15 @@
 
 #include <openvdb/openvdb.h>
 
+#include "io/interrupter.h"
+
 namespace vdb {
 
 /// Writes grids to a .vdb file (Blosc compression when OpenVDB has it), atomically. Throws
 /// io::OutputError naming the path.
-void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids);
+/// `interrupter` is polled every MiB written (io::Interrupted: nothing is left).
+void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
+              const io::Interrupter* interrupter = nullptr);
 
 /// The float level-set grids of a .vdb file (read whole). Throws io::InputError naming the
 /// path when it cannot be read or holds none.

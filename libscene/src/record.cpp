@@ -1,0 +1,264 @@
+#include "scene/record.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+
+#ifndef SKELMORPH_VERSION
+#error "SKELMORPH_VERSION must be defined (libscene/CMakeLists.txt)"
+#endif
+
+namespace scene {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kRecordFolder = ".skelmorph";
+constexpr const char* kRecordHeader = "skelmorph record 1";
+
+// A 128-bit hash of a stream of 64-bit words: two independent multiply-rotate lanes, each
+// finished with the splitmix64 avalanche. Not cryptographic: it tells apart the scenes that
+// made a file, which nobody forges.
+class Hash {
+ public:
+  void word(std::uint64_t w) {
+    a_ = rotl((a_ ^ w) * 0x9e3779b97f4a7c15ull, 29);
+    b_ = rotl((b_ + w) * 0xc2b2ae3d27d4eb4full, 31) ^ (b_ >> 17);
+    ++n_;
+  }
+  void number(double d) {
+    std::uint64_t w;
+    std::memcpy(&w, &d, sizeof w);
+    word(w);
+  }
+  void integer(long long v) { word(static_cast<std::uint64_t>(v)); }
+  void text(const std::string& t) {
+    integer(static_cast<long long>(t.size()));
+    for (std::size_t i = 0; i < t.size(); i += 8) {
+      std::uint64_t w = 0;
+      std::memcpy(&w, t.data() + i, std::min<std::size_t>(8, t.size() - i));
+      word(w);
+    }
+  }
+  void field(const morph::ScalarField& f) {
+    text("field");
+    integer(static_cast<long long>(f.position.size()));
+    for (double p : f.position)
+      number(p);
+    integer(static_cast<long long>(f.value.size()));
+    for (double v : f.value)
+      number(v);
+    integer(static_cast<long long>(f.interp));
+  }
+  void point(const morph::Vec3& p) {
+    number(p.x());
+    number(p.y());
+    number(p.z());
+  }
+  std::string hex() const {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(mix(a_ ^ n_)),
+                  static_cast<unsigned long long>(mix(b_ + 0x632be59bd9b4e019ull * n_)));
+    return buf;
+  }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+  static std::uint64_t mix(std::uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  std::uint64_t a_ = 0x243f6a8885a308d3ull, b_ = 0x13198a2e03707344ull, n_ = 0;
+};
+
+void skeletonPart(Hash& h, const Skeleton& sk) {
+  h.text("skeleton");
+  h.integer(static_cast<long long>(sk.keys.size()));
+  for (const Key& k : sk.keys) {
+    h.number(k.frame);
+    h.integer(static_cast<long long>(k.points.size()));
+    for (const morph::Vec3& p : k.points)
+      h.point(p);
+    h.field(k.twist);
+  }
+  const morph::TimelineOptions& o = sk.options;
+  h.integer(o.samples);
+  h.integer(static_cast<long long>(o.interp));
+  h.integer(static_cast<long long>(o.blend.method));
+  h.integer(static_cast<long long>(o.blend.frame));
+  h.integer(static_cast<long long>(o.blend.twistMode));
+  h.integer(static_cast<long long>(o.blend.roll));
+  h.field(o.blend.speed);
+  h.integer(sk.parent >= 0 ? 1 : 0);
+  h.number(sk.attachAt);
+}
+
+void tubePart(Hash& h, const Tube& t) {
+  h.text("tube");
+  const skin::TubeOptions& o = t.options;
+  h.integer(o.profile.size());
+  for (const skin::Vec2& p : o.profile.points()) {
+    h.number(p.x());
+    h.number(p.y());
+  }
+  h.field(o.radius);
+  h.integer(static_cast<long long>(o.caps));
+  h.integer(o.capRings);
+  h.integer(static_cast<long long>(o.uvUnits));
+  h.integer(o.limitRadius ? 1 : 0);
+}
+
+void convolutionPart(Hash& h, const Convolution& c) {
+  h.text("convolution");
+  h.field(c.radius);
+  h.number(c.options.voxelSize);
+  h.number(c.options.lambda);
+  h.number(c.options.halfWidth);
+}
+
+}  // namespace
+
+const char* version() {
+  return SKELMORPH_VERSION;
+}
+
+std::string recordFolder(const std::string& dir) {
+  return (fs::path(dir) / kRecordFolder).string();
+}
+
+std::string recordPath(const std::string& outputPath) {
+  const fs::path p(outputPath);
+  return (p.parent_path() / kRecordFolder / (p.filename().string() + ".record")).string();
+}
+
+RecordHasher::RecordHasher(const Scene& s) : s_(s) {
+  // Parents come before children (scene.h), so a parent's digest is there when needed.
+  for (const Skeleton& sk : s.skeletons) {
+    Hash h;
+    skeletonPart(h, sk);
+    if (sk.parent >= 0) h.text(skeleton_[sk.parent]);
+    skeleton_.push_back(h.hex());
+  }
+}
+
+std::string RecordHasher::hash(const Output& o, int frame) const {
+  using Kind = Output::Kind;
+  Hash h;
+  h.text(kRecordHeader);
+  h.text(version());
+  h.integer(static_cast<long long>(o.kind));
+  h.integer(frame);
+  h.integer(static_cast<long long>(s_.up));
+  switch (o.kind) {
+    case Kind::Curve:
+      h.text(skeleton_[o.index]);
+      h.text(s_.curveFormat);
+      break;
+    case Kind::TubeMesh: {
+      const Tube& t = s_.tubes[o.index];
+      h.text(skeleton_[t.skeleton]);
+      tubePart(h, t);
+      h.text(s_.meshFormat);
+      break;
+    }
+    case Kind::ConvolutionVdb:
+    case Kind::ConvolutionMesh: {
+      const Convolution& c = s_.convolutions[o.index];
+      h.integer(static_cast<long long>(c.skeletons.size()));
+      for (int i : c.skeletons)
+        h.text(skeleton_[i]);
+      convolutionPart(h, c);
+      if (o.kind == Kind::ConvolutionVdb) {
+        h.number(s_.fps);  // the velocity grid is in world units per second
+        h.text(s_.velocity);
+      } else {
+        h.number(c.adaptivity);
+        h.text(s_.meshFormat);
+      }
+      break;
+    }
+    case Kind::PreviewExr:
+    case Kind::PreviewPasses:
+    case Kind::PreviewPng: {
+      // A render shows every skin; the camera, when not given, is framed on every frame.
+      for (const std::string& d : skeleton_)
+        h.text(d);
+      for (const Tube& t : s_.tubes) {
+        h.integer(t.skeleton);
+        tubePart(h, t);
+      }
+      for (const Convolution& c : s_.convolutions) {
+        h.integer(static_cast<long long>(c.skeletons.size()));
+        for (int i : c.skeletons)
+          h.integer(i);
+        convolutionPart(h, c);
+      }
+      const Preview& p = s_.preview;
+      h.integer(p.render.width);
+      h.integer(p.render.height);
+      h.integer(p.render.samples);
+      for (int k = 0; k < 3; ++k)
+        h.number(p.render.color[k]);
+      h.integer(p.curves ? 1 : 0);
+      if (p.camera) {
+        h.integer(1);
+        h.point(p.camera->position);
+        h.point(p.camera->target);
+        h.point(p.camera->up);
+        h.number(p.camera->fov);
+        h.integer(p.camera->orthographic ? 1 : 0);
+        h.number(p.camera->height);
+      } else {
+        h.integer(0);
+        h.integer(s_.first);
+        h.integer(s_.last);
+      }
+      break;
+    }
+  }
+  return h.hex();
+}
+
+std::string outputHash(const Scene& s, const Output& o, int frame) {
+  return RecordHasher(s).hash(o, frame);
+}
+
+RecordState recordState(const std::string& outputPath, const std::string& hash) {
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(outputPath, ec);
+  if (ec) return fs::exists(outputPath, ec) ? RecordState::Stale : RecordState::Missing;
+  std::ifstream in(recordPath(outputPath), std::ios::binary);
+  if (!in) return RecordState::Stale;
+  std::string header, key, recordVersion, recordHash;
+  std::uintmax_t recordSize = 0;
+  std::getline(in, header);
+  if (header != kRecordHeader) return RecordState::Stale;
+  if (!(in >> key >> recordVersion) || key != "version") return RecordState::Stale;
+  if (!(in >> key >> recordHash) || key != "hash") return RecordState::Stale;
+  if (!(in >> key >> recordSize) || key != "size") return RecordState::Stale;
+  const bool match = recordVersion == version() && recordHash == hash && recordSize == size;
+  return match ? RecordState::Current : RecordState::Stale;
+}
+
+void writeRecord(const std::string& outputPath, const std::string& hash) {
+  const std::string folder = fs::path(recordPath(outputPath)).parent_path().string();
+  std::error_code ec;
+  fs::create_directories(folder, ec);  // several writers may race here: that is fine
+  if (!fs::is_directory(folder))
+    throw io::OutputError(folder + ": cannot create the record folder" +
+                          (ec ? ": " + ec.message() : ""));
+  std::ostringstream o;
+  o << kRecordHeader << "\nversion " << version() << "\nhash " << hash << "\nsize "
+    << fs::file_size(outputPath) << "\n";
+  io::writeFileAtomic(recordPath(outputPath), o.str());
+}
+
+}  // namespace scene

@@ -1,0 +1,71 @@
+#!/bin/bash
+# The installed package, used as a user would: installs BUILD into a temporary prefix,
+# configures and builds tests/consumer against it alone (Ninja, Release), runs both programs
+# and checks with ldd that a program linking only skelmorph::skin pulls in none of OpenVDB,
+# OpenEXR, libpng or OpenMesh.
+# Usage: test_package.sh BUILD_DIR CONSUMER_SOURCE_DIR CMAKE; the consumer is compiled like
+# the build (a sanitizer build's flags are needed to link its libraries): SKELMORPH_CXX,
+# SKELMORPH_CXX_FLAGS, SKELMORPH_LINKER_FLAGS, SKELMORPH_LAUNCHER, all optional.
+set -u
+build=$1 src=$2 cmake=$3
+cxx=${SKELMORPH_CXX:-} cxxflags=${SKELMORPH_CXX_FLAGS:-} ldflags=${SKELMORPH_LINKER_FLAGS:-}
+launcher=${SKELMORPH_LAUNCHER:-}
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/skelmorph-package.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+step() {  # name command...: runs it (stdout to NAME.log, stderr to NAME.err); stops the test on failure
+  local name=$1; shift
+  if ! "$@" >"$tmp/$name.log" 2>"$tmp/$name.err"; then
+    echo "FAIL: $name: $*"; tail -n 40 "$tmp/$name.log" "$tmp/$name.err"; exit 1
+  fi
+}
+
+step install "$cmake" --install "$build" --prefix "$tmp/prefix"
+for h in io/atomic_file.h morph/blend.h skin/tube.h vdb/convolution.h preview/render.h scene/scene.h; do
+  [ -s "$tmp/prefix/include/$h" ] && ok || bad "header $h not installed"
+done
+config=$(find "$tmp/prefix" -name skelmorphConfig.cmake | head -n 1)
+[ -n "$config" ] && ok || bad "no skelmorphConfig.cmake under the prefix"
+
+# Only the prefix: no package registry, no build tree, nothing else on the prefix path.
+step configure "$cmake" -S "$src" -B "$tmp/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF \
+  ${cxx:+-DCMAKE_CXX_COMPILER="$cxx"} -DCMAKE_CXX_FLAGS="$cxxflags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$ldflags" ${launcher:+-DCMAKE_CXX_COMPILER_LAUNCHER="$launcher"}
+grep -q "^skelmorph_DIR:PATH=$tmp/prefix/" "$tmp/build/CMakeCache.txt" && ok ||
+  bad "skelmorph found elsewhere than the prefix: $(grep '^skelmorph_DIR' "$tmp/build/CMakeCache.txt")"
+step build "$cmake" --build "$tmp/build" -j 2
+
+# The tube: POINTS x SIDES ring vertices and a centre on each flat cap; 2 SIDES triangles
+# between consecutive rings and a fan of SIDES on each cap.
+points=60 sides=12
+step tube "$tmp/build/tube_consumer" "$tmp/helix.obj" $points $sides
+vertices=$((points * sides + 2)) triangles=$((2 * sides * (points - 1) + 2 * sides))
+grep -qx "vertices $vertices triangles $triangles" "$tmp/tube.log" && ok ||
+  bad "tube counts: $(cat "$tmp/tube.log"), expected $vertices vertices $triangles triangles"
+[ -s "$tmp/helix.obj" ] && ok || bad "helix.obj missing or empty"
+[ "$(grep -c '^v ' "$tmp/helix.obj")" -eq $vertices ] && ok || bad "helix.obj: v lines"
+[ "$(grep -c '^f ' "$tmp/helix.obj")" -eq $triangles ] && ok || bad "helix.obj: f lines"
+
+# A frame of the demo: every file it lists exists, is not empty, and sits in the folder.
+step scene "$tmp/build/scene_consumer" "$tmp/frame" 24
+listed=0
+while read -r f; do
+  listed=$((listed + 1))
+  [ -s "$f" ] && ok || bad "scene output $f missing or empty"
+done <"$tmp/scene.log"
+[ "$listed" -ge 3 ] && [ "$(ls "$tmp/frame" | wc -l)" -eq "$listed" ] && ok ||
+  bad "the demo frame listed $listed files; the folder has: $(ls "$tmp/frame")"
+
+# What each program loads: skin alone brings no VDB, EXR, PNG or OpenMesh library; the
+# scene program does load OpenVDB (so the check can tell).
+forbidden='libopenvdb|libOpenEXR|libpng|libOpenMesh'
+ldd "$tmp/build/tube_consumer" >"$tmp/tube.ldd" || bad "ldd tube_consumer"
+if grep -Eq "$forbidden" "$tmp/tube.ldd"; then bad "tube_consumer loads $(grep -Eo "$forbidden" "$tmp/tube.ldd" | sort -u | tr '\n' ' ')"; else ok; fi
+grep -q libtbb "$tmp/tube.ldd" && ok || bad "tube_consumer does not load TBB"
+ldd "$tmp/build/scene_consumer" | grep -q libopenvdb && ok || bad "scene_consumer does not load OpenVDB"
+
+echo "package consumer: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

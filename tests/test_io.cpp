@@ -1,0 +1,384 @@
+// The IO layer: the atomic writer and its temporaries, format detection, input checks and
+// the interrupter, against the contracts of io/*.h.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <iterator>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/format.h"
+#include "io/input.h"
+#include "io/interrupter.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A fresh folder, removed with everything in it at the end of the test.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string t = (fs::temp_directory_path() / "skelmorph-io.XXXXXX").string();
+    path = ::mkdtemp(t.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+  std::set<std::string> names() const {
+    std::set<std::string> out;
+    for (const auto& e : fs::directory_iterator(path))
+      out.insert(e.path().filename().string());
+    return out;
+  }
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void spit(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// The id of a process that has exited and been reaped: provably dead on this host.
+long deadPid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return long(child);
+}
+
+// A temporary's file name with the given parts and a fixed random tail.
+std::string tmpName(const std::string& target, const std::string& host, long pid) {
+  return target + ".skelmorph-tmp." + host + "." + std::to_string(pid) + ".0123456789abcdef";
+}
+
+// The message of the io::Error that f() throws ("" when it throws nothing).
+template <class E, class F>
+std::string messageOf(F f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(AtomicFile, TemporaryNameIsPathHostPidRandom) {
+  const std::string path = "/some/dir/arm.0001.obj";
+  const std::string name = io::temporaryName(path);
+  const std::string prefix =
+      path + ".skelmorph-tmp." + io::hostName() + "." + std::to_string(::getpid()) + ".";
+  ASSERT_EQ(name.compare(0, prefix.size(), prefix), 0) << name;
+  const std::string random = name.substr(prefix.size());
+  ASSERT_EQ(random.size(), 16u) << name;
+  for (char c : random)
+    EXPECT_TRUE(std::isxdigit(static_cast<unsigned char>(c))) << name;
+  EXPECT_NE(io::temporaryName(path), name) << "the random part must differ between calls";
+  for (char c : io::hostName())
+    EXPECT_TRUE(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.') << c;
+}
+
+TEST(AtomicFile, ParseTemporaryNameRoundTrips) {
+  for (const std::string target : {"arm.0001.obj", "a", "name.with.dots.vdb", "x.skelmorph-tmp"}) {
+    const std::string name = fs::path(io::temporaryName("/d/" + target)).filename().string();
+    io::TemporaryInfo info;
+    ASSERT_TRUE(io::parseTemporaryName(name, info)) << name;
+    EXPECT_EQ(info.target, target);
+    EXPECT_EQ(info.host, io::hostName());
+    EXPECT_EQ(info.pid, long(::getpid()));
+  }
+  io::TemporaryInfo info;
+  ASSERT_TRUE(io::parseTemporaryName(tmpName("f.obj", "node-7.farm", 4242), info));
+  EXPECT_EQ(info.target, "f.obj");
+  EXPECT_EQ(info.host, "node-7.farm");
+  EXPECT_EQ(info.pid, 4242);
+}
+
+TEST(AtomicFile, ParseTemporaryNameRefusesLookAlikes) {
+  const std::string hex16 = "0123456789abcdef";
+  for (const std::string& name : std::vector<std::string>{
+           "notes.tmp-old.txt",
+           "results.tmp-99999999.csv",
+           "x.skelmorph-tmp.host.12.zz",                  // random part not 16 hex
+           "x.skelmorph-tmp.host.12." + hex16.substr(1),  // 15 digits
+           "x.skelmorph-tmp.host.12." + hex16 + "0",      // 17 digits
+           "x.skelmorph-tmp.host.12.0123456789abcdeg",    // not hex
+           "x.skelmorph-tmp.host.0." + hex16,             // pid 0
+           "x.skelmorph-tmp.host.-5." + hex16,            // negative pid
+           "x.skelmorph-tmp.host.1x." + hex16,            // pid not a number
+           "x.skelmorph-tmp.host.." + hex16,              // no pid
+           "x.skelmorph-tmp..12." + hex16,                // no host
+           "x.skelmorph-tmp.ho_st.12." + hex16,           // '_' is not a host char
+           "x.skelmorph-tmp.12." + hex16,                 // no host field
+           ".skelmorph-tmp.host.12." + hex16,             // no target
+           "x.skelmorph-tmp-host.12." + hex16,            // marker misspelt
+           "x.obj",
+       }) {
+    io::TemporaryInfo info;
+    EXPECT_FALSE(io::parseTemporaryName(name, info)) << name;
+  }
+}
+
+TEST(AtomicFile, RemoveDeadTemporariesRemovesOnlyDeadOwnOnes) {
+  TempDir dir;
+  const long dead = deadPid();
+  ASSERT_NE(::kill(pid_t(dead), 0), 0) << "pid " << dead << " was reused at once";
+  const std::string deadOwn = tmpName("a.obj", io::hostName(), dead);
+  const std::set<std::string> kept = {
+      tmpName("b.obj", io::hostName(), long(::getpid())),      // this live process
+      tmpName("c.obj", "other-host." + io::hostName(), dead),  // another machine's: cannot tell
+      "notes.tmp-old.txt",
+      "results.tmp-99999999.csv",
+      "x.skelmorph-tmp.host.12.zz",
+      "a.obj",
+  };
+  spit(dir / deadOwn, "half a frame");
+  for (const std::string& n : kept)
+    spit(dir / n, "keep");
+  // A folder of the exact pattern of a dead writer is not a temporary file: left alone.
+  const std::string deadFolder = tmpName("d.obj", io::hostName(), dead);
+  fs::create_directory(dir / deadFolder);
+
+  EXPECT_EQ(io::removeDeadTemporaries(dir.path.string()), 1u);
+  std::set<std::string> expected = kept;
+  expected.insert(deadFolder);
+  EXPECT_EQ(dir.names(), expected);
+  EXPECT_EQ(io::removeDeadTemporaries(dir.path.string()), 0u);
+  EXPECT_EQ(io::removeDeadTemporaries(dir / "no-such-folder"), 0u);
+}
+
+// Older than io::kAbandonedTemporaryAge: abandoned whatever host or process wrote it (a node
+// that died with the folder shared); younger ones of other hosts or live writers are kept.
+TEST(AtomicFile, RemoveDeadTemporariesRemovesAbandonedOnesOfAnyHost) {
+  TempDir dir;
+  const std::string oldOther = tmpName("a.obj", "other-host", 12345);
+  const std::string oldLive = tmpName("b.obj", io::hostName(), long(::getpid()));
+  const std::string youngOther = tmpName("c.obj", "other-host", 12345);
+  const std::string oldForeign = "notes.obj.tmp";  // not skelmorph's pattern: never touched
+  for (const std::string& n : {oldOther, oldLive, youngOther, oldForeign})
+    spit(dir / n, "data");
+  const auto now = fs::file_time_type::clock::now();
+  for (const std::string& n : {oldOther, oldLive, oldForeign})
+    fs::last_write_time(dir / n, now - io::kAbandonedTemporaryAge - std::chrono::minutes(5));
+  fs::last_write_time(dir / youngOther, now - io::kAbandonedTemporaryAge + std::chrono::minutes(5));
+  EXPECT_EQ(io::removeDeadTemporaries(dir.path.string()), 2u);
+  EXPECT_EQ(dir.names(), (std::set<std::string>{youngOther, oldForeign}));
+}
+
+TEST(AtomicFile, UncommittedLeavesNothing) {
+  TempDir dir;
+  {
+    io::AtomicFile f(dir / "frame.obj");
+    f.write(std::string(3 << 20, 'x'));  // past the buffer: bytes reached the temporary
+    EXPECT_EQ(dir.names().size(), 1u) << "the data goes to one temporary sibling";
+  }
+  EXPECT_TRUE(dir.names().empty());
+  // The same when the writer is left by an exception, over an existing file.
+  spit(dir / "frame.obj", "old");
+  try {
+    io::AtomicFile f(dir / "frame.obj");
+    f.write("new");
+    throw std::runtime_error("cancelled");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_EQ(dir.names(), std::set<std::string>{"frame.obj"});
+  EXPECT_EQ(slurp(dir / "frame.obj"), "old");
+}
+
+TEST(AtomicFile, MissingFolderThrowsOutputErrorNamingThePath) {
+  TempDir dir;
+  const std::string path = dir / "missing/frame.0001.obj";
+  const std::string what = messageOf<io::OutputError>([&] { io::AtomicFile f(path); });
+  EXPECT_NE(what.find(path), std::string::npos) << what;
+  const std::string what2 = messageOf<io::OutputError>([&] { io::writeFileAtomic(path, "text"); });
+  EXPECT_NE(what2.find(path), std::string::npos) << what2;
+  EXPECT_TRUE(dir.names().empty());
+}
+
+TEST(AtomicFile, CommitReplacesAtomically) {
+  TempDir dir;
+  const std::string path = dir / "frame.vdb";
+  spit(path, "old contents");
+  const int oldFd = ::open(path.c_str(), O_RDONLY);
+  ASSERT_GE(oldFd, 0);
+
+  std::string data;
+  for (int i = 0; data.size() < (std::size_t(5) << 20) + 17; ++i)
+    data += std::to_string(i) + ",";
+  io::AtomicFile f(path);
+  f.write(data.data(), data.size() / 2);
+  f.write(std::string_view(data).substr(data.size() / 2));
+  // Until commit the target holds the old contents, the new ones wait in a temporary of
+  // the pattern, named after the target.
+  EXPECT_EQ(slurp(path), "old contents");
+  const std::set<std::string> before = dir.names();
+  ASSERT_EQ(before.size(), 2u);
+  std::size_t temporaries = 0;
+  for (const std::string& n : before) {
+    io::TemporaryInfo info;
+    if (io::parseTemporaryName(n, info)) {
+      ++temporaries;
+      EXPECT_EQ(info.target, "frame.vdb");
+      EXPECT_EQ(info.pid, long(::getpid()));
+    }
+  }
+  EXPECT_EQ(temporaries, 1u);
+  f.commit();
+
+  EXPECT_EQ(slurp(path), data);
+  EXPECT_EQ(dir.names(), std::set<std::string>{"frame.vdb"});
+  // Replaced by a rename, not rewritten in place: a reader that opened the old file still
+  // reads the old contents whole.
+  char buf[64] = {};
+  const ssize_t n = ::pread(oldFd, buf, sizeof buf, 0);
+  ::close(oldFd);
+  EXPECT_EQ(std::string(buf, n > 0 ? std::size_t(n) : 0), "old contents");
+  // Committed once: no more writes.
+  EXPECT_THROW(f.write("more"), io::OutputError);
+  EXPECT_THROW(f.commit(), io::OutputError);
+  EXPECT_EQ(slurp(path), data);
+}
+
+TEST(Format, ExtensionsIgnoreCase) {
+  using io::Format;
+  EXPECT_EQ(io::formatOf("arm.OBJ"), Format::Obj);
+  EXPECT_EQ(io::formatOf("dir.xyz/arm.Ply"), Format::Ply);
+  EXPECT_EQ(io::formatOf("scene.TomL"), Format::Toml);
+  EXPECT_EQ(io::formatOf("arm.obj.gz"), Format::Unknown);
+  EXPECT_EQ(io::formatOf("obj"), Format::Unknown);
+  EXPECT_EQ(io::formatOf("arm."), Format::Unknown);
+  EXPECT_EQ(io::formatOf("dir.obj/arm"), Format::Unknown);
+  EXPECT_STREQ(io::extension(Format::Unknown), "");
+  // Every format round trips through its extension, in lower and upper case.
+  for (Format f : {Format::Xyz, Format::Obj, Format::Ply, Format::Off, Format::Stl, Format::Vdb,
+                   Format::Exr, Format::Png, Format::Toml, Format::Pc2, Format::Mdd}) {
+    std::string ext = io::extension(f);
+    ASSERT_FALSE(ext.empty());
+    EXPECT_EQ(io::formatOf("a/b." + ext), f) << ext;
+    for (char& c : ext)
+      c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    EXPECT_EQ(io::formatOf("a/b." + ext), f) << ext;
+  }
+}
+
+TEST(Format, RequireFormatListsTheExpectedOnes) {
+  using io::Format;
+  const auto mesh = {Format::Obj, Format::Ply, Format::Off, Format::Stl};
+  EXPECT_EQ(io::requireFormat("a.STL", mesh, "mesh"), Format::Stl);
+  EXPECT_EQ(messageOf<io::InputError>([&] { io::requireFormat("out/a.jpg", mesh, "mesh"); }),
+            "out/a.jpg: unknown mesh format '.jpg' (expected .obj, .ply, .off or .stl)");
+  EXPECT_EQ(messageOf<io::InputError>([&] {
+              io::requireFormat("c.vdb", {Format::Xyz, Format::Obj}, "curve");
+            }),
+            "c.vdb: unknown curve format '.vdb' (expected .xyz or .obj)");
+  EXPECT_EQ(messageOf<io::InputError>([&] { io::requireFormat("noext", {Format::Vdb}, "grid"); }),
+            "noext: unknown grid format '' (expected .vdb)");
+}
+
+TEST(Input, ReadFileWithinTheLimit) {
+  TempDir dir;
+  std::string data(200'000, '\0');
+  for (std::size_t i = 0; i < data.size(); ++i)
+    data[i] = char(i * 7 + i / 251);
+  spit(dir / "k.xyz", data);
+  EXPECT_EQ(io::readFile(dir / "k.xyz", data.size(), "curve"), data);
+  const std::string what =
+      messageOf<io::InputError>([&] { io::readFile(dir / "k.xyz", data.size() - 1, "curve"); });
+  EXPECT_NE(what.find(dir / "k.xyz"), std::string::npos) << what;
+  EXPECT_EQ(io::readFile(dir / "k.xyz", std::uintmax_t(-1), "curve"), data);
+  spit(dir / "empty.xyz", "");
+  EXPECT_EQ(io::readFile(dir / "empty.xyz", 0, "curve"), "");
+}
+
+TEST(Input, LimitIsCheckedWhileReading) {
+  // A regular file whose size says 0 but that holds more: only a limit checked on the bytes
+  // read refuses it (as it refuses a file that grows while it is read).
+  const std::string maps = "/proc/self/maps";
+  std::error_code ec;
+  if (!fs::is_regular_file(maps, ec) || fs::file_size(maps, ec) != 0 || ec)
+    GTEST_SKIP() << maps << " is not a regular file of size 0 here";
+  const std::string what = messageOf<io::InputError>([&] { io::readFile(maps, 64, "scene"); });
+  EXPECT_NE(what.find(maps), std::string::npos) << what;
+  EXPECT_GT(io::readFile(maps, std::uintmax_t(1) << 30, "scene").size(), 64u);
+}
+
+TEST(Input, FifoIsRefusedWithoutBlocking) {
+  TempDir dir;
+  const std::string fifo = dir / "scene.toml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto result = std::async(std::launch::async, [&] {
+    return messageOf<io::InputError>([&] { io::readFile(fifo, 1 << 20, "scene"); });
+  });
+  if (result.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+    // Opened for reading, it waits for a writer: give it one so the test can end.
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+    result.wait();
+    FAIL() << "readFile blocked on a FIFO";
+  }
+  const std::string what = result.get();
+  EXPECT_NE(what.find(fifo + ": is not a regular file"), std::string::npos) << what;
+  EXPECT_THROW(io::requireRegularFile(fifo, "scene"), io::InputError);
+}
+
+TEST(Input, DirectoryAndMissingFileAreRefused) {
+  TempDir dir;
+  const std::string d = dir.path.string();
+  EXPECT_NE(messageOf<io::InputError>([&] {
+              io::readFile(d, 1 << 20, "curve");
+            }).find(d + ": is a directory, not a curve"),
+            std::string::npos);
+  EXPECT_EQ(messageOf<io::InputError>([&] { io::readFile(dir / "none.xyz", 1 << 20, "curve"); }),
+            dir / "none.xyz" + ": no such file");
+  // Through a symlink, the target decides.
+  spit(dir / "real.xyz", "0 0 0\n");
+  fs::create_symlink(dir / "real.xyz", dir / "link.xyz");
+  EXPECT_EQ(io::readFile(dir / "link.xyz", 100, "curve"), "0 0 0\n");
+  fs::create_directory_symlink(d, dir / "folder.xyz");
+  EXPECT_THROW(io::readFile(dir / "folder.xyz", 100, "curve"), io::InputError);
+}
+
+TEST(Interrupter, StopsOnlyWhenAsked) {
+  struct Stop : io::Interrupter {
+    bool stop = false;
+    double last = -1;
+    void progress(double f) override { last = f; }
+    bool stopRequested() const override { return stop; }
+    int signal() const override { return 15; }
+  } in;
+  EXPECT_NO_THROW(io::checkInterrupt(nullptr));
+  io::reportProgress(nullptr, 0.5);
+  EXPECT_NO_THROW(io::checkInterrupt(&in));
+  io::reportProgress(&in, 0.25);
+  EXPECT_EQ(in.last, 0.25);
+  in.stop = true;
+  try {
+    io::checkInterrupt(&in);
+    FAIL() << "no Interrupted thrown";
+  } catch (const io::Interrupted& e) {
+    EXPECT_EQ(e.signal(), 15);
+    const io::Error& base = e;  // every failure of the libraries is an io::Error
+    EXPECT_STREQ(base.what(), "interrupted");
+  }
+}
