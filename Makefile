@@ -73,7 +73,7 @@ sanitize: deps
 	cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKELMORPH_BUILD_BENCH=OFF \
 	  -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
 	cmake --build build-asan -j $(JOBS)
-	ctest --test-dir build-asan --output-on-failure -j $(JOBS) --timeout 900
+	SKELMORPH_STOP_MS=5000 ctest --test-dir build-asan --output-on-failure -j $(JOBS) --timeout 900
 
 # ThreadSanitizer over the whole suite: the parallel paths are frames in parallel (scene and
 # command line tests), the convolution's leaf waves, ring building of long tubes and render
@@ -86,7 +86,7 @@ tsan: deps
 	  -DCMAKE_CXX_FLAGS="-fsanitize=thread -DSKELMORPH_NO_CLONES" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread"
 	cmake --build build-tsan -j $(JOBS)
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-	  ctest --test-dir build-tsan --output-on-failure -j $(JOBS) --timeout 1800
+	  SKELMORPH_STOP_MS=10000 ctest --test-dir build-tsan --output-on-failure -j $(JOBS) --timeout 1800
 
 # libFuzzer (clang, with ASan and UBSan) on the scene parser and the curve readers, each for
 # FUZZ_SECONDS from the seeds (scenes/, tests/data, tests/fuzz/seeds). Crashes are written to
