@@ -16,9 +16,9 @@ FUZZ_SECONDS ?= 60
 
 all: build
 
-deps fuzz-deps:
-	@missing=""; \
-	for p in $(if $(filter fuzz-deps,$@),$(FUZZ_DEPS),$(DEPS)); do \
+# $(call INSTALL_MISSING,packages): apt-get install those of the Debian packages not installed.
+INSTALL_MISSING = @missing=""; \
+	for p in $(1); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
@@ -26,6 +26,11 @@ deps fuzz-deps:
 	  $(SUDO) apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
 	fi
+
+deps:
+	$(call INSTALL_MISSING,$(DEPS))
+fuzz-deps:
+	$(call INSTALL_MISSING,$(FUZZ_DEPS))
 
 configure: deps
 	cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release
@@ -56,15 +61,7 @@ dcc-test: build
 FARM_DEPS := slurm-wlm munge
 .PHONY: farm-test
 farm-test: build
-	@missing=""; \
-	for p in $(FARM_DEPS); do \
-	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	  echo "installing Debian packages:$$missing"; \
-	  $(SUDO) apt-get update -qq && \
-	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
-	fi
+	$(call INSTALL_MISSING,$(FARM_DEPS))
 	$(SUDO) tests/farm/farm_test.sh $(BUILD_DIR)/apps/skelmorph/skelmorph
 
 # The whole suite under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer.
