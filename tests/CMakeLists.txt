@@ -55,3 +55,9 @@ gtest_discover_tests(dcc_tests DISCOVERY_TIMEOUT 60)
 add_executable(record_tests test_record.cpp)
 target_link_libraries(record_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
 gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60)
+
+# Hostile inputs and faults (issue 15): a failed write in a parallel run (2 threads, repeated),
+# a file size limit, others' temporaries, 20000-deep and cyclic hierarchies, outputs checked
+# before the work, FIFOs and devices as inputs, absurd frame ranges (docs/reliability.md).
+add_test(NAME hostile_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(hostile_tests PROPERTIES TIMEOUT 300)

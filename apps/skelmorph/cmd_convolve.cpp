@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app.h"
+#include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/format.h"
 #include "skin/mesh_io.h"
@@ -57,6 +58,8 @@ void addConvolveCommand(CLI::App& root) {
     // Every output is checked before any work: a bad --mesh must not leave a .vdb behind.
     if (!args->vdb.empty()) io::requireFormat(args->vdb, {io::Format::Vdb}, "grid");
     if (!args->mesh.empty()) skin::requireMeshFormat(args->mesh);
+    for (const std::string* out : {&args->vdb, &args->mesh})
+      if (!out->empty()) io::requireWritableOutput(*out);  // a folder missing: exit 1, no file
     std::vector<vdb::ConvolutionCurve> curves;
     for (std::size_t k = 0; k < args->curves.size(); ++k)
       curves.push_back({readCurveArg(args->curves[k], args->dcc.object(k, args->curves.size())),

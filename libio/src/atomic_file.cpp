@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -89,6 +90,17 @@ std::size_t removeDeadTemporaries(const std::string& dir) {
     if (fs::remove(e.path(), fe)) ++removed;
   }
   return removed;
+}
+
+void requireWritableOutput(const std::string& path) {
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  auto refuse = [&](int err) { throw OutputError(path + ": cannot write: " + std::strerror(err)); };
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0) refuse(errno);
+  if (!S_ISDIR(st.st_mode)) refuse(ENOTDIR);
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) refuse(errno);
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) refuse(EISDIR);
 }
 
 AtomicFile::AtomicFile(const std::string& path, const Interrupter* interrupter)

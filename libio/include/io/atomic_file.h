@@ -46,6 +46,11 @@ class AtomicFile {
 void writeFileAtomic(const std::string& path, std::string_view contents,
                      const Interrupter* interrupter = nullptr);
 
+/// Throws OutputError "PATH: cannot write: REASON" unless an AtomicFile could be made for
+/// PATH: its folder exists, is a folder and is writable, and PATH is not a folder. For
+/// commands with several outputs, to check every one before any work or any file is written.
+void requireWritableOutput(const std::string& path);
+
 /// The one pattern of skelmorph's temporaries: `PATH.skelmorph-tmp.HOST.PID.RANDOM`, with
 /// this host's name, this process's id and 16 random hex digits (unique across the machines
 /// that share a folder).

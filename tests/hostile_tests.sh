@@ -1,0 +1,190 @@
+#!/usr/bin/env bash
+# Hostile inputs and faults (issue 15): a failed write in a parallel run, a file size limit,
+# others' files in the output folder, deep and cyclic hierarchies, outputs checked before the
+# work, FIFOs and devices as inputs, absurd frame ranges. docs/reliability.md lists each case.
+# Usage: hostile_tests.sh SKELMORPH TESTS_DATA_DIR
+set -u
+bin="$1"
+data="$2"
+case "$bin" in /*) ;; */*) bin="$PWD/$bin" ;; esac  # the test changes folders
+case "$data" in /*) ;; *) data="$PWD/$data" ;; esac
+scenes="$data/../../scenes"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0
+fail=0
+check() {  # check NAME EXPECTED_RC COMMAND...
+  local name="$1" want="$2"
+  shift 2
+  "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  local rc=$?
+  if [ "$rc" -eq "$want" ]; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL $name: exit $rc, expected $want"; cat "$tmp/stderr"; fi
+}
+says() {  # says NAME TEXT: stderr of the last check contains TEXT
+  if grep -qF -- "$2" "$tmp/stderr"; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL $1: stderr lacks '$2'"; cat "$tmp/stderr"; fi
+}
+ok() {  # ok NAME CONDITION...: the condition holds
+  local name="$1"
+  shift
+  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL $name"; fi
+}
+noTemporaries() {  # $1: folder; no temporary of skelmorph's pattern in it or its record folder
+  [ -z "$(find "$1" -name '*.skelmorph-tmp.*' -print -quit)" ]
+}
+sameAsClean() {  # sameAsClean NAME DIR CLEAN: every regular file in DIR equals CLEAN's file
+  local name="$1" dir="$2" clean="$3" f bad=0
+  while IFS= read -r f; do
+    cmp -s "$dir/$f" "$clean/$f" || { bad=1; echo "FAIL $name: $f differs from the clean run's" \
+      "($(stat -c %s "$dir/$f") bytes, clean $(stat -c %s "$clean/$f" 2>/dev/null || echo none))"; }
+  done < <(cd "$dir" && find . -type f)
+  [ "$bad" -eq 0 ] && pass=$((pass + 1)) || fail=$((fail + 1))
+}
+
+# --- items 1 and 2: one frame's output cannot be written, 2 threads, a tube and a convolution.
+# Frame 10's .vdb name is taken by a folder: the run exits 1 naming it (no crash: 139/134), the
+# other frames in flight stop cleanly, no temporary is left, and every file that is left is
+# the clean run's file. Repeated: the failure races with the next frame's convolution.
+check clean-demo 0 "$bin" run --out "$tmp/clean" --frames 1-16 --threads 2 --quiet
+for round in 1 2 3 4 5; do
+  rm -rf "$tmp/blocked" && mkdir -p "$tmp/blocked/fig5_blob.0010.vdb"
+  check "blocked-frame-$round" 1 "$bin" run --out "$tmp/blocked" --frames 1-16 --threads 2 --quiet
+  says "blocked-frame-$round" "fig5_blob.0010.vdb: rename failed"
+  ok "blocked-frame-$round: no temporaries" noTemporaries "$tmp/blocked"
+  # with 2 frames in flight, at most one of frames 1-9 was cut short by frame 10's failure
+  ok "blocked-frame-$round: earlier frames written" test "$(find "$tmp/blocked" -type f -name 'fig5_blob.000[1-9].vdb' | wc -l)" -ge 8
+  sameAsClean "blocked-frame-$round" "$tmp/blocked" "$tmp/clean"
+done
+
+# The same under a file size limit (a full disk), with PLY meshes: frame 9's convolution
+# mesh crosses 590 KiB. No file may stand cut short under its final name, and a resumed run
+# with no limit ends byte-identical to a clean one (--skip-existing keeps only whole files).
+sed 's/^meshes = "obj"$/meshes = "ply"/' "$scenes/fig5.toml" >"$tmp/ply.toml"
+ok "ply scene made" grep -q '^meshes = "ply"$' "$tmp/ply.toml"
+check clean-ply 0 "$bin" run "$tmp/ply.toml" --out "$tmp/pclean" --frames 1-16 --threads 2 --quiet
+ok "the limit falls inside the run" test "$(stat -c %s "$tmp/pclean/fig5_blob.0009.ply")" -gt $((590 * 1024))
+for round in 1 2 3 4 5; do
+  rm -rf "$tmp/limited" && mkdir -p "$tmp/limited"
+  check "size-limit-$round" 1 bash -c 'ulimit -f 590; exec "$@"' sh \
+    "$bin" run "$tmp/ply.toml" --out "$tmp/limited" --frames 1-16 --threads 2 --quiet
+  says "size-limit-$round" "File too large"
+  ok "size-limit-$round: no temporaries" noTemporaries "$tmp/limited"
+  ok "size-limit-$round: earlier frames written" test -s "$tmp/limited/fig5_blob.0001.ply"
+  sameAsClean "size-limit-$round" "$tmp/limited" "$tmp/pclean"
+done
+check size-limit-resume 0 "$bin" run "$tmp/ply.toml" --out "$tmp/limited" --frames 1-16 --threads 2 --skip-existing --quiet
+ok "size-limit-resume: identical to a clean run" diff -r "$tmp/limited" "$tmp/pclean"
+
+# --- item 3: a run removes only its own dead temporaries. Kept: names with '.tmp-' that are
+# not skelmorph's pattern, another host's recent temporary, a temporary of a live process,
+# near misses of the pattern (15 hex digits, a folder). Removed: this host's temporary of a
+# dead process (in the folder and in its record folder), and any host's older than 24 h.
+host=$(hostname | tr -c 'A-Za-z0-9.\n-' '-')
+sh -c 'exit 0' &
+dead=$!
+wait "$dead"
+own="$tmp/own"
+mkdir -p "$own/.skelmorph" "$own/w.obj.skelmorph-tmp.$host.$dead.0123456789abcdef"
+keep=(notes.tmp-old.txt results.tmp-99999999.csv x.obj.skelmorph-tmp.otherhost.1.0123456789abcdef
+      "y.obj.skelmorph-tmp.$host.$$.0123456789abcdef" "v.obj.skelmorph-tmp.$host.$dead.0123456789abcde")
+gone=("x.obj.skelmorph-tmp.$host.$dead.0123456789abcdef" "old.obj.skelmorph-tmp.otherhost.1.0123456789abcdef"
+      ".skelmorph/z.obj.record.skelmorph-tmp.$host.$dead.0123456789abcdef")
+for f in "${keep[@]}" "${gone[@]}"; do echo "not skelmorph's" >"$own/$f"; done
+touch -d '3 days ago' "$own/old.obj.skelmorph-tmp.otherhost.1.0123456789abcdef"
+check own-temporaries 0 "$bin" run --out "$own" --frames 1
+says own-temporaries "removed 3 unfinished file(s)"
+for f in "${keep[@]}" "w.obj.skelmorph-tmp.$host.$dead.0123456789abcdef"; do
+  ok "own-temporaries: $f kept" test -e "$own/$f"
+done
+ok "own-temporaries: kept files unchanged" test "$(cat "$own/notes.tmp-old.txt")" = "not skelmorph's"
+for f in "${gone[@]}"; do ok "own-temporaries: $f removed" test ! -e "$own/$f"; done
+
+# --- item 4: hierarchies. 20000 parents in a chain (each the previous one's child), in file
+# order and reversed: refused within seconds at the 1001st ancestor's 'parent', no crash;
+# exactly 1000 ancestors are accepted; a 3-cycle names the skeleton that is its own ancestor.
+chain() {  # chain N REVERSED: N skeletons, s_i child of s_(i-1) (or of s_(i+1) when reversed)
+  awk -v n="$1" -v rev="$2" 'BEGIN {
+    print "version = 1\n[timeline]\nframes = [1, 2]"
+    for (i = 0; i < n; i++) {
+      print "[[skeleton]]\nname = \"s" i "\""
+      if (!rev && i > 0) print "parent = \"s" (i - 1) "\""
+      if (rev && i < n - 1) print "parent = \"s" (i + 1) "\""
+      print "  [[skeleton.key]]\n  frame = 1\n  points = [[0, 0, 0], [0, 0, 1]]"
+    } }'
+}
+chain 20000 0 >"$tmp/chain.toml"
+line=$(grep -n '^parent = "s1000"$' "$tmp/chain.toml" | cut -d: -f1)
+check deep-chain 2 timeout 20 "$bin" check "$tmp/chain.toml"
+says deep-chain "chain.toml:$line:10: skeleton 's1001' has more than 1000 ancestors"
+chain 20000 1 >"$tmp/rchain.toml"
+line=$(grep -n '^parent = "s18999"$' "$tmp/rchain.toml" | cut -d: -f1)
+check deep-chain-reversed 2 timeout 20 "$bin" run "$tmp/rchain.toml" --out "$tmp/rchain"
+says deep-chain-reversed "rchain.toml:$line:10: skeleton 's18998' has more than 1000 ancestors"
+ok "deep-chain-reversed: nothing written" test ! -e "$tmp/rchain"
+chain 1001 0 >"$tmp/limit.toml"
+check chain-at-the-limit 0 timeout 20 "$bin" check "$tmp/limit.toml"
+grep -q "child of s999" "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL chain-at-the-limit: no summary"; }
+{
+  printf 'version = 1\n[timeline]\nframes = [1, 2]\n'
+  for sp in a:c b:a c:b; do
+    printf '[[skeleton]]\nname = "%s"\nparent = "%s"\n  [[skeleton.key]]\n  frame = 1\n  points = [[0, 0, 0], [0, 0, 1]]\n' "${sp%:*}" "${sp#*:}"
+  done
+} >"$tmp/cycle.toml"
+check cycle 2 timeout 20 "$bin" check "$tmp/cycle.toml"
+says cycle "cycle.toml:6:10: skeleton 'a' is its own ancestor"
+
+# --- item 6: every output of convolve is checked before any work: a --mesh in a missing
+# folder (exit 1, the output cannot be written) or of a curve format (exit 2) leaves no .vdb.
+mkdir -p "$tmp/conv" && cd "$tmp/conv" || exit 1
+check convolve-mesh-nodir 1 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o c.vdb --mesh nodir/c.obj
+says convolve-mesh-nodir "nodir/c.obj: cannot write"
+ok "convolve-mesh-nodir: no c.vdb" test ! -e c.vdb
+rm -f c.vdb
+check convolve-vdb-nodir 1 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o nodir/c.vdb --mesh c.obj
+says convolve-vdb-nodir "nodir/c.vdb: cannot write"
+ok "convolve-vdb-nodir: no c.obj" test ! -e c.obj
+rm -f c.obj
+check convolve-mesh-format 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o c.vdb --mesh c.xyz
+says convolve-mesh-format "c.xyz: unknown mesh format"
+ok "convolve-mesh-format: no c.vdb" test ! -e c.vdb
+rm -f c.vdb
+ok "convolve: no temporaries" noTemporaries .
+cd "$tmp" || exit 1
+
+# --- item 7: no hang, no runaway read. A FIFO as a curve, as the scene and as a scene's key
+# file is refused at once (timeout 10: a hang exits 124); devices likewise; absurd --frames.
+mkfifo "$tmp/pipe.xyz" "$tmp/pipe.toml"
+check fifo-curve 2 timeout 10 "$bin" tube "$tmp/pipe.xyz" --radius 0.1 -o "$tmp/t.obj"
+says fifo-curve "pipe.xyz: is not a regular file"
+check fifo-blend 2 timeout 10 "$bin" blend "$data/arc.xyz" "$tmp/pipe.xyz" --t 0.5 -o "$tmp/b.xyz"
+says fifo-blend "pipe.xyz: is not a regular file"
+check fifo-scene 2 timeout 10 "$bin" run "$tmp/pipe.toml" --out "$tmp/fifo-out"
+says fifo-scene "pipe.toml: is not a regular file"
+cat >"$tmp/fifokey.toml" <<'EOF'
+version = 1
+[timeline]
+frames = [1, 2]
+[[skeleton]]
+name = "k"
+  [[skeleton.key]]
+  frame = 1
+  file = "pipe.xyz"
+EOF
+check fifo-key-file 2 timeout 10 "$bin" check "$tmp/fifokey.toml"
+says fifo-key-file "fifokey.toml:8:10:"
+says fifo-key-file "pipe.xyz: is not a regular file"
+check fifo-key-file-run 2 timeout 10 "$bin" run "$tmp/fifokey.toml" --out "$tmp/fifo-out"
+ok "fifo: nothing written" test ! -e "$tmp/fifo-out" -a ! -e "$tmp/t.obj" -a ! -e "$tmp/b.xyz"
+t0=$(date +%s)
+check check-dev-zero 2 timeout 10 "$bin" check /dev/zero
+says check-dev-zero "/dev/zero: is not a regular file"
+check curve-dev-zero 2 timeout 10 "$bin" tube /dev/zero --radius 0.1 -o "$tmp/z.obj"
+check frames-huge 2 timeout 10 "$bin" run --out "$tmp/huge" --frames 1-2000000000
+says frames-huge "outside the scene's frames 1-48"
+ok "frames-huge: no folder" test ! -e "$tmp/huge"
+t1=$(date +%s)
+ok "devices and ranges refused within 3 s ($((t1 - t0)) s)" test $((t1 - t0)) -le 3
+
+echo "hostile: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
