@@ -292,7 +292,7 @@ rc=$?
 [ "$rc" -eq 130 ] && grep -q "interrupted" "$tmp/int.err" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT gave exit $rc"; cat "$tmp/int.err"; }
 [ -z "$(ls "$tmp/int" | grep skelmorph-tmp)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT left temporaries"; }
 [ "$(ls "$tmp/int" | wc -l)" -lt "$(ls "$tmp/out" | wc -l)" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: SIGINT did not stop the run"; }
-for f in "$tmp/int"/*; do cmp -s "$f" "$tmp/out/$(basename "$f")" || { fail=$((fail + 1)); echo "FAIL: $f incomplete after SIGINT"; }; done
+for f in "$tmp/int"/*; do [ -e "$f" ] || continue; cmp -s "$f" "$tmp/out/$(basename "$f")" || { fail=$((fail + 1)); echo "FAIL: $f incomplete after SIGINT"; }; done
 
 # SIGINT and SIGTERM stop every command within a second, even inside one long convolution,
 # tube or render: exit 130 / 143, no file and no temporary left. (SKELMORPH_STOP_MS widens
