@@ -24,8 +24,9 @@ openvdb::FloatGrid::Ptr convolveDense(const std::vector<vdb::ConvolutionCurve>& 
     hi = hi.cwiseMax(s.a.cwiseMax(s.a + s.e) + morph::Vec3::Constant(R));
   }
   const openvdb::Coord a(int(std::floor(lo.x() / h)), int(std::floor(lo.y() / h)),
-                int(std::floor(lo.z() / h)));
-  const openvdb::Coord b(int(std::ceil(hi.x() / h)), int(std::ceil(hi.y() / h)), int(std::ceil(hi.z() / h)));
+                         int(std::floor(lo.z() / h)));
+  const openvdb::Coord b(int(std::ceil(hi.x() / h)), int(std::ceil(hi.y() / h)),
+                         int(std::ceil(hi.z() / h)));
   openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
   grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
   std::mutex m;
@@ -44,7 +45,8 @@ openvdb::FloatGrid::Ptr convolveDense(const std::vector<vdb::ConvolutionCurve>& 
     for (int x = 0; x < 8; ++x)
       for (int y = 0; y < 8; ++y)
         for (int z = 0; z < 8; ++z, ++n) {
-          const morph::Vec3 p = morph::Vec3(leaves[w].x() + x, leaves[w].y() + y, leaves[w].z() + z) * h;
+          const morph::Vec3 p =
+              morph::Vec3(leaves[w].x() + x, leaves[w].y() + y, leaves[w].z() + z) * h;
           values[n] = !indexed      ? float(field(p))
                       : ids.empty() ? 0.0f
                                     : float(builder.value(ids, p));

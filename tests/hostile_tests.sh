@@ -9,22 +9,8 @@ data="$2"
 case "$bin" in /*) ;; */*) bin="$PWD/$bin" ;; esac  # the test changes folders
 case "$data" in /*) ;; *) data="$PWD/$data" ;; esac
 scenes="$data/../../scenes"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-check() {  # check NAME EXPECTED_RC COMMAND...
-  local name="$1" want="$2"
-  shift 2
-  "$@" >"$tmp/stdout" 2>"$tmp/stderr"
-  local rc=$?
-  if [ "$rc" -eq "$want" ]; then pass=$((pass + 1)); else
-    fail=$((fail + 1)); echo "FAIL $name: exit $rc, expected $want"; cat "$tmp/stderr"; fi
-}
-says() {  # says NAME TEXT: stderr of the last check contains TEXT
-  if grep -qF -- "$2" "$tmp/stderr"; then pass=$((pass + 1)); else
-    fail=$((fail + 1)); echo "FAIL $1: stderr lacks '$2'"; cat "$tmp/stderr"; fi
-}
+# shellcheck source=checks.sh
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 ok() {  # ok NAME CONDITION...: the condition holds
   local name="$1"
   shift

@@ -90,7 +90,6 @@ void addConvolveCommand(CLI::App& root) {
               << " active voxels";
     if (!args->mesh.empty()) {
       skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
-      mesh.uv.clear(), mesh.seamU.clear(), mesh.seamCorners.clear();  // no texture coordinates
       skin::toUpAxis(mesh, up);
       skin::writeMesh(args->mesh, mesh, signalInterrupter());
       std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()

@@ -13,8 +13,8 @@ struct Entry {
   const char* ext;
 };
 constexpr Entry kFormats[] = {
-    {Format::Xyz, "xyz"}, {Format::Obj, "obj"}, {Format::Ply, "ply"},   {Format::Off, "off"},
-    {Format::Stl, "stl"}, {Format::Vdb, "vdb"}, {Format::Exr, "exr"},   {Format::Png, "png"},
+    {Format::Xyz, "xyz"},   {Format::Obj, "obj"}, {Format::Ply, "ply"}, {Format::Off, "off"},
+    {Format::Stl, "stl"},   {Format::Vdb, "vdb"}, {Format::Exr, "exr"}, {Format::Png, "png"},
     {Format::Toml, "toml"}, {Format::Pc2, "pc2"}, {Format::Mdd, "mdd"},
 };
 

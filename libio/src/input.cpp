@@ -28,7 +28,8 @@ void requireRegularFile(const std::string& path, const std::string& what) {
 std::string readFile(const std::string& path, std::uintmax_t maxBytes, const std::string& what) {
   requireRegularFile(path, what);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the " + what + " for reading: " + std::strerror(errno));
+  if (!in)
+    throw InputError(path + ": cannot open the " + what + " for reading: " + std::strerror(errno));
   std::string data;
   char buf[1 << 16];
   while (in) {

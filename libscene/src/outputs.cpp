@@ -52,9 +52,8 @@ std::vector<Output> frameOutputs(const Scene& s, const std::string& dir, int f) 
 
 namespace {
 
-// A mesh as written: in the files' axes, without texture coordinates unless it has real ones.
-skin::Mesh forFile(skin::Mesh m, morph::UpAxis up, bool uv) {
-  if (!uv) m.uv.clear(), m.seamU.clear(), m.seamCorners.clear();
+// A mesh as written: in the files' axes.
+skin::Mesh forFile(skin::Mesh m, morph::UpAxis up) {
   skin::toUpAxis(m, up);
   return m;
 }
@@ -125,7 +124,7 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
         if (s.up == morph::UpAxis::Z)
           skin::writeMesh(o.path, k.tubes[o.index], interrupter);
         else
-          skin::writeMesh(o.path, forFile(k.tubes[o.index], s.up, true), interrupter);
+          skin::writeMesh(o.path, forFile(k.tubes[o.index], s.up), interrupter);
         break;
       case Kind::ConvolutionVdb: {
         if (before.empty()) {
@@ -145,7 +144,7 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
         skin::writeMesh(o.path,
                         forFile(vdb::meshLevelSet(*k.grids[o.index].surface,
                                                   s.convolutions[o.index].adaptivity),
-                                s.up, false),
+                                s.up),
                         interrupter);
         break;
       case Kind::PreviewExr:

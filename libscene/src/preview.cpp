@@ -12,7 +12,7 @@ namespace scene {
 namespace fs = std::filesystem;
 
 preview::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
-                        const preview::Camera& camera, const preview::RenderOptions& options) {
+                           const preview::Camera& camera, const preview::RenderOptions& options) {
   return detail::renderSkins(s, detail::buildSkins(s, timelines, frame), camera, options);
 }
 
@@ -31,8 +31,9 @@ preview::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>
     for (double v : c.radius.value)
       margin = std::max(margin, v * c.options.lambda);
   if (!lo.allFinite()) lo = hi = morph::Vec3::Zero();
-  return preview::frameBounds(lo - morph::Vec3::Constant(margin), hi + morph::Vec3::Constant(margin), 35,
-                           double(s.preview.render.width) / s.preview.render.height);
+  return preview::frameBounds(lo - morph::Vec3::Constant(margin),
+                              hi + morph::Vec3::Constant(margin), 35,
+                              double(s.preview.render.width) / s.preview.render.height);
 }
 
 std::size_t writeSheets(const Scene& s, const std::vector<morph::Timeline>& timelines,
@@ -52,7 +53,7 @@ std::size_t writeSheets(const Scene& s, const std::vector<morph::Timeline>& time
     }
     const int columns = int(std::ceil(std::sqrt(double(n))));
     preview::writePng((fs::path(dir) / (s.preview.name + ".sheet.png")).string(),
-                   preview::contactSheet(tiles, labels, columns));
+                      preview::contactSheet(tiles, labels, columns));
     ++files;
   }
   if (s.preview.figure > 0) {

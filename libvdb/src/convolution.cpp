@@ -737,10 +737,7 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
   m.normals.resize(n.size());
   for (std::size_t v = 0; v < n.size(); ++v)
     m.normals[v] = (n[v].norm() > 0 ? Vec3(n[v].normalized()) : Vec3::UnitZ()).cast<float>();
-  m.uv.assign(m.positions.size(), Eigen::Vector2f::Zero());
-  m.seamU.assign(m.positions.size(), 0.0f);
-  m.seamCorners.assign(m.triangles.size(), 0);
-  return m;
+  return m;  // no texture coordinates: a level set's mesh has none to give
 }
 
 }  // namespace vdb

@@ -8,9 +8,9 @@
 #include <sstream>
 #include <string>
 
+#include "io/error.h"
 #include "morph/blend.h"
 #include "morph/curve_io.h"
-#include "io/error.h"
 #include "morph/error.h"
 #include "morph/intrinsic.h"
 

@@ -16,9 +16,8 @@ namespace scene {
 preview::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>& timelines);
 
 /// Renders one frame's skins (tubes, convolution surfaces) and, if asked, its curves.
-preview::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                           int frame, const preview::Camera& camera,
-                           const preview::RenderOptions& options);
+preview::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+                           const preview::Camera& camera, const preview::RenderOptions& options);
 
 /// The contact sheet (`preview.sheet` evenly spaced frames, quarter size, numbered) and the
 /// figure (`preview.figure` curves from dark blue to yellow), written into `dir`.

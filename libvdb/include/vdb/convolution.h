@@ -109,7 +109,7 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                           const ConvolutionOptions& options);
 
 /// Polygonises a level set (tools::volumeToMesh, adaptivity in [0, 1]) into a triangle mesh
-/// with outward orientation and area-weighted vertex normals.
+/// with outward orientation and area-weighted vertex normals, and no texture coordinates.
 Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity = 0.0,
                   double isovalue = 0.0);
 
