@@ -85,8 +85,9 @@ tsan: deps
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
 	  SKELMORPH_STOP_MS=10000 ctest --test-dir build-tsan --output-on-failure -j $(JOBS) --timeout 1800
 
-# libFuzzer (clang, with ASan and UBSan) on the scene parser and the curve readers, each for
-# FUZZ_SECONDS from the seeds (scenes/, tests/data, tests/fuzz/seeds). Crashes are written to
+# libFuzzer (clang, with ASan and UBSan) on the scene parser and every reader of user bytes
+# (curves, profiles, meshes, .vdb files through render), each for FUZZ_SECONDS from the
+# seeds (scenes/, tests/data, tests/fuzz/seeds). Crashes are written to
 # build-fuzz/artifacts; copy each into tests/fuzz/regressions/ once it is fixed.
 FUZZ_RUN = mkdir -p build-fuzz/corpus/$(1) build-fuzz/artifacts && \
 	build-fuzz/tests/fuzz/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
@@ -95,9 +96,12 @@ FUZZ_RUN = mkdir -p build-fuzz/corpus/$(1) build-fuzz/artifacts && \
 fuzz: deps fuzz-deps
 	CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DSKELMORPH_FUZZ=ON -DSKELMORPH_BUILD_TESTS=OFF -DSKELMORPH_BUILD_BENCH=OFF
-	cmake --build build-fuzz -j $(JOBS) --target fuzz_scene fuzz_curve
+	cmake --build build-fuzz -j $(JOBS) --target fuzz_scene fuzz_curve fuzz_profile fuzz_mesh fuzz_vdb
 	$(call FUZZ_RUN,scene,scenes)
 	$(call FUZZ_RUN,curve,tests/data)
+	$(call FUZZ_RUN,profile,)
+	$(call FUZZ_RUN,mesh,)
+	$(call FUZZ_RUN,vdb,)
 
 bench: build
 	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

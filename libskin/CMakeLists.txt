@@ -5,6 +5,7 @@ add_library(skelmorph_skin STATIC
   src/mesh_io.cpp
   src/tube.cpp
   src/point_cache.cpp
+  src/clearance.cpp
 )
 add_library(skelmorph::skin ALIAS skelmorph_skin)
 set_target_properties(skelmorph_skin PROPERTIES EXPORT_NAME skin)

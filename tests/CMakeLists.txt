@@ -8,6 +8,7 @@ add_executable(morph_tests
   test_blend.cpp
   test_timeline.cpp
   test_field.cpp
+  test_closure.cpp
 )
 target_link_libraries(morph_tests PRIVATE skelmorph::morph GTest::gtest_main skelmorph_warnings)
 target_compile_definitions(morph_tests PRIVATE SKELMORPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -20,7 +21,7 @@ gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-add_executable(skin_tests test_tube.cpp test_convolution.cpp test_render.cpp)
+add_executable(skin_tests test_tube.cpp test_convolution.cpp test_render.cpp test_clearance.cpp)
 target_link_libraries(skin_tests PRIVATE skelmorph::skin skelmorph::vdb skelmorph::preview TBB::tbb
                       OpenEXR::OpenEXR GTest::gtest_main skelmorph_warnings)
 gtest_discover_tests(skin_tests DISCOVERY_TIMEOUT 60)

@@ -86,7 +86,7 @@ check convolve-help 0 "$bin" convolve --help
 check convolve 0 "$bin" convolve "$data/arc.xyz" "$data/helix.obj" --radius 0.15 --voxel 0.05 -o "$tmp/c.vdb" --mesh "$tmp/c.obj"
 [ -s "$tmp/c.vdb" ] && [ "$(grep -c '^f ' "$tmp/c.obj")" -gt 100 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: convolve outputs"; }
 check convolve-nothing 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05
-check convolve-tiny-voxel 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 1e-7 -o "$tmp/big.vdb"
+check convolve-tiny-voxel 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 1e-4 -o "$tmp/big.vdb"
 says convolve-tiny-voxel "active voxels"
 [ ! -e "$tmp/big.vdb" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: refused run left a file"; }
 check convolve-unwritable 1 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o "$tmp/no/dir/c.vdb"

@@ -172,5 +172,66 @@ ok "frames-huge: no folder" test ! -e "$tmp/huge"
 t1=$(date +%s)
 ok "devices and ranges refused within 3 s ($((t1 - t0)) s)" test $((t1 - t0)) -le 3
 
+# --- items 5, 9 and 10: what does not fit is refused by name (exit 2), and nothing is written.
+cd "$tmp/conv" || exit 1
+printf '3e9 0 0\n3e9 0 1\n3e9 1 2\n' >far.xyz
+check convolve-far 2 "$bin" convolve far.xyz --radius 0.3 --voxel 0.1 -o far.vdb --mesh far.obj
+says convolve-far "3e+10 voxels of size 0.1; at most 1.04858e+06 voxels are addressed"
+check convolve-coarse 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 100 -o v.vdb --mesh v.obj
+says convolve-coarse "voxel size 100 samples no point inside the surface"
+check convolve-huge 2 "$bin" convolve "$data/arc.xyz" --radius 1e300 --voxel 1e299 -o h.vdb
+says convolve-huge "at most 1e+30 fit"
+check convolve-tiny 2 "$bin" convolve "$data/arc.xyz" --radius 1e-9 --voxel 1e-10 -o t.vdb
+says convolve-tiny "voxel size 1e-10 is below 1.5e-05"
+check convolve-lambda 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 --lambda 1e308 -o l.vdb
+says convolve-lambda "at most 100, got 1e+308"
+check convolve-leak 2 timeout 60 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 --lambda 30 -o l.vdb
+says convolve-leak "could not be closed"
+check tube-huge 2 "$bin" tube "$data/arc.xyz" --radius 1e300 -o h.stl
+says tube-huge "h.stl: vertex 0 is at ("
+check tube-huge-uv 2 "$bin" tube "$data/arc.xyz" --radius 1e38 -o h.obj
+says tube-huge-uv "texture coordinate of vertex 0 is not finite"
+check blend-no-extension 2 "$bin" blend "$data/arc.xyz" "$data/arc.xyz" --t 0.5 -o out
+says blend-no-extension "out: unknown curve format"
+check render-empty 2 "$bin" render "$data/empty_level_set.vdb" -o e.png
+says render-empty "its level sets are empty"
+printf 'v 0 0 0\nv 1 0 0\nv 1 nan 0\nf 1 2 3\n' >nan.obj
+check render-nan 2 "$bin" render nan.obj -o n.png
+says render-nan "nan.obj:"
+check render-huge 2 "$bin" render "$data/arc.xyz" -o r.png --width 16384 --height 16384
+ok "refusals: nothing written" test -z "$(ls | grep -v '\.xyz$\|\.obj$' | grep -v '^nan.obj$')" -a ! -e far.obj -a ! -e v.obj -a ! -e h.obj
+printf '\xef\xbb\xbf0 0 0\n1 0 0\n1 1 0\n' >bom.xyz
+check xyz-bom 0 "$bin" tube bom.xyz --radius 0.1 -o bom.ply
+printf '+-1 0 0\n1 0 0\n1 1 0\n' >pm.xyz
+check plus-minus 2 "$bin" tube pm.xyz --radius 0.1 -o pm.ply
+says plus-minus "pm.xyz:1: expected a number, got '+-1'"
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2\nl 1 2\n' >twice.obj
+check obj-edge-twice 2 "$bin" tube twice.obj --radius 0.1 -o t.ply
+says obj-edge-twice "twice.obj:5: the edge 1-2 is given twice (first on line 4)"
+printf 'v 0 0 0\nv 1 0 0\nl 1 1\n' >self.obj
+check obj-self-edge 2 "$bin" tube self.obj --radius 0.1 -o t.ply
+says obj-self-edge "self.obj:3: the 'l' element joins vertex 1 to itself"
+echo kept >ro.ply && chmod 444 ro.ply
+check read-only-output 1 "$bin" tube "$data/arc.xyz" --radius 0.1 -o ro.ply
+says read-only-output "ro.ply: is read-only; not replaced"
+ok "read-only-output: unchanged" test "$(cat ro.ply)" = kept
+ok "refusals: no temporaries" noTemporaries .
+cd "$tmp" || exit 1
+# check and run agree: a voxel that run refuses is refused by check, by the same words.
+sed 's/^voxel = .*/voxel = 1e-4/' "$scenes/fig5.toml" >"$tmp/tinyvoxel.toml"
+ok "tiny-voxel scene made" grep -q '^voxel = 1e-4$' "$tmp/tinyvoxel.toml"
+check check-tiny-voxel 2 "$bin" check "$tmp/tinyvoxel.toml"
+says check-tiny-voxel "would need about"
+check run-tiny-voxel 2 "$bin" run "$tmp/tinyvoxel.toml" --out "$tmp/tv" --frames 1
+says run-tiny-voxel "would need about"
+sed 's/^folder = .*/folder = ""/' "$scenes/fig5.toml" >"$tmp/nofolder.toml"
+check empty-folder 2 "$bin" check "$tmp/nofolder.toml"
+says empty-folder "nofolder.toml:10:10: folder is empty"
+# frame -1 pads 4 digits after its sign
+sed 's/^frames = \[1, 48\]$/frames = [-2, 1]/; s/^  frame = 1$/  frame = -2/' "$scenes/fig5.toml" \
+  | sed 's/^  frame = 48$/  frame = 1/' >"$tmp/negative.toml"
+check negative-frames 0 "$bin" run "$tmp/negative.toml" --out "$tmp/neg" --quiet
+ok "negative-frames: s.-0001.obj" test -s "$tmp/neg/fig5.-0001.obj" -a -s "$tmp/neg/fig5.0000.obj" -a -s "$tmp/neg/fig5.-0002.obj"
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

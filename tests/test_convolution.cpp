@@ -433,12 +433,27 @@ TEST(Convolution, RejectsBadInputBeforeAllocating) {
   ConvolutionOptions o;
   o.voxelSize = 0;
   EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), InvalidOptions);
-  o.voxelSize = 1e-6;
+  o.voxelSize = 1e-4;
   try {
     convolve({curveOf(fixtures::helix(10), 0.1)}, o);
     FAIL();
   } catch (const InvalidOptions& e) {
-    EXPECT_NE(std::string(e.what()).find("active voxels"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("voxel size 0.0001 would need about "),
+              std::string::npos)
+        << e.what();
+  }
+  // The estimate agrees: check refuses what run refuses.
+  EXPECT_THROW(estimateActiveVoxels({curveOf(fixtures::helix(10), 0.1)}, o), InvalidOptions);
+  // Below what an OpenVDB transform holds (its scale's cube under 3e-15): refused by name,
+  // not OpenVDB's "ArithmeticError".
+  o.voxelSize = 1.4e-5;
+  try {
+    convolve({curveOf(fixtures::helix(10), 0.1)}, o);
+    FAIL();
+  } catch (const InvalidOptions& e) {
+    EXPECT_NE(std::string(e.what()).find("voxel size 1.4e-05 is below 1.5e-05"),
+              std::string::npos)
+        << e.what();
   }
   o.voxelSize = 0.05;
   EXPECT_THROW(convolve({curveOf(fixtures::helix(10), -1)}, o), InvalidOptions);
@@ -448,4 +463,43 @@ TEST(Convolution, RejectsBadInputBeforeAllocating) {
   EXPECT_THROW(convolve({curveOf(nan, 0.1)}, o), morph::InvalidCurve);
   o.lambda = 1.0;
   EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), InvalidOptions);
+}
+
+// Issue 15 items 5 and 9: what the grid cannot hold is refused by name before any work,
+// never written as an empty grid: coordinates past the index range, values past single
+// precision, a voxel coarser than the surface, lambda beyond the scenes' cap, and a lambda
+// whose supports span the curve's bends so that the inside would leak.
+TEST(Convolution, RefusesWhatTheGridCannotHold) {
+  auto message = [](const std::vector<Vec3>& pts, double r, double voxel, double lambda = 1.2) {
+    ConvolutionOptions o;
+    o.voxelSize = voxel;
+    o.lambda = lambda;
+    try {
+      convolve({curveOf(pts, r)}, o);
+    } catch (const InvalidOptions& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::vector<Vec3> far{Vec3(3e9, 0, 0), Vec3(3e9, 0, 1), Vec3(3e9, 1, 2)};
+  EXPECT_NE(message(far, 0.3, 0.1).find("3e+10 voxels of size 0.1; at most 1.04858e+06"),
+            std::string::npos);
+  EXPECT_NE(message(fixtures::helix(10), 1e300, 1e299).find("at most 1e+30 fit"),
+            std::string::npos);
+  EXPECT_NE(message(fixtures::helix(10), 0.15, 100).find("samples no point inside"),
+            std::string::npos);
+  EXPECT_NE(message(fixtures::helix(10), 0.15, 0.05, 101).find("at most 100"), std::string::npos);
+  EXPECT_NE(message(fixtures::helix(10), 0.15, 0.05, 1e308).find("at most 100"),
+            std::string::npos);
+  // Just inside the index range it works: 2^20 voxels of 0.005 is 5243 units.
+  std::vector<Vec3> near{Vec3(5000, 0, 0), Vec3(5000, 0, 0.5), Vec3(5000, 0.3, 1)};
+  EXPECT_EQ(message(near, 0.05, 0.005), "accepted");
+  // The arc of tests/data (radius 2) at r 0.15: lambda 30's supports (4.5) span the arc; the
+  // band's pre-tests miss the bulging surface and the flood fill leaks (it made 6.9e10
+  // density voxels and then 24 GB of velocity): refused.
+  std::vector<Vec3> arc;
+  for (int k = 0; k <= 23; ++k)
+    arc.push_back(Vec3(2 * std::cos(M_PI * k / 23), 2 * std::sin(M_PI * k / 23), 0));
+  EXPECT_NE(message(arc, 0.15, 0.05, 30).find("could not be closed"), std::string::npos);
+  EXPECT_EQ(message(arc, 0.15, 0.05, 10), "accepted");
 }

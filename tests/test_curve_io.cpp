@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -298,4 +299,60 @@ TEST(CurveIo, ObjFreeFormErrorsNameTheLine) {
       EXPECT_EQ(e.line(), line) << body << e.what();
     }
   }
+}
+
+// Issue 15 item 10: a byte order mark is skipped, "+-1" is not a number, and an OBJ edge given
+// twice or joining a vertex to itself is named as such (not as "the polyline is closed").
+TEST(CurveIo, BomSignsAndBadEdgesAreReadRight) {
+  std::istringstream bom("\xEF\xBB\xBF" "0 0 0\n1 0 0\n1 1 0\n");
+  EXPECT_EQ(readXyz(bom, "b.xyz").size(), 3u);
+  std::istringstream bomObj("\xEF\xBB\xBF" "v 0 0 0\nv 1 0 0\nl 1 2\n");
+  EXPECT_EQ(readObj(bomObj, "b.obj").size(), 2u);
+  std::istringstream plus("+1 0 0\n1 0 +2e0\n");
+  EXPECT_EQ(readXyz(plus, "p.xyz")[0].x(), 1.0);
+  for (const char* bad : {"+-1 0 0\n1 0 0\n", "++1 0 0\n1 0 0\n", "1 0 0\n1 +-0 0\n"}) {
+    std::istringstream in(bad);
+    EXPECT_THROW(readXyz(in, "p.xyz"), ParseError) << bad;
+  }
+  auto message = [](const char* text) {
+    std::istringstream in(text);
+    try {
+      readObj(in, "e.obj");
+    } catch (const ParseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2\nl 1 2\n"),
+            "e.obj:5: the edge 1-2 is given twice (first on line 4)");
+  EXPECT_EQ(message("v 0 0 0\nv 1 0 0\nl 2 1\nl 1 2\n"),
+            "e.obj:4: the edge 1-2 is given twice (first on line 3)");
+  EXPECT_EQ(message("v 0 0 0\nv 1 0 0\nl 1 1\n"),
+            "e.obj:3: the 'l' element joins vertex 1 to itself (a zero-length edge)");
+}
+
+// Issue 16: a closed OBJ polyline is a loop (first point repeated at the end, in the order of
+// the first 'l'); written back it is a loop again, with its vertices once.
+TEST(CurveIo, ClosedPolylinesRoundTrip) {
+  std::istringstream loop("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nl 2 3\nl 3 4\nl 4 1\nl 1 2\n");
+  const std::vector<Vec3> p = readObj(loop, "loop.obj");
+  ASSERT_EQ(p.size(), 5u);
+  EXPECT_TRUE(isClosed(p));
+  EXPECT_EQ(p[0], Vec3(1, 0, 0));
+  EXPECT_EQ(p[1], Vec3(1, 1, 0));
+  std::istringstream one("v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2 3 1\n");
+  EXPECT_TRUE(isClosed(readObj(one, "one.obj")));
+  TempDir dir;
+  for (const char* name : {"c.obj", "c.xyz"}) {
+    writePolyline(dir.file(name), p);
+    EXPECT_EQ(readPolyline(dir.file(name)), p) << name;
+  }
+  std::ifstream obj(dir.file("c.obj"));
+  const std::string text((std::istreambuf_iterator<char>(obj)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(std::count(text.begin(), text.end(), 'v'), 4);  // the vertices once
+  EXPECT_NE(text.find("l 4 1\n"), std::string::npos);
+  // Two loops, or a loop and a path: not one curve.
+  std::istringstream two("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 5 0 0\nv 6 0 0\nv 6 1 0\n"
+                         "l 1 2 3 1\nl 4 5 6 4\n");
+  EXPECT_THROW(readObj(two, "two.obj"), ParseError);
 }

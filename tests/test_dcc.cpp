@@ -171,7 +171,8 @@ TEST(Velocity, MatchesTheCentralDifferenceOfTheCurves) {
                                                        timeline.evaluate(f + 0.5).points, fps)};
   const openvdb::Vec3SGrid::Ptr v = vdb::velocityGrid(*grids.density, {moving});
   EXPECT_EQ(v->getName(), "velocity");
-  EXPECT_EQ(v->activeVoxelCount(), grids.density->activeVoxelCount());
+  EXPECT_EQ(v->activeVoxelCount(), grids.density->tree().activeLeafVoxelCount());
+  EXPECT_EQ(v->tree().activeTileCount(), 0u);  // the inside is not voxelised
   const morph::Curve lo = timeline.evaluate(f - 1e-3), hi = timeline.evaluate(f + 1e-3);
   double maxSpeed = 0;
   for (std::size_t i = 0; i < c.points.size(); ++i)

@@ -382,3 +382,31 @@ TEST(Interrupter, StopsOnlyWhenAsked) {
     EXPECT_STREQ(base.what(), "interrupted");
   }
 }
+
+// Issue 15 item 10: a file its owner made read-only is not replaced by a rename, even by
+// root (whom access() never refuses); the check for several outputs says the same.
+TEST(AtomicFile, ReadOnlyFilesAreNotReplaced) {
+  char tmpl[] = "/tmp/skelmorph-ro-XXXXXX";
+  const std::filesystem::path dir = ::mkdtemp(tmpl);
+  const std::string path = (dir / "kept.obj").string();
+  io::writeFileAtomic(path, "mine\n");
+  ::chmod(path.c_str(), 0444);
+  try {
+    io::writeFileAtomic(path, "theirs\n");
+    ADD_FAILURE();
+  } catch (const io::OutputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path + ": is read-only; not replaced (make it writable or remove it)");
+  }
+  EXPECT_THROW(io::requireWritableOutput(path), io::OutputError);
+  std::ifstream in(path);
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "mine");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
+                          std::filesystem::directory_iterator()),
+            1);  // no temporary left
+  ::chmod(path.c_str(), 0644);
+  EXPECT_NO_THROW(io::writeFileAtomic(path, "theirs\n"));
+  std::filesystem::remove_all(dir);
+}

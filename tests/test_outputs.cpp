@@ -247,3 +247,12 @@ TEST(Budget, GrowsWithTheSkinsSizes) {
   EXPECT_NEAR(t16 / t8, 2.0, 0.2);
   EXPECT_NEAR(t64 / t8, tri64 / tri8, 0.1 * tri64 / tri8);
 }
+
+// Issue 15 item 10: frame numbers keep 4 digits after a sign, so -1 sorts and pads like its
+// neighbours ("s.-0001.obj", not "s.-001.obj").
+TEST(SceneOutputs, NegativeFramesKeepFourDigits) {
+  EXPECT_EQ(scene::frameName("d", "s", -1, "obj"), "d/s.-0001.obj");
+  EXPECT_EQ(scene::frameName("d", "s", -12345, "obj"), "d/s.-12345.obj");
+  EXPECT_EQ(scene::frameName("d", "s", 0, "obj"), "d/s.0000.obj");
+  EXPECT_EQ(scene::frameName("d", "s", 7, "obj"), "d/s.0007.obj");
+}

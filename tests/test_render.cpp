@@ -10,6 +10,7 @@
 
 #include "io/error.h"
 #include "preview/render.h"
+#include "skin/error.h"
 #include "vdb/convolution.h"
 
 using namespace preview;
@@ -145,4 +146,23 @@ TEST(Render, ImagesRoundTrip) {
     files += e.is_regular_file();
   EXPECT_EQ(files, 3u);
   fs::remove_all(dir);
+}
+
+// Issue 15 item 7: an image past 8192 x 8192 pixels (or a side past 16384) is refused before
+// its buffers are allocated (16384^2 ran out of memory after 17 s).
+TEST(Render, HugeImagesAreRefusedBeforeAllocating) {
+  preview::Renderer r;
+  preview::RenderOptions o;
+  o.width = 16384;
+  o.height = 16384;
+  const preview::Camera camera{};
+  try {
+    r.render(camera, o);
+    ADD_FAILURE();
+  } catch (const skin::InvalidOptions& e) {
+    EXPECT_NE(std::string(e.what()).find("16384 x 16384 pixels; at most"), std::string::npos);
+  }
+  o.width = 16385;
+  o.height = 1;
+  EXPECT_THROW(r.render(camera, o), skin::InvalidOptions);
 }

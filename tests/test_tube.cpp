@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include <tbb/global_control.h>
@@ -12,6 +13,7 @@
 #include "fixtures.h"
 #include "io/error.h"
 #include "morph/blend.h"
+#include "morph/error.h"
 #include "morph/frames.h"
 #include "morph/rotation.h"
 #include "morph/shapes.h"
@@ -387,4 +389,173 @@ TEST(MeshIo, EveryFormatRoundTrips) {
     EXPECT_NE(std::string(e.what()).find("missing.ply"), std::string::npos);
   }
   fs::remove_all(dir);
+}
+
+// Issue 15 item 5: what does not fit single precision is refused before a file is made: a
+// radius of 1e300 (positions), 1e38 (world-unit UVs past FLT_MAX), a NaN position.
+TEST(MeshIo, NonFiniteOrHugeValuesAreRefusedBeforeWriting) {
+  char tmpl[] = "/tmp/skelmorph-huge-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  const Curve c = curveOf(fixtures::helix(10));
+  TubeOptions o = tubeOptions(1e300);
+  o.uvUnits = UvUnits::World;
+  const Mesh huge = buildTube(c, o);
+  for (const char* name : {"h.obj", "h.ply", "h.off", "h.stl"}) {
+    const std::string path = (dir / name).string();
+    try {
+      writeMesh(path, huge);
+      ADD_FAILURE() << name << " written";
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": vertex 0 is at ("), std::string::npos)
+          << e.what();
+    }
+  }
+  o = tubeOptions(1e38);
+  o.uvUnits = UvUnits::World;
+  EXPECT_THROW(writeMesh((dir / "u.obj").string(), buildTube(c, o)), io::InputError);
+  o.uvUnits = UvUnits::Normalized;  // the same radius with UVs in [0, 1] fits
+  EXPECT_NO_THROW(writeMesh((dir / "u.obj").string(), buildTube(c, o)));
+  Mesh nan = buildTube(c, tubeOptions(0.1));
+  nan.positions[7].y() = NAN;
+  EXPECT_THROW(writeMesh((dir / "n.ply").string(), nan), io::InputError);
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    files += e.path().filename() == "u.obj" ? 0 : 1;
+  EXPECT_EQ(files, 0u);  // nothing else, no temporaries
+  fs::remove_all(dir);
+}
+
+// Issue 15 item 7: profiles have a point limit, and the simplicity check finds the same
+// first crossing as all pairs would, in near-linear time (a 1e5-point profile, with a cap
+// triangulated by ear clipping, is quick; all pairs took about 20 s).
+TEST(Profile, CrossingsAndLimitsAtScale) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int round = 0; round < 40; ++round) {
+    std::vector<Vec2> p(8 + round);
+    for (Vec2& q : p)
+      q = Vec2(u(rng), u(rng));
+    long ra = -1, rc = -1;  // the first crossing by all pairs
+    const std::size_t m = p.size();
+    for (std::size_t a = 0; a < m && ra < 0; ++a)
+      for (std::size_t c = a + 2; c < m && ra < 0; ++c) {
+        if (a == 0 && c == m - 1) continue;
+        const Vec2 A = p[a], B = p[a + 1], C = p[c], D = p[(c + 1) % m];
+        auto cr = [](const Vec2& x, const Vec2& y) { return x.x() * y.y() - x.y() * y.x(); };
+        const double d1 = cr(B - A, C - A), d2 = cr(B - A, D - A), d3 = cr(D - C, A - C),
+                     d4 = cr(D - C, B - C);
+        if ((d1 > 0) != (d2 > 0) && (d3 > 0) != (d4 > 0) && d1 && d2 && d3 && d4)
+          ra = long(a), rc = long(c);
+      }
+    try {
+      Profile::polygon(p);
+      EXPECT_LT(ra, 0) << "round " << round;
+    } catch (const InvalidProfile& e) {
+      if (ra >= 0) {
+        EXPECT_NE(std::string(e.what()).find("profile edges " + std::to_string(ra) + " and " +
+                                             std::to_string(rc) + " cross"),
+                  std::string::npos)
+            << e.what();
+      }
+    }
+  }
+  // A fine gear, not star-shaped about the origin (shifted off it): simple, capped.
+  const int n = 100000;
+  std::vector<Vec2> gear(n);
+  for (int j = 0; j < n; ++j) {
+    const double a = 2 * M_PI * j / n, r = 1 + 0.05 * (j % 2);
+    gear[j] = Vec2(r * std::cos(a) + 1.2, r * std::sin(a));
+  }
+  const Profile g = Profile::polygon(gear);
+  EXPECT_FALSE(g.starShapedAboutOrigin());
+  EXPECT_EQ(triangulatePolygon(g.points()).size(), std::size_t(n - 2));
+  gear.push_back(Vec2(1.2, 0.0001));
+  EXPECT_THROW(Profile::polygon(gear), InvalidProfile);  // kMaxProfilePoints + 1
+  // A file: a byte order mark is skipped; past the limit, refused at the line.
+  char tmpl[] = "/tmp/skelmorph-profile-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  std::ofstream((dir / "bom.txt").string()) << "\xEF\xBB\xBF" "1 0\n0 1\n-1 0\n0 -1\n";
+  EXPECT_EQ(Profile::fromFile((dir / "bom.txt").string()).size(), 4);
+  {
+    std::ofstream big((dir / "big.txt").string());
+    for (int j = 0; j <= kMaxProfilePoints; ++j)
+      big << std::cos(2 * M_PI * j / (n + 1)) << " " << std::sin(2 * M_PI * j / (n + 1)) << "\n";
+  }
+  try {
+    Profile::fromFile((dir / "big.txt").string());
+    ADD_FAILURE();
+  } catch (const morph::ParseError& e) {
+    EXPECT_EQ(e.line(), std::size_t(kMaxProfilePoints) + 1);
+  }
+  fs::remove_all(dir);
+}
+
+// Issue 16: a tube around a closed loop has no caps and closes on itself: watertight,
+// oriented, Euler characteristic 0 (a torus), the volume of a torus, and texture
+// coordinates that run on across both seams (no triangle spans the whole v or u range).
+TEST(Tube, ClosedLoopsMakeTori) {
+  const double R = 2.0, r = 0.3;
+  const std::vector<Vec3> ring = morph::ringCurve(R, 200);
+  for (UvUnits units : {UvUnits::World, UvUnits::Normalized}) {
+    TubeOptions o = tubeOptions(r, Profile::circle(24), Caps::Round);
+    o.closed = true;
+    o.uvUnits = units;
+    const Mesh m = buildTube(curveOf(ring), o);
+    const Topology t = topology(m);
+    EXPECT_TRUE(t.closedOrientedManifold());
+    EXPECT_EQ(t.euler(), 0);
+    EXPECT_EQ(m.vertexCount(), 200u * 24);
+    EXPECT_EQ(tubeSize(ring.size(), o).triangles, m.triangleCount());
+    // Pappus: the profile's area times the skeleton's length (a torus of 2 pi^2 R r^2 as the
+    // polygons refine), within 0.5 %.
+    const double pappus = o.profile.area() * r * r * morph::polylineLength(ring);
+    EXPECT_NEAR(signedVolume(m), pappus, 0.005 * pappus);
+    EXPECT_NEAR(pappus, 2 * M_PI * M_PI * R * r * r, 0.02 * pappus);
+    const double vRange = units == UvUnits::World ? morph::polylineLength(ring) : 1.0;
+    double worstV = 0, worstU = 0;
+    for (std::size_t f = 0; f < m.triangleCount(); ++f)
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          worstV = std::max(worstV, double(std::abs(m.cornerUv(f, a).y() - m.cornerUv(f, b).y())));
+          worstU = std::max(worstU, double(std::abs(m.cornerUv(f, a).x() - m.cornerUv(f, b).x())));
+        }
+    EXPECT_LT(worstV, 2.0 * vRange / 200) << "a triangle spans the v seam";
+    EXPECT_LT(worstU, 0.5 * (units == UvUnits::World ? 2 * M_PI * r : 1.0));
+    // The files hold it: OBJ face corners carry the mesh's corner UVs (both seams).
+    char tmpl[] = "/tmp/skelmorph-torus-XXXXXX";
+    const fs::path dir = ::mkdtemp(tmpl);
+    writeMesh((dir / "t.obj").string(), m);
+    std::ifstream in(dir / "t.obj");
+    std::vector<Eigen::Vector2f> vt;
+    std::string line;
+    std::size_t face = 0, wrong = 0;
+    while (std::getline(in, line)) {
+      std::istringstream s(line);
+      std::string tag;
+      s >> tag;
+      if (tag == "vt") {
+        float u, v;
+        s >> u >> v;
+        vt.push_back({u, v});
+      } else if (tag == "f") {
+        for (int k = 0; k < 3; ++k) {
+          std::string c;
+          s >> c;
+          const std::size_t slash = c.find('/');
+          const int ti = std::stoi(c.substr(slash + 1)) - 1;
+          wrong += (vt[ti] - m.cornerUv(face, k)).norm() > 1e-6f;
+        }
+        ++face;
+      }
+    }
+    EXPECT_EQ(face, m.triangleCount());
+    EXPECT_EQ(wrong, 0u);
+    MeshFileInfo info = readMesh((dir / "t.obj").string(), nullptr);
+    EXPECT_EQ(info.vertices, m.vertexCount());
+    fs::remove_all(dir);
+  }
+  // An open curve is refused as a closed tube.
+  TubeOptions o = tubeOptions(r);
+  o.closed = true;
+  EXPECT_THROW(buildTube(curveOf(fixtures::helix(20)), o), InvalidOptions);
 }

@@ -78,6 +78,7 @@ struct Vec3Bounds {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
+  bool empty() const { return lo.x() > hi.x(); }
 };
 
 }  // namespace app

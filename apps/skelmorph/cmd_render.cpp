@@ -20,11 +20,11 @@ void addRenderCommand(CLI::App& root) {
       ->required();
   cmd->add_option("-o,--output", args->out, "image: .png (8-bit sRGB) or .exr (RGBA, Z, N)")
       ->required();
-  cmd->add_option("--width", args->options.width, "pixels")
-      ->check(CLI::Range(1, 16384))
+  cmd->add_option("--width", args->options.width, "pixels (width x height at most 8192 x 8192)")
+      ->check(CLI::Range(1, preview::kMaxSide))
       ->capture_default_str();
   cmd->add_option("--height", args->options.height, "pixels")
-      ->check(CLI::Range(1, 16384))
+      ->check(CLI::Range(1, preview::kMaxSide))
       ->capture_default_str();
   cmd->add_option("--samples", args->options.samples, "rays per pixel")
       ->check(CLI::Range(1, 1024))
@@ -37,15 +37,22 @@ void addRenderCommand(CLI::App& root) {
     Vec3Bounds bounds;
     if (io::formatOf(args->in) == io::Format::Vdb) {
       for (const openvdb::FloatGrid::Ptr& f : vdb::readLevelSets(args->in)) {
+        if (f->tree().activeVoxelCount() == 0) continue;  // an empty level set shows nothing
         const openvdb::CoordBBox box = f->evalActiveVoxelBoundingBox();
         const openvdb::Vec3d lo = f->indexToWorld(box.min()), hi = f->indexToWorld(box.max());
         bounds.add(morph::Vec3(lo.x(), lo.y(), lo.z()));
         bounds.add(morph::Vec3(hi.x(), hi.y(), hi.z()));
         r.addLevelSet(f);
       }
+      if (bounds.empty())
+        throw io::InputError(args->in + ": its level sets are empty; there is nothing to render");
     } else {
       skin::Mesh m;
       preview::readMesh(args->in, &m);
+      for (std::size_t v = 0; v < m.positions.size(); ++v)
+        if (!m.positions[v].allFinite())
+          throw io::InputError(args->in + ": vertex " + std::to_string(v + 1) +
+                               " is not finite (NaN or infinite coordinates)");
       if (m.triangles.empty()) throw io::InputError(args->in + ": has no triangles");
       if (m.normals.size() != m.positions.size())
         m.normals.assign(m.positions.size(), Eigen::Vector3f::UnitZ());

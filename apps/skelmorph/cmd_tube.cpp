@@ -25,7 +25,7 @@ void addTubeCommand(CLI::App& root) {
   cmd->add_option("CURVE", args->curve, "skeleton curve (.xyz or .obj); RPAF frames")->required();
   cmd->add_option("--radius", args->radius, "tube radius (world units), > 0")->required();
   cmd->add_option("--sides", args->sides, "sides of the circle profile")
-      ->check(CLI::Range(3, 100000))
+      ->check(CLI::Range(3, skin::kMaxProfilePoints))
       ->capture_default_str();
   cmd->add_option("--profile", args->profile,
                   "circle, square, or a file of 'y z' lines (a closed polygon, unit scale)")

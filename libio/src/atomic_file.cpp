@@ -92,6 +92,18 @@ std::size_t removeDeadTemporaries(const std::string& dir) {
   return removed;
 }
 
+namespace {
+
+// A file the user made read-only (no write permission for its owner) is kept, even where the
+// folder would let a rename replace it (and for root, whom access() never refuses).
+void refuseReadOnly(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && !(st.st_mode & S_IWUSR))
+    throw OutputError(path + ": is read-only; not replaced (make it writable or remove it)");
+}
+
+}  // namespace
+
 void requireWritableOutput(const std::string& path) {
   std::string dir = std::filesystem::path(path).parent_path().string();
   if (dir.empty()) dir = ".";
@@ -101,10 +113,12 @@ void requireWritableOutput(const std::string& path) {
   if (!S_ISDIR(st.st_mode)) refuse(ENOTDIR);
   if (::access(dir.c_str(), W_OK | X_OK) != 0) refuse(errno);
   if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) refuse(EISDIR);
+  refuseReadOnly(path);
 }
 
 AtomicFile::AtomicFile(const std::string& path, const Interrupter* interrupter)
     : path_(path), tmp_(temporaryName(path)), interrupter_(interrupter) {
+  refuseReadOnly(path);
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd_ < 0) throw OutputError(path + ": cannot write: " + std::strerror(errno));
   buffer_.reserve(kBufferBytes);

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "kernels.h"
+#include "morph/closure.h"
 #include "morph/error.h"
 #include "morph/rotation.h"
 
@@ -23,6 +24,12 @@ Blender::Blender(const Key& key0, const Key& key1, const BlendOptions& options)
     : options_(options) {
   validatePolyline(key0.points, "key 0");
   validatePolyline(key1.points, "key 1");
+  if (options.closed)
+    for (int k = 0; k < 2; ++k)
+      if (!isClosed((k ? key1 : key0).points))
+        throw InvalidArgument("key " + std::to_string(k) +
+                              " is not closed (its last point is not its first); a closed "
+                              "blend needs two closed keys");
   if (key0.points.size() != key1.points.size())
     throw InvalidArgument("keys have " + std::to_string(key0.points.size()) + " and " +
                           std::to_string(key1.points.size()) +
@@ -98,6 +105,11 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
       if (i + 1 < n) speedJoint_[i] = options_.speed(s / L);
     }
   }
+  if (options_.closed) {
+    if (n < 3) throw InvalidArgument("a closed blend needs keys of at least 3 edges");
+    rollTable_ = rollTable([this](double t) { return evaluate(t); }, 0.0, 1.0, kRollSamples);
+    closed_ = true;
+  }
 }
 
 // Reconstruction at time t, [Lazarus 1995] section 6: P_{t,0} lerped and R_{t,0} slerped,
@@ -157,6 +169,7 @@ void Blender::evaluate(double t, Curve& out) const {
     chain(std::true_type{}, R0, P);
   else
     chain(std::false_type{}, R0, P);
+  if (closed_) closeLoop(out, rollHint(rollTable_, 0.0, 1.0, t));
 }
 
 Curve Blender::evaluate(double t) const {

@@ -4,10 +4,12 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string_view>
+#include <unordered_map>
 
 #include "io/atomic_file.h"
 #include "io/format.h"
@@ -33,7 +35,11 @@ std::vector<std::string_view> tokens(std::string_view line) {
 
 bool parseDouble(std::string_view token, double& value) {
   const char* end = token.data() + token.size();
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  // from_chars takes no '+'; one is allowed, not before another sign ("+-1" is not a number)
+  if (!token.empty() && token.front() == '+') {
+    token.remove_prefix(1);
+    if (!token.empty() && (token.front() == '-' || token.front() == '+')) return false;
+  }
   const auto result = std::from_chars(token.data(), end, value);
   return result.ec == std::errc() && result.ptr == end;
 }
@@ -118,6 +124,7 @@ void forEachContentLine(std::istream& in, const std::string& name, F&& f) {
   std::size_t lineNo = 0;
   while (readLine(in, raw, name, lineNo + 1)) {
     ++lineNo;
+    if (lineNo == 1 && raw.compare(0, 3, "\xEF\xBB\xBF") == 0) raw.erase(0, 3);  // UTF-8 BOM
     const std::string_view line = content(raw);
     const std::vector<std::string_view> tok = tokens(line);
     if (!tok.empty()) f(lineNo, line, tok);
@@ -247,7 +254,8 @@ struct ObjObject {
   bool hasCurves() const { return !lines.empty() || !curves.empty(); }
 };
 
-// Chains 'l' elements (one long line or one per edge) into one open path.
+// Chains 'l' elements (one long line or one per edge) into one path: open, or closed (every
+// vertex on two edges, one loop), returned with its first point repeated at the end.
 std::vector<Vec3> chainPolylines(const ObjObject& o, const std::vector<Vec3>& vertices,
                                  const std::string& name) {
   const auto& lines = o.lines;
@@ -255,9 +263,19 @@ std::vector<Vec3> chainPolylines(const ObjObject& o, const std::vector<Vec3>& ve
   const std::size_t nv = vertices.size();
   std::vector<std::vector<long>> adjacent(nv);
   std::vector<std::size_t> adjacentLine(nv, 0);
+  std::unordered_map<std::uint64_t, std::size_t> edgeLine;  // edge (min, max) -> its line
   for (std::size_t e = 0; e < lines.size(); ++e)
     for (std::size_t k = 0; k + 1 < lines[e].size(); ++k) {
       const long a = lines[e][k], b = lines[e][k + 1];
+      if (a == b)
+        throw ParseError(name, lineNos[e],
+                         "the 'l' element joins vertex " + std::to_string(a + 1) +
+                             " to itself (a zero-length edge)");
+      const std::uint64_t key = std::uint64_t(std::min(a, b)) << 32 | std::uint64_t(std::max(a, b));
+      if (const auto [it, fresh] = edgeLine.emplace(key, lineNos[e]); !fresh)
+        throw ParseError(name, lineNos[e],
+                         "the edge " + std::to_string(a + 1) + "-" + std::to_string(b + 1) +
+                             " is given twice (first on line " + std::to_string(it->second) + ")");
       for (long v : {a, b}) {
         adjacent[v].push_back(v == a ? b : a);
         adjacentLine[v] = lineNos[e];
@@ -265,16 +283,17 @@ std::vector<Vec3> chainPolylines(const ObjObject& o, const std::vector<Vec3>& ve
           throw ParseError(name, lineNos[e],
                            "vertex " + std::to_string(v + 1) +
                                " joins more than two polyline edges; expected one "
-                               "open polyline");
+                               "polyline, open or closed");
       }
     }
   long start = lines[0][0];
+  bool closed = false;
   if (adjacent[start].size() == 2) {
     start = -1;
     for (std::size_t v = 0; v < nv && start < 0; ++v)
       if (adjacent[v].size() == 1) start = static_cast<long>(v);
-    if (start < 0)
-      throw ParseError(name, lineNos[0], "the polyline is closed; expected an open curve");
+    closed = start < 0;  // no free end: a loop (one, if it uses every edge; checked below)
+    if (closed) start = lines[0][0];
   }
   std::vector<Vec3> points;
   std::vector<bool> used(nv, false);
@@ -283,22 +302,26 @@ std::vector<Vec3> chainPolylines(const ObjObject& o, const std::vector<Vec3>& ve
   for (const auto& element : lines)
     edges += element.size() - 1;
   while (cur >= 0) {
-    if (used[cur])
+    if (used[cur]) {
+      if (closed && cur == start) break;
       throw ParseError(name, adjacentLine[cur],
                        "the polyline revisits vertex " + std::to_string(cur + 1));
+    }
     used[cur] = true;
     points.push_back(vertices[cur]);
     long next = -1;
     for (long v : adjacent[cur])
       if (v != prev) next = v;
+    if (closed && prev < 0) next = adjacent[cur][0];  // a loop: on along the first edge given
     prev = cur;
     cur = next;
   }
-  if (points.size() != edges + 1)
+  if (points.size() != (closed ? edges : edges + 1))
     throw ParseError(name, lineNos.back(),
                      "the 'l' lines " +
                          std::string(o.name.empty() ? "" : "of object '" + o.name + "' ") +
                          "do not form one connected polyline");
+  if (closed) points.push_back(points.front());
   return points;
 }
 
@@ -478,10 +501,15 @@ std::vector<Vec3> readPolyline(const std::string& path, const std::string& objec
 void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
   const bool obj =
       io::requireFormat(path, {io::Format::Xyz, io::Format::Obj}, "curve") == io::Format::Obj;
+  // A closed curve (last point = first) is a loop in OBJ: its vertices once, the last edge
+  // back to vertex 1. In .xyz its first point is repeated at the end, as it is read.
+  const bool loop = obj && isClosed(points);
+  const std::size_t vertices = loop ? points.size() - 1 : points.size();
   io::AtomicFile file(path);
   file.write(obj ? "# skelmorph polyline\n" : "# skelmorph polyline: x y z\n");
   char line[128];
-  for (const Vec3& p : points) {
+  for (std::size_t v = 0; v < vertices; ++v) {
+    const Vec3& p = points[v];
     char* out = line;
     if (obj) *out++ = 'v', *out++ = ' ';
     for (int k = 0; k < 3; ++k) {
@@ -493,9 +521,9 @@ void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
   // One 'l' per edge: every OBJ importer reads that whole (Blender 3.4's default importer
   // keeps only the first edge of a long 'l' line).
   if (obj)
-    for (std::size_t i = 1; i < points.size(); ++i) {
-      file.write("l " + std::to_string(i) + " " + std::to_string(i + 1) + "\n");
-    }
+    for (std::size_t i = 1; i < points.size(); ++i)
+      file.write("l " + std::to_string(i) + " " + std::to_string(loop && i == vertices ? 1 : i + 1) +
+                 "\n");
   file.commit();
 }
 

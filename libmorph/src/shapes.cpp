@@ -55,3 +55,38 @@ std::vector<Vec3> spiralCurve(double r0, double r1, double height, double turns,
 }
 
 }  // namespace morph
+
+namespace morph {
+namespace {
+// `count` points of a closed curve p(u), u in [0, 2 pi), and the first again at the end.
+template <class F>
+std::vector<Vec3> loop(int count, F p) {
+  if (count < 3)
+    throw InvalidArgument("a closed curve needs at least 3 samples, got " + std::to_string(count));
+  std::vector<Vec3> out(count + 1);
+  for (int k = 0; k < count; ++k)
+    out[k] = p(2 * M_PI * k / count);
+  out[count] = out[0];
+  return out;
+}
+}  // namespace
+
+std::vector<Vec3> ringCurve(double radius, int count) {
+  return loop(count, [&](double u) { return Vec3(radius * std::cos(u), radius * std::sin(u), 0); });
+}
+
+std::vector<Vec3> trefoilCurve(double radius, int count) {
+  const double s = radius / 3;  // the knot (sin u + 2 sin 2u, cos u - 2 cos 2u, -sin 3u) reaches 3
+  return loop(count, [&](double u) {
+    return Vec3(s * (std::sin(u) + 2 * std::sin(2 * u)), s * (std::cos(u) - 2 * std::cos(2 * u)),
+                -s * std::sin(3 * u));
+  });
+}
+
+std::vector<Vec3> figureEightCurve(double radius, double lift, int count) {
+  return loop(count, [&](double u) {
+    return Vec3(radius * std::sin(u), radius * std::sin(u) * std::cos(u), lift * std::cos(u));
+  });
+}
+
+}  // namespace morph

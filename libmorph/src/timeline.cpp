@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "morph/closure.h"
 #include "morph/error.h"
 #include "morph/resample.h"
 #include "morph/rotation.h"
@@ -131,6 +132,9 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     keys[k].twist.validate((name + " twist field").c_str());
     const std::vector<Vec3> pts =
         options.samples >= 2 ? resampleArcLength(keys[k].points, options.samples) : keys[k].points;
+    if (options.blend.closed && !isClosed(pts))
+      throw InvalidArgument(name + " is not closed (its last point is not its first); the keys "
+                            "of a closed skeleton must all be closed");
     if (k > 0 && pts.size() != enc[0].length.size() + 1)
       throw InvalidArgument(name + " has " + std::to_string(pts.size()) + " points but key 0 has " +
                             std::to_string(enc[0].length.size() + 1) +
@@ -141,11 +145,13 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   }
   BlendOptions pair = options.blend;
   pair.roll = Roll::Frenet;  // rolls are already applied, consistently across segments
+  pair.closed = false;       // closed here, with one roll table across every segment
 
   if (!smooth) {
     segments_.reserve(keys.size() - 1);
     for (std::size_t k = 0; k + 1 < keys.size(); ++k)
       segments_.emplace_back(enc[k], enc[k + 1], pair);
+    buildRollTable();
     return;
   }
 
@@ -185,6 +191,22 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     s.theta.build(times_, th, true);
     s.phi.build(times_, ph, true);
   }
+  buildRollTable();
+}
+
+// Closed loops: the seam roll of the open in-betweens, unwrapped from the first key across
+// every segment (kRollSamples a segment), so that closeLoop's branch is continuous in time,
+// through the keys too.
+void Timeline::buildRollTable() {
+  if (!options_.blend.closed) return;
+  Curve c;
+  for (std::size_t k = 0; k + 1 < times_.size(); ++k)
+    for (int j = k == 0 ? 0 : 1; j <= kRollSamples; ++j) {
+      const double time = times_[k] + (times_[k + 1] - times_[k]) * j / kRollSamples;
+      evaluateOpen(time, c);
+      rollTimes_.push_back(time);
+      rollValues_.push_back(closeLoop(c, rollValues_.empty() ? 0.0 : rollValues_.back()).roll);
+    }
 }
 
 int Timeline::pointCount() const {
@@ -193,6 +215,18 @@ int Timeline::pointCount() const {
 }
 
 void Timeline::evaluate(double time, Curve& out) const {
+  evaluateOpen(time, out);
+  if (!options_.blend.closed) return;
+  time = std::clamp(time, times_.front(), times_.back());
+  const std::size_t k = std::min<std::size_t>(
+      std::upper_bound(rollTimes_.begin(), rollTimes_.end(), time) - rollTimes_.begin(),
+      rollTimes_.size() - 1);
+  const std::size_t a = k == 0 ? 0 : k - 1;
+  const double w = k == a ? 0 : (time - rollTimes_[a]) / (rollTimes_[k] - rollTimes_[a]);
+  closeLoop(out, rollValues_[a] + w * (rollValues_[k] - rollValues_[a]));
+}
+
+void Timeline::evaluateOpen(double time, Curve& out) const {
   if (!std::isfinite(time)) throw InvalidArgument("timeline time is not finite");
   const std::size_t K = times_.size();
   time = std::clamp(time, times_.front(), times_.back());

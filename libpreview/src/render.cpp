@@ -216,6 +216,10 @@ bool Renderer::project(const Camera& c, const RenderOptions& o, const Vec3& p, d
 Image Renderer::render(const Camera& c, const RenderOptions& o) const {
   if (o.width < 1 || o.height < 1 || o.samples < 1)
     throw skin::InvalidOptions("render size and samples must be >= 1");
+  if (o.width > kMaxSide || o.height > kMaxSide || double(o.width) * o.height > kMaxPixels)
+    throw skin::InvalidOptions("a render of " + std::to_string(o.width) + " x " +
+                               std::to_string(o.height) + " pixels; at most " +
+                               std::to_string(kMaxSide) + " a side and 8192 x 8192 in all");
   Image img;
   img.width = o.width;
   img.height = o.height;

@@ -19,7 +19,11 @@ namespace fs = std::filesystem;
 std::string frameName(const std::string& dir, const std::string& name, int frame,
                       const std::string& ext) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, ".%04d.", frame);
+  // 4 digits after the sign: -1 is "-0001" (not "-001", one digit short of its neighbours)
+  if (frame < 0)
+    std::snprintf(buf, sizeof buf, ".-%04lld.", -static_cast<long long>(frame));
+  else
+    std::snprintf(buf, sizeof buf, ".%04d.", frame);
   return (fs::path(dir) / (name + buf + ext)).string();
 }
 

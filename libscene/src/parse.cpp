@@ -338,7 +338,10 @@ class Parser {
     const toml::table* t = n.as_table();
     if (!t) fail(n.source(), "[output] must be a table");
     checkKeys(*t, {"folder", "curves", "meshes", "vdb", "up_axis", "mdd", "velocity"}, "[output]");
-    if (const toml::node* f = t->get("folder")) s.folder = text(*f, "folder");
+    if (const toml::node* f = t->get("folder")) {
+      s.folder = text(*f, "folder");
+      if (s.folder.empty()) fail(f->source(), "folder is empty; give a folder (\".\" for here)");
+    }
     if (const toml::node* f = t->get("curves"))
       s.curveFormat = io::nameOf(kCurveFormatNames, choice(*f, "curves", kCurveFormatNames));
     if (const toml::node* f = t->get("meshes"))
@@ -445,7 +448,7 @@ class Parser {
       tube.skeleton = findSkeleton(require(*t, "skeleton", w), w + " skeleton");
       skin::TubeOptions& o = tube.options;
       o.radius = field(require(*t, "radius", w), w + " radius", 0.0, true);
-      const int sides = t->get("sides") ? integer(*t->get("sides"), w + " sides", 3, 100000)
+      const int sides = t->get("sides") ? integer(*t->get("sides"), w + " sides", 3, skin::kMaxProfilePoints)
                                         : o.profile.size();  // TubeOptions' default
       const double rotation =
           t->get("rotation") ? number(*t->get("rotation"), w + " rotation") : 0.0;
@@ -517,7 +520,7 @@ class Parser {
       c.radius = field(require(*t, "radius", w), w + " radius", 0.0, true);
       c.options.voxelSize = number(require(*t, "voxel", w), w + " voxel", 0.0, 1e308, true);
       if (const toml::node* f = t->get("lambda"))
-        c.options.lambda = number(*f, w + " lambda", 1.0, 100.0, true);
+        c.options.lambda = number(*f, w + " lambda", 1.0, vdb::kMaxLambda, true);
       if (const toml::node* f = t->get("adaptivity"))
         c.adaptivity = number(*f, w + " adaptivity", 0.0, 1.0);
       if (const toml::node* f = t->get("mesh")) c.mesh = boolean(*f, w + " mesh");
@@ -541,9 +544,9 @@ class Parser {
       claim(n, p.name);
     }
     if (const toml::node* f = t->get("width"))
-      p.render.width = integer(*f, "preview width", 1, 16384);
+      p.render.width = integer(*f, "preview width", 1, preview::kMaxSide);
     if (const toml::node* f = t->get("height"))
-      p.render.height = integer(*f, "preview height", 1, 16384);
+      p.render.height = integer(*f, "preview height", 1, preview::kMaxSide);
     if (const toml::node* f = t->get("samples"))
       p.render.samples = integer(*f, "preview samples", 1, 1024);
     if (const toml::node* f = t->get("curves")) p.curves = boolean(*f, "preview curves");

@@ -9,6 +9,7 @@ Eigen::Vector2f Mesh::cornerUv(std::size_t f, int k) const {
   const int v = triangles[f][k];
   Eigen::Vector2f t = uv[v];
   if (!seamCorners.empty() && (seamCorners[f] >> k & 1)) t.x() = seamU[v];
+  if (!seamCorners.empty() && (seamCorners[f] >> (3 + k) & 1) && !seamV.empty()) t.y() = seamV[v];
   return t;
 }
 

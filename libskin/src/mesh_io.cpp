@@ -4,7 +4,9 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
+#include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
@@ -46,6 +48,49 @@ bool hasUv(const Mesh& m) {
   return m.uv.size() == m.positions.size();
 }
 
+// Which of a vertex's texture coordinates corner k of triangle t uses: 0 its own, 1 with
+// seamU, 2 with seamV, 3 with both (a closed tube's two seams cross at vertex 0).
+int cornerVariant(const Mesh& m, std::size_t t, int k) {
+  const int c = m.seamCorners[t];
+  return (c >> k & 1) | ((m.seamV.empty() ? 0 : c >> (3 + k) & 1) << 1);
+}
+
+// The copies of seam vertices (with the u, the v or both seen from a seam's far side),
+// numbered from nv in the order of the triangles' corners: index[3 v + variant - 1] is that
+// number or -1, and list holds (vertex, variant) by number - nv. Empty without seams.
+struct SeamCopies {
+  std::vector<int> index;
+  std::vector<std::pair<int, int>> list;
+  int of(const Mesh& m, std::size_t t, int k) const {
+    const int v = m.triangles[t][k], variant = cornerVariant(m, t, k);
+    return index.empty() || variant == 0 ? v : index[3 * std::size_t(v) + variant - 1];
+  }
+};
+
+SeamCopies seamCopies(const Mesh& m) {
+  SeamCopies c;
+  if (!hasUv(m) || m.seamCorners.size() != m.triangles.size() ||
+      m.seamU.size() != m.positions.size() ||
+      (!m.seamV.empty() && m.seamV.size() != m.positions.size()))
+    return c;
+  c.index.assign(3 * m.positions.size(), -1);
+  int next = static_cast<int>(m.positions.size());
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int v = m.triangles[t][k], variant = cornerVariant(m, t, k);
+      if (variant == 0) continue;
+      int& slot = c.index[3 * std::size_t(v) + variant - 1];
+      if (slot < 0) slot = next++, c.list.push_back({v, variant});
+    }
+  return c;
+}
+
+// The texture coordinate of vertex v in a variant.
+Eigen::Vector2f variantUv(const Mesh& m, int v, int variant) {
+  return Eigen::Vector2f(variant & 1 ? m.seamU[v] : m.uv[v].x(),
+                         variant & 2 ? m.seamV[v] : m.uv[v].y());
+}
+
 void checkIndices(const Mesh& m, const std::string& path) {
   const std::size_t nv = m.positions.size();
   if (nv > static_cast<std::size_t>(std::numeric_limits<int>::max()))
@@ -55,6 +100,35 @@ void checkIndices(const Mesh& m, const std::string& path) {
       if (v < 0 || static_cast<std::size_t>(v) >= nv)
         throw io::OutputError(path + ": triangle " + std::to_string(f) + " refers to vertex " +
                               std::to_string(v) + " of " + std::to_string(nv));
+}
+
+// Every coordinate finite and within single precision, the precision DCC tools read meshes
+// in (and STL and the point caches store): a radius of 1e300 or a NaN must not reach a file.
+void checkValues(const Mesh& m, const std::string& path) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  auto fits = [&](double v) { return std::isfinite(v) && std::abs(v) <= kMax; };
+  auto text = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    const Vec3& p = m.positions[v];
+    if (!fits(p.x()) || !fits(p.y()) || !fits(p.z()))
+      throw io::InputError(path + ": vertex " + std::to_string(v) + " is at (" + text(p.x()) +
+                           ", " + text(p.y()) + ", " + text(p.z()) +
+                           "), not a finite single-precision position; nothing is written (is a "
+                           "radius or a coordinate too large?)");
+  }
+  for (std::size_t v = 0; v < m.normals.size(); ++v)
+    if (!m.normals[v].allFinite())
+      throw io::InputError(path + ": the normal of vertex " + std::to_string(v) +
+                           " is not finite; nothing is written (is a radius too large?)");
+  for (std::size_t v = 0; v < m.uv.size(); ++v)
+    if (!m.uv[v].allFinite() || (v < m.seamU.size() && !std::isfinite(m.seamU[v])))
+      throw io::InputError(path + ": the texture coordinate of vertex " + std::to_string(v) +
+                           " is not finite in single precision; nothing is written (is a "
+                           "radius too large for world-unit UVs?)");
 }
 
 // Wavefront OBJ: v, vn, vt per vertex; the corners on the profile's seam get a vt of their
@@ -70,21 +144,15 @@ void writeObj(io::AtomicFile& f, const Mesh& m) {
   if (normals)
     for (const Eigen::Vector3f& n : m.normals)
       l.text("vn ").num(n.x()).sp().num(n.y()).sp().num(n.z()).text("\n").flushTo(f);
-  std::vector<int> seamVt;  // vt index (0-based) of a vertex seen from the seam's far side
+  // The vt lines: one per vertex, then one per seam copy (its u, v or both from a seam's far
+  // side) in the order of the corners, as PLY numbers its copies.
+  const SeamCopies copy = uv ? seamCopies(m) : SeamCopies{};
   if (uv) {
     for (const Eigen::Vector2f& t : m.uv)
       l.text("vt ").num(t.x()).sp().num(t.y()).text("\n").flushTo(f);
-    if (m.seamCorners.size() == m.triangles.size() && m.seamU.size() == nv) {
-      seamVt.assign(nv, -1);
-      int next = static_cast<int>(nv);
-      for (std::size_t t = 0; t < m.triangles.size(); ++t)
-        for (int k = 0; k < 3; ++k) {
-          const int v = m.triangles[t][k];
-          if ((m.seamCorners[t] >> k & 1) && seamVt[v] < 0) {
-            seamVt[v] = next++;
-            l.text("vt ").num(m.seamU[v]).sp().num(m.uv[v].y()).text("\n").flushTo(f);
-          }
-        }
+    for (const auto& [v, variant] : copy.list) {
+      const Eigen::Vector2f t = variantUv(m, v, variant);
+      l.text("vt ").num(t.x()).sp().num(t.y()).text("\n").flushTo(f);
     }
   }
   for (std::size_t t = 0; t < m.triangles.size(); ++t) {
@@ -94,10 +162,7 @@ void writeObj(io::AtomicFile& f, const Mesh& m) {
       l.sp().num(v + 1);
       if (uv || normals) {
         l.text("/");
-        if (uv) {
-          const bool seam = !seamVt.empty() && (m.seamCorners[t] >> k & 1);
-          l.num((seam ? seamVt[v] : v) + 1);
-        }
+        if (uv) l.num(copy.of(m, t, k) + 1);
         if (normals) l.text("/").num(v + 1);
       }
     }
@@ -129,30 +194,14 @@ class Records {
   std::vector<char> block_;
 };
 
-// The copy of each seam vertex (its u seen from the seam's far side), numbered from nv in
-// the order of the triangles' corners: seamCopy[v] is that number, or -1.
-std::vector<int> seamCopies(const Mesh& m) {
-  std::vector<int> copy;
-  if (!hasUv(m) || m.seamCorners.size() != m.triangles.size() ||
-      m.seamU.size() != m.positions.size())
-    return copy;
-  copy.assign(m.positions.size(), -1);
-  int next = static_cast<int>(m.positions.size());
-  for (std::size_t t = 0; t < m.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const int v = m.triangles[t][k];
-      if ((m.seamCorners[t] >> k & 1) && copy[v] < 0) copy[v] = next++;
-    }
-  return copy;
-}
-
 // Binary little-endian PLY: double x y z, float nx ny nz, float s t (the names Blender reads),
 // int triangle lists. UVs are per vertex in PLY: each seam vertex is written twice, the copy
 // with the u of the seam's far side, and the seam's corners use the copy.
 void writePly(io::AtomicFile& f, const Mesh& m) {
   const bool normals = hasNormals(m), uv = hasUv(m);
-  const std::vector<int> copy = seamCopies(m);
+  const SeamCopies copy = seamCopies(m);
   const std::vector<int> vertices = fileVertices(m, io::Format::Ply);
+  const std::size_t nv = m.positions.size();
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment skelmorph\n";
   header += "element vertex " + std::to_string(vertices.size()) + "\n";
   header += "property double x\nproperty double y\nproperty double z\n";
@@ -170,17 +219,16 @@ void writePly(io::AtomicFile& f, const Mesh& m) {
       for (int k = 0; k < 3; ++k)
         r.put(m.normals[v][k]);
     if (uv) {
-      r.put(i < m.positions.size() ? m.uv[v].x() : m.seamU[v]);
-      r.put(m.uv[v].y());
+      const Eigen::Vector2f t = variantUv(m, v, i < nv ? 0 : copy.list[i - nv].second);
+      r.put(t.x());
+      r.put(t.y());
     }
     r.endRecord();
   }
   for (std::size_t t = 0; t < m.triangles.size(); ++t) {
     r.put(std::uint8_t(3));
-    for (int k = 0; k < 3; ++k) {
-      const int v = m.triangles[t][k];
-      r.put(std::int32_t(!copy.empty() && (m.seamCorners[t] >> k & 1) ? copy[v] : v));
-    }
+    for (int k = 0; k < 3; ++k)
+      r.put(std::int32_t(copy.of(m, t, k)));
     r.endRecord();
   }
   r.finish();
@@ -233,6 +281,7 @@ void writeStl(io::AtomicFile& f, const Mesh& m, const std::string& path) {
 void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter* interrupter) {
   const io::Format format = requireMeshFormat(path);
   checkIndices(mesh, path);
+  checkValues(mesh, path);
   // Written straight into the atomic file, every write checked (a full disk or a size limit
   // is an error, not a truncated file), then synced and renamed into place. No lock: the
   // frames of a run write in parallel.
@@ -252,11 +301,8 @@ std::vector<int> fileVertices(const Mesh& mesh, io::Format format) {
   for (std::size_t v = 0; v < out.size(); ++v)
     out[v] = static_cast<int>(v);
   if (format == io::Format::Ply) {
-    const std::vector<int> copy = seamCopies(mesh);
-    out.resize(out.size() +
-               std::size_t(std::count_if(copy.begin(), copy.end(), [](int c) { return c >= 0; })));
-    for (std::size_t v = 0; v < copy.size(); ++v)
-      if (copy[v] >= 0) out[std::size_t(copy[v])] = static_cast<int>(v);
+    for (const auto& [v, variant] : seamCopies(mesh).list)
+      out.push_back(v);
   }
   return out;
 }

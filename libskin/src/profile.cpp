@@ -1,7 +1,9 @@
 #include "skin/profile.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <unordered_map>
 #include <sstream>
 
 #include "io/error.h"
@@ -29,6 +31,46 @@ bool segmentsCross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
   const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
   return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 &&
          d4 != 0;
+}
+
+// The first pair of edges (a, c) that cross, a < c, not neighbours; {-1, -1} when the polygon
+// is simple. Edges go into the cells of a uniform grid (about one edge a cell) over their
+// bounding boxes; only edges that share a cell are tested, so a fine profile costs about
+// linear time where the all-pairs test was quadratic (a 1e6-point profile took 30 minutes).
+std::pair<long, long> firstCrossing(const std::vector<Vec2>& p) {
+  const std::size_t m = p.size();
+  Vec2 lo = p[0], hi = p[0];
+  for (const Vec2& q : p)
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  const double side = std::max((hi - lo).maxCoeff(), 1e-300);
+  const double cells = std::clamp(std::sqrt(double(m)), 1.0, 4096.0);
+  const double cell = side / cells;
+  auto cellOf = [&](double v, double from) {
+    return std::clamp(static_cast<long>((v - from) / cell), 0L, static_cast<long>(cells));
+  };
+  std::unordered_map<long, std::vector<long>> grid;
+  const long stride = static_cast<long>(cells) + 1;
+  for (std::size_t e = 0; e < m; ++e) {
+    const Vec2 &a = p[e], &b = p[(e + 1) % m];
+    const long x0 = cellOf(std::min(a.x(), b.x()), lo.x()), x1 = cellOf(std::max(a.x(), b.x()), lo.x());
+    const long y0 = cellOf(std::min(a.y(), b.y()), lo.y()), y1 = cellOf(std::max(a.y(), b.y()), lo.y());
+    for (long x = x0; x <= x1; ++x)
+      for (long y = y0; y <= y1; ++y)
+        grid[x * stride + y].push_back(static_cast<long>(e));
+  }
+  std::pair<long, long> first(-1, -1);
+  auto neighbours = [m](long a, long c) {
+    return c == a + 1 || (a == 0 && c == static_cast<long>(m) - 1);
+  };
+  for (const auto& [cellKey, edges] : grid)
+    for (std::size_t i = 0; i < edges.size(); ++i)
+      for (std::size_t j = i + 1; j < edges.size(); ++j) {
+        const long a = std::min(edges[i], edges[j]), c = std::max(edges[i], edges[j]);
+        if (a == c || neighbours(a, c)) continue;
+        if (first.first >= 0 && std::make_pair(a, c) >= first) continue;
+        if (segmentsCross(p[a], p[a + 1], p[c], p[(c + 1) % m])) first = {a, c};
+      }
+  return first;
 }
 
 }  // namespace
@@ -77,6 +119,9 @@ Profile Profile::square() {
 Profile Profile::polygon(std::vector<Vec2> points, double rotation) {
   const std::size_t m = points.size();
   if (m < 3) throw InvalidProfile("a profile needs at least 3 points, got " + std::to_string(m));
+  if (m > static_cast<std::size_t>(kMaxProfilePoints))
+    throw InvalidProfile("a profile of " + std::to_string(m) + " points; at most " +
+                         std::to_string(kMaxProfilePoints) + " are accepted");
   if (!std::isfinite(rotation)) throw InvalidProfile("profile rotation is not finite");
   double scale = 0;
   for (std::size_t j = 0; j < m; ++j) {
@@ -90,13 +135,10 @@ Profile Profile::polygon(std::vector<Vec2> points, double rotation) {
                            std::to_string((j + 1) % m) + " coincide");
   const double area = signedArea(points);
   if (std::abs(area) <= 1e-12 * scale * scale) throw InvalidProfile("profile encloses no area");
-  for (std::size_t a = 0; a < m; ++a)
-    for (std::size_t c = a + 2; c < m; ++c) {
-      if (a == 0 && c == m - 1) continue;  // neighbours through the closing edge
-      if (segmentsCross(points[a], points[a + 1], points[c], points[(c + 1) % m]))
-        throw InvalidProfile("profile edges " + std::to_string(a) + " and " + std::to_string(c) +
-                             " cross: the polygon must be simple");
-    }
+  const auto [ea, ec] = firstCrossing(points);
+  if (ea >= 0)
+    throw InvalidProfile("profile edges " + std::to_string(ea) + " and " + std::to_string(ec) +
+                         " cross: the polygon must be simple");
   if (area < 0) std::reverse(points.begin() + 1, points.end());  // keep point 0 first
   const double c = std::cos(rotation), s = std::sin(rotation);
   for (Vec2& p : points)
@@ -109,14 +151,14 @@ Profile Profile::named(ProfileShape shape, int sides) {
 }
 
 Profile Profile::fromFile(const std::string& path, double rotation) {
-  io::requireRegularFile(path, "profile");
-  std::ifstream in(path);
-  if (!in) throw io::InputError(path + ": cannot open the profile for reading");
+  // 64 MiB holds kMaxProfilePoints lines of any sensible length.
+  std::istringstream in(io::readFile(path, std::uintmax_t(64) << 20, "profile"));
   std::vector<Vec2> points;
   std::string raw;
   std::size_t line = 0;
   while (std::getline(in, raw)) {
     ++line;
+    if (line == 1 && raw.compare(0, 3, "\xEF\xBB\xBF") == 0) raw.erase(0, 3);  // UTF-8 BOM
     const std::string body = raw.substr(0, raw.find('#'));
     std::istringstream fields(body);
     std::string a, b, extra;
@@ -132,6 +174,10 @@ Profile Profile::fromFile(const std::string& path, double rotation) {
     }
     if (ia != a.size() || ib != b.size() || a.empty() || b.empty())
       throw morph::ParseError(path, line, "expected two numbers 'y z', got '" + body + "'");
+    if (points.size() >= static_cast<std::size_t>(kMaxProfilePoints))
+      throw morph::ParseError(path, line, "more than " + std::to_string(kMaxProfilePoints) +
+                                              " profile points; at most " +
+                                              std::to_string(kMaxProfilePoints) + " are accepted");
     points.push_back(Vec2(y, z));
   }
   try {
@@ -141,36 +187,70 @@ Profile Profile::fromFile(const std::string& path, double rotation) {
   }
 }
 
+// Ear clipping on a ring of the remaining vertices, walking on from the last ear (no restart
+// from vertex 0) and testing against an ear only the reflex vertices in the cells of a
+// uniform grid that its bounding box covers: a convex vertex cannot lie inside an ear of a
+// simple polygon. Near-linear for fine profiles where the all-vertices test was cubic.
 std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Vec2>& p) {
-  std::vector<int> idx(p.size());
-  for (std::size_t j = 0; j < p.size(); ++j)
-    idx[j] = static_cast<int>(j);
-  std::vector<std::array<int, 3>> out;
+  const int m = static_cast<int>(p.size());
+  std::vector<int> prev(m), next(m);
+  for (int j = 0; j < m; ++j)
+    prev[j] = (j + m - 1) % m, next[j] = (j + 1) % m;
+  auto convex = [&](int b) { return cross(p[b] - p[prev[b]], p[next[b]] - p[b]) > 0; };
+  std::vector<char> reflex(m);
+  std::size_t reflexCount = 0;
+  for (int j = 0; j < m; ++j)
+    reflexCount += (reflex[j] = !convex(j));
+  // The grid of reflex vertices (a reflex vertex may turn convex, never back: flags suffice).
+  Vec2 lo = p[0], hi = p[0];
+  for (const Vec2& q : p)
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  const long cells = std::clamp(static_cast<long>(std::sqrt(double(reflexCount))), 1L, 2048L);
+  const Vec2 size = (hi - lo).cwiseMax(Vec2::Constant(1e-300)) / double(cells);
+  auto cellOf = [&](double v, double from, double step) {
+    return std::clamp(static_cast<long>((v - from) / step), 0L, cells - 1);
+  };
+  std::vector<std::vector<int>> grid(std::size_t(cells * cells));
+  for (int j = 0; j < m; ++j)
+    if (reflex[j])
+      grid[std::size_t(cellOf(p[j].x(), lo.x(), size.x()) * cells +
+                       cellOf(p[j].y(), lo.y(), size.y()))]
+          .push_back(j);
   auto inside = [&](const Vec2& q, const Vec2& a, const Vec2& b, const Vec2& c) {
     return cross(b - a, q - a) >= 0 && cross(c - b, q - b) >= 0 && cross(a - c, q - c) >= 0;
   };
-  std::size_t guard = 0;
-  while (idx.size() > 3 && guard++ < 4 * p.size() * p.size()) {
-    const std::size_t k = idx.size();
-    bool clipped = false;
-    for (std::size_t j = 0; j < k; ++j) {
-      const int a = idx[(j + k - 1) % k], b = idx[j], c = idx[(j + 1) % k];
-      if (cross(p[b] - p[a], p[c] - p[b]) <= 0) continue;  // reflex or flat
-      bool ear = true;
-      for (int v : idx)
-        if (v != a && v != b && v != c && inside(p[v], p[a], p[b], p[c])) {
-          ear = false;
-          break;
-        }
-      if (!ear) continue;
-      out.push_back({a, b, c});
-      idx.erase(idx.begin() + static_cast<long>(j));
-      clipped = true;
-      break;
+  auto isEar = [&](int b) {
+    if (!convex(b)) return false;
+    const int a = prev[b], c = next[b];
+    const Vec2 tlo = p[a].cwiseMin(p[b]).cwiseMin(p[c]), thi = p[a].cwiseMax(p[b]).cwiseMax(p[c]);
+    const long x0 = cellOf(tlo.x(), lo.x(), size.x()), x1 = cellOf(thi.x(), lo.x(), size.x());
+    const long y0 = cellOf(tlo.y(), lo.y(), size.y()), y1 = cellOf(thi.y(), lo.y(), size.y());
+    for (long x = x0; x <= x1; ++x)
+      for (long y = y0; y <= y1; ++y)
+        for (int v : grid[std::size_t(x * cells + y)])
+          if (reflex[v] && v != a && v != b && v != c && inside(p[v], p[a], p[b], p[c]))
+            return false;
+    return true;
+  };
+  std::vector<std::array<int, 3>> out;
+  out.reserve(m > 2 ? m - 2 : 0);
+  int left = m, b = 0, sinceEar = 0;
+  while (left > 3 && sinceEar < left) {
+    if (!isEar(b)) {
+      b = next[b];
+      ++sinceEar;
+      continue;
     }
-    if (!clipped) break;
+    const int a = prev[b], c = next[b];
+    out.push_back({a, b, c});
+    next[a] = c, prev[c] = a;
+    --left;
+    sinceEar = 0;
+    for (int v : {a, c})
+      if (reflex[v] && convex(v)) reflex[v] = 0;
+    b = a;  // the neighbours' ear status changed: look again from the one before
   }
-  if (idx.size() == 3) out.push_back({idx[0], idx[1], idx[2]});
+  if (left == 3) out.push_back({prev[b], b, next[b]});
   if (out.size() != p.size() - 2) throw InvalidProfile("profile could not be triangulated");
   return out;
 }

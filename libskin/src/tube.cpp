@@ -51,6 +51,7 @@ struct RingFrame {
 
 TubeSize tubeSize(std::size_t points, const TubeOptions& o) {
   const std::size_t n = points - 1, M = static_cast<std::size_t>(o.profile.size());
+  if (o.closed) return {n * M, n * M * 2};  // n rings, the last strip back to ring 0
   const std::size_t K = static_cast<std::size_t>(std::max(o.capRings, 1));
   const bool star = o.profile.starShapedAboutOrigin();
   const std::size_t capVerts = o.caps == Caps::Flat    ? (star ? 1 : 0)
@@ -72,6 +73,11 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
                          std::to_string(static_cast<long long>(o.maxTriangles)) +
                          ": fewer sides or fewer skeleton points");
   const int n = static_cast<int>(curve.points.size()) - 1;  // edges
+  const bool closed = o.closed;
+  if (closed && !morph::isClosed(curve.points))
+    throw InvalidOptions("a closed tube needs a closed skeleton (its last point its first, at "
+                         "least 3 edges)");
+  const int rings = closed ? n : n + 1;  // a loop's ring 0 is also its ring n
   std::vector<Quat> frames = curve.frames;
   if (frames.empty()) frames = morph::computeFrames(curve.points, morph::FrameType::Rpaf);
   if (static_cast<int>(frames.size()) != n)
@@ -98,21 +104,22 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   // Ring frames, radii and the tight-bend report (serial: O(n), cheap).
   std::vector<RingFrame> ring(n + 1);
   std::vector<TightBend> bends;
-  for (int i = 0; i <= n; ++i) {
+  for (int i = 0; i < rings; ++i) {
     RingFrame& f = ring[i];
     f.center = curve.points[i];
     f.s = s[i];
     f.radius = o.radius(s[i] / L);
-    const Quat q = i == 0   ? frames[0]
-                   : i == n ? frames[n - 1]
-                            : morph::slerp(frames[i - 1], frames[i], 0.5);
+    const int before = closed && i == 0 ? n - 1 : i - 1;  // the edge into vertex i, or -1
+    const Quat q = before < 0 ? frames[0]
+                   : i == n   ? frames[n - 1]
+                              : morph::slerp(frames[before], frames[i], 0.5);
     const Eigen::Matrix3d m = q.toRotationMatrix();
     f.T = m.col(0);
     f.Y = m.col(1);
     f.Z = m.col(2);
     f.across = Vec3::Zero();
-    if (i > 0 && i < n) {
-      const Vec3 t0 = (curve.points[i] - curve.points[i - 1]) / len[i - 1];
+    if (before >= 0 && i < n) {
+      const Vec3 t0 = (curve.points[before + 1] - curve.points[before]) / len[before];
       const Vec3 t1 = (curve.points[i + 1] - curve.points[i]) / len[i];
       const Vec3 c = t0.cross(t1);
       const double alpha = std::atan2(c.norm(), t0.dot(t1));
@@ -121,7 +128,7 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
         f.stretch = 1.0 / std::cos(std::min(0.5 * alpha, kMaxHalfBend));
       }
       const double kappa =
-          2.0 * std::tan(std::min(0.5 * alpha, 0.5 * M_PI - 1e-9)) / std::min(len[i - 1], len[i]);
+          2.0 * std::tan(std::min(0.5 * alpha, 0.5 * M_PI - 1e-9)) / std::min(len[before], len[i]);
       const double rk = f.radius * profile.extent() * kappa;
       if (rk > 1.0) {
         TightBend b{i, s[i], rk, f.radius, f.radius};
@@ -133,7 +140,13 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
       }
     }
   }
-  for (int i = 0; i <= n; ++i) {
+  if (closed) ring[n] = ring[0];
+  for (int i = 0; i < rings; ++i) {
+    if (closed) {  // neighbours round the loop
+      const int a = i == 0 ? n - 1 : i - 1, b = i + 1;
+      ring[i].dr = (ring[b].radius - ring[a].radius) / (len[a] + len[i]);
+      continue;
+    }
     const int a = std::max(i - 1, 0), b = std::min(i + 1, n);
     ring[i].dr = (ring[b].radius - ring[a].radius) / (s[b] - s[a]);
   }
@@ -146,6 +159,8 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   resizeLarge(mesh.normals, nv);
   resizeLarge(mesh.uv, nv);
   resizeLarge(mesh.seamU, nv);
+  mesh.seamV.clear();
+  if (closed) resizeLarge(mesh.seamV, nv);
   const bool world = o.uvUnits == UvUnits::World;
   const double perimeter = profile.perimeter();
 
@@ -171,6 +186,8 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
     mesh.uv[v] = Vector2f(static_cast<float>(profile.perimeterFraction()[j] * uEnd),
                           static_cast<float>(vCoord));
     mesh.seamU[v] = j == 0 ? static_cast<float>(uEnd) : mesh.uv[v].x();
+    if (closed) mesh.seamV[v] = v < std::size_t(M) ? static_cast<float>(world ? L : 1.0)
+                                                   : mesh.uv[v].y();
   };
   auto vOf = [&](double arc) { return world ? arc : arc / L; };
 
@@ -181,11 +198,11 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
         place(static_cast<std::size_t>(i) * M + j, ring[i], j, 1.0, ring[i].T, 0.0, 1.0, 0.0,
               vOf(ring[i].s));
   };
-  if (n + 1 >= 4096) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, n + 1, 1024),
+  if (rings >= 4096) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, rings, 1024),
                       [&](const tbb::blocked_range<int>& r) { buildRings(r.begin(), r.end()); });
   } else {
-    buildRings(0, n + 1);
+    buildRings(0, rings);
   }
   io::checkInterrupt(o.interrupter);
   io::reportProgress(o.interrupter, 0.5);
@@ -216,8 +233,15 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   };
   auto buildStrips = [&](int i0, int i1) {
     if (o.interrupter && o.interrupter->stopRequested()) return;  // checked after the loop
-    for (int i = i0; i < i1; ++i)
-      quadStrip(static_cast<std::size_t>(i) * M * 2, i * M, (i + 1) * M, false);
+    for (int i = i0; i < i1; ++i) {
+      const std::size_t first = static_cast<std::size_t>(i) * M * 2;
+      quadStrip(first, i * M, (i + 1) % rings * M, false);
+      if (closed && i == n - 1)  // ring 0 seen from the loop's end: its corners take seamV
+        for (int j = 0; j < M; ++j) {
+          mesh.seamCorners[first + 2 * j] |= 0b100 << 3;       // (a, b, c): c
+          mesh.seamCorners[first + 2 * j + 1] |= 0b110 << 3;   // (a, c, d): c, d
+        }
+    }
   };
   if (n >= 4096) {
     tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024),
@@ -247,7 +271,7 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
       mesh.seamCorners[tri++] = seam ? (flip ? 0b100 : 0b010) : 0;
     }
   };
-  for (int end = 0; end < 2 && o.caps != Caps::None; ++end) {
+  for (int end = 0; end < 2 && o.caps != Caps::None && !closed; ++end) {
     const RingFrame& f = ring[end == 0 ? 0 : n];
     const int base = end == 0 ? 0 : n * M;
     const Vec3 D = end == 0 ? Vec3(-f.T) : f.T;

@@ -23,6 +23,18 @@
 namespace vdb {
 namespace {
 
+// A number for a message: 6 significant digits, 1e-10 stays 1e-10 (std::to_string gives
+// 0.000000) and 1e300 stays short.
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+namespace {
+
 using detail::key;
 using detail::kLeafDim;
 using openvdb::Coord;
@@ -70,8 +82,9 @@ __attribute__((target_clones("avx2", "default"))) void addLineTerms(
 
 ConvolutionField::ConvolutionField(const std::vector<ConvolutionCurve>& curves, double lambda)
     : lambda_(lambda) {
-  if (!(lambda > 1.0) || !std::isfinite(lambda))
-    throw InvalidOptions("kernel support lambda must be > 1, got " + std::to_string(lambda));
+  if (!(lambda > 1.0) || !(lambda <= kMaxLambda))
+    throw InvalidOptions("kernel support lambda must be > 1 and at most " + number(kMaxLambda) +
+                         ", got " + number(lambda));
   if (curves.empty()) throw InvalidOptions("a convolution surface needs at least one curve");
   iso_ = 32.0 / 35.0 * lambda * pow35(1.0 - 1.0 / (lambda * lambda));
   std::vector<std::vector<double>> radii(curves.size());
@@ -251,8 +264,11 @@ constexpr int kBlockDim = 4;
 
 void checkVoxelSize(const ConvolutionOptions& o) {
   if (!(o.voxelSize > 0) || !std::isfinite(o.voxelSize))
-    throw InvalidOptions("voxel size must be > 0 (world units), got " +
-                         std::to_string(o.voxelSize));
+    throw InvalidOptions("voxel size must be > 0 (world units), got " + number(o.voxelSize));
+  if (o.voxelSize < kMinVoxel)
+    throw InvalidOptions("voxel size " + number(o.voxelSize) + " is below " + number(kMinVoxel) +
+                         ", the smallest an OpenVDB transform holds (it refuses a scale whose "
+                         "cube is under 3e-15): scale the scene up");
 }
 
 // Estimate before allocating: a shell of leaves around a tube of the curves' area.
@@ -264,6 +280,41 @@ double shellEstimate(const ConvolutionField& field, double h) {
     area += 2 * M_PI * c.r * c.r;
   const double leafWorld = kLeafDim * h;
   return 3.0 * area / (leafWorld * leafWorld) * 512.0 * 1.5;
+}
+
+// What convolve() can do at this voxel size, checked before any allocation (check and run
+// call the same): the grid must fit the index space and the estimated band the voxel limit.
+// Index space: the segment index and the leaf tables key leaves by 21 bits an axis (2^23
+// voxels either side of the origin) and meshes leave in single precision, whose step at
+// 2^20 voxels from the origin is 1/8 voxel; so every voxel the supports reach must lie
+// within 2^20 voxels of the origin on each axis.
+double requireFits(const ConvolutionField& field, const ConvolutionOptions& o) {
+  const double h = o.voxelSize;
+  double far = 0;  // the largest |coordinate| any support reaches, world units
+  auto reach = [&](const Vec3& p, double r) {
+    far = std::max(far, p.cwiseAbs().maxCoeff() + field.lambda() * r + (o.halfWidth + 2) * h);
+  };
+  for (const auto& s : field.segments()) {
+    reach(s.a, std::max(s.ra, s.ra + s.dr));
+    reach(s.a + s.e, std::max(s.ra, s.ra + s.dr));
+  }
+  if (!(far <= kMaxWorld))
+    throw InvalidOptions("the surface reaches " + number(far) +
+                         " world units from the origin; at most " + number(kMaxWorld) +
+                         " fit the grids' single-precision values and meshes");
+  if (!(far / h < kMaxIndex))
+    throw InvalidOptions("the surface reaches " + number(far) + " world units from the origin, " +
+                         number(far / h) + " voxels of size " + number(h) +
+                         "; at most " + number(kMaxIndex) +
+                         " voxels are addressed (index range and single-precision meshes): use "
+                         "a larger voxel or move the curves nearer the origin");
+  const double estimate = shellEstimate(field, h);
+  if (!(estimate <= o.maxActiveVoxels))
+    throw InvalidOptions("voxel size " + number(h) + " would need about " + number(estimate) +
+                         " active voxels (" + number(estimate * kBytesPerEstimatedVoxel / double(1 << 30)) +
+                         " GiB); the limit is " + number(o.maxActiveVoxels) +
+                         ": use a larger voxel");
+  return estimate;
 }
 
 // A stop request seen by any task, polled per task from the worker threads (the interrupter
@@ -502,7 +553,7 @@ void closureRequests(LeafWork& leaf, const LeafTable& table, double keepBand,
 double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
                             const ConvolutionOptions& o) {
   checkVoxelSize(o);
-  return shellEstimate(ConvolutionField(curves, o.lambda), o.voxelSize);
+  return requireFits(ConvolutionField(curves, o.lambda), o);
 }
 
 ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
@@ -512,13 +563,7 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   if (!(o.halfWidth >= 2)) throw InvalidOptions("narrow-band half width must be >= 2 voxels");
   const ConvolutionField field(curves, o.lambda);
   const double h = o.voxelSize;
-  const double estimate = shellEstimate(field, h);
-  if (estimate > o.maxActiveVoxels)
-    throw InvalidOptions("voxel size " + std::to_string(h) + " would need about " +
-                         std::to_string(static_cast<long long>(estimate)) + " active voxels (" +
-                         std::to_string(estimate * kBytesPerEstimatedVoxel / double(1 << 30)) +
-                         " GiB); the limit is " +
-                         std::to_string(static_cast<long long>(o.maxActiveVoxels)));
+  requireFits(field, o);
   const SegmentIndex index(field, h);
   Sampler sampler(field, index, o);
   StopFlag stop(o.interrupter);
@@ -692,12 +737,46 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   openvdb::tools::signedFloodFill(sdf->tree());
   sdf->tree().prune();
   stop.throwIfStopped();
+  // A voxel coarser than the surface samples no point inside it: an empty grid and mesh
+  // would be wrong output, not a result.
+  bool inside = false;
+  for (auto v = sdf->tree().cbeginValueAll(); v && !inside; ++v)
+    inside = *v < 0;
+  if (!inside) {
+    double thinnest = INFINITY;
+    for (const auto& sg : field.segments())
+      thinnest = std::min({thinnest, sg.ra, sg.ra + sg.dr});
+    throw InvalidOptions("voxel size " + number(h) + " samples no point inside the surface (its " +
+                         "thinnest radius is " + number(thinnest) +
+                         ", lambda " + number(field.lambda()) +
+                         "): use a voxel of at most a third of the radius, or a smaller lambda");
+  }
 
   grids.surface = sdf;
   grids.surface->setName("surface");
   grids.density = grids.surface->deepCopy();
   openvdb::tools::sdfToFogVolume(*grids.density);
   grids.density->setName("density");
+  // The inside lies within the kernels' supports. Where the band's pre-tests miss part of the
+  // surface (a lambda so large that the supports span the curves' bends and the surface
+  // bulges far from the ideal tubes) the flood fill's inside leaks: refuse, do not write it.
+  {
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+    for (const auto& sg : field.segments()) {
+      const double R = field.lambda() * std::max(sg.ra, sg.ra + sg.dr) + 2 * h;
+      for (const Vec3& p : {sg.a, Vec3(sg.a + sg.e)})
+        lo = lo.cwiseMin(p - Vec3::Constant(R)), hi = hi.cwiseMax(p + Vec3::Constant(R));
+    }
+    const openvdb::CoordBBox box = grids.density->evalActiveVoxelBoundingBox();
+    const openvdb::Vec3d a = grids.density->indexToWorld(box.min()),
+                         b = grids.density->indexToWorld(box.max());
+    if (!box.empty() && (a.x() < lo.x() || a.y() < lo.y() || a.z() < lo.z() || b.x() > hi.x() ||
+                         b.y() > hi.y() || b.z() > hi.z()))
+      throw InvalidOptions("lambda " + number(field.lambda()) +
+                           ": the surface could not be closed (its inside leaks past the "
+                           "kernels' supports, which span the curves' bends at this lambda); "
+                           "use a smaller lambda");
+  }
   for (const auto& g : {grids.surface, grids.density}) {
     g->insertMeta("creator", openvdb::StringMetadata("skelmorph"));
     g->insertMeta("frame", openvdb::Int32Metadata(o.frame));

@@ -1,9 +1,14 @@
 #include "vdb/vdb_io.h"
 
+#include <dlfcn.h>
+
 #include <cctype>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
+#include <openvdb/io/Compression.h>
 #include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 
@@ -40,6 +45,60 @@ void makeUuidDeterministic(std::string& data) {
                 unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
                 static_cast<unsigned long long>(h2 & 0xffffffffffffull));
   data.replace(kAt, kLen, uuid, kLen);
+}
+
+// OpenVDB 10 (Debian 12's) reads a leaf's uncompressed chunk into the leaf's buffer before
+// it compares the chunk's size, read from the file, with the buffer's: a .vdb whose chunk
+// says 8182 bytes where the leaf has room for 16 overflows the heap (found by fuzz_vdb;
+// OpenVDB 11 checks first). The two chunk readers are defined here too, for OpenVDB 10 only:
+// a definition in the program takes the place of the shared library's for every caller,
+// OpenVDB's own calls included. They check the chunk's header first (an uncompressed size
+// equal to the buffer's; for Blosc, a compressed size within the chunk), throwing
+// openvdb::RuntimeError as OpenVDB does, then hand the stream back to OpenVDB's function.
+
+// Reads `count` bytes at the stream's position and puts them back (within the stream's
+// buffer, else by seeking); false when fewer are left.
+bool peek(std::istream& is, char* out, std::streamsize count) {
+  std::streambuf* sb = is.rdbuf();
+  const std::streamsize got = sb->sgetn(out, count);
+  std::streamsize back = 0;
+  while (back < got && sb->sungetc() != std::char_traits<char>::eof())
+    ++back;
+  if (back < got) is.seekg(std::streamoff(back - got), std::ios::cur);
+  return got == count;
+}
+
+void checkChunk(std::istream& is, const char* data, std::size_t numBytes, bool blosc) {
+  if (data == nullptr || !is.good()) return;  // skipped over, not read; or already failed
+  char head[24];
+  if (!peek(is, head, 8)) return;  // OpenVDB reports the missing size itself
+  std::int64_t n = 0;
+  std::memcpy(&n, head, 8);
+  if (n <= 0) {
+    if (n == INT64_MIN || std::uint64_t(-n) != numBytes)
+      OPENVDB_THROW(openvdb::RuntimeError, "Expected to read a " << numBytes
+                                               << "-byte uncompressed chunk, got a "
+                                               << (n == INT64_MIN ? n : -n) << "-byte chunk");
+    return;
+  }
+  if (!blosc) return;
+  // Blosc's header (16 bytes): 4 bytes, then the uncompressed, block and compressed sizes,
+  // little-endian on every platform. Blosc reads as many bytes as it says, whatever was read.
+  std::uint32_t cbytes = 0;
+  if (n < 16 || !peek(is, head, 24))
+    OPENVDB_THROW(openvdb::RuntimeError, "a " << n << "-byte blosc chunk cut short");
+  std::memcpy(&cbytes, head + 8 + 12, 4);
+  if (cbytes > std::uint64_t(n))
+    OPENVDB_THROW(openvdb::RuntimeError,
+                  "a " << n << "-byte blosc chunk whose header says " << cbytes << " bytes");
+}
+
+using ChunkReader = void (*)(std::istream&, char*, std::size_t);
+
+ChunkReader openvdbReader(const char* symbol) {
+  auto* f = reinterpret_cast<ChunkReader>(dlsym(RTLD_NEXT, symbol));
+  if (!f) OPENVDB_THROW(openvdb::RuntimeError, "cannot find OpenVDB's " << symbol);
+  return f;
 }
 
 }  // namespace
@@ -85,3 +144,28 @@ std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
 }
 
 }  // namespace vdb
+
+#if OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER == 10
+namespace openvdb {
+OPENVDB_USE_VERSION_NAMESPACE
+namespace OPENVDB_VERSION_NAME {
+namespace io {
+
+void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
+  static const vdb::ChunkReader original =
+      vdb::openvdbReader("_ZN7openvdb5v10_02io15bloscFromStreamERSiPcm");
+  vdb::checkChunk(is, data, numBytes, true);
+  original(is, data, numBytes);
+}
+
+void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
+  static const vdb::ChunkReader original =
+      vdb::openvdbReader("_ZN7openvdb5v10_02io15unzipFromStreamERSiPcm");
+  vdb::checkChunk(is, data, numBytes, false);
+  original(is, data, numBytes);
+}
+
+}  // namespace io
+}  // namespace OPENVDB_VERSION_NAME
+}  // namespace openvdb
+#endif

@@ -56,8 +56,12 @@ openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
   const Eigen::Matrix3d A = morph::upAxisRotation(o.up);
   openvdb::Vec3SGrid::Ptr grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0, 0, 0));
   grid->setTransform(density.transform().copy());
+  // The band's voxels only: the inside's tiles (uniform density, where a velocity moves
+  // nothing in a render) stay inactive. Voxelised, they took memory as the volume: 24 GB for
+  // an arc of radius 2 at lambda 30, radius 0.15, voxel 0.05, where the band needs 60 MB.
   grid->tree().topologyUnion(density.tree());
-  grid->tree().voxelizeActiveTiles();
+  for (auto it = grid->tree().beginValueOn(); it; ++it)
+    if (!it.isVoxelValue()) it.setActiveState(false);
   std::vector<openvdb::Vec3STree::LeafNodeType*> leaves;
   grid->tree().getNodes(leaves);
   const openvdb::math::Transform& xf = density.transform();

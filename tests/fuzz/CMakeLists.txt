@@ -1,7 +1,7 @@
 # Fuzz targets. With SKELMORPH_FUZZ (clang: make fuzz) they link libFuzzer; otherwise each is
 # built with a replay driver and CTest runs it over the seeds and every regression input.
 set(FUZZ_DATA ${PROJECT_SOURCE_DIR}/tests/data)
-foreach(target scene curve)
+foreach(target scene curve profile mesh vdb)
   if(SKELMORPH_FUZZ)
     add_executable(fuzz_${target} fuzz_${target}.cpp)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
@@ -13,10 +13,20 @@ foreach(target scene curve)
 endforeach()
 target_link_libraries(fuzz_scene PRIVATE skelmorph::scene)
 target_link_libraries(fuzz_curve PRIVATE skelmorph::morph)
+target_link_libraries(fuzz_profile PRIVATE skelmorph::skin)
+target_link_libraries(fuzz_mesh PRIVATE skelmorph::preview)
+target_link_libraries(fuzz_vdb PRIVATE skelmorph::vdb skelmorph::preview)
+# OpenVDB sizes buffers from the file: a huge request throws bad_alloc, as outside ASan.
+target_sources(fuzz_vdb PRIVATE fuzz_alloc_limit.cpp)
 
 if(NOT SKELMORPH_FUZZ)
   add_test(NAME fuzz_scene_replay COMMAND fuzz_scene ${PROJECT_SOURCE_DIR}/scenes
            ${CMAKE_CURRENT_SOURCE_DIR}/seeds/scene ${CMAKE_CURRENT_SOURCE_DIR}/regressions/scene)
   add_test(NAME fuzz_curve_replay COMMAND fuzz_curve ${FUZZ_DATA}
            ${CMAKE_CURRENT_SOURCE_DIR}/seeds/curve ${CMAKE_CURRENT_SOURCE_DIR}/regressions/curve)
+  foreach(target profile mesh vdb)
+    add_test(NAME fuzz_${target}_replay COMMAND fuzz_${target}
+             ${CMAKE_CURRENT_SOURCE_DIR}/seeds/${target}
+             ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target})
+  endforeach()
 endif()

@@ -47,7 +47,8 @@ void writeFileAtomic(const std::string& path, std::string_view contents,
                      const Interrupter* interrupter = nullptr);
 
 /// Throws OutputError "PATH: cannot write: REASON" unless an AtomicFile could be made for
-/// PATH: its folder exists, is a folder and is writable, and PATH is not a folder. For
+/// PATH: its folder exists, is a folder and is writable, and PATH is not a folder nor a
+/// read-only file ("PATH: is read-only; not replaced"; AtomicFile refuses those too). For
 /// commands with several outputs, to check every one before any work or any file is written.
 void requireWritableOutput(const std::string& path);
 

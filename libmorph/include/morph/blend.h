@@ -37,12 +37,20 @@ inline constexpr io::NameTable<TwistMode, 2> kTwistModeNames{
 inline constexpr io::NameTable<Roll, 2> kRollNames{
     {{Roll::Frenet, "frenet"}, {Roll::Minimal, "minimal"}}};
 
+/// Samples of the seam-roll table of a closed blend (see BlendOptions::closed).
+inline constexpr int kRollSamples = 32;
+
 struct BlendOptions {
   Method method = Method::Q;                  ///< Q (default) or A
   FrameType frame = FrameType::Rpaf;          ///< adapted frame of both keys (default RPAF)
   TwistMode twistMode = TwistMode::Separate;  ///< how twist fields blend (default separate)
   Roll roll = Roll::Frenet;                   ///< initial frame choice of the second key
   ScalarField speed;                          ///< speed a(u) > 0 along the curve; empty = uniform
+  /// Closed loops: both keys closed (isClosed: last point = first); every in-between is
+  /// closed by closeLoop() (morph/closure.h), its seam roll followed continuously from t = 0
+  /// (a table of kRollSamples unwrapped rolls made once; evaluations take the nearest branch
+  /// to it, so the frames do not turn by 2 pi between two frames of an animation).
+  bool closed = false;
 };
 
 /// A key curve: its points and an optional twist field (radians about the tangent).
@@ -86,6 +94,8 @@ class Blender {
   bool hasTwist_ = false;
   std::vector<double> speedEdge_, speedJoint_;  // a at edge midpoints / at inner vertices
   double speedStart_ = 1;
+  bool closed_ = false;      // close every evaluation (options_.closed once prepared)
+  std::vector<double> rollTable_;  // unwrapped seam rolls of the open blend at t = k / K
 };
 
 /// One-call blend of two keys at time t.

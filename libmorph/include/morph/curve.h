@@ -29,6 +29,12 @@ inline constexpr int kMaxCurvePoints = 10'000'000;
 void validatePolyline(const std::vector<Vec3>& points, const char* what = "curve",
                       double relTol = 1e-12);
 
+/// A closed loop: at least 3 distinct points and the last point equal to the first (how
+/// files and scenes spell a closed curve: the first point repeated at the end).
+inline bool isClosed(const std::vector<Vec3>& points) {
+  return points.size() >= 4 && points.front() == points.back();
+}
+
 /// Sum of the edge lengths (world units).
 double polylineLength(const std::vector<Vec3>& points);
 

@@ -16,7 +16,10 @@ namespace morph {
 /// io::InputError when the file cannot be read or is not a regular file, ParseError naming
 /// file:line for a malformed line, InvalidCurve for fewer than 2 points or non-finite coordinates.
 /// `object` names an OBJ object ("o NAME"); empty: the file's only object with a curve (a
-/// file with several is refused, naming them).
+/// file with several is refused, naming them). A closed OBJ polyline (its 'l' edges form one
+/// loop) comes back with its first point repeated at the end (morph::isClosed); an edge
+/// given twice or joining a vertex to itself is refused with its line. A UTF-8 byte order
+/// mark at the start is skipped.
 std::vector<Vec3> readPolyline(const std::string& path, const std::string& object = "");
 
 /// The same from a stream; `name` is used in messages, `obj` picks the format.
@@ -31,6 +34,8 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name,
 /// Writes a polyline, format by extension (.xyz or .obj), each coordinate in the shortest
 /// form that reads back to the same double. The write is atomic (temporary file in the
 /// same folder, then rename); on failure no file is left and io::OutputError names the path.
+/// A closed curve (isClosed) is written to OBJ as a loop: its vertices once, the last 'l'
+/// edge back to vertex 1; to .xyz with its first point repeated, as it is read.
 void writePolyline(const std::string& path, const std::vector<Vec3>& points);
 
 }  // namespace morph

@@ -19,4 +19,13 @@ std::vector<Vec3> helixCurve(double radius, double pitch, double turns, int coun
 /// Conical spiral about z: radius shrinking from r0 to r1 over `turns`, rising `height`.
 std::vector<Vec3> spiralCurve(double r0, double r1, double height, double turns, int count);
 
+/// Closed curves: `count` distinct points and the first repeated at the end (isClosed).
+/// A circle of `radius` in the xy plane, from +x counter-clockwise.
+std::vector<Vec3> ringCurve(double radius, int count);
+/// The trefoil knot (sin u + 2 sin 2u, cos u - 2 cos 2u, -sin 3u) scaled to reach `radius`.
+std::vector<Vec3> trefoilCurve(double radius, int count);
+/// A figure-eight (lemniscate of Gerono) of half-width `radius` in xy, lifted by
+/// `lift` cos u in z so that its two passes through the middle are 2 lift apart.
+std::vector<Vec3> figureEightCurve(double radius, double lift, int count);
+
 }  // namespace morph

@@ -36,7 +36,9 @@ class Timeline {
   Timeline(Timeline&&) noexcept;
   Timeline& operator=(Timeline&&) noexcept;
 
-  /// The blended curve at `time`; times outside the keys clamp to the first/last key.
+  /// The blended curve at `time`; times outside the keys clamp to the first/last key. With
+  /// options.blend.closed every key must be closed (isClosed) and every curve is closed by
+  /// closeLoop(), its seam roll followed continuously across the whole timeline.
   void evaluate(double time, Curve& out) const;
   Curve evaluate(double time) const;
 
@@ -49,6 +51,9 @@ class Timeline {
   TimelineOptions options_;
   std::vector<Blender> segments_;   // linear
   std::unique_ptr<Smooth> smooth_;  // smooth
+  std::vector<double> rollTimes_, rollValues_;  // closed loops: the unwrapped seam rolls
+  void buildRollTable();
+  void evaluateOpen(double time, Curve& out) const;
 };
 
 }  // namespace morph

@@ -33,6 +33,12 @@ struct Camera {
 Camera frameBounds(const Vec3& lo, const Vec3& hi, double fovDegrees = 35,
                    double aspect = 16.0 / 9);
 
+/// The largest image: a side of kMaxSide pixels, and kMaxPixels in all (8192^2: the float
+/// buffers, the EXR or PNG encoding and the sheet take about 40 bytes a pixel, 2.7 GB; 16384^2
+/// ran out of memory after 17 s). Renderer::render and scenes refuse more.
+inline constexpr int kMaxSide = 16384;
+inline constexpr double kMaxPixels = 8192.0 * 8192.0;
+
 struct RenderOptions {
   int width = 640, height = 360;              ///< pixels
   int samples = 1;                            ///< rays per pixel (stratified, fixed pattern)

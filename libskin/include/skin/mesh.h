@@ -17,14 +17,18 @@ using Vec3 = morph::Vec3;
 
 /// Triangles are counter-clockwise seen from outside (outward normals by the right-hand rule).
 /// Texture coordinates are per vertex; where a triangle crosses the profile's seam (u wraps
-/// from its end back to 0) the corners flagged in `seamCorners` take `seamU` instead of uv.x.
+/// from its end back to 0) the corners flagged in `seamCorners` take `seamU` instead of uv.x,
+/// and where it crosses a closed tube's seam (v wraps from the loop's length back to 0) the
+/// corners flagged there take `seamV` instead of uv.y.
 struct Mesh {
   std::vector<Vec3> positions;           ///< world units
   std::vector<Eigen::Vector3f> normals;  ///< unit, outward, one per vertex
   std::vector<Eigen::Vector2f> uv;       ///< (u around, v along) per vertex; empty: none
   std::vector<float> seamU;              ///< u of each vertex seen from the seam's far side
   std::vector<std::array<int, 3>> triangles;
-  std::vector<std::uint8_t> seamCorners;  ///< per triangle, bit k: corner k uses seamU
+  std::vector<std::uint8_t> seamCorners;  ///< per triangle, bit k: corner k uses seamU;
+                                          ///< bit 3 + k: corner k uses seamV
+  std::vector<float> seamV;  ///< v of each vertex seen from a closed loop's far side; empty: none
 
   std::size_t vertexCount() const { return positions.size(); }
   std::size_t triangleCount() const { return triangles.size(); }

@@ -21,6 +21,11 @@ enum class ProfileShape {
 inline constexpr io::NameTable<ProfileShape, 2> kProfileShapeNames{
     {{ProfileShape::Circle, "circle"}, {ProfileShape::Square, "square"}}};
 
+/// The most points a profile may have: polygons, files and `--sides` (the simplicity check
+/// and the cap's ear clipping are near-linear in practice, but a tube of more sides than
+/// this is past any use).
+inline constexpr int kMaxProfilePoints = 100'000;
+
 /// A simple closed polygon in the (y, z) plane of a frame, counter-clockwise seen from the
 /// tangent (+x), at unit scale: the tube radius multiplies it. The polygon is not repeated
 /// at its end (the last point joins the first).
@@ -34,10 +39,13 @@ class Profile {
   /// The named shape; `sides` is used by the circle only.
   static Profile named(ProfileShape shape, int sides);
   /// Any simple polygon, in either orientation (made counter-clockwise), turned by
-  /// `rotation` radians about the tangent. Throws InvalidProfile for fewer than 3 points,
-  /// non-finite or repeated points, zero area or crossing edges.
+  /// `rotation` radians about the tangent. Throws InvalidProfile for fewer than 3 or more
+  /// than kMaxProfilePoints points, non-finite or repeated points, zero area or crossing
+  /// edges (found through a uniform grid of the edges, not by testing all pairs).
   static Profile polygon(std::vector<Vec2> points, double rotation = 0.0);
-  /// Reads "y z" lines ('#' comments) from a text file; errors name file:line.
+  /// Reads "y z" lines ('#' comments, an optional UTF-8 byte order mark) from a text file;
+  /// errors name file:line, and a file of more than kMaxProfilePoints points is refused at
+  /// the line that crosses the limit.
   static Profile fromFile(const std::string& path, double rotation = 0.0);
 
   const std::vector<Vec2>& points() const { return points_; }

@@ -53,6 +53,12 @@ struct TubeOptions {
   /// Refuse (before allocating) a tube with more triangles: a tube takes about 41 bytes a
   /// triangle while it is built and written, so the default is about 8 GiB.
   double maxTriangles = 2e8;
+  /// A closed loop (the skeleton's last point its first, morph::isClosed): n rings for n
+  /// edges, the last strip back to ring 0, no caps (watertight, Euler characteristic 0).
+  /// Ring 0 is mitred between the last and the first edge like any joint; the corners of
+  /// the last strip on ring 0 take v = the loop's length (Mesh::seamV), so v runs on
+  /// across the seam. The frames should close (morph::closeLoop does that for blends).
+  bool closed = false;
   /// Polled while the rings and strips are built (io::Interrupted: `out` is then unusable).
   io::Interrupter* interrupter = nullptr;
 };

@@ -37,6 +37,16 @@ struct ConvolutionCurve {
   double weight = 1.0;                                            ///< scales its field, > 0
 };
 
+/// Limits checked before any work (convolve and estimateActiveVoxels refuse beyond them):
+/// lambda at most kMaxLambda; the voxel at least kMinVoxel (OpenVDB's transforms refuse a
+/// scale whose cube is under 3e-15, ScaleMap in openvdb/math/Maps.h); every voxel a kernel's support reaches within
+/// kMaxIndex voxels of the origin on each axis (leaf keys hold 2^23; single-precision mesh
+/// points are within 1/8 voxel there) and kMaxWorld world units.
+inline constexpr double kMaxLambda = 100;
+inline constexpr double kMinVoxel = 1.5e-5;  // cbrt(3e-15) = 1.44e-5
+inline constexpr double kMaxIndex = 1 << 20;
+inline constexpr double kMaxWorld = 1e30;
+
 struct ConvolutionOptions {
   double voxelSize = 0.05;  ///< world units, > 0
   double lambda = 1.2;      ///< kernel support / radius, > 1: larger blends more and bulges more
@@ -93,8 +103,9 @@ struct ConvolutionGrids {
   std::size_t segmentIntegrals = 0;  ///< segment and end terms computed at those points
 };
 
-/// The active voxels convolve() expects to make (a shell of leaves around the curves' tubes);
-/// it refuses above ConvolutionOptions::maxActiveVoxels. A frame peaks at about
+/// The active voxels convolve() expects to make (a shell of leaves around the curves' tubes).
+/// Throws InvalidOptions as convolve() would: above ConvolutionOptions::maxActiveVoxels, or
+/// beyond the limits above. A frame peaks at about
 /// kBytesPerEstimatedVoxel bytes per voxel of this estimate (measured, docs/reliability.md).
 double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
                             const ConvolutionOptions& options);

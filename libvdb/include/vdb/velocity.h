@@ -37,8 +37,8 @@ struct VelocityOptions {
   io::Interrupter* interrupter = nullptr;
 };
 
-/// The velocity grid: the topology of `density` (its active tiles made voxels), its
-/// transform, and at each active voxel the velocity of the nearest point of `curves`
+/// The velocity grid: the active voxels of `density`'s leaves (its band; the inside's tiles
+/// are left inactive, zero), its transform, and at each active voxel the velocity of the nearest point of `curves`
 /// (segments' velocities linear between their ends). Leaves in parallel (TBB). Throws
 /// morph::InvalidArgument when a curve's velocity count differs from its point count.
 openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
