@@ -8,6 +8,7 @@ configure_file(src/demo.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/demo.cpp @ONLY)
 add_library(skelmorph_scene STATIC
   src/parse.cpp
   src/evaluate.cpp
+  src/clearance.cpp
   src/outputs.cpp
   src/budget.cpp
   src/preview.cpp

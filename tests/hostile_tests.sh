@@ -233,5 +233,26 @@ sed 's/^frames = \[1, 48\]$/frames = [-2, 1]/; s/^  frame = 1$/  frame = -2/' "$
 check negative-frames 0 "$bin" run "$tmp/negative.toml" --out "$tmp/neg" --quiet
 ok "negative-frames: s.-0001.obj" test -s "$tmp/neg/fig5.-0001.obj" -a -s "$tmp/neg/fig5.0000.obj" -a -s "$tmp/neg/fig5.-0002.obj"
 
+# --- issue 16: self-intersection on the command line. "error" refuses before anything is
+# written; the default warns; "avoid" says what it chose. Closed loops from files close.
+sed 's/^self_intersection = "avoid"$/self_intersection = "error"/; s/^method = "q"$/method = "q"/' \
+  "$scenes/avoid.toml" >"$tmp/si_error.toml"
+ok "si-error scene made" grep -q '^self_intersection = "error"$' "$tmp/si_error.toml"
+check si-error 2 "$bin" run "$tmp/si_error.toml" --out "$tmp/si_error"
+says si-error "self-intersection: frame 6: tube 'coil_tube': skeleton 'coil' s "
+says si-error "nothing is written"
+ok "si-error: no folder" test ! -e "$tmp/si_error"
+check si-avoid 0 "$bin" run "$scenes/avoid.toml" --out "$tmp/si_avoid" --frames 1-3
+says si-avoid "chose method a, roll frenet, twist_mode separate: clear on every frame"
+check si-warn 0 "$bin" run "$scenes/ring_trefoil.toml" --out "$tmp/si_warn" --frames 11-12
+says si-warn "warning: self-intersection: frame 11: tube 'loop_tube'"
+check si-check 0 "$bin" check "$scenes/ring_trefoil.toml"
+grep -q "^self-intersection: frame 20: " "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL si-check: no frame 20 report"; }
+awk 'BEGIN { for (k = 0; k < 30; k++) printf "%.17g %.17g 0\n", cos(2*3.14159265358979*k/30), sin(2*3.14159265358979*k/30); print "1 0 0" }' >"$tmp/loop.xyz"
+check closed-tube 0 "$bin" tube "$tmp/loop.xyz" --radius 0.1 --sides 8 -o "$tmp/loop.obj"
+ok "closed-tube: 30 rings of 8, no caps" test "$(grep -c '^v ' "$tmp/loop.obj")" -eq 240 -a "$(grep -c '^f ' "$tmp/loop.obj")" -eq 480
+check closed-blend 0 "$bin" blend "$tmp/loop.xyz" "$tmp/loop.xyz" --t 0.5 --twist 1 -o "$tmp/loop_half.obj"
+ok "closed-blend: a loop in OBJ" grep -q '^l 30 1$' "$tmp/loop_half.obj"
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

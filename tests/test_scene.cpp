@@ -9,6 +9,7 @@
 #include "fixtures.h"
 #include "morph/curve.h"
 #include "morph/resample.h"
+#include "scene/clearance.h"
 #include "scene/evaluate.h"
 #include "scene/outputs.h"
 #include "scene/preview.h"
@@ -322,4 +323,96 @@ TEST(Scene, PreviewCameraIsFixedForTheSequence) {
       EXPECT_LE(y, s.preview.render.height);
     }
   }
+}
+
+// Issue 16: keys that are loops make a closed skeleton (every in-between closed, tubes without
+// caps); `closed = true` closes a list of points; `closed = false` or one open key keeps the
+// blend open.
+TEST(Scene, ClosedKeysMakeClosedSkeletons) {
+  const std::string text = R"(version = 1
+[timeline]
+frames = [1, 10]
+[[skeleton]]
+name = "loop"
+samples = 60
+  [[skeleton.key]]
+  frame = 1
+  ring = { radius = 2.0 }
+  [[skeleton.key]]
+  frame = 10
+  points = [[0, 0, 0], [1, 0, 0], [1, 1, 0.2], [0, 1, 0]]
+  closed = true
+[[skeleton]]
+name = "open"
+samples = 60
+  [[skeleton.key]]
+  frame = 1
+  figure_eight = { radius = 2.0, lift = 0.3 }
+  closed = false
+  [[skeleton.key]]
+  frame = 10
+  trefoil = { radius = 1.0 }
+[[tube]]
+name = "ring_tube"
+skeleton = "loop"
+radius = 0.1
+sides = 8
+[[tube]]
+name = "open_tube"
+skeleton = "open"
+radius = 0.1
+sides = 8
+)";
+  const scene::Scene s = scene::parse(text, "s.toml", ".");
+  EXPECT_TRUE(s.skeletons[0].options.blend.closed);
+  EXPECT_EQ(s.skeletons[0].keys[1].points.size(), 5u);  // the first point added at the end
+  EXPECT_FALSE(s.skeletons[1].options.blend.closed);
+  EXPECT_TRUE(s.tubes[0].options.closed);
+  EXPECT_FALSE(s.tubes[1].options.closed);
+  const std::vector<morph::Timeline> tl = scene::buildTimelines(s);
+  for (double f : {1.0, 4.0, 7.5, 10.0}) {
+    const std::vector<morph::Curve> c = scene::evaluate(s, tl, f);
+    EXPECT_TRUE(morph::isClosed(c[0].points)) << f;
+    const skin::Mesh m = skin::buildTube(c[0], s.tubes[0].options);
+    const skin::Topology t = skin::topology(m);
+    EXPECT_TRUE(t.closedOrientedManifold()) << f;
+    EXPECT_EQ(t.euler(), 0) << f;
+  }
+  EXPECT_FALSE(morph::isClosed(scene::evaluate(s, tl, 5.0)[1].points));
+  EXPECT_NE(errorOf("version = 1\n[[skeleton]]\nname = \"a\"\n  [[skeleton.key]]\n  frame = 1\n"
+                    "  points = [[0, 0, 0], [1, 0, 0]]\n  closed = true\n")
+                .find("a loop needs at least 3"),
+            std::string::npos);
+}
+
+// Issue 16: the shipped scenes' self-intersection reports. The ring cannot become a trefoil
+// without passing through itself; the coil's default blend folds into itself and "avoid"
+// picks a choice that keeps it clear on every frame.
+TEST(Scene, SelfIntersectionIsReportedAndAvoided) {
+  scene::Scene ring = scene::load(SKELMORPH_SCENES "/ring_trefoil.toml");
+  std::vector<morph::Timeline> tl = scene::buildTimelines(ring);
+  const std::vector<scene::SkinContact> knot = scene::rangeContacts(ring, tl, ring.first, ring.last);
+  ASSERT_FALSE(knot.empty());
+  for (const scene::SkinContact& c : knot) {
+    EXPECT_LT(c.where.clearance, 0);
+    EXPECT_EQ(c.skeletonA, "loop");
+  }
+  EXPECT_NE(scene::describe(knot.front()).find("tube 'loop_tube': skeleton 'loop' s "),
+            std::string::npos);
+  scene::Scene coil = scene::load(SKELMORPH_SCENES "/avoid.toml");
+  tl = scene::buildTimelines(coil);
+  EXPECT_FALSE(scene::rangeContacts(coil, tl, coil.first, coil.last).empty());  // the default
+  const std::vector<std::string> said = scene::avoidSelfIntersections(coil, tl);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_NE(said[0].find("clear on every frame"), std::string::npos) << said[0];
+  EXPECT_TRUE(scene::rangeContacts(coil, tl, coil.first, coil.last).empty());
+  EXPECT_EQ(coil.skeletons[0].options.blend.method, morph::Method::A);
+  // With no clear choice the scene's is kept and said so: the ring (a knot change).
+  ring.skeletons[0].selfIntersection = scene::SelfIntersection::Avoid;
+  tl = scene::buildTimelines(ring);
+  const std::vector<std::string> none = scene::avoidSelfIntersections(ring, tl);
+  ASSERT_EQ(none.size(), 1u);
+  EXPECT_NE(none[0].find("no choice of roll, twist mode and method keeps it clear"),
+            std::string::npos);
+  EXPECT_EQ(ring.skeletons[0].options.blend.method, morph::Method::Q);
 }

@@ -91,6 +91,8 @@ TEST(SceneDocs, DefaultsAreTheOptionsStructs) {
   const scene::Skeleton skeleton;
   EXPECT_EQ(def("[[skeleton]]", "at"), num(skeleton.attachAt));
   EXPECT_EQ(def("[[skeleton]]", "write_curve"), boolean(skeleton.writeCurve));
+  EXPECT_EQ(def("[[skeleton]]", "self_intersection"),
+            quote(io::nameOf(scene::kSelfIntersectionNames, skeleton.selfIntersection)));
   // The generated keys: "{ from, to, samples = 40 }" in the type column.
   for (const char* kind : {"line", "arc", "helix", "spiral", "spline"}) {
     const auto& keyTable = t.at("[[skeleton.key]]");

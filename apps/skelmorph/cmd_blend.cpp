@@ -62,7 +62,10 @@ void addBlendCommand(CLI::App& root) {
     if (!std::isfinite(args->twist))
       throw io::InputError("--twist must be a finite angle in radians");
     if (args->twist != 0) k1.twist = morph::ScalarField::constant(args->twist);
-    const morph::Curve c = morph::blend(k0, k1, args->t, args->options);
+    // Two closed keys (last point = first, as files spell loops) blend into closed curves.
+    morph::BlendOptions options = args->options;
+    options.closed = morph::isClosed(k0.points) && morph::isClosed(k1.points);
+    const morph::Curve c = morph::blend(k0, k1, args->t, options);
     morph::writePolyline(args->out, morph::toUpAxis(c.points, args->dcc.upAxis()));
   });
 }

@@ -5,6 +5,7 @@
 
 #include "app.h"
 #include "scene/budget.h"
+#include "scene/clearance.h"
 #include "scene/evaluate.h"
 #include "scene/outputs.h"
 
@@ -69,9 +70,14 @@ void addCheckCommand(CLI::App& root) {
   cmd->footer(
       "Example:\n  skelmorph check scenes/fig5.toml\n  skelmorph check scenes/fig5.toml --json\n");
   cmd->callback([args]() {
-    const scene::Scene s = scene::load(args->path);
+    scene::Scene s = scene::load(args->path);
     // Encodes every key: bad curves fail here, before any run.
-    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    // What run would choose for skeletons that avoid self-intersection, then every frame's
+    // contacts (a run warns of them, or refuses the scene for "error").
+    const std::vector<std::string> avoided = scene::avoidSelfIntersections(s, timelines);
+    const std::vector<scene::SkinContact> contacts =
+        scene::rangeContacts(s, timelines, s.first, s.last);
     const double frameBytes = scene::frameBytes(s, timelines);
     if (args->json) {
       printJson(s, args->path, frameBytes);
@@ -95,6 +101,15 @@ void addCheckCommand(CLI::App& root) {
       std::cout << "convolution " << c.name << ": " << c.skeletons.size() << " skeleton(s), voxel "
                 << c.options.voxelSize << "\n";
     const std::size_t perFrame = scene::frameOutputs(s, s.folder, s.first).size();
+    for (const std::string& line : avoided)
+      std::cout << line << "\n";
+    for (const scene::SkinContact& c : contacts)
+      std::cout << "self-intersection: " << scene::describe(c)
+                << (c.policy == scene::SelfIntersection::Error ? " [error: run refuses the scene]"
+                                                               : "")
+                << "\n";
+    if (contacts.empty() && !(s.tubes.empty() && s.convolutions.empty()))
+      std::cout << "no skin passes through itself on frames " << s.first << "-" << s.last << "\n";
     std::cout << "a run writes " << perFrame << " file(s) a frame, "
               << perFrame * std::size_t(s.last - s.first + 1) << " in all, named NAME.####.EXT\n"
               << "a frame takes about " << gib(frameBytes) << " of memory while it is built\n";

@@ -23,6 +23,7 @@
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "scene/budget.h"
+#include "scene/clearance.h"
 #include "scene/caches.h"
 #include "scene/evaluate.h"
 #include "scene/outputs.h"
@@ -125,6 +126,32 @@ double memoryBudget() {
 
 // The frames a run writes: --frames (within the scene's range, checked before the list is
 // made) or the scene's range, then the I-th of N contiguous chunks of them with --chunk I/N.
+// Warns of every contact on the run's frames (at most 20 lines, then a count); throws
+// InputError naming the first contact whose skeleton says self_intersection = "error".
+void reportSelfIntersections(const scene::Scene& s, const std::vector<morph::Timeline>& timelines,
+                             const std::vector<int>& frames, bool quiet) {
+  std::size_t shown = 0, total = 0, errors = 0;
+  std::string firstError;
+  for (int f : frames)
+    for (const scene::SkinContact& c :
+         scene::frameContacts(s, scene::evaluate(s, timelines, f), f)) {
+      ++total;
+      if (c.policy == scene::SelfIntersection::Error) {
+        if (errors++ == 0) firstError = scene::describe(c);
+        continue;
+      }
+      if (!quiet && shown++ < 20)
+        std::cerr << "skelmorph: warning: self-intersection: " << scene::describe(c) << "\n";
+    }
+  if (!quiet && shown > 20)
+    std::cerr << "skelmorph: warning: " << shown - 20 << " more self-intersection(s)\n";
+  if (errors > 0)
+    throw io::InputError(s.path + ": self-intersection: " + firstError +
+                         (errors > 1 ? " (and " + std::to_string(errors - 1) + " more)" : "") +
+                         "; the skeleton's self_intersection is \"error\": nothing is written");
+  (void)total;
+}
+
 std::vector<int> selectFrames(const scene::Scene& s, const std::string& framesText, bool chunkGiven,
                               const std::string& chunkText) {
   FrameSpec spec{s.first, s.last, 1};
@@ -213,13 +240,19 @@ void addRunCommand(CLI::App& root) {
     if (chunked && !args->quiet)
       std::cerr << "skelmorph: chunk " << args->chunk << ": frames " << frames.front() << "-"
                 << frames.back() << " (" << frames.size() << ")\n";
+    // Blend choices of skeletons that avoid self-intersection (over the whole animation, so
+    // every chunk of a farm run chooses alike), then the contacts of this run's frames: warned
+    // of, or the scene refused before anything is written ("error").
+    std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    for (const std::string& line : scene::avoidSelfIntersections(s, timelines))
+      if (!args->quiet) std::cerr << "skelmorph: " << line << "\n";
+    reportSelfIntersections(s, timelines, frames, args->quiet);
     const std::string dir = args->out.empty() ? s.folder : args->out;
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec || !fs::is_directory(dir))
       throw io::OutputError(dir + ": cannot create the output folder" +
                             (ec ? ": " + ec.message() : ""));
-    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
     const std::size_t stale =
         io::removeDeadTemporaries(dir) + io::removeDeadTemporaries(scene::recordFolder(dir));
     if (stale > 0 && !args->quiet)

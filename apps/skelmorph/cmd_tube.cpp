@@ -5,6 +5,7 @@
 #include "app.h"
 #include "io/error.h"
 #include "morph/frames.h"
+#include "morph/closure.h"
 #include "skin/mesh_io.h"
 #include "skin/tube.h"
 
@@ -69,7 +70,10 @@ void addTubeCommand(CLI::App& root) {
       std::cerr << "\n";
     };
     const std::vector<morph::Vec3> points = readCurveArg(args->curve, args->dcc.object(0, 1));
-    const morph::Curve curve{points, morph::computeFrames(points, morph::FrameType::Rpaf)};
+    morph::Curve curve{points, morph::computeFrames(points, morph::FrameType::Rpaf)};
+    // A closed curve (last point = first): a tube closed on itself, its frames closed first.
+    o.closed = morph::isClosed(points);
+    if (o.closed) morph::closeLoop(curve);
     o.interrupter = signalInterrupter();
     skin::Mesh mesh = skin::buildTube(curve, o);
     skin::toUpAxis(mesh, args->dcc.upAxis());

@@ -1,5 +1,6 @@
 #include "preview/mesh_read.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -132,12 +133,6 @@ std::string str(std::uintmax_t n) {
   return std::to_string(n);
 }
 
-// Bytes left after the stream's position (the stream must not have failed).
-std::uintmax_t bytesLeft(std::istream& in, std::uintmax_t size) {
-  const std::streamoff at = in.tellg();
-  return at < 0 || std::uintmax_t(at) > size ? 0 : size - std::uintmax_t(at);
-}
-
 // OFF: "[ST][C][N]OFF [BINARY]", the counts "V F E", V vertex lines, F faces "n i1 .. in".
 void checkOff(const std::string& path, std::uintmax_t size) {
   std::ifstream in(path, std::ios::binary);
@@ -175,15 +170,19 @@ void checkOff(const std::string& path, std::uintmax_t size) {
     std::uint32_t nV = 0, nF = 0, nE = 0;
     if (!u32(nV) || !u32(nF) || !u32(nE)) refuse(path, "the binary OFF header is cut short");
     checkCounts(nV, nF);
+    // The position is counted here, not asked of the stream (a system call each time).
+    std::uintmax_t at = header.size() + 1 + 12;
     const std::uintmax_t vertexBytes = 12 + (normal ? 12 : 0) + (texcoord ? 8 : 0);
-    if (std::uintmax_t(nV) * vertexBytes > bytesLeft(in, size))
+    if (std::uintmax_t(nV) * vertexBytes > size - std::min(at, size))
       refuse(path, "the binary OFF ends before its " + str(nV) + " vertices");
-    in.seekg(std::streamoff(std::uintmax_t(nV) * vertexBytes), std::ios::cur);
+    in.ignore(std::streamsize(std::uintmax_t(nV) * vertexBytes));
+    at += std::uintmax_t(nV) * vertexBytes;
     for (std::uint32_t f = 0; f < nF; ++f) {
       std::uint32_t n = 0;
-      if (!u32(n) || std::uintmax_t(n) * 4 > bytesLeft(in, size))
+      if (!u32(n) || at + 4 + std::uintmax_t(n) * 4 > size)
         refuse(path, "the binary OFF ends in face " + str(f + 1) + " of " + str(nF));
-      in.seekg(std::streamoff(std::uintmax_t(n) * 4), std::ios::cur);
+      in.ignore(std::streamsize(std::uintmax_t(n) * 4));
+      at += 4 + std::uintmax_t(n) * 4;
     }
     return;
   }
@@ -211,10 +210,10 @@ void checkOff(const std::string& path, std::uintmax_t size) {
     if (in.fail())
       refuse(path, "OFF face " + str(f + 1) + " of " + str(nF) +
                        " has no vertex count (the file ends or holds something else)");
-    if (n > bytesLeft(in, size))
+    if (n > size)
       refuse(path, "OFF face " + str(f + 1) + " announces " + str(n) +
-                       " vertices, more than the bytes left in the file");
-    for (unsigned k = 0; k < n; ++k)
+                       " vertices, more than the file has bytes");
+    for (unsigned k = 0; k < n && in; ++k)
       in >> index;
     if (in.fail()) refuse(path, "OFF face " + str(f + 1) + ": its vertex indices do not parse");
     if (color) std::getline(in, rest);
@@ -379,6 +378,8 @@ void checkPly(const std::string& path, std::uintmax_t size) {
     if (in.fail()) headerEnds();
   }
 
+  // Binary: the position is counted here, not asked of the stream (a system call each time).
+  std::uintmax_t at = 0;
   if (binary) {
     // The data starts after "end_header" and its line end, as OpenMesh seeks to it.
     in.seekg(streamPos);
@@ -386,20 +387,27 @@ void checkPly(const std::string& path, std::uintmax_t size) {
     in.get(c1);
     in.get(c2);
     in.clear();
-    in.seekg(streamPos + ((c1 == '\r' && c2 == '\n') ? 14 : 12));
+    at = std::uintmax_t(streamPos) + ((c1 == '\r' && c2 == '\n') ? 14 : 12);
+    in.seekg(std::streamoff(at));
   }
   std::string trash;
   float f = 0;
   int i = 0;
   unsigned u = 0;
   // Binary reads: `bytes` of the file, the value decoded as OpenMesh does (for list counts).
+  bool cut = false;  // a binary read past the end of the file
   auto skip = [&](std::uintmax_t bytes) {
-    if (bytes) in.seekg(std::streamoff(bytes), std::ios::cur);
+    if (bytes > size - std::min(at, size)) cut = true;
+    if (cut || !bytes) return;
+    in.ignore(std::streamsize(bytes));
+    at += bytes;
   };
   auto binaryCount = [&](PlyType t) -> std::uintmax_t {
     unsigned char c[4] = {0, 0, 0, 0};
     const std::uintmax_t n = plySize(t);
-    if (!in.read(reinterpret_cast<char*>(c), std::streamsize(n))) return 0;
+    if (n > size - std::min(at, size)) cut = true;
+    if (cut || !in.read(reinterpret_cast<char*>(c), std::streamsize(n))) return 0;
+    at += n;
     std::uint32_t v = 0;
     for (std::uintmax_t k = 0; k < n; ++k)
       v |= std::uint32_t(c[bigEndian ? n - 1 - k : k]) << (8 * k);
@@ -410,7 +418,7 @@ void checkPly(const std::string& path, std::uintmax_t size) {
   for (const PlyElement& e : elements) {
     const bool face = e.name == "face";
     for (unsigned k = 0; k < e.count; ++k) {
-      const std::streamoff entryStart = in.tellg();
+      const std::uintmax_t entryStart = at;
       for (const PlyProperty& p : e.properties) {
         const PlyRole role =
             (e.name == "vertex" || face) ? p.role : PlyRole::Skip;  // other elements: skipped
@@ -429,7 +437,8 @@ void checkPly(const std::string& path, std::uintmax_t size) {
             case PlyRole::FaceTexcoords: {
               const std::uintmax_t n = binaryCount(p.countType);
               const std::uintmax_t entry = plySize(p.type);
-              if (in.fail() || n > bytesLeft(in, size) || n * entry > bytesLeft(in, size))
+              const std::uintmax_t left = size - std::min(at, size);
+              if (!cut && !in.fail() && (n > left || n * entry > left))
                 refuse(path, "PLY " + e.name + " " + str(k + 1) + " of " + str(e.count) +
                                  ": its list '" + p.name +
                                  "' is longer than the bytes left in the file");
@@ -457,12 +466,12 @@ void checkPly(const std::string& path, std::uintmax_t size) {
             case PlyRole::Indices:
             case PlyRole::FaceTexcoords: {
               in >> u;
-              if (in.fail() || u > bytesLeft(in, size))
+              if (in.fail() || u > size)
                 refuse(path, "PLY " + e.name + " " + str(k + 1) + " of " + str(e.count) +
                                  ": its list '" + p.name +
-                                 "' has no length or is longer than the bytes left in the file");
+                                 "' has no length or is longer than the file");
               const unsigned n = u;
-              for (unsigned j = 0; j < n; ++j)
+              for (unsigned j = 0; j < n && in; ++j)
                 if (role == PlyRole::Indices)
                   in >> u;
                 else
@@ -475,10 +484,10 @@ void checkPly(const std::string& path, std::uintmax_t size) {
           }
         }
       }
-      if (in.fail() || (binary && std::uintmax_t(in.tellg()) > size))
+      if (in.fail() || cut)
         refuse(path, "the PLY ends in " + e.name + " " + str(k + 1) + " of " + str(e.count) +
                          " (or a value of it does not parse)");
-      if (binary && in.tellg() == entryStart)
+      if (binary && at == entryStart)
         refuse(path, "PLY element '" + e.name + "': an entry OpenMesh reads no bytes of");
     }
     if (face) break;  // OpenMesh stops after the faces

@@ -2,25 +2,29 @@
 
 namespace scene {
 
+morph::Timeline buildTimeline(const Scene& s, std::size_t i) {
+  const Skeleton& sk = s.skeletons[i];
+  std::vector<morph::Key> keys;
+  std::vector<double> times;
+  for (const Key& k : sk.keys) {
+    keys.push_back({k.points, k.twist});
+    times.push_back(k.frame);
+  }
+  if (keys.size() == 1) {  // one key: the same curve on every frame
+    keys.push_back(keys[0]);
+    times.push_back(times[0] + 1);
+  }
+  try {
+    return morph::Timeline(keys, times, sk.options);
+  } catch (const morph::Error& e) {
+    throw SceneError(s.path + ": skeleton '" + sk.name + "': " + e.what());
+  }
+}
+
 std::vector<morph::Timeline> buildTimelines(const Scene& s) {
   std::vector<morph::Timeline> out;
-  for (const Skeleton& sk : s.skeletons) {
-    std::vector<morph::Key> keys;
-    std::vector<double> times;
-    for (const Key& k : sk.keys) {
-      keys.push_back({k.points, k.twist});
-      times.push_back(k.frame);
-    }
-    if (keys.size() == 1) {  // one key: the same curve on every frame
-      keys.push_back(keys[0]);
-      times.push_back(times[0] + 1);
-    }
-    try {
-      out.emplace_back(keys, times, sk.options);
-    } catch (const morph::Error& e) {
-      throw SceneError(s.path + ": skeleton '" + sk.name + "': " + e.what());
-    }
-  }
+  for (std::size_t i = 0; i < s.skeletons.size(); ++i)
+    out.push_back(buildTimeline(s, i));
   return out;
 }
 

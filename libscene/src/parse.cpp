@@ -149,8 +149,9 @@ class Parser {
   }
 
   std::vector<Vec3> keyCurve(const toml::table& k, const std::string& what) const {
-    static const std::vector<std::string> sources{"points", "file",   "line",  "arc",
-                                                  "helix",  "spiral", "spline"};
+    static const std::vector<std::string> sources{"points", "file",    "line",        "arc",
+                                                  "helix",  "spiral",  "spline",      "ring",
+                                                  "trefoil", "figure_eight"};
     const toml::node* src = nullptr;
     std::string kind;
     for (const std::string& s : sources)
@@ -160,7 +161,8 @@ class Parser {
         src = n, kind = s;
       }
     if (!src)
-      fail(k.source(), what + " needs a curve: points, file, line, arc, helix, spiral or spline");
+      fail(k.source(), what + " needs a curve: points, file, line, arc, helix, spiral, spline, "
+                              "ring, trefoil or figure_eight");
     if (const toml::node* o = k.get("object"); o && kind != "file")
       fail(o->source(),
            what + ": 'object' picks an object of an OBJ 'file'; this key has '" + kind + "'");
@@ -211,6 +213,20 @@ class Parser {
                                    number(require(*t, "height", w), w + " height"),
                                    number(require(*t, "turns", w), w + " turns", 0, 1e308, true),
                                    samples(*t));
+        } else if (kind == "ring") {
+          checkKeys(*t, {"radius", "samples"}, w);
+          pts = morph::ringCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
+                                 std::max(samples(*t) - 1, 3));
+        } else if (kind == "trefoil") {
+          checkKeys(*t, {"radius", "samples"}, w);
+          pts = morph::trefoilCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
+                                    std::max(samples(*t) - 1, 3));
+        } else if (kind == "figure_eight") {
+          checkKeys(*t, {"radius", "lift", "samples"}, w);
+          pts = morph::figureEightCurve(
+              number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
+              number(require(*t, "lift", w), w + " lift", 0, 1e308, true),
+              std::max(samples(*t) - 1, 3));
         } else {  // spline through control points
           checkKeys(*t, {"points", "samples"}, w);
           pts = morph::resampleArcLength(points(require(*t, "points", w), w + " points"),
@@ -370,7 +386,7 @@ class Parser {
       if (!t) fail(item.source(), "each [[skeleton]] must be a table");
       checkKeys(*t,
                 {"name", "samples", "method", "frame", "roll", "interpolation", "twist_mode",
-                 "speed", "parent", "at", "write_curve", "key"},
+                 "speed", "parent", "at", "write_curve", "self_intersection", "key"},
                 "[[skeleton]]");
       Skeleton sk;
       const toml::node& nameNode = require(*t, "name", "[[skeleton]]");
@@ -397,6 +413,8 @@ class Parser {
       }
       if (const toml::node* f = t->get("write_curve"))
         sk.writeCurve = boolean(*f, w + " write_curve");
+      if (const toml::node* f = t->get("self_intersection"))
+        sk.selfIntersection = choice(*f, w + " self_intersection", kSelfIntersectionNames);
       if (const toml::node* f = t->get("at")) sk.attachAt = number(*f, w + " at", 0.0, 1.0);
       parentNames_.push_back(t->get("parent") ? text(*t->get("parent"), w + " parent") : "");
       parentNodes_.push_back(t->get("parent"));
@@ -408,7 +426,7 @@ class Parser {
         if (!kt) fail((*keys)[i].source(), kw + " must be a table");
         checkKeys(*kt,
                   {"frame", "twist", "points", "file", "object", "line", "arc", "helix", "spiral",
-                   "spline"},
+                   "spline", "ring", "trefoil", "figure_eight", "closed"},
                   kw);
         Key key;
         const toml::node& fn = require(*kt, "frame", kw);
@@ -418,6 +436,18 @@ class Parser {
                kw + " is at frame " + std::to_string(key.frame) + "; key frames must increase");
         if (o.samples != 0) claimKeyPoints(o.samples, *kt, kw + " resampled");
         key.points = keyCurve(*kt, kw);
+        // Closed: given, or a curve whose last point is its first (files, ring, trefoil...).
+        key.closed = morph::isClosed(key.points);
+        if (const toml::node* c = kt->get("closed")) {
+          key.closed = boolean(*c, kw + " closed");
+          if (key.closed && !morph::isClosed(key.points)) {
+            if (key.points.size() < 3)
+              fail(c->source(), kw + " is closed but has " + std::to_string(key.points.size()) +
+                                    " points; a loop needs at least 3");
+            key.points.push_back(key.points.front());
+            morph::validatePolyline(key.points, kw.c_str());
+          }
+        }
         if (const toml::node* tw = kt->get("twist"))
           key.twist = field(*tw, kw + " twist", -1e308, false);
         if (o.samples == 0 && !sk.keys.empty() && key.points.size() != sk.keys[0].points.size())
@@ -426,6 +456,9 @@ class Parser {
                                  "; set samples to resample the keys");
         sk.keys.push_back(std::move(key));
       }
+      // A loop when every key is: its in-betweens are closed (morph::closeLoop) and its tubes
+      // close on themselves; with open keys among them the blend is open.
+      o.blend.closed = std::all_of(sk.keys.begin(), sk.keys.end(), [](const Key& k) { return k.closed; });
       s.skeletons.push_back(std::move(sk));
     }
   }
@@ -446,6 +479,7 @@ class Parser {
       claim(nameNode, tube.name);
       const std::string w = "tube '" + tube.name + "'";
       tube.skeleton = findSkeleton(require(*t, "skeleton", w), w + " skeleton");
+      tube.options.closed = s.skeletons[tube.skeleton].options.blend.closed;  // no caps then
       skin::TubeOptions& o = tube.options;
       o.radius = field(require(*t, "radius", w), w + " radius", 0.0, true);
       const int sides = t->get("sides") ? integer(*t->get("sides"), w + " sides", 3, skin::kMaxProfilePoints)

@@ -62,8 +62,10 @@ struct SeamCopies {
   std::vector<int> index;
   std::vector<std::pair<int, int>> list;
   int of(const Mesh& m, std::size_t t, int k) const {
-    const int v = m.triangles[t][k], variant = cornerVariant(m, t, k);
-    return index.empty() || variant == 0 ? v : index[3 * std::size_t(v) + variant - 1];
+    const int v = m.triangles[t][k];
+    if (index.empty()) return v;  // no seams (or no UVs, no seamCorners at all)
+    const int variant = cornerVariant(m, t, k);
+    return variant == 0 ? v : index[3 * std::size_t(v) + variant - 1];
   }
 };
 

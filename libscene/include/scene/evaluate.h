@@ -10,6 +10,8 @@
 
 namespace scene {
 
+/// The timeline of skeleton i (its keys encoded once). Throws SceneError naming it.
+morph::Timeline buildTimeline(const Scene& s, std::size_t i);
 /// One timeline per skeleton (keys encoded once). Throws SceneError naming the skeleton.
 std::vector<morph::Timeline> buildTimelines(const Scene& s);
 

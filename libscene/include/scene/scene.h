@@ -40,7 +40,18 @@ struct Key {
   double frame = 0;
   std::vector<morph::Vec3> points;  ///< world units (the parent's local frame for children)
   morph::ScalarField twist;         ///< radians over normalised arc length
+  bool closed = false;              ///< a loop (points.back() == points.front())
 };
+
+/// What a run does about a skin passing through itself (scene/clearance.h): nothing, warn
+/// (the default; `check` always reports), refuse the scene before writing, or pick the blend
+/// choice (roll, twist mode, method) whose animation keeps clear.
+enum class SelfIntersection { Ignore, Warn, Error, Avoid };
+inline constexpr io::NameTable<SelfIntersection, 4> kSelfIntersectionNames{
+    {{SelfIntersection::Ignore, "ignore"},
+     {SelfIntersection::Warn, "warn"},
+     {SelfIntersection::Error, "error"},
+     {SelfIntersection::Avoid, "avoid"}}};
 
 struct Skeleton {
   std::string name;
@@ -49,6 +60,7 @@ struct Skeleton {
   int parent = -1;      ///< index of the parent skeleton, -1 for none
   double attachAt = 0;  ///< normalised arc length on the parent
   bool writeCurve = true;
+  SelfIntersection selfIntersection = SelfIntersection::Warn;
 };
 
 /// The point count of the skeleton's curve on every frame: `samples`, or key 0's count.

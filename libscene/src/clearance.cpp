@@ -1,0 +1,185 @@
+#include "scene/clearance.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <set>
+
+#include "scene/evaluate.h"
+
+namespace scene {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+SelfIntersection stricter(SelfIntersection a, SelfIntersection b) {
+  auto rank = [](SelfIntersection p) {
+    return p == SelfIntersection::Error   ? 3
+           : p == SelfIntersection::Avoid ? 2
+           : p == SelfIntersection::Warn  ? 1
+                                          : 0;
+  };
+  return rank(a) >= rank(b) ? a : b;
+}
+
+// The curve of skeleton k with its skin's reach: `radius(u)` times `scale` at each point.
+skin::ClearanceCurve reachCurve(const morph::Curve& c, const morph::ScalarField& radius,
+                                double scale, bool closed) {
+  skin::ClearanceCurve out;
+  out.points = c.points;
+  out.closed = closed && morph::isClosed(c.points);
+  const double L = morph::polylineLength(c.points);
+  double s = 0;
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    if (i > 0) s += (c.points[i] - c.points[i - 1]).norm();
+    out.reach.push_back(scale * radius(s / L));
+  }
+  return out;
+}
+
+// The contacts of the skins that `keep` accepts (all when empty).
+std::vector<SkinContact> contactsOf(const Scene& s, const std::vector<morph::Curve>& curves,
+                                    double frame, const std::set<std::string>* keep) {
+  std::vector<SkinContact> out;
+  auto add = [&](const std::string& skin, const std::vector<int>& skeletons,
+                 const std::vector<skin::ClearanceCurve>& cc) {
+    if (keep && !keep->count(skin)) return;
+    for (const skin::Contact& c : skin::findContacts(cc)) {
+      const Skeleton &a = s.skeletons[skeletons[c.curveA]], &b = s.skeletons[skeletons[c.curveB]];
+      SkinContact k;
+      k.frame = frame;
+      k.skin = skin;
+      k.skeletonA = a.name;
+      k.skeletonB = b.name;
+      k.policy = stricter(a.selfIntersection, b.selfIntersection);
+      k.where = c;
+      if (k.policy != SelfIntersection::Ignore) out.push_back(k);
+    }
+  };
+  for (const Tube& t : s.tubes) {
+    const Skeleton& sk = s.skeletons[t.skeleton];
+    add("tube '" + t.name + "'", {t.skeleton},
+        {reachCurve(curves[t.skeleton], t.options.radius, t.options.profile.extent(),
+                    sk.options.blend.closed)});
+  }
+  for (const Convolution& c : s.convolutions) {
+    std::vector<skin::ClearanceCurve> cc;
+    for (std::size_t j = 0; j < c.skeletons.size(); ++j) {
+      const int k = c.skeletons[j];
+      cc.push_back(reachCurve(curves[k], c.radius, c.options.lambda,
+                              s.skeletons[k].options.blend.closed));
+      // A child that starts on a parent of the same skin is its neighbour there.
+      const int parent = s.skeletons[k].parent;
+      const auto p = std::find(c.skeletons.begin(), c.skeletons.end(), parent);
+      if (parent >= 0 && p != c.skeletons.end()) {
+        cc.back().parent = static_cast<int>(p - c.skeletons.begin());
+        cc.back().attachArc = s.skeletons[k].attachAt * morph::polylineLength(curves[parent].points);
+      }
+    }
+    // findContacts wants parents to be listed anywhere; attachArc within the parent's length.
+    add("convolution '" + c.name + "'", c.skeletons, cc);
+  }
+  return out;
+}
+
+// The skins that hold skeleton i, by the names contactsOf gives them.
+std::set<std::string> skinsOf(const Scene& s, int i) {
+  std::set<std::string> out;
+  for (const Tube& t : s.tubes)
+    if (t.skeleton == i) out.insert("tube '" + t.name + "'");
+  for (const Convolution& c : s.convolutions)
+    if (std::find(c.skeletons.begin(), c.skeletons.end(), i) != c.skeletons.end())
+      out.insert("convolution '" + c.name + "'");
+  return out;
+}
+
+std::string choiceName(const morph::BlendOptions& b) {
+  return std::string("method ") + io::nameOf(morph::kMethodNames, b.method) + ", roll " +
+         io::nameOf(morph::kRollNames, b.roll) + ", twist_mode " +
+         io::nameOf(morph::kTwistModeNames, b.twistMode);
+}
+
+}  // namespace
+
+std::string describe(const SkinContact& c) {
+  auto range = [](double a, double b) { return "s " + num(a) + "-" + num(b); };
+  std::string text = "frame " + num(c.frame) + ": " + c.skin + ": skeleton '" + c.skeletonA +
+                     "' " + range(c.where.a0, c.where.a1);
+  text += c.skeletonA == c.skeletonB ? " and " : " and skeleton '" + c.skeletonB + "' ";
+  text += range(c.where.b0, c.where.b1) + " pass within the skin's reach (clearance " +
+          num(c.where.clearance) + " at s " + num(c.where.atA) + " and " + num(c.where.atB) + ")";
+  return text;
+}
+
+std::vector<SkinContact> frameContacts(const Scene& s, const std::vector<morph::Curve>& curves,
+                                       double frame) {
+  return contactsOf(s, curves, frame, nullptr);
+}
+
+std::vector<SkinContact> rangeContacts(const Scene& s, const std::vector<morph::Timeline>& timelines,
+                                       int first, int last) {
+  std::vector<SkinContact> out;
+  for (int f = first; f <= last; ++f) {
+    const std::vector<SkinContact> c = frameContacts(s, evaluate(s, timelines, f), f);
+    out.insert(out.end(), c.begin(), c.end());
+  }
+  return out;
+}
+
+std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Timeline>& timelines) {
+  std::vector<std::string> lines;
+  for (std::size_t i = 0; i < s.skeletons.size(); ++i) {
+    Skeleton& sk = s.skeletons[i];
+    if (sk.selfIntersection != SelfIntersection::Avoid) continue;
+    const std::set<std::string> skins = skinsOf(s, static_cast<int>(i));
+    const morph::BlendOptions original = sk.options.blend;
+    std::vector<morph::BlendOptions> choices{original};
+    for (morph::Roll roll : {morph::Roll::Frenet, morph::Roll::Minimal})
+      for (morph::TwistMode twist : {morph::TwistMode::Separate, morph::TwistMode::Global})
+        for (morph::Method method : {morph::Method::Q, morph::Method::A}) {
+          morph::BlendOptions b = original;
+          b.roll = roll, b.twistMode = twist, b.method = method;
+          if (!(b.roll == original.roll && b.twistMode == original.twistMode &&
+                b.method == original.method))
+            choices.push_back(b);
+        }
+    double worstKept = 0;
+    bool found = false;
+    for (const morph::BlendOptions& b : choices) {
+      sk.options.blend = b;
+      timelines[i] = buildTimeline(s, i);
+      double worst = 0;
+      bool clear = true;
+      for (int f = s.first; f <= s.last; ++f)
+        for (const SkinContact& c : contactsOf(s, evaluate(s, timelines, f), f, &skins)) {
+          clear = false;
+          worst = std::min(worst, c.where.clearance);
+        }
+      if (&b == &choices.front()) worstKept = worst;
+      if (clear) {
+        lines.push_back("skeleton '" + sk.name + "': self_intersection = \"avoid\" chose " +
+                        choiceName(b) +
+                        (&b == &choices.front() ? " (the scene's own: clear)"
+                                                : ": clear on every frame; the scene's choice "
+                                                  "passed within " +
+                                                      num(-worstKept) + " of itself"));
+        found = true;
+        break;
+      }
+    }
+    if (!found) {
+      sk.options.blend = original;
+      timelines[i] = buildTimeline(s, i);
+      lines.push_back("skeleton '" + sk.name +
+                      "': self_intersection = \"avoid\": no choice of roll, twist mode and "
+                      "method keeps it clear; kept " +
+                      choiceName(original) + " (deepest clearance " + num(worstKept) + ")");
+    }
+  }
+  return lines;
+}
+
+}  // namespace scene
