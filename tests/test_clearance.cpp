@@ -655,3 +655,19 @@ TEST(Clearance, RefusesBadInputNamingCurveAndPoint) {
   expectRefused({good, c}, {"clearance curve 1", "attachArc nan"});
   EXPECT_TRUE(findContacts({}).empty());
 }
+
+// A curve balled up within its own reach (every segment touching every other) is refused by
+// name past kMaxContactPairs pairs, not gathered into n^2 memory.
+TEST(Clearance, TangleIsRefusedNotGathered) {
+  skin::ClearanceCurve c;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 6000; ++i) c.points.push_back(morph::Vec3(u(rng), u(rng), u(rng)));
+  c.reach.assign(c.points.size(), 5.0);
+  try {
+    skin::findContacts({c});
+    ADD_FAILURE();
+  } catch (const skin::InvalidOptions& e) {
+    EXPECT_NE(std::string(e.what()).find("the skeletons are a tangle"), std::string::npos);
+  }
+}

@@ -78,7 +78,8 @@ TEST(Closure, RigidInvariance) {
       out.push_back(R * q + T);
     return out;
   };
-  const Blender plain({a, {}}, {b, {}}, closedQ()), rigid({moved(a), {}}, {moved(b), {}}, closedQ());
+  const Blender plain({a, {}}, {b, {}}, closedQ()),
+      rigid({moved(a), {}}, {moved(b), {}}, closedQ());
   for (double t : {0.25, 0.5, 0.8}) {
     const Curve c = plain.evaluate(t), m = rigid.evaluate(t);
     for (std::size_t i = 0; i < c.points.size(); ++i)

@@ -438,8 +438,7 @@ TEST(Convolution, RejectsBadInputBeforeAllocating) {
     convolve({curveOf(fixtures::helix(10), 0.1)}, o);
     FAIL();
   } catch (const InvalidOptions& e) {
-    EXPECT_NE(std::string(e.what()).find("voxel size 0.0001 would need about "),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("voxel size 0.0001 would need about "), std::string::npos)
         << e.what();
   }
   // The estimate agrees: check refuses what run refuses.
@@ -451,8 +450,7 @@ TEST(Convolution, RejectsBadInputBeforeAllocating) {
     convolve({curveOf(fixtures::helix(10), 0.1)}, o);
     FAIL();
   } catch (const InvalidOptions& e) {
-    EXPECT_NE(std::string(e.what()).find("voxel size 1.4e-05 is below 1.5e-05"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("voxel size 1.4e-05 is below 1.5e-05"), std::string::npos)
         << e.what();
   }
   o.voxelSize = 0.05;
@@ -489,8 +487,7 @@ TEST(Convolution, RefusesWhatTheGridCannotHold) {
   EXPECT_NE(message(fixtures::helix(10), 0.15, 100).find("samples no point inside"),
             std::string::npos);
   EXPECT_NE(message(fixtures::helix(10), 0.15, 0.05, 101).find("at most 100"), std::string::npos);
-  EXPECT_NE(message(fixtures::helix(10), 0.15, 0.05, 1e308).find("at most 100"),
-            std::string::npos);
+  EXPECT_NE(message(fixtures::helix(10), 0.15, 0.05, 1e308).find("at most 100"), std::string::npos);
   // Just inside the index range it works: 2^20 voxels of 0.005 is 5243 units.
   std::vector<Vec3> near{Vec3(5000, 0, 0), Vec3(5000, 0, 0.5), Vec3(5000, 0.3, 1)};
   EXPECT_EQ(message(near, 0.05, 0.005), "accepted");

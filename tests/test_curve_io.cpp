@@ -304,9 +304,13 @@ TEST(CurveIo, ObjFreeFormErrorsNameTheLine) {
 // Issue 15 item 10: a byte order mark is skipped, "+-1" is not a number, and an OBJ edge given
 // twice or joining a vertex to itself is named as such (not as "the polyline is closed").
 TEST(CurveIo, BomSignsAndBadEdgesAreReadRight) {
-  std::istringstream bom("\xEF\xBB\xBF" "0 0 0\n1 0 0\n1 1 0\n");
+  std::istringstream bom(
+      "\xEF\xBB\xBF"
+      "0 0 0\n1 0 0\n1 1 0\n");
   EXPECT_EQ(readXyz(bom, "b.xyz").size(), 3u);
-  std::istringstream bomObj("\xEF\xBB\xBF" "v 0 0 0\nv 1 0 0\nl 1 2\n");
+  std::istringstream bomObj(
+      "\xEF\xBB\xBF"
+      "v 0 0 0\nv 1 0 0\nl 1 2\n");
   EXPECT_EQ(readObj(bomObj, "b.obj").size(), 2u);
   std::istringstream plus("+1 0 0\n1 0 +2e0\n");
   EXPECT_EQ(readXyz(plus, "p.xyz")[0].x(), 1.0);
@@ -352,7 +356,8 @@ TEST(CurveIo, ClosedPolylinesRoundTrip) {
   EXPECT_EQ(std::count(text.begin(), text.end(), 'v'), 4);  // the vertices once
   EXPECT_NE(text.find("l 4 1\n"), std::string::npos);
   // Two loops, or a loop and a path: not one curve.
-  std::istringstream two("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 5 0 0\nv 6 0 0\nv 6 1 0\n"
-                         "l 1 2 3 1\nl 4 5 6 4\n");
+  std::istringstream two(
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 5 0 0\nv 6 0 0\nv 6 1 0\n"
+      "l 1 2 3 1\nl 4 5 6 4\n");
   EXPECT_THROW(readObj(two, "two.obj"), ParseError);
 }

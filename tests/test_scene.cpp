@@ -391,7 +391,8 @@ sides = 8
 TEST(Scene, SelfIntersectionIsReportedAndAvoided) {
   scene::Scene ring = scene::load(SKELMORPH_SCENES "/ring_trefoil.toml");
   std::vector<morph::Timeline> tl = scene::buildTimelines(ring);
-  const std::vector<scene::SkinContact> knot = scene::rangeContacts(ring, tl, ring.first, ring.last);
+  const std::vector<scene::SkinContact> knot =
+      scene::rangeContacts(ring, tl, ring.first, ring.last);
   ASSERT_FALSE(knot.empty());
   for (const scene::SkinContact& c : knot) {
     EXPECT_LT(c.where.clearance, 0);

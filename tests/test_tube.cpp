@@ -474,7 +474,8 @@ TEST(Profile, CrossingsAndLimitsAtScale) {
   // A file: a byte order mark is skipped; past the limit, refused at the line.
   char tmpl[] = "/tmp/skelmorph-profile-XXXXXX";
   const fs::path dir = ::mkdtemp(tmpl);
-  std::ofstream((dir / "bom.txt").string()) << "\xEF\xBB\xBF" "1 0\n0 1\n-1 0\n0 -1\n";
+  std::ofstream((dir / "bom.txt").string()) << "\xEF\xBB\xBF"
+                                               "1 0\n0 1\n-1 0\n0 -1\n";
   EXPECT_EQ(Profile::fromFile((dir / "bom.txt").string()).size(), 4);
   {
     std::ofstream big((dir / "big.txt").string());

@@ -4,8 +4,8 @@
 
 #include "app.h"
 #include "io/error.h"
-#include "morph/frames.h"
 #include "morph/closure.h"
+#include "morph/frames.h"
 #include "skin/mesh_io.h"
 #include "skin/tube.h"
 

@@ -16,8 +16,7 @@ Vec3 tangentOf(const Quat& R) {
 // rho in R_0 = M R_{n-1} rotX(rho), M the minimal rotation from T_{n-1} to T_0.
 double rollAcrossSeam(const std::vector<Quat>& frames) {
   const Quat& last = frames.back();
-  const Quat carried =
-      Quat::FromTwoVectors(tangentOf(last), tangentOf(frames.front())) * last;
+  const Quat carried = Quat::FromTwoVectors(tangentOf(last), tangentOf(frames.front())) * last;
   const Quat d = carried.conjugate() * frames.front();  // about x, up to rounding
   return 2 * std::atan2(d.x(), d.w());
 }

@@ -522,8 +522,8 @@ void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
   // keeps only the first edge of a long 'l' line).
   if (obj)
     for (std::size_t i = 1; i < points.size(); ++i)
-      file.write("l " + std::to_string(i) + " " + std::to_string(loop && i == vertices ? 1 : i + 1) +
-                 "\n");
+      file.write("l " + std::to_string(i) + " " +
+                 std::to_string(loop && i == vertices ? 1 : i + 1) + "\n");
   file.commit();
 }
 

@@ -133,7 +133,8 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     const std::vector<Vec3> pts =
         options.samples >= 2 ? resampleArcLength(keys[k].points, options.samples) : keys[k].points;
     if (options.blend.closed && !isClosed(pts))
-      throw InvalidArgument(name + " is not closed (its last point is not its first); the keys "
+      throw InvalidArgument(name +
+                            " is not closed (its last point is not its first); the keys "
                             "of a closed skeleton must all be closed");
     if (k > 0 && pts.size() != enc[0].length.size() + 1)
       throw InvalidArgument(name + " has " + std::to_string(pts.size()) + " points but key 0 has " +

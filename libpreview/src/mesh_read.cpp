@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <istream>
@@ -52,35 +53,93 @@ class CheckedImporter : public OpenMesh::IO::ImporterT<OMesh> {
  public:
   explicit CheckedImporter(OMesh& mesh) : Base(mesh), mesh_(mesh) {}
 
-  void set_point(VH h, const V3f& p) override { if (ok(h)) Base::set_point(h, p); }
-  void set_halfedge(VH h, HH he) override { if (ok(h) && ok(he)) Base::set_halfedge(h, he); }
-  void set_normal(VH h, const V3f& n) override { if (ok(h)) Base::set_normal(h, n); }
-  void set_normal(VH h, const V3d& n) override { if (ok(h)) Base::set_normal(h, n); }
-  void set_color(VH h, const V3uc& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(VH h, const V4uc& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(VH h, const V3f& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(VH h, const V4f& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_texcoord(VH h, const V2f& t) override { if (ok(h)) Base::set_texcoord(h, t); }
-  void set_texcoord(VH h, const V3f& t) override { if (ok(h)) Base::set_texcoord(h, t); }
-  void set_status(VH h, const Status& s) override { if (ok(h)) Base::set_status(h, s); }
-  void set_next(HH h, HH next) override { if (ok(h) && ok(next)) Base::set_next(h, next); }
-  void set_face(HH h, FH f) override { if (ok(h) && ok(f)) Base::set_face(h, f); }
-  void set_texcoord(HH h, const V2f& t) override { if (ok(h)) Base::set_texcoord(h, t); }
-  void set_texcoord(HH h, const V3f& t) override { if (ok(h)) Base::set_texcoord(h, t); }
-  void set_status(HH h, const Status& s) override { if (ok(h)) Base::set_status(h, s); }
-  void set_color(EH h, const V3uc& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(EH h, const V4uc& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(EH h, const V3f& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(EH h, const V4f& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_status(EH h, const Status& s) override { if (ok(h)) Base::set_status(h, s); }
-  void set_normal(FH h, const V3f& n) override { if (ok(h)) Base::set_normal(h, n); }
-  void set_normal(FH h, const V3d& n) override { if (ok(h)) Base::set_normal(h, n); }
-  void set_color(FH h, const V3uc& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(FH h, const V4uc& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(FH h, const V3f& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_color(FH h, const V4f& c) override { if (ok(h)) Base::set_color(h, c); }
-  void set_status(FH h, const Status& s) override { if (ok(h)) Base::set_status(h, s); }
-  void set_face_texindex(FH h, int id) override { if (ok(h)) Base::set_face_texindex(h, id); }
+  void set_point(VH h, const V3f& p) override {
+    if (ok(h)) Base::set_point(h, p);
+  }
+  void set_halfedge(VH h, HH he) override {
+    if (ok(h) && ok(he)) Base::set_halfedge(h, he);
+  }
+  void set_normal(VH h, const V3f& n) override {
+    if (ok(h)) Base::set_normal(h, n);
+  }
+  void set_normal(VH h, const V3d& n) override {
+    if (ok(h)) Base::set_normal(h, n);
+  }
+  void set_color(VH h, const V3uc& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(VH h, const V4uc& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(VH h, const V3f& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(VH h, const V4f& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_texcoord(VH h, const V2f& t) override {
+    if (ok(h)) Base::set_texcoord(h, t);
+  }
+  void set_texcoord(VH h, const V3f& t) override {
+    if (ok(h)) Base::set_texcoord(h, t);
+  }
+  void set_status(VH h, const Status& s) override {
+    if (ok(h)) Base::set_status(h, s);
+  }
+  void set_next(HH h, HH next) override {
+    if (ok(h) && ok(next)) Base::set_next(h, next);
+  }
+  void set_face(HH h, FH f) override {
+    if (ok(h) && ok(f)) Base::set_face(h, f);
+  }
+  void set_texcoord(HH h, const V2f& t) override {
+    if (ok(h)) Base::set_texcoord(h, t);
+  }
+  void set_texcoord(HH h, const V3f& t) override {
+    if (ok(h)) Base::set_texcoord(h, t);
+  }
+  void set_status(HH h, const Status& s) override {
+    if (ok(h)) Base::set_status(h, s);
+  }
+  void set_color(EH h, const V3uc& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(EH h, const V4uc& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(EH h, const V3f& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(EH h, const V4f& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_status(EH h, const Status& s) override {
+    if (ok(h)) Base::set_status(h, s);
+  }
+  void set_normal(FH h, const V3f& n) override {
+    if (ok(h)) Base::set_normal(h, n);
+  }
+  void set_normal(FH h, const V3d& n) override {
+    if (ok(h)) Base::set_normal(h, n);
+  }
+  void set_color(FH h, const V3uc& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(FH h, const V4uc& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(FH h, const V3f& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_color(FH h, const V4f& c) override {
+    if (ok(h)) Base::set_color(h, c);
+  }
+  void set_status(FH h, const Status& s) override {
+    if (ok(h)) Base::set_status(h, s);
+  }
+  void set_face_texindex(FH h, int id) override {
+    if (ok(h)) Base::set_face_texindex(h, id);
+  }
   void add_face_texcoords(FH f, VH v, const std::vector<V2f>& t) override {
     if (ok(f) && ok(v)) Base::add_face_texcoords(f, v, t);
   }
@@ -340,15 +399,15 @@ void checkPly(const std::string& path, std::uintmax_t size) {
         in >> second;
         if (in.fail()) headerEnds();
         p.type = plyType(first) != PlyType::None ? plyType(first) : plyType(second);
-        p.name = plyType(first) != PlyType::None   ? second
+        p.name = plyType(first) != PlyType::None    ? second
                  : plyType(second) != PlyType::None ? first
                                                     : "Unsupported";
         const std::string& n = p.name;
         if (p.type == PlyType::None) {
           p.role = PlyRole::Skip;
         } else if (e.name == "vertex") {
-          if (n == "x" || n == "y" || n == "z" || n == "nx" || n == "ny" || n == "nz" ||
-              n == "u" || n == "s" || n == "v" || n == "t")
+          if (n == "x" || n == "y" || n == "z" || n == "nx" || n == "ny" || n == "nz" || n == "u" ||
+              n == "s" || n == "v" || n == "t")
             p.role = PlyRole::Float;
           else if (n == "red" || n == "green" || n == "blue" || n == "alpha" ||
                    n == "diffuse_red" || n == "diffuse_green" || n == "diffuse_blue")
@@ -363,8 +422,9 @@ void checkPly(const std::string& path, std::uintmax_t size) {
         refuse(path, "PLY property '" + p.name + "' of element '" + e.name +
                          "' has a type OpenMesh cannot skip in a binary file");
       if (binary && p.role == PlyRole::Indices && !plyInteger(p.type))
-        refuse(path, "PLY face vertex indices of a floating-point type: OpenMesh reads no bytes "
-                     "of them in a binary file");
+        refuse(path,
+               "PLY face vertex indices of a floating-point type: OpenMesh reads no bytes "
+               "of them in a binary file");
       if (p.list && p.role != PlyRole::Indices && p.role != PlyRole::FaceTexcoords)
         refuse(path, "PLY list property '" + p.name + "' of element '" + e.name +
                          "': OpenMesh reads only a face's vertex_indices and texcoord lists");
@@ -505,21 +565,30 @@ void checkObj(const std::string& path) {
   const std::string folder = slash == std::string::npos ? "./" : path.substr(0, slash + 1);
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  auto trim = [](const std::string& s) {
-    const std::size_t a = s.find_first_not_of(" \t\r\n"), b = s.find_last_not_of(" \t\r\n");
+  const char* const space = " \t\r\n\v\f";
+  auto trim = [&](const std::string& s) {
+    const std::size_t a = s.find_first_not_of(space), b = s.find_last_not_of(space);
     return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
   };
+  // The keyword ends at a space; scanned in place (an OBJ has millions of lines).
+  auto keyword = [&](std::size_t at, const char* word) {
+    const std::size_t n = std::strlen(word);
+    return line.compare(at, n, word) == 0 &&
+           (at + n == line.size() || std::strchr(space, line[at + n]) != nullptr);
+  };
   for (std::size_t number = 1; std::getline(in, line); ++number) {
-    std::istringstream words(trim(line));
-    std::string keyword, word, rest;
-    words >> keyword;
-    if (keyword == "f") {
-      while (words >> word)
-        if (word[0] == '/')
-          refuse(path, "line " + str(number) + ": face corner '" + word +
+    const std::size_t at = line.find_first_not_of(space);
+    if (at == std::string::npos) continue;
+    if (keyword(at, "f")) {
+      for (std::size_t w = line.find_first_not_of(space, at + 1); w != std::string::npos;
+           w = line.find_first_not_of(space, line.find_first_of(space, w)))
+        if (line[w] == '/')
+          refuse(path, "line " + str(number) + ": face corner '" +
+                           line.substr(w, line.find_first_of(space, w) - w) +
                            "' has no vertex index");
-    } else if (keyword == "mtllib") {
-      std::getline(words, rest);
+    } else if (keyword(at, "mtllib")) {
+      const std::string rest = line.substr(at + 6);
+      std::string word;
       std::istringstream(rest) >> word;
       for (const std::string& name : {trim(rest), word}) {
         std::error_code ec;

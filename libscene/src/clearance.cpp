@@ -1,18 +1,18 @@
 #include "scene/clearance.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <set>
 
+#include "io/text.h"
 #include "scene/evaluate.h"
 
 namespace scene {
 namespace {
 
 std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
+  return io::number(v, 4);
 }
 
 SelfIntersection stricter(SelfIntersection a, SelfIntersection b) {
@@ -47,7 +47,24 @@ std::vector<SkinContact> contactsOf(const Scene& s, const std::vector<morph::Cur
   auto add = [&](const std::string& skin, const std::vector<int>& skeletons,
                  const std::vector<skin::ClearanceCurve>& cc) {
     if (keep && !keep->count(skin)) return;
-    for (const skin::Contact& c : skin::findContacts(cc)) {
+    std::vector<skin::Contact> found;
+    try {
+      found = skin::findContacts(cc);
+    } catch (const skin::InvalidOptions& e) {  // a tangle: one entry says so
+      SkinContact k;
+      k.frame = frame;
+      k.skin = skin;
+      k.skeletonA = s.skeletons[skeletons[0]].name;
+      k.skeletonB = k.skeletonA;
+      k.policy = SelfIntersection::Ignore;
+      for (int i : skeletons)
+        k.policy = stricter(k.policy, s.skeletons[i].selfIntersection);
+      k.where.clearance = -INFINITY;
+      k.tangle = e.what();
+      if (k.policy != SelfIntersection::Ignore) out.push_back(k);
+      return;
+    }
+    for (const skin::Contact& c : found) {
       const Skeleton &a = s.skeletons[skeletons[c.curveA]], &b = s.skeletons[skeletons[c.curveB]];
       SkinContact k;
       k.frame = frame;
@@ -69,14 +86,15 @@ std::vector<SkinContact> contactsOf(const Scene& s, const std::vector<morph::Cur
     std::vector<skin::ClearanceCurve> cc;
     for (std::size_t j = 0; j < c.skeletons.size(); ++j) {
       const int k = c.skeletons[j];
-      cc.push_back(reachCurve(curves[k], c.radius, c.options.lambda,
-                              s.skeletons[k].options.blend.closed));
+      cc.push_back(
+          reachCurve(curves[k], c.radius, c.options.lambda, s.skeletons[k].options.blend.closed));
       // A child that starts on a parent of the same skin is its neighbour there.
       const int parent = s.skeletons[k].parent;
       const auto p = std::find(c.skeletons.begin(), c.skeletons.end(), parent);
       if (parent >= 0 && p != c.skeletons.end()) {
         cc.back().parent = static_cast<int>(p - c.skeletons.begin());
-        cc.back().attachArc = s.skeletons[k].attachAt * morph::polylineLength(curves[parent].points);
+        cc.back().attachArc =
+            s.skeletons[k].attachAt * morph::polylineLength(curves[parent].points);
       }
     }
     // findContacts wants parents to be listed anywhere; attachArc within the parent's length.
@@ -105,9 +123,10 @@ std::string choiceName(const morph::BlendOptions& b) {
 }  // namespace
 
 std::string describe(const SkinContact& c) {
+  if (!c.tangle.empty()) return "frame " + num(c.frame) + ": " + c.skin + ": " + c.tangle;
   auto range = [](double a, double b) { return "s " + num(a) + "-" + num(b); };
-  std::string text = "frame " + num(c.frame) + ": " + c.skin + ": skeleton '" + c.skeletonA +
-                     "' " + range(c.where.a0, c.where.a1);
+  std::string text = "frame " + num(c.frame) + ": " + c.skin + ": skeleton '" + c.skeletonA + "' " +
+                     range(c.where.a0, c.where.a1);
   text += c.skeletonA == c.skeletonB ? " and " : " and skeleton '" + c.skeletonB + "' ";
   text += range(c.where.b0, c.where.b1) + " pass within the skin's reach (clearance " +
           num(c.where.clearance) + " at s " + num(c.where.atA) + " and " + num(c.where.atB) + ")";
@@ -119,8 +138,9 @@ std::vector<SkinContact> frameContacts(const Scene& s, const std::vector<morph::
   return contactsOf(s, curves, frame, nullptr);
 }
 
-std::vector<SkinContact> rangeContacts(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                                       int first, int last) {
+std::vector<SkinContact> rangeContacts(const Scene& s,
+                                       const std::vector<morph::Timeline>& timelines, int first,
+                                       int last) {
   std::vector<SkinContact> out;
   for (int f = first; f <= last; ++f) {
     const std::vector<SkinContact> c = frameContacts(s, evaluate(s, timelines, f), f);

@@ -149,8 +149,8 @@ class Parser {
   }
 
   std::vector<Vec3> keyCurve(const toml::table& k, const std::string& what) const {
-    static const std::vector<std::string> sources{"points", "file",    "line",        "arc",
-                                                  "helix",  "spiral",  "spline",      "ring",
+    static const std::vector<std::string> sources{"points",  "file",        "line",   "arc",
+                                                  "helix",   "spiral",      "spline", "ring",
                                                   "trefoil", "figure_eight"};
     const toml::node* src = nullptr;
     std::string kind;
@@ -161,8 +161,9 @@ class Parser {
         src = n, kind = s;
       }
     if (!src)
-      fail(k.source(), what + " needs a curve: points, file, line, arc, helix, spiral, spline, "
-                              "ring, trefoil or figure_eight");
+      fail(k.source(), what +
+                           " needs a curve: points, file, line, arc, helix, spiral, spline, "
+                           "ring, trefoil or figure_eight");
     if (const toml::node* o = k.get("object"); o && kind != "file")
       fail(o->source(),
            what + ": 'object' picks an object of an OBJ 'file'; this key has '" + kind + "'");
@@ -458,7 +459,8 @@ class Parser {
       }
       // A loop when every key is: its in-betweens are closed (morph::closeLoop) and its tubes
       // close on themselves; with open keys among them the blend is open.
-      o.blend.closed = std::all_of(sk.keys.begin(), sk.keys.end(), [](const Key& k) { return k.closed; });
+      o.blend.closed =
+          std::all_of(sk.keys.begin(), sk.keys.end(), [](const Key& k) { return k.closed; });
       s.skeletons.push_back(std::move(sk));
     }
   }
@@ -482,8 +484,9 @@ class Parser {
       tube.options.closed = s.skeletons[tube.skeleton].options.blend.closed;  // no caps then
       skin::TubeOptions& o = tube.options;
       o.radius = field(require(*t, "radius", w), w + " radius", 0.0, true);
-      const int sides = t->get("sides") ? integer(*t->get("sides"), w + " sides", 3, skin::kMaxProfilePoints)
-                                        : o.profile.size();  // TubeOptions' default
+      const int sides = t->get("sides")
+                            ? integer(*t->get("sides"), w + " sides", 3, skin::kMaxProfilePoints)
+                            : o.profile.size();  // TubeOptions' default
       const double rotation =
           t->get("rotation") ? number(*t->get("rotation"), w + " rotation") : 0.0;
       try {

@@ -631,6 +631,10 @@ std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
           kQuarter * std::min(A.rmin, B.rmin), budget, h);
     if (!(h.clearance < 0)) return;
     h.cA = A.curve, h.cB = B.curve, h.i = A.index, h.j = B.index;
+    if (hits.size() >= kMaxContactPairs)
+      throw InvalidOptions("the skeletons are a tangle: more than " +
+                           std::to_string(kMaxContactPairs) +
+                           " segment pairs pass within the skin's reach of each other");
     hits.push_back(h);
   };
 

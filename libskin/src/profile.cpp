@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <unordered_map>
 #include <sstream>
+#include <unordered_map>
 
 #include "io/error.h"
 #include "io/input.h"
@@ -52,8 +52,10 @@ std::pair<long, long> firstCrossing(const std::vector<Vec2>& p) {
   const long stride = static_cast<long>(cells) + 1;
   for (std::size_t e = 0; e < m; ++e) {
     const Vec2 &a = p[e], &b = p[(e + 1) % m];
-    const long x0 = cellOf(std::min(a.x(), b.x()), lo.x()), x1 = cellOf(std::max(a.x(), b.x()), lo.x());
-    const long y0 = cellOf(std::min(a.y(), b.y()), lo.y()), y1 = cellOf(std::max(a.y(), b.y()), lo.y());
+    const long x0 = cellOf(std::min(a.x(), b.x()), lo.x()),
+               x1 = cellOf(std::max(a.x(), b.x()), lo.x());
+    const long y0 = cellOf(std::min(a.y(), b.y()), lo.y()),
+               y1 = cellOf(std::max(a.y(), b.y()), lo.y());
     for (long x = x0; x <= x1; ++x)
       for (long y = y0; y <= y1; ++y)
         grid[x * stride + y].push_back(static_cast<long>(e));
@@ -175,9 +177,10 @@ Profile Profile::fromFile(const std::string& path, double rotation) {
     if (ia != a.size() || ib != b.size() || a.empty() || b.empty())
       throw morph::ParseError(path, line, "expected two numbers 'y z', got '" + body + "'");
     if (points.size() >= static_cast<std::size_t>(kMaxProfilePoints))
-      throw morph::ParseError(path, line, "more than " + std::to_string(kMaxProfilePoints) +
-                                              " profile points; at most " +
-                                              std::to_string(kMaxProfilePoints) + " are accepted");
+      throw morph::ParseError(path, line,
+                              "more than " + std::to_string(kMaxProfilePoints) +
+                                  " profile points; at most " + std::to_string(kMaxProfilePoints) +
+                                  " are accepted");
     points.push_back(Vec2(y, z));
   }
   try {

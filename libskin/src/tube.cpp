@@ -75,8 +75,9 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   const int n = static_cast<int>(curve.points.size()) - 1;  // edges
   const bool closed = o.closed;
   if (closed && !morph::isClosed(curve.points))
-    throw InvalidOptions("a closed tube needs a closed skeleton (its last point its first, at "
-                         "least 3 edges)");
+    throw InvalidOptions(
+        "a closed tube needs a closed skeleton (its last point its first, at "
+        "least 3 edges)");
   const int rings = closed ? n : n + 1;  // a loop's ring 0 is also its ring n
   std::vector<Quat> frames = curve.frames;
   if (frames.empty()) frames = morph::computeFrames(curve.points, morph::FrameType::Rpaf);
@@ -186,8 +187,8 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
     mesh.uv[v] = Vector2f(static_cast<float>(profile.perimeterFraction()[j] * uEnd),
                           static_cast<float>(vCoord));
     mesh.seamU[v] = j == 0 ? static_cast<float>(uEnd) : mesh.uv[v].x();
-    if (closed) mesh.seamV[v] = v < std::size_t(M) ? static_cast<float>(world ? L : 1.0)
-                                                   : mesh.uv[v].y();
+    if (closed)
+      mesh.seamV[v] = v < std::size_t(M) ? static_cast<float>(world ? L : 1.0) : mesh.uv[v].y();
   };
   auto vOf = [&](double arc) { return world ? arc : arc / L; };
 
@@ -238,8 +239,8 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
       quadStrip(first, i * M, (i + 1) % rings * M, false);
       if (closed && i == n - 1)  // ring 0 seen from the loop's end: its corners take seamV
         for (int j = 0; j < M; ++j) {
-          mesh.seamCorners[first + 2 * j] |= 0b100 << 3;       // (a, b, c): c
-          mesh.seamCorners[first + 2 * j + 1] |= 0b110 << 3;   // (a, c, d): c, d
+          mesh.seamCorners[first + 2 * j] |= 0b100 << 3;      // (a, b, c): c
+          mesh.seamCorners[first + 2 * j + 1] |= 0b110 << 3;  // (a, c, d): c, d
         }
     }
   };

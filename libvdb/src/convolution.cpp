@@ -16,23 +16,14 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "io/text.h"
 #include "morph/error.h"
 #include "morph/quadrature.h"
 #include "skin/error.h"
 
 namespace vdb {
-namespace {
 
-// A number for a message: 6 significant digits, 1e-10 stays 1e-10 (std::to_string gives
-// 0.000000) and 1e300 stays short.
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-}  // namespace
-
+using io::number;
 namespace {
 
 using detail::key;
@@ -304,16 +295,16 @@ double requireFits(const ConvolutionField& field, const ConvolutionOptions& o) {
                          " fit the grids' single-precision values and meshes");
   if (!(far / h < kMaxIndex))
     throw InvalidOptions("the surface reaches " + number(far) + " world units from the origin, " +
-                         number(far / h) + " voxels of size " + number(h) +
-                         "; at most " + number(kMaxIndex) +
+                         number(far / h) + " voxels of size " + number(h) + "; at most " +
+                         number(kMaxIndex) +
                          " voxels are addressed (index range and single-precision meshes): use "
                          "a larger voxel or move the curves nearer the origin");
   const double estimate = shellEstimate(field, h);
   if (!(estimate <= o.maxActiveVoxels))
-    throw InvalidOptions("voxel size " + number(h) + " would need about " + number(estimate) +
-                         " active voxels (" + number(estimate * kBytesPerEstimatedVoxel / double(1 << 30)) +
-                         " GiB); the limit is " + number(o.maxActiveVoxels) +
-                         ": use a larger voxel");
+    throw InvalidOptions(
+        "voxel size " + number(h) + " would need about " + number(estimate) + " active voxels (" +
+        number(estimate * kBytesPerEstimatedVoxel / double(1 << 30)) + " GiB); the limit is " +
+        number(o.maxActiveVoxels) + ": use a larger voxel");
   return estimate;
 }
 
@@ -747,8 +738,8 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
     for (const auto& sg : field.segments())
       thinnest = std::min({thinnest, sg.ra, sg.ra + sg.dr});
     throw InvalidOptions("voxel size " + number(h) + " samples no point inside the surface (its " +
-                         "thinnest radius is " + number(thinnest) +
-                         ", lambda " + number(field.lambda()) +
+                         "thinnest radius is " + number(thinnest) + ", lambda " +
+                         number(field.lambda()) +
                          "): use a voxel of at most a third of the radius, or a smaller lambda");
   }
 

@@ -3,13 +3,14 @@
 #include <dlfcn.h>
 
 #include <cctype>
+#include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 
 #include <openvdb/io/Compression.h>
-#include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 
 #include "io/atomic_file.h"
@@ -76,8 +77,8 @@ void checkChunk(std::istream& is, const char* data, std::size_t numBytes, bool b
   std::memcpy(&n, head, 8);
   if (n <= 0) {
     if (n == INT64_MIN || std::uint64_t(-n) != numBytes)
-      OPENVDB_THROW(openvdb::RuntimeError, "Expected to read a " << numBytes
-                                               << "-byte uncompressed chunk, got a "
+      OPENVDB_THROW(openvdb::RuntimeError, "Expected to read a "
+                                               << numBytes << "-byte uncompressed chunk, got a "
                                                << (n == INT64_MIN ? n : -n) << "-byte chunk");
     return;
   }
@@ -125,15 +126,24 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
 std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
   io::requireRegularFile(path, "VDB");
   openvdb::initialize();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw io::InputError(path + ": cannot open the VDB file: " + std::strerror(errno));
   openvdb::GridPtrVecPtr grids;
   try {
-    openvdb::io::File file(path);
-    file.open(false);  // no delayed loading: no copy of the file is left in the temp folder
-    grids = file.getGrids();
-    file.close();
+    // Read through io::Stream from a stream that throws at its first failed read: OpenVDB
+    // 10's tree readers loop on counts from the file without looking at the stream (an 8 KB
+    // file announcing 2^32 root tiles took 15 s; as many children would take all memory),
+    // and io::File opens its own stream. No delayed loading: nothing is left in /tmp.
+    in.exceptions(std::ios::failbit | std::ios::badbit);
+    openvdb::io::Stream stream(in, /*delayLoad=*/false);
+    grids = stream.getGrids();
+  } catch (const std::ios_base::failure&) {
+    throw io::InputError(path +
+                         ": cannot read the VDB file: it ends before the data it announces");
   } catch (const std::exception& e) {
     throw io::InputError(path + ": cannot read the VDB file: " + e.what());
   }
+  if (!grids) throw io::InputError(path + ": holds no float level set grid");
   std::vector<openvdb::FloatGrid::Ptr> out;
   for (const auto& g : *grids) {
     auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g);

@@ -94,7 +94,7 @@ class Blender {
   bool hasTwist_ = false;
   std::vector<double> speedEdge_, speedJoint_;  // a at edge midpoints / at inner vertices
   double speedStart_ = 1;
-  bool closed_ = false;      // close every evaluation (options_.closed once prepared)
+  bool closed_ = false;            // close every evaluation (options_.closed once prepared)
   std::vector<double> rollTable_;  // unwrapped seam rolls of the open blend at t = k / K
 };
 

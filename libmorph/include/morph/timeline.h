@@ -49,8 +49,8 @@ class Timeline {
   struct Smooth;
   std::vector<double> times_;
   TimelineOptions options_;
-  std::vector<Blender> segments_;   // linear
-  std::unique_ptr<Smooth> smooth_;  // smooth
+  std::vector<Blender> segments_;               // linear
+  std::unique_ptr<Smooth> smooth_;              // smooth
   std::vector<double> rollTimes_, rollValues_;  // closed loops: the unwrapped seam rolls
   void buildRollTable();
   void evaluateOpen(double time, Curve& out) const;

@@ -18,10 +18,11 @@ namespace scene {
 /// One contact of one skin on one frame.
 struct SkinContact {
   double frame = 0;
-  std::string skin;                   ///< "tube 'NAME'" or "convolution 'NAME'"
-  std::string skeletonA, skeletonB;   ///< the skeletons of each side (the same for a fold)
+  std::string skin;                  ///< "tube 'NAME'" or "convolution 'NAME'"
+  std::string skeletonA, skeletonB;  ///< the skeletons of each side (the same for a fold)
   SelfIntersection policy = SelfIntersection::Warn;  ///< the stricter of the two skeletons'
-  skin::Contact where;                ///< arc ranges (world units) and the clearance (< 0)
+  skin::Contact where;  ///< arc ranges (world units) and the clearance (< 0)
+  std::string tangle;   ///< set instead of `where` when the skin is too tangled to list
 };
 
 /// "frame 12: tube 'ring': skeleton 'ring' s 1.2-1.85 and s 4.1-4.7 pass within the skin's
@@ -33,8 +34,9 @@ std::vector<SkinContact> frameContacts(const Scene& s, const std::vector<morph::
                                        double frame);
 
 /// The contacts over frames first..last (inclusive), in frame order.
-std::vector<SkinContact> rangeContacts(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                                       int first, int last);
+std::vector<SkinContact> rangeContacts(const Scene& s,
+                                       const std::vector<morph::Timeline>& timelines, int first,
+                                       int last);
 
 /// For every skeleton whose policy is Avoid (parents first), the first blend choice, of the
 /// scene's own and then method x roll x twist mode, whose whole animation (the scene's frames)

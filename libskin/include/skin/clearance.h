@@ -53,6 +53,10 @@ struct ClearanceStats {
   std::uint64_t segmentPairsTested = 0;
 };
 
+/// The most contacting segment pairs findContacts gathers (a curve balled up in a knot of its
+/// own reach, every segment touching every other, would otherwise take memory as n^2).
+inline constexpr std::size_t kMaxContactPairs = 2'000'000;
+
 /// Every contact between the curves (and of each curve with itself, each once), sorted by
 /// (curveA, curveB, a0). A segment pair is judged at its closest points (parallel and
 /// zero-length segments included), reach and arc length interpolated linearly there. When
@@ -68,7 +72,8 @@ struct ClearanceStats {
 /// reach / segment length where the sampling is much denser than the reach. One thread.
 /// Throws InvalidOptions naming the curve (and point) for fewer than 2 points, a reach list of
 /// another size, reach not > 0 or not finite, a point not finite, a closed curve whose ends
-/// differ, a parent out of range or a parent chain that loops, attachArc outside the parent.
+/// differ, a parent out of range or a parent chain that loops, attachArc outside the parent;
+/// and past kMaxContactPairs contacting segment pairs ("the skeletons are a tangle").
 std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
                                   ClearanceStats* stats = nullptr);
 

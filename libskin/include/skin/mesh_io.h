@@ -15,9 +15,9 @@ namespace skin {
 
 /// Writes `mesh` atomically (a temporary sibling, then rename). Throws io::InputError for an
 /// unknown format or a position or normal that is not finite or beyond single precision
-/// (before anything is written), and io::OutputError naming the path when any step fails; no file is left
-/// behind then.
-/// `interrupter` is polled every MiB written (io::Interrupted: nothing is left).
+/// (before anything is written), and io::OutputError naming the path when any step fails; no file
+/// is left behind then. `interrupter` is polled every MiB written (io::Interrupted: nothing is
+/// left).
 void writeMesh(const std::string& path, const Mesh& mesh,
                const io::Interrupter* interrupter = nullptr);
 

@@ -39,9 +39,9 @@ struct ConvolutionCurve {
 
 /// Limits checked before any work (convolve and estimateActiveVoxels refuse beyond them):
 /// lambda at most kMaxLambda; the voxel at least kMinVoxel (OpenVDB's transforms refuse a
-/// scale whose cube is under 3e-15, ScaleMap in openvdb/math/Maps.h); every voxel a kernel's support reaches within
-/// kMaxIndex voxels of the origin on each axis (leaf keys hold 2^23; single-precision mesh
-/// points are within 1/8 voxel there) and kMaxWorld world units.
+/// scale whose cube is under 3e-15, ScaleMap in openvdb/math/Maps.h); every voxel a kernel's
+/// support reaches within kMaxIndex voxels of the origin on each axis (leaf keys hold 2^23;
+/// single-precision mesh points are within 1/8 voxel there) and kMaxWorld world units.
 inline constexpr double kMaxLambda = 100;
 inline constexpr double kMinVoxel = 1.5e-5;  // cbrt(3e-15) = 1.44e-5
 inline constexpr double kMaxIndex = 1 << 20;

@@ -38,9 +38,9 @@ struct VelocityOptions {
 };
 
 /// The velocity grid: the active voxels of `density`'s leaves (its band; the inside's tiles
-/// are left inactive, zero), its transform, and at each active voxel the velocity of the nearest point of `curves`
-/// (segments' velocities linear between their ends). Leaves in parallel (TBB). Throws
-/// morph::InvalidArgument when a curve's velocity count differs from its point count.
+/// are left inactive, zero), its transform, and at each active voxel the velocity of the nearest
+/// point of `curves` (segments' velocities linear between their ends). Leaves in parallel (TBB).
+/// Throws morph::InvalidArgument when a curve's velocity count differs from its point count.
 openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
                                      const std::vector<MovingCurve>& curves,
                                      const VelocityOptions& options = {});
