@@ -254,5 +254,15 @@ ok "closed-tube: 30 rings of 8, no caps" test "$(grep -c '^v ' "$tmp/loop.obj")"
 check closed-blend 0 "$bin" blend "$tmp/loop.xyz" "$tmp/loop.xyz" --t 0.5 --twist 1 -o "$tmp/loop_half.obj"
 ok "closed-blend: a loop in OBJ" grep -q '^l 30 1$' "$tmp/loop_half.obj"
 
+# --- item 6: a render under a file size limit fails cleanly and leaves no copy of the VDB
+# in the temp folder (VDBs are read without delayed loading).
+mkdir -p "$tmp/render/tmpdir" && cd "$tmp/render" || exit 1
+check render-vdb-source 0 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.02 -o big.vdb
+check render-size-limit 1 env TMPDIR="$tmp/render/tmpdir" bash -c 'ulimit -f 4; exec "$@"' sh "$bin" render big.vdb -o r.png
+says render-size-limit "r.png: write failed: File too large"
+ok "render-size-limit: no temp copy, no r.png" test -z "$(ls -A tmpdir)" -a ! -e r.png
+ok "render-size-limit: no temporaries" noTemporaries .
+cd "$tmp" || exit 1
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -500,3 +500,21 @@ TEST(Convolution, RefusesWhatTheGridCannotHold) {
   EXPECT_NE(message(arc, 0.15, 0.05, 30).find("could not be closed"), std::string::npos);
   EXPECT_EQ(message(arc, 0.15, 0.05, 10), "accepted");
 }
+
+// Issue 16: a closed loop's ends lie on the loop itself, so its field has no end terms and
+// its surface is a torus (genus 1: Euler characteristic 0); the same ring opened by a gap has
+// its two caps.
+TEST(Convolution, ClosedLoopsHaveNoCaps) {
+  const std::vector<Vec3> ring = morph::ringCurve(1.0, 60);
+  const ConvolutionField closed({curveOf(ring, 0.15)}, 1.2);
+  EXPECT_TRUE(closed.caps().empty());
+  std::vector<Vec3> open(ring.begin(), ring.end() - 2);  // a gap of two edges
+  EXPECT_EQ(ConvolutionField({curveOf(open, 0.15)}, 1.2).caps().size(), 2u);
+  ConvolutionOptions o;
+  o.voxelSize = 0.03;
+  const ConvolutionGrids g = convolve({curveOf(ring, 0.15)}, o);
+  const Mesh m = meshLevelSet(*g.surface, 0.0);
+  const skin::Topology t = skin::topology(m);
+  EXPECT_TRUE(t.closedOrientedManifold());
+  EXPECT_EQ(t.euler(), 0);
+}

@@ -137,6 +137,31 @@ check(worst > math.cos(math.radians(20)),
       "PLY: Blender's vertex normals agree with the OBJ's normals (worst angle %.1f deg)"
       % math.degrees(math.acos(max(-1.0, min(1.0, worst)))))
 
+# 5b. A tube around a closed loop: watertight (every edge on two faces), Euler characteristic
+# 0 (a torus), OBJ and PLY corners alike, and v runs on across the loop's seam: no face spans
+# the texture's v range (a seam vertex with one v would stretch its strip across all of it).
+import bmesh
+clear()
+lobj = import_obj(os.path.join(ply_dir, "loop.obj"))
+bpy.ops.import_mesh.ply(filepath=os.path.join(ply_dir, "loop.ply"))
+lply = bpy.context.selected_objects[0]
+for name, ob in (("OBJ", lobj), ("PLY", lply)):
+    bm = bmesh.new()
+    bm.from_mesh(ob.data)
+    bmesh.ops.remove_doubles(bm, verts=bm.verts, dist=1e-6)  # PLY's seam copies, merged
+    open_edges = sum(1 for e in bm.edges if not e.is_manifold)
+    euler = len(bm.verts) - len(bm.edges) + len(bm.faces)
+    check(open_edges == 0 and euler == 0,
+          "closed loop %s: watertight torus (%d open edges, Euler %d, %d faces)"
+          % (name, open_edges, euler, len(bm.faces)))
+    bm.free()
+loc, lpc = corners(lobj.data, lobj.data.uv_layers[0]), corners(lply.data, lply.data.uv_layers[0])
+check(loc == lpc, "closed loop: every PLY face corner has the OBJ's texture coordinate")
+vspan = max(max(c[1][1] for c in p) - min(c[1][1] for c in p) for p in lpc)
+vwidth = max(c[1][1] for p in lpc for c in p) - min(c[1][1] for p in lpc for c in p)
+check(vwidth > 0.99 and vspan < 0.1 * vwidth,
+      "closed loop: v runs 0..1 and no face spans the v seam (%.3g of %.3g)" % (vspan, vwidth))
+
 # 6. The VDB sequence: one volume object over every frame, with its velocity grid.
 clear()
 files = [{"name": os.path.basename(frame("spine_blob", f, "vdb", out_z))} for f in range(FIRST, LAST + 1)]
