@@ -89,9 +89,10 @@ tsan: deps
 # (curves, profiles, meshes, .vdb files through render), each for FUZZ_SECONDS from the
 # seeds (scenes/, tests/data, tests/fuzz/seeds). Crashes are written to
 # build-fuzz/artifacts; copy each into tests/fuzz/regressions/ once it is fixed.
-# $(call FUZZ_RUN,TARGET,more seed folders,more libFuzzer flags). fuzz_vdb checks leaks at
-# exit only: OpenVDB leaks the nodes of every corrupt file, and a leak check after each such
-# input (suppressed, tests/fuzz/fuzz_vdb.cpp) makes it 3 times slower.
+# $(call FUZZ_RUN,TARGET,more seed folders,more libFuzzer flags). OpenVDB leaks the nodes of
+# a corrupt file (suppressed in tests/fuzz/fuzz_vdb.cpp), about 0.8 MB an input: fuzz_vdb runs
+# in fork mode (a fresh process every few seconds, or the 4 GiB RSS limit is reached in 3
+# minutes) and checks leaks when each process ends, not after each input (3 times slower).
 FUZZ_RUN = mkdir -p build-fuzz/corpus/$(1) build-fuzz/artifacts && \
 	build-fuzz/tests/fuzz/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
 	  -print_final_stats=1 $(3) -artifact_prefix=build-fuzz/artifacts/$(1)- \
@@ -104,7 +105,7 @@ fuzz: deps fuzz-deps
 	$(call FUZZ_RUN,curve,tests/data)
 	$(call FUZZ_RUN,profile,)
 	$(call FUZZ_RUN,mesh,)
-	$(call FUZZ_RUN,vdb,,-detect_leaks=0)
+	$(call FUZZ_RUN,vdb,,-detect_leaks=0 -fork=1)
 
 bench: build
 	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

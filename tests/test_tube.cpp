@@ -426,8 +426,8 @@ TEST(MeshIo, NonFiniteOrHugeValuesAreRefusedBeforeWriting) {
 }
 
 // Issue 15 item 7: profiles have a point limit, and the simplicity check finds the same
-// first crossing as all pairs would, in near-linear time (a 1e5-point profile, with a cap
-// triangulated by ear clipping, is quick; all pairs took about 20 s).
+// first crossing as all pairs would, in near-linear time (a fine non-star profile with a cap
+// triangulated by ear clipping is quick; all pairs took about 20 s at 1e5 points).
 TEST(Profile, CrossingsAndLimitsAtScale) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -460,7 +460,7 @@ TEST(Profile, CrossingsAndLimitsAtScale) {
     }
   }
   // A fine gear, not star-shaped about the origin (shifted off it): simple, capped.
-  const int n = 100000;
+  const int n = 20000;  // 1e5 takes about 1 s (and minutes under ASan)
   std::vector<Vec2> gear(n);
   for (int j = 0; j < n; ++j) {
     const double a = 2 * M_PI * j / n, r = 1 + 0.05 * (j % 2);
@@ -469,8 +469,8 @@ TEST(Profile, CrossingsAndLimitsAtScale) {
   const Profile g = Profile::polygon(gear);
   EXPECT_FALSE(g.starShapedAboutOrigin());
   EXPECT_EQ(triangulatePolygon(g.points()).size(), std::size_t(n - 2));
-  gear.push_back(Vec2(1.2, 0.0001));
-  EXPECT_THROW(Profile::polygon(gear), InvalidProfile);  // kMaxProfilePoints + 1
+  EXPECT_THROW(Profile::polygon(std::vector<Vec2>(kMaxProfilePoints + 1, Vec2(0, 0))),
+               InvalidProfile);  // refused by its count before any check
   // A file: a byte order mark is skipped; past the limit, refused at the line.
   char tmpl[] = "/tmp/skelmorph-profile-XXXXXX";
   const fs::path dir = ::mkdtemp(tmpl);

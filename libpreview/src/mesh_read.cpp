@@ -262,7 +262,7 @@ void checkOff(const std::string& path, std::uintmax_t size) {
                        (normal ? "6" : "3") + " numbers in single precision range");
     std::getline(in, rest);
   }
-  if (v < nV) refuse(path, "the OFF ends at vertex " + str(v) + " of " + str(nV));
+  if (v < nV) refuse(path, "the OFF ends after vertex " + str(v) + " of " + str(nV));
   for (unsigned f = 0; f < nF; ++f) {
     unsigned n = 0, index = 0;
     in >> n;

@@ -96,8 +96,16 @@ void checkChunk(std::istream& is, const char* data, std::size_t numBytes, bool b
 
 using ChunkReader = void (*)(std::istream&, char*, std::size_t);
 
-ChunkReader openvdbReader(const char* symbol) {
-  auto* f = reinterpret_cast<ChunkReader>(dlsym(RTLD_NEXT, symbol));
+#define SKELMORPH_STRING2(x) #x
+#define SKELMORPH_STRING(x) SKELMORPH_STRING2(x)
+
+// The shared library's openvdb::io::NAME(std::istream&, char*, size_t), the next definition
+// after this program's.
+ChunkReader openvdbReader(const std::string& name) {
+  const std::string ns = SKELMORPH_STRING(OPENVDB_VERSION_NAME);
+  const std::string symbol = "_ZN7openvdb" + std::to_string(ns.size()) + ns + "2io" +
+                             std::to_string(name.size()) + name + "ERSiPcm";
+  auto* f = reinterpret_cast<ChunkReader>(dlsym(RTLD_NEXT, symbol.c_str()));
   if (!f) OPENVDB_THROW(openvdb::RuntimeError, "cannot find OpenVDB's " << symbol);
   return f;
 }
@@ -163,14 +171,14 @@ namespace io {
 
 void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
   static const vdb::ChunkReader original =
-      vdb::openvdbReader("_ZN7openvdb5v10_02io15bloscFromStreamERSiPcm");
+      vdb::openvdbReader("bloscFromStream");
   vdb::checkChunk(is, data, numBytes, true);
   original(is, data, numBytes);
 }
 
 void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
   static const vdb::ChunkReader original =
-      vdb::openvdbReader("_ZN7openvdb5v10_02io15unzipFromStreamERSiPcm");
+      vdb::openvdbReader("unzipFromStream");
   vdb::checkChunk(is, data, numBytes, false);
   original(is, data, numBytes);
 }
