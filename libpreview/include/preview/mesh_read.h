@@ -15,7 +15,12 @@ struct MeshFileInfo {
   bool normals = false, texcoords = false;
 };
 /// Reads a mesh file (.obj, .ply, .off or .stl) into `mesh` (positions, triangles, and vertex
-/// normals and UVs when present). Throws io::InputError naming the path.
+/// normals and UVs when present). Throws io::InputError naming the path. OpenMesh trusts the
+/// counts a file gives and indexes what a face names: OFF and PLY files are checked first
+/// (counts the file cannot hold, truncation, fields that do not parse, a PLY without
+/// `end_header`, binary COFF, list properties other than `vertex_indices`/`texcoord`) and OBJ
+/// faces go through a checked importer (missing vertices, `f /1/1`), so a hostile file is
+/// refused instead of looping, writing out of bounds or aborting (found by tests/fuzz).
 MeshFileInfo readMesh(const std::string& path, skin::Mesh* mesh = nullptr);
 
 }  // namespace preview
