@@ -662,7 +662,8 @@ TEST(Clearance, TangleIsRefusedNotGathered) {
   skin::ClearanceCurve c;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
-  for (int i = 0; i < 6000; ++i) c.points.push_back(morph::Vec3(u(rng), u(rng), u(rng)));
+  for (int i = 0; i < 6000; ++i)
+    c.points.push_back(morph::Vec3(u(rng), u(rng), u(rng)));
   c.reach.assign(c.points.size(), 5.0);
   try {
     skin::findContacts({c});

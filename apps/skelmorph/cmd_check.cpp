@@ -73,16 +73,16 @@ void addCheckCommand(CLI::App& root) {
     scene::Scene s = scene::load(args->path);
     // Encodes every key: bad curves fail here, before any run.
     std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
-    // What run would choose for skeletons that avoid self-intersection, then every frame's
-    // contacts (a run warns of them, or refuses the scene for "error").
-    const std::vector<std::string> avoided = scene::avoidSelfIntersections(s, timelines);
-    const std::vector<scene::SkinContact> contacts =
-        scene::rangeContacts(s, timelines, s.first, s.last);
     const double frameBytes = scene::frameBytes(s, timelines);
     if (args->json) {
       printJson(s, args->path, frameBytes);
       return;
     }
+    // What run would choose for skeletons that avoid self-intersection, then every frame's
+    // contacts (a run warns of them, or refuses the scene for "error").
+    const std::vector<std::string> avoided = scene::avoidSelfIntersections(s, timelines);
+    const std::vector<scene::SkinContact> contacts =
+        scene::rangeContacts(s, timelines, s.first, s.last);
     std::cout << args->path << ": valid, version 1\n"
               << "frames " << s.first << "-" << s.last << " at " << s.fps << " fps ("
               << (s.last - s.first + 1) << " frames), output folder " << s.folder << "\n";

@@ -130,12 +130,11 @@ double memoryBudget() {
 // InputError naming the first contact whose skeleton says self_intersection = "error".
 void reportSelfIntersections(const scene::Scene& s, const std::vector<morph::Timeline>& timelines,
                              const std::vector<int>& frames, bool quiet) {
-  std::size_t shown = 0, total = 0, errors = 0;
+  std::size_t shown = 0, errors = 0;
   std::string firstError;
   for (int f : frames)
     for (const scene::SkinContact& c :
          scene::frameContacts(s, scene::evaluate(s, timelines, f), f)) {
-      ++total;
       if (c.policy == scene::SelfIntersection::Error) {
         if (errors++ == 0) firstError = scene::describe(c);
         continue;
@@ -149,7 +148,6 @@ void reportSelfIntersections(const scene::Scene& s, const std::vector<morph::Tim
     throw io::InputError(s.path + ": self-intersection: " + firstError +
                          (errors > 1 ? " (and " + std::to_string(errors - 1) + " more)" : "") +
                          "; the skeleton's self_intersection is \"error\": nothing is written");
-  (void)total;
 }
 
 std::vector<int> selectFrames(const scene::Scene& s, const std::string& framesText, bool chunkGiven,

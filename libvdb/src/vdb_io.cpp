@@ -146,8 +146,7 @@ std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
     openvdb::io::Stream stream(in, /*delayLoad=*/false);
     grids = stream.getGrids();
   } catch (const std::ios_base::failure&) {
-    throw io::InputError(path +
-                         ": cannot read the VDB file: it ends before the data it announces");
+    throw io::InputError(path + ": cannot read the VDB file: it ends before the data it announces");
   } catch (const std::exception& e) {
     throw io::InputError(path + ": cannot read the VDB file: " + e.what());
   }
@@ -170,15 +169,13 @@ namespace OPENVDB_VERSION_NAME {
 namespace io {
 
 void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
-  static const vdb::ChunkReader original =
-      vdb::openvdbReader("bloscFromStream");
+  static const vdb::ChunkReader original = vdb::openvdbReader("bloscFromStream");
   vdb::checkChunk(is, data, numBytes, true);
   original(is, data, numBytes);
 }
 
 void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
-  static const vdb::ChunkReader original =
-      vdb::openvdbReader("unzipFromStream");
+  static const vdb::ChunkReader original = vdb::openvdbReader("unzipFromStream");
   vdb::checkChunk(is, data, numBytes, false);
   original(is, data, numBytes);
 }
