@@ -105,7 +105,7 @@ fuzz: deps fuzz-deps
 	$(call FUZZ_RUN,curve,tests/data)
 	$(call FUZZ_RUN,profile,)
 	$(call FUZZ_RUN,mesh,)
-	$(call FUZZ_RUN,vdb,,-detect_leaks=0 -fork=1)
+	$(call FUZZ_RUN,vdb,tests/data,-detect_leaks=0 -fork=1)
 
 bench: build
 	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -24,6 +24,7 @@ add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGE
 add_executable(skin_tests test_tube.cpp test_convolution.cpp test_render.cpp test_clearance.cpp)
 target_link_libraries(skin_tests PRIVATE skelmorph::skin skelmorph::vdb skelmorph::preview TBB::tbb
                       OpenEXR::OpenEXR GTest::gtest_main skelmorph_warnings)
+target_compile_definitions(skin_tests PRIVATE SKELMORPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(skin_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(scene_tests test_scene.cpp test_outputs.cpp test_scene_docs.cpp)

@@ -195,6 +195,14 @@ check blend-no-extension 2 "$bin" blend "$data/arc.xyz" "$data/arc.xyz" --t 0.5 
 says blend-no-extension "out: unknown curve format"
 check render-empty 2 "$bin" render "$data/empty_level_set.vdb" -o e.png
 says render-empty "its level sets are empty"
+# Point grids are stepped over where the file records their end (io::File's, as Houdini
+# writes) and refused by name where it does not; OpenVDB's point readers trust the file.
+check render-points-skipped 0 "$bin" render "$data/points_and_level_set.vdb" -o p.png
+ok render-points-skipped-png test -s p.png
+rm -f p.png  # the one file this section writes
+check render-points-stream 2 "$bin" render "$data/points_stream.vdb" -o q.png
+says render-points-stream 'grid "pts" is of type Tree_ptdataidx32_5_4_3'
+ok render-points-stream-no-png test ! -e q.png
 printf 'v 0 0 0\nv 1 0 0\nv 1 nan 0\nf 1 2 3\n' >nan.obj
 check render-nan 2 "$bin" render nan.obj -o n.png
 says render-nan "nan.obj:"

@@ -406,6 +406,44 @@ TEST(Convolution, VdbRoundTrip) {
   fs::remove_all(dir);
 }
 
+// readLevelSets keeps the float level sets and steps over other grids: a point grid in a
+// file that records where each grid ends (io::File's, as Houdini writes), a Vec3 grid in one
+// that does not (writeVdb's io::Stream; read and dropped). A point grid it cannot step over
+// is refused by name: OpenVDB's point readers trust the file.
+TEST(Convolution, ReadLevelSetsStepsOverOtherGrids) {
+  const std::string data = SKELMORPH_TEST_DATA;
+  const auto mixed = readLevelSets(data + "/points_and_level_set.vdb");
+  ASSERT_EQ(mixed.size(), 1u);
+  EXPECT_EQ(mixed[0]->getName(), "sphere");
+  EXPECT_GT(mixed[0]->activeVoxelCount(), 0);
+  try {
+    readLevelSets(data + "/points_stream.vdb");
+    ADD_FAILURE() << "a point grid without offsets was read";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("grid \"pts\" is of type Tree_ptdataidx32_5_4_3"),
+              std::string::npos)
+        << e.what();
+  }
+  ConvolutionOptions o;
+  o.voxelSize = 0.05;
+  const ConvolutionGrids g = convolve({curveOf(fixtures::planarArc(20), 0.2)}, o);
+  openvdb::Vec3SGrid::Ptr v = openvdb::Vec3SGrid::create();
+  v->setName("v");
+  v->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1, 2, 3));
+  char tmpl[] = "/tmp/skelmorph-vdb-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  const std::string path = (dir / "mixed.vdb").string();
+  writeVdb(path, {v, g.surface, g.density});
+  const auto read = readLevelSets(path);
+  ASSERT_EQ(read.size(), 1u);  // the density is a fog volume
+  EXPECT_EQ(read[0]->getName(), "surface");
+  EXPECT_EQ(read[0]->activeVoxelCount(), g.surface->activeVoxelCount());
+  auto a = read[0]->getConstAccessor();
+  for (auto it = g.surface->cbeginValueOn(); it; ++it)
+    ASSERT_EQ(a.getValue(it.getCoord()), *it);
+  fs::remove_all(dir);
+}
+
 TEST(Convolution, ProgressReportsAndCancels) {
   ConvolutionOptions o;
   o.voxelSize = 0.02;

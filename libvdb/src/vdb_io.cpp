@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstdint>
@@ -10,8 +11,12 @@
 #include <fstream>
 #include <sstream>
 
+#include <openvdb/io/Archive.h>
 #include <openvdb/io/Compression.h>
+#include <openvdb/io/DelayedLoadMetadata.h>
+#include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/Stream.h>
+#include <openvdb/io/io.h>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
@@ -110,6 +115,102 @@ ChunkReader openvdbReader(const std::string& name) {
   return f;
 }
 
+// Reads the float grids of a .vdb file and steps over the others, where io::Stream reads
+// every grid: a point grid's attribute arrays are read by code that trusts the file (a
+// corrupt page size fails an assertion in PagedInputStream, a corrupt Blosc header crashes
+// libblosc; found by fuzz_vdb), and skelmorph renders level sets only. The archive is
+// walked as io::Stream walks it (header, metadata, grid count, then each grid's descriptor
+// and data); a grid of another type is stepped over to the end its descriptor records
+// (files written by io::File, as Houdini's and Blender's are), or, in a file without those
+// offsets (written by io::Stream), read and dropped when it is one of OpenVDB's plain tree
+// types. A point grid in such a file is refused by name: it cannot be stepped over.
+class FloatGridReader : public openvdb::io::Archive {
+ public:
+  openvdb::GridPtrVec read(std::istream& is, std::uint64_t bytes) {
+    readHeader(is);
+    openvdb::io::StreamMetadata::Ptr streamMetadata(new openvdb::io::StreamMetadata);
+    openvdb::io::setStreamMetadataPtr(is, streamMetadata, /*transfer=*/false);
+    openvdb::io::setVersion(is, libraryVersion(), fileVersion());
+    openvdb::io::setDataCompression(is, compression());
+    openvdb::MetaMap meta;
+    meta.readMeta(is);
+    const std::int32_t count = readGridCount(is);
+    openvdb::GridPtrVec grids;
+    std::vector<openvdb::io::GridDescriptor> descriptors;
+    NamedGridMap named;
+    for (std::int32_t i = 0; i < count; ++i) {
+      const std::streamoff start = is.tellg();
+      const Descriptor d = peekDescriptor(is, bytes);
+      const bool wanted = d.type == openvdb::FloatGrid::gridType();
+      if (!wanted && d.end > is.tellg() && std::uint64_t(d.end) <= bytes) {
+        is.seekg(d.end);
+        continue;
+      }
+      if (!wanted && !isPlainTree(d.type))
+        OPENVDB_THROW(openvdb::IoError,
+                      "grid \"" << openvdb::io::GridDescriptor::nameAsString(d.name)
+                                << "\" is of type " << d.type
+                                << ", which skelmorph does not read, and the file does not "
+                                   "record where it ends");
+      is.seekg(start);
+      openvdb::io::GridDescriptor gd;
+      openvdb::GridBase::Ptr grid = gd.read(is);
+      readGrid(grid, gd, is);
+      if (!wanted) continue;
+      grids.push_back(grid);
+      descriptors.push_back(gd);
+      named[gd.uniqueName()] = grid;
+    }
+    for (const openvdb::io::GridDescriptor& gd : descriptors)
+      connectInstance(gd, named);
+    return grids;
+  }
+
+ private:
+  struct Descriptor {
+    std::string name, type;
+    std::streamoff end = 0;  // where the grid's data ends, 0 when not recorded
+  };
+
+  // A length-prefixed string, refused when it is longer than what is left of the file.
+  static std::string readString(std::istream& is, std::uint64_t bytes) {
+    std::uint32_t n = 0;
+    is.read(reinterpret_cast<char*>(&n), sizeof n);
+    if (n > bytes - std::min<std::uint64_t>(bytes, std::uint64_t(is.tellg())))
+      OPENVDB_THROW(openvdb::IoError, "a " << n << "-byte name runs past the end of the file");
+    std::string s(n, '\0');
+    if (n > 0) is.read(&s[0], n);
+    return s;
+  }
+
+  // GridDescriptor::read's fields, read without creating a grid of the type: name, type
+  // (without the half-float suffix), instance parent, then three offsets.
+  Descriptor peekDescriptor(std::istream& is, std::uint64_t bytes) const {
+    Descriptor d;
+    d.name = readString(is, bytes);
+    d.type = readString(is, bytes);
+    const std::string half = "_HalfFloat";
+    if (d.type.size() > half.size() &&
+        d.type.compare(d.type.size() - half.size(), half.size(), half) == 0)
+      d.type.resize(d.type.size() - half.size());
+    if (fileVersion() >= openvdb::OPENVDB_FILE_VERSION_GRID_INSTANCING) readString(is, bytes);
+    std::int64_t offsets[3] = {0, 0, 0};
+    is.read(reinterpret_cast<char*>(offsets), sizeof offsets);
+    d.end = offsets[2];
+    return d;
+  }
+
+  // OpenVDB's plain tree types (their buffers go through the chunk readers checked below).
+  static bool isPlainTree(const std::string& type) {
+    for (const std::string& t : {openvdb::DoubleGrid::gridType(), openvdb::Int32Grid::gridType(),
+                                 openvdb::Int64Grid::gridType(), openvdb::BoolGrid::gridType(),
+                                 openvdb::MaskGrid::gridType(), openvdb::Vec3IGrid::gridType(),
+                                 openvdb::Vec3SGrid::gridType(), openvdb::Vec3DGrid::gridType()})
+      if (type == t) return true;
+    return false;
+  }
+};
+
 }  // namespace
 
 void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
@@ -134,25 +235,34 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
 std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
   io::requireRegularFile(path, "VDB");
   openvdb::initialize();
-  std::ifstream in(path, std::ios::binary);
+  // Every grid OpenVDB writes carries "file_delayed_load" metadata (per-leaf masks and sizes,
+  // Blosc-compressed), whose reader hands libblosc a buffer without checking it against the
+  // header Blosc reads: a 16-byte buffer whose header announces 16 MB segfaults (found by
+  // fuzz_vdb). skelmorph loads whole grids and has no use for it: unregistered, the type is
+  // read as unknown metadata, its bytes as the file sizes them, and dropped, as OpenVDB drops
+  // every "__" type it does not know. Writing is unaffected (writeVdb's files keep it).
+  static const bool unregistered =
+      (openvdb::Metadata::unregisterType(openvdb::io::DelayedLoadMetadata::staticTypeName()), true);
+  (void)unregistered;
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw io::InputError(path + ": cannot open the VDB file: " + std::strerror(errno));
-  openvdb::GridPtrVecPtr grids;
+  const auto bytes = static_cast<std::uint64_t>(std::max<std::streamoff>(in.tellg(), 0));
+  in.seekg(0);
+  openvdb::GridPtrVec grids;
   try {
-    // Read through io::Stream from a stream that throws at its first failed read: OpenVDB
-    // 10's tree readers loop on counts from the file without looking at the stream (an 8 KB
-    // file announcing 2^32 root tiles took 15 s; as many children would take all memory),
-    // and io::File opens its own stream. No delayed loading: nothing is left in /tmp.
+    // Read from a stream that throws at its first failed read: OpenVDB 10's tree readers
+    // loop on counts from the file without looking at the stream (an 8 KB file announcing
+    // 2^32 root tiles took 15 s; as many children would take all memory). No delayed
+    // loading: nothing is left in /tmp.
     in.exceptions(std::ios::failbit | std::ios::badbit);
-    openvdb::io::Stream stream(in, /*delayLoad=*/false);
-    grids = stream.getGrids();
+    grids = FloatGridReader().read(in, bytes);
   } catch (const std::ios_base::failure&) {
     throw io::InputError(path + ": cannot read the VDB file: it ends before the data it announces");
   } catch (const std::exception& e) {
     throw io::InputError(path + ": cannot read the VDB file: " + e.what());
   }
-  if (!grids) throw io::InputError(path + ": holds no float level set grid");
   std::vector<openvdb::FloatGrid::Ptr> out;
-  for (const auto& g : *grids) {
+  for (const auto& g : grids) {
     auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
     if (f && f->getGridClass() == openvdb::GRID_LEVEL_SET) out.push_back(f);
   }

@@ -24,7 +24,9 @@ if(NOT SKELMORPH_FUZZ)
            ${CMAKE_CURRENT_SOURCE_DIR}/seeds/scene ${CMAKE_CURRENT_SOURCE_DIR}/regressions/scene)
   add_test(NAME fuzz_curve_replay COMMAND fuzz_curve ${FUZZ_DATA}
            ${CMAKE_CURRENT_SOURCE_DIR}/seeds/curve ${CMAKE_CURRENT_SOURCE_DIR}/regressions/curve)
-  foreach(target profile mesh vdb)
+  add_test(NAME fuzz_vdb_replay COMMAND fuzz_vdb ${FUZZ_DATA}
+           ${CMAKE_CURRENT_SOURCE_DIR}/seeds/vdb ${CMAKE_CURRENT_SOURCE_DIR}/regressions/vdb)
+  foreach(target profile mesh)
     add_test(NAME fuzz_${target}_replay COMMAND fuzz_${target}
              ${CMAKE_CURRENT_SOURCE_DIR}/seeds/${target}
              ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target})
