@@ -302,6 +302,60 @@ TEST(SceneCaches, FromTheFrameFilesAndOnlyWhenAllAreThere) {
   vdbFile.close();
 }
 
+// A closed loop's tube with up_axis = "y" (Houdini, Maya): every frame's OBJ is the z-up
+// file's turned, (x, y, z) written (x, z, -y), vertex for vertex; the closed tube has no cap
+// vertices (rings x sides); the point cache holds the y-up frames.
+TEST(SceneCaches, ClosedLoopsWithYUpAreTheZUpFilesTurned) {
+  const std::string body = R"(
+[timeline]
+frames = [1, 3]
+[[skeleton]]
+name = "s"
+  [[skeleton.key]]
+  frame = 1
+  ring = { radius = 1, samples = 16 }
+  [[skeleton.key]]
+  frame = 3
+  trefoil = { radius = 1, samples = 16 }
+[[tube]]
+name = "t"
+skeleton = "s"
+radius = 0.1
+sides = 6
+)";
+  TempDir zdir, ydir;
+  const scene::Scene z = scene::parse("version = 1\n" + body, "z.toml", ".");
+  const scene::Scene y =
+      scene::parse("version = 1\n[output]\nup_axis = \"y\"\n" + body, "y.toml", ".");
+  ASSERT_EQ(y.up, morph::UpAxis::Y);
+  const std::vector<morph::Timeline> tz = scene::buildTimelines(z), ty = scene::buildTimelines(y);
+  for (int f = 1; f <= 3; ++f) {
+    scene::writeFrame(z, tz, f, zdir.path.string(), false);
+    scene::writeFrame(y, ty, f, ydir.path.string(), false);
+  }
+  EXPECT_EQ(scene::writeCaches(y, ydir.path.string()), 1u);
+  const skin::PointCache c = skin::readPointCache(ydir.file("t.pc2"));
+  ASSERT_EQ(c.info.frames, 3);
+  for (int f = 1; f <= 3; ++f) {
+    skin::Mesh mz, my;
+    preview::readMesh(scene::frameName(zdir.path.string(), "t", f, "obj"), &mz);
+    preview::readMesh(scene::frameName(ydir.path.string(), "t", f, "obj"), &my);
+    // 16 samples, the last one the first again: 15 rings of 6 sides, no cap vertices
+    ASSERT_EQ(mz.vertexCount(), 15u * 6u) << "frame " << f;
+    ASSERT_EQ(my.vertexCount(), mz.vertexCount());
+    ASSERT_EQ(std::size_t(c.info.points), my.vertexCount());
+    double turned = 0, cached = 0;
+    for (std::size_t i = 0; i < mz.vertexCount(); ++i) {
+      const Vec3& p = mz.positions[i];
+      turned = std::max(turned, (my.positions[i] - Vec3(p.x(), p.z(), -p.y())).norm());
+      const float* q = &c.xyz[3 * ((f - 1) * c.info.points + i)];
+      cached = std::max(cached, (my.positions[i] - Vec3(q[0], q[1], q[2])).norm());
+    }
+    EXPECT_LT(turned, 1e-5) << "frame " << f;
+    EXPECT_LT(cached, 1e-6) << "frame " << f;
+  }
+}
+
 TEST(SceneOutputs, UpAxisAndVelocityAreCheckedWhereTheyAreWritten) {
   for (const char* bad : {"up_axis = \"x\"", "velocity = \"density\"", "velocity = \"a b\""}) {
     const std::string text = std::string("version = 1\n[output]\n") + bad +
