@@ -340,7 +340,9 @@ void checkPly(const std::string& path, std::uintmax_t size) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   std::getline(in, line);
-  const std::size_t a = line.find_first_not_of(" \t\r\n"), b = line.find_last_not_of(" \t\r\n");
+  // Trimmed as OpenMesh trims it (std::isspace: "ply\v" is a PLY to it; the fuzzer's case).
+  const char* const space = " \t\r\n\v\f";
+  const std::size_t a = line.find_first_not_of(space), b = line.find_last_not_of(space);
   line = a == std::string::npos ? "" : line.substr(a, b - a + 1);
   if (line != "ply" && line != "PLY") return;  // OpenMesh refuses it
   std::string keyword, fileType;
