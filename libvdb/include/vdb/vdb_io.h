@@ -17,8 +17,9 @@ namespace vdb {
 void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
               const io::Interrupter* interrupter = nullptr);
 
-/// The float level-set grids of a .vdb file (read whole). Throws io::InputError naming the
-/// path when it cannot be read or holds none.
+/// The float level-set grids of a .vdb file (read whole; other grids are stepped over, see
+/// vdb_io.cpp). Throws io::InputError naming the path when it cannot be read or holds none,
+/// and for a point grid in a file that does not record where it ends.
 std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path);
 
 }  // namespace vdb
