@@ -444,6 +444,40 @@ TEST(Convolution, ReadLevelSetsStepsOverOtherGrids) {
   fs::remove_all(dir);
 }
 
+// readLevelSets refuses, naming the grid, a level set the ray caster cannot take: voxels that
+// are not cubic (OpenVDB's intersector threw "only supports uniform voxels!", found by
+// fuzz_vdb) or a background that is no narrow band.
+TEST(Convolution, ReadLevelSetsRefusesWhatCannotBeRayCast) {
+  ConvolutionOptions o;
+  o.voxelSize = 0.05;
+  const ConvolutionGrids g = convolve({curveOf(fixtures::planarArc(20), 0.2)}, o);
+  char tmpl[] = "/tmp/skelmorph-vdb-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  const std::string path = (dir / "bad.vdb").string();
+  auto refused = [&](openvdb::FloatGrid::Ptr grid, const std::string& why) {
+    writeVdb(path, {grid});
+    try {
+      readLevelSets(path);
+      ADD_FAILURE() << "read: " << why;
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("level set \"surface\" " + why), std::string::npos)
+          << e.what();
+    }
+  };
+  openvdb::FloatGrid::Ptr stretched = g.surface->deepCopy();
+  stretched->setTransform(openvdb::math::Transform::createLinearTransform(
+      openvdb::Mat4R(openvdb::math::scale<openvdb::Mat4R>(openvdb::Vec3R(0.05, 0.1, 0.05)))));
+  refused(stretched, "does not have cubic voxels");
+  openvdb::FloatGrid::Ptr flat = openvdb::FloatGrid::create(0.0f);
+  flat->setName("surface");
+  flat->setGridClass(openvdb::GRID_LEVEL_SET);
+  flat->tree().setValue(openvdb::Coord(0, 0, 0), -0.01f);
+  refused(flat, "has background 0");
+  writeVdb(path, {g.surface});
+  EXPECT_EQ(readLevelSets(path).size(), 1u);  // the level set as written is read
+  fs::remove_all(dir);
+}
+
 TEST(Convolution, ProgressReportsAndCancels) {
   ConvolutionOptions o;
   o.voxelSize = 0.02;

@@ -40,8 +40,12 @@ void addRenderCommand(CLI::App& root) {
         if (f->tree().activeVoxelCount() == 0) continue;  // an empty level set shows nothing
         const openvdb::CoordBBox box = f->evalActiveVoxelBoundingBox();
         const openvdb::Vec3d lo = f->indexToWorld(box.min()), hi = f->indexToWorld(box.max());
-        bounds.add(morph::Vec3(lo.x(), lo.y(), lo.z()));
-        bounds.add(morph::Vec3(hi.x(), hi.y(), hi.z()));
+        const morph::Vec3 a(lo.x(), lo.y(), lo.z()), b(hi.x(), hi.y(), hi.z());
+        if (!a.allFinite() || !b.allFinite())
+          throw io::InputError(args->in + ": level set \"" + f->getName() +
+                               "\" reaches beyond the finite numbers");
+        bounds.add(a);
+        bounds.add(b);
         r.addLevelSet(f);
       }
       if (bounds.empty())

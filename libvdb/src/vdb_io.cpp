@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -21,6 +22,7 @@
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/input.h"
+#include "io/text.h"
 
 namespace vdb {
 namespace {
@@ -264,7 +266,21 @@ std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
   std::vector<openvdb::FloatGrid::Ptr> out;
   for (const auto& g : grids) {
     auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
-    if (f && f->getGridClass() == openvdb::GRID_LEVEL_SET) out.push_back(f);
+    if (!f || f->getGridClass() != openvdb::GRID_LEVEL_SET) continue;
+    // What a level set is to OpenVDB's ray intersector (which throws otherwise: "only
+    // supports uniform voxels!", found by fuzz_vdb) and to a narrow band: cubic voxels of a
+    // linear transform, a positive size, the band's half width (the background) positive.
+    const std::string grid = path + ": level set \"" + f->getName() + "\"";
+    const double voxel = f->voxelSize()[0];
+    if (!f->transform().isLinear() || !f->hasUniformVoxels())
+      throw io::InputError(grid + " does not have cubic voxels of a linear transform");
+    if (!std::isfinite(voxel) || voxel <= 0)
+      throw io::InputError(grid + " has voxel size " + io::number(voxel));
+    const float band = f->background();
+    if (!std::isfinite(band) || band <= 0)
+      throw io::InputError(grid + " has background " + io::number(band) +
+                           ", not a positive narrow-band width");
+    out.push_back(f);
   }
   if (out.empty()) throw io::InputError(path + ": holds no float level set grid");
   return out;

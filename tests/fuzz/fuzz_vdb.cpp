@@ -37,6 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const openvdb::Vec3d a = f->indexToWorld(box.min()), b = f->indexToWorld(box.max());
       for (const openvdb::Vec3d& w : {a, b}) {
         const skin::Vec3 p(w.x(), w.y(), w.z());
+        if (!p.allFinite()) return 0;  // as cmd_render.cpp: refused by name
         lo = any ? lo.cwiseMin(p) : p;
         hi = any ? hi.cwiseMax(p) : p;
         any = true;
