@@ -128,7 +128,7 @@ ChunkReader openvdbReader(const std::string& name) {
 // types. A point grid in such a file is refused by name: it cannot be stepped over.
 class FloatGridReader : public openvdb::io::Archive {
  public:
-  openvdb::GridPtrVec read(std::istream& is, std::uint64_t bytes) {
+  std::vector<openvdb::FloatGrid::Ptr> read(std::istream& is, std::uint64_t bytes) {
     readHeader(is);
     openvdb::io::StreamMetadata::Ptr streamMetadata(new openvdb::io::StreamMetadata);
     openvdb::io::setStreamMetadataPtr(is, streamMetadata, /*transfer=*/false);
@@ -137,7 +137,7 @@ class FloatGridReader : public openvdb::io::Archive {
     openvdb::MetaMap meta;
     meta.readMeta(is);
     const std::int32_t count = readGridCount(is);
-    openvdb::GridPtrVec grids;
+    std::vector<openvdb::FloatGrid::Ptr> grids;
     std::vector<openvdb::io::GridDescriptor> descriptors;
     NamedGridMap named;
     for (std::int32_t i = 0; i < count; ++i) {
@@ -159,7 +159,7 @@ class FloatGridReader : public openvdb::io::Archive {
       openvdb::GridBase::Ptr grid = gd.read(is);
       readGrid(grid, gd, is);
       if (!wanted) continue;
-      grids.push_back(grid);
+      grids.push_back(openvdb::gridPtrCast<openvdb::FloatGrid>(grid));
       descriptors.push_back(gd);
       named[gd.uniqueName()] = grid;
     }
@@ -250,7 +250,7 @@ std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
   if (!in) throw io::InputError(path + ": cannot open the VDB file: " + std::strerror(errno));
   const auto bytes = static_cast<std::uint64_t>(std::max<std::streamoff>(in.tellg(), 0));
   in.seekg(0);
-  openvdb::GridPtrVec grids;
+  std::vector<openvdb::FloatGrid::Ptr> grids;
   try {
     // Read from a stream that throws at its first failed read: OpenVDB 10's tree readers
     // loop on counts from the file without looking at the stream (an 8 KB file announcing
@@ -264,9 +264,8 @@ std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
     throw io::InputError(path + ": cannot read the VDB file: " + e.what());
   }
   std::vector<openvdb::FloatGrid::Ptr> out;
-  for (const auto& g : grids) {
-    auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
-    if (!f || f->getGridClass() != openvdb::GRID_LEVEL_SET) continue;
+  for (const openvdb::FloatGrid::Ptr& f : grids) {
+    if (f->getGridClass() != openvdb::GRID_LEVEL_SET) continue;
     // What a level set is to OpenVDB's ray intersector (which throws otherwise: "only
     // supports uniform voxels!", found by fuzz_vdb) and to a narrow band: cubic voxels of a
     // linear transform, a positive size, the band's half width (the background) positive.
