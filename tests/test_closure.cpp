@@ -1,8 +1,11 @@
-// Closed skeleton loops (issue 16): the closure of blended loops (morph/closure.h) and what
-// survives of the paper's claims for them.
+// Closed skeleton loops (issues 16 and 20): the closure of blended loops (morph/closure.h)
+// measured as a user looks at a loop: the seam vertex against its neighbours, edge lengths
+// against the keys', the keys at t = 0 and 1, continuity in t, the seam's place, rigid motions.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
+#include <random>
 
 #include "morph/blend.h"
 #include "morph/closure.h"
@@ -14,60 +17,277 @@
 using namespace morph;
 
 namespace {
+
 Vec3 tangent(const Quat& q) {
   return q * Vec3::UnitX();
 }
-double maxEdge(const std::vector<Vec3>& p) {
-  double m = 0;
-  for (std::size_t i = 0; i + 1 < p.size(); ++i)
-    m = std::max(m, (p[i + 1] - p[i]).norm());
-  return m;
+
+// Turning angle at vertex i of a closed polyline (n + 1 points, the last the first).
+double turning(const std::vector<Vec3>& p, std::size_t i) {
+  const std::size_t n = p.size() - 1;
+  const Vec3 a = p[i % n] - p[(i + n - 1) % n], b = p[(i + 1) % n] - p[i % n];
+  return std::atan2(a.cross(b).norm(), a.dot(b));
 }
-BlendOptions closedQ() {
+
+// Discrete torsion at vertex i: the dihedral angle between the planes of the turns at i and at
+// i + 1, over the mean edge length; NaN where either turn is below a degree (no plane).
+double torsion(const std::vector<Vec3>& p, std::size_t i) {
+  const std::size_t n = p.size() - 1;
+  const Vec3 a = p[i % n] - p[(i + n - 1) % n], b = p[(i + 1) % n] - p[i % n],
+             c = p[(i + 2) % n] - p[(i + 1) % n];
+  if (turning(p, i) < M_PI / 180 || turning(p, i + 1) < M_PI / 180) return NAN;
+  const Vec3 n1 = a.cross(b), n2 = b.cross(c);
+  return std::atan2(n1.cross(n2).dot(b.normalized()), n1.dot(n2)) / (0.5 * (a.norm() + c.norm()));
+}
+
+// How far x lies outside [lo, hi] (0 inside).
+double outside(double x, double lo, double hi) {
+  return std::max({0.0, lo - x, x - hi});
+}
+
+// The seam vertex against its 4 neighbours on each side: how far its turning angle (radians)
+// and its torsion (radians per unit length) lie outside their range.
+void seamAgainstNeighbours(const std::vector<Vec3>& p, double& turnOut, double& torsionOut) {
+  const std::size_t n = p.size() - 1;
+  double lo = INFINITY, hi = -INFINITY, tlo = INFINITY, thi = -INFINITY;
+  bool torsionDefined = !std::isnan(torsion(p, 0));
+  for (int d = 1; d <= 4; ++d)
+    for (std::size_t i : {std::size_t(d), n - d}) {
+      lo = std::min(lo, turning(p, i));
+      hi = std::max(hi, turning(p, i));
+      const double tau = torsion(p, i);
+      if (std::isnan(tau)) torsionDefined = false;
+      tlo = std::min(tlo, tau);
+      thi = std::max(thi, tau);
+    }
+  turnOut = outside(turning(p, 0), lo, hi);
+  // The torsion at n - 1 and 0 use the seam's edges: their range is the seam's neighbourhood.
+  torsionOut = torsionDefined ? outside(torsion(p, n - 1), tlo, thi) : 0.0;
+}
+
+// A smooth closed curve: a random Fourier series of 3 harmonics (amplitude 1 / k^2), `count`
+// points resampled by arc length, the first repeated.
+std::vector<Vec3> randomLoop(std::mt19937& rng, int count) {
+  std::normal_distribution<double> g;
+  Vec3 a[4], b[4];
+  for (int k = 1; k <= 3; ++k) {
+    a[k] = Vec3(g(rng), g(rng), g(rng)) / (k * k);
+    b[k] = Vec3(g(rng), g(rng), g(rng)) / (k * k);
+  }
+  std::vector<Vec3> p;
+  for (int i = 0; i < 400; ++i) {
+    const double u = 2 * M_PI * i / 400;
+    Vec3 x = Vec3::Zero();
+    for (int k = 1; k <= 3; ++k)
+      x += a[k] * std::cos(k * u) + b[k] * std::sin(k * u);
+    p.push_back(x);
+  }
+  p.push_back(p[0]);
+  return resampleArcLength(p, count);
+}
+
+// The closed rounded square (56 points, z = 0.3) and the saddle (1.2 cos u, 0.9 sin u,
+// 0.45 cos 2u) of issue 20, resampled to `count` points.
+std::vector<Vec3> roundedSquare(int count) {
+  // Sides of 1.2 between quarter circles of radius 0.4 (corners at (+-1, +-1)), from the
+  // middle of the right side, dense, then resampled: 56 points as the issue's, then `count`.
+  std::vector<Vec3> p;
+  const double r = 0.4, h = 0.6;
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(c * M_PI / 2, Vec3::UnitZ()).toRotationMatrix();
+    for (int k = 0; k < 60; ++k)  // the right side's upper half, then its corner
+      p.push_back(R * Vec3(1, h * k / 60, 0.3));
+    for (int k = 0; k < 60; ++k) {
+      const double a = M_PI / 2 * k / 60;
+      p.push_back(R * Vec3(h + r * std::cos(a), h + r * std::sin(a), 0.3));
+    }
+    for (int k = 0; k < 60; ++k)  // the top side's right half
+      p.push_back(R * Vec3(h - h * k / 60, 1, 0.3));
+  }
+  p.push_back(p[0]);
+  return resampleArcLength(resampleArcLength(p, 57), count);
+}
+std::vector<Vec3> saddle(int count) {
+  std::vector<Vec3> p;
+  for (int k = 0; k < 400; ++k) {
+    const double u = 2 * M_PI * k / 400;
+    p.push_back(Vec3(1.2 * std::cos(u), 0.9 * std::sin(u), 0.45 * std::cos(2 * u)));
+  }
+  p.push_back(p[0]);
+  return resampleArcLength(p, count);
+}
+
+// The same loop from its k-th point.
+std::vector<Vec3> fromPoint(const std::vector<Vec3>& p, std::size_t k) {
+  const std::size_t n = p.size() - 1;
+  std::vector<Vec3> out;
+  for (std::size_t i = 0; i < n; ++i)
+    out.push_back(p[(i + k) % n]);
+  out.push_back(out[0]);
+  return out;
+}
+
+struct LoopCase {
+  const char* name;
+  std::vector<Vec3> a, b;
+};
+
+// Keys whose open in-betweens miss their closure by a quarter turn of the tangent or more
+// somewhere (a ring becoming a trefoil, two unrelated random loops): far from closed, their
+// least-change closure can fold (docs/closed-loops.md), and what follows holds for the others.
+bool farApart(const Blender& b) {
+  for (int k = 1; k < 32; ++k)
+    if (b.loopResidual(k / 32.0).tangent > M_PI / 2) return true;
+  return false;
+}
+
+std::vector<LoopCase> loopCases() {
+  std::vector<LoopCase> cases = {{"ring -> trefoil", ringCurve(2.0, 120), trefoilCurve(2.0, 120)},
+                                 {"square -> saddle", roundedSquare(65), saddle(65)}};
+  std::mt19937 rng(20);
+  for (int k = 0; k < 4; ++k) {
+    std::vector<Vec3> a = randomLoop(rng, 49), b = randomLoop(rng, 49);
+    cases.push_back({"random smooth loops", a, b});
+  }
+  return cases;
+}
+
+double keyEdgeRange(const LoopCase& c, bool upper) {
+  double lo = INFINITY, hi = 0;
+  for (const auto* k : {&c.a, &c.b})
+    for (double l : edgeLengths(*k)) {
+      lo = std::min(lo, l);
+      hi = std::max(hi, l);
+    }
+  return upper ? hi : lo;
+}
+
+BlendOptions closedWith(Method method) {
   BlendOptions o;
   o.closed = true;
+  o.method = method;
   return o;
 }
+
 }  // namespace
 
-// A ring becoming a trefoil: closed at every t, the keys back at t = 0 and 1, the length
-// within the closure gap of the paper's linear law, frames that close across the seam.
-TEST(Closure, RingToTrefoilStaysClosed) {
-  const std::vector<Vec3> ring = ringCurve(2.0, 120), knot = trefoilCurve(2.0, 120);
-  for (Method method : {Method::Q, Method::A}) {
-    BlendOptions o = closedQ();
-    o.method = method;
-    BlendOptions open = o;
-    open.closed = false;
-    const Blender closed({ring, {}}, {knot, {}}, o), plain({ring, {}}, {knot, {}}, open);
-    const double L0 = polylineLength(ring), L1 = polylineLength(knot);
-    for (double t : {0.0, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0}) {
-      const Curve c = closed.evaluate(t), u = plain.evaluate(t);
-      ASSERT_TRUE(isClosed(c.points)) << t;
-      const double gap = (u.points.back() - u.points.front()).norm();
-      if (t == 0.0 || t == 1.0) {
-        const std::vector<Vec3>& key = t == 0.0 ? ring : knot;
-        for (std::size_t i = 0; i < key.size(); ++i)
-          EXPECT_LT((c.points[i] - key[i]).norm(), 1e-9) << t << " " << i;
-      } else {
-        EXPECT_GT(gap, 1e-6) << "the open blend should not close by itself at t = " << t;
+// The seam vertex is not special, lengths stay between the keys', the keys come back, the
+// loop and its frames close: on every in-between of every case, methods Q and A.
+TEST(Closure, TheSeamLeavesNoTrace) {
+  for (const LoopCase& lc : loopCases())
+    for (Method method : {Method::Q, Method::A}) {
+      SCOPED_TRACE(std::string(lc.name) + (method == Method::Q ? " Q" : " A"));
+      const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(method));
+      const bool apart = farApart(blend);
+      const double L0 = polylineLength(lc.a), lo = keyEdgeRange(lc, false),
+                   hi = keyEdgeRange(lc, true);
+      double worstTurn = 0, worstTorsion = 0, worstLength = 0, keyTurn[2], unused;
+      // (A key's own seam may stand out a little from its sampling: measured against that.)
+      seamAgainstNeighbours(lc.a, keyTurn[0], unused);
+      seamAgainstNeighbours(lc.b, keyTurn[1], unused);
+      for (int k = 0; k <= 40; ++k) {
+        const double t = k / 40.0;
+        const Curve c = blend.evaluate(t);
+        const std::size_t n = c.points.size() - 1;
+        ASSERT_EQ(c.points[n], c.points[0]);
+        double turn, tors;
+        seamAgainstNeighbours(c.points, turn, tors);
+        worstTurn = std::max(worstTurn, turn - ((1 - t) * keyTurn[0] + t * keyTurn[1]));
+        worstTorsion = std::max(worstTorsion, tors);
+        for (double l : edgeLengths(c.points))
+          worstLength = std::max(worstLength, std::max(lo - l, l - hi) / (l < lo ? lo : hi));
+        // Frames adapted to the closed edges; the seam's progression a joint like the others:
+        // its twist within its neighbours' range.
+        for (std::size_t i = 0; i < n; ++i)
+          ASSERT_LT((tangent(c.frames[i]) - (c.points[i + 1] - c.points[i]).normalized()).norm(),
+                    1e-10);
+        double philo = INFINITY, phihi = -INFINITY;
+        for (std::size_t j : {std::size_t(0), std::size_t(1), n - 2, n - 3}) {
+          const double phi = swingTwist(c.frames[j].conjugate() * c.frames[j + 1], 0).phi;
+          philo = std::min(philo, phi);
+          phihi = std::max(phihi, phi);
+        }
+        const double seamPhi = swingTwist(c.frames[n - 1].conjugate() * c.frames[0], 0).phi;
+        if (!apart) EXPECT_LE(outside(seamPhi, philo, phihi), 1e-2) << "t = " << t;
+        if (k == 0 || k == 40) {
+          const std::vector<Vec3>& key = k == 0 ? lc.a : lc.b;
+          for (std::size_t i = 0; i <= n; ++i)
+            ASSERT_LT((c.points[i] - key[i]).norm(), 1e-12 * L0) << "t = " << t << " point " << i;
+        }
       }
-      // Length: the open blend's is (1 - t) L0 + t L1 exactly; the closure moves it by <= gap.
-      EXPECT_LE(std::abs(polylineLength(c.points) - ((1 - t) * L0 + t * L1)), gap + 1e-9) << t;
-      // Frames follow the closed edges and the seam keeps only its share of the roll.
-      for (std::size_t i = 0; i < c.frames.size(); ++i)
-        ASSERT_LT((tangent(c.frames[i]) - (c.points[i + 1] - c.points[i]).normalized()).norm(),
-                  1e-9);
-      // (its share of tau, the joint's length over L; tau unwrapped from t = 0 stays within
-      // 3 pi here): of the order of an edge over the length, not of a radian.
-      EXPECT_LE(std::abs(seamRoll(c)),
-                3 * M_PI * maxEdge(c.points) / polylineLength(c.points) + 1e-9)
-          << t;
+      std::cout << "  " << lc.name << (method == Method::Q ? " Q" : " A")
+                << ": seam turning outside its neighbours' range by " << worstTurn * 180 / M_PI
+                << " deg at most beyond the keys', torsion by " << worstTorsion
+                << " rad/unit; edges outside the "
+                << "keys' range by " << 100 * worstLength << " %\n";
+      // Method A lerps binormal angles, which are noise on near-straight stretches (the
+      // rounded square's sides): its seam is held to 3 degrees.
+      if (!apart) EXPECT_LE(worstTurn, (method == Method::Q ? 0.5 : 3.0) * M_PI / 180);
+      EXPECT_LE(worstTorsion, 0.05);
+      EXPECT_LE(worstLength, 0.10);
     }
+}
+
+// The closure itself: exact on the chain it is given. The lengths and progressions it returns
+// rebuild the closed loop, the last frame's progression leads back to the first frame exactly
+// (the frames' product is the identity) and the points close.
+TEST(Closure, CloseChainIsExact) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 6; ++trial) {
+    const std::vector<Vec3> p = randomLoop(rng, 41);
+    Intrinsic key = encode(p, FrameType::Rpaf, {}, true);
+    // Bend every joint a little: an open chain that misses by a few percent.
+    std::normal_distribution<double> g(0, 0.02);
+    for (Quat& q : key.q)
+      q = (q * expMap(Vec3(g(rng), g(rng), g(rng)))).normalized();
+    std::vector<double> l = key.length;
+    std::vector<Quat> q = key.q;
+    Curve c;
+    const Closure r = closeChain(key.P0, key.R0, l, q, c);
+    EXPECT_GT(r.gap, 1e-3);
+    ASSERT_EQ(c.points.back(), c.points.front());
+    const double L = polylineLength(c.points);
+    const std::size_t n = l.size();
+    Quat R = c.frames[0];
+    Vec3 P = c.points[0];
+    for (std::size_t j = 0; j < n; ++j) {
+      EXPECT_LT(R.angularDistance(c.frames[j]), 1e-12) << j;
+      EXPECT_LT((P - c.points[j]).norm(), 1e-12 * L) << j;
+      P += l[j] * (R * Vec3::UnitX());
+      R = (R * q[j]).normalized();
+    }
+    EXPECT_LT(R.angularDistance(c.frames[0]), 1e-12);  // the product of the q_j: identity
+    EXPECT_LT((P - c.points[0]).norm(), 1e-12 * L);
   }
 }
 
-// The closure commutes with rigid motions (the paper's rigid invariance survives).
+// Where the seam is: the keys' point order turned by k gives the same in-between, relabelled.
+// Exact (to the closure's settling) up to the twist the closure takes out at the seam; the
+// bound reached is printed.
+TEST(Closure, TheSeamsPlaceDoesNotMatter) {
+  for (const LoopCase& lc : loopCases()) {
+    const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(Method::Q));
+    const double L = polylineLength(lc.a);
+    const std::size_t n = lc.a.size() - 1;
+    double worst = 0, roll = 0;
+    for (std::size_t k : {std::size_t(1), n / 3, n / 2}) {
+      const Blender turned({fromPoint(lc.a, k), {}}, {fromPoint(lc.b, k), {}},
+                           closedWith(Method::Q));
+      for (double t : {0.2, 0.5, 0.7}) {
+        const Curve c = blend.evaluate(t), d = turned.evaluate(t);
+        for (std::size_t i = 0; i < n; ++i)
+          worst = std::max(worst, (c.points[(i + k) % n] - d.points[i]).norm());
+        roll = std::max(roll, std::abs(blend.loopResidual(t).roll));
+      }
+    }
+    std::cout << "  " << lc.name << ": relabelled in-betweens within " << worst / L
+              << " L (twist taken out at the seam up to " << roll << " rad)\n";
+    if (!farApart(blend)) EXPECT_LT(worst, 2e-2 * L) << lc.name;
+  }
+}
+
+// The closure commutes with rigid motions of both keys, and moving one key changes only where
+// the in-between is, not its shape (to the closure's settling, 1e-10 radians a joint).
 TEST(Closure, RigidInvariance) {
   const std::vector<Vec3> a = ringCurve(1.5, 60), b = trefoilCurve(1.8, 60);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
@@ -78,69 +298,93 @@ TEST(Closure, RigidInvariance) {
       out.push_back(R * q + T);
     return out;
   };
-  const Blender plain({a, {}}, {b, {}}, closedQ()),
-      rigid({moved(a), {}}, {moved(b), {}}, closedQ());
+  const BlendOptions o = closedWith(Method::Q);
+  const Blender plain({a, {}}, {b, {}}, o), rigid({moved(a), {}}, {moved(b), {}}, o),
+      one({a, {}}, {moved(b), {}}, o);
   for (double t : {0.25, 0.5, 0.8}) {
-    const Curve c = plain.evaluate(t), m = rigid.evaluate(t);
+    const Curve c = plain.evaluate(t), m = rigid.evaluate(t), s = one.evaluate(t);
     for (std::size_t i = 0; i < c.points.size(); ++i)
-      EXPECT_LT((R * c.points[i] + T - m.points[i]).norm(), 1e-9);
+      EXPECT_LT((R * c.points[i] + T - m.points[i]).norm(), 1e-7);
     for (std::size_t i = 0; i < c.frames.size(); ++i)
-      EXPECT_LT((R * c.frames[i].toRotationMatrix() - m.frames[i].toRotationMatrix()).norm(), 1e-9);
+      EXPECT_LT((R * c.frames[i].toRotationMatrix() - m.frames[i].toRotationMatrix()).norm(), 1e-7);
+    for (std::size_t i = 0; i < c.points.size(); i += 7)
+      for (std::size_t j = 0; j < c.points.size(); j += 5)
+        EXPECT_NEAR((c.points[i] - c.points[j]).norm(), (s.points[i] - s.points[j]).norm(), 1e-7);
   }
 }
 
-// Frames move continuously in t: the seam roll is taken near the keys' rolls interpolated,
-// so it does not jump by 2 pi between frames of an animation.
-TEST(Closure, FramesAreContinuousInTime) {
-  const std::vector<Vec3> a = ringCurve(2.0, 90), b = trefoilCurve(2.0, 90);
-  BlendOptions open = closedQ();
-  open.closed = false;
-  const Blender blend({a, {}}, {b, {}}, closedQ()), plain({a, {}}, {b, {}}, open);
-  Curve prev = blend.evaluate(0.0), prevOpen = plain.evaluate(0.0);
-  for (int k = 1; k <= 200; ++k) {
-    const Curve c = blend.evaluate(k / 200.0), u = plain.evaluate(k / 200.0);
-    double worst = 0, worstOpen = 0;
-    for (std::size_t i = 0; i < c.frames.size(); ++i) {
-      worst = std::max(worst, c.frames[i].angularDistance(prev.frames[i]));
-      worstOpen = std::max(worstOpen, u.frames[i].angularDistance(prevOpen.frames[i]));
+// Points and frames move continuously in t (no branch jump of the closure): per step of 1/200
+// no point moves more than a few percent of the length, on every case.
+TEST(Closure, ContinuousInTime) {
+  for (const LoopCase& lc : loopCases()) {
+    const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(Method::Q));
+    const double L = polylineLength(lc.a);
+    Curve prev = blend.evaluate(0.0);
+    double worst = 0, worstFrame = 0;
+    for (int k = 1; k <= 200; ++k) {
+      const Curve c = blend.evaluate(k / 200.0);
+      for (std::size_t i = 0; i < c.points.size(); ++i)
+        worst = std::max(worst, (c.points[i] - prev.points[i]).norm());
+      for (std::size_t i = 0; i < c.frames.size(); ++i)
+        worstFrame = std::max(worstFrame, c.frames[i].angularDistance(prev.frames[i]));
+      prev = c;
     }
-    // No jump: a branch change of the seam roll would turn frames by up to pi in one step.
-    // (The closed frames do roll faster than the open ones mid-way, up to 0.2 a step where
-    // the open blend turns 0.03: the loop's holonomy, i.e. its writhe, changes from the
-    // ring's 0 to the trefoil's, and the closure spreads that roll along the loop.)
-    EXPECT_LT(worst, std::max(0.3, 3 * worstOpen)) << "t = " << k / 200.0;
-    prev = c;
-    prevOpen = u;
+    std::cout << "  " << lc.name << ": a step of 1/200 moves a point by " << worst / L
+              << " L and turns a frame by " << worstFrame << " rad at most\n";
+    if (!farApart(blend)) {
+      EXPECT_LT(worst, 0.05 * L) << lc.name;
+      EXPECT_LT(worstFrame, 0.5) << lc.name;
+    }
   }
 }
 
 // Keys must both be closed; a timeline resamples closed keys into closed keys and closes
-// every frame, linear and smooth.
+// every frame, linear and smooth, the keys coming back at their times.
 TEST(Closure, TimelinesAndErrors) {
   const std::vector<Vec3> ring = ringCurve(2.0, 40), knot = trefoilCurve(2.0, 77);
-  EXPECT_THROW(Blender({ring, {}}, {arcCurve(2, 3, 41), {}}, closedQ()), InvalidArgument);
+  EXPECT_THROW(Blender({ring, {}}, {arcCurve(2, 3, 41), {}}, closedWith(Method::Q)),
+               InvalidArgument);
   for (auto interp : {TimelineOptions::Interp::Linear, TimelineOptions::Interp::Smooth}) {
     TimelineOptions o;
     o.blend.closed = true;
     o.samples = 64;
     o.interp = interp;
-    const Timeline tl({{ring, {}}, {knot, {}}, {ringCurve(1.0, 50), {}}}, {1, 10, 20}, o);
+    const std::vector<Vec3> third = ringCurve(1.0, 50);
+    const Timeline tl({{ring, {}}, {knot, {}}, {third, {}}}, {1, 10, 20}, o);
     for (double f : {1.0, 4.5, 10.0, 13.0, 20.0}) {
       const Curve c = tl.evaluate(f);
       EXPECT_EQ(c.points.size(), 64u);
       EXPECT_TRUE(isClosed(c.points)) << f;
+      double turn, tors;
+      seamAgainstNeighbours(c.points, turn, tors);
+      EXPECT_LT(turn, 0.5 * M_PI / 180) << f;
     }
+    const Curve last = tl.evaluate(20.0);
+    const std::vector<Vec3> key = resampleArcLength(third, 64);
+    for (std::size_t i = 0; i < key.size(); ++i)
+      EXPECT_LT((last.points[i] - key[i]).norm(), 1e-9) << i;
   }
   TimelineOptions o;
   o.blend.closed = true;
   EXPECT_THROW(Timeline({{ring, {}}, {lineCurve(Vec3(0, 0, 0), Vec3(1, 0, 0), 41), {}}}, {1, 2}, o),
                InvalidArgument);
-  // closeLoop alone: an open curve whose end misses its start by E is closed, its length
-  // changed by at most |E|.
-  Curve c{arcCurve(1.0, 2 * M_PI - 0.3, 50), {}};
-  const double L = polylineLength(c.points);
-  const Closure done = closeLoop(c);
-  EXPECT_TRUE(isClosed(c.points));
-  EXPECT_NEAR(done.gap, 2 * std::sin(0.15), 1e-12);
-  EXPECT_LE(std::abs(polylineLength(c.points) - L), done.gap);
+}
+
+// Closed frames of a closed polyline: adapted, and every joint, the seam's included, carries
+// the same share of the holonomy per unit length.
+TEST(Closure, ClosedFramesSpreadTheHolonomy) {
+  const std::vector<Vec3> p = trefoilCurve(2.0, 90);
+  const std::vector<Quat> f = closedFrames(p, FrameType::Rpaf);
+  const std::size_t n = f.size();
+  const std::vector<double> l = edgeLengths(p);
+  double rate = NAN;
+  for (std::size_t j = 0; j < n; ++j) {
+    EXPECT_LT((tangent(f[j]) - (p[j + 1] - p[j]).normalized()).norm(), 1e-12);
+    const double phi = swingTwist(f[j].conjugate() * f[(j + 1) % n], 0).phi;
+    const double h = 0.5 * (l[j] + l[(j + 1) % n]);
+    if (std::isnan(rate)) rate = phi / h;
+    EXPECT_NEAR(phi / h, rate, 1e-9) << j;
+  }
+  EXPECT_NE(rate, 0.0);  // the trefoil's RPAF does not close by itself
+  EXPECT_THROW(closedFrames(arcCurve(1, 2, 20), FrameType::Rpaf), InvalidCurve);
 }

@@ -70,10 +70,10 @@ void addTubeCommand(CLI::App& root) {
       std::cerr << "\n";
     };
     const std::vector<morph::Vec3> points = readCurveArg(args->curve, args->dcc.object(0, 1));
-    morph::Curve curve{points, morph::computeFrames(points, morph::FrameType::Rpaf)};
-    // A closed curve (last point = first): a tube closed on itself, its frames closed first.
+    // A closed curve (last point = first): a tube closed on itself, on frames that close.
     o.closed = morph::isClosed(points);
-    if (o.closed) morph::closeLoop(curve);
+    morph::Curve curve{points, o.closed ? morph::closedFrames(points, morph::FrameType::Rpaf)
+                                        : morph::computeFrames(points, morph::FrameType::Rpaf)};
     o.interrupter = signalInterrupter();
     skin::Mesh mesh = skin::buildTube(curve, o);
     skin::toUpAxis(mesh, args->dcc.upAxis());

@@ -1,5 +1,6 @@
 #include "morph/blend.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -36,8 +37,19 @@ Blender::Blender(const Key& key0, const Key& key1, const BlendOptions& options)
                           " points; resample both to the same count to blend them");
   key0.twist.validate("key 0 twist field");
   key1.twist.validate("key 1 twist field");
-  prepare(encode(key0.points, options.frame, key0.twist),
-          encode(key1.points, options.frame, key1.twist));
+  const Intrinsic k0 = encode(key0.points, options.frame, key0.twist, options.closed);
+  Intrinsic k1 = encode(key1.points, options.frame, key1.twist, options.closed);
+  if (!options.closed) {
+    prepare(k0, k1);
+    return;
+  }
+  // A loop has no first bend: its Frenet start frame depends on where its seam is, so the
+  // second key of a closed blend is always rolled minimally, then wound.
+  const double rho = minimalRoll(k0, k1);
+  options_.roll = Roll::Frenet;
+  k1 = rolled(k1, rho);
+  prepare(k0, wound(k1, bestWinding(k0, k1, options_)));
+  roll_ = rho;
 }
 
 Blender::Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options)
@@ -46,6 +58,8 @@ Blender::Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOption
     throw InvalidArgument("keys have " + std::to_string(key0.length.size()) + " and " +
                           std::to_string(key1.length.size()) + " edges");
   if (key0.frame != key1.frame) throw InvalidArgument("keys are encoded with different frames");
+  if (options.closed && !(key0.closed && key1.closed))
+    throw InvalidArgument("a closed blend needs two keys encoded as loops");
   prepare(key0, key1);
 }
 
@@ -65,13 +79,15 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
     k1 = bakeTwist(k1);
   }
   const std::size_t n = k0.length.size();
+  closed_ = options_.closed;
+  if (closed_ && n < 3) throw InvalidArgument("a closed blend needs keys of at least 3 edges");
+  const std::size_t m = k0.q.size();  // joints: n - 1, or n round a loop
   P0a_ = k0.P0;
   P0b_ = k1.P0;
   R0_ = Slerp(k0.R0, k1.R0);
   length0_ = k0.length;
   length1_ = k1.length;
   if (options_.method == Method::Q) {
-    const std::size_t m = n - 1;
     slerp_.assign(9 * m, 0.0);
     for (std::size_t i = 0; i < m; ++i) {
       const Slerp q(k0.q[i], k1.q[i]);
@@ -96,19 +112,125 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
     // The speed field lives on the first key's normalised arc length.
     const double L = k0.totalLength();
     speedEdge_.resize(n);
-    speedJoint_.resize(n - 1);
+    speedJoint_.resize(m);
     speedStart_ = options_.speed(0.0);
     double s = 0;
     for (std::size_t i = 0; i < n; ++i) {
       speedEdge_[i] = options_.speed((s + 0.5 * k0.length[i]) / L);
       s += k0.length[i];
-      if (i + 1 < n) speedJoint_[i] = options_.speed(s / L);
+      if (i < m) speedJoint_[i] = options_.speed(s / L);  // a loop's seam joint at u = 1
     }
   }
-  if (options_.closed) {
-    if (n < 3) throw InvalidArgument("a closed blend needs keys of at least 3 edges");
-    rollTable_ = rollTable([this](double t) { return evaluate(t); }, 0.0, 1.0, kRollSamples);
-    closed_ = true;
+  if (closed_) {
+    for (int k = 0; k < 2; ++k) {
+      const std::vector<Vec3> p = reconstruct(k ? k1 : k0, false).points;
+      Vec3& c = k ? centroid1_ : centroid0_;
+      c = loopCentroid(p);
+      std::vector<Vec3>& shape = k ? shape1_ : shape0_;
+      shape.resize(n);
+      for (std::size_t i = 0; i < n; ++i)
+        shape[i] = p[i] - c;
+    }
+    if (options_.closure.continuation > 0) buildContinuation();
+  }
+}
+
+namespace {
+
+double correctionSize(const LoopCorrection& x) {
+  double size = 0;
+  for (std::size_t j = 0; j < x.omega.size(); ++j)
+    size = std::max({size, x.omega[j].norm(), std::abs(x.delta[j])});
+  return size;
+}
+
+double correctionDistance(const LoopCorrection& a, const LoopCorrection& b) {
+  double d = 0;
+  for (std::size_t j = 0; j < a.omega.size(); ++j)
+    d = std::max({d, (a.omega[j] - b.omega[j]).norm(), std::abs(a.delta[j] - b.delta[j])});
+  return d;
+}
+
+}  // namespace
+
+// Continuation: each sample's closure starts from the previous sample's corrections, the step
+// in t halved while the corrections change by more than 0.05 (radians), so the samples lie on
+// one branch of solutions. The forward branch starts on the first key (no correction); if it
+// does not come back to no correction on the second key (the in-betweens cannot close
+// continuously and return both keys), a backward branch from the second key is followed too
+// and the animation changes branch where the two are closest.
+void Blender::buildContinuation() {
+  const int K = options_.closure.continuation;
+  auto solveAt = [&](double t, const LoopCorrection* start, LoopCorrection& x) {
+    Vec3 P0;
+    Quat R0;
+    std::vector<double> length;
+    std::vector<Quat> q;
+    Curve c;
+    interpolateLoop(t, P0, R0, length, q);
+    closeChain(P0, R0, length, q, c, options_.closure, start, &x);
+  };
+  auto follow = [&](double from, double to, std::vector<Sample>& branch,
+                    std::vector<double>& folds) {
+    branch.assign(1, {from, {}});
+    solveAt(from, nullptr, branch[0].x);
+    const double full = (to - from) / K;
+    double h = full;
+    while (branch.back().t != to) {
+      const double t = std::abs(to - branch.back().t) <= std::abs(h) ? to : branch.back().t + h;
+      Sample next{t, {}};
+      solveAt(t, &branch.back().x, next.x);
+      if (correctionDistance(next.x, branch.back().x) > 0.05) {
+        if (std::abs(h) > std::abs(full) / 4096) {
+          h *= 0.5;
+          continue;
+        }
+        folds.push_back(t);  // the branch ends (a fold): the closure jumps here
+      }
+      branch.push_back(std::move(next));
+      h = std::abs(2 * h) < std::abs(full) ? 2 * h : full;
+    }
+  };
+  std::vector<double> forwardFolds, backwardFolds;
+  follow(0.0, 1.0, forward_, forwardFolds);
+  if (correctionSize(forward_.back().x) <= 1e-6) {
+    jumps_ = forwardFolds;
+    return;
+  }
+  follow(1.0, 0.0, backward_, backwardFolds);
+  std::reverse(backward_.begin(), backward_.end());
+  // Switch where the branches are closest, among the forward samples.
+  double best = INFINITY;
+  for (const Sample& f : forward_) {
+    if (f.t == 0.0 || f.t == 1.0) continue;
+    LoopCorrection b;
+    correctionAt(backward_, f.t, b);
+    const double d = correctionDistance(f.x, b);
+    if (d < best) {
+      best = d;
+      switch_ = f.t;
+    }
+  }
+  for (double t : forwardFolds)
+    if (t < switch_) jumps_.push_back(t);
+  jumps_.push_back(switch_);
+  for (double t : backwardFolds)
+    if (t > switch_) jumps_.push_back(t);
+  std::sort(jumps_.begin(), jumps_.end());
+}
+
+void Blender::correctionAt(const std::vector<Sample>& branch, double t, LoopCorrection& x) {
+  const auto it = std::upper_bound(branch.begin(), branch.end(), t,
+                                   [](double v, const Sample& s) { return v < s.t; });
+  const std::size_t k = std::min<std::size_t>(std::max<std::ptrdiff_t>(it - branch.begin(), 1) - 1,
+                                              branch.size() - 2);
+  const Sample &a = branch[k], &b = branch[k + 1];
+  const double w = std::clamp((t - a.t) / (b.t - a.t), 0.0, 1.0);
+  x.omega.resize(a.x.omega.size());
+  x.delta.resize(a.x.delta.size());
+  for (std::size_t j = 0; j < a.x.omega.size(); ++j) {
+    x.omega[j] = (1 - w) * a.x.omega[j] + w * b.x.omega[j];
+    x.delta[j] = (1 - w) * a.x.delta[j] + w * b.x.delta[j];
   }
 }
 
@@ -120,6 +242,10 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
 void Blender::evaluate(double t, Curve& out) const {
   using detail::Q4;
   if (!std::isfinite(t)) throw InvalidArgument("blend time t is not finite");
+  if (closed_) {
+    evaluateLoop(t, out);
+    return;
+  }
   const std::size_t n = length0_.size();
   out.points.resize(n + 1);
   out.frames.resize(n);
@@ -169,7 +295,85 @@ void Blender::evaluate(double t, Curve& out) const {
     chain(std::true_type{}, R0, P);
   else
     chain(std::false_type{}, R0, P);
-  if (closed_) closeLoop(out, rollHint(rollTable_, 0.0, 1.0, t));
+}
+
+// A loop at t: all n joints interpolated as pass 1 above does, the lengths lerped, then
+// closed (closeChain), rolled by the twist field and placed (placeLoop).
+void Blender::interpolateLoop(double t, Vec3& P0, Quat& R0, std::vector<double>& length,
+                              std::vector<Quat>& q) const {
+  const std::size_t n = length0_.size();
+  const bool speed = !speedEdge_.empty();
+  std::vector<Quat> joints(n + 1);  // the kernels' layout: joint j in joints[j + 1]
+  if (options_.method == Method::Q)
+    detail::slerpJoints(n, t, speed ? speedJoint_.data() : nullptr, slerp_.data(),
+                        joints[1].coeffs().data());
+  else
+    detail::swingJoints(n, t, speed ? speedJoint_.data() : nullptr, alpha0_.data(), alpha1_.data(),
+                        theta0_.data(), theta1_.data(), hasPhi_ ? phi0_.data() : nullptr,
+                        phi1_.data(), joints[1].coeffs().data());
+  q.assign(joints.begin() + 1, joints.end());
+  length.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double te = speed ? speedLaw(speedEdge_[i], t) : t;
+    length[i] = (1 - te) * length0_[i] + te * length1_[i];
+  }
+  const double t0 = speed ? speedLaw(speedStart_, t) : t;
+  P0 = (1 - t0) * P0a_ + t0 * P0b_;
+  R0 = R0_(t0).normalized();
+}
+
+Closure Blender::loopResidual(double t) const {
+  if (!closed_) return {};
+  Vec3 P0;
+  Quat R0;
+  std::vector<double> length;
+  std::vector<Quat> q;
+  interpolateLoop(t, P0, R0, length, q);
+  return morph::loopResidual(P0, R0, length, q);
+}
+
+void Blender::evaluateLoop(double t, Curve& out) const {
+  Vec3 P0;
+  Quat R0;
+  std::vector<double> length;
+  std::vector<Quat> q;
+  interpolateLoop(t, P0, R0, length, q);
+  LoopCorrection start;
+  if (!forward_.empty()) correctionAt(t < switch_ ? forward_ : backward_, t, start);
+  closeChain(P0, R0, length, q, out, options_.closure, forward_.empty() ? nullptr : &start);
+  const bool speed = !speedEdge_.empty();
+  if (hasTwist_)
+    for (std::size_t i = 0; i < out.frames.size(); ++i) {
+      const double te = speed ? speedLaw(speedEdge_[i], t) : t;
+      out.frames[i] = (out.frames[i] * rotX((1 - te) * twist0_[i] + te * twist1_[i])).normalized();
+    }
+  const double t0 = speed ? speedLaw(speedStart_, t) : t;
+  placeLoop(out, shape0_, shape1_, (1 - t0) * centroid0_ + t0 * centroid1_, t0);
+}
+
+int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options) {
+  // The closure takes the twist out first (closeChain), so a winding is judged by what is
+  // left, the gap and the tangent's miss; among equals, the one whose in-betweens end on the
+  // second key's own frames (no whole turn of twist left at t = 1).
+  int best = 0;
+  double bestMiss = INFINITY, bestEnd = INFINITY;
+  BlendOptions judged = options;
+  judged.closure.continuation = 0;  // the open chains only
+  for (int turns : {0, 1, -1, 2, -2}) {
+    const Blender b(key0, wound(key1, turns), judged);
+    double miss = 0;
+    for (int k = 1; k < 16; ++k) {
+      const Closure r = b.loopResidual(k / 16.0);
+      miss = std::max(miss, r.tangent + 2 * M_PI * r.gap / key0.totalLength());
+    }
+    const double end = std::abs(b.loopResidual(1.0).roll);
+    if (miss < bestMiss * (1 - 1e-6) || (miss <= bestMiss * (1 + 1e-6) && end < bestEnd - 1e-6)) {
+      best = turns;
+      bestMiss = miss;
+      bestEnd = end;
+    }
+  }
+  return best;
 }
 
 Curve Blender::evaluate(double t) const {

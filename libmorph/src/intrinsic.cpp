@@ -4,6 +4,7 @@
 #include <string>
 
 #include "frames_detail.h"
+#include "morph/closure.h"
 #include "morph/error.h"
 #include "morph/rotation.h"
 
@@ -16,18 +17,65 @@ double Intrinsic::totalLength() const {
   return total;
 }
 
-Intrinsic encode(const std::vector<Vec3>& points, FrameType frame, const ScalarField& twist) {
+namespace {
+
+double wrapNear(double angle, double reference) {
+  return angle - 2.0 * M_PI * std::round((angle - reference) / (2.0 * M_PI));
+}
+
+// The joints of a loop from its closed frames: q_j = R_j^-1 R_{j+1} (R_n = R_0), each split
+// into (alpha, theta, phi) with theta unwrapped along the loop.
+void encodeLoopJoints(const std::vector<Quat>& frames, Intrinsic& key) {
+  const std::size_t n = frames.size();
+  key.q.resize(n);
+  key.alpha.resize(n);
+  key.theta.resize(n);
+  key.phi.resize(n);
+  double thetaLast = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    key.q[j] = (frames[j].conjugate() * frames[(j + 1) % n]).normalized();
+    const SwingTwist st = swingTwist(key.q[j], thetaLast);
+    key.alpha[j] = st.alpha;
+    key.theta[j] = thetaLast = wrapNear(st.theta, thetaLast);
+    key.phi[j] = st.phi;
+  }
+}
+
+// R_i -> R_i rotX(rho_i) for every edge (rho has n + 1 values, rho_n the roll of the edge
+// after the last joint: edge 0 again for a loop, plus any whole turns).
+Intrinsic rolledEdges(const Intrinsic& key, const std::vector<double>& rho) {
+  Intrinsic out = key;
+  out.R0 = (key.R0 * rotX(rho[0])).normalized();
+  for (std::size_t i = 0; i < key.q.size(); ++i) {
+    out.q[i] = (rotX(-rho[i]) * key.q[i] * rotX(rho[i + 1])).normalized();
+    out.theta[i] = key.theta[i] - rho[i];
+    out.phi[i] = key.phi[i] + rho[i + 1] - rho[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+Intrinsic encode(const std::vector<Vec3>& points, FrameType frame, const ScalarField& twist,
+                 bool closed, int turns) {
   twist.validate("twist field");
-  detail::Propagation p = detail::propagate(points, frame);
   Intrinsic key;
   key.frame = frame;
+  key.closed = closed;
   key.P0 = points[0];
-  key.R0 = p.frames[0];
   key.length = edgeLengths(points);
-  key.q = std::move(p.q);
-  key.alpha = std::move(p.alpha);
-  key.theta = std::move(p.theta);
-  key.phi = std::move(p.phi);
+  if (closed) {
+    const std::vector<Quat> frames = closedFrames(points, frame, turns);
+    key.R0 = frames[0];
+    encodeLoopJoints(frames, key);
+  } else {
+    detail::Propagation p = detail::propagate(points, frame);
+    key.R0 = p.frames[0];
+    key.q = std::move(p.q);
+    key.alpha = std::move(p.alpha);
+    key.theta = std::move(p.theta);
+    key.phi = std::move(p.phi);
+  }
   const std::size_t n = key.length.size();
   key.twist.assign(n, 0.0);
   if (!twist.empty()) {
@@ -39,6 +87,20 @@ Intrinsic encode(const std::vector<Vec3>& points, FrameType frame, const ScalarF
     }
   }
   return key;
+}
+
+Intrinsic wound(const Intrinsic& key, int turns) {
+  if (!key.closed || turns == 0) return key;
+  const std::size_t n = key.length.size();
+  const double L = key.totalLength();
+  std::vector<double> rho(n + 1);
+  double sigma = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) sigma += 0.5 * (key.length[i - 1] + key.length[i]);
+    rho[i] = 2 * M_PI * turns * sigma / L;
+  }
+  rho[n] = 2 * M_PI * turns;
+  return rolledEdges(key, rho);
 }
 
 Intrinsic rolled(const Intrinsic& key, double rho) {
@@ -53,14 +115,9 @@ Intrinsic rolled(const Intrinsic& key, double rho) {
 }
 
 Intrinsic bakeTwist(const Intrinsic& key) {
-  Intrinsic out = key;
-  const std::vector<double>& tw = key.twist;
-  out.R0 = (key.R0 * rotX(tw[0])).normalized();
-  for (std::size_t i = 0; i < key.q.size(); ++i) {
-    out.q[i] = (rotX(-tw[i]) * key.q[i] * rotX(tw[i + 1])).normalized();
-    out.theta[i] = key.theta[i] - tw[i];
-    out.phi[i] = key.phi[i] + tw[i + 1] - tw[i];
-  }
+  std::vector<double> rho = key.twist;
+  rho.push_back(key.twist[key.closed ? 0 : key.twist.size() - 1]);
+  Intrinsic out = rolledEdges(key, rho);
   out.twist.assign(key.twist.size(), 0.0);
   return out;
 }

@@ -140,19 +140,21 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
       throw InvalidArgument(name + " has " + std::to_string(pts.size()) + " points but key 0 has " +
                             std::to_string(enc[0].length.size() + 1) +
                             "; set samples to resample the keys to one count");
-    enc.push_back(encode(pts, options.blend.frame, keys[k].twist));
-    if (k > 0 && options.blend.roll == Roll::Minimal)
-      enc[k] = rolled(enc[k], minimalRoll(enc[k - 1], enc[k]));
+    enc.push_back(encode(pts, options.blend.frame, keys[k].twist, options.blend.closed));
+    if (k > 0 && (options.blend.roll == Roll::Minimal || options.blend.closed))
+      enc[k] = rolled(enc[k], minimalRoll(enc[k - 1], enc[k]));  // loops: always (blend.h)
   }
   BlendOptions pair = options.blend;
   pair.roll = Roll::Frenet;  // rolls are already applied, consistently across segments
-  pair.closed = false;       // closed here, with one roll table across every segment
+  // Loops: each key wound against the one before, so that frames do not jump at a key.
+  if (pair.closed)
+    for (std::size_t k = 1; k < enc.size(); ++k)
+      enc[k] = wound(enc[k], bestWinding(enc[k - 1], enc[k], pair));
 
   if (!smooth) {
     segments_.reserve(keys.size() - 1);
     for (std::size_t k = 0; k + 1 < keys.size(); ++k)
       segments_.emplace_back(enc[k], enc[k + 1], pair);
-    buildRollTable();
     return;
   }
 
@@ -192,22 +194,6 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     s.theta.build(times_, th, true);
     s.phi.build(times_, ph, true);
   }
-  buildRollTable();
-}
-
-// Closed loops: the seam roll of the open in-betweens, unwrapped from the first key across
-// every segment (kRollSamples a segment), so that closeLoop's branch is continuous in time,
-// through the keys too.
-void Timeline::buildRollTable() {
-  if (!options_.blend.closed) return;
-  Curve c;
-  for (std::size_t k = 0; k + 1 < times_.size(); ++k)
-    for (int j = k == 0 ? 0 : 1; j <= kRollSamples; ++j) {
-      const double time = times_[k] + (times_[k + 1] - times_[k]) * j / kRollSamples;
-      evaluateOpen(time, c);
-      rollTimes_.push_back(time);
-      rollValues_.push_back(closeLoop(c, rollValues_.empty() ? 0.0 : rollValues_.back()).roll);
-    }
 }
 
 int Timeline::pointCount() const {
@@ -217,14 +203,6 @@ int Timeline::pointCount() const {
 
 void Timeline::evaluate(double time, Curve& out) const {
   evaluateOpen(time, out);
-  if (!options_.blend.closed) return;
-  time = std::clamp(time, times_.front(), times_.back());
-  const std::size_t k = std::min<std::size_t>(
-      std::upper_bound(rollTimes_.begin(), rollTimes_.end(), time) - rollTimes_.begin(),
-      rollTimes_.size() - 1);
-  const std::size_t a = k == 0 ? 0 : k - 1;
-  const double w = k == a ? 0 : (time - rollTimes_[a]) / (rollTimes_[k] - rollTimes_[a]);
-  closeLoop(out, rollValues_[a] + w * (rollValues_[k] - rollValues_[a]));
 }
 
 void Timeline::evaluateOpen(double time, Curve& out) const {
@@ -240,6 +218,10 @@ void Timeline::evaluateOpen(double time, Curve& out) const {
   }
   const Smooth& s = *smooth_;
   const std::size_t n = s.length.value[0].size();
+  if (options_.blend.closed) {
+    evaluateSmoothLoop(k, t, time, out);
+    return;
+  }
   out.points.resize(n + 1);
   out.frames.resize(n);
   out.points[0] = Vec3(s.p0x.at(times_, k, 0, time), s.p0y.at(times_, k, 0, time),
@@ -259,6 +241,31 @@ void Timeline::evaluateOpen(double time, Curve& out) const {
     }
     R = (R * r).normalized();
   }
+}
+
+// A smooth loop: every joint's progression from its spline, the chain closed by closeChain,
+// then rolled by the twist; placed by the first point and frame's splines (C1 in time).
+void Timeline::evaluateSmoothLoop(std::size_t k, double t, double time, Curve& out) const {
+  const Smooth& s = *smooth_;
+  const std::size_t n = s.length.value[0].size();
+  const Vec3 P0(s.p0x.at(times_, k, 0, time), s.p0y.at(times_, k, 0, time),
+                s.p0z.at(times_, k, 0, time));
+  const Quat R0 = s.R0.at(k, 0, t);
+  std::vector<double> length(n);
+  std::vector<Quat> q(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    length[i] = s.length.at(times_, k, i, time);
+    if (s.method == Method::Q) {
+      q[i] = s.q.at(k, i, t);
+    } else {
+      q[i] = swingQuat(s.alpha.at(times_, k, i, time), s.theta.at(times_, k, i, time));
+      if (s.hasPhi) q[i] = q[i] * rotX(s.phi.at(times_, k, i, time));
+    }
+  }
+  closeChain(P0, R0, length, q, out, options_.blend.closure);
+  if (s.hasTwist)
+    for (std::size_t i = 0; i < n; ++i)
+      out.frames[i] = (out.frames[i] * rotX(s.twist.at(times_, k, i, time))).normalized();
 }
 
 Curve Timeline::evaluate(double time) const {

@@ -457,7 +457,7 @@ class Parser {
                                  "; set samples to resample the keys");
         sk.keys.push_back(std::move(key));
       }
-      // A loop when every key is: its in-betweens are closed (morph::closeLoop) and its tubes
+      // A loop when every key is: its in-betweens are closed (morph::closeChain) and its tubes
       // close on themselves; with open keys among them the blend is open.
       o.blend.closed =
           std::all_of(sk.keys.begin(), sk.keys.end(), [](const Key& k) { return k.closed; });

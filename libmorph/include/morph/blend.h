@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "io/names.h"
+#include "morph/closure.h"
 #include "morph/curve.h"
 #include "morph/field.h"
 #include "morph/frames.h"
@@ -37,20 +38,17 @@ inline constexpr io::NameTable<TwistMode, 2> kTwistModeNames{
 inline constexpr io::NameTable<Roll, 2> kRollNames{
     {{Roll::Frenet, "frenet"}, {Roll::Minimal, "minimal"}}};
 
-/// Samples of the seam-roll table of a closed blend (see BlendOptions::closed).
-inline constexpr int kRollSamples = 32;
-
 struct BlendOptions {
   Method method = Method::Q;                  ///< Q (default) or A
   FrameType frame = FrameType::Rpaf;          ///< adapted frame of both keys (default RPAF)
   TwistMode twistMode = TwistMode::Separate;  ///< how twist fields blend (default separate)
-  Roll roll = Roll::Frenet;                   ///< initial frame choice of the second key
-  ScalarField speed;                          ///< speed a(u) > 0 along the curve; empty = uniform
-  /// Closed loops: both keys closed (isClosed: last point = first); every in-between is
-  /// closed by closeLoop() (morph/closure.h), its seam roll followed continuously from t = 0
-  /// (a table of kRollSamples unwrapped rolls made once; evaluations take the nearest branch
-  /// to it, so the frames do not turn by 2 pi between two frames of an animation).
+  Roll roll = Roll::Frenet;  ///< initial frame choice of the second key (loops: always minimal)
+  ScalarField speed;         ///< speed a(u) > 0 along the curve; empty = uniform
+  /// Closed loops: both keys closed (isClosed: last point = first), encoded as loops (n
+  /// joints, the seam's among them, frames closed: closure.h); every in-between interpolates
+  /// all n joints alike and is closed by closeChain(), then placed (docs/closed-loops.md).
   bool closed = false;
+  ClosureOptions closure;  ///< weights of the loop closure (closed only)
 };
 
 /// A key curve: its points and an optional twist field (radians about the tangent).
@@ -65,9 +63,11 @@ struct Key {
 class Blender {
  public:
   /// Throws InvalidCurve for a bad key (naming "key 0" or "key 1") and InvalidArgument
-  /// when the point counts differ or the speed field is not positive.
+  /// when the point counts differ or the speed field is not positive. Closed keys: the
+  /// second key's winding is bestWinding()'s.
   Blender(const Key& key0, const Key& key1, const BlendOptions& options = {});
-  /// From already encoded keys (same edge count, same frame type).
+  /// From already encoded keys (same edge count, same frame type; options.closed needs two
+  /// keys encoded closed, taken with the windings they have).
   Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options = {});
 
   /// The blended curve at time t in [0, 1]: points and frames (twist included).
@@ -77,9 +77,20 @@ class Blender {
   int pointCount() const { return static_cast<int>(length0_.size()) + 1; }
   /// Roll applied to the second key's frames (radians; 0 unless Roll::Minimal).
   double roll() const { return roll_; }
+  /// Closed blends: the times where the closure cannot follow one solution on (a fold of the
+  /// least change, or the switch between the branches from each key): there the in-between
+  /// jumps. Empty when the animation is continuous (docs/closed-loops.md).
+  const std::vector<double>& jumps() const { return jumps_; }
+  /// Closed blends: the in-between at t before closing, as closeChain() reports it.
+  Closure loopResidual(double t) const;
 
  private:
   void prepare(const Intrinsic& k0, const Intrinsic& k1);
+  // Closed: the interpolated chain at t (first point and frame, n lengths, n joints).
+  void interpolateLoop(double t, Vec3& P0, Quat& R0, std::vector<double>& length,
+                       std::vector<Quat>& q) const;
+  void evaluateLoop(double t, Curve& out) const;
+  void buildContinuation();
 
   BlendOptions options_;
   double roll_ = 0;
@@ -94,9 +105,27 @@ class Blender {
   bool hasTwist_ = false;
   std::vector<double> speedEdge_, speedJoint_;  // a at edge midpoints / at inner vertices
   double speedStart_ = 1;
-  bool closed_ = false;            // close every evaluation (options_.closed once prepared)
-  std::vector<double> rollTable_;  // unwrapped seam rolls of the open blend at t = k / K
+  bool closed_ = false;                // a loop: n joints, closed on evaluation
+  std::vector<Vec3> shape0_, shape1_;  // loops: the keys' points less their centroids
+  Vec3 centroid0_, centroid1_;         // loops: the keys' length-weighted centroids
+  // Loops: the closure's corrections followed from t = 0 (forward_) and, when that branch does
+  // not end on the second key, from t = 1 (backward_), at adaptive samples; forward_ is taken
+  // below t = switch_.
+  struct Sample {
+    double t;
+    LoopCorrection x;
+  };
+  std::vector<Sample> forward_, backward_;
+  double switch_ = 2;
+  std::vector<double> jumps_;
+  static void correctionAt(const std::vector<Sample>& branch, double t, LoopCorrection& x);
 };
+
+/// Closed keys: the whole turns of roll (wound()) to give the second key so that the
+/// in-betweens' frames need the least closing (the largest closure angle over t = k / 8
+/// smallest, from -2 to 2 turns; ties to fewer turns). Keys an animation passes through in turn
+/// take their windings one after the other, so that frames do not jump at a key.
+int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options);
 
 /// One-call blend of two keys at time t.
 Curve blend(const Key& key0, const Key& key1, double t, const BlendOptions& options = {});

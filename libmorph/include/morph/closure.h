@@ -1,53 +1,97 @@
-// Closed skeleton loops. [Lazarus 1995] states the blend for open curves: a closed key is
-// encoded as the open polyline P_0..P_n with P_n = P_0, and at 0 < t < 1 the in-between's
-// last point and last frame miss its first ones. closeLoop() spreads both gaps along the loop.
+// Closed skeleton loops. [Lazarus 1995] states the blend for open curves. A closed key has n
+// edges and n joints, the seam joint (from edge n-1 back to edge 0) included, and frames that
+// close around the loop; an in-between interpolates all n joints alike, and closeChain()
+// makes the interpolated chain close with the least change of its intrinsic quantities
+// (docs/closed-loops.md).
 #pragma once
 
-#include <functional>
 #include <vector>
 
 #include "morph/curve.h"
+#include "morph/frames.h"
 
 namespace morph {
 
-/// What closeLoop() removed: the position gap |P_n - P_0| (world units) and the roll tau of
-/// the frames across the seam (radians), before closing.
-struct Closure {
-  double gap = 0;
-  double roll = 0;
+/// Weights of the closure's least squares (docs/closed-loops.md).
+struct ClosureOptions {
+  /// Relative cost of a length change against a bend: a uniform relative length change
+  /// epsilon costs epsilon^2 / lengthWeight, a uniform change of the total turning by
+  /// theta radians costs theta^2 (default 0.002: lengths are stiff, loops close by bending).
+  double lengthWeight = 0.002;
+  /// Blends follow one solution from t = 0 (and from t = 1) through this many samples of t, so
+  /// that the closure is continuous in t (default 32; 0 closes each t from scratch).
+  int continuation = 32;
+  int maxIterations = 100;  ///< Gauss-Newton steps at most (default 100; 15 to 50 typical)
 };
 
-/// Closes a curve whose last point should be its first (n >= 3 edges).
-///
-/// Position: the gap E = P_n - P_0 is spread over the edges in proportion to their lengths,
-/// P_i -= E s_i / L (s_i the arc length at P_i, L the total): of all edge changes delta_i
-/// with sum delta_i = -E this one minimises sum |delta_i|^2 / |e_i| (a Lagrange multiplier
-/// gives delta_i = -E |e_i| / L), the length-weighted least change of the intrinsic
-/// shape-blending closure of Sederberg, Gao, Wang and Mu (SIGGRAPH 1993, "2-D shape blending:
-/// an intrinsic solution to the vertex path problem"), here on 3D edge vectors. The length
-/// changes by at most |E|; the result is rigid-motion equivariant, and a curve that is
-/// already closed (the keys at t = 0 and 1) keeps its points.
-///
-/// Frames (when the curve has them): each R_i turns by the minimal rotation onto its new edge;
-/// the roll tau between R_0 and R_{n-1} carried across the seam by the minimal rotation is
-/// spread linearly in arc length, R_i <- R_i rotX(tau sigma_i / L), sigma_i the arc length of
-/// edge i's middle from edge 0's: every joint, the seam's included, takes its share
-/// tau (joint length) / L (the closure of rotation-minimising frames by a linear twist of
-/// Wang, Juttler, Zheng and Liu, ACM TOG 27(1) 2008, section 6). tau is taken within pi of
-/// `rollHint` (the blend passes the keys' rolls interpolated, so that tau does not jump by
-/// 2 pi between frames).
-Closure closeLoop(Curve& curve, double rollHint = 0);
+/// What a loop chain misses by before closing (world units and radians): the position gap
+/// |P_n - P_0|, the angle of the rotation the frames' product misses the identity by, the
+/// angle between the last tangent and the first, and the twist of that rotation about T_0
+/// (lifted: continuous in t, in (-2 pi, 2 pi]). closeChain() reports these with `roll` the
+/// twist it took out after closing the shape, and the projection steps it took.
+struct Closure {
+  double gap = 0;
+  double angle = 0;
+  double tangent = 0;
+  double roll = 0;
+  int iterations = 0;
+};
 
-/// The seam rolls closeLoop finds for `open(t)` (an in-between before closing) at `samples`
-/// + 1 times evenly from t0 to t1, each taken within pi of the one before: the branch the
-/// hint of later evaluations follows. Assumes the roll turns by less than pi between samples.
-std::vector<double> rollTable(const std::function<Curve(double)>& open, double t0, double t1,
-                              int samples);
-/// The table's roll at t (linear between samples, clamped to [t0, t1]).
-double rollHint(const std::vector<double>& table, double t0, double t1, double t);
+/// The corrections closeChain() applies: q_j <- q_j exp(omega_j), l_j <- l_j + delta_j.
+struct LoopCorrection {
+  std::vector<Vec3> omega;
+  std::vector<double> delta;
+};
 
-/// The roll across the seam of a closed curve with frames (as closeLoop measures it), in
-/// (-pi, pi]; 0 for a curve without frames.
-double seamRoll(const Curve& curve);
+/// Closes an interpolated loop chain: first point P0 and frame R0 (edge 0), n edge lengths
+/// and n joint progressions q (q[i] = R_i^-1 R_{i+1}, q[n-1] the seam joint from edge n-1
+/// back to edge 0), n >= 3. The chain closes when the edge vectors sum to zero and the
+/// product q_0 ... q_{n-1} is the identity. Of all corrections q_j <- q_j exp(omega_j) and
+/// l_i <- l_i + delta_i that close it, the one taken minimises
+///   sum_j |omega_j|^2 L / h_j + sum_i delta_i^2 / (lengthWeight l_i L)
+/// (h_j the joint's length, half of each edge beside it; L the total), the discrete
+/// sum of |delta Omega|^2 ds and of the relative speed change squared, in the spirit of the
+/// intrinsic closure of Sederberg, Gao, Wang and Mu (SIGGRAPH 1993). Solved by Gauss-Newton
+/// on the 6 closure conditions (the minimum-norm step from the uncorrected chain each time,
+/// whose fixed point is the constrained minimum), so it does not depend on which joint is the
+/// seam. `length` and `q` are replaced by the closed chain's; `out` gets its n + 1 points
+/// (the last one the first) and n frames, R_n = R_0 within rounding.
+/// `start` (corrections of a neighbouring chain) makes the search start there, so that it stays
+/// on that solution's branch; `solved` receives the corrections found.
+/// Throws InvalidCurve when the chain cannot be closed (an edge length would reach zero or
+/// the iteration does not converge: keys too far apart for one loop).
+Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
+                   std::vector<Quat>& q, Curve& out, const ClosureOptions& options = {},
+                   const LoopCorrection* start = nullptr, LoopCorrection* solved = nullptr);
+
+/// The length-weighted centroid of a closed polyline (sum of l_i (P_i + P_{i+1}) / 2 over L):
+/// the same wherever the loop's first point is.
+Vec3 loopCentroid(const std::vector<Vec3>& points);
+
+/// Places a closed loop (points and frames, moved rigidly) where it does not depend on which
+/// point is first: its centroid at `centroid`, turned by the rotation that best fits it onto
+/// (1 - t) shape0 + t shape1 (the keys' points less their centroids, one a vertex; weighted
+/// Kabsch with the loop's vertex lengths h_i). At t = 0 and 1 a loop equal to its key stays
+/// where it is.
+void placeLoop(Curve& loop, const std::vector<Vec3>& shape0, const std::vector<Vec3>& shape1,
+               const Vec3& centroid, double t);
+
+/// The residual of a loop chain as closeChain() takes it, without closing it: the gap and the
+/// angle of q_0 ... q_{n-1} (iterations 0).
+Closure loopResidual(const Vec3& P0, const Quat& R0, const std::vector<double>& length,
+                     const std::vector<Quat>& q);
+
+/// The roll rho across the seam of frames R_0..R_{n-1} on a closed polyline: R_0 = M R_{n-1}
+/// rotX(rho) with M the minimal rotation from T_{n-1} to T_0, in (-pi, pi]. For an RPAF this
+/// is the loop's holonomy.
+double seamRoll(const std::vector<Quat>& frames);
+
+/// Frames that close around a closed polyline (isClosed): the frames of `type` (frames.h)
+/// rolled by rho s_i / L (s_i the arc length of edge i's middle from edge 0's, rho the
+/// seamRoll), so that every joint, the seam's included, carries the share rho h_j / L of the
+/// roll: for an RPAF the closed rotation-minimising frame with a uniform twist rate of Wang,
+/// Juttler, Zheng and Liu (ACM TOG 27(1), 2008, section 6). `turns` adds that many whole
+/// turns to the roll (2 pi turns), spread alike.
+std::vector<Quat> closedFrames(const std::vector<Vec3>& points, FrameType type, int turns = 0);
 
 }  // namespace morph

@@ -37,8 +37,8 @@ class Timeline {
   Timeline& operator=(Timeline&&) noexcept;
 
   /// The blended curve at `time`; times outside the keys clamp to the first/last key. With
-  /// options.blend.closed every key must be closed (isClosed) and every curve is closed by
-  /// closeLoop(), its seam roll followed continuously across the whole timeline.
+  /// options.blend.closed every key must be closed (isClosed): keys are encoded as loops, each
+  /// wound against the one before (bestWinding), and every curve is closed by closeChain().
   void evaluate(double time, Curve& out) const;
   Curve evaluate(double time) const;
 
@@ -49,11 +49,10 @@ class Timeline {
   struct Smooth;
   std::vector<double> times_;
   TimelineOptions options_;
-  std::vector<Blender> segments_;               // linear
-  std::unique_ptr<Smooth> smooth_;              // smooth
-  std::vector<double> rollTimes_, rollValues_;  // closed loops: the unwrapped seam rolls
-  void buildRollTable();
+  std::vector<Blender> segments_;   // linear
+  std::unique_ptr<Smooth> smooth_;  // smooth
   void evaluateOpen(double time, Curve& out) const;
+  void evaluateSmoothLoop(std::size_t segment, double t, double time, Curve& out) const;
 };
 
 }  // namespace morph
