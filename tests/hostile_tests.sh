@@ -252,8 +252,8 @@ says si-error "nothing is written"
 ok "si-error: no folder" test ! -e "$tmp/si_error"
 check si-avoid 0 "$bin" run "$scenes/avoid.toml" --out "$tmp/si_avoid" --frames 1-3
 says si-avoid "chose method a, roll frenet, twist_mode separate: clear on every frame"
-check si-warn 0 "$bin" run "$scenes/ring_trefoil.toml" --out "$tmp/si_warn" --frames 11-12
-says si-warn "warning: self-intersection: frame 11: tube 'loop_tube'"
+check si-warn 0 "$bin" run "$scenes/ring_trefoil.toml" --out "$tmp/si_warn" --frames 17-18
+says si-warn "warning: self-intersection: frame 17: tube 'loop_tube'"
 check si-check 0 "$bin" check "$scenes/ring_trefoil.toml"
 grep -q "^self-intersection: frame 20: " "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL si-check: no frame 20 report"; }
 awk 'BEGIN { for (k = 0; k < 30; k++) printf "%.17g %.17g 0\n", cos(2*3.14159265358979*k/30), sin(2*3.14159265358979*k/30); print "1 0 0" }' >"$tmp/loop.xyz"

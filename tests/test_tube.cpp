@@ -560,3 +560,56 @@ TEST(Tube, ClosedLoopsMakeTori) {
   o.closed = true;
   EXPECT_THROW(buildTube(curveOf(fixtures::helix(20)), o), InvalidOptions);
 }
+
+// Issue 20: tubes around every in-between of a closed blend, measured as a user would look at
+// them: every vertex at r from the skeleton (from its ring's edges, within 1 % of r) away
+// from tight bends (which the tight-bend check reports), watertight, Euler characteristic 0:
+// no torn or pinched ring at the seam.
+TEST(Tube, ClosedBlendTubesAreRoundEverywhere) {
+  const double r = 0.06;
+  std::vector<Vec3> square, saddle;
+  for (int k = 0; k < 64; ++k) {
+    const double u = 2 * M_PI * k / 64;
+    saddle.push_back(Vec3(1.2 * std::cos(u), 0.9 * std::sin(u), 0.45 * std::cos(2 * u)));
+    square.push_back(Vec3(std::cos(u), std::sin(u), 0.3) /
+                     std::pow(std::pow(std::abs(std::cos(u)), 6) + std::pow(std::abs(std::sin(u)), 6),
+                              1.0 / 6));
+  }
+  saddle.push_back(saddle[0]);
+  square.push_back(square[0]);
+  for (const auto& [a, b] : {std::pair{square, saddle},
+                             std::pair{morph::ringCurve(2.0, 90), morph::trefoilCurve(2.0, 90)}}) {
+    morph::BlendOptions bo;
+    bo.closed = true;
+    const morph::Blender blend({a, {}}, {b, {}}, bo);
+    for (int f = 0; f <= 8; ++f) {
+      const Curve c = blend.evaluate(f / 8.0);
+      TubeOptions o = tubeOptions(r, Profile::circle(12), Caps::None);
+      o.closed = true;
+      std::vector<int> tight;
+      o.onTightBend = [&](const TightBend& t) { tight.push_back(t.vertex); };
+      const Mesh m = buildTube(c, o);
+      const Topology t = topology(m);
+      EXPECT_TRUE(t.closedOrientedManifold()) << f;
+      EXPECT_EQ(t.euler(), 0) << f;
+      const std::size_t n = c.points.size() - 1;
+      double worst = 0;
+      for (std::size_t v = 0; v < m.vertexCount(); ++v) {
+        const std::size_t ring = (v / 12) % n;
+        bool nearTight = false;
+        for (int k : tight)
+          nearTight = nearTight || std::min((ring + n - k) % n, (k + n - ring) % n) <= 2;
+        if (nearTight) continue;
+        // Distance to the lines of the ring's two edges (a mitred ring lies at r from both).
+        double d = INFINITY;
+        for (std::size_t i : {(ring + n - 1) % n, ring}) {
+          const Vec3 p = c.points[i], e = (c.points[i + 1] - p).normalized();
+          const Vec3 x = m.positions[v] - p;
+          d = std::min(d, (x - x.dot(e) * e).norm());
+        }
+        worst = std::max(worst, std::abs(d - r) / r);
+      }
+      EXPECT_LT(worst, 0.01) << "frame " << f;
+    }
+  }
+}
