@@ -357,11 +357,14 @@ void addRunCommand(CLI::App& root) {
     bool everyFrame = true;
     for (int f = s.first; f <= s.last && everyFrame; ++f)
       everyFrame = std::find(frames.begin(), frames.end(), f) != frames.end();
-    // Rewritten when a frame file was (a resumed run that kept everything keeps them too).
-    bool cachesThere = true;
-    for (const scene::CacheOutput& c : scene::sequenceOutputs(s, dir))
-      cachesThere = cachesThere && fs::exists(c.path);
-    if (everyFrame && (written > 0 || !cachesThere)) written += scene::writeCaches(s, dir, &stop);
+    // Kept under --skip-existing only when their records say they were made from the frame
+    // files there now (and at the frame range, format and fps of the scene now).
+    if (everyFrame) {
+      const scene::CacheStats c = scene::writeCaches(s, dir, args->skipExisting, &stop);
+      written += c.written;
+      kept += c.kept;
+      staleFiles += c.stale;
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!args->quiet) {

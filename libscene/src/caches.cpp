@@ -3,8 +3,10 @@
 #include <filesystem>
 
 #include "io/error.h"
+#include "io/input.h"
 #include "preview/mesh_read.h"
 #include "scene/outputs.h"
+#include "scene/record.h"
 #include "skin/point_cache.h"
 
 namespace scene {
@@ -23,19 +25,51 @@ std::vector<CacheOutput> sequenceOutputs(const Scene& s, const std::string& dir)
   return out;
 }
 
-std::size_t writeCaches(const Scene& s, const std::string& dir, io::Interrupter* interrupter) {
+namespace {
+
+// Throws unless the frame file of tube `t` at frame f is there, a regular file, and current.
+void requireCurrentFrame(const Scene& s, const RecordHasher& hasher, const std::string& dir, int t,
+                         int f) {
+  const std::string path = frameName(dir, s.tubes[t].name, f, s.meshFormat);
+  const std::string range = std::to_string(s.first) + "-" + std::to_string(s.last);
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (st.type() == fs::file_type::not_found)
+    throw io::InputError(path + ": missing; a point cache needs every frame " + range +
+                         " (run the missing frames, then skelmorph cache)");
+  io::requireRegularFile(path, "mesh");
+  const Output o{Output::Kind::TubeMesh, t, path, s.tubes[t].name, s.meshFormat};
+  if (recordState(path, hasher.hash(o, f)) != RecordState::Current)
+    throw io::InputError(path + ": not made from this scene as it is now (its record in " +
+                         recordFolder(dir) +
+                         " is missing or names another scene, version or size: cut short "
+                         "or edited?); write it again (skelmorph run --skip-existing), then "
+                         "skelmorph cache");
+}
+
+}  // namespace
+
+CacheStats writeCaches(const Scene& s, const std::string& dir, bool skipExisting,
+                       io::Interrupter* interrupter) {
   const std::vector<CacheOutput> caches = sequenceOutputs(s, dir);
-  // Every frame file is there before anything is written.
-  for (const CacheOutput& c : caches)
-    for (int f = s.first; f <= s.last; ++f) {
-      const std::string path = frameName(dir, s.tubes[c.tube].name, f, s.meshFormat);
-      if (!fs::is_regular_file(path))
-        throw io::InputError(path + ": missing; a point cache needs every frame " +
-                             std::to_string(s.first) + "-" + std::to_string(s.last) +
-                             " (run the missing frames, then skelmorph cache)");
-    }
-  std::size_t written = 0;
+  CacheStats stats;
+  if (caches.empty()) return stats;
+  const RecordHasher hasher(s);
+  // Every frame file is there, whole and current, before anything is written.
+  for (std::size_t t = 0; t < s.tubes.size(); ++t)
+    for (int f = s.first; f <= s.last; ++f)
+      requireCurrentFrame(s, hasher, dir, int(t), f);
   for (const CacheOutput& c : caches) {
+    const std::string hash = hasher.cacheHash(c.tube, c.format);
+    if (skipExisting) {
+      const RecordState state = recordState(c.path, hash);
+      if (state == RecordState::Current) {
+        ++stats.kept;
+        continue;
+      }
+      if (state == RecordState::Stale) ++stats.stale;
+    }
+    io::checkInterrupt(interrupter);
     const std::string& name = s.tubes[c.tube].name;
     const std::string base = frameName(dir, name, s.first, s.meshFormat);
     skin::PointCacheInfo info;
@@ -56,9 +90,14 @@ std::size_t writeCaches(const Scene& s, const std::string& dir, io::Interrupter*
           points = m.positions;
         },
         interrupter);
-    ++written;
+    writeRecord(c.path, hash);  // after the file: a crash between leaves it stale
+    ++stats.written;
   }
-  return written;
+  return stats;
+}
+
+std::size_t writeCaches(const Scene& s, const std::string& dir, io::Interrupter* interrupter) {
+  return writeCaches(s, dir, false, interrupter).written;
 }
 
 }  // namespace scene

@@ -4,11 +4,12 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/input.h"
 
 #ifndef SKELMORPH_VERSION
 #error "SKELMORPH_VERSION must be defined (libscene/CMakeLists.txt)"
@@ -227,6 +228,21 @@ std::string RecordHasher::hash(const Output& o, int frame) const {
   return h.hex();
 }
 
+std::string RecordHasher::cacheHash(int tube, io::Format format) const {
+  Hash h;
+  h.text(kRecordHeader);
+  h.text(version());
+  h.text("point cache");
+  h.text(io::extension(format));
+  h.integer(s_.first);
+  h.integer(s_.last);
+  if (format == io::Format::Mdd) h.number(s_.fps);
+  const Output frameFile{Output::Kind::TubeMesh, tube, "", "", ""};
+  for (int f = s_.first; f <= s_.last; ++f)
+    h.text(hash(frameFile, f));
+  return h.hex();
+}
+
 std::string outputHash(const Scene& s, const Output& o, int frame) {
   return RecordHasher(s).hash(o, frame);
 }
@@ -235,8 +251,17 @@ RecordState recordState(const std::string& outputPath, const std::string& hash) 
   std::error_code ec;
   const std::uintmax_t size = fs::file_size(outputPath, ec);
   if (ec) return fs::exists(outputPath, ec) ? RecordState::Stale : RecordState::Missing;
-  std::ifstream in(recordPath(outputPath), std::ios::binary);
-  if (!in) return RecordState::Stale;
+  // A record that is not a regular file (a FIFO would block the open for ever) is no record;
+  // it is replaced when the file is written again.
+  const std::string record = recordPath(outputPath);
+  if (!io::isRegularFile(record)) return RecordState::Stale;
+  std::unique_ptr<io::InputFile> file;
+  try {
+    file = std::make_unique<io::InputFile>(record, "record");
+  } catch (const io::InputError&) {
+    return RecordState::Stale;
+  }
+  std::istream& in = file->stream();
   std::string header, key, recordVersion, recordHash;
   std::uintmax_t recordSize = 0;
   std::getline(in, header);

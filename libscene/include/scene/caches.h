@@ -23,10 +23,22 @@ struct CacheOutput {
 /// none when the meshes are STL (a triangle soup has no shared vertices to cache).
 std::vector<CacheOutput> sequenceOutputs(const Scene& s, const std::string& dir);
 
+struct CacheStats {
+  std::size_t written = 0, kept = 0;
+  std::size_t stale = 0;  ///< with skipExisting: caches there but made otherwise (rewritten)
+};
+
 /// Writes every sequenceOutputs() file from the tube frame files s.first..s.last in `dir`,
-/// each read back (the points in file order, so the base mesh is any frame file). Throws
-/// io::InputError naming a missing frame file or one whose vertex count differs from the
-/// first frame's (nothing is written then); io::OutputError on a failed write.
+/// each read back (the points in file order, so the base mesh is any frame file), and its
+/// record (scene/record.h, RecordHasher::cacheHash: made of those frame files, the frame
+/// range, the format, the fps for MDD). Every frame file must be current, as
+/// `--skip-existing` decides for frame files (its record matches the scene now, its size
+/// too); otherwise io::InputError names the first that is missing, not a regular file, or
+/// stale, and nothing is written. With `skipExisting` a cache whose record matches is kept.
+/// io::OutputError on a failed write.
+CacheStats writeCaches(const Scene& s, const std::string& dir, bool skipExisting,
+                       io::Interrupter* interrupter);
+/// The same, every cache written; returns how many.
 std::size_t writeCaches(const Scene& s, const std::string& dir,
                         io::Interrupter* interrupter = nullptr);
 

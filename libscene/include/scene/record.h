@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "io/format.h"
 #include "scene/outputs.h"
 #include "scene/scene.h"
 
@@ -42,6 +43,7 @@ std::string recordPath(const std::string& outputPath);
 /// - a convolution VDB: its skeletons, radius field, voxel size, lambda, half width, the fps
 ///   and the velocity grid's name; its mesh: the same but fps and velocity, plus adaptivity
 ///   and the mesh format;
+/// - a point cache: see cacheHash();
 /// - a preview image: every skeleton, tube and convolution, the preview settings, the
 ///   camera (given, or framed on the scene's first..last frames).
 /// Not in: the output folder, the scene file's path, names (they are in the file's name),
@@ -52,6 +54,11 @@ class RecordHasher {
   explicit RecordHasher(const Scene& s);
   /// 32 hex digits.
   std::string hash(const Output& o, int frame) const;
+  /// The hash of tube `tube`'s point cache (scene/caches.h) in `format` (Pc2 or Mdd): what it
+  /// is made of, the hash of each frame file s.first..s.last of the tube it reads back (so
+  /// a kept cache was assembled from the frame files that are current now), the frame
+  /// range, the format and, for MDD (times in seconds), the fps.
+  std::string cacheHash(int tube, io::Format format) const;
 
  private:
   const Scene& s_;
