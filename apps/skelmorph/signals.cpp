@@ -1,5 +1,5 @@
 // SIGINT and SIGTERM: a flag that every long loop of the libraries polls through the
-// process's io::Interrupter.
+// process's io::Interrupter. Blocking calls are not restarted after the handler.
 #include <csignal>
 #include <cstdlib>
 
@@ -27,7 +27,10 @@ void installSignalHandlers() {
   struct sigaction sa {};
   sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESTART;
+  // No SA_RESTART: a call blocked on a file (a FIFO opened by a library that does not check
+  // first) returns EINTR and the work stops, instead of the call resuming for ever.
+  // skelmorph's own reads and writes retry EINTR.
+  sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 }

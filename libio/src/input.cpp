@@ -1,9 +1,14 @@
 #include "io/input.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <ext/stdio_filebuf.h>
+
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 
 #include "io/error.h"
 
@@ -25,11 +30,43 @@ void requireRegularFile(const std::string& path, const std::string& what) {
                      " file");
 }
 
-std::string readFile(const std::string& path, std::uintmax_t maxBytes, const std::string& what) {
-  requireRegularFile(path, what);
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
+bool isRegularFile(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+InputFile::InputFile(const std::string& path, const std::string& what) {
+  requireRegularFile(path, what);  // stat first: a FIFO or a device is never opened
+  do
+    fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  while (fd_ < 0 && errno == EINTR);
+  if (fd_ < 0)
     throw InputError(path + ": cannot open the " + what + " for reading: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    throw InputError(path + ": is not a regular file (a pipe or a device); give a " + what +
+                     " file");
+  }
+  ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
+  size_ = static_cast<std::uintmax_t>(st.st_size);
+  // The buffer reads the descriptor (libstdc++'s, which retries reads cut short by signals)
+  // and closes it when destroyed.
+  buf_ = std::make_unique<__gnu_cxx::stdio_filebuf<char>>(fd_, std::ios::in | std::ios::binary,
+                                                          std::size_t(1) << 16);
+  fd_ = -1;
+  in_ = std::make_unique<std::istream>(buf_.get());
+}
+
+InputFile::~InputFile() {
+  in_.reset();
+  buf_.reset();
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::string readFile(const std::string& path, std::uintmax_t maxBytes, const std::string& what) {
+  InputFile file(path, what);
+  std::istream& in = file.stream();
   std::string data;
   char buf[1 << 16];
   while (in) {

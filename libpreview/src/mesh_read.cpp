@@ -194,7 +194,8 @@ std::string str(std::uintmax_t n) {
 
 // OFF: "[ST][C][N]OFF [BINARY]", the counts "V F E", V vertex lines, F faces "n i1 .. in".
 void checkOff(const std::string& path, std::uintmax_t size) {
-  std::ifstream in(path, std::ios::binary);
+  io::InputFile file(path, "mesh");
+  std::istream& in = file.stream();
   std::string header;
   std::getline(in, header);
   auto has = [&](std::size_t at, const std::string& word) {
@@ -337,7 +338,8 @@ struct PlyElement {
 constexpr std::size_t kMaxPlyProperties = 1024;
 
 void checkPly(const std::string& path, std::uintmax_t size) {
-  std::ifstream in(path, std::ios::binary);
+  io::InputFile file(path, "mesh");
+  std::istream& in = file.stream();
   std::string line;
   std::getline(in, line);
   // Trimmed as OpenMesh trims it (std::isspace: "ply\v" is a PLY to it; the fuzzer's case).
@@ -565,7 +567,8 @@ void checkObj(const std::string& path) {
   namespace fs = std::filesystem;
   const std::size_t slash = path.rfind('/');
   const std::string folder = slash == std::string::npos ? "./" : path.substr(0, slash + 1);
-  std::ifstream in(path, std::ios::binary);
+  io::InputFile file(path, "mesh");
+  std::istream& in = file.stream();
   std::string line;
   const char* const space = " \t\r\n\v\f";
   auto trim = [&](const std::string& s) {

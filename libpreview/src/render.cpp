@@ -406,10 +406,11 @@ void writePng(const std::string& path, const Image& img) {
 }
 
 void readPngSize(const std::string& path, int& width, int& height) {
-  io::requireRegularFile(path, "PNG image");
+  // A regular file, or refused before it is opened; read whole (images of at most 1 GiB).
+  const std::string data = io::readFile(path, std::uintmax_t(1) << 30, "PNG image");
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&image, path.c_str()))
+  if (!png_image_begin_read_from_memory(&image, data.data(), data.size()))
     throw io::InputError(path + ": cannot read the PNG image: " + image.message);
   width = int(image.width);
   height = int(image.height);

@@ -246,10 +246,9 @@ std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
   static const bool unregistered =
       (openvdb::Metadata::unregisterType(openvdb::io::DelayedLoadMetadata::staticTypeName()), true);
   (void)unregistered;
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw io::InputError(path + ": cannot open the VDB file: " + std::strerror(errno));
-  const auto bytes = static_cast<std::uint64_t>(std::max<std::streamoff>(in.tellg(), 0));
-  in.seekg(0);
+  io::InputFile file(path, "VDB");  // a regular file, or refused before it is opened
+  std::istream& in = file.stream();
+  const auto bytes = static_cast<std::uint64_t>(file.size());
   std::vector<openvdb::FloatGrid::Ptr> grids;
   try {
     // Read from a stream that throws at its first failed read: OpenVDB 10's tree readers
