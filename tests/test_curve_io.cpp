@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -245,6 +246,25 @@ TEST(CurveIo, ObjObjectsArePickedByName) {
   EXPECT_THROW(readObj(mesh, "m.obj", "Mesh"), ParseError);
 }
 
+// Two objects of one name: a name would pick the last silently; refused with both lines,
+// whichever object is asked for (issue 22).
+TEST(CurveIo, ObjDuplicateObjectNamesAreRefused) {
+  const std::string text =
+      "o A\nv 0 0 0\nv 1 0 0\nl 1 2\no B\nv 0 1 0\no A\nv 0 2 0\nv 0 3 0\nl 4 5\n";
+  for (const char* object : {"A", "B", ""}) {
+    std::istringstream in(text);
+    try {
+      readObj(in, "d.obj", object);
+      FAIL() << object;
+    } catch (const ParseError& e) {
+      EXPECT_EQ(e.line(), 7u);
+      EXPECT_NE(std::string(e.what()).find("d.obj:7: two objects named 'A' (lines 1 and 7)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 // A clamped cubic B-spline with 4 control points is the cubic Bezier of those points;
 // its ends are the end control points, and a degree 1 B-spline is its control polygon.
 TEST(CurveIo, ObjBsplineAndBezierCurvesAreEvaluated) {
@@ -360,4 +380,31 @@ TEST(CurveIo, ClosedPolylinesRoundTrip) {
       "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 5 0 0\nv 6 0 0\nv 6 1 0\n"
       "l 1 2 3 1\nl 4 5 6 4\n");
   EXPECT_THROW(readObj(two, "two.obj"), ParseError);
+}
+
+// A ring computed in floating point (numpy: the last point (1, -2.4e-16, 0)) closes the loop:
+// a last point within kClosureTolerance of the curve's size of the first is snapped onto it,
+// in .xyz and .obj; one visibly apart stays open (issue 22).
+TEST(CurveIo, RoundOffClosesTheLoop) {
+  std::string ring;
+  for (int k = 0; k < 12; ++k)
+    ring += std::to_string(std::cos(2 * M_PI * k / 12)) + " " +
+            std::to_string(std::sin(2 * M_PI * k / 12)) + " 0\n";
+  for (const char* last : {"1 -2.4492935982947064e-16 0\n", "1.0000000001 0 0\n"}) {
+    std::istringstream in(ring + last);
+    const std::vector<Vec3> p = readXyz(in, "r.xyz");
+    ASSERT_EQ(p.size(), 13u);
+    EXPECT_TRUE(isClosed(p)) << last;
+    EXPECT_EQ(p.back(), p.front());
+  }
+  std::istringstream open(ring + "1 1e-6 0\n");
+  EXPECT_FALSE(isClosed(readXyz(open, "r.xyz")));
+  std::string obj;
+  for (int k = 0; k < 4; ++k)
+    obj += "v " + std::to_string(k % 2) + " " + std::to_string(k / 2) + " 0\n";
+  obj += "v 1e-12 0 0\nl 1 2 4 3 5\n";
+  std::istringstream o(obj);
+  EXPECT_TRUE(isClosed(readObj(o, "r.obj")));
+  std::vector<Vec3> three{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1e-12, 0, 0)};
+  EXPECT_FALSE(snapClosure(three)) << "fewer than 4 points is no loop";
 }

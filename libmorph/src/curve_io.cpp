@@ -134,6 +134,19 @@ void forEachContentLine(std::istream& in, const std::string& name, F&& f) {
 
 }  // namespace
 
+bool snapClosure(std::vector<Vec3>& points) {
+  if (points.size() < 4 || points.front() == points.back()) return false;
+  Vec3 lo = points.front(), hi = points.front();
+  for (const Vec3& p : points)
+    lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double size = (hi - lo).norm();
+  if (!std::isfinite(size) ||
+      !((points.back() - points.front()).norm() <= kClosureTolerance * size))
+    return false;
+  points.back() = points.front();
+  return true;
+}
+
 std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
   std::vector<Vec3> points;
   forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
@@ -143,6 +156,7 @@ std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
     points.push_back(parsePoint(tok, 0, name, lineNo, line));
   });
   requireTwoPoints(points, name);
+  snapClosure(points);
   return points;
 }
 
@@ -325,6 +339,16 @@ std::vector<Vec3> chainPolylines(const ObjObject& o, const std::vector<Vec3>& ve
   return points;
 }
 
+// A name picks one object (--object, object = "NAME"): two objects of one name are refused.
+void requireNewName(const std::vector<ObjObject>& objects, const ObjObject& o,
+                    const std::string& name) {
+  for (const ObjObject& other : objects)
+    if (other.line > 0 && other.name == o.name)
+      throw ParseError(name, o.line,
+                       "two objects named '" + o.name + "' (lines " + std::to_string(other.line) +
+                           " and " + std::to_string(o.line) + ")");
+}
+
 std::string objectList(const std::vector<ObjObject>& objects) {
   std::string list;
   for (const ObjObject& o : objects)
@@ -385,6 +409,7 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
       for (std::size_t k = 1; k < tok.size(); ++k)
         o.name += (k > 1 ? " " : "") + std::string(tok[k]);
       o.line = lineNo;
+      requireNewName(objects, o, name);
       objects.push_back(std::move(o));
     } else if (tag == "l") {
       if (tok.size() < 3)
@@ -474,6 +499,7 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
   if (!chosen) {
     if (anyFaces) throw ParseError(name, lastLine, "has faces but no polyline ('l' line)");
     requireTwoPoints(vertices, name);
+    snapClosure(vertices);
     return vertices;  // bare vertex list: the points in file order
   }
   const std::string what = chosen->name.empty() ? "" : "object '" + chosen->name + "' ";
@@ -484,18 +510,17 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
   std::vector<Vec3> points =
       chosen->curves.empty() ? chainPolylines(*chosen, vertices, name) : chosen->curves[0];
   requireTwoPoints(points, name);
+  snapClosure(points);
   return points;
 }
 
 std::vector<Vec3> readPolyline(const std::string& path, const std::string& object) {
   const io::Format f = io::requireFormat(path, {io::Format::Xyz, io::Format::Obj}, "curve");
-  io::requireRegularFile(path, "curve");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw io::InputError(path + ": cannot open for reading: " + std::strerror(errno));
   if (f == io::Format::Xyz && !object.empty())
     throw io::InputError(path + ": an .xyz file holds one curve; object '" + object +
                          "' applies to .obj files only");
-  return f == io::Format::Xyz ? readXyz(in, path) : readObj(in, path, object);
+  io::InputFile file(path, "curve");  // a regular file, or refused before it is opened
+  return f == io::Format::Xyz ? readXyz(file.stream(), path) : readObj(file.stream(), path, object);
 }
 
 void writePolyline(const std::string& path, const std::vector<Vec3>& points) {

@@ -179,6 +179,7 @@ class Parser {
     try {
       if (kind == "points") {
         pts = points(*src, w);
+        morph::snapClosure(pts);  // a last point within round-off of the first closes the loop
         claimKeyPoints(static_cast<long long>(pts.size()), *src, w);
       } else if (kind == "file") {
         const fs::path p = fs::path(base_) / text(*src, w);

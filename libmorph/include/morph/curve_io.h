@@ -12,6 +12,17 @@
 
 namespace morph {
 
+/// How near its first point the last point of a curve read from a file or a scene may lie
+/// and still close the loop, relative to the diagonal of the curve's bounding box: a ring
+/// computed in floating point (numpy's last point (1, -2.4e-16, 0)) is a closed curve.
+inline constexpr double kClosureTolerance = 1e-9;
+
+/// A curve of at least 4 points whose last point is within kClosureTolerance (relative) of
+/// its first, but not equal to it, gets its last point set to the first, so that it reads
+/// as the closed loop it was meant to be (morph::isClosed). Returns true when it moved it.
+/// The curve readers and the scene's `points =` keys apply it.
+bool snapClosure(std::vector<Vec3>& points);
+
 /// Reads a polyline, format by extension (.xyz or .obj, case-insensitive). Throws
 /// io::InputError when the file cannot be read or is not a regular file, ParseError naming
 /// file:line for a malformed line, InvalidCurve for fewer than 2 points or non-finite coordinates.
@@ -19,7 +30,8 @@ namespace morph {
 /// file with several is refused, naming them). A closed OBJ polyline (its 'l' edges form one
 /// loop) comes back with its first point repeated at the end (morph::isClosed); an edge
 /// given twice or joining a vertex to itself is refused with its line. A UTF-8 byte order
-/// mark at the start is skipped.
+/// mark at the start is skipped. A last point within round-off of the first closes the
+/// curve (snapClosure), in .xyz and .obj alike.
 std::vector<Vec3> readPolyline(const std::string& path, const std::string& object = "");
 
 /// The same from a stream; `name` is used in messages, `obj` picks the format.
