@@ -124,32 +124,43 @@ double memoryBudget() {
   return 0.8 * available;
 }
 
-// The frames a run writes: --frames (within the scene's range, checked before the list is
-// made) or the scene's range, then the I-th of N contiguous chunks of them with --chunk I/N.
 // Warns of every contact on the run's frames (at most 20 lines, then a count); throws
-// InputError naming the first contact whose skeleton says self_intersection = "error".
+// InputError naming the first contact whose skeleton says self_intersection = "error" on ANY
+// frame of the scene ([timeline] frames), whatever --frames or --chunk pick: every chunk of a
+// farm run refuses alike, as "avoid" decides over the whole animation.
 void reportSelfIntersections(const scene::Scene& s, const std::vector<morph::Timeline>& timelines,
                              const std::vector<int>& frames, bool quiet) {
   std::size_t shown = 0, errors = 0;
   std::string firstError;
-  for (int f : frames)
+  const bool anyError =
+      std::any_of(s.skeletons.begin(), s.skeletons.end(), [](const scene::Skeleton& sk) {
+        return sk.selfIntersection == scene::SelfIntersection::Error;
+      });
+  for (int f = anyError ? s.first : 0; anyError ? f <= s.last : f < int(frames.size()); ++f) {
+    const int frame = anyError ? f : frames[f];
+    const bool run = !anyError || std::binary_search(frames.begin(), frames.end(), frame);
     for (const scene::SkinContact& c :
-         scene::frameContacts(s, scene::evaluate(s, timelines, f), f)) {
+         scene::frameContacts(s, scene::evaluate(s, timelines, frame), frame)) {
       if (c.policy == scene::SelfIntersection::Error) {
         if (errors++ == 0) firstError = scene::describe(c);
         continue;
       }
-      if (!quiet && shown++ < 20)
+      if (run && !quiet && shown++ < 20)
         std::cerr << "skelmorph: warning: self-intersection: " << scene::describe(c) << "\n";
     }
+  }
   if (!quiet && shown > 20)
     std::cerr << "skelmorph: warning: " << shown - 20 << " more self-intersection(s)\n";
   if (errors > 0)
     throw io::InputError(s.path + ": self-intersection: " + firstError +
                          (errors > 1 ? " (and " + std::to_string(errors - 1) + " more)" : "") +
-                         "; the skeleton's self_intersection is \"error\": nothing is written");
+                         "; the skeleton's self_intersection is \"error\" (decided over every "
+                         "frame of the scene, whatever --frames or --chunk pick): nothing is "
+                         "written");
 }
 
+// The frames a run writes: --frames (within the scene's range, checked before the list is
+// made) or the scene's range, then the I-th of N contiguous chunks of them with --chunk I/N.
 std::vector<int> selectFrames(const scene::Scene& s, const std::string& framesText, bool chunkGiven,
                               const std::string& chunkText) {
   FrameSpec spec{s.first, s.last, 1};
