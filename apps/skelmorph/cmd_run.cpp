@@ -178,7 +178,8 @@ std::vector<int> selectFrames(const scene::Scene& s, const std::string& framesTe
   const std::size_t slash = chunkText.find('/');
   long long i = -1, n = 0;
   auto number = [](const std::string& t, long long& v) {
-    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+    // up to 18 digits: a count past the frames gets "use at most N chunks", not the usage
+    if (t.empty() || t.size() > 18 || t.find_first_not_of("0123456789") != std::string::npos)
       return false;
     v = std::stoll(t);
     return true;
