@@ -272,5 +272,103 @@ ok "render-size-limit: no temp copy, no r.png" test -z "$(ls -A tmpdir)" -a ! -e
 ok "render-size-limit: no temporaries" noTemporaries .
 cd "$tmp" || exit 1
 
+# --- issue 22, item 1: point caches are recorded like frame files. With --skip-existing a
+# cache is kept only when its record names the frame files, range, format (and MDD's fps) of
+# the scene now and its size; `cache` refuses a frame file that is not current.
+pcScene() {  # pcScene FRAMES FPS RADIUS: a 6-frame tube scene with both caches
+  printf 'version = 1\n[timeline]\nframes = %s\nfps = %s\n[output]\nmdd = true\n' "$1" "$2"
+  printf '[[skeleton]]\nname = "s"\n  [[skeleton.key]]\n  frame = 1\n  line = { from = [0, 0, 0], to = [0, 0, 2], samples = 8 }\n'
+  printf '  [[skeleton.key]]\n  frame = 6\n  arc = { radius = 1, angle = 2, samples = 8 }\n'
+  printf '[[tube]]\nname = "t"\nskeleton = "s"\nradius = %s\nsides = 5\n' "$3"
+}
+cleanCaches() {  # cleanCaches NAME SCENE DIR: DIR's caches equal a clean run's of SCENE
+  rm -rf "$tmp/pc-clean"
+  "$bin" run "$2" --out "$tmp/pc-clean" --quiet
+  ok "$1: t.pc2 as a clean run's" cmp -s "$3/t.pc2" "$tmp/pc-clean/t.pc2"
+  ok "$1: t.mdd as a clean run's" cmp -s "$3/t.mdd" "$tmp/pc-clean/t.mdd"
+}
+pcScene '[1, 6]' 24 0.1 >"$tmp/pc.toml"
+check pc-first 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --quiet
+ok "pc-first: cache records" test -f "$tmp/pc/.skelmorph/t.pc2.record" -a -f "$tmp/pc/.skelmorph/t.mdd.record"
+check pc-kept 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-kept "0 files written (0 bytes), 14 kept, 0 stale"
+pcScene '[1, 6]' 30 0.1 >"$tmp/pc.toml"
+check pc-fps 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-fps "1 files written"
+cleanCaches pc-fps "$tmp/pc.toml" "$tmp/pc"
+pcScene '[2, 6]' 30 0.1 >"$tmp/pc.toml"
+check pc-range 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing --quiet
+cleanCaches pc-range "$tmp/pc.toml" "$tmp/pc"
+pcScene '[2, 6]' 30 0.12 >"$tmp/pc.toml"
+check pc-chunk-0 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing --chunk 0/2 --quiet
+check pc-chunk-1 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing --chunk 1/2 --quiet
+check pc-after-chunks 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-after-chunks "2 files written"
+says pc-after-chunks "10 kept, 2 stale"
+check pc-after-chunks 0 "$bin" cache "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-after-chunks "0 point cache(s)"
+cleanCaches pc-after-chunks "$tmp/pc.toml" "$tmp/pc"
+truncate -s 100 "$tmp/pc/t.pc2"
+check pc-truncated 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-truncated "1 existing file(s) were stale"
+cleanCaches pc-truncated "$tmp/pc.toml" "$tmp/pc"
+truncate -s 100 "$tmp/pc/t.mdd"
+check pc-cache-truncated 0 "$bin" cache "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-cache-truncated "1 point cache(s) of frames 2-6 written"
+cleanCaches pc-cache-truncated "$tmp/pc.toml" "$tmp/pc"
+head -c 2000 "$tmp/pc/t.0004.obj" >"$tmp/pc/half" && mv "$tmp/pc/half" "$tmp/pc/t.0004.obj"
+cp "$tmp/pc/t.pc2" "$tmp/pc/t.pc2.before"
+check pc-cache-half-frame 2 "$bin" cache "$tmp/pc.toml" --out "$tmp/pc"
+says pc-cache-half-frame "t.0004.obj: not made from this scene as it is now"
+ok "pc-cache-half-frame: cache unchanged" cmp -s "$tmp/pc/t.pc2" "$tmp/pc/t.pc2.before"
+rm "$tmp/pc/t.pc2.before"
+
+# --- issue 22, item 3: a FIFO where skelmorph reads (a record, a cache's record, a frame file
+# `cache` reads back, a curve) is refused or treated as no record, never opened blocking.
+pcScene '[1, 3]' 24 0.1 >"$tmp/ff.toml"
+check fifo-record-first 0 "$bin" run "$tmp/ff.toml" --out "$tmp/ff" --quiet
+rm "$tmp/ff/.skelmorph/t.0001.obj.record" "$tmp/ff/.skelmorph/t.pc2.record"
+mkfifo "$tmp/ff/.skelmorph/t.0001.obj.record" "$tmp/ff/.skelmorph/t.pc2.record"
+check fifo-record 0 timeout 20 "$bin" run "$tmp/ff.toml" --out "$tmp/ff" --skip-existing
+says fifo-record "2 existing file(s) were stale"
+ok "fifo-record: records are files again" test -f "$tmp/ff/.skelmorph/t.0001.obj.record" -a -f "$tmp/ff/.skelmorph/t.pc2.record"
+rm "$tmp/ff/t.0002.obj" && mkfifo "$tmp/ff/t.0002.obj"
+check fifo-cache-frame 2 timeout 20 "$bin" cache "$tmp/ff.toml" --out "$tmp/ff"
+says fifo-cache-frame "t.0002.obj: is not a regular file"
+rm "$tmp/ff/t.0002.obj" && mkdir "$tmp/ff/t.0002.obj"
+check folder-cache-frame 2 timeout 20 "$bin" cache "$tmp/ff.toml" --out "$tmp/ff"
+says folder-cache-frame "t.0002.obj: is a directory"
+rmdir "$tmp/ff/t.0002.obj" && mkfifo "$tmp/ff/t.0002.obj"
+check fifo-frame-file 0 timeout 20 "$bin" run "$tmp/ff.toml" --out "$tmp/ff" --skip-existing --quiet
+ok "fifo-frame-file: written again" test -f "$tmp/ff/t.0002.obj"
+
+# --- issue 22, item 5: self_intersection = "error" refuses the scene in every chunk and with
+# any --frames (ring_trefoil's contacts are on frames 11-20), not only where the contacts are.
+sed 's/^self_intersection = .*/self_intersection = "error"/' "$scenes/ring_trefoil.toml" >"$tmp/rt_error.toml"
+ok "rt-error scene made" grep -q '^self_intersection = "error"$' "$tmp/rt_error.toml"
+for spec in "--chunk 0/4" "--chunk 3/4" "--frames 1-5"; do
+  # shellcheck disable=SC2086
+  check "si-error-everywhere $spec" 2 "$bin" run "$tmp/rt_error.toml" --out "$tmp/rt_error" $spec
+  says "si-error-everywhere $spec" "decided over every frame of the scene"
+done
+ok "si-error-everywhere: nothing written" test ! -e "$tmp/rt_error"
+
+# --- issue 22, items 4 and 7: duplicate object names are refused; a ring with round-off closes.
+printf 'o A\nv 0 0 0\nv 1 0 0\nl 1 2\no B\nv 0 1 0\no A\nv 0 2 0\nv 0 3 0\nl 4 5\n' >"$tmp/dup.obj"
+check obj-duplicate-names 2 "$bin" tube "$tmp/dup.obj" --object A --radius 0.1 -o "$tmp/dup.ply"
+says obj-duplicate-names "dup.obj:7: two objects named 'A' (lines 1 and 7)"
+awk 'BEGIN { for (k = 0; k < 30; k++) printf "%.17g %.17g 0\n", cos(2*3.141592653589793*k/30), sin(2*3.141592653589793*k/30); print "1 -2.4492935982947064e-16 0" }' >"$tmp/rloop.xyz"
+check round-off-loop 0 "$bin" tube "$tmp/rloop.xyz" --radius 0.1 --sides 8 -o "$tmp/rloop.obj"
+ok "round-off-loop: 30 rings of 8, no caps" test "$(grep -c '^v ' "$tmp/rloop.obj")" -eq 240 -a "$(grep -c '^f ' "$tmp/rloop.obj")" -eq 480
+
+# --- issue 22, item 10: check --json escapes a byte that is not UTF-8 (valid JSON always);
+# --chunk past the frames says how many chunks there may be, whatever the digits.
+cp "$scenes/fig5.toml" "$tmp/"$'s\xff\xc3\xa9'.toml
+check json-non-utf8 0 "$bin" check "$tmp/"$'s\xff\xc3\xa9'.toml --json
+ok "json-non-utf8: escaped" grep -qF '\udcff' "$tmp/stdout"
+command -v python3 >/dev/null && ok "json-non-utf8: valid JSON" python3 -c 'import json, sys; json.load(open(sys.argv[1], encoding="utf-8"))' "$tmp/stdout"
+check chunk-huge 2 "$bin" run --out "$tmp/ch" --chunk 1/4294967297
+says chunk-huge "use at most 48 chunks"
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
