@@ -191,16 +191,16 @@ radius = 0.15
 voxel = 0.08
 EOF
 check record-first 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --quiet
-[ "$(ls -A "$tmp/rec/.skelmorph" | grep -c '\.record$')" -eq 16 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: not one record per frame file: $(ls -A "$tmp/rec/.skelmorph" | head -3)"; }
+[ "$(ls -A "$tmp/rec/.skelmorph" | grep -c '\.record$')" -eq 17 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: not one record per frame file and point cache (16 + k_tube.pc2): $(ls -A "$tmp/rec/.skelmorph" | head -3)"; }
 cp -a "$tmp/rec" "$tmp/rec.before"
 touch -d '2001-01-01 00:00' "$tmp"/rec/k*.*
 check record-unchanged 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --skip-existing
-says record-unchanged "16 kept, 0 stale rewritten"
+says record-unchanged "17 kept, 0 stale rewritten"
 [ -z "$(find "$tmp/rec" -maxdepth 1 -name 'k*.[0-9]*.*' -newermt '2002-01-01')" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: an unchanged scene rewrote frames"; }
 sed -i 's/^radius = 0.1$/radius = 0.2/' "$tmp/rec.toml"
 check record-edited 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --skip-existing
-says record-edited "4 existing file(s) were stale"
-says record-edited "12 kept, 4 stale rewritten"
+says record-edited "5 existing file(s) were stale"  # 4 tube frames and the tube's .pc2
+says record-edited "12 kept, 5 stale rewritten"
 newer=$(find "$tmp/rec" -maxdepth 1 -name 'k*.[0-9]*.*' -newermt '2002-01-01' | sort | xargs -n1 basename | tr '\n' ' ')
 [ "$newer" = "k_tube.0001.obj k_tube.0002.obj k_tube.0003.obj k_tube.0004.obj " ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the edit rewrote '$newer', expected the 4 tube frames"; }
 for f in "$tmp"/rec/k_tube.*.obj; do cmp -s "$f" "$tmp/rec.before/$(basename "$f")" && { fail=$((fail + 1)); echo "FAIL: $f is still the old tube"; }; done
@@ -209,7 +209,7 @@ diff -r "$tmp/rec" "$tmp/rec.fresh" >/dev/null && pass=$((pass + 1)) || { fail=$
 # The output folder is not in the records: another folder's files, copied here, are kept.
 rm -rf "$tmp/rec.copy" && cp -a "$tmp/rec.fresh" "$tmp/rec.copy"
 check record-moved 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec.copy" --skip-existing
-says record-moved "16 kept, 0 stale rewritten"
+says record-moved "17 kept, 0 stale rewritten"
 # A file without its record, and a file changed after its record: both stale.
 rm "$tmp/rec/.skelmorph/k.0002.obj.record"
 echo "# edited by hand" >>"$tmp/rec/k_blob.0003.obj"
@@ -219,7 +219,7 @@ diff -r "$tmp/rec" "$tmp/rec.fresh" >/dev/null && pass=$((pass + 1)) || { fail=$
 # A key moved to another frame: every file of the skeleton and its skins is stale.
 sed -i 's/^  frame = 4$/  frame = 3/' "$tmp/rec.toml"
 check record-key 0 "$bin" run "$tmp/rec.toml" --out "$tmp/rec" --skip-existing
-says record-key "16 existing file(s) were stale"
+says record-key "17 existing file(s) were stale"
 
 # Kill runs with SIGKILL at random moments: after each kill every finished file is complete
 # (anything else is a temporary of the dead process), the next run (itself killed at a random
