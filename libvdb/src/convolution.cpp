@@ -355,7 +355,10 @@ int offsetOf(int x, int y, int z) {
 class Sampler {
  public:
   Sampler(const ConvolutionField& field, const SegmentIndex& index, const ConvolutionOptions& o)
-      : field_(field), index_(index), h_(o.voxelSize), keepBand_((o.halfWidth + 1.0) * h_) {}
+      : field_(field), index_(index), h_(o.voxelSize), keepBand_(keepBandOf(o)) {}
+
+  // The band the closure follows: a voxel beyond the narrow band's half width.
+  static double keepBandOf(const ConvolutionOptions& o) { return (o.halfWidth + 1.0) * o.voxelSize; }
 
   double keepBand() const { return keepBand_; }
 
@@ -555,7 +558,12 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   const ConvolutionField field(curves, o.lambda);
   const double h = o.voxelSize;
   requireFits(field, o);
-  const SegmentIndex index(field, h);
+  // Indexed with the band as margin: every segment within the band of a voxel is among its
+  // candidates, also beyond the supports (lambda near 1), where phi is the tube distance. An
+  // index of the supports alone gave such voxels no candidate and phi 1e6: the closure
+  // stopped short of the surface there and the flood fill leaked (a short straight segment,
+  // lambda 1.2, was refused as "could not be closed").
+  const SegmentIndex index(field, h, Sampler::keepBandOf(o));
   Sampler sampler(field, index, o);
   StopFlag stop(o.interrupter);
   const float bw = static_cast<float>(o.halfWidth * h);

@@ -38,7 +38,11 @@ struct SegmentIndex {
   std::unordered_map<std::uint64_t, std::vector<int>> cells;  // >= 0 segment, < 0 cap (~index)
   std::vector<openvdb::Coord> cellCoords;                     // every key of `cells`, once
 
-  SegmentIndex(const ConvolutionField& f, double voxel) : field(f), h(voxel) {
+  /// Each segment and end term is listed in every cell that its support, grown by `margin`
+  /// (world units), reaches: candidates() with a margin up to this one is then complete. The
+  /// sampler asks for the band beyond the supports (at a lambda near 1 the band reaches past
+  /// them), so it indexes with its band as the margin.
+  SegmentIndex(const ConvolutionField& f, double voxel, double margin = 0) : field(f), h(voxel) {
     const double cellWorld = detail::kCellLeaves * detail::kLeafDim * h;
     auto insert = [&](const Vec3& lo, const Vec3& hi, int id) {
       const openvdb::Coord a(int(std::floor(lo.x() / cellWorld)),
@@ -59,13 +63,14 @@ struct SegmentIndex {
     const double lam = f.lambda();
     for (std::size_t i = 0; i < f.segments().size(); ++i) {
       const auto& s = f.segments()[i];
-      const double R = lam * std::max(s.ra, s.ra + s.dr);
+      const double R = lam * std::max(s.ra, s.ra + s.dr) + margin;
       const Vec3 b = s.a + s.e;
       insert(s.a.cwiseMin(b) - Vec3::Constant(R), s.a.cwiseMax(b) + Vec3::Constant(R), int(i));
     }
     for (std::size_t i = 0; i < f.caps().size(); ++i) {
       const auto& c = f.caps()[i];
-      insert(c.c - Vec3::Constant(lam * c.r), c.c + Vec3::Constant(lam * c.r), ~int(i));
+      const double R = lam * c.r + margin;
+      insert(c.c - Vec3::Constant(R), c.c + Vec3::Constant(R), ~int(i));
     }
   }
 
@@ -75,8 +80,8 @@ struct SegmentIndex {
     return openvdb::Coord(cell.x() * n, cell.y() * n, cell.z() * n);
   }
 
-  // Candidates whose support, grown by `margin` (world units), reaches the leaf at `origin`
-  // (index space); rLocal is the largest radius among them.
+  // Candidates whose support, grown by `margin` (world units, at most the index's margin),
+  // reaches the leaf at `origin` (index space); rLocal is the largest radius among them.
   void candidates(const openvdb::Coord& origin, std::vector<int>& out, double& rLocal,
                   double margin = 0) const {
     out.clear();
