@@ -370,5 +370,13 @@ command -v python3 >/dev/null && ok "json-non-utf8: valid JSON" python3 -c 'impo
 check chunk-huge 2 "$bin" run --out "$tmp/ch" --chunk 1/4294967297
 says chunk-huge "use at most 48 chunks"
 
+# --- issue 22, item 2: the issue's short straight segment meshes (it was refused as "could
+# not be closed"); a shift of half a voxel and lambda 1.05 too.
+printf -- '-0.3278 -0.5371 1.2099\n-0.1269 -0.6840 1.2133\n' >"$tmp/s2.xyz"
+check short-segment 0 "$bin" convolve "$tmp/s2.xyz" --radius 0.05 --voxel 0.02 -o "$tmp/s2.vdb" --mesh "$tmp/s2.obj"
+ok "short-segment: a mesh" test "$(grep -c '^f ' "$tmp/s2.obj")" -gt 100
+printf -- '-0.3178 -0.5271 1.2199\n-0.1169 -0.6740 1.2233\n' >"$tmp/s2b.xyz"
+check short-segment-shifted 0 "$bin" convolve "$tmp/s2b.xyz" --radius 0.05 --voxel 0.02 --lambda 1.05 -o "$tmp/s2b.vdb"
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

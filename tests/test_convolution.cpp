@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include <openvdb/io/File.h>
 #include <openvdb/tools/GridOperators.h>
@@ -589,4 +590,63 @@ TEST(Convolution, ClosedLoopsHaveNoCaps) {
   const skin::Topology t = skin::topology(m);
   EXPECT_TRUE(t.closedOrientedManifold());
   EXPECT_EQ(t.euler(), 0);
+}
+
+// Issue 22 item 2: a short straight segment (r 0.05, voxel 0.02, lambda 1.2) was refused as
+// "could not be closed": the segment index listed a segment only in the cells its support
+// reaches, the sampler asked for the band beyond it, and a leaf past the support box got no
+// candidate and was dropped, so the flood fill leaked. Many random short segments and nearly
+// axis-aligned ones (fixed seed), at several voxel sizes, offsets and lambdas near 1, must all
+// mesh: a closed, non-empty surface within the supports; the lambda-30 runaway stays refused
+// (RefusesWhatTheGridCannotHold).
+TEST(Convolution, ShortStraightSegmentsAllMesh) {
+  std::mt19937 rng(22);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<std::vector<Vec3>> cases{
+      {Vec3(-0.3278, -0.5371, 1.2099), Vec3(-0.1269, -0.6840, 1.2133)}};  // the issue's
+  for (int k = 0; k < 14; ++k) {                                          // random directions
+    const Vec3 a(u(rng), u(rng), u(rng));
+    const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized();
+    cases.push_back({a, a + (0.05 + 0.25 * (u(rng) + 1) / 2) * d});
+  }
+  for (int axis = 0; axis < 3; ++axis)  // nearly axis-aligned: a tilt of 1e-3 to 1e-2
+    for (double tilt : {1e-3, 1e-2}) {
+      const Vec3 a(u(rng), u(rng), u(rng));
+      Vec3 d = Vec3::Constant(tilt);
+      d[axis] = 1;
+      cases.push_back({a, a + 0.2 * d.normalized()});
+    }
+  const double r = 0.05;
+  int meshed = 0;
+  for (std::size_t c = 0; c < cases.size(); ++c)
+    for (double voxel : {0.019, 0.02, 0.021})
+      for (double offset : {0.0, 0.37, 0.5})  // fractions of a voxel along (1, 1, 1)
+        for (double lambda : {1.05, 1.2}) {
+          std::vector<Vec3> pts = cases[c];
+          for (Vec3& p : pts)
+            p += Vec3::Constant(offset * voxel);
+          ConvolutionOptions o;
+          o.voxelSize = voxel;
+          o.lambda = lambda;
+          const std::string what = "case " + std::to_string(c) + " voxel " + std::to_string(voxel) +
+                                   " offset " + std::to_string(offset) + " lambda " +
+                                   std::to_string(lambda);
+          ConvolutionGrids g;
+          try {
+            g = convolve({curveOf(pts, r)}, o);
+          } catch (const std::exception& e) {
+            ADD_FAILURE() << what << ": " << e.what();
+            continue;
+          }
+          const Mesh m = meshLevelSet(*g.surface, 0.0);
+          ASSERT_GT(m.vertexCount(), 0u) << what;
+          EXPECT_TRUE(topology(m).closedOrientedManifold()) << what;
+          EXPECT_GT(signedVolume(m), 0) << what;
+          double far = 0;
+          for (const Vec3& p : m.positions)
+            far = std::max(far, distanceToPolylines(p, {pts}));
+          EXPECT_LT(far, lambda * r + voxel) << what;
+          ++meshed;
+        }
+  EXPECT_EQ(meshed, int(cases.size()) * 18);
 }
