@@ -378,5 +378,42 @@ ok "short-segment: a mesh" test "$(grep -c '^f ' "$tmp/s2.obj")" -gt 100
 printf -- '-0.3178 -0.5271 1.2199\n-0.1169 -0.6740 1.2233\n' >"$tmp/s2b.xyz"
 check short-segment-shifted 0 "$bin" convolve "$tmp/s2b.xyz" --radius 0.05 --voxel 0.02 --lambda 1.05 -o "$tmp/s2b.vdb"
 
+# --- issue 22, item 6: two TERMs close together (`timeout` signals the child, then its
+# group): the second stops the process at once, but removes the temporaries of the files
+# being written first and says so. Every file left is complete. Pairs 1-9 ms apart, then
+# `timeout` itself; bounded: about 1 s a round.
+for round in 1 2 3 4 5 6; do
+  rm -rf "$tmp/term2" && mkdir -p "$tmp/term2"
+  "$bin" run --out "$tmp/term2" --frames 1-16 --threads 2 --quiet 2>"$tmp/stderr" &
+  pid=$!
+  sleep "0.$((2 + round))"
+  kill -TERM "$pid"
+  sleep "0.00$((round + round / 2))"
+  kill -TERM "$pid" 2>/dev/null
+  wait "$pid"
+  ok "term-twice-$round: exit 143" test $? -eq 143
+  ok "term-twice-$round: no temporaries" noTemporaries "$tmp/term2"
+  says "term-twice-$round" "skelmorph: "
+  sameAsClean "term-twice-$round" "$tmp/term2" "$tmp/clean"
+done
+for round in 1 2 3 4; do
+  rm -rf "$tmp/term2" && mkdir -p "$tmp/term2"
+  check "timeout-term-$round" 124 timeout "0.$((3 + round))" "$bin" run --out "$tmp/term2" --frames 1-16 --threads 2 --quiet
+  ok "timeout-term-$round: no temporaries" noTemporaries "$tmp/term2"
+  says "timeout-term-$round" "skelmorph: "
+  sameAsClean "timeout-term-$round" "$tmp/term2" "$tmp/clean"
+done
+
+# --- issue 22, item 9: a closed shape of 2 or 3 samples (it was silently the 4-sample
+# triangle) is refused at its key; 4 is the triangle.
+for n in 2 3; do
+  sed "s/ring = { radius = 2.0, samples = 120 }/ring = { radius = 2.0, samples = $n }/" "$scenes/ring_trefoil.toml" >"$tmp/ring$n.toml"
+  check "ring-samples-$n" 2 "$bin" check "$tmp/ring$n.toml"
+  says "ring-samples-$n" "ring$n.toml:26:"
+  says "ring-samples-$n" "ring samples is $n; a closed curve needs at least 4 (3 points and the first again)"
+done
+sed "s/ring = { radius = 2.0, samples = 120 }/ring = { radius = 2.0, samples = 4 }/" "$scenes/ring_trefoil.toml" >"$tmp/ring4.toml"
+check ring-samples-4 0 "$bin" check "$tmp/ring4.toml"
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

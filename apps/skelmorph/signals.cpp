@@ -3,6 +3,10 @@
 #include <csignal>
 #include <cstdlib>
 
+#include <unistd.h>
+
+#include "io/atomic_file.h"
+
 #include "app.h"
 
 namespace app {
@@ -10,8 +14,18 @@ namespace {
 
 volatile std::sig_atomic_t gSignal = 0;
 
+// The second signal stops the process now (`timeout` signals the child and then its group:
+// two TERMs may come at once), but first removes the temporaries of the files being written
+// and says so; only async-signal-safe calls.
 extern "C" void onSignal(int sig) {
-  if (gSignal) std::_Exit(128 + sig);  // the second one: stop now
+  if (gSignal) {
+    io::removeLiveTemporaries();
+    static const char kSaid[] =
+        "skelmorph: a second signal: stopped at once; the files being written were removed "
+        "(rerun with --skip-existing to complete)\n";
+    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, kSaid, sizeof kSaid - 1);
+    std::_Exit(128 + sig);
+  }
   gSignal = sig;
 }
 

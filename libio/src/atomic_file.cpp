@@ -1,6 +1,7 @@
 #include "io/atomic_file.h"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -9,6 +10,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <random>
 
@@ -94,6 +96,61 @@ std::size_t removeDeadTemporaries(const std::string& dir) {
 
 namespace {
 
+// The registry of live temporaries that removeLiveTemporaries() unlinks from a signal
+// handler: fixed slots, each a path buffer and a state. A writer, with SIGINT and SIGTERM
+// blocked in its thread, claims a free slot, copies its temporary's name (opening), creates the
+// file, and marks it open. The handler first sets gDying: a writer that claims a slot after
+// that sees it and creates nothing; one that claimed before is seen by the handler's scan,
+// which waits for it to finish creating. The handler reads only open slots' buffers, and a
+// slot it took is never reused (the process is ending).
+enum SlotState : int { kFree, kOpening, kOpen, kTaken };
+constexpr int kSlots = 256;
+constexpr std::size_t kSlotPath = 4096;
+struct Slot {
+  std::atomic<int> state{kFree};
+  char path[kSlotPath];
+};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free atomics");
+Slot gSlots[kSlots];
+std::atomic<int> gDying{0};
+
+int claimSlot(const std::string& tmp) {
+  if (tmp.size() >= kSlotPath) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = kFree;
+    if (gSlots[i].state.compare_exchange_strong(expected, kOpening)) {
+      std::memcpy(gSlots[i].path, tmp.c_str(), tmp.size() + 1);
+      return i;
+    }
+  }
+  return -1;  // full: left to removeDeadTemporaries
+}
+
+void setSlot(int slot, int from, int to) {
+  if (slot >= 0) gSlots[slot].state.compare_exchange_strong(from, to);  // kTaken stays
+}
+
+// Creates the temporary `tmp` registered in a slot (returned in `slot`); the open()'s result.
+int createRegistered(const std::string& tmp, int& slot) {
+  sigset_t stops, old;
+  sigemptyset(&stops);
+  sigaddset(&stops, SIGINT);
+  sigaddset(&stops, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stops, &old);  // the handler never runs between claim and mark
+  slot = claimSlot(tmp);
+  if (gDying.load()) {  // a handler is removing the temporaries and ending the process
+    setSlot(slot, kOpening, kFree);
+    for (;;)
+      ::pause();
+  }
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  const int err = errno;
+  setSlot(slot, kOpening, fd >= 0 ? kOpen : kFree);
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  errno = err;
+  return fd;
+}
+
 // A file the user made read-only (no write permission for its owner) is kept, even where the
 // folder would let a rename replace it (and for root, whom access() never refuses).
 void refuseReadOnly(const std::string& path) {
@@ -103,6 +160,19 @@ void refuseReadOnly(const std::string& path) {
 }
 
 }  // namespace
+
+int removeLiveTemporaries() noexcept {
+  gDying.store(1);
+  int removed = 0;
+  for (Slot& s : gSlots) {
+    const timespec tick{0, 10'000};  // 10 us, for at most a second: a file being created
+    for (int k = 0; k < 100'000 && s.state.load() == kOpening; ++k)
+      ::nanosleep(&tick, nullptr);
+    int expected = kOpen;
+    if (s.state.compare_exchange_strong(expected, kTaken) && ::unlink(s.path) == 0) ++removed;
+  }
+  return removed;
+}
 
 void requireWritableOutput(const std::string& path) {
   std::string dir = std::filesystem::path(path).parent_path().string();
@@ -119,7 +189,7 @@ void requireWritableOutput(const std::string& path) {
 AtomicFile::AtomicFile(const std::string& path, const Interrupter* interrupter)
     : path_(path), tmp_(temporaryName(path)), interrupter_(interrupter) {
   refuseReadOnly(path);
-  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  fd_ = createRegistered(tmp_, slot_);
   if (fd_ < 0) throw OutputError(path + ": cannot write: " + std::strerror(errno));
   buffer_.reserve(kBufferBytes);
 }
@@ -129,6 +199,7 @@ AtomicFile::~AtomicFile() {
     ::close(fd_);
     ::unlink(tmp_.c_str());
   }
+  setSlot(slot_, kOpen, kFree);
 }
 
 void AtomicFile::fail(const char* step) {

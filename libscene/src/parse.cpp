@@ -169,10 +169,13 @@ class Parser {
            what + ": 'object' picks an object of an OBJ 'file'; this key has '" + kind + "'");
     std::vector<Vec3> pts;
     const std::string w = what + " " + kind;
-    auto samples = [&](const toml::table& t) {
+    auto samples = [&](const toml::table& t, int least = 2) {  // least 4: a closed shape
       const toml::node* n = t.get("samples");
       const int count =
           n ? integer(*n, w + " samples", 2, morph::kMaxCurvePoints) : morph::kGeneratorSamples;
+      if (count < least)
+        fail(n->source(), w + " samples is " + std::to_string(count) +
+                              "; a closed curve needs at least 4 (3 points and the first again)");
       claimKeyPoints(count, n ? *n : *src, w);
       return count;
     };
@@ -218,17 +221,16 @@ class Parser {
         } else if (kind == "ring") {
           checkKeys(*t, {"radius", "samples"}, w);
           pts = morph::ringCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
-                                 std::max(samples(*t) - 1, 3));
+                                 samples(*t, 4) - 1);
         } else if (kind == "trefoil") {
           checkKeys(*t, {"radius", "samples"}, w);
           pts = morph::trefoilCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
-                                    std::max(samples(*t) - 1, 3));
+                                    samples(*t, 4) - 1);
         } else if (kind == "figure_eight") {
           checkKeys(*t, {"radius", "lift", "samples"}, w);
           pts = morph::figureEightCurve(
               number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
-              number(require(*t, "lift", w), w + " lift", 0, 1e308, true),
-              std::max(samples(*t) - 1, 3));
+              number(require(*t, "lift", w), w + " lift", 0, 1e308, true), samples(*t, 4) - 1);
         } else {  // spline through control points
           checkKeys(*t, {"points", "samples"}, w);
           pts = morph::resampleArcLength(points(require(*t, "points", w), w + " points"),

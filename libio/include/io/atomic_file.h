@@ -39,8 +39,18 @@ class AtomicFile {
   std::string path_, tmp_;
   const Interrupter* interrupter_;
   int fd_ = -1;
+  int slot_ = -1;  // in the registry of live temporaries (removeLiveTemporaries)
   std::vector<char> buffer_;
 };
+
+/// Removes the temporary of every AtomicFile of this process that is open now, for a signal
+/// handler that ends the process at once (`_exit`): async-signal-safe (lock-free atomics,
+/// nanosleep and unlink() only). AtomicFiles register their temporary in a fixed table (256
+/// paths of up to 4095 bytes; one that does not fit is left to the next run's
+/// removeDeadTemporaries) while creating it with SIGINT and SIGTERM blocked; once this has
+/// been called no AtomicFile creates its temporary (its thread waits for the process's end).
+/// Returns how many temporaries it removed.
+int removeLiveTemporaries() noexcept;
 
 /// Writes `contents` to `path` atomically (an AtomicFile written at once).
 void writeFileAtomic(const std::string& path, std::string_view contents,
