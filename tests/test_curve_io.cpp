@@ -265,6 +265,31 @@ TEST(CurveIo, ObjDuplicateObjectNamesAreRefused) {
   }
 }
 
+// Issue 22 item 9: a NURBS surface in another object is stepped over like faces (it made
+// "unsupported free-form statement"), trimming curves and 'con' too; a surface alone is
+// no curve; a 'surf' without its 'end' is named.
+TEST(CurveIo, ObjSurfacesElsewhereAreSteppedOver) {
+  const std::string surf =
+      "o S\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\ncstype bspline\ndeg 1 1\n"
+      "curv2 0 1 1 2\nparm u 0 0 1 1\nend\n"
+      "surf 0 1 0 1 1 2 3 4\nparm u 0 0 1 1\nparm v 0 0 1 1\ntrim 0 1 1\nsp 1\nend\ncon 1 0 1 1 2 "
+      "0 1 1\n";
+  std::istringstream in(surf + "o C\nv 0 0 1\nv 1 0 1\nv 2 1 1\nl 5 6 7\n");
+  EXPECT_EQ(readObj(in, "s.obj", "C").size(), 3u);
+  std::istringstream only(surf + "o C\nv 0 0 1\nv 1 0 1\nl 5 6\n");
+  EXPECT_EQ(readObj(only, "s.obj").size(), 2u);  // the only object with a curve
+  std::istringstream none(surf);
+  EXPECT_THROW(readObj(none, "s.obj", "S"), ParseError);
+  std::istringstream open("v 0 0 0\ncstype bspline\ndeg 1\nsurf 0 1 0 1 1 1 1 1\nparm u 0 1\n");
+  try {
+    readObj(open, "o.obj");
+    ADD_FAILURE();
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("the 'surf' of line 4 has no 'end'"), std::string::npos)
+        << e.what();
+  }
+}
+
 // A clamped cubic B-spline with 4 control points is the cubic Bezier of those points;
 // its ends are the end control points, and a degree 1 B-spline is its control polygon.
 TEST(CurveIo, ObjBsplineAndBezierCurvesAreEvaluated) {
@@ -306,7 +331,7 @@ TEST(CurveIo, ObjFreeFormErrorsNameTheLine) {
       {"cstype bspline\ndeg 3\ncurv 0 1 1 2 3 4\nparm u 0 0 0 1 1 1\nend\n", 7},  // knots
       {"cstype cardinal\n", 5},                                                   // type
       {"cstype bspline\ndeg 3\ncurv 0 1 1 2 3 4\nparm u 0 0 0 0 1 1 1 1\n", 8},   // no end
-      {"cstype bspline\ndeg 3\nsurf 0 1 0 1 1 2 3 4\n", 7},                       // surface
+      {"cstype bspline\ndeg 3\nsurf 0 1 0 1 1 2 3 4\n", 7},                       // no end
       {"curv 0 1 1 2 3 4\n", 5},                                                  // no cstype
       {"cstype bezier\ndeg 2\ncurv 0 1 1 2 3 4\nend\n", 7},                       // 1 + 2k
   };

@@ -389,9 +389,15 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
                        "expected a number, got " + quoted(token) + " in " + quoted(line));
     return v;
   };
+  std::size_t skipping = 0;  // the line of a 'surf' or 'curv2' whose block is skipped
+  std::string skipTag;
   forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
     lastLine = lineNo;
     const std::string_view tag = tok[0];
+    if (skipping) {  // surfaces, like faces, are not curves: their blocks are stepped over
+      if (tag == "end") skipping = 0;
+      return;
+    }
     if (line.back() == '\\')
       throw ParseError(name, lineNo, "line continuations ('\\') are not supported");
     if (open && tag != "parm" && tag != "end" && tag != "curv")
@@ -463,16 +469,21 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
       objects.back().curves.push_back(evaluateFreeForm(*open, vertices, weights, name));
       objects.back().curveLines.push_back(open->line);
       open = nullptr;
-    } else if (tag == "surf" || tag == "curv2" || tag == "bmat" || tag == "step" || tag == "trim" ||
-               tag == "hole" || tag == "scrv" || tag == "sp" || tag == "con") {
+    } else if (tag == "surf" || tag == "curv2") {  // a surface or a trimming curve
+      if (tag == "surf") objects.back().faces = anyFaces = true;
+      skipping = lineNo, skipTag = std::string(tag);
+    } else if (tag == "con") {  // connectivity between surfaces
+    } else if (tag == "bmat" || tag == "step" || tag == "trim" || tag == "hole" || tag == "scrv" ||
+               tag == "sp") {
       throw ParseError(name, lineNo,
                        "unsupported free-form statement " + quoted(line) +
                            "; skelmorph reads polylines ('l') and 'curv' curves");
     }
   });
-  if (open)
+  if (open || skipping)
     throw ParseError(name, lastLine,
-                     "the 'curv' of line " + std::to_string(open->line) + " has no 'end'");
+                     "the '" + (open ? std::string("curv") : skipTag) + "' of line " +
+                         std::to_string(open ? open->line : skipping) + " has no 'end'");
   if (objects[0].hasCurves() || objects[0].faces) objects[0].name = "";
   std::size_t withCurves = 0;
   for (const ObjObject& o : objects)
@@ -497,7 +508,8 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
       if (o.hasCurves()) chosen = &o;
   }
   if (!chosen) {
-    if (anyFaces) throw ParseError(name, lastLine, "has faces but no polyline ('l' line)");
+    if (anyFaces)
+      throw ParseError(name, lastLine, "has faces or surfaces but no polyline ('l' line)");
     requireTwoPoints(vertices, name);
     snapClosure(vertices);
     return vertices;  // bare vertex list: the points in file order

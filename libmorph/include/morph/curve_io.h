@@ -38,8 +38,11 @@ std::vector<Vec3> readPolyline(const std::string& path, const std::string& objec
 std::vector<Vec3> readXyz(std::istream& in, const std::string& name);
 /// Free-form curves are evaluated at 16 parameter values per non-empty knot span (B-spline,
 /// de Boor, weights from "v x y z w" when rational) or per segment (Bezier, de Casteljau),
-/// span ends included and repeated points dropped. Unsupported statements (surfaces,
-/// other curve types) throw ParseError naming the line, never a silent misreading.
+/// span ends included and repeated points dropped. Surfaces (`surf` ... `end`, with their
+/// `parm`, `trim`, `hole`, `scrv`, `sp`), trimming curves (`curv2` ... `end`) and `con` are
+/// stepped over like faces: they are not curves, and never block reading another object.
+/// Other unsupported statements (`bmat`, `step`, other curve types) throw ParseError naming
+/// the line, never a silent misreading.
 std::vector<Vec3> readObj(std::istream& in, const std::string& name,
                           const std::string& object = "");
 
