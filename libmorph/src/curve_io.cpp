@@ -356,6 +356,74 @@ std::string objectList(const std::vector<ObjObject>& objects) {
   return list;
 }
 
+// 'cstype [rat] bspline|bezier' or 'deg N' into the state the next 'curv' takes.
+template <class Tokens>
+void readCurveState(const Tokens& tok, std::string_view line, const std::string& name,
+                    std::size_t lineNo, FreeForm& state) {
+  if (tok[0] == "deg") {
+    long d = 0;
+    if (tok.size() < 2 || !parseLong(tok[1], d) || d < 1 || d > 32)
+      throw ParseError(name, lineNo, "expected 'deg N' with N from 1 to 32, got " + quoted(line));
+    state.degree = int(d);
+    return;
+  }
+  std::size_t k = 1;
+  state.rational = tok.size() > 2 && tok[1] == "rat";
+  if (state.rational) ++k;
+  if (tok.size() != k + 1 || (tok[k] != "bspline" && tok[k] != "bezier"))
+    throw ParseError(name, lineNo,
+                     "unsupported curve type " + quoted(line) +
+                         "; expected 'cstype [rat] bspline' or 'cstype [rat] bezier'");
+  state.bezier = tok[k] == "bezier";
+}
+
+// The curve of the object asked for (or of the only object with a curve; else the bare
+// vertices), once the whole file is read.
+std::vector<Vec3> pickObject(std::vector<ObjObject>& objects, std::vector<Vec3>& vertices,
+                             bool anyFaces, std::size_t lastLine, const std::string& name,
+                             const std::string& object) {
+  if (objects[0].hasCurves() || objects[0].faces) objects[0].name = "";
+  std::size_t withCurves = 0;
+  for (const ObjObject& o : objects)
+    withCurves += o.hasCurves();
+  const ObjObject* chosen = nullptr;
+  if (!object.empty()) {
+    for (const ObjObject& o : objects)
+      if (o.line > 0 && o.name == object) chosen = &o;
+    if (!chosen)
+      throw io::InputError(
+          name + ": has no object '" + object + "'" +
+          (withCurves ? " (objects with curves: " + objectList(objects) + ")" : ""));
+    if (!chosen->hasCurves())
+      throw ParseError(name, chosen->line,
+                       "object '" + object + "' holds no curve ('l' or 'curv')");
+  } else if (withCurves > 1) {
+    throw io::InputError(name + ": holds " + std::to_string(withCurves) + " objects with curves (" +
+                         objectList(objects) +
+                         "); pick one with object = \"NAME\" in a scene or --object NAME");
+  } else {
+    for (const ObjObject& o : objects)
+      if (o.hasCurves()) chosen = &o;
+  }
+  if (!chosen) {
+    if (anyFaces)
+      throw ParseError(name, lastLine, "has faces or surfaces but no polyline ('l' line)");
+    requireTwoPoints(vertices, name);
+    snapClosure(vertices);
+    return vertices;  // bare vertex list: the points in file order
+  }
+  const std::string what = chosen->name.empty() ? "" : "object '" + chosen->name + "' ";
+  if (chosen->curves.size() + (chosen->lines.empty() ? 0 : 1) > 1)
+    throw ParseError(name,
+                     chosen->curves.empty() ? chosen->lineNos.back() : chosen->curveLines.back(),
+                     what + "holds more than one curve; expected one open curve");
+  std::vector<Vec3> points =
+      chosen->curves.empty() ? chainPolylines(*chosen, vertices, name) : chosen->curves[0];
+  requireTwoPoints(points, name);
+  snapClosure(points);
+  return points;
+}
+
 }  // namespace
 
 std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::string& object) {
@@ -427,21 +495,9 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
       objects.back().lineNos.push_back(lineNo);
     } else if (tag == "f") {
       objects.back().faces = anyFaces = true;
-    } else if (tag == "cstype") {
-      std::size_t k = 1;
-      state.rational = tok.size() > 2 && tok[1] == "rat";
-      if (state.rational) ++k;
-      if (tok.size() != k + 1 || (tok[k] != "bspline" && tok[k] != "bezier"))
-        throw ParseError(name, lineNo,
-                         "unsupported curve type " + quoted(line) +
-                             "; expected 'cstype [rat] bspline' or 'cstype [rat] bezier'");
-      state.bezier = tok[k] == "bezier";
-      haveCstype = true;
-    } else if (tag == "deg") {
-      long d = 0;
-      if (tok.size() < 2 || !parseLong(tok[1], d) || d < 1 || d > 32)
-        throw ParseError(name, lineNo, "expected 'deg N' with N from 1 to 32, got " + quoted(line));
-      state.degree = int(d);
+    } else if (tag == "cstype" || tag == "deg") {
+      readCurveState(tok, line, name, lineNo, state);
+      haveCstype = haveCstype || tag == "cstype";
     } else if (tag == "curv") {
       if (open)
         throw ParseError(
@@ -484,46 +540,7 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
     throw ParseError(name, lastLine,
                      "the '" + (open ? std::string("curv") : skipTag) + "' of line " +
                          std::to_string(open ? open->line : skipping) + " has no 'end'");
-  if (objects[0].hasCurves() || objects[0].faces) objects[0].name = "";
-  std::size_t withCurves = 0;
-  for (const ObjObject& o : objects)
-    withCurves += o.hasCurves();
-  const ObjObject* chosen = nullptr;
-  if (!object.empty()) {
-    for (const ObjObject& o : objects)
-      if (o.line > 0 && o.name == object) chosen = &o;
-    if (!chosen)
-      throw io::InputError(
-          name + ": has no object '" + object + "'" +
-          (withCurves ? " (objects with curves: " + objectList(objects) + ")" : ""));
-    if (!chosen->hasCurves())
-      throw ParseError(name, chosen->line,
-                       "object '" + object + "' holds no curve ('l' or 'curv')");
-  } else if (withCurves > 1) {
-    throw io::InputError(name + ": holds " + std::to_string(withCurves) + " objects with curves (" +
-                         objectList(objects) +
-                         "); pick one with object = \"NAME\" in a scene or --object NAME");
-  } else {
-    for (const ObjObject& o : objects)
-      if (o.hasCurves()) chosen = &o;
-  }
-  if (!chosen) {
-    if (anyFaces)
-      throw ParseError(name, lastLine, "has faces or surfaces but no polyline ('l' line)");
-    requireTwoPoints(vertices, name);
-    snapClosure(vertices);
-    return vertices;  // bare vertex list: the points in file order
-  }
-  const std::string what = chosen->name.empty() ? "" : "object '" + chosen->name + "' ";
-  if (chosen->curves.size() + (chosen->lines.empty() ? 0 : 1) > 1)
-    throw ParseError(name,
-                     chosen->curves.empty() ? chosen->lineNos.back() : chosen->curveLines.back(),
-                     what + "holds more than one curve; expected one open curve");
-  std::vector<Vec3> points =
-      chosen->curves.empty() ? chainPolylines(*chosen, vertices, name) : chosen->curves[0];
-  requireTwoPoints(points, name);
-  snapClosure(points);
-  return points;
+  return pickObject(objects, vertices, anyFaces, lastLine, name, object);
 }
 
 std::vector<Vec3> readPolyline(const std::string& path, const std::string& object) {
