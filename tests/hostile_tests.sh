@@ -272,5 +272,148 @@ ok "render-size-limit: no temp copy, no r.png" test -z "$(ls -A tmpdir)" -a ! -e
 ok "render-size-limit: no temporaries" noTemporaries .
 cd "$tmp" || exit 1
 
+# --- issue 22, item 1: point caches are recorded like frame files. With --skip-existing a
+# cache is kept only when its record names the frame files, range, format (and MDD's fps) of
+# the scene now and its size; `cache` refuses a frame file that is not current.
+pcScene() {  # pcScene FRAMES FPS RADIUS: a 6-frame tube scene with both caches
+  printf 'version = 1\n[timeline]\nframes = %s\nfps = %s\n[output]\nmdd = true\n' "$1" "$2"
+  printf '[[skeleton]]\nname = "s"\n  [[skeleton.key]]\n  frame = 1\n  line = { from = [0, 0, 0], to = [0, 0, 2], samples = 8 }\n'
+  printf '  [[skeleton.key]]\n  frame = 6\n  arc = { radius = 1, angle = 2, samples = 8 }\n'
+  printf '[[tube]]\nname = "t"\nskeleton = "s"\nradius = %s\nsides = 5\n' "$3"
+}
+cleanCaches() {  # cleanCaches NAME SCENE DIR: DIR's caches equal a clean run's of SCENE
+  rm -rf "$tmp/pc-clean"
+  "$bin" run "$2" --out "$tmp/pc-clean" --quiet
+  ok "$1: t.pc2 as a clean run's" cmp -s "$3/t.pc2" "$tmp/pc-clean/t.pc2"
+  ok "$1: t.mdd as a clean run's" cmp -s "$3/t.mdd" "$tmp/pc-clean/t.mdd"
+}
+pcScene '[1, 6]' 24 0.1 >"$tmp/pc.toml"
+check pc-first 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --quiet
+ok "pc-first: cache records" test -f "$tmp/pc/.skelmorph/t.pc2.record" -a -f "$tmp/pc/.skelmorph/t.mdd.record"
+check pc-kept 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-kept "0 files written (0 bytes), 14 kept, 0 stale"
+pcScene '[1, 6]' 30 0.1 >"$tmp/pc.toml"
+check pc-fps 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-fps "1 files written"
+cleanCaches pc-fps "$tmp/pc.toml" "$tmp/pc"
+pcScene '[2, 6]' 30 0.1 >"$tmp/pc.toml"
+check pc-range 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing --quiet
+cleanCaches pc-range "$tmp/pc.toml" "$tmp/pc"
+pcScene '[2, 6]' 30 0.12 >"$tmp/pc.toml"
+check pc-chunk-0 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing --chunk 0/2 --quiet
+check pc-chunk-1 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing --chunk 1/2 --quiet
+check pc-after-chunks 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-after-chunks "2 files written"
+says pc-after-chunks "10 kept, 2 stale"
+check pc-after-chunks 0 "$bin" cache "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-after-chunks "0 point cache(s)"
+cleanCaches pc-after-chunks "$tmp/pc.toml" "$tmp/pc"
+truncate -s 100 "$tmp/pc/t.pc2"
+check pc-truncated 0 "$bin" run "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-truncated "1 existing file(s) were stale"
+cleanCaches pc-truncated "$tmp/pc.toml" "$tmp/pc"
+truncate -s 100 "$tmp/pc/t.mdd"
+check pc-cache-truncated 0 "$bin" cache "$tmp/pc.toml" --out "$tmp/pc" --skip-existing
+says pc-cache-truncated "1 point cache(s) of frames 2-6 written"
+cleanCaches pc-cache-truncated "$tmp/pc.toml" "$tmp/pc"
+head -c 2000 "$tmp/pc/t.0004.obj" >"$tmp/pc/half" && mv "$tmp/pc/half" "$tmp/pc/t.0004.obj"
+cp "$tmp/pc/t.pc2" "$tmp/pc/t.pc2.before"
+check pc-cache-half-frame 2 "$bin" cache "$tmp/pc.toml" --out "$tmp/pc"
+says pc-cache-half-frame "t.0004.obj: not made from this scene as it is now"
+ok "pc-cache-half-frame: cache unchanged" cmp -s "$tmp/pc/t.pc2" "$tmp/pc/t.pc2.before"
+rm "$tmp/pc/t.pc2.before"
+
+# --- issue 22, item 3: a FIFO where skelmorph reads (a record, a cache's record, a frame file
+# `cache` reads back, a curve) is refused or treated as no record, never opened blocking.
+pcScene '[1, 3]' 24 0.1 >"$tmp/ff.toml"
+check fifo-record-first 0 "$bin" run "$tmp/ff.toml" --out "$tmp/ff" --quiet
+rm "$tmp/ff/.skelmorph/t.0001.obj.record" "$tmp/ff/.skelmorph/t.pc2.record"
+mkfifo "$tmp/ff/.skelmorph/t.0001.obj.record" "$tmp/ff/.skelmorph/t.pc2.record"
+check fifo-record 0 timeout 20 "$bin" run "$tmp/ff.toml" --out "$tmp/ff" --skip-existing
+says fifo-record "2 existing file(s) were stale"
+ok "fifo-record: records are files again" test -f "$tmp/ff/.skelmorph/t.0001.obj.record" -a -f "$tmp/ff/.skelmorph/t.pc2.record"
+rm "$tmp/ff/t.0002.obj" && mkfifo "$tmp/ff/t.0002.obj"
+check fifo-cache-frame 2 timeout 20 "$bin" cache "$tmp/ff.toml" --out "$tmp/ff"
+says fifo-cache-frame "t.0002.obj: is not a regular file"
+rm "$tmp/ff/t.0002.obj" && mkdir "$tmp/ff/t.0002.obj"
+check folder-cache-frame 2 timeout 20 "$bin" cache "$tmp/ff.toml" --out "$tmp/ff"
+says folder-cache-frame "t.0002.obj: is a directory"
+rmdir "$tmp/ff/t.0002.obj" && mkfifo "$tmp/ff/t.0002.obj"
+check fifo-frame-file 0 timeout 20 "$bin" run "$tmp/ff.toml" --out "$tmp/ff" --skip-existing --quiet
+ok "fifo-frame-file: written again" test -f "$tmp/ff/t.0002.obj"
+
+# --- issue 22, item 5: self_intersection = "error" refuses the scene in every chunk and with
+# any --frames (ring_trefoil's contacts are on frames 11-20), not only where the contacts are.
+sed 's/^self_intersection = .*/self_intersection = "error"/' "$scenes/ring_trefoil.toml" >"$tmp/rt_error.toml"
+ok "rt-error scene made" grep -q '^self_intersection = "error"$' "$tmp/rt_error.toml"
+for spec in "--chunk 0/4" "--chunk 3/4" "--frames 1-5"; do
+  # shellcheck disable=SC2086
+  check "si-error-everywhere $spec" 2 "$bin" run "$tmp/rt_error.toml" --out "$tmp/rt_error" $spec
+  says "si-error-everywhere $spec" "decided over every frame of the scene"
+done
+ok "si-error-everywhere: nothing written" test ! -e "$tmp/rt_error"
+
+# --- issue 22, items 4 and 7: duplicate object names are refused; a ring with round-off closes.
+printf 'o A\nv 0 0 0\nv 1 0 0\nl 1 2\no B\nv 0 1 0\no A\nv 0 2 0\nv 0 3 0\nl 4 5\n' >"$tmp/dup.obj"
+check obj-duplicate-names 2 "$bin" tube "$tmp/dup.obj" --object A --radius 0.1 -o "$tmp/dup.ply"
+says obj-duplicate-names "dup.obj:7: two objects named 'A' (lines 1 and 7)"
+awk 'BEGIN { for (k = 0; k < 30; k++) printf "%.17g %.17g 0\n", cos(2*3.141592653589793*k/30), sin(2*3.141592653589793*k/30); print "1 -2.4492935982947064e-16 0" }' >"$tmp/rloop.xyz"
+check round-off-loop 0 "$bin" tube "$tmp/rloop.xyz" --radius 0.1 --sides 8 -o "$tmp/rloop.obj"
+ok "round-off-loop: 30 rings of 8, no caps" test "$(grep -c '^v ' "$tmp/rloop.obj")" -eq 240 -a "$(grep -c '^f ' "$tmp/rloop.obj")" -eq 480
+
+# --- issue 22, item 10: check --json escapes a byte that is not UTF-8 (valid JSON always);
+# --chunk past the frames says how many chunks there may be, whatever the digits.
+cp "$scenes/fig5.toml" "$tmp/"$'s\xff\xc3\xa9'.toml
+check json-non-utf8 0 "$bin" check "$tmp/"$'s\xff\xc3\xa9'.toml --json
+ok "json-non-utf8: escaped" grep -qF '\udcff' "$tmp/stdout"
+command -v python3 >/dev/null && ok "json-non-utf8: valid JSON" python3 -c 'import json, sys; json.load(open(sys.argv[1], encoding="utf-8"))' "$tmp/stdout"
+check chunk-huge 2 "$bin" run --out "$tmp/ch" --chunk 1/4294967297
+says chunk-huge "use at most 48 chunks"
+
+# --- issue 22, item 2: the issue's short straight segment meshes (it was refused as "could
+# not be closed"); a shift of half a voxel and lambda 1.05 too.
+printf -- '-0.3278 -0.5371 1.2099\n-0.1269 -0.6840 1.2133\n' >"$tmp/s2.xyz"
+check short-segment 0 "$bin" convolve "$tmp/s2.xyz" --radius 0.05 --voxel 0.02 -o "$tmp/s2.vdb" --mesh "$tmp/s2.obj"
+ok "short-segment: a mesh" test "$(grep -c '^f ' "$tmp/s2.obj")" -gt 100
+printf -- '-0.3178 -0.5271 1.2199\n-0.1169 -0.6740 1.2233\n' >"$tmp/s2b.xyz"
+check short-segment-shifted 0 "$bin" convolve "$tmp/s2b.xyz" --radius 0.05 --voxel 0.02 --lambda 1.05 -o "$tmp/s2b.vdb"
+
+# --- issue 22, item 6: two TERMs close together (`timeout` signals the child, then its
+# group): the second stops the process at once, but removes the temporaries of the files
+# being written first and says so. Every file left is complete. Pairs 1-9 ms apart, then
+# `timeout` itself; bounded: about 1 s a round.
+for round in 1 2 3 4 5 6; do
+  rm -rf "$tmp/term2" && mkdir -p "$tmp/term2"
+  "$bin" run --out "$tmp/term2" --frames 1-16 --threads 2 --quiet 2>"$tmp/stderr" &
+  pid=$!
+  sleep "0.$((2 + round))"
+  kill -TERM "$pid"
+  sleep "0.00$((round + round / 2))"
+  kill -TERM "$pid" 2>/dev/null
+  wait "$pid"
+  ok "term-twice-$round: exit 143" test $? -eq 143
+  ok "term-twice-$round: no temporaries" noTemporaries "$tmp/term2"
+  says "term-twice-$round" "skelmorph: "
+  sameAsClean "term-twice-$round" "$tmp/term2" "$tmp/clean"
+done
+for round in 1 2 3 4; do
+  rm -rf "$tmp/term2" && mkdir -p "$tmp/term2"
+  check "timeout-term-$round" 124 timeout "0.$((3 + round))" "$bin" run --out "$tmp/term2" --frames 1-16 --threads 2 --quiet
+  ok "timeout-term-$round: no temporaries" noTemporaries "$tmp/term2"
+  says "timeout-term-$round" "skelmorph: "
+  sameAsClean "timeout-term-$round" "$tmp/term2" "$tmp/clean"
+done
+
+# --- issue 22, item 9: a closed shape of 2 or 3 samples (it was silently the 4-sample
+# triangle) is refused at its key; 4 is the triangle.
+for n in 2 3; do
+  sed "s/ring = { radius = 2.0, samples = 120 }/ring = { radius = 2.0, samples = $n }/" "$scenes/ring_trefoil.toml" >"$tmp/ring$n.toml"
+  check "ring-samples-$n" 2 "$bin" check "$tmp/ring$n.toml"
+  says "ring-samples-$n" "ring$n.toml:26:"
+  says "ring-samples-$n" "ring samples is $n; a closed curve needs at least 4 (3 points and the first again)"
+done
+sed "s/ring = { radius = 2.0, samples = 120 }/ring = { radius = 2.0, samples = 4 }/" "$scenes/ring_trefoil.toml" >"$tmp/ring4.toml"
+check ring-samples-4 0 "$bin" check "$tmp/ring4.toml"
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -245,6 +246,50 @@ TEST(CurveIo, ObjObjectsArePickedByName) {
   EXPECT_THROW(readObj(mesh, "m.obj", "Mesh"), ParseError);
 }
 
+// Two objects of one name: a name would pick the last silently; refused with both lines,
+// whichever object is asked for (issue 22).
+TEST(CurveIo, ObjDuplicateObjectNamesAreRefused) {
+  const std::string text =
+      "o A\nv 0 0 0\nv 1 0 0\nl 1 2\no B\nv 0 1 0\no A\nv 0 2 0\nv 0 3 0\nl 4 5\n";
+  for (const char* object : {"A", "B", ""}) {
+    std::istringstream in(text);
+    try {
+      readObj(in, "d.obj", object);
+      FAIL() << object;
+    } catch (const ParseError& e) {
+      EXPECT_EQ(e.line(), 7u);
+      EXPECT_NE(std::string(e.what()).find("d.obj:7: two objects named 'A' (lines 1 and 7)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// Issue 22 item 9: a NURBS surface in another object is stepped over like faces (it made
+// "unsupported free-form statement"), trimming curves and 'con' too; a surface alone is
+// no curve; a 'surf' without its 'end' is named.
+TEST(CurveIo, ObjSurfacesElsewhereAreSteppedOver) {
+  const std::string surf =
+      "o S\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\ncstype bspline\ndeg 1 1\n"
+      "curv2 0 1 1 2\nparm u 0 0 1 1\nend\n"
+      "surf 0 1 0 1 1 2 3 4\nparm u 0 0 1 1\nparm v 0 0 1 1\ntrim 0 1 1\nsp 1\nend\ncon 1 0 1 1 2 "
+      "0 1 1\n";
+  std::istringstream in(surf + "o C\nv 0 0 1\nv 1 0 1\nv 2 1 1\nl 5 6 7\n");
+  EXPECT_EQ(readObj(in, "s.obj", "C").size(), 3u);
+  std::istringstream only(surf + "o C\nv 0 0 1\nv 1 0 1\nl 5 6\n");
+  EXPECT_EQ(readObj(only, "s.obj").size(), 2u);  // the only object with a curve
+  std::istringstream none(surf);
+  EXPECT_THROW(readObj(none, "s.obj", "S"), ParseError);
+  std::istringstream open("v 0 0 0\ncstype bspline\ndeg 1\nsurf 0 1 0 1 1 1 1 1\nparm u 0 1\n");
+  try {
+    readObj(open, "o.obj");
+    ADD_FAILURE();
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("the 'surf' of line 4 has no 'end'"), std::string::npos)
+        << e.what();
+  }
+}
+
 // A clamped cubic B-spline with 4 control points is the cubic Bezier of those points;
 // its ends are the end control points, and a degree 1 B-spline is its control polygon.
 TEST(CurveIo, ObjBsplineAndBezierCurvesAreEvaluated) {
@@ -286,7 +331,7 @@ TEST(CurveIo, ObjFreeFormErrorsNameTheLine) {
       {"cstype bspline\ndeg 3\ncurv 0 1 1 2 3 4\nparm u 0 0 0 1 1 1\nend\n", 7},  // knots
       {"cstype cardinal\n", 5},                                                   // type
       {"cstype bspline\ndeg 3\ncurv 0 1 1 2 3 4\nparm u 0 0 0 0 1 1 1 1\n", 8},   // no end
-      {"cstype bspline\ndeg 3\nsurf 0 1 0 1 1 2 3 4\n", 7},                       // surface
+      {"cstype bspline\ndeg 3\nsurf 0 1 0 1 1 2 3 4\n", 7},                       // no end
       {"curv 0 1 1 2 3 4\n", 5},                                                  // no cstype
       {"cstype bezier\ndeg 2\ncurv 0 1 1 2 3 4\nend\n", 7},                       // 1 + 2k
   };
@@ -360,4 +405,31 @@ TEST(CurveIo, ClosedPolylinesRoundTrip) {
       "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 5 0 0\nv 6 0 0\nv 6 1 0\n"
       "l 1 2 3 1\nl 4 5 6 4\n");
   EXPECT_THROW(readObj(two, "two.obj"), ParseError);
+}
+
+// A ring computed in floating point (numpy: the last point (1, -2.4e-16, 0)) closes the loop:
+// a last point within kClosureTolerance of the curve's size of the first is snapped onto it,
+// in .xyz and .obj; one visibly apart stays open (issue 22).
+TEST(CurveIo, RoundOffClosesTheLoop) {
+  std::string ring;
+  for (int k = 0; k < 12; ++k)
+    ring += std::to_string(std::cos(2 * M_PI * k / 12)) + " " +
+            std::to_string(std::sin(2 * M_PI * k / 12)) + " 0\n";
+  for (const char* last : {"1 -2.4492935982947064e-16 0\n", "1.0000000001 0 0\n"}) {
+    std::istringstream in(ring + last);
+    const std::vector<Vec3> p = readXyz(in, "r.xyz");
+    ASSERT_EQ(p.size(), 13u);
+    EXPECT_TRUE(isClosed(p)) << last;
+    EXPECT_EQ(p.back(), p.front());
+  }
+  std::istringstream open(ring + "1 1e-6 0\n");
+  EXPECT_FALSE(isClosed(readXyz(open, "r.xyz")));
+  std::string obj;
+  for (int k = 0; k < 4; ++k)
+    obj += "v " + std::to_string(k % 2) + " " + std::to_string(k / 2) + " 0\n";
+  obj += "v 1e-12 0 0\nl 1 2 4 3 5\n";
+  std::istringstream o(obj);
+  EXPECT_TRUE(isClosed(readObj(o, "r.obj")));
+  std::vector<Vec3> three{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1e-12, 0, 0)};
+  EXPECT_FALSE(snapClosure(three)) << "fewer than 4 points is no loop";
 }

@@ -124,32 +124,43 @@ double memoryBudget() {
   return 0.8 * available;
 }
 
-// The frames a run writes: --frames (within the scene's range, checked before the list is
-// made) or the scene's range, then the I-th of N contiguous chunks of them with --chunk I/N.
 // Warns of every contact on the run's frames (at most 20 lines, then a count); throws
-// InputError naming the first contact whose skeleton says self_intersection = "error".
+// InputError naming the first contact whose skeleton says self_intersection = "error" on ANY
+// frame of the scene ([timeline] frames), whatever --frames or --chunk pick: every chunk of a
+// farm run refuses alike, as "avoid" decides over the whole animation.
 void reportSelfIntersections(const scene::Scene& s, const std::vector<morph::Timeline>& timelines,
                              const std::vector<int>& frames, bool quiet) {
   std::size_t shown = 0, errors = 0;
   std::string firstError;
-  for (int f : frames)
+  const bool anyError =
+      std::any_of(s.skeletons.begin(), s.skeletons.end(), [](const scene::Skeleton& sk) {
+        return sk.selfIntersection == scene::SelfIntersection::Error;
+      });
+  for (int f = anyError ? s.first : 0; anyError ? f <= s.last : f < int(frames.size()); ++f) {
+    const int frame = anyError ? f : frames[f];
+    const bool run = !anyError || std::binary_search(frames.begin(), frames.end(), frame);
     for (const scene::SkinContact& c :
-         scene::frameContacts(s, scene::evaluate(s, timelines, f), f)) {
+         scene::frameContacts(s, scene::evaluate(s, timelines, frame), frame)) {
       if (c.policy == scene::SelfIntersection::Error) {
         if (errors++ == 0) firstError = scene::describe(c);
         continue;
       }
-      if (!quiet && shown++ < 20)
+      if (run && !quiet && shown++ < 20)
         std::cerr << "skelmorph: warning: self-intersection: " << scene::describe(c) << "\n";
     }
+  }
   if (!quiet && shown > 20)
     std::cerr << "skelmorph: warning: " << shown - 20 << " more self-intersection(s)\n";
   if (errors > 0)
     throw io::InputError(s.path + ": self-intersection: " + firstError +
                          (errors > 1 ? " (and " + std::to_string(errors - 1) + " more)" : "") +
-                         "; the skeleton's self_intersection is \"error\": nothing is written");
+                         "; the skeleton's self_intersection is \"error\" (decided over every "
+                         "frame of the scene, whatever --frames or --chunk pick): nothing is "
+                         "written");
 }
 
+// The frames a run writes: --frames (within the scene's range, checked before the list is
+// made) or the scene's range, then the I-th of N contiguous chunks of them with --chunk I/N.
 std::vector<int> selectFrames(const scene::Scene& s, const std::string& framesText, bool chunkGiven,
                               const std::string& chunkText) {
   FrameSpec spec{s.first, s.last, 1};
@@ -167,7 +178,8 @@ std::vector<int> selectFrames(const scene::Scene& s, const std::string& framesTe
   const std::size_t slash = chunkText.find('/');
   long long i = -1, n = 0;
   auto number = [](const std::string& t, long long& v) {
-    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+    // up to 18 digits: a count past the frames gets "use at most N chunks", not the usage
+    if (t.empty() || t.size() > 18 || t.find_first_not_of("0123456789") != std::string::npos)
       return false;
     v = std::stoll(t);
     return true;
@@ -357,11 +369,14 @@ void addRunCommand(CLI::App& root) {
     bool everyFrame = true;
     for (int f = s.first; f <= s.last && everyFrame; ++f)
       everyFrame = std::find(frames.begin(), frames.end(), f) != frames.end();
-    // Rewritten when a frame file was (a resumed run that kept everything keeps them too).
-    bool cachesThere = true;
-    for (const scene::CacheOutput& c : scene::sequenceOutputs(s, dir))
-      cachesThere = cachesThere && fs::exists(c.path);
-    if (everyFrame && (written > 0 || !cachesThere)) written += scene::writeCaches(s, dir, &stop);
+    // Kept under --skip-existing only when their records say they were made from the frame
+    // files there now (and at the frame range, format and fps of the scene now).
+    if (everyFrame) {
+      const scene::CacheStats c = scene::writeCaches(s, dir, args->skipExisting, &stop);
+      written += c.written;
+      kept += c.kept;
+      staleFiles += c.stale;
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!args->quiet) {

@@ -1,7 +1,11 @@
 // SIGINT and SIGTERM: a flag that every long loop of the libraries polls through the
-// process's io::Interrupter.
+// process's io::Interrupter. Blocking calls are not restarted after the handler.
 #include <csignal>
 #include <cstdlib>
+
+#include <unistd.h>
+
+#include "io/atomic_file.h"
 
 #include "app.h"
 
@@ -10,8 +14,18 @@ namespace {
 
 volatile std::sig_atomic_t gSignal = 0;
 
+// The second signal stops the process now (`timeout` signals the child and then its group:
+// two TERMs may come at once), but first removes the temporaries of the files being written
+// and says so; only async-signal-safe calls.
 extern "C" void onSignal(int sig) {
-  if (gSignal) std::_Exit(128 + sig);  // the second one: stop now
+  if (gSignal) {
+    io::removeLiveTemporaries();
+    static const char kSaid[] =
+        "skelmorph: a second signal: stopped at once; the files being written were removed "
+        "(rerun with --skip-existing to complete)\n";
+    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, kSaid, sizeof kSaid - 1);
+    std::_Exit(128 + sig);
+  }
   gSignal = sig;
 }
 
@@ -27,7 +41,10 @@ void installSignalHandlers() {
   struct sigaction sa {};
   sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESTART;
+  // No SA_RESTART: a call blocked on a file (a FIFO opened by a library that does not check
+  // first) returns EINTR and the work stops, instead of the call resuming for ever.
+  // skelmorph's own reads and writes retry EINTR.
+  sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 }

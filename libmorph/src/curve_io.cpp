@@ -134,6 +134,19 @@ void forEachContentLine(std::istream& in, const std::string& name, F&& f) {
 
 }  // namespace
 
+bool snapClosure(std::vector<Vec3>& points) {
+  if (points.size() < 4 || points.front() == points.back()) return false;
+  Vec3 lo = points.front(), hi = points.front();
+  for (const Vec3& p : points)
+    lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double size = (hi - lo).norm();
+  if (!std::isfinite(size) ||
+      !((points.back() - points.front()).norm() <= kClosureTolerance * size))
+    return false;
+  points.back() = points.front();
+  return true;
+}
+
 std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
   std::vector<Vec3> points;
   forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
@@ -143,6 +156,7 @@ std::vector<Vec3> readXyz(std::istream& in, const std::string& name) {
     points.push_back(parsePoint(tok, 0, name, lineNo, line));
   });
   requireTwoPoints(points, name);
+  snapClosure(points);
   return points;
 }
 
@@ -325,11 +339,89 @@ std::vector<Vec3> chainPolylines(const ObjObject& o, const std::vector<Vec3>& ve
   return points;
 }
 
+// A name picks one object (--object, object = "NAME"): two objects of one name are refused.
+void requireNewName(const std::vector<ObjObject>& objects, const ObjObject& o,
+                    const std::string& name) {
+  for (const ObjObject& other : objects)
+    if (other.line > 0 && other.name == o.name)
+      throw ParseError(name, o.line,
+                       "two objects named '" + o.name + "' (lines " + std::to_string(other.line) +
+                           " and " + std::to_string(o.line) + ")");
+}
+
 std::string objectList(const std::vector<ObjObject>& objects) {
   std::string list;
   for (const ObjObject& o : objects)
     if (o.hasCurves()) list += (list.empty() ? "'" : ", '") + o.name + "'";
   return list;
+}
+
+// 'cstype [rat] bspline|bezier' or 'deg N' into the state the next 'curv' takes.
+template <class Tokens>
+void readCurveState(const Tokens& tok, std::string_view line, const std::string& name,
+                    std::size_t lineNo, FreeForm& state) {
+  if (tok[0] == "deg") {
+    long d = 0;
+    if (tok.size() < 2 || !parseLong(tok[1], d) || d < 1 || d > 32)
+      throw ParseError(name, lineNo, "expected 'deg N' with N from 1 to 32, got " + quoted(line));
+    state.degree = int(d);
+    return;
+  }
+  std::size_t k = 1;
+  state.rational = tok.size() > 2 && tok[1] == "rat";
+  if (state.rational) ++k;
+  if (tok.size() != k + 1 || (tok[k] != "bspline" && tok[k] != "bezier"))
+    throw ParseError(name, lineNo,
+                     "unsupported curve type " + quoted(line) +
+                         "; expected 'cstype [rat] bspline' or 'cstype [rat] bezier'");
+  state.bezier = tok[k] == "bezier";
+}
+
+// The curve of the object asked for (or of the only object with a curve; else the bare
+// vertices), once the whole file is read.
+std::vector<Vec3> pickObject(std::vector<ObjObject>& objects, std::vector<Vec3>& vertices,
+                             bool anyFaces, std::size_t lastLine, const std::string& name,
+                             const std::string& object) {
+  if (objects[0].hasCurves() || objects[0].faces) objects[0].name = "";
+  std::size_t withCurves = 0;
+  for (const ObjObject& o : objects)
+    withCurves += o.hasCurves();
+  const ObjObject* chosen = nullptr;
+  if (!object.empty()) {
+    for (const ObjObject& o : objects)
+      if (o.line > 0 && o.name == object) chosen = &o;
+    if (!chosen)
+      throw io::InputError(
+          name + ": has no object '" + object + "'" +
+          (withCurves ? " (objects with curves: " + objectList(objects) + ")" : ""));
+    if (!chosen->hasCurves())
+      throw ParseError(name, chosen->line,
+                       "object '" + object + "' holds no curve ('l' or 'curv')");
+  } else if (withCurves > 1) {
+    throw io::InputError(name + ": holds " + std::to_string(withCurves) + " objects with curves (" +
+                         objectList(objects) +
+                         "); pick one with object = \"NAME\" in a scene or --object NAME");
+  } else {
+    for (const ObjObject& o : objects)
+      if (o.hasCurves()) chosen = &o;
+  }
+  if (!chosen) {
+    if (anyFaces)
+      throw ParseError(name, lastLine, "has faces or surfaces but no polyline ('l' line)");
+    requireTwoPoints(vertices, name);
+    snapClosure(vertices);
+    return vertices;  // bare vertex list: the points in file order
+  }
+  const std::string what = chosen->name.empty() ? "" : "object '" + chosen->name + "' ";
+  if (chosen->curves.size() + (chosen->lines.empty() ? 0 : 1) > 1)
+    throw ParseError(name,
+                     chosen->curves.empty() ? chosen->lineNos.back() : chosen->curveLines.back(),
+                     what + "holds more than one curve; expected one open curve");
+  std::vector<Vec3> points =
+      chosen->curves.empty() ? chainPolylines(*chosen, vertices, name) : chosen->curves[0];
+  requireTwoPoints(points, name);
+  snapClosure(points);
+  return points;
 }
 
 }  // namespace
@@ -365,9 +457,15 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
                        "expected a number, got " + quoted(token) + " in " + quoted(line));
     return v;
   };
+  std::size_t skipping = 0;  // the line of a 'surf' or 'curv2' whose block is skipped
+  std::string skipTag;
   forEachContentLine(in, name, [&](std::size_t lineNo, std::string_view line, const auto& tok) {
     lastLine = lineNo;
     const std::string_view tag = tok[0];
+    if (skipping) {  // surfaces, like faces, are not curves: their blocks are stepped over
+      if (tag == "end") skipping = 0;
+      return;
+    }
     if (line.back() == '\\')
       throw ParseError(name, lineNo, "line continuations ('\\') are not supported");
     if (open && tag != "parm" && tag != "end" && tag != "curv")
@@ -385,6 +483,7 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
       for (std::size_t k = 1; k < tok.size(); ++k)
         o.name += (k > 1 ? " " : "") + std::string(tok[k]);
       o.line = lineNo;
+      requireNewName(objects, o, name);
       objects.push_back(std::move(o));
     } else if (tag == "l") {
       if (tok.size() < 3)
@@ -396,21 +495,9 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
       objects.back().lineNos.push_back(lineNo);
     } else if (tag == "f") {
       objects.back().faces = anyFaces = true;
-    } else if (tag == "cstype") {
-      std::size_t k = 1;
-      state.rational = tok.size() > 2 && tok[1] == "rat";
-      if (state.rational) ++k;
-      if (tok.size() != k + 1 || (tok[k] != "bspline" && tok[k] != "bezier"))
-        throw ParseError(name, lineNo,
-                         "unsupported curve type " + quoted(line) +
-                             "; expected 'cstype [rat] bspline' or 'cstype [rat] bezier'");
-      state.bezier = tok[k] == "bezier";
-      haveCstype = true;
-    } else if (tag == "deg") {
-      long d = 0;
-      if (tok.size() < 2 || !parseLong(tok[1], d) || d < 1 || d > 32)
-        throw ParseError(name, lineNo, "expected 'deg N' with N from 1 to 32, got " + quoted(line));
-      state.degree = int(d);
+    } else if (tag == "cstype" || tag == "deg") {
+      readCurveState(tok, line, name, lineNo, state);
+      haveCstype = haveCstype || tag == "cstype";
     } else if (tag == "curv") {
       if (open)
         throw ParseError(
@@ -438,64 +525,31 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
       objects.back().curves.push_back(evaluateFreeForm(*open, vertices, weights, name));
       objects.back().curveLines.push_back(open->line);
       open = nullptr;
-    } else if (tag == "surf" || tag == "curv2" || tag == "bmat" || tag == "step" || tag == "trim" ||
-               tag == "hole" || tag == "scrv" || tag == "sp" || tag == "con") {
+    } else if (tag == "surf" || tag == "curv2") {  // a surface or a trimming curve
+      if (tag == "surf") objects.back().faces = anyFaces = true;
+      skipping = lineNo, skipTag = std::string(tag);
+    } else if (tag == "con") {  // connectivity between surfaces
+    } else if (tag == "bmat" || tag == "step" || tag == "trim" || tag == "hole" || tag == "scrv" ||
+               tag == "sp") {
       throw ParseError(name, lineNo,
                        "unsupported free-form statement " + quoted(line) +
                            "; skelmorph reads polylines ('l') and 'curv' curves");
     }
   });
-  if (open)
+  if (open || skipping)
     throw ParseError(name, lastLine,
-                     "the 'curv' of line " + std::to_string(open->line) + " has no 'end'");
-  if (objects[0].hasCurves() || objects[0].faces) objects[0].name = "";
-  std::size_t withCurves = 0;
-  for (const ObjObject& o : objects)
-    withCurves += o.hasCurves();
-  const ObjObject* chosen = nullptr;
-  if (!object.empty()) {
-    for (const ObjObject& o : objects)
-      if (o.line > 0 && o.name == object) chosen = &o;
-    if (!chosen)
-      throw io::InputError(
-          name + ": has no object '" + object + "'" +
-          (withCurves ? " (objects with curves: " + objectList(objects) + ")" : ""));
-    if (!chosen->hasCurves())
-      throw ParseError(name, chosen->line,
-                       "object '" + object + "' holds no curve ('l' or 'curv')");
-  } else if (withCurves > 1) {
-    throw io::InputError(name + ": holds " + std::to_string(withCurves) + " objects with curves (" +
-                         objectList(objects) +
-                         "); pick one with object = \"NAME\" in a scene or --object NAME");
-  } else {
-    for (const ObjObject& o : objects)
-      if (o.hasCurves()) chosen = &o;
-  }
-  if (!chosen) {
-    if (anyFaces) throw ParseError(name, lastLine, "has faces but no polyline ('l' line)");
-    requireTwoPoints(vertices, name);
-    return vertices;  // bare vertex list: the points in file order
-  }
-  const std::string what = chosen->name.empty() ? "" : "object '" + chosen->name + "' ";
-  if (chosen->curves.size() + (chosen->lines.empty() ? 0 : 1) > 1)
-    throw ParseError(name,
-                     chosen->curves.empty() ? chosen->lineNos.back() : chosen->curveLines.back(),
-                     what + "holds more than one curve; expected one open curve");
-  std::vector<Vec3> points =
-      chosen->curves.empty() ? chainPolylines(*chosen, vertices, name) : chosen->curves[0];
-  requireTwoPoints(points, name);
-  return points;
+                     "the '" + (open ? std::string("curv") : skipTag) + "' of line " +
+                         std::to_string(open ? open->line : skipping) + " has no 'end'");
+  return pickObject(objects, vertices, anyFaces, lastLine, name, object);
 }
 
 std::vector<Vec3> readPolyline(const std::string& path, const std::string& object) {
   const io::Format f = io::requireFormat(path, {io::Format::Xyz, io::Format::Obj}, "curve");
-  io::requireRegularFile(path, "curve");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw io::InputError(path + ": cannot open for reading: " + std::strerror(errno));
   if (f == io::Format::Xyz && !object.empty())
     throw io::InputError(path + ": an .xyz file holds one curve; object '" + object +
                          "' applies to .obj files only");
-  return f == io::Format::Xyz ? readXyz(in, path) : readObj(in, path, object);
+  io::InputFile file(path, "curve");  // a regular file, or refused before it is opened
+  return f == io::Format::Xyz ? readXyz(file.stream(), path) : readObj(file.stream(), path, object);
 }
 
 void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
