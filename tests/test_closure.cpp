@@ -208,7 +208,9 @@ TEST(Closure, TheSeamLeavesNoTrace) {
           phihi = std::max(phihi, phi);
         }
         const double seamPhi = swingTwist(c.frames[n - 1].conjugate() * c.frames[0], 0).phi;
-        if (!apart) EXPECT_LE(outside(seamPhi, philo, phihi), 1e-2) << "t = " << t;
+        if (!apart) {
+          EXPECT_LE(outside(seamPhi, philo, phihi), 1e-2) << "t = " << t;
+        }
         if (k == 0 || k == 40) {
           const std::vector<Vec3>& key = k == 0 ? lc.a : lc.b;
           for (std::size_t i = 0; i <= n; ++i)
@@ -222,7 +224,9 @@ TEST(Closure, TheSeamLeavesNoTrace) {
                 << "keys' range by " << 100 * worstLength << " %\n";
       // Method A lerps binormal angles, which are noise on near-straight stretches (the
       // rounded square's sides): its seam is held to 3 degrees.
-      if (!apart) EXPECT_LE(worstTurn, (method == Method::Q ? 0.5 : 3.0) * M_PI / 180);
+      if (!apart) {
+        EXPECT_LE(worstTurn, (method == Method::Q ? 0.5 : 3.0) * M_PI / 180);
+      }
       EXPECT_LE(worstTorsion, 0.05);
       EXPECT_LE(worstLength, 0.10);
     }
@@ -282,7 +286,9 @@ TEST(Closure, TheSeamsPlaceDoesNotMatter) {
     }
     std::cout << "  " << lc.name << ": relabelled in-betweens within " << worst / L
               << " L (twist taken out at the seam up to " << roll << " rad)\n";
-    if (!farApart(blend)) EXPECT_LT(worst, 2e-2 * L) << lc.name;
+    if (!farApart(blend)) {
+      EXPECT_LT(worst, 2e-2 * L) << lc.name;
+    }
   }
 }
 

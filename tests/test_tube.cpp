@@ -571,9 +571,9 @@ TEST(Tube, ClosedBlendTubesAreRoundEverywhere) {
   for (int k = 0; k < 64; ++k) {
     const double u = 2 * M_PI * k / 64;
     saddle.push_back(Vec3(1.2 * std::cos(u), 0.9 * std::sin(u), 0.45 * std::cos(2 * u)));
-    square.push_back(Vec3(std::cos(u), std::sin(u), 0.3) /
-                     std::pow(std::pow(std::abs(std::cos(u)), 6) + std::pow(std::abs(std::sin(u)), 6),
-                              1.0 / 6));
+    square.push_back(
+        Vec3(std::cos(u), std::sin(u), 0.3) /
+        std::pow(std::pow(std::abs(std::cos(u)), 6) + std::pow(std::abs(std::sin(u)), 6), 1.0 / 6));
   }
   saddle.push_back(saddle[0]);
   square.push_back(square[0]);

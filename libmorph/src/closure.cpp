@@ -33,15 +33,6 @@ Mat3 rightJacobian(const Vec3& w) {
          (a - std::sin(a)) / (a * a * a) * W * W;
 }
 
-// Inverse of the left Jacobian: log(exp(d) exp(g)) = g + JlInv(g) d to first order.
-Mat3 leftJacobianInverse(const Vec3& g) {
-  const double a = g.norm();
-  const Mat3 G = hat(g);
-  if (a < 1e-6) return Mat3::Identity() - 0.5 * G + (1.0 / 12.0) * G * G;
-  const double c = 1 / (a * a) - (1 + std::cos(a)) / (2 * a * std::sin(a));
-  return Mat3::Identity() - 0.5 * G + c * G * G;
-}
-
 // The rotation vector of a unit quaternion q = (cos(a/2), sin(a/2) u) as a u with a in
 // [0, 2 pi]: the sign of q kept (logMap takes w >= 0), so that a path of products that is
 // continuous as quaternions has a continuous logarithm through the rotations by pi.
@@ -85,7 +76,7 @@ constexpr double kSettled = 1e-10;
 
 // What a chain misses by: the gap, the rotation's angle (lifted), the angle between its last
 // tangent T_n and T_0, and the lifted twist of the rotation about T_0 (radians, (-2 pi, 2 pi]).
-Closure missOf(const Chain& c, const std::vector<double>& length) {
+Closure missOf(const Chain& c) {
   Closure r;
   r.gap = c.E.norm();
   r.angle = c.g.norm();
@@ -93,7 +84,6 @@ Closure missOf(const Chain& c, const std::vector<double>& length) {
   r.tangent = std::atan2(T0.cross(Tn).norm(), T0.dot(Tn));
   const Quat G = c.R.back() * c.R.front().conjugate();
   r.roll = 2 * std::atan2(G.vec().dot(T0), G.w());
-  (void)length;
   return r;
 }
 
@@ -155,7 +145,7 @@ Closure loopResidual(const Vec3& P0, const Quat& R0, const std::vector<double>& 
                      const std::vector<Quat>& q) {
   Chain c;
   propagate(P0, R0, length, q, c);
-  return missOf(c, length);
+  return missOf(c);
 }
 
 double seamRoll(const std::vector<Quat>& frames) {
@@ -398,7 +388,7 @@ Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
                           std::to_string(n) + " and " + std::to_string(q.size()));
   Chain open;
   propagate(P0, R0, length, q, open);
-  Closure report = missOf(open, length);
+  Closure report = missOf(open);
   const std::vector<double> l0 = length;
   const std::vector<Quat> q0 = q;
   LoopCloser closer(P0, R0, l0, q0, options);
@@ -417,7 +407,7 @@ Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
   // The shape is closed; its frames' product is now a twist about T_0 alone (lifted: the
   // quaternions' sign kept, so continuous in t), taken out by a roll ramp.
   const Chain& c = closer.chain();
-  const double roll = missOf(c, length).roll;
+  const double roll = missOf(c).roll;
   const std::vector<double> psi = rollRamp(closer.length(), roll);
   length = closer.length();
   q = closer.q();

@@ -358,7 +358,9 @@ class Sampler {
       : field_(field), index_(index), h_(o.voxelSize), keepBand_(keepBandOf(o)) {}
 
   // The band the closure follows: a voxel beyond the narrow band's half width.
-  static double keepBandOf(const ConvolutionOptions& o) { return (o.halfWidth + 1.0) * o.voxelSize; }
+  static double keepBandOf(const ConvolutionOptions& o) {
+    return (o.halfWidth + 1.0) * o.voxelSize;
+  }
 
   double keepBand() const { return keepBand_; }
 

@@ -57,7 +57,8 @@ struct TubeOptions {
   /// edges, the last strip back to ring 0, no caps (watertight, Euler characteristic 0).
   /// Ring 0 is mitred between the last and the first edge like any joint; the corners of
   /// the last strip on ring 0 take v = the loop's length (Mesh::seamV), so v runs on
-  /// across the seam. The frames should close (morph::closedFrames, and closed blends, give such frames).
+  /// across the seam. The frames should close (morph::closedFrames, and closed blends, give such
+  /// frames).
   bool closed = false;
   /// Polled while the rings and strips are built (io::Interrupted: `out` is then unusable).
   io::Interrupter* interrupter = nullptr;
