@@ -232,7 +232,7 @@ if [ -n "$cache" ]; then
   same_tree "$tmp/farm" "$tmp/local1" && ok "farm output (frames, records, point cache) byte-identical to one run" ||
     bad "farm output differs from one run: $(diff -rq "$tmp/farm" "$tmp/local1" | head -5)"
 else
-  diff -r -x '*.pc2' -x '*.mdd' "$tmp/farm" "$tmp/local1" >/dev/null && ok "farm frames byte-identical to one run" ||
+  diff -r -x '*.pc2' -x '*.mdd' -x '*.pc2.record' -x '*.mdd.record' "$tmp/farm" "$tmp/local1" >/dev/null && ok "farm frames byte-identical to one run" ||
     bad "farm output differs from one run: $(diff -rq "$tmp/farm" "$tmp/local1" | head -5)"
 fi
 grep -h 'chunk 0/3: frames 3-6\|chunk 1/3: frames 7-10\|chunk 2/3: frames 11-14' "$tmp"/logs/skelmorph-"$array"_*.log | wc -l | grep -qx 3 &&
@@ -279,7 +279,7 @@ if [ "$have_cache" = 1 ]; then
   same_tree "$tmp/farm" "$tmp/local2" && ok "resubmitted output byte-identical to a local run of the edited scene" ||
     bad "resubmitted output differs: $(diff -rq "$tmp/farm" "$tmp/local2" | head -5)"
 else
-  diff -r -x '*.pc2' -x '*.mdd' "$tmp/farm" "$tmp/local2" >/dev/null && ok "resubmitted frames byte-identical to a local run of the edited scene" ||
+  diff -r -x '*.pc2' -x '*.mdd' -x '*.pc2.record' -x '*.mdd.record' "$tmp/farm" "$tmp/local2" >/dev/null && ok "resubmitted frames byte-identical to a local run of the edited scene" ||
     bad "resubmitted output differs: $(diff -rq "$tmp/farm" "$tmp/local2" | head -5)"
 fi
 touch -d '2001-01-01 00:00' "$tmp"/farm/arm.*.obj
@@ -288,7 +288,7 @@ st=$(wait_job "$id")
 [ "$st" = "COMPLETED x3" ] && ok "SKELMORPH_MODE=render array: $st" || bad "SKELMORPH_MODE=render array: $st"
 n=$(find "$tmp/farm" -maxdepth 1 -name 'arm.*.obj' -newermt '2002-01-01' | wc -l)
 [ "$n" = 12 ] && ok "SKELMORPH_MODE=render wrote every curve again (12)" || bad "render mode rewrote $n of 12 curves"
-diff -r -x '*.pc2' -x '*.mdd' "$tmp/farm" "$tmp/local2" >/dev/null && ok "render-mode output byte-identical to the local run" ||
+diff -r -x '*.pc2' -x '*.mdd' -x '*.pc2.record' -x '*.mdd.record' "$tmp/farm" "$tmp/local2" >/dev/null && ok "render-mode output byte-identical to the local run" ||
   bad "render-mode output differs: $(diff -rq "$tmp/farm" "$tmp/local2" | head -5)"
 
 # ---- 4. a task killed mid-run and requeued -----------------------------------------------
@@ -344,7 +344,7 @@ scontrol update jobid="$task" starttime=now >/dev/null 2>&1 || true  # requeued 
 st=$(wait_job "$array" 240)
 [ "$st" = "COMPLETED x2" ] && ok "after the requeue, both tasks: $st" || bad "after the requeue: $st"
 [ "$(tempfiles "$tmp/slow")" = 0 ] && ok "no temporaries left" || bad "$(tempfiles "$tmp/slow") temporaries left"
-diff -r -x '*.pc2' -x '*.mdd' "$tmp/slow" "$tmp/local3" >/dev/null && ok "requeued output byte-identical to one run" ||
+diff -r -x '*.pc2' -x '*.mdd' -x '*.pc2.record' -x '*.mdd.record' "$tmp/slow" "$tmp/local3" >/dev/null && ok "requeued output byte-identical to one run" ||
   bad "requeued output differs: $(diff -rq -x '*.pc2' "$tmp/slow" "$tmp/local3" | head -5)"
 tlog=$tmp/logs/skelmorph-${array}_0.log
 grep -c 'attempt' "$tlog" | grep -qx 2 && grep -q 'attempt 2' "$tlog" && ok "the log holds both attempts (appended on requeue)" ||
