@@ -77,9 +77,10 @@ class Blender {
   int pointCount() const { return static_cast<int>(length0_.size()) + 1; }
   /// Roll applied to the second key's frames (radians; 0 unless Roll::Minimal).
   double roll() const { return roll_; }
-  /// Closed blends: the times where the closure cannot follow one solution on (a fold of the
-  /// least change, or the switch between the branches from each key): there the in-between
-  /// jumps. Empty when the animation is continuous (docs/closed-loops.md).
+  /// Closed blends: the times where the continuation saw the closure leave its branch (a step
+  /// of t that halving down to 1/4096 of a sample could not follow, or the switch between the
+  /// branches from each key): there the in-between jumps. A fold the halving steps over goes
+  /// unlisted (ring -> trefoil: docs/closed-loops.md), so empty does not prove continuity.
   const std::vector<double>& jumps() const { return jumps_; }
   /// Closed blends: the in-between at t before closing, as closeChain() reports it.
   Closure loopResidual(double t) const;
