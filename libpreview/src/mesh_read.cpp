@@ -5,8 +5,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <istream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -280,8 +282,7 @@ void checkOff(const std::string& path, std::uintmax_t size) {
   }
 }
 
-// PLY: the header as OpenMesh's reader parses it (word by word), then the elements up to
-// the faces (where it stops) with the reads it makes for each property.
+// PLY, as OpenMesh reads it.
 enum class PlyType { None, I8, U8, I16, U16, I32, U32, F32, F64 };
 enum class PlyRole { Float, Color, Indices, FaceTexcoords, TexNumber, Skip };
 
@@ -337,29 +338,98 @@ struct PlyElement {
 // binary property that reads no bytes, the work is entries times properties.
 constexpr std::size_t kMaxPlyProperties = 1024;
 
-void checkPly(const std::string& path, std::uintmax_t size) {
-  io::InputFile file(path, "mesh");
-  std::istream& in = file.stream();
+struct PlyHeader {
+  bool binary = false, bigEndian = false;
+  std::vector<PlyElement> elements;
+  std::streamoff endHeader = 0;  // where the keyword end_header starts
+};
+
+// A property line's type, name and role as OpenMesh reads them (after "property"); false when
+// OpenMesh refuses the file.
+bool readPlyProperty(std::istream& in, PlyElement& e, PlyProperty& p,
+                     const std::function<void()>& headerEnds) {
+  std::string first;
+  in >> first;
+  if (first == "list") {
+    std::string countType, entryType;
+    in >> countType >> entryType >> p.name;
+    if (in.fail()) headerEnds();
+    if (countType != "uint8" && countType != "uint16" && countType != "uchar" && countType != "int")
+      return false;  // OpenMesh refuses list counts of other types
+    p.list = true;
+    p.countType = plyType(countType);
+    p.type = plyType(entryType);
+    if (e.name == "face" && (p.name == "vertex_index" || p.name == "vertex_indices")) {
+      p.role = PlyRole::Indices;
+      e.properties.clear();  // OpenMesh drops face properties declared before them
+    } else if (e.name == "face" && p.name == "texcoord") {
+      p.role = PlyRole::FaceTexcoords;
+    }
+    return true;
+  }
+  std::string second;
+  in >> second;
+  if (in.fail()) headerEnds();
+  p.type = plyType(first) != PlyType::None ? plyType(first) : plyType(second);
+  p.name = plyType(first) != PlyType::None    ? second
+           : plyType(second) != PlyType::None ? first
+                                              : "Unsupported";
+  const std::string& n = p.name;
+  if (p.type == PlyType::None) {
+    p.role = PlyRole::Skip;
+  } else if (e.name == "vertex") {
+    if (n == "x" || n == "y" || n == "z" || n == "nx" || n == "ny" || n == "nz" || n == "u" ||
+        n == "s" || n == "v" || n == "t")
+      p.role = PlyRole::Float;
+    else if (n == "red" || n == "green" || n == "blue" || n == "alpha" || n == "diffuse_red" ||
+             n == "diffuse_green" || n == "diffuse_blue")
+      p.role = PlyRole::Color;
+  } else if (e.name == "face") {
+    if (n == "red" || n == "green" || n == "blue" || n == "alpha") p.role = PlyRole::Color;
+    if (n == "texnumber") p.role = PlyRole::TexNumber;
+  }
+  return true;
+}
+
+// The properties OpenMesh cannot read in the header's format, refused by name.
+void checkPlyProperty(const std::string& path, const PlyElement& e, const PlyProperty& p,
+                      bool binary) {
+  if (binary && p.type == PlyType::None)
+    refuse(path, "PLY property '" + p.name + "' of element '" + e.name +
+                     "' has a type OpenMesh cannot skip in a binary file");
+  if (binary && p.role == PlyRole::Indices && !plyInteger(p.type))
+    refuse(path,
+           "PLY face vertex indices of a floating-point type: OpenMesh reads no bytes "
+           "of them in a binary file");
+  if (p.list && p.role != PlyRole::Indices && p.role != PlyRole::FaceTexcoords)
+    refuse(path, "PLY list property '" + p.name + "' of element '" + e.name +
+                     "': OpenMesh reads only a face's vertex_indices and texcoord lists");
+}
+
+// The header as OpenMesh's reader parses it (word by word); nothing when OpenMesh refuses it.
+std::optional<PlyHeader> readPlyHeader(std::istream& in, const std::string& path,
+                                       std::uintmax_t size) {
   std::string line;
   std::getline(in, line);
   // Trimmed as OpenMesh trims it (std::isspace: "ply\v" is a PLY to it; the fuzzer's case).
   const char* const space = " \t\r\n\v\f";
   const std::size_t a = line.find_first_not_of(space), b = line.find_last_not_of(space);
   line = a == std::string::npos ? "" : line.substr(a, b - a + 1);
-  if (line != "ply" && line != "PLY") return;  // OpenMesh refuses it
+  if (line != "ply" && line != "PLY") return std::nullopt;  // OpenMesh refuses it
   std::string keyword, fileType;
   float version = 0;
   in >> keyword >> fileType >> version;
-  const bool binary = fileType != "ascii";
+  PlyHeader header;
+  header.binary = fileType != "ascii";
   if (fileType != "ascii" && fileType != "binary_little_endian" && fileType != "binary_big_endian")
-    return;  // OpenMesh refuses it
-  const bool bigEndian = fileType == "binary_big_endian";
-  auto headerEnds = [&] {
+    return std::nullopt;  // OpenMesh refuses it
+  header.bigEndian = fileType == "binary_big_endian";
+  const std::function<void()> headerEnds = [&] {
     refuse(path, "the PLY header ends before end_header (or a field of it does not parse)");
   };
   if (in.fail()) headerEnds();
-  std::vector<PlyElement> elements;
-  std::streamoff streamPos = in.tellg();
+  std::vector<PlyElement>& elements = header.elements;
+  header.endHeader = in.tellg();
   in >> keyword;
   while (keyword != "end_header") {
     if (in.fail()) headerEnds();
@@ -380,182 +450,166 @@ void checkPly(const std::string& path, std::uintmax_t size) {
       if (elements.empty()) refuse(path, "a PLY property comes before any element");
       PlyElement& e = elements.back();
       PlyProperty p;
-      std::string first;
-      in >> first;
-      if (first == "list") {
-        std::string countType, entryType;
-        in >> countType >> entryType >> p.name;
-        if (in.fail()) headerEnds();
-        if (countType != "uint8" && countType != "uint16" && countType != "uchar" &&
-            countType != "int")
-          return;  // OpenMesh refuses list counts of other types
-        p.list = true;
-        p.countType = plyType(countType);
-        p.type = plyType(entryType);
-        if (e.name == "face" && (p.name == "vertex_index" || p.name == "vertex_indices")) {
-          p.role = PlyRole::Indices;
-          e.properties.clear();  // OpenMesh drops face properties declared before them
-        } else if (e.name == "face" && p.name == "texcoord") {
-          p.role = PlyRole::FaceTexcoords;
-        }
-      } else {
-        std::string second;
-        in >> second;
-        if (in.fail()) headerEnds();
-        p.type = plyType(first) != PlyType::None ? plyType(first) : plyType(second);
-        p.name = plyType(first) != PlyType::None    ? second
-                 : plyType(second) != PlyType::None ? first
-                                                    : "Unsupported";
-        const std::string& n = p.name;
-        if (p.type == PlyType::None) {
-          p.role = PlyRole::Skip;
-        } else if (e.name == "vertex") {
-          if (n == "x" || n == "y" || n == "z" || n == "nx" || n == "ny" || n == "nz" || n == "u" ||
-              n == "s" || n == "v" || n == "t")
-            p.role = PlyRole::Float;
-          else if (n == "red" || n == "green" || n == "blue" || n == "alpha" ||
-                   n == "diffuse_red" || n == "diffuse_green" || n == "diffuse_blue")
-            p.role = PlyRole::Color;
-        } else if (e.name == "face") {
-          if (n == "red" || n == "green" || n == "blue" || n == "alpha") p.role = PlyRole::Color;
-          if (n == "texnumber") p.role = PlyRole::TexNumber;
-        }
-      }
+      if (!readPlyProperty(in, e, p, headerEnds)) return std::nullopt;
       if (in.fail()) headerEnds();
-      if (binary && p.type == PlyType::None)
-        refuse(path, "PLY property '" + p.name + "' of element '" + e.name +
-                         "' has a type OpenMesh cannot skip in a binary file");
-      if (binary && p.role == PlyRole::Indices && !plyInteger(p.type))
-        refuse(path,
-               "PLY face vertex indices of a floating-point type: OpenMesh reads no bytes "
-               "of them in a binary file");
-      if (p.list && p.role != PlyRole::Indices && p.role != PlyRole::FaceTexcoords)
-        refuse(path, "PLY list property '" + p.name + "' of element '" + e.name +
-                         "': OpenMesh reads only a face's vertex_indices and texcoord lists");
+      checkPlyProperty(path, e, p, header.binary);
       e.properties.push_back(p);
       if (e.properties.size() > kMaxPlyProperties)
         refuse(path, "PLY element '" + e.name + "' has more than " + str(kMaxPlyProperties) +
                          " properties");
     }
-    streamPos = in.tellg();
+    header.endHeader = in.tellg();
     in >> keyword;
     if (in.fail()) headerEnds();
   }
+  return header;
+}
 
-  // Binary: the position is counted here, not asked of the stream (a system call each time).
-  std::uintmax_t at = 0;
-  if (binary) {
+// The elements up to the faces (where OpenMesh stops), with the reads OpenMesh makes for
+// each property. Binary: the position is counted here, not asked of the stream (a system
+// call each time).
+class PlyBody {
+ public:
+  PlyBody(std::istream& in, const std::string& path, std::uintmax_t size, const PlyHeader& h)
+      : in_(in), path_(path), size_(size), header_(h) {
+    if (!h.binary) return;
     // The data starts after "end_header" and its line end, as OpenMesh seeks to it.
-    in.seekg(streamPos);
+    in.seekg(h.endHeader);
     char c1 = 0, c2 = 0;
     in.get(c1);
     in.get(c2);
     in.clear();
-    at = std::uintmax_t(streamPos) + ((c1 == '\r' && c2 == '\n') ? 14 : 12);
-    in.seekg(std::streamoff(at));
+    at_ = std::uintmax_t(h.endHeader) + ((c1 == '\r' && c2 == '\n') ? 14 : 12);
+    in.seekg(std::streamoff(at_));
   }
-  std::string trash;
-  float f = 0;
-  int i = 0;
-  unsigned u = 0;
+
+  void check() {
+    for (const PlyElement& e : header_.elements) {
+      const bool face = e.name == "face";
+      for (unsigned k = 0; k < e.count; ++k) {
+        const std::uintmax_t entryStart = at_;
+        for (const PlyProperty& p : e.properties) {
+          const PlyRole role =
+              (e.name == "vertex" || face) ? p.role : PlyRole::Skip;  // other elements: skipped
+          if (header_.binary)
+            binaryProperty(e, k, p, role);
+          else
+            asciiProperty(e, k, p, role);
+        }
+        if (in_.fail() || cut_)
+          refuse(path_, "the PLY ends in " + e.name + " " + str(k + 1) + " of " + str(e.count) +
+                            " (or a value of it does not parse)");
+        if (header_.binary && at_ == entryStart)
+          refuse(path_, "PLY element '" + e.name + "': an entry OpenMesh reads no bytes of");
+      }
+      if (face) break;  // OpenMesh stops after the faces
+    }
+  }
+
+ private:
   // Binary reads: `bytes` of the file, the value decoded as OpenMesh does (for list counts).
-  bool cut = false;  // a binary read past the end of the file
-  auto skip = [&](std::uintmax_t bytes) {
-    if (bytes > size - std::min(at, size)) cut = true;
-    if (cut || !bytes) return;
-    in.ignore(std::streamsize(bytes));
-    at += bytes;
-  };
-  auto binaryCount = [&](PlyType t) -> std::uintmax_t {
+  void skip(std::uintmax_t bytes) {
+    if (bytes > size_ - std::min(at_, size_)) cut_ = true;
+    if (cut_ || !bytes) return;
+    in_.ignore(std::streamsize(bytes));
+    at_ += bytes;
+  }
+  std::uintmax_t binaryCount(PlyType t) {
     unsigned char c[4] = {0, 0, 0, 0};
     const std::uintmax_t n = plySize(t);
-    if (n > size - std::min(at, size)) cut = true;
-    if (cut || !in.read(reinterpret_cast<char*>(c), std::streamsize(n))) return 0;
-    at += n;
+    if (n > size_ - std::min(at_, size_)) cut_ = true;
+    if (cut_ || !in_.read(reinterpret_cast<char*>(c), std::streamsize(n))) return 0;
+    at_ += n;
     std::uint32_t v = 0;
     for (std::uintmax_t k = 0; k < n; ++k)
-      v |= std::uint32_t(c[bigEndian ? n - 1 - k : k]) << (8 * k);
+      v |= std::uint32_t(c[header_.bigEndian ? n - 1 - k : k]) << (8 * k);
     if (t == PlyType::I16 && (v & 0x8000u)) v |= 0xffff0000u;  // sign-extended into unsigned
     if (t == PlyType::I8 && (v & 0x80u)) v |= 0xffffff00u;
     return v;
-  };
-  for (const PlyElement& e : elements) {
-    const bool face = e.name == "face";
-    for (unsigned k = 0; k < e.count; ++k) {
-      const std::uintmax_t entryStart = at;
-      for (const PlyProperty& p : e.properties) {
-        const PlyRole role =
-            (e.name == "vertex" || face) ? p.role : PlyRole::Skip;  // other elements: skipped
-        if (binary) {
-          switch (role) {
-            case PlyRole::Float:
-              skip(p.type == PlyType::F32 ? 4 : p.type == PlyType::F64 ? 8 : 0);
-              break;
-            case PlyRole::Color:  // a float colour as a float, any other as an integer
-              skip(p.type == PlyType::F32 ? 4 : plyInteger(p.type) ? plySize(p.type) : 0);
-              break;
-            case PlyRole::TexNumber:  // as an integer
-              skip(plyInteger(p.type) ? plySize(p.type) : 0);
-              break;
-            case PlyRole::Indices:
-            case PlyRole::FaceTexcoords: {
-              const std::uintmax_t n = binaryCount(p.countType);
-              const std::uintmax_t entry = plySize(p.type);
-              const std::uintmax_t left = size - std::min(at, size);
-              if (!cut && !in.fail() && (n > left || n * entry > left))
-                refuse(path, "PLY " + e.name + " " + str(k + 1) + " of " + str(e.count) +
-                                 ": its list '" + p.name +
-                                 "' is longer than the bytes left in the file");
-              skip(n * entry);
-              break;
-            }
-            case PlyRole::Skip:
-              skip(plySize(p.type));
-              break;
-          }
-        } else {
-          switch (role) {
-            case PlyRole::Float:
-              in >> f;
-              break;
-            case PlyRole::Color:
-              if (p.type == PlyType::F32)
-                in >> f;
-              else
-                in >> i;
-              break;
-            case PlyRole::TexNumber:
-              in >> u;
-              break;
-            case PlyRole::Indices:
-            case PlyRole::FaceTexcoords: {
-              in >> u;
-              if (in.fail() || u > size)
-                refuse(path, "PLY " + e.name + " " + str(k + 1) + " of " + str(e.count) +
-                                 ": its list '" + p.name +
-                                 "' has no length or is longer than the file");
-              const unsigned n = u;
-              for (unsigned j = 0; j < n && in; ++j)
-                if (role == PlyRole::Indices)
-                  in >> u;
-                else
-                  in >> trash;
-              break;
-            }
-            case PlyRole::Skip:
-              in >> trash;
-              break;
-          }
-        }
-      }
-      if (in.fail() || cut)
-        refuse(path, "the PLY ends in " + e.name + " " + str(k + 1) + " of " + str(e.count) +
-                         " (or a value of it does not parse)");
-      if (binary && at == entryStart)
-        refuse(path, "PLY element '" + e.name + "': an entry OpenMesh reads no bytes of");
-    }
-    if (face) break;  // OpenMesh stops after the faces
   }
+
+  void binaryProperty(const PlyElement& e, unsigned k, const PlyProperty& p, PlyRole role) {
+    switch (role) {
+      case PlyRole::Float:
+        skip(p.type == PlyType::F32 ? 4 : p.type == PlyType::F64 ? 8 : 0);
+        break;
+      case PlyRole::Color:  // a float colour as a float, any other as an integer
+        skip(p.type == PlyType::F32 ? 4 : plyInteger(p.type) ? plySize(p.type) : 0);
+        break;
+      case PlyRole::TexNumber:  // as an integer
+        skip(plyInteger(p.type) ? plySize(p.type) : 0);
+        break;
+      case PlyRole::Indices:
+      case PlyRole::FaceTexcoords: {
+        const std::uintmax_t n = binaryCount(p.countType);
+        const std::uintmax_t entry = plySize(p.type);
+        const std::uintmax_t left = size_ - std::min(at_, size_);
+        if (!cut_ && !in_.fail() && (n > left || n * entry > left))
+          refuse(path_, "PLY " + e.name + " " + str(k + 1) + " of " + str(e.count) +
+                            ": its list '" + p.name +
+                            "' is longer than the bytes left in the file");
+        skip(n * entry);
+        break;
+      }
+      case PlyRole::Skip:
+        skip(plySize(p.type));
+        break;
+    }
+  }
+
+  void asciiProperty(const PlyElement& e, unsigned k, const PlyProperty& p, PlyRole role) {
+    switch (role) {
+      case PlyRole::Float:
+        in_ >> f_;
+        break;
+      case PlyRole::Color:
+        if (p.type == PlyType::F32)
+          in_ >> f_;
+        else
+          in_ >> i_;
+        break;
+      case PlyRole::TexNumber:
+        in_ >> u_;
+        break;
+      case PlyRole::Indices:
+      case PlyRole::FaceTexcoords: {
+        in_ >> u_;
+        if (in_.fail() || u_ > size_)
+          refuse(path_, "PLY " + e.name + " " + str(k + 1) + " of " + str(e.count) +
+                            ": its list '" + p.name + "' has no length or is longer than the file");
+        const unsigned n = u_;
+        for (unsigned j = 0; j < n && in_; ++j)
+          if (role == PlyRole::Indices)
+            in_ >> u_;
+          else
+            in_ >> trash_;
+        break;
+      }
+      case PlyRole::Skip:
+        in_ >> trash_;
+        break;
+    }
+  }
+
+  std::istream& in_;
+  const std::string& path_;
+  const std::uintmax_t size_;
+  const PlyHeader& header_;
+  std::uintmax_t at_ = 0;
+  bool cut_ = false;  // a binary read past the end of the file
+  std::string trash_;
+  float f_ = 0;
+  int i_ = 0;
+  unsigned u_ = 0;
+};
+
+// PLY: the header as OpenMesh's reader parses it, then the elements up to the faces.
+void checkPly(const std::string& path, std::uintmax_t size) {
+  io::InputFile file(path, "mesh");
+  std::istream& in = file.stream();
+  const std::optional<PlyHeader> header = readPlyHeader(in, path, size);
+  if (!header) return;  // OpenMesh refuses it
+  PlyBody(in, path, size, *header).check();
 }
 
 // OBJ: every `mtllib` the reader would open (the rest of the line, trimmed, or its first word

@@ -532,25 +532,28 @@ std::pair<int, int> indexRange(std::vector<int>& idx, int n, bool closed) {
   return {first, last};
 }
 
-}  // namespace
+// The grid's items: the pieces of the segments (item = segment when none is cut) and their
+// boxes, relative to the curves' lower corner.
+struct Items {
+  std::vector<std::uint32_t> seg, piece;  // empty: item = segment
+  std::vector<Box> boxes;
+  double cell = 0;  // the grid's cell size (world units)
+  std::size_t segOf(std::size_t a) const { return seg.empty() ? a : std::size_t(seg[a]); }
+  int pieceOf(std::size_t a) const { return seg.empty() ? 0 : int(piece[a]); }
+  std::size_t size() const { return boxes.size(); }
+};
 
-std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
-                                  ClearanceStats* stats) {
-  std::vector<CurveInfo> info = validate(curves);
-  if (stats) *stats = {};
-  if (curves.empty()) return {};
-  const Hierarchy hierarchy(info);
-  Skeleton segs(curves, info);
+// Cell size: 1.5 typical grown boxes (median segment length + 2 median reach, over a sample
+// of at most 4096 segments), so that a typical box is in 3 or 4 cells. Segments longer than
+// 4 median lengths (or than the mean) are cut into pieces, at most 2 N of them; reach that
+// varies sends boxes to coarser levels.
+Items gridItems(const std::vector<ClearanceCurve>& curves, const std::vector<CurveInfo>& info,
+                Skeleton& segs) {
   const std::size_t N = segs.size();
   Vec3 lo = curves[0].points[0], hi = lo;
   for (const ClearanceCurve& c : curves)
     for (const Vec3& p : c.points)
       lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-
-  // Cell size: 1.5 typical grown boxes (median segment length + 2 median reach, over a sample
-  // of at most 4096 segments), so that a typical box is in 3 or 4 cells. Segments longer than
-  // 4 median lengths (or than the mean) are cut into pieces, at most 2 N of them; reach that
-  // varies sends boxes to coarser levels.
   std::vector<double> lens, grows;
   const std::size_t stride = (N + 4095) / 4096;
   for (std::size_t g = 0; g < N; g += stride) {
@@ -563,63 +566,55 @@ std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
     total += c.length;
   const double medianLen = median(lens), diagonal = (hi - lo).norm();
   segs.setPieceLength(std::max(4 * medianLen, total / static_cast<double>(N)));
-  const double c0 = std::max({kCellScale * (medianLen + 2 * median(grows)),
-                              std::ldexp(diagonal, -50), std::numeric_limits<double>::min()});
-  const double eps = 1e-9 * (diagonal + c0);
+  Items items;
+  items.cell = std::max({kCellScale * (medianLen + 2 * median(grows)), std::ldexp(diagonal, -50),
+                         std::numeric_limits<double>::min()});
+  const double eps = 1e-9 * (diagonal + items.cell);
 
-  // Items: the pieces of the segments (item = segment when none is cut), their boxes.
-  std::vector<std::uint32_t> itemSeg, itemPiece;  // empty: item = segment
   for (std::size_t g = 0; g < N; ++g) {
     const int K = segs.pieces(g);
-    if (K > 1 && itemSeg.empty())
+    if (K > 1 && items.seg.empty())
       for (std::size_t h = 0; h < g; ++h)
-        itemSeg.push_back(static_cast<std::uint32_t>(h)), itemPiece.push_back(0);
-    if (!itemSeg.empty())
+        items.seg.push_back(static_cast<std::uint32_t>(h)), items.piece.push_back(0);
+    if (!items.seg.empty())
       for (int k = 0; k < K; ++k)
-        itemSeg.push_back(static_cast<std::uint32_t>(g)), itemPiece.push_back(k);
+        items.seg.push_back(static_cast<std::uint32_t>(g)), items.piece.push_back(k);
   }
-  const bool cut = !itemSeg.empty();
-  const std::size_t items = cut ? itemSeg.size() : N;
-  const auto segOf = [&](std::size_t a) { return cut ? std::size_t(itemSeg[a]) : a; };
-  const auto pieceOf = [&](std::size_t a) { return cut ? int(itemPiece[a]) : 0; };
-  std::vector<Box> boxes(items);
-  for (std::size_t a = 0; a < items; ++a) {
-    const Segment sg = segs[segOf(a)];
-    const double t0 = double(pieceOf(a)) / sg.pieces, t1 = double(pieceOf(a) + 1) / sg.pieces;
+  items.boxes.resize(items.seg.empty() ? N : items.seg.size());
+  for (std::size_t a = 0; a < items.size(); ++a) {
+    const Segment sg = segs[items.segOf(a)];
+    const int k = items.pieceOf(a);
+    const double t0 = double(k) / sg.pieces, t1 = double(k + 1) / sg.pieces;
     const Vec3 p = sg.p0 + t0 * sg.d - lo,
                q = (t1 == 1 ? Vec3(sg.p0 + sg.d) : Vec3(sg.p0 + t1 * sg.d)) - lo;
     const Vec3 grow = Vec3::Constant(sg.grow + eps);
-    boxes[a] = {p.cwiseMin(q) - grow, p.cwiseMax(q) + grow};
-    if (!(boxes[a].hi - boxes[a].lo).allFinite())
+    items.boxes[a] = {p.cwiseMin(q) - grow, p.cwiseMax(q) + grow};
+    if (!(items.boxes[a].hi - items.boxes[a].lo).allFinite())
       throw InvalidOptions(curveName(sg.curve) + ", point " + std::to_string(sg.index) +
                            ": coordinates or reach are too large");
   }
-  const Grid grid(boxes, c0);
+  return items;
+}
 
-  // The pair test of the header for segments g1 < g2 (items a, q their pieces in the grid).
-  const auto test = [&](std::size_t a, std::size_t q, std::vector<Hit>& hits,
-                        std::uint64_t& tested) {
-    std::size_t g1 = segOf(a), g2 = segOf(q);
+// The pair test of the header for segments g1 < g2 (items a, q their pieces in the grid).
+class PairTest {
+ public:
+  PairTest(const Skeleton& segs, const Items& items, const std::vector<CurveInfo>& info,
+           const Hierarchy& hierarchy)
+      : segs_(segs), items_(items), info_(info), hierarchy_(hierarchy) {}
+
+  void operator()(std::size_t a, std::size_t q, std::vector<Hit>& hits,
+                  std::uint64_t& tested) const {
+    std::size_t g1 = items_.segOf(a), g2 = items_.segOf(q);
     if (g1 == g2) return;
     if (g1 > g2) std::swap(g1, g2), std::swap(a, q);
-    const Segment A = segs[g1], B = segs[g2];
-    if (A.curve == B.curve) {  // every point pair a neighbour (as in judge, at the corners)
-      const double rA1 = A.r0 + A.dr, rB1 = B.r0 + B.dr, a1 = A.s0 + A.len, b1 = B.s0 + B.len;
-      if (std::max({B.s0 - A.s0 - kHalfPi * (A.r0 + B.r0), b1 - A.s0 - kHalfPi * (A.r0 + rB1),
-                    B.s0 - a1 - kHalfPi * (rA1 + B.r0), b1 - a1 - kHalfPi * (rA1 + rB1)}) <= 0)
-        return;
-      // Consecutive segments turning by alpha: points tA, tB from the joint are
-      // |P(a) - P(b)| >= (tA + tB) cos(alpha / 2) >= s cos(alpha / 2) apart; a contact needs
-      // s > (pi/2) |P(a) - P(b)|, so cos(alpha / 2) < 2/pi (alpha > 101 degrees).
-      const int n = info[A.curve].segments;
-      if ((B.index == A.index + 1 || (info[A.curve].closed && A.index == 0 && B.index == n - 1)) &&
-          A.d.dot(B.d) >= kFoldCos * A.len * B.len)
-        return;
-    }
+    const Segment A = segs_[g1], B = segs_[g2];
+    if (A.curve == B.curve && neighbours(A, B)) return;
     const Closest c = closest(A.p0, A.d, B.p0, B.d);
     if (A.pieces > 1 || B.pieces > 1) {  // tested once: at the grid pieces of the closest points
       const auto piece = [](double t, int K) { return std::min(K - 1, static_cast<int>(t * K)); };
-      if (piece(c.t, A.pieces) != pieceOf(a) || piece(c.s, B.pieces) != pieceOf(q)) return;
+      if (piece(c.t, A.pieces) != items_.pieceOf(a) || piece(c.s, B.pieces) != items_.pieceOf(q))
+        return;
     }
     ++tested;
     const double reachMax = A.grow + B.grow;
@@ -627,7 +622,7 @@ std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
     Hit h;
     h.clearance = kInf;
     int budget = kMaxHalvings;
-    judge(A, B, hierarchy.link(A.curve, B.curve), 0, 1, 0, 1, c,
+    judge(A, B, hierarchy_.link(A.curve, B.curve), 0, 1, 0, 1, c,
           kQuarter * std::min(A.rmin, B.rmin), budget, h);
     if (!(h.clearance < 0)) return;
     h.cA = A.curve, h.cB = B.curve, h.i = A.index, h.j = B.index;
@@ -636,69 +631,101 @@ std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
                            std::to_string(kMaxContactPairs) +
                            " segment pairs pass within the skin's reach of each other");
     hits.push_back(h);
-  };
+  }
 
-  std::vector<Hit> hits;
-  std::uint64_t tested = 0;
-  for (std::size_t a = 0; a < items; ++a)
-    grid.forOverlaps(a, [&](std::size_t q) { test(a, q, hits, tested); });
-  if (stats) stats->segmentPairsTested = tested;
+ private:
+  // Two segments of one curve that cannot touch: every point pair a neighbour (as in judge,
+  // at the corners), or consecutive segments that do not fold.
+  bool neighbours(const Segment& A, const Segment& B) const {
+    const double rA1 = A.r0 + A.dr, rB1 = B.r0 + B.dr, a1 = A.s0 + A.len, b1 = B.s0 + B.len;
+    if (std::max({B.s0 - A.s0 - kHalfPi * (A.r0 + B.r0), b1 - A.s0 - kHalfPi * (A.r0 + rB1),
+                  B.s0 - a1 - kHalfPi * (rA1 + B.r0), b1 - a1 - kHalfPi * (rA1 + rB1)}) <= 0)
+      return true;
+    // Consecutive segments turning by alpha: points tA, tB from the joint are
+    // |P(a) - P(b)| >= (tA + tB) cos(alpha / 2) >= s cos(alpha / 2) apart; a contact needs
+    // s > (pi/2) |P(a) - P(b)|, so cos(alpha / 2) < 2/pi (alpha > 101 degrees).
+    const int n = info_[A.curve].segments;
+    return (B.index == A.index + 1 ||
+            (info_[A.curve].closed && A.index == 0 && B.index == n - 1)) &&
+           A.d.dot(B.d) >= kFoldCos * A.len * B.len;
+  }
 
-  // On one curve each pair also stands mirrored (j, i), so that a contact and its mirror
-  // image are both components; the one whose A side comes first is reported.
-  const std::size_t unmirrored = hits.size();
-  for (std::size_t k = 0; k < unmirrored; ++k)
-    if (hits[k].cA == hits[k].cB) {
-      const Hit h = hits[k];
-      hits.push_back({h.cA, h.cB, h.j, h.i, h.clearance, h.atB, h.atA});
+  const Skeleton& segs_;
+  const Items& items_;
+  const std::vector<CurveInfo>& info_;
+  const Hierarchy& hierarchy_;
+};
+
+// Hits grouped into contacts: hits of neighbouring segment pairs join one component.
+struct HitGroups {
+  std::vector<Hit> hits;  // sorted, with the mirror image (j, i) of each hit on one curve
+  std::vector<std::size_t> compOf, firstHit, bestHit;  // per hit; per component (twice)
+
+  HitGroups(std::vector<Hit> found, const std::vector<CurveInfo>& info) : hits(std::move(found)) {
+    // On one curve each pair also stands mirrored (j, i), so that a contact and its mirror
+    // image are both components; the one whose A side comes first is reported.
+    const std::size_t unmirrored = hits.size();
+    for (std::size_t k = 0; k < unmirrored; ++k)
+      if (hits[k].cA == hits[k].cB) {
+        const Hit h = hits[k];
+        hits.push_back({h.cA, h.cB, h.j, h.i, h.clearance, h.atB, h.atA});
+      }
+    std::sort(hits.begin(), hits.end());
+    Components uf(hits.size());
+    const auto wrap = [&](int i, int curve) {
+      const int n = info[curve].segments;
+      if (info[curve].closed) return (i + n) % n;
+      return i >= 0 && i < n ? i : -1;
+    };
+    const int steps[4][2] = {{0, 1}, {1, -1}, {1, 0}, {1, 1}};
+    for (std::size_t k = 0; k < hits.size(); ++k)
+      for (const auto& st : steps) {
+        Hit key = hits[k];
+        key.i = wrap(key.i + st[0], key.cA);
+        key.j = wrap(key.j + st[1], key.cB);
+        if (key.i < 0 || key.j < 0) continue;
+        const std::ptrdiff_t other = find(key);
+        if (other >= 0) uf.join(k, static_cast<std::size_t>(other));
+      }
+    // Components in order of their first hit; each one's smallest clearance.
+    compOf.resize(hits.size());
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+      const std::size_t root = uf.find(k);
+      if (root == k) {
+        compOf[k] = firstHit.size();
+        firstHit.push_back(k);
+      } else {
+        compOf[k] = compOf[root];  // the root is the component's smallest index
+      }
     }
-  std::sort(hits.begin(), hits.end());
-  const auto find = [&](const Hit& key) {
+    bestHit.resize(firstHit.size());
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+      const std::size_t c = compOf[k];
+      if (k == firstHit[c] || hits[k].clearance < hits[bestHit[c]].clearance) bestHit[c] = k;
+    }
+  }
+
+  std::ptrdiff_t find(const Hit& key) const {
     const auto it = std::lower_bound(hits.begin(), hits.end(), key);
     return it != hits.end() && !(key < *it) ? static_cast<std::ptrdiff_t>(it - hits.begin())
                                             : std::ptrdiff_t(-1);
-  };
-  Components uf(hits.size());
-  const auto wrap = [&](int i, int curve) {
-    const int n = info[curve].segments;
-    if (info[curve].closed) return (i + n) % n;
-    return i >= 0 && i < n ? i : -1;
-  };
-  const int steps[4][2] = {{0, 1}, {1, -1}, {1, 0}, {1, 1}};
-  for (std::size_t k = 0; k < hits.size(); ++k)
-    for (const auto& st : steps) {
-      Hit key = hits[k];
-      key.i = wrap(key.i + st[0], key.cA);
-      key.j = wrap(key.j + st[1], key.cB);
-      if (key.i < 0 || key.j < 0) continue;
-      const std::ptrdiff_t other = find(key);
-      if (other >= 0) uf.join(k, static_cast<std::size_t>(other));
-    }
-
-  // Components in order of their first hit: ranges, smallest clearance.
-  std::vector<std::size_t> compOf(hits.size());
-  std::vector<std::size_t> firstHit;
-  for (std::size_t k = 0; k < hits.size(); ++k) {
-    const std::size_t root = uf.find(k);
-    if (root == k) {
-      compOf[k] = firstHit.size();
-      firstHit.push_back(k);
-    } else {
-      compOf[k] = compOf[root];  // the root is the component's smallest index
-    }
   }
-  const std::size_t C = firstHit.size();
+};
+
+// The contacts of the components: arc-length ranges on both sides and the smallest
+// clearance; of a contact and its mirror image on one curve, the one whose A side comes first.
+std::vector<Contact> contactsOf(const HitGroups& groups, const std::vector<CurveInfo>& info,
+                                const Skeleton& segs) {
+  const std::vector<Hit>& hits = groups.hits;
+  const std::size_t C = groups.firstHit.size();
   std::vector<std::vector<int>> sideA(C), sideB(C);
-  std::vector<std::size_t> bestHit(C);
   for (std::size_t k = 0; k < hits.size(); ++k) {
-    const std::size_t c = compOf[k];
-    sideA[c].push_back(hits[k].i);
-    sideB[c].push_back(hits[k].j);
-    if (k == firstHit[c] || hits[k].clearance < hits[bestHit[c]].clearance) bestHit[c] = k;
+    sideA[groups.compOf[k]].push_back(hits[k].i);
+    sideB[groups.compOf[k]].push_back(hits[k].j);
   }
   std::vector<Contact> out(C);
   for (std::size_t c = 0; c < C; ++c) {
-    const Hit& h = hits[firstHit[c]];
+    const Hit& h = hits[groups.firstHit[c]];
     const auto arcs = [&](std::vector<int>& side, int curve, double& s0, double& s1) {
       const auto [first, last] = indexRange(side, info[curve].segments, info[curve].closed);
       s0 = segs[info[curve].first + first].s0;
@@ -709,15 +736,15 @@ std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
     x.curveA = h.cA, x.curveB = h.cB;
     arcs(sideA[c], h.cA, x.a0, x.a1);
     arcs(sideB[c], h.cB, x.b0, x.b1);
-    const Hit& b = hits[bestHit[c]];
+    const Hit& b = hits[groups.bestHit[c]];
     x.clearance = b.clearance, x.atA = b.atA, x.atB = b.atB;
   }
   std::vector<Contact> contacts;
   for (std::size_t c = 0; c < C; ++c) {
     const Contact& x = out[c];
     if (x.curveA == x.curveB) {
-      const Hit& h = hits[firstHit[c]];
-      const std::size_t mirror = compOf[find({h.cA, h.cB, h.j, h.i, 0, 0, 0})];
+      const Hit& h = hits[groups.firstHit[c]];
+      const std::size_t mirror = groups.compOf[groups.find({h.cA, h.cB, h.j, h.i, 0, 0, 0})];
       if (mirror != c &&
           std::tie(x.b0, x.b1, x.a0, x.a1, mirror) < std::tie(x.a0, x.a1, x.b0, x.b1, c))
         continue;
@@ -729,6 +756,26 @@ std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
            std::tie(y.curveA, y.curveB, y.a0, y.a1, y.b0, y.b1);
   });
   return contacts;
+}
+
+}  // namespace
+
+std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
+                                  ClearanceStats* stats) {
+  std::vector<CurveInfo> info = validate(curves);
+  if (stats) *stats = {};
+  if (curves.empty()) return {};
+  const Hierarchy hierarchy(info);
+  Skeleton segs(curves, info);
+  const Items items = gridItems(curves, info, segs);
+  const Grid grid(items.boxes, items.cell);
+  const PairTest test(segs, items, info, hierarchy);
+  std::vector<Hit> hits;
+  std::uint64_t tested = 0;
+  for (std::size_t a = 0; a < items.size(); ++a)
+    grid.forOverlaps(a, [&](std::size_t q) { test(a, q, hits, tested); });
+  if (stats) stats->segmentPairsTested = tested;
+  return contactsOf(HitGroups(std::move(hits), info), info, segs);
 }
 
 }  // namespace skin

@@ -47,38 +47,23 @@ struct RingFrame {
   double radius = 0, dr = 0, s = 0;
 };
 
-}  // namespace
-
-TubeSize tubeSize(std::size_t points, const TubeOptions& o) {
-  const std::size_t n = points - 1, M = static_cast<std::size_t>(o.profile.size());
-  if (o.closed) return {n * M, n * M * 2};  // n rings, the last strip back to ring 0
-  const std::size_t K = static_cast<std::size_t>(std::max(o.capRings, 1));
-  const bool star = o.profile.starShapedAboutOrigin();
-  const std::size_t capVerts = o.caps == Caps::Flat    ? (star ? 1 : 0)
-                               : o.caps == Caps::Round ? (K - 1) * M + 1
-                                                       : 0;
-  const std::size_t capTris = o.caps == Caps::None   ? 0
-                              : o.caps == Caps::Flat ? (star ? M : M - 2)
-                                                     : (2 * (K - 1) + 1) * M;
-  return {(n + 1) * M + 2 * capVerts, n * M * 2 + 2 * capTris};
-}
-
-void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
-  morph::validatePolyline(curve.points, "tube skeleton");
-  const TubeSize size = tubeSize(curve.points.size(), o);
+// Refuses, before anything is allocated, a tube too large or a loop on an open skeleton.
+void checkTube(const morph::Curve& curve, const TubeOptions& o, const TubeSize& size) {
   if (double(size.triangles) > o.maxTriangles)
     throw InvalidOptions("the tube would have " + std::to_string(size.triangles) +
                          " triangles (about " + std::to_string(size.triangles * 41 >> 30) +
                          " GiB); the limit is " +
                          std::to_string(static_cast<long long>(o.maxTriangles)) +
                          ": fewer sides or fewer skeleton points");
-  const int n = static_cast<int>(curve.points.size()) - 1;  // edges
-  const bool closed = o.closed;
-  if (closed && !morph::isClosed(curve.points))
+  if (o.closed && !morph::isClosed(curve.points))
     throw InvalidOptions(
         "a closed tube needs a closed skeleton (its last point its first, at "
         "least 3 edges)");
-  const int rings = closed ? n : n + 1;  // a loop's ring 0 is also its ring n
+}
+
+// The skeleton's edge frames (RPAF when the curve has none), checked against its edges.
+std::vector<Quat> edgeFrames(const morph::Curve& curve, const TubeOptions& o) {
+  const int n = static_cast<int>(curve.points.size()) - 1;
   std::vector<Quat> frames = curve.frames;
   if (frames.empty()) frames = morph::computeFrames(curve.points, morph::FrameType::Rpaf);
   if (static_cast<int>(frames.size()) != n)
@@ -92,19 +77,33 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
     if (!(o.radius.value[k] > 0))
       throw InvalidOptions("tube radius " + std::to_string(o.radius.value[k]) + " (entry " +
                            std::to_string(k) + ") must be > 0");
+  return frames;
+}
 
-  const Profile& profile = o.profile;
-  const int M = profile.size();
-  std::vector<double> s(n + 1, 0.0), len(n);
-  for (int i = 0; i < n; ++i) {
-    len[i] = (curve.points[i + 1] - curve.points[i]).norm();
-    s[i + 1] = s[i] + len[i];
+// The skeleton's arc length at each vertex (s) and its edge lengths (len).
+struct ArcLengths {
+  std::vector<double> s, len;
+  explicit ArcLengths(const std::vector<Vec3>& points)
+      : s(points.size(), 0.0), len(points.size() - 1) {
+    for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+      len[i] = (points[i + 1] - points[i]).norm();
+      s[i + 1] = s[i] + len[i];
+    }
   }
-  const double L = s[n];
+  double total() const { return s.back(); }
+};
 
-  // Ring frames, radii and the tight-bend report (serial: O(n), cheap).
+// Ring frames, radii and the tight-bend report (serial: O(n), cheap). A loop's ring n is
+// its ring 0.
+std::vector<RingFrame> ringFrames(const morph::Curve& curve, const std::vector<Quat>& frames,
+                                  const TubeOptions& o, const ArcLengths& arc,
+                                  std::vector<TightBend>& bends) {
+  const int n = static_cast<int>(curve.points.size()) - 1;
+  const bool closed = o.closed;
+  const int rings = closed ? n : n + 1;
+  const std::vector<double>&s = arc.s, &len = arc.len;
+  const double L = arc.total();
   std::vector<RingFrame> ring(n + 1);
-  std::vector<TightBend> bends;
   for (int i = 0; i < rings; ++i) {
     RingFrame& f = ring[i];
     f.center = curve.points[i];
@@ -130,11 +129,11 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
       }
       const double kappa =
           2.0 * std::tan(std::min(0.5 * alpha, 0.5 * M_PI - 1e-9)) / std::min(len[before], len[i]);
-      const double rk = f.radius * profile.extent() * kappa;
+      const double rk = f.radius * o.profile.extent() * kappa;
       if (rk > 1.0) {
         TightBend b{i, s[i], rk, f.radius, f.radius};
         if (o.limitRadius) {
-          f.radius = 0.999 / (kappa * profile.extent());
+          f.radius = 0.999 / (kappa * o.profile.extent());
           b.limitedTo = f.radius;
         }
         bends.push_back(b);
@@ -151,25 +150,82 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
     const int a = std::max(i - 1, 0), b = std::min(i + 1, n);
     ring[i].dr = (ring[b].radius - ring[a].radius) / (s[b] - s[a]);
   }
+  return ring;
+}
 
-  // Vertex layout: (n + 1) rings of M, then the caps.
-  const int K = o.capRings;
-  const bool star = profile.starShapedAboutOrigin();
-  const std::size_t nv = size.vertices;  // tubeSize: the rings, then each cap's vertices
-  resizeLarge(mesh.positions, nv);
-  resizeLarge(mesh.normals, nv);
-  resizeLarge(mesh.uv, nv);
-  resizeLarge(mesh.seamU, nv);
-  mesh.seamV.clear();
-  if (closed) resizeLarge(mesh.seamV, nv);
-  const bool world = o.uvUnits == UvUnits::World;
-  const double perimeter = profile.perimeter();
+// Writes the tube's vertices and triangles into a mesh whose buffers it sizes once. Vertex
+// layout: the rings of M, then each cap's vertices (tubeSize); triangles: the strips, then
+// the caps.
+class TubeBuilder {
+ public:
+  TubeBuilder(const TubeOptions& o, const std::vector<RingFrame>& ring, double L, Mesh& mesh)
+      : o_(o),
+        profile_(o.profile),
+        ring_(ring),
+        mesh_(mesh),
+        n_(static_cast<int>(ring.size()) - 1),
+        M_(o.profile.size()),
+        rings_(o.closed ? n_ : n_ + 1),
+        closed_(o.closed),
+        world_(o.uvUnits == UvUnits::World),
+        L_(L),
+        perimeter_(o.profile.perimeter()) {}
 
+  void allocate(const TubeSize& size) {
+    resizeLarge(mesh_.positions, size.vertices);
+    resizeLarge(mesh_.normals, size.vertices);
+    resizeLarge(mesh_.uv, size.vertices);
+    resizeLarge(mesh_.seamU, size.vertices);
+    mesh_.seamV.clear();
+    if (closed_) resizeLarge(mesh_.seamV, size.vertices);
+    resizeLarge(mesh_.triangles, size.triangles);
+    resizeLarge(mesh_.seamCorners, mesh_.triangles.size());
+    std::fill(mesh_.seamCorners.begin(), mesh_.seamCorners.end(), std::uint8_t(0));
+  }
+
+  // The rings at the skeleton's vertices (in parallel for long curves).
+  void rings() {
+    if (rings_ >= 4096) {
+      tbb::parallel_for(tbb::blocked_range<int>(0, rings_, 1024),
+                        [&](const tbb::blocked_range<int>& r) { ringRange(r.begin(), r.end()); });
+    } else {
+      ringRange(0, rings_);
+    }
+    io::checkInterrupt(o_.interrupter);
+  }
+
+  // Tube triangles between consecutive rings; the seam is at j = M - 1 -> 0.
+  void strips() {
+    if (n_ >= 4096) {
+      tbb::parallel_for(tbb::blocked_range<int>(0, n_, 1024),
+                        [&](const tbb::blocked_range<int>& r) { stripRange(r.begin(), r.end()); });
+    } else {
+      stripRange(0, n_);
+    }
+    io::checkInterrupt(o_.interrupter);
+  }
+
+  // Caps. `end` 0 is the start (outward -T), 1 the end (outward +T).
+  void caps() {
+    tri_ = static_cast<std::size_t>(n_) * M_ * 2;
+    vert_ = static_cast<std::size_t>(n_ + 1) * M_;
+    for (int end = 0; end < 2 && o_.caps != Caps::None && !closed_; ++end) {
+      const RingFrame& f = ring_[end == 0 ? 0 : n_];
+      const int base = end == 0 ? 0 : n_ * M_;
+      const Vec3 D = end == 0 ? Vec3(-f.T) : f.T;
+      if (o_.caps == Caps::Flat)
+        flatCap(f, base, D, end == 0);
+      else
+        roundCap(f, base, D, end == 0);
+    }
+  }
+
+ private:
   // A vertex of the profile scaled by `scale` and lifted by `lift` along `D` around ring f.
-  auto place = [&](std::size_t v, const RingFrame& f, int j, double scale, const Vec3& D,
-                   double lift, double cosPhi, double sinPhi, double vCoord) {
-    const Vec2& p = profile.points()[j];
-    const Vec2& pn = profile.normals()[j];
+  void place(std::size_t v, const RingFrame& f, int j, double scale, const Vec3& D, double lift,
+             double cosPhi, double sinPhi, double vCoord) {
+    const Vec2& p = profile_.points()[j];
+    const Vec2& pn = profile_.normals()[j];
     Vec3 off = f.radius * scale * (p.x() * f.Y + p.y() * f.Z);
     Vec3 nrm = pn.x() * f.Y + pn.y() * f.Z;
     if (f.stretch != 1.0) {
@@ -181,131 +237,153 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
     Vec3 side = nrm - f.dr * p.dot(pn) * f.T;
     side.normalize();
     const Vec3 normal = (cosPhi * side + sinPhi * D).normalized();
-    mesh.positions[v] = f.center + off + lift * D;
-    mesh.normals[v] = normal.cast<float>();
-    const double uEnd = world ? perimeter * f.radius : 1.0;
-    mesh.uv[v] = Vector2f(static_cast<float>(profile.perimeterFraction()[j] * uEnd),
-                          static_cast<float>(vCoord));
-    mesh.seamU[v] = j == 0 ? static_cast<float>(uEnd) : mesh.uv[v].x();
-    if (closed)
-      mesh.seamV[v] = v < std::size_t(M) ? static_cast<float>(world ? L : 1.0) : mesh.uv[v].y();
-  };
-  auto vOf = [&](double arc) { return world ? arc : arc / L; };
+    mesh_.positions[v] = f.center + off + lift * D;
+    mesh_.normals[v] = normal.cast<float>();
+    const double uEnd = world_ ? perimeter_ * f.radius : 1.0;
+    mesh_.uv[v] = Vector2f(static_cast<float>(profile_.perimeterFraction()[j] * uEnd),
+                           static_cast<float>(vCoord));
+    mesh_.seamU[v] = j == 0 ? static_cast<float>(uEnd) : mesh_.uv[v].x();
+    if (closed_)
+      mesh_.seamV[v] =
+          v < std::size_t(M_) ? static_cast<float>(world_ ? L_ : 1.0) : mesh_.uv[v].y();
+  }
+  double vOf(double arc) const { return world_ ? arc : arc / L_; }
 
-  auto buildRings = [&](int i0, int i1) {
-    if (o.interrupter && o.interrupter->stopRequested()) return;  // checked after the loop
+  void ringRange(int i0, int i1) {
+    if (o_.interrupter && o_.interrupter->stopRequested()) return;  // checked after the loop
     for (int i = i0; i < i1; ++i)
-      for (int j = 0; j < M; ++j)
-        place(static_cast<std::size_t>(i) * M + j, ring[i], j, 1.0, ring[i].T, 0.0, 1.0, 0.0,
-              vOf(ring[i].s));
-  };
-  if (rings >= 4096) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, rings, 1024),
-                      [&](const tbb::blocked_range<int>& r) { buildRings(r.begin(), r.end()); });
-  } else {
-    buildRings(0, rings);
+      for (int j = 0; j < M_; ++j)
+        place(static_cast<std::size_t>(i) * M_ + j, ring_[i], j, 1.0, ring_[i].T, 0.0, 1.0, 0.0,
+              vOf(ring_[i].s));
   }
-  io::checkInterrupt(o.interrupter);
-  io::reportProgress(o.interrupter, 0.5);
 
-  // Tube triangles: quad (i, j) -> (a, b, c), (a, c, d); the seam is at j = M - 1 -> 0.
-  const std::size_t tubeTris = static_cast<std::size_t>(n) * M * 2;
-  resizeLarge(mesh.triangles, size.triangles);
-  resizeLarge(mesh.seamCorners, mesh.triangles.size());
-  std::fill(mesh.seamCorners.begin(), mesh.seamCorners.end(), std::uint8_t(0));
-  auto quadStrip = [&](std::size_t tri, int ringA, int ringB, bool flip) {
-    // ringA and ringB are first-vertex indices of two rings of M vertices.
-    for (int j = 0; j < M; ++j) {
-      const int jn = (j + 1) % M;
+  // Quad (i, j) -> (a, b, c), (a, c, d) between two rings of M vertices whose first vertices
+  // are ringA and ringB.
+  void quadStrip(std::size_t tri, int ringA, int ringB, bool flip) {
+    for (int j = 0; j < M_; ++j) {
+      const int jn = (j + 1) % M_;
       const int a = ringA + j, b = ringA + jn, c = ringB + jn, d = ringB + j;
-      const std::uint8_t seamB = j == M - 1;  // b and c sit at j = 0 on the far side
+      const std::uint8_t seamB = j == M_ - 1;  // b and c sit at j = 0 on the far side
       if (!flip) {
-        mesh.triangles[tri] = {a, b, c};
-        mesh.seamCorners[tri++] = seamB ? 0b110 : 0;
-        mesh.triangles[tri] = {a, c, d};
-        mesh.seamCorners[tri++] = seamB ? 0b010 : 0;
+        mesh_.triangles[tri] = {a, b, c};
+        mesh_.seamCorners[tri++] = seamB ? 0b110 : 0;
+        mesh_.triangles[tri] = {a, c, d};
+        mesh_.seamCorners[tri++] = seamB ? 0b010 : 0;
       } else {
-        mesh.triangles[tri] = {a, c, b};
-        mesh.seamCorners[tri++] = seamB ? 0b110 : 0;
-        mesh.triangles[tri] = {a, d, c};
-        mesh.seamCorners[tri++] = seamB ? 0b100 : 0;
+        mesh_.triangles[tri] = {a, c, b};
+        mesh_.seamCorners[tri++] = seamB ? 0b110 : 0;
+        mesh_.triangles[tri] = {a, d, c};
+        mesh_.seamCorners[tri++] = seamB ? 0b100 : 0;
       }
     }
-  };
-  auto buildStrips = [&](int i0, int i1) {
-    if (o.interrupter && o.interrupter->stopRequested()) return;  // checked after the loop
-    for (int i = i0; i < i1; ++i) {
-      const std::size_t first = static_cast<std::size_t>(i) * M * 2;
-      quadStrip(first, i * M, (i + 1) % rings * M, false);
-      if (closed && i == n - 1)  // ring 0 seen from the loop's end: its corners take seamV
-        for (int j = 0; j < M; ++j) {
-          mesh.seamCorners[first + 2 * j] |= 0b100 << 3;      // (a, b, c): c
-          mesh.seamCorners[first + 2 * j + 1] |= 0b110 << 3;  // (a, c, d): c, d
-        }
-    }
-  };
-  if (n >= 4096) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024),
-                      [&](const tbb::blocked_range<int>& r) { buildStrips(r.begin(), r.end()); });
-  } else {
-    buildStrips(0, n);
   }
-  io::checkInterrupt(o.interrupter);
 
-  // Caps. `end` 0 is the start (outward -T), 1 the end (outward +T).
-  std::size_t tri = tubeTris;
-  std::size_t vert = static_cast<std::size_t>(n + 1) * M;
-  // A centre or pole vertex at `p` with normal D, and the fan joining it to a ring.
-  auto apex = [&](const Vec3& p, const Vec3& D, double radius, double arc) {
-    mesh.positions[vert] = p;
-    mesh.normals[vert] = D.cast<float>();
-    mesh.uv[vert] = Vector2f(static_cast<float>(0.5 * (world ? perimeter * radius : 1.0)),
-                             static_cast<float>(vOf(arc)));
-    mesh.seamU[vert] = mesh.uv[vert].x();
-    return static_cast<int>(vert++);
-  };
-  auto fan = [&](int ringFirst, int top, bool flip) {
-    for (int j = 0; j < M; ++j) {
-      const int a = ringFirst + j, b = ringFirst + (j + 1) % M;
-      const bool seam = j == M - 1;  // b sits at j = 0 on the far side
-      mesh.triangles[tri] = flip ? std::array<int, 3>{a, top, b} : std::array<int, 3>{a, b, top};
-      mesh.seamCorners[tri++] = seam ? (flip ? 0b100 : 0b010) : 0;
-    }
-  };
-  for (int end = 0; end < 2 && o.caps != Caps::None && !closed; ++end) {
-    const RingFrame& f = ring[end == 0 ? 0 : n];
-    const int base = end == 0 ? 0 : n * M;
-    const Vec3 D = end == 0 ? Vec3(-f.T) : f.T;
-    const bool flip = end == 0;
-    if (o.caps == Caps::Flat) {
-      if (star) {
-        fan(base, apex(f.center, D, f.radius, f.s), flip);
-      } else {
-        for (const auto& t : triangulatePolygon(profile.points())) {
-          if (flip)
-            mesh.triangles[tri++] = {base + t[0], base + t[2], base + t[1]};
-          else
-            mesh.triangles[tri++] = {base + t[0], base + t[1], base + t[2]};
+  void stripRange(int i0, int i1) {
+    if (o_.interrupter && o_.interrupter->stopRequested()) return;  // checked after the loop
+    for (int i = i0; i < i1; ++i) {
+      const std::size_t first = static_cast<std::size_t>(i) * M_ * 2;
+      quadStrip(first, i * M_, (i + 1) % rings_ * M_, false);
+      if (closed_ && i == n_ - 1)  // ring 0 seen from the loop's end: its corners take seamV
+        for (int j = 0; j < M_; ++j) {
+          mesh_.seamCorners[first + 2 * j] |= 0b100 << 3;      // (a, b, c): c
+          mesh_.seamCorners[first + 2 * j + 1] |= 0b110 << 3;  // (a, c, d): c, d
         }
-      }
-      continue;
     }
-    // Round: rings k = 1 .. K - 1 at phi = k pi / (2K), then the pole at phi = pi / 2.
+  }
+
+  // A centre or pole vertex at `p` with normal D, and the fan joining it to a ring.
+  int apex(const Vec3& p, const Vec3& D, double radius, double arc) {
+    mesh_.positions[vert_] = p;
+    mesh_.normals[vert_] = D.cast<float>();
+    mesh_.uv[vert_] = Vector2f(static_cast<float>(0.5 * (world_ ? perimeter_ * radius : 1.0)),
+                               static_cast<float>(vOf(arc)));
+    mesh_.seamU[vert_] = mesh_.uv[vert_].x();
+    return static_cast<int>(vert_++);
+  }
+  void fan(int ringFirst, int top, bool flip) {
+    for (int j = 0; j < M_; ++j) {
+      const int a = ringFirst + j, b = ringFirst + (j + 1) % M_;
+      const bool seam = j == M_ - 1;  // b sits at j = 0 on the far side
+      mesh_.triangles[tri_] = flip ? std::array<int, 3>{a, top, b} : std::array<int, 3>{a, b, top};
+      mesh_.seamCorners[tri_++] = seam ? (flip ? 0b100 : 0b010) : 0;
+    }
+  }
+
+  // A centre fan for a star-shaped profile, else the profile polygon's ear clipping.
+  void flatCap(const RingFrame& f, int base, const Vec3& D, bool flip) {
+    if (profile_.starShapedAboutOrigin()) {
+      fan(base, apex(f.center, D, f.radius, f.s), flip);
+      return;
+    }
+    for (const auto& t : triangulatePolygon(profile_.points())) {
+      if (flip)
+        mesh_.triangles[tri_++] = {base + t[0], base + t[2], base + t[1]};
+      else
+        mesh_.triangles[tri_++] = {base + t[0], base + t[1], base + t[2]};
+    }
+  }
+
+  // Round: rings k = 1 .. K - 1 at phi = k pi / (2K), then the pole at phi = pi / 2.
+  void roundCap(const RingFrame& f, int base, const Vec3& D, bool flip) {
+    const int K = o_.capRings;
+    const bool start = flip;
     int prev = base;
     for (int k = 1; k < K; ++k) {
       const double phi = 0.5 * M_PI * k / K;
-      const int first = static_cast<int>(vert);
-      const double arc = end == 0 ? -f.radius * phi : L + f.radius * phi;
-      for (int j = 0; j < M; ++j)
-        place(vert++, f, j, std::cos(phi), D, f.radius * std::sin(phi), std::cos(phi),
+      const int first = static_cast<int>(vert_);
+      const double arc = start ? -f.radius * phi : L_ + f.radius * phi;
+      for (int j = 0; j < M_; ++j)
+        place(vert_++, f, j, std::cos(phi), D, f.radius * std::sin(phi), std::cos(phi),
               std::sin(phi), vOf(arc));
-      quadStrip(tri, prev, first, flip);
-      tri += 2 * M;
+      quadStrip(tri_, prev, first, flip);
+      tri_ += 2 * M_;
       prev = first;
     }
-    const double poleArc = end == 0 ? -f.radius * M_PI / 2 : L + f.radius * M_PI / 2;
+    const double poleArc = start ? -f.radius * M_PI / 2 : L_ + f.radius * M_PI / 2;
     fan(prev, apex(f.center + f.radius * D, D, f.radius, poleArc), flip);
   }
+
+  const TubeOptions& o_;
+  const Profile& profile_;
+  const std::vector<RingFrame>& ring_;
+  Mesh& mesh_;
+  const int n_, M_, rings_;  // edges, profile vertices, rings
+  const bool closed_, world_;
+  const double L_, perimeter_;
+  std::size_t tri_ = 0, vert_ = 0;  // the caps' next triangle and vertex
+};
+
+}  // namespace
+
+TubeSize tubeSize(std::size_t points, const TubeOptions& o) {
+  const std::size_t n = points - 1, M = static_cast<std::size_t>(o.profile.size());
+  if (o.closed) return {n * M, n * M * 2};  // n rings, the last strip back to ring 0
+  const std::size_t K = static_cast<std::size_t>(std::max(o.capRings, 1));
+  const bool star = o.profile.starShapedAboutOrigin();
+  const std::size_t capVerts = o.caps == Caps::Flat    ? (star ? 1 : 0)
+                               : o.caps == Caps::Round ? (K - 1) * M + 1
+                                                       : 0;
+  const std::size_t capTris = o.caps == Caps::None   ? 0
+                              : o.caps == Caps::Flat ? (star ? M : M - 2)
+                                                     : (2 * (K - 1) + 1) * M;
+  return {(n + 1) * M + 2 * capVerts, n * M * 2 + 2 * capTris};
+}
+
+void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
+  morph::validatePolyline(curve.points, "tube skeleton");
+  const TubeSize size = tubeSize(curve.points.size(), o);
+  checkTube(curve, o, size);
+  const std::vector<Quat> frames = edgeFrames(curve, o);
+  const ArcLengths arc(curve.points);
+  std::vector<TightBend> bends;
+  const std::vector<RingFrame> ring = ringFrames(curve, frames, o, arc, bends);
+
+  TubeBuilder builder(o, ring, arc.total(), mesh);
+  builder.allocate(size);
+  builder.rings();
+  io::reportProgress(o.interrupter, 0.5);
+  builder.strips();
+  builder.caps();
   if (o.onTightBend)
     for (const TightBend& b : bends)
       o.onTightBend(b);

@@ -544,46 +544,26 @@ void closureRequests(LeafWork& leaf, const LeafTable& table, double keepBand,
   }
 }
 
-}  // namespace
+using LeafList = std::vector<std::unique_ptr<LeafWork>>;
 
-double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
-                            const ConvolutionOptions& o) {
-  checkVoxelSize(o);
-  return requireFits(ConvolutionField(curves, o.lambda), o);
-}
+// Per-thread candidate lists of the sampling and the closure.
+struct Scratch {
+  tbb::enumerable_thread_specific<std::vector<int>> ids, block;
+};
 
-ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
-                          const ConvolutionOptions& o) {
-  openvdb::initialize();
-  checkVoxelSize(o);
-  if (!(o.halfWidth >= 2)) throw InvalidOptions("narrow-band half width must be >= 2 voxels");
-  const ConvolutionField field(curves, o.lambda);
-  const double h = o.voxelSize;
-  requireFits(field, o);
-  // Indexed with the band as margin: every segment within the band of a voxel is among its
-  // candidates, also beyond the supports (lambda near 1), where phi is the tube distance. An
-  // index of the supports alone gave such voxels no candidate and phi 1e6: the closure
-  // stopped short of the surface there and the flood fill leaked (a short straight segment,
-  // lambda 1.2, was refused as "could not be closed").
-  const SegmentIndex index(field, h, Sampler::keepBandOf(o));
-  Sampler sampler(field, index, o);
-  StopFlag stop(o.interrupter);
-  const float bw = static_cast<float>(o.halfWidth * h);
-  const double keepBand = sampler.keepBand();
-
-  // 1. Every leaf of every cell of the index: the blocks the pre-tests let through, in chunks
-  // of cells so that progress is told now and then.
-  using LeafList = std::vector<std::unique_ptr<LeafWork>>;
+// 1. Every leaf of every cell of the index: the blocks the pre-tests let through, in chunks
+// of cells so that progress is told now and then.
+LeafList sampleCells(const SegmentIndex& index, Sampler& sampler, StopFlag& stop, Scratch& scratch,
+                     io::Interrupter* interrupter) {
   tbb::enumerable_thread_specific<LeafList> found;
-  tbb::enumerable_thread_specific<std::vector<int>> scratchIds, scratchBlock;
   const std::vector<Coord>& cells = index.cellCoords;
   const std::size_t chunks = std::clamp<std::size_t>(cells.size() / 64, 1, 8);
   for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
     tbb::parallel_for(
         cells.size() * chunk / chunks, cells.size() * (chunk + 1) / chunks, [&](std::size_t k) {
           if (stop.poll()) return;
-          std::vector<int>& ids = scratchIds.local();
-          std::vector<int>& blockIds = scratchBlock.local();
+          std::vector<int>& ids = scratch.ids.local();
+          std::vector<int>& blockIds = scratch.block.local();
           const Coord first = index.cellOrigin(cells[k]);
           std::unique_ptr<LeafWork> leaf;
           for (int i = 0; i < detail::kCellLeaves * detail::kCellLeaves * detail::kCellLeaves;
@@ -600,16 +580,19 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
           }
         });
     stop.throwIfStopped();
-    io::reportProgress(o.interrupter, 0.6 * (chunk + 1) / chunks);
+    io::reportProgress(interrupter, 0.6 * (chunk + 1) / chunks);
   }
   LeafList leaves;
   for (LeafList& l : found)
     std::move(l.begin(), l.end(), std::back_inserter(leaves));
-  found.clear();
+  return leaves;
+}
 
-  // 2. The closure: evaluate every block that a band voxel on a face of an evaluated block
-  // looks into, until there is none.
-  LeafTable table;
+// 2. The closure: evaluate every block that a band voxel on a face of an evaluated block
+// looks into, until there is none. New leaves are appended; `table` indexes them all.
+void closeBand(LeafList& leaves, LeafTable& table, Sampler& sampler, StopFlag& stop,
+               Scratch& scratch) {
+  const double keepBand = sampler.keepBand();
   table.rebuild(leaves);
   for (;;) {
     tbb::enumerable_thread_specific<std::vector<BlockRequest>> asked;
@@ -643,89 +626,168 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
     }
     tbb::parallel_for(std::size_t(0), tasks.size(), [&](std::size_t k) {
       if (stop.poll()) return;
-      std::vector<int>& ids = scratchIds.local();
+      std::vector<int>& ids = scratch.ids.local();
       LeafWork& leaf = *tasks[k].first;
       sampler.leafCandidates(leaf.origin, ids);
       for (int b = 0; b < 8; ++b)
         if ((tasks[k].second >> b & 1) && !(leaf.evaluated >> b & 1))
-          sampler.sampleBlock(leaf, b, ids, scratchBlock.local(), true);
+          sampler.sampleBlock(leaf, b, ids, scratch.block.local(), true);
     });
     stop.throwIfStopped();
     if (leaves.size() != before) table.rebuild(leaves);
   }
-  io::reportProgress(o.interrupter, 0.7);
+}
 
-  // 3. phi is a monotone function of F, zero exactly on the surface, and a distance around
-  // straight tubes and capsules; elsewhere its slope drifts from 1 (curvature, joints).
-  // Dividing by the length of its gradient (central differences) makes it a distance to first
-  // order without moving the zero set. Voxels within halfWidth voxels are active, the others
-  // are set inactive and signedFloodFill gives them and the inside tiles their sign.
+// 3. A leaf's level set (nullptr when no voxel is within the half width bw). phi is a
+// monotone function of F, zero exactly on the surface, and a distance around straight tubes
+// and capsules; elsewhere its slope drifts from 1 (curvature, joints). Dividing by the length
+// of its gradient (central differences) makes it a distance to first order without moving the
+// zero set. Voxels within halfWidth voxels are active, the others are set inactive and
+// signedFloodFill gives them and the inside tiles their sign.
+LeafNode* levelSetLeaf(const LeafWork& w, const LeafTable& table, double keepBand, float bw,
+                       double h) {
+  // phi of the leaf and of the face layers of its neighbours, 10^3 with a margin of one
+  // voxel; NaN where nothing was evaluated.
+  constexpr int P = kLeafDim + 2;
+  std::array<float, P * P * P> pad;
+  pad.fill(NAN);
+  auto padded = [](int x, int y, int z) { return ((x + 1) * P + (y + 1)) * P + (z + 1); };
+  auto copy = [&](const LeafWork& from, int x, int y, int z, int px, int py, int pz) {
+    if (from.evaluated >> blockOf(x, y, z) & 1)
+      pad[padded(px, py, pz)] = from.phi[offsetOf(x, y, z)];
+  };
+  for (int n = 0; n < 512; ++n)
+    copy(w, n >> 6, (n >> 3) & 7, n & 7, n >> 6, (n >> 3) & 7, n & 7);
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      Coord c = w.origin;
+      c[axis] += side ? kLeafDim : -kLeafDim;
+      const LeafWork* next = table.find(c);
+      if (!next) continue;
+      for (int u = 0; u < kLeafDim; ++u)
+        for (int v = 0; v < kLeafDim; ++v) {
+          Coord from, to;
+          from[axis] = side ? 0 : kLeafDim - 1;
+          to[axis] = side ? kLeafDim : -1;
+          from[(axis + 1) % 3] = to[(axis + 1) % 3] = u;
+          from[(axis + 2) % 3] = to[(axis + 2) % 3] = v;
+          copy(*next, from.x(), from.y(), from.z(), to.x(), to.y(), to.z());
+        }
+    }
+  auto node = std::make_unique<LeafNode>(w.origin, bw, false);
+  bool any = false;
+  for (int n = 0; n < 512; ++n) {
+    const int x = n >> 6, y = (n >> 3) & 7, z = n & 7;
+    const int i = padded(x, y, z);
+    const float p = pad[i];
+    if (std::isnan(p)) continue;
+    if (!(std::abs(p) < keepBand)) {
+      node->setValueOff(n, p < 0 ? -bw : bw);
+      continue;
+    }
+    // Central differences, one-sided next to what was not evaluated.
+    double g2 = 0;
+    for (int stride : {P * P, P, 1}) {
+      const float lo = pad[i - stride], hi = pad[i + stride];
+      const double slope = std::isnan(lo)   ? (std::isnan(hi) ? 0.0 : double(hi) - p)
+                           : std::isnan(hi) ? double(p) - lo
+                                            : 0.5 * (double(hi) - lo);
+      g2 += slope * slope;
+    }
+    const float d = float(p / std::clamp(std::sqrt(g2) / h, 0.5, 2.0));
+    if (std::abs(d) < bw) {
+      node->setValueOn(n, d);
+      any = true;
+    } else {
+      node->setValueOff(n, d < 0 ? -bw : bw);
+    }
+  }
+  return any ? node.release() : nullptr;
+}
+
+// The level set of every leaf, in a grid of voxel h (its tree owns the leaves).
+openvdb::FloatGrid::Ptr levelSet(const LeafList& leaves, const LeafTable& table, double keepBand,
+                                 float bw, double h, StopFlag& stop) {
   std::vector<LeafNode*> nodes(leaves.size(), nullptr);
   tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
     if (stop.poll()) return;
-    const LeafWork& w = *leaves[k];
-    // phi of the leaf and of the face layers of its neighbours, 10^3 with a margin of one
-    // voxel; NaN where nothing was evaluated.
-    constexpr int P = kLeafDim + 2;
-    std::array<float, P * P * P> pad;
-    pad.fill(NAN);
-    auto padded = [](int x, int y, int z) { return ((x + 1) * P + (y + 1)) * P + (z + 1); };
-    auto copy = [&](const LeafWork& from, int x, int y, int z, int px, int py, int pz) {
-      if (from.evaluated >> blockOf(x, y, z) & 1)
-        pad[padded(px, py, pz)] = from.phi[offsetOf(x, y, z)];
-    };
-    for (int n = 0; n < 512; ++n)
-      copy(w, n >> 6, (n >> 3) & 7, n & 7, n >> 6, (n >> 3) & 7, n & 7);
-    for (int axis = 0; axis < 3; ++axis)
-      for (int side = 0; side < 2; ++side) {
-        Coord c = w.origin;
-        c[axis] += side ? kLeafDim : -kLeafDim;
-        const LeafWork* next = table.find(c);
-        if (!next) continue;
-        for (int u = 0; u < kLeafDim; ++u)
-          for (int v = 0; v < kLeafDim; ++v) {
-            Coord from, to;
-            from[axis] = side ? 0 : kLeafDim - 1;
-            to[axis] = side ? kLeafDim : -1;
-            from[(axis + 1) % 3] = to[(axis + 1) % 3] = u;
-            from[(axis + 2) % 3] = to[(axis + 2) % 3] = v;
-            copy(*next, from.x(), from.y(), from.z(), to.x(), to.y(), to.z());
-          }
-      }
-    auto node = std::make_unique<LeafNode>(w.origin, bw, false);
-    bool any = false;
-    for (int n = 0; n < 512; ++n) {
-      const int x = n >> 6, y = (n >> 3) & 7, z = n & 7;
-      const int i = padded(x, y, z);
-      const float p = pad[i];
-      if (std::isnan(p)) continue;
-      if (!(std::abs(p) < keepBand)) {
-        node->setValueOff(n, p < 0 ? -bw : bw);
-        continue;
-      }
-      // Central differences, one-sided next to what was not evaluated.
-      double g2 = 0;
-      for (int stride : {P * P, P, 1}) {
-        const float lo = pad[i - stride], hi = pad[i + stride];
-        const double slope = std::isnan(lo)   ? (std::isnan(hi) ? 0.0 : double(hi) - p)
-                             : std::isnan(hi) ? double(p) - lo
-                                              : 0.5 * (double(hi) - lo);
-        g2 += slope * slope;
-      }
-      const float d = float(p / std::clamp(std::sqrt(g2) / h, 0.5, 2.0));
-      if (std::abs(d) < bw) {
-        node->setValueOn(n, d);
-        any = true;
-      } else {
-        node->setValueOff(n, d < 0 ? -bw : bw);
-      }
-    }
-    if (any) nodes[k] = node.release();
+    nodes[k] = levelSetLeaf(*leaves[k], table, keepBand, bw, h);
   });
   openvdb::FloatGrid::Ptr sdf = openvdb::FloatGrid::create(bw);
   sdf->setTransform(openvdb::math::Transform::createLinearTransform(h));
   for (LeafNode* node : nodes)
     if (node) sdf->tree().addLeaf(node);  // the tree owns it
+  return sdf;
+}
+
+// A voxel coarser than the surface samples no point inside it: an empty grid and mesh
+// would be wrong output, not a result.
+void requireInside(const openvdb::FloatGrid& sdf, const ConvolutionField& field, double h) {
+  bool inside = false;
+  for (auto v = sdf.tree().cbeginValueAll(); v && !inside; ++v)
+    inside = *v < 0;
+  if (inside) return;
+  double thinnest = INFINITY;
+  for (const auto& sg : field.segments())
+    thinnest = std::min({thinnest, sg.ra, sg.ra + sg.dr});
+  throw InvalidOptions("voxel size " + number(h) + " samples no point inside the surface (its " +
+                       "thinnest radius is " + number(thinnest) + ", lambda " +
+                       number(field.lambda()) +
+                       "): use a voxel of at most a third of the radius, or a smaller lambda");
+}
+
+// The inside lies within the kernels' supports. Where the band's pre-tests miss part of the
+// surface (a lambda so large that the supports span the curves' bends and the surface
+// bulges far from the ideal tubes) the flood fill's inside leaks: refuse, do not write it.
+void requireContained(const openvdb::FloatGrid& density, const ConvolutionField& field, double h) {
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  for (const auto& sg : field.segments()) {
+    const double R = field.lambda() * std::max(sg.ra, sg.ra + sg.dr) + 2 * h;
+    for (const Vec3& p : {sg.a, Vec3(sg.a + sg.e)})
+      lo = lo.cwiseMin(p - Vec3::Constant(R)), hi = hi.cwiseMax(p + Vec3::Constant(R));
+  }
+  const openvdb::CoordBBox box = density.evalActiveVoxelBoundingBox();
+  const openvdb::Vec3d a = density.indexToWorld(box.min()), b = density.indexToWorld(box.max());
+  if (!box.empty() && (a.x() < lo.x() || a.y() < lo.y() || a.z() < lo.z() || b.x() > hi.x() ||
+                       b.y() > hi.y() || b.z() > hi.z()))
+    throw InvalidOptions("lambda " + number(field.lambda()) +
+                         ": the surface could not be closed (its inside leaks past the "
+                         "kernels' supports, which span the curves' bends at this lambda); "
+                         "use a smaller lambda");
+}
+
+}  // namespace
+
+double estimateActiveVoxels(const std::vector<ConvolutionCurve>& curves,
+                            const ConvolutionOptions& o) {
+  checkVoxelSize(o);
+  return requireFits(ConvolutionField(curves, o.lambda), o);
+}
+
+ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
+                          const ConvolutionOptions& o) {
+  openvdb::initialize();
+  checkVoxelSize(o);
+  if (!(o.halfWidth >= 2)) throw InvalidOptions("narrow-band half width must be >= 2 voxels");
+  const ConvolutionField field(curves, o.lambda);
+  const double h = o.voxelSize;
+  requireFits(field, o);
+  // Indexed with the band as margin: every segment within the band of a voxel is among its
+  // candidates, also beyond the supports (lambda near 1), where phi is the tube distance. An
+  // index of the supports alone gave such voxels no candidate and phi 1e6: the closure
+  // stopped short of the surface there and the flood fill leaked (a short straight segment,
+  // lambda 1.2, was refused as "could not be closed").
+  const SegmentIndex index(field, h, Sampler::keepBandOf(o));
+  Sampler sampler(field, index, o);
+  StopFlag stop(o.interrupter);
+  Scratch scratch;
+  LeafList leaves = sampleCells(index, sampler, stop, scratch, o.interrupter);
+  LeafTable table;
+  closeBand(leaves, table, sampler, stop, scratch);
+  io::reportProgress(o.interrupter, 0.7);
+
+  const float bw = static_cast<float>(o.halfWidth * h);
+  openvdb::FloatGrid::Ptr sdf = levelSet(leaves, table, sampler.keepBand(), bw, h, stop);
   stop.throwIfStopped();
   ConvolutionGrids grids;
   grids.leavesEvaluated = leaves.size();
@@ -738,46 +800,13 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   openvdb::tools::signedFloodFill(sdf->tree());
   sdf->tree().prune();
   stop.throwIfStopped();
-  // A voxel coarser than the surface samples no point inside it: an empty grid and mesh
-  // would be wrong output, not a result.
-  bool inside = false;
-  for (auto v = sdf->tree().cbeginValueAll(); v && !inside; ++v)
-    inside = *v < 0;
-  if (!inside) {
-    double thinnest = INFINITY;
-    for (const auto& sg : field.segments())
-      thinnest = std::min({thinnest, sg.ra, sg.ra + sg.dr});
-    throw InvalidOptions("voxel size " + number(h) + " samples no point inside the surface (its " +
-                         "thinnest radius is " + number(thinnest) + ", lambda " +
-                         number(field.lambda()) +
-                         "): use a voxel of at most a third of the radius, or a smaller lambda");
-  }
-
+  requireInside(*sdf, field, h);
   grids.surface = sdf;
   grids.surface->setName("surface");
   grids.density = grids.surface->deepCopy();
   openvdb::tools::sdfToFogVolume(*grids.density);
   grids.density->setName("density");
-  // The inside lies within the kernels' supports. Where the band's pre-tests miss part of the
-  // surface (a lambda so large that the supports span the curves' bends and the surface
-  // bulges far from the ideal tubes) the flood fill's inside leaks: refuse, do not write it.
-  {
-    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
-    for (const auto& sg : field.segments()) {
-      const double R = field.lambda() * std::max(sg.ra, sg.ra + sg.dr) + 2 * h;
-      for (const Vec3& p : {sg.a, Vec3(sg.a + sg.e)})
-        lo = lo.cwiseMin(p - Vec3::Constant(R)), hi = hi.cwiseMax(p + Vec3::Constant(R));
-    }
-    const openvdb::CoordBBox box = grids.density->evalActiveVoxelBoundingBox();
-    const openvdb::Vec3d a = grids.density->indexToWorld(box.min()),
-                         b = grids.density->indexToWorld(box.max());
-    if (!box.empty() && (a.x() < lo.x() || a.y() < lo.y() || a.z() < lo.z() || b.x() > hi.x() ||
-                         b.y() > hi.y() || b.z() > hi.z()))
-      throw InvalidOptions("lambda " + number(field.lambda()) +
-                           ": the surface could not be closed (its inside leaks past the "
-                           "kernels' supports, which span the curves' bends at this lambda); "
-                           "use a smaller lambda");
-  }
+  requireContained(*grids.density, field, h);
   for (const auto& g : {grids.surface, grids.density}) {
     g->insertMeta("creator", openvdb::StringMetadata("skelmorph"));
     g->insertMeta("frame", openvdb::Int32Metadata(o.frame));
