@@ -1,5 +1,6 @@
 # Scene files: parse, evaluate (timelines and hierarchy), a frame's outputs, the memory
-# budget, previews of a sequence. The demo is scenes/fig5.toml, embedded at configure time.
+# budget, previews of a sequence, the run (a TBB pipeline of frames) and a frame in memory.
+# The demo is scenes/fig5.toml, embedded at configure time.
 set(SKELMORPH_DEMO_FILE ${PROJECT_SOURCE_DIR}/scenes/fig5.toml)
 file(READ ${SKELMORPH_DEMO_FILE} SKELMORPH_DEMO_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SKELMORPH_DEMO_FILE})
@@ -15,6 +16,7 @@ add_library(skelmorph_scene STATIC
   src/frame_skins.cpp
   src/caches.cpp
   src/record.cpp
+  src/run.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/demo.cpp
 )
 add_library(skelmorph::scene ALIAS skelmorph_scene)
@@ -25,7 +27,7 @@ target_include_directories(skelmorph_scene PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(skelmorph_scene
   PUBLIC skelmorph::morph skelmorph::skin skelmorph::vdb skelmorph::preview skelmorph::io
-  PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:skelmorph_warnings>)
+  PRIVATE tomlplusplus::tomlplusplus TBB::tbb $<BUILD_INTERFACE:skelmorph_warnings>)
 # Records (scene/record.h) name the version that wrote each output.
 set_source_files_properties(src/record.cpp PROPERTIES
   COMPILE_DEFINITIONS SKELMORPH_VERSION="${PROJECT_VERSION}")

@@ -40,9 +40,6 @@ void addDccOptions(CLI::App* cmd, DccOptions& options);
 /// The scene file at `path`, or the embedded demo when `path` is empty.
 scene::Scene loadSceneArg(const std::string& path);
 
-/// "1.5 GiB" or "12.0 MiB".
-std::string gib(double bytes);
-
 /// "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1), parsed without making the list (check
 /// its bounds before frames()); throws io::InputError.
 struct FrameSpec {

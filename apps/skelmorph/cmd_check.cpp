@@ -143,7 +143,8 @@ void addCheckCommand(CLI::App& root) {
       std::cout << "no skin passes through itself on frames " << s.first << "-" << s.last << "\n";
     std::cout << "a run writes " << perFrame << " file(s) a frame, "
               << perFrame * std::size_t(s.last - s.first + 1) << " in all, named NAME.####.EXT\n"
-              << "a frame takes about " << gib(frameBytes) << " of memory while it is built\n";
+              << "a frame takes about " << scene::describeBytes(frameBytes)
+              << " of memory while it is built\n";
   });
 }
 

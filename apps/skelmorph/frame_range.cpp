@@ -1,6 +1,5 @@
 // Arguments shared by the commands: curve files and frame ranges.
 #include <charconv>
-#include <cstdio>
 
 #include "app.h"
 #include "io/error.h"
@@ -49,15 +48,6 @@ void addDccOptions(CLI::App* cmd, DccOptions& o) {
 scene::Scene loadSceneArg(const std::string& path) {
   if (path.empty()) return scene::parse(scene::demoScene(), "<embedded demo>", ".");
   return scene::load(path);
-}
-
-std::string gib(double bytes) {
-  char buf[32];
-  if (bytes >= double(1 << 30))
-    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1 << 30));
-  else
-    std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
-  return buf;
 }
 
 FrameSpec parseFrameSpec(const std::string& text) {

@@ -1,6 +1,10 @@
 #include "scene/budget.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 
 #include "scene/evaluate.h"
 #include "skin/tube.h"
@@ -37,6 +41,69 @@ double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines)
     most = std::max(most, bytes);
   }
   return most;
+}
+
+double cgroupMemoryLimit() {
+  double limit = 0;
+  auto consider = [&](const std::string& file) {
+    std::ifstream in(file);
+    std::string text;
+    if (!(in >> text) || text == "max") return;  // v2 "max": no limit
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (*end != '\0' || !(v > 0) || v >= 0x1p60) return;  // v1 "unlimited" is about 2^63
+    if (limit == 0 || v < limit) limit = v;
+  };
+  // The files at the root (a container sees its own cgroup there) ...
+  consider("/sys/fs/cgroup/memory.max");
+  consider("/sys/fs/cgroup/memory/memory.limit_in_bytes");
+  // ... and the process's own cgroup and its ancestors: lines "0::PATH" (v2) and
+  // "ID:CONTROLLERS:PATH" with `memory` among the controllers (v1).
+  std::ifstream self("/proc/self/cgroup");
+  for (std::string line; std::getline(self, line);) {
+    const std::size_t a = line.find(':'), b = a == std::string::npos ? a : line.find(':', a + 1);
+    if (b == std::string::npos) continue;
+    const std::string id = line.substr(0, a), controllers = line.substr(a + 1, b - a - 1);
+    std::string root, file;
+    if (id == "0" && controllers.empty()) {
+      root = "/sys/fs/cgroup";
+      file = "memory.max";
+    } else if (("," + controllers + ",").find(",memory,") != std::string::npos) {
+      root = "/sys/fs/cgroup/memory";
+      file = "memory.limit_in_bytes";
+    } else {
+      continue;
+    }
+    std::filesystem::path p = std::filesystem::path(line.substr(b + 1)).lexically_normal();
+    for (int depth = 0; depth < 64 && !p.empty() && p != p.root_path();
+         ++depth, p = p.parent_path())
+      consider(root + p.string() + "/" + file);
+  }
+  return limit;
+}
+
+double memoryBudget() {
+  double available = 0;
+  std::ifstream meminfo("/proc/meminfo");
+  for (std::string key; meminfo >> key;) {
+    double kb = 0;
+    meminfo >> kb;
+    if (key == "MemAvailable:") available = kb * 1024;
+    meminfo.ignore(64, '\n');
+  }
+  const double limit = cgroupMemoryLimit();
+  if (limit > 0) available = std::min(available > 0 ? available : limit, limit);
+  if (!(available > 0)) available = 4.0 * (1 << 30);  // unknown: assume a small machine
+  return 0.8 * available;
+}
+
+std::string describeBytes(double bytes) {
+  char buf[32];
+  if (bytes >= double(1 << 30))
+    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1 << 30));
+  else
+    std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
+  return buf;
 }
 
 }  // namespace scene

@@ -1,9 +1,12 @@
 #include "frame_skins.h"
 
+#include "scene/clearance.h"
 #include "scene/evaluate.h"
+#include "scene/run.h"
 #include "skin/tube.h"
 
-namespace scene::detail {
+namespace scene {
+namespace detail {
 
 FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
                       io::Interrupter* interrupter) {
@@ -42,4 +45,39 @@ preview::Image renderSkins(const Scene& s, const FrameSkins& k, const preview::C
   return img;
 }
 
-}  // namespace scene::detail
+}  // namespace detail
+
+PreparedScene prepare(const Scene& s) {
+  PreparedScene p{s, buildTimelines(s), {}};
+  p.choices = avoidSelfIntersections(p.scene, p.timelines);
+  return p;
+}
+
+FrameResult evaluateFrame(const PreparedScene& p, int frame, io::Interrupter* interrupter) {
+  const Scene& s = p.scene;
+  detail::FrameSkins k = detail::buildSkins(s, p.timelines, frame, interrupter);
+  FrameResult r;
+  r.frame = frame;
+  for (std::size_t i = 0; i < s.skeletons.size(); ++i)
+    r.curves.emplace(s.skeletons[i].name, std::move(k.curves[i]));
+  for (std::size_t t = 0; t < s.tubes.size(); ++t) {
+    r.tubes.emplace(s.tubes[t].name, std::move(k.tubes[t]));
+    if (k.tight[t]) r.tightTubes.push_back(s.tubes[t].name);
+  }
+  for (std::size_t c = 0; c < s.convolutions.size(); ++c) {
+    const Convolution& conv = s.convolutions[c];
+    if (conv.mesh) {
+      io::checkInterrupt(interrupter);
+      r.convolutionMeshes.emplace(conv.name,
+                                  vdb::meshLevelSet(*k.grids[c].surface, conv.adaptivity));
+    }
+    r.grids.emplace(conv.name, std::move(k.grids[c]));
+  }
+  return r;
+}
+
+FrameResult evaluateFrame(const Scene& s, int frame, io::Interrupter* interrupter) {
+  return evaluateFrame(prepare(s), frame, interrupter);
+}
+
+}  // namespace scene
