@@ -1,0 +1,307 @@
+// The run as a library call (scene/run.h): a scene run into a folder writes every frame file
+// with its record and the point caches, two chunks give the files of one run, a stop after a
+// frame leaves complete files and no temporary and says which frames are complete, a resume
+// with skipExisting rewrites only what is missing, and a frame computed in memory holds what
+// the files of that frame hold.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <string>
+
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
+#include "morph/curve_io.h"
+#include "preview/mesh_read.h"
+#include "scene/caches.h"
+#include "scene/outputs.h"
+#include "scene/record.h"
+#include "scene/run.h"
+#include "scene/scene.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A fresh folder, removed with everything in it at the end of the test.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string t = (fs::temp_directory_path() / "skelmorph-run.XXXXXX").string();
+    path = ::mkdtemp(t.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string str() const { return path.string(); }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Every file under `dir` (records included) by its path relative to `dir`, with its bytes.
+std::map<std::string, std::string> filesOf(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = slurp(e.path());
+  return out;
+}
+
+// Two skeletons over frames 1-5: "arm" bends from a segment into an arc and has a tube and a
+// convolution skin; "leg" keeps its shape and writes no curve. Frame f writes arm.f.obj,
+// arm_tube.f.obj, blob.f.vdb and blob.f.obj; a whole run adds arm_tube.pc2.
+scene::Scene smallScene() {
+  return scene::parse(R"(version = 1
+[timeline]
+frames = [1, 5]
+[[skeleton]]
+name = "arm"
+samples = 20
+  [[skeleton.key]]
+  frame = 1
+  line = { from = [0, 0, 0], to = [2, 0, 0] }
+  [[skeleton.key]]
+  frame = 5
+  arc = { radius = 1, angle = 2 }
+[[skeleton]]
+name = "leg"
+write_curve = false
+  [[skeleton.key]]
+  frame = 1
+  line = { from = [0, 0, 1], to = [0, 1, 1], samples = 10 }
+[[tube]]
+name = "arm_tube"
+skeleton = "arm"
+radius = 0.05
+sides = 8
+[[convolution]]
+name = "blob"
+skeletons = ["arm"]
+radius = 0.1
+voxel = 0.05
+)",
+                      "small.toml", ".");
+}
+
+constexpr std::size_t kFilesPerFrame = 4;
+
+scene::RunOptions into(const TempDir& dir) {
+  scene::RunOptions o;
+  o.out = dir.str();
+  o.threads = 2;
+  return o;
+}
+
+// Records what the run tells.
+struct RecordingProgress : scene::Progress {
+  std::vector<int> planned_, done;
+  void planned(const std::vector<int>& frames) override { planned_ = frames; }
+  void frameDone(int frame, std::size_t, std::size_t, double) override { done.push_back(frame); }
+};
+
+// Asks to stop once `after` frames are done (counted by the progress it is given), or at once.
+struct StopAfter : io::Interrupter, scene::Progress {
+  explicit StopAfter(int after) : after(after) {}
+  int after;
+  std::atomic<int> done{0};
+  bool stopRequested() const override { return done >= after; }
+  int signal() const override { return 15; }
+  void frameDone(int, std::size_t, std::size_t, double) override { ++done; }
+};
+
+// The names of the temporaries anywhere under `dir`.
+std::vector<std::string> temporaries(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find("skelmorph-tmp") != std::string::npos)
+      out.push_back(e.path().string());
+  return out;
+}
+
+}  // namespace
+
+TEST(Run, WritesEveryFrameWithItsRecordAndThePointCache) {
+  const scene::Scene s = smallScene();
+  TempDir dir;
+  RecordingProgress progress;
+  const scene::RunReport r = scene::run(s, into(dir), &progress);
+  ASSERT_TRUE(r.finished());
+  EXPECT_EQ(r.frames, (std::vector<int>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(r.complete, r.frames);
+  EXPECT_EQ(progress.planned_, r.frames);
+  std::sort(progress.done.begin(), progress.done.end());
+  EXPECT_EQ(progress.done, r.frames);
+  EXPECT_EQ(r.written, 5 * kFilesPerFrame + 1);  // and the tube's point cache
+  EXPECT_EQ(r.kept, 0u);
+  EXPECT_EQ(r.folder, dir.str());
+  std::size_t bytes = 0;
+  for (int f = 1; f <= 5; ++f) {
+    const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir.str(), f);
+    ASSERT_EQ(outputs.size(), kFilesPerFrame);
+    for (const scene::Output& o : outputs) {
+      ASSERT_TRUE(fs::is_regular_file(o.path)) << o.path;
+      bytes += fs::file_size(o.path);
+      EXPECT_EQ(scene::recordState(o.path, scene::outputHash(s, o, f)), scene::RecordState::Current)
+          << o.path;
+    }
+  }
+  EXPECT_EQ(r.bytes, bytes);
+  EXPECT_TRUE(fs::is_regular_file(dir.file("arm_tube.pc2")));
+  EXPECT_TRUE(fs::is_regular_file(scene::recordPath(dir.file("arm_tube.pc2"))));
+  EXPECT_FALSE(fs::exists(scene::frameName(dir.str(), "leg", 1, "obj"))) << "write_curve = false";
+  EXPECT_TRUE(temporaries(dir.path).empty());
+}
+
+TEST(Run, RefusesFramesAndChunksTheSceneCannotTake) {
+  const scene::Scene s = smallScene();
+  TempDir dir;
+  scene::RunOptions o = into(dir);
+  o.frames = scene::FrameRange{4, 6, 1};
+  try {
+    scene::run(s, o);
+    FAIL() << "frames past the scene's were taken";
+  } catch (const scene::FrameSelectionError& e) {
+    EXPECT_EQ(e.option(), scene::FrameSelectionError::Option::Frames);
+    EXPECT_EQ(e.reason(),
+              "frames 4-6 are outside the scene's frames 1-5 ([timeline] frames of "
+              "small.toml)");
+  }
+  o.frames = scene::FrameRange{1, 5, 2};  // 1, 3, 5
+  o.chunk = scene::Chunk{0, 4};
+  try {
+    scene::run(s, o);
+    FAIL() << "4 chunks of 3 frames were taken";
+  } catch (const scene::FrameSelectionError& e) {
+    EXPECT_EQ(e.option(), scene::FrameSelectionError::Option::Chunk);
+    EXPECT_EQ(e.reason(), "3 frame(s) to split (small.toml); use at most 3 chunks");
+  }
+  EXPECT_TRUE(fs::is_empty(dir.path)) << "a refused run wrote something";
+  o.chunk = scene::Chunk{2, 3};
+  EXPECT_EQ(scene::runFrames(s, o), (std::vector<int>{5}));
+}
+
+TEST(Run, TwoChunksWriteTheFilesOfOneRun) {
+  const scene::Scene s = smallScene();
+  TempDir whole, chunks;
+  ASSERT_TRUE(scene::run(s, into(whole)).finished());
+  std::vector<int> frames;
+  for (long long i = 0; i < 2; ++i) {
+    scene::RunOptions o = into(chunks);
+    o.chunk = scene::Chunk{i, 2};
+    const scene::RunReport r = scene::run(s, o);
+    ASSERT_TRUE(r.finished());
+    EXPECT_EQ(r.written, r.frames.size() * kFilesPerFrame) << "a chunk writes no point cache";
+    frames.insert(frames.end(), r.frames.begin(), r.frames.end());
+  }
+  EXPECT_EQ(frames, (std::vector<int>{1, 2, 3, 4, 5})) << "every frame once, in order";
+  EXPECT_FALSE(fs::exists(chunks.file("arm_tube.pc2")));
+  EXPECT_EQ(scene::writeCaches(s, chunks.str()), 1u);  // what `skelmorph cache` does after
+  const std::map<std::string, std::string> a = filesOf(whole.path), b = filesOf(chunks.path);
+  EXPECT_EQ(a.size(), 2 * (5 * kFilesPerFrame + 1)) << "each file and its record";
+  EXPECT_TRUE(a == b) << "the chunks' files differ from one run's";
+}
+
+TEST(Run, StoppedAfterTheFirstFrameLeavesCompleteFilesAndSaysSo) {
+  const scene::Scene s = smallScene();
+  TempDir dir, whole;
+  ASSERT_TRUE(scene::run(s, into(whole)).finished());
+  scene::RunOptions o = into(dir);
+  o.threads = 1;  // one frame in flight: the stop comes before the second starts
+  StopAfter stop(1);
+  const scene::RunReport r = scene::run(s, o, &stop, &stop);
+  EXPECT_FALSE(r.finished());
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_FALSE(r.error);
+  EXPECT_EQ(r.signal, 15);
+  EXPECT_EQ(r.complete, (std::vector<int>{1}));
+  EXPECT_EQ(scene::describeComplete(r), "1 of 5 frames complete (1)");
+  EXPECT_TRUE(temporaries(dir.path).empty());
+  EXPECT_FALSE(fs::exists(dir.file("arm_tube.pc2"))) << "a stopped run wrote the point cache";
+  // What is there is frame 1, each file as the whole run wrote it, and its record.
+  const std::map<std::string, std::string> files = filesOf(dir.path), all = filesOf(whole.path);
+  EXPECT_EQ(files.size(), 2 * kFilesPerFrame);
+  for (const auto& [name, bytes] : files) {
+    EXPECT_NE(name.find(".0001."), std::string::npos) << name;
+    EXPECT_TRUE(all.count(name) && all.at(name) == bytes) << name << " is not the whole run's";
+  }
+}
+
+TEST(Run, SkipExistingRewritesOnlyWhatIsMissing) {
+  const scene::Scene s = smallScene();
+  TempDir dir, whole;
+  ASSERT_TRUE(scene::run(s, into(whole)).finished());
+  ASSERT_TRUE(scene::run(s, into(dir)).finished());
+  fs::remove(scene::frameName(dir.str(), "arm_tube", 3, "obj"));
+  fs::remove(scene::frameName(dir.str(), "blob", 4, "vdb"));
+  scene::RunOptions o = into(dir);
+  o.skipExisting = true;
+  const scene::RunReport r = scene::run(s, o);
+  ASSERT_TRUE(r.finished());
+  EXPECT_EQ(r.written, 2u);
+  EXPECT_EQ(r.kept, 5 * kFilesPerFrame - 2 + 1);  // the point cache too: its frame files are
+  EXPECT_EQ(r.stale, 0u);                         // current again
+  EXPECT_TRUE(filesOf(dir.path) == filesOf(whole.path)) << "the resumed run differs";
+}
+
+// A frame in memory holds what its files hold: the curves' points exactly (the OBJ writer's
+// shortest round-trip digits), the meshes' positions to the files' single precision and their
+// triangles exactly, the grids' active voxels; and with up_axis = "y" the files turn it.
+TEST(Run, FrameInMemoryIsWhatItsFilesHold) {
+  openvdb::initialize();
+  scene::Scene s = smallScene();
+  const scene::FrameResult m = scene::evaluateFrame(s, 3);
+  EXPECT_EQ(m.frame, 3);
+  ASSERT_EQ(m.curves.size(), 2u);  // "leg" too, though it writes no file
+  ASSERT_EQ(m.tubes.count("arm_tube"), 1u);
+  ASSERT_EQ(m.convolutionMeshes.count("blob"), 1u);
+  ASSERT_EQ(m.grids.count("blob"), 1u);
+  TempDir dir, ydir;
+  scene::RunOptions o = into(dir);
+  o.frames = scene::FrameRange{3, 3, 1};
+  ASSERT_TRUE(scene::run(s, o).finished());
+
+  EXPECT_EQ(morph::readPolyline(scene::frameName(dir.str(), "arm", 3, "obj")),
+            m.curves.at("arm").points);
+  const scene::FrameResult other = scene::evaluateFrame(s, 2);
+  EXPECT_NE(morph::readPolyline(scene::frameName(dir.str(), "arm", 3, "obj")),
+            other.curves.at("arm").points)
+      << "frames 2 and 3 are alike: the comparison proves nothing";
+  auto expectMeshFile = [&](const std::string& path, const skin::Mesh& mesh) {
+    SCOPED_TRACE(path);
+    skin::Mesh back;
+    preview::readMesh(path, &back);
+    ASSERT_EQ(back.vertexCount(), mesh.vertexCount());
+    ASSERT_GT(mesh.vertexCount(), 0u);
+    EXPECT_EQ(back.triangles, mesh.triangles);
+    double d = 0;
+    for (std::size_t i = 0; i < mesh.vertexCount(); ++i)
+      d = std::max(d, (back.positions[i] - mesh.positions[i]).norm());
+    EXPECT_LT(d, 1e-6);  // OpenMesh reads floats
+  };
+  expectMeshFile(scene::frameName(dir.str(), "arm_tube", 3, "obj"), m.tubes.at("arm_tube"));
+  expectMeshFile(scene::frameName(dir.str(), "blob", 3, "obj"), m.convolutionMeshes.at("blob"));
+
+  openvdb::io::File vdb(scene::frameName(dir.str(), "blob", 3, "vdb"));
+  vdb.open(false);
+  const vdb::ConvolutionGrids& g = m.grids.at("blob");
+  EXPECT_EQ(vdb.readGrid("surface")->activeVoxelCount(), g.surface->activeVoxelCount());
+  EXPECT_EQ(vdb.readGrid("density")->activeVoxelCount(), g.density->activeVoxelCount());
+  EXPECT_GT(g.surface->activeVoxelCount(), 0u);
+
+  s.up = morph::UpAxis::Y;
+  o.out = ydir.str();
+  ASSERT_TRUE(scene::run(s, o).finished());
+  EXPECT_EQ(morph::readPolyline(scene::frameName(ydir.str(), "arm", 3, "obj")),
+            morph::toUpAxis(scene::evaluateFrame(s, 3).curves.at("arm").points, s.up));
+}
