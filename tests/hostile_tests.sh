@@ -369,6 +369,44 @@ ok "json-non-utf8: escaped" grep -qF '\udcff' "$tmp/stdout"
 command -v python3 >/dev/null && ok "json-non-utf8: valid JSON" python3 -c 'import json, sys; json.load(open(sys.argv[1], encoding="utf-8"))' "$tmp/stdout"
 check chunk-huge 2 "$bin" run --out "$tmp/ch" --chunk 1/4294967297
 says chunk-huge "use at most 48 chunks"
+# A stop before the first frame of a --skip-existing chunk counts the frames it keeps: frames
+# 1-6 of chunk 0/750 (1-8) are on disk; the "error" policy checks all 6000 frames first (some
+# seconds), and SIGINT comes then. It said "0 of 8 frames complete".
+cat >"$tmp/kept.toml" <<'TOML'
+version = 1
+[timeline]
+frames = [1, 6000]
+[output]
+curves = "xyz"
+vdb = false
+[[skeleton]]
+name = "arm"
+samples = 200
+self_intersection = "error"
+  [[skeleton.key]]
+  frame = 1
+  line = { from = [0, 0, 0], to = [2, 0, 0] }
+  [[skeleton.key]]
+  frame = 6000
+  arc = { radius = 1, angle = 2 }
+[[tube]]
+name = "t"
+skeleton = "arm"
+radius = 0.05
+sides = 8
+TOML
+check kept-setup 0 "$bin" run "$tmp/kept.toml" --out "$tmp/kept" --frames 1-6 --quiet
+"$bin" run "$tmp/kept.toml" --out "$tmp/kept" --skip-existing --chunk 0/750 >/dev/null 2>"$tmp/kept.err" &
+pid=$!
+sleep 1
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+if [ "$rc" -eq 130 ] && grep -qF "interrupted: 6 of 8 frames complete (1-6)" "$tmp/kept.err"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL kept-frames-complete: exit $rc"; cat "$tmp/kept.err"
+fi
 
 # --- issue 22, item 2: the issue's short straight segment meshes (it was refused as "could
 # not be closed"); a shift of half a voxel and lambda 1.05 too.

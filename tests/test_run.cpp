@@ -254,6 +254,27 @@ TEST(Run, SkipExistingRewritesOnlyWhatIsMissing) {
   EXPECT_TRUE(filesOf(dir.path) == filesOf(whole.path)) << "the resumed run differs";
 }
 
+// Issue 22 item 10: a run with skipExisting stopped before it reached the frames that are
+// complete on disk (kept, as a rerun keeps them) counts them as complete.
+TEST(Run, StoppedResumeCountsTheFramesItKeeps) {
+  const scene::Scene s = smallScene();
+  TempDir dir;
+  ASSERT_TRUE(scene::run(s, into(dir)).finished());
+  fs::remove(scene::frameName(dir.str(), "arm", 5, "obj"));
+  scene::RunOptions o = into(dir);
+  o.skipExisting = true;
+  StopAfter stop(0);  // stops at once: no frame starts
+  const scene::RunReport r = scene::run(s, o, &stop, &stop);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(stop.done.load(), 0);
+  EXPECT_EQ(r.complete, (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_EQ(scene::describeComplete(r), "4 of 5 frames complete (1-4)");
+  // A file changed since its record was written (stale: a rerun rewrites it) does not count.
+  std::ofstream(scene::frameName(dir.str(), "arm_tube", 2, "obj"), std::ios::app) << "# edited\n";
+  const scene::RunReport again = scene::run(s, o, &stop, &stop);
+  EXPECT_EQ(again.complete, (std::vector<int>{1, 3, 4}));
+}
+
 // A frame in memory holds what its files hold: the curves' points exactly (the OBJ writer's
 // shortest round-trip digits), the meshes' positions to the files' single precision and their
 // triangles exactly, the grids' active voxels; and with up_axis = "y" the files turn it.

@@ -189,6 +189,22 @@ class FramePipeline {
   std::mutex lock_;
 };
 
+// With --skip-existing, the frames of the run that a stop or a failure left unreached but
+// whose every file is current (a rerun keeps them all) are complete too.
+void addCurrentFrames(const Scene& s, const std::string& dir, RunReport& report) {
+  const RecordHasher hasher(s);
+  const std::vector<int> reached = report.complete;
+  for (int f : report.frames) {
+    if (std::binary_search(reached.begin(), reached.end(), f)) continue;
+    const std::vector<Output> outputs = frameOutputs(s, dir, f);
+    if (std::all_of(outputs.begin(), outputs.end(), [&](const Output& o) {
+          return recordState(o.path, hasher.hash(o, f)) == RecordState::Current;
+        }))
+      report.complete.push_back(f);
+  }
+  std::sort(report.complete.begin(), report.complete.end());
+}
+
 // The files of the sequence, once its frames are in place: the preview's sheets, and the
 // point caches when the run holds every frame of the scene (a farm's chunk leaves them to
 // `skelmorph cache`). Caches are kept under skipExisting only when their records say they
@@ -304,6 +320,8 @@ RunReport run(const Scene& scene, const RunOptions& options, Progress* progress,
   if (report.interrupted) report.signal = interrupter->signal();
   if (report.finished())
     writeSequence(p, report.folder, options.skipExisting, camera, &stop, report);
+  else if (options.skipExisting)
+    addCurrentFrames(s, report.folder, report);
   report.seconds = secondsSince(start);
   return report;
 }

@@ -96,13 +96,14 @@ class Progress {
 /// completed: a failed frame (`error`) or a stop (`interrupted`) ends the run without sheets
 /// or caches, and leaves complete files and no temporary behind.
 struct RunReport {
-  std::vector<int> frames;    ///< the frames of the run, in order (runFrames)
-  std::vector<int> complete;  ///< sorted: the frames whose every file is in place
-  std::string folder;         ///< the output folder, as given (RunOptions::out or Scene::folder)
-  std::size_t written = 0;    ///< files written: frame files, sheets, caches
-  std::size_t kept = 0;       ///< with skipExisting: files kept, their records current
-  std::size_t stale = 0;      ///< with skipExisting: files there but made otherwise (rewritten)
-  std::size_t bytes = 0;      ///< bytes of the frame files written
+  std::vector<int> frames;  ///< the frames of the run, in order (runFrames)
+  /// Sorted: the frames whose every file is in place (see run() for those it did not reach).
+  std::vector<int> complete;
+  std::string folder;       ///< the output folder, as given (RunOptions::out or Scene::folder)
+  std::size_t written = 0;  ///< files written: frame files, sheets, caches
+  std::size_t kept = 0;     ///< with skipExisting: files kept, their records current
+  std::size_t stale = 0;    ///< with skipExisting: files there but made otherwise (rewritten)
+  std::size_t bytes = 0;    ///< bytes of the frame files written
   /// Per tube of the scene: on how many of the frames written it folds in a tight bend.
   std::vector<std::size_t> tightFrames;
   double seconds = 0;  ///< from the first frame to the last file
@@ -126,7 +127,10 @@ std::string describeComplete(const RunReport& report);
 /// scene::frameBytes says `options.memory` holds. Then the preview's contact sheet and figure
 /// (when the preview is on) and, when the run holds every frame of the scene (not a farm's
 /// chunk), the point caches. `interrupter` (nullptr: none) is polled between frames and inside
-/// them; a stop, or a failed frame, stops the others cleanly.
+/// them; a stop, or a failed frame, stops the others cleanly. With skipExisting, the frames
+/// that a stop or a failure left unreached but whose files are all current count as complete
+/// too: a rerun keeps them (issue 22: a stop before the first frame said "0 of 8 frames
+/// complete" with 6 of them on disk).
 RunReport run(const Scene& s, const RunOptions& options, Progress* progress = nullptr,
               io::Interrupter* interrupter = nullptr);
 
