@@ -19,7 +19,6 @@ namespace app {
 void installSignalHandlers();
 /// The process's interrupter: stopRequested() once a signal came, signal() its number.
 io::Interrupter* signalInterrupter();
-bool interrupted();
 
 /// Reads and validates a curve file (io::InputError or morph::Error naming the file);
 /// `object` picks an object of an OBJ file ("" the only one).

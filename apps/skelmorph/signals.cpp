@@ -54,8 +54,4 @@ io::Interrupter* signalInterrupter() {
   return &interrupter;
 }
 
-bool interrupted() {
-  return gSignal != 0;
-}
-
 }  // namespace app
