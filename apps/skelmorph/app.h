@@ -19,7 +19,6 @@ namespace app {
 void installSignalHandlers();
 /// The process's interrupter: stopRequested() once a signal came, signal() its number.
 io::Interrupter* signalInterrupter();
-bool interrupted();
 
 /// Reads and validates a curve file (io::InputError or morph::Error naming the file);
 /// `object` picks an object of an OBJ file ("" the only one).
@@ -39,9 +38,6 @@ void addDccOptions(CLI::App* cmd, DccOptions& options);
 
 /// The scene file at `path`, or the embedded demo when `path` is empty.
 scene::Scene loadSceneArg(const std::string& path);
-
-/// "1.5 GiB" or "12.0 MiB".
-std::string gib(double bytes);
 
 /// "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1), parsed without making the list (check
 /// its bounds before frames()); throws io::InputError.
