@@ -425,6 +425,33 @@ TEST(MeshIo, NonFiniteOrHugeValuesAreRefusedBeforeWriting) {
   fs::remove_all(dir);
 }
 
+// Issue 22 item 8: OpenMesh's OBJ reader drops, without a word, a vertex whose coordinate does
+// not parse as a float (NaN, 1e39, a missing one): the vertices after it shift and a point
+// cache said "has 61 vertices". readMesh refuses it, naming the file and the line.
+TEST(MeshIo, ObjVerticesOpenMeshWouldDropAreRefusedByLine) {
+  char tmpl[] = "/tmp/skelmorph-objv-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  const std::string path = (dir / "v.obj").string();
+  const std::pair<const char*, const char*> cases[] = {
+      {"v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", "v.obj: line 2: vertex 2 has coordinate 'nan'"},
+      {"# c\nv 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n", "line 4: vertex 3 has coordinate '1e39'"},
+      {"v 0 0 0\nv 1 0 0\nv 0 1\nf 1 2 3\n", "line 3: vertex 3 has fewer than 3 coordinates"},
+      {"v 0 0 0\nv 1 0 0\nv 0 -inf 0\nf 1 2 3\n", "vertex 3 has coordinate '-inf'"},
+  };
+  for (const auto& [text, message] : cases) {
+    std::ofstream(path) << text;
+    try {
+      readMesh(path);
+      ADD_FAILURE() << text;
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+  std::ofstream(path) << "v 0 0 0 1\nv +1 0 0\nv 0 1e-40 3e38\t\r\nf 1 2 3\n";  // w, +, tiny
+  EXPECT_EQ(readMesh(path).vertices, 3u);
+  fs::remove_all(dir);
+}
+
 // Issue 15 item 7: profiles have a point limit, and the simplicity check finds the same
 // first crossing as all pairs would, in near-linear time (a fine non-star profile with a cap
 // triangulated by ear clipping is quick; all pairs took about 20 s at 1e5 points).

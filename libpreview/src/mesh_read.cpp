@@ -1,7 +1,9 @@
 #include "preview/mesh_read.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -558,9 +560,33 @@ void checkPly(const std::string& path, std::uintmax_t size) {
   }
 }
 
-// OBJ: every `mtllib` the reader would open (the rest of the line, trimmed, or its first word
-// in older OpenMesh, after the folder of the file) must be absent, a folder or a regular file;
-// and no face corner may lack its vertex index ("f /1/1 ..."): Debian's OpenMesh keeps its
+// An OBJ vertex as OpenMesh's reader takes it: three coordinates read as single-precision
+// floats. One that does not parse (NaN, "inf") or lies beyond float's range (1e39) makes the
+// reader drop the vertex without a word, the vertices after it shifted ("has 61 vertices"
+// in a point cache): refused, naming the line.
+void checkObjVertex(const std::string& path, const std::string& line, std::size_t from,
+                    std::size_t number, std::size_t vertex) {
+  const char* const space = " \t\r\n\v\f";
+  std::size_t w = line.find_first_not_of(space, from);
+  for (int k = 0; k < 3; ++k, w = line.find_first_not_of(space, w)) {
+    if (w == std::string::npos)
+      refuse(path,
+             "line " + str(number) + ": vertex " + str(vertex) + " has fewer than 3 coordinates");
+    const std::size_t end = std::min(line.find_first_of(space, w), line.size());
+    const std::string token = line.substr(w, end - w);
+    char* parsed = nullptr;
+    const float v = std::strtof(token.c_str(), &parsed);
+    if (parsed != token.c_str() + token.size() || !std::isfinite(v))
+      refuse(path, "line " + str(number) + ": vertex " + str(vertex) + " has coordinate '" + token +
+                       "', not a finite single-precision number");
+    w = end;
+  }
+}
+
+// OBJ: every vertex has three finite coordinates (checkObjVertex); every `mtllib` the reader
+// would open (the rest of the line, trimmed, or its first word in older OpenMesh, after the
+// folder of the file) must be absent, a folder or a regular file; and no face corner may
+// lack its vertex index ("f /1/1 ..."): Debian's OpenMesh keeps its
 // assertions, and the reader asserts that the face has a vertex before it sets a texture
 // coordinate or a normal, aborting the program (the fuzzer's third find).
 void checkObj(const std::string& path) {
@@ -581,10 +607,13 @@ void checkObj(const std::string& path) {
     return line.compare(at, n, word) == 0 &&
            (at + n == line.size() || std::strchr(space, line[at + n]) != nullptr);
   };
+  std::size_t vertices = 0;
   for (std::size_t number = 1; std::getline(in, line); ++number) {
     const std::size_t at = line.find_first_not_of(space);
     if (at == std::string::npos) continue;
-    if (keyword(at, "f")) {
+    if (keyword(at, "v")) {
+      checkObjVertex(path, line, at + 1, number, ++vertices);
+    } else if (keyword(at, "f")) {
       for (std::size_t w = line.find_first_not_of(space, at + 1); w != std::string::npos;
            w = line.find_first_not_of(space, line.find_first_of(space, w)))
         if (line[w] == '/')

@@ -37,7 +37,12 @@ void requireCurrentFrame(const Scene& s, const RecordHasher& hasher, const std::
   if (st.type() == fs::file_type::not_found)
     throw io::InputError(path + ": missing; a point cache needs every frame " + range +
                          " (run the missing frames, then skelmorph cache)");
-  io::requireRegularFile(path, "mesh");
+  if (fs::is_directory(fs::status(path, ec)))  // there, but no frame file: not "missing"
+    throw io::InputError(path +
+                         ": is a directory, not a regular file; a point cache reads "
+                         "every frame file " +
+                         range + " back");
+  io::requireRegularFile(path, "mesh");  // a FIFO, a device: "is not a regular file"
   const Output o{Output::Kind::TubeMesh, t, path, s.tubes[t].name, s.meshFormat};
   if (recordState(path, hasher.hash(o, f)) != RecordState::Current)
     throw io::InputError(path + ": not made from this scene as it is now (its record in " +
@@ -82,7 +87,12 @@ CacheStats writeCaches(const Scene& s, const std::string& dir, bool skipExisting
         c.path, info,
         [&](int k, std::vector<morph::Vec3>& points) {
           const std::string path = frameName(dir, name, s.first + k, s.meshFormat);
-          preview::readMesh(path, &m);
+          preview::readMesh(path, &m);  // an OBJ vertex that is not finite: named by its line
+          for (std::size_t v = 0; v < m.positions.size(); ++v)
+            if (!m.positions[v].allFinite())
+              throw io::InputError(path + ": vertex " + std::to_string(v + 1) +
+                                   " is not finite (NaN or infinite coordinates); a point "
+                                   "cache needs finite positions");
           if (m.positions.size() != std::size_t(info.points))
             throw io::InputError(path + ": has " + std::to_string(m.positions.size()) +
                                  " vertices, " + base + " has " + std::to_string(info.points) +

@@ -20,7 +20,9 @@ struct MeshFileInfo {
 /// (counts the file cannot hold, truncation, fields that do not parse, a PLY without
 /// `end_header`, binary COFF, list properties other than `vertex_indices`/`texcoord`) and OBJ
 /// faces go through a checked importer (missing vertices, `f /1/1`), so a hostile file is
-/// refused instead of looping, writing out of bounds or aborting (found by tests/fuzz).
+/// refused instead of looping, writing out of bounds or aborting (found by tests/fuzz). An
+/// OBJ vertex without three finite single-precision coordinates (NaN, 1e39), which OpenMesh
+/// would drop silently, is refused naming its line.
 MeshFileInfo readMesh(const std::string& path, skin::Mesh* mesh = nullptr);
 
 }  // namespace preview
