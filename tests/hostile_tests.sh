@@ -415,5 +415,92 @@ done
 sed "s/ring = { radius = 2.0, samples = 120 }/ring = { radius = 2.0, samples = 4 }/" "$scenes/ring_trefoil.toml" >"$tmp/ring4.toml"
 check ring-samples-4 0 "$bin" check "$tmp/ring4.toml"
 
+# --- issue 22, item 8: a frame file `cache` reads back holding a NaN or 1e39 vertex (same
+# size, so its record still matches) is refused naming the file and line (it said "has 61
+# vertices ... same topology"); a folder in a frame file's place is "not a regular file".
+poison() {  # poison FILE TOKEN: the first vertex coordinate as long as TOKEN or longer becomes
+  # TOKEN, padded with spaces (the size is kept); prints the line and the vertex
+  awk -v tok="$2" '!done && $1 == "v" { ++v }
+    !done && $1 == "v" && length($2) >= length(tok) {
+      pad = ""; for (i = length(tok); i < length($2); i++) pad = pad " "
+      $0 = "v " tok pad " " $3 " " $4; done = NR; print NR, v >"/dev/stderr" }
+    { print }' "$1" 2>"$1.where" >"$1.p" && mv "$1.p" "$1" && cat "$1.where" && rm "$1.where"
+}
+pcScene '[1, 3]' 24 0.1 >"$tmp/pn.toml"
+for token in nan 1e39; do
+  rm -rf "$tmp/pn"
+  "$bin" run "$tmp/pn.toml" --out "$tmp/pn" --quiet
+  size=$(stat -c %s "$tmp/pn/t.0002.obj")
+  read -r line vertex < <(poison "$tmp/pn/t.0002.obj" "$token")
+  ok "cache-$token: same size" test "$(stat -c %s "$tmp/pn/t.0002.obj")" -eq "$size" -a -n "$line"
+  cp "$tmp/pn/t.pc2" "$tmp/pn.before"
+  check "cache-$token" 2 "$bin" cache "$tmp/pn.toml" --out "$tmp/pn"
+  says "cache-$token" "t.0002.obj: line $line: vertex $vertex has coordinate '$token'"
+  ok "cache-$token: cache unchanged" cmp -s "$tmp/pn/t.pc2" "$tmp/pn.before"
+  ok "cache-$token: no temporaries" noTemporaries "$tmp/pn"
+done
+rm -f "$tmp/pn.before"
+rm "$tmp/pn/t.0002.obj" && mkdir "$tmp/pn/t.0002.obj"
+check cache-frame-folder 2 timeout 20 "$bin" cache "$tmp/pn.toml" --out "$tmp/pn"
+says cache-frame-folder "t.0002.obj: is a directory, not a regular file"
+
+# --- issue 22, item 9: the unnamed first object of an OBJ (the lines before any 'o') is
+# picked by --object '' (and --object=) and by a scene's object = "" (it was refused / ignored);
+# a file whose lines before the first 'o' hold no curve is refused naming the file.
+printf 'v 0 0 0\nv 1 0 0\nv 2 1 0\nl 1 2 3\no B\nv 0 1 0\nv 0 2 0\nl 4 5\n' >"$tmp/unnamed.obj"
+check object-unnamed 0 "$bin" tube "$tmp/unnamed.obj" --object '' --radius 0.1 --sides 4 -o "$tmp/un.obj"
+ok "object-unnamed: 3 rings of 4 and 2 caps" test "$(grep -c '^v ' "$tmp/un.obj" 2>/dev/null)" -eq 14
+check object-unnamed-inline 0 "$bin" tube --object= "$tmp/unnamed.obj" --radius 0.1 --sides 4 -o "$tmp/un2.obj"
+ok "object-unnamed-inline: the same tube" cmp -s "$tmp/un.obj" "$tmp/un2.obj"
+check object-named 0 "$bin" tube --object B "$tmp/unnamed.obj" --radius 0.1 --sides 4 -o "$tmp/ub.obj"
+ok "object-named: 2 rings of 4 and 2 caps" test "$(grep -c '^v ' "$tmp/ub.obj" 2>/dev/null)" -eq 10
+printf 'o A\nv 0 0 0\nv 1 0 0\nl 1 2\n' >"$tmp/named.obj"
+check object-no-unnamed 2 "$bin" tube "$tmp/named.obj" --object '' --radius 0.1 -o "$tmp/nn.obj"
+says object-no-unnamed "named.obj: has no unnamed object with a curve ('l' or 'curv'): the lines before its first 'o' (line 1) hold none; objects with curves: 'A'"
+ok "object-no-unnamed: nothing written" test ! -e "$tmp/nn.obj"
+check object-empty-chunk 2 "$bin" run --out "$tmp/ech" --chunk ''
+says object-empty-chunk "--chunk: an empty value"
+sceneWithObject() {  # sceneWithObject FILE OBJECT: a 2-frame scene whose key reads FILE's OBJECT
+  printf 'version = 1\n[timeline]\nframes = [1, 2]\n[[skeleton]]\nname = "s"\n'
+  printf '  [[skeleton.key]]\n  frame = 1\n  file = "%s"\n  object = "%s"\n' "$1" "$2"
+  printf '[[tube]]\nname = "t"\nskeleton = "s"\nradius = 0.1\nsides = 4\n'
+}
+sceneWithObject unnamed.obj "" >"$tmp/uo.toml"
+check scene-object-unnamed 0 "$bin" run "$tmp/uo.toml" --out "$tmp/uo" --quiet
+ok "scene-object-unnamed: the unnamed object's tube" test "$(grep -c '^v ' "$tmp/uo/t.0001.obj" 2>/dev/null)" -eq 14
+sceneWithObject named.obj "" >"$tmp/no.toml"
+check scene-object-no-unnamed 2 "$bin" check "$tmp/no.toml"
+says scene-object-no-unnamed "no.toml:8:10: "
+says scene-object-no-unnamed "named.obj: has no unnamed object with a curve"
+
+# --- issue 22, item 10: a closed line resampled onto itself names the key and its place in
+# the scene (it said "curve: points 5 and 6 coincide"), and blend --samples names the file.
+cat >"$tmp/backline.toml" <<'EOF'
+version = 1
+[timeline]
+frames = [1, 4]
+[[skeleton]]
+name = "s"
+samples = 12
+  [[skeleton.key]]
+  frame = 1
+  line = { from = [0, 0, 0], to = [0, 0, 2], samples = 6 }
+  closed = true
+  [[skeleton.key]]
+  frame = 4
+  ring = { radius = 1, samples = 12 }
+EOF
+check closed-line-resampled 2 "$bin" check "$tmp/backline.toml"
+says closed-line-resampled "backline.toml:7:3: skeleton 's' key 0 resampled to 12 points (samples = 12): points 5 and 6 coincide"
+check closed-line-resampled-run 2 "$bin" run "$tmp/backline.toml" --out "$tmp/backline"
+says closed-line-resampled-run "backline.toml:7:3: skeleton 's' key 0 resampled"
+ok "closed-line-resampled: nothing written" test ! -e "$tmp/backline"
+printf '0 0 0\n0 0 0.4\n0 0 0.8\n0 0 1.2\n0 0 1.6\n0 0 2\n0 0 0\n' >"$tmp/backline.xyz"
+check blend-resampled-onto-itself 2 "$bin" blend "$tmp/backline.xyz" "$tmp/rloop.xyz" --t 0.5 --samples 12 -o "$tmp/bl.xyz"
+says blend-resampled-onto-itself "backline.xyz resampled to 12 points (--samples): points 5 and 6 coincide"
+ok "blend-resampled-onto-itself: nothing written" test ! -e "$tmp/bl.xyz"
+check chunk-huge-20-digits 2 "$bin" run --out "$tmp/ch" --chunk 1/99999999999999999999
+says chunk-huge-20-digits "use at most 48 chunks"
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

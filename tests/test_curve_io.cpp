@@ -265,6 +265,45 @@ TEST(CurveIo, ObjDuplicateObjectNamesAreRefused) {
   }
 }
 
+// Issue 22 item 9: the unnamed first object (the lines before any 'o') is picked by "" (it
+// could not be: "" meant no object given); a file whose lines before its first 'o' hold no
+// curve is refused naming the file; without 'o' lines the whole file is the unnamed object.
+TEST(CurveIo, ObjUnnamedFirstObjectIsPickedByAnEmptyName) {
+  const std::string text = "v 0 0 0\nv 1 0 0\nv 2 0 0\nl 1 2 3\no B\nv 0 1 0\nv 0 2 0\nl 4 5\n";
+  std::istringstream unnamed(text), named(text), neither(text);
+  const std::vector<Vec3> p = readObj(unnamed, "u.obj", "");
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p.back(), Vec3(2, 0, 0));
+  EXPECT_EQ(readObj(named, "u.obj", "B").size(), 2u);
+  try {
+    readObj(neither, "u.obj");
+    ADD_FAILURE();
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'' (unnamed), 'B'"), std::string::npos) << e.what();
+  }
+  std::istringstream none("v 0 0 0\no A\nv 1 0 0\nv 2 0 0\nl 2 3\n");
+  try {
+    readObj(none, "n.obj", "");
+    ADD_FAILURE();
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "n.obj: has no unnamed object with a curve ('l' or 'curv'): the lines before its "
+              "first 'o' (line 2) hold none; objects with curves: 'A'");
+  }
+  std::istringstream whole("v 0 0 0\nv 1 0 0\nv 1 1 0\n"), lines("v 0 0 0\nv 1 0 0\nl 1 2\n");
+  EXPECT_EQ(readObj(whole, "w.obj", "").size(), 3u);  // bare vertices, as with no object
+  EXPECT_EQ(readObj(lines, "l.obj", "").size(), 2u);
+  std::istringstream both("v 0 0 0\nv 1 0 0\nl 1 2\no\nv 0 1 0\nl 2 3\n");
+  try {
+    readObj(both, "b.obj", "");
+    ADD_FAILURE();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 4u) << e.what();
+  }
+  std::istringstream xyzLike("v 0 0 0\nv 1 0 0\nl 1 2\n");
+  EXPECT_THROW(readObj(xyzLike, "x.obj", "Named"), io::InputError);
+}
+
 // Issue 22 item 9: a NURBS surface in another object is stepped over like faces (it made
 // "unsupported free-form statement"), trimming curves and 'con' too; a surface alone is
 // no curve; a 'surf' without its 'end' is named.
@@ -342,6 +381,27 @@ TEST(CurveIo, ObjFreeFormErrorsNameTheLine) {
       ADD_FAILURE() << body;
     } catch (const ParseError& e) {
       EXPECT_EQ(e.line(), line) << body << e.what();
+    }
+  }
+  // Issue 22 item 10: decreasing knots name their 'parm' line (not the 'curv' line) and the
+  // two knots; small numbers print as such, not "0.000000".
+  const std::pair<const char*, const char*> messages[] = {
+      {"cstype bspline\ndeg 1\ncurv 0 1 1 2\nparm u 0 0\nparm u 1 0.5\nend\n",
+       "f.obj:10: the knots of 'parm u' decrease: knot 4 is 0.5, after 1 (the 'curv' of line 8)"},
+      {"cstype bspline\ndeg 1\ncurv 0 1 1 2\nparm u 0 0 0.30000001 0.3\nend\n",
+       "f.obj:9: the knots of 'parm u' decrease: knot 4 is 0.3, after 0.30000001"},
+      {"cstype bspline\ndeg 1\ncurv 0 1 1 2\nparm u 0 0 1e-7 1e-7\nend\n",
+       "f.obj:8: the parameter range of 'curv' (0 to 1) must lie in [0, 1e-07] and increase"},
+      {"cstype rat bspline\ndeg 1\ncurv 0 1 1 5\nparm u 0 0 1 1\nend\n",
+       "control point 5 has weight -1e-09; expected > 0"},
+  };
+  for (const auto& [body, text] : messages) {
+    std::istringstream in(cps + "v 1 1 1 -1e-9\n" + body);
+    try {
+      readObj(in, "f.obj");
+      ADD_FAILURE() << body;
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
     }
   }
 }

@@ -1,6 +1,7 @@
 // Shared pieces of the skelmorph command line program: the commands, signals, arguments.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,17 +23,20 @@ io::Interrupter* signalInterrupter();
 bool interrupted();
 
 /// Reads and validates a curve file (io::InputError or morph::Error naming the file);
-/// `object` picks an object of an OBJ file ("" the only one).
-std::vector<morph::Vec3> readCurveArg(const std::string& path, const std::string& object = "");
+/// `object` picks an object of an OBJ file ("" the unnamed one; none: the only one with a
+/// curve).
+std::vector<morph::Vec3> readCurveArg(const std::string& path,
+                                      const std::optional<std::string>& object = std::nullopt);
 
 /// The options a DCC user needs on blend, tube and convolve: --object NAME (once for every
-/// OBJ input, or once per input in order) and --up z|y (the axes of the written files).
+/// OBJ input, or once per input in order; --object '' the unnamed object, the lines before
+/// the first 'o') and --up z|y (the axes of the written files).
 struct DccOptions {
   std::vector<std::string> objects;
   std::string up = "z";
-  /// The object of input k of n ("" when none was given); throws io::InputError when the
-  /// count of --object is neither 1 nor n.
-  std::string object(std::size_t k, std::size_t n) const;
+  /// The object of input k of n (none when --object was not given); throws io::InputError
+  /// when the count of --object is neither 1 nor n.
+  std::optional<std::string> object(std::size_t k, std::size_t n) const;
   morph::UpAxis upAxis() const;
 };
 void addDccOptions(CLI::App* cmd, DccOptions& options);

@@ -54,6 +54,11 @@ void addBlendCommand(CLI::App& root) {
     if (args->samples >= 2) {
       k0.points = morph::resampleArcLength(k0.points, args->samples);
       k1.points = morph::resampleArcLength(k1.points, args->samples);
+      // a closed curve that doubles back can resample onto itself: named by its file
+      const std::string to =
+          " resampled to " + std::to_string(args->samples) + " points (--samples)";
+      morph::validatePolyline(k0.points, (args->a + to).c_str());
+      morph::validatePolyline(k1.points, (args->b + to).c_str());
     } else if (k0.points.size() != k1.points.size()) {
       throw io::InputError(args->a + " has " + std::to_string(k0.points.size()) + " points and " +
                            args->b + " has " + std::to_string(k1.points.size()) +

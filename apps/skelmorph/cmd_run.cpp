@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <mutex>
 
 #include <tbb/global_control.h>
@@ -178,10 +179,10 @@ std::vector<int> selectFrames(const scene::Scene& s, const std::string& framesTe
   const std::size_t slash = chunkText.find('/');
   long long i = -1, n = 0;
   auto number = [](const std::string& t, long long& v) {
-    // up to 18 digits: a count past the frames gets "use at most N chunks", not the usage
-    if (t.empty() || t.size() > 18 || t.find_first_not_of("0123456789") != std::string::npos)
-      return false;
-    v = std::stoll(t);
+    // any digits (past 18, more than any frame count): a count past the frames gets "use at
+    // most N chunks", not the usage
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    v = t.size() > 18 ? std::numeric_limits<long long>::max() : std::stoll(t);
     return true;
   };
   if (slash == std::string::npos || !number(chunkText.substr(0, slash), i) ||

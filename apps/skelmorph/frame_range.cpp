@@ -17,14 +17,15 @@ bool parseInt(const std::string& s, int& v) {
 
 }  // namespace
 
-std::vector<morph::Vec3> readCurveArg(const std::string& path, const std::string& object) {
+std::vector<morph::Vec3> readCurveArg(const std::string& path,
+                                      const std::optional<std::string>& object) {
   std::vector<morph::Vec3> points = morph::readPolyline(path, object);
   morph::validatePolyline(points, path.c_str());
   return points;
 }
 
-std::string DccOptions::object(std::size_t k, std::size_t n) const {
-  if (objects.empty()) return "";
+std::optional<std::string> DccOptions::object(std::size_t k, std::size_t n) const {
+  if (objects.empty()) return std::nullopt;
   if (objects.size() == 1) return objects[0];
   if (objects.size() != n)
     throw io::InputError("--object is given " + std::to_string(objects.size()) + " times for " +
@@ -37,9 +38,12 @@ morph::UpAxis DccOptions::upAxis() const {
 }
 
 void addDccOptions(CLI::App* cmd, DccOptions& o) {
+  // One value an occurrence: `--object A curve.obj` leaves the curve to the positional.
   cmd->add_option("--object", o.objects,
-                  "object of an OBJ curve input to read ('o NAME'): once for all inputs or once "
-                  "per input; default the file's only object with a curve");
+                  "object of an OBJ curve input to read ('o NAME'; '' the unnamed object, the "
+                  "lines before the first 'o'): once for all inputs or once per input; default "
+                  "the file's only object with a curve")
+      ->allow_extra_args(false);
   cmd->add_option("--up", o.up,
                   "up axis of the written files: z (as computed) or y (Houdini, Maya)")
       ->check(CLI::IsMember({"z", "y"}))

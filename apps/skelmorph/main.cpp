@@ -2,6 +2,7 @@
 #include <csignal>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "app.h"
 #include "io/error.h"
@@ -26,23 +27,32 @@ int main(int argc, char** argv) {
   app::addCacheCommand(root);
   // Exit codes (DESIGN.md): 0 done, 1 the work failed (an output), 2 bad usage or input,
   // 128 + signal when stopped by SIGINT (130) or SIGTERM (143).
-  // CLI11 drops empty values ("--chunk ''" would silently mean no chunk): no option or
-  // argument of skelmorph takes an empty value, so one is bad usage.
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const bool emptyArg = arg.empty(),
+  // CLI11 drops empty values ("--chunk ''" would silently mean no chunk): the one option of
+  // skelmorph that takes an empty value is --object ('' the unnamed object of an OBJ file;
+  // `--object=` is given to CLI11 as `--object ''`), so any other one is bad usage.
+  static char objectOption[] = "--object", noName[] = "";
+  std::vector<char*> args(argv, argv + argc);
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string arg = args[i];
+    if (arg == "--object=") {
+      args[i] = objectOption;
+      args.insert(args.begin() + std::ptrdiff_t(i) + 1, noName);
+      ++i;
+      continue;
+    }
+    const bool emptyArg = arg.empty() && std::string(args[i - 1]) != "--object",
                emptyInline = arg.size() > 2 && arg.back() == '=' && arg.rfind("--", 0) == 0;
     if (emptyArg || emptyInline) {
       std::cerr << "skelmorph: "
                 << (emptyInline ? arg.substr(0, arg.size() - 1)
-                                : (i > 1 ? std::string(argv[i - 1]) : std::string("an argument")))
+                                : (i > 1 ? std::string(args[i - 1]) : std::string("an argument")))
                 << ": an empty value; expected I/N, a number, a path or a name\n"
                 << "(see 'skelmorph --help')\n";
       return 2;
     }
   }
   try {
-    root.parse(argc, argv);
+    root.parse(int(args.size()), args.data());
   } catch (const CLI::CallForHelp& e) {
     return root.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

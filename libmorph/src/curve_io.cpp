@@ -14,6 +14,7 @@
 #include "io/atomic_file.h"
 #include "io/format.h"
 #include "io/input.h"
+#include "io/text.h"
 #include "morph/error.h"
 
 namespace morph {
@@ -174,9 +175,10 @@ struct FreeForm {
   bool bezier = false, rational = false;
   int degree = -1;
   double u0 = 0, u1 = 1;
-  std::vector<long> controls;  // 0-based vertex indices
-  std::vector<double> knots;   // 'parm u'
-  std::size_t line = 0;        // of 'curv'
+  std::vector<long> controls;          // 0-based vertex indices
+  std::vector<double> knots;           // 'parm u'
+  std::vector<std::size_t> knotLines;  // the 'parm' line of each knot
+  std::size_t line = 0;                // of 'curv'
 };
 
 // The point of a B-spline at u by de Boor's algorithm (knots U, degree p, span k with
@@ -206,7 +208,7 @@ std::vector<Vec3> evaluateFreeForm(const FreeForm& c, const std::vector<Vec3>& v
     if (!(w > 0) || !std::isfinite(w))
       throw ParseError(name, c.line,
                        "control point " + std::to_string(c.controls[i] + 1) + " has weight " +
-                           std::to_string(w) + "; expected > 0");
+                           io::number(w) + "; expected > 0");
     P[i] << w * vertices[c.controls[i]], w;
   }
   std::vector<Vec3> out;
@@ -241,11 +243,20 @@ std::vector<Vec3> evaluateFreeForm(const FreeForm& c, const std::vector<Vec3>& v
                          " control points needs " + std::to_string(n + p + 1) +
                          " knots in 'parm u', got " + std::to_string(U.size()));
   for (std::size_t i = 1; i < U.size(); ++i)
-    if (U[i] < U[i - 1]) throw ParseError(name, c.line, "the knots of 'parm u' decrease");
+    if (U[i] < U[i - 1]) {
+      int digits = 6;  // enough to tell the two apart
+      while (digits < 17 && io::number(U[i], digits) == io::number(U[i - 1], digits))
+        ++digits;
+      throw ParseError(name, c.knotLines[i],
+                       "the knots of 'parm u' decrease: knot " + std::to_string(i + 1) + " is " +
+                           io::number(U[i], digits) + ", after " + io::number(U[i - 1], digits) +
+                           " (the 'curv' of line " + std::to_string(c.line) + ")");
+    }
   if (!(c.u0 < c.u1) || c.u0 < U[p] || c.u1 > U[n])
     throw ParseError(name, c.line,
-                     "the parameter range of 'curv' must lie in [" + std::to_string(U[p]) + ", " +
-                         std::to_string(U[n]) + "] and increase");
+                     "the parameter range of 'curv' (" + io::number(c.u0) + " to " +
+                         io::number(c.u1) + ") must lie in [" + io::number(U[p]) + ", " +
+                         io::number(U[n]) + "] and increase");
   // Every non-empty knot span that meets [u0, u1], sampled uniformly, its ends included.
   for (std::size_t k = std::size_t(p); k < n; ++k) {
     const double a = std::max(U[k], c.u0), b = std::min(U[k + 1], c.u1);
@@ -352,8 +363,33 @@ void requireNewName(const std::vector<ObjObject>& objects, const ObjObject& o,
 std::string objectList(const std::vector<ObjObject>& objects) {
   std::string list;
   for (const ObjObject& o : objects)
-    if (o.hasCurves()) list += (list.empty() ? "'" : ", '") + o.name + "'";
+    if (o.hasCurves())
+      list += (list.empty() ? "'" : ", '") + o.name + (o.name.empty() ? "' (unnamed)" : "'");
   return list;
+}
+
+// The unnamed object (--object '', object = ""): the lines before the first 'o', or an 'o'
+// without a name, whichever holds a curve. Null for a file without 'o' lines that holds no
+// curve (its bare vertices are then the curve, as when no object is asked for).
+const ObjObject* unnamedObject(const std::vector<ObjObject>& objects, const std::string& name) {
+  const ObjObject* found = nullptr;
+  for (const ObjObject& o : objects)
+    if (o.name.empty() && o.hasCurves()) {
+      if (found)
+        throw ParseError(name, o.line,
+                         "the lines before the first 'o' (line " + std::to_string(objects[1].line) +
+                             ") and this unnamed 'o' both hold curves; name the objects");
+      found = &o;
+    }
+  if (!found && objects.size() > 1) {
+    const std::string list = objectList(objects);
+    throw io::InputError(name +
+                         ": has no unnamed object with a curve ('l' or 'curv'): the lines "
+                         "before its first 'o' (line " +
+                         std::to_string(objects[1].line) + ") hold none" +
+                         (list.empty() ? "" : "; objects with curves: " + list));
+  }
+  return found;
 }
 
 // 'cstype [rat] bspline|bezier' or 'deg N' into the state the next 'curv' takes.
@@ -379,24 +415,25 @@ void readCurveState(const Tokens& tok, std::string_view line, const std::string&
 
 // The curve of the object asked for (or of the only object with a curve; else the bare
 // vertices), once the whole file is read.
-std::vector<Vec3> pickObject(std::vector<ObjObject>& objects, std::vector<Vec3>& vertices,
+std::vector<Vec3> pickObject(const std::vector<ObjObject>& objects, std::vector<Vec3>& vertices,
                              bool anyFaces, std::size_t lastLine, const std::string& name,
-                             const std::string& object) {
-  if (objects[0].hasCurves() || objects[0].faces) objects[0].name = "";
+                             const std::optional<std::string>& object) {
   std::size_t withCurves = 0;
   for (const ObjObject& o : objects)
     withCurves += o.hasCurves();
   const ObjObject* chosen = nullptr;
-  if (!object.empty()) {
+  if (object && object->empty()) {
+    chosen = unnamedObject(objects, name);
+  } else if (object) {
     for (const ObjObject& o : objects)
-      if (o.line > 0 && o.name == object) chosen = &o;
+      if (o.line > 0 && o.name == *object) chosen = &o;
     if (!chosen)
       throw io::InputError(
-          name + ": has no object '" + object + "'" +
+          name + ": has no object '" + *object + "'" +
           (withCurves ? " (objects with curves: " + objectList(objects) + ")" : ""));
     if (!chosen->hasCurves())
       throw ParseError(name, chosen->line,
-                       "object '" + object + "' holds no curve ('l' or 'curv')");
+                       "object '" + *object + "' holds no curve ('l' or 'curv')");
   } else if (withCurves > 1) {
     throw io::InputError(name + ": holds " + std::to_string(withCurves) + " objects with curves (" +
                          objectList(objects) +
@@ -426,7 +463,8 @@ std::vector<Vec3> pickObject(std::vector<ObjObject>& objects, std::vector<Vec3>&
 
 }  // namespace
 
-std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::string& object) {
+std::vector<Vec3> readObj(std::istream& in, const std::string& name,
+                          const std::optional<std::string>& object) {
   std::vector<Vec3> vertices;
   std::vector<double> weights;
   std::vector<ObjObject> objects(1);  // objects[0]: what comes before any 'o'
@@ -518,8 +556,10 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
       if (!open) throw ParseError(name, lineNo, "a 'parm' outside a 'curv' ... 'end' block");
       if (tok.size() < 2 || tok[1] != "u")
         throw ParseError(name, lineNo, "expected 'parm u k0 k1 ...', got " + quoted(line));
-      for (std::size_t k = 2; k < tok.size(); ++k)
+      for (std::size_t k = 2; k < tok.size(); ++k) {
         open->knots.push_back(number(tok[k], lineNo, line));
+        open->knotLines.push_back(lineNo);
+      }
     } else if (tag == "end") {
       if (!open) throw ParseError(name, lineNo, "an 'end' without a 'curv'");
       objects.back().curves.push_back(evaluateFreeForm(*open, vertices, weights, name));
@@ -543,10 +583,10 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name, const std::
   return pickObject(objects, vertices, anyFaces, lastLine, name, object);
 }
 
-std::vector<Vec3> readPolyline(const std::string& path, const std::string& object) {
+std::vector<Vec3> readPolyline(const std::string& path, const std::optional<std::string>& object) {
   const io::Format f = io::requireFormat(path, {io::Format::Xyz, io::Format::Obj}, "curve");
-  if (f == io::Format::Xyz && !object.empty())
-    throw io::InputError(path + ": an .xyz file holds one curve; object '" + object +
+  if (f == io::Format::Xyz && object)
+    throw io::InputError(path + ": an .xyz file holds one curve; object '" + *object +
                          "' applies to .obj files only");
   io::InputFile file(path, "curve");  // a regular file, or refused before it is opened
   return f == io::Format::Xyz ? readXyz(file.stream(), path) : readObj(file.stream(), path, object);

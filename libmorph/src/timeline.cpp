@@ -132,6 +132,9 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     keys[k].twist.validate((name + " twist field").c_str());
     const std::vector<Vec3> pts =
         options.samples >= 2 ? resampleArcLength(keys[k].points, options.samples) : keys[k].points;
+    if (options.samples >= 2)  // a loop that doubles back can resample onto itself
+      validatePolyline(
+          pts, (name + " resampled to " + std::to_string(options.samples) + " points").c_str());
     if (options.blend.closed && !isClosed(pts))
       throw InvalidArgument(name +
                             " is not closed (its last point is not its first); the keys "

@@ -1,6 +1,35 @@
 #include "scene/evaluate.h"
 
+#include "morph/resample.h"
+
 namespace scene {
+
+namespace {
+
+// The key of skeleton `sk` whose curve the timeline refuses (as resampled to the skeleton's
+// samples: a closed line doubling back resamples onto itself), by its place in the scene;
+// returns when every key is a valid curve.
+void requireValidKeys(const Scene& s, const Skeleton& sk) {
+  for (std::size_t k = 0; k < sk.keys.size(); ++k) {
+    const Key& key = sk.keys[k];
+    std::string what = "skeleton '" + sk.name + "' key " + std::to_string(k);
+    try {
+      if (sk.options.samples >= 2) {
+        what += " resampled to " + std::to_string(sk.options.samples) +
+                " points (samples = " + std::to_string(sk.options.samples) + ")";
+        morph::validatePolyline(morph::resampleArcLength(key.points, sk.options.samples),
+                                what.c_str());
+      } else {
+        morph::validatePolyline(key.points, what.c_str());
+      }
+    } catch (const morph::InvalidCurve& e) {
+      if (key.line > 0) throw SceneError(s.path, key.line, key.column, e.what());
+      throw SceneError(s.path + ": " + e.what());
+    }
+  }
+}
+
+}  // namespace
 
 morph::Timeline buildTimeline(const Scene& s, std::size_t i) {
   const Skeleton& sk = s.skeletons[i];
@@ -17,6 +46,7 @@ morph::Timeline buildTimeline(const Scene& s, std::size_t i) {
   try {
     return morph::Timeline(keys, times, sk.options);
   } catch (const morph::Error& e) {
+    requireValidKeys(s, sk);  // a key's curve: named by its line and column
     throw SceneError(s.path + ": skeleton '" + sk.name + "': " + e.what());
   }
 }

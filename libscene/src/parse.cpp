@@ -188,7 +188,9 @@ class Parser {
         const fs::path p = fs::path(base_) / text(*src, w);
         const toml::node* object = k.get("object");
         try {
-          pts = morph::readPolyline(p.string(), object ? text(*object, w + " object") : "");
+          pts = morph::readPolyline(
+              p.string(),
+              object ? std::optional<std::string>(text(*object, w + " object")) : std::nullopt);
         } catch (const io::InputError& e) {
           fail(src->source(), e.what());
         }
@@ -433,6 +435,8 @@ class Parser {
                    "spline", "ring", "trefoil", "figure_eight", "closed"},
                   kw);
         Key key;
+        key.line = int(kt->source().begin.line);
+        key.column = int(kt->source().begin.column);
         const toml::node& fn = require(*kt, "frame", kw);
         key.frame = number(fn, kw + " frame");
         if (!sk.keys.empty() && !(key.frame > sk.keys.back().frame))

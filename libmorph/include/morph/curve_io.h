@@ -5,6 +5,7 @@
 #pragma once
 
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,13 +27,16 @@ bool snapClosure(std::vector<Vec3>& points);
 /// Reads a polyline, format by extension (.xyz or .obj, case-insensitive). Throws
 /// io::InputError when the file cannot be read or is not a regular file, ParseError naming
 /// file:line for a malformed line, InvalidCurve for fewer than 2 points or non-finite coordinates.
-/// `object` names an OBJ object ("o NAME"); empty: the file's only object with a curve (a
-/// file with several is refused, naming them). A closed OBJ polyline (its 'l' edges form one
-/// loop) comes back with its first point repeated at the end (morph::isClosed); an edge
-/// given twice or joining a vertex to itself is refused with its line. A UTF-8 byte order
-/// mark at the start is skipped. A last point within round-off of the first closes the
-/// curve (snapClosure), in .xyz and .obj alike.
-std::vector<Vec3> readPolyline(const std::string& path, const std::string& object = "");
+/// `object` names an OBJ object ("o NAME"); "" the unnamed one (the lines before the first
+/// 'o', or an 'o' without a name: the one of them that holds a curve; refused, naming the
+/// file, when none does; a file without 'o' lines is all one unnamed object); none given:
+/// the file's only object with a curve (a file with several is refused, naming them). A
+/// closed OBJ polyline (its 'l' edges form one loop) comes back with its first point repeated
+/// at the end (morph::isClosed); an edge given twice or joining a vertex to itself is refused
+/// with its line. A UTF-8 byte order mark at the start is skipped. A last point within
+/// round-off of the first closes the curve (snapClosure), in .xyz and .obj alike.
+std::vector<Vec3> readPolyline(const std::string& path,
+                               const std::optional<std::string>& object = std::nullopt);
 
 /// The same from a stream; `name` is used in messages, `obj` picks the format.
 std::vector<Vec3> readXyz(std::istream& in, const std::string& name);
@@ -44,7 +48,7 @@ std::vector<Vec3> readXyz(std::istream& in, const std::string& name);
 /// Other unsupported statements (`bmat`, `step`, other curve types) throw ParseError naming
 /// the line, never a silent misreading.
 std::vector<Vec3> readObj(std::istream& in, const std::string& name,
-                          const std::string& object = "");
+                          const std::optional<std::string>& object = std::nullopt);
 
 /// Writes a polyline, format by extension (.xyz or .obj), each coordinate in the shortest
 /// form that reads back to the same double. The write is atomic (temporary file in the

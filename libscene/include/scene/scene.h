@@ -41,6 +41,7 @@ struct Key {
   std::vector<morph::Vec3> points;  ///< world units (the parent's local frame for children)
   morph::ScalarField twist;         ///< radians over normalised arc length
   bool closed = false;              ///< a loop (points.back() == points.front())
+  int line = 0, column = 0;         ///< its [[skeleton.key]] table in the scene file (0: none)
 };
 
 /// What a run does about a skin passing through itself (scene/clearance.h): nothing, warn
