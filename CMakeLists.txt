@@ -8,7 +8,7 @@ else()
 endif()
 option(SKELMORPH_BUILD_TESTS "Build the GoogleTest suites" ${SKELMORPH_TOP_LEVEL})
 option(SKELMORPH_BUILD_BENCH "Build the Google Benchmark programs" ${SKELMORPH_TOP_LEVEL})
-option(SKELMORPH_FUZZ "Build the libFuzzer targets (clang) instead of the tests" OFF)
+option(SKELMORPH_FUZZ "Instrument for libFuzzer (clang, ASan, UBSan); fuzz targets link it" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -12,7 +12,7 @@ JOBS ?= 2
 FUZZ_DEPS := clang-14 libclang-rt-14-dev
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps fuzz-deps configure build demo test dcc-test sanitize tsan fuzz bench clean
+.PHONY: all deps fuzz-deps configure build demo test dcc-test sanitize-build sanitize tsan fuzz bench clean
 
 all: build
 
@@ -64,13 +64,20 @@ farm-test: build
 	$(call INSTALL_MISSING,$(FARM_DEPS))
 	$(SUDO) tests/farm/farm_test.sh $(BUILD_DIR)/apps/skelmorph/skelmorph
 
-# The whole suite under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer.
-SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
-sanitize: deps
-	cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKELMORPH_BUILD_BENCH=OFF \
-	  -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
-	cmake --build build-asan -j $(JOBS)
-	SKELMORPH_STOP_MS=5000 ctest --test-dir build-asan --output-on-failure -j $(JOBS) --timeout 900
+# The whole suite under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer,
+# built with clang and libFuzzer's coverage instrumentation (SKELMORPH_FUZZ) so that the same
+# build also holds the fuzz targets: `make sanitize fuzz` compiles the code once, not twice (a
+# build is the larger part of either on 2 cores). Tests run as they do in `make test`; the
+# coverage hooks cost them a little time and change no result.
+SAN_DIR := build-asan
+sanitize-build: deps fuzz-deps
+	@if [ -f $(SAN_DIR)/CMakeCache.txt ] && ! grep -q '^SKELMORPH_FUZZ:BOOL=ON' $(SAN_DIR)/CMakeCache.txt; then \
+	  echo "$(SAN_DIR) is an older gcc sanitizer build: removing it"; rm -rf $(SAN_DIR); fi
+	CXX=clang++-14 cmake -S . -B $(SAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DSKELMORPH_FUZZ=ON -DSKELMORPH_BUILD_TESTS=ON -DSKELMORPH_BUILD_BENCH=OFF
+	cmake --build $(SAN_DIR) -j $(JOBS)
+sanitize: sanitize-build
+	SKELMORPH_STOP_MS=5000 ctest --test-dir $(SAN_DIR) --output-on-failure -j $(JOBS) --timeout 900
 
 # ThreadSanitizer over the whole suite: the parallel paths are frames in parallel (scene and
 # command line tests), the convolution's leaf waves, ring building of long tubes and render
@@ -88,19 +95,16 @@ tsan: deps
 # libFuzzer (clang, with ASan and UBSan) on the scene parser and every reader of user bytes
 # (curves, profiles, meshes, .vdb files through render), each for FUZZ_SECONDS from the
 # seeds (scenes/, tests/data, tests/fuzz/seeds). Crashes are written to
-# build-fuzz/artifacts; copy each into tests/fuzz/regressions/ once it is fixed.
+# $(SAN_DIR)/artifacts; copy each into tests/fuzz/regressions/ once it is fixed.
 # $(call FUZZ_RUN,TARGET,more seed folders,more libFuzzer flags). OpenVDB leaks the nodes of
 # a corrupt file (suppressed in tests/fuzz/fuzz_vdb.cpp), about 0.8 MB an input: fuzz_vdb runs
 # in fork mode (a fresh process every few seconds, or the 4 GiB RSS limit is reached in 3
 # minutes) and checks leaks when each process ends, not after each input (3 times slower).
-FUZZ_RUN = mkdir -p build-fuzz/corpus/$(1) build-fuzz/artifacts && \
-	build-fuzz/tests/fuzz/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
-	  -print_final_stats=1 $(3) -artifact_prefix=build-fuzz/artifacts/$(1)- \
-	  build-fuzz/corpus/$(1) $(2) tests/fuzz/seeds/$(1) tests/fuzz/regressions/$(1)
-fuzz: deps fuzz-deps
-	CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DSKELMORPH_FUZZ=ON -DSKELMORPH_BUILD_TESTS=OFF -DSKELMORPH_BUILD_BENCH=OFF
-	cmake --build build-fuzz -j $(JOBS) --target fuzz_scene fuzz_curve fuzz_profile fuzz_mesh fuzz_vdb
+FUZZ_RUN = mkdir -p $(SAN_DIR)/corpus/$(1) $(SAN_DIR)/artifacts && \
+	$(SAN_DIR)/tests/fuzz/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
+	  -print_final_stats=1 $(3) -artifact_prefix=$(SAN_DIR)/artifacts/$(1)- \
+	  $(SAN_DIR)/corpus/$(1) $(2) tests/fuzz/seeds/$(1) tests/fuzz/regressions/$(1)
+fuzz: sanitize-build
 	$(call FUZZ_RUN,scene,scenes)
 	$(call FUZZ_RUN,curve,tests/data)
 	$(call FUZZ_RUN,profile,)
@@ -111,4 +115,4 @@ bench: build
 	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
-	rm -rf $(BUILD_DIR) build-asan build-tsan build-fuzz out
+	rm -rf $(BUILD_DIR) $(SAN_DIR) build-tsan build-fuzz out
