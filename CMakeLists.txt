@@ -37,9 +37,11 @@ if(SKELMORPH_FUZZ)
     message(FATAL_ERROR "SKELMORPH_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
   # Every library is instrumented for coverage and checked by ASan and UBSan.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  set(SKELMORPH_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined
+                           -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  set(SKELMORPH_FUZZ_LINK_FLAGS -fsanitize=address,undefined)
+  add_compile_options(${SKELMORPH_FUZZ_FLAGS})
+  add_link_options(${SKELMORPH_FUZZ_LINK_FLAGS})
 endif()
 
 # Warnings for every target of the project, in one place (not part of the installed package).

@@ -45,8 +45,12 @@ add_test(NAME package_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/test_package.sh ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_COMMAND})
 string(REPLACE ";" " " _skelmorph_launcher "${CMAKE_CXX_COMPILER_LAUNCHER}")
+# The sanitizer build (SKELMORPH_FUZZ) gives its flags as compile options: the consumer takes
+# them too, or it cannot link the instrumented libraries.
+string(REPLACE ";" " " _skelmorph_cxx_flags "${CMAKE_CXX_FLAGS};${SKELMORPH_FUZZ_FLAGS}")
+string(REPLACE ";" " " _skelmorph_link_flags "${CMAKE_EXE_LINKER_FLAGS};${SKELMORPH_FUZZ_LINK_FLAGS}")
 set_tests_properties(package_consumer PROPERTIES PROCESSORS 2 TIMEOUT 600 ENVIRONMENT
-  "SKELMORPH_CXX=${CMAKE_CXX_COMPILER};SKELMORPH_CXX_FLAGS=${CMAKE_CXX_FLAGS};SKELMORPH_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS};SKELMORPH_LAUNCHER=${_skelmorph_launcher}")
+  "SKELMORPH_CXX=${CMAKE_CXX_COMPILER};SKELMORPH_CXX_FLAGS=${_skelmorph_cxx_flags};SKELMORPH_LINKER_FLAGS=${_skelmorph_link_flags};SKELMORPH_LAUNCHER=${_skelmorph_launcher}")
 
 # What DCC tools read: point caches, velocity grids, PLY seams, up axes (issue 13).
 add_executable(dcc_tests test_dcc.cpp)
