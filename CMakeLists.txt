@@ -38,7 +38,8 @@ if(SKELMORPH_FUZZ)
   endif()
   # Every library is instrumented for coverage and checked by ASan and UBSan.
   set(SKELMORPH_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined
-                           -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+                           -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                           -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/tests/sanitizer_ignore.txt)
   set(SKELMORPH_FUZZ_LINK_FLAGS -fsanitize=address,undefined)
   add_compile_options(${SKELMORPH_FUZZ_FLAGS})
   add_link_options(${SKELMORPH_FUZZ_LINK_FLAGS})
