@@ -66,4 +66,5 @@ gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60)
 # a file size limit, others' temporaries, 20000-deep and cyclic hierarchies, outputs checked
 # before the work, FIFOs and devices as inputs, absurd frame ranges (docs/reliability.md).
 add_test(NAME hostile_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
-set_tests_properties(hostile_tests PROPERTIES TIMEOUT 300)
+# 300 s in Release is ample; under clang ASan, UBSan and coverage, beside cli_tests, it took more.
+set_tests_properties(hostile_tests PROPERTIES TIMEOUT 1200)
