@@ -4,8 +4,10 @@
 
 #include <cmath>
 
-#include "morph/blend.h"
-#include "morph/shapes.h"
+#include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/shapes.h"
+
+using namespace skelmorph;
 
 namespace {
 

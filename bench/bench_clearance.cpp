@@ -8,7 +8,9 @@
 #include <cmath>
 #include <vector>
 
-#include "skin/clearance.h"
+#include "skelmorph/skin/clearance.h"
+
+using namespace skelmorph;
 
 namespace {
 

@@ -15,7 +15,9 @@
 #include <tbb/global_control.h>
 
 #include "convolve_dense.h"
-#include "vdb/convolution.h"
+#include "skelmorph/vdb/convolution.h"
+
+using namespace skelmorph;
 
 namespace {
 

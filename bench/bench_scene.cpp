@@ -5,11 +5,13 @@
 
 #include <filesystem>
 
-#include "scene/evaluate.h"
-#include "scene/outputs.h"
-#include "scene/preview.h"
-#include "skin/tube.h"
-#include "vdb/convolution.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/outputs.h"
+#include "skelmorph/scene/preview.h"
+#include "skelmorph/skin/tube.h"
+#include "skelmorph/vdb/convolution.h"
+
+using namespace skelmorph;
 
 namespace {
 

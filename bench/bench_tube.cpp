@@ -4,10 +4,12 @@
 
 #include <tbb/global_control.h>
 
-#include "morph/frames.h"
-#include "morph/shapes.h"
-#include "skin/mesh_io.h"
-#include "skin/tube.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/morph/shapes.h"
+#include "skelmorph/skin/mesh_io.h"
+#include "skelmorph/skin/tube.h"
+
+using namespace skelmorph;
 
 namespace {
 

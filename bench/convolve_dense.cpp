@@ -7,7 +7,9 @@
 
 #include <tbb/parallel_for.h>
 
-#include "vdb/segment_index.h"
+#include "segment_index.h"
+
+using namespace skelmorph;
 
 namespace bench {
 

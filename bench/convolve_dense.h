@@ -8,7 +8,9 @@
 
 #include <openvdb/openvdb.h>
 
-#include "vdb/convolution.h"
+#include "skelmorph/vdb/convolution.h"
+
+using namespace skelmorph;
 
 namespace bench {
 

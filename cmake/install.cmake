@@ -10,18 +10,24 @@ include(CMakePackageConfigHelpers)
 set(SKELMORPH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/skelmorph)
 # Not the build folder itself: find_package would take a config there for an installed one.
 set(SKELMORPH_PACKAGE_BUILD_DIR ${PROJECT_BINARY_DIR}/package)
-set(SKELMORPH_LIBRARIES skelmorph_io skelmorph_morph skelmorph_skin skelmorph_vdb
-                        skelmorph_preview skelmorph_scene)
 
-install(TARGETS ${SKELMORPH_LIBRARIES}
-        EXPORT skelmorphTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# One export set per library (skelmorph_<lib>Targets.cmake), so that find_package(skelmorph
+# COMPONENTS skin) loads that library and the ones it links, and finds only their
+# dependencies (skelmorphConfig.cmake.in); a target naming another library's target refers
+# to it as skelmorph::<lib>, from that library's own file.
+foreach(lib io morph skin vdb preview scene)
+  install(TARGETS skelmorph_${lib}
+          EXPORT skelmorph_${lib}Targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT skelmorph_${lib}Targets NAMESPACE skelmorph:: DESTINATION ${SKELMORPH_CMAKE_DIR})
+endforeach()
 install(TARGETS skelmorph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(EXPORT skelmorphTargets NAMESPACE skelmorph:: DESTINATION ${SKELMORPH_CMAKE_DIR})
 
-# Headers: each lib*/CMakeLists.txt installs its include/<name>/ and names that folder in its
+# Headers: each lib*/CMakeLists.txt installs its include/skelmorph/<name>/ into
+# include/skelmorph/ (included as <skelmorph/<name>/...>) and names include/ in its
 # $<INSTALL_INTERFACE:include> (so no INCLUDES DESTINATION here, which would add it twice).
+# Internal headers (lib*/src/) are not installed.
 
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/skelmorphConfig.cmake.in
   ${SKELMORPH_PACKAGE_BUILD_DIR}/skelmorphConfig.cmake INSTALL_DESTINATION ${SKELMORPH_CMAKE_DIR}

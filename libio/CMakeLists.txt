@@ -7,4 +7,4 @@ target_include_directories(skelmorph_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(skelmorph_io PRIVATE $<BUILD_INTERFACE:skelmorph_warnings>)
-install(DIRECTORY include/io DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/skelmorph/io DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelmorph)

@@ -21,4 +21,4 @@ target_link_libraries(skelmorph_morph PUBLIC skelmorph::io Eigen3::Eigen
                       PRIVATE $<BUILD_INTERFACE:skelmorph_warnings>)
 # The AVX2 and default clones of the kernels must round alike: never contract to FMA.
 set_source_files_properties(src/kernels.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
-install(DIRECTORY include/morph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/skelmorph/morph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelmorph)

@@ -11,4 +11,4 @@ target_link_libraries(skelmorph_preview PUBLIC skelmorph::skin skelmorph::io Ope
                               $<BUILD_INTERFACE:skelmorph_warnings>)
 # OpenMesh's headers are not clean under -Wextra -Wpedantic.
 set_source_files_properties(src/mesh_read.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-maybe-uninitialized")
-install(DIRECTORY include/preview DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/skelmorph/preview DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelmorph)

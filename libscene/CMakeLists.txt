@@ -10,6 +10,7 @@ add_library(skelmorph_scene STATIC
   src/parse.cpp
   src/evaluate.cpp
   src/clearance.cpp
+  src/frame_files.cpp
   src/outputs.cpp
   src/budget.cpp
   src/preview.cpp
@@ -31,4 +32,4 @@ target_link_libraries(skelmorph_scene
 # Records (scene/record.h) name the version that wrote each output.
 set_source_files_properties(src/record.cpp PROPERTIES
   COMPILE_DEFINITIONS SKELMORPH_VERSION="${PROJECT_VERSION}")
-install(DIRECTORY include/scene DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/skelmorph/scene DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelmorph)

@@ -14,4 +14,4 @@ target_include_directories(skelmorph_skin PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(skelmorph_skin PUBLIC skelmorph::morph skelmorph::io
                       PRIVATE TBB::tbb $<BUILD_INTERFACE:skelmorph_warnings>)
-install(DIRECTORY include/skin DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/skelmorph/skin DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelmorph)

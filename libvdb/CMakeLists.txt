@@ -12,4 +12,4 @@ target_link_libraries(skelmorph_vdb PUBLIC skelmorph::skin skelmorph::morph skel
 # without trap semantics. No FMA contraction, so every clone of it gives the same bits.
 set_source_files_properties(src/convolution.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
-install(DIRECTORY include/vdb DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/skelmorph/vdb DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelmorph)

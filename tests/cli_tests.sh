@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Command line contract of skelmorph (DESIGN.md): exit codes, messages, outputs.
+# Command line contract of skelmorph (README.md "Commands", docs/architecture.md "Errors and exit codes"):
+# exit codes, messages, outputs.
 set -u
 bin="$1"
 data="$2"

@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "morph/curve.h"
+#include "skelmorph/morph/curve.h"
+
+using namespace skelmorph;
 
 namespace fixtures {
 

@@ -32,7 +32,9 @@ sameAsClean() {  # sameAsClean NAME DIR CLEAN: every regular file in DIR equals 
 # Frame 10's .vdb name is taken by a folder: the run exits 1 naming it (no crash: 139/134), the
 # other frames in flight stop cleanly, no temporary is left, and every file that is left is
 # the clean run's file. Repeated: the failure races with the next frame's convolution.
-check clean-demo 0 "$bin" run --out "$tmp/clean" --frames 1-16 --threads 2 --quiet
+# The clean run covers all 48 frames: the signal tests below run that long (a run of 16 frames
+# took 0.48 s on 2 idle cores, shorter than their latest signal).
+check clean-demo 0 "$bin" run --out "$tmp/clean" --frames 1-48 --threads 2 --quiet
 for round in 1 2 3 4 5; do
   rm -rf "$tmp/blocked" && mkdir -p "$tmp/blocked/fig5_blob.0010.vdb"
   check "blocked-frame-$round" 1 "$bin" run --out "$tmp/blocked" --frames 1-16 --threads 2 --quiet
@@ -370,7 +372,7 @@ command -v python3 >/dev/null && ok "json-non-utf8: valid JSON" python3 -c 'impo
 check chunk-huge 2 "$bin" run --out "$tmp/ch" --chunk 1/4294967297
 says chunk-huge "use at most 48 chunks"
 # A stop before the first frame of a --skip-existing chunk counts the frames it keeps: frames
-# 1-6 of chunk 0/750 (1-8) are on disk; the "error" policy checks all 6000 frames first (some
+# 1-6 of chunk 0/750 (1-8) are on disk; the "error" policy checks all 6000 frames first (0.7 s
 # seconds), and SIGINT comes then. It said "0 of 8 frames complete".
 cat >"$tmp/kept.toml" <<'TOML'
 version = 1
@@ -398,7 +400,8 @@ TOML
 check kept-setup 0 "$bin" run "$tmp/kept.toml" --out "$tmp/kept" --frames 1-6 --quiet
 "$bin" run "$tmp/kept.toml" --out "$tmp/kept" --skip-existing --chunk 0/750 >/dev/null 2>"$tmp/kept.err" &
 pid=$!
-sleep 1
+# The chunk's line comes before the check (0.7 s on 2 idle cores): SIGINT right after it.
+for _ in $(seq 500); do grep -q "^skelmorph: chunk 0/750" "$tmp/kept.err" && break; sleep 0.01; done
 kill -INT "$pid"
 wait "$pid"
 rc=$?
@@ -422,7 +425,7 @@ check short-segment-shifted 0 "$bin" convolve "$tmp/s2b.xyz" --radius 0.05 --vox
 # `timeout` itself; bounded: about 1 s a round.
 for round in 1 2 3 4 5 6; do
   rm -rf "$tmp/term2" && mkdir -p "$tmp/term2"
-  "$bin" run --out "$tmp/term2" --frames 1-16 --threads 2 --quiet 2>"$tmp/stderr" &
+  "$bin" run --out "$tmp/term2" --frames 1-48 --threads 2 --quiet 2>"$tmp/stderr" &
   pid=$!
   sleep "0.$((2 + round))"
   kill -TERM "$pid"
@@ -436,7 +439,7 @@ for round in 1 2 3 4 5 6; do
 done
 for round in 1 2 3 4; do
   rm -rf "$tmp/term2" && mkdir -p "$tmp/term2"
-  check "timeout-term-$round" 124 timeout "0.$((3 + round))" "$bin" run --out "$tmp/term2" --frames 1-16 --threads 2 --quiet
+  check "timeout-term-$round" 124 timeout "0.$((3 + round))" "$bin" run --out "$tmp/term2" --frames 1-48 --threads 2 --quiet
   ok "timeout-term-$round: no temporaries" noTemporaries "$tmp/term2"
   says "timeout-term-$round" "skelmorph: "
   sameAsClean "timeout-term-$round" "$tmp/term2" "$tmp/clean"

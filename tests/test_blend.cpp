@@ -2,12 +2,13 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
-#include "morph/blend.h"
-#include "morph/error.h"
-#include "morph/resample.h"
-#include "morph/rotation.h"
-#include "morph/shapes.h"
+#include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/resample.h"
+#include "skelmorph/morph/rotation.h"
+#include "skelmorph/morph/shapes.h"
 
+using namespace skelmorph;
 using namespace morph;
 using fixtures::maxAbsDiff;
 using fixtures::maxDistance;

@@ -10,9 +10,11 @@
 #include <tuple>
 #include <vector>
 
-#include "morph/shapes.h"
-#include "skin/clearance.h"
-#include "skin/error.h"
+#include "skelmorph/morph/shapes.h"
+#include "skelmorph/skin/clearance.h"
+#include "skelmorph/skin/error.h"
+
+using namespace skelmorph;
 
 using morph::Vec3;
 using skin::ClearanceCurve;

@@ -7,13 +7,14 @@
 #include <iostream>
 #include <random>
 
-#include "morph/blend.h"
-#include "morph/closure.h"
-#include "morph/error.h"
-#include "morph/resample.h"
-#include "morph/shapes.h"
-#include "morph/timeline.h"
+#include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/resample.h"
+#include "skelmorph/morph/shapes.h"
+#include "skelmorph/morph/timeline.h"
 
+using namespace skelmorph;
 using namespace morph;
 
 namespace {

@@ -13,12 +13,14 @@
 #include <openvdb/tools/Interpolation.h>
 
 #include "fixtures.h"
-#include "io/error.h"
-#include "io/interrupter.h"
-#include "morph/shapes.h"
-#include "skin/error.h"
-#include "vdb/convolution.h"
-#include "vdb/vdb_io.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/interrupter.h"
+#include "skelmorph/morph/shapes.h"
+#include "skelmorph/skin/error.h"
+#include "skelmorph/vdb/convolution.h"
+#include "skelmorph/vdb/vdb_io.h"
+
+using namespace skelmorph;
 
 using namespace vdb;
 using namespace skin;
@@ -505,35 +507,35 @@ TEST(Convolution, ProgressReportsAndCancels) {
 TEST(Convolution, RejectsBadInputBeforeAllocating) {
   ConvolutionOptions o;
   o.voxelSize = 0;
-  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), InvalidOptions);
+  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), vdb::InvalidOptions);
   o.voxelSize = 1e-4;
   try {
     convolve({curveOf(fixtures::helix(10), 0.1)}, o);
     FAIL();
-  } catch (const InvalidOptions& e) {
+  } catch (const vdb::InvalidOptions& e) {
     EXPECT_NE(std::string(e.what()).find("voxel size 0.0001 would need about "), std::string::npos)
         << e.what();
   }
   // The estimate agrees: check refuses what run refuses.
-  EXPECT_THROW(estimateActiveVoxels({curveOf(fixtures::helix(10), 0.1)}, o), InvalidOptions);
+  EXPECT_THROW(estimateActiveVoxels({curveOf(fixtures::helix(10), 0.1)}, o), vdb::InvalidOptions);
   // Below what an OpenVDB transform holds (its scale's cube under 3e-15): refused by name,
   // not OpenVDB's "ArithmeticError".
   o.voxelSize = 1.4e-5;
   try {
     convolve({curveOf(fixtures::helix(10), 0.1)}, o);
     FAIL();
-  } catch (const InvalidOptions& e) {
+  } catch (const vdb::InvalidOptions& e) {
     EXPECT_NE(std::string(e.what()).find("voxel size 1.4e-05 is below 1.5e-05"), std::string::npos)
         << e.what();
   }
   o.voxelSize = 0.05;
-  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), -1)}, o), InvalidOptions);
-  EXPECT_THROW(convolve({}, o), InvalidOptions);
+  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), -1)}, o), vdb::InvalidOptions);
+  EXPECT_THROW(convolve({}, o), vdb::InvalidOptions);
   std::vector<Vec3> nan = fixtures::helix(10);
   nan[3].x() = NAN;
   EXPECT_THROW(convolve({curveOf(nan, 0.1)}, o), morph::InvalidCurve);
   o.lambda = 1.0;
-  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), InvalidOptions);
+  EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), vdb::InvalidOptions);
 }
 
 // Issue 15 items 5 and 9: what the grid cannot hold is refused by name before any work,
@@ -547,7 +549,7 @@ TEST(Convolution, RefusesWhatTheGridCannotHold) {
     o.lambda = lambda;
     try {
       convolve({curveOf(pts, r)}, o);
-    } catch (const InvalidOptions& e) {
+    } catch (const vdb::InvalidOptions& e) {
       return std::string(e.what());
     }
     return std::string("accepted");

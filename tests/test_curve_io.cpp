@@ -1,6 +1,8 @@
 // .xyz and .obj polylines: round trips, errors with file:line, atomic writes.
 #include <gtest/gtest.h>
 
+#include "temp_files.h"
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -11,27 +13,17 @@
 #include <sstream>
 
 #include "fixtures.h"
-#include "io/error.h"
-#include "morph/curve_io.h"
-#include "morph/error.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/curve_io.h"
+#include "skelmorph/morph/error.h"
+
+using namespace skelmorph;
+using fixtures::TempDir;
 
 using namespace morph;
 namespace fs = std::filesystem;
 
 namespace {
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/skelmorph-test-XXXXXX";
-    path = ::mkdtemp(tmpl);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::permissions(path, fs::perms::owner_all, ec);
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
 std::size_t fileCount(const fs::path& dir) {
   return static_cast<std::size_t>(
       std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
@@ -39,7 +31,7 @@ std::size_t fileCount(const fs::path& dir) {
 }  // namespace
 
 TEST(CurveIo, RoundTripIsExact) {
-  TempDir dir;
+  TempDir dir{"curve-io"};
   std::mt19937 rng(3);
   const std::vector<Vec3> pts = fixtures::randomCurve(rng, 57);
   for (const char* name : {"c.xyz", "c.obj", "C.OBJ"}) {
@@ -123,7 +115,7 @@ TEST(CurveIo, ObjErrors) {
 }
 
 TEST(CurveIo, MissingUnreadableAndUnknownFiles) {
-  TempDir dir;
+  TempDir dir{"curve-io"};
   try {
     readPolyline(dir.file("missing.xyz"));
     FAIL();
@@ -192,7 +184,7 @@ TEST(CurveIo, LimitsRefuseHugeInputs) {
 }
 
 TEST(CurveIo, FailedWriteLeavesNothing) {
-  TempDir dir;
+  TempDir dir{"curve-io"};
   const std::vector<Vec3> pts = fixtures::helix(5);
   EXPECT_THROW(writePolyline(dir.file("no/such/folder/c.xyz"), pts), io::OutputError);
   EXPECT_THROW(writePolyline(dir.file("c.ply"), pts), io::InputError);
@@ -212,7 +204,7 @@ TEST(CurveIo, FailedWriteLeavesNothing) {
 // Curves as DCC tools export them (issue 13): one 'l' per edge written, objects picked by
 // name, NURBS / B-spline and Bezier curves evaluated, anything else refused at its line.
 TEST(CurveIo, ObjCurvesAreWrittenOneEdgePerLine) {
-  TempDir dir;
+  TempDir dir{"curve-io"};
   const std::vector<Vec3> pts = fixtures::knotLike(9);
   writePolyline(dir.file("c.obj"), pts);
   std::ifstream in(dir.file("c.obj"));
@@ -451,7 +443,7 @@ TEST(CurveIo, ClosedPolylinesRoundTrip) {
   EXPECT_EQ(p[1], Vec3(1, 1, 0));
   std::istringstream one("v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2 3 1\n");
   EXPECT_TRUE(isClosed(readObj(one, "one.obj")));
-  TempDir dir;
+  TempDir dir{"curve-io"};
   for (const char* name : {"c.obj", "c.xyz"}) {
     writePolyline(dir.file(name), p);
     EXPECT_EQ(readPolyline(dir.file(name)), p) << name;

@@ -2,10 +2,11 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
-#include "morph/curve.h"
-#include "morph/error.h"
-#include "morph/shapes.h"
+#include "skelmorph/morph/curve.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/shapes.h"
 
+using namespace skelmorph;
 using namespace morph;
 
 TEST(Curve, ValidateNamesTheOffendingPoint) {

@@ -2,6 +2,8 @@
 // caches of a scene. Oracles: files read back, the central difference of the curves.
 #include <gtest/gtest.h>
 
+#include "temp_files.h"
+
 #include <unistd.h>
 
 #include <cstring>
@@ -12,39 +14,29 @@
 #include <openvdb/io/File.h>
 
 #include "fixtures.h"
-#include "io/error.h"
-#include "morph/frames.h"
-#include "morph/shapes.h"
-#include "morph/timeline.h"
-#include "preview/mesh_read.h"
-#include "scene/caches.h"
-#include "scene/evaluate.h"
-#include "scene/outputs.h"
-#include "skin/mesh_io.h"
-#include "skin/point_cache.h"
-#include "skin/tube.h"
-#include "vdb/convolution.h"
-#include "vdb/velocity.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/morph/shapes.h"
+#include "skelmorph/morph/timeline.h"
+#include "skelmorph/preview/mesh_read.h"
+#include "skelmorph/scene/caches.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/outputs.h"
+#include "skelmorph/skin/mesh_io.h"
+#include "skelmorph/skin/point_cache.h"
+#include "skelmorph/skin/tube.h"
+#include "skelmorph/vdb/convolution.h"
+#include "skelmorph/vdb/velocity.h"
+
+using namespace skelmorph;
+using fixtures::TempDir;
+using fixtures::slurp;
 
 namespace {
 
 namespace fs = std::filesystem;
 using morph::Vec3;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/skelmorph-dcc-XXXXXX";
-    path = ::mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
-
-std::string bytesOf(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 skin::Mesh seamTube() {
   const std::vector<Vec3> pts = fixtures::knotLike(25);
@@ -57,7 +49,7 @@ skin::Mesh seamTube() {
 }
 
 TEST(PointCache, Pc2AndMddRoundTripWithTheirHeaders) {
-  TempDir dir;
+  TempDir dir{"dcc"};
   skin::PointCacheInfo info;
   info.points = 5;
   info.frames = 3;
@@ -80,7 +72,7 @@ TEST(PointCache, Pc2AndMddRoundTripWithTheirHeaders) {
         EXPECT_EQ(c.xyz[3 * (5 * k + i) + 2], float(0.5 * i * k - 1));
       }
   }
-  const std::string pc2 = bytesOf(dir.file("c.pc2"));
+  const std::string pc2 = slurp(dir.file("c.pc2"));
   ASSERT_EQ(pc2.size(), 32u + 45 * 4);
   EXPECT_EQ(std::memcmp(pc2.data(), "POINTCACHE2\0\1\0\0\0\5\0\0\0", 20), 0);
   float start = 0, rate = 0;
@@ -88,7 +80,7 @@ TEST(PointCache, Pc2AndMddRoundTripWithTheirHeaders) {
   std::memcpy(&rate, pc2.data() + 24, 4);
   EXPECT_EQ(start, 7.0f);
   EXPECT_EQ(rate, 1.0f);
-  const std::string mdd = bytesOf(dir.file("c.MDD"));
+  const std::string mdd = slurp(dir.file("c.MDD"));
   ASSERT_EQ(mdd.size(), 8u + 3 * 4 + 45 * 4);
   EXPECT_EQ(std::memcmp(mdd.data(), "\0\0\0\3\0\0\0\5", 8), 0);  // big endian
   // A frame of another size: an error, and no file left.
@@ -101,14 +93,14 @@ TEST(PointCache, Pc2AndMddRoundTripWithTheirHeaders) {
 // PLY: UVs as s, t per vertex, so every seam vertex is written twice; every face corner's
 // UV read back equals the mesh's, and the file's vertex order is fileVertices().
 TEST(MeshIo, PlyDuplicatesSeamVerticesAndReadsBackEveryCornerUv) {
-  TempDir dir;
+  TempDir dir{"dcc"};
   const skin::Mesh m = seamTube();
   const std::vector<int> order = skin::fileVertices(m, io::Format::Ply);
   ASSERT_GT(order.size(), m.vertexCount());
   EXPECT_EQ(skin::fileVertices(m, io::Format::Obj).size(), m.vertexCount());
   EXPECT_TRUE(skin::fileVertices(m, io::Format::Stl).empty());
   skin::writeMesh(dir.file("t.ply"), m);
-  const std::string bytes = bytesOf(dir.file("t.ply"));
+  const std::string bytes = slurp(dir.file("t.ply"));
   EXPECT_NE(bytes.find("property float s\nproperty float t\n"), std::string::npos);
   EXPECT_NE(bytes.find("property float nx\n"), std::string::npos);
   skin::Mesh back;
@@ -260,7 +252,7 @@ voxel = 0.05
 // The caches of a scene: assembled from the frame files, equal to the meshes of every frame;
 // refused, naming the file, while a frame is missing.
 TEST(SceneCaches, FromTheFrameFilesAndOnlyWhenAllAreThere) {
-  TempDir dir;
+  TempDir dir{"dcc"};
   const scene::Scene s = scene::parse(kScene, "dcc.toml", ".");
   EXPECT_EQ(s.velocity, "vel");
   const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);

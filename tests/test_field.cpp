@@ -6,8 +6,10 @@
 #include <limits>
 #include <random>
 
-#include "morph/error.h"
-#include "morph/field.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/field.h"
+
+using namespace skelmorph;
 
 using morph::ScalarField;
 

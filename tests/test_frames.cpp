@@ -2,11 +2,12 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
-#include "morph/error.h"
-#include "morph/frames.h"
-#include "morph/intrinsic.h"
-#include "morph/rotation.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/morph/intrinsic.h"
+#include "skelmorph/morph/rotation.h"
 
+using namespace skelmorph;
 using namespace morph;
 using fixtures::testCurves;
 

@@ -2,6 +2,8 @@
 // the interrupter, against the contracts of io/*.h.
 #include <gtest/gtest.h>
 
+#include "temp_files.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -18,44 +20,21 @@
 #include <string>
 #include <vector>
 
-#include "io/atomic_file.h"
-#include "io/error.h"
-#include "io/format.h"
-#include "io/input.h"
-#include "io/interrupter.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/format.h"
+#include "skelmorph/io/input.h"
+#include "skelmorph/io/interrupter.h"
+
+using namespace skelmorph;
+using fixtures::TempDir;
+using fixtures::slurp;
+using fixtures::spit;
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh folder, removed with everything in it at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "skelmorph-io.XXXXXX").string();
-    path = ::mkdtemp(t.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-  std::set<std::string> names() const {
-    std::set<std::string> out;
-    for (const auto& e : fs::directory_iterator(path))
-      out.insert(e.path().filename().string());
-    return out;
-  }
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void spit(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 // The id of a process that has exited and been reaped: provably dead on this host.
 long deadPid() {
@@ -141,7 +120,7 @@ TEST(AtomicFile, ParseTemporaryNameRefusesLookAlikes) {
 }
 
 TEST(AtomicFile, RemoveDeadTemporariesRemovesOnlyDeadOwnOnes) {
-  TempDir dir;
+  TempDir dir{"io"};
   const long dead = deadPid();
   ASSERT_NE(::kill(pid_t(dead), 0), 0) << "pid " << dead << " was reused at once";
   const std::string deadOwn = tmpName("a.obj", io::hostName(), dead);
@@ -171,7 +150,7 @@ TEST(AtomicFile, RemoveDeadTemporariesRemovesOnlyDeadOwnOnes) {
 // Older than io::kAbandonedTemporaryAge: abandoned whatever host or process wrote it (a node
 // that died with the folder shared); younger ones of other hosts or live writers are kept.
 TEST(AtomicFile, RemoveDeadTemporariesRemovesAbandonedOnesOfAnyHost) {
-  TempDir dir;
+  TempDir dir{"io"};
   const std::string oldOther = tmpName("a.obj", "other-host", 12345);
   const std::string oldLive = tmpName("b.obj", io::hostName(), long(::getpid()));
   const std::string youngOther = tmpName("c.obj", "other-host", 12345);
@@ -187,7 +166,7 @@ TEST(AtomicFile, RemoveDeadTemporariesRemovesAbandonedOnesOfAnyHost) {
 }
 
 TEST(AtomicFile, UncommittedLeavesNothing) {
-  TempDir dir;
+  TempDir dir{"io"};
   {
     io::AtomicFile f(dir / "frame.obj");
     f.write(std::string(3 << 20, 'x'));  // past the buffer: bytes reached the temporary
@@ -207,7 +186,7 @@ TEST(AtomicFile, UncommittedLeavesNothing) {
 }
 
 TEST(AtomicFile, MissingFolderThrowsOutputErrorNamingThePath) {
-  TempDir dir;
+  TempDir dir{"io"};
   const std::string path = dir / "missing/frame.0001.obj";
   const std::string what = messageOf<io::OutputError>([&] { io::AtomicFile f(path); });
   EXPECT_NE(what.find(path), std::string::npos) << what;
@@ -217,7 +196,7 @@ TEST(AtomicFile, MissingFolderThrowsOutputErrorNamingThePath) {
 }
 
 TEST(AtomicFile, CommitReplacesAtomically) {
-  TempDir dir;
+  TempDir dir{"io"};
   const std::string path = dir / "frame.vdb";
   spit(path, "old contents");
   const int oldFd = ::open(path.c_str(), O_RDONLY);
@@ -297,7 +276,7 @@ TEST(Format, RequireFormatListsTheExpectedOnes) {
 }
 
 TEST(Input, ReadFileWithinTheLimit) {
-  TempDir dir;
+  TempDir dir{"io"};
   std::string data(200'000, '\0');
   for (std::size_t i = 0; i < data.size(); ++i)
     data[i] = char(i * 7 + i / 251);
@@ -324,7 +303,7 @@ TEST(Input, LimitIsCheckedWhileReading) {
 }
 
 TEST(Input, FifoIsRefusedWithoutBlocking) {
-  TempDir dir;
+  TempDir dir{"io"};
   const std::string fifo = dir / "scene.toml";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   auto result = std::async(std::launch::async, [&] {
@@ -343,7 +322,7 @@ TEST(Input, FifoIsRefusedWithoutBlocking) {
 }
 
 TEST(Input, DirectoryAndMissingFileAreRefused) {
-  TempDir dir;
+  TempDir dir{"io"};
   const std::string d = dir.path.string();
   EXPECT_NE(messageOf<io::InputError>([&] {
               io::readFile(d, 1 << 20, "curve");

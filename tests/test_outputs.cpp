@@ -3,6 +3,9 @@
 // follows the sizes the skins have.
 #include <gtest/gtest.h>
 
+#include "scene_texts.h"
+#include "temp_files.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,74 +18,26 @@
 #include <optional>
 #include <set>
 
-#include "scene/budget.h"
-#include "scene/evaluate.h"
-#include "scene/outputs.h"
-#include "scene/preview.h"
-#include "scene/scene.h"
-#include "skin/tube.h"
+#include "skelmorph/scene/budget.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/outputs.h"
+#include "skelmorph/scene/preview.h"
+#include "skelmorph/scene/scene.h"
+#include "skelmorph/skin/tube.h"
+
+using namespace skelmorph;
+using fixtures::kArmTube;
+using fixtures::kBlob;
+using fixtures::kLegTube;
+using fixtures::sceneText;
+using fixtures::TempDir;
+using fixtures::slurp;
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh folder, removed with everything in it at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "skelmorph-outputs.XXXXXX").string();
-    path = ::mkdtemp(t.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::vector<std::string> names() const {  // the records' folder (scene/record.h) aside
-    std::set<std::string> out;
-    for (const auto& e : fs::directory_iterator(path))
-      if (e.path().filename() != ".skelmorph") out.insert(e.path().filename().string());
-    return {out.begin(), out.end()};
-  }
-};
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// Two skeletons over frames 1-5 ("arm" bends from a segment into an arc, "leg" keeps its
-// shape and writes no curve), then `skins`: the tables of the case.
-std::string sceneText(const std::string& output, const std::string& skins) {
-  return R"(version = 1
-[timeline]
-frames = [1, 5]
-[output]
-)" + output +
-         R"(
-[[skeleton]]
-name = "arm"
-samples = 20
-  [[skeleton.key]]
-  frame = 1
-  line = { from = [0, 0, 0], to = [2, 0, 0] }
-  [[skeleton.key]]
-  frame = 5
-  arc = { radius = 1, angle = 2 }
-[[skeleton]]
-name = "leg"
-write_curve = false
-  [[skeleton.key]]
-  frame = 1
-  line = { from = [0, 0, 1], to = [0, 1, 1], samples = 10 }
-)" + skins;
-}
-
-const char* kArmTube =
-    "[[tube]]\nname = \"arm_tube\"\nskeleton = \"arm\"\nradius = 0.05\nsides = 8\n";
-const char* kLegTube =
-    "[[tube]]\nname = \"leg_tube\"\nskeleton = \"leg\"\nradius = 0.05\nsides = 6\n";
-const char* kBlob =
-    "[[convolution]]\nname = \"blob\"\nskeletons = [\"arm\"]\nradius = 0.1\nvoxel = 0.05\n";
 
 // Counts the calls: zero calls means the frame computed nothing.
 struct CountingInterrupter : io::Interrupter {
@@ -128,7 +83,7 @@ TEST(FrameOutputs, ListExactlyWhatWriteFrameWrites) {
     SCOPED_TRACE(c.name);
     const scene::Scene s = scene::parse(sceneText(c.output, c.skins), "s.toml", ".");
     const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
-    TempDir dir;
+    TempDir dir{"outputs"};
     const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir.path.string(), 3);
     std::vector<std::string> listed;
     for (const scene::Output& o : outputs) {
@@ -143,7 +98,7 @@ TEST(FrameOutputs, ListExactlyWhatWriteFrameWrites) {
         scene::writeFrame(s, timelines, 3, dir.path.string(), false, camera ? &*camera : nullptr);
     std::vector<std::string> sorted = c.files;
     std::sort(sorted.begin(), sorted.end());
-    EXPECT_EQ(dir.names(), sorted) << "the folder holds exactly the listed files, no temporary";
+    EXPECT_EQ(dir.outputNames(), sorted) << "the folder holds exactly the listed files, no temporary";
     EXPECT_EQ(stats.written, outputs.size());
     EXPECT_EQ(stats.kept, 0u);
     std::size_t bytes = 0;
@@ -159,7 +114,7 @@ TEST(FrameOutputs, SkipExistingRewritesOnlyWhatIsMissing) {
   const scene::Scene s =
       scene::parse(sceneText("curves = \"obj\"", std::string(kArmTube) + kBlob), "s.toml", ".");
   const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
-  TempDir dir;
+  TempDir dir{"outputs"};
   const std::string d = dir.path.string();
   const std::vector<scene::Output> outputs = scene::frameOutputs(s, d, 4);
   ASSERT_EQ(outputs.size(), 4u);  // curve, tube, VDB, convolution mesh
@@ -200,7 +155,7 @@ TEST(FrameOutputs, SkipExistingRewritesOnlyWhatIsMissing) {
       EXPECT_EQ(slurp(outputs[j].path), first[outputs[j].path]);
     }
     fs::last_write_time(outputs[k].path, old);
-    EXPECT_EQ(dir.names().size(), outputs.size());
+    EXPECT_EQ(dir.outputNames().size(), outputs.size());
   }
 }
 

@@ -13,9 +13,11 @@
 #include <utility>
 #include <vector>
 
-#include "scene/outputs.h"
-#include "scene/record.h"
-#include "scene/scene.h"
+#include "skelmorph/scene/outputs.h"
+#include "skelmorph/scene/record.h"
+#include "skelmorph/scene/scene.h"
+
+using namespace skelmorph;
 
 namespace fs = std::filesystem;
 

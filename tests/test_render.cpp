@@ -8,10 +8,12 @@
 #include <ImfInputFile.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
-#include "io/error.h"
-#include "preview/render.h"
-#include "skin/error.h"
-#include "vdb/convolution.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/preview/render.h"
+#include "skelmorph/skin/error.h"
+#include "skelmorph/vdb/convolution.h"
+
+using namespace skelmorph;
 
 using namespace preview;
 using namespace vdb;
@@ -159,10 +161,10 @@ TEST(Render, HugeImagesAreRefusedBeforeAllocating) {
   try {
     r.render(camera, o);
     ADD_FAILURE();
-  } catch (const skin::InvalidOptions& e) {
+  } catch (const preview::InvalidOptions& e) {
     EXPECT_NE(std::string(e.what()).find("16384 x 16384 pixels; at most"), std::string::npos);
   }
   o.width = 16385;
   o.height = 1;
-  EXPECT_THROW(r.render(camera, o), skin::InvalidOptions);
+  EXPECT_THROW(r.render(camera, o), preview::InvalidOptions);
 }

@@ -2,9 +2,10 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
-#include "morph/error.h"
-#include "morph/resample.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/resample.h"
 
+using namespace skelmorph;
 using namespace morph;
 
 TEST(Spline, InterpolatesItsPoints) {

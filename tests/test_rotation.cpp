@@ -3,8 +3,9 @@
 
 #include <random>
 
-#include "morph/rotation.h"
+#include "skelmorph/morph/rotation.h"
 
+using namespace skelmorph;
 using namespace morph;
 
 namespace {

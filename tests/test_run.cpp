@@ -5,6 +5,9 @@
 // the files of that frame hold.
 #include <gtest/gtest.h>
 
+#include "scene_texts.h"
+#include "temp_files.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,37 +21,22 @@
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
-#include "morph/curve_io.h"
-#include "preview/mesh_read.h"
-#include "scene/caches.h"
-#include "scene/outputs.h"
-#include "scene/record.h"
-#include "scene/run.h"
-#include "scene/scene.h"
+#include "skelmorph/morph/curve_io.h"
+#include "skelmorph/preview/mesh_read.h"
+#include "skelmorph/scene/caches.h"
+#include "skelmorph/scene/outputs.h"
+#include "skelmorph/scene/record.h"
+#include "skelmorph/scene/run.h"
+#include "skelmorph/scene/scene.h"
+
+using namespace skelmorph;
+using fixtures::TempDir;
+using fixtures::slurp;
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh folder, removed with everything in it at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "skelmorph-run.XXXXXX").string();
-    path = ::mkdtemp(t.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string str() const { return path.string(); }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 // Every file under `dir` (records included) by its path relative to `dir`, with its bytes.
 std::map<std::string, std::string> filesOf(const fs::path& dir) {
@@ -62,35 +50,7 @@ std::map<std::string, std::string> filesOf(const fs::path& dir) {
 // convolution skin; "leg" keeps its shape and writes no curve. Frame f writes arm.f.obj,
 // arm_tube.f.obj, blob.f.vdb and blob.f.obj; a whole run adds arm_tube.pc2.
 scene::Scene smallScene() {
-  return scene::parse(R"(version = 1
-[timeline]
-frames = [1, 5]
-[[skeleton]]
-name = "arm"
-samples = 20
-  [[skeleton.key]]
-  frame = 1
-  line = { from = [0, 0, 0], to = [2, 0, 0] }
-  [[skeleton.key]]
-  frame = 5
-  arc = { radius = 1, angle = 2 }
-[[skeleton]]
-name = "leg"
-write_curve = false
-  [[skeleton.key]]
-  frame = 1
-  line = { from = [0, 0, 1], to = [0, 1, 1], samples = 10 }
-[[tube]]
-name = "arm_tube"
-skeleton = "arm"
-radius = 0.05
-sides = 8
-[[convolution]]
-name = "blob"
-skeletons = ["arm"]
-radius = 0.1
-voxel = 0.05
-)",
+  return scene::parse(fixtures::sceneText("", std::string(fixtures::kArmTube) + fixtures::kBlob),
                       "small.toml", ".");
 }
 
@@ -133,7 +93,7 @@ std::vector<std::string> temporaries(const fs::path& dir) {
 
 TEST(Run, WritesEveryFrameWithItsRecordAndThePointCache) {
   const scene::Scene s = smallScene();
-  TempDir dir;
+  TempDir dir{"run"};
   RecordingProgress progress;
   const scene::RunReport r = scene::run(s, into(dir), &progress);
   ASSERT_TRUE(r.finished());
@@ -165,7 +125,7 @@ TEST(Run, WritesEveryFrameWithItsRecordAndThePointCache) {
 
 TEST(Run, RefusesFramesAndChunksTheSceneCannotTake) {
   const scene::Scene s = smallScene();
-  TempDir dir;
+  TempDir dir{"run"};
   scene::RunOptions o = into(dir);
   o.frames = scene::FrameRange{4, 6, 1};
   try {
@@ -258,7 +218,7 @@ TEST(Run, SkipExistingRewritesOnlyWhatIsMissing) {
 // complete on disk (kept, as a rerun keeps them) counts them as complete.
 TEST(Run, StoppedResumeCountsTheFramesItKeeps) {
   const scene::Scene s = smallScene();
-  TempDir dir;
+  TempDir dir{"run"};
   ASSERT_TRUE(scene::run(s, into(dir)).finished());
   fs::remove(scene::frameName(dir.str(), "arm", 5, "obj"));
   scene::RunOptions o = into(dir);

@@ -7,14 +7,16 @@
 #include <iterator>
 
 #include "fixtures.h"
-#include "morph/curve.h"
-#include "morph/resample.h"
-#include "scene/clearance.h"
-#include "scene/evaluate.h"
-#include "scene/outputs.h"
-#include "scene/preview.h"
-#include "scene/scene.h"
-#include "skin/tube.h"
+#include "skelmorph/morph/curve.h"
+#include "skelmorph/morph/resample.h"
+#include "skelmorph/scene/clearance.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/outputs.h"
+#include "skelmorph/scene/preview.h"
+#include "skelmorph/scene/scene.h"
+#include "skelmorph/skin/tube.h"
+
+using namespace skelmorph;
 
 using morph::Vec3;
 using scene::SceneError;

@@ -7,10 +7,12 @@
 #include <map>
 #include <sstream>
 
-#include "morph/blend.h"
-#include "morph/shapes.h"
-#include "scene/scene.h"
-#include "skin/tube.h"
+#include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/shapes.h"
+#include "skelmorph/scene/scene.h"
+#include "skelmorph/skin/tube.h"
+
+using namespace skelmorph;
 
 namespace {
 

@@ -2,10 +2,11 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
-#include "morph/error.h"
-#include "morph/resample.h"
-#include "morph/timeline.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/resample.h"
+#include "skelmorph/morph/timeline.h"
 
+using namespace skelmorph;
 using namespace morph;
 using fixtures::maxDistance;
 

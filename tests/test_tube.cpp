@@ -11,16 +11,18 @@
 #include <tbb/global_control.h>
 
 #include "fixtures.h"
-#include "io/error.h"
-#include "morph/blend.h"
-#include "morph/error.h"
-#include "morph/frames.h"
-#include "morph/rotation.h"
-#include "morph/shapes.h"
-#include "preview/mesh_read.h"
-#include "skin/error.h"
-#include "skin/mesh_io.h"
-#include "skin/tube.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/morph/rotation.h"
+#include "skelmorph/morph/shapes.h"
+#include "skelmorph/preview/mesh_read.h"
+#include "skelmorph/skin/error.h"
+#include "skelmorph/skin/mesh_io.h"
+#include "skelmorph/skin/tube.h"
+
+using namespace skelmorph;
 
 using namespace skin;
 using morph::Curve;

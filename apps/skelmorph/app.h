@@ -7,13 +7,13 @@
 
 #include <CLI/CLI.hpp>
 
-#include "io/interrupter.h"
-#include "io/names.h"
-#include "morph/axes.h"
-#include "morph/curve.h"
-#include "scene/scene.h"
+#include "skelmorph/io/interrupter.h"
+#include "skelmorph/io/names.h"
+#include "skelmorph/morph/axes.h"
+#include "skelmorph/morph/curve.h"
+#include "skelmorph/scene/scene.h"
 
-namespace app {
+namespace skelmorph::app {
 
 /// SIGINT and SIGTERM ask the work to stop: every library call polls the interrupter below
 /// and throws io::Interrupted (exit 128 + signal). A second signal ends the process at once.
@@ -43,15 +43,12 @@ void addDccOptions(CLI::App* cmd, DccOptions& options);
 /// The scene file at `path`, or the embedded demo when `path` is empty.
 scene::Scene loadSceneArg(const std::string& path);
 
-/// "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1), parsed without making the list (check
-/// its bounds before frames()); throws io::InputError.
+/// "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1), parsed without making the list;
+/// throws io::InputError.
 struct FrameSpec {
   int first = 0, last = 0, step = 1;
-  std::vector<int> frames() const;
 };
 FrameSpec parseFrameSpec(const std::string& text);
-/// Frames of "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1); throws io::InputError.
-std::vector<int> parseFrameRange(const std::string& text);
 
 void addBlendCommand(CLI::App& root);
 void addRunCommand(CLI::App& root);
@@ -81,4 +78,4 @@ struct Vec3Bounds {
   bool empty() const { return lo.x() > hi.x(); }
 };
 
-}  // namespace app
+}  // namespace skelmorph::app

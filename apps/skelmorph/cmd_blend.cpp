@@ -2,12 +2,12 @@
 #include <cmath>
 
 #include "app.h"
-#include "io/error.h"
-#include "morph/blend.h"
-#include "morph/curve_io.h"
-#include "morph/resample.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/curve_io.h"
+#include "skelmorph/morph/resample.h"
 
-namespace app {
+namespace skelmorph::app {
 
 void addBlendCommand(CLI::App& root) {
   struct Args {
@@ -71,8 +71,8 @@ void addBlendCommand(CLI::App& root) {
     morph::BlendOptions options = args->options;
     options.closed = morph::isClosed(k0.points) && morph::isClosed(k1.points);
     const morph::Curve c = morph::blend(k0, k1, args->t, options);
-    morph::writePolyline(args->out, morph::toUpAxis(c.points, args->dcc.upAxis()));
+    morph::writePolyline(args->out, c.points, args->dcc.upAxis());
   });
 }
 
-}  // namespace app
+}  // namespace skelmorph::app

@@ -3,9 +3,9 @@
 #include <iostream>
 
 #include "app.h"
-#include "scene/caches.h"
+#include "skelmorph/scene/caches.h"
 
-namespace app {
+namespace skelmorph::app {
 
 void addCacheCommand(CLI::App& root) {
   struct Args {
@@ -41,4 +41,4 @@ void addCacheCommand(CLI::App& root) {
   });
 }
 
-}  // namespace app
+}  // namespace skelmorph::app

@@ -4,12 +4,12 @@
 #include <sstream>
 
 #include "app.h"
-#include "scene/budget.h"
-#include "scene/clearance.h"
-#include "scene/evaluate.h"
-#include "scene/outputs.h"
+#include "skelmorph/scene/budget.h"
+#include "skelmorph/scene/clearance.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/frame_files.h"
 
-namespace app {
+namespace skelmorph::app {
 namespace {
 
 // The length of the well-formed UTF-8 sequence at text[i] (1 to 4), or 0 when the byte there
@@ -148,4 +148,4 @@ void addCheckCommand(CLI::App& root) {
   });
 }
 
-}  // namespace app
+}  // namespace skelmorph::app

@@ -3,15 +3,15 @@
 #include <iostream>
 
 #include "app.h"
-#include "io/atomic_file.h"
-#include "io/error.h"
-#include "io/format.h"
-#include "skin/mesh_io.h"
-#include "vdb/convolution.h"
-#include "vdb/vdb_io.h"
-#include "vdb/velocity.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/format.h"
+#include "skelmorph/skin/mesh_io.h"
+#include "skelmorph/vdb/convolution.h"
+#include "skelmorph/vdb/vdb_io.h"
+#include "skelmorph/vdb/velocity.h"
 
-namespace app {
+namespace skelmorph::app {
 
 void addConvolveCommand(CLI::App& root) {
   struct Args {
@@ -71,27 +71,19 @@ void addConvolveCommand(CLI::App& root) {
     o.interrupter = signalInterrupter();
     const vdb::ConvolutionGrids grids = vdb::convolve(curves, o);
     const morph::UpAxis up = args->dcc.upAxis();
-    if (!args->vdb.empty()) {
-      std::vector<vdb::MovingCurve> still;
-      for (const auto& c : curves)
-        still.push_back({c.points, std::vector<morph::Vec3>(c.points.size(), morph::Vec3::Zero())});
+    if (!args->vdb.empty()) {  // the curves do not move: a velocity of zero
       vdb::VelocityOptions vo;
       vo.name = args->velocity;
       vo.frame = args->frame;
       vo.interrupter = signalInterrupter();
-      const openvdb::GridBase::Ptr velocity = vdb::velocityGrid(*grids.density, still, vo);
-      vdb::writeVdb(args->vdb,
-                    {vdb::withUpAxis(grids.surface, up), vdb::withUpAxis(grids.density, up),
-                     vdb::withUpAxis(velocity, up)},
-                    signalInterrupter());
+      vdb::writeConvolution(args->vdb, grids, {}, vo, up, signalInterrupter());
     }
     std::cout << "surface: " << grids.surface->activeVoxelCount()
               << " active voxels, density: " << grids.density->activeVoxelCount()
               << " active voxels";
     if (!args->mesh.empty()) {
-      skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
-      skin::toUpAxis(mesh, up);
-      skin::writeMesh(args->mesh, mesh, signalInterrupter());
+      const skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
+      skin::writeMesh(args->mesh, mesh, signalInterrupter(), up);
       std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()
                 << " triangles";
     }
@@ -99,4 +91,4 @@ void addConvolveCommand(CLI::App& root) {
   });
 }
 
-}  // namespace app
+}  // namespace skelmorph::app

@@ -1,12 +1,12 @@
 // skelmorph render FILE.vdb|FILE.obj -o OUT.png|OUT.exr: a preview of one file.
 #include "app.h"
-#include "io/error.h"
-#include "io/format.h"
-#include "preview/mesh_read.h"
-#include "preview/render.h"
-#include "vdb/vdb_io.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/format.h"
+#include "skelmorph/preview/mesh_read.h"
+#include "skelmorph/preview/render.h"
+#include "skelmorph/vdb/vdb_io.h"
 
-namespace app {
+namespace skelmorph::app {
 
 void addRenderCommand(CLI::App& root) {
   struct Args {
@@ -75,4 +75,4 @@ void addRenderCommand(CLI::App& root) {
   });
 }
 
-}  // namespace app
+}  // namespace skelmorph::app

@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "app.h"
-#include "io/error.h"
-#include "scene/run.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/scene/run.h"
 
-namespace app {
+namespace skelmorph::app {
 namespace {
 
 struct RunArgs {
@@ -192,4 +192,4 @@ void addRunCommand(CLI::App& root) {
   });
 }
 
-}  // namespace app
+}  // namespace skelmorph::app

@@ -3,13 +3,13 @@
 #include <iostream>
 
 #include "app.h"
-#include "io/error.h"
-#include "morph/closure.h"
-#include "morph/frames.h"
-#include "skin/mesh_io.h"
-#include "skin/tube.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/skin/mesh_io.h"
+#include "skelmorph/skin/tube.h"
 
-namespace app {
+namespace skelmorph::app {
 
 void addTubeCommand(CLI::App& root) {
   struct Args {
@@ -75,10 +75,9 @@ void addTubeCommand(CLI::App& root) {
     morph::Curve curve{points, o.closed ? morph::closedFrames(points, morph::FrameType::Rpaf)
                                         : morph::computeFrames(points, morph::FrameType::Rpaf)};
     o.interrupter = signalInterrupter();
-    skin::Mesh mesh = skin::buildTube(curve, o);
-    skin::toUpAxis(mesh, args->dcc.upAxis());
-    skin::writeMesh(args->out, mesh, o.interrupter);
+    const skin::Mesh mesh = skin::buildTube(curve, o);
+    skin::writeMesh(args->out, mesh, o.interrupter, args->dcc.upAxis());
   });
 }
 
-}  // namespace app
+}  // namespace skelmorph::app

@@ -2,11 +2,11 @@
 #include <charconv>
 
 #include "app.h"
-#include "io/error.h"
-#include "morph/curve_io.h"
-#include "scene/scene.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/curve_io.h"
+#include "skelmorph/scene/scene.h"
 
-namespace app {
+namespace skelmorph::app {
 namespace {
 
 bool parseInt(const std::string& s, int& v) {
@@ -77,16 +77,4 @@ FrameSpec parseFrameSpec(const std::string& text) {
   return spec;
 }
 
-std::vector<int> FrameSpec::frames() const {
-  std::vector<int> out;
-  out.reserve(static_cast<std::size_t>((long long)last - first) / step + 1);
-  for (long f = first; f <= last; f += step)
-    out.push_back(static_cast<int>(f));
-  return out;
-}
-
-std::vector<int> parseFrameRange(const std::string& text) {
-  return parseFrameSpec(text).frames();
-}
-
-}  // namespace app
+}  // namespace skelmorph::app

@@ -5,7 +5,9 @@
 #include <vector>
 
 #include "app.h"
-#include "io/error.h"
+#include "skelmorph/io/error.h"
+
+using namespace skelmorph;
 
 int main(int argc, char** argv) {
   // A file size limit (ulimit -f) must fail the write with EFBIG, which the atomic writer
@@ -25,7 +27,7 @@ int main(int argc, char** argv) {
   app::addCheckCommand(root);
   app::addRenderCommand(root);
   app::addCacheCommand(root);
-  // Exit codes (DESIGN.md): 0 done, 1 the work failed (an output), 2 bad usage or input,
+  // Exit codes (docs/architecture.md, "Errors and exit codes"): 0 done, 1 the work failed (an output), 2 bad usage or input,
   // 128 + signal when stopped by SIGINT (130) or SIGTERM (143).
   // CLI11 drops empty values ("--chunk ''" would silently mean no chunk): the one option of
   // skelmorph that takes an empty value is --object ('' the unnamed object of an OBJ file;

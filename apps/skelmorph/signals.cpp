@@ -5,11 +5,11 @@
 
 #include <unistd.h>
 
-#include "io/atomic_file.h"
+#include "skelmorph/io/atomic_file.h"
 
 #include "app.h"
 
-namespace app {
+namespace skelmorph::app {
 namespace {
 
 volatile std::sig_atomic_t gSignal = 0;
@@ -54,4 +54,4 @@ io::Interrupter* signalInterrupter() {
   return &interrupter;
 }
 
-}  // namespace app
+}  // namespace skelmorph::app

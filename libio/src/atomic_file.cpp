@@ -1,4 +1,4 @@
-#include "io/atomic_file.h"
+#include "skelmorph/io/atomic_file.h"
 
 #include <fcntl.h>
 #include <pthread.h>
@@ -14,9 +14,9 @@
 #include <filesystem>
 #include <random>
 
-#include "io/error.h"
+#include "skelmorph/io/error.h"
 
-namespace io {
+namespace skelmorph::io {
 namespace {
 
 constexpr std::size_t kBufferBytes = std::size_t(1) << 20;
@@ -273,4 +273,4 @@ void writeFileAtomic(const std::string& path, std::string_view contents,
   file.commit();
 }
 
-}  // namespace io
+}  // namespace skelmorph::io

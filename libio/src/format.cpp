@@ -1,11 +1,11 @@
-#include "io/format.h"
+#include "skelmorph/io/format.h"
 
 #include <cctype>
 #include <filesystem>
 
-#include "io/error.h"
+#include "skelmorph/io/error.h"
 
-namespace io {
+namespace skelmorph::io {
 namespace {
 
 struct Entry {
@@ -53,4 +53,4 @@ Format requireFormat(const std::string& path, std::initializer_list<Format> allo
   throw InputError(path + ": unknown " + what + " format '" + ext + "' (expected " + list + ")");
 }
 
-}  // namespace io
+}  // namespace skelmorph::io

@@ -1,4 +1,4 @@
-#include "io/input.h"
+#include "skelmorph/io/input.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -10,9 +10,9 @@
 #include <cstring>
 #include <filesystem>
 
-#include "io/error.h"
+#include "skelmorph/io/error.h"
 
-namespace io {
+namespace skelmorph::io {
 
 void requireRegularFile(const std::string& path, const std::string& what) {
   namespace fs = std::filesystem;
@@ -80,4 +80,4 @@ std::string readFile(const std::string& path, std::uintmax_t maxBytes, const std
   return data;
 }
 
-}  // namespace io
+}  // namespace skelmorph::io

@@ -1,4 +1,4 @@
-#include "morph/blend.h"
+#include "skelmorph/morph/blend.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,11 +6,11 @@
 #include <type_traits>
 
 #include "kernels.h"
-#include "morph/closure.h"
-#include "morph/error.h"
-#include "morph/rotation.h"
+#include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/rotation.h"
 
-namespace morph {
+namespace skelmorph::morph {
 namespace {
 
 bool anyNonZero(const std::vector<double>& v) {
@@ -395,4 +395,4 @@ Curve straighten(const std::vector<Vec3>& points, double s) {
   return Blender(key0, key1, options).evaluate(0.5 * s);
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -1,4 +1,4 @@
-#include "morph/closure.h"
+#include "skelmorph/morph/closure.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,11 +6,11 @@
 
 #include <Eigen/Dense>
 
-#include "io/text.h"
-#include "morph/error.h"
-#include "morph/rotation.h"
+#include "skelmorph/io/text.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/rotation.h"
 
-namespace morph {
+namespace skelmorph::morph {
 namespace {
 
 using Mat3 = Eigen::Matrix3d;
@@ -422,4 +422,4 @@ Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
   return report;
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -1,13 +1,13 @@
-#include "morph/curve.h"
+#include "skelmorph/morph/curve.h"
 
 #include <algorithm>
 
 #include <cmath>
 #include <string>
 
-#include "morph/error.h"
+#include "skelmorph/morph/error.h"
 
-namespace morph {
+namespace skelmorph::morph {
 
 void validatePolyline(const std::vector<Vec3>& points, const char* what, double relTol) {
   const std::string name(what);
@@ -91,4 +91,4 @@ void frameAt(const Curve& c, double u, Vec3& P, Quat& R) {
   }
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

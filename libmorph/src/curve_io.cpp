@@ -1,4 +1,4 @@
-#include "morph/curve_io.h"
+#include "skelmorph/morph/curve_io.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -11,13 +11,13 @@
 #include <string_view>
 #include <unordered_map>
 
-#include "io/atomic_file.h"
-#include "io/format.h"
-#include "io/input.h"
-#include "io/text.h"
-#include "morph/error.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/format.h"
+#include "skelmorph/io/input.h"
+#include "skelmorph/io/text.h"
+#include "skelmorph/morph/error.h"
 
-namespace morph {
+namespace skelmorph::morph {
 namespace {
 
 std::vector<std::string_view> tokens(std::string_view line) {
@@ -592,7 +592,8 @@ std::vector<Vec3> readPolyline(const std::string& path, const std::optional<std:
   return f == io::Format::Xyz ? readXyz(file.stream(), path) : readObj(file.stream(), path, object);
 }
 
-void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
+void writePolyline(const std::string& path, const std::vector<Vec3>& points, UpAxis up) {
+  if (up != UpAxis::Z) return writePolyline(path, toUpAxis(points, up), UpAxis::Z);
   const bool obj =
       io::requireFormat(path, {io::Format::Xyz, io::Format::Obj}, "curve") == io::Format::Obj;
   // A closed curve (last point = first) is a loop in OBJ: its vertices once, the last edge
@@ -621,4 +622,4 @@ void writePolyline(const std::string& path, const std::vector<Vec3>& points) {
   file.commit();
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -1,12 +1,12 @@
-#include "morph/field.h"
+#include "skelmorph/morph/field.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "morph/error.h"
+#include "skelmorph/morph/error.h"
 
-namespace morph {
+namespace skelmorph::morph {
 
 void ScalarField::validate(const char* what) const {
   const std::string name(what);
@@ -67,4 +67,4 @@ double ScalarField::operator()(double u) const {
   return hermite(position[k], position[k + 1], value[k], value[k + 1], m[k], m[k + 1], u);
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

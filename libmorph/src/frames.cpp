@@ -1,12 +1,12 @@
-#include "morph/frames.h"
+#include "skelmorph/morph/frames.h"
 
 #include <cmath>
 
 #include "frames_detail.h"
-#include "morph/error.h"
-#include "morph/rotation.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/rotation.h"
 
-namespace morph {
+namespace skelmorph::morph {
 namespace {
 
 Quat frameFromColumns(const Vec3& T, const Vec3& b) {
@@ -148,4 +148,4 @@ Propagation propagate(const std::vector<Vec3>& points, FrameType type) {
 }
 
 }  // namespace detail
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -3,9 +3,9 @@
 
 #include <vector>
 
-#include "morph/frames.h"
+#include "skelmorph/morph/frames.h"
 
-namespace morph::detail {
+namespace skelmorph::morph::detail {
 
 struct Propagation {
   std::vector<Quat> frames;  // n edge frames
@@ -17,4 +17,4 @@ struct Propagation {
 /// into (alpha, theta, phi), theta unwrapped and filled where the binormal is undefined.
 Propagation propagate(const std::vector<Vec3>& points, FrameType type);
 
-}  // namespace morph::detail
+}  // namespace skelmorph::morph::detail

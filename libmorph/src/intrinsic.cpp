@@ -1,14 +1,14 @@
-#include "morph/intrinsic.h"
+#include "skelmorph/morph/intrinsic.h"
 
 #include <cmath>
 #include <string>
 
 #include "frames_detail.h"
-#include "morph/closure.h"
-#include "morph/error.h"
-#include "morph/rotation.h"
+#include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/rotation.h"
 
-namespace morph {
+namespace skelmorph::morph {
 
 double Intrinsic::totalLength() const {
   double total = 0;
@@ -222,4 +222,4 @@ double minimalRoll(const Intrinsic& k0, const Intrinsic& k1) {
   return best;
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -1,6 +1,6 @@
 #include "kernels.h"
 
-#include "morph/field.h"
+#include "skelmorph/morph/field.h"
 
 // One clone per instruction set, picked at load time by an ifunc resolver. ThreadSanitizer
 // builds (make tsan) go without: an instrumented resolver runs before TSan is initialised.
@@ -10,7 +10,7 @@
 #define SKELMORPH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 
-namespace morph::detail {
+namespace skelmorph::morph::detail {
 
 // No contraction to FMA here (the project builds with -ffp-contract=off through
 // -std=c++17), so the AVX-512 and AVX2 clones round exactly like the default one.
@@ -81,4 +81,4 @@ SKELMORPH_CLONES void swingJoints(std::size_t m, double t, const double* speed,
     swingLoop<false, false>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
 }
 
-}  // namespace morph::detail
+}  // namespace skelmorph::morph::detail

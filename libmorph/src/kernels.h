@@ -4,9 +4,9 @@
 // (a call to libm's sin/cos per edge costs more than the rest of the loop).
 #pragma once
 
-#include "morph/curve.h"
+#include "skelmorph/morph/curve.h"
 
-namespace morph::detail {
+namespace skelmorph::morph::detail {
 
 struct Q4 {
   double w, x, y, z;
@@ -97,4 +97,4 @@ void swingJoints(std::size_t m, double t, const double* speed, const double* alp
                  const double* alpha1, const double* theta0, const double* theta1,
                  const double* phi0, const double* phi1, double* out);
 
-}  // namespace morph::detail
+}  // namespace skelmorph::morph::detail

@@ -1,13 +1,13 @@
-#include "morph/resample.h"
+#include "skelmorph/morph/resample.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "morph/error.h"
-#include "morph/quadrature.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/quadrature.h"
 
-namespace morph {
+namespace skelmorph::morph {
 
 CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
   validatePolyline(points, "spline points");
@@ -158,4 +158,4 @@ std::vector<Vec3> resampleArcLength(const std::vector<Vec3>& points, int count) 
   return out;
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -1,8 +1,8 @@
-#include "morph/rotation.h"
+#include "skelmorph/morph/rotation.h"
 
 #include <cmath>
 
-namespace morph {
+namespace skelmorph::morph {
 
 Quat rotX(double angle) {
   return Quat(std::cos(0.5 * angle), std::sin(0.5 * angle), 0.0, 0.0);
@@ -90,4 +90,4 @@ Quat expMap(const Vec3& v) {
   return Quat(std::cos(0.5 * angle), s * axis.x(), s * axis.y(), s * axis.z());
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -1,11 +1,11 @@
-#include "morph/shapes.h"
+#include "skelmorph/morph/shapes.h"
 
 #include <cmath>
 #include <string>
 
-#include "morph/error.h"
+#include "skelmorph/morph/error.h"
 
-namespace morph {
+namespace skelmorph::morph {
 namespace {
 void checkCount(int count) {
   if (count < 2)
@@ -54,9 +54,8 @@ std::vector<Vec3> spiralCurve(double r0, double r1, double height, double turns,
   return out;
 }
 
-}  // namespace morph
-
-namespace morph {
+}  // namespace skelmorph::morph
+namespace skelmorph::morph {
 namespace {
 // `count` points of a closed curve p(u), u in [0, 2 pi), and the first again at the end.
 template <class F>
@@ -89,4 +88,4 @@ std::vector<Vec3> figureEightCurve(double radius, double lift, int count) {
   });
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -1,15 +1,15 @@
-#include "morph/timeline.h"
+#include "skelmorph/morph/timeline.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "morph/closure.h"
-#include "morph/error.h"
-#include "morph/resample.h"
-#include "morph/rotation.h"
+#include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/resample.h"
+#include "skelmorph/morph/rotation.h"
 
-namespace morph {
+namespace skelmorph::morph {
 namespace {
 
 // Cubic Bezier on the 3-sphere by De Casteljau with slerps.
@@ -277,4 +277,4 @@ Curve Timeline::evaluate(double time) const {
   return out;
 }
 
-}  // namespace morph
+}  // namespace skelmorph::morph

@@ -1,4 +1,4 @@
-#include "preview/mesh_read.h"
+#include "skelmorph/preview/mesh_read.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,12 +18,12 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
-#include "io/error.h"
-#include "io/format.h"
-#include "io/input.h"
-#include "skin/mesh_io.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/format.h"
+#include "skelmorph/io/input.h"
+#include "skelmorph/skin/mesh_io.h"
 
-namespace preview {
+namespace skelmorph::preview {
 namespace {
 
 struct Traits : OpenMesh::DefaultTraits {
@@ -745,4 +745,4 @@ MeshFileInfo readMesh(const std::string& path, skin::Mesh* out) {
   return info;
 }
 
-}  // namespace preview
+}  // namespace skelmorph::preview

@@ -1,4 +1,4 @@
-#include "preview/render.h"
+#include "skelmorph/preview/render.h"
 
 #include <algorithm>
 #include <atomic>
@@ -18,12 +18,12 @@
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
-#include "io/atomic_file.h"
-#include "io/error.h"
-#include "io/input.h"
-#include "skin/error.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/input.h"
+#include "skelmorph/skin/error.h"
 
-namespace preview {
+namespace skelmorph::preview {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -190,7 +190,7 @@ void Renderer::addMesh(const Mesh& m) {
 
 void Renderer::addLevelSet(openvdb::FloatGrid::ConstPtr grid) {
   if (!grid || grid->getGridClass() != openvdb::GRID_LEVEL_SET)
-    throw skin::InvalidOptions("only level set grids can be ray cast");
+    throw InvalidOptions("only level set grids can be ray cast");
   grids_.push_back(std::move(grid));
 }
 
@@ -215,9 +215,9 @@ bool Renderer::project(const Camera& c, const RenderOptions& o, const Vec3& p, d
 
 Image Renderer::render(const Camera& c, const RenderOptions& o) const {
   if (o.width < 1 || o.height < 1 || o.samples < 1)
-    throw skin::InvalidOptions("render size and samples must be >= 1");
+    throw InvalidOptions("render size and samples must be >= 1");
   if (o.width > kMaxSide || o.height > kMaxSide || double(o.width) * o.height > kMaxPixels)
-    throw skin::InvalidOptions("a render of " + std::to_string(o.width) + " x " +
+    throw InvalidOptions("a render of " + std::to_string(o.width) + " x " +
                                std::to_string(o.height) + " pixels; at most " +
                                std::to_string(kMaxSide) + " a side and 8192 x 8192 in all");
   Image img;
@@ -418,7 +418,7 @@ void readPngSize(const std::string& path, int& width, int& height) {
 }
 
 Image contactSheet(const std::vector<Image>& tiles, const std::vector<int>& labels, int columns) {
-  if (tiles.empty()) throw skin::InvalidOptions("a contact sheet needs at least one image");
+  if (tiles.empty()) throw InvalidOptions("a contact sheet needs at least one image");
   const int w = tiles[0].width, h = tiles[0].height;
   const int rows = (int(tiles.size()) + columns - 1) / columns;
   Image sheet;
@@ -470,4 +470,4 @@ Camera frameBounds(const Vec3& lo, const Vec3& hi, double fov, double aspect) {
   return c;
 }
 
-}  // namespace preview
+}  // namespace skelmorph::preview

@@ -1,4 +1,4 @@
-#include "scene/budget.h"
+#include "skelmorph/scene/budget.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "scene/evaluate.h"
-#include "skin/tube.h"
-#include "vdb/convolution.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/skin/tube.h"
+#include "skelmorph/vdb/convolution.h"
 
-namespace scene {
+namespace skelmorph::scene {
 
 double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines) {
   // Measured peaks (docs/reliability.md): an evaluated curve point with its frame and
@@ -106,4 +106,4 @@ std::string describeBytes(double bytes) {
   return buf;
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

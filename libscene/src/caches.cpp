@@ -1,15 +1,15 @@
-#include "scene/caches.h"
+#include "skelmorph/scene/caches.h"
 
 #include <filesystem>
 
-#include "io/error.h"
-#include "io/input.h"
-#include "preview/mesh_read.h"
-#include "scene/outputs.h"
-#include "scene/record.h"
-#include "skin/point_cache.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/input.h"
+#include "skelmorph/preview/mesh_read.h"
+#include "skelmorph/scene/frame_files.h"
+#include "skelmorph/scene/record.h"
+#include "skelmorph/skin/point_cache.h"
 
-namespace scene {
+namespace skelmorph::scene {
 
 namespace fs = std::filesystem;
 
@@ -110,4 +110,4 @@ std::size_t writeCaches(const Scene& s, const std::string& dir, io::Interrupter*
   return writeCaches(s, dir, false, interrupter).written;
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

@@ -1,19 +1,16 @@
-#include "scene/clearance.h"
+#include "skelmorph/scene/clearance.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
 
-#include "io/text.h"
-#include "scene/evaluate.h"
+#include "skelmorph/io/text.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/skin/error.h"
 
-namespace scene {
+namespace skelmorph::scene {
 namespace {
-
-std::string num(double v) {
-  return io::number(v, 4);
-}
 
 SelfIntersection stricter(SelfIntersection a, SelfIntersection b) {
   auto rank = [](SelfIntersection p) {
@@ -44,16 +41,16 @@ skin::ClearanceCurve reachCurve(const morph::Curve& c, const morph::ScalarField&
 std::vector<SkinContact> contactsOf(const Scene& s, const std::vector<morph::Curve>& curves,
                                     double frame, const std::set<std::string>* keep) {
   std::vector<SkinContact> out;
-  auto add = [&](const std::string& skin, const std::vector<int>& skeletons,
+  auto add = [&](const std::string& skinName, const std::vector<int>& skeletons,
                  const std::vector<skin::ClearanceCurve>& cc) {
-    if (keep && !keep->count(skin)) return;
+    if (keep && !keep->count(skinName)) return;
     std::vector<skin::Contact> found;
     try {
       found = skin::findContacts(cc);
     } catch (const skin::InvalidOptions& e) {  // a tangle: one entry says so
       SkinContact k;
       k.frame = frame;
-      k.skin = skin;
+      k.skin = skinName;
       k.skeletonA = s.skeletons[skeletons[0]].name;
       k.skeletonB = k.skeletonA;
       k.policy = SelfIntersection::Ignore;
@@ -68,7 +65,7 @@ std::vector<SkinContact> contactsOf(const Scene& s, const std::vector<morph::Cur
       const Skeleton &a = s.skeletons[skeletons[c.curveA]], &b = s.skeletons[skeletons[c.curveB]];
       SkinContact k;
       k.frame = frame;
-      k.skin = skin;
+      k.skin = skinName;
       k.skeletonA = a.name;
       k.skeletonB = b.name;
       k.policy = stricter(a.selfIntersection, b.selfIntersection);
@@ -123,13 +120,14 @@ std::string choiceName(const morph::BlendOptions& b) {
 }  // namespace
 
 std::string describe(const SkinContact& c) {
-  if (!c.tangle.empty()) return "frame " + num(c.frame) + ": " + c.skin + ": " + c.tangle;
-  auto range = [](double a, double b) { return "s " + num(a) + "-" + num(b); };
-  std::string text = "frame " + num(c.frame) + ": " + c.skin + ": skeleton '" + c.skeletonA + "' " +
-                     range(c.where.a0, c.where.a1);
+  if (!c.tangle.empty()) return "frame " + io::number(c.frame, 4) + ": " + c.skin + ": " + c.tangle;
+  auto range = [](double a, double b) { return "s " + io::number(a, 4) + "-" + io::number(b, 4); };
+  std::string text = "frame " + io::number(c.frame, 4) + ": " + c.skin + ": skeleton '" +
+                     c.skeletonA + "' " + range(c.where.a0, c.where.a1);
   text += c.skeletonA == c.skeletonB ? " and " : " and skeleton '" + c.skeletonB + "' ";
   text += range(c.where.b0, c.where.b1) + " pass within the skin's reach (clearance " +
-          num(c.where.clearance) + " at s " + num(c.where.atA) + " and " + num(c.where.atB) + ")";
+          io::number(c.where.clearance, 4) + " at s " + io::number(c.where.atA, 4) + " and " +
+          io::number(c.where.atB, 4) + ")";
   return text;
 }
 
@@ -185,7 +183,7 @@ std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Tim
                         (&b == &choices.front() ? " (the scene's own: clear)"
                                                 : ": clear on every frame; the scene's choice "
                                                   "passed within " +
-                                                      num(-worstKept) + " of itself"));
+                                                      io::number(-worstKept, 4) + " of itself"));
         found = true;
         break;
       }
@@ -196,10 +194,11 @@ std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Tim
       lines.push_back("skeleton '" + sk.name +
                       "': self_intersection = \"avoid\": no choice of roll, twist mode and "
                       "method keeps it clear; kept " +
-                      choiceName(original) + " (deepest clearance " + num(worstKept) + ")");
+                      choiceName(original) + " (deepest clearance " + io::number(worstKept, 4) +
+                      ")");
     }
   }
   return lines;
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

@@ -1,8 +1,8 @@
-#include "scene/evaluate.h"
+#include "skelmorph/scene/evaluate.h"
 
-#include "morph/resample.h"
+#include "skelmorph/morph/resample.h"
 
-namespace scene {
+namespace skelmorph::scene {
 
 namespace {
 
@@ -84,4 +84,4 @@ std::vector<vdb::ConvolutionCurve> convolutionCurves(const Convolution& c,
   return cc;
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

@@ -1,11 +1,11 @@
 #include "frame_skins.h"
 
-#include "scene/clearance.h"
-#include "scene/evaluate.h"
-#include "scene/run.h"
-#include "skin/tube.h"
+#include "skelmorph/scene/clearance.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/run.h"
+#include "skelmorph/skin/tube.h"
 
-namespace scene {
+namespace skelmorph::scene {
 namespace detail {
 
 FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
@@ -80,4 +80,4 @@ FrameResult evaluateFrame(const Scene& s, int frame, io::Interrupter* interrupte
   return evaluateFrame(prepare(s), frame, interrupter);
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

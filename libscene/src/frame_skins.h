@@ -3,14 +3,14 @@
 
 #include <vector>
 
-#include "io/interrupter.h"
-#include "morph/timeline.h"
-#include "preview/render.h"
-#include "scene/scene.h"
-#include "skin/mesh.h"
-#include "vdb/convolution.h"
+#include "skelmorph/io/interrupter.h"
+#include "skelmorph/morph/timeline.h"
+#include "skelmorph/preview/render.h"
+#include "skelmorph/scene/scene.h"
+#include "skelmorph/skin/mesh.h"
+#include "skelmorph/vdb/convolution.h"
 
-namespace scene::detail {
+namespace skelmorph::scene::detail {
 
 struct FrameSkins {
   std::vector<morph::Curve> curves;
@@ -25,4 +25,4 @@ FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timeli
 preview::Image renderSkins(const Scene& s, const FrameSkins& k, const preview::Camera& camera,
                            const preview::RenderOptions& options);
 
-}  // namespace scene::detail
+}  // namespace skelmorph::scene::detail

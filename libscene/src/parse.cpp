@@ -1,4 +1,4 @@
-#include "scene/scene.h"
+#include "skelmorph/scene/scene.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -10,14 +10,14 @@
 
 #include <toml++/toml.h>
 
-#include "io/input.h"
-#include "io/names.h"
-#include "morph/curve_io.h"
-#include "morph/resample.h"
-#include "morph/rotation.h"
-#include "morph/shapes.h"
+#include "skelmorph/io/input.h"
+#include "skelmorph/io/names.h"
+#include "skelmorph/morph/curve_io.h"
+#include "skelmorph/morph/resample.h"
+#include "skelmorph/morph/rotation.h"
+#include "skelmorph/morph/shapes.h"
 
-namespace scene {
+namespace skelmorph::scene {
 namespace {
 
 namespace fs = std::filesystem;
@@ -148,10 +148,79 @@ class Parser {
                            std::to_string(limits_.keyPoints) + " key points in all");
   }
 
+  // A key curve made from parameters: its name in a key, the parameters it takes, the least
+  // sample count (4 for a closed shape: 3 points and the first again), and how it is made from
+  // the table (named `w` in messages) and the checked sample count.
+  struct Generator {
+    std::string name;
+    std::vector<std::string> keys;
+    int leastSamples;
+    std::vector<Vec3> (*make)(const Parser& p, const toml::table& t, const std::string& w,
+                              int samples);
+  };
+
+  static const std::vector<Generator>& generators() {
+    static const std::vector<Generator> table{
+        {"line", {"from", "to", "samples"}, 2,
+         [](const Parser& p, const toml::table& t, const std::string& w, int n) {
+           return morph::lineCurve(p.vec3(p.require(t, "from", w), w + " from"),
+                                   p.vec3(p.require(t, "to", w), w + " to"), n);
+         }},
+        {"arc", {"radius", "angle", "samples"}, 2,
+         [](const Parser& p, const toml::table& t, const std::string& w, int n) {
+           return morph::arcCurve(p.positive(t, "radius", w), p.positive(t, "angle", w), n);
+         }},
+        {"helix", {"radius", "pitch", "turns", "samples"}, 2,
+         [](const Parser& p, const toml::table& t, const std::string& w, int n) {
+           return morph::helixCurve(p.positive(t, "radius", w),
+                                    p.number(p.require(t, "pitch", w), w + " pitch"),
+                                    p.positive(t, "turns", w), n);
+         }},
+        {"spiral", {"r0", "r1", "height", "turns", "samples"}, 2,
+         [](const Parser& p, const toml::table& t, const std::string& w, int n) {
+           return morph::spiralCurve(p.number(p.require(t, "r0", w), w + " r0", 0, 1e308),
+                                     p.number(p.require(t, "r1", w), w + " r1", 0, 1e308),
+                                     p.number(p.require(t, "height", w), w + " height"),
+                                     p.positive(t, "turns", w), n);
+         }},
+        {"spline", {"points", "samples"}, 2,  // through control points
+         [](const Parser& p, const toml::table& t, const std::string& w, int n) {
+           return morph::resampleArcLength(p.points(p.require(t, "points", w), w + " points"), n);
+         }},
+        {"ring", {"radius", "samples"}, 4,
+         [](const Parser& p, const toml::table& t, const std::string& w, int n) {
+           return morph::ringCurve(p.positive(t, "radius", w), n - 1);
+         }},
+        {"trefoil", {"radius", "samples"}, 4,
+         [](const Parser& p, const toml::table& t, const std::string& w, int n) {
+           return morph::trefoilCurve(p.positive(t, "radius", w), n - 1);
+         }},
+        {"figure_eight", {"radius", "lift", "samples"}, 4,
+         [](const Parser& p, const toml::table& t, const std::string& w, int n) {
+           return morph::figureEightCurve(p.positive(t, "radius", w), p.positive(t, "lift", w),
+                                          n - 1);
+         }},
+    };
+    return table;
+  }
+
+  static const Generator& generator(const std::string& name) {
+    for (const Generator& g : generators())
+      if (g.name == name) return g;
+    throw std::logic_error("no key curve generator '" + name + "'");
+  }
+
+  // A number > 0 under `key` of `t` (named `w` in messages).
+  double positive(const toml::table& t, const char* key, const std::string& w) const {
+    return number(require(t, key, w), w + " " + key, 0, 1e308, true);
+  }
+
   std::vector<Vec3> keyCurve(const toml::table& k, const std::string& what) const {
-    static const std::vector<std::string> sources{"points",  "file",        "line",   "arc",
-                                                  "helix",   "spiral",      "spline", "ring",
-                                                  "trefoil", "figure_eight"};
+    static const std::vector<std::string> sources = [] {
+      std::vector<std::string> all{"points", "file"};
+      for (const Generator& g : generators()) all.push_back(g.name);
+      return all;
+    }();
     const toml::node* src = nullptr;
     std::string kind;
     for (const std::string& s : sources)
@@ -198,46 +267,9 @@ class Parser {
       } else {
         const toml::table* t = src->as_table();
         if (!t) fail(src->source(), w + " must be a table, e.g. { radius = 1, ... }");
-        if (kind == "line") {
-          checkKeys(*t, {"from", "to", "samples"}, w);
-          pts = morph::lineCurve(vec3(require(*t, "from", w), w + " from"),
-                                 vec3(require(*t, "to", w), w + " to"), samples(*t));
-        } else if (kind == "arc") {
-          checkKeys(*t, {"radius", "angle", "samples"}, w);
-          pts = morph::arcCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
-                                number(require(*t, "angle", w), w + " angle", 0, 1e308, true),
-                                samples(*t));
-        } else if (kind == "helix") {
-          checkKeys(*t, {"radius", "pitch", "turns", "samples"}, w);
-          pts = morph::helixCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
-                                  number(require(*t, "pitch", w), w + " pitch"),
-                                  number(require(*t, "turns", w), w + " turns", 0, 1e308, true),
-                                  samples(*t));
-        } else if (kind == "spiral") {
-          checkKeys(*t, {"r0", "r1", "height", "turns", "samples"}, w);
-          pts = morph::spiralCurve(number(require(*t, "r0", w), w + " r0", 0, 1e308),
-                                   number(require(*t, "r1", w), w + " r1", 0, 1e308),
-                                   number(require(*t, "height", w), w + " height"),
-                                   number(require(*t, "turns", w), w + " turns", 0, 1e308, true),
-                                   samples(*t));
-        } else if (kind == "ring") {
-          checkKeys(*t, {"radius", "samples"}, w);
-          pts = morph::ringCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
-                                 samples(*t, 4) - 1);
-        } else if (kind == "trefoil") {
-          checkKeys(*t, {"radius", "samples"}, w);
-          pts = morph::trefoilCurve(number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
-                                    samples(*t, 4) - 1);
-        } else if (kind == "figure_eight") {
-          checkKeys(*t, {"radius", "lift", "samples"}, w);
-          pts = morph::figureEightCurve(
-              number(require(*t, "radius", w), w + " radius", 0, 1e308, true),
-              number(require(*t, "lift", w), w + " lift", 0, 1e308, true), samples(*t, 4) - 1);
-        } else {  // spline through control points
-          checkKeys(*t, {"points", "samples"}, w);
-          pts = morph::resampleArcLength(points(require(*t, "points", w), w + " points"),
-                                         samples(*t));
-        }
+        const Generator& g = generator(kind);
+        checkKeys(*t, g.keys, w);
+        pts = g.make(*this, *t, w, samples(*t, g.leastSamples));
       }
       morph::validatePolyline(pts, w.c_str());
     } catch (const SceneError&) {
@@ -673,4 +705,4 @@ Scene load(const std::string& path, const Limits& limits) {
   return parse(text, path, fs::path(path).parent_path().string(), limits);
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

@@ -1,13 +1,13 @@
-#include "scene/preview.h"
+#include "skelmorph/scene/preview.h"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "frame_skins.h"
-#include "scene/evaluate.h"
+#include "skelmorph/scene/evaluate.h"
 
-namespace scene {
+namespace skelmorph::scene {
 
 namespace fs = std::filesystem;
 
@@ -79,4 +79,4 @@ std::size_t writeSheets(const Scene& s, const std::vector<morph::Timeline>& time
   return files;
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

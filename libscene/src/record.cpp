@@ -1,4 +1,4 @@
-#include "scene/record.h"
+#include "skelmorph/scene/record.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -7,15 +7,15 @@
 #include <memory>
 #include <sstream>
 
-#include "io/atomic_file.h"
-#include "io/error.h"
-#include "io/input.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/input.h"
 
 #ifndef SKELMORPH_VERSION
 #error "SKELMORPH_VERSION must be defined (libscene/CMakeLists.txt)"
 #endif
 
-namespace scene {
+namespace skelmorph::scene {
 
 namespace fs = std::filesystem;
 
@@ -286,4 +286,4 @@ void writeRecord(const std::string& outputPath, const std::string& hash) {
   io::writeFileAtomic(recordPath(outputPath), o.str());
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

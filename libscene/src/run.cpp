@@ -1,4 +1,4 @@
-#include "scene/run.h"
+#include "skelmorph/scene/run.h"
 
 #include <algorithm>
 #include <atomic>
@@ -12,16 +12,16 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
-#include "io/atomic_file.h"
-#include "scene/budget.h"
-#include "scene/caches.h"
-#include "scene/clearance.h"
-#include "scene/evaluate.h"
-#include "scene/outputs.h"
-#include "scene/preview.h"
-#include "scene/record.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/scene/budget.h"
+#include "skelmorph/scene/caches.h"
+#include "skelmorph/scene/clearance.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/outputs.h"
+#include "skelmorph/scene/preview.h"
+#include "skelmorph/scene/record.h"
 
-namespace scene {
+namespace skelmorph::scene {
 
 namespace fs = std::filesystem;
 
@@ -97,7 +97,10 @@ std::size_t framesInFlight(const Scene& s, const std::vector<morph::Timeline>& t
   const double budget = options.memory > 0 ? options.memory : memoryBudget();
   const int threads =
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  const std::size_t fit = perFrame > 0 ? static_cast<std::size_t>(budget / perFrame) : 1 << 20;
+  // Clamped before the cast: a tiny frame in a large budget (or a budget of 1e300 from
+  // --memory) would overflow the conversion.
+  const double fits = perFrame > 0 ? std::min(budget / perFrame, double(1 << 20)) : 1 << 20;
+  const std::size_t fit = static_cast<std::size_t>(fits);
   const std::size_t inFlight =
       std::max<std::size_t>(1, std::min({fit, std::size_t(threads), frames}));
   if (fit < std::size_t(threads) && frames > 1) {
@@ -326,4 +329,4 @@ RunReport run(const Scene& scene, const RunOptions& options, Progress* progress,
   return report;
 }
 
-}  // namespace scene
+}  // namespace skelmorph::scene

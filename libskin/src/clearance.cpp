@@ -1,4 +1,4 @@
-#include "skin/clearance.h"
+#include "skelmorph/skin/clearance.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +9,9 @@
 #include <string>
 #include <tuple>
 
-#include "skin/error.h"
+#include "skelmorph/skin/error.h"
 
-namespace skin {
+namespace skelmorph::skin {
 namespace {
 
 using morph::Vec3;
@@ -778,4 +778,4 @@ std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
   return contactsOf(HitGroups(std::move(hits), info), info, segs);
 }
 
-}  // namespace skin
+}  // namespace skelmorph::skin

@@ -1,9 +1,9 @@
-#include "skin/mesh.h"
+#include "skelmorph/skin/mesh.h"
 
 #include <algorithm>
 #include <unordered_map>
 
-namespace skin {
+namespace skelmorph::skin {
 
 Eigen::Vector2f Mesh::cornerUv(std::size_t f, int k) const {
   const int v = triangles[f][k];
@@ -68,4 +68,4 @@ Topology topology(const Mesh& mesh) {
   return out;
 }
 
-}  // namespace skin
+}  // namespace skelmorph::skin

@@ -1,4 +1,4 @@
-#include "skin/mesh_io.h"
+#include "skelmorph/skin/mesh_io.h"
 
 #include <algorithm>
 #include <charconv>
@@ -8,12 +8,12 @@
 #include <limits>
 #include <sstream>
 
-#include "io/atomic_file.h"
-#include "io/error.h"
-#include "io/format.h"
-#include "skin/error.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/format.h"
+#include "skelmorph/skin/error.h"
 
-namespace skin {
+namespace skelmorph::skin {
 namespace {
 
 // Formatting into a line buffer: std::to_chars gives the shortest form that reads back to
@@ -280,7 +280,13 @@ void writeStl(io::AtomicFile& f, const Mesh& m, const std::string& path) {
 
 }  // namespace
 
-void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter* interrupter) {
+void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter* interrupter,
+               morph::UpAxis up) {
+  if (up != morph::UpAxis::Z) {
+    Mesh turned = mesh;
+    toUpAxis(turned, up);
+    return writeMesh(path, turned, interrupter, morph::UpAxis::Z);
+  }
   const io::Format format = requireMeshFormat(path);
   checkIndices(mesh, path);
   checkValues(mesh, path);
@@ -314,4 +320,4 @@ io::Format requireMeshFormat(const std::string& path) {
       path, {io::Format::Obj, io::Format::Ply, io::Format::Off, io::Format::Stl}, "mesh");
 }
 
-}  // namespace skin
+}  // namespace skelmorph::skin

@@ -1,15 +1,15 @@
-#include "skin/point_cache.h"
+#include "skelmorph/skin/point_cache.h"
 
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 
-#include "io/atomic_file.h"
-#include "io/error.h"
-#include "io/input.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/input.h"
 
-namespace skin {
+namespace skelmorph::skin {
 namespace {
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "point caches assume a LE host");
@@ -123,4 +123,4 @@ PointCache readPointCache(const std::string& path) {
   return c;
 }
 
-}  // namespace skin
+}  // namespace skelmorph::skin

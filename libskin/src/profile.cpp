@@ -1,4 +1,4 @@
-#include "skin/profile.h"
+#include "skelmorph/skin/profile.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,12 +6,12 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "io/error.h"
-#include "io/input.h"
-#include "morph/error.h"
-#include "skin/error.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/input.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/skin/error.h"
 
-namespace skin {
+namespace skelmorph::skin {
 namespace {
 
 double cross(const Vec2& a, const Vec2& b) {
@@ -258,4 +258,4 @@ std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Vec2>& p) {
   return out;
 }
 
-}  // namespace skin
+}  // namespace skelmorph::skin

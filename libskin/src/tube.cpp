@@ -1,4 +1,4 @@
-#include "skin/tube.h"
+#include "skelmorph/skin/tube.h"
 
 #include <sys/mman.h>
 
@@ -10,11 +10,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "morph/frames.h"
-#include "morph/rotation.h"
-#include "skin/error.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/morph/rotation.h"
+#include "skelmorph/skin/error.h"
 
-namespace skin {
+namespace skelmorph::skin {
 namespace {
 
 using Eigen::Vector2f;
@@ -395,4 +395,4 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& options) {
   return mesh;
 }
 
-}  // namespace skin
+}  // namespace skelmorph::skin

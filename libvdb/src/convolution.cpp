@@ -1,6 +1,6 @@
-#include "vdb/convolution.h"
+#include "skelmorph/vdb/convolution.h"
 
-#include "vdb/segment_index.h"
+#include "segment_index.h"
 
 #include <algorithm>
 #include <array>
@@ -16,12 +16,12 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
-#include "io/text.h"
-#include "morph/error.h"
-#include "morph/quadrature.h"
-#include "skin/error.h"
+#include "skelmorph/io/text.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/quadrature.h"
+#include "skelmorph/skin/error.h"
 
-namespace vdb {
+namespace skelmorph::vdb {
 
 using io::number;
 namespace {
@@ -849,4 +849,4 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
   return m;  // no texture coordinates: a level set's mesh has none to give
 }
 
-}  // namespace vdb
+}  // namespace skelmorph::vdb

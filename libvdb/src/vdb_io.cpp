@@ -1,4 +1,4 @@
-#include "vdb/vdb_io.h"
+#include "skelmorph/vdb/vdb_io.h"
 
 #include <dlfcn.h>
 
@@ -19,12 +19,12 @@
 #include <openvdb/io/Stream.h>
 #include <openvdb/io/io.h>
 
-#include "io/atomic_file.h"
-#include "io/error.h"
-#include "io/input.h"
-#include "io/text.h"
+#include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/input.h"
+#include "skelmorph/io/text.h"
 
-namespace vdb {
+namespace skelmorph::vdb {
 namespace {
 
 // OpenVDB stamps every file with a random UUID (36 characters right after the 21-byte
@@ -216,7 +216,13 @@ class FloatGridReader : public openvdb::io::Archive {
 }  // namespace
 
 void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
-              const io::Interrupter* interrupter) {
+              const io::Interrupter* interrupter, morph::UpAxis up) {
+  if (up != morph::UpAxis::Z) {
+    openvdb::GridPtrVec turned;
+    for (const openvdb::GridBase::Ptr& g : grids)
+      turned.push_back(withUpAxis(g, up));
+    return writeVdb(path, turned, interrupter, morph::UpAxis::Z);
+  }
   openvdb::initialize();
   // Encoded in memory (the file format of io::File, through io::Stream), then written by
   // io::writeFileAtomic: every write checked, synced, renamed into place.
@@ -232,6 +238,14 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
   std::string data = os.str();
   makeUuidDeterministic(data);
   io::writeFileAtomic(path, data, interrupter);
+}
+
+void writeConvolution(const std::string& path, const ConvolutionGrids& grids,
+                      const std::vector<MovingCurve>& motion, VelocityOptions velocity,
+                      morph::UpAxis up, const io::Interrupter* interrupter) {
+  velocity.up = up;
+  const openvdb::GridBase::Ptr v = velocityGrid(*grids.density, motion, velocity);
+  writeVdb(path, {grids.surface, grids.density, v}, interrupter, up);
 }
 
 std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
@@ -284,8 +298,7 @@ std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path) {
   return out;
 }
 
-}  // namespace vdb
-
+}  // namespace skelmorph::vdb
 #if OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER == 10
 namespace openvdb {
 OPENVDB_USE_VERSION_NAMESPACE
@@ -293,14 +306,14 @@ namespace OPENVDB_VERSION_NAME {
 namespace io {
 
 void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
-  static const vdb::ChunkReader original = vdb::openvdbReader("bloscFromStream");
-  vdb::checkChunk(is, data, numBytes, true);
+  static const ::skelmorph::vdb::ChunkReader original = ::skelmorph::vdb::openvdbReader("bloscFromStream");
+  ::skelmorph::vdb::checkChunk(is, data, numBytes, true);
   original(is, data, numBytes);
 }
 
 void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
-  static const vdb::ChunkReader original = vdb::openvdbReader("unzipFromStream");
-  vdb::checkChunk(is, data, numBytes, false);
+  static const ::skelmorph::vdb::ChunkReader original = ::skelmorph::vdb::openvdbReader("unzipFromStream");
+  ::skelmorph::vdb::checkChunk(is, data, numBytes, false);
   original(is, data, numBytes);
 }
 

@@ -1,4 +1,4 @@
-#include "vdb/velocity.h"
+#include "skelmorph/vdb/velocity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,9 @@
 
 #include <tbb/parallel_for.h>
 
-#include "morph/error.h"
+#include "skelmorph/vdb/error.h"
 
-namespace vdb {
+namespace skelmorph::vdb {
 namespace {
 
 using morph::Vec3;
@@ -30,7 +30,7 @@ double nearest(const Segment& s, const Vec3& p, double& t) {
 std::vector<Vec3> centralDifference(const std::vector<Vec3>& before, const std::vector<Vec3>& after,
                                     double fps) {
   if (before.size() != after.size())
-    throw morph::InvalidArgument("centralDifference: " + std::to_string(before.size()) +
+    throw InvalidOptions("centralDifference: " + std::to_string(before.size()) +
                                  " points before and " + std::to_string(after.size()) + " after");
   std::vector<Vec3> v(before.size());
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -44,7 +44,7 @@ openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
   std::vector<Segment> segments;
   for (const MovingCurve& c : curves) {
     if (c.velocity.size() != c.points.size())
-      throw morph::InvalidArgument("velocityGrid: a curve of " + std::to_string(c.points.size()) +
+      throw InvalidOptions("velocityGrid: a curve of " + std::to_string(c.points.size()) +
                                    " points has " + std::to_string(c.velocity.size()) +
                                    " velocities");
     for (std::size_t i = 0; i + 1 < c.points.size(); ++i)
@@ -125,4 +125,4 @@ openvdb::GridBase::Ptr withUpAxis(const openvdb::GridBase::Ptr& grid, morph::UpA
   return std::const_pointer_cast<openvdb::GridBase>(grid->copyGridReplacingTransform(xf));
 }
 
-}  // namespace vdb
+}  // namespace skelmorph::vdb

@@ -6,9 +6,11 @@
 #include <exception>
 #include <filesystem>
 
-#include "scene/evaluate.h"
-#include "scene/outputs.h"
-#include "scene/scene.h"
+#include <skelmorph/scene/evaluate.h>
+#include <skelmorph/scene/outputs.h>
+#include <skelmorph/scene/scene.h>
+
+using namespace skelmorph;
 
 int main(int argc, char** argv) {
   if (argc != 3) {

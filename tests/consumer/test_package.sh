@@ -24,8 +24,18 @@ step() {  # name command...: runs it (stdout to NAME.log, stderr to NAME.err); s
 
 step install "$cmake" --install "$build" --prefix "$tmp/prefix"
 for h in io/atomic_file.h morph/blend.h skin/tube.h vdb/convolution.h preview/render.h scene/scene.h; do
-  [ -s "$tmp/prefix/include/$h" ] && ok || bad "header $h not installed"
+  [ -s "$tmp/prefix/include/skelmorph/$h" ] && ok || bad "header skelmorph/$h not installed"
 done
+# Only the public headers, all under include/skelmorph/ (none of lib*/src/: kernels.h,
+# segment_index.h, frame_skins.h, frames_detail.h).
+others=$(cd "$tmp/prefix/include" && find . -type f ! -path './skelmorph/*')
+[ -z "$others" ] && ok || bad "headers outside include/skelmorph: $others"
+for h in kernels.h segment_index.h frame_skins.h frames_detail.h; do
+  [ -z "$(find "$tmp/prefix/include" -name "$h")" ] && ok || bad "internal header $h installed"
+done
+installed=$(cd "$tmp/prefix/include/skelmorph" && find . -name '*.h' | wc -l)
+public=$(cd "$src/../.." && find lib*/include/skelmorph -name '*.h' | wc -l)
+[ "$installed" -eq "$public" ] && ok || bad "$installed headers installed, $public public headers"
 config=$(find "$tmp/prefix" -name skelmorphConfig.cmake | head -n 1)
 [ -n "$config" ] && ok || bad "no skelmorphConfig.cmake under the prefix"
 
@@ -37,6 +47,31 @@ step configure "$cmake" -S "$src" -B "$tmp/build" -G Ninja -DCMAKE_BUILD_TYPE=Re
 grep -q "^skelmorph_DIR:PATH=$tmp/prefix/" "$tmp/build/CMakeCache.txt" && ok ||
   bad "skelmorph found elsewhere than the prefix: $(grep '^skelmorph_DIR' "$tmp/build/CMakeCache.txt")"
 step build "$cmake" --build "$tmp/build" -j 2
+
+# Tubes only, on a machine without the other dependencies: find_package(skelmorph
+# COMPONENTS skin) must not look for OpenVDB, OpenMesh, OpenEXR, libpng or toml++ (each
+# hidden here, so finding it fails), and the full package on the same terms must fail.
+hidden="-DCMAKE_DISABLE_FIND_PACKAGE_OpenVDB=ON -DCMAKE_DISABLE_FIND_PACKAGE_OpenMesh=ON
+  -DCMAKE_DISABLE_FIND_PACKAGE_OpenEXR=ON -DCMAKE_DISABLE_FIND_PACKAGE_PNG=ON
+  -DCMAKE_DISABLE_FIND_PACKAGE_tomlplusplus=ON"
+# shellcheck disable=SC2086
+step configure_tubes "$cmake" -S "$src" -B "$tmp/tubes" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DTUBES_ONLY=ON $hidden -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF \
+  ${cxx:+-DCMAKE_CXX_COMPILER="$cxx"} -DCMAKE_CXX_FLAGS="$cxxflags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$ldflags" ${launcher:+-DCMAKE_CXX_COMPILER_LAUNCHER="$launcher"}
+step build_tubes "$cmake" --build "$tmp/tubes" -j 2
+step tube_only "$tmp/tubes/tube_consumer" "$tmp/helix_only.obj" 20 8
+grep -q "^vertices 162 triangles 320$" "$tmp/tube_only.log" && ok ||
+  bad "tubes-only consumer: $(cat "$tmp/tube_only.log")"
+# shellcheck disable=SC2086
+if "$cmake" -S "$src" -B "$tmp/full_hidden" -G Ninja $hidden -DCMAKE_PREFIX_PATH="$tmp/prefix" \
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF ${cxx:+-DCMAKE_CXX_COMPILER="$cxx"} \
+  >"$tmp/full_hidden.log" 2>&1; then
+  bad "the whole package configured with OpenVDB hidden: the hiding proves nothing"
+else
+  grep -q "OpenVDB" "$tmp/full_hidden.log" && ok ||
+    bad "the whole package failed without naming OpenVDB: $(tail -n 5 "$tmp/full_hidden.log")"
+fi
 
 # The tube: POINTS x SIDES ring vertices and a centre on each flat cap; 2 SIDES triangles
 # between consecutive rings and a fan of SIDES on each cap.

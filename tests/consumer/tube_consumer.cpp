@@ -5,9 +5,11 @@
 #include <cstdlib>
 #include <exception>
 
-#include "morph/shapes.h"
-#include "skin/mesh_io.h"
-#include "skin/tube.h"
+#include <skelmorph/morph/shapes.h>
+#include <skelmorph/skin/mesh_io.h>
+#include <skelmorph/skin/tube.h>
+
+using namespace skelmorph;
 
 int main(int argc, char** argv) {
   if (argc != 4) {

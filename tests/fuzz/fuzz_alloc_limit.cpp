@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <new>
 
+
 namespace {
 
 constexpr std::size_t kLimit = std::size_t(64) << 20;  // 64 MiB

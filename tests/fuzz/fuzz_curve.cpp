@@ -8,11 +8,13 @@
 #include <sstream>
 #include <string>
 
-#include "io/error.h"
-#include "morph/blend.h"
-#include "morph/curve_io.h"
-#include "morph/error.h"
-#include "morph/intrinsic.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/curve_io.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/intrinsic.h"
+
+using namespace skelmorph;
 
 namespace {
 

@@ -10,9 +10,11 @@
 #include <string>
 
 #include "fuzz_scratch.h"
-#include "io/error.h"
-#include "preview/mesh_read.h"
-#include "preview/render.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/preview/mesh_read.h"
+#include "skelmorph/preview/render.h"
+
+using namespace skelmorph;
 
 namespace {
 

@@ -11,9 +11,11 @@
 #include <vector>
 
 #include "fuzz_scratch.h"
-#include "io/error.h"
-#include "skin/profile.h"
-#include "skin/tube.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/skin/profile.h"
+#include "skelmorph/skin/tube.h"
+
+using namespace skelmorph;
 
 namespace {
 

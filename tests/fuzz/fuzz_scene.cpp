@@ -8,10 +8,12 @@
 #include <cstdlib>
 #include <string>
 
-#include "io/error.h"
-#include "morph/error.h"
-#include "scene/evaluate.h"
-#include "scene/outputs.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/outputs.h"
+
+using namespace skelmorph;
 
 #ifndef SKELMORPH_FUZZ_DATA
 #define SKELMORPH_FUZZ_DATA "."

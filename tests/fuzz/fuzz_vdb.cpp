@@ -9,9 +9,11 @@
 #include <openvdb/openvdb.h>
 
 #include "fuzz_scratch.h"
-#include "io/error.h"
-#include "preview/render.h"
-#include "vdb/vdb_io.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/preview/render.h"
+#include "skelmorph/vdb/vdb_io.h"
+
+using namespace skelmorph;
 
 // OpenVDB leaks the nodes it has built when a file turns out corrupt part-way through its
 // tree (an exception out of readTopology): a leak inside libopenvdb, once per bad file, that

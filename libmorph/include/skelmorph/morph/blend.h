@@ -1,0 +1,140 @@
+// Blending two key curves with the moving-frame method of [Lazarus 1995]
+// (F. Lazarus, "A Geometrically Based Approach to 3D Skeleton Curve Blending",
+// INRIA RR-2458, 1995): methods Q and A of section 6, twist (5.1) and speed (5.2)
+// fields, straightening (5.3).
+#pragma once
+
+#include <vector>
+
+#include "skelmorph/io/names.h"
+#include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/curve.h"
+#include "skelmorph/morph/field.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/morph/intrinsic.h"
+#include "skelmorph/morph/rotation.h"
+
+namespace skelmorph::morph {
+
+enum class Method {
+  Q,  ///< slerp of the progressions q_i: linear angular velocity (section 2.3)
+  A,  ///< lerp of the angles alpha_i, theta_i (and phi_i): curvature and torsion (eq. 10)
+};
+
+enum class TwistMode {
+  Separate,  ///< frames and twist interpolated apart: geometry independent of the twist
+  Global,    ///< the twisted progression is interpolated: the twist changes the geometry
+};
+
+enum class Roll {
+  Frenet,   ///< each key starts with its Frenet frame at the first bend (the paper)
+  Minimal,  ///< the second key is rolled to minimise the deformation measure
+};
+
+/// Names in scenes and on the command line (the first is not necessarily the default).
+inline constexpr io::NameTable<Method, 2> kMethodNames{{{Method::Q, "q"}, {Method::A, "a"}}};
+inline constexpr io::NameTable<TwistMode, 2> kTwistModeNames{
+    {{TwistMode::Separate, "separate"}, {TwistMode::Global, "global"}}};
+inline constexpr io::NameTable<Roll, 2> kRollNames{
+    {{Roll::Frenet, "frenet"}, {Roll::Minimal, "minimal"}}};
+
+struct BlendOptions {
+  Method method = Method::Q;                  ///< Q (default) or A
+  FrameType frame = FrameType::Rpaf;          ///< adapted frame of both keys (default RPAF)
+  TwistMode twistMode = TwistMode::Separate;  ///< how twist fields blend (default separate)
+  Roll roll = Roll::Frenet;  ///< initial frame choice of the second key (loops: always minimal)
+  ScalarField speed;         ///< speed a(u) > 0 along the curve; empty = uniform
+  /// Closed loops: both keys closed (isClosed: last point = first), encoded as loops (n
+  /// joints, the seam's among them, frames closed: closure.h); every in-between interpolates
+  /// all n joints alike and is closed by closeChain(), then placed (docs/closed-loops.md).
+  bool closed = false;
+  ClosureOptions closure;  ///< weights of the loop closure (closed only)
+};
+
+/// A key curve: its points and an optional twist field (radians about the tangent).
+struct Key {
+  std::vector<Vec3> points;
+  ScalarField twist;
+};
+
+/// Blends two keys with the same number of points. Construction encodes both keys and
+/// prepares every per-edge interpolant once; evaluate() is O(n) and allocation-free when
+/// handed a Curve of the right size.
+class Blender {
+ public:
+  /// Throws InvalidCurve for a bad key (naming "key 0" or "key 1") and InvalidArgument
+  /// when the point counts differ or the speed field is not positive. Closed keys: the
+  /// second key's winding is bestWinding()'s.
+  Blender(const Key& key0, const Key& key1, const BlendOptions& options = {});
+  /// From already encoded keys (same edge count, same frame type; options.closed needs two
+  /// keys encoded closed, taken with the windings they have).
+  Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options = {});
+
+  /// The blended curve at time t in [0, 1]: points and frames (twist included).
+  void evaluate(double t, Curve& out) const;
+  Curve evaluate(double t) const;
+
+  int pointCount() const { return static_cast<int>(length0_.size()) + 1; }
+  /// Roll applied to the second key's frames (radians; 0 unless Roll::Minimal).
+  double roll() const { return roll_; }
+  /// Closed blends: the times where the continuation saw the closure leave its branch (a step
+  /// of t that halving down to 1/4096 of a sample could not follow, or the switch between the
+  /// branches from each key): there the in-between jumps. A fold the halving steps over goes
+  /// unlisted (ring -> trefoil: docs/closed-loops.md), so empty does not prove continuity.
+  const std::vector<double>& jumps() const { return jumps_; }
+  /// Closed blends: the in-between at t before closing, as closeChain() reports it.
+  Closure loopResidual(double t) const;
+
+ private:
+  void prepare(const Intrinsic& k0, const Intrinsic& k1);
+  // Closed: the interpolated chain at t (first point and frame, n lengths, n joints).
+  void interpolateLoop(double t, Vec3& P0, Quat& R0, std::vector<double>& length,
+                       std::vector<Quat>& q) const;
+  void evaluateLoop(double t, Curve& out) const;
+  void buildContinuation();
+
+  BlendOptions options_;
+  double roll_ = 0;
+  Vec3 P0a_, P0b_;
+  Slerp R0_;
+  std::vector<double> length0_, length1_;
+  std::vector<double> slerp_;  // method Q, per joint: Omega, q0 (w, x, y, z), u (w, x, y, z), in
+                               // 9 planes of joints - 1 values each (structure of arrays)
+  std::vector<double> alpha0_, alpha1_, theta0_, theta1_, phi0_, phi1_;  // method A
+  bool hasPhi_ = false;
+  std::vector<double> twist0_, twist1_;  // output twist (separate mode)
+  bool hasTwist_ = false;
+  std::vector<double> speedEdge_, speedJoint_;  // a at edge midpoints / at inner vertices
+  double speedStart_ = 1;
+  bool closed_ = false;                // a loop: n joints, closed on evaluation
+  std::vector<Vec3> shape0_, shape1_;  // loops: the keys' points less their centroids
+  Vec3 centroid0_, centroid1_;         // loops: the keys' length-weighted centroids
+  // Loops: the closure's corrections followed from t = 0 (forward_) and, when that branch does
+  // not end on the second key, from t = 1 (backward_), at adaptive samples; forward_ is taken
+  // below t = switch_.
+  struct Sample {
+    double t;
+    LoopCorrection x;
+  };
+  std::vector<Sample> forward_, backward_;
+  double switch_ = 2;
+  std::vector<double> jumps_;
+  static void correctionAt(const std::vector<Sample>& branch, double t, LoopCorrection& x);
+};
+
+/// Closed keys: the whole turns of roll (wound()) to give the second key so that the
+/// in-betweens' frames need the least closing (the largest closure angle over t = k / 8
+/// smallest, from -2 to 2 turns; ties to fewer turns). Keys an animation passes through in turn
+/// take their windings one after the other, so that frames do not jump at a key.
+int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options);
+
+/// One-call blend of two keys at time t.
+Curve blend(const Key& key0, const Key& key1, double t, const BlendOptions& options = {});
+
+/// Paper section 5.3: animates `points` into the straight segment of the same length,
+/// s = 0 gives the curve, s = 1 the segment along its first edge. It blends the curve with
+/// itself under a constant twist of pi (method Q, global twist) at t = s / 2. The segment
+/// is exact when every turning angle is below pi / 2 (finer sampling otherwise).
+Curve straighten(const std::vector<Vec3>& points, double s);
+
+}  // namespace skelmorph::morph

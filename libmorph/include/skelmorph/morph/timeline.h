@@ -1,0 +1,58 @@
+// A timeline of K >= 2 key curves at increasing times, blended with [Lazarus 1995].
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "skelmorph/morph/blend.h"
+
+namespace skelmorph::morph {
+
+struct TimelineOptions {
+  enum class Interp {
+    Linear,  ///< the paper's blend between the two neighbouring keys
+    Smooth,  ///< every interpolated quantity C1 in time across keys (see below)
+  };
+  BlendOptions blend;              ///< method, frames, twist mode, roll, speed (linear only)
+  Interp interp = Interp::Linear;  ///< default linear
+  int samples = 0;                 ///< resample every key to this many points (0: keep, >= 2)
+};
+
+inline constexpr io::NameTable<TimelineOptions::Interp, 2> kTimelineInterpNames{
+    {{TimelineOptions::Interp::Linear, "linear"}, {TimelineOptions::Interp::Smooth, "smooth"}}};
+
+/// Keys at strictly increasing times (any unit, typically frames). `Smooth` uses monotone
+/// cubic Hermite (Fritsch-Carlson, C1, no overshoot) in time on the edge lengths and
+/// angles and the twist, Catmull-Rom on the first point, and cubic Bezier quaternion
+/// splines (De Casteljau with slerp, control points from the finite-difference angular
+/// velocity) on the q_i and R_0. With two keys every spline degenerates to the linear blend.
+class Timeline {
+ public:
+  /// Throws InvalidArgument for fewer than 2 keys, times not strictly increasing,
+  /// different point counts (when samples = 0) and bad options; InvalidCurve names the key.
+  Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
+           const TimelineOptions& options = {});
+  ~Timeline();
+  Timeline(Timeline&&) noexcept;
+  Timeline& operator=(Timeline&&) noexcept;
+
+  /// The blended curve at `time`; times outside the keys clamp to the first/last key. With
+  /// options.blend.closed every key must be closed (isClosed): keys are encoded as loops, each
+  /// wound against the one before (bestWinding), and every curve is closed by closeChain().
+  void evaluate(double time, Curve& out) const;
+  Curve evaluate(double time) const;
+
+  const std::vector<double>& times() const { return times_; }
+  int pointCount() const;
+
+ private:
+  struct Smooth;
+  std::vector<double> times_;
+  TimelineOptions options_;
+  std::vector<Blender> segments_;   // linear
+  std::unique_ptr<Smooth> smooth_;  // smooth
+  void evaluateOpen(double time, Curve& out) const;
+  void evaluateSmoothLoop(std::size_t segment, double t, double time, Curve& out) const;
+};
+
+}  // namespace skelmorph::morph

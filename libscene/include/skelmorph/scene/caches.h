@@ -1,0 +1,45 @@
+// The per-sequence files of a scene: a point cache for every tube (NAME.pc2, and NAME.mdd
+// when [output] mdd is set), assembled from the frame files once every frame is written, by
+// `run` or, after a farm's chunked runs, by `skelmorph cache`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "skelmorph/io/format.h"
+#include "skelmorph/io/interrupter.h"
+#include "skelmorph/scene/scene.h"
+
+namespace skelmorph::scene {
+
+/// One point cache of a sequence.
+struct CacheOutput {
+  int tube = 0;       ///< index into the scene's tubes
+  io::Format format;  ///< Pc2 or Mdd
+  std::string path;   ///< dir/NAME.pc2 or dir/NAME.mdd
+};
+
+/// The point caches a scene has: every tube's (its topology is the same on all frames);
+/// none when the meshes are STL (a triangle soup has no shared vertices to cache).
+std::vector<CacheOutput> sequenceOutputs(const Scene& s, const std::string& dir);
+
+struct CacheStats {
+  std::size_t written = 0, kept = 0;
+  std::size_t stale = 0;  ///< with skipExisting: caches there but made otherwise (rewritten)
+};
+
+/// Writes every sequenceOutputs() file from the tube frame files s.first..s.last in `dir`,
+/// each read back (the points in file order, so the base mesh is any frame file), and its
+/// record (scene/record.h, RecordHasher::cacheHash: made of those frame files, the frame
+/// range, the format, the fps for MDD). Every frame file must be current, as
+/// `--skip-existing` decides for frame files (its record matches the scene now, its size
+/// too); otherwise io::InputError names the first that is missing, not a regular file, or
+/// stale, and nothing is written. With `skipExisting` a cache whose record matches is kept.
+/// io::OutputError on a failed write.
+CacheStats writeCaches(const Scene& s, const std::string& dir, bool skipExisting,
+                       io::Interrupter* interrupter);
+/// The same, every cache written; returns how many.
+std::size_t writeCaches(const Scene& s, const std::string& dir,
+                        io::Interrupter* interrupter = nullptr);
+
+}  // namespace skelmorph::scene

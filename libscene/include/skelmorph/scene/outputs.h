@@ -1,0 +1,33 @@
+// Writing one frame: every file of its list (scene/frame_files.h), each followed by its
+// record (scene/record.h).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "skelmorph/io/interrupter.h"
+#include "skelmorph/morph/timeline.h"
+#include "skelmorph/preview/render.h"
+#include "skelmorph/scene/frame_files.h"
+#include "skelmorph/scene/scene.h"
+
+namespace skelmorph::scene {
+
+struct FrameStats {
+  std::size_t written = 0, kept = 0, bytes = 0;
+  std::size_t stale = 0;        ///< with skipExisting: files there but made otherwise (rewritten)
+  std::vector<int> tightTubes;  ///< indices of tubes that fold in a tight bend on this frame
+};
+
+/// Computes and writes every output of frameOutputs() atomically, each followed by its
+/// record (scene/record.h); with `skipExisting` the files whose record matches the scene are
+/// kept (and nothing is computed when all are), the stale ones are rewritten. `camera` is needed
+/// when the scene's preview is enabled. Thread-safe: frames run in parallel. `interrupter`
+/// is polled between the steps and inside the long ones (io::Interrupted: no file of this
+/// frame is left half written; the files already renamed into place are complete).
+FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+                      const std::string& dir, bool skipExisting,
+                      const preview::Camera* camera = nullptr,
+                      io::Interrupter* interrupter = nullptr);
+
+}  // namespace skelmorph::scene

@@ -1,0 +1,150 @@
+// Scene files (TOML, version 1): skeletons with key curves on a timeline, their skins and
+// outputs. Format reference: docs/scene-format.md. What a scene makes of a frame:
+// scene/evaluate.h (curves, and a frame in memory), scene/frame_files.h (the files of a
+// frame), scene/outputs.h (writing them), scene/run.h (the run), scene/budget.h,
+// scene/preview.h.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "skelmorph/io/format.h"
+#include "skelmorph/io/names.h"
+#include "skelmorph/morph/axes.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/timeline.h"
+#include "skelmorph/preview/render.h"
+#include "skelmorph/skin/tube.h"
+#include "skelmorph/vdb/convolution.h"
+
+namespace skelmorph::scene {
+
+/// A scene that cannot be used; the message starts with "file:line:column: " when a place
+/// in the file is at fault (line() and column() are then > 0, 1-based).
+class SceneError : public morph::Error {
+ public:
+  explicit SceneError(const std::string& what) : morph::Error(what) {}
+  SceneError(const std::string& file, int line, int column, const std::string& what)
+      : morph::Error(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " +
+                     what),
+        line_(line),
+        column_(column) {}
+  int line() const { return line_; }
+  int column() const { return column_; }
+
+ private:
+  int line_ = 0, column_ = 0;
+};
+
+struct Key {
+  double frame = 0;
+  std::vector<morph::Vec3> points;  ///< world units (the parent's local frame for children)
+  morph::ScalarField twist;         ///< radians over normalised arc length
+  bool closed = false;              ///< a loop (points.back() == points.front())
+  int line = 0, column = 0;         ///< its [[skeleton.key]] table in the scene file (0: none)
+};
+
+/// What a run does about a skin passing through itself (scene/clearance.h): nothing, warn
+/// (the default; `check` always reports), refuse the scene before writing, or pick the blend
+/// choice (roll, twist mode, method) whose animation keeps clear.
+enum class SelfIntersection { Ignore, Warn, Error, Avoid };
+inline constexpr io::NameTable<SelfIntersection, 4> kSelfIntersectionNames{
+    {{SelfIntersection::Ignore, "ignore"},
+     {SelfIntersection::Warn, "warn"},
+     {SelfIntersection::Error, "error"},
+     {SelfIntersection::Avoid, "avoid"}}};
+
+struct Skeleton {
+  std::string name;
+  std::vector<Key> keys;
+  morph::TimelineOptions options;
+  int parent = -1;      ///< index of the parent skeleton, -1 for none
+  double attachAt = 0;  ///< normalised arc length on the parent
+  bool writeCurve = true;
+  SelfIntersection selfIntersection = SelfIntersection::Warn;
+};
+
+/// The point count of the skeleton's curve on every frame: `samples`, or key 0's count.
+inline std::size_t pointCount(const Skeleton& sk) {
+  return sk.options.samples ? std::size_t(sk.options.samples) : sk.keys[0].points.size();
+}
+
+struct Tube {
+  std::string name;
+  int skeleton = 0;
+  skin::TubeOptions options;
+};
+
+struct Convolution {
+  std::string name;
+  std::vector<int> skeletons;
+  morph::ScalarField radius;
+  vdb::ConvolutionOptions options;
+  double adaptivity = 0;
+  bool mesh = true;
+};
+
+struct Preview {
+  bool enabled = false;           ///< [preview] enabled; `run --preview` / `--no-preview` override
+  std::string name = "preview";   ///< files NAME.####.exr / .png, NAME.sheet.png, NAME.figure.png
+  preview::RenderOptions render;  ///< width, height, samples
+  bool curves = true;             ///< draw the skeleton curves over the render
+  std::optional<preview::Camera> camera;  ///< given, or framed on the whole sequence
+  int sheet = 0;                          ///< frames in the contact sheet (0: none)
+  int figure = 0;                         ///< curves of this many times in one image (0: none)
+};
+
+/// The names `[output] curves` and `meshes` take ("none": no curve files).
+inline constexpr io::NameTable<io::Format, 3> kCurveFormatNames{
+    {{io::Format::Obj, "obj"}, {io::Format::Xyz, "xyz"}, {io::Format::Unknown, "none"}}};
+inline constexpr io::NameTable<io::Format, 4> kMeshFormatNames{{{io::Format::Obj, "obj"},
+                                                                {io::Format::Ply, "ply"},
+                                                                {io::Format::Off, "off"},
+                                                                {io::Format::Stl, "stl"}}};
+
+struct Scene {
+  std::string path;  ///< for messages
+  double fps = 24;
+  int first = 1, last = 48;
+  std::string folder = "out";       ///< output folder, relative to the working directory
+  std::string curveFormat = "obj";  ///< "obj", "xyz" or "none"
+  std::string meshFormat = "obj";   ///< "obj", "ply", "off" or "stl"
+  bool vdb = true;
+  morph::UpAxis up = morph::UpAxis::Z;  ///< [output] up_axis: every written file follows it
+  bool mdd = false;                     ///< [output] mdd: also NAME.mdd beside each NAME.pc2
+  std::string velocity = "velocity";    ///< [output] velocity: the .vdb's vec3s grid name
+  std::vector<Skeleton> skeletons;      ///< in dependency order: parents before children
+  std::vector<Tube> tubes;
+  std::vector<Convolution> convolutions;
+  Preview preview;
+};
+
+/// What a scene may ask for, checked while it is read, before anything that large is made.
+struct Limits {
+  /// Points of every key curve of the scene (as given or generated, and again once resampled
+  /// to `samples`). A run peaks at about 190 bytes a key point: 5e7 is about 9.5 GiB.
+  long long keyPoints = 50'000'000;
+  /// Triangles of all the tubes of one frame (skin::TubeOptions::maxTriangles, about 8 GiB).
+  double frameTriangles = 2e8;
+};
+
+/// The deepest parent chain a scene may have (ancestors of one skeleton).
+inline constexpr std::size_t kMaxHierarchyDepth = 1000;
+
+/// Parses and validates a scene. `name` is used in messages, `baseDir` resolves key files.
+/// Throws SceneError naming file:line:column and what was expected.
+Scene parse(const std::string& text, const std::string& name, const std::string& baseDir,
+            const Limits& limits = {});
+/// The largest scene file read (bytes); long curves belong in key files.
+inline constexpr std::uintmax_t kMaxSceneBytes = std::uintmax_t(64) << 20;
+
+/// Reads and parses a scene file.
+Scene load(const std::string& path, const Limits& limits = {});
+
+/// The embedded demo: scenes/fig5.toml as it stood at configure time, the paper's figure 5
+/// (a segment becoming a spiral) with a tube and a convolution skin.
+const char* demoScene();
+
+}  // namespace skelmorph::scene

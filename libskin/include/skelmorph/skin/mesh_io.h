@@ -1,0 +1,34 @@
+// Mesh files by extension (case-insensitive): .obj (normals, UVs with a seam), binary .ply
+// (normals, UVs as s, t, seam vertices duplicated), .off (normals), binary .stl. Written by
+// skelmorph's own streaming writers straight into an io::AtomicFile; reading them back (OpenMesh)
+// is preview/mesh_read.h.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "skelmorph/io/format.h"
+#include "skelmorph/io/interrupter.h"
+#include "skelmorph/skin/mesh.h"
+
+namespace skelmorph::skin {
+
+/// Writes `mesh` atomically (a temporary sibling, then rename). Throws io::InputError for an
+/// unknown format or a position or normal that is not finite or beyond single precision
+/// (before anything is written), and io::OutputError naming the path when any step fails; no file
+/// is left behind then. `interrupter` is polled every MiB written (io::Interrupted: nothing is
+/// left). The mesh is written in the files' axes `up` (positions and normals turned alike,
+/// morph/axes.h; a copy is turned, `mesh` is not changed).
+void writeMesh(const std::string& path, const Mesh& mesh,
+               const io::Interrupter* interrupter = nullptr, morph::UpAxis up = morph::UpAxis::Z);
+
+/// The vertices a mesh file of `format` holds, as indices into mesh.positions, in file order:
+/// each vertex once for OBJ and OFF (UVs per face corner or none); for PLY, whose UVs are per
+/// vertex, then a copy of each seam vertex; empty for STL (a triangle soup). Point caches of a
+/// mesh sequence list their points in this order.
+std::vector<int> fileVertices(const Mesh& mesh, io::Format format);
+
+/// The mesh format of `path` (.obj, .ply, .off or .stl, any case); throws io::InputError.
+io::Format requireMeshFormat(const std::string& path);
+
+}  // namespace skelmorph::skin
