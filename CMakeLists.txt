@@ -9,6 +9,14 @@ endif()
 option(SKELMORPH_BUILD_TESTS "Build the GoogleTest suites" ${SKELMORPH_TOP_LEVEL})
 option(SKELMORPH_BUILD_BENCH "Build the Google Benchmark programs" ${SKELMORPH_TOP_LEVEL})
 option(SKELMORPH_FUZZ "Instrument for libFuzzer (clang, ASan, UBSan); fuzz targets link it" OFF)
+# The Python module (python/): pybind11 and the system python3. Not in sanitizer builds (an
+# instrumented extension needs the sanitizer's runtime preloaded into python).
+if(SKELMORPH_TOP_LEVEL AND NOT SKELMORPH_FUZZ)
+  set(_skelmorph_python_default ON)
+else()
+  set(_skelmorph_python_default OFF)
+endif()
+option(SKELMORPH_PYTHON "Build the Python module" ${_skelmorph_python_default})
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -45,6 +53,22 @@ if(SKELMORPH_FUZZ)
   add_link_options(${SKELMORPH_FUZZ_LINK_FLAGS})
 endif()
 
+# The module links the static libraries into a shared object: they are compiled as PIC.
+# -fno-semantic-interposition keeps GCC inlining and calling them directly, as without PIC.
+if(SKELMORPH_PYTHON)
+  # The system python3 (Debian's, which Blender 3.4 runs on and python3-numpy serves), not
+  # one earlier on PATH (pyenv, a virtualenv): the module must import where users run it.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(pybind11 2.10 CONFIG REQUIRED)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-fno-semantic-interposition)
+  endif()
+endif()
+
 # Warnings for every target of the project, in one place (not part of the installed package).
 add_library(skelmorph_warnings INTERFACE)
 target_compile_options(skelmorph_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -58,6 +82,9 @@ add_subdirectory(libvdb)      # skelmorph::vdb      convolution surfaces, VDB fi
 add_subdirectory(libpreview)  # skelmorph::preview  renders, EXR, PNG, mesh reading (OpenMesh)
 add_subdirectory(libscene)    # skelmorph::scene    scene files, frame outputs, budget
 add_subdirectory(apps/skelmorph)
+if(SKELMORPH_PYTHON)
+  add_subdirectory(python)
+endif()
 include(cmake/install.cmake)
 
 if(SKELMORPH_BUILD_TESTS)

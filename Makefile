@@ -4,7 +4,7 @@
 DEPS := cmake ninja-build g++ pkg-config libeigen3-dev libtbb-dev libcli11-dev \
         libgtest-dev libgmock-dev libbenchmark-dev libopenmesh-dev \
         libopenvdb-dev libboost-iostreams-dev libtomlplusplus-dev \
-        libopenexr-dev libpng-dev
+        libopenexr-dev libpng-dev pybind11-dev python3-dev python3-numpy python3-pytest
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 BUILD_DIR ?= build
 JOBS ?= 2

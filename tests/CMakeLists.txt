@@ -68,3 +68,12 @@ gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME hostile_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # 300 s in Release is ample; under clang ASan, UBSan and coverage, beside cli_tests, it took more.
 set_tests_properties(hostile_tests PROPERTIES TIMEOUT 1200)
+
+# The Python module (python/) against the command line, with Debian's python3-pytest.
+if(SKELMORPH_PYTHON)
+  add_test(NAME python_module
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 600 PROCESSORS 2 ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SKELMORPH_BIN=$<TARGET_FILE:skelmorph>")
+endif()

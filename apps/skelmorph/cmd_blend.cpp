@@ -5,7 +5,6 @@
 #include "skelmorph/io/error.h"
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/curve_io.h"
-#include "skelmorph/morph/resample.h"
 
 namespace skelmorph::app {
 
@@ -49,28 +48,16 @@ void addBlendCommand(CLI::App& root) {
       "  skelmorph blend key.xyz key.xyz --t 0.5 --twist 3.141592653589793 --twist-mode global "
       "-o straight.xyz\n");
   cmd->callback([args]() {
-    morph::Key k0{readCurveArg(args->a, args->dcc.object(0, 2)), {}},
-        k1{readCurveArg(args->b, args->dcc.object(1, 2)), {}};
-    if (args->samples >= 2) {
-      k0.points = morph::resampleArcLength(k0.points, args->samples);
-      k1.points = morph::resampleArcLength(k1.points, args->samples);
-      // a closed curve that doubles back can resample onto itself: named by its file
-      const std::string to =
-          " resampled to " + std::to_string(args->samples) + " points (--samples)";
-      morph::validatePolyline(k0.points, (args->a + to).c_str());
-      morph::validatePolyline(k1.points, (args->b + to).c_str());
-    } else if (k0.points.size() != k1.points.size()) {
-      throw io::InputError(args->a + " has " + std::to_string(k0.points.size()) + " points and " +
-                           args->b + " has " + std::to_string(k1.points.size()) +
-                           "; pass --samples N to resample both");
-    }
+    morph::KeyPair keys = morph::matchKeys(readCurveArg(args->a, args->dcc.object(0, 2)),
+                                           readCurveArg(args->b, args->dcc.object(1, 2)),
+                                           args->samples, args->a, args->b, "--samples N");
     if (!std::isfinite(args->twist))
       throw io::InputError("--twist must be a finite angle in radians");
-    if (args->twist != 0) k1.twist = morph::ScalarField::constant(args->twist);
+    if (args->twist != 0) keys.key1.twist = morph::ScalarField::constant(args->twist);
     // Two closed keys (last point = first, as files spell loops) blend into closed curves.
     morph::BlendOptions options = args->options;
-    options.closed = morph::isClosed(k0.points) && morph::isClosed(k1.points);
-    const morph::Curve c = morph::blend(k0, k1, args->t, options);
+    options.closed = keys.closed;
+    const morph::Curve c = morph::blend(keys.key0, keys.key1, args->t, options);
     morph::writePolyline(args->out, c.points, args->dcc.upAxis());
   });
 }

@@ -8,6 +8,7 @@
 #include "kernels.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/error.h"
+#include "skelmorph/morph/resample.h"
 #include "skelmorph/morph/rotation.h"
 
 namespace skelmorph::morph {
@@ -380,6 +381,29 @@ Curve Blender::evaluate(double t) const {
   Curve out;
   evaluate(t, out);
   return out;
+}
+
+KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samples,
+                  const std::string& name0, const std::string& name1,
+                  const std::string& samplesOption) {
+  KeyPair k;
+  if (samples >= 2) {
+    k.key0.points = resampleArcLength(points0, samples);
+    k.key1.points = resampleArcLength(points1, samples);
+    const std::string to = " resampled to " + std::to_string(samples) + " points (" +
+                           samplesOption.substr(0, samplesOption.find(' ')) + ")";
+    validatePolyline(k.key0.points, (name0 + to).c_str());
+    validatePolyline(k.key1.points, (name1 + to).c_str());
+  } else if (points0.size() != points1.size()) {
+    throw io::InputError(name0 + " has " + std::to_string(points0.size()) + " points and " +
+                         name1 + " has " + std::to_string(points1.size()) + "; pass " +
+                         samplesOption + " to resample both");
+  } else {
+    k.key0.points = std::move(points0);
+    k.key1.points = std::move(points1);
+  }
+  k.closed = isClosed(k.key0.points) && isClosed(k.key1.points);
+  return k;
 }
 
 Curve blend(const Key& key0, const Key& key1, double t, const BlendOptions& options) {

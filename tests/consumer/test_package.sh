@@ -36,6 +36,20 @@ done
 installed=$(cd "$tmp/prefix/include/skelmorph" && find . -name '*.h' | wc -l)
 public=$(cd "$src/../.." && find lib*/include/skelmorph -name '*.h' | wc -l)
 [ "$installed" -eq "$public" ] && ok || bad "$installed headers installed, $public public headers"
+# The Python package, when the build has it: in P/lib/python3/dist-packages, importable there
+# by the system python3 (the one Blender runs on) with nothing else on its path.
+if [ -d "$build/python/skelmorph" ]; then
+  site="$tmp/prefix/lib/python3/dist-packages"
+  for f in __init__.py __init__.pyi py.typed; do
+    [ -f "$site/skelmorph/$f" ] && ok || bad "python package file skelmorph/$f not installed"
+  done
+  out=$(cd "$tmp" && PYTHONPATH="$site" /usr/bin/python3 -c 'import skelmorph, numpy as np
+print(skelmorph.__file__, skelmorph.blend(np.eye(3), np.eye(3)[::-1], 0.5).shape)' 2>&1)
+  case "$out" in
+    "$site/skelmorph/__init__.py (3, 3)") ok ;;
+    *) bad "the installed python package does not import from the prefix: $out" ;;
+  esac
+fi
 config=$(find "$tmp/prefix" -name skelmorphConfig.cmake | head -n 1)
 [ -n "$config" ] && ok || bad "no skelmorphConfig.cmake under the prefix"
 

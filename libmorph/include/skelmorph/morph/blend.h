@@ -4,6 +4,7 @@
 // fields, straightening (5.3).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "skelmorph/io/names.h"
@@ -127,6 +128,21 @@ class Blender {
 /// smallest, from -2 to 2 turns; ties to fewer turns). Keys an animation passes through in turn
 /// take their windings one after the other, so that frames do not jump at a key.
 int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options);
+
+/// Two key curves made ready to blend, as `skelmorph blend` and the Python module take them.
+struct KeyPair {
+  Key key0, key1;
+  bool closed = false;  ///< both keys closed (isClosed): they blend as loops
+};
+
+/// With samples >= 2 both keys are resampled by arc length to that many points (and checked
+/// again: a closed curve that doubles back can resample onto itself, named `name0` or
+/// `name1` + " resampled to N points (OPTION)"); otherwise their point counts must agree
+/// (io::InputError naming both and `samplesOption`, how the caller spells the option, e.g.
+/// "--samples N"). The points are taken as validated curves (validatePolyline).
+KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samples,
+                  const std::string& name0, const std::string& name1,
+                  const std::string& samplesOption);
 
 /// One-call blend of two keys at time t.
 Curve blend(const Key& key0, const Key& key1, double t, const BlendOptions& options = {});

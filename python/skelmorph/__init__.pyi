@@ -1,0 +1,98 @@
+# Type stubs of the skelmorph package (docs/python.md). Arrays: numpy float arrays of shape
+# (n, 3), one point (x, y, z) per row, any float dtype, C or Fortran order.
+from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = Union[npt.NDArray[np.floating], Sequence[Sequence[float]]]
+Field = Union[float, npt.NDArray[np.floating]]  # a number, or (k, 2) rows of (u, value)
+Times = Union[float, npt.NDArray[np.floating]]  # a time in [0, 1] or a 1-D array of them
+
+__version__: str
+
+class InputError(ValueError): ...
+class OutputError(OSError): ...
+
+class Mesh:
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]: ...  # (V, 3), read-only view
+    @property
+    def faces(self) -> npt.NDArray[np.int32]: ...  # (F, 3), counter-clockwise from outside
+    @property
+    def normals(self) -> npt.NDArray[np.float32]: ...  # (V, 3), unit, outward
+    @property
+    def uv(self) -> npt.NDArray[np.float32]: ...  # (V, 2), or (0, 2) without UVs
+    def volume(self) -> float: ...
+    def area(self) -> float: ...
+
+class Blender:
+    points: int  # the point count of every in-between
+    closed: bool  # the keys blend as loops
+    def __init__(self, key0: ArrayLike, key1: ArrayLike, *, method: str = "q",
+                 frame: str = "rpaf", roll: str = "frenet", twist_mode: str = "separate",
+                 samples: Optional[int] = None, closed: Optional[bool] = None,
+                 twist: Optional[Field] = None) -> None: ...
+    # (m, 3) points at a time, (T, m, 3) at an array of times; with return_frames, also the
+    # (m - 1, 3, 3) (or (T, m - 1, 3, 3)) frames, columns T, N, B.
+    def evaluate(self, t: Times, *, return_frames: bool = False
+                 ) -> Union[npt.NDArray[np.float64],
+                            Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]: ...
+
+def blend(key0: ArrayLike, key1: ArrayLike, t: Times, *, method: str = "q",
+          frame: str = "rpaf", roll: str = "frenet", twist_mode: str = "separate",
+          samples: Optional[int] = None, closed: Optional[bool] = None,
+          twist: Optional[Field] = None, return_frames: bool = False
+          ) -> Union[npt.NDArray[np.float64],
+                     Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]: ...
+
+def tube(curve: ArrayLike, radius: Field, *, sides: int = 16, caps: str = "flat",
+         profile: Union[None, str, npt.NDArray[np.floating]] = None, cap_rings: int = 8,
+         uv: str = "world", limit_radius: bool = False,
+         closed: Optional[bool] = None) -> Mesh: ...
+
+def convolve(curves: Union[ArrayLike, Sequence[ArrayLike]], radius: Field, voxel: float, *,
+             lambda_: float = 1.2, adaptivity: float = 0.0, vdb: Optional[str] = None,
+             velocity: str = "velocity", frame: int = 0) -> Mesh: ...
+
+class Frame:
+    frame: int
+    curves: Dict[str, npt.NDArray[np.float64]]  # skeleton name -> (n, 3)
+    tubes: Dict[str, Mesh]
+    convolution_meshes: Dict[str, Mesh]
+    tight_tubes: List[str]
+
+class Scene:
+    @staticmethod
+    def load(path: str) -> "Scene": ...
+    @staticmethod
+    def from_toml(text: str, name: str = "<string>", base_dir: str = ".") -> "Scene": ...
+    @staticmethod
+    def demo() -> "Scene": ...
+    @property
+    def path(self) -> str: ...
+    @property
+    def first(self) -> int: ...
+    @property
+    def last(self) -> int: ...
+    @property
+    def fps(self) -> float: ...
+    @property
+    def folder(self) -> str: ...
+    @property
+    def up_axis(self) -> str: ...  # "z" or "y"
+    @property
+    def skeletons(self) -> List[str]: ...
+    @property
+    def tubes(self) -> List[str]: ...
+    @property
+    def convolutions(self) -> List[str]: ...
+    def frame(self, frame: int) -> Frame: ...
+    # frames: a frame, a range, or (first, last[, step]); chunk: (index, count).
+    def run(self, out: Optional[str] = None, *, threads: Optional[int] = None,
+            chunk: Optional[Tuple[int, int]] = None,
+            frames: Union[None, int, range, Tuple[int, int], Tuple[int, int, int]] = None,
+            skip_existing: bool = False,
+            progress: Optional[Callable[[int, int, int], None]] = None,
+            memory: Optional[float] = None) -> Dict[str, object]: ...
+    def contacts(self) -> List[str]: ...
