@@ -29,7 +29,7 @@ INSTALL_MISSING = @missing=""; \
 
 deps:
 	$(call INSTALL_MISSING,$(DEPS))
-fuzz-deps:
+fuzz-deps: deps
 	$(call INSTALL_MISSING,$(FUZZ_DEPS))
 
 configure: deps
@@ -104,11 +104,20 @@ FUZZ_RUN = mkdir -p $(SAN_DIR)/corpus/$(1) $(SAN_DIR)/artifacts && \
 	$(SAN_DIR)/tests/fuzz/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
 	  -print_final_stats=1 $(3) -artifact_prefix=$(SAN_DIR)/artifacts/$(1)- \
 	  $(SAN_DIR)/corpus/$(1) $(2) tests/fuzz/seeds/$(1) tests/fuzz/regressions/$(1)
-fuzz: sanitize-build
+# One rule per target, so that `make -j2 fuzz` (CI) runs two at a time, each still for
+# FUZZ_SECONDS.
+FUZZ_TARGETS := fuzz-scene fuzz-curve fuzz-profile fuzz-mesh fuzz-vdb
+.PHONY: $(FUZZ_TARGETS)
+fuzz: $(FUZZ_TARGETS)
+fuzz-scene: sanitize-build
 	$(call FUZZ_RUN,scene,scenes)
+fuzz-curve: sanitize-build
 	$(call FUZZ_RUN,curve,tests/data)
+fuzz-profile: sanitize-build
 	$(call FUZZ_RUN,profile,)
+fuzz-mesh: sanitize-build
 	$(call FUZZ_RUN,mesh,)
+fuzz-vdb: sanitize-build
 	$(call FUZZ_RUN,vdb,tests/data,-detect_leaks=0 -fork=1)
 
 bench: build

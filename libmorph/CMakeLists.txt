@@ -7,6 +7,7 @@ add_library(skelmorph_morph STATIC
   src/field.cpp
   src/intrinsic.cpp
   src/blend.cpp
+  src/mix.cpp
   src/closure.cpp
   src/timeline.cpp
   src/shapes.cpp

@@ -6,6 +6,7 @@ add_executable(morph_tests
   test_rotation.cpp
   test_frames.cpp
   test_blend.cpp
+  test_mix.cpp
   test_timeline.cpp
   test_field.cpp
   test_closure.cpp

@@ -1,0 +1,77 @@
+// Blend shapes in intrinsic space: K >= 1 key curves of one point count mixed by weights, the
+// paper's quantities weighted instead of the points (docs/blend-shapes.md). Positions-based
+// blend shapes (Blender's shape keys, Houdini's Blend Shapes) shrink and flatten a curled
+// curve mixed with a straight one; here each edge keeps the weighted length and each joint
+// the weighted turn.
+//
+// For weights w_k (summing to 1 at every edge and joint; any sign: a weight above 1 or below
+// 0 extrapolates):
+//   first point   P_0 = sum_k w_k P_{0,k};  edge lengths l_i = sum_k w_k l_{k,i} (> 0);
+//   method Q      q_i = c_i exp(sum_k w_k log(c_i^-1 q_{k,i})), c_i the keys' Karcher mean
+//                 at joint i (equal weights), and the first frame alike about its mean;
+//   method A      alpha_i, theta_i, phi_i = sum_k w_k of the keys' angles;
+//   twist         the keys' twist per edge, weighted (paper 5.1's separate mode; global mode
+//                 bakes it into the progressions first).
+// One-hot weights give that key; two keys with weights (1 - t, t) give the paper's blend at
+// t (the geodesic through two rotations passes through their mean, so the log-linear form
+// about it is the slerp); the result does not depend on the order of the keys (the means
+// and the sums are symmetric).
+#pragma once
+
+#include <vector>
+
+#include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/curve.h"
+#include "skelmorph/morph/field.h"
+
+namespace skelmorph::morph {
+
+class Mixer {
+ public:
+  /// Encodes the keys once (same point count, at least 2 points each; open curves).
+  /// options: method, frame, twistMode; roll Minimal rolls every key to the first's frames
+  /// (then the order of the first key matters), Frenet takes each key's own. Throws
+  /// InvalidCurve naming "key k" and InvalidArgument for mismatched counts, closed keys,
+  /// or a speed field (a two-key blend's option).
+  explicit Mixer(const std::vector<Key>& keys, const BlendOptions& options = {});
+
+  std::size_t keyCount() const { return lengths_.size(); }
+  int pointCount() const { return static_cast<int>(n_) + 1; }
+
+  /// The mix with constant weights (one per key, summing to 1 within 1e-9).
+  void evaluate(const std::vector<double>& weights, Curve& out) const;
+  Curve evaluate(const std::vector<double>& weights) const;
+
+  /// The mix with weights varying along the normalised arc length u of the first key (masks):
+  /// at every edge midpoint and joint the K fields' values must sum to 1 within 1e-9.
+  void evaluate(const std::vector<ScalarField>& weights, Curve& out) const;
+
+ private:
+  // Weights at the first point, at each edge (n) and at each joint (n - 1): rows of K.
+  struct Sampled {
+    std::vector<double> start, edge, joint;
+  };
+  void check(const double* w, std::size_t rows, const char* where) const;
+  void mix(const Sampled& w, Curve& out) const;
+
+  std::size_t n_ = 0;                         // edges
+  BlendOptions options_;
+  std::vector<Vec3> P0_;                      // per key
+  Quat R0mean_;                               // the first frames' mean
+  std::vector<Vec3> R0log_;                   // per key: log(R0mean^-1 R0_k)
+  std::vector<std::vector<double>> lengths_;  // per key, n
+  std::vector<Quat> qmean_;                   // Q: per joint, the keys' mean
+  std::vector<double> qlog_;                  // Q: joint-major, K rotation vectors per joint
+  std::vector<std::vector<double>> alpha_, theta_, phi_;  // A: per key, per joint
+  bool hasPhi_ = false;
+  std::vector<std::vector<double>> twist_;  // per key, per edge
+  bool hasTwist_ = false;
+  std::vector<double> edgeU_, jointU_;      // normalised arc length (first key) of edges, joints
+};
+
+/// The Karcher (geodesic) mean of unit quaternions with equal weights, signs taken on the
+/// short arc: the rotation minimising the sum of squared geodesic distances (iterated to
+/// 1e-15; two rotations give the midpoint of their slerp).
+Quat karcherMean(const std::vector<Quat>& q);
+
+}  // namespace skelmorph::morph
