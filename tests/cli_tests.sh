@@ -43,6 +43,35 @@ awk 'BEGIN { n = 0 } $1 !~ /^#/ { x[n] = $1; y[n] = $2; z[n] = $3; n++ } END {
     if (sqrt(cx*cx + cy*cy + cz*cz) / L > 1e-9 * L) exit 1 } }' "$tmp/s.xyz" \
   && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: pi-twist blend is not straight"; }
 
+# Blend shapes (docs/blend-shapes.md): K keys mixed by weights. Largest difference of two curve files.
+maxdiff() { awk 'NR==FNR { if ($1 !~ /^#/ && $1 != "o" && $1 != "l") a[n++] = $0; next }
+  $1 !~ /^#/ && $1 != "o" && $1 != "l" { split(a[m++], p, " "); o = ($1 == "v") ? 1 : 0
+    for (k = 1; k <= 3; k++) { d = p[k + o] - $(k + o); if (d < 0) d = -d; if (d > w) w = d } }
+  END { if (m != n) w = 1e300; printf "%.3g", w }' "$1" "$2"; }
+small() { awk -v d="$1" -v e="$2" 'BEGIN { exit !(d <= e) }'; }
+check mix-one-hot 0 "$bin" blend "$data/arc.xyz" "$data/helix.obj" "$data/arc_rev.xyz" --weights 0,0,1 --samples 30 -o "$tmp/mix1.xyz"
+check mix-key2 0 "$bin" blend "$data/arc_rev.xyz" "$data/arc.xyz" --t 0 --samples 30 -o "$tmp/key2.xyz"
+small "$(maxdiff "$tmp/key2.xyz" "$tmp/mix1.xyz")" 1e-9 && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: weights 0,0,1 are not the third key"; }
+check mix-two 0 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --weights 0.7,0.3 --samples 30 --method a -o "$tmp/mix2.obj"
+check mix-two-t 0 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --t 0.3 --samples 30 --method a -o "$tmp/t2.obj"
+small "$(maxdiff "$tmp/t2.obj" "$tmp/mix2.obj")" 1e-9 && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: weights 0.7,0.3 are not --t 0.3"; }
+check mix-extrapolate 0 "$bin" blend "$data/arc.xyz" "$data/helix.obj" "$data/arc_rev.xyz" --weights 1.2,-0.1,-0.1 --samples 30 -o "$tmp/mix3.xyz"
+check mix-count 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" "$data/arc_rev.xyz" --weights 0.5,0.5 --samples 30 -o "$tmp/x.xyz"
+says mix-count "2 values for 3 keys"
+check mix-sum 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights 0.5,0.6 -o "$tmp/x.xyz"
+says mix-sum "sum to"
+# The arc is 9.41 long, the helix 12.63: (w, 1 - w) keeps edges positive for w < 3.92 only.
+check mix-edge-ok 0 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --weights 3.5,-2.5 --samples 30 -o "$tmp/y.xyz"
+check mix-edge-neg 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --weights 4.5,-3.5 --samples 30 -o "$tmp/z.xyz"
+says mix-edge-neg "edge"
+[ ! -e "$tmp/z.xyz" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: output written for a negative edge"; }
+check mix-and-t 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --t 0.5 --weights 0.5,0.5 -o "$tmp/x.xyz"
+check t-three-keys 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" "$data/arc.xyz" --t 0.5 -o "$tmp/x.xyz"
+says t-three-keys "--weights"
+check mix-counts-differ 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --weights 0.5,0.5 -o "$tmp/x.xyz"
+says mix-counts-differ "--samples"
+[ ! -e "$tmp/x.xyz" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: output written on bad weights"; }
+
 check run-demo 0 "$bin" run --out "$tmp/out" --quiet
 [ "$(ls "$tmp/out" | grep -c '^fig5\.[0-9][0-9][0-9][0-9]\.obj$')" -eq 48 ] && [ "$(ls "$tmp/out" | grep -c '^fig5_blob\.[0-9][0-9][0-9][0-9]\.vdb$')" -eq 48 ] && [ "$(ls "$tmp/out" | grep -c '^fig5_tube\.[0-9][0-9][0-9][0-9]\.obj$')" -eq 48 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: demo did not write 48 frames"; ls "$tmp/out"; }
 [ -s "$tmp/stderr" ] && { fail=$((fail + 1)); echo "FAIL: --quiet printed"; } || pass=$((pass + 1))

@@ -406,6 +406,30 @@ KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samp
   return k;
 }
 
+std::vector<Key> matchKeyList(std::vector<std::vector<Vec3>> points, int samples,
+                              const std::vector<std::string>& names,
+                              const std::string& samplesOption) {
+  std::vector<Key> keys(points.size());
+  const std::size_t count = points.empty() ? 0 : points[0].size();
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (samples >= 2) {
+      keys[k].points = resampleArcLength(points[k], samples);
+      validatePolyline(keys[k].points,
+                       (names[k] + " resampled to " + std::to_string(samples) + " points (" +
+                        samplesOption.substr(0, samplesOption.find(' ')) + ")")
+                           .c_str());
+    } else if (points[k].size() != count) {
+      throw io::InputError(names[0] + " has " + std::to_string(count) +
+                           " points and " + names[k] + " has " +
+                           std::to_string(points[k].size()) + "; pass " + samplesOption +
+                           " to resample them all");
+    } else {
+      keys[k].points = std::move(points[k]);
+    }
+  }
+  return keys;
+}
+
 Curve blend(const Key& key0, const Key& key1, double t, const BlendOptions& options) {
   return Blender(key0, key1, options).evaluate(t);
 }

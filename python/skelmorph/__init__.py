@@ -17,8 +17,8 @@ from . import _skelmorph
 from ._skelmorph import Frame, InputError, Mesh, OutputError, Scene
 
 __all__ = [
-    "Blender", "Frame", "InputError", "Mesh", "OutputError", "Scene",
-    "blend", "convolve", "tube",
+    "Blender", "Frame", "InputError", "Mesh", "Mixer", "OutputError", "Scene",
+    "blend", "blend_weighted", "convolve", "tube",
 ]
 __version__ = "0.1.0"
 
@@ -71,6 +71,46 @@ def blend(key0: ArrayLike, key1: ArrayLike, t, *, method: str = "q", frame: str 
     return Blender(key0, key1, method=method, frame=frame, roll=roll, twist_mode=twist_mode,
                    samples=samples, closed=closed, twist=twist).evaluate(
                        t, return_frames=return_frames)
+
+
+class Mixer(_skelmorph.Mixer):
+    """K >= 1 key curves encoded once, mixed by weights in intrinsic space (blend shapes).
+
+    Mixer(keys, *, method="q", frame="rpaf", roll="frenet", twist_mode="separate",
+          samples=None, twists=None)
+
+    keys: a sequence of K (n, 3) float arrays, open curves of one point count (or any counts
+        with `samples`, which resamples each by arc length).
+    Edge lengths and method A's angles are mixed as weighted sums, method Q's frame
+    progressions and the first frame as a weighted geodesic mean about the keys' Karcher
+    mean: two keys with weights (1 - t, t) give Blender(...).evaluate(t) within 1e-12 of
+    the length. roll="minimal" rolls every key to the first key's frames.
+    twists: None, or K entries (None or a twist field as in Blender) for each key's frames.
+    See docs/blend-shapes.md.
+    """
+
+    def evaluate(self, weights, *, return_frames: bool = False, interp: str = "linear"):
+        """The mix: an (m, 3) float64 array of points.
+
+        weights: K numbers summing to 1 (a weight may be negative or above 1: extrapolation;
+            refused where an edge would not stay positive), or a (T, K) array (a (T, m, 3)
+            stack back), or K entries of which some are (k, 2) arrays of (u, weight) rows:
+            masks, weights varying along the first key's normalised arc length u (with
+            interp "linear" or "smooth"), summing to 1 at every u.
+        With return_frames=True, (points, frames) as Blender.evaluate.
+        """
+        return super().evaluate(weights, return_frames=return_frames, interp=interp)
+
+
+def blend_weighted(keys, weights, *, method: str = "q", frame: str = "rpaf",
+                   roll: str = "frenet", twist_mode: str = "separate",
+                   samples: Optional[int] = None, twists=None, interp: str = "linear",
+                   return_frames: bool = False):
+    """K key curves mixed by weights (see Mixer): the same numbers as
+    `skelmorph blend K0 K1 ... --weights w0,w1,...`, to the last bit."""
+    return Mixer(keys, method=method, frame=frame, roll=roll, twist_mode=twist_mode,
+                 samples=samples, twists=twists).evaluate(
+                     weights, return_frames=return_frames, interp=interp)
 
 
 def tube(curve: ArrayLike, radius: Field, *, sides: int = 16, caps: str = "flat",

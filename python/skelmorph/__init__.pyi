@@ -39,6 +39,29 @@ class Blender:
                  ) -> Union[npt.NDArray[np.float64],
                             Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]: ...
 
+class Mixer:
+    points: int  # the point count of every mix
+    keys: int  # K
+    def __init__(self, keys: Sequence[ArrayLike], *, method: str = "q", frame: str = "rpaf",
+                 roll: str = "frenet", twist_mode: str = "separate",
+                 samples: Optional[int] = None,
+                 twists: Optional[Sequence[Optional[Field]]] = None) -> None: ...
+    # weights: K numbers summing to 1 -> (m, 3); a (T, K) array -> (T, m, 3); K fields (numbers
+    # or (k, 2) rows of (u, weight)) summing to 1 along u -> (m, 3) (masks).
+    def evaluate(self, weights: Union[Sequence[Field], npt.NDArray[np.floating]], *,
+                 return_frames: bool = False, interp: str = "linear"
+                 ) -> Union[npt.NDArray[np.float64],
+                            Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]: ...
+
+def blend_weighted(keys: Sequence[ArrayLike],
+                   weights: Union[Sequence[Field], npt.NDArray[np.floating]], *,
+                   method: str = "q", frame: str = "rpaf", roll: str = "frenet",
+                   twist_mode: str = "separate", samples: Optional[int] = None,
+                   twists: Optional[Sequence[Optional[Field]]] = None, interp: str = "linear",
+                   return_frames: bool = False
+                   ) -> Union[npt.NDArray[np.float64],
+                              Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]: ...
+
 def blend(key0: ArrayLike, key1: ArrayLike, t: Times, *, method: str = "q",
           frame: str = "rpaf", roll: str = "frenet", twist_mode: str = "separate",
           samples: Optional[int] = None, closed: Optional[bool] = None,

@@ -17,6 +17,7 @@
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/frames.h"
+#include "skelmorph/morph/mix.h"
 #include "skelmorph/scene/clearance.h"
 #include "skelmorph/scene/run.h"
 #include "skelmorph/scene/scene.h"
@@ -45,6 +46,21 @@ E choiceArg(const io::NameTable<E, N>& table, const std::string& name, const cha
 
 // ---- blend ------------------------------------------------------------------------------
 
+// The options Blender and Mixer share, from their keyword arguments (samples checked only).
+morph::BlendOptions blendOptionsArg(const std::string& method, const std::string& frame,
+                                    const std::string& roll, const std::string& twistMode,
+                                    std::optional<int> samples) {
+  morph::BlendOptions o;
+  o.method = choiceArg(morph::kMethodNames, method, "method");
+  o.frame = choiceArg(morph::kFrameTypeNames, frame, "frame");
+  o.roll = choiceArg(morph::kRollNames, roll, "roll");
+  o.twistMode = choiceArg(morph::kTwistModeNames, twistMode, "twist_mode");
+  if (samples && (*samples < 2 || *samples > morph::kMaxCurvePoints))
+    throw io::InputError("samples must be in [2, " + std::to_string(morph::kMaxCurvePoints) +
+                         "], got " + std::to_string(*samples));
+  return o;
+}
+
 struct PyBlender {
   morph::Blender blender;
   int points;
@@ -55,14 +71,7 @@ PyBlender makeBlender(const py::handle& key0, const py::handle& key1, const std:
                       const std::string& frame, const std::string& roll,
                       const std::string& twistMode, std::optional<int> samples,
                       std::optional<bool> closed, const py::handle& twist) {
-  morph::BlendOptions o;
-  o.method = choiceArg(morph::kMethodNames, method, "method");
-  o.frame = choiceArg(morph::kFrameTypeNames, frame, "frame");
-  o.roll = choiceArg(morph::kRollNames, roll, "roll");
-  o.twistMode = choiceArg(morph::kTwistModeNames, twistMode, "twist_mode");
-  if (samples && (*samples < 2 || *samples > morph::kMaxCurvePoints))
-    throw io::InputError("samples must be in [2, " + std::to_string(morph::kMaxCurvePoints) +
-                         "], got " + std::to_string(*samples));
+  morph::BlendOptions o = blendOptionsArg(method, frame, roll, twistMode, samples);
   std::vector<morph::Vec3> p0 = pointsArg(key0, "key0"), p1 = pointsArg(key1, "key1");
   morph::validatePolyline(p0, "key0");
   morph::validatePolyline(p1, "key1");
@@ -144,6 +153,111 @@ std::vector<double> timeCpp(const PyBlender& b, double t, int repeats) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   return seconds;
+}
+
+// ---- blend shapes -----------------------------------------------------------------------
+
+struct PyMixer {
+  morph::Mixer mixer;
+  int points;
+};
+
+PyMixer makeMixer(const py::sequence& keyArrays, const std::string& method,
+                  const std::string& frame, const std::string& roll,
+                  const std::string& twistMode, std::optional<int> samples,
+                  const py::object& twists) {
+  morph::BlendOptions o = blendOptionsArg(method, frame, roll, twistMode, samples);
+  const std::size_t K = py::len(keyArrays);
+  if (K == 0) throw io::InputError("keys: a mix needs at least one key");
+  std::vector<std::vector<morph::Vec3>> points;
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < K; ++k) {
+    names.push_back("keys[" + std::to_string(k) + "]");
+    points.push_back(pointsArg(keyArrays[k], names.back()));
+    morph::validatePolyline(points.back(), names.back().c_str());
+    if (morph::isClosed(points.back()))
+      throw io::InputError(names.back() + " is closed: a mix takes open curves");
+  }
+  std::vector<morph::Key> keys =
+      morph::matchKeyList(std::move(points), samples.value_or(0), names, "samples=N");
+  if (!twists.is_none()) {
+    const py::sequence t = twists.cast<py::sequence>();
+    if (py::len(t) != K)
+      throw io::InputError("twists: " + std::to_string(py::len(t)) + " entries for " +
+                           std::to_string(K) + " keys (None where a key has no twist)");
+    for (std::size_t k = 0; k < K; ++k)
+      if (!t[k].is_none())
+        keys[k].twist = fieldArg(t[k], "twists[" + std::to_string(k) + "]", false,
+                                 morph::ScalarField::Interp::Linear);
+  }
+  py::gil_scoped_release release;
+  const int n = static_cast<int>(keys.front().points.size());
+  return PyMixer{morph::Mixer(keys, o), n};
+}
+
+// One curve's points (and frames) from a mix already evaluated into `c`.
+py::object curveResult(morph::Curve&& c, bool returnFrames) {
+  py::array frames = returnFrames ? framesArray(c.frames) : py::array();
+  py::array points = pointsArray(std::move(c.points));
+  if (!returnFrames) return points;
+  return py::make_tuple(points, frames);
+}
+
+bool isNumber(const py::handle& h) {
+  return py::isinstance<py::float_>(h) || py::isinstance<py::int_>(h) ||
+         (py::isinstance<py::array>(h) && py::array::ensure(h).ndim() == 0);
+}
+
+// weights: K numbers (one curve), a (T, K) array (a stack of T curves), or K entries of which
+// some are (k, 2) arrays of (u, weight) rows (masks along the first key's arc length).
+py::object evaluateMix(const PyMixer& m, const py::object& weights, bool returnFrames,
+                       const std::string& interp) {
+  const std::size_t K = m.mixer.keyCount();
+  const auto fieldInterp = choiceArg(morph::kFieldInterpNames, interp, "interp");
+  if (py::isinstance<py::array>(weights) && py::array::ensure(weights).ndim() == 2) {
+    const py::array_t<double> w = py::array_t<double, py::array::forcecast>::ensure(weights);
+    if (!w || w.shape(1) != static_cast<py::ssize_t>(K))
+      throw io::InputError("weights: a (T, " + std::to_string(K) + ") array for " +
+                           std::to_string(K) + " keys");
+    const auto r = w.unchecked<2>();
+    const std::size_t T = r.shape(0), n = m.points;
+    if (returnFrames) throw io::InputError("return_frames takes one row of weights");
+    py::array_t<double> out({T, n, std::size_t(3)});
+    double* dst = out.mutable_data();
+    std::vector<std::vector<double>> rows(T, std::vector<double>(K));
+    for (std::size_t i = 0; i < T; ++i)
+      for (std::size_t k = 0; k < K; ++k)
+        rows[i][k] = r(i, k);
+    py::gil_scoped_release release;
+    morph::Curve c;
+    for (std::size_t i = 0; i < T; ++i) {
+      m.mixer.evaluate(rows[i], c);
+      std::copy(c.points.front().data(), c.points.front().data() + 3 * n, dst + 3 * n * i);
+    }
+    return std::move(out);
+  }
+  const py::sequence entries = weights.cast<py::sequence>();
+  if (py::len(entries) != K)
+    throw io::InputError("weights: " + std::to_string(py::len(entries)) + " for " +
+                         std::to_string(K) + " keys");
+  bool constant = true;
+  for (std::size_t k = 0; k < K; ++k)
+    constant = constant && isNumber(entries[k]);
+  morph::Curve c;
+  if (constant) {
+    std::vector<double> w(K);
+    for (std::size_t k = 0; k < K; ++k)
+      w[k] = entries[k].cast<double>();
+    py::gil_scoped_release release;
+    m.mixer.evaluate(w, c);
+  } else {
+    std::vector<morph::ScalarField> w;
+    for (std::size_t k = 0; k < K; ++k)
+      w.push_back(fieldArg(entries[k], "weights[" + std::to_string(k) + "]", false, fieldInterp));
+    py::gil_scoped_release release;
+    m.mixer.evaluate(w, c);
+  }
+  return curveResult(std::move(c), returnFrames);
 }
 
 // ---- meshes -------------------------------------------------------------------------------
@@ -526,6 +640,14 @@ PYBIND11_MODULE(_skelmorph, m) {
            "for bench/python_blend.py (the module's overhead against the C++ call).")
       .def_readonly("points", &PyBlender::points)
       .def_readonly("closed", &PyBlender::closed);
+  py::class_<PyMixer>(m, "Mixer")
+      .def(py::init(&makeMixer), "keys"_a, py::kw_only(), "method"_a = "q", "frame"_a = "rpaf",
+           "roll"_a = "frenet", "twist_mode"_a = "separate", "samples"_a = py::none(),
+           "twists"_a = py::none())
+      .def("evaluate", &evaluateMix, "weights"_a, py::kw_only(), "return_frames"_a = false,
+           "interp"_a = "linear")
+      .def_readonly("points", &PyMixer::points)
+      .def_property_readonly("keys", [](const PyMixer& m) { return m.mixer.keyCount(); });
   bindMesh(m);
   m.def("tube", &tube, "curve"_a, "radius"_a, py::kw_only(), "sides"_a = 16, "caps"_a = "flat",
         "profile"_a = py::none(), "cap_rings"_a = 8, "uv"_a = "world", "limit_radius"_a = false,

@@ -7,6 +7,7 @@ import inspect
 import math
 import os
 import pathlib
+import re
 import signal
 import subprocess
 import sys
@@ -257,6 +258,92 @@ def test_unwritable_output_is_an_oserror(tmp_path):
         skelmorph.convolve(helix(20), 0.1, 0.05, vdb=str(tmp_path / "missing" / "x.vdb"))
     assert isinstance(e.value, OSError) and "missing" in str(e.value)
 
+
+
+# ---- blend shapes ----------------------------------------------------------------------------
+
+def wave(n):
+    s = np.linspace(0, 1, n)
+    return np.stack([2 * s, 0.3 * np.sin(4 * s), 0.2 * s * s], axis=1)
+
+
+MIX_CASES = [("q", [], {}), ("a", ["--method", "a"], {"method": "a"}),
+             ("minimal", ["--roll", "minimal"], {"roll": "minimal"})]
+
+
+@pytest.mark.parametrize("name,flags,options", MIX_CASES, ids=[c[0] for c in MIX_CASES])
+def test_blend_weighted_equals_the_command_line_bitwise(tmp_path, name, flags, options):
+    keys = [spiral(30), helix(30), wave(30)]
+    for k, key in enumerate(keys):
+        write_xyz(tmp_path / f"k{k}.xyz", key)
+    w = [0.5, 0.7, -0.2]
+    cli("blend", *[tmp_path / f"k{k}.xyz" for k in range(3)], "--weights",
+        ",".join(map(repr, w)), *flags, "-o", tmp_path / "out.xyz")
+    got = skelmorph.blend_weighted(keys, w, **options)
+    assert got.dtype == np.float64 and got.shape == (30, 3)
+    assert np.array_equal(got, read_xyz(tmp_path / "out.xyz")), name
+
+
+def test_mixer_is_the_blend_for_two_keys_and_keeps_lengths():
+    k0, k1, k2 = spiral(40), helix(40), wave(40)
+    L = lambda p: np.linalg.norm(np.diff(p, axis=0), axis=1)
+    for t in [0.0, 0.25, 0.8]:
+        a = skelmorph.Mixer([k0, k1]).evaluate([1 - t, t])
+        assert np.abs(a - skelmorph.blend(k0, k1, t)).max() < 1e-12 * L(k0).sum() + 1e-15
+    m = skelmorph.Mixer([k0, k1, k2])
+    assert m.keys == 3 and m.points == 40
+    w = np.array([0.2, 0.5, 0.3])
+    mix = m.evaluate(w)
+    want = w[0] * L(k0) + w[1] * L(k1) + w[2] * L(k2)
+    assert np.abs(L(mix) - want).max() < 1e-9
+    assert np.abs(m.evaluate([0, 0, 1]) - k2).max() < 1e-9
+    # a (T, K) array gives a stack, row by row
+    rows = np.array([[1, 0, 0], [0.2, 0.5, 0.3], [0.1, 0.1, 0.8]])
+    stack = m.evaluate(rows)
+    assert stack.shape == (3, 40, 3)
+    assert np.array_equal(stack[1], mix)
+    # resampled keys of any counts, frames on request
+    pts, frames = skelmorph.blend_weighted([spiral(25), helix(41)], [0.5, 0.5], samples=33,
+                                           return_frames=True)
+    assert pts.shape == (33, 3) and frames.shape == (32, 3, 3)
+
+
+def test_masks_act_on_part_of_the_curve_only():
+    k0, k1 = wave(60), helix(60)
+    m = skelmorph.Mixer([k0, k1])
+    # the second key acts on u > 0.6 only (a mask); the first u < 0.5 is the first key's shape
+    mask = np.array([[0.0, 0.0], [0.5, 0.0], [0.6, 1.0], [1.0, 1.0]])
+    base = np.array([[0.0, 1.0], [0.5, 1.0], [0.6, 0.0], [1.0, 0.0]])
+    got = m.evaluate([base, mask])
+    L = np.linalg.norm(np.diff(got, axis=0), axis=1)
+    L0, L1 = (np.linalg.norm(np.diff(k, axis=0), axis=1) for k in (k0, k1))
+    u = np.concatenate([[0], np.cumsum(L0)]) / L0.sum()
+    mid = 0.5 * (u[1:] + u[:-1])
+    assert np.abs(L[mid < 0.5] - L0[mid < 0.5]).max() < 1e-12
+    assert np.abs(L[mid > 0.6] - L1[mid > 0.6]).max() < 1e-12
+    assert np.abs(got[u <= 0.5] - k0[u <= 0.5]).max() < 1e-9
+    with pytest.raises(skelmorph.InputError, match="sum"):
+        m.evaluate([base, 0.5])
+
+
+@pytest.mark.parametrize("keys,weights,kw,message", [
+    ([], [], {}, "at least one key"),
+    ("spiral-helix", [0.5, 0.6], {}, "sum to"),
+    ("spiral-helix", [0.5], {}, "1 for 2 keys"),
+    ("spiral-helix", [3.0, -2.0], {}, "edge"),
+    ("spiral-helix", [0.5, float("nan")], {}, "finite"),
+    ("counts", [0.5, 0.5], {}, "samples=N"),
+    ("ring", [0.5, 0.5], {}, "closed"),
+    ("spiral-helix", np.ones((2, 3)), {}, "(T, 2)"),
+    ("spiral-helix", [0.5, 0.5], {"method": "z"}, "method"),
+    ("spiral-helix", [0.5, 0.5], {"twists": [None]}, "twists"),
+])
+def test_bad_mixes_are_refused(keys, weights, kw, message):
+    table = {"spiral-helix": [spiral(30), 3 * helix(30)], "counts": [spiral(30), helix(31)],
+             "ring": [ring(30), ring(30, 2.0)]}
+    with pytest.raises(skelmorph.InputError, match=re.escape(message)):
+        skelmorph.blend_weighted(table.get(keys, keys) if isinstance(keys, str) else keys,
+                                 weights, **kw)
 
 # ---- scenes -----------------------------------------------------------------------------------
 

@@ -144,6 +144,13 @@ KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samp
                   const std::string& name0, const std::string& name1,
                   const std::string& samplesOption);
 
+/// K >= 1 key curves made ready to mix (morph::Mixer), as matchKeys does for two: resampled
+/// to `samples` points when samples >= 2, otherwise of one point count (io::InputError naming
+/// the first key that differs from the first one). names[k] names points[k] in messages.
+std::vector<Key> matchKeyList(std::vector<std::vector<Vec3>> points, int samples,
+                              const std::vector<std::string>& names,
+                              const std::string& samplesOption);
+
 /// One-call blend of two keys at time t.
 Curve blend(const Key& key0, const Key& key1, double t, const BlendOptions& options = {});
 
