@@ -12,7 +12,7 @@ JOBS ?= 2
 FUZZ_DEPS := clang-14 libclang-rt-14-dev
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps fuzz-deps configure build demo test dcc-test sanitize-build sanitize tsan fuzz bench clean
+.PHONY: all deps fuzz-deps configure build demo test dcc-test sanitize-build sanitize tsan fuzz bench bench-peers clean
 
 all: build
 
@@ -121,7 +121,17 @@ fuzz-vdb: sanitize-build
 	$(call FUZZ_RUN,vdb,tests/data,-detect_leaks=0 -fork=1)
 
 bench: build
-	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_filter=-BM_Process --benchmark_repetitions=5 \
+	  --benchmark_report_aggregates_only=true
+
+# Whole processes against the peers' (bench/bench_process.cpp): one table of work, skelmorph,
+# peer, ratio (medians of 5 paired runs) and peak memory. VTK (python3-vtk9) for the tube peer.
+BENCH_PEER_DEPS := python3-vtk9
+bench-peers: build
+	$(call INSTALL_MISSING,$(BENCH_PEER_DEPS))
+	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_filter=BM_Process --benchmark_format=json \
+	  --benchmark_out=$(BUILD_DIR)/bench_peers.json --benchmark_out_format=json >/dev/null
+	/usr/bin/python3 bench/peers_table.py $(BUILD_DIR)/bench_peers.json
 
 clean:
 	rm -rf $(BUILD_DIR) $(SAN_DIR) build-tsan build-fuzz out

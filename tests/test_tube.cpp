@@ -306,9 +306,20 @@ TEST(MeshIo, FilesHoldExactlyTheMesh) {
   const std::size_t plyVertices = fileVertices(m, io::Format::Ply).size();  // seams twice
   EXPECT_GT(plyVertices, nv);
   EXPECT_NE(bytes.find("element vertex " + std::to_string(plyVertices) + "\n"), std::string::npos);
-  EXPECT_EQ(bytes.size() - body, plyVertices * (3 * 8 + 3 * 4 + 2 * 4) + nf * (1 + 3 * 4));
+  // Positions as floats by default (as DCC tools write PLY), as doubles on request.
+  EXPECT_NE(bytes.find("property float x\n"), std::string::npos);
+  EXPECT_EQ(bytes.size() - body, plyVertices * (3 * 4 + 3 * 4 + 2 * 4) + nf * (1 + 3 * 4));
+  float x0f = 0;
+  std::memcpy(&x0f, bytes.data() + body, 4);
+  EXPECT_EQ(x0f, static_cast<float>(m.positions[0].x()));
+  writeMesh((dir / "d.ply").string(), m, nullptr, morph::UpAxis::Z, Precision::Double);
+  std::ifstream dply(dir / "d.ply", std::ios::binary);
+  const std::string dbytes((std::istreambuf_iterator<char>(dply)), std::istreambuf_iterator<char>());
+  const std::size_t dbody = dbytes.find("end_header\n") + 11;
+  EXPECT_NE(dbytes.find("property double x\n"), std::string::npos);
+  EXPECT_EQ(dbytes.size() - dbody, plyVertices * (3 * 8 + 3 * 4 + 2 * 4) + nf * (1 + 3 * 4));
   double x0 = 0;
-  std::memcpy(&x0, bytes.data() + body, 8);
+  std::memcpy(&x0, dbytes.data() + dbody, 8);
   EXPECT_EQ(x0, m.positions[0].x());  // doubles, bit for bit
 
   writeMesh((dir / "t.stl").string(), m);

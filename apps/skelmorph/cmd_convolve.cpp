@@ -20,6 +20,7 @@ void addConvolveCommand(CLI::App& root) {
     double radius = 0, voxel = 0, adaptivity = 0, lambda = 0;
     int frame = 0;
     std::string velocity = "velocity";
+    skin::Precision precision = skin::Precision::Float;
     DccOptions dcc;
   };
   auto args = std::make_shared<Args>();
@@ -41,6 +42,7 @@ void addConvolveCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("-o,--output", args->vdb, "VDB file with grids 'surface' and 'density'");
   cmd->add_option("--mesh", args->mesh, "mesh of the surface: .obj, .ply, .off or .stl");
+  addEnumOption(cmd, "--precision", args->precision, skin::kPrecisionNames, "binary PLY positions: float (32-bit, as DCC tools write PLY) or double");
   cmd->add_option("--velocity", args->velocity,
                   "name of the .vdb's velocity grid (zero: the curves do not move here)")
       ->capture_default_str();
@@ -83,7 +85,7 @@ void addConvolveCommand(CLI::App& root) {
               << " active voxels";
     if (!args->mesh.empty()) {
       const skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
-      skin::writeMesh(args->mesh, mesh, signalInterrupter(), up);
+      skin::writeMesh(args->mesh, mesh, signalInterrupter(), up, args->precision);
       std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()
                 << " triangles";
     }

@@ -17,6 +17,7 @@ void addTubeCommand(CLI::App& root) {
     double radius = 0, rotation = 0;
     int sides = 0;
     skin::TubeOptions options;  // the defaults --help shows
+    skin::Precision precision = skin::Precision::Float;
     DccOptions dcc;
   };
   auto args = std::make_shared<Args>();
@@ -42,6 +43,7 @@ void addTubeCommand(CLI::App& root) {
   cmd->add_flag("--limit-radius", args->options.limitRadius,
                 "shrink the radius where it exceeds the curve's radius of curvature");
   cmd->add_option("-o,--output", args->out, "mesh file: .obj, .ply, .off or .stl")->required();
+  addEnumOption(cmd, "--precision", args->precision, skin::kPrecisionNames, "binary PLY positions: float (32-bit, as DCC tools write PLY) or double");
   addDccOptions(cmd, args->dcc);
   cmd->footer(
       "Example:\n  skelmorph tube spine.xyz --radius 0.2 --sides 24 --caps round -o spine.ply\n");
@@ -76,7 +78,7 @@ void addTubeCommand(CLI::App& root) {
                                         : morph::computeFrames(points, morph::FrameType::Rpaf)};
     o.interrupter = signalInterrupter();
     const skin::Mesh mesh = skin::buildTube(curve, o);
-    skin::writeMesh(args->out, mesh, o.interrupter, args->dcc.upAxis());
+    skin::writeMesh(args->out, mesh, o.interrupter, args->dcc.upAxis(), args->precision);
   });
 }
 

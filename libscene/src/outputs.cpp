@@ -73,7 +73,7 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
         morph::writePolyline(o.path, k.curves[o.index].points, s.up);
         break;
       case Kind::TubeMesh:
-        skin::writeMesh(o.path, k.tubes[o.index], interrupter, s.up);
+        skin::writeMesh(o.path, k.tubes[o.index], interrupter, s.up, s.precision);
         break;
       case Kind::ConvolutionVdb: {
         if (before.empty()) {
@@ -93,7 +93,7 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
         skin::writeMesh(o.path,
                         vdb::meshLevelSet(*k.grids[o.index].surface,
                                           s.convolutions[o.index].adaptivity),
-                        interrupter, s.up);
+                        interrupter, s.up, s.precision);
         break;
       case Kind::PreviewExr:
       case Kind::PreviewPasses:

@@ -391,7 +391,8 @@ class Parser {
   void output(const toml::node& n, Scene& s) const {
     const toml::table* t = n.as_table();
     if (!t) fail(n.source(), "[output] must be a table");
-    checkKeys(*t, {"folder", "curves", "meshes", "vdb", "up_axis", "mdd", "velocity"}, "[output]");
+    checkKeys(*t, {"folder", "curves", "meshes", "vdb", "up_axis", "mdd", "velocity", "precision"},
+              "[output]");
     if (const toml::node* f = t->get("folder")) {
       s.folder = text(*f, "folder");
       if (s.folder.empty()) fail(f->source(), "folder is empty; give a folder (\".\" for here)");
@@ -403,6 +404,8 @@ class Parser {
     if (const toml::node* f = t->get("vdb")) s.vdb = boolean(*f, "vdb");
     if (const toml::node* f = t->get("up_axis")) s.up = choice(*f, "up_axis", morph::kUpAxisNames);
     if (const toml::node* f = t->get("mdd")) s.mdd = boolean(*f, "mdd");
+    if (const toml::node* f = t->get("precision"))
+      s.precision = choice(*f, "precision", skin::kPrecisionNames);
     if (const toml::node* f = t->get("velocity")) {
       s.velocity = text(*f, "velocity");
       if (s.velocity.empty() ||

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "skelmorph/io/atomic_file.h"
@@ -172,41 +173,46 @@ void writeObj(io::AtomicFile& f, const Mesh& m) {
   }
 }
 
-// Little-endian binary records, gathered in blocks before they go to the file.
+// Little-endian binary records, gathered in a fixed block (copied in place, no vector
+// growth per value) before they go to the file.
 class Records {
  public:
-  explicit Records(io::AtomicFile& f) : file_(f) { block_.reserve(kBlock); }
+  explicit Records(io::AtomicFile& f) : file_(f), block_(new char[kBlock]) {}
   template <class T>
   void put(T v) {
     static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "PLY and STL records are LE");
-    const char* p = reinterpret_cast<const char*>(&v);
-    block_.insert(block_.end(), p, p + sizeof v);
+    std::memcpy(block_.get() + used_, &v, sizeof v);
+    used_ += sizeof v;
   }
+  /// After each record: records are at most kRecord bytes, so the next one fits.
   void endRecord() {
-    if (block_.size() >= kBlock - 64) finish();
+    if (used_ > kBlock - kRecord) finish();
   }
   void finish() {
-    file_.write(block_.data(), block_.size());
-    block_.clear();
+    file_.write(block_.get(), used_);
+    used_ = 0;
   }
 
  private:
-  static constexpr std::size_t kBlock = 1 << 16;
+  static constexpr std::size_t kBlock = 1 << 16, kRecord = 64;
   io::AtomicFile& file_;
-  std::vector<char> block_;
+  std::unique_ptr<char[]> block_;
+  std::size_t used_ = 0;
 };
 
-// Binary little-endian PLY: double x y z, float nx ny nz, float s t (the names Blender reads),
-// int triangle lists. UVs are per vertex in PLY: each seam vertex is written twice, the copy
-// with the u of the seam's far side, and the seam's corners use the copy.
-void writePly(io::AtomicFile& f, const Mesh& m) {
+// Binary little-endian PLY: float (or double) x y z, float nx ny nz, float s t (the names
+// Blender reads), int triangle lists. UVs are per vertex in PLY: each seam vertex is written
+// twice, the copy with the u of the seam's far side, and the seam's corners use the copy.
+void writePly(io::AtomicFile& f, const Mesh& m, Precision precision) {
   const bool normals = hasNormals(m), uv = hasUv(m);
   const SeamCopies copy = seamCopies(m);
   const std::vector<int> vertices = fileVertices(m, io::Format::Ply);
   const std::size_t nv = m.positions.size();
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment skelmorph\n";
   header += "element vertex " + std::to_string(vertices.size()) + "\n";
-  header += "property double x\nproperty double y\nproperty double z\n";
+  const bool doubles = precision == Precision::Double;
+  header += doubles ? "property double x\nproperty double y\nproperty double z\n"
+                    : "property float x\nproperty float y\nproperty float z\n";
   if (normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
   if (uv) header += "property float s\nproperty float t\n";
   header += "element face " + std::to_string(m.triangles.size()) + "\n";
@@ -216,7 +222,10 @@ void writePly(io::AtomicFile& f, const Mesh& m) {
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     const int v = vertices[i];
     for (int k = 0; k < 3; ++k)
-      r.put(m.positions[v][k]);
+      if (doubles)
+        r.put(m.positions[v][k]);
+      else
+        r.put(static_cast<float>(m.positions[v][k]));
     if (normals)
       for (int k = 0; k < 3; ++k)
         r.put(m.normals[v][k]);
@@ -281,11 +290,11 @@ void writeStl(io::AtomicFile& f, const Mesh& m, const std::string& path) {
 }  // namespace
 
 void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter* interrupter,
-               morph::UpAxis up) {
+               morph::UpAxis up, Precision precision) {
   if (up != morph::UpAxis::Z) {
     Mesh turned = mesh;
     toUpAxis(turned, up);
-    return writeMesh(path, turned, interrupter, morph::UpAxis::Z);
+    return writeMesh(path, turned, interrupter, morph::UpAxis::Z, precision);
   }
   const io::Format format = requireMeshFormat(path);
   checkIndices(mesh, path);
@@ -295,7 +304,7 @@ void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter*
   // frames of a run write in parallel.
   io::AtomicFile file(path, interrupter);
   if (format == io::Format::Obj) writeObj(file, mesh);
-  if (format == io::Format::Ply) writePly(file, mesh);
+  if (format == io::Format::Ply) writePly(file, mesh, precision);
   if (format == io::Format::Off) writeOff(file, mesh);
   if (format == io::Format::Stl) writeStl(file, mesh, path);
   file.commit();

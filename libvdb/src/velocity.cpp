@@ -63,7 +63,7 @@ openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
   for (auto it = grid->tree().beginValueOn(); it; ++it)
     if (!it.isVoxelValue()) it.setActiveState(false);
   std::vector<openvdb::Vec3STree::LeafNodeType*> leaves;
-  grid->tree().getNodes(leaves);
+  if (!segments.empty()) grid->tree().getNodes(leaves);  // none: the band's zeros stand
   const openvdb::math::Transform& xf = density.transform();
   tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
     if (o.interrupter && o.interrupter->stopRequested()) return;  // thrown below

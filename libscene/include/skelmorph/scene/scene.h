@@ -16,6 +16,7 @@
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/timeline.h"
 #include "skelmorph/preview/render.h"
+#include "skelmorph/skin/mesh_io.h"
 #include "skelmorph/skin/tube.h"
 #include "skelmorph/vdb/convolution.h"
 
@@ -114,6 +115,7 @@ struct Scene {
   bool vdb = true;
   morph::UpAxis up = morph::UpAxis::Z;  ///< [output] up_axis: every written file follows it
   bool mdd = false;                     ///< [output] mdd: also NAME.mdd beside each NAME.pc2
+  skin::Precision precision = skin::Precision::Float;  ///< [output] precision: PLY positions
   std::string velocity = "velocity";    ///< [output] velocity: the .vdb's vec3s grid name
   std::vector<Skeleton> skeletons;      ///< in dependency order: parents before children
   std::vector<Tube> tubes;

@@ -9,18 +9,27 @@
 
 #include "skelmorph/io/format.h"
 #include "skelmorph/io/interrupter.h"
+#include "skelmorph/io/names.h"
 #include "skelmorph/skin/mesh.h"
 
 namespace skelmorph::skin {
+
+/// How binary PLY stores positions: 32-bit floats (the default, as Blender, Houdini and Maya
+/// write PLY; half the bytes) or doubles (bit for bit what skelmorph computed). Normals and
+/// UVs are floats either way; OBJ and OFF are text (shortest round-trip doubles), STL floats.
+enum class Precision { Float, Double };
+inline constexpr io::NameTable<Precision, 2> kPrecisionNames{
+    {{Precision::Float, "float"}, {Precision::Double, "double"}}};
 
 /// Writes `mesh` atomically (a temporary sibling, then rename). Throws io::InputError for an
 /// unknown format or a position or normal that is not finite or beyond single precision
 /// (before anything is written), and io::OutputError naming the path when any step fails; no file
 /// is left behind then. `interrupter` is polled every MiB written (io::Interrupted: nothing is
 /// left). The mesh is written in the files' axes `up` (positions and normals turned alike,
-/// morph/axes.h; a copy is turned, `mesh` is not changed).
+/// morph/axes.h; a copy is turned, `mesh` is not changed). `precision`: PLY positions.
 void writeMesh(const std::string& path, const Mesh& mesh,
-               const io::Interrupter* interrupter = nullptr, morph::UpAxis up = morph::UpAxis::Z);
+               const io::Interrupter* interrupter = nullptr, morph::UpAxis up = morph::UpAxis::Z,
+               Precision precision = Precision::Float);
 
 /// The vertices a mesh file of `format` holds, as indices into mesh.positions, in file order:
 /// each vertex once for OBJ and OFF (UVs per face corner or none); for PLY, whose UVs are per

@@ -1,0 +1,23 @@
+"""Prints bench/bench_process.cpp's results (Google Benchmark JSON) as one table: work,
+skelmorph, peer, ratio (skelmorph / peer; below 1 skelmorph is faster), peak memory."""
+import json
+import sys
+
+WORK = {
+    "BM_ProcessConvolve/20/0": "convolve helix, h 0.002, .vdb    vs OpenVDB union",
+    "BM_ProcessConvolve/10/0": "convolve helix, h 0.001, .vdb    vs OpenVDB union",
+    "BM_ProcessConvolve/20/1": "convolve helix, h 0.002, +mesh   vs union + volumeToMesh + OBJ",
+    "BM_ProcessConvolve/10/1": "convolve helix, h 0.001, +mesh   vs union + volumeToMesh + OBJ",
+    "BM_ProcessTube/0": "tube 1e5 x 32, binary PLY        vs VTK tube + vtkPLYWriter",
+    "BM_ProcessTube/1": "tube 1e5 x 32, OBJ               vs VTK tube + vtkOBJWriter",
+}
+
+runs = json.load(open(sys.argv[1]))["benchmarks"]
+print(f"{'work':66} {'skelmorph':>10} {'peer':>8} {'ratio':>6} {'peak MB':>8} {'peer MB':>8}")
+for r in runs:
+    name = r["name"].split("/iterations")[0].replace("/manual_time", "")
+    if "error_occurred" in r and r["error_occurred"]:
+        print(f"{WORK.get(name, name):66} skipped: {r.get('error_message', '')}")
+        continue
+    print(f"{WORK.get(name, name):66} {r['skelmorph_s']:9.3f}s {r['peer_s']:7.3f}s "
+          f"{r['ratio']:6.2f} {r['peak_MB']:8.0f} {r['peer_peak_MB']:8.0f}")
