@@ -345,6 +345,45 @@ TEST(Closure, ContinuousInTime) {
   }
 }
 
+// Ring -> trefoil, where the least-change closure from t = 0 folds (near t = 0.52) and the one
+// from t = 1 folds too (near t = 0.22): the blend crosses from one branch to the other where
+// both exist, so points and frames still move continuously. Before, the in-between jumped by
+// 0.30 L between two steps of 1/400 (frames by pi), and the frames again at t = 1 (the twist
+// through -1 lifted to +2 pi instead of -2 pi). A continuous blend's steps shrink with the
+// step, a jump's do not: per 1/400 the points move by at most 0.05 L (0.022 L measured: the
+// branches' closures lie 0.30 L apart and the crossing takes 0.18 of t), and per 1/1600 by at
+// most half as much (a quarter, measured).
+TEST(Closure, RingToTrefoilIsContinuousThroughTheFold) {
+  BlendOptions o = closedWith(Method::Q);
+  const std::vector<Vec3> ring = ringCurve(2.0, 120);
+  const Blender blend({ring, {}}, {trefoilCurve(2.0, 120), {}}, o);
+  const double L = polylineLength(ring);
+  EXPECT_TRUE(blend.jumps().empty());
+  auto largestStep = [&](int steps, double& frameStep) {
+    Curve prev = blend.evaluate(0.0);
+    double worst = 0;
+    frameStep = 0;
+    for (int k = 1; k <= steps; ++k) {
+      const Curve c = blend.evaluate(double(k) / steps);
+      for (std::size_t i = 0; i < c.points.size(); ++i)
+        worst = std::max(worst, (c.points[i] - prev.points[i]).norm());
+      for (std::size_t i = 0; i < c.frames.size(); ++i)
+        frameStep = std::max(frameStep, c.frames[i].angularDistance(prev.frames[i]));
+      prev = c;
+    }
+    return worst / L;
+  };
+  double frame400, frame1600;
+  const double step400 = largestStep(400, frame400), step1600 = largestStep(1600, frame1600);
+  std::cout << "  ring -> trefoil: a step of 1/400 moves a point by " << step400
+            << " L (1/1600: " << step1600 << " L), turns a frame by " << frame400 << " rad ("
+            << frame1600 << ")\n";
+  EXPECT_LT(step400, 0.05);
+  EXPECT_LT(step1600, 0.5 * step400);
+  EXPECT_LT(frame400, 0.5);
+  EXPECT_LT(frame1600, 0.5 * frame400);
+}
+
 // Keys must both be closed; a timeline resamples closed keys into closed keys and closes
 // every frame, linear and smooth, the keys coming back at their times.
 TEST(Closure, TimelinesAndErrors) {

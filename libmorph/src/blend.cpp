@@ -151,16 +151,39 @@ double correctionDistance(const LoopCorrection& a, const LoopCorrection& b) {
   return d;
 }
 
+// How far two corrections of one chain (total length L) put its points apart, over L, at most:
+// a rotation w at a joint moves the points beyond it by at most |w| L / 2 (none is further than
+// half the loop), a length change d by |d|. One joint's change can be small where all of them
+// together fold the loop over (ring -> trefoil: 0.053 rad at most a joint, 2.3 L in this bound,
+// 0.30 L in fact).
+double shapeDistance(const LoopCorrection& a, const LoopCorrection& b, double L) {
+  double d = 0;
+  for (std::size_t j = 0; j < a.omega.size(); ++j)
+    d += 0.5 * (a.omega[j] - b.omega[j]).norm() + std::abs(a.delta[j] - b.delta[j]) / L;
+  return d;
+}
+
+double smoothstep(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * (3 - 2 * u);
+}
+
 }  // namespace
 
 // Continuation: each sample's closure starts from the previous sample's corrections, the step
-// in t halved while the corrections change by more than 0.05 (radians), so the samples lie on
-// one branch of solutions. The forward branch starts on the first key (no correction); if it
-// does not come back to no correction on the second key (the in-betweens cannot close
-// continuously and return both keys), a backward branch from the second key is followed too
-// and the animation changes branch where the two are closest.
+// in t halved while the corrections change by more than 0.05 (radians) at a joint or move the
+// points by more than 0.2 L (shapeDistance), so the samples lie on one branch of solutions; a
+// step that halving down to 1/4096 of a sample cannot follow is a fold (the branch stops
+// existing there). The forward branch starts on the first key (no correction); if it folds or
+// does not come back to no correction on the second key, a backward branch from the second key
+// is followed too. Where both branches exist (from the backward branch's fold up to the
+// forward one's), the animation goes from one to the other continuously (transition_);
+// otherwise it changes branch where the two are closest, and jumps there.
 void Blender::buildContinuation() {
   const int K = options_.closure.continuation;
+  double L = 0;
+  for (std::size_t i = 0; i < length0_.size(); ++i)
+    L += std::max(length0_[i], length1_[i]);
   auto solveAt = [&](double t, const LoopCorrection* start, LoopCorrection& x) {
     Vec3 P0;
     Quat R0;
@@ -180,7 +203,8 @@ void Blender::buildContinuation() {
       const double t = std::abs(to - branch.back().t) <= std::abs(h) ? to : branch.back().t + h;
       Sample next{t, {}};
       solveAt(t, &branch.back().x, next.x);
-      if (correctionDistance(next.x, branch.back().x) > 0.05) {
+      if (correctionDistance(next.x, branch.back().x) > 0.05 ||
+          shapeDistance(next.x, branch.back().x, L) > 0.2) {
         if (std::abs(h) > std::abs(full) / 4096) {
           h *= 0.5;
           continue;
@@ -193,12 +217,30 @@ void Blender::buildContinuation() {
   };
   std::vector<double> forwardFolds, backwardFolds;
   follow(0.0, 1.0, forward_, forwardFolds);
-  if (correctionSize(forward_.back().x) <= 1e-6) {
-    jumps_ = forwardFolds;
-    return;
-  }
+  if (forwardFolds.empty() && correctionSize(forward_.back().x) <= 1e-6) return;
   follow(1.0, 0.0, backward_, backwardFolds);
   std::reverse(backward_.begin(), backward_.end());
+  // The backward branch lifted its twist from t = 1 on its own: moved by whole 4 pi to meet the
+  // forward branch's where the animation changes branch (below), so the frames do not spin.
+  auto liftBackward = [&](double t) {
+    LoopCorrection f, b;
+    correctionAt(forward_, t, f);
+    correctionAt(backward_, t, b);
+    const double shift = 4 * M_PI * std::round((f.roll - b.roll) / (4 * M_PI));
+    for (Sample& s : backward_)
+      s.x.roll += shift;
+  };
+  // Both branches hold on [tB, tA]. The transition keeps a fifth of that away from each fold,
+  // where a branch moves fast (as the square root of the distance to its fold).
+  const double tA = forwardFolds.empty() ? 1.0 : forwardFolds.front();
+  const double tB = backwardFolds.empty() ? 0.0 : backwardFolds.front();
+  if (tB < tA) {
+    transition_[0] = tB + 0.2 * (tA - tB);
+    transition_[1] = tA - 0.2 * (tA - tB);
+    switch_ = 0.5 * (transition_[0] + transition_[1]);
+    liftBackward(transition_[0]);
+    return;
+  }
   // Switch where the branches are closest, among the forward samples.
   double best = INFINITY;
   for (const Sample& f : forward_) {
@@ -211,6 +253,7 @@ void Blender::buildContinuation() {
       switch_ = f.t;
     }
   }
+  liftBackward(switch_);
   for (double t : forwardFolds)
     if (t < switch_) jumps_.push_back(t);
   jumps_.push_back(switch_);
@@ -232,6 +275,7 @@ void Blender::correctionAt(const std::vector<Sample>& branch, double t, LoopCorr
     x.omega[j] = (1 - w) * a.x.omega[j] + w * b.x.omega[j];
     x.delta[j] = (1 - w) * a.x.delta[j] + w * b.x.delta[j];
   }
+  x.roll = (1 - w) * a.x.roll + w * b.x.roll;
 }
 
 // Reconstruction at time t, [Lazarus 1995] section 6: P_{t,0} lerped and R_{t,0} slerped,
@@ -339,8 +383,25 @@ void Blender::evaluateLoop(double t, Curve& out) const {
   std::vector<Quat> q;
   interpolateLoop(t, P0, R0, length, q);
   LoopCorrection start;
-  if (!forward_.empty()) correctionAt(t < switch_ ? forward_ : backward_, t, start);
-  closeChain(P0, R0, length, q, out, options_.closure, forward_.empty() ? nullptr : &start);
+  ClosureOptions closure = options_.closure;
+  if (t > transition_[0] && t < transition_[1]) {
+    // Between the branches: their corrections blended, the chain closed from there with no
+    // least-change steps (the least change jumps from one branch to the other), so the
+    // in-between goes continuously from one branch's closure to the other's.
+    LoopCorrection b;
+    correctionAt(forward_, t, start);
+    correctionAt(backward_, t, b);
+    const double w = smoothstep((t - transition_[0]) / (transition_[1] - transition_[0]));
+    for (std::size_t j = 0; j < start.omega.size(); ++j) {
+      start.omega[j] = (1 - w) * start.omega[j] + w * b.omega[j];
+      start.delta[j] = (1 - w) * start.delta[j] + w * b.delta[j];
+    }
+    start.roll = (1 - w) * start.roll + w * b.roll;
+    closure.maxIterations = 0;
+  } else if (!forward_.empty()) {
+    correctionAt(t < switch_ ? forward_ : backward_, t, start);
+  }
+  closeChain(P0, R0, length, q, out, closure, forward_.empty() ? nullptr : &start);
   const bool speed = !speedEdge_.empty();
   if (hasTwist_)
     for (std::size_t i = 0; i < out.frames.size(); ++i) {

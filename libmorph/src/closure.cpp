@@ -403,11 +403,18 @@ Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
     const double size = closer.projectedGradient(alpha, tolerance);
     if (size <= kSettled) break;
   }
-  if (solved) *solved = closer.corrections();
   // The shape is closed; its frames' product is now a twist about T_0 alone (lifted: the
-  // quaternions' sign kept, so continuous in t), taken out by a roll ramp.
+  // quaternions' sign kept, so continuous in t), taken out by a roll ramp. A product through
+  // -1 (a whole turn) is +2 pi or -2 pi by rounding: the start's twist picks the lift, 4 pi
+  // apart, that continues it.
   const Chain& c = closer.chain();
-  const double roll = missOf(c).roll;
+  double roll = missOf(c).roll;
+  if (start && start->omega.size() == n)
+    roll += 4 * M_PI * std::round((start->roll - roll) / (4 * M_PI));
+  if (solved) {
+    *solved = closer.corrections();
+    solved->roll = roll;
+  }
   const std::vector<double> psi = rollRamp(closer.length(), roll);
   length = closer.length();
   q = closer.q();

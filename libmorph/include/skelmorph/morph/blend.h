@@ -77,10 +77,11 @@ class Blender {
   int pointCount() const { return static_cast<int>(length0_.size()) + 1; }
   /// Roll applied to the second key's frames (radians; 0 unless Roll::Minimal).
   double roll() const { return roll_; }
-  /// Closed blends: the times where the continuation saw the closure leave its branch (a step
-  /// of t that halving down to 1/4096 of a sample could not follow, or the switch between the
-  /// branches from each key): there the in-between jumps. A fold the halving steps over goes
-  /// unlisted (ring -> trefoil: docs/closed-loops.md), so empty does not prove continuity.
+  /// Closed blends: the times where the in-between jumps, because the continuation saw the
+  /// closure leave its branch (a step of t that halving down to 1/4096 of a sample could not
+  /// follow) or switched between the branches from each key where they do not overlap. Where
+  /// they overlap the blend goes from one to the other continuously, and nothing is listed
+  /// (docs/closed-loops.md). A fold the halving steps over would go unlisted.
   const std::vector<double>& jumps() const { return jumps_; }
   /// Closed blends: the in-between at t before closing, as closeChain() reports it.
   Closure loopResidual(double t) const;
@@ -118,6 +119,8 @@ class Blender {
   };
   std::vector<Sample> forward_, backward_;
   double switch_ = 2;
+  double transition_[2] = {2, 2};  // loops: (t0, t1) where the blend goes from one branch to
+                                   // the other (buildContinuation), empty unless both exist
   std::vector<double> jumps_;
   static void correctionAt(const std::vector<Sample>& branch, double t, LoopCorrection& x);
 };

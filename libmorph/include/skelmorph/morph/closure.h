@@ -38,9 +38,13 @@ struct Closure {
 };
 
 /// The corrections closeChain() applies: q_j <- q_j exp(omega_j), l_j <- l_j + delta_j.
+/// `roll` is the twist the closure then took out of the frames' product, lifted on the
+/// quaternions' double cover (defined up to 4 pi): a closure started from these corrections
+/// lifts its own twist nearest to it.
 struct LoopCorrection {
   std::vector<Vec3> omega;
   std::vector<double> delta;
+  double roll = 0;
 };
 
 /// Closes an interpolated loop chain: first point P0 and frame R0 (edge 0), n edge lengths
