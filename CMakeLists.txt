@@ -84,6 +84,7 @@ add_subdirectory(libscene)    # skelmorph::scene    scene files, frame outputs, 
 add_subdirectory(apps/skelmorph)
 if(SKELMORPH_PYTHON)
   add_subdirectory(python)
+  add_subdirectory(blender)  # the Blender add-on (pure Python, needs the module)
 endif()
 include(cmake/install.cmake)
 

@@ -1,0 +1,81 @@
+# The sidebar panel: 3D Viewport > Sidebar (N) > skelmorph.
+import bpy
+
+from . import live, module
+
+
+class SKELMORPH_PT_main(bpy.types.Panel):
+    bl_label = "skelmorph"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "skelmorph"
+
+    def draw(self, context):
+        layout = self.layout
+        bscene = context.scene
+        box = layout.box()
+        box.label(text="Scene", icon="FILE")
+        box.operator("skelmorph.import_scene", icon="IMPORT")
+        if bscene.skelmorph_last_scene:
+            row = box.row()
+            op = row.operator("skelmorph.import_scene", text="Re-import", icon="FILE_REFRESH")
+            op.filepath, op.out = bscene.skelmorph_last_scene, bscene.skelmorph_last_out
+            box.label(text=bpy.path.basename(bscene.skelmorph_last_scene))
+        box = layout.box()
+        box.label(text="Blend curves", icon="CURVE_DATA")
+        n = sum(1 for o in context.selected_objects if o.type == "CURVE")
+        box.operator("skelmorph.blend_selected", text="Blend %d selected curves" % n
+                     if n else "Blend selected curves", icon="MOD_CURVE").frames = ""
+        try:
+            module.get()
+        except module.AddonError as e:
+            layout.label(text="skelmorph module not found (see the add-on's preferences)", icon="ERROR")
+
+
+class SKELMORPH_PT_live(bpy.types.Panel):
+    bl_label = "Live blend"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "skelmorph"
+
+    @classmethod
+    def poll(cls, context):
+        return live.active_live(context) is not None
+
+    def draw(self, context):
+        layout = self.layout
+        obj = live.active_live(context)
+        s = obj.skelmorph
+        layout.label(text=obj.name, icon="OUTLINER_OB_MESH")
+        if s.error:
+            for i, line in enumerate(s.error.split("\n")[:4]):
+                layout.label(text=line, icon="ERROR" if i == 0 else "BLANK1")
+        col = layout.column(align=True)
+        col.label(text="Keys")
+        for k in s.keys:
+            row = col.row(align=True)
+            row.prop(k, "frame", text="")
+            row.label(text=k.object.name if k.object else "(curve removed)")
+        row = layout.row(align=True)
+        row.operator("skelmorph.update_keys", icon="FILE_REFRESH")
+        row.operator("skelmorph.bake", icon="EXPORT")
+        live.draw_options(layout, s)
+
+
+class SKELMORPH_PT_report(bpy.types.Panel):
+    bl_label = "Self-intersection report"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "skelmorph"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator("skelmorph.contacts", text="Check", icon="VIEWZOOM")
+        for line in context.scene.skelmorph_report.split("\n")[:40]:
+            if line:
+                layout.label(text=line, icon="ERROR" if "self-intersection: none" not in line
+                             and line.startswith(("self-intersection", "warning")) else "NONE")
+
+
+classes = [SKELMORPH_PT_main, SKELMORPH_PT_live, SKELMORPH_PT_report]
