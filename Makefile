@@ -47,12 +47,14 @@ test: build
 # skelmorph's files in their real client: headless Blender (Debian's blender, installed when
 # missing) imports a run's tube with the stock Mesh Cache modifier on its .pc2 and .mdd, the
 # skeleton OBJ, a PLY, the VDB sequence and its velocity grid, the EXR previews
-# (tests/dcc/blender_check.py). About a minute once Blender is installed.
+# (tests/dcc/blender_check.py); then the Blender add-on installed from the build into a
+# temporary prefix: import_scene and blend_selected against the files and the module
+# (tests/dcc/addon_check.py). A few minutes once Blender is installed.
 dcc-test: build
 	@command -v blender >/dev/null 2>&1 || { echo "installing Debian packages: blender"; \
 	  $(SUDO) apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends blender; }
-	tests/dcc/run.sh $(BUILD_DIR)/apps/skelmorph/skelmorph
+	tests/dcc/run.sh $(BUILD_DIR)/apps/skelmorph/skelmorph $(BUILD_DIR)
 
 # The SLURM scripts against a real one-node cluster on localhost (tests/farm/farm_test.sh):
 # Debian's slurm-wlm and munge (installed when missing), munged, slurmctld and slurmd started

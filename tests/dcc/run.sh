@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# make dcc-test: skelmorph's files in headless Blender (stock features only).
-#   tests/dcc/run.sh SKELMORPH
+# make dcc-test: skelmorph's files in headless Blender (stock features only), then the
+# add-on installed from the build (cmake --install BUILD --prefix TMP/P) as a user gets it.
+#   tests/dcc/run.sh SKELMORPH [BUILD_DIR]   (BUILD_DIR: default the binary's build tree)
 set -euo pipefail
 bin="$1"
+build="${2:-$(cd "$(dirname "$1")/../.." && pwd)}"
 here="$(cd "$(dirname "$0")" && pwd)"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -17,5 +19,22 @@ mkdir -p "$tmp/ply"
 awk 'BEGIN { for (k = 0; k < 40; k++) printf "%.17g %.17g %.17g\n", 2*cos(2*3.14159265358979*k/40), 2*sin(2*3.14159265358979*k/40), 0.3*sin(6*3.14159265358979*k/40); print "2 0 0" }' >"$tmp/ply/loop.xyz"
 "$bin" tube "$tmp/ply/loop.xyz" --radius 0.2 --sides 12 --uv normalized -o "$tmp/ply/loop.obj"
 "$bin" tube "$tmp/ply/loop.xyz" --radius 0.2 --sides 12 --uv normalized -o "$tmp/ply/loop.ply"
+status=0
+set +e
 blender -b --factory-startup --python "$here/blender_check.py" -- "$tmp/z" "$tmp/y" "$tmp/ply" 2>&1 |
-  grep -E '^(ok|FAIL|blender check|Error|Traceback|  File|    )' ; exit "${PIPESTATUS[0]}"
+  grep -E '^(ok|FAIL|blender check|Error|Traceback|  File|    )'
+[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+set -e
+# The add-on: installed, enabled from P/share/skelmorph/blender, the module from P by itself.
+cmake --install "$build" --prefix "$tmp/P" >/dev/null
+if [ ! -f "$tmp/P/share/skelmorph/blender/addons/skelmorph_blender/__init__.py" ]; then
+  echo "FAIL cmake --install $build did not install the add-on (reconfigure the build)"; exit 1
+fi
+mkdir -p "$tmp/addon"
+set +e
+env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$here/addon_check.py" -- \
+  "$tmp/P" "$bin" "$here/scene.toml" "$tmp/addon" 2>&1 |
+  grep -E '^(ok|FAIL|addon check|Error|Traceback|  File|    )'
+[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+set -e
+exit "$status"

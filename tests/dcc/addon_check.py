@@ -1,0 +1,379 @@
+# The Blender add-on as a user gets it (tests/dcc/run.sh runs it):
+#   blender -b --factory-startup --python tests/dcc/addon_check.py -- P SKELMORPH SCENE TMP
+# P: an install prefix (cmake --install build --prefix P): the add-on is enabled from
+# P/share/skelmorph/blender (Preferences > File Paths > Scripts) and finds the module in
+# P/lib/python3/dist-packages by itself (no PYTHONPATH). SKELMORPH: the command line, for
+# `skelmorph blend`; SCENE: tests/dcc/scene.toml; TMP: a scratch folder. Geometry is
+# checked against skelmorph's own files and module; any failure exits 1.
+import math
+import os
+import subprocess
+import sys
+import time
+
+import addon_utils
+import bpy
+import mathutils
+import numpy as np
+
+args = sys.argv[sys.argv.index("--") + 1:]
+prefix, binary, scene_src, tmp = args[:4]
+failures = []
+started = time.time()
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def read_v(path):
+    """The v lines of a skelmorph OBJ, in file order (float64)."""
+    with open(path) as f:
+        return np.array([[float(x) for x in ln.split()[1:4]] for ln in f if ln.startswith("v ")])
+
+
+def evaluated_vertices(obj, world=False):
+    dg = bpy.context.evaluated_depsgraph_get()
+    ev = obj.evaluated_get(dg)
+    me = ev.to_mesh()
+    co = np.empty(3 * len(me.vertices), dtype=np.float32)
+    me.vertices.foreach_get("co", co)
+    ev.to_mesh_clear()
+    co = co.reshape(-1, 3).astype(np.float64)
+    if world:
+        m = np.array(obj.matrix_world)
+        co = co @ m[:3, :3].T + m[:3, 3]
+    return co
+
+
+def mesh_vertices(me):
+    co = np.empty(3 * len(me.vertices), dtype=np.float32)
+    me.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3).astype(np.float64)
+
+
+def maxdiff(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.abs(a - b).max()) if a.shape == b.shape and a.size else float("inf")
+
+
+def expect_error(call, words, what):
+    before = len(bpy.data.objects)
+    try:
+        call()
+        check(False, "%s: refused (it ran)" % what)
+    except RuntimeError as e:
+        msg = str(e)
+        check(all(w in msg for w in words) and "Traceback" not in msg
+              and len(bpy.data.objects) == before,
+              "%s: refused with %r, no object left" % (what, msg.strip()[:110]))
+
+
+# 0. Enable the add-on from the install tree, the way a user does.
+bpy.context.preferences.filepaths.script_directory = os.path.join(prefix, "share", "skelmorph", "blender")
+bpy.utils.refresh_script_paths()
+addon_utils.enable("skelmorph_blender", default_set=True, handle_error=None)
+check(addon_utils.check("skelmorph_blender")[1] and hasattr(bpy.ops.skelmorph, "import_scene"),
+      "add-on enabled from %s/share/skelmorph/blender" % prefix)
+check(bpy.types.SKELMORPH_PT_main.bl_category == "skelmorph"
+      and bpy.types.SKELMORPH_PT_main.bl_region_type == "UI", "sidebar panel registered")
+import skelmorph_blender.module as addon_module  # noqa: E402
+sm = addon_module.get()
+check(os.path.realpath(sm.__file__).startswith(os.path.realpath(prefix)),
+      "the add-on found the installed module by itself: %s" % sm.__file__)
+import skelmorph_blender.live as live  # noqa: E402
+
+FIRST, LAST = 1, 12
+with open(scene_src) as f:
+    scene_text = f.read()
+scene_z = os.path.join(tmp, "scene.toml")
+scene_y = os.path.join(tmp, "scene_y.toml")
+with open(scene_z, "w") as f:
+    f.write(scene_text)
+with open(scene_y, "w") as f:
+    f.write(scene_text.replace("version = 1\n", 'version = 1\n\n[output]\nup_axis = "y"\n', 1))
+out_z, out_y = os.path.join(tmp, "z"), os.path.join(tmp, "y")
+
+# 1. import_scene: runs the scene and builds one object per skin.
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bscene = bpy.context.scene
+r = bpy.ops.skelmorph.import_scene(filepath=scene_z, out=out_z)
+check(r == {"FINISHED"} and os.path.isfile(os.path.join(out_z, "spine_tube.pc2")),
+      "import_scene ran the scene into %s" % out_z)
+objs = {o.get("skelmorph_id"): o for o in bpy.data.objects if o.get("skelmorph_id")}
+check(sorted(objs) == ["convolution:spine_blob", "skeleton:spine", "tube:spine_tube"],
+      "one object per skin: %s" % sorted(objs))
+fps = bscene.render.fps / bscene.render.fps_base
+check((bscene.frame_start, bscene.frame_end) == (FIRST, LAST) and fps == 24,
+      "frame range %d-%d, %g fps" % (bscene.frame_start, bscene.frame_end, fps))
+tube, skel, vobj = objs["tube:spine_tube"], objs["skeleton:spine"], objs["convolution:spine_blob"]
+mod = [m for m in tube.modifiers if m.type == "MESH_CACHE"]
+check(len(mod) == 1 and mod[0].cache_format == "PC2" and mod[0].filepath.endswith("spine_tube.pc2"),
+      "tube: Mesh Cache (PC2) on spine_tube.pc2")
+scene_mod = sm.Scene.load(scene_z)
+for f in (1, 4, 9, 12):
+    bscene.frame_set(f)
+    err = maxdiff(evaluated_vertices(tube), read_v(os.path.join(out_z, "spine_tube.%04d.obj" % f)))
+    check(err < 1e-5, "tube frame %d: evaluated vertices = the frame OBJ (max %.2g)" % (f, err))
+    sk = evaluated_vertices(skel)
+    err = maxdiff(sk, read_v(os.path.join(out_z, "spine.%04d.obj" % f)))
+    err2 = maxdiff(sk, scene_mod.frame(f).curves["spine"])
+    check(err < 1e-5 and err2 < 1e-5,
+          "skeleton frame %d: evaluated edge mesh = spine.%04d.obj (%.2g) = Scene.frame (%.2g)"
+          % (f, f, err, err2))
+    dg = bpy.context.evaluated_depsgraph_get()
+    vol = vobj.evaluated_get(dg).data
+    vol.grids.load()
+    want = os.path.join(out_z, "spine_blob.%04d.vdb" % f)
+    names = {g.name: g.data_type for g in vol.grids}
+    corners = np.array([list(c) for c in vobj.evaluated_get(dg).bound_box])
+    blob = read_v(os.path.join(out_z, "spine_blob.%04d.obj" % f))
+    berr = max(maxdiff(corners.min(0), blob.min(0)), maxdiff(corners.max(0), blob.max(0)))
+    check(os.path.samefile(bpy.path.abspath(vol.grids.frame_filepath), want)
+          and names.get("velocity") == "VECTOR_FLOAT" and "density" in names and "surface" in names
+          and berr < 0.2,
+          "volume frame %d: loads spine_blob.%04d.vdb, grids %s, bounds = the frame's mesh within %.2g"
+          % (f, f, sorted(names), berr))
+vd = vobj.data
+check(vd.is_sequence and vd.frame_duration == LAST - FIRST + 1 and vd.velocity_grid == "velocity"
+      and vd.velocity_unit == "SECOND" and vd.velocity_scale == 1.0,
+      "volume: a %d-frame sequence, velocity grid %r in units per second"
+      % (vd.frame_duration, vd.velocity_grid))
+
+# Re-import: the same objects, updated; no duplicates, no orphan meshes.
+counts = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.volumes), len(bpy.data.collections))
+tube.data.materials.append(bpy.data.materials.new("user_material"))
+r = bpy.ops.skelmorph.import_scene(filepath=scene_z, out=out_z)
+again = {o.get("skelmorph_id"): o for o in bpy.data.objects if o.get("skelmorph_id")}
+check(r == {"FINISHED"} and counts == (len(bpy.data.objects), len(bpy.data.meshes),
+                                       len(bpy.data.volumes), len(bpy.data.collections))
+      and all(again[k] == objs[k] for k in objs)
+      and tube.data.materials[:] and tube.data.materials[0].name == "user_material",
+      "re-import updates the same %d objects (no duplicates, material kept)" % len(again))
+bscene.frame_set(9)
+err = maxdiff(evaluated_vertices(tube), read_v(os.path.join(out_z, "spine_tube.0009.obj")))
+check(err < 1e-5, "re-imported tube frame 9 still the frame OBJ (%.2g)" % err)
+
+# Up axis: the Y-up run lands where the Z-up one does.
+r = bpy.ops.skelmorph.import_scene(filepath=scene_y, out=out_y)
+ys = {o.get("skelmorph_id"): o for o in bpy.data.objects
+      if o.get("skelmorph_scene") == os.path.abspath(scene_y)}
+check(r == {"FINISHED"} and len(ys) == 3, "Y-up scene imported beside (%d objects)" % len(ys))
+y_file = read_v(os.path.join(out_y, "spine_tube.0007.obj"))
+z_file = read_v(os.path.join(out_z, "spine_tube.0007.obj"))
+check(maxdiff(y_file, z_file) > 0.1, "the Y-up files differ from the Z-up files")
+bscene.frame_set(7)
+for k in ("tube:spine_tube", "skeleton:spine"):
+    err = maxdiff(evaluated_vertices(ys[k], True), evaluated_vertices(objs[k], True))
+    check(err < 1e-5, "up_axis y: %s in world space = the Z-up import (%.2g)" % (k, err))
+dg = bpy.context.evaluated_depsgraph_get()
+wb = []
+for o in (ys["convolution:spine_blob"], objs["convolution:spine_blob"]):
+    ev = o.evaluated_get(dg)
+    ev.data.grids.load()
+    c = np.array([list(o.matrix_world @ mathutils.Vector(v)) for v in ev.bound_box])
+    wb.append(np.concatenate([c.min(0), c.max(0)]))
+check(maxdiff(wb[0], wb[1]) < 0.11, "up_axis y: the volume's world bounds = the Z-up one's (%.2g)"
+      % maxdiff(wb[0], wb[1]))
+
+# Bad input: a message, CANCELLED, nothing made.
+bad = os.path.join(tmp, "bad.toml")
+with open(bad, "w") as f:
+    f.write("version = 1\n[timeline]\nfps = -3\n")
+expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=bad, out=os.path.join(tmp, "bad")),
+             ["bad.toml:3:"], "import_scene of a bad scene")
+expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=os.path.join(tmp, "none.toml")),
+             ["no scene file"], "import_scene of a missing file")
+expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=os.path.join(tmp, "empty"),
+                                                    run=False),
+             ["no output folder"], "import_scene run=False on a missing folder")
+
+# 2. blend_selected: poly, Bezier and NURBS curve objects, evaluated as Blender shows them.
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bscene = bpy.context.scene
+bscene.frame_start, bscene.frame_end = 1, 25
+
+
+def add_curve(name, kind, pts, loc=(0, 0, 0), rot=(0, 0, 0), scale=(1, 1, 1), res=12):
+    cu = bpy.data.curves.new(name, "CURVE")
+    cu.dimensions, cu.resolution_u = "3D", res
+    sp = cu.splines.new(kind)
+    if kind == "BEZIER":
+        sp.bezier_points.add(len(pts) - 1)
+        for bp, (p, hl, hr) in zip(sp.bezier_points, pts):
+            bp.co, bp.handle_left, bp.handle_right = p, hl, hr
+    else:
+        sp.points.add(len(pts) - 1)
+        for cp, p in zip(sp.points, pts):
+            cp.co = (*p, 1.0)
+        if kind == "NURBS":
+            sp.order_u, sp.use_endpoint_u = 4, True
+    o = bpy.data.objects.new(name, cu)
+    o.location, o.rotation_euler, o.scale = loc, rot, scale
+    bscene.collection.objects.link(o)
+    return o
+
+
+poly = add_curve("k0_poly", "POLY", [(0.25 * i, 0.0, 0.02 * i * i) for i in range(17)], loc=(0.5, 0, 0))
+bez = add_curve("k1_bezier", "BEZIER",
+                [((0, 0, 0), (-0.4, 0, 0), (0.4, 0.6, 0)), ((1.5, 1.0, 0.5), (1.0, 1.2, 0.3), (2.0, 0.8, 0.7)),
+                 ((3.0, 0.0, 1.0), (2.7, -0.3, 0.9), (3.3, 0.3, 1.1))], rot=(0.3, 0, 0.5))
+nurbs = add_curve("k2_nurbs", "NURBS", [(i, math.sin(i), 0.3 * math.cos(2 * i)) for i in range(7)],
+                  scale=(0.7, 0.7, 1.2), res=8)
+
+
+def blender_key(o):
+    """The curve as Blender evaluates it, world space, float64 (the reference)."""
+    dg = bpy.context.evaluated_depsgraph_get()
+    ev = o.evaluated_get(dg)
+    me = ev.to_mesh()
+    edges = [tuple(e.vertices) for e in me.edges]
+    assert edges == [(i, i + 1) for i in range(len(me.vertices) - 1)], o.name
+    ev.to_mesh_clear()
+    return evaluated_vertices(o, True)
+
+
+keys = [blender_key(o) for o in (poly, bez, nurbs)]
+# The Bezier key is Blender's Bezier: de Casteljau segments of resolution_u steps.
+bp = bez.data.splines[0].bezier_points
+seg = []
+for a, b in zip(bp, bp[1:]):
+    s = mathutils.geometry.interpolate_bezier(a.co, a.handle_right, b.handle_left, b.co, 13)
+    seg += s if not seg else s[1:]
+m = bez.matrix_world
+ref_bez = np.array([list(m @ v) for v in seg])
+check(maxdiff(ref_bez, keys[1]) < 1e-5,
+      "Bezier key: %d points, the spline's de Casteljau segments in world space (%.2g)"
+      % (len(seg), maxdiff(ref_bez, keys[1])))
+check(len(keys[2]) == 8 * 4 + 1 or len(keys[2]) > 20, "NURBS key: %d evaluated points" % len(keys[2]))
+
+for o in (poly, bez, nurbs):
+    o.select_set(True)
+expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, x, 20"), ["frames"],
+             "blend_selected with a bad frame list")
+expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, 20"), ["2 given for 3"],
+             "blend_selected with too few frames")
+expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, 10, 20", samples=0),
+             ["point"], "blend_selected of keys of different point counts without samples")
+nurbs.select_set(False)
+bez.select_set(False)
+expect_error(lambda: bpy.ops.skelmorph.blend_selected(), ["two or more"], "blend_selected of one curve")
+cube = bpy.data.objects.new("a_mesh", bpy.data.meshes.new("a_mesh"))
+bscene.collection.objects.link(cube)
+cube.select_set(True)
+bez.select_set(True)
+expect_error(lambda: bpy.ops.skelmorph.blend_selected(), ["not curve objects", "a_mesh"],
+             "blend_selected with a mesh selected")
+bpy.data.objects.remove(cube)
+for o in (poly, bez, nurbs):
+    o.select_set(True)
+
+SAMPLES, SIDES, R0, R1 = 48, 10, 0.12, 0.05
+r = bpy.ops.skelmorph.blend_selected(frames="1, 10, 20", name="blend", samples=SAMPLES, sides=SIDES,
+                                     radius_start=R0, radius_end=R1, caps="round", cap_rings=3)
+obj = bpy.data.objects.get("blend")
+check(r == {"FINISHED"} and obj is not None and obj.skelmorph.is_live
+      and obj.skelmorph.tube_object is not None, "blend_selected made the live object and its tube")
+stored = [np.array(k["points"].to_list()).reshape(-1, 3) for k in obj.skelmorph.keys]
+check(all(maxdiff(a, b) < 1e-12 for a, b in zip(stored, keys)),
+      "the keys are the curves as Blender evaluates them, in world space")
+radius = np.array([[0.0, R0], [1.0, R1]])
+KEYF = (1, 10, 20)
+
+
+def reference(f, **opts):
+    f = min(max(f, KEYF[0]), KEYF[-1])
+    i = 0 if f <= KEYF[1] else 1
+    t = (f - KEYF[i]) / (KEYF[i + 1] - KEYF[i])
+    return sm.blend(keys[i], keys[i + 1], t, samples=SAMPLES, **opts), (i, t)
+
+
+for f in (1, 4, 10, 15, 20, 25):
+    bscene.frame_set(f)  # the handler re-evaluates the live object
+    ref, (i, t) = reference(f)
+    mesh_err = maxdiff(mesh_vertices(obj.data), ref)
+    pts, tube_mesh = live.evaluate(obj, f, 24)
+    exact = maxdiff(pts, ref)
+    tref = sm.tube(ref, radius, sides=SIDES, caps="round", cap_rings=3)
+    terr = maxdiff(mesh_vertices(obj.skelmorph.tube_object.data), tref.vertices)
+    check(mesh_err < 1e-5 and exact == 0.0 and terr < 1e-5,
+          "live frame %2d = skelmorph.blend(key%d, key%d, t=%.3f): mesh %.2g, float64 %.2g, tube %.2g"
+          % (f, i, i + 1, t, mesh_err, exact, terr))
+
+# The command line's blend of the same keys (as Blender evaluates them).
+for i, k in enumerate(keys):
+    np.savetxt(os.path.join(tmp, "key%d.xyz" % i), k, fmt="%.17g")
+cli_out = os.path.join(tmp, "cli.xyz")
+t = 5 / 10
+subprocess.run([binary, "blend", os.path.join(tmp, "key1.xyz"), os.path.join(tmp, "key2.xyz"),
+                "--t", repr(t), "--samples", str(SAMPLES), "-o", cli_out], check=True)
+bscene.frame_set(15)
+cli = np.loadtxt(cli_out)
+err = maxdiff(mesh_vertices(obj.data), cli)
+check(err < 1e-5 and maxdiff(live.evaluate(obj, 15, 24)[0], cli) < 1e-12,
+      "live frame 15 = `skelmorph blend key1 key2 --t 0.5` (mesh %.2g)" % err)
+
+# Options are live: method A.
+obj.skelmorph.method = "a"
+bscene.frame_set(4)
+err = maxdiff(mesh_vertices(obj.data), reference(4, method="a")[0])
+check(err < 1e-5 and maxdiff(reference(4, method="a")[0], reference(4)[0]) > 1e-4,
+      "method A set in the panel: frame 4 = skelmorph.blend(method='a') (%.2g)" % err)
+obj.skelmorph.method = "q"
+obj.skelmorph.sides = 7
+bscene.frame_set(6)
+tref = sm.tube(reference(6)[0], radius, sides=7, caps="round", cap_rings=3)
+check(maxdiff(mesh_vertices(obj.skelmorph.tube_object.data), tref.vertices) < 1e-5,
+      "tube sides 7 set in the panel: the tube remade with %d vertices" % len(tref.vertices))
+obj.skelmorph.sides = SIDES
+
+# A bevelled key: its centre line, unchanged.
+bez.data.bevel_depth = 0.2
+bpy.context.view_layer.objects.active = obj
+r = bpy.ops.skelmorph.update_keys()
+after = np.array(obj.skelmorph.keys[1]["points"].to_list()).reshape(-1, 3)
+check(r == {"FINISHED"} and maxdiff(after, keys[1]) < 1e-12 and len(bpy.data.curves) == 3,
+      "re-read keys: a bevelled Bezier gives its centre line (%.2g), no temporary left"
+      % maxdiff(after, keys[1]))
+
+# Saved and opened again: the keys are in the file, the handler comes back.
+blend_file = os.path.join(tmp, "live.blend")
+bpy.ops.wm.save_as_mainfile(filepath=blend_file)
+bpy.ops.wm.open_mainfile(filepath=blend_file)
+bscene = bpy.context.scene
+obj = bpy.data.objects["blend"]
+bscene.frame_set(13)
+err = maxdiff(mesh_vertices(obj.data), reference(13)[0])
+check(err < 1e-5, "after saving and opening the .blend: live frame 13 = skelmorph.blend (%.2g)" % err)
+
+# Self-intersection report of the live blend.
+bpy.context.view_layer.objects.active = obj
+r = bpy.ops.skelmorph.contacts()
+check(r == {"FINISHED"} and bscene.skelmorph_report.startswith("blend:"),
+      "self-intersection report: %r" % bscene.skelmorph_report.split("\n")[0])
+
+# Bake: the scene and its files; from frame 3 (the Mesh Cache's frame start is not 1).
+obj.skelmorph.keys[0].frame = 3
+bscene.frame_start, bscene.frame_end = 3, 20
+bake_dir = os.path.join(tmp, "bake")
+r = bpy.ops.skelmorph.bake(directory=bake_dir, import_result=True)
+check(r == {"FINISHED"} and os.path.isfile(os.path.join(bake_dir, "blend.toml"))
+      and os.path.isfile(os.path.join(bake_dir, "out", "blend_tube.pc2")),
+      "bake wrote blend.toml, its keys and the run")
+baked = {o.get("skelmorph_id"): o for o in bpy.data.objects
+         if o.get("skelmorph_scene") == os.path.join(bake_dir, "blend.toml")}
+check(sorted(baked) == ["skeleton:blend", "tube:blend_tube"], "bake imported %s" % sorted(baked))
+for f in (3, 8, 20):
+    bscene.frame_set(f)
+    pts = live.evaluate(obj, f, 24)[0]
+    ferr = maxdiff(read_v(os.path.join(bake_dir, "out", "blend.%04d.obj" % f)), pts)
+    terr = maxdiff(evaluated_vertices(baked["tube:blend_tube"]), mesh_vertices(obj.skelmorph.tube_object.data))
+    serr = maxdiff(evaluated_vertices(baked["skeleton:blend"]), mesh_vertices(obj.data))
+    check(ferr < 1e-12 and terr < 1e-5 and serr < 1e-5,
+          "baked frame %d = the live blend: file %.2g, imported tube %.2g, skeleton %.2g"
+          % (f, ferr, terr, serr))
+
+print("addon check: %d failure(s), %.1f s" % (len(failures), time.time() - started))
+sys.exit(1 if failures else 0)
