@@ -438,8 +438,9 @@ class SKELMORPH_OT_blend_selected(bpy.types.Operator):
 
 def active_live(context):
     obj = context.active_object
-    if obj is not None and obj.get("skelmorph_live") in bpy.data.objects:
-        obj = bpy.data.objects[obj["skelmorph_live"]]
+    owner = obj.get("skelmorph_live") if obj is not None else None
+    if isinstance(owner, str) and owner in bpy.data.objects:
+        obj = bpy.data.objects[owner]
     return obj if obj is not None and obj.type == "MESH" and obj.skelmorph.is_live else None
 
 

@@ -240,12 +240,19 @@ def import_scene(context, filepath, out="", run=True, up_axis="SCENE", contacts=
             vol = obj.data if obj is not None and isinstance(obj.data, bpy.types.Volume) \
                 else bpy.data.volumes.new(name)
             vol.filepath = path
+            # The velocity grid is chosen among loaded grids: load the first frame's as a
+            # single file (a sequence's original data would load frame 0), then the sequence.
+            vol.is_sequence = False
+            vol.grids.load()
+            if settings["velocity"] not in vol.grids:
+                raise AddonError("%s: no grid named %r (%s)" % (path, settings["velocity"],
+                                 vol.grids.error_message or "grids: " + ", ".join(g.name for g in vol.grids)))
+            vol.velocity_grid = settings["velocity"]
             vol.is_sequence = True
             vol.frame_duration = last - first + 1
             vol.frame_start = first
             vol.frame_offset = first - 1  # the file of scene frame f is NAME.f.vdb
             vol.sequence_mode = "EXTEND"
-            vol.velocity_grid = settings["velocity"]
             vol.velocity_unit = "SECOND"  # skelmorph writes world units per second at fps
             vol.velocity_scale = 1.0
             obj = _place(context, coll, scene_path, oid, name, vol, up)

@@ -97,7 +97,7 @@ with open(scene_y, "w") as f:
 out_z, out_y = os.path.join(tmp, "z"), os.path.join(tmp, "y")
 
 # 1. import_scene: runs the scene and builds one object per skin.
-bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.wm.read_homefile(use_empty=True)
 bscene = bpy.context.scene
 r = bpy.ops.skelmorph.import_scene(filepath=scene_z, out=out_z)
 check(r == {"FINISHED"} and os.path.isfile(os.path.join(out_z, "spine_tube.pc2")),
@@ -130,12 +130,12 @@ for f in (1, 4, 9, 12):
     names = {g.name: g.data_type for g in vol.grids}
     corners = np.array([list(c) for c in vobj.evaluated_get(dg).bound_box])
     blob = read_v(os.path.join(out_z, "spine_blob.%04d.obj" % f))
-    berr = max(maxdiff(corners.min(0), blob.min(0)), maxdiff(corners.max(0), blob.max(0)))
-    check(os.path.samefile(bpy.path.abspath(vol.grids.frame_filepath), want)
+    lo, hi = blob.min(0) - corners.min(0), corners.max(0) - blob.max(0)  # >= 0: contains it
+    check(os.path.samefile(bpy.path.abspath(vol.grids.frame_filepath), want) and vol.grids.frame == f
           and names.get("velocity") == "VECTOR_FLOAT" and "density" in names and "surface" in names
-          and berr < 0.2,
-          "volume frame %d: loads spine_blob.%04d.vdb, grids %s, bounds = the frame's mesh within %.2g"
-          % (f, f, sorted(names), berr))
+          and min(lo.min(), hi.min()) > -1e-3 and max(lo.max(), hi.max()) < 0.6,
+          "volume frame %d: loads spine_blob.%04d.vdb, grids %s, its bounds hold the frame's mesh "
+          "(margins %.2g to %.2g)" % (f, f, sorted(names), min(lo.min(), hi.min()), max(lo.max(), hi.max())))
 vd = vobj.data
 check(vd.is_sequence and vd.frame_duration == LAST - FIRST + 1 and vd.velocity_grid == "velocity"
       and vd.velocity_unit == "SECOND" and vd.velocity_scale == 1.0,
@@ -191,7 +191,7 @@ expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=os.pat
              ["no output folder"], "import_scene run=False on a missing folder")
 
 # 2. blend_selected: poly, Bezier and NURBS curve objects, evaluated as Blender shows them.
-bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.wm.read_homefile(use_empty=True)
 bscene = bpy.context.scene
 bscene.frame_start, bscene.frame_end = 1, 25
 
@@ -285,7 +285,7 @@ KEYF = (1, 10, 20)
 
 def reference(f, **opts):
     f = min(max(f, KEYF[0]), KEYF[-1])
-    i = 0 if f <= KEYF[1] else 1
+    i = 0 if f < KEYF[1] else 1  # a key's frame starts the next pair (t = 0)
     t = (f - KEYF[i]) / (KEYF[i + 1] - KEYF[i])
     return sm.blend(keys[i], keys[i + 1], t, samples=SAMPLES, **opts), (i, t)
 
