@@ -247,7 +247,13 @@ ref_bez = np.array([list(m @ v) for v in seg])
 check(maxdiff(ref_bez, keys[1]) < 1e-5,
       "Bezier key: %d points, the spline's de Casteljau segments in world space (%.2g)"
       % (len(seg), maxdiff(ref_bez, keys[1])))
-check(len(keys[2]) == 8 * 4 + 1 or len(keys[2]) > 20, "NURBS key: %d evaluated points" % len(keys[2]))
+# The NURBS key (endpoint knots): from the first to the last control point, in world space,
+# resolution_u points per control point but the last, as Blender 3.4 shows it.
+cps = [nurbs.matrix_world @ mathutils.Vector(p.co[:3]) for p in nurbs.data.splines[0].points]
+nerr = max(maxdiff(keys[2][0], list(cps[0])), maxdiff(keys[2][-1], list(cps[-1])))
+check(nerr < 1e-5 and len(keys[2]) == 8 * (len(cps) - 1) and maxdiff(keys[2][1], keys[2][0]) > 1e-3,
+      "NURBS key: %d evaluated points from the first to the last control point (%.2g)"
+      % (len(keys[2]), nerr))
 
 for o in (poly, bez, nurbs):
     o.select_set(True)
