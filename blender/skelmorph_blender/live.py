@@ -32,7 +32,7 @@ def option_props(update=None):
             ("q", "Q (slerp)", "Slerp of the frame progressions: linear angular velocity"),
             ("a", "A (angles)", "Lerp of the turning and binormal angles: curvature and torsion")], **u),
         "frame_type": E(name="Frame", default="rpaf", items=[
-            ("rpaf", "Rotation-minimising", "Rotation-minimising adapted frame"),
+            ("rpaf", "RPAF", "Rotation-minimising adapted frame (rpaf)"),
             ("frenet", "Frenet", "Frenet frame")], **u),
         "roll": E(name="Roll", default="frenet", items=[
             ("frenet", "Frenet", "Each key starts with the Frenet frame at its first bend"),
@@ -568,23 +568,36 @@ def bake(context, obj, directory):
     return path, out
 
 
+def _row(col, s, p, label):
+    # label | value, so that long option names stay readable in a narrow sidebar
+    split = col.split(factor=0.46, align=True)
+    split.label(text=label)
+    split.prop(s, p, text="")
+
+
+SKELETON_ROWS = [("method", "Method"), ("frame_type", "Frame"), ("roll", "Roll"),
+                 ("interpolation", "Interpolation"), ("twist_mode", "Twist"),
+                 ("samples", "Samples"), ("speed", "Speed"), ("self_intersection", "Intersections")]
+TUBE_ROWS = [("radius_start", "Radius start"), ("radius_end", "Radius end"), ("sides", "Sides"),
+             ("profile", "Profile"), ("rotation", "Rotation"), ("caps", "Caps"),
+             ("cap_rings", "Cap rings"), ("uv", "UV"), ("limit_radius", "Limit radius")]
+
+
 def draw_options(layout, s, with_frames=False):
     col = layout.column(align=True)
     if with_frames:
-        col.prop(s, "frames")
-        col.prop(s, "name")
+        _row(col, s, "frames", "Frames")
+        _row(col, s, "name", "Name")
     col = layout.column(align=True)
-    col.label(text="Skeleton")
-    for p in ("method", "frame_type", "roll", "interpolation", "twist_mode", "samples", "speed",
-              "self_intersection"):
-        col.prop(s, p)
+    col.label(text="Skeleton", icon="CURVE_PATH")
+    for p, label in SKELETON_ROWS:
+        _row(col, s, p, label)
     col = layout.column(align=True)
     col.prop(s, "use_tube")
     sub = col.column(align=True)
     sub.active = s.use_tube
-    for p in ("radius_start", "radius_end", "sides", "profile", "rotation", "caps", "cap_rings",
-              "uv", "limit_radius"):
-        sub.prop(s, p)
+    for p, label in TUBE_ROWS:
+        _row(sub, s, p, label)
 
 
 classes = [SKELMORPH_PG_key, SKELMORPH_PG_live, SKELMORPH_OT_blend_selected,

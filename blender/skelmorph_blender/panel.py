@@ -57,7 +57,7 @@ class SKELMORPH_PT_live(bpy.types.Panel):
             row.prop(k, "frame", text="")
             row.label(text=k.object.name if k.object else "(curve removed)")
         row = layout.row(align=True)
-        row.operator("skelmorph.update_keys", icon="FILE_REFRESH")
+        row.operator("skelmorph.update_keys", text="Re-read", icon="FILE_REFRESH")
         row.operator("skelmorph.bake", icon="EXPORT")
         live.draw_options(layout, s)
 
@@ -67,7 +67,6 @@ class SKELMORPH_PT_report(bpy.types.Panel):
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
     bl_category = "skelmorph"
-    bl_options = {"DEFAULT_CLOSED"}
 
     def draw(self, context):
         layout = self.layout

@@ -381,5 +381,14 @@ for f in (3, 8, 20):
           "baked frame %d = the live blend: file %.2g, imported tube %.2g, skeleton %.2g"
           % (f, ferr, terr, serr))
 
+# Disabled: the handler and the properties go; enabled again, one handler.
+addon_utils.disable("skelmorph_blender", default_set=True)
+gone = all(getattr(h, "__module__", "").split(".")[0] != "skelmorph_blender"
+           for h in bpy.app.handlers.frame_change_post) and not hasattr(bpy.types.Object, "skelmorph")
+addon_utils.enable("skelmorph_blender", default_set=True, handle_error=None)
+ours = [h for h in bpy.app.handlers.frame_change_post
+        if getattr(h, "__module__", "").split(".")[0] == "skelmorph_blender"]
+check(gone and len(ours) == 1, "disable removes the frame handler and properties; enable adds one handler")
+
 print("addon check: %d failure(s), %.1f s" % (len(failures), time.time() - started))
 sys.exit(1 if failures else 0)

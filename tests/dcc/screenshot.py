@@ -2,8 +2,8 @@
 # live blend of a poly, a Bezier and a NURBS curve. Under Xvfb (not part of make dcc-test):
 #   blender -b --factory-startup --python-expr \
 #     'import bpy; bpy.ops.wm.save_as_mainfile(filepath="/tmp/empty.blend")'
-#   LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -s '-screen 0 1280x900x24' blender --factory-startup \
-#     /tmp/empty.blend --python tests/dcc/screenshot.py -- P docs/images/blender-addon.png
+#   LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -s '-screen 0 1280x1000x24' blender --factory-startup \
+#     --enable-event-simulate /tmp/empty.blend --python tests/dcc/screenshot.py -- P docs/images/blender-addon.png
 # (a file on the command line: no splash screen). P: an install prefix.
 import math
 import os
@@ -39,6 +39,7 @@ def add_curve(name, kind, pts, loc):
             sp.order_u, sp.use_endpoint_u = 4, True
     o = bpy.data.objects.new(name, cu)
     o.location = loc
+    cu.bevel_depth = 0.025  # drawn as thin tubes; the keys are their centre lines
     scene.collection.objects.link(o)
     o.select_set(True)
     return o
@@ -72,12 +73,15 @@ def shoot():
             region = next(r for r in area.regions if r.type == "WINDOW")
             with bpy.context.temp_override(window=win, area=area, region=region):
                 bpy.ops.view3d.view_all()
-            for r in area.regions:
-                if r.type == "UI":
-                    try:
-                        r.active_panel_category = "skelmorph"
-                    except (AttributeError, TypeError):
-                        pass
+            ui = next(r for r in area.regions if r.type == "UI")
+            # Blender 3.4 has no Python setter for the sidebar's tab: click it (event
+            # simulation, --enable-event-simulate). The tabs are on the region's right edge,
+            # in registration order: Item, Tool, View, skelmorph.
+            tab_x = ui.x + ui.width - 10
+            tab_y = ui.y + ui.height - 190 * bpy.context.preferences.view.ui_scale
+            win.event_simulate(type="MOUSEMOVE", value="NOTHING", x=int(tab_x), y=int(tab_y))
+            win.event_simulate(type="LEFTMOUSE", value="PRESS", x=int(tab_x), y=int(tab_y))
+            win.event_simulate(type="LEFTMOUSE", value="RELEASE", x=int(tab_x), y=int(tab_y))
     bpy.app.timers.register(save, first_interval=1.5)
 
 
