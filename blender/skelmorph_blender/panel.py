@@ -18,6 +18,7 @@ class SKELMORPH_PT_main(bpy.types.Panel):
         box.operator("skelmorph.import_scene", icon="IMPORT")
         if bscene.skelmorph_last_scene:
             row = box.row()
+            row.operator_context = "EXEC_DEFAULT"  # the last scene and folder, no file browser
             op = row.operator("skelmorph.import_scene", text="Re-import", icon="FILE_REFRESH")
             op.filepath, op.out = bscene.skelmorph_last_scene, bscene.skelmorph_last_out
             box.label(text=bpy.path.basename(bscene.skelmorph_last_scene))
@@ -28,7 +29,7 @@ class SKELMORPH_PT_main(bpy.types.Panel):
                      if n else "Blend selected curves", icon="MOD_CURVE").frames = ""
         try:
             module.get()
-        except module.AddonError as e:
+        except module.AddonError:
             layout.label(text="skelmorph module not found (see the add-on's preferences)", icon="ERROR")
 
 

@@ -34,7 +34,7 @@ mkdir -p "$tmp/addon"
 set +e
 env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$here/addon_check.py" -- \
   "$tmp/P" "$bin" "$here/scene.toml" "$tmp/addon" 2>&1 |
-  grep -E '^(ok|FAIL|addon check|Error: Python|Traceback|  File|    |[A-Za-z]*Error:)'
+  grep -E '^(ok|FAIL|addon check|Error: Python|Traceback|  File|    |[A-Z][A-Za-z]*Error:)'
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 set -e
 exit "$status"
