@@ -42,20 +42,20 @@ def read_curve(path):
 
 
 def read_off(path):
-    """An OFF mesh (skelmorph's meshes = "off"): (vertices (V, 3), faces list)."""
+    """An OFF mesh (skelmorph's meshes = "off", NOFF with normals): (vertices (V, 3), faces)."""
     try:
         with open(path, "r", encoding="utf-8") as f:
-            words = [w for line in f for w in line.split("#")[0].split()]
-        if not words or words[0] != "OFF":
+            lines = [ln.split("#")[0].split() for ln in f]
+        lines = [w for w in lines if w]
+        if not lines or not lines[0][0].endswith("OFF"):
             raise FileError("%s: not an OFF file" % path)
-        nv, nf = int(words[1]), int(words[2])
-        vals = words[4:]
-        verts = np.asarray(vals[:3 * nv], dtype=np.float64).reshape(nv, 3)
-        faces, i = [], 3 * nv
-        for _ in range(nf):
-            k = int(vals[i])
-            faces.append([int(x) for x in vals[i + 1:i + 1 + k]])
-            i += 1 + k
+        head = lines[0][1:] or lines[1]
+        rest = lines[1:] if lines[0][1:] else lines[2:]
+        nv, nf = int(head[0]), int(head[1])
+        verts = np.asarray([w[:3] for w in rest[:nv]], dtype=np.float64).reshape(nv, 3)
+        faces = [[int(x) for x in w[1:1 + int(w[0])]] for w in rest[nv:nv + nf]]
+        if len(faces) != nf:
+            raise FileError("%s: %d faces of %d" % (path, len(faces), nf))
         return verts, faces
     except (OSError, ValueError, IndexError) as e:
         raise FileError("%s: %s" % (path, e))

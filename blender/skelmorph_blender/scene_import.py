@@ -55,7 +55,7 @@ def _place(context, coll, scene_path, oid, name, data, up):
         obj.data = data
         if old.users == 0 and isinstance(old, bpy.types.Mesh):
             bpy.data.meshes.remove(old)
-    if obj.name not in context.scene.objects:
+    if context.scene not in obj.users_scene:
         coll.objects.link(obj)
     # Y-up files hold (x, z, -y): +90 degrees about x turns them back into Blender's Z-up.
     obj.rotation_mode = "XYZ"
@@ -68,7 +68,10 @@ def _import_mesh(path, fmt):
     if not os.path.isfile(path):
         raise AddonError("missing file " + path)
     if fmt == "off":
-        verts, faces = files.read_off(path)
+        try:
+            verts, faces = files.read_off(path)
+        except files.FileError as e:
+            raise AddonError(str(e))
         me = bpy.data.meshes.new(os.path.basename(path))
         me.from_pydata(verts.tolist(), [], faces)
         me.validate()

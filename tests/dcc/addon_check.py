@@ -178,6 +178,29 @@ for o in (ys["convolution:spine_blob"], objs["convolution:spine_blob"]):
 check(maxdiff(wb[0], wb[1]) < 0.11, "up_axis y: the volume's world bounds = the Z-up one's (%.2g)"
       % maxdiff(wb[0], wb[1]))
 
+# PLY and OFF tube meshes: the base mesh from the frame file, its vertices (PLY: seam copies
+# included) moved by the Mesh Cache exactly to the .pc2's samples, on the OBJ's surface.
+sys.path.insert(0, os.path.join(prefix, "share", "skelmorph", "blender", "addons"))
+from skelmorph_blender import files as addon_files  # noqa: E402
+for fmt in ("ply", "off"):
+    path = os.path.join(tmp, "scene_%s.toml" % fmt)
+    with open(path, "w") as f:
+        f.write(scene_text.replace("version = 1\n", 'version = 1\n\n[output]\nmeshes = "%s"\n' % fmt, 1))
+    out = os.path.join(tmp, fmt)
+    r = bpy.ops.skelmorph.import_scene(filepath=path, out=out, contacts=False)
+    t = next(o for o in bpy.data.objects if o.get("skelmorph_scene") == os.path.abspath(path)
+             and o.get("skelmorph_id") == "tube:spine_tube")
+    samples, start = addon_files.read_pc2(os.path.join(out, "spine_tube.pc2"))
+    for f in (2, 11):
+        bscene.frame_set(f)
+        ev = evaluated_vertices(t)
+        ref = read_v(os.path.join(out_z, "spine_tube.%04d.obj" % f))
+        near = np.sqrt(((ev[:, None, :] - ref[None, :, :]) ** 2).sum(-1)).min(1).max()
+        check(r == {"FINISHED"} and maxdiff(ev, samples[f - 1]) < 1e-6 and near < 1e-5
+              and len(t.data.polygons) > 0,
+              "%s tube frame %d: %d vertices = the .pc2 sample (%.2g), on the OBJ's vertices (%.2g)"
+              % (fmt.upper(), f, len(ev), maxdiff(ev, samples[f - 1]), near))
+
 # Bad input: a message, CANCELLED, nothing made.
 bad = os.path.join(tmp, "bad.toml")
 with open(bad, "w") as f:
@@ -343,6 +366,39 @@ after = np.array(obj.skelmorph.keys[1]["points"].to_list()).reshape(-1, 3)
 check(r == {"FINISHED"} and maxdiff(after, keys[1]) < 1e-12 and len(bpy.data.curves) == 3,
       "re-read keys: a bevelled Bezier gives its centre line (%.2g), no temporary left"
       % maxdiff(after, keys[1]))
+
+# Closed keys: two cyclic splines (a Bezier circle and a NURBS ring) blend as a loop.
+for o in bpy.context.selected_objects:
+    o.select_set(False)
+bpy.ops.curve.primitive_bezier_circle_add(radius=1.5, location=(0, 0, 2))
+circle = bpy.context.active_object
+circle.name = "m0_circle"
+ring = add_curve("m1_ring", "NURBS", [(math.cos(a) * (1 + 0.3 * math.cos(3 * a)), math.sin(a) * (1 + 0.3 * math.cos(3 * a)),
+                                        0.2 * math.sin(2 * a)) for a in np.linspace(0, 2 * math.pi, 9)[:-1]],
+                 loc=(0, 0, 2), res=6)
+ring.data.splines[0].use_cyclic_u = True
+circle.select_set(True)
+ring.select_set(True)
+r = bpy.ops.skelmorph.blend_selected(frames="1, 11", name="loop", samples=40, sides=8)
+loop = bpy.data.objects.get("loop")
+ok = r == {"FINISHED"} and loop is not None
+if ok:
+    lk = [np.array(k["points"].to_list()).reshape(-1, 3) for k in loop.skelmorph.keys]
+    bscene.frame_set(6)
+    ref = sm.blend(lk[0], lk[1], 0.5, samples=40)
+    pts = live.evaluate(loop, 6, 24)[0]
+    # The loop's tube is the one a run of the same scene writes (a scene's tube of a closed
+    # skeleton follows the blend's own frames: not skelmorph.tube of the points).
+    bpy.context.view_layer.objects.active = loop
+    rb = bpy.ops.skelmorph.bake(directory=os.path.join(tmp, "bake_loop"), import_result=False)
+    run_tube = read_v(os.path.join(tmp, "bake_loop", "out", "loop_tube.0006.obj"))
+    run_curve = read_v(os.path.join(tmp, "bake_loop", "out", "loop.0006.obj"))
+    ok = (rb == {"FINISHED"} and all(maxdiff(k[0], k[-1]) == 0 for k in lk) and maxdiff(pts, ref) == 0
+          and maxdiff(pts[0], pts[-1]) < 1e-12 and maxdiff(mesh_vertices(loop.data), ref) < 1e-5
+          and maxdiff(mesh_vertices(loop.skelmorph.tube_object.data), run_tube) < 1e-5
+          and len(run_tube) == 8 * (len(ref) - 1))
+check(ok, "cyclic Bezier and NURBS keys: closed keys, a closed blend = skelmorph.blend, its tube "
+          "(no caps) = the run's loop_tube.0006.obj")
 
 # Saved and opened again: the keys are in the file, the handler comes back.
 blend_file = os.path.join(tmp, "live.blend")
