@@ -233,6 +233,9 @@ def import_scene(context, filepath, out="", run=True, up_axis="SCENE", contacts=
         mesh_cache(obj, pc2, first)
         made["skeleton:" + name] = obj
 
+    if not settings["vdb"] and scene.convolutions:
+        warnings.append("convolutions %s: the scene writes no .vdb ([output] vdb = false); "
+                        "their mesh sequences are not imported" % ", ".join(scene.convolutions))
     if settings["vdb"]:
         for name in scene.convolutions:
             path = files.frame_path(out_dir, name, first, "vdb")
