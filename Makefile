@@ -49,7 +49,7 @@ test: build
 # skeleton OBJ, a PLY, the VDB sequence and its velocity grid, the EXR previews
 # (tests/dcc/blender_check.py); then the Blender add-on installed from the build into a
 # temporary prefix: import_scene and blend_selected against the files and the module
-# (tests/dcc/addon_check.py). A few minutes once Blender is installed.
+# (tests/dcc/addon_check.py). About a minute once Blender is installed.
 dcc-test: build
 	@command -v blender >/dev/null 2>&1 || { echo "installing Debian packages: blender"; \
 	  $(SUDO) apt-get update -qq && \
