@@ -45,11 +45,12 @@ for round in 1 2 3 4 5; do
   sameAsClean "blocked-frame-$round" "$tmp/blocked" "$tmp/clean"
 done
 
-# The same under a file size limit (a full disk), with PLY meshes: frame 9's convolution
-# mesh crosses 590 KiB. No file may stand cut short under its final name, and a resumed run
-# with no limit ends byte-identical to a clean one (--skip-existing keeps only whole files).
-sed 's/^meshes = "obj"$/meshes = "ply"/' "$scenes/fig5.toml" >"$tmp/ply.toml"
-ok "ply scene made" grep -q '^meshes = "ply"$' "$tmp/ply.toml"
+# The same under a file size limit (a full disk), with PLY meshes of doubles: frame 9's
+# convolution mesh crosses 590 KiB. No file may stand cut short under its final name, and a
+# resumed run with no limit ends byte-identical to a clean one (--skip-existing keeps only
+# whole files).
+sed 's/^meshes = "obj"$/meshes = "ply"\nprecision = "double"/' "$scenes/fig5.toml" >"$tmp/ply.toml"
+ok "ply scene made" grep -q '^precision = "double"$' "$tmp/ply.toml"
 check clean-ply 0 "$bin" run "$tmp/ply.toml" --out "$tmp/pclean" --frames 1-16 --threads 2 --quiet
 ok "the limit falls inside the run" test "$(stat -c %s "$tmp/pclean/fig5_blob.0009.ply")" -gt $((590 * 1024))
 for round in 1 2 3 4 5; do

@@ -192,6 +192,14 @@ TEST(Velocity, MatchesTheCentralDifferenceOfTheCurves) {
   }
   EXPECT_GT(checked, 100u);
   EXPECT_EQ(wrong, 0u) << "of " << checked;
+  // Nothing moving (convolve): zero everywhere as the background, no band of zeros stored.
+  const openvdb::Vec3SGrid::Ptr still = vdb::velocityGrid(*grids.density, {});
+  EXPECT_EQ(still->activeVoxelCount(), 0u);
+  EXPECT_EQ(still->tree().leafCount(), 0u);
+  EXPECT_EQ(still->background(), openvdb::Vec3s(0, 0, 0));
+  EXPECT_EQ(still->getConstAccessor().getValue(v->cbeginValueOn().getCoord()),
+            openvdb::Vec3s(0, 0, 0));
+  EXPECT_EQ(still->getName(), "velocity");
 }
 
 TEST(Velocity, ATranslatingCurveMovesEveryVoxelAlike) {

@@ -59,11 +59,12 @@ openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
   // The band's voxels only: the inside's tiles (uniform density, where a velocity moves
   // nothing in a render) stay inactive. Voxelised, they took memory as the volume: 24 GB for
   // an arc of radius 2 at lambda 30, radius 0.15, voxel 0.05, where the band needs 60 MB.
-  grid->tree().topologyUnion(density.tree());
+  // No curves: no band at all, the background's zero everywhere.
+  if (!segments.empty()) grid->tree().topologyUnion(density.tree());
   for (auto it = grid->tree().beginValueOn(); it; ++it)
     if (!it.isVoxelValue()) it.setActiveState(false);
   std::vector<openvdb::Vec3STree::LeafNodeType*> leaves;
-  if (!segments.empty()) grid->tree().getNodes(leaves);  // none: the band's zeros stand
+  grid->tree().getNodes(leaves);
   const openvdb::math::Transform& xf = density.transform();
   tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
     if (o.interrupter && o.interrupter->stopRequested()) return;  // thrown below

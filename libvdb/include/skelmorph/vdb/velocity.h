@@ -40,6 +40,8 @@ struct VelocityOptions {
 /// The velocity grid: the active voxels of `density`'s leaves (its band; the inside's tiles
 /// are left inactive, zero), its transform, and at each active voxel the velocity of the nearest
 /// point of `curves` (segments' velocities linear between their ends). Leaves in parallel (TBB).
+/// No curves (nothing moves): a grid of its background, zero, everywhere, with no active voxel
+/// and no leaf (readers take zero; a band of zeros took 12 bytes a voxel in the file).
 /// Throws InvalidOptions when a curve's velocity count differs from its point count.
 openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
                                      const std::vector<MovingCurve>& curves,
