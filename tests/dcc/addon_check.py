@@ -16,6 +16,9 @@ import bpy
 import mathutils
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import curves  # noqa: E402  tests/dcc/curves.py
+
 args = sys.argv[sys.argv.index("--") + 1:]
 prefix, binary, scene_src, tmp = args[:4]
 failures = []
@@ -220,23 +223,7 @@ bscene.frame_start, bscene.frame_end = 1, 25
 
 
 def add_curve(name, kind, pts, loc=(0, 0, 0), rot=(0, 0, 0), scale=(1, 1, 1), res=12):
-    cu = bpy.data.curves.new(name, "CURVE")
-    cu.dimensions, cu.resolution_u = "3D", res
-    sp = cu.splines.new(kind)
-    if kind == "BEZIER":
-        sp.bezier_points.add(len(pts) - 1)
-        for bp, (p, hl, hr) in zip(sp.bezier_points, pts):
-            bp.co, bp.handle_left, bp.handle_right = p, hl, hr
-    else:
-        sp.points.add(len(pts) - 1)
-        for cp, p in zip(sp.points, pts):
-            cp.co = (*p, 1.0)
-        if kind == "NURBS":
-            sp.order_u, sp.use_endpoint_u = 4, True
-    o = bpy.data.objects.new(name, cu)
-    o.location, o.rotation_euler, o.scale = loc, rot, scale
-    bscene.collection.objects.link(o)
-    return o
+    return curves.add_curve(bscene.collection, name, kind, pts, loc, rot, scale, res)
 
 
 poly = add_curve("k0_poly", "POLY", [(0.25 * i, 0.0, 0.02 * i * i) for i in range(17)], loc=(0.5, 0, 0))

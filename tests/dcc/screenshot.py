@@ -12,6 +12,9 @@ import sys
 import addon_utils
 import bpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import curves  # noqa: E402  tests/dcc/curves.py
+
 prefix, png = sys.argv[sys.argv.index("--") + 1:][:2]
 bpy.context.preferences.filepaths.script_directory = os.path.join(prefix, "share", "skelmorph", "blender")
 bpy.utils.refresh_script_paths()
@@ -24,23 +27,8 @@ scene.frame_start, scene.frame_end = 1, 48
 
 
 def add_curve(name, kind, pts, loc):
-    cu = bpy.data.curves.new(name, "CURVE")
-    cu.dimensions, cu.resolution_u = "3D", 12
-    sp = cu.splines.new(kind)
-    if kind == "BEZIER":
-        sp.bezier_points.add(len(pts) - 1)
-        for bp, (p, hl, hr) in zip(sp.bezier_points, pts):
-            bp.co, bp.handle_left, bp.handle_right = p, hl, hr
-    else:
-        sp.points.add(len(pts) - 1)
-        for cp, p in zip(sp.points, pts):
-            cp.co = (*p, 1.0)
-        if kind == "NURBS":
-            sp.order_u, sp.use_endpoint_u = 4, True
-    o = bpy.data.objects.new(name, cu)
-    o.location = loc
-    cu.bevel_depth = 0.025  # drawn as thin tubes; the keys are their centre lines
-    scene.collection.objects.link(o)
+    o = curves.add_curve(scene.collection, name, kind, pts, loc)
+    o.data.bevel_depth = 0.025  # drawn as thin tubes; the keys are their centre lines
     o.select_set(True)
     return o
 
