@@ -2,13 +2,17 @@
 // says of its figure.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 
 #include "fixtures.h"
 #include "skelmorph/morph/curve.h"
 #include "skelmorph/morph/resample.h"
+#include "skelmorph/morph/shapes.h"
 #include "skelmorph/scene/clearance.h"
 #include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/outputs.h"
@@ -418,4 +422,115 @@ TEST(Scene, SelfIntersectionIsReportedAndAvoided) {
   EXPECT_NE(none[0].find("no choice of roll, twist mode and method keeps it clear"),
             std::string::npos);
   EXPECT_EQ(ring.skeletons[0].options.blend.method, morph::Method::Q);
+}
+
+// Blend shapes (docs/blend-shapes.md): the skeleton's key is the base, each shape mixed in with
+// its slider's weight at the frame times its mask. Every edge of every frame of
+// scenes/blend_shapes.toml is the weighted sum of the base's and the shapes' edges (the masks
+// taken at the base's edge midpoints), frame 1 (all sliders at 0) is the base, and where the
+// curl's mask is 0 the curled frames keep the base's points.
+TEST(Scene, BlendShapesMixIntoTheKey) {
+  const scene::Scene s = scene::load(sceneFile("blend_shapes.toml"));
+  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const scene::Skeleton& sk = s.skeletons.at(0);
+  ASSERT_EQ(sk.shapes.size(), 3u);
+  const std::vector<Vec3> base = morph::resampleArcLength(sk.keys[0].points, sk.options.samples);
+  auto edges = [](const std::vector<Vec3>& p) {
+    std::vector<double> l;
+    for (std::size_t i = 0; i + 1 < p.size(); ++i)
+      l.push_back((p[i + 1] - p[i]).norm());
+    return l;
+  };
+  const std::vector<double> l0 = edges(base);
+  const double L = morph::polylineLength(base);
+  std::vector<double> mid;  // the base's normalised arc length at each edge's middle
+  double at = 0;
+  for (double l : l0) {
+    mid.push_back((at + 0.5 * l) / L);
+    at += l;
+  }
+  double worst = 0, longest = 0, shortest = 1e300;
+  for (int f = s.first; f <= s.last; ++f) {
+    const std::vector<double> got = edges(scene::evaluate(s, timelines, f)[0].points);
+    ASSERT_EQ(got.size(), l0.size());
+    double total = 0;
+    for (std::size_t i = 0; i < l0.size(); ++i) {
+      double want = l0[i];
+      for (const scene::Shape& sh : sk.shapes)
+        want += sh.weightAt(f) * sh.mask(mid[i]) * (edges(sh.points)[i] - l0[i]);
+      worst = std::max(worst, std::abs(got[i] - want));
+      total += got[i];
+    }
+    longest = std::max(longest, total);
+    shortest = std::min(shortest, total);
+  }
+  EXPECT_LT(worst, 1e-12 * L);
+  std::cout << "  blend_shapes.toml: edges within " << worst / L << " L of the weighted sums; "
+            << "length " << shortest << " to " << longest << " (base " << L << ")\n";
+  const std::vector<Vec3> first = scene::evaluate(s, timelines, s.first)[0].points;
+  for (std::size_t i = 0; i < base.size(); ++i)
+    EXPECT_LT((first[i] - base[i]).norm(), 1e-12 * L) << i;
+  // Frame 48: the curl at 1, the others at 0; its mask is 0 below u = 0.45.
+  const scene::Shape& curl = sk.shapes[2];
+  ASSERT_EQ(curl.name, "curl");
+  ASSERT_EQ(curl.weightAt(48), 1.0);
+  const std::vector<Vec3> last = scene::evaluate(s, timelines, 48)[0].points;
+  std::size_t kept = 0;
+  double moved = 0;
+  for (std::size_t i = 0; i < base.size(); ++i)
+    if (i < mid.size() && mid[i] < 0.44) {
+      EXPECT_LT((last[i] - base[i]).norm(), 1e-12 * L) << i;
+      ++kept;
+    } else {
+      moved = std::max(moved, (last[i] - base[i]).norm());
+    }
+  EXPECT_GT(kept, 20u);
+  EXPECT_GT(moved, 0.1 * L);  // the tip curls
+}
+
+TEST(Scene, BlendShapesOfOneTargetAndTheirErrors) {
+  const std::string head = "version = 1\n[timeline]\nframes = [1, 10]\n[[skeleton]]\nname = \"a\"\n";
+  const std::string key = "  [[skeleton.key]]\n  frame = 1\n  line = { from = [0, 0, 0], to = [2, 0, 0], samples = 30 }\n";
+  const std::string arc = "  [[skeleton.shape]]\n  name = \"bend\"\n  arc = { radius = 1, angle = 2, samples = 30 }\n";
+  // An unmasked target at weight 1 is that target.
+  const scene::Scene one = scene::parse(head + key + arc + "  weight = 1\n", "s.toml", ".");
+  const std::vector<Vec3> target = morph::arcCurve(1, 2, 30);
+  const std::vector<Vec3> got = scene::evaluate(one, scene::buildTimelines(one), 5)[0].points;
+  ASSERT_EQ(got.size(), target.size());
+  const double L = morph::polylineLength(target);
+  for (std::size_t i = 0; i < got.size(); ++i)  // one-hot: the target, first point and frame too
+    EXPECT_LT((got[i] - target[i]).norm(), 1e-12 * L) << i;
+  struct Case {
+    std::string text, says;
+  };
+  for (const Case& c : std::vector<Case>{
+           {head + key + "  [[skeleton.key]]\n  frame = 5\n  line = { from = [0, 0, 0], to = [1, 0, 0], samples = 30 }\n" + arc,
+            "skeleton 'a' has 2 keys and blend shapes"},
+           {head + key + arc + arc, "two shapes named 'bend'"},
+           {head + key + "  [[skeleton.shape]]\n  name = \"b\"\n  line = { from = [0, 0, 0], to = [1, 1, 0], samples = 12 }\n",
+            "shape 'b' has 12 points, key 0 has 30"},
+           {head + key + "  [[skeleton.shape]]\n  name = \"b\"\n  points = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 0]]\n",
+            "is closed"},
+           {head + key + arc + "  weight = { frames = [1, 5], values = [0] }\n", "1 values"},
+           {head + key + arc + "  weight = { frames = [5, 1], values = [0, 1] }\n", "frames must increase"},
+           {head + key + arc + "  mask = { positions = [0, 2], values = [0, 1] }\n", "mask position"},
+           {head + key + "  [[skeleton.shape]]\n  name = \"b c\"\n  line = { from = [0, 0, 0], to = [1, 1, 0] }\n",
+            "must be letters"},
+       }) {
+    const std::string e = errorOf(c.text);
+    EXPECT_NE(e.find(c.says), std::string::npos) << c.says << " | got: " << e;
+  }
+  // A weight that would shrink an edge to nothing on some frame is refused before any run,
+  // naming the frame: against a base of length 2, a target of length 6 at weight w makes the
+  // edges (2 + 4 w) / 29 long, nothing from w = -0.5 on; the slider -0.9 (f - 1) / 8 passes
+  // -0.5 at frame 5.44, so the half frame 5.5 is the first refused.
+  const std::string longer = "  [[skeleton.shape]]\n  name = \"long\"\n  line = { from = [0, 0, 0], to = [6, 0, 0], samples = 30 }\n"
+                             "  weight = { frames = [1, 9], values = [0, -0.9] }\n";
+  const scene::Scene bad = scene::parse(head + key + longer, "s.toml", ".");
+  try {
+    scene::buildTimelines(bad);
+    ADD_FAILURE() << "an edge shrunk to nothing was not refused";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("skeleton 'a' at frame 5.5"), std::string::npos) << e.what();
+  }
 }

@@ -62,6 +62,25 @@ std::string quoted(const std::string& text) {
   return out + "\"";
 }
 
+// A blend shape: its slider's keys and its mask, as the scene gives them.
+void printShape(const scene::Shape& sh) {
+  std::cout << "  shape " << sh.name << ": weight";
+  if (sh.weightFrames.size() == 1) {
+    std::cout << " " << sh.weightValues[0];
+  } else {
+    for (std::size_t k = 0; k < sh.weightFrames.size(); ++k)
+      std::cout << (k ? ", " : " ") << sh.weightValues[k] << " at frame " << sh.weightFrames[k];
+    std::cout << " (" << io::nameOf(morph::kFieldInterpNames, sh.weightInterp) << ")";
+  }
+  const morph::ScalarField& m = sh.mask;
+  if (m.position.size() > 1 || m.value[0] != 1) {
+    std::cout << ", mask";
+    for (std::size_t k = 0; k < m.value.size(); ++k)
+      std::cout << (k ? ", " : " ") << m.value[k] << " at u " << m.position[k];
+  }
+  std::cout << "\n";
+}
+
 // One JSON object a line of fields, for the farm script and other tools (docs/farm.md).
 void printJson(const scene::Scene& s, const std::string& path, double frameBytes) {
   std::ostringstream o;
@@ -124,6 +143,7 @@ void addCheckCommand(CLI::App& root) {
       std::cout << ", " << scene::pointCount(sk) << " points, method "
                 << io::nameOf(morph::kMethodNames, sk.options.blend.method)
                 << (sk.parent >= 0 ? ", child of " + s.skeletons[sk.parent].name : "") << "\n";
+      for (const scene::Shape& sh : sk.shapes) printShape(sh);
     }
     for (const auto& t : s.tubes)
       std::cout << "tube " << t.name << " on " << s.skeletons[t.skeleton].name << ": "

@@ -157,21 +157,47 @@ void Mixer::evaluate(const std::vector<ScalarField>& weights, Curve& out) const 
     if (weights[k].empty()) throw InvalidArgument("the weight field of " + keyName(k) + " is empty");
     weights[k].validate((keyName(k) + " weight field").c_str());
   }
-  Sampled w;
-  for (std::size_t k = 0; k < K; ++k)
-    w.start.push_back(weights[k](0.0));
-  for (double u : edgeU_)
-    for (std::size_t k = 0; k < K; ++k)
-      w.edge.push_back(weights[k](u));
-  for (double u : jointU_)
-    for (std::size_t k = 0; k < K; ++k)
-      w.joint.push_back(weights[k](u));
+  const Sampled w = sample(weights, false);
   check(w.start.data(), 1, " at the first point");
   for (std::size_t i = 0; i < n_; ++i)
     check(&w.edge[K * i], 1, (" on edge " + std::to_string(i)).c_str());
   for (std::size_t i = 0; i + 1 < n_; ++i)
     check(&w.joint[K * i], 1, (" at joint " + std::to_string(i)).c_str());
   mix(w, out);
+}
+
+void Mixer::evaluateRelative(const std::vector<ScalarField>& targets, Curve& out) const {
+  const std::size_t K = keyCount();
+  if (targets.size() + 1 != K)
+    throw InvalidArgument(std::to_string(targets.size()) + " target weights for " +
+                          std::to_string(K - 1) + " targets (keys after the base)");
+  std::vector<ScalarField> fields{ScalarField::constant(0)};
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    if (targets[k].empty())
+      throw InvalidArgument("the weight field of " + keyName(k + 1) + " is empty");
+    targets[k].validate((keyName(k + 1) + " weight field").c_str());
+    fields.push_back(targets[k]);
+  }
+  mix(sample(fields, true), out);  // validated fields: finite weights
+}
+
+Mixer::Sampled Mixer::sample(const std::vector<ScalarField>& fields, bool relative) const {
+  const std::size_t K = keyCount();
+  Sampled w;
+  auto row = [&](double u, std::vector<double>& out) {
+    double others = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      out.push_back(relative && k == 0 ? 0.0 : fields[k](u));
+      if (k > 0) others += out.back();
+    }
+    if (relative) out[out.size() - K] = 1 - others;
+  };
+  row(0.0, w.start);
+  for (double u : edgeU_)
+    row(u, w.edge);
+  for (double u : jointU_)
+    row(u, w.joint);
+  return w;
 }
 
 void Mixer::mix(const Sampled& w, Curve& out) const {

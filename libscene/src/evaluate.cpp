@@ -1,8 +1,26 @@
 #include "skelmorph/scene/evaluate.h"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "skelmorph/morph/mix.h"
 #include "skelmorph/morph/resample.h"
 
 namespace skelmorph::scene {
+
+double Shape::weightAt(double frame) const {
+  if (weightFrames.size() == 1) return weightValues[0];
+  // The slider's keys as a field over [0, 1]: its interpolation, ends held.
+  const double f0 = weightFrames.front(), f1 = weightFrames.back();
+  morph::ScalarField f;
+  f.interp = weightInterp;
+  f.value = weightValues;
+  for (double x : weightFrames)
+    f.position.push_back((x - f0) / (f1 - f0));
+  f.position.back() = 1;
+  return f((frame - f0) / (f1 - f0));
+}
 
 namespace {
 
@@ -29,10 +47,78 @@ void requireValidKeys(const Scene& s, const Skeleton& sk) {
   }
 }
 
+// A skeleton's blend shapes: its key (the base) and its shapes encoded once.
+morph::Mixer shapeMixer(const Scene& s, const Skeleton& sk) {
+  std::vector<morph::Key> keys;
+  keys.push_back({sk.options.samples >= 2
+                      ? morph::resampleArcLength(sk.keys[0].points, sk.options.samples)
+                      : sk.keys[0].points,
+                  sk.keys[0].twist});
+  for (const Shape& sh : sk.shapes)
+    keys.push_back({sh.points, sh.twist});
+  morph::BlendOptions o = sk.options.blend;
+  o.closed = false;
+  try {
+    return morph::Mixer(keys, o);
+  } catch (const morph::Error& e) {
+    throw SceneError(s.path + ": skeleton '" + sk.name + "': its blend shapes: " + e.what());
+  }
+}
+
+// The mix at `frame` (morph::Mixer::evaluateRelative): each shape's weight at this frame
+// times its mask, the base taking the rest.
+void mixShapes(const Scene& s, const Skeleton& sk, const morph::Mixer& mixer, double frame,
+               morph::Curve& out) {
+  std::vector<morph::ScalarField> weights;
+  for (const Shape& sh : sk.shapes) {
+    morph::ScalarField w = sh.mask;
+    const double slider = sh.weightAt(frame);
+    for (double& v : w.value)
+      v *= slider;
+    weights.push_back(std::move(w));
+  }
+  try {
+    mixer.evaluateRelative(weights, out);
+  } catch (const morph::Error& e) {
+    std::ostringstream at;
+    at << frame;
+    throw SceneError(s.path + ": skeleton '" + sk.name + "' at frame " + at.str() +
+                     ": its blend shapes: " + e.what());
+  }
+}
+
+// The frames a run evaluates (the scene's frames and the half frames its velocities take) are
+// mixed once when the scene is prepared: an extrapolating weight that would shrink an edge to
+// nothing is found before anything is written, not by that frame mid-run. Every half frame
+// when that is at most 2e7 point-shape evaluations (0.2 s; 2e6 frames of 64 points and three
+// shapes would take 10 s), else the frames where a slider has a key and the ends: between
+// them linear sliders move linearly, and so do the edge lengths, which are linear in the
+// weights (smooth sliders are monotone there, so their extremes are the ends too, one by one).
+void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk) {
+  const morph::Mixer mixer = shapeMixer(s, sk);
+  morph::Curve scratch;
+  const double lo = s.first - 0.5, hi = s.last + 0.5;
+  const double work = 2 * (hi - lo + 1) * double(pointCount(sk)) * double(sk.shapes.size());
+  if (work <= 2e7) {
+    for (double f = lo; f <= hi; f += 0.5)
+      mixShapes(s, sk, mixer, f, scratch);
+    return;
+  }
+  std::vector<double> frames{lo, hi};
+  for (const Shape& sh : sk.shapes)
+    for (double f : sh.weightFrames)
+      if (f > lo && f < hi) frames.push_back(std::round(2 * f) / 2);  // a run's half frames
+  std::sort(frames.begin(), frames.end());
+  frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+  for (double f : frames)
+    mixShapes(s, sk, mixer, f, scratch);
+}
+
 }  // namespace
 
 morph::Timeline buildTimeline(const Scene& s, std::size_t i) {
   const Skeleton& sk = s.skeletons[i];
+  if (!sk.shapes.empty()) requireShapesMixEveryFrame(s, sk);
   std::vector<morph::Key> keys;
   std::vector<double> times;
   for (const Key& k : sk.keys) {
@@ -62,7 +148,10 @@ std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Time
                                    double frame) {
   std::vector<morph::Curve> curves(s.skeletons.size());
   for (std::size_t i = 0; i < s.skeletons.size(); ++i) {
-    timelines[i].evaluate(frame, curves[i]);
+    if (s.skeletons[i].shapes.empty())
+      timelines[i].evaluate(frame, curves[i]);
+    else
+      mixShapes(s, s.skeletons[i], shapeMixer(s, s.skeletons[i]), frame, curves[i]);
     const int parent = s.skeletons[i].parent;
     if (parent < 0) continue;
     morph::Vec3 P = curves[parent].points.front();

@@ -427,7 +427,7 @@ class Parser {
       if (!t) fail(item.source(), "each [[skeleton]] must be a table");
       checkKeys(*t,
                 {"name", "samples", "method", "frame", "roll", "interpolation", "twist_mode",
-                 "speed", "parent", "at", "write_curve", "self_intersection", "key"},
+                 "speed", "parent", "at", "write_curve", "self_intersection", "key", "shape"},
                 "[[skeleton]]");
       Skeleton sk;
       const toml::node& nameNode = require(*t, "name", "[[skeleton]]");
@@ -503,8 +503,96 @@ class Parser {
       // close on themselves; with open keys among them the blend is open.
       o.blend.closed =
           std::all_of(sk.keys.begin(), sk.keys.end(), [](const Key& k) { return k.closed; });
+      if (const toml::node* shapes = t->get("shape")) blendShapes(*shapes, w, sk);
       s.skeletons.push_back(std::move(sk));
     }
+  }
+
+  // [[skeleton.shape]]: targets mixed into the skeleton's one key (docs/blend-shapes.md).
+  void blendShapes(const toml::node& n, const std::string& w, Skeleton& sk) const {
+    const toml::array* arr = n.as_array();
+    if (!arr || arr->empty()) fail(n.source(), w + " shape must be an array of tables: [[skeleton.shape]]");
+    if (sk.keys.size() != 1)
+      fail(n.source(), w + " has " + std::to_string(sk.keys.size()) +
+                           " keys and blend shapes; shapes mix into one key, the base (Blender's "
+                           "Basis): animate the shapes' weights instead of keys");
+    if (sk.options.blend.closed)
+      fail(n.source(), w + " is a loop; blend shapes of closed curves are not supported yet");
+    if (!sk.options.blend.speed.empty())
+      fail(n.source(), w + ": a speed field blends keys in time; shapes are mixed by weights");
+    const std::size_t count = pointCount(sk);
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::table* t = (*arr)[i].as_table();
+      const std::string sw = w + " shape " + std::to_string(i);
+      if (!t) fail((*arr)[i].source(), sw + " must be a table");
+      checkKeys(*t,
+                {"name", "weight", "mask", "twist", "points", "file", "object", "line", "arc",
+                 "helix", "spiral", "spline"},
+                sw);
+      Shape sh;
+      sh.line = int(t->source().begin.line);
+      sh.column = int(t->source().begin.column);
+      const toml::node& nameNode = require(*t, "name", sw);
+      sh.name = text(nameNode, sw + " name");
+      if (sh.name.empty() ||
+          sh.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+              std::string::npos)
+        fail(nameNode.source(), sw + " name '" + sh.name + "' must be letters, digits, '_' or '-'");
+      for (const Shape& other : sk.shapes)
+        if (other.name == sh.name)
+          fail(nameNode.source(), w + " has two shapes named '" + sh.name + "'");
+      const std::string nw = w + " shape '" + sh.name + "'";
+      if (sk.options.samples != 0) claimKeyPoints(sk.options.samples, *t, nw + " resampled");
+      sh.points = keyCurve(*t, nw);
+      if (morph::isClosed(sh.points))
+        fail(t->source(), nw + " is closed; blend shapes of closed curves are not supported yet");
+      if (sk.options.samples != 0) {
+        sh.points = morph::resampleArcLength(sh.points, sk.options.samples);
+        try {
+          morph::validatePolyline(sh.points, (nw + " resampled to " +
+                                              std::to_string(sk.options.samples) + " points")
+                                                 .c_str());
+        } catch (const morph::InvalidCurve& e) {
+          fail(t->source(), e.what());
+        }
+      } else if (sh.points.size() != count) {
+        fail(t->source(), nw + " has " + std::to_string(sh.points.size()) + " points, key 0 has " +
+                              std::to_string(count) + "; set samples to resample them");
+      }
+      if (const toml::node* f = t->get("twist")) sh.twist = field(*f, nw + " twist", -1e308, false);
+      if (const toml::node* f = t->get("mask")) sh.mask = field(*f, nw + " mask", -1e308, false);
+      if (const toml::node* f = t->get("weight")) weightCurve(*f, nw + " weight", sh);
+      sk.shapes.push_back(std::move(sh));
+    }
+  }
+
+  // A shape's weight: a number, or {frames = [...], values = [...], interp} (a slider's keys).
+  void weightCurve(const toml::node& n, const std::string& what, Shape& sh) const {
+    if (n.is_number()) {
+      sh.weightFrames = {0.0};
+      sh.weightValues = {number(n, what, -1e6, 1e6)};
+      return;
+    }
+    const toml::table* t = n.as_table();
+    if (!t) fail(n.source(), what + " must be a number or {frames = [...], values = [...]}");
+    checkKeys(*t, {"frames", "values", "interp"}, what);
+    const toml::array* frames = require(*t, "frames", what).as_array();
+    const toml::array* values = require(*t, "values", what).as_array();
+    if (!frames || !values) fail(t->source(), what + ": frames and values must be arrays");
+    if (frames->size() != values->size() || frames->empty())
+      fail(t->source(), what + ": " + std::to_string(frames->size()) + " frames and " +
+                            std::to_string(values->size()) +
+                            " values; expected as many, at least 1");
+    sh.weightFrames.clear();
+    sh.weightValues.clear();
+    for (std::size_t k = 0; k < frames->size(); ++k) {
+      sh.weightFrames.push_back(number((*frames)[k], what + " frame", -1e9, 1e9));
+      if (k > 0 && !(sh.weightFrames[k] > sh.weightFrames[k - 1]))
+        fail((*frames)[k].source(), what + ": frames must increase");
+      sh.weightValues.push_back(number((*values)[k], what + " value", -1e6, 1e6));
+    }
+    if (const toml::node* i = t->get("interp"))
+      sh.weightInterp = choice(*i, what + " interp", morph::kFieldInterpNames);
   }
 
   void tubes(const toml::node& n, Scene& s) {

@@ -46,12 +46,20 @@ class Mixer {
   /// at every edge midpoint and joint the K fields' values must sum to 1 within 1e-9.
   void evaluate(const std::vector<ScalarField>& weights, Curve& out) const;
 
+  /// Relative blend shapes (Blender's shape keys, mixed in intrinsic space): key 0 is the base
+  /// and `targets[k - 1]` the weight of key k along u; the base takes 1 minus their sum at
+  /// every sample, so the weights always sum to 1. All targets 0: the base (within 1e-12 L).
+  void evaluateRelative(const std::vector<ScalarField>& targets, Curve& out) const;
+
  private:
   // Weights at the first point, at each edge (n) and at each joint (n - 1): rows of K.
   struct Sampled {
     std::vector<double> start, edge, joint;
   };
   void check(const double* w, std::size_t rows, const char* where) const;
+  // The K fields at the first point, the edge midpoints and the joints; with `relative`,
+  // fields[0] is ignored and key 0 takes 1 minus the others.
+  Sampled sample(const std::vector<ScalarField>& fields, bool relative) const;
   void mix(const Sampled& w, Curve& out) const;
 
   std::size_t n_ = 0;                         // edges

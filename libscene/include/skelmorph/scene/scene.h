@@ -57,9 +57,27 @@ inline constexpr io::NameTable<SelfIntersection, 4> kSelfIntersectionNames{
      {SelfIntersection::Error, "error"},
      {SelfIntersection::Avoid, "avoid"}}};
 
+/// A blend shape of a skeleton ([[skeleton.shape]], docs/blend-shapes.md): a target curve
+/// mixed into the skeleton's one key (the base, Blender's Basis) in intrinsic space, by a
+/// weight animated over frames like a slider's keyframes, optionally masked along the curve.
+struct Shape {
+  std::string name;
+  std::vector<morph::Vec3> points;  ///< resampled to the skeleton's samples
+  morph::ScalarField twist;         ///< radians over normalised arc length
+  /// The slider: values at frames (one: constant), between them linear or smooth (the
+  /// fields' C1 monotone cubic), the end values held beyond.
+  std::vector<double> weightFrames{0.0}, weightValues{0.0};
+  morph::ScalarField::Interp weightInterp = morph::ScalarField::Interp::Linear;
+  morph::ScalarField mask = morph::ScalarField::constant(1);  ///< along the arc length u
+  int line = 0, column = 0;  ///< its table in the scene file
+  /// The slider's value at `frame`.
+  double weightAt(double frame) const;
+};
+
 struct Skeleton {
   std::string name;
   std::vector<Key> keys;
+  std::vector<Shape> shapes;  ///< blend shapes (then exactly one key: the base)
   morph::TimelineOptions options;
   int parent = -1;      ///< index of the parent skeleton, -1 for none
   double attachAt = 0;  ///< normalised arc length on the parent
