@@ -1,5 +1,6 @@
 # skelmorph's Blender add-on (docs/dcc.md): import a scene's output as live Blender objects,
-# blend selected curve objects through the skelmorph module, a sidebar panel.
+# blend selected curve objects through the skelmorph module, blend shapes (weights as
+# keyable sliders), a sidebar panel.
 bl_info = {
     "name": "skelmorph",
     "author": "skelmorph",
@@ -13,26 +14,29 @@ bl_info = {
 
 if "bpy" in locals():  # F8 / script reload: pick up edited submodules
     import importlib
-    for _m in (module, files, scene_import, live, panel):  # noqa: F821
+    for _m in (module, files, scene_import, live, shapes, panel):  # noqa: F821
         importlib.reload(_m)
 else:
     import bpy
-    from . import module, files, scene_import, live, panel
+    from . import module, files, scene_import, live, shapes, panel
 
 _classes = None
 
 
 def register():
     global _classes
-    _classes = (module.classes + scene_import.classes + live.classes + panel.classes)
+    _classes = (module.classes + scene_import.classes + live.classes + shapes.classes
+                + panel.classes)
     for cls in _classes:
         bpy.utils.register_class(cls)
     live.register()
+    shapes.register()
     scene_import.register()
 
 
 def unregister():
     scene_import.unregister()
+    shapes.unregister()
     live.unregister()
     for cls in reversed(_classes or ()):
         bpy.utils.unregister_class(cls)

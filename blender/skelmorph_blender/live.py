@@ -86,6 +86,9 @@ class SKELMORPH_PG_live(bpy.types.PropertyGroup):
     __annotations__ = {
         **option_props(_changed),
         "is_live": bpy.props.BoolProperty(default=False),
+        # a blend-shapes object (shapes.py): keys[0] is its base, Object.skelmorph_shapes
+        # its targets and weights
+        "is_shapes": bpy.props.BoolProperty(default=False),
         "skeleton": bpy.props.StringProperty(name="Skeleton name"),
         "keys": bpy.props.CollectionProperty(type=SKELMORPH_PG_key),
         "keys_version": bpy.props.IntProperty(default=0),
@@ -304,6 +307,9 @@ def refresh(obj, scene):
     """Re-evaluates a live object at the scene's frame; a failure is kept in its `error`
     (shown in the panel), never raised."""
     s = obj.skelmorph
+    if s.is_shapes:
+        from . import shapes
+        return shapes.refresh(obj, scene)
     if not s.is_live:
         return
     try:
@@ -323,7 +329,7 @@ def refresh(obj, scene):
 @persistent
 def on_frame_change(scene, depsgraph=None):
     for obj in scene.objects:
-        if obj.type == "MESH" and obj.skelmorph.is_live:
+        if obj.type == "MESH" and (obj.skelmorph.is_live or obj.skelmorph.is_shapes):
             refresh(obj, scene)
 
 
@@ -380,7 +386,8 @@ class SKELMORPH_OT_blend_selected(bpy.types.Operator):
     def execute(self, context):
         global _suspend
         curves = sorted((o for o in context.selected_objects if o.type == "CURVE"), key=lambda o: o.name)
-        others = [o.name for o in context.selected_objects if o.type != "CURVE" and not o.skelmorph.is_live]
+        others = [o.name for o in context.selected_objects if o.type != "CURVE" and not o.skelmorph.is_live
+                  and not o.skelmorph.is_shapes]
         made = []
         try:
             if others:
@@ -583,20 +590,20 @@ TUBE_ROWS = [("radius_start", "Radius start"), ("radius_end", "Radius end"), ("s
              ("cap_rings", "Cap rings"), ("uv", "UV"), ("limit_radius", "Limit radius")]
 
 
-def draw_options(layout, s, with_frames=False):
+def draw_options(layout, s, with_frames=False, skeleton_rows=SKELETON_ROWS, tube_rows=TUBE_ROWS):
     col = layout.column(align=True)
     if with_frames:
         _row(col, s, "frames", "Frames")
         _row(col, s, "name", "Name")
     col = layout.column(align=True)
     col.label(text="Skeleton", icon="CURVE_PATH")
-    for p, label in SKELETON_ROWS:
+    for p, label in skeleton_rows:
         _row(col, s, p, label)
     col = layout.column(align=True)
     col.prop(s, "use_tube")
     sub = col.column(align=True)
     sub.active = s.use_tube
-    for p, label in TUBE_ROWS:
+    for p, label in tube_rows:
         _row(sub, s, p, label)
 
 

@@ -1,7 +1,7 @@
 # The sidebar panel: 3D Viewport > Sidebar (N) > skelmorph.
 import bpy
 
-from . import live, module
+from . import live, module, shapes
 
 
 class SKELMORPH_PT_main(bpy.types.Panel):
@@ -27,6 +27,7 @@ class SKELMORPH_PT_main(bpy.types.Panel):
         n = sum(1 for o in context.selected_objects if o.type == "CURVE")
         box.operator("skelmorph.blend_selected", text="Blend %d selected curves" % n
                      if n else "Blend selected curves", icon="MOD_CURVE").frames = ""
+        box.operator("skelmorph.blend_shapes", text="Blend shapes (active = base)", icon="SHAPEKEY_DATA")
         try:
             module.get()
         except module.AddonError:
@@ -63,6 +64,34 @@ class SKELMORPH_PT_live(bpy.types.Panel):
         live.draw_options(layout, s)
 
 
+class SKELMORPH_PT_shapes(bpy.types.Panel):
+    bl_label = "Blend shapes"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "skelmorph"
+
+    @classmethod
+    def poll(cls, context):
+        return shapes.active_shapes(context) is not None
+
+    def draw(self, context):
+        layout = self.layout
+        obj = shapes.active_shapes(context)
+        s = obj.skelmorph
+        layout.label(text=obj.name, icon="OUTLINER_OB_MESH")
+        if s.error:
+            for i, line in enumerate(s.error.split("\n")[:4]):
+                layout.label(text=line, icon="ERROR" if i == 0 else "BLANK1")
+        col = layout.column(align=True)
+        base = s.keys[0].object if len(s.keys) else None
+        w = shapes.weights(obj)
+        col.label(text="Base %s: %.3f" % (base.name if base else "(curve removed)", w[0]))
+        for t in obj.skelmorph_shapes:  # right-click a slider: Insert Keyframe
+            col.prop(t, "weight", text=t.name if t.object else t.name + " (curve removed)", slider=True)
+        layout.operator("skelmorph.update_shapes", text="Re-read", icon="FILE_REFRESH")
+        live.draw_options(layout, s, skeleton_rows=shapes.SKELETON_ROWS, tube_rows=shapes.TUBE_ROWS)
+
+
 class SKELMORPH_PT_report(bpy.types.Panel):
     bl_label = "Self-intersection report"
     bl_space_type = "VIEW_3D"
@@ -78,4 +107,4 @@ class SKELMORPH_PT_report(bpy.types.Panel):
                              and line.startswith(("self-intersection", "warning")) else "NONE")
 
 
-classes = [SKELMORPH_PT_main, SKELMORPH_PT_live, SKELMORPH_PT_report]
+classes = [SKELMORPH_PT_main, SKELMORPH_PT_live, SKELMORPH_PT_shapes, SKELMORPH_PT_report]

@@ -424,6 +424,119 @@ for f in (3, 8, 20):
           "baked frame %d = the live blend: file %.2g, imported tube %.2g, skeleton %.2g"
           % (f, ferr, terr, serr))
 
+# 3. blend_shapes: the poly curve is the base, the Bezier and the NURBS targets (the curves
+# as Blender evaluates them: `keys`); weights as sliders, keyed, mixed by skelmorph.Mixer.
+poly, bez, nurbs = (bpy.data.objects[n] for n in ("k0_poly", "k1_bezier", "k2_nurbs"))
+
+
+def select(active, *objs):
+    for o in bscene.objects:
+        o.select_set(False)
+    for o in objs:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = active
+
+
+select(poly, poly)
+expect_error(lambda: bpy.ops.skelmorph.blend_shapes(), ["one or more target"], "blend_shapes of the base alone")
+select(obj, obj, bez)
+expect_error(lambda: bpy.ops.skelmorph.blend_shapes(), ["active object must be a selected curve"],
+             "blend_shapes with a mesh active")
+select(poly, poly, bez, nurbs)
+r = bpy.ops.skelmorph.blend_shapes(samples=SAMPLES, sides=SIDES, radius_start=R0, radius_end=R1,
+                                   caps="round", cap_rings=3)
+sh = bpy.data.objects.get("k0_poly_shapes")
+tg = sh.skelmorph_shapes if sh is not None else []
+check(r == {"FINISHED"} and sh.skelmorph.is_shapes and [t.name for t in tg] == ["k1_bezier", "k2_nurbs"]
+      and [t.weight for t in tg] == [0.0, 0.0] and sh.skelmorph.tube_object is not None
+      and sh.skelmorph.tube_object.name == "k0_poly_shapes_tube",
+      "blend_shapes made k0_poly_shapes (+ tube), targets %s at weight 0" % [t.name for t in tg])
+stored = [np.array(sh.skelmorph.keys[0]["points"].to_list())] + [np.array(t["points"].to_list()) for t in tg]
+check(all(maxdiff(a.reshape(-1, 3), b) < 1e-12 for a, b in zip(stored, keys)),
+      "blend_shapes' base and targets are the curves as Blender evaluates them, in world space")
+
+
+def shape_ref(w1, w2):
+    return sm.blend_weighted(keys, [1 - w1 - w2, w1, w2], samples=SAMPLES)
+
+
+def shape_check(w1, w2, what):
+    ref = shape_ref(w1, w2)
+    err = maxdiff(mesh_vertices(sh.data), ref)
+    tref = sm.tube(ref, radius, sides=SIDES, caps="round", cap_rings=3)
+    terr = maxdiff(mesh_vertices(sh.skelmorph.tube_object.data), tref.vertices)
+    check(err < 1e-6 and terr < 1e-5 and not sh.skelmorph.error,
+          "%s: mesh = blend_weighted(w = %.4g, %.4g, %.4g) (%.2g), tube = skelmorph.tube of it (%.2g)"
+          % (what, 1 - w1 - w2, w1, w2, err, terr))
+    return ref
+
+
+shape_check(0.0, 0.0, "weights 0")
+tg[0].weight, tg[1].weight = 0.3, 0.5  # a slider's change re-evaluates
+ref = shape_check(0.3, 0.5, "sliders 0.3, 0.5")
+lerp = 0.2 * sm.blend_weighted(keys, [1, 0, 0], samples=SAMPLES) + 0.3 * sm.blend_weighted(
+    keys, [0, 1, 0], samples=SAMPLES) + 0.5 * sm.blend_weighted(keys, [0, 0, 1], samples=SAMPLES)
+check(maxdiff(ref, lerp) > 1e-2, "the mix is not the vertex mix of the targets (%.2g apart)"
+      % maxdiff(ref, lerp))
+tg[0].weight, tg[1].weight = 1.5, -0.4
+shape_check(1.5, -0.4, "extrapolating sliders 1.5, -0.4")
+tg[1].weight = 0.5
+
+# Keyed: weight 1 is 0 at frame 1 and 1.2 at frame 11; frame 6 takes the fcurve's value.
+tg[0].weight = 0.0
+ok1 = sh.keyframe_insert("skelmorph_shapes[0].weight", frame=1)
+tg[0].weight = 1.2
+ok2 = sh.keyframe_insert("skelmorph_shapes[0].weight", frame=11)
+fc = sh.animation_data.action.fcurves.find("skelmorph_shapes[0].weight") if ok1 and ok2 else None
+check(fc is not None and len(fc.keyframe_points) == 2, "weight 1 keyed at frames 1 and 11")
+for f in (6, 11, 3):
+    bscene.frame_set(f)
+    v = fc.evaluate(f)
+    check(abs(tg[0].weight - v) < 1e-6 and (f == 11 or 0.0 < v < 1.2),
+          "frame %d: the slider has the fcurve's value %.6g" % (f, v))
+    shape_check(v, 0.5, "frame %d (keyed)" % f)
+
+# Refused: a weight giving every edge a negative length keeps the last shape and says why.
+lens = [np.linalg.norm(np.diff(sm.blend_weighted(keys, np.eye(3)[i], samples=SAMPLES), axis=0), axis=1).sum()
+        for i in range(3)]
+v = tg[0].weight
+lmix = lens[0] + v * (lens[1] - lens[0])
+bad_w2 = -2 * lmix / (lens[2] - lens[0])
+try:
+    shape_ref(v, bad_w2)
+    refused = False
+except sm.InputError:
+    refused = True
+before = mesh_vertices(sh.data)
+tbefore = mesh_vertices(sh.skelmorph.tube_object.data)
+tg[1].weight = bad_w2
+err = sh.skelmorph.error
+check(refused and "edge" in err and maxdiff(mesh_vertices(sh.data), before) == 0
+      and maxdiff(mesh_vertices(sh.skelmorph.tube_object.data), tbefore) == 0,
+      "weight 2 = %.3g refused (as blend_weighted refuses it): the last shape kept, the panel says %r"
+      % (bad_w2, err[:90]))
+select(poly, poly, bez, nurbs)
+counts = (len(bpy.data.objects), len(bpy.data.meshes))
+expect_error(lambda: bpy.ops.skelmorph.blend_shapes(), ["edge"], "blend_shapes at a refused weight")
+check(bpy.data.objects.get("k0_poly_shapes") == sh and maxdiff(mesh_vertices(sh.data), before) == 0,
+      "the refused update keeps the object and its shape")
+tg[1].weight = 0.5
+shape_check(v, 0.5, "weight 2 back to 0.5: the error is gone")
+
+# Run again: the same objects, updated (weights and keyframes kept; options given are set).
+r = bpy.ops.skelmorph.blend_shapes(sides=7)
+fc = sh.animation_data.action.fcurves.find("skelmorph_shapes[0].weight")
+check(r == {"FINISHED"} and counts == (len(bpy.data.objects), len(bpy.data.meshes))
+      and len(sh.skelmorph_shapes) == 2 and sh.skelmorph_shapes[1].weight == 0.5 and fc is not None
+      and sh.skelmorph.samples == SAMPLES and sh.skelmorph.sides == 7,
+      "blend_shapes again updates k0_poly_shapes (no duplicate; weights, keys and options kept, sides 7)")
+bscene.frame_set(8)
+ref = shape_ref(fc.evaluate(8), 0.5)
+tref = sm.tube(ref, radius, sides=7, caps="round", cap_rings=3)
+check(maxdiff(mesh_vertices(sh.data), ref) < 1e-6
+      and maxdiff(mesh_vertices(sh.skelmorph.tube_object.data), tref.vertices) < 1e-5,
+      "after the update, frame 8 is still the keyed mix (tube of 7 sides)")
+
 # Disabled: the handler and the properties go; enabled again, one handler.
 addon_utils.disable("skelmorph_blender", default_set=True)
 gone = all(getattr(h, "__module__", "").split(".")[0] != "skelmorph_blender"

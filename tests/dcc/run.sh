@@ -30,6 +30,13 @@ cmake --install "$build" --prefix "$tmp/P" >/dev/null
 if [ ! -f "$tmp/P/share/skelmorph/blender/addons/skelmorph_blender/__init__.py" ]; then
   echo "FAIL cmake --install $build did not install the add-on (reconfigure the build)"; exit 1
 fi
+# A build of another checkout installs that checkout's add-on: test this checkout's.
+src="$here/../../blender/skelmorph_blender"
+dst="$tmp/P/share/skelmorph/blender/addons/skelmorph_blender"
+if ! diff -rq -x __pycache__ "$src" "$dst" >/dev/null 2>&1; then
+  echo "note: the add-on from $(cd "$src" && pwd), not $build's install"
+  rm -rf "$dst" && cp -r "$src" "$dst" && rm -rf "$dst/__pycache__"
+fi
 mkdir -p "$tmp/addon"
 set +e
 env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$here/addon_check.py" -- \
