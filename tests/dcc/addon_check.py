@@ -537,6 +537,56 @@ check(maxdiff(mesh_vertices(sh.data), ref) < 1e-6
       and maxdiff(mesh_vertices(sh.skelmorph.tube_object.data), tref.vertices) < 1e-5,
       "after the update, frame 8 is still the keyed mix (tube of 7 sides)")
 
+
+
+class FakeLayout:
+    """Enough of UILayout to run a panel's draw headless: records the props it shows."""
+    active = True
+
+    def __init__(self, shown):
+        self.shown = shown
+
+    def prop(self, data, name, **kw):
+        assert hasattr(data, name), name
+        self.shown.append((data, name, kw.get("text"), kw.get("slider", False)))
+
+    def operator(self, idname, **kw):
+        mod, op = idname.split(".")
+        assert hasattr(getattr(bpy.ops, mod), op), idname
+        return type("Op", (), {})()
+
+    def label(self, **kw):
+        self.shown.append((None, "label", kw.get("text"), False))
+
+    def column(self, **kw):
+        return self
+
+    row = box = column
+
+    def split(self, **kw):
+        return self
+
+
+select(sh, sh)
+shown = []
+panel = type("P", (), {"layout": FakeLayout(shown)})()
+ok = bpy.types.SKELMORPH_PT_shapes.poll(bpy.context)
+bpy.types.SKELMORPH_PT_shapes.draw(panel, bpy.context)
+sliders = [(d.name, t) for d, n, t, sl in shown if n == "weight" and sl]
+check(ok and sliders == [("k1_bezier", "k1_bezier"), ("k2_nurbs", "k2_nurbs")]
+      and any(n == "method" for d, n, t, sl in shown) and not any(n == "rotation" for d, n, t, sl in shown),
+      "the Blend shapes panel shows a slider per target %s and the mix's options" % [t for _, t in sliders])
+
+# Saved and opened again: still live and keyed.
+bpy.ops.wm.save_as_mainfile(filepath=blend_file)
+bpy.ops.wm.open_mainfile(filepath=blend_file)
+bscene = bpy.context.scene
+sh = bpy.data.objects["k0_poly_shapes"]
+bscene.frame_set(9)
+fc = sh.animation_data.action.fcurves.find("skelmorph_shapes[0].weight")
+err = maxdiff(mesh_vertices(sh.data), shape_ref(fc.evaluate(9), 0.5))
+check(err < 1e-6, "after saving and opening the .blend: frame 9 = the keyed mix (%.2g)" % err)
+
 # Disabled: the handler and the properties go; enabled again, one handler.
 addon_utils.disable("skelmorph_blender", default_set=True)
 gone = all(getattr(h, "__module__", "").split(".")[0] != "skelmorph_blender"
