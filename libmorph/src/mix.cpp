@@ -135,10 +135,7 @@ void Mixer::evaluate(const std::vector<double>& weights, Curve& out) const {
   check(weights.data(), 1, "");
   Sampled w;
   w.start = weights;
-  w.edge.reserve(K * n_);
-  for (std::size_t i = 0; i < n_; ++i)
-    w.edge.insert(w.edge.end(), weights.begin(), weights.end());
-  w.joint.assign(w.edge.begin(), w.edge.end() - std::ptrdiff_t(K));
+  w.uniform = true;
   mix(w, out);
 }
 
@@ -215,7 +212,7 @@ void Mixer::mix(const Sampled& w, Curve& out) const {
   out.points[0] = P;
   for (std::size_t i = 0; i < n; ++i) {
     if (i > 0) {  // joint i - 1: the progression from edge i - 1 to edge i
-      const double* wj = &w.joint[K * (i - 1)];
+      const double* wj = w.uniform ? w.start.data() : &w.joint[K * (i - 1)];
       Quat q;
       if (options_.method == Method::Q) {
         Vec3 v = Vec3::Zero();
@@ -235,7 +232,7 @@ void Mixer::mix(const Sampled& w, Curve& out) const {
       }
       R = (R * q).normalized();
     }
-    const double* we = &w.edge[K * i];
+    const double* we = w.uniform ? w.start.data() : &w.edge[K * i];
     double length = 0, twist = 0;
     for (std::size_t k = 0; k < K; ++k) {
       length += we[k] * lengths_[k][i];

@@ -53,8 +53,10 @@ class Mixer {
 
  private:
   // Weights at the first point, at each edge (n) and at each joint (n - 1): rows of K.
+  // uniform: one row (start) for every edge and joint, constant weights.
   struct Sampled {
     std::vector<double> start, edge, joint;
+    bool uniform = false;
   };
   void check(const double* w, std::size_t rows, const char* where) const;
   // The K fields at the first point, the edge midpoints and the joints; with `relative`,
