@@ -34,6 +34,14 @@ class SKELMORPH_PT_main(bpy.types.Panel):
             layout.label(text="skelmorph module not found (see the add-on's preferences)", icon="ERROR")
 
 
+def draw_header(layout, obj):
+    """A live object's panel header: its name and the first lines of its last error."""
+    layout.label(text=obj.name, icon="OUTLINER_OB_MESH")
+    if obj.skelmorph.error:
+        for i, line in enumerate(obj.skelmorph.error.split("\n")[:4]):
+            layout.label(text=line, icon="ERROR" if i == 0 else "BLANK1")
+
+
 class SKELMORPH_PT_live(bpy.types.Panel):
     bl_label = "Live blend"
     bl_space_type = "VIEW_3D"
@@ -48,10 +56,7 @@ class SKELMORPH_PT_live(bpy.types.Panel):
         layout = self.layout
         obj = live.active_live(context)
         s = obj.skelmorph
-        layout.label(text=obj.name, icon="OUTLINER_OB_MESH")
-        if s.error:
-            for i, line in enumerate(s.error.split("\n")[:4]):
-                layout.label(text=line, icon="ERROR" if i == 0 else "BLANK1")
+        draw_header(layout, obj)
         col = layout.column(align=True)
         col.label(text="Keys")
         for k in s.keys:
@@ -78,10 +83,7 @@ class SKELMORPH_PT_shapes(bpy.types.Panel):
         layout = self.layout
         obj = shapes.active_shapes(context)
         s = obj.skelmorph
-        layout.label(text=obj.name, icon="OUTLINER_OB_MESH")
-        if s.error:
-            for i, line in enumerate(s.error.split("\n")[:4]):
-                layout.label(text=line, icon="ERROR" if i == 0 else "BLANK1")
+        draw_header(layout, obj)
         col = layout.column(align=True)
         base = s.keys[0].object if len(s.keys) else None
         w = shapes.weights(obj)
