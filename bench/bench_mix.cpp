@@ -46,7 +46,8 @@ void BM_Mix(benchmark::State& state) {
     mixer.evaluate(w, out);
     benchmark::DoNotOptimize(out.points.data());
     benchmark::ClobberMemory();
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     mixSeconds += s;
     state.SetIterationTime(s);
   }

@@ -96,8 +96,8 @@ std::string helixFile(const std::string& name, int segments, double turnsScale =
     out.precision(17);
     for (int k = 0; k <= segments; ++k) {
       const double s = double(k) / segments;
-      out << 0.4 * std::cos(6 * turnsScale * s) << " " << 0.4 * std::sin(6 * turnsScale * s)
-          << " " << s * turnsScale << "\n";
+      out << 0.4 * std::cos(6 * turnsScale * s) << " " << 0.4 * std::sin(6 * turnsScale * s) << " "
+          << s * turnsScale << "\n";
     }
   }
   return p.string();
@@ -132,7 +132,7 @@ void BM_ProcessConvolve(benchmark::State& state) {
   const std::string h = std::to_string(state.range(0) * 1e-4);
   const std::string vdb = (scratch() / "s.vdb").string(), pvdb = (scratch() / "p.vdb").string();
   std::vector<std::string> ours{SKELMORPH_BIN, "convolve", curve, "--radius", "0.05",
-                                "--voxel", h, "-o", vdb};
+                                "--voxel",     h,          "-o",  vdb};
   std::vector<std::string> peer{PEER_UNION_BIN, curve, "0.05", h, pvdb};
   if (state.range(1)) {
     ours.insert(ours.end(), {"--mesh", (scratch() / "s.obj").string()});
@@ -145,9 +145,11 @@ void BM_ProcessConvolve(benchmark::State& state) {
 void BM_ProcessTube(benchmark::State& state) {
   const std::string curve = helixFile("helix1e5.xyz", 99999, 10);
   const char* ext = state.range(0) ? ".obj" : ".ply";
-  if (std::system("/usr/bin/python3 -c \"from vtkmodules.vtkFiltersCore import vtkTubeFilter\" >/dev/null 2>&1") != 0) {
+  if (std::system("/usr/bin/python3 -c \"from vtkmodules.vtkFiltersCore import vtkTubeFilter\" "
+                  ">/dev/null 2>&1") != 0) {
     state.SkipWithError("VTK's Python module is not installed (Debian: python3-vtk9)");
-    for (auto _ : state) break;
+    for (auto _ : state)
+      break;
     return;
   }
   pair(state,
@@ -164,4 +166,9 @@ BENCHMARK(BM_ProcessConvolve)
     ->Unit(benchmark::kMillisecond)
     ->UseManualTime()
     ->Iterations(5);
-BENCHMARK(BM_ProcessTube)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(5);
+BENCHMARK(BM_ProcessTube)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime()
+    ->Iterations(5);

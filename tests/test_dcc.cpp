@@ -29,14 +29,13 @@
 #include "skelmorph/vdb/velocity.h"
 
 using namespace skelmorph;
-using fixtures::TempDir;
 using fixtures::slurp;
+using fixtures::TempDir;
 
 namespace {
 
 namespace fs = std::filesystem;
 using morph::Vec3;
-
 
 skin::Mesh seamTube() {
   const std::vector<Vec3> pts = fixtures::knotLike(25);

@@ -489,9 +489,13 @@ TEST(Scene, BlendShapesMixIntoTheKey) {
 }
 
 TEST(Scene, BlendShapesOfOneTargetAndTheirErrors) {
-  const std::string head = "version = 1\n[timeline]\nframes = [1, 10]\n[[skeleton]]\nname = \"a\"\n";
-  const std::string key = "  [[skeleton.key]]\n  frame = 1\n  line = { from = [0, 0, 0], to = [2, 0, 0], samples = 30 }\n";
-  const std::string arc = "  [[skeleton.shape]]\n  name = \"bend\"\n  arc = { radius = 1, angle = 2, samples = 30 }\n";
+  const std::string head =
+      "version = 1\n[timeline]\nframes = [1, 10]\n[[skeleton]]\nname = \"a\"\n";
+  const std::string key =
+      "  [[skeleton.key]]\n  frame = 1\n  line = { from = [0, 0, 0], to = [2, 0, 0], samples = 30 "
+      "}\n";
+  const std::string arc =
+      "  [[skeleton.shape]]\n  name = \"bend\"\n  arc = { radius = 1, angle = 2, samples = 30 }\n";
   // An unmasked target at weight 1 is that target.
   const scene::Scene one = scene::parse(head + key + arc + "  weight = 1\n", "s.toml", ".");
   const std::vector<Vec3> target = morph::arcCurve(1, 2, 30);
@@ -504,17 +508,28 @@ TEST(Scene, BlendShapesOfOneTargetAndTheirErrors) {
     std::string text, says;
   };
   for (const Case& c : std::vector<Case>{
-           {head + key + "  [[skeleton.key]]\n  frame = 5\n  line = { from = [0, 0, 0], to = [1, 0, 0], samples = 30 }\n" + arc,
+           {head + key +
+                "  [[skeleton.key]]\n  frame = 5\n  line = { from = [0, 0, 0], to = [1, 0, 0], "
+                "samples = 30 }\n" +
+                arc,
             "skeleton 'a' has 2 keys and blend shapes"},
            {head + key + arc + arc, "two shapes named 'bend'"},
-           {head + key + "  [[skeleton.shape]]\n  name = \"b\"\n  line = { from = [0, 0, 0], to = [1, 1, 0], samples = 12 }\n",
+           {head + key +
+                "  [[skeleton.shape]]\n  name = \"b\"\n  line = { from = [0, 0, 0], to = [1, 1, "
+                "0], samples = 12 }\n",
             "shape 'b' has 12 points, key 0 has 30"},
-           {head + key + "  [[skeleton.shape]]\n  name = \"b\"\n  points = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 0]]\n",
+           {head + key +
+                "  [[skeleton.shape]]\n  name = \"b\"\n  points = [[0, 0, 0], [1, 0, 0], [0, 1, "
+                "0], [0, 0, 0]]\n",
             "is closed"},
            {head + key + arc + "  weight = { frames = [1, 5], values = [0] }\n", "1 values"},
-           {head + key + arc + "  weight = { frames = [5, 1], values = [0, 1] }\n", "frames must increase"},
-           {head + key + arc + "  mask = { positions = [0, 2], values = [0, 1] }\n", "mask position"},
-           {head + key + "  [[skeleton.shape]]\n  name = \"b c\"\n  line = { from = [0, 0, 0], to = [1, 1, 0] }\n",
+           {head + key + arc + "  weight = { frames = [5, 1], values = [0, 1] }\n",
+            "frames must increase"},
+           {head + key + arc + "  mask = { positions = [0, 2], values = [0, 1] }\n",
+            "mask position"},
+           {head + key +
+                "  [[skeleton.shape]]\n  name = \"b c\"\n  line = { from = [0, 0, 0], to = [1, 1, "
+                "0] }\n",
             "must be letters"},
        }) {
     const std::string e = errorOf(c.text);
@@ -524,13 +539,16 @@ TEST(Scene, BlendShapesOfOneTargetAndTheirErrors) {
   // naming the frame: against a base of length 2, a target of length 6 at weight w makes the
   // edges (2 + 4 w) / 29 long, nothing from w = -0.5 on; the slider -0.9 (f - 1) / 8 passes
   // -0.5 at frame 5.44, so the half frame 5.5 is the first refused.
-  const std::string longer = "  [[skeleton.shape]]\n  name = \"long\"\n  line = { from = [0, 0, 0], to = [6, 0, 0], samples = 30 }\n"
-                             "  weight = { frames = [1, 9], values = [0, -0.9] }\n";
+  const std::string longer =
+      "  [[skeleton.shape]]\n  name = \"long\"\n  line = { from = [0, 0, 0], to = [6, 0, 0], "
+      "samples = 30 }\n"
+      "  weight = { frames = [1, 9], values = [0, -0.9] }\n";
   const scene::Scene bad = scene::parse(head + key + longer, "s.toml", ".");
   try {
     scene::buildTimelines(bad);
     ADD_FAILURE() << "an edge shrunk to nothing was not refused";
   } catch (const SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("skeleton 'a' at frame 5.5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("skeleton 'a' at frame 5.5"), std::string::npos)
+        << e.what();
   }
 }

@@ -80,7 +80,8 @@ TEST(SceneDocs, DefaultsAreTheOptionsStructs) {
   EXPECT_EQ(def("[output]", "curves"), quote(scene.curveFormat));
   EXPECT_EQ(def("[output]", "meshes"), quote(scene.meshFormat));
   EXPECT_EQ(def("[output]", "vdb"), boolean(scene.vdb));
-  EXPECT_EQ(def("[output]", "precision"), quote(io::nameOf(skin::kPrecisionNames, scene.precision)));
+  EXPECT_EQ(def("[output]", "precision"),
+            quote(io::nameOf(skin::kPrecisionNames, scene.precision)));
 
   const morph::TimelineOptions timeline;
   const morph::BlendOptions& blend = timeline.blend;

@@ -314,7 +314,8 @@ TEST(MeshIo, FilesHoldExactlyTheMesh) {
   EXPECT_EQ(x0f, static_cast<float>(m.positions[0].x()));
   writeMesh((dir / "d.ply").string(), m, nullptr, morph::UpAxis::Z, Precision::Double);
   std::ifstream dply(dir / "d.ply", std::ios::binary);
-  const std::string dbytes((std::istreambuf_iterator<char>(dply)), std::istreambuf_iterator<char>());
+  const std::string dbytes((std::istreambuf_iterator<char>(dply)),
+                           std::istreambuf_iterator<char>());
   const std::size_t dbody = dbytes.find("end_header\n") + 11;
   EXPECT_NE(dbytes.find("property double x\n"), std::string::npos);
   EXPECT_EQ(dbytes.size() - dbody, plyVertices * (3 * 8 + 3 * 4 + 2 * 4) + nf * (1 + 3 * 4));

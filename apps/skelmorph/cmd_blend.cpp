@@ -40,8 +40,8 @@ void blendTwo(const BlendArgs& args) {
 void mixKeys(const BlendArgs& args) {
   const std::size_t K = args.keys.size();
   if (args.weights.size() != K)
-    throw io::InputError("--weights has " + std::to_string(args.weights.size()) +
-                         " values for " + std::to_string(K) + " keys");
+    throw io::InputError("--weights has " + std::to_string(args.weights.size()) + " values for " +
+                         std::to_string(K) + " keys");
   std::vector<std::vector<morph::Vec3>> points;
   for (std::size_t k = 0; k < K; ++k) {
     points.push_back(readCurveArg(args.keys[k], args.dcc.object(k, K)));
@@ -59,14 +59,15 @@ void mixKeys(const BlendArgs& args) {
 
 void addBlendCommand(CLI::App& root) {
   auto args = std::make_shared<BlendArgs>();
-  CLI::App* cmd = root.add_subcommand("blend", "Blend key curve A into key curve B at time t, or mix key curves by weights");
+  CLI::App* cmd = root.add_subcommand(
+      "blend", "Blend key curve A into key curve B at time t, or mix key curves by weights");
   cmd->add_option("KEYS", args->keys,
                   "key curves (.xyz or .obj): A and B for --t (A at t = 0, B at t = 1), or "
                   "two or more for --weights")
       ->required()
       ->expected(2, -1);
-  CLI::Option* t =
-      cmd->add_option("--t", args->t, "blend time in [0, 1] of two keys")->check(CLI::Range(0.0, 1.0));
+  CLI::Option* t = cmd->add_option("--t", args->t, "blend time in [0, 1] of two keys")
+                       ->check(CLI::Range(0.0, 1.0));
   CLI::Option* w = cmd->add_option("--weights", args->weights,
                                    "one weight per key, summing to 1 (any sign: above 1 or below "
                                    "0 extrapolates): a mix in intrinsic space")
@@ -80,18 +81,20 @@ void addBlendCommand(CLI::App& root) {
                   "resample the keys to N points by arc length (default: use the points as "
                   "given; the keys must then have the same count)")
       ->check(CLI::Range(2, morph::kMaxCurvePoints));
-  cmd->add_option("--twist", args->twist,
-                  "constant twist (radians) about the tangent added to the second key's frames (B, or K1)")
+  cmd->add_option(
+         "--twist", args->twist,
+         "constant twist (radians) about the tangent added to the second key's frames (B, or K1)")
       ->capture_default_str();
   addEnumOption(cmd, "--twist-mode", args->options.twistMode, morph::kTwistModeNames,
                 "separate: twist interpolated apart, geometry unchanged; global: the twisted "
                 "progression is interpolated (paper 5.1)");
   addEnumOption(cmd, "--frame", args->options.frame, morph::kFrameTypeNames,
                 "adapted frame of both keys: rpaf or frenet");
-  addEnumOption(cmd, "--roll", args->options.roll, morph::kRollNames,
-                "frenet: both keys start with the Frenet frame at their first bend; minimal: "
-                "roll the second key (with --weights: every key) to minimise the deformation measure "
-                "against the first");
+  addEnumOption(
+      cmd, "--roll", args->options.roll, morph::kRollNames,
+      "frenet: both keys start with the Frenet frame at their first bend; minimal: "
+      "roll the second key (with --weights: every key) to minimise the deformation measure "
+      "against the first");
   cmd->add_option("-o,--output", args->out, "output curve (.xyz or .obj), written atomically")
       ->required();
   addDccOptions(cmd, args->dcc);

@@ -143,7 +143,8 @@ void addCheckCommand(CLI::App& root) {
       std::cout << ", " << scene::pointCount(sk) << " points, method "
                 << io::nameOf(morph::kMethodNames, sk.options.blend.method)
                 << (sk.parent >= 0 ? ", child of " + s.skeletons[sk.parent].name : "") << "\n";
-      for (const scene::Shape& sh : sk.shapes) printShape(sh);
+      for (const scene::Shape& sh : sk.shapes)
+        printShape(sh);
     }
     for (const auto& t : s.tubes)
       std::cout << "tube " << t.name << " on " << s.skeletons[t.skeleton].name << ": "

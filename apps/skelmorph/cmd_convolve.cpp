@@ -42,7 +42,8 @@ void addConvolveCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("-o,--output", args->vdb, "VDB file with grids 'surface' and 'density'");
   cmd->add_option("--mesh", args->mesh, "mesh of the surface: .obj, .ply, .off or .stl");
-  addEnumOption(cmd, "--precision", args->precision, skin::kPrecisionNames, "binary PLY positions: float (32-bit, as DCC tools write PLY) or double");
+  addEnumOption(cmd, "--precision", args->precision, skin::kPrecisionNames,
+                "binary PLY positions: float (32-bit, as DCC tools write PLY) or double");
   cmd->add_option("--velocity", args->velocity,
                   "name of the .vdb's velocity grid (zero: the curves do not move here)")
       ->capture_default_str();

@@ -43,7 +43,8 @@ void addTubeCommand(CLI::App& root) {
   cmd->add_flag("--limit-radius", args->options.limitRadius,
                 "shrink the radius where it exceeds the curve's radius of curvature");
   cmd->add_option("-o,--output", args->out, "mesh file: .obj, .ply, .off or .stl")->required();
-  addEnumOption(cmd, "--precision", args->precision, skin::kPrecisionNames, "binary PLY positions: float (32-bit, as DCC tools write PLY) or double");
+  addEnumOption(cmd, "--precision", args->precision, skin::kPrecisionNames,
+                "binary PLY positions: float (32-bit, as DCC tools write PLY) or double");
   addDccOptions(cmd, args->dcc);
   cmd->footer(
       "Example:\n  skelmorph tube spine.xyz --radius 0.2 --sides 24 --caps round -o spine.ply\n");

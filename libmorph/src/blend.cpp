@@ -456,9 +456,9 @@ KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samp
     validatePolyline(k.key0.points, (name0 + to).c_str());
     validatePolyline(k.key1.points, (name1 + to).c_str());
   } else if (points0.size() != points1.size()) {
-    throw io::InputError(name0 + " has " + std::to_string(points0.size()) + " points and " +
-                         name1 + " has " + std::to_string(points1.size()) + "; pass " +
-                         samplesOption + " to resample both");
+    throw io::InputError(name0 + " has " + std::to_string(points0.size()) + " points and " + name1 +
+                         " has " + std::to_string(points1.size()) + "; pass " + samplesOption +
+                         " to resample both");
   } else {
     k.key0.points = std::move(points0);
     k.key1.points = std::move(points1);
@@ -480,9 +480,8 @@ std::vector<Key> matchKeyList(std::vector<std::vector<Vec3>> points, int samples
                         samplesOption.substr(0, samplesOption.find(' ')) + ")")
                            .c_str());
     } else if (points[k].size() != count) {
-      throw io::InputError(names[0] + " has " + std::to_string(count) +
-                           " points and " + names[k] + " has " +
-                           std::to_string(points[k].size()) + "; pass " + samplesOption +
+      throw io::InputError(names[0] + " has " + std::to_string(count) + " points and " + names[k] +
+                           " has " + std::to_string(points[k].size()) + "; pass " + samplesOption +
                            " to resample them all");
     } else {
       keys[k].points = std::move(points[k]);

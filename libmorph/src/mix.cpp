@@ -151,7 +151,8 @@ void Mixer::evaluate(const std::vector<ScalarField>& weights, Curve& out) const 
     throw InvalidArgument(std::to_string(weights.size()) + " weight fields for " +
                           std::to_string(K) + " keys");
   for (std::size_t k = 0; k < K; ++k) {
-    if (weights[k].empty()) throw InvalidArgument("the weight field of " + keyName(k) + " is empty");
+    if (weights[k].empty())
+      throw InvalidArgument("the weight field of " + keyName(k) + " is empty");
     weights[k].validate((keyName(k) + " weight field").c_str());
   }
   const Sampled w = sample(weights, false);

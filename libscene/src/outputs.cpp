@@ -90,10 +90,10 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
         break;
       }
       case Kind::ConvolutionMesh:
-        skin::writeMesh(o.path,
-                        vdb::meshLevelSet(*k.grids[o.index].surface,
-                                          s.convolutions[o.index].adaptivity),
-                        interrupter, s.up, s.precision);
+        skin::writeMesh(
+            o.path,
+            vdb::meshLevelSet(*k.grids[o.index].surface, s.convolutions[o.index].adaptivity),
+            interrupter, s.up, s.precision);
         break;
       case Kind::PreviewExr:
       case Kind::PreviewPasses:

@@ -161,41 +161,57 @@ class Parser {
 
   static const std::vector<Generator>& generators() {
     static const std::vector<Generator> table{
-        {"line", {"from", "to", "samples"}, 2,
+        {"line",
+         {"from", "to", "samples"},
+         2,
          [](const Parser& p, const toml::table& t, const std::string& w, int n) {
            return morph::lineCurve(p.vec3(p.require(t, "from", w), w + " from"),
                                    p.vec3(p.require(t, "to", w), w + " to"), n);
          }},
-        {"arc", {"radius", "angle", "samples"}, 2,
+        {"arc",
+         {"radius", "angle", "samples"},
+         2,
          [](const Parser& p, const toml::table& t, const std::string& w, int n) {
            return morph::arcCurve(p.positive(t, "radius", w), p.positive(t, "angle", w), n);
          }},
-        {"helix", {"radius", "pitch", "turns", "samples"}, 2,
+        {"helix",
+         {"radius", "pitch", "turns", "samples"},
+         2,
          [](const Parser& p, const toml::table& t, const std::string& w, int n) {
            return morph::helixCurve(p.positive(t, "radius", w),
                                     p.number(p.require(t, "pitch", w), w + " pitch"),
                                     p.positive(t, "turns", w), n);
          }},
-        {"spiral", {"r0", "r1", "height", "turns", "samples"}, 2,
+        {"spiral",
+         {"r0", "r1", "height", "turns", "samples"},
+         2,
          [](const Parser& p, const toml::table& t, const std::string& w, int n) {
            return morph::spiralCurve(p.number(p.require(t, "r0", w), w + " r0", 0, 1e308),
                                      p.number(p.require(t, "r1", w), w + " r1", 0, 1e308),
                                      p.number(p.require(t, "height", w), w + " height"),
                                      p.positive(t, "turns", w), n);
          }},
-        {"spline", {"points", "samples"}, 2,  // through control points
+        {"spline",
+         {"points", "samples"},
+         2,  // through control points
          [](const Parser& p, const toml::table& t, const std::string& w, int n) {
            return morph::resampleArcLength(p.points(p.require(t, "points", w), w + " points"), n);
          }},
-        {"ring", {"radius", "samples"}, 4,
+        {"ring",
+         {"radius", "samples"},
+         4,
          [](const Parser& p, const toml::table& t, const std::string& w, int n) {
            return morph::ringCurve(p.positive(t, "radius", w), n - 1);
          }},
-        {"trefoil", {"radius", "samples"}, 4,
+        {"trefoil",
+         {"radius", "samples"},
+         4,
          [](const Parser& p, const toml::table& t, const std::string& w, int n) {
            return morph::trefoilCurve(p.positive(t, "radius", w), n - 1);
          }},
-        {"figure_eight", {"radius", "lift", "samples"}, 4,
+        {"figure_eight",
+         {"radius", "lift", "samples"},
+         4,
          [](const Parser& p, const toml::table& t, const std::string& w, int n) {
            return morph::figureEightCurve(p.positive(t, "radius", w), p.positive(t, "lift", w),
                                           n - 1);
@@ -218,7 +234,8 @@ class Parser {
   std::vector<Vec3> keyCurve(const toml::table& k, const std::string& what) const {
     static const std::vector<std::string> sources = [] {
       std::vector<std::string> all{"points", "file"};
-      for (const Generator& g : generators()) all.push_back(g.name);
+      for (const Generator& g : generators())
+        all.push_back(g.name);
       return all;
     }();
     const toml::node* src = nullptr;
@@ -308,12 +325,17 @@ class Parser {
     return s;
   }
 
-  // Output names are letters, digits, '_' and '-', and unique across the scene.
-  void claim(const toml::node& n, const std::string& name) {
+  // Names (outputs, shapes) are letters, digits, '_' and '-'; `what` names the name's owner.
+  void requireName(const toml::node& n, const std::string& name, const std::string& what) const {
     if (name.empty() || name.find_first_not_of(
                             "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
                             std::string::npos)
-      fail(n.source(), "name '" + name + "' must be letters, digits, '_' or '-'");
+      fail(n.source(), what + "name '" + name + "' must be letters, digits, '_' or '-'");
+  }
+
+  // Output names are valid names, unique across the scene.
+  void claim(const toml::node& n, const std::string& name) {
+    requireName(n, name, "");
     if (!names_.insert(name).second) fail(n.source(), "name '" + name + "' is used twice");
   }
 
@@ -511,7 +533,8 @@ class Parser {
   // [[skeleton.shape]]: targets mixed into the skeleton's one key (docs/blend-shapes.md).
   void blendShapes(const toml::node& n, const std::string& w, Skeleton& sk) const {
     const toml::array* arr = n.as_array();
-    if (!arr || arr->empty()) fail(n.source(), w + " shape must be an array of tables: [[skeleton.shape]]");
+    if (!arr || arr->empty())
+      fail(n.source(), w + " shape must be an array of tables: [[skeleton.shape]]");
     if (sk.keys.size() != 1)
       fail(n.source(), w + " has " + std::to_string(sk.keys.size()) +
                            " keys and blend shapes; shapes mix into one key, the base (Blender's "
@@ -534,10 +557,7 @@ class Parser {
       sh.column = int(t->source().begin.column);
       const toml::node& nameNode = require(*t, "name", sw);
       sh.name = text(nameNode, sw + " name");
-      if (sh.name.empty() ||
-          sh.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
-              std::string::npos)
-        fail(nameNode.source(), sw + " name '" + sh.name + "' must be letters, digits, '_' or '-'");
+      requireName(nameNode, sh.name, sw + " ");
       for (const Shape& other : sk.shapes)
         if (other.name == sh.name)
           fail(nameNode.source(), w + " has two shapes named '" + sh.name + "'");
@@ -549,9 +569,9 @@ class Parser {
       if (sk.options.samples != 0) {
         sh.points = morph::resampleArcLength(sh.points, sk.options.samples);
         try {
-          morph::validatePolyline(sh.points, (nw + " resampled to " +
-                                              std::to_string(sk.options.samples) + " points")
-                                                 .c_str());
+          morph::validatePolyline(
+              sh.points,
+              (nw + " resampled to " + std::to_string(sk.options.samples) + " points").c_str());
         } catch (const morph::InvalidCurve& e) {
           fail(t->source(), e.what());
         }

@@ -31,7 +31,7 @@ std::vector<Vec3> centralDifference(const std::vector<Vec3>& before, const std::
                                     double fps) {
   if (before.size() != after.size())
     throw InvalidOptions("centralDifference: " + std::to_string(before.size()) +
-                                 " points before and " + std::to_string(after.size()) + " after");
+                         " points before and " + std::to_string(after.size()) + " after");
   std::vector<Vec3> v(before.size());
   for (std::size_t i = 0; i < v.size(); ++i)
     v[i] = (after[i] - before[i]) * fps;
@@ -45,8 +45,7 @@ openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
   for (const MovingCurve& c : curves) {
     if (c.velocity.size() != c.points.size())
       throw InvalidOptions("velocityGrid: a curve of " + std::to_string(c.points.size()) +
-                                   " points has " + std::to_string(c.velocity.size()) +
-                                   " velocities");
+                           " points has " + std::to_string(c.velocity.size()) + " velocities");
     for (std::size_t i = 0; i + 1 < c.points.size(); ++i)
       segments.push_back(
           {c.points[i], c.points[i + 1] - c.points[i], c.velocity[i], c.velocity[i + 1]});

@@ -75,9 +75,8 @@ PyBlender makeBlender(const py::handle& key0, const py::handle& key1, const std:
   std::vector<morph::Vec3> p0 = pointsArg(key0, "key0"), p1 = pointsArg(key1, "key1");
   morph::validatePolyline(p0, "key0");
   morph::validatePolyline(p1, "key1");
-  morph::KeyPair keys =
-      morph::matchKeys(std::move(p0), std::move(p1), samples.value_or(0), "key0", "key1",
-                       "samples=N");
+  morph::KeyPair keys = morph::matchKeys(std::move(p0), std::move(p1), samples.value_or(0), "key0",
+                                         "key1", "samples=N");
   if (!twist.is_none())
     keys.key1.twist = fieldArg(twist, "twist", false, morph::ScalarField::Interp::Linear);
   if (closed && *closed && !keys.closed)
@@ -163,9 +162,8 @@ struct PyMixer {
 };
 
 PyMixer makeMixer(const py::sequence& keyArrays, const std::string& method,
-                  const std::string& frame, const std::string& roll,
-                  const std::string& twistMode, std::optional<int> samples,
-                  const py::object& twists) {
+                  const std::string& frame, const std::string& roll, const std::string& twistMode,
+                  std::optional<int> samples, const py::object& twists) {
   morph::BlendOptions o = blendOptionsArg(method, frame, roll, twistMode, samples);
   const std::size_t K = py::len(keyArrays);
   if (K == 0) throw io::InputError("keys: a mix needs at least one key");
@@ -271,21 +269,24 @@ void bindMesh(py::module_& m) {
       .def_property_readonly("vertices",
                              [](py::object self) {
                                const auto& mesh = self.cast<const skin::Mesh&>();
-                               return viewOf(mesh.positions.empty() ? nullptr : mesh.positions[0].data(),
-                                             mesh.positions.size(), 3, sizeof(morph::Vec3), self);
+                               return viewOf(
+                                   mesh.positions.empty() ? nullptr : mesh.positions[0].data(),
+                                   mesh.positions.size(), 3, sizeof(morph::Vec3), self);
                              })
       .def_property_readonly("faces",
                              [](py::object self) {
                                const auto& mesh = self.cast<const skin::Mesh&>();
                                static_assert(sizeof(std::array<int, 3>) == 12, "packed faces");
-                               return viewOf(mesh.triangles.empty() ? nullptr : mesh.triangles[0].data(),
-                                             mesh.triangles.size(), 3, 12, self);
+                               return viewOf(
+                                   mesh.triangles.empty() ? nullptr : mesh.triangles[0].data(),
+                                   mesh.triangles.size(), 3, 12, self);
                              })
       .def_property_readonly("normals",
                              [](py::object self) {
                                const auto& mesh = self.cast<const skin::Mesh&>();
-                               return viewOf(mesh.normals.empty() ? nullptr : mesh.normals[0].data(),
-                                             mesh.normals.size(), 3, sizeof(Eigen::Vector3f), self);
+                               return viewOf(
+                                   mesh.normals.empty() ? nullptr : mesh.normals[0].data(),
+                                   mesh.normals.size(), 3, sizeof(Eigen::Vector3f), self);
                              })
       .def_property_readonly("uv",
                              [](py::object self) {
@@ -353,13 +354,14 @@ skin::Mesh tube(const py::handle& curve, const py::handle& radius, int sides,
 
 // ---- convolution ------------------------------------------------------------------------------
 
-skin::Mesh convolve(const py::handle& curves, const py::handle& radius, double voxel,
-                    double lambda, double adaptivity, const std::optional<std::string>& vdb,
+skin::Mesh convolve(const py::handle& curves, const py::handle& radius, double voxel, double lambda,
+                    double adaptivity, const std::optional<std::string>& vdb,
                     const std::string& velocity, int frame) {
   std::vector<vdb::ConvolutionCurve> cs;
   // One (n, 3) array, or a sequence of them.
   py::list items;
-  if (py::isinstance<py::array>(curves) && py::array(py::reinterpret_borrow<py::array>(curves)).ndim() == 2)
+  if (py::isinstance<py::array>(curves) &&
+      py::array(py::reinterpret_borrow<py::array>(curves)).ndim() == 2)
     items.append(curves);
   else
     for (const py::handle& c : curves)
@@ -410,7 +412,7 @@ struct PyScene {
 
 struct PyFrame {
   int frame = 0;
-  py::dict curves;  ///< name -> (n, 3) float64
+  py::dict curves;                    ///< name -> (n, 3) float64
   py::dict tubes, convolutionMeshes;  ///< name -> Mesh
   std::vector<std::string> tightTubes;
 };
@@ -519,7 +521,8 @@ py::dict runScene(const PyScene& s, const std::optional<std::string>& out,
   }
   if (p.error_) throw std::move(*p.error_);
   if (report.error) std::rethrow_exception(report.error);
-  if (report.interrupted) throw io::Interrupted(2, "interrupted: " + scene::describeComplete(report));
+  if (report.interrupted)
+    throw io::Interrupted(2, "interrupted: " + scene::describeComplete(report));
   py::dict r;
   r["frames"] = report.frames;
   r["complete"] = report.complete;
@@ -564,34 +567,37 @@ void bindScene(py::module_& m) {
       .def_readonly("tight_tubes", &PyFrame::tightTubes,
                     "tubes that fold in a tight bend on this frame");
   py::class_<PyScene>(m, "Scene", "A scene file (docs/scene-format.md), parsed and checked.")
-      .def_static("load",
-                  [](const std::string& path) {
-                    py::gil_scoped_release release;
-                    return PyScene{std::make_shared<scene::Scene>(scene::load(path)), nullptr};
-                  },
-                  "path"_a, "Reads and checks a scene file (InputError names file:line:column).")
-      .def_static("from_toml",
-                  [](const std::string& text, const std::string& name, const std::string& base) {
-                    return PyScene{std::make_shared<scene::Scene>(scene::parse(text, name, base)),
-                                   nullptr};
-                  },
-                  "text"_a, "name"_a = "<string>", "base_dir"_a = ".",
-                  "Parses scene text; `name` is used in messages, `base_dir` resolves key files.")
-      .def_static("demo",
-                  [] {
-                    return PyScene{std::make_shared<scene::Scene>(
-                                       scene::parse(scene::demoScene(), "<embedded demo>", ".")),
-                                   nullptr};
-                  },
-                  "The embedded demo scene (what `skelmorph run` runs without a scene).")
+      .def_static(
+          "load",
+          [](const std::string& path) {
+            py::gil_scoped_release release;
+            return PyScene{std::make_shared<scene::Scene>(scene::load(path)), nullptr};
+          },
+          "path"_a, "Reads and checks a scene file (InputError names file:line:column).")
+      .def_static(
+          "from_toml",
+          [](const std::string& text, const std::string& name, const std::string& base) {
+            return PyScene{std::make_shared<scene::Scene>(scene::parse(text, name, base)), nullptr};
+          },
+          "text"_a, "name"_a = "<string>", "base_dir"_a = ".",
+          "Parses scene text; `name` is used in messages, `base_dir` resolves key files.")
+      .def_static(
+          "demo",
+          [] {
+            return PyScene{std::make_shared<scene::Scene>(
+                               scene::parse(scene::demoScene(), "<embedded demo>", ".")),
+                           nullptr};
+          },
+          "The embedded demo scene (what `skelmorph run` runs without a scene).")
       .def_property_readonly("path", [](const PyScene& s) { return s.scene->path; })
       .def_property_readonly("first", [](const PyScene& s) { return s.scene->first; })
       .def_property_readonly("last", [](const PyScene& s) { return s.scene->last; })
       .def_property_readonly("fps", [](const PyScene& s) { return s.scene->fps; })
       .def_property_readonly("folder", [](const PyScene& s) { return s.scene->folder; })
-      .def_property_readonly("up_axis",
-                             [](const PyScene& s) { return io::nameOf(morph::kUpAxisNames, s.scene->up); })
-      .def_property_readonly("skeletons", [](const PyScene& s) { return namesOf(s.scene->skeletons); })
+      .def_property_readonly(
+          "up_axis", [](const PyScene& s) { return io::nameOf(morph::kUpAxisNames, s.scene->up); })
+      .def_property_readonly("skeletons",
+                             [](const PyScene& s) { return namesOf(s.scene->skeletons); })
       .def_property_readonly("tubes", [](const PyScene& s) { return namesOf(s.scene->tubes); })
       .def_property_readonly("convolutions",
                              [](const PyScene& s) { return namesOf(s.scene->convolutions); })
@@ -652,8 +658,7 @@ PYBIND11_MODULE(_skelmorph, m) {
   m.def("tube", &tube, "curve"_a, "radius"_a, py::kw_only(), "sides"_a = 16, "caps"_a = "flat",
         "profile"_a = py::none(), "cap_rings"_a = 8, "uv"_a = "world", "limit_radius"_a = false,
         "closed"_a = py::none());
-  m.def("convolve", &convolve, "curves"_a, "radius"_a, "voxel"_a, py::kw_only(),
-        "lambda_"_a = 1.2, "adaptivity"_a = 0.0, "vdb"_a = py::none(), "velocity"_a = "velocity",
-        "frame"_a = 0);
+  m.def("convolve", &convolve, "curves"_a, "radius"_a, "voxel"_a, py::kw_only(), "lambda_"_a = 1.2,
+        "adaptivity"_a = 0.0, "vdb"_a = py::none(), "velocity"_a = "velocity", "frame"_a = 0);
   bindScene(m);
 }

@@ -64,7 +64,7 @@ class Mixer {
   Sampled sample(const std::vector<ScalarField>& fields, bool relative) const;
   void mix(const Sampled& w, Curve& out) const;
 
-  std::size_t n_ = 0;                         // edges
+  std::size_t n_ = 0;  // edges
   BlendOptions options_;
   std::vector<Vec3> P0_;                      // per key
   Quat R0mean_;                               // the first frames' mean
@@ -76,7 +76,7 @@ class Mixer {
   bool hasPhi_ = false;
   std::vector<std::vector<double>> twist_;  // per key, per edge
   bool hasTwist_ = false;
-  std::vector<double> edgeU_, jointU_;      // normalised arc length (first key) of edges, joints
+  std::vector<double> edgeU_, jointU_;  // normalised arc length (first key) of edges, joints
 };
 
 /// The Karcher (geodesic) mean of unit quaternions with equal weights, signs taken on the

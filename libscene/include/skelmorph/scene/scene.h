@@ -69,7 +69,7 @@ struct Shape {
   std::vector<double> weightFrames{0.0}, weightValues{0.0};
   morph::ScalarField::Interp weightInterp = morph::ScalarField::Interp::Linear;
   morph::ScalarField mask = morph::ScalarField::constant(1);  ///< along the arc length u
-  int line = 0, column = 0;  ///< its table in the scene file
+  int line = 0, column = 0;                                   ///< its table in the scene file
   /// The slider's value at `frame`.
   double weightAt(double frame) const;
 };
@@ -134,8 +134,8 @@ struct Scene {
   morph::UpAxis up = morph::UpAxis::Z;  ///< [output] up_axis: every written file follows it
   bool mdd = false;                     ///< [output] mdd: also NAME.mdd beside each NAME.pc2
   skin::Precision precision = skin::Precision::Float;  ///< [output] precision: PLY positions
-  std::string velocity = "velocity";    ///< [output] velocity: the .vdb's vec3s grid name
-  std::vector<Skeleton> skeletons;      ///< in dependency order: parents before children
+  std::string velocity = "velocity";  ///< [output] velocity: the .vdb's vec3s grid name
+  std::vector<Skeleton> skeletons;    ///< in dependency order: parents before children
   std::vector<Tube> tubes;
   std::vector<Convolution> convolutions;
   Preview preview;

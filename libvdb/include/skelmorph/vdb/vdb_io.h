@@ -25,8 +25,9 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
 /// A convolution surface's .vdb file, as `run` and `convolve` write it: the `surface` and
 /// `density` grids of `grids`, then a velocity grid named `velocity.name` over density's band
 /// (velocityGrid) from `motion`, the skeleton curves with their velocities; empty `motion`
-/// (curves that do not move) gives a velocity of zero (an empty grid of background zero). Everything in the files' axes `up`
-/// (velocity.up is set from it). Throws as velocityGrid and writeVdb do.
+/// (curves that do not move) gives a velocity of zero (an empty grid of background zero).
+/// Everything in the files' axes `up` (velocity.up is set from it). Throws as velocityGrid and
+/// writeVdb do.
 void writeConvolution(const std::string& path, const ConvolutionGrids& grids,
                       const std::vector<MovingCurve>& motion, VelocityOptions velocity,
                       morph::UpAxis up = morph::UpAxis::Z,

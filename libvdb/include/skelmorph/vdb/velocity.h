@@ -31,9 +31,10 @@ std::vector<morph::Vec3> centralDifference(const std::vector<morph::Vec3>& befor
                                            const std::vector<morph::Vec3>& after, double fps);
 
 struct VelocityOptions {
-  std::string name = "velocity";        ///< grid name: Blender's "velocity", Houdini's "vel"
-  morph::UpAxis up = morph::UpAxis::Z;  ///< the files' axes of the values (writeConvolution sets it)
-  int frame = 0;                        ///< written as the grid's "frame" metadata
+  std::string name = "velocity";  ///< grid name: Blender's "velocity", Houdini's "vel"
+  morph::UpAxis up =
+      morph::UpAxis::Z;  ///< the files' axes of the values (writeConvolution sets it)
+  int frame = 0;         ///< written as the grid's "frame" metadata
   io::Interrupter* interrupter = nullptr;
 };
 
