@@ -28,9 +28,12 @@ std::vector<morph::Key> mixKeys(int K, int n) {
   return keys;
 }
 
-// Args: K, method (0 Q, 1 A), N.
+// Args: K, method (0 Q, 1 A), N, masked (0: constant weights; 1: the scene's relative form,
+// key 0 the base and each target's weight a field along the curve, 0 at the root rising
+// linearly to its weight at mid-length, so that the fields are sampled at every edge and joint).
 void BM_Mix(benchmark::State& state) {
   const int K = int(state.range(0)), n = int(state.range(2));
+  const bool masked = state.range(3) != 0;
   morph::BlendOptions options;
   options.method = state.range(1) ? morph::Method::A : morph::Method::Q;
   const std::vector<morph::Key> keys = mixKeys(K, n);
@@ -38,12 +41,21 @@ void BM_Mix(benchmark::State& state) {
   const morph::Blender blender(keys[0], keys[1], options);
   std::vector<double> w(K, 0.8 / (K - 1));
   w[0] = 0.2;
+  std::vector<morph::ScalarField> targets;
+  for (int k = 1; k < K; ++k)
+    targets.push_back({{0.0, 0.5, 1.0}, {0.0, w[k], w[k]}, morph::ScalarField::Interp::Linear});
+  auto evaluate = [&](morph::Curve& out) {
+    if (masked)
+      mixer.evaluateRelative(targets, out);
+    else
+      mixer.evaluate(w, out);
+  };
   morph::Curve out;
-  mixer.evaluate(w, out);
+  evaluate(out);
   double mixSeconds = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    mixer.evaluate(w, out);
+    evaluate(out);
     benchmark::DoNotOptimize(out.points.data());
     benchmark::ClobberMemory();
     const double s =
@@ -71,6 +83,6 @@ void BM_Mix(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Mix)
-    ->ArgsProduct({{2, 3, 4, 6}, {0, 1}, {1000000}})
+    ->ArgsProduct({{2, 3, 4, 6}, {0, 1}, {1000000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseManualTime();

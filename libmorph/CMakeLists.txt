@@ -20,6 +20,8 @@ target_include_directories(skelmorph_morph PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(skelmorph_morph PUBLIC skelmorph::io Eigen3::Eigen
                       PRIVATE $<BUILD_INTERFACE:skelmorph_warnings>)
-# The AVX2 and default clones of the kernels must round alike: never contract to FMA.
-set_source_files_properties(src/kernels.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# The AVX2 and default clones of the kernels must round alike: never contract to FMA. No errno
+# from sqrt (its arguments are sums of squares), so that the loops that take one vectorise.
+set_source_files_properties(src/kernels.cpp PROPERTIES COMPILE_OPTIONS
+                                                       "-ffp-contract=off;-fno-math-errno")
 install(DIRECTORY include/skelmorph/morph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelmorph)

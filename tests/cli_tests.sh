@@ -68,6 +68,17 @@ says mix-edge-neg "edge"
 check mix-and-t 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --t 0.5 --weights 0.5,0.5 -o "$tmp/x.xyz"
 check t-three-keys 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" "$data/arc.xyz" --t 0.5 -o "$tmp/x.xyz"
 says t-three-keys "--weights"
+# Loops mix as loops: two closed keys by weights (1 - t, t) are the closed blend at t (to the
+# closure's tolerance); a loop and an open curve are refused.
+awk 'BEGIN { for (i = 0; i <= 40; i++) { a = 6.283185307179586 * (i % 40) / 40
+  print cos(a), sin(a), 0 > "'"$tmp"'/ring.xyz"
+  print 1.5 * cos(a), 0.7 * sin(a), 0.3 * cos(2 * a) > "'"$tmp"'/saddle.xyz" } }'
+check mix-loops 0 "$bin" blend "$tmp/ring.xyz" "$tmp/saddle.xyz" --weights 0.6,0.4 -o "$tmp/mixloop.xyz"
+check mix-loops-t 0 "$bin" blend "$tmp/ring.xyz" "$tmp/saddle.xyz" --t 0.4 -o "$tmp/tloop.xyz"
+small "$(maxdiff "$tmp/tloop.xyz" "$tmp/mixloop.xyz")" 1e-7 && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: weights 0.6,0.4 of two loops are not --t 0.4"; }
+[ "$(grep -v '^#' "$tmp/mixloop.xyz" | head -1)" = "$(tail -1 "$tmp/mixloop.xyz")" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a mix of loops is not closed"; }
+check mix-loop-and-curve 2 "$bin" blend "$tmp/ring.xyz" "$data/arc.xyz" --weights 0.5,0.5 --samples 41 -o "$tmp/x.xyz"
+says mix-loop-and-curve "is open and"
 check mix-counts-differ 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --weights 0.5,0.5 -o "$tmp/x.xyz"
 says mix-counts-differ "--samples"
 [ ! -e "$tmp/x.xyz" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: output written on bad weights"; }

@@ -10,6 +10,7 @@
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/error.h"
+#include "skelmorph/morph/mix.h"
 #include "skelmorph/morph/resample.h"
 #include "skelmorph/morph/shapes.h"
 #include "skelmorph/morph/timeline.h"
@@ -435,4 +436,123 @@ TEST(Closure, ClosedFramesSpreadTheHolonomy) {
   }
   EXPECT_NE(rate, 0.0);  // the trefoil's RPAF does not close by itself
   EXPECT_THROW(closedFrames(arcCurve(1, 2, 20), FrameType::Rpaf), InvalidCurve);
+}
+
+// Blend shapes of loops (issue 25, morph::Mixer with options.closed): three random smooth loops
+// and the rounded square mixed by weights. Every mix closes and its seam leaves no trace (as
+// TheSeamLeavesNoTrace holds a blend's), its edges stay within the keys' range, one-hot
+// weights give the keys, two keys give the closed blend, and moving the weights moves the loop
+// continuously.
+TEST(Closure, MixesOfLoopsCloseAndLeaveNoSeam) {
+  std::mt19937 rng(25);
+  std::vector<Key> keys;
+  for (int k = 0; k < 3; ++k)
+    keys.push_back({randomLoop(rng, 49), {}});
+  keys.push_back({roundedSquare(49), {}});
+  double lo = INFINITY, hi = 0, L = 0;
+  for (const Key& k : keys) {
+    for (double l : edgeLengths(k.points)) {
+      lo = std::min(lo, l);
+      hi = std::max(hi, l);
+    }
+    L = std::max(L, polylineLength(k.points));
+  }
+  for (Method method : {Method::Q, Method::A}) {
+    SCOPED_TRACE(method == Method::Q ? "Q" : "A");
+    // Method A lerps binormal angles, noise on the square's straight sides: its closures change
+    // fast along the path there (many halved steps, jumps of 0.08 L per 1/100 measured), as a
+    // closed blend's do (TheSeamLeavesNoTrace). It mixes the three smooth loops.
+    if (method == Method::A) keys.pop_back();
+    const Mixer mixer(keys, closedWith(method));
+    // One-hot: the key itself.
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      std::vector<double> w(keys.size(), 0.0);
+      w[k] = 1;
+      const Curve c = mixer.evaluate(w);
+      for (std::size_t i = 0; i < c.points.size(); ++i)
+        ASSERT_LT((c.points[i] - keys[k].points[i]).norm(), 1e-12 * L) << "key " << k;
+    }
+    // A path through weight space: every key in turn, and a mix of all four.
+    const std::size_t K = keys.size();
+    auto weightsAt = [&](double s) {
+      std::vector<double> w(K);
+      for (std::size_t k = 0; k < K; ++k)
+        w[k] = 1.0 / K + 0.5 * std::cos(2 * M_PI * (s - double(k) / K)) / 2;
+      return w;  // sums to 1: the cosines of K phases 1 / K apart sum to 0
+    };
+    double worstTurn = 0, worstLength = 0, worstStep = 0;
+    Curve prev = mixer.evaluate(weightsAt(0));
+    for (int k = 0; k <= 100; ++k) {
+      const Curve c = mixer.evaluate(weightsAt(k / 100.0));
+      const std::size_t n = c.points.size() - 1;
+      ASSERT_EQ(c.points[n], c.points[0]);
+      for (std::size_t i = 0; i < n; ++i)
+        ASSERT_LT((tangent(c.frames[i]) - (c.points[i + 1] - c.points[i]).normalized()).norm(),
+                  1e-10);
+      double turn, tors;
+      seamAgainstNeighbours(c.points, turn, tors);
+      worstTurn = std::max(worstTurn, turn);
+      for (double l : edgeLengths(c.points))
+        worstLength = std::max(worstLength, std::max(lo - l, l - hi) / (l < lo ? lo : hi));
+      for (std::size_t i = 0; i <= n; ++i)
+        worstStep = std::max(worstStep, (c.points[i] - prev.points[i]).norm() / L);
+      prev = c;
+    }
+    std::cout << "  mix of " << K << " loops " << (method == Method::Q ? "Q" : "A")
+              << ": seam turning outside its neighbours' range by " << worstTurn * 180 / M_PI
+              << " deg, edges outside the keys' range by " << 100 * worstLength
+              << " %, a step of 1/100 of the path moves a point by " << worstStep << " L\n";
+    EXPECT_LE(worstTurn, (method == Method::Q ? 0.5 : 3.0) * M_PI / 180);
+    EXPECT_LE(worstLength, 0.10);
+    EXPECT_LE(worstStep, 0.05);
+    // Two keys with weights (1 - t, t): the closed blend of the two (same branch of closures).
+    for (std::size_t k = 1; k < keys.size(); ++k) {
+      const Blender blend(keys[0], keys[k], closedWith(method));
+      const Mixer two({keys[0], keys[k]}, closedWith(method));
+      double worst = 0;
+      for (double t : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+        const Curve a = blend.evaluate(t), b = two.evaluate({1 - t, t});
+        for (std::size_t i = 0; i < a.points.size(); ++i)
+          worst = std::max(worst, (a.points[i] - b.points[i]).norm() / L);
+      }
+      std::cout << "    keys 0 and " << k << ": the mix within " << worst
+                << " L of the closed blend\n";
+      // Both settle on the same closure from different starts (the blend's branch from t = 0,
+      // the mix's from the heavier key), each to the closure's tolerance (a projected gradient
+      // of 1e-10): 1.1e-9 L measured at most.
+      EXPECT_LT(worst, 1e-7) << "keys 0 and " << k;
+    }
+  }
+}
+
+// A mix of loops moved rigidly moves alike; the order of the keys after the first (the one
+// the others are rolled onto) does not matter; open keys in a closed mix are refused.
+TEST(Closure, MixesOfLoopsAreRigidAndOrderFree) {
+  std::mt19937 rng(26);
+  std::vector<Key> keys;
+  for (int k = 0; k < 3; ++k)
+    keys.push_back({randomLoop(rng, 41), {}});
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Vec3(3, -1, 2).normalized()).toRotationMatrix();
+  const Vec3 T(1, 2, -3);
+  std::vector<Key> moved = keys;
+  for (Key& k : moved)
+    for (Vec3& p : k.points)
+      p = R * p + T;
+  const BlendOptions o = closedWith(Method::Q);
+  const std::vector<double> w = {0.5, 0.2, 0.3};
+  const Curve c = Mixer(keys, o).evaluate(w), m = Mixer(moved, o).evaluate(w),
+              swapped = Mixer({keys[0], keys[2], keys[1]}, o).evaluate({0.5, 0.3, 0.2});
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    // To the closure's tolerance, as above.
+    EXPECT_LT((R * c.points[i] + T - m.points[i]).norm(), 1e-7);
+    EXPECT_LT((c.points[i] - swapped.points[i]).norm(), 1e-7);
+  }
+  std::vector<Key> mixed = keys;
+  mixed[1].points.back() += Vec3(0.1, 0, 0);  // no longer closed
+  try {
+    Mixer bad(mixed, o);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("key 1 is not closed"), std::string::npos) << e.what();
+  }
 }

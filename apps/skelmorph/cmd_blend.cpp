@@ -43,15 +43,14 @@ void mixKeys(const BlendArgs& args) {
     throw io::InputError("--weights has " + std::to_string(args.weights.size()) + " values for " +
                          std::to_string(K) + " keys");
   std::vector<std::vector<morph::Vec3>> points;
-  for (std::size_t k = 0; k < K; ++k) {
+  for (std::size_t k = 0; k < K; ++k)
     points.push_back(readCurveArg(args.keys[k], args.dcc.object(k, K)));
-    if (morph::isClosed(points.back()))
-      throw io::InputError(args.keys[k] + " is closed: --weights mixes open curves");
-  }
+  morph::BlendOptions options = args.options;
+  options.closed = morph::mixOfLoops(points, args.keys);  // loops mix as loops
   std::vector<morph::Key> keys =
       morph::matchKeyList(std::move(points), args.samples, args.keys, "--samples N");
   if (args.twist != 0) keys[1].twist = morph::ScalarField::constant(args.twist);
-  const morph::Curve c = morph::Mixer(keys, args.options).evaluate(args.weights);
+  const morph::Curve c = morph::Mixer(keys, options).evaluate(args.weights);
   morph::writePolyline(args.out, c.points, args.dcc.upAxis());
 }
 

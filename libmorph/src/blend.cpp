@@ -5,6 +5,7 @@
 #include <string>
 #include <type_traits>
 
+#include "continuation.h"
 #include "kernels.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/error.h"
@@ -138,32 +139,6 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
 
 namespace {
 
-double correctionSize(const LoopCorrection& x) {
-  double size = 0;
-  for (std::size_t j = 0; j < x.omega.size(); ++j)
-    size = std::max({size, x.omega[j].norm(), std::abs(x.delta[j])});
-  return size;
-}
-
-double correctionDistance(const LoopCorrection& a, const LoopCorrection& b) {
-  double d = 0;
-  for (std::size_t j = 0; j < a.omega.size(); ++j)
-    d = std::max({d, (a.omega[j] - b.omega[j]).norm(), std::abs(a.delta[j] - b.delta[j])});
-  return d;
-}
-
-// How far two corrections of one chain (total length L) put its points apart, over L, at most:
-// a rotation w at a joint moves the points beyond it by at most |w| L / 2 (none is further than
-// half the loop), a length change d by |d|. One joint's change can be small where all of them
-// together fold the loop over (ring -> trefoil: 0.053 rad at most a joint, 2.3 L in this bound,
-// 0.30 L in fact).
-double shapeDistance(const LoopCorrection& a, const LoopCorrection& b, double L) {
-  double d = 0;
-  for (std::size_t j = 0; j < a.omega.size(); ++j)
-    d += 0.5 * (a.omega[j] - b.omega[j]).norm() + std::abs(a.delta[j] - b.delta[j]) / L;
-  return d;
-}
-
 double smoothstep(double u) {
   u = std::clamp(u, 0.0, 1.0);
   return u * u * (3 - 2 * u);
@@ -171,15 +146,12 @@ double smoothstep(double u) {
 
 }  // namespace
 
-// Continuation: each sample's closure starts from the previous sample's corrections, the step
-// in t halved while the corrections change by more than 0.05 (radians) at a joint or move the
-// points by more than 0.2 L (shapeDistance), so the samples lie on one branch of solutions; a
-// step that halving down to 1/4096 of a sample cannot follow is a fold (the branch stops
-// existing there). The forward branch starts on the first key (no correction); if it folds or
-// does not come back to no correction on the second key, a backward branch from the second key
-// is followed too. Where both branches exist (from the backward branch's fold up to the
-// forward one's), the animation goes from one to the other continuously (transition_);
-// otherwise it changes branch where the two are closest, and jumps there.
+// Continuation (detail::followBranch): the forward branch starts on the first key (no
+// correction); if it folds or does not come back to no correction on the second key, a
+// backward branch from the second key is followed too. Where both branches exist (from the
+// backward branch's fold up to the forward one's), the animation goes from one to the other
+// continuously (transition_); otherwise it changes branch where the two are closest, and jumps
+// there.
 void Blender::buildContinuation() {
   const int K = options_.closure.continuation;
   double L = 0;
@@ -196,29 +168,11 @@ void Blender::buildContinuation() {
   };
   auto follow = [&](double from, double to, std::vector<Sample>& branch,
                     std::vector<double>& folds) {
-    branch.assign(1, {from, {}});
-    solveAt(from, nullptr, branch[0].x);
-    const double full = (to - from) / K;
-    double h = full;
-    while (branch.back().t != to) {
-      const double t = std::abs(to - branch.back().t) <= std::abs(h) ? to : branch.back().t + h;
-      Sample next{t, {}};
-      solveAt(t, &branch.back().x, next.x);
-      if (correctionDistance(next.x, branch.back().x) > 0.05 ||
-          shapeDistance(next.x, branch.back().x, L) > 0.2) {
-        if (std::abs(h) > std::abs(full) / 4096) {
-          h *= 0.5;
-          continue;
-        }
-        folds.push_back(t);  // the branch ends (a fold): the closure jumps here
-      }
-      branch.push_back(std::move(next));
-      h = std::abs(2 * h) < std::abs(full) ? 2 * h : full;
-    }
+    detail::followBranch(from, to, K, L, solveAt, branch, folds);
   };
   std::vector<double> forwardFolds, backwardFolds;
   follow(0.0, 1.0, forward_, forwardFolds);
-  if (forwardFolds.empty() && correctionSize(forward_.back().x) <= 1e-6) return;
+  if (forwardFolds.empty() && detail::correctionSize(forward_.back().x) <= 1e-6) return;
   follow(1.0, 0.0, backward_, backwardFolds);
   std::reverse(backward_.begin(), backward_.end());
   // The backward branch lifted its twist from t = 1 on its own: moved by whole 4 pi to meet the
@@ -248,7 +202,7 @@ void Blender::buildContinuation() {
     if (f.t == 0.0 || f.t == 1.0) continue;
     LoopCorrection b;
     correctionAt(backward_, f.t, b);
-    const double d = correctionDistance(f.x, b);
+    const double d = detail::correctionDistance(f.x, b);
     if (d < best) {
       best = d;
       switch_ = f.t;
@@ -312,34 +266,27 @@ void Blender::evaluate(double t, Curve& out) const {
   // Pass 2, the propagation chain.
   const double t0 = speed ? speedLaw(speedStart_, t) : t;
   const Vec3 P = (1 - t0) * P0a_ + t0 * P0b_;
-  out.points[0] = P;
   const Q4 R0 = detail::toQ4(R0_(t0));
-  // Method A without a twist part multiplies by pure swings (x = 0): a shorter product.
-  auto chain = [&](auto swingOnly, Q4 R, Vec3 P) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (i > 0) {
-        if constexpr (decltype(swingOnly)::value)
-          R = detail::mulSwing(R, detail::toQ4(frames[i]));
-        else
-          R = detail::mul(R, detail::toQ4(frames[i]));
-        if ((i & 15) == 0) R = detail::renormalize(R);
-      }
-      const double te = speed ? speedLaw(speedEdge_[i], t) : t;
-      if (hasTwist_) {
-        double s, c;
-        detail::sinCos(0.5 * ((1 - te) * twist0_[i] + te * twist1_[i]), s, c);
-        frames[i] = detail::toQuat(detail::mul(R, Q4{c, s, 0, 0}));
-      } else {
-        frames[i] = detail::toQuat(R);
-      }
-      P += ((1 - te) * length0_[i] + te * length1_[i]) * detail::tangent(R);
-      out.points[i + 1] = P;
-    }
+  auto te = [&](std::size_t i) { return speed ? speedLaw(speedEdge_[i], t) : t; };
+  auto length = [&](std::size_t i) {
+    const double e = te(i);
+    return (1 - e) * length0_[i] + e * length1_[i];
   };
-  if (options_.method == Method::A && !hasPhi_)
-    chain(std::true_type{}, R0, P);
+  auto twist = [&](std::size_t i) {
+    const double e = te(i);
+    return (1 - e) * twist0_[i] + e * twist1_[i];
+  };
+  // Method A without a twist part multiplies by pure swings (x = 0): a shorter product.
+  Vec3* points = out.points.data();
+  const bool swingOnly = options_.method == Method::A && !hasPhi_;
+  if (swingOnly && hasTwist_)
+    detail::propagate<true, true>(n, R0, P, frames, points, length, twist);
+  else if (swingOnly)
+    detail::propagate<true, false>(n, R0, P, frames, points, length, twist);
+  else if (hasTwist_)
+    detail::propagate<false, true>(n, R0, P, frames, points, length, twist);
   else
-    chain(std::false_type{}, R0, P);
+    detail::propagate<false, false>(n, R0, P, frames, points, length, twist);
 }
 
 // A loop at t: all n joints interpolated as pass 1 above does, the lengths lerped, then
@@ -465,6 +412,17 @@ KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samp
   }
   k.closed = isClosed(k.key0.points) && isClosed(k.key1.points);
   return k;
+}
+
+bool mixOfLoops(const std::vector<std::vector<Vec3>>& points,
+                const std::vector<std::string>& names) {
+  const bool closed = !points.empty() && isClosed(points[0]);
+  auto kind = [](bool loop) { return loop ? "closed" : "open"; };
+  for (std::size_t k = 1; k < points.size(); ++k)
+    if (isClosed(points[k]) != closed)
+      throw io::InputError(names[k] + " is " + kind(!closed) + " and " + names[0] + " is " +
+                           kind(closed) + ": a mix takes loops only or open curves only");
+  return closed;
 }
 
 std::vector<Key> matchKeyList(std::vector<std::vector<Vec3>> points, int samples,

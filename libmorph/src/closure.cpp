@@ -118,16 +118,19 @@ Vec3 loopCentroid(const std::vector<Vec3>& p) {
   return sum / L;
 }
 
-void placeLoop(Curve& loop, const std::vector<Vec3>& shape0, const std::vector<Vec3>& shape1,
-               const Vec3& centroid, double t) {
+namespace {
+
+// Weighted Kabsch: A minimises sum h_i |A (P_i - c) - Y_i|^2, Y_i = target(i); the loop turned
+// by A about its centroid c, moved to `centroid`.
+template <class Target>
+void placeOnto(Curve& loop, Target target, const Vec3& centroid) {
   const std::size_t n = loop.points.size() - 1;
   const Vec3 c = loopCentroid(loop.points);
-  // Weighted Kabsch: A minimises sum h_i |A (P_i - c) - Y_i|^2, Y_i = lerp of the shapes.
   Mat3 H = Mat3::Zero();
   for (std::size_t i = 0; i < n; ++i) {
     const double h = 0.5 * ((loop.points[i + 1] - loop.points[i]).norm() +
                             (loop.points[i] - loop.points[(i + n - 1) % n]).norm());
-    H += h * ((1 - t) * shape0[i] + t * shape1[i]) * (loop.points[i] - c).transpose();
+    H += h * target(i) * (loop.points[i] - c).transpose();
   }
   const Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3 D = Mat3::Identity();
@@ -139,6 +142,28 @@ void placeLoop(Curve& loop, const std::vector<Vec3>& shape0, const std::vector<V
   loop.points[n] = loop.points[0];
   for (Quat& f : loop.frames)
     f = (R * f).normalized();
+}
+
+}  // namespace
+
+void placeLoop(Curve& loop, const std::vector<Vec3>& shape0, const std::vector<Vec3>& shape1,
+               const Vec3& centroid, double t) {
+  placeOnto(
+      loop, [&](std::size_t i) -> Vec3 { return (1 - t) * shape0[i] + t * shape1[i]; },
+      centroid);
+}
+
+void placeLoop(Curve& loop, const std::vector<std::vector<Vec3>>& shapes,
+               const std::vector<double>& weights, const Vec3& centroid) {
+  placeOnto(
+      loop,
+      [&](std::size_t i) {
+        Vec3 y = Vec3::Zero();
+        for (std::size_t k = 0; k < shapes.size(); ++k)
+          y += weights[k] * shapes[k][i];
+        return y;
+      },
+      centroid);
 }
 
 Closure loopResidual(const Vec3& P0, const Quat& R0, const std::vector<double>& length,

@@ -1,5 +1,8 @@
 #include "kernels.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "skelmorph/morph/field.h"
 
 // One clone per instruction set, picked at load time by an ifunc resolver. ThreadSanitizer
@@ -79,6 +82,72 @@ SKELMORPH_CLONES void swingJoints(std::size_t m, double t, const double* speed,
     swingLoop<false, true>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
   else
     swingLoop<false, false>(m, t, speed, alpha0, alpha1, theta0, theta1, phi0, phi1, out);
+}
+
+SKELMORPH_CLONES void mixJointsQ(std::size_t m, std::size_t K, const double* weights,
+                                 std::size_t stride, const double* logs, const double* mean,
+                                 double* out) {
+  constexpr std::size_t kBlock = 256;
+  double vx[kBlock], vy[kBlock], vz[kBlock];
+  const double *mw = mean, *mx = mean + m, *my = mean + 2 * m, *mz = mean + 3 * m;
+  for (std::size_t i0 = 0; i0 < m; i0 += kBlock) {
+    const std::size_t b = std::min(kBlock, m - i0);
+    for (std::size_t i = 0; i < b; ++i)
+      vx[i] = vy[i] = vz[i] = 0.0;
+    for (std::size_t k = 0; k < K; ++k) {
+      const double* lx = logs + 3 * k * m + i0;
+      const double* ly = lx + m;
+      const double* lz = ly + m;
+      const double* w = weights + stride * i0 + k;
+      if (stride == 0) {
+        const double wk = *w;
+        for (std::size_t i = 0; i < b; ++i) {
+          vx[i] += wk * lx[i];
+          vy[i] += wk * ly[i];
+          vz[i] += wk * lz[i];
+        }
+      } else {
+        for (std::size_t i = 0; i < b; ++i) {
+          const double wk = w[stride * i];
+          vx[i] += wk * lx[i];
+          vy[i] += wk * ly[i];
+          vz[i] += wk * lz[i];
+        }
+      }
+    }
+    for (std::size_t i = 0; i < b; ++i) {
+      // exp(v) = (cos |v|/2, sin(|v|/2) v / |v|); sinCos is exact at 0, so v = 0 gives 1.
+      const double angle = std::sqrt(vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+      double s, c;
+      sinCos(0.5 * angle, s, c);
+      const double f = s / (angle > 0 ? angle : 1.0);
+      const std::size_t j = i0 + i;
+      const Q4 q = mul(Q4{mw[j], mx[j], my[j], mz[j]}, Q4{c, f * vx[i], f * vy[i], f * vz[i]});
+      out[4 * j + 0] = q.x;
+      out[4 * j + 1] = q.y;
+      out[4 * j + 2] = q.z;
+      out[4 * j + 3] = q.w;
+    }
+  }
+}
+
+SKELMORPH_CLONES void mixValues(std::size_t count, std::size_t m, std::size_t K,
+                                const double* weights, std::size_t stride, const double* values,
+                                double* out) {
+  for (std::size_t i = 0; i < count; ++i)
+    out[i] = 0.0;
+  for (std::size_t k = 0; k < K; ++k) {
+    const double* v = values + k * m;
+    const double* w = weights + k;
+    if (stride == 0) {
+      const double wk = *w;
+      for (std::size_t i = 0; i < count; ++i)
+        out[i] += wk * v[i];
+    } else {
+      for (std::size_t i = 0; i < count; ++i)
+        out[i] += w[stride * i] * v[i];
+    }
+  }
 }
 
 }  // namespace skelmorph::morph::detail

@@ -97,4 +97,46 @@ void swingJoints(std::size_t m, double t, const double* speed, const double* alp
                  const double* alpha1, const double* theta0, const double* theta1,
                  const double* phi0, const double* phi1, double* out);
 
+/// Blend shapes' method Q progressions for m joints: out[4 i .. 4 i + 3] = (x, y, z, w) of
+/// mean_i exp(v_i), v_i = sum_k w_{i,k} v_{k,i} summed in key order. `logs` holds the K keys'
+/// rotation vectors about the mean as 3 K arrays of m values (key k's x, y, z in arrays 3 k,
+/// 3 k + 1, 3 k + 2); `mean` the means as 4 arrays (w, x, y, z); w_{i,k} = weights[stride i + k]
+/// (stride 0: one row of K for every joint). Worked in blocks that stay in L1, so that each
+/// key's rotation vectors are read once.
+void mixJointsQ(std::size_t m, std::size_t K, const double* weights, std::size_t stride,
+                const double* logs, const double* mean, double* out);
+
+/// Weighted sums of K keys' values: out[i] = sum_k weights[stride i + k] values[k m + i] for
+/// i < count, summed in key order (method A's angles and the edges' twists of a mix).
+void mixValues(std::size_t count, std::size_t m, std::size_t K, const double* weights,
+               std::size_t stride, const double* values, double* out);
+
+/// The propagation chain of an evaluation: R_0 = R, R_i = R_{i-1} q_i (q_i read from
+/// frames[i], i >= 1, as a pass of slerpJoints() or swingJoints() left it; kSwingOnly: pure
+/// swings, x = 0), renormalised every 16 steps; frames[i] <- R_i rotX(twist(i)) when kTwist,
+/// else R_i; points[i + 1] = points[i] + length(i) T(R_i), points[0] = P.
+template <bool kSwingOnly, bool kTwist, class Length, class Twist>
+inline void propagate(std::size_t n, Q4 R, Vec3 P, Quat* frames, Vec3* points, Length length,
+                      Twist twist) {
+  points[0] = P;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) {
+      if constexpr (kSwingOnly)
+        R = mulSwing(R, toQ4(frames[i]));
+      else
+        R = mul(R, toQ4(frames[i]));
+      if ((i & 15) == 0) R = renormalize(R);
+    }
+    if constexpr (kTwist) {
+      double s, c;
+      sinCos(0.5 * twist(i), s, c);
+      frames[i] = toQuat(mul(R, Q4{c, s, 0, 0}));
+    } else {
+      frames[i] = toQuat(R);
+    }
+    P += length(i) * tangent(R);
+    points[i + 1] = P;
+  }
+}
+
 }  // namespace skelmorph::morph::detail

@@ -1,11 +1,15 @@
 #include "skelmorph/morph/mix.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
 #include <string>
 
+#include "continuation.h"
+#include "kernels.h"
 #include "skelmorph/morph/error.h"
+#include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/intrinsic.h"
 #include "skelmorph/morph/rotation.h"
 
@@ -46,7 +50,6 @@ Quat karcherMean(const std::vector<Quat>& q) {
 
 Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : options_(options) {
   if (keys.empty()) throw InvalidArgument("a mix needs at least one key");
-  if (options.closed) throw InvalidArgument("a mix of closed keys is not supported yet");
   if (!options.speed.empty())
     throw InvalidArgument("a speed field applies to a two-key blend, not to a mix");
   const std::size_t K = keys.size();
@@ -57,22 +60,40 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
       throw InvalidArgument(keyName(k) + " has " + std::to_string(keys[k].points.size()) +
                             " points and key 0 " + std::to_string(keys[0].points.size()) +
                             "; resample the keys to one count to mix them");
+    if (options.closed && !isClosed(keys[k].points))
+      throw InvalidArgument(keyName(k) +
+                            " is not closed (its last point is not its first); a closed mix "
+                            "needs closed keys");
     keys[k].twist.validate((keyName(k) + " twist field").c_str());
-    Intrinsic e = encode(keys[k].points, options.frame, keys[k].twist, false);
-    if (options.roll == Roll::Minimal && k > 0) e = rolled(e, minimalRoll(enc[0], e));
+    Intrinsic e = encode(keys[k].points, options.frame, keys[k].twist, options.closed);
+    if (options.closed && k > 0) {
+      // As a closed blend's second key (Blender): rolled minimally onto the first, then wound.
+      e = rolled(e, minimalRoll(enc[0], e));
+      BlendOptions judged = options;
+      judged.roll = Roll::Frenet;
+      e = wound(e, bestWinding(enc[0], e, judged));
+    } else if (options.roll == Roll::Minimal && k > 0) {
+      e = rolled(e, minimalRoll(enc[0], e));
+    }
     enc.push_back(std::move(e));
   }
   if (options.twistMode == TwistMode::Global)
     for (Intrinsic& e : enc)
       e = bakeTwist(e);
   n_ = enc[0].length.size();
+  K_ = K;
+  closed_ = options.closed;
+  if (closed_ && n_ < 3) throw InvalidArgument("a closed mix needs keys of at least 3 edges");
   const std::size_t m = enc[0].q.size();
+  auto append = [](std::vector<double>& to, const std::vector<double>& values) {
+    to.insert(to.end(), values.begin(), values.end());
+  };
   std::vector<Quat> r0;
   for (const Intrinsic& e : enc) {
     P0_.push_back(e.P0);
     r0.push_back(e.R0);
-    lengths_.push_back(e.length);
-    twist_.push_back(e.twist);
+    append(lengths_, e.length);
+    append(twist_, e.twist);
     for (double v : e.twist)
       hasTwist_ = hasTwist_ || v != 0;
   }
@@ -80,24 +101,28 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
   for (const Quat& r : r0)
     R0log_.push_back(logMap(R0mean_.conjugate() * r));
   if (options.method == Method::Q) {
-    qmean_.resize(m);
+    qmean_.resize(4 * m);
     qlog_.resize(3 * K * m);
     std::vector<Quat> joint(K);
     for (std::size_t i = 0; i < m; ++i) {
       for (std::size_t k = 0; k < K; ++k)
         joint[k] = enc[k].q[i];
-      qmean_[i] = karcherMean(joint);
+      const Quat mean = karcherMean(joint);
+      qmean_[i] = mean.w();
+      qmean_[m + i] = mean.x();
+      qmean_[2 * m + i] = mean.y();
+      qmean_[3 * m + i] = mean.z();
       for (std::size_t k = 0; k < K; ++k) {
-        const Vec3 v = logMap(qmean_[i].conjugate() * joint[k]);
+        const Vec3 v = logMap(mean.conjugate() * joint[k]);
         for (int c = 0; c < 3; ++c)
-          qlog_[3 * (K * i + k) + c] = v[c];
+          qlog_[(3 * k + c) * m + i] = v[c];
       }
     }
   } else {
     for (const Intrinsic& e : enc) {
-      alpha_.push_back(e.alpha);
-      theta_.push_back(e.theta);
-      phi_.push_back(e.phi);
+      append(alpha_, e.alpha);
+      append(theta_, e.theta);
+      append(phi_, e.phi);
       for (double v : e.phi)
         hasPhi_ = hasPhi_ || v != 0;
     }
@@ -108,7 +133,22 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
   for (std::size_t i = 0; i < n_; ++i) {
     edgeU_.push_back((s + 0.5 * enc[0].length[i]) / L);
     s += enc[0].length[i];
-    if (i + 1 < n_) jointU_.push_back(s / L);
+    if (i + 1 < n_ || closed_) jointU_.push_back(s / L);  // a loop's seam joint at u = 1
+  }
+  if (closed_) {
+    for (const Intrinsic& e : enc) {
+      const std::vector<Vec3> p = reconstruct(e, false).points;
+      centroids_.push_back(loopCentroid(p));
+      shapes_.emplace_back(n_);
+      for (std::size_t i = 0; i < n_; ++i)
+        shapes_.back()[i] = p[i] - centroids_.back();
+    }
+    for (std::size_t i = 0; i < n_; ++i) {
+      double l = 0;
+      for (std::size_t k = 0; k < K; ++k)
+        l = std::max(l, lengths_[k * n_ + i]);
+      longest_ += l;
+    }
   }
 }
 
@@ -136,6 +176,7 @@ void Mixer::evaluate(const std::vector<double>& weights, Curve& out) const {
   Sampled w;
   w.start = weights;
   w.uniform = true;
+  w.from = std::max_element(weights.begin(), weights.end()) - weights.begin();
   mix(w, out);
 }
 
@@ -155,12 +196,18 @@ void Mixer::evaluate(const std::vector<ScalarField>& weights, Curve& out) const 
       throw InvalidArgument("the weight field of " + keyName(k) + " is empty");
     weights[k].validate((keyName(k) + " weight field").c_str());
   }
-  const Sampled w = sample(weights, false);
+  Sampled w = sample(weights, false);
   check(w.start.data(), 1, " at the first point");
   for (std::size_t i = 0; i < n_; ++i)
     check(&w.edge[K * i], 1, (" on edge " + std::to_string(i)).c_str());
-  for (std::size_t i = 0; i + 1 < n_; ++i)
+  for (std::size_t i = 0; i < jointCount(); ++i)
     check(&w.joint[K * i], 1, (" at joint " + std::to_string(i)).c_str());
+  // Loops are closed along the path from the key that weighs most over the edges.
+  std::vector<double> total(K, 0.0);
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::size_t k = 0; k < K; ++k)
+      total[k] += w.edge[K * i + k];
+  w.from = std::max_element(total.begin(), total.end()) - total.begin();
   mix(w, out);
 }
 
@@ -198,55 +245,168 @@ Mixer::Sampled Mixer::sample(const std::vector<ScalarField>& fields, bool relati
   return w;
 }
 
+namespace {
+
+// The first point and frame of a mix: the weighted first points, the first frames' mean turned
+// by their weighted logarithms.
+void mixStart(const double* w, const std::vector<Vec3>& P0, const Quat& R0mean,
+              const std::vector<Vec3>& R0log, Vec3& P, Quat& R) {
+  Vec3 r = Vec3::Zero();
+  P = Vec3::Zero();
+  for (std::size_t k = 0; k < P0.size(); ++k) {
+    P += w[k] * P0[k];
+    r += w[k] * R0log[k];
+  }
+  R = (R0mean * expMap(r)).normalized();
+}
+
+[[noreturn]] void shrunkEdge(std::size_t i, double length) {
+  throw InvalidArgument("the weights make edge " + std::to_string(i) + " " +
+                        std::to_string(length) +
+                        " long; an extrapolation may not shrink an edge to zero or below");
+}
+
+// A point of the closure's path in weight space (Mixer::mixLoop).
+struct PathSample {
+  double t;
+  LoopCorrection x;
+};
+
+}  // namespace
+
+void Mixer::mixJoints(const Sampled& w, double* q) const {
+  const std::size_t K = keyCount(), m = jointCount();
+  if (m == 0) return;
+  const double* wj = w.uniform ? w.start.data() : w.joint.data();
+  const std::size_t sj = w.uniform ? 0 : K;
+  if (options_.method == Method::Q) {
+    detail::mixJointsQ(m, K, wj, sj, qlog_.data(), qmean_.data(), q);
+    return;
+  }
+  // The angles mixed a block at a time, then eq. 10 (swingJoints at t = 0 takes them as they
+  // are: (1 - 0) a + 0 a = a).
+  constexpr std::size_t kBlock = 256;
+  double alpha[kBlock], theta[kBlock], phi[kBlock];
+  for (std::size_t i0 = 0; i0 < m; i0 += kBlock) {
+    const std::size_t b = std::min(kBlock, m - i0);
+    const double* wb = wj + sj * i0;
+    detail::mixValues(b, m, K, wb, sj, alpha_.data() + i0, alpha);
+    detail::mixValues(b, m, K, wb, sj, theta_.data() + i0, theta);
+    if (hasPhi_) detail::mixValues(b, m, K, wb, sj, phi_.data() + i0, phi);
+    detail::swingJoints(b, 0.0, nullptr, alpha, alpha, theta, theta, hasPhi_ ? phi : nullptr, phi,
+                        q + 4 * i0);
+  }
+}
+
+// Two passes, as Blender::evaluate: the joints' progressions independently (the kernels), then
+// the propagation chain with the edges' lengths and twists mixed as it goes.
 void Mixer::mix(const Sampled& w, Curve& out) const {
+  if (closed_) {
+    mixLoop(w, w.from, out);
+    return;
+  }
   const std::size_t K = keyCount();
   const std::size_t n = n_;
   out.points.resize(n + 1);
   out.frames.resize(n);
-  // The first point and frame.
-  Vec3 P = Vec3::Zero(), r = Vec3::Zero();
-  for (std::size_t k = 0; k < K; ++k) {
-    P += w.start[k] * P0_[k];
-    r += w.start[k] * R0log_[k];
-  }
-  Quat R = (R0mean_ * expMap(r)).normalized();
-  out.points[0] = P;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i > 0) {  // joint i - 1: the progression from edge i - 1 to edge i
-      const double* wj = w.uniform ? w.start.data() : &w.joint[K * (i - 1)];
-      Quat q;
-      if (options_.method == Method::Q) {
-        Vec3 v = Vec3::Zero();
-        const double* logs = &qlog_[3 * K * (i - 1)];
-        for (std::size_t k = 0; k < K; ++k)
-          v += wj[k] * Vec3(logs[3 * k], logs[3 * k + 1], logs[3 * k + 2]);
-        q = qmean_[i - 1] * expMap(v);
-      } else {
-        double alpha = 0, theta = 0, phi = 0;
-        for (std::size_t k = 0; k < K; ++k) {
-          alpha += wj[k] * alpha_[k][i - 1];
-          theta += wj[k] * theta_[k][i - 1];
-          if (hasPhi_) phi += wj[k] * phi_[k][i - 1];
-        }
-        q = swingQuat(alpha, theta);
-        if (hasPhi_) q = q * rotX(phi);
-      }
-      R = (R * q).normalized();
+  Vec3 P;
+  Quat R;
+  mixStart(w.start.data(), P0_, R0mean_, R0log_, P, R);
+  // Pass 1: joint j's progression in frames[j + 1] (the kernels' layout).
+  if (n > 1) mixJoints(w, out.frames[1].coeffs().data());
+
+  // Pass 2: the chain.
+  const double* we = w.uniform ? w.start.data() : w.edge.data();
+  const std::size_t se = w.uniform ? 0 : K;
+  std::size_t bad = n;  // the first edge the weights shrink to zero or below
+  double badLength = 0;
+  auto length = [&](std::size_t i) {
+    double l = 0;
+    for (std::size_t k = 0; k < K; ++k)
+      l += we[se * i + k] * lengths_[k * n + i];
+    if (!(l > 0) && bad == n) {
+      bad = i;
+      badLength = l;
     }
-    const double* we = w.uniform ? w.start.data() : &w.edge[K * i];
-    double length = 0, twist = 0;
-    for (std::size_t k = 0; k < K; ++k) {
-      length += we[k] * lengths_[k][i];
-      if (hasTwist_) twist += we[k] * twist_[k][i];
-    }
-    if (!(length > 0))
-      throw InvalidArgument("the weights make edge " + std::to_string(i) + " " +
-                            std::to_string(length) +
-                            " long; an extrapolation may not shrink an edge to zero or below");
-    out.frames[i] = hasTwist_ ? (R * rotX(twist)).normalized() : R;
-    P += length * firstColumn(R);
-    out.points[i + 1] = P;
+    return l;
+  };
+  auto twist = [&](std::size_t i) {
+    double a = 0;
+    for (std::size_t k = 0; k < K; ++k)
+      a += we[se * i + k] * twist_[k * n + i];
+    return a;
+  };
+  const detail::Q4 R0 = detail::toQ4(R);
+  Quat* frames = out.frames.data();
+  Vec3* points = out.points.data();
+  const bool swingOnly = options_.method == Method::A && !hasPhi_;
+  if (swingOnly && hasTwist_)
+    detail::propagate<true, true>(n, R0, P, frames, points, length, twist);
+  else if (swingOnly)
+    detail::propagate<true, false>(n, R0, P, frames, points, length, twist);
+  else if (hasTwist_)
+    detail::propagate<false, true>(n, R0, P, frames, points, length, twist);
+  else
+    detail::propagate<false, false>(n, R0, P, frames, points, length, twist);
+  if (bad < n) shrunkEdge(bad, badLength);
+}
+
+// A mix of loops: the mixed chain of n joints closed by closeChain(). The least-change closure
+// can have several branches; the one taken is followed (detail::followBranch) along the
+// straight path in weight space (1 - s) e_from + s w, s from 0 (key `from`, closed: no
+// correction) to 1, so that weights that move continuously (a slider's keys) move the loop
+// continuously unless the path crosses a fold. Then the twist and the placement.
+void Mixer::mixLoop(const Sampled& w, std::size_t from, Curve& out) const {
+  const std::size_t K = keyCount(), n = n_;
+  Vec3 P0;
+  Quat R0;
+  std::vector<double> length(n);
+  std::vector<Quat> q(n);
+  auto chain = [&](const Sampled& v) {
+    mixStart(v.start.data(), P0_, R0mean_, R0log_, P0, R0);
+    mixJoints(v, q.data()->coeffs().data());
+    const double* we = v.uniform ? v.start.data() : v.edge.data();
+    detail::mixValues(n, n, K, we, v.uniform ? 0 : K, lengths_.data(), length.data());
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(length[i] > 0)) shrunkEdge(i, length[i]);
+  };
+  auto along = [&](double s) {
+    Sampled v = w;
+    for (std::vector<double>* rows : {&v.start, &v.edge, &v.joint})
+      for (std::size_t r = 0; r < rows->size(); ++r)
+        (*rows)[r] = s * (*rows)[r] + (r % K == from ? 1 - s : 0.0);
+    return v;
+  };
+  bool corner = true;  // the weights are key `from`'s alone: nothing to follow
+  for (const std::vector<double>* rows : {&w.start, &w.edge, &w.joint})
+    for (std::size_t r = 0; r < rows->size(); ++r)
+      corner = corner && (*rows)[r] == (r % K == from ? 1.0 : 0.0);
+  std::vector<PathSample> branch;
+  if (!corner && options_.closure.continuation > 0) {
+    std::vector<double> folds;  // past a fold the path takes the branch it lands on
+    auto solve = [&](double s, const LoopCorrection* start, LoopCorrection& x) {
+      chain(along(s));
+      Curve c;
+      closeChain(P0, R0, length, q, c, options_.closure, start, &x);
+    };
+    detail::followBranch(0.0, 1.0, options_.closure.continuation, longest_, solve, branch, folds);
   }
+  chain(w);
+  closeChain(P0, R0, length, q, out, options_.closure, branch.empty() ? nullptr : &branch.back().x);
+  if (hasTwist_) {
+    const double* we = w.uniform ? w.start.data() : w.edge.data();
+    const std::size_t se = w.uniform ? 0 : K;
+    for (std::size_t i = 0; i < n; ++i) {
+      double a = 0;
+      for (std::size_t k = 0; k < K; ++k)
+        a += we[se * i + k] * twist_[k * n + i];
+      out.frames[i] = (out.frames[i] * rotX(a)).normalized();
+    }
+  }
+  Vec3 centroid = Vec3::Zero();
+  for (std::size_t k = 0; k < K; ++k)
+    centroid += w.start[k] * centroids_[k];
+  placeLoop(out, shapes_, w.start, centroid);
 }
 
 }  // namespace skelmorph::morph

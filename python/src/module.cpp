@@ -173,9 +173,8 @@ PyMixer makeMixer(const py::sequence& keyArrays, const std::string& method,
     names.push_back("keys[" + std::to_string(k) + "]");
     points.push_back(pointsArg(keyArrays[k], names.back()));
     morph::validatePolyline(points.back(), names.back().c_str());
-    if (morph::isClosed(points.back()))
-      throw io::InputError(names.back() + " is closed: a mix takes open curves");
   }
+  o.closed = morph::mixOfLoops(points, names);  // loops mix as loops
   std::vector<morph::Key> keys =
       morph::matchKeyList(std::move(points), samples.value_or(0), names, "samples=N");
   if (!twists.is_none()) {

@@ -297,6 +297,15 @@ def test_mixer_is_the_blend_for_two_keys_and_keeps_lengths():
     want = w[0] * L(k0) + w[1] * L(k1) + w[2] * L(k2)
     assert np.abs(L(mix) - want).max() < 1e-9
     assert np.abs(m.evaluate([0, 0, 1]) - k2).max() < 1e-9
+    # loops mix as loops: closed, and two of them by (1 - t, t) are the closed blend at t (to
+    # the closure's tolerance)
+    a = np.linspace(0, 2 * math.pi, 41)
+    r0, r1 = ring(40), np.stack([1.5 * np.cos(a), 0.7 * np.sin(a), 0.3 * np.cos(2 * a)], axis=1)
+    r1[-1] = r1[0]
+    for t in [0.3, 0.7]:
+        a = skelmorph.Mixer([r0, r1]).evaluate([1 - t, t])
+        assert np.array_equal(a[0], a[-1])
+        assert np.abs(a - skelmorph.blend(r0, r1, t)).max() < 1e-7
     # a (T, K) array gives a stack, row by row
     rows = np.array([[1, 0, 0], [0.2, 0.5, 0.3], [0.1, 0.1, 0.8]])
     stack = m.evaluate(rows)
@@ -333,14 +342,14 @@ def test_masks_act_on_part_of_the_curve_only():
     ("spiral-helix", [3.0, -2.0], {}, "edge"),
     ("spiral-helix", [0.5, float("nan")], {}, "finite"),
     ("counts", [0.5, 0.5], {}, "samples=N"),
-    ("ring", [0.5, 0.5], {}, "closed"),
+    ("ring-spiral", [0.5, 0.5], {}, "is open and keys[0] is closed"),
     ("spiral-helix", np.ones((2, 3)), {}, "(T, 2)"),
     ("spiral-helix", [0.5, 0.5], {"method": "z"}, "method"),
     ("spiral-helix", [0.5, 0.5], {"twists": [None]}, "twists"),
 ])
 def test_bad_mixes_are_refused(keys, weights, kw, message):
     table = {"spiral-helix": [spiral(30), 3 * helix(30)], "counts": [spiral(30), helix(31)],
-             "ring": [ring(30), ring(30, 2.0)]}
+             "ring-spiral": [ring(30), spiral(31)]}
     with pytest.raises(skelmorph.InputError, match=re.escape(message)):
         skelmorph.blend_weighted(table.get(keys, keys) if isinstance(keys, str) else keys,
                                  weights, **kw)

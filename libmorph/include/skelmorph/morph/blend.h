@@ -147,6 +147,12 @@ KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samp
                   const std::string& name0, const std::string& name1,
                   const std::string& samplesOption);
 
+/// Whether K >= 1 keys to mix are loops (every one closed: isClosed) or open curves (none):
+/// the value for BlendOptions::closed. Keys of both kinds are refused (io::InputError naming
+/// the first that differs from the first key). names[k] names points[k] in messages.
+bool mixOfLoops(const std::vector<std::vector<Vec3>>& points,
+                const std::vector<std::string>& names);
+
 /// K >= 1 key curves made ready to mix (morph::Mixer), as matchKeys does for two: resampled
 /// to `samples` points when samples >= 2, otherwise of one point count (io::InputError naming
 /// the first key that differs from the first one). names[k] names points[k] in messages.

@@ -80,6 +80,12 @@ Vec3 loopCentroid(const std::vector<Vec3>& points);
 void placeLoop(Curve& loop, const std::vector<Vec3>& shape0, const std::vector<Vec3>& shape1,
                const Vec3& centroid, double t);
 
+/// placeLoop() for a mix of K loops: fitted onto sum_k weights[k] shapes[k] (each the key's
+/// points less its centroid), its centroid at `centroid`. One-hot weights on a loop equal to
+/// that key leave it where it is.
+void placeLoop(Curve& loop, const std::vector<std::vector<Vec3>>& shapes,
+               const std::vector<double>& weights, const Vec3& centroid);
+
 /// The residual of a loop chain as closeChain() takes it, without closing it: the gap and the
 /// angle of q_0 ... q_{n-1} (iterations 0).
 Closure loopResidual(const Vec3& P0, const Quat& R0, const std::vector<double>& length,

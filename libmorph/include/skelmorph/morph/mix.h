@@ -16,6 +16,13 @@
 // t (the geodesic through two rotations passes through their mean, so the log-linear form
 // about it is the slerp); the result does not depend on the order of the keys (the means
 // and the sums are symmetric).
+//
+// Closed keys (options.closed, every key a loop): each key after the first is rolled and wound
+// onto the first as a closed blend's second key is (blend.h), all n joints are mixed alike,
+// and the mixed chain is closed by closeChain() with the least change (docs/closed-loops.md),
+// following one branch of closures along the straight path in weight space from one key
+// (the base for relative weights, else the key of the largest weight) to the weights, then
+// placed where the weighted keys' centroids and shapes put it (placeLoop).
 #pragma once
 
 #include <vector>
@@ -28,14 +35,15 @@ namespace skelmorph::morph {
 
 class Mixer {
  public:
-  /// Encodes the keys once (same point count, at least 2 points each; open curves).
-  /// options: method, frame, twistMode; roll Minimal rolls every key to the first's frames
-  /// (then the order of the first key matters), Frenet takes each key's own. Throws
-  /// InvalidCurve naming "key k" and InvalidArgument for mismatched counts, closed keys,
-  /// or a speed field (a two-key blend's option).
+  /// Encodes the keys once (same point count, at least 2 points each). options: method,
+  /// frame, twistMode, closed, closure; roll Minimal rolls every key to the first's frames
+  /// (then the order of the first key matters), Frenet takes each key's own (open keys; loops
+  /// are always rolled). Throws InvalidCurve naming "key k" and InvalidArgument for mismatched
+  /// counts, a key that is not closed in a closed mix, or a speed field (a two-key blend's
+  /// option).
   explicit Mixer(const std::vector<Key>& keys, const BlendOptions& options = {});
 
-  std::size_t keyCount() const { return lengths_.size(); }
+  std::size_t keyCount() const { return K_; }
   int pointCount() const { return static_cast<int>(n_) + 1; }
 
   /// The mix with constant weights (one per key, summing to 1 within 1e-9).
@@ -57,25 +65,37 @@ class Mixer {
   struct Sampled {
     std::vector<double> start, edge, joint;
     bool uniform = false;
+    std::size_t from = 0;  // loops: the key the closure's path in weight space starts from
   };
   void check(const double* w, std::size_t rows, const char* where) const;
   // The K fields at the first point, the edge midpoints and the joints; with `relative`,
   // fields[0] is ignored and key 0 takes 1 minus the others.
   Sampled sample(const std::vector<ScalarField>& fields, bool relative) const;
   void mix(const Sampled& w, Curve& out) const;
+  // Pass 1 of mix: the joints' progressions into q (joint j at q + 4 j, (x, y, z, w)).
+  void mixJoints(const Sampled& w, double* q) const;
+  // Loops: the mixed chain, closed along the path from key `from`, placed.
+  void mixLoop(const Sampled& w, std::size_t from, Curve& out) const;
+  std::size_t jointCount() const { return closed_ ? n_ : n_ - 1; }
 
+  // Per key k, flat: value k * count + i. The kernels read one key's values in a run.
   std::size_t n_ = 0;  // edges
+  std::size_t K_ = 0;  // keys
   BlendOptions options_;
-  std::vector<Vec3> P0_;                      // per key
-  Quat R0mean_;                               // the first frames' mean
-  std::vector<Vec3> R0log_;                   // per key: log(R0mean^-1 R0_k)
-  std::vector<std::vector<double>> lengths_;  // per key, n
-  std::vector<Quat> qmean_;                   // Q: per joint, the keys' mean
-  std::vector<double> qlog_;                  // Q: joint-major, K rotation vectors per joint
-  std::vector<std::vector<double>> alpha_, theta_, phi_;  // A: per key, per joint
+  std::vector<Vec3> P0_;        // per key
+  Quat R0mean_;                 // the first frames' mean
+  std::vector<Vec3> R0log_;     // per key: log(R0mean^-1 R0_k)
+  std::vector<double> lengths_;  // K x n
+  std::vector<double> qmean_;    // Q: the keys' mean at each joint, 4 arrays of n - 1 (w, x, y, z)
+  std::vector<double> qlog_;     // Q: log(mean^-1 q_k) per joint, 3 K arrays of n - 1
+  std::vector<double> alpha_, theta_, phi_;  // A: K x (n - 1)
   bool hasPhi_ = false;
-  std::vector<std::vector<double>> twist_;  // per key, per edge
+  std::vector<double> twist_;  // K x n
   bool hasTwist_ = false;
+  bool closed_ = false;
+  std::vector<std::vector<Vec3>> shapes_;  // loops, per key: the points less their centroid
+  std::vector<Vec3> centroids_;            // loops, per key
+  double longest_ = 0;                     // loops: sum over edges of the keys' longest
   std::vector<double> edgeU_, jointU_;  // normalised arc length (first key) of edges, joints
 };
 
