@@ -2,6 +2,7 @@
 // monotone cubic, against their definitions; validate() names what is wrong.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -114,4 +115,34 @@ TEST(ScalarField, ValidateNamesWhatIsWrong) {
   EXPECT_EQ(errorOf({{0.6, 0.4}, {1.0, 2.0}}), "twist: positions must increase strictly (entry 1)");
   EXPECT_EQ(errorOf({{0.0, 1.0}, {-5.0, 5.0}}), "");  // values themselves are not limited here
   EXPECT_EQ(errorOf({}), "");                         // empty: the caller decides
+}
+
+// sampleIncreasing() walks the positions once for a sorted run of u (masks at every edge and
+// joint): the very values operator() gives, bit for bit, positions and ends included.
+TEST(ScalarField, SampleIncreasingIsOperatorCallBitwise) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (ScalarField::Interp interp : {ScalarField::Interp::Linear, ScalarField::Interp::Smooth})
+    for (int trial = 0; trial < 20; ++trial) {
+      ScalarField f;
+      f.interp = interp;
+      const int count = 1 + trial % 6;
+      for (int k = 0; k < count; ++k) {
+        f.position.push_back(unit(rng));
+        f.value.push_back(4 * unit(rng) - 2);
+      }
+      std::sort(f.position.begin(), f.position.end());
+      std::vector<double> u = f.position;  // the positions themselves, the ends, and between
+      u.push_back(0.0);
+      u.push_back(1.0);
+      for (int i = 0; i < 200; ++i)
+        u.push_back(unit(rng));
+      std::sort(u.begin(), u.end());
+      std::vector<double> got(2 * u.size(), -7.0);
+      f.sampleIncreasing(u.data(), u.size(), got.data(), 2);
+      for (std::size_t i = 0; i < u.size(); ++i) {
+        EXPECT_EQ(got[2 * i], f(u[i])) << "u = " << u[i];
+        EXPECT_EQ(got[2 * i + 1], -7.0);  // the stride's gaps untouched
+      }
+    }
 }

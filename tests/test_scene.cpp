@@ -488,6 +488,42 @@ TEST(Scene, BlendShapesMixIntoTheKey) {
   EXPECT_GT(moved, 0.1 * L);  // the tip curls
 }
 
+// The shapes of a loop are loops (issue 25): a ring with a trefoil and a flattened, lifted
+// ring as shapes, their sliders animated. Every frame closes (the tube and convolution need a
+// loop), the first frame is the ring, and the frame where the trefoil's slider reaches 1 alone
+// is the trefoil (to the closure's tolerance: the mix closes along the path from the ring);
+// an open shape of a loop is refused.
+TEST(Scene, BlendShapesOfALoopAreLoops) {
+  const std::string text =
+      "version = 1\n[timeline]\nframes = [1, 9]\n[[skeleton]]\nname = \"loop\"\n"
+      "  [[skeleton.key]]\n  frame = 1\n  ring = { radius = 2, samples = 61 }\n"
+      "  [[skeleton.shape]]\n  name = \"knot\"\n  trefoil = { radius = 2, samples = 61 }\n"
+      "  weight = { frames = [1, 5, 9], values = [0, 1, 0] }\n"
+      "  [[skeleton.shape]]\n  name = \"oval\"\n"
+      "  spline = { points = [[3, 0, 0.5], [0, 1, -0.5], [-3, 0, 0.5], [0, -1, -0.5], [3, 0, 0.5]], "
+      "samples = 61 }\n  closed = true\n"
+      "  weight = { frames = [1, 5, 9], values = [0, 0, 0.8] }\n";
+  const scene::Scene s = scene::parse(text, "loops.toml", ".");
+  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const std::vector<Vec3> ring = morph::ringCurve(2, 60), knot = morph::trefoilCurve(2, 60);
+  const double L = morph::polylineLength(knot);
+  for (int f = 1; f <= 9; ++f) {
+    const std::vector<Vec3> p = scene::evaluate(s, timelines, f)[0].points;
+    ASSERT_EQ(p.size(), 61u);
+    EXPECT_EQ(p.front(), p.back()) << "frame " << f;
+    const std::vector<Vec3>* want = f == 1 ? &ring : f == 5 ? &knot : nullptr;
+    if (want)
+      for (std::size_t i = 0; i < p.size(); ++i)
+        EXPECT_LT((p[i] - (*want)[i]).norm(), 1e-7 * L) << "frame " << f << " point " << i;
+  }
+  const std::string open =
+      "version = 1\n[timeline]\nframes = [1, 9]\n[[skeleton]]\nname = \"loop\"\n"
+      "  [[skeleton.key]]\n  frame = 1\n  ring = { radius = 2, samples = 31 }\n"
+      "  [[skeleton.shape]]\n  name = \"arc\"\n  arc = { radius = 1, angle = 2, samples = 31 }\n";
+  const std::string e = errorOf(open);
+  EXPECT_NE(e.find("shape 'arc' is open and the key is a loop"), std::string::npos) << e;
+}
+
 TEST(Scene, BlendShapesOfOneTargetAndTheirErrors) {
   const std::string head =
       "version = 1\n[timeline]\nframes = [1, 10]\n[[skeleton]]\nname = \"a\"\n";
@@ -521,7 +557,7 @@ TEST(Scene, BlendShapesOfOneTargetAndTheirErrors) {
            {head + key +
                 "  [[skeleton.shape]]\n  name = \"b\"\n  points = [[0, 0, 0], [1, 0, 0], [0, 1, "
                 "0], [0, 0, 0]]\n",
-            "is closed"},
+            "shape 'b' is closed and the key is open"},
            {head + key + arc + "  weight = { frames = [1, 5], values = [0] }\n", "1 values"},
            {head + key + arc + "  weight = { frames = [5, 1], values = [0, 1] }\n",
             "frames must increase"},

@@ -67,4 +67,35 @@ double ScalarField::operator()(double u) const {
   return hermite(position[k], position[k + 1], value[k], value[k + 1], m[k], m[k + 1], u);
 }
 
+void ScalarField::sampleIncreasing(const double* u, std::size_t count, double* out,
+                                   std::size_t stride) const {
+  if (value.size() <= 1) {
+    for (std::size_t i = 0; i < count; ++i)
+      out[i * stride] = value.empty() ? 0.0 : value.front();
+    return;
+  }
+  const std::vector<double> m =
+      interp == Interp::Smooth ? monotoneTangents(position, value) : std::vector<double>();
+  std::size_t k = 0;  // position[k] <= u < position[k + 1], as operator()'s upper_bound
+  for (std::size_t i = 0; i < count; ++i) {
+    const double x = u[i];
+    double v;
+    if (x <= position.front()) {
+      v = value.front();
+    } else if (x >= position.back()) {
+      v = value.back();
+    } else {
+      while (position[k + 1] <= x)
+        ++k;
+      if (interp == Interp::Linear) {
+        const double s = (x - position[k]) / (position[k + 1] - position[k]);
+        v = (1 - s) * value[k] + s * value[k + 1];
+      } else {
+        v = hermite(position[k], position[k + 1], value[k], value[k + 1], m[k], m[k + 1], x);
+      }
+    }
+    out[i * stride] = v;
+  }
+}
+
 }  // namespace skelmorph::morph

@@ -163,6 +163,7 @@ void Mixer::check(const double* w, std::size_t rows, const char* where) const {
     }
     if (!(std::abs(sum - 1) <= kSumTolerance))
       throw InvalidArgument(std::string("the weights sum to ") + std::to_string(sum) + where +
+                            (rows > 1 ? " " + std::to_string(r) : std::string()) +
                             "; they must sum to 1");
   }
 }
@@ -198,10 +199,8 @@ void Mixer::evaluate(const std::vector<ScalarField>& weights, Curve& out) const 
   }
   Sampled w = sample(weights, false);
   check(w.start.data(), 1, " at the first point");
-  for (std::size_t i = 0; i < n_; ++i)
-    check(&w.edge[K * i], 1, (" on edge " + std::to_string(i)).c_str());
-  for (std::size_t i = 0; i < jointCount(); ++i)
-    check(&w.joint[K * i], 1, (" at joint " + std::to_string(i)).c_str());
+  check(w.edge.data(), n_, " on edge");
+  check(w.joint.data(), jointCount(), " at joint");
   // Loops are closed along the path from the key that weighs most over the edges.
   std::vector<double> total(K, 0.0);
   for (std::size_t i = 0; i < n_; ++i)
@@ -229,19 +228,23 @@ void Mixer::evaluateRelative(const std::vector<ScalarField>& targets, Curve& out
 Mixer::Sampled Mixer::sample(const std::vector<ScalarField>& fields, bool relative) const {
   const std::size_t K = keyCount();
   Sampled w;
-  auto row = [&](double u, std::vector<double>& out) {
-    double others = 0;
-    for (std::size_t k = 0; k < K; ++k) {
-      out.push_back(relative && k == 0 ? 0.0 : fields[k](u));
-      if (k > 0) others += out.back();
-    }
-    if (relative) out[out.size() - K] = 1 - others;
-  };
-  row(0.0, w.start);
-  for (double u : edgeU_)
-    row(u, w.edge);
-  for (double u : jointU_)
-    row(u, w.joint);
+  w.start.resize(K);
+  w.edge.resize(K * edgeU_.size());
+  w.joint.resize(K * jointU_.size());
+  const double origin = 0.0;
+  for (std::size_t k = relative ? 1 : 0; k < K; ++k) {
+    fields[k].sampleIncreasing(&origin, 1, &w.start[k], 1);
+    fields[k].sampleIncreasing(edgeU_.data(), edgeU_.size(), &w.edge[k], K);
+    fields[k].sampleIncreasing(jointU_.data(), jointU_.size(), &w.joint[k], K);
+  }
+  if (relative)  // the base takes the rest, row by row
+    for (std::vector<double>* rows : {&w.start, &w.edge, &w.joint})
+      for (std::size_t r = 0; r < rows->size(); r += K) {
+        double others = 0;
+        for (std::size_t k = 1; k < K; ++k)
+          others += (*rows)[r + k];
+        (*rows)[r] = 1 - others;
+      }
   return w;
 }
 

@@ -56,10 +56,8 @@ morph::Mixer shapeMixer(const Scene& s, const Skeleton& sk) {
                   sk.keys[0].twist});
   for (const Shape& sh : sk.shapes)
     keys.push_back({sh.points, sh.twist});
-  morph::BlendOptions o = sk.options.blend;
-  o.closed = false;
   try {
-    return morph::Mixer(keys, o);
+    return morph::Mixer(keys, sk.options.blend);  // closed: the key and its shapes are loops
   } catch (const morph::Error& e) {
     throw SceneError(s.path + ": skeleton '" + sk.name + "': its blend shapes: " + e.what());
   }
@@ -98,7 +96,9 @@ void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk) {
   const morph::Mixer mixer = shapeMixer(s, sk);
   morph::Curve scratch;
   const double lo = s.first - 0.5, hi = s.last + 0.5;
-  const double work = 2 * (hi - lo + 1) * double(pointCount(sk)) * double(sk.shapes.size());
+  // A loop's mix closes along a path of about 33 closures of some 20 steps each.
+  const double work = 2 * (hi - lo + 1) * double(pointCount(sk)) * double(sk.shapes.size()) *
+                      (sk.options.blend.closed ? 600.0 : 1.0);
   if (work <= 2e7) {
     for (double f = lo; f <= hi; f += 0.5)
       mixShapes(s, sk, mixer, f, scratch);

@@ -501,18 +501,7 @@ class Parser {
                kw + " is at frame " + std::to_string(key.frame) + "; key frames must increase");
         if (o.samples != 0) claimKeyPoints(o.samples, *kt, kw + " resampled");
         key.points = keyCurve(*kt, kw);
-        // Closed: given, or a curve whose last point is its first (files, ring, trefoil...).
-        key.closed = morph::isClosed(key.points);
-        if (const toml::node* c = kt->get("closed")) {
-          key.closed = boolean(*c, kw + " closed");
-          if (key.closed && !morph::isClosed(key.points)) {
-            if (key.points.size() < 3)
-              fail(c->source(), kw + " is closed but has " + std::to_string(key.points.size()) +
-                                    " points; a loop needs at least 3");
-            key.points.push_back(key.points.front());
-            morph::validatePolyline(key.points, kw.c_str());
-          }
-        }
+        key.closed = closedCurve(*kt, kw, key.points);
         if (const toml::node* tw = kt->get("twist"))
           key.twist = field(*tw, kw + " twist", -1e308, false);
         if (o.samples == 0 && !sk.keys.empty() && key.points.size() != sk.keys[0].points.size())
@@ -530,6 +519,24 @@ class Parser {
     }
   }
 
+  // Closed: given (`closed = true` closes the points by repeating the first), or a curve whose
+  // last point is its first (files, ring, trefoil...).
+  bool closedCurve(const toml::table& t, const std::string& w,
+                   std::vector<morph::Vec3>& points) const {
+    bool closed = morph::isClosed(points);
+    if (const toml::node* c = t.get("closed")) {
+      closed = boolean(*c, w + " closed");
+      if (closed && !morph::isClosed(points)) {
+        if (points.size() < 3)
+          fail(c->source(), w + " is closed but has " + std::to_string(points.size()) +
+                                " points; a loop needs at least 3");
+        points.push_back(points.front());
+        morph::validatePolyline(points, w.c_str());
+      }
+    }
+    return closed;
+  }
+
   // [[skeleton.shape]]: targets mixed into the skeleton's one key (docs/blend-shapes.md).
   void blendShapes(const toml::node& n, const std::string& w, Skeleton& sk) const {
     const toml::array* arr = n.as_array();
@@ -539,8 +546,6 @@ class Parser {
       fail(n.source(), w + " has " + std::to_string(sk.keys.size()) +
                            " keys and blend shapes; shapes mix into one key, the base (Blender's "
                            "Basis): animate the shapes' weights instead of keys");
-    if (sk.options.blend.closed)
-      fail(n.source(), w + " is a loop; blend shapes of closed curves are not supported yet");
     if (!sk.options.blend.speed.empty())
       fail(n.source(), w + ": a speed field blends keys in time; shapes are mixed by weights");
     const std::size_t count = pointCount(sk);
@@ -550,7 +555,7 @@ class Parser {
       if (!t) fail((*arr)[i].source(), sw + " must be a table");
       checkKeys(*t,
                 {"name", "weight", "mask", "twist", "points", "file", "object", "line", "arc",
-                 "helix", "spiral", "spline"},
+                 "helix", "spiral", "spline", "ring", "trefoil", "figure_eight", "closed"},
                 sw);
       Shape sh;
       sh.line = int(t->source().begin.line);
@@ -564,8 +569,11 @@ class Parser {
       const std::string nw = w + " shape '" + sh.name + "'";
       if (sk.options.samples != 0) claimKeyPoints(sk.options.samples, *t, nw + " resampled");
       sh.points = keyCurve(*t, nw);
-      if (morph::isClosed(sh.points))
-        fail(t->source(), nw + " is closed; blend shapes of closed curves are not supported yet");
+      if (closedCurve(*t, nw, sh.points) != sk.options.blend.closed)
+        fail(t->source(), nw + (sk.options.blend.closed
+                                    ? " is open and the key is a loop; the shapes of a loop are loops"
+                                    : " is closed and the key is open; the shapes of an open "
+                                      "curve are open curves"));
       if (sk.options.samples != 0) {
         sh.points = morph::resampleArcLength(sh.points, sk.options.samples);
         try {

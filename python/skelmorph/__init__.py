@@ -79,8 +79,9 @@ class Mixer(_skelmorph.Mixer):
     Mixer(keys, *, method="q", frame="rpaf", roll="frenet", twist_mode="separate",
           samples=None, twists=None)
 
-    keys: a sequence of K (n, 3) float arrays, open curves of one point count (or any counts
-        with `samples`, which resamples each by arc length).
+    keys: a sequence of K (n, 3) float arrays of one point count (or any counts with
+        `samples`, which resamples each by arc length), all open or all closed (last point =
+        first): loops mix as loops, closed with the least change (docs/blend-shapes.md).
     Edge lengths and method A's angles are mixed as weighted sums, method Q's frame
     progressions and the first frame as a weighted geodesic mean about the keys' Karcher
     mean: two keys with weights (1 - t, t) give Blender(...).evaluate(t) within 1e-12 of
