@@ -537,6 +537,25 @@ check(maxdiff(mesh_vertices(sh.data), ref) < 1e-6
       and maxdiff(mesh_vertices(sh.skelmorph.tube_object.data), tref.vertices) < 1e-5,
       "after the update, frame 8 is still the keyed mix (tube of 7 sides)")
 
+# Blend shapes of loops: the cyclic Bezier circle the base, the cyclic NURBS ring the target:
+# the mix is a loop (closed, its tube without caps), = skelmorph.blend_weighted of the loops.
+circle, ring = bpy.data.objects["m0_circle"], bpy.data.objects["m1_ring"]
+select(circle, circle, ring)
+r = bpy.ops.skelmorph.blend_shapes(samples=40, sides=8)
+lsh = bpy.data.objects.get("m0_circle_shapes")
+ok = r == {"FINISHED"} and lsh is not None and len(lsh.skelmorph_shapes) == 1
+if ok:
+    lsh.skelmorph_shapes[0].weight = 0.6
+    lkeys = [np.array(lsh.skelmorph.keys[0]["points"].to_list()).reshape(-1, 3),
+             np.array(lsh.skelmorph_shapes[0]["points"].to_list()).reshape(-1, 3)]
+    ref = sm.blend_weighted(lkeys, [0.4, 0.6], samples=40)
+    tube = mesh_vertices(lsh.skelmorph.tube_object.data)
+    ok = (all(maxdiff(k[0], k[-1]) == 0 for k in lkeys) and maxdiff(ref[0], ref[-1]) == 0
+          and maxdiff(mesh_vertices(lsh.data), ref) < 1e-6 and not lsh.skelmorph.error
+          and len(tube) == 8 * (len(ref) - 1))
+check(ok, "blend_shapes of cyclic curves: a loop = blend_weighted of the loops at 0.4, 0.6, "
+          "its tube closed without caps")
+
 
 
 class FakeLayout:
