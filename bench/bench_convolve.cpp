@@ -7,9 +7,12 @@
 // (vdb::meshLevelSet). All cores unless --benchmark_filter picks a /threads variant.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <memory>
+#include <sstream>
 
+#include <openvdb/io/Stream.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/ParticlesToLevelSet.h>
 #include <tbb/global_control.h>
@@ -153,6 +156,56 @@ void BM_ParticleUnion(benchmark::State& state) {
   state.counters["spheres"] = double(spheres.size());
 }
 
+// The .vdb encoding's compression (issue 24): the helix's convolution grids (surface and
+// density, as `skelmorph convolve` writes them) encoded in memory with io::Stream, as
+// vdb::writeVdb does, and decoded again, per compression: 0 none, 1 the active mask only,
+// 2 zip + active mask (OpenVDB's default for io::File), 3 Blosc + active mask (what Houdini
+// writes, and skelmorph). Counters: MB written, encode_ms and decode_ms (medians are the
+// benchmark's), so size against time reads from one run. Arg 0: voxel size in 1/10000.
+void BM_VdbCompression(benchmark::State& state) {
+  openvdb::initialize();
+  const std::vector<vdb::ConvolutionCurve> curves{
+      {helixPolyline(), morph::ScalarField::constant(kHelixRadius), 1.0}};
+  vdb::ConvolutionOptions o;
+  o.voxelSize = voxelOf(state);
+  const vdb::ConvolutionGrids g = vdb::convolve(curves, o);
+  const openvdb::GridPtrVec grids{g.surface, g.density};
+  const uint32_t modes[] = {openvdb::io::COMPRESS_NONE, openvdb::io::COMPRESS_ACTIVE_MASK,
+                            openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK,
+                            openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK};
+  const uint32_t mode = modes[state.range(1)];
+  if ((mode & openvdb::io::COMPRESS_BLOSC) && !openvdb::io::Archive::hasBloscCompression()) {
+    state.SkipWithError("this OpenVDB has no Blosc");
+    return;
+  }
+  double encode = 0, decode = 0;
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    std::ostringstream os(std::ios::out | std::ios::binary);
+    {
+      openvdb::io::Stream stream(os);
+      stream.setCompression(mode);
+      stream.write(grids);
+    }
+    const std::string data = os.str();
+    auto t1 = std::chrono::steady_clock::now();
+    std::istringstream is(data, std::ios::in | std::ios::binary);
+    openvdb::io::Stream in(is);
+    const openvdb::GridPtrVecPtr back = in.getGrids();
+    benchmark::DoNotOptimize(back->size());
+    auto t2 = std::chrono::steady_clock::now();
+    encode += std::chrono::duration<double>(t1 - t0).count();
+    decode += std::chrono::duration<double>(t2 - t1).count();
+    bytes = data.size();
+  }
+  const double n = double(state.iterations());
+  state.counters["MB"] = bytes / 1e6;
+  state.counters["encode_ms"] = 1e3 * encode / n;
+  state.counters["decode_ms"] = 1e3 * decode / n;
+  state.counters["active_voxels"] = double(g.surface->activeVoxelCount());
+}
+
 }  // namespace
 
 // Arg: the extent over the voxel size.
@@ -173,5 +226,10 @@ BENCHMARK(BM_ConvolveHelix)
     ->UseRealTime();
 BENCHMARK(BM_ParticleUnion)
     ->ArgsProduct({{80, 40, 20, 10}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+// Args: the voxel size in 1/10000; compression (0 none, 1 active mask, 2 zip, 3 Blosc).
+BENCHMARK(BM_VdbCompression)
+    ->ArgsProduct({{20, 10}, {0, 1, 2, 3}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
