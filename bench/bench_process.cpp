@@ -159,8 +159,16 @@ void BM_ProcessTube(benchmark::State& state) {
         (scratch() / (std::string("p") + ext)).string()});
 }
 
+// Start-up and exit alone: `skelmorph --help` against the union program's `--version` (a
+// program that links OpenVDB and exits). Both load libopenvdb, whose 69k symbol relocations
+// Debian's build binds at load (BIND_NOW): most of either figure.
+void BM_ProcessStartup(benchmark::State& state) {
+  pair(state, {SKELMORPH_BIN, "--help"}, {PEER_UNION_BIN, "--version"});
+}
+
 }  // namespace
 
+BENCHMARK(BM_ProcessStartup)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(20);
 BENCHMARK(BM_ProcessConvolve)
     ->ArgsProduct({{20, 10}, {0, 1}})
     ->Unit(benchmark::kMillisecond)

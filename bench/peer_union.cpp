@@ -77,6 +77,11 @@ void writeObj(const char* path, const std::vector<openvdb::Vec3s>& points,
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --version: start and exit (BM_ProcessStartup: what loading OpenVDB costs a process).
+  if (argc == 2 && std::string(argv[1]) == "--version") {
+    std::cout << "skelmorph_peer_union (OpenVDB " << openvdb::getLibraryAbiVersionString() << ")\n";
+    return 0;
+  }
   if (argc != 5 && argc != 6) {
     std::cerr << "usage: skelmorph_peer_union CURVE.xyz RADIUS VOXEL OUT.vdb [OUT.obj]\n";
     return 2;

@@ -4,6 +4,7 @@ import json
 import sys
 
 WORK = {
+    "BM_ProcessStartup": "start and exit: --help           vs a program linking OpenVDB",
     "BM_ProcessConvolve/20/0": "convolve helix, h 0.002, .vdb    vs OpenVDB union",
     "BM_ProcessConvolve/10/0": "convolve helix, h 0.001, .vdb    vs OpenVDB union",
     "BM_ProcessConvolve/20/1": "convolve helix, h 0.002, +mesh   vs union + volumeToMesh + OBJ",
