@@ -14,4 +14,5 @@ add_dependencies(skelmorph_bench skelmorph skelmorph_peer_union)
 target_compile_definitions(skelmorph_bench PRIVATE
   SKELMORPH_BIN="$<TARGET_FILE:skelmorph>"
   PEER_UNION_BIN="$<TARGET_FILE:skelmorph_peer_union>"
-  PEER_VTK_TUBE="${CMAKE_CURRENT_SOURCE_DIR}/peer_vtk_tube.py")
+  PEER_VTK_TUBE="${CMAKE_CURRENT_SOURCE_DIR}/peer_vtk_tube.py"
+  SKELMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -26,11 +26,18 @@
 #include <string>
 #include <vector>
 
+#include <tbb/global_control.h>
+
+#include "skelmorph/scene/evaluate.h"
+#include "skelmorph/scene/run.h"
+#include "skelmorph/scene/scene.h"
+
 extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
+namespace scene = skelmorph::scene;
 
 struct Run {
   double seconds = 0;
@@ -159,6 +166,53 @@ void BM_ProcessTube(benchmark::State& state) {
         (scratch() / (std::string("p") + ext)).string()});
 }
 
+// `skelmorph run` of the demo (Arg 0) and of scenes/creature.toml (Arg 1) on one thread, as a
+// process (peak memory from wait4), against the same frames computed in this process by
+// scene::evaluateFrame on one thread: the kernels (blend, sweep, field, meshing) and what
+// holds their results in memory, no file. kernels_s is their sum over the frames, run_s the
+// process's median, outside_share = 1 - kernels_s / run_s: what a run spends outside the
+// kernels (start-up, the velocity grids, encoding and writing the files, records, caches).
+void BM_ProcessRun(benchmark::State& state) {
+  const bool creature = state.range(0) != 0;
+  const std::string path = std::string(SKELMORPH_SOURCE_DIR) + "/scenes/creature.toml";
+  const scene::Scene s =
+      creature ? scene::load(path) : scene::parse(scene::demoScene(), "demo", ".");
+  std::vector<double> passes;  // the kernels' time over all frames: the median of 3 passes
+  {
+    const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    const scene::PreparedScene prepared = scene::prepare(s);
+    for (int pass = 0; pass < 3; ++pass) {
+      const auto start = std::chrono::steady_clock::now();
+      for (int f = s.first; f <= s.last; ++f)
+        benchmark::DoNotOptimize(scene::evaluateFrame(prepared, f).curves.size());
+      passes.push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+  }
+  const double kernels = median(passes);
+  std::vector<std::string> argv{SKELMORPH_BIN, "run"};
+  if (creature) argv.push_back(path);
+  const std::string out = (scratch() / (creature ? "run_creature" : "run_demo")).string();
+  argv.insert(argv.end(), {"--out", out, "--threads", "1", "--quiet"});
+  std::vector<double> seconds;
+  double peak = 0;
+  for (auto _ : state) {
+    std::error_code ec;
+    fs::remove_all(out, ec);
+    const Run r = runProcess(state, argv);
+    if (r.seconds == 0) break;
+    seconds.push_back(r.seconds);
+    peak = std::max(peak, r.peakMB);
+    state.SetIterationTime(r.seconds);
+  }
+  const double run = median(seconds);
+  state.counters["run_s"] = run;
+  state.counters["kernels_s"] = kernels;
+  state.counters["outside_share"] = run > 0 ? 1 - kernels / run : 0;
+  state.counters["peak_MB"] = peak;
+  state.counters["frames"] = double(s.last - s.first + 1);
+}
+
 // Start-up and exit alone: `skelmorph --help` against the union program's `--version` (a
 // program that links OpenVDB and exits). Both load libopenvdb, whose 69k symbol relocations
 // Debian's build binds at load (BIND_NOW): most of either figure.
@@ -168,6 +222,12 @@ void BM_ProcessStartup(benchmark::State& state) {
 
 }  // namespace
 
+BENCHMARK(BM_ProcessRun)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime()
+    ->Iterations(3);
 BENCHMARK(BM_ProcessStartup)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(20);
 BENCHMARK(BM_ProcessConvolve)
     ->ArgsProduct({{20, 10}, {0, 1}})

@@ -14,6 +14,8 @@ WORK = {
 }
 
 runs = json.load(open(sys.argv[1]))["benchmarks"]
+runs_of_scenes = [r for r in runs if r["name"].startswith("BM_ProcessRun")]
+runs = [r for r in runs if not r["name"].startswith("BM_ProcessRun")]
 print(f"{'work':66} {'skelmorph':>10} {'peer':>8} {'ratio':>6} {'peak MB':>8} {'peer MB':>8}")
 for r in runs:
     name = r["name"].split("/iterations")[0].replace("/manual_time", "")
@@ -22,3 +24,14 @@ for r in runs:
         continue
     print(f"{WORK.get(name, name):66} {r['skelmorph_s']:9.3f}s {r['peer_s']:7.3f}s "
           f"{r['ratio']:6.2f} {r['peak_MB']:8.0f} {r['peer_peak_MB']:8.0f}")
+
+if runs_of_scenes:
+    print()
+    print(f"{'skelmorph run, one thread':40} {'frames':>6} {'run':>8} {'kernels':>8} {'outside':>8} {'peak MB':>8}")
+    for r in runs_of_scenes:
+        name = "demo" if "/0/" in r["name"] else "scenes/creature.toml"
+        if r.get("error_occurred"):
+            print(f"{name:40} skipped: {r.get('error_message', '')}")
+            continue
+        print(f"{name:40} {r['frames']:6.0f} {r['run_s']:7.2f}s {r['kernels_s']:7.2f}s "
+              f"{100 * r['outside_share']:7.0f}% {r['peak_MB']:8.0f}")
