@@ -57,16 +57,20 @@ int cornerVariant(const Mesh& m, std::size_t t, int k) {
 }
 
 // The copies of seam vertices (with the u, the v or both seen from a seam's far side),
-// numbered from nv in the order of the triangles' corners: index[3 v + variant - 1] is that
-// number or -1, and list holds (vertex, variant) by number - nv. Empty without seams.
+// numbered from nv in the order of the triangles' corners: list holds (vertex, variant) by
+// number - nv, and index the pairs (3 v + variant - 1, number) sorted by the first, for the
+// corners that use a copy only (a sparse index: a dense one of 3 nv ints cost the 1e5 x 32
+// tube's writers 38 MB of fresh pages, a quarter of `skelmorph tube`). Empty without seams.
 struct SeamCopies {
-  std::vector<int> index;
+  std::vector<std::pair<std::size_t, int>> index;
   std::vector<std::pair<int, int>> list;
   int of(const Mesh& m, std::size_t t, int k) const {
     const int v = m.triangles[t][k];
     if (index.empty()) return v;  // no seams (or no UVs, no seamCorners at all)
     const int variant = cornerVariant(m, t, k);
-    return variant == 0 ? v : index[3 * std::size_t(v) + variant - 1];
+    if (variant == 0) return v;
+    const std::size_t key = 3 * std::size_t(v) + variant - 1;
+    return std::lower_bound(index.begin(), index.end(), std::make_pair(key, 0))->second;
   }
 };
 
@@ -76,15 +80,28 @@ SeamCopies seamCopies(const Mesh& m) {
       m.seamU.size() != m.positions.size() ||
       (!m.seamV.empty() && m.seamV.size() != m.positions.size()))
     return c;
-  c.index.assign(3 * m.positions.size(), -1);
-  int next = static_cast<int>(m.positions.size());
+  // Every corner that uses a copy, (key, its place among them), in the triangles' order.
+  std::vector<std::pair<std::size_t, std::size_t>> corners;
   for (std::size_t t = 0; t < m.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) {
-      const int v = m.triangles[t][k], variant = cornerVariant(m, t, k);
-      if (variant == 0) continue;
-      int& slot = c.index[3 * std::size_t(v) + variant - 1];
-      if (slot < 0) slot = next++, c.list.push_back({v, variant});
+      const int variant = cornerVariant(m, t, k);
+      if (variant != 0)
+        corners.push_back({3 * std::size_t(m.triangles[t][k]) + variant - 1, corners.size()});
     }
+  // One copy per key, numbered in the order of its first corner.
+  std::sort(corners.begin(), corners.end());
+  corners.erase(std::unique(corners.begin(), corners.end(),
+                            [](const auto& a, const auto& b) { return a.first == b.first; }),
+                corners.end());
+  std::sort(corners.begin(), corners.end(),
+            [](const auto& a, const auto& b) { return a.second < b.second; });
+  const int nv = static_cast<int>(m.positions.size());
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const std::size_t key = corners[i].first;
+    c.list.push_back({int(key / 3), int(key % 3) + 1});
+    c.index.push_back({key, nv + int(i)});
+  }
+  std::sort(c.index.begin(), c.index.end());
   return c;
 }
 
@@ -206,8 +223,12 @@ class Records {
 void writePly(io::AtomicFile& f, const Mesh& m, Precision precision) {
   const bool normals = hasNormals(m), uv = hasUv(m);
   const SeamCopies copy = seamCopies(m);
-  const std::vector<int> vertices = fileVertices(m, io::Format::Ply);
   const std::size_t nv = m.positions.size();
+  std::vector<int> vertices(nv);  // fileVertices(m, Ply), from the copies already found
+  for (std::size_t v = 0; v < nv; ++v)
+    vertices[v] = static_cast<int>(v);
+  for (const std::pair<int, int>& c : copy.list)
+    vertices.push_back(c.first);
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment skelmorph\n";
   header += "element vertex " + std::to_string(vertices.size()) + "\n";
   const bool doubles = precision == Precision::Double;
