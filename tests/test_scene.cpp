@@ -500,7 +500,8 @@ TEST(Scene, BlendShapesOfALoopAreLoops) {
       "  [[skeleton.shape]]\n  name = \"knot\"\n  trefoil = { radius = 2, samples = 61 }\n"
       "  weight = { frames = [1, 5, 9], values = [0, 1, 0] }\n"
       "  [[skeleton.shape]]\n  name = \"oval\"\n"
-      "  spline = { points = [[3, 0, 0.5], [0, 1, -0.5], [-3, 0, 0.5], [0, -1, -0.5], [3, 0, 0.5]], "
+      "  spline = { points = [[3, 0, 0.5], [0, 1, -0.5], [-3, 0, 0.5], [0, -1, -0.5], [3, 0, "
+      "0.5]], "
       "samples = 61 }\n  closed = true\n"
       "  weight = { frames = [1, 5, 9], values = [0, 0, 0.8] }\n";
   const scene::Scene s = scene::parse(text, "loops.toml", ".");

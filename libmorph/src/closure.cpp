@@ -149,8 +149,7 @@ void placeOnto(Curve& loop, Target target, const Vec3& centroid) {
 void placeLoop(Curve& loop, const std::vector<Vec3>& shape0, const std::vector<Vec3>& shape1,
                const Vec3& centroid, double t) {
   placeOnto(
-      loop, [&](std::size_t i) -> Vec3 { return (1 - t) * shape0[i] + t * shape1[i]; },
-      centroid);
+      loop, [&](std::size_t i) -> Vec3 { return (1 - t) * shape0[i] + t * shape1[i]; }, centroid);
 }
 
 void placeLoop(Curve& loop, const std::vector<std::vector<Vec3>>& shapes,

@@ -8,8 +8,8 @@
 
 #include "continuation.h"
 #include "kernels.h"
-#include "skelmorph/morph/error.h"
 #include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/error.h"
 #include "skelmorph/morph/intrinsic.h"
 #include "skelmorph/morph/rotation.h"
 

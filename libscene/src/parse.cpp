@@ -570,10 +570,11 @@ class Parser {
       if (sk.options.samples != 0) claimKeyPoints(sk.options.samples, *t, nw + " resampled");
       sh.points = keyCurve(*t, nw);
       if (closedCurve(*t, nw, sh.points) != sk.options.blend.closed)
-        fail(t->source(), nw + (sk.options.blend.closed
-                                    ? " is open and the key is a loop; the shapes of a loop are loops"
-                                    : " is closed and the key is open; the shapes of an open "
-                                      "curve are open curves"));
+        fail(t->source(),
+             nw + (sk.options.blend.closed
+                       ? " is open and the key is a loop; the shapes of a loop are loops"
+                       : " is closed and the key is open; the shapes of an open "
+                         "curve are open curves"));
       if (sk.options.samples != 0) {
         sh.points = morph::resampleArcLength(sh.points, sk.options.samples);
         try {

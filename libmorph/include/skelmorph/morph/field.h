@@ -26,8 +26,7 @@ struct ScalarField {
   double operator()(double u) const;
   /// The field at count non-decreasing positions u, into out[0], out[stride], ...: the values
   /// operator() gives, one walk through the positions (masks sampled at every edge and joint).
-  void sampleIncreasing(const double* u, std::size_t count, double* out,
-                        std::size_t stride) const;
+  void sampleIncreasing(const double* u, std::size_t count, double* out, std::size_t stride) const;
 };
 
 inline constexpr io::NameTable<ScalarField::Interp, 2> kFieldInterpNames{

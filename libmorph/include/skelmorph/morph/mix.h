@@ -82,9 +82,9 @@ class Mixer {
   std::size_t n_ = 0;  // edges
   std::size_t K_ = 0;  // keys
   BlendOptions options_;
-  std::vector<Vec3> P0_;        // per key
-  Quat R0mean_;                 // the first frames' mean
-  std::vector<Vec3> R0log_;     // per key: log(R0mean^-1 R0_k)
+  std::vector<Vec3> P0_;         // per key
+  Quat R0mean_;                  // the first frames' mean
+  std::vector<Vec3> R0log_;      // per key: log(R0mean^-1 R0_k)
   std::vector<double> lengths_;  // K x n
   std::vector<double> qmean_;    // Q: the keys' mean at each joint, 4 arrays of n - 1 (w, x, y, z)
   std::vector<double> qlog_;     // Q: log(mean^-1 q_k) per joint, 3 K arrays of n - 1
@@ -96,7 +96,7 @@ class Mixer {
   std::vector<std::vector<Vec3>> shapes_;  // loops, per key: the points less their centroid
   std::vector<Vec3> centroids_;            // loops, per key
   double longest_ = 0;                     // loops: sum over edges of the keys' longest
-  std::vector<double> edgeU_, jointU_;  // normalised arc length (first key) of edges, joints
+  std::vector<double> edgeU_, jointU_;     // normalised arc length (first key) of edges, joints
 };
 
 /// The Karcher (geodesic) mean of unit quaternions with equal weights, signs taken on the
