@@ -77,6 +77,8 @@ check mix-loops 0 "$bin" blend "$tmp/ring.xyz" "$tmp/saddle.xyz" --weights 0.6,0
 check mix-loops-t 0 "$bin" blend "$tmp/ring.xyz" "$tmp/saddle.xyz" --t 0.4 -o "$tmp/tloop.xyz"
 small "$(maxdiff "$tmp/tloop.xyz" "$tmp/mixloop.xyz")" 1e-7 && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: weights 0.6,0.4 of two loops are not --t 0.4"; }
 [ "$(grep -v '^#' "$tmp/mixloop.xyz" | head -1)" = "$(tail -1 "$tmp/mixloop.xyz")" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a mix of loops is not closed"; }
+check mix-loops-few 2 "$bin" blend "$tmp/ring.xyz" "$tmp/saddle.xyz" --weights 0.5,0.5 --samples 3 -o "$tmp/x.xyz"
+says mix-loops-few "at least 4 points"
 check mix-loop-and-curve 2 "$bin" blend "$tmp/ring.xyz" "$data/arc.xyz" --weights 0.5,0.5 --samples 41 -o "$tmp/x.xyz"
 says mix-loop-and-curve "is open and"
 check mix-counts-differ 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --weights 0.5,0.5 -o "$tmp/x.xyz"

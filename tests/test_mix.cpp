@@ -3,13 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 
 #include "fixtures.h"
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/error.h"
+#include "skelmorph/morph/intrinsic.h"
 #include "skelmorph/morph/mix.h"
+#include "skelmorph/morph/rotation.h"
 
 using namespace skelmorph;
 using morph::Vec3;
@@ -99,8 +102,7 @@ TEST(Mix, DoesNotDependOnTheOrderOfTheKeys) {
         pw.push_back(w[k]);
       }
       const morph::Curve b = morph::Mixer(permuted, withMethod(method)).evaluate(pw);
-      EXPECT_LT(fixtures::maxDistance(a.points, b.points),
-                1e-12 * morph::polylineLength(a.points));
+      EXPECT_LT(fixtures::maxDistance(a.points, b.points), 1e-12 * morph::polylineLength(a.points));
     }
 }
 
@@ -131,7 +133,8 @@ TEST(Mix, EdgeLengthsAndMethodAsAnglesAreTheWeightedSums) {
         double expected = 0;
         for (std::size_t k = 0; k < keys.size(); ++k)
           expected += w[k] * morph::turningAngles(keys[k].points)[i];
-        if (expected > 0 && expected < M_PI) worstAngle = std::max(worstAngle, std::abs(alpha[i] - expected));
+        if (expected > 0 && expected < M_PI)
+          worstAngle = std::max(worstAngle, std::abs(alpha[i] - expected));
       }
       EXPECT_LT(worstAngle, 1e-9);
     }
@@ -211,4 +214,38 @@ TEST(Mix, RefusesWhatItCannotMix) {
   }
   const morph::Mixer single({{fixtures::helix(15), {}}});
   EXPECT_LT(fixtures::maxDistance(single.evaluate({1.0}).points, fixtures::helix(15)), 1e-12);
+}
+
+// Extrapolating weights can turn a joint by more than pi (two keys never do): method A then
+// still builds each progression by eq. 10 from the weighted angles. Weights (3, -2) on turns of
+// 2.6 and 0.3 rad turn by 7.2, where the blend kernel's sine polynomial (fitted for turns up to
+// pi) would miss by 7e-6 L; against the chain rebuilt here from the keys' encoded angles,
+// weighted, by swingQuat (the library's sines), within 1e-12 L.
+TEST(Mix, MethodAExtrapolatesTurnsBeyondPi) {
+  std::vector<Vec3> a, b;
+  for (int i = 0; i < 21; ++i) {
+    a.push_back(Vec3(std::cos(2.6 * i), std::sin(2.6 * i), 0.3 * i));  // turns of about 2.6
+    b.push_back(Vec3(std::cos(0.3 * i), std::sin(0.3 * i), 0.3 * i));  // about 0.3
+  }
+  const std::vector<double> w = {3.0, -2.0};
+  const morph::Curve c = morph::Mixer({{a, {}}, {b, {}}}, withMethod(morph::Method::A)).evaluate(w);
+  const morph::Intrinsic ea = morph::encode(a), eb = morph::encode(b);
+  morph::Intrinsic want = ea;
+  double widest = 0;
+  for (std::size_t i = 0; i < ea.length.size(); ++i)
+    want.length[i] = w[0] * ea.length[i] + w[1] * eb.length[i];
+  for (std::size_t j = 0; j < ea.q.size(); ++j) {
+    const double alpha = w[0] * ea.alpha[j] + w[1] * eb.alpha[j];
+    const double theta = w[0] * ea.theta[j] + w[1] * eb.theta[j];
+    const double phi = w[0] * ea.phi[j] + w[1] * eb.phi[j];
+    widest = std::max(widest, alpha);
+    want.q[j] = morph::swingQuat(alpha, theta) * morph::rotX(phi);
+  }
+  ASSERT_GT(widest, 2 * M_PI);  // the case this test is for (7.2 rad)
+  want.P0 = c.points[0];        // the first point and frame are the mix's (tested elsewhere)
+  want.R0 = c.frames[0];
+  const std::vector<Vec3> p = morph::reconstruct(want, false).points;
+  const double L = morph::polylineLength(p);
+  EXPECT_LT(fixtures::maxDistance(c.points, p), 1e-12 * L)
+      << fixtures::maxDistance(c.points, p) / L;
 }

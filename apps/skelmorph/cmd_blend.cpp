@@ -46,7 +46,7 @@ void mixKeys(const BlendArgs& args) {
   for (std::size_t k = 0; k < K; ++k)
     points.push_back(readCurveArg(args.keys[k], args.dcc.object(k, K)));
   morph::BlendOptions options = args.options;
-  options.closed = morph::mixOfLoops(points, args.keys);  // loops mix as loops
+  options.closed = morph::mixOfLoops(points, args.keys, args.samples);  // loops mix as loops
   std::vector<morph::Key> keys =
       morph::matchKeyList(std::move(points), args.samples, args.keys, "--samples N");
   if (args.twist != 0) keys[1].twist = morph::ScalarField::constant(args.twist);

@@ -414,14 +414,19 @@ KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samp
   return k;
 }
 
-bool mixOfLoops(const std::vector<std::vector<Vec3>>& points,
-                const std::vector<std::string>& names) {
+bool mixOfLoops(const std::vector<std::vector<Vec3>>& points, const std::vector<std::string>& names,
+                int samples, const std::string& samplesOption) {
   const bool closed = !points.empty() && isClosed(points[0]);
   auto kind = [](bool loop) { return loop ? "closed" : "open"; };
   for (std::size_t k = 1; k < points.size(); ++k)
     if (isClosed(points[k]) != closed)
       throw io::InputError(names[k] + " is " + kind(!closed) + " and " + names[0] + " is " +
                            kind(closed) + ": a mix takes loops only or open curves only");
+  if (closed && samples >= 2 && samples < 4)
+    throw io::InputError(samplesOption.substr(0, samplesOption.find(' ')) + " " +
+                         std::to_string(samples) +
+                         ": the keys are loops, which need at least 4 points (3 and the first "
+                         "again)");
   return closed;
 }
 

@@ -152,7 +152,7 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
   }
 }
 
-void Mixer::check(const double* w, std::size_t rows, const char* where) const {
+void Mixer::check(const double* w, std::size_t rows, const char* where, bool indexed) const {
   const std::size_t K = keyCount();
   for (std::size_t r = 0; r < rows; ++r) {
     double sum = 0;
@@ -163,7 +163,7 @@ void Mixer::check(const double* w, std::size_t rows, const char* where) const {
     }
     if (!(std::abs(sum - 1) <= kSumTolerance))
       throw InvalidArgument(std::string("the weights sum to ") + std::to_string(sum) + where +
-                            (rows > 1 ? " " + std::to_string(r) : std::string()) +
+                            (indexed ? " " + std::to_string(r) : std::string()) +
                             "; they must sum to 1");
   }
 }
@@ -199,8 +199,8 @@ void Mixer::evaluate(const std::vector<ScalarField>& weights, Curve& out) const 
   }
   Sampled w = sample(weights, false);
   check(w.start.data(), 1, " at the first point");
-  check(w.edge.data(), n_, " on edge");
-  check(w.joint.data(), jointCount(), " at joint");
+  check(w.edge.data(), n_, " on edge", true);
+  check(w.joint.data(), jointCount(), " at joint", true);
   // Loops are closed along the path from the key that weighs most over the edges.
   std::vector<double> total(K, 0.0);
   for (std::size_t i = 0; i < n_; ++i)
@@ -233,9 +233,9 @@ Mixer::Sampled Mixer::sample(const std::vector<ScalarField>& fields, bool relati
   w.joint.resize(K * jointU_.size());
   const double origin = 0.0;
   for (std::size_t k = relative ? 1 : 0; k < K; ++k) {
-    fields[k].sampleIncreasing(&origin, 1, &w.start[k], 1);
-    fields[k].sampleIncreasing(edgeU_.data(), edgeU_.size(), &w.edge[k], K);
-    fields[k].sampleIncreasing(jointU_.data(), jointU_.size(), &w.joint[k], K);
+    fields[k].sampleIncreasing(&origin, 1, w.start.data() + k, 1);
+    fields[k].sampleIncreasing(edgeU_.data(), edgeU_.size(), w.edge.data() + k, K);
+    fields[k].sampleIncreasing(jointU_.data(), jointU_.size(), w.joint.data() + k, K);
   }
   if (relative)  // the base takes the rest, row by row
     for (std::vector<double>* rows : {&w.start, &w.edge, &w.joint})
@@ -296,8 +296,22 @@ void Mixer::mixJoints(const Sampled& w, double* q) const {
     detail::mixValues(b, m, K, wb, sj, alpha_.data() + i0, alpha);
     detail::mixValues(b, m, K, wb, sj, theta_.data() + i0, theta);
     if (hasPhi_) detail::mixValues(b, m, K, wb, sj, phi_.data() + i0, phi);
-    detail::swingJoints(b, 0.0, nullptr, alpha, alpha, theta, theta, hasPhi_ ? phi : nullptr, phi,
-                        q + 4 * i0);
+    // The kernel takes turns |alpha| <= pi, all that keys and their blends have; extrapolating
+    // weights can turn further, and such a block is built by eq. 10 with the library's sines.
+    bool inRange = true;
+    for (std::size_t i = 0; i < b; ++i)
+      inRange = inRange && std::abs(alpha[i]) <= M_PI;
+    if (inRange) {
+      detail::swingJoints(b, 0.0, nullptr, alpha, alpha, theta, theta, hasPhi_ ? phi : nullptr, phi,
+                          q + 4 * i0);
+      continue;
+    }
+    for (std::size_t i = 0; i < b; ++i) {
+      Quat r = swingQuat(alpha[i], theta[i]);
+      if (hasPhi_) r = r * rotX(phi[i]);
+      for (int c = 0; c < 4; ++c)
+        q[4 * (i0 + i) + c] = r.coeffs()[c];
+    }
   }
 }
 
@@ -384,6 +398,9 @@ void Mixer::mixLoop(const Sampled& w, std::size_t from, Curve& out) const {
   for (const std::vector<double>* rows : {&w.start, &w.edge, &w.joint})
     for (std::size_t r = 0; r < rows->size(); ++r)
       corner = corner && (*rows)[r] == (r % K == from ? 1.0 : 0.0);
+  // The weights' own lengths first: they name the edge an extrapolation shrinks (the lengths
+  // are linear along the path, so between two positive ends they stay positive).
+  chain(w);
   std::vector<PathSample> branch;
   if (!corner && options_.closure.continuation > 0) {
     std::vector<double> folds;  // past a fold the path takes the branch it lands on
@@ -392,9 +409,13 @@ void Mixer::mixLoop(const Sampled& w, std::size_t from, Curve& out) const {
       Curve c;
       closeChain(P0, R0, length, q, c, options_.closure, start, &x);
     };
-    detail::followBranch(0.0, 1.0, options_.closure.continuation, longest_, solve, branch, folds);
+    try {
+      detail::followBranch(0.0, 1.0, options_.closure.continuation, longest_, solve, branch, folds);
+    } catch (const InvalidCurve&) {
+      branch.clear();  // a chain on the path that does not close: close the weights' from scratch
+    }
+    chain(w);
   }
-  chain(w);
   closeChain(P0, R0, length, q, out, options_.closure, branch.empty() ? nullptr : &branch.back().x);
   if (hasTwist_) {
     const double* we = w.uniform ? w.start.data() : w.edge.data();
@@ -406,10 +427,25 @@ void Mixer::mixLoop(const Sampled& w, std::size_t from, Curve& out) const {
       out.frames[i] = (out.frames[i] * rotX(a)).normalized();
     }
   }
+  // Placed by the weights over the whole loop (constant weights: themselves; masks: their
+  // mean over the edges by the first key's lengths), not by those at its first point, which
+  // would make the placement depend on where the seam is.
+  std::vector<double> place = w.start;
+  if (!w.uniform) {
+    std::fill(place.begin(), place.end(), 0.0);
+    double L = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      L += lengths_[i];
+      for (std::size_t k = 0; k < K; ++k)
+        place[k] += lengths_[i] * w.edge[K * i + k];
+    }
+    for (double& x : place)
+      x /= L;
+  }
   Vec3 centroid = Vec3::Zero();
   for (std::size_t k = 0; k < K; ++k)
-    centroid += w.start[k] * centroids_[k];
-  placeLoop(out, shapes_, w.start, centroid);
+    centroid += place[k] * centroids_[k];
+  placeLoop(out, shapes_, place, centroid);
 }
 
 }  // namespace skelmorph::morph

@@ -96,7 +96,9 @@ void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk) {
   const morph::Mixer mixer = shapeMixer(s, sk);
   morph::Curve scratch;
   const double lo = s.first - 0.5, hi = s.last + 0.5;
-  // A loop's mix closes along a path of about 33 closures of some 20 steps each.
+  // A loop's mix closes along a path of about 33 closures of some 20 steps each. Past the cap,
+  // the keyed frames check the lengths (linear in the weights) but not the closure between
+  // them: a loop that does not close there fails at that frame in the run (docs/blend-shapes.md).
   const double work = 2 * (hi - lo + 1) * double(pointCount(sk)) * double(sk.shapes.size()) *
                       (sk.options.blend.closed ? 600.0 : 1.0);
   if (work <= 2e7) {

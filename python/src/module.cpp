@@ -174,7 +174,7 @@ PyMixer makeMixer(const py::sequence& keyArrays, const std::string& method,
     points.push_back(pointsArg(keyArrays[k], names.back()));
     morph::validatePolyline(points.back(), names.back().c_str());
   }
-  o.closed = morph::mixOfLoops(points, names);  // loops mix as loops
+  o.closed = morph::mixOfLoops(points, names, samples.value_or(0), "samples");  // loops as loops
   std::vector<morph::Key> keys =
       morph::matchKeyList(std::move(points), samples.value_or(0), names, "samples=N");
   if (!twists.is_none()) {

@@ -149,9 +149,11 @@ KeyPair matchKeys(std::vector<Vec3> points0, std::vector<Vec3> points1, int samp
 
 /// Whether K >= 1 keys to mix are loops (every one closed: isClosed) or open curves (none):
 /// the value for BlendOptions::closed. Keys of both kinds are refused (io::InputError naming
-/// the first that differs from the first key). names[k] names points[k] in messages.
-bool mixOfLoops(const std::vector<std::vector<Vec3>>& points,
-                const std::vector<std::string>& names);
+/// the first that differs from the first key). names[k] names points[k] in messages. Loops
+/// resampled to `samples` points (>= 2, as matchKeyList takes it) need at least 4 (3 points and
+/// the first again): fewer are refused naming `samplesOption`.
+bool mixOfLoops(const std::vector<std::vector<Vec3>>& points, const std::vector<std::string>& names,
+                int samples = 0, const std::string& samplesOption = "--samples N");
 
 /// K >= 1 key curves made ready to mix (morph::Mixer), as matchKeys does for two: resampled
 /// to `samples` points when samples >= 2, otherwise of one point count (io::InputError naming

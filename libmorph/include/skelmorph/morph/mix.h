@@ -67,7 +67,8 @@ class Mixer {
     bool uniform = false;
     std::size_t from = 0;  // loops: the key the closure's path in weight space starts from
   };
-  void check(const double* w, std::size_t rows, const char* where) const;
+  // Every row's weights finite and summing to 1; `indexed`: the message names the row.
+  void check(const double* w, std::size_t rows, const char* where, bool indexed = false) const;
   // The K fields at the first point, the edge midpoints and the joints; with `relative`,
   // fields[0] is ignored and key 0 takes 1 minus the others.
   Sampled sample(const std::vector<ScalarField>& fields, bool relative) const;
@@ -86,9 +87,10 @@ class Mixer {
   Quat R0mean_;                  // the first frames' mean
   std::vector<Vec3> R0log_;      // per key: log(R0mean^-1 R0_k)
   std::vector<double> lengths_;  // K x n
-  std::vector<double> qmean_;    // Q: the keys' mean at each joint, 4 arrays of n - 1 (w, x, y, z)
-  std::vector<double> qlog_;     // Q: log(mean^-1 q_k) per joint, 3 K arrays of n - 1
-  std::vector<double> alpha_, theta_, phi_;  // A: K x (n - 1)
+  // Joints: jointCount() of them (n - 1 open, n round a loop).
+  std::vector<double> qmean_;  // Q: the keys' mean at each joint, 4 arrays (w, x, y, z)
+  std::vector<double> qlog_;   // Q: log(mean^-1 q_k) per joint, 3 K arrays
+  std::vector<double> alpha_, theta_, phi_;  // A: K x joints
   bool hasPhi_ = false;
   std::vector<double> twist_;  // K x n
   bool hasTwist_ = false;
