@@ -278,15 +278,8 @@ void Blender::evaluate(double t, Curve& out) const {
   };
   // Method A without a twist part multiplies by pure swings (x = 0): a shorter product.
   Vec3* points = out.points.data();
-  const bool swingOnly = options_.method == Method::A && !hasPhi_;
-  if (swingOnly && hasTwist_)
-    detail::propagate<true, true>(n, R0, P, frames, points, length, twist);
-  else if (swingOnly)
-    detail::propagate<true, false>(n, R0, P, frames, points, length, twist);
-  else if (hasTwist_)
-    detail::propagate<false, true>(n, R0, P, frames, points, length, twist);
-  else
-    detail::propagate<false, false>(n, R0, P, frames, points, length, twist);
+  detail::propagate(options_.method == Method::A && !hasPhi_, hasTwist_, n, R0, P, frames, points,
+                    length, twist);
 }
 
 // A loop at t: all n joints interpolated as pass 1 above does, the lengths lerped, then

@@ -139,4 +139,19 @@ inline void propagate(std::size_t n, Q4 R, Vec3 P, Quat* frames, Vec3* points, L
   }
 }
 
+/// propagate() with its compile-time choices made at run time (swingOnly: method A without a
+/// twist part; twist: a twist field on the edges).
+template <class Length, class Twist>
+inline void propagate(bool swingOnly, bool twist, std::size_t n, Q4 R, Vec3 P, Quat* frames,
+                      Vec3* points, Length length, Twist twistAt) {
+  if (swingOnly && twist)
+    propagate<true, true>(n, R, P, frames, points, length, twistAt);
+  else if (swingOnly)
+    propagate<true, false>(n, R, P, frames, points, length, twistAt);
+  else if (twist)
+    propagate<false, true>(n, R, P, frames, points, length, twistAt);
+  else
+    propagate<false, false>(n, R, P, frames, points, length, twistAt);
+}
+
 }  // namespace skelmorph::morph::detail

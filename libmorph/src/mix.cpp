@@ -356,15 +356,8 @@ void Mixer::mix(const Sampled& w, Curve& out) const {
   const detail::Q4 R0 = detail::toQ4(R);
   Quat* frames = out.frames.data();
   Vec3* points = out.points.data();
-  const bool swingOnly = options_.method == Method::A && !hasPhi_;
-  if (swingOnly && hasTwist_)
-    detail::propagate<true, true>(n, R0, P, frames, points, length, twist);
-  else if (swingOnly)
-    detail::propagate<true, false>(n, R0, P, frames, points, length, twist);
-  else if (hasTwist_)
-    detail::propagate<false, true>(n, R0, P, frames, points, length, twist);
-  else
-    detail::propagate<false, false>(n, R0, P, frames, points, length, twist);
+  detail::propagate(options_.method == Method::A && !hasPhi_, hasTwist_, n, R0, P, frames, points,
+                    length, twist);
   if (bad < n) shrunkEdge(bad, badLength);
 }
 
