@@ -277,6 +277,15 @@ struct PathSample {
 
 }  // namespace
 
+double Mixer::edgeMix(const Sampled& w, const std::vector<double>& values, std::size_t i) const {
+  const std::size_t K = keyCount();
+  const double* we = w.uniform ? w.start.data() : &w.edge[K * i];
+  double sum = 0;
+  for (std::size_t k = 0; k < K; ++k)
+    sum += we[k] * values[k * n_ + i];
+  return sum;
+}
+
 void Mixer::mixJoints(const Sampled& w, double* q) const {
   const std::size_t K = keyCount(), m = jointCount();
   if (m == 0) return;
@@ -322,7 +331,6 @@ void Mixer::mix(const Sampled& w, Curve& out) const {
     mixLoop(w, w.from, out);
     return;
   }
-  const std::size_t K = keyCount();
   const std::size_t n = n_;
   out.points.resize(n + 1);
   out.frames.resize(n);
@@ -333,26 +341,17 @@ void Mixer::mix(const Sampled& w, Curve& out) const {
   if (n > 1) mixJoints(w, out.frames[1].coeffs().data());
 
   // Pass 2: the chain.
-  const double* we = w.uniform ? w.start.data() : w.edge.data();
-  const std::size_t se = w.uniform ? 0 : K;
   std::size_t bad = n;  // the first edge the weights shrink to zero or below
   double badLength = 0;
   auto length = [&](std::size_t i) {
-    double l = 0;
-    for (std::size_t k = 0; k < K; ++k)
-      l += we[se * i + k] * lengths_[k * n + i];
+    const double l = edgeMix(w, lengths_, i);
     if (!(l > 0) && bad == n) {
       bad = i;
       badLength = l;
     }
     return l;
   };
-  auto twist = [&](std::size_t i) {
-    double a = 0;
-    for (std::size_t k = 0; k < K; ++k)
-      a += we[se * i + k] * twist_[k * n + i];
-    return a;
-  };
+  auto twist = [&](std::size_t i) { return edgeMix(w, twist_, i); };
   const detail::Q4 R0 = detail::toQ4(R);
   Quat* frames = out.frames.data();
   Vec3* points = out.points.data();
@@ -411,14 +410,8 @@ void Mixer::mixLoop(const Sampled& w, std::size_t from, Curve& out) const {
   }
   closeChain(P0, R0, length, q, out, options_.closure, branch.empty() ? nullptr : &branch.back().x);
   if (hasTwist_) {
-    const double* we = w.uniform ? w.start.data() : w.edge.data();
-    const std::size_t se = w.uniform ? 0 : K;
-    for (std::size_t i = 0; i < n; ++i) {
-      double a = 0;
-      for (std::size_t k = 0; k < K; ++k)
-        a += we[se * i + k] * twist_[k * n + i];
-      out.frames[i] = (out.frames[i] * rotX(a)).normalized();
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      out.frames[i] = (out.frames[i] * rotX(edgeMix(w, twist_, i))).normalized();
   }
   // Placed by the weights over the whole loop (constant weights: themselves; masks: their
   // mean over the edges by the first key's lengths), not by those at its first point, which

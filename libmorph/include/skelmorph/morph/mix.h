@@ -73,6 +73,8 @@ class Mixer {
   // fields[0] is ignored and key 0 takes 1 minus the others.
   Sampled sample(const std::vector<ScalarField>& fields, bool relative) const;
   void mix(const Sampled& w, Curve& out) const;
+  // Edge i's weighted sum of the keys' per-edge values (lengths_ or twist_), in key order.
+  double edgeMix(const Sampled& w, const std::vector<double>& values, std::size_t i) const;
   // Pass 1 of mix: the joints' progressions into q (joint j at q + 4 j, (x, y, z, w)).
   void mixJoints(const Sampled& w, double* q) const;
   // Loops: the mixed chain, closed along the path from key `from`, placed.
