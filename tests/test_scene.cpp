@@ -509,9 +509,15 @@ TEST(Scene, BlendShapesOfALoopAreLoops) {
   const std::vector<Vec3> ring = morph::ringCurve(2, 60), knot = morph::trefoilCurve(2, 60);
   const double L = morph::polylineLength(knot);
   for (int f = 1; f <= 9; ++f) {
-    const std::vector<Vec3> p = scene::evaluate(s, timelines, f)[0].points;
+    const morph::Curve c = scene::evaluate(s, timelines, f)[0];
+    const std::vector<Vec3>& p = c.points;
     ASSERT_EQ(p.size(), 61u);
-    EXPECT_EQ(p.front(), p.back()) << "frame " << f;
+    ASSERT_EQ(c.frames.size(), 60u);
+    // Closed by the closure, not by copying the first point to the end: every frame's tangent
+    // along its edge, the last edge's (into the first point) too.
+    for (std::size_t i = 0; i < 60; ++i)
+      EXPECT_LT((c.frames[i] * Vec3::UnitX() - (p[i + 1] - p[i]).normalized()).norm(), 1e-9)
+          << "frame " << f << " edge " << i;
     const std::vector<Vec3>* want = f == 1 ? &ring : f == 5 ? &knot : nullptr;
     if (want)
       for (std::size_t i = 0; i < p.size(); ++i)
