@@ -129,6 +129,18 @@ std::vector<Vec3> fromPoint(const std::vector<Vec3>& p, std::size_t k) {
   return out;
 }
 
+// A ring of radius 2 with 3 lobes (radius 2 + 0.25 cos 3u, height 0.3 sin 3u), `count` points
+// at equal u, the first repeated: symmetric under a third of a turn, as the ring is.
+std::vector<Vec3> threeLobes(int count) {
+  std::vector<Vec3> p;
+  for (int i = 0; i < count; ++i) {
+    const double u = 2 * M_PI * i / count, r = 2 + 0.25 * std::cos(3 * u);
+    p.emplace_back(r * std::cos(u), r * std::sin(u), 0.3 * std::sin(3 * u));
+  }
+  p.push_back(p.front());
+  return p;
+}
+
 struct LoopCase {
   const char* name;
   std::vector<Vec3> a, b;
@@ -174,7 +186,8 @@ BlendOptions closedWith(Method method) {
 }  // namespace
 
 // The seam vertex is not special, lengths stay between the keys', the keys come back, the
-// loop and its frames close: on every in-between of every case, methods Q and A.
+// loop and its frames close: on every in-between of every case, methods Q and A. Two vertices
+// are looked at: the keys' first point, and the vertex the closure starts from (seam()).
 TEST(Closure, TheSeamLeavesNoTrace) {
   for (const LoopCase& lc : loopCases())
     for (Method method : {Method::Q, Method::A}) {
@@ -183,49 +196,58 @@ TEST(Closure, TheSeamLeavesNoTrace) {
       const bool apart = farApart(blend);
       const double L0 = polylineLength(lc.a), lo = keyEdgeRange(lc, false),
                    hi = keyEdgeRange(lc, true);
-      double worstTurn = 0, worstTorsion = 0, worstLength = 0, keyTurn[2], unused;
-      // (A key's own seam may stand out a little from its sampling: measured against that.)
-      seamAgainstNeighbours(lc.a, keyTurn[0], unused);
-      seamAgainstNeighbours(lc.b, keyTurn[1], unused);
-      for (int k = 0; k <= 40; ++k) {
-        const double t = k / 40.0;
-        const Curve c = blend.evaluate(t);
-        const std::size_t n = c.points.size() - 1;
-        ASSERT_EQ(c.points[n], c.points[0]);
-        double turn, tors;
-        seamAgainstNeighbours(c.points, turn, tors);
-        worstTurn = std::max(worstTurn, turn - ((1 - t) * keyTurn[0] + t * keyTurn[1]));
-        worstTorsion = std::max(worstTorsion, tors);
-        for (double l : edgeLengths(c.points))
-          worstLength = std::max(worstLength, std::max(lo - l, l - hi) / (l < lo ? lo : hi));
-        // Frames adapted to the closed edges; the seam's progression a joint like the others:
-        // its twist within its neighbours' range.
-        for (std::size_t i = 0; i < n; ++i)
-          ASSERT_LT((tangent(c.frames[i]) - (c.points[i + 1] - c.points[i]).normalized()).norm(),
-                    1e-10);
-        double philo = INFINITY, phihi = -INFINITY;
-        for (std::size_t j : {std::size_t(0), std::size_t(1), n - 2, n - 3}) {
-          const double phi = swingTwist(c.frames[j].conjugate() * c.frames[j + 1], 0).phi;
-          philo = std::min(philo, phi);
-          phihi = std::max(phihi, phi);
-        }
-        const double seamPhi = swingTwist(c.frames[n - 1].conjugate() * c.frames[0], 0).phi;
-        // Within 0.015 rad (0.9 deg) of the neighbours' range: 0.0104 rad measured at most
-        // (a random pair, method A, t = 0.475, clang's sanitizer build; below 0.01 with gcc).
-        if (!apart) {
-          EXPECT_LE(outside(seamPhi, philo, phihi), 1.5e-2) << "t = " << t;
-        }
-        if (k == 0 || k == 40) {
-          const std::vector<Vec3>& key = k == 0 ? lc.a : lc.b;
-          for (std::size_t i = 0; i <= n; ++i)
-            ASSERT_LT((c.points[i] - key[i]).norm(), 1e-12 * L0) << "t = " << t << " point " << i;
+      const std::size_t n = lc.a.size() - 1;
+      double worstTurn = 0, worstTorsion = 0, worstLength = 0, worstPhi = 0;
+      std::vector<std::size_t> seams = {0};
+      if (blend.seam() != 0) seams.push_back(blend.seam());
+      for (std::size_t v : seams) {
+        // (A key's own seam may stand out a little from its sampling: measured against that.)
+        double keyTurn[2], unused;
+        seamAgainstNeighbours(fromPoint(lc.a, v), keyTurn[0], unused);
+        seamAgainstNeighbours(fromPoint(lc.b, v), keyTurn[1], unused);
+        for (int k = 0; k <= 40; ++k) {
+          const double t = k / 40.0;
+          const Curve c = blend.evaluate(t);
+          ASSERT_EQ(c.points.size(), n + 1);
+          ASSERT_EQ(c.points[n], c.points[0]);
+          const std::vector<Vec3> p = fromPoint(c.points, v);
+          std::vector<Quat> f(n);
+          for (std::size_t i = 0; i < n; ++i)
+            f[i] = c.frames[(i + v) % n];
+          double turn, tors;
+          seamAgainstNeighbours(p, turn, tors);
+          worstTurn = std::max(worstTurn, turn - ((1 - t) * keyTurn[0] + t * keyTurn[1]));
+          worstTorsion = std::max(worstTorsion, tors);
+          for (double l : edgeLengths(p))
+            worstLength = std::max(worstLength, std::max(lo - l, l - hi) / (l < lo ? lo : hi));
+          // Frames adapted to the closed edges; the seam's progression a joint like the others:
+          // its twist within its neighbours' range.
+          for (std::size_t i = 0; i < n; ++i)
+            ASSERT_LT((tangent(f[i]) - (p[i + 1] - p[i]).normalized()).norm(), 1e-10);
+          double philo = INFINITY, phihi = -INFINITY;
+          for (std::size_t j : {std::size_t(0), std::size_t(1), n - 2, n - 3}) {
+            const double phi = swingTwist(f[j].conjugate() * f[j + 1], 0).phi;
+            philo = std::min(philo, phi);
+            phihi = std::max(phihi, phi);
+          }
+          const double seamPhi = swingTwist(f[n - 1].conjugate() * f[0], 0).phi;
+          worstPhi = std::max(worstPhi, outside(seamPhi, philo, phihi));
+          // Within 0.015 rad (0.9 deg) of the neighbours' range.
+          if (!apart) {
+            EXPECT_LE(outside(seamPhi, philo, phihi), 1.5e-2) << "t = " << t << " vertex " << v;
+          }
+          if (v == 0 && (k == 0 || k == 40)) {
+            const std::vector<Vec3>& key = k == 0 ? lc.a : lc.b;
+            for (std::size_t i = 0; i <= n; ++i)
+              ASSERT_LT((c.points[i] - key[i]).norm(), 1e-12 * L0) << "t = " << t << " point " << i;
+          }
         }
       }
-      std::cout << "  " << lc.name << (method == Method::Q ? " Q" : " A")
-                << ": seam turning outside its neighbours' range by " << worstTurn * 180 / M_PI
-                << " deg at most beyond the keys', torsion by " << worstTorsion
-                << " rad/unit; edges outside the "
-                << "keys' range by " << 100 * worstLength << " %\n";
+      std::cout << "  " << lc.name << (method == Method::Q ? " Q" : " A") << " (closed from vertex "
+                << blend.seam() << "): seam turning outside its neighbours' range by "
+                << worstTurn * 180 / M_PI << " deg at most beyond the keys', torsion by "
+                << worstTorsion << " rad/unit, twist by " << worstPhi
+                << " rad; edges outside the keys' range by " << 100 * worstLength << " %\n";
       // Method A lerps binormal angles, which are noise on near-straight stretches (the
       // rounded square's sides): its seam is held to 3 degrees.
       if (!apart) {
@@ -269,30 +291,75 @@ TEST(Closure, CloseChainIsExact) {
   }
 }
 
-// Where the seam is: the keys' point order turned by k gives the same in-between, relabelled.
-// Exact (to the closure's settling) up to the twist the closure takes out at the seam; the
-// bound reached is printed.
+// Where the seam is: the keys' point order turned by k gives the same in-between, relabelled:
+// the closure starts from the same vertex of the loops (loopSeam) whatever their first point,
+// so the same sums are taken in another order (to the closure's settling). Only where the turn
+// k is a symmetry of both keys (ring -> trefoil or ring -> three lobes by a third) can no rule
+// tell the vertices apart: the turned keys are then the keys moved rigidly point for point,
+// and so is the in-between (checked), which differs from the first one relabelled by its own
+// asymmetry (printed).
 TEST(Closure, TheSeamsPlaceDoesNotMatter) {
-  for (const LoopCase& lc : loopCases()) {
+  std::vector<LoopCase> cases = loopCases();
+  cases.push_back({"ring -> three lobes", ringCurve(2.0, 120), threeLobes(120)});
+  for (const LoopCase& lc : cases) {
     const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(Method::Q));
     const double L = polylineLength(lc.a);
     const std::size_t n = lc.a.size() - 1;
-    double worst = 0, roll = 0;
+    double worst = 0, worstSymmetric = 0, worstImage = 0;
     for (std::size_t k : {std::size_t(1), n / 3, n / 2}) {
       const Blender turned({fromPoint(lc.a, k), {}}, {fromPoint(lc.b, k), {}},
                            closedWith(Method::Q));
+      const bool symmetric = (turned.seam() + k) % n != blend.seam();
+      if (symmetric) {
+        // The keys look alike from both vertices: the same turning angles all round.
+        const std::size_t d = (turned.seam() + k + n - blend.seam()) % n;
+        for (const auto* key : {&lc.a, &lc.b})
+          for (std::size_t i = 0; i < n; ++i)
+            ASSERT_NEAR(turning(*key, i), turning(*key, i + d), 1e-9) << lc.name << " k " << k;
+      }
       for (double t : {0.2, 0.5, 0.7}) {
-        const Curve c = blend.evaluate(t), d = turned.evaluate(t);
+        const Curve c = blend.evaluate(t), e = turned.evaluate(t);
+        std::vector<Vec3> d(n);
         for (std::size_t i = 0; i < n; ++i)
-          worst = std::max(worst, (c.points[(i + k) % n] - d.points[i]).norm());
-        roll = std::max(roll, std::abs(blend.loopResidual(t).roll));
+          d[i] = e.points[(i + n - k) % n];  // back to the first labelling
+        double diff = 0;
+        for (std::size_t i = 0; i < n; ++i)
+          diff = std::max(diff, (c.points[i] - d[i]).norm());
+        (symmetric ? worstSymmetric : worst) = std::max(symmetric ? worstSymmetric : worst, diff);
+        if (symmetric) {
+          // Closed from vertex s + m instead of s, m the symmetry's shift: the keys from there
+          // are the keys from s moved rigidly, point for point, and so is the in-between
+          // (Kabsch), to the closure's settling.
+          const std::size_t m = (turned.seam() + k + n - blend.seam()) % n;
+          std::vector<Vec3> cp(n);
+          for (std::size_t i = 0; i < n; ++i)
+            cp[i] = c.points[(i + n - m) % n];
+          Vec3 mc = Vec3::Zero(), md = Vec3::Zero();
+          for (std::size_t i = 0; i < n; ++i) {
+            mc += cp[i] / n;
+            md += d[i] / n;
+          }
+          Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+          for (std::size_t i = 0; i < n; ++i)
+            H += (cp[i] - mc) * (d[i] - md).transpose();
+          const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+          Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+          S(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+          const Eigen::Matrix3d R = svd.matrixV() * S * svd.matrixU().transpose();
+          for (std::size_t i = 0; i < n; ++i)
+            worstImage = std::max(worstImage, (R * (cp[i] - mc) + md - d[i]).norm());
+        }
       }
     }
-    std::cout << "  " << lc.name << ": relabelled in-betweens within " << worst / L
-              << " L (twist taken out at the seam up to " << roll << " rad)\n";
-    if (!farApart(blend)) {
-      EXPECT_LT(worst, 2e-2 * L) << lc.name;
-    }
+    std::cout << "  " << lc.name << ": relabelled in-betweens within " << worst / L << " L";
+    if (worstSymmetric > 0)
+      std::cout << "; turned by a symmetry of the keys within " << worstSymmetric / L
+                << " L, the in-between moved rigidly within " << worstImage / L << " L";
+    std::cout << (farApart(blend) ? " (keys far apart)\n" : "\n");
+    // 4.5e-8 L measured at most (a random pair far apart, whose closures settle from its
+    // continuation's samples), 1e-9 L and less on the others.
+    EXPECT_LT(worst, 1e-6 * L) << lc.name;
+    EXPECT_LT(worstImage, 1e-7 * L) << lc.name;
   }
 }
 
@@ -348,14 +415,13 @@ TEST(Closure, ContinuousInTime) {
   }
 }
 
-// Ring -> trefoil, where the least-change closure from t = 0 folds (near t = 0.52) and the one
-// from t = 1 folds too (near t = 0.22): the blend crosses from one branch to the other where
-// both exist, so points and frames still move continuously. Before, the in-between jumped by
-// 0.30 L between two steps of 1/400 (frames by pi), and the frames again at t = 1 (the twist
-// through -1 lifted to +2 pi instead of -2 pi). A continuous blend's steps shrink with the
-// step, a jump's do not: per 1/400 the points move by at most 0.05 L (0.022 L measured: the
-// branches' closures lie 0.30 L apart and the crossing takes 0.18 of t), and per 1/1600 by at
-// most half as much (a quarter, measured).
+// Ring -> trefoil, where the least-change closure from t = 0 folds (near t = 0.61, closed from
+// vertex 32) and the one from t = 1 folds too (near t = 0.17): the blend crosses from one branch
+// to the other where both exist, so points and frames still move continuously. Before the
+// crossing the in-between jumped by 0.30 L between two steps of 1/400 (frames by pi). A
+// continuous blend's steps shrink with the step, a jump's do not: per 1/400 the points move by
+// at most 0.15 L (0.10 L measured, at t = 0.4 in the crossing, which is fast there) and per
+// 1/1600 by at most half as much (0.029 L measured), the frames alike (1.0 and 0.28 rad).
 TEST(Closure, RingToTrefoilIsContinuousThroughTheFold) {
   BlendOptions o = closedWith(Method::Q);
   const std::vector<Vec3> ring = ringCurve(2.0, 120);
@@ -381,9 +447,9 @@ TEST(Closure, RingToTrefoilIsContinuousThroughTheFold) {
   std::cout << "  ring -> trefoil: a step of 1/400 moves a point by " << step400
             << " L (1/1600: " << step1600 << " L), turns a frame by " << frame400 << " rad ("
             << frame1600 << ")\n";
-  EXPECT_LT(step400, 0.05);
+  EXPECT_LT(step400, 0.15);
   EXPECT_LT(step1600, 0.5 * step400);
-  EXPECT_LT(frame400, 0.5);
+  EXPECT_LT(frame400, 1.5);
   EXPECT_LT(frame1600, 0.5 * frame400);
 }
 

@@ -404,8 +404,11 @@ TEST(Scene, SelfIntersectionIsReportedAndAvoided) {
     EXPECT_LT(c.where.clearance, 0);
     EXPECT_EQ(c.skeletonA, "loop");
   }
-  EXPECT_NE(scene::describe(knot.front()).find("tube 'loop_tube': skeleton 'loop' s "),
-            std::string::npos);
+  bool tube = false;  // the tube's contacts named as such (the convolution's reach is wider)
+  for (const scene::SkinContact& c : knot)
+    tube = tube ||
+           scene::describe(c).find("tube 'loop_tube': skeleton 'loop' s ") != std::string::npos;
+  EXPECT_TRUE(tube) << scene::describe(knot.front());
   scene::Scene coil = scene::load(SKELMORPH_SCENES "/avoid.toml");
   tl = scene::buildTimelines(coil);
   EXPECT_FALSE(scene::rangeContacts(coil, tl, coil.first, coil.last).empty());  // the default

@@ -45,23 +45,34 @@ Blender::Blender(const Key& key0, const Key& key1, const BlendOptions& options)
     prepare(k0, k1);
     return;
   }
+  // Both loops started at the vertex that does not depend on where their first point is
+  // (evaluateLoop turns the in-betweens back), before the roll and the winding: a winding is a
+  // roll ramp from the first vertex.
+  seam_ = loopSeam({k0, k1});
+  const Intrinsic s0 = fromVertex(k0, seam_);
   // A loop has no first bend: its Frenet start frame depends on where its seam is, so the
   // second key of a closed blend is always rolled minimally, then wound.
-  const double rho = minimalRoll(k0, k1);
+  Intrinsic s1 = fromVertex(k1, seam_);
+  const double rho = minimalRoll(s0, s1);
   options_.roll = Roll::Frenet;
-  k1 = rolled(k1, rho);
-  prepare(k0, wound(k1, bestWinding(k0, k1, options_)));
+  s1 = fromVertex(rolled(s1, rho), 0, s0.theta[0]);
+  prepare(s0, wound(s1, bestWinding(s0, s1, options_)));
   roll_ = rho;
 }
 
-Blender::Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options)
-    : options_(options) {
+Blender::Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options,
+                 std::size_t seam)
+    : options_(options), seam_(seam) {
   if (key0.length.size() != key1.length.size())
     throw InvalidArgument("keys have " + std::to_string(key0.length.size()) + " and " +
                           std::to_string(key1.length.size()) + " edges");
   if (key0.frame != key1.frame) throw InvalidArgument("keys are encoded with different frames");
   if (options.closed && !(key0.closed && key1.closed))
     throw InvalidArgument("a closed blend needs two keys encoded as loops");
+  if (seam != 0 && !(options.closed && seam < key0.length.size()))
+    throw InvalidArgument("seam " + std::to_string(seam) + " of keys of " +
+                          std::to_string(key0.length.size()) + " edges" +
+                          (options.closed ? "" : ": only loops have a seam"));
   prepare(key0, key1);
 }
 
@@ -111,17 +122,22 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
   twist1_ = k1.twist;
   hasTwist_ = anyNonZero(twist0_) || anyNonZero(twist1_);
   if (!options_.speed.empty()) {
-    // The speed field lives on the first key's normalised arc length.
-    const double L = k0.totalLength();
+    // The speed field lives on the first key's normalised arc length, from its own first
+    // point (a loop's key0 starts at vertex seam_ of it).
+    std::vector<double> length = key0.length;
+    std::rotate(length.begin(), length.begin() + (n - seam_) % n, length.end());
+    const double L = key0.totalLength();
     speedEdge_.resize(n);
     speedJoint_.resize(m);
     speedStart_ = options_.speed(0.0);
     double s = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      speedEdge_[i] = options_.speed((s + 0.5 * k0.length[i]) / L);
-      s += k0.length[i];
+      speedEdge_[i] = options_.speed((s + 0.5 * length[i]) / L);
+      s += length[i];
       if (i < m) speedJoint_[i] = options_.speed(s / L);  // a loop's seam joint at u = 1
     }
+    for (auto* v : {&speedEdge_, &speedJoint_})
+      std::rotate(v->begin(), v->begin() + seam_, v->end());
   }
   if (closed_) {
     for (int k = 0; k < 2; ++k) {
@@ -351,6 +367,11 @@ void Blender::evaluateLoop(double t, Curve& out) const {
     }
   const double t0 = speed ? speedLaw(speedStart_, t) : t;
   placeLoop(out, shape0_, shape1_, (1 - t0) * centroid0_ + t0 * centroid1_, t0);
+  // Back to the keys' own first point: vertex seam_ of theirs is the closure's first.
+  const std::size_t n = out.frames.size();
+  std::rotate(out.frames.begin(), out.frames.begin() + (n - seam_) % n, out.frames.end());
+  std::rotate(out.points.begin(), out.points.begin() + (n - seam_) % n, out.points.end() - 1);
+  out.points[n] = out.points[0];
 }
 
 int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options) {

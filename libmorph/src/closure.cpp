@@ -8,6 +8,7 @@
 
 #include "skelmorph/io/text.h"
 #include "skelmorph/morph/error.h"
+#include "skelmorph/morph/intrinsic.h"
 #include "skelmorph/morph/rotation.h"
 
 namespace skelmorph::morph {
@@ -106,6 +107,34 @@ std::vector<double> rollRamp(const std::vector<double>& l, double roll) {
 }
 
 }  // namespace
+
+std::size_t loopSeam(const std::vector<Intrinsic>& keys) {
+  const std::size_t n = keys.empty() ? 0 : keys[0].alpha.size();
+  std::vector<double> a(n, 0.0);
+  for (const Intrinsic& key : keys) {
+    if (n == 0 || key.alpha.size() != n)
+      throw InvalidArgument("loopSeam: keys of " + std::to_string(n) + " and " +
+                            std::to_string(key.alpha.size()) + " joints");
+    for (std::size_t j = 0; j < n; ++j)  // alpha's change across joint j
+      a[j] += key.alpha[(j + 1) % n] - key.alpha[(j + n - 1) % n];
+  }
+  for (double& x : a)
+    x = std::abs(x);
+  // The joints that tie (within rounding and a margin) at every offset so far: what the loops
+  // look like from there, compared a joint at a time (a ring ties everywhere: 64 compared).
+  std::vector<std::size_t> ties(n);
+  for (std::size_t j = 0; j < n; ++j)
+    ties[j] = j;
+  for (std::size_t d = 0; d < std::min<std::size_t>(n, 64) && ties.size() > 1; ++d) {
+    double best = -INFINITY;
+    for (std::size_t j : ties)
+      best = std::max(best, a[(j + d) % n]);
+    ties.erase(std::remove_if(ties.begin(), ties.end(),
+                              [&](std::size_t j) { return a[(j + d) % n] < best - 1e-9; }),
+               ties.end());
+  }
+  return (ties.front() + 1) % n;  // joint j turns at vertex j + 1
+}
 
 Vec3 loopCentroid(const std::vector<Vec3>& p) {
   Vec3 sum = Vec3::Zero();

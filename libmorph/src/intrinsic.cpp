@@ -1,5 +1,6 @@
 #include "skelmorph/morph/intrinsic.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -119,6 +120,29 @@ Intrinsic bakeTwist(const Intrinsic& key) {
   rho.push_back(key.twist[key.closed ? 0 : key.twist.size() - 1]);
   Intrinsic out = rolledEdges(key, rho);
   out.twist.assign(key.twist.size(), 0.0);
+  return out;
+}
+
+Intrinsic fromVertex(const Intrinsic& key, std::size_t c, double thetaNear) {
+  const std::size_t n = key.length.size();
+  if (!key.closed) throw InvalidArgument("fromVertex: the key is open; only a loop has no end");
+  if (c >= n)
+    throw InvalidArgument("fromVertex: vertex " + std::to_string(c) + " of a loop of " +
+                          std::to_string(n) + " edges");
+  const Curve c0 = reconstruct(key, false);
+  Intrinsic out = key;
+  out.P0 = c0.points[c];
+  out.R0 = c0.frames[c];
+  auto turn = [&](auto& v) { std::rotate(v.begin(), v.begin() + c, v.end()); };
+  turn(out.length);
+  turn(out.q);
+  turn(out.alpha);
+  turn(out.theta);
+  turn(out.phi);
+  turn(out.twist);
+  double last = thetaNear;
+  for (double& theta : out.theta)
+    theta = last = wrapNear(theta, last);
   return out;
 }
 

@@ -65,17 +65,27 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
                             " is not closed (its last point is not its first); a closed mix "
                             "needs closed keys");
     keys[k].twist.validate((keyName(k) + " twist field").c_str());
-    Intrinsic e = encode(keys[k].points, options.frame, keys[k].twist, options.closed);
-    if (options.closed && k > 0) {
+    enc.push_back(encode(keys[k].points, options.frame, keys[k].twist, options.closed));
+  }
+  if (options.closed) {
+    // Every loop started at the vertex that does not depend on where their first point is (as
+    // a closed blend's keys), before the rolls and windings; mixLoop turns the weights to it
+    // and the mix back.
+    seam_ = loopSeam(enc);
+    for (Intrinsic& e : enc)
+      e = fromVertex(e, seam_);
+  }
+  for (std::size_t k = 1; k < K; ++k) {
+    Intrinsic& e = enc[k];
+    if (options.closed) {
       // As a closed blend's second key (Blender): rolled minimally onto the first, then wound.
-      e = rolled(e, minimalRoll(enc[0], e));
+      e = fromVertex(rolled(e, minimalRoll(enc[0], e)), 0, enc[0].theta[0]);
       BlendOptions judged = options;
       judged.roll = Roll::Frenet;
       e = wound(e, bestWinding(enc[0], e, judged));
-    } else if (options.roll == Roll::Minimal && k > 0) {
+    } else if (options.roll == Roll::Minimal) {
       e = rolled(e, minimalRoll(enc[0], e));
     }
-    enc.push_back(std::move(e));
   }
   if (options.twistMode == TwistMode::Global)
     for (Intrinsic& e : enc)
@@ -84,6 +94,17 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
   K_ = K;
   closed_ = options.closed;
   if (closed_ && n_ < 3) throw InvalidArgument("a closed mix needs keys of at least 3 edges");
+  // Where the weight fields (masks) are sampled: the first key's normalised arc length, from
+  // its own first point (a loop's arrays start at vertex seam_).
+  std::vector<double> length0 = enc[0].length;
+  std::rotate(length0.begin(), length0.begin() + (n_ - seam_) % n_, length0.end());
+  const double L = enc[0].totalLength();
+  double s = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    edgeU_.push_back((s + 0.5 * length0[i]) / L);
+    s += length0[i];
+    if (i + 1 < n_ || closed_) jointU_.push_back(s / L);  // a loop's seam joint at u = 1
+  }
   const std::size_t m = enc[0].q.size();
   auto append = [](std::vector<double>& to, const std::vector<double>& values) {
     to.insert(to.end(), values.begin(), values.end());
@@ -126,14 +147,6 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
       for (double v : e.phi)
         hasPhi_ = hasPhi_ || v != 0;
     }
-  }
-  // Where the weight fields (masks) are sampled: the first key's normalised arc length.
-  const double L = enc[0].totalLength();
-  double s = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    edgeU_.push_back((s + 0.5 * enc[0].length[i]) / L);
-    s += enc[0].length[i];
-    if (i + 1 < n_ || closed_) jointU_.push_back(s / L);  // a loop's seam joint at u = 1
   }
   if (closed_) {
     for (const Intrinsic& e : enc) {
@@ -365,8 +378,13 @@ void Mixer::mix(const Sampled& w, Curve& out) const {
 // straight path in weight space (1 - s) e_from + s w, s from 0 (key `from`, closed: no
 // correction) to 1, so that weights that move continuously (a slider's keys) move the loop
 // continuously unless the path crosses a fold. Then the twist and the placement.
-void Mixer::mixLoop(const Sampled& w, std::size_t from, Curve& out) const {
+void Mixer::mixLoop(const Sampled& weights, std::size_t from, Curve& out) const {
   const std::size_t K = keyCount(), n = n_;
+  // The keys' arrays start at vertex seam_: so do the weights on edges and joints.
+  Sampled w = weights;
+  if (!w.uniform)
+    for (std::vector<double>* rows : {&w.edge, &w.joint})
+      std::rotate(rows->begin(), rows->begin() + K * seam_, rows->end());
   Vec3 P0;
   Quat R0;
   std::vector<double> length(n);
@@ -377,7 +395,7 @@ void Mixer::mixLoop(const Sampled& w, std::size_t from, Curve& out) const {
     const double* we = v.uniform ? v.start.data() : v.edge.data();
     detail::mixValues(n, n, K, we, v.uniform ? 0 : K, lengths_.data(), length.data());
     for (std::size_t i = 0; i < n; ++i)
-      if (!(length[i] > 0)) shrunkEdge(i, length[i]);
+      if (!(length[i] > 0)) shrunkEdge((i + seam_) % n, length[i]);
   };
   auto along = [&](double s) {
     Sampled v = w;
@@ -432,6 +450,10 @@ void Mixer::mixLoop(const Sampled& w, std::size_t from, Curve& out) const {
   for (std::size_t k = 0; k < K; ++k)
     centroid += place[k] * centroids_[k];
   placeLoop(out, shapes_, place, centroid);
+  // Back to the keys' own first point.
+  std::rotate(out.frames.begin(), out.frames.begin() + (n - seam_) % n, out.frames.end());
+  std::rotate(out.points.begin(), out.points.begin() + (n - seam_) % n, out.points.end() - 1);
+  out.points[n] = out.points[0];
 }
 
 }  // namespace skelmorph::morph

@@ -144,9 +144,20 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
                             std::to_string(enc[0].length.size() + 1) +
                             "; set samples to resample the keys to one count");
     enc.push_back(encode(pts, options.blend.frame, keys[k].twist, options.blend.closed));
-    if (k > 0 && (options.blend.roll == Roll::Minimal || options.blend.closed))
-      enc[k] = rolled(enc[k], minimalRoll(enc[k - 1], enc[k]));  // loops: always (blend.h)
   }
+  if (options.blend.closed) {
+    // Every loop started at the vertex that does not depend on where their first point is,
+    // before the rolls and windings (a winding is a roll ramp from the first vertex); the
+    // curves are turned back on evaluation.
+    seam_ = loopSeam(enc);
+    for (Intrinsic& e : enc)
+      e = fromVertex(e, seam_);
+  }
+  for (std::size_t k = 1; k < enc.size(); ++k)
+    if (options.blend.roll == Roll::Minimal || options.blend.closed) {  // loops: always (blend.h)
+      enc[k] = rolled(enc[k], minimalRoll(enc[k - 1], enc[k]));
+      if (options.blend.closed) enc[k] = fromVertex(enc[k], 0, enc[k - 1].theta[0]);
+    }
   BlendOptions pair = options.blend;
   pair.roll = Roll::Frenet;  // rolls are already applied, consistently across segments
   // Loops: each key wound against the one before, so that frames do not jump at a key.
@@ -157,7 +168,7 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   if (!smooth) {
     segments_.reserve(keys.size() - 1);
     for (std::size_t k = 0; k + 1 < keys.size(); ++k)
-      segments_.emplace_back(enc[k], enc[k + 1], pair);
+      segments_.emplace_back(enc[k], enc[k + 1], pair, seam_);
     return;
   }
 
@@ -269,6 +280,10 @@ void Timeline::evaluateSmoothLoop(std::size_t k, double t, double time, Curve& o
   if (s.hasTwist)
     for (std::size_t i = 0; i < n; ++i)
       out.frames[i] = (out.frames[i] * rotX(s.twist.at(times_, k, i, time))).normalized();
+  // Back to the keys' own first point.
+  std::rotate(out.frames.begin(), out.frames.begin() + (n - seam_) % n, out.frames.end());
+  std::rotate(out.points.begin(), out.points.begin() + (n - seam_) % n, out.points.end() - 1);
+  out.points[n] = out.points[0];
 }
 
 Curve Timeline::evaluate(double time) const {

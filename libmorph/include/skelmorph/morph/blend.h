@@ -68,8 +68,11 @@ class Blender {
   /// second key's winding is bestWinding()'s.
   Blender(const Key& key0, const Key& key1, const BlendOptions& options = {});
   /// From already encoded keys (same edge count, same frame type; options.closed needs two
-  /// keys encoded closed, taken with the windings they have).
-  Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options = {});
+  /// keys encoded closed, taken with the rolls and windings they have, both started at vertex
+  /// `seam` of the curves they are (fromVertex; loopSeam() for in-betweens that do not depend on
+  /// the curves' first point): the in-betweens are turned back by it, vertex 0 the curves' own).
+  Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options = {},
+          std::size_t seam = 0);
 
   /// The blended curve at time t in [0, 1]: points and frames (twist included).
   void evaluate(double t, Curve& out) const;
@@ -84,8 +87,12 @@ class Blender {
   /// they overlap the blend goes from one to the other continuously, and nothing is listed
   /// (docs/closed-loops.md). A fold the halving steps over would go unlisted.
   const std::vector<double>& jumps() const { return jumps_; }
-  /// Closed blends: the in-between at t before closing, as closeChain() reports it.
+  /// Closed blends: the in-between at t before closing, as closeChain() reports it (the chain
+  /// from vertex seam()).
   Closure loopResidual(double t) const;
+  /// Closed blends: the keys' vertex the in-betweens are closed from (loopSeam()), whatever
+  /// their first point; 0 for open blends.
+  std::size_t seam() const { return seam_; }
 
  private:
   void prepare(const Intrinsic& k0, const Intrinsic& k1);
@@ -109,6 +116,7 @@ class Blender {
   std::vector<double> speedEdge_, speedJoint_;  // a at edge midpoints / at inner vertices
   double speedStart_ = 1;
   bool closed_ = false;                // a loop: n joints, closed on evaluation
+  std::size_t seam_ = 0;               // loops: the keys' vertex every per-joint array starts at
   std::vector<Vec3> shape0_, shape1_;  // loops: the keys' points less their centroids
   Vec3 centroid0_, centroid1_;         // loops: the keys' length-weighted centroids
   // Loops: the closure's corrections followed from t = 0 (forward_) and, when that branch does

@@ -12,6 +12,8 @@
 
 namespace skelmorph::morph {
 
+struct Intrinsic;
+
 /// Weights of the closure's least squares (docs/closed-loops.md).
 struct ClosureOptions {
   /// Relative cost of a length change against a bend: a uniform relative length change
@@ -67,6 +69,16 @@ struct LoopCorrection {
 Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
                    std::vector<Quat>& q, Curve& out, const ClosureOptions& options = {},
                    const LoopCorrection* start = nullptr, LoopCorrection* solved = nullptr);
+
+/// The vertex a closed blend or mix of loops (K >= 1 keys of n edges each) closes its
+/// in-betweens from (Blender::seam(), Mixer): the same vertex of the loops wherever their first
+/// point is, so that the in-betweens do not depend on it (docs/closed-loops.md). It is the
+/// vertex of the joint where the keys' turning angles alpha change fastest (the largest
+/// |sum_k alpha_k,j+1 - alpha_k,j-1|: on a flank, not at a peak or a dip of the bending, so
+/// that the seam lies within its neighbours' range); joints within 1e-9 rad of it are told
+/// apart by the joints after them, in turn (64 at most, then the first is taken). Throws
+/// InvalidArgument when the keys' joint counts differ.
+std::size_t loopSeam(const std::vector<Intrinsic>& keys);
 
 /// The length-weighted centroid of a closed polyline (sum of l_i (P_i + P_{i+1}) / 2 over L):
 /// the same wherever the loop's first point is.

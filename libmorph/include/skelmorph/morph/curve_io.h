@@ -57,7 +57,6 @@ std::vector<Vec3> readObj(std::istream& in, const std::string& name,
 /// A closed curve (isClosed) is written to OBJ as a loop: its vertices once, the last 'l'
 /// edge back to vertex 1; to .xyz with its first point repeated, as it is read. The points
 /// are written in the files' axes `up` (axes.h): the writers are where the axis is applied.
-void writePolyline(const std::string& path, const std::vector<Vec3>& points,
-                   UpAxis up = UpAxis::Z);
+void writePolyline(const std::string& path, const std::vector<Vec3>& points, UpAxis up = UpAxis::Z);
 
 }  // namespace skelmorph::morph

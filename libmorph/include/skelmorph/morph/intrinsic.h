@@ -50,6 +50,11 @@ Intrinsic wound(const Intrinsic& key, int turns);
 /// R_i -> R_i rotX(rho), q_i -> rotX(-rho) q_i rotX(rho), theta_i -> theta_i - rho.
 Intrinsic rolled(const Intrinsic& key, double rho);
 
+/// The same loop started at vertex c (0 <= c < n): every per-edge and per-joint value turned
+/// by c (edge c first, the seam joint the one into edge c), P0 and R0 vertex c's and edge c's.
+/// theta is unwrapped again from the new first joint, its value taken within pi of
+/// `thetaNear`. Throws InvalidArgument for an open key or c out of range.
+Intrinsic fromVertex(const Intrinsic& key, std::size_t c, double thetaNear = 0.0);
 /// Paper 5.1, global twist: the key with its twist field baked into the frames,
 /// R_i -> R_i rotX(twist_i), so the twisted progression rotX(-twist_i) q_i rotX(twist_{i+1})
 /// is what a blend interpolates; theta_i -> theta_i - twist_i, phi_i -> phi_i + twist_{i+1} -

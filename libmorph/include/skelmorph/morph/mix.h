@@ -97,6 +97,7 @@ class Mixer {
   std::vector<double> twist_;  // K x n
   bool hasTwist_ = false;
   bool closed_ = false;
+  std::size_t seam_ = 0;  // loops: the keys' vertex every per-edge and per-joint array starts at
   std::vector<std::vector<Vec3>> shapes_;  // loops, per key: the points less their centroid
   std::vector<Vec3> centroids_;            // loops, per key
   double longest_ = 0;                     // loops: sum over edges of the keys' longest

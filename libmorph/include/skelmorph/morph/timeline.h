@@ -51,6 +51,7 @@ class Timeline {
   TimelineOptions options_;
   std::vector<Blender> segments_;   // linear
   std::unique_ptr<Smooth> smooth_;  // smooth
+  std::size_t seam_ = 0;            // loops: the keys' vertex their arrays start at (loopSeam)
   void evaluateOpen(double time, Curve& out) const;
   void evaluateSmoothLoop(std::size_t segment, double t, double time, Curve& out) const;
 };
