@@ -146,12 +146,15 @@ struct LoopCase {
   std::vector<Vec3> a, b;
 };
 
-// Keys whose open in-betweens miss their closure by a quarter turn of the tangent or more
-// somewhere (a ring becoming a trefoil, two unrelated random loops): far from closed, their
-// least-change closure can fold (docs/closed-loops.md), and what follows holds for the others.
-bool farApart(const Blender& b) {
-  for (int k = 1; k < 32; ++k)
-    if (b.loopResidual(k / 32.0).tangent > M_PI / 2) return true;
+// Keys whose open in-betweens miss their closure by a quarter turn of the tangent or a quarter
+// of the length somewhere (a ring becoming a trefoil, two unrelated random loops): far from
+// closed, their least-change closure can fold (docs/closed-loops.md), and what follows holds
+// for the others.
+bool farApart(const Blender& b, double L) {
+  for (int k = 1; k < 32; ++k) {
+    const Closure r = b.loopResidual(k / 32.0);
+    if (r.tangent > M_PI / 2 || r.gap > L / 4) return true;
+  }
   return false;
 }
 
@@ -193,7 +196,7 @@ TEST(Closure, TheSeamLeavesNoTrace) {
     for (Method method : {Method::Q, Method::A}) {
       SCOPED_TRACE(std::string(lc.name) + (method == Method::Q ? " Q" : " A"));
       const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(method));
-      const bool apart = farApart(blend);
+      const bool apart = farApart(blend, polylineLength(lc.a));
       const double L0 = polylineLength(lc.a), lo = keyEdgeRange(lc, false),
                    hi = keyEdgeRange(lc, true);
       const std::size_t n = lc.a.size() - 1;
@@ -248,10 +251,9 @@ TEST(Closure, TheSeamLeavesNoTrace) {
                 << worstTurn * 180 / M_PI << " deg at most beyond the keys', torsion by "
                 << worstTorsion << " rad/unit, twist by " << worstPhi
                 << " rad; edges outside the keys' range by " << 100 * worstLength << " %\n";
-      // Method A lerps binormal angles, which are noise on near-straight stretches (the
-      // rounded square's sides): its seam is held to 3 degrees.
+      // 0.36 deg measured at most with method Q, 0.48 with A (ring -> trefoil).
       if (!apart) {
-        EXPECT_LE(worstTurn, (method == Method::Q ? 0.5 : 3.0) * M_PI / 180);
+        EXPECT_LE(worstTurn, (method == Method::Q ? 0.5 : 1.0) * M_PI / 180);
       }
       EXPECT_LE(worstTorsion, 0.05);
       EXPECT_LE(worstLength, 0.10);
@@ -355,7 +357,7 @@ TEST(Closure, TheSeamsPlaceDoesNotMatter) {
     if (worstSymmetric > 0)
       std::cout << "; turned by a symmetry of the keys within " << worstSymmetric / L
                 << " L, the in-between moved rigidly within " << worstImage / L << " L";
-    std::cout << (farApart(blend) ? " (keys far apart)\n" : "\n");
+    std::cout << (farApart(blend, L) ? " (keys far apart)\n" : "\n");
     // 4.5e-8 L measured at most (a random pair far apart, whose closures settle from its
     // continuation's samples), 1e-9 L and less on the others.
     EXPECT_LT(worst, 1e-6 * L) << lc.name;
@@ -391,28 +393,32 @@ TEST(Closure, RigidInvariance) {
 }
 
 // Points and frames move continuously in t (no branch jump of the closure): per step of 1/200
-// no point moves more than a few percent of the length, on every case.
+// no point moves more than a few percent of the length, on every case, methods Q and A.
 TEST(Closure, ContinuousInTime) {
-  for (const LoopCase& lc : loopCases()) {
-    const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(Method::Q));
-    const double L = polylineLength(lc.a);
-    Curve prev = blend.evaluate(0.0);
-    double worst = 0, worstFrame = 0;
-    for (int k = 1; k <= 200; ++k) {
-      const Curve c = blend.evaluate(k / 200.0);
-      for (std::size_t i = 0; i < c.points.size(); ++i)
-        worst = std::max(worst, (c.points[i] - prev.points[i]).norm());
-      for (std::size_t i = 0; i < c.frames.size(); ++i)
-        worstFrame = std::max(worstFrame, c.frames[i].angularDistance(prev.frames[i]));
-      prev = c;
+  for (const LoopCase& lc : loopCases())
+    for (Method method : {Method::Q, Method::A}) {
+      const char* name = method == Method::Q ? " Q" : " A";
+      const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(method));
+      const double L = polylineLength(lc.a);
+      Curve prev = blend.evaluate(0.0);
+      double worst = 0, worstFrame = 0;
+      for (int k = 1; k <= 200; ++k) {
+        const Curve c = blend.evaluate(k / 200.0);
+        for (std::size_t i = 0; i < c.points.size(); ++i)
+          worst = std::max(worst, (c.points[i] - prev.points[i]).norm());
+        for (std::size_t i = 0; i < c.frames.size(); ++i)
+          worstFrame = std::max(worstFrame, c.frames[i].angularDistance(prev.frames[i]));
+        prev = c;
+      }
+      std::cout << "  " << lc.name << name << ": a step of 1/200 moves a point by " << worst / L
+                << " L and turns a frame by " << worstFrame << " rad at most; "
+                << blend.jumps().size() << " jumps\n";
+      if (!farApart(blend, L)) {
+        EXPECT_TRUE(blend.jumps().empty()) << lc.name << name;
+        EXPECT_LT(worst, 0.05 * L) << lc.name << name;
+        EXPECT_LT(worstFrame, 0.5) << lc.name << name;
+      }
     }
-    std::cout << "  " << lc.name << ": a step of 1/200 moves a point by " << worst / L
-              << " L and turns a frame by " << worstFrame << " rad at most\n";
-    if (!farApart(blend)) {
-      EXPECT_LT(worst, 0.05 * L) << lc.name;
-      EXPECT_LT(worstFrame, 0.5) << lc.name;
-    }
-  }
 }
 
 // Ring -> trefoil, where the least-change closure from t = 0 folds (near t = 0.61, closed from
@@ -621,4 +627,41 @@ TEST(Closure, MixesOfLoopsAreRigidAndOrderFree) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("key 1 is not closed"), std::string::npos) << e.what();
   }
+}
+
+// Keys far apart (ring -> trefoil, the two unrelated random pairs), methods Q and A: their
+// closures fold and the blend crosses between branches, fast, but continuously: a step of t
+// four times shorter moves points and frames at least twice less (a jump, or frames flipped by
+// a whole turn of twist lifted the wrong way round, would not shrink), and nothing jumps.
+TEST(Closure, FarApartKeysMoveContinuously) {
+  int cases = 0;
+  for (const LoopCase& lc : loopCases())
+    for (Method method : {Method::Q, Method::A}) {
+      const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(method));
+      const double L = polylineLength(lc.a);
+      if (!farApart(blend, L)) continue;
+      ++cases;
+      const std::string name = std::string(lc.name) + (method == Method::Q ? " Q" : " A");
+      EXPECT_TRUE(blend.jumps().empty()) << name;
+      double points[2], frames[2];
+      for (int s = 0; s < 2; ++s) {
+        const int steps = s ? 1600 : 400;
+        Curve prev = blend.evaluate(0.0);
+        points[s] = frames[s] = 0;
+        for (int k = 1; k <= steps; ++k) {
+          const Curve c = blend.evaluate(double(k) / steps);
+          for (std::size_t i = 0; i < c.points.size(); ++i)
+            points[s] = std::max(points[s], (c.points[i] - prev.points[i]).norm() / L);
+          for (std::size_t i = 0; i < c.frames.size(); ++i)
+            frames[s] = std::max(frames[s], c.frames[i].angularDistance(prev.frames[i]));
+          prev = c;
+        }
+      }
+      std::cout << "  " << name << ": a step of 1/400 moves a point by " << points[0]
+                << " L and a frame by " << frames[0] << " rad, of 1/1600 by " << points[1]
+                << " L and " << frames[1] << " rad\n";
+      EXPECT_LT(points[1], 0.5 * points[0]) << name;
+      EXPECT_LT(frames[1], 0.5 * frames[0]) << name;
+    }
+  EXPECT_GE(cases, 4);
 }

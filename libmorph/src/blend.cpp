@@ -210,6 +210,7 @@ void Blender::buildContinuation() {
     transition_[1] = tA - 0.2 * (tA - tB);
     switch_ = 0.5 * (transition_[0] + transition_[1]);
     liftBackward(transition_[0]);
+    liftCrossing();
     return;
   }
   // Switch where the branches are closest, among the forward samples.
@@ -231,6 +232,73 @@ void Blender::buildContinuation() {
   for (double t : backwardFolds)
     if (t > switch_) jumps_.push_back(t);
   std::sort(jumps_.begin(), jumps_.end());
+}
+
+// In the crossing the chain is closed from the two branches' corrections blended; the twist it
+// leaves is its own, not the blend of the branches' (which can differ by 2 pi or more): followed
+// from the crossing's start on the forward branch's, in steps that halve until the twist moves
+// by at most 1 rad, so that evaluations lift it from a reference within a radian; the backward
+// branch then lifted to go on from the crossing's end.
+void Blender::liftCrossing() {
+  Vec3 P0;
+  Quat R0;
+  std::vector<double> length;
+  std::vector<Quat> q;
+  Curve c;
+  ClosureOptions closure = options_.closure;
+  closure.maxIterations = 0;
+  auto rollAt = [&](double t, double reference) {
+    LoopCorrection start;
+    crossingStart(t, start);
+    start.roll = reference;
+    interpolateLoop(t, P0, R0, length, q);
+    return closeChain(P0, R0, length, q, c, closure, &start).roll;
+  };
+  LoopCorrection first;
+  correctionAt(forward_, transition_[0], first);
+  crossing_.push_back({transition_[0], rollAt(transition_[0], first.roll)});
+  const double span = transition_[1] - transition_[0];
+  double step = span / 32;
+  while (crossing_.back().first < transition_[1]) {
+    const auto [t, roll] = crossing_.back();
+    const double next = std::min(t + step, transition_[1]);
+    const double r = rollAt(next, roll);
+    if (std::abs(r - roll) > 1.0 && step > span / 4096) {
+      step /= 2;
+      continue;
+    }
+    crossing_.push_back({next, r});
+    step = std::min(2 * step, span / 32);
+  }
+  // The backward branch goes on from where the crossing ends, by whole 4 pi (as liftBackward).
+  LoopCorrection last;
+  correctionAt(backward_, transition_[1], last);
+  const double shift = 4 * M_PI * std::round((crossing_.back().second - last.roll) / (4 * M_PI));
+  for (Sample& s : backward_)
+    s.x.roll += shift;
+}
+
+// The start of the closure in the crossing: the branches' corrections blended (smoothstep), the
+// twist lifted from the followed one (crossing_) once that is built.
+void Blender::crossingStart(double t, LoopCorrection& start) const {
+  LoopCorrection b;
+  correctionAt(forward_, t, start);
+  correctionAt(backward_, t, b);
+  const double w = smoothstep((t - transition_[0]) / (transition_[1] - transition_[0]));
+  for (std::size_t j = 0; j < start.omega.size(); ++j) {
+    start.omega[j] = (1 - w) * start.omega[j] + w * b.omega[j];
+    start.delta[j] = (1 - w) * start.delta[j] + w * b.delta[j];
+  }
+  start.roll = (1 - w) * start.roll + w * b.roll;
+  if (crossing_.size() < 2) return;
+  const auto it =
+      std::upper_bound(crossing_.begin(), crossing_.end(), t,
+                       [](double v, const std::pair<double, double>& s) { return v < s.first; });
+  const std::size_t k = std::min<std::size_t>(
+      std::max<std::ptrdiff_t>(it - crossing_.begin(), 1) - 1, crossing_.size() - 2);
+  const auto &a = crossing_[k], &e = crossing_[k + 1];
+  const double u = std::clamp((t - a.first) / (e.first - a.first), 0.0, 1.0);
+  start.roll = (1 - u) * a.second + u * e.second;
 }
 
 void Blender::correctionAt(const std::vector<Sample>& branch, double t, LoopCorrection& x) {
@@ -305,13 +373,24 @@ void Blender::interpolateLoop(double t, Vec3& P0, Quat& R0, std::vector<double>&
   const std::size_t n = length0_.size();
   const bool speed = !speedEdge_.empty();
   std::vector<Quat> joints(n + 1);  // the kernels' layout: joint j in joints[j + 1]
-  if (options_.method == Method::Q)
+  if (options_.method == Method::Q) {
     detail::slerpJoints(n, t, speed ? speedJoint_.data() : nullptr, slerp_.data(),
                         joints[1].coeffs().data());
-  else
-    detail::swingJoints(n, t, speed ? speedJoint_.data() : nullptr, alpha0_.data(), alpha1_.data(),
-                        theta0_.data(), theta1_.data(), hasPhi_ ? phi0_.data() : nullptr,
-                        phi1_.data(), joints[1].coeffs().data());
+  } else {
+    // alpha and phi lerped; the bend plane theta the keys' planes averaged with the weights of
+    // their turns (bendPlanes): a nearly straight key's plane is noise and weighs nothing.
+    std::vector<double> alpha(n), theta(n), phi(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const double te = speed ? speedLaw(speedJoint_[j], t) : t;
+      const double w[2] = {1 - te, te}, a[2] = {alpha0_[j], alpha1_[j]},
+                   th[2] = {theta0_[j], theta1_[j]};
+      alpha[j] = w[0] * a[0] + w[1] * a[1];
+      theta[j] = detail::bendPlane(2, w, 1, a, th, 1);
+      phi[j] = w[0] * phi0_[j] + w[1] * phi1_[j];
+    }
+    detail::swingJoints(n, 0.0, nullptr, alpha.data(), alpha.data(), theta.data(), theta.data(),
+                        hasPhi_ ? phi.data() : nullptr, phi.data(), joints[1].coeffs().data());
+  }
   q.assign(joints.begin() + 1, joints.end());
   length.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -345,15 +424,7 @@ void Blender::evaluateLoop(double t, Curve& out) const {
     // Between the branches: their corrections blended, the chain closed from there with no
     // least-change steps (the least change jumps from one branch to the other), so the
     // in-between goes continuously from one branch's closure to the other's.
-    LoopCorrection b;
-    correctionAt(forward_, t, start);
-    correctionAt(backward_, t, b);
-    const double w = smoothstep((t - transition_[0]) / (transition_[1] - transition_[0]));
-    for (std::size_t j = 0; j < start.omega.size(); ++j) {
-      start.omega[j] = (1 - w) * start.omega[j] + w * b.omega[j];
-      start.delta[j] = (1 - w) * start.delta[j] + w * b.delta[j];
-    }
-    start.roll = (1 - w) * start.roll + w * b.roll;
+    crossingStart(t, start);
     closure.maxIterations = 0;
   } else if (!forward_.empty()) {
     correctionAt(t < switch_ ? forward_ : backward_, t, start);

@@ -4,6 +4,8 @@
 // (a call to libm's sin/cos per edge costs more than the rest of the loop).
 #pragma once
 
+#include <cmath>
+
 #include "skelmorph/morph/curve.h"
 
 namespace skelmorph::morph::detail {
@@ -96,6 +98,23 @@ inline Q4 mulSwing(const Q4& a, const Q4& b) {
 void swingJoints(std::size_t m, double t, const double* speed, const double* alpha0,
                  const double* alpha1, const double* theta0, const double* theta1,
                  const double* phi0, const double* phi1, double* out);
+
+/// Method A round a loop: the bend plane of K keys' joint, the angle of sum_k w_k alpha_k
+/// (cos theta_k, sin theta_k) (radians, in (-pi, pi]): the planes averaged with the weights of
+/// their turns, so that a key that is straight there (its binormal angle noise) weighs nothing
+/// and the plane goes the short way round; theta_0 where the sum is 0. K = 2 with weights
+/// (1 - t, t) is a closed blend's. Values of key k at alpha[k * stride], theta[k * stride],
+/// weights at w[k * wstride].
+inline double bendPlane(std::size_t K, const double* w, std::size_t wstride, const double* alpha,
+                        const double* theta, std::size_t stride) {
+  double c = 0, s = 0;
+  for (std::size_t k = 0; k < K; ++k) {
+    const double r = w[k * wstride] * alpha[k * stride];
+    c += r * std::cos(theta[k * stride]);
+    s += r * std::sin(theta[k * stride]);
+  }
+  return c == 0 && s == 0 ? theta[0] : std::atan2(s, c);
+}
 
 /// Blend shapes' method Q progressions for m joints: out[4 i .. 4 i + 3] = (x, y, z, w) of
 /// mean_i exp(v_i), v_i = sum_k w_{i,k} v_{k,i} summed in key order. `logs` holds the K keys'

@@ -316,7 +316,13 @@ void Mixer::mixJoints(const Sampled& w, double* q) const {
     const std::size_t b = std::min(kBlock, m - i0);
     const double* wb = wj + sj * i0;
     detail::mixValues(b, m, K, wb, sj, alpha_.data() + i0, alpha);
-    detail::mixValues(b, m, K, wb, sj, theta_.data() + i0, theta);
+    if (closed_) {  // round a loop: the planes averaged by the keys' turns (as Blender's)
+      for (std::size_t i = 0; i < b; ++i)
+        theta[i] =
+            detail::bendPlane(K, wb + sj * i, 1, alpha_.data() + i0 + i, theta_.data() + i0 + i, m);
+    } else {
+      detail::mixValues(b, m, K, wb, sj, theta_.data() + i0, theta);
+    }
     if (hasPhi_) detail::mixValues(b, m, K, wb, sj, phi_.data() + i0, phi);
     // The kernel takes turns |alpha| <= pi, all that keys and their blends have; extrapolating
     // weights can turn further, and such a block is built by eq. 10 with the library's sines.

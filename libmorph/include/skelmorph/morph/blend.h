@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "skelmorph/io/names.h"
@@ -101,6 +102,8 @@ class Blender {
                        std::vector<Quat>& q) const;
   void evaluateLoop(double t, Curve& out) const;
   void buildContinuation();
+  void liftCrossing();
+  void crossingStart(double t, LoopCorrection& start) const;
 
   BlendOptions options_;
   double roll_ = 0;
@@ -130,6 +133,8 @@ class Blender {
   double switch_ = 2;
   double transition_[2] = {2, 2};  // loops: (t0, t1) where the blend goes from one branch to
                                    // the other (buildContinuation), empty unless both exist
+  std::vector<std::pair<double, double>> crossing_;  // loops: (t, twist) followed through the
+                                                     // transition (liftCrossing)
   std::vector<double> jumps_;
   static void correctionAt(const std::vector<Sample>& branch, double t, LoopCorrection& x);
 };
