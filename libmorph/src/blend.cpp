@@ -56,7 +56,7 @@ Blender::Blender(const Key& key0, const Key& key1, const BlendOptions& options)
   const double rho = minimalRoll(s0, s1);
   options_.roll = Roll::Frenet;
   s1 = fromVertex(rolled(s1, rho), 0, s0.theta[0]);
-  prepare(s0, wound(s1, bestWinding(s0, s1, options_)));
+  prepare(s0, wound(s1, bestWinding(s0, s1, options_, seam_)));
   roll_ = rho;
 }
 
@@ -125,7 +125,7 @@ void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
     // The speed field lives on the first key's normalised arc length, from its own first
     // point (a loop's key0 starts at vertex seam_ of it).
     std::vector<double> length = key0.length;
-    std::rotate(length.begin(), length.begin() + (n - seam_) % n, length.end());
+    std::rotate(length.begin(), length.begin() + (seam_ ? n - seam_ : 0), length.end());
     const double L = key0.totalLength();
     speedEdge_.resize(n);
     speedJoint_.resize(m);
@@ -377,8 +377,8 @@ void Blender::interpolateLoop(double t, Vec3& P0, Quat& R0, std::vector<double>&
     detail::slerpJoints(n, t, speed ? speedJoint_.data() : nullptr, slerp_.data(),
                         joints[1].coeffs().data());
   } else {
-    // alpha and phi lerped; the bend plane theta the keys' planes averaged with the weights of
-    // their turns (bendPlanes): a nearly straight key's plane is noise and weighs nothing.
+    // alpha and phi lerped; the bend plane theta from the keys' planes weighted by their turns
+    // (bendPlane): a nearly straight key's plane is noise and weighs nothing.
     std::vector<double> alpha(n), theta(n), phi(n);
     for (std::size_t j = 0; j < n; ++j) {
       const double te = speed ? speedLaw(speedJoint_[j], t) : t;
@@ -436,7 +436,17 @@ void Blender::evaluateLoop(double t, Curve& out) const {
       const double te = speed ? speedLaw(speedEdge_[i], t) : t;
       out.frames[i] = (out.frames[i] * rotX((1 - te) * twist0_[i] + te * twist1_[i])).normalized();
     }
-  const double t0 = speed ? speedLaw(speedStart_, t) : t;
+  // Placed at the edges' times averaged by the first key's lengths (a speed field's value at
+  // the first point would make the placement depend on where the loop starts).
+  double t0 = t;
+  if (speed) {
+    double L = 0, sum = 0;
+    for (std::size_t i = 0; i < length0_.size(); ++i) {
+      L += length0_[i];
+      sum += length0_[i] * speedLaw(speedEdge_[i], t);
+    }
+    t0 = sum / L;
+  }
   placeLoop(out, shape0_, shape1_, (1 - t0) * centroid0_ + t0 * centroid1_, t0);
   // Back to the keys' own first point: vertex seam_ of theirs is the closure's first.
   const std::size_t n = out.frames.size();
@@ -445,7 +455,8 @@ void Blender::evaluateLoop(double t, Curve& out) const {
   out.points[n] = out.points[0];
 }
 
-int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options) {
+int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options,
+                std::size_t seam) {
   // The closure takes the twist out first (closeChain), so a winding is judged by what is
   // left, the gap and the tangent's miss; among equals, the one whose in-betweens end on the
   // second key's own frames (no whole turn of twist left at t = 1).
@@ -454,7 +465,7 @@ int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions
   BlendOptions judged = options;
   judged.closure.continuation = 0;  // the open chains only
   for (int turns : {0, 1, -1, 2, -2}) {
-    const Blender b(key0, wound(key1, turns), judged);
+    const Blender b(key0, wound(key1, turns), judged, seam);
     double miss = 0;
     for (int k = 1; k < 16; ++k) {
       const Closure r = b.loopResidual(k / 16.0);

@@ -1,6 +1,7 @@
 #include "skelmorph/morph/closure.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -110,30 +111,45 @@ std::vector<double> rollRamp(const std::vector<double>& l, double roll) {
 
 std::size_t loopSeam(const std::vector<Intrinsic>& keys) {
   const std::size_t n = keys.empty() ? 0 : keys[0].alpha.size();
-  std::vector<double> a(n, 0.0);
-  for (const Intrinsic& key : keys) {
-    if (n == 0 || key.alpha.size() != n)
+  if (n == 0) throw InvalidArgument("loopSeam: no keys, or keys with no joints");
+  for (const Intrinsic& key : keys)
+    if (key.alpha.size() != n || key.length.size() != n)
       throw InvalidArgument("loopSeam: keys of " + std::to_string(n) + " and " +
                             std::to_string(key.alpha.size()) + " joints");
-    for (std::size_t j = 0; j < n; ++j)  // alpha's change across joint j
-      a[j] += key.alpha[(j + 1) % n] - key.alpha[(j + n - 1) % n];
+  // Every joint's signature, rounded to 1e-9 (radians, or of the loops' length) so that
+  // rounding does not tell equal joints apart: the turning angle's change across it (negated:
+  // the fastest first), the turning angle and the length of the edge after it, summed over
+  // the keys.
+  double L = 0;
+  for (const Intrinsic& key : keys)
+    L += key.totalLength();
+  std::vector<std::array<long long, 3>> sig(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    double slope = 0, alpha = 0, length = 0;
+    for (const Intrinsic& key : keys) {
+      slope += key.alpha[(j + 1) % n] - key.alpha[(j + n - 1) % n];
+      alpha += key.alpha[j];
+      length += key.length[(j + 1) % n] / L;
+    }
+    sig[j] = {std::llround(-std::abs(slope) * 1e9), std::llround(alpha * 1e9),
+              std::llround(length * 1e9)};
   }
-  for (double& x : a)
-    x = std::abs(x);
-  // The joints that tie (within rounding and a margin) at every offset so far: what the loops
-  // look like from there, compared a joint at a time (a ring ties everywhere: 64 compared).
-  std::vector<std::size_t> ties(n);
-  for (std::size_t j = 0; j < n; ++j)
-    ties[j] = j;
-  for (std::size_t d = 0; d < std::min<std::size_t>(n, 64) && ties.size() > 1; ++d) {
-    double best = -INFINITY;
-    for (std::size_t j : ties)
-      best = std::max(best, a[(j + d) % n]);
-    ties.erase(std::remove_if(ties.begin(), ties.end(),
-                              [&](std::size_t j) { return a[(j + d) % n] < best - 1e-9; }),
-               ties.end());
+  // The least rotation of the signatures (two candidates compared a joint at a time, the
+  // loser skipping past what it compared: O(n)); a loop that looks alike from several joints
+  // (a symmetry) gives the first of them.
+  std::size_t i = 0, k = 1, m = 0;
+  while (i < n && k < n && m < n) {
+    const auto& a = sig[(i + m) % n];
+    const auto& b = sig[(k + m) % n];
+    if (a == b) {
+      ++m;
+      continue;
+    }
+    (a > b ? i : k) += m + 1;
+    if (i == k) ++k;
+    m = 0;
   }
-  return (ties.front() + 1) % n;  // joint j turns at vertex j + 1
+  return (std::min(i, k) + 1) % n;  // joint j turns at vertex j + 1
 }
 
 Vec3 loopCentroid(const std::vector<Vec3>& p) {

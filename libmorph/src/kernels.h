@@ -99,21 +99,26 @@ void swingJoints(std::size_t m, double t, const double* speed, const double* alp
                  const double* alpha1, const double* theta0, const double* theta1,
                  const double* phi0, const double* phi1, double* out);
 
-/// Method A round a loop: the bend plane of K keys' joint, the angle of sum_k w_k alpha_k
-/// (cos theta_k, sin theta_k) (radians, in (-pi, pi]): the planes averaged with the weights of
-/// their turns, so that a key that is straight there (its binormal angle noise) weighs nothing
-/// and the plane goes the short way round; theta_0 where the sum is 0. K = 2 with weights
-/// (1 - t, t) is a closed blend's. Values of key k at alpha[k * stride], theta[k * stride],
-/// weights at w[k * wstride].
+/// Method A round a loop: the bend plane of K keys' joint (radians): key 0's plus the keys'
+/// differences from it, each taken the short way round (in [-pi, pi]) and weighted by the
+/// key's share of the turn, w_k alpha_k / sum_j |w_j| alpha_j. A key that is straight there
+/// (its binormal angle noise) weighs nothing; keys that turn alike are lerped as the paper does
+/// (K = 2, weights (1 - t, t): theta_0 + t d); the plane moves continuously with the weights,
+/// and is key k's own for one-hot weights. With no turn at all, the weights alone. Values of
+/// key k at alpha[k * stride], theta[k * stride], weights at w[k * wstride].
 inline double bendPlane(std::size_t K, const double* w, std::size_t wstride, const double* alpha,
                         const double* theta, std::size_t stride) {
-  double c = 0, s = 0;
-  for (std::size_t k = 0; k < K; ++k) {
-    const double r = w[k * wstride] * alpha[k * stride];
-    c += r * std::cos(theta[k * stride]);
-    s += r * std::sin(theta[k * stride]);
+  double turn = 0;
+  for (std::size_t k = 0; k < K; ++k)
+    turn += std::abs(w[k * wstride]) * alpha[k * stride];
+  const double ref = theta[0];
+  double plane = ref;
+  for (std::size_t k = 1; k < K; ++k) {
+    const double d = theta[k * stride] - ref;
+    const double share = turn > 0 ? w[k * wstride] * alpha[k * stride] / turn : w[k * wstride];
+    plane += share * (d - 2 * M_PI * std::round(d / (2 * M_PI)));
   }
-  return c == 0 && s == 0 ? theta[0] : std::atan2(s, c);
+  return plane;
 }
 
 /// Blend shapes' method Q progressions for m joints: out[4 i .. 4 i + 3] = (x, y, z, w) of

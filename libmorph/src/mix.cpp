@@ -82,7 +82,7 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
       e = fromVertex(rolled(e, minimalRoll(enc[0], e)), 0, enc[0].theta[0]);
       BlendOptions judged = options;
       judged.roll = Roll::Frenet;
-      e = wound(e, bestWinding(enc[0], e, judged));
+      e = wound(e, bestWinding(enc[0], e, judged, seam_));
     } else if (options.roll == Roll::Minimal) {
       e = rolled(e, minimalRoll(enc[0], e));
     }
@@ -97,7 +97,7 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
   // Where the weight fields (masks) are sampled: the first key's normalised arc length, from
   // its own first point (a loop's arrays start at vertex seam_).
   std::vector<double> length0 = enc[0].length;
-  std::rotate(length0.begin(), length0.begin() + (n_ - seam_) % n_, length0.end());
+  std::rotate(length0.begin(), length0.begin() + (seam_ ? n_ - seam_ : 0), length0.end());
   const double L = enc[0].totalLength();
   double s = 0;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -400,8 +400,10 @@ void Mixer::mixLoop(const Sampled& weights, std::size_t from, Curve& out) const 
     mixJoints(v, q.data()->coeffs().data());
     const double* we = v.uniform ? v.start.data() : v.edge.data();
     detail::mixValues(n, n, K, we, v.uniform ? 0 : K, lengths_.data(), length.data());
-    for (std::size_t i = 0; i < n; ++i)
-      if (!(length[i] > 0)) shrunkEdge((i + seam_) % n, length[i]);
+    for (std::size_t u = 0; u < n; ++u) {  // in the keys' own order: the first edge named
+      const std::size_t i = (u + n - seam_) % n;
+      if (!(length[i] > 0)) shrunkEdge(u, length[i]);
+    }
   };
   auto along = [&](double s) {
     Sampled v = w;

@@ -163,7 +163,7 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   // Loops: each key wound against the one before, so that frames do not jump at a key.
   if (pair.closed)
     for (std::size_t k = 1; k < enc.size(); ++k)
-      enc[k] = wound(enc[k], bestWinding(enc[k - 1], enc[k], pair));
+      enc[k] = wound(enc[k], bestWinding(enc[k - 1], enc[k], pair, seam_));
 
   if (!smooth) {
     segments_.reserve(keys.size() - 1);

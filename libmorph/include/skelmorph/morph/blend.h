@@ -143,7 +143,10 @@ class Blender {
 /// in-betweens' frames need the least closing (the largest closure angle over t = k / 8
 /// smallest, from -2 to 2 turns; ties to fewer turns). Keys an animation passes through in turn
 /// take their windings one after the other, so that frames do not jump at a key.
-int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options);
+/// `seam`: the keys are started at that vertex of their curves (Blender's), so that a speed
+/// field is read from the curves' own first point.
+int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options,
+                std::size_t seam = 0);
 
 /// Two key curves made ready to blend, as `skelmorph blend` and the Python module take them.
 struct KeyPair {

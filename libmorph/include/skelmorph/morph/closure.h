@@ -75,9 +75,11 @@ Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
 /// point is, so that the in-betweens do not depend on it (docs/closed-loops.md). It is the
 /// vertex of the joint where the keys' turning angles alpha change fastest (the largest
 /// |sum_k alpha_k,j+1 - alpha_k,j-1|: on a flank, not at a peak or a dip of the bending, so
-/// that the seam lies within its neighbours' range); joints within 1e-9 rad of it are told
-/// apart by the joints after them, in turn (64 at most, then the first is taken). Throws
-/// InvalidArgument when the keys' joint counts differ.
+/// that the seam lies within its neighbours' range); joints that tie (to 1e-9) are told apart
+/// by the turning angle and the next edge's length, then by the joints after them (the least
+/// rotation of the joints' signatures, O(n)); keys that look alike from several vertices (a
+/// symmetry of all of them) give the first. Throws InvalidArgument for no keys or keys whose
+/// joint counts differ.
 std::size_t loopSeam(const std::vector<Intrinsic>& keys);
 
 /// The length-weighted centroid of a closed polyline (sum of l_i (P_i + P_{i+1}) / 2 over L):
