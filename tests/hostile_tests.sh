@@ -258,7 +258,7 @@ says si-avoid "chose method a, roll frenet, twist_mode separate: clear on every 
 check si-warn 0 "$bin" run "$scenes/ring_trefoil.toml" --out "$tmp/si_warn" --frames 17-18
 says si-warn "warning: self-intersection: frame 17: tube 'loop_tube'"
 check si-check 0 "$bin" check "$scenes/ring_trefoil.toml"
-grep -q "^self-intersection: frame 18: " "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL si-check: no frame 18 report"; }
+grep -q "^self-intersection: frame 19: " "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL si-check: no frame 19 report"; }
 awk 'BEGIN { for (k = 0; k < 30; k++) printf "%.17g %.17g 0\n", cos(2*3.14159265358979*k/30), sin(2*3.14159265358979*k/30); print "1 0 0" }' >"$tmp/loop.xyz"
 check closed-tube 0 "$bin" tube "$tmp/loop.xyz" --radius 0.1 --sides 8 -o "$tmp/loop.obj"
 ok "closed-tube: 30 rings of 8, no caps" test "$(grep -c '^v ' "$tmp/loop.obj")" -eq 240 -a "$(grep -c '^f ' "$tmp/loop.obj")" -eq 480

@@ -267,7 +267,7 @@ TEST(Closure, TheSeamLeavesNoTrace) {
                 << worstTurn * 180 / M_PI << " deg at most beyond the keys', torsion by "
                 << worstTorsion << " rad/unit, twist by " << worstPhi
                 << " rad; edges outside the keys' range by " << 100 * worstLength << " %\n";
-      // 0.27 deg measured at most with method Q (ring -> trefoil), 0.13 with A (square -> saddle).
+      // 0.36 deg measured at most with method Q (ring -> trefoil), 0.13 with A (square -> saddle).
       if (!apart) {
         EXPECT_LE(worstTurn, (method == Method::Q ? 0.5 : 1.0) * M_PI / 180);
       }
@@ -469,6 +469,13 @@ TEST(Closure, MethodAPlanesMoveContinuously) {
   }
   peanut.push_back(peanut.front());
   const std::vector<Vec3> ring = ringCurve(2.0, 80);
+  // Seen from above the ring turns left everywhere and the peanut's waist turns right.
+  int right = 0;
+  for (std::size_t i = 1; i + 1 < peanut.size(); ++i) {
+    const Vec3 a = peanut[i] - peanut[i - 1], b = peanut[i + 1] - peanut[i];
+    right += a.x() * b.y() - a.y() * b.x() < 0;
+  }
+  EXPECT_GE(right, 8);
   const Blender blend({ring, {}}, {peanut, {}}, closedWith(Method::A));
   const double L = polylineLength(ring);
   EXPECT_TRUE(blend.jumps().empty());
@@ -542,9 +549,9 @@ TEST(Closure, ContinuousInTime) {
 // too: the blend crosses from one branch to the other where both exist, so points and frames
 // still move continuously. Before the crossing the in-between jumped by 0.30 L between two steps
 // of 1/400 (frames by pi). A continuous blend's steps shrink with the step, a jump's do not:
-// per 1/400 the points move by at most 0.15 L (0.088 L measured, closed from vertex 8, in the
-// crossing, which is fast there) and per 1/1600 by at most half as much (0.024 L measured), the
-// frames alike (at most 2 rad: 1.5 and 0.41 rad measured).
+// per 1/400 the points move by at most 0.15 L (0.10 L measured, closed from vertex 32, in the
+// crossing, which is fast there) and per 1/1600 by at most half as much (0.029 L measured), the
+// frames alike (at most 2 rad: 1.0 and 0.28 rad measured).
 TEST(Closure, RingToTrefoilIsContinuousThroughTheFold) {
   BlendOptions o = closedWith(Method::Q);
   const std::vector<Vec3> ring = ringCurve(2.0, 120);

@@ -1,7 +1,6 @@
 #include "skelmorph/morph/closure.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <string>
 
@@ -117,35 +116,41 @@ std::size_t loopSeam(const std::vector<Intrinsic>& keys) {
       throw InvalidArgument("loopSeam: keys of " + std::to_string(n) + " and " +
                             std::to_string(key.alpha.size()) + " joints");
   // Every joint's signature, rounded to 1e-9 (radians, or of the loops' length) so that
-  // rounding does not tell equal joints apart: the turning angle's change across it (negated:
-  // the fastest first), the turning angle and the length of the edge after it, summed over
-  // the keys.
+  // rounding seldom tells equal joints apart: the turning angle's change across it summed over
+  // the keys (negated: the fastest first), then each key's own change, turning angle and next
+  // edge's length (so that keys whose sums look alike from two joints, but not the keys
+  // themselves, are told apart).
   double L = 0;
   for (const Intrinsic& key : keys)
     L += key.totalLength();
-  std::vector<std::array<long long, 3>> sig(n);
+  const std::size_t width = 1 + 3 * keys.size();
+  std::vector<long long> sig(n * width);
+  auto q = [](double x) { return std::llround(x * 1e9); };
   for (std::size_t j = 0; j < n; ++j) {
-    double slope = 0, alpha = 0, length = 0;
-    for (const Intrinsic& key : keys) {
-      slope += key.alpha[(j + 1) % n] - key.alpha[(j + n - 1) % n];
-      alpha += key.alpha[j];
-      length += key.length[(j + 1) % n] / L;
+    long long* row = sig.data() + j * width;
+    double slope = 0;
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      const Intrinsic& key = keys[k];
+      const double s = key.alpha[(j + 1) % n] - key.alpha[(j + n - 1) % n];
+      slope += s;
+      row[1 + 3 * k] = q(s);
+      row[2 + 3 * k] = q(key.alpha[j]);
+      row[3 + 3 * k] = q(key.length[(j + 1) % n] / L);
     }
-    sig[j] = {std::llround(-std::abs(slope) * 1e9), std::llround(alpha * 1e9),
-              std::llround(length * 1e9)};
+    row[0] = q(-std::abs(slope));
   }
+  auto at = [&](std::size_t j) { return sig.begin() + (j % n) * width; };
   // The least rotation of the signatures (two candidates compared a joint at a time, the
   // loser skipping past what it compared: O(n)); a loop that looks alike from several joints
   // (a symmetry) gives the first of them.
   std::size_t i = 0, k = 1, m = 0;
   while (i < n && k < n && m < n) {
-    const auto& a = sig[(i + m) % n];
-    const auto& b = sig[(k + m) % n];
-    if (a == b) {
+    const auto a = at(i + m), b = at(k + m);
+    if (std::equal(a, a + width, b)) {
       ++m;
       continue;
     }
-    (a > b ? i : k) += m + 1;
+    (std::lexicographical_compare(b, b + width, a, a + width) ? i : k) += m + 1;
     if (i == k) ++k;
     m = 0;
   }

@@ -99,21 +99,30 @@ void swingJoints(std::size_t m, double t, const double* speed, const double* alp
                  const double* alpha1, const double* theta0, const double* theta1,
                  const double* phi0, const double* phi1, double* out);
 
-/// Method A round a loop: the bend plane of K keys' joint (radians): key 0's plus the keys'
-/// differences from it, each taken the short way round (in [-pi, pi]) and weighted by the
-/// key's share of the turn, w_k alpha_k / sum_j |w_j| alpha_j. A key that is straight there
-/// (its binormal angle noise) weighs nothing; keys that turn alike are lerped as the paper does
-/// (K = 2, weights (1 - t, t): theta_0 + t d); the plane moves continuously with the weights,
-/// and is key k's own for one-hot weights. With no turn at all, the weights alone. Values of
-/// key k at alpha[k * stride], theta[k * stride], weights at w[k * wstride].
+/// Method A round a loop: the bend plane of K keys' joint (radians): the keys' planes, each
+/// taken within pi of the plane of the key that turns most there (w_k alpha_k largest),
+/// averaged with weights w_k alpha_k / sum_j w_j alpha_j, each key's share of the mixed turn.
+/// A key that is straight there (its binormal angle noise) weighs nothing; keys that turn alike
+/// are lerped as the paper does (K = 2, weights (1 - t, t): theta_0 + t d, d the short way
+/// round); the plane moves continuously with the weights, and is key k's own for one-hot
+/// weights. Where the mixed turn is 0 or below (the swing then turns by nothing), the weights
+/// alone. Values of key k at alpha[k * stride], theta[k * stride], weights at w[k * wstride].
 inline double bendPlane(std::size_t K, const double* w, std::size_t wstride, const double* alpha,
                         const double* theta, std::size_t stride) {
-  double turn = 0;
-  for (std::size_t k = 0; k < K; ++k)
-    turn += std::abs(w[k * wstride]) * alpha[k * stride];
-  const double ref = theta[0];
+  double turn = 0, most = -INFINITY;
+  std::size_t r = 0;
+  for (std::size_t k = 0; k < K; ++k) {
+    const double a = w[k * wstride] * alpha[k * stride];
+    turn += a;
+    if (std::abs(a) > most) {
+      most = std::abs(a);
+      r = k;
+    }
+  }
+  const double ref = theta[r * stride];
   double plane = ref;
-  for (std::size_t k = 1; k < K; ++k) {
+  for (std::size_t k = 0; k < K; ++k) {
+    if (k == r) continue;
     const double d = theta[k * stride] - ref;
     const double share = turn > 0 ? w[k * wstride] * alpha[k * stride] / turn : w[k * wstride];
     plane += share * (d - 2 * M_PI * std::round(d / (2 * M_PI)));

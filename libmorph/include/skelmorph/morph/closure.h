@@ -76,10 +76,10 @@ Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
 /// vertex of the joint where the keys' turning angles alpha change fastest (the largest
 /// |sum_k alpha_k,j+1 - alpha_k,j-1|: on a flank, not at a peak or a dip of the bending, so
 /// that the seam lies within its neighbours' range); joints that tie (to 1e-9) are told apart
-/// by the turning angle and the next edge's length, then by the joints after them (the least
-/// rotation of the joints' signatures, O(n)); keys that look alike from several vertices (a
-/// symmetry of all of them) give the first. Throws InvalidArgument for no keys or keys whose
-/// joint counts differ.
+/// by each key's own change, turning angle and next edge's length, then by the joints after
+/// them (the least rotation of the joints' signatures, O(n)); keys that look alike from several
+/// vertices (a symmetry of all of them) give the first. Throws InvalidArgument for no keys or
+/// keys whose joint counts differ.
 std::size_t loopSeam(const std::vector<Intrinsic>& keys);
 
 /// The length-weighted centroid of a closed polyline (sum of l_i (P_i + P_{i+1}) / 2 over L):
