@@ -448,11 +448,7 @@ void Blender::evaluateLoop(double t, Curve& out) const {
     t0 = sum / L;
   }
   placeLoop(out, shape0_, shape1_, (1 - t0) * centroid0_ + t0 * centroid1_, t0);
-  // Back to the keys' own first point: vertex seam_ of theirs is the closure's first.
-  const std::size_t n = out.frames.size();
-  std::rotate(out.frames.begin(), out.frames.begin() + (n - seam_) % n, out.frames.end());
-  std::rotate(out.points.begin(), out.points.begin() + (n - seam_) % n, out.points.end() - 1);
-  out.points[n] = out.points[0];
+  backFromSeam(out, seam_);  // back to the keys' own first point
 }
 
 int bestWinding(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options,

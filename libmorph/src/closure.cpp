@@ -157,6 +157,14 @@ std::size_t loopSeam(const std::vector<Intrinsic>& keys) {
   return (std::min(i, k) + 1) % n;  // joint j turns at vertex j + 1
 }
 
+void backFromSeam(Curve& loop, std::size_t seam) {
+  const std::size_t n = loop.frames.size();
+  if (seam == 0 || n == 0) return;
+  std::rotate(loop.frames.begin(), loop.frames.begin() + (n - seam), loop.frames.end());
+  std::rotate(loop.points.begin(), loop.points.begin() + (n - seam), loop.points.end() - 1);
+  loop.points[n] = loop.points[0];
+}
+
 Vec3 loopCentroid(const std::vector<Vec3>& p) {
   Vec3 sum = Vec3::Zero();
   double L = 0;

@@ -129,10 +129,12 @@ Intrinsic fromVertex(const Intrinsic& key, std::size_t c, double thetaNear) {
   if (c >= n)
     throw InvalidArgument("fromVertex: vertex " + std::to_string(c) + " of a loop of " +
                           std::to_string(n) + " edges");
-  const Curve c0 = reconstruct(key, false);
   Intrinsic out = key;
-  out.P0 = c0.points[c];
-  out.R0 = c0.frames[c];
+  if (c > 0) {
+    const Curve c0 = reconstruct(key, false);
+    out.P0 = c0.points[c];
+    out.R0 = c0.frames[c];
+  }
   auto turn = [&](auto& v) { std::rotate(v.begin(), v.begin() + c, v.end()); };
   turn(out.length);
   turn(out.q);

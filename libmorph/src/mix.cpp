@@ -458,10 +458,7 @@ void Mixer::mixLoop(const Sampled& weights, std::size_t from, Curve& out) const 
   for (std::size_t k = 0; k < K; ++k)
     centroid += place[k] * centroids_[k];
   placeLoop(out, shapes_, place, centroid);
-  // Back to the keys' own first point.
-  std::rotate(out.frames.begin(), out.frames.begin() + (n - seam_) % n, out.frames.end());
-  std::rotate(out.points.begin(), out.points.begin() + (n - seam_) % n, out.points.end() - 1);
-  out.points[n] = out.points[0];
+  backFromSeam(out, seam_);  // back to the keys' own first point
 }
 
 }  // namespace skelmorph::morph

@@ -280,10 +280,7 @@ void Timeline::evaluateSmoothLoop(std::size_t k, double t, double time, Curve& o
   if (s.hasTwist)
     for (std::size_t i = 0; i < n; ++i)
       out.frames[i] = (out.frames[i] * rotX(s.twist.at(times_, k, i, time))).normalized();
-  // Back to the keys' own first point.
-  std::rotate(out.frames.begin(), out.frames.begin() + (n - seam_) % n, out.frames.end());
-  std::rotate(out.points.begin(), out.points.begin() + (n - seam_) % n, out.points.end() - 1);
-  out.points[n] = out.points[0];
+  backFromSeam(out, seam_);  // back to the keys' own first point
 }
 
 Curve Timeline::evaluate(double time) const {

@@ -82,6 +82,11 @@ Closure closeChain(const Vec3& P0, const Quat& R0, std::vector<double>& length,
 /// keys whose joint counts differ.
 std::size_t loopSeam(const std::vector<Intrinsic>& keys);
 
+/// A closed curve (n + 1 points, the last the first, and n frames) started again at vertex
+/// `seam` of the loop it was closed from: what Blender, Mixer and Timeline close from
+/// loopSeam()'s vertex turned back to the keys' own first point.
+void backFromSeam(Curve& loop, std::size_t seam);
+
 /// The length-weighted centroid of a closed polyline (sum of l_i (P_i + P_{i+1}) / 2 over L):
 /// the same wherever the loop's first point is.
 Vec3 loopCentroid(const std::vector<Vec3>& points);
