@@ -1,6 +1,7 @@
 // Generalized cylinders (skin::buildTube): analytic oracles over the shared test curves.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -402,6 +403,61 @@ TEST(MeshIo, EveryFormatRoundTrips) {
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("missing.ply"), std::string::npos);
   }
+  fs::remove_all(dir);
+}
+
+// Issue 24: large meshes are encoded in chunks on every thread while earlier chunks go to the
+// file. The files are those of one thread, byte for byte, in every format; they read back
+// to the mesh (the chunks in order, none lost or doubled); a stop in the middle of the
+// writing leaves no file.
+TEST(MeshIo, LargeMeshesAreWrittenInParallelAlike) {
+  char tmpl[] = "/tmp/skelmorph-mesh-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  // 6000 rings by 12 sides: 72 k vertices and 144 k triangles, 5 and 9 chunks of 16 Ki records.
+  const std::vector<Vec3> pts = morph::helixCurve(1.0, 0.3, 40.0, 6000);
+  TubeOptions o = tubeOptions(0.02, Profile::circle(12), Caps::Flat);
+  o.uvUnits = UvUnits::Normalized;
+  const Mesh m = buildTube(curveOf(pts), o);
+  ASSERT_GT(m.triangleCount(), 8u << 14);
+  auto bytesOf = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  for (const char* ext : {".obj", ".ply", ".off", ".stl"}) {
+    const fs::path parallel = dir / (std::string("p") + ext),
+                   serial = dir / (std::string("s") + ext);
+    writeMesh(parallel.string(), m);
+    {
+      tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+      writeMesh(serial.string(), m);
+    }
+    EXPECT_EQ(bytesOf(parallel), bytesOf(serial)) << ext;
+    if (std::string(ext) == ".stl") continue;  // STL's reader merges and reorders vertices
+    Mesh back;
+    const MeshFileInfo info = readMesh(parallel.string(), &back);
+    EXPECT_EQ(info.faces, m.triangleCount()) << ext;
+    double d = 0;
+    for (std::size_t v = 0; v < m.vertexCount(); ++v)
+      d = std::max(d, (back.positions[v] - m.positions[v]).norm());
+    EXPECT_LT(d, 1e-6) << ext;
+    std::size_t wrong = 0;
+    for (std::size_t t = 0; t < m.triangleCount(); ++t)
+      for (int k = 0; k < 3; ++k)
+        wrong +=
+            (back.positions[back.triangles[t][k]] - m.positions[m.triangles[t][k]]).norm() > 1e-6;
+    EXPECT_EQ(wrong, 0u) << ext;
+  }
+  // A stop asked after a few of the writer's polls (one a chunk written): Interrupted, no file.
+  struct StopAfter : io::Interrupter {
+    mutable std::atomic<int> polls{0};
+    bool stopRequested() const override { return ++polls > 4; }
+  } stop;
+  EXPECT_THROW(writeMesh((dir / "stopped.obj").string(), m, &stop), io::Interrupted);
+  EXPECT_GT(stop.polls.load(), 4);
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    files += e.is_regular_file();
+  EXPECT_EQ(files, 8u);  // the eight above: nothing of the stopped one, no temporary
   fs::remove_all(dir);
 }
 

@@ -219,9 +219,12 @@ void AtomicFile::checkStop() {
 }
 
 void AtomicFile::flush() {
+  writeAll(buffer_.data(), buffer_.size());
+  buffer_.clear();
+}
+
+void AtomicFile::writeAll(const char* data, std::size_t left) {
   checkStop();
-  const char* data = buffer_.data();
-  std::size_t left = buffer_.size();
   while (left > 0) {
     const ssize_t n = ::write(fd_, data, left);
     if (n < 0) {
@@ -231,12 +234,16 @@ void AtomicFile::flush() {
     data += n;
     left -= static_cast<std::size_t>(n);
   }
-  buffer_.clear();
 }
 
 void AtomicFile::write(const void* data, std::size_t bytes) {
   if (fd_ < 0) throw OutputError(path_ + ": write after the file was committed or failed");
   const char* p = static_cast<const char*>(data);
+  if (bytes >= kBufferBytes) {  // a large piece goes to the file as it is, not through the buffer
+    flush();
+    writeAll(p, bytes);
+    return;
+  }
   while (bytes > 0) {
     const std::size_t room = kBufferBytes - buffer_.size();
     const std::size_t take = bytes < room ? bytes : room;

@@ -9,6 +9,9 @@
 #include <memory>
 #include <sstream>
 
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/format.h"
@@ -17,30 +20,79 @@
 namespace skelmorph::skin {
 namespace {
 
-// Formatting into a line buffer: std::to_chars gives the shortest form that reads back to
-// the same value.
-struct Line {
-  char buf[512];
-  char* end = buf;
-  Line& text(const char* s) {
+// A record's bytes, written in place at `p`: numbers as std::to_chars gives them (the shortest
+// form that reads back to the same value), binary values as little-endian copies. The caller
+// leaves room for the record (writeChunks' maxRecord).
+struct Put {
+  char* p;
+  Put& text(const char* s) {
     while (*s)
-      *end++ = *s++;
+      *p++ = *s++;
     return *this;
   }
   template <class T>
-  Line& num(T v) {
-    end = std::to_chars(end, buf + sizeof buf, v).ptr;
+  Put& num(T v) {
+    p = std::to_chars(p, p + 64, v).ptr;  // 64 > the longest double (24 characters)
     return *this;
   }
-  Line& sp() {
-    *end++ = ' ';
+  Put& sp() {
+    *p++ = ' ';
     return *this;
   }
-  void flushTo(io::AtomicFile& f) {
-    f.write(buf, static_cast<std::size_t>(end - buf));
-    end = buf;
+  template <class T>
+  Put& bin(T v) {
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "PLY and STL records are LE");
+    std::memcpy(p, &v, sizeof v);
+    p += sizeof v;
+    return *this;
   }
 };
+
+// Records [0, n) encoded in chunks, in parallel, and written to the file in order while the
+// next chunks are encoded (a pipeline: one chunk to the file at a time, the others encoding on
+// the other threads). The bytes are those of one pass in order: each record's encoding
+// depends on the record alone. record(i, put) writes record i, at most maxRecord bytes. Each
+// chunk in flight has a buffer, reused: the pipeline holds at most `tokens` chunks and
+// writes them in order, so chunk c's buffer (c mod tokens) was written out with chunk
+// c - tokens. Isolated: a thread waiting here runs only this pipeline's work, not another
+// frame of a run (which would hold its own file and meshes meanwhile).
+template <class Record>
+void writeChunks(io::AtomicFile& f, std::size_t n, std::size_t maxRecord, const Record& record) {
+  constexpr std::size_t kChunk = std::size_t(1) << 14;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  if (chunks == 0) return;
+  const std::size_t tokens = std::min<std::size_t>(
+      chunks, 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()));
+  std::vector<std::unique_ptr<char[]>> buffers(tokens);
+  struct Piece {
+    const char* data;
+    std::size_t bytes;
+  };
+  std::size_t next = 0;
+  auto source = [&](tbb::flow_control& fc) -> std::size_t {
+    if (next == chunks) fc.stop();
+    return next++;
+  };
+  auto encode = [&](std::size_t c) {
+    std::unique_ptr<char[]>& buffer = buffers[c % tokens];
+    if (!buffer) buffer.reset(new char[std::min(n, kChunk) * maxRecord]);
+    Put put{buffer.get()};
+    for (std::size_t i = c * kChunk, end = std::min(n, i + kChunk); i < end; ++i)
+      record(i, put);
+    return Piece{buffer.get(), static_cast<std::size_t>(put.p - buffer.get())};
+  };
+  auto sink = [&](const Piece& piece) { f.write(piece.data, piece.bytes); };
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_pipeline(
+        tokens, tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, source) &
+                    tbb::make_filter<std::size_t, Piece>(tbb::filter_mode::parallel, encode) &
+                    tbb::make_filter<Piece, void>(tbb::filter_mode::serial_in_order, sink));
+  });
+}
+
+// The longest text records: "v " and three doubles of at most 24 characters; "f" and three
+// corners of three 10-digit indices. Binary: a PLY vertex of doubles is 44 bytes, STL's 50.
+constexpr std::size_t kTextRecord = 128, kBinaryRecord = 64;
 
 bool hasNormals(const Mesh& m) {
   return m.normals.size() == m.positions.size();
@@ -81,7 +133,11 @@ SeamCopies seamCopies(const Mesh& m) {
       (!m.seamV.empty() && m.seamV.size() != m.positions.size()))
     return c;
   // Every corner that uses a copy, (key, its place among them), in the triangles' order.
+  std::size_t count = 0;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    count += m.seamCorners[t] != 0;
   std::vector<std::pair<std::size_t, std::size_t>> corners;
+  corners.reserve(3 * count);
   for (std::size_t t = 0; t < m.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) {
       const int variant = cornerVariant(m, t, k);
@@ -96,6 +152,8 @@ SeamCopies seamCopies(const Mesh& m) {
   std::sort(corners.begin(), corners.end(),
             [](const auto& a, const auto& b) { return a.second < b.second; });
   const int nv = static_cast<int>(m.positions.size());
+  c.list.reserve(corners.size());
+  c.index.reserve(corners.size());
   for (std::size_t i = 0; i < corners.size(); ++i) {
     const std::size_t key = corners[i].first;
     c.list.push_back({int(key / 3), int(key % 3) + 1});
@@ -156,66 +214,40 @@ void checkValues(const Mesh& m, const std::string& path) {
 void writeObj(io::AtomicFile& f, const Mesh& m) {
   const bool normals = hasNormals(m), uv = hasUv(m);
   const std::size_t nv = m.positions.size();
-  Line l;
-  l.text("# skelmorph mesh: ").num(nv).text(" vertices, ").num(m.triangles.size());
-  l.text(" triangles\n").flushTo(f);
-  for (const Vec3& p : m.positions)
-    l.text("v ").num(p.x()).sp().num(p.y()).sp().num(p.z()).text("\n").flushTo(f);
+  f.write("# skelmorph mesh: " + std::to_string(nv) + " vertices, " +
+          std::to_string(m.triangles.size()) + " triangles\n");
+  writeChunks(f, nv, kTextRecord, [&](std::size_t v, Put& put) {
+    const Vec3& p = m.positions[v];
+    put.text("v ").num(p.x()).sp().num(p.y()).sp().num(p.z()).text("\n");
+  });
   if (normals)
-    for (const Eigen::Vector3f& n : m.normals)
-      l.text("vn ").num(n.x()).sp().num(n.y()).sp().num(n.z()).text("\n").flushTo(f);
+    writeChunks(f, nv, kTextRecord, [&](std::size_t v, Put& put) {
+      const Eigen::Vector3f& n = m.normals[v];
+      put.text("vn ").num(n.x()).sp().num(n.y()).sp().num(n.z()).text("\n");
+    });
   // The vt lines: one per vertex, then one per seam copy (its u, v or both from a seam's far
   // side) in the order of the corners, as PLY numbers its copies.
   const SeamCopies copy = uv ? seamCopies(m) : SeamCopies{};
-  if (uv) {
-    for (const Eigen::Vector2f& t : m.uv)
-      l.text("vt ").num(t.x()).sp().num(t.y()).text("\n").flushTo(f);
-    for (const auto& [v, variant] : copy.list) {
-      const Eigen::Vector2f t = variantUv(m, v, variant);
-      l.text("vt ").num(t.x()).sp().num(t.y()).text("\n").flushTo(f);
-    }
-  }
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    l.text("f");
+  if (uv)
+    writeChunks(f, nv + copy.list.size(), kTextRecord, [&](std::size_t i, Put& put) {
+      const Eigen::Vector2f t =
+          i < nv ? m.uv[i] : variantUv(m, copy.list[i - nv].first, copy.list[i - nv].second);
+      put.text("vt ").num(t.x()).sp().num(t.y()).text("\n");
+    });
+  writeChunks(f, m.triangles.size(), kTextRecord, [&](std::size_t t, Put& put) {
+    put.text("f");
     for (int k = 0; k < 3; ++k) {
       const int v = m.triangles[t][k];
-      l.sp().num(v + 1);
+      put.sp().num(v + 1);
       if (uv || normals) {
-        l.text("/");
-        if (uv) l.num(copy.of(m, t, k) + 1);
-        if (normals) l.text("/").num(v + 1);
+        put.text("/");
+        if (uv) put.num(copy.of(m, t, k) + 1);
+        if (normals) put.text("/").num(v + 1);
       }
     }
-    l.text("\n").flushTo(f);
-  }
+    put.text("\n");
+  });
 }
-
-// Little-endian binary records, gathered in a fixed block (copied in place, no vector
-// growth per value) before they go to the file.
-class Records {
- public:
-  explicit Records(io::AtomicFile& f) : file_(f), block_(new char[kBlock]) {}
-  template <class T>
-  void put(T v) {
-    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "PLY and STL records are LE");
-    std::memcpy(block_.get() + used_, &v, sizeof v);
-    used_ += sizeof v;
-  }
-  /// After each record: records are at most kRecord bytes, so the next one fits.
-  void endRecord() {
-    if (used_ > kBlock - kRecord) finish();
-  }
-  void finish() {
-    file_.write(block_.get(), used_);
-    used_ = 0;
-  }
-
- private:
-  static constexpr std::size_t kBlock = 1 << 16, kRecord = 64;
-  io::AtomicFile& file_;
-  std::unique_ptr<char[]> block_;
-  std::size_t used_ = 0;
-};
 
 // Binary little-endian PLY: float (or double) x y z, float nx ny nz, float s t (the names
 // Blender reads), int triangle lists. UVs are per vertex in PLY: each seam vertex is written
@@ -224,13 +256,10 @@ void writePly(io::AtomicFile& f, const Mesh& m, Precision precision) {
   const bool normals = hasNormals(m), uv = hasUv(m);
   const SeamCopies copy = seamCopies(m);
   const std::size_t nv = m.positions.size();
-  std::vector<int> vertices(nv);  // fileVertices(m, Ply), from the copies already found
-  for (std::size_t v = 0; v < nv; ++v)
-    vertices[v] = static_cast<int>(v);
-  for (const std::pair<int, int>& c : copy.list)
-    vertices.push_back(c.first);
+  // The file's vertices: every vertex, then the copies (fileVertices(m, Ply)).
+  const std::size_t vertices = nv + copy.list.size();
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment skelmorph\n";
-  header += "element vertex " + std::to_string(vertices.size()) + "\n";
+  header += "element vertex " + std::to_string(vertices) + "\n";
   const bool doubles = precision == Precision::Double;
   header += doubles ? "property double x\nproperty double y\nproperty double z\n"
                     : "property float x\nproperty float y\nproperty float z\n";
@@ -239,50 +268,46 @@ void writePly(io::AtomicFile& f, const Mesh& m, Precision precision) {
   header += "element face " + std::to_string(m.triangles.size()) + "\n";
   header += "property list uchar int vertex_indices\nend_header\n";
   f.write(header);
-  Records r(f);
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    const int v = vertices[i];
+  writeChunks(f, vertices, kBinaryRecord, [&](std::size_t i, Put& put) {
+    const int v = i < nv ? static_cast<int>(i) : copy.list[i - nv].first;
     for (int k = 0; k < 3; ++k)
       if (doubles)
-        r.put(m.positions[v][k]);
+        put.bin(m.positions[v][k]);
       else
-        r.put(static_cast<float>(m.positions[v][k]));
+        put.bin(static_cast<float>(m.positions[v][k]));
     if (normals)
       for (int k = 0; k < 3; ++k)
-        r.put(m.normals[v][k]);
+        put.bin(m.normals[v][k]);
     if (uv) {
       const Eigen::Vector2f t = variantUv(m, v, i < nv ? 0 : copy.list[i - nv].second);
-      r.put(t.x());
-      r.put(t.y());
+      put.bin(t.x()).bin(t.y());
     }
-    r.endRecord();
-  }
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    r.put(std::uint8_t(3));
+  });
+  writeChunks(f, m.triangles.size(), kBinaryRecord, [&](std::size_t t, Put& put) {
+    put.bin(std::uint8_t(3));
     for (int k = 0; k < 3; ++k)
-      r.put(std::int32_t(copy.of(m, t, k)));
-    r.endRecord();
-  }
-  r.finish();
+      put.bin(std::int32_t(copy.of(m, t, k)));
+  });
 }
 
 // OFF (NOFF with per-vertex normals).
 void writeOff(io::AtomicFile& f, const Mesh& m) {
   const bool normals = hasNormals(m);
-  Line l;
-  l.text(normals ? "NOFF\n" : "OFF\n").num(m.positions.size()).sp().num(m.triangles.size());
-  l.text(" 0\n").flushTo(f);
-  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+  f.write(std::string(normals ? "NOFF\n" : "OFF\n") + std::to_string(m.positions.size()) + " " +
+          std::to_string(m.triangles.size()) + " 0\n");
+  writeChunks(f, m.positions.size(), kTextRecord, [&](std::size_t v, Put& put) {
     const Vec3& p = m.positions[v];
-    l.num(p.x()).sp().num(p.y()).sp().num(p.z());
+    put.num(p.x()).sp().num(p.y()).sp().num(p.z());
     if (normals) {
       const Eigen::Vector3f& n = m.normals[v];
-      l.sp().num(n.x()).sp().num(n.y()).sp().num(n.z());
+      put.sp().num(n.x()).sp().num(n.y()).sp().num(n.z());
     }
-    l.text("\n").flushTo(f);
-  }
-  for (const auto& t : m.triangles)
-    l.text("3 ").num(t[0]).sp().num(t[1]).sp().num(t[2]).text("\n").flushTo(f);
+    put.text("\n");
+  });
+  writeChunks(f, m.triangles.size(), kTextRecord, [&](std::size_t i, Put& put) {
+    const auto& t = m.triangles[i];
+    put.text("3 ").num(t[0]).sp().num(t[1]).sp().num(t[2]).text("\n");
+  });
 }
 
 // Binary STL: an 80-byte header, the count, then per triangle its unit normal and corners
@@ -290,22 +315,21 @@ void writeOff(io::AtomicFile& f, const Mesh& m) {
 void writeStl(io::AtomicFile& f, const Mesh& m, const std::string& path) {
   if (m.triangles.size() > std::numeric_limits<std::uint32_t>::max())
     throw io::OutputError(path + ": more triangles than binary STL can hold");
-  char header[80] = {};
+  char header[84] = {};
   std::memcpy(header, "skelmorph binary STL", 20);
+  const auto count = static_cast<std::uint32_t>(m.triangles.size());
+  Put{header + 80}.bin(count);
   f.write(header, sizeof header);
-  Records r(f);
-  r.put(static_cast<std::uint32_t>(m.triangles.size()));
-  for (const auto& t : m.triangles) {
+  writeChunks(f, m.triangles.size(), kBinaryRecord, [&](std::size_t i, Put& put) {
+    const auto& t = m.triangles[i];
     const Vec3 &a = m.positions[t[0]], &b = m.positions[t[1]], &c = m.positions[t[2]];
     const Vec3 cross = (b - a).cross(c - a);
     const Vec3 n = cross.norm() > 0 ? Vec3(cross.normalized()) : Vec3::Zero();
     for (const Vec3* p : {&n, &a, &b, &c})
       for (int k = 0; k < 3; ++k)
-        r.put(static_cast<float>((*p)[k]));
-    r.put(std::uint16_t(0));
-    r.endRecord();
-  }
-  r.finish();
+        put.bin(static_cast<float>((*p)[k]));
+    put.bin(std::uint16_t(0));
+  });
 }
 
 }  // namespace

@@ -32,6 +32,7 @@ class AtomicFile {
 
  private:
   void flush();
+  void writeAll(const char* data, std::size_t bytes);  // to the file, polling the interrupter
   [[noreturn]] void fail(const char* step);
 
   void checkStop();
