@@ -409,6 +409,59 @@ TEST(Convolution, VdbRoundTrip) {
   fs::remove_all(dir);
 }
 
+// Issue 24: the grids are encoded straight into the file, hashed on the way. The UUID is
+// then the hash of every other byte of the file (a file of several MiB: the encoder's
+// buffer drained many times), other grids give another UUID, and a stop in the middle
+// leaves no file.
+TEST(Convolution, VdbUuidIsTheContentsHash) {
+  ConvolutionOptions o;
+  o.voxelSize = 0.004;
+  const ConvolutionGrids g = convolve({curveOf(fixtures::helix(60), 0.05)}, o);
+  char tmpl[] = "/tmp/skelmorph-vdb-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  auto uuidOf = [](const std::string& data) {  // the hash of every byte but the UUID's 36
+    std::uint64_t h1 = 1469598103934665603ull, h2 = 1099511628211ull;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      if (i >= 21 && i < 57) continue;
+      h1 = (h1 ^ static_cast<unsigned char>(data[i])) * 1099511628211ull;
+      h2 = (h2 ^ static_cast<unsigned char>(data[i])) * 14029467366897019727ull;
+    }
+    char uuid[40];
+    std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1 >> 32),
+                  unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
+                  static_cast<unsigned long long>(h2 & 0xffffffffffffull));
+    return std::string(uuid);
+  };
+  writeVdb((dir / "a.vdb").string(), {g.surface, g.density});
+  const std::string a = bytes(dir / "a.vdb");
+  ASSERT_GT(a.size(), std::size_t(3) << 20);
+  EXPECT_EQ(a.substr(21, 36), uuidOf(a));
+  writeVdb((dir / "b.vdb").string(), {g.surface});
+  const std::string b = bytes(dir / "b.vdb");
+  EXPECT_EQ(b.substr(21, 36), uuidOf(b));
+  EXPECT_NE(b.substr(21, 36), a.substr(21, 36));
+  openvdb::io::File file((dir / "a.vdb").string());  // OpenVDB reads the patched header
+  file.open();
+  EXPECT_EQ(file.getUniqueTag(), a.substr(21, 36));
+  EXPECT_EQ(file.getGrids()->size(), 2u);
+  file.close();
+  struct StopAfter : io::Interrupter {
+    mutable std::atomic<int> polls{0};
+    bool stopRequested() const override { return ++polls > 2; }
+  } stop;
+  EXPECT_THROW(writeVdb((dir / "stopped.vdb").string(), {g.surface, g.density}, &stop),
+               io::Interrupted);
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    files += e.is_regular_file();
+  EXPECT_EQ(files, 2u);  // a.vdb and b.vdb: nothing of the stopped one, no temporary
+  fs::remove_all(dir);
+}
+
 // readLevelSets keeps the float level sets and steps over other grids: a point grid in a
 // file that records where each grid ends (io::File's, as Houdini writes), a Vec3 grid in one
 // that does not (writeVdb's io::Stream; read and dropped). A point grid it cannot step over

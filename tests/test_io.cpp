@@ -27,14 +27,13 @@
 #include "skelmorph/io/interrupter.h"
 
 using namespace skelmorph;
-using fixtures::TempDir;
 using fixtures::slurp;
 using fixtures::spit;
+using fixtures::TempDir;
 
 namespace fs = std::filesystem;
 
 namespace {
-
 
 // The id of a process that has exited and been reaped: provably dead on this host.
 long deadPid() {
@@ -183,6 +182,26 @@ TEST(AtomicFile, UncommittedLeavesNothing) {
   }
   EXPECT_EQ(dir.names(), std::set<std::string>{"frame.obj"});
   EXPECT_EQ(slurp(dir / "frame.obj"), "old");
+}
+
+// A header field known only at the end (the VDB writer's UUID) is written over the bytes
+// already sent, in the buffer or in the file: pieces smaller and larger than the buffer and
+// the header rewritten last give the bytes of writing the final header first.
+TEST(AtomicFile, OverwriteReplacesOnlyWrittenBytes) {
+  TempDir dir{"io"};
+  const std::string big(3 << 20, 'b');
+  {
+    io::AtomicFile f(dir / "a.vdb");
+    f.write("head:xxxx:");
+    f.write(big);     // bypasses the buffer
+    f.write("tail");  // stays in the buffer until the overwrite or the commit
+    f.overwrite(5, "UUID", 4);
+    f.overwrite(10 + big.size(), "TAIL", 4);
+    EXPECT_THROW(f.overwrite(12 + big.size(), "TAIL", 4), io::OutputError);  // past the end
+    f.commit();
+  }
+  EXPECT_EQ(slurp(dir / "a.vdb"), "head:UUID:" + big + "TAIL");
+  EXPECT_EQ(dir.names(), std::set<std::string>{"a.vdb"});
 }
 
 TEST(AtomicFile, MissingFolderThrowsOutputErrorNamingThePath) {

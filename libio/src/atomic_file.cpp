@@ -233,6 +233,27 @@ void AtomicFile::writeAll(const char* data, std::size_t left) {
     }
     data += n;
     left -= static_cast<std::size_t>(n);
+    written_ += static_cast<std::size_t>(n);
+  }
+}
+
+void AtomicFile::overwrite(std::size_t offset, const void* data, std::size_t bytes) {
+  if (fd_ < 0) throw OutputError(path_ + ": write after the file was committed or failed");
+  flush();
+  if (offset > written_ || bytes > written_ - offset)
+    throw OutputError(path_ + ": overwrite of bytes " + std::to_string(offset) + " to " +
+                      std::to_string(offset + bytes) + " of " + std::to_string(written_) +
+                      " written");
+  const char* p = static_cast<const char*>(data);
+  while (bytes > 0) {
+    const ssize_t n = ::pwrite(fd_, p, bytes, static_cast<off_t>(offset));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write");
+    }
+    p += n;
+    offset += static_cast<std::size_t>(n);
+    bytes -= static_cast<std::size_t>(n);
   }
 }
 

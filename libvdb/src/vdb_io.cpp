@@ -11,6 +11,8 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <streambuf>
+#include <vector>
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/Compression.h>
@@ -28,32 +30,82 @@ namespace skelmorph::vdb {
 namespace {
 
 // OpenVDB stamps every file with a random UUID (36 characters right after the 21-byte
-// header start), so two runs never give the same bytes. Replace it by one derived from a
-// hash of the rest of the file: identical grids, identical files, and the UUID still tells
-// different contents apart.
-void makeUuidDeterministic(std::string& data) {
-  constexpr std::size_t kAt = 21, kLen = 36;
-  bool looksLikeUuid = data.size() > kAt + kLen;
-  for (std::size_t i = 0; looksLikeUuid && i < kLen; ++i) {
-    const char c = data[kAt + i];
-    looksLikeUuid = (i == 8 || i == 13 || i == 18 || i == 23)
-                        ? c == '-'
-                        : std::isxdigit(static_cast<unsigned char>(c)) != 0;
+// header start), so two runs never give the same bytes. skelmorph replaces it by one derived
+// from a hash of the rest of the file: identical grids, identical files, and the UUID still
+// tells different contents apart. The encoder's bytes go straight to the atomic file through
+// this buffer, hashed on the way (two FNV-1a streams over every byte but the UUID's); the
+// UUID is written over OpenVDB's at the end, before the file is committed. No image of the
+// file in memory (a string grown by doubling, then copied: 7 % of `convolve`'s samples).
+class HashingFileBuf : public std::streambuf {
+ public:
+  explicit HashingFileBuf(io::AtomicFile& file) : file_(file), buffer_(kBytes) {
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
   }
-  if (!looksLikeUuid) return;
-  std::uint64_t h1 = 1469598103934665603ull, h2 = 1099511628211ull;  // two FNV-1a streams
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (i >= kAt && i < kAt + kLen) continue;
-    const auto c = static_cast<unsigned char>(data[i]);
-    h1 = (h1 ^ c) * 1099511628211ull;
-    h2 = (h2 ^ c) * 14029467366897019727ull;
+  /// Sends what is buffered to the file; then writes the UUID of the hash over OpenVDB's.
+  void finish() {
+    drain();
+    if (offset_ < kAt + kLen || !looksLikeUuid()) return;  // not a file OpenVDB stamped
+    char uuid[40];
+    std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1_ >> 32),
+                  unsigned(h1_ >> 16 & 0xffff), unsigned(h1_ & 0xfff), unsigned(h2_ >> 52 & 0xfff),
+                  static_cast<unsigned long long>(h2_ & 0xffffffffffffull));
+    file_.overwrite(kAt, uuid, kLen);
   }
-  char uuid[40];
-  std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1 >> 32),
-                unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
-                static_cast<unsigned long long>(h2 & 0xffffffffffffull));
-  data.replace(kAt, kLen, uuid, kLen);
-}
+
+ protected:
+  int_type overflow(int_type c) override {
+    drain();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override {
+    drain();
+    return 0;
+  }
+
+ private:
+  static constexpr std::size_t kAt = 21, kLen = 36, kBytes = std::size_t(1) << 20;
+
+  void drain() {
+    const char* p = pbase();
+    const std::size_t n = static_cast<std::size_t>(pptr() - pbase());
+    std::uint64_t h1 = h1_, h2 = h2_;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t at = offset_ + i;
+      if (at >= kAt && at < kAt + kLen) {
+        uuid_[at - kAt] = p[i];
+        continue;
+      }
+      const auto c = static_cast<unsigned char>(p[i]);
+      h1 = (h1 ^ c) * 1099511628211ull;
+      h2 = (h2 ^ c) * 14029467366897019727ull;
+    }
+    h1_ = h1;
+    h2_ = h2;
+    file_.write(p, n);
+    offset_ += n;
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+  }
+  bool looksLikeUuid() const {
+    for (std::size_t i = 0; i < kLen; ++i) {
+      const char c = uuid_[i];
+      if (!((i == 8 || i == 13 || i == 18 || i == 23)
+                ? c == '-'
+                : std::isxdigit(static_cast<unsigned char>(c)) != 0))
+        return false;
+    }
+    return true;
+  }
+
+  io::AtomicFile& file_;
+  std::vector<char> buffer_;
+  std::size_t offset_ = 0;
+  char uuid_[kLen] = {};
+  std::uint64_t h1_ = 1469598103934665603ull, h2_ = 1099511628211ull;
+};
 
 // OpenVDB 10 (Debian 12's) reads a leaf's uncompressed chunk into the leaf's buffer before
 // it compares the chunk's size, read from the file, with the buffer's: a .vdb whose chunk
@@ -224,20 +276,26 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
     return writeVdb(path, turned, interrupter, morph::UpAxis::Z);
   }
   openvdb::initialize();
-  // Encoded in memory (the file format of io::File, through io::Stream), then written by
-  // io::writeFileAtomic: every write checked, synced, renamed into place.
-  std::ostringstream os(std::ios::out | std::ios::binary);
+  // Encoded by io::Stream (the file format of io::File) straight into an io::AtomicFile:
+  // every write checked, the UUID made from the content, synced, renamed into place.
+  io::AtomicFile file(path, interrupter);
+  HashingFileBuf buffer(file);
+  std::ostream os(&buffer);
+  os.exceptions(std::ios::badbit);  // a failed write (OutputError) ends the encoding
   try {
     openvdb::io::Stream stream(os);
     if (openvdb::io::Archive::hasBloscCompression())
       stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
     stream.write(grids);
+    buffer.finish();
+  } catch (const io::Interrupted&) {
+    throw;
+  } catch (const io::OutputError&) {
+    throw;
   } catch (const std::exception& e) {
     throw io::OutputError(path + ": cannot encode the VDB grids: " + e.what());
   }
-  std::string data = os.str();
-  makeUuidDeterministic(data);
-  io::writeFileAtomic(path, data, interrupter);
+  file.commit();
 }
 
 void writeConvolution(const std::string& path, const ConvolutionGrids& grids,
@@ -306,13 +364,15 @@ namespace OPENVDB_VERSION_NAME {
 namespace io {
 
 void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
-  static const ::skelmorph::vdb::ChunkReader original = ::skelmorph::vdb::openvdbReader("bloscFromStream");
+  static const ::skelmorph::vdb::ChunkReader original =
+      ::skelmorph::vdb::openvdbReader("bloscFromStream");
   ::skelmorph::vdb::checkChunk(is, data, numBytes, true);
   original(is, data, numBytes);
 }
 
 void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
-  static const ::skelmorph::vdb::ChunkReader original = ::skelmorph::vdb::openvdbReader("unzipFromStream");
+  static const ::skelmorph::vdb::ChunkReader original =
+      ::skelmorph::vdb::openvdbReader("unzipFromStream");
   ::skelmorph::vdb::checkChunk(is, data, numBytes, false);
   original(is, data, numBytes);
 }

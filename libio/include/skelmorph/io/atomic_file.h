@@ -27,6 +27,9 @@ class AtomicFile {
 
   void write(const void* data, std::size_t bytes);
   void write(std::string_view text) { write(text.data(), text.size()); }
+  /// Replaces `bytes` bytes already written, from byte `offset` of the file on (a header
+  /// field known only at the end); throws OutputError past what was written.
+  void overwrite(std::size_t offset, const void* data, std::size_t bytes);
   void commit();
   const std::string& path() const { return path_; }
 
@@ -40,7 +43,8 @@ class AtomicFile {
   std::string path_, tmp_;
   const Interrupter* interrupter_;
   int fd_ = -1;
-  int slot_ = -1;  // in the registry of live temporaries (removeLiveTemporaries)
+  std::size_t written_ = 0;  // bytes sent to the file so far
+  int slot_ = -1;            // in the registry of live temporaries (removeLiveTemporaries)
   std::vector<char> buffer_;
 };
 
