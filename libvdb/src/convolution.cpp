@@ -1,13 +1,19 @@
 #include "skelmorph/vdb/convolution.h"
 
+#include <sys/mman.h>
+
 #include "segment_index.h"
 
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <iterator>
 #include <memory>
+#include <mutex>
+#include <new>
+#include <type_traits>
 
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -485,13 +491,59 @@ class Sampler {
   std::atomic<std::size_t> evaluations_{0}, integrals_{0};
 };
 
+// The sampler's leaves, in slabs of 2 MiB aligned to 2 MiB (a transparent huge page where
+// the kernel offers them, as in its madvise mode): one page fault a slab instead of one
+// every 4 KiB page and no allocator call a leaf (a leaf's malloc and its page faults were
+// a fifth of `convolve`'s samples at h 0.002). Each thread takes leaves from a slab of its
+// own; the pool frees them all at once.
+class LeafPool {
+ public:
+  LeafPool() = default;
+  LeafPool(const LeafPool&) = delete;
+  LeafPool& operator=(const LeafPool&) = delete;
+  ~LeafPool() {
+    for (void* slab : slabs_)
+      std::free(slab);
+  }
+  LeafWork* make(const Coord& origin) {
+    Cursor& c = cursor_.local();
+    if (c.next == c.end) {
+      std::unique_ptr<void, void (*)(void*)> slab(std::aligned_alloc(kSlab, kSlab), std::free);
+      if (!slab) throw std::bad_alloc();
+      ::madvise(slab.get(), kSlab, MADV_HUGEPAGE);  // a hint: 4 KiB pages if refused
+      {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        slabs_.push_back(slab.get());
+      }
+      c.next = static_cast<LeafWork*>(slab.release());
+      c.end = c.next + kSlab / sizeof(LeafWork);
+    }
+    LeafWork* leaf = new (c.next++) LeafWork();
+    leaf->origin = origin;
+    return leaf;
+  }
+
+ private:
+  static_assert(std::is_trivially_destructible_v<LeafWork>, "slabs are freed, not destroyed");
+  static constexpr std::size_t kSlab = std::size_t(2) << 20;
+  struct Cursor {
+    LeafWork* next = nullptr;
+    LeafWork* end = nullptr;
+  };
+  tbb::enumerable_thread_specific<Cursor> cursor_;
+  std::mutex mutex_;
+  std::vector<void*> slabs_;
+};
+
+using LeafList = std::vector<LeafWork*>;  // in a LeafPool
+
 // The leaves of the band sorted by key, for lookups from many threads.
 class LeafTable {
  public:
-  void rebuild(const std::vector<std::unique_ptr<LeafWork>>& leaves) {
+  void rebuild(const LeafList& leaves) {
     keys_.resize(leaves.size());
     tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
-      keys_[k] = {leafKey(leaves[k]->origin), leaves[k].get()};
+      keys_[k] = {leafKey(leaves[k]->origin), leaves[k]};
     });
     tbb::parallel_sort(keys_.begin(), keys_.end(),
                        [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -544,8 +596,6 @@ void closureRequests(LeafWork& leaf, const LeafTable& table, double keepBand,
   }
 }
 
-using LeafList = std::vector<std::unique_ptr<LeafWork>>;
-
 // Per-thread candidate lists of the sampling and the closure.
 struct Scratch {
   tbb::enumerable_thread_specific<std::vector<int>> ids, block;
@@ -553,8 +603,8 @@ struct Scratch {
 
 // 1. Every leaf of every cell of the index: the blocks the pre-tests let through, in chunks
 // of cells so that progress is told now and then.
-LeafList sampleCells(const SegmentIndex& index, Sampler& sampler, StopFlag& stop, Scratch& scratch,
-                     io::Interrupter* interrupter) {
+LeafList sampleCells(const SegmentIndex& index, Sampler& sampler, LeafPool& pool, StopFlag& stop,
+                     Scratch& scratch, io::Interrupter* interrupter) {
   tbb::enumerable_thread_specific<LeafList> found;
   const std::vector<Coord>& cells = index.cellCoords;
   const std::size_t chunks = std::clamp<std::size_t>(cells.size() / 64, 1, 8);
@@ -565,18 +615,21 @@ LeafList sampleCells(const SegmentIndex& index, Sampler& sampler, StopFlag& stop
           std::vector<int>& ids = scratch.ids.local();
           std::vector<int>& blockIds = scratch.block.local();
           const Coord first = index.cellOrigin(cells[k]);
-          std::unique_ptr<LeafWork> leaf;
+          LeafWork* leaf = nullptr;  // taken from the pool when a leaf may hold the band
           for (int i = 0; i < detail::kCellLeaves * detail::kCellLeaves * detail::kCellLeaves;
                ++i) {
             const Coord origin =
                 first.offsetBy(kLeafDim * (i >> 4), kLeafDim * ((i >> 2) & 3), kLeafDim * (i & 3));
             sampler.leafCandidates(origin, ids);
             if (!sampler.leafMayHoldBand(origin, ids)) continue;
-            if (!leaf) leaf = std::make_unique<LeafWork>();
+            if (!leaf) leaf = pool.make(origin);
             leaf->origin = origin;
             for (int b = 0; b < 8; ++b)
               sampler.sampleBlock(*leaf, b, ids, blockIds, false);
-            if (leaf->evaluated) found.local().push_back(std::move(leaf));
+            if (leaf->evaluated) {
+              found.local().push_back(leaf);
+              leaf = nullptr;
+            }
           }
         });
     stop.throwIfStopped();
@@ -590,7 +643,7 @@ LeafList sampleCells(const SegmentIndex& index, Sampler& sampler, StopFlag& stop
 
 // 2. The closure: evaluate every block that a band voxel on a face of an evaluated block
 // looks into, until there is none. New leaves are appended; `table` indexes them all.
-void closeBand(LeafList& leaves, LeafTable& table, Sampler& sampler, StopFlag& stop,
+void closeBand(LeafList& leaves, LeafTable& table, Sampler& sampler, LeafPool& pool, StopFlag& stop,
                Scratch& scratch) {
   const double keepBand = sampler.keepBand();
   table.rebuild(leaves);
@@ -616,9 +669,8 @@ void closeBand(LeafList& leaves, LeafTable& table, Sampler& sampler, StopFlag& s
       if (k == 0 || !(requests[k].origin == requests[k - 1].origin)) {
         LeafWork* leaf = table.find(requests[k].origin);
         if (!leaf) {
-          leaves.push_back(std::make_unique<LeafWork>());
-          leaf = leaves.back().get();
-          leaf->origin = requests[k].origin;
+          leaf = pool.make(requests[k].origin);
+          leaves.push_back(leaf);
         }
         tasks.push_back({leaf, 0});
       }
@@ -781,9 +833,10 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   Sampler sampler(field, index, o);
   StopFlag stop(o.interrupter);
   Scratch scratch;
-  LeafList leaves = sampleCells(index, sampler, stop, scratch, o.interrupter);
+  auto pool = std::make_unique<LeafPool>();  // freed once the level set is made
+  LeafList leaves = sampleCells(index, sampler, *pool, stop, scratch, o.interrupter);
   LeafTable table;
-  closeBand(leaves, table, sampler, stop, scratch);
+  closeBand(leaves, table, sampler, *pool, stop, scratch);
   io::reportProgress(o.interrupter, 0.7);
 
   const float bw = static_cast<float>(o.halfWidth * h);
@@ -794,6 +847,7 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   grids.fieldEvaluations = sampler.fieldEvaluations();
   grids.segmentIntegrals = sampler.segmentIntegrals();
   leaves.clear();
+  pool.reset();
   io::reportProgress(o.interrupter, 0.8);
 
   sdf->setGridClass(openvdb::GRID_LEVEL_SET);
