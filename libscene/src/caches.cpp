@@ -77,17 +77,18 @@ CacheStats writeCaches(const Scene& s, const std::string& dir, bool skipExisting
     io::checkInterrupt(interrupter);
     const std::string& name = s.tubes[c.tube].name;
     const std::string base = frameName(dir, name, s.first, s.meshFormat);
+    skin::Mesh first, read;
     skin::PointCacheInfo info;
-    info.points = int(preview::readMesh(base).vertices);
+    info.points = int(preview::readMesh(base, &first).vertices);  // read once: frame 0 below
     info.frames = s.last - s.first + 1;
     info.first = s.first;
     info.fps = s.fps;
-    skin::Mesh m;
     skin::writePointCache(
         c.path, info,
         [&](int k, std::vector<morph::Vec3>& points) {
           const std::string path = frameName(dir, name, s.first + k, s.meshFormat);
-          preview::readMesh(path, &m);  // an OBJ vertex that is not finite: named by its line
+          if (k > 0) preview::readMesh(path, &read);  // an OBJ vertex not finite: named by line
+          const skin::Mesh& m = k > 0 ? read : first;
           for (std::size_t v = 0; v < m.positions.size(); ++v)
             if (!m.positions[v].allFinite())
               throw io::InputError(path + ": vertex " + std::to_string(v + 1) +
