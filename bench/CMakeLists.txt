@@ -3,8 +3,10 @@ add_executable(skelmorph_bench main.cpp bench_blend.cpp bench_tube.cpp bench_con
                bench_mix.cpp)
 target_link_libraries(skelmorph_bench PRIVATE skelmorph::scene skelmorph::vdb skelmorph::skin
                       skelmorph::morph TBB::tbb benchmark::benchmark skelmorph_warnings)
-# bench/convolve_dense.cpp times the sampler's segment index, an internal header of libvdb.
-target_include_directories(skelmorph_bench PRIVATE ${PROJECT_SOURCE_DIR}/libvdb/src)
+# bench/convolve_dense.cpp times the sampler's segment index, an internal header of libvdb;
+# bench/bench_blend.cpp the propagation chain of libmorph's kernels.h.
+target_include_directories(skelmorph_bench PRIVATE ${PROJECT_SOURCE_DIR}/libvdb/src
+                           ${PROJECT_SOURCE_DIR}/libmorph/src)
 
 # The peers of bench_process.cpp's whole-process benchmarks: OpenVDB's union of spheres as a
 # program of its own, and VTK's tube filter as a Python script (run by the system python3).

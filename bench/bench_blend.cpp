@@ -1,9 +1,12 @@
 // Blend evaluation against the memory-bound floor: a plain per-vertex lerp of two point
-// arrays. Run: build/bench/skelmorph_bench --benchmark_filter='Blend|Lerp'
+// arrays; and the serial chain alone, the floor of any evaluation that multiplies the
+// frames in the paper's order (issue 24: how far below the blend the chain lets it go).
+// Run: build/bench/skelmorph_bench --benchmark_filter='Blend|Lerp|Chain|Propagate'
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
+#include "kernels.h"  // libmorph/src: the chain's own arithmetic
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/shapes.h"
 
@@ -59,8 +62,63 @@ void BM_LerpBaseline(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 
+// The propagation chain alone: R_i = R_{i-1} q_i with the kernels' own product and
+// renormalisation every 16 steps, R_i stored, over the joints' rotations of a prepared
+// in-between (no progressions, no points). Each product waits for the one before: its
+// latency, not the memory, bounds this loop.
+void BM_ChainFloor(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const morph::Blender blender(helixKey(n), spiralKey(n), morph::BlendOptions{});
+  const morph::Curve c = blender.evaluate(0.5);
+  std::vector<morph::detail::Q4> q(n);
+  for (int i = 1; i < n; ++i)  // the joints' rotations q_i = R_{i-1}^-1 R_i
+    q[i] = morph::detail::toQ4(c.frames[i - 1].conjugate() * c.frames[i]);
+  std::vector<morph::Quat> frames(n);
+  for (auto _ : state) {
+    morph::detail::Q4 R = morph::detail::toQ4(c.frames[0]);
+    frames[0] = morph::detail::toQuat(R);
+    for (int i = 1; i < n; ++i) {
+      R = morph::detail::mul(R, q[i]);
+      if ((i & 15) == 0) R = morph::detail::renormalize(R);
+      frames[i] = morph::detail::toQuat(R);
+    }
+    benchmark::DoNotOptimize(frames.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
+// The chain with its tangents and points: detail::propagate as the blend runs it (method Q,
+// no twist), over the same joints' rotations, edges of constant length. BM_BlendQ minus this
+// is what the progressions cost.
+void BM_PropagateFloor(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const morph::Blender blender(helixKey(n), spiralKey(n), morph::BlendOptions{});
+  const morph::Curve c = blender.evaluate(0.5);
+  std::vector<morph::Quat> q(n), frames(n);
+  for (int i = 1; i < n; ++i)
+    q[i] = c.frames[i - 1].conjugate() * c.frames[i];
+  std::vector<Vec3> points(n + 1);
+  for (auto _ : state) {
+    state.PauseTiming();
+    frames = q;  // the progressions' output, which propagate reads and overwrites
+    state.ResumeTiming();
+    morph::detail::propagate<false, false>(
+        static_cast<std::size_t>(n), morph::detail::toQ4(c.frames[0]), c.points[0], frames.data(),
+        points.data(), [](std::size_t) { return 0.01; }, [](std::size_t) { return 0.0; });
+    benchmark::DoNotOptimize(points.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
 }  // namespace
 
+BENCHMARK(BM_ChainFloor)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PropagateFloor)
+    ->RangeMultiplier(10)
+    ->Range(1000, 1000000)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BlendQ)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BlendA)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LerpBaseline)
