@@ -2,6 +2,7 @@
 // sampling, cancellation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <openvdb/io/File.h>
 #include <openvdb/tools/GridOperators.h>
 #include <openvdb/tools/Interpolation.h>
+#include <tbb/global_control.h>
 
 #include "fixtures.h"
 #include "skelmorph/io/error.h"
@@ -407,6 +409,42 @@ TEST(Convolution, VdbRoundTrip) {
   EXPECT_EQ(files, 1u);
   EXPECT_THROW(writeVdb((dir / "no/dir/x.vdb").string(), {g.surface}), io::OutputError);
   fs::remove_all(dir);
+}
+
+// Issue 24: the level set's mesh is converted and its normals summed in parallel; the mesh
+// is the one of a single thread to the bit (each vertex's face normals summed in the
+// triangles' order), its normals unit and pointing out of the tube.
+TEST(Convolution, MeshIsTheSameOnEveryThreadCount) {
+  const double r = 0.05;
+  const std::vector<Vec3> pts = issueHelix();
+  ConvolutionOptions o;
+  o.voxelSize = r / 10;
+  const ConvolutionGrids g = convolve({curveOf(pts, r)}, o);
+  const Mesh m = meshLevelSet(*g.surface);
+  Mesh one;
+  {
+    tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+    one = meshLevelSet(*g.surface);
+  }
+  ASSERT_GT(m.triangleCount(), 10000u);
+  EXPECT_EQ(one.positions, m.positions);
+  EXPECT_EQ(one.triangles, m.triangles);
+  EXPECT_EQ(one.normals, m.normals);
+  std::size_t inward = 0;
+  for (std::size_t v = 0; v < m.vertexCount(); ++v) {
+    EXPECT_NEAR(m.normals[v].norm(), 1.0, 1e-6);
+    // Away from the nearest skeleton point (the tube's axis there).
+    double best = INFINITY;
+    Vec3 axis = Vec3::Zero();
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+      const Vec3 d = pts[i + 1] - pts[i];
+      const double u = std::clamp((m.positions[v] - pts[i]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      const Vec3 q = pts[i] + u * d;
+      if ((m.positions[v] - q).norm() < best) best = (m.positions[v] - q).norm(), axis = q;
+    }
+    inward += m.normals[v].cast<double>().dot(m.positions[v] - axis) <= 0;
+  }
+  EXPECT_EQ(inward, 0u);
 }
 
 // Issue 24: the grids are encoded straight into the file, hashed on the way. The UUID is

@@ -1,5 +1,7 @@
 // skelmorph convolve CURVE... --radius R --voxel H: a convolution surface as VDB and mesh.
 #include <cmath>
+#include <exception>
+#include <future>
 #include <iostream>
 
 #include "app.h"
@@ -74,22 +76,36 @@ void addConvolveCommand(CLI::App& root) {
     o.interrupter = signalInterrupter();
     const vdb::ConvolutionGrids grids = vdb::convolve(curves, o);
     const morph::UpAxis up = args->dcc.upAxis();
-    if (!args->vdb.empty()) {  // the curves do not move: a velocity of zero
-      vdb::VelocityOptions vo;
-      vo.name = args->velocity;
-      vo.frame = args->frame;
-      vo.interrupter = signalInterrupter();
-      vdb::writeConvolution(args->vdb, grids, {}, vo, up, signalInterrupter());
+    // The .vdb is encoded on a thread of its own (OpenVDB's writer is serial) while the mesh
+    // is made and written on the others; a failure of either is thrown once both are done.
+    std::future<void> vdbWritten;
+    if (!args->vdb.empty())  // the curves do not move: a velocity of zero
+      vdbWritten = std::async(std::launch::async, [&] {
+        vdb::VelocityOptions vo;
+        vo.name = args->velocity;
+        vo.frame = args->frame;
+        vo.interrupter = signalInterrupter();
+        vdb::writeConvolution(args->vdb, grids, {}, vo, up, signalInterrupter());
+      });
+    std::size_t vertices = 0, triangles = 0;
+    std::exception_ptr meshFailed;
+    if (!args->mesh.empty()) {
+      try {
+        const skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
+        skin::writeMesh(args->mesh, mesh, signalInterrupter(), up, args->precision);
+        vertices = mesh.vertexCount();
+        triangles = mesh.triangleCount();
+      } catch (...) {
+        meshFailed = std::current_exception();
+      }
     }
+    if (vdbWritten.valid()) vdbWritten.get();
+    if (meshFailed) std::rethrow_exception(meshFailed);
     std::cout << "surface: " << grids.surface->activeVoxelCount()
               << " active voxels, density: " << grids.density->activeVoxelCount()
               << " active voxels";
-    if (!args->mesh.empty()) {
-      const skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
-      skin::writeMesh(args->mesh, mesh, signalInterrupter(), up, args->precision);
-      std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()
-                << " triangles";
-    }
+    if (!args->mesh.empty())
+      std::cout << ", mesh: " << vertices << " vertices, " << triangles << " triangles";
     std::cout << "\n";
   });
 }

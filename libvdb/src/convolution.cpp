@@ -8,6 +8,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <iterator>
 #include <memory>
@@ -18,6 +19,7 @@
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
+#include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -875,31 +877,60 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
   std::vector<openvdb::Vec3I> tris;
   std::vector<openvdb::Vec4I> quads;
   openvdb::tools::volumeToMesh(surface, points, tris, quads, isovalue, adaptivity);
+  // Converted in parallel into buffers sized once (grown by push_back they cost a third of
+  // the meshing: reallocations and fresh pages); every value as a pass in order gives it.
   Mesh m;
-  m.positions.reserve(points.size());
-  for (const auto& p : points)
-    m.positions.push_back(Vec3(p.x(), p.y(), p.z()));
-  for (const auto& t : tris)
-    m.triangles.push_back({int(t[0]), int(t[1]), int(t[2])});
-  for (const auto& q : quads) {
-    m.triangles.push_back({int(q[0]), int(q[1]), int(q[2])});
-    m.triangles.push_back({int(q[0]), int(q[2]), int(q[3])});
-  }
+  const std::size_t nv = points.size(), nt = tris.size(), nq = quads.size();
+  m.positions.resize(nv);
+  m.triangles.resize(nt + 2 * nq);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& r) {
+    for (std::size_t v = r.begin(); v < r.end(); ++v)
+      m.positions[v] = Vec3(points[v].x(), points[v].y(), points[v].z());
+  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nt), [&](const auto& r) {
+    for (std::size_t t = r.begin(); t < r.end(); ++t)
+      m.triangles[t] = {int(tris[t][0]), int(tris[t][1]), int(tris[t][2])};
+  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nq), [&](const auto& r) {
+    for (std::size_t q = r.begin(); q < r.end(); ++q) {
+      m.triangles[nt + 2 * q] = {int(quads[q][0]), int(quads[q][1]), int(quads[q][2])};
+      m.triangles[nt + 2 * q + 1] = {int(quads[q][0]), int(quads[q][2]), int(quads[q][3])};
+    }
+  });
   // volumeToMesh's winding depends on whether inside is below or above the isovalue: fix
   // it by the sign of the enclosed volume.
   if (signedVolume(m) < 0)
-    for (auto& t : m.triangles)
-      std::swap(t[1], t[2]);
-  std::vector<Vec3> n(m.positions.size(), Vec3::Zero());
-  for (const auto& t : m.triangles) {
-    const Vec3 fn =
-        (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.triangles.size()), [&](const auto& r) {
+      for (std::size_t t = r.begin(); t < r.end(); ++t)
+        std::swap(m.triangles[t][1], m.triangles[t][2]);
+    });
+  // Area-weighted vertex normals: each vertex's face normals summed in the triangles' order
+  // (the order of one pass over them, so the same bits), vertices in parallel, from a list of
+  // each vertex's corners in that order.
+  std::vector<std::size_t> first(nv + 1, 0);
+  std::vector<std::uint32_t> corners(3 * m.triangles.size());
+  for (const auto& t : m.triangles)
     for (int k = 0; k < 3; ++k)
-      n[t[k]] += fn;  // area weighted
+      ++first[t[k] + 1];
+  for (std::size_t v = 0; v < nv; ++v)
+    first[v + 1] += first[v];
+  {
+    std::vector<std::size_t> next(first.begin(), first.end() - 1);
+    for (std::size_t t = 0; t < m.triangles.size(); ++t)
+      for (int k = 0; k < 3; ++k)
+        corners[next[m.triangles[t][k]]++] = static_cast<std::uint32_t>(t);
   }
-  m.normals.resize(n.size());
-  for (std::size_t v = 0; v < n.size(); ++v)
-    m.normals[v] = (n[v].norm() > 0 ? Vec3(n[v].normalized()) : Vec3::UnitZ()).cast<float>();
+  m.normals.resize(nv);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& r) {
+    for (std::size_t v = r.begin(); v < r.end(); ++v) {
+      Vec3 n = Vec3::Zero();
+      for (std::size_t c = first[v]; c < first[v + 1]; ++c) {
+        const auto& t = m.triangles[corners[c]];
+        n += (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+      }
+      m.normals[v] = (n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ()).cast<float>();
+    }
+  });
   return m;  // no texture coordinates: a level set's mesh has none to give
 }
 
