@@ -115,9 +115,10 @@ void BM_PropagateFloor(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_ChainFloor)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
+// From 1e4: pausing the timer each iteration costs about what 1e3 vertices do.
 BENCHMARK(BM_PropagateFloor)
     ->RangeMultiplier(10)
-    ->Range(1000, 1000000)
+    ->Range(10000, 1000000)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BlendQ)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BlendA)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);

@@ -273,6 +273,16 @@ check render-size-limit 1 env TMPDIR="$tmp/render/tmpdir" bash -c 'ulimit -f 4; 
 says render-size-limit "r.png: write failed: File too large"
 ok "render-size-limit: no temp copy, no r.png" test -z "$(ls -A tmpdir)" -a ! -e r.png
 ok "render-size-limit: no temporaries" noTemporaries .
+# --- issue 24: convolve writes the .vdb on a thread of its own while it makes the mesh; a
+# .vdb that cannot be written (a 4.2 MB file under a 1 MiB limit) leaves no mesh (130 KB,
+# within the limit) and no temporary, as when the mesh was made after the .vdb.
+check convolve-size-limit 1 bash -c 'ulimit -f 1024; exec "$@"' sh \
+  "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.01 --adaptivity 1 -o lim.vdb --mesh lim.ply
+says convolve-size-limit "lim.vdb: write failed: File too large"
+ok "convolve-size-limit: neither file" test ! -e lim.vdb -a ! -e lim.ply
+ok "convolve-size-limit: no temporaries" noTemporaries .
+check convolve-no-limit 0 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.01 --adaptivity 1 -o lim.vdb --mesh lim.ply
+ok "convolve-no-limit: the mesh fits the limit above" test "$(stat -c %s lim.ply)" -lt $((1024 * 1024)) -a "$(stat -c %s lim.vdb)" -gt $((1024 * 1024))
 cd "$tmp" || exit 1
 
 # --- issue 22, item 1: point caches are recorded like frame files. With --skip-existing a

@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/tools/GridOperators.h>
 #include <openvdb/tools/Interpolation.h>
 #include <tbb/global_control.h>
@@ -430,6 +432,20 @@ TEST(Convolution, MeshIsTheSameOnEveryThreadCount) {
   EXPECT_EQ(one.positions, m.positions);
   EXPECT_EQ(one.triangles, m.triangles);
   EXPECT_EQ(one.normals, m.normals);
+  // The normals of one pass over the triangles in order, each face's area-weighted normal
+  // added to its corners' sums (the serial code they replace): the same bits.
+  std::vector<Vec3> sum(m.vertexCount(), Vec3::Zero());
+  for (const auto& t : m.triangles) {
+    const Vec3 fn =
+        (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+    for (int k = 0; k < 3; ++k)
+      sum[t[k]] += fn;
+  }
+  std::size_t differ = 0;
+  for (std::size_t v = 0; v < sum.size(); ++v)
+    differ += m.normals[v] !=
+              (sum[v].norm() > 0 ? Vec3(sum[v].normalized()) : Vec3::UnitZ()).cast<float>();
+  EXPECT_EQ(differ, 0u);
   std::size_t inward = 0;
   for (std::size_t v = 0; v < m.vertexCount(); ++v) {
     EXPECT_NEAR(m.normals[v].norm(), 1.0, 1e-6);
@@ -478,6 +494,18 @@ TEST(Convolution, VdbUuidIsTheContentsHash) {
   const std::string a = bytes(dir / "a.vdb");
   ASSERT_GT(a.size(), std::size_t(3) << 20);
   EXPECT_EQ(a.substr(21, 36), uuidOf(a));
+  // Byte for byte what OpenVDB's io::Stream writes into memory, its UUID replaced by the
+  // hash of the rest (as the writer did before it wrote straight to the file).
+  {
+    std::ostringstream os(std::ios::out | std::ios::binary);
+    openvdb::io::Stream stream(os);
+    stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+    stream.write(openvdb::GridPtrVec{g.surface, g.density});
+    std::string memory = os.str();
+    ASSERT_EQ(memory.size(), a.size());
+    memory.replace(21, 36, uuidOf(memory));
+    EXPECT_TRUE(memory == a) << "the file differs from the stream's bytes";
+  }
   writeVdb((dir / "b.vdb").string(), {g.surface});
   const std::string b = bytes(dir / "b.vdb");
   EXPECT_EQ(b.substr(21, 36), uuidOf(b));

@@ -77,7 +77,8 @@ void addConvolveCommand(CLI::App& root) {
     const vdb::ConvolutionGrids grids = vdb::convolve(curves, o);
     const morph::UpAxis up = args->dcc.upAxis();
     // The .vdb is encoded on a thread of its own (OpenVDB's writer is serial) while the mesh
-    // is made and written on the others; a failure of either is thrown once both are done.
+    // is made on the others. The mesh is written once the .vdb is: a failed .vdb (a full
+    // disk) leaves no mesh, as when one was written after the other.
     std::future<void> vdbWritten;
     if (!args->vdb.empty())  // the curves do not move: a velocity of zero
       vdbWritten = std::async(std::launch::async, [&] {
@@ -87,25 +88,25 @@ void addConvolveCommand(CLI::App& root) {
         vo.interrupter = signalInterrupter();
         vdb::writeConvolution(args->vdb, grids, {}, vo, up, signalInterrupter());
       });
-    std::size_t vertices = 0, triangles = 0;
+    skin::Mesh mesh;
     std::exception_ptr meshFailed;
     if (!args->mesh.empty()) {
       try {
-        const skin::Mesh mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
-        skin::writeMesh(args->mesh, mesh, signalInterrupter(), up, args->precision);
-        vertices = mesh.vertexCount();
-        triangles = mesh.triangleCount();
+        mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
       } catch (...) {
         meshFailed = std::current_exception();
       }
     }
     if (vdbWritten.valid()) vdbWritten.get();
     if (meshFailed) std::rethrow_exception(meshFailed);
+    if (!args->mesh.empty())
+      skin::writeMesh(args->mesh, mesh, signalInterrupter(), up, args->precision);
     std::cout << "surface: " << grids.surface->activeVoxelCount()
               << " active voxels, density: " << grids.density->activeVoxelCount()
               << " active voxels";
     if (!args->mesh.empty())
-      std::cout << ", mesh: " << vertices << " vertices, " << triangles << " triangles";
+      std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()
+                << " triangles";
     std::cout << "\n";
   });
 }

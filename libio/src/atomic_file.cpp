@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
@@ -225,14 +226,19 @@ void AtomicFile::flush() {
 
 void AtomicFile::writeAll(const char* data, std::size_t left) {
   checkStop();
-  while (left > 0) {
-    const ssize_t n = ::write(fd_, data, left);
+  for (std::size_t since = 0; left > 0;) {
+    if (since >= kBufferBytes) {  // a stop is seen every MiB, however large the piece
+      checkStop();
+      since = 0;
+    }
+    const ssize_t n = ::write(fd_, data, std::min(left, kBufferBytes - since));
     if (n < 0) {
       if (errno == EINTR) continue;
       fail("write");
     }
     data += n;
     left -= static_cast<std::size_t>(n);
+    since += static_cast<std::size_t>(n);
     written_ += static_cast<std::size_t>(n);
   }
 }

@@ -11,6 +11,7 @@
 
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
@@ -62,7 +63,7 @@ void writeChunks(io::AtomicFile& f, std::size_t n, std::size_t maxRecord, const 
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   if (chunks == 0) return;
   const std::size_t tokens = std::min<std::size_t>(
-      chunks, 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()));
+      chunks, static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 2);
   std::vector<std::unique_ptr<char[]>> buffers(tokens);
   struct Piece {
     const char* data;
@@ -81,13 +82,25 @@ void writeChunks(io::AtomicFile& f, std::size_t n, std::size_t maxRecord, const 
       record(i, put);
     return Piece{buffer.get(), static_cast<std::size_t>(put.p - buffer.get())};
   };
-  auto sink = [&](const Piece& piece) { f.write(piece.data, piece.bytes); };
+  std::size_t written = 0;
+  auto sink = [&](const Piece& piece) {
+    f.write(piece.data, piece.bytes);
+    ++written;
+  };
+  // A context of its own: a cancelled caller (another frame of a run failing) must not end
+  // the pipeline early, which would return as if every chunk were written.
+  tbb::task_group_context own(tbb::task_group_context::isolated);
   tbb::this_task_arena::isolate([&] {
     tbb::parallel_pipeline(
-        tokens, tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, source) &
-                    tbb::make_filter<std::size_t, Piece>(tbb::filter_mode::parallel, encode) &
-                    tbb::make_filter<Piece, void>(tbb::filter_mode::serial_in_order, sink));
+        tokens,
+        tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, source) &
+            tbb::make_filter<std::size_t, Piece>(tbb::filter_mode::parallel, encode) &
+            tbb::make_filter<Piece, void>(tbb::filter_mode::serial_in_order, sink),
+        own);
   });
+  if (written != chunks)  // not expected: the file must not be committed short
+    throw io::OutputError(f.path() + ": " + std::to_string(chunks - written) +
+                          " of its pieces were not written");
 }
 
 // The longest text records: "v " and three doubles of at most 24 characters; "f" and three

@@ -44,7 +44,7 @@ class HashingFileBuf : public std::streambuf {
   /// Sends what is buffered to the file; then writes the UUID of the hash over OpenVDB's.
   void finish() {
     drain();
-    if (offset_ < kAt + kLen || !looksLikeUuid()) return;  // not a file OpenVDB stamped
+    if (offset_ <= kAt + kLen || !looksLikeUuid()) return;  // not a file OpenVDB stamped
     char uuid[40];
     std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1_ >> 32),
                   unsigned(h1_ >> 16 & 0xffff), unsigned(h1_ & 0xfff), unsigned(h2_ >> 52 & 0xfff),
