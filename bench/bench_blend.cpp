@@ -62,17 +62,31 @@ void BM_LerpBaseline(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 
+// The in-between of BM_BlendQ at t = 0.5 and its joints' rotations q_i = R_{i-1}^-1 R_i
+// (q_0 unused): what the progressions hand the chain.
+struct Joints {
+  morph::Curve curve;
+  std::vector<morph::Quat> q;
+};
+Joints jointsOf(int n) {
+  Joints j{morph::Blender(helixKey(n), spiralKey(n), morph::BlendOptions{}).evaluate(0.5), {}};
+  j.q.resize(n);
+  for (int i = 1; i < n; ++i)
+    j.q[i] = j.curve.frames[i - 1].conjugate() * j.curve.frames[i];
+  return j;
+}
+
 // The propagation chain alone: R_i = R_{i-1} q_i with the kernels' own product and
 // renormalisation every 16 steps, R_i stored, over the joints' rotations of a prepared
 // in-between (no progressions, no points). Each product waits for the one before: its
 // latency, not the memory, bounds this loop.
 void BM_ChainFloor(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const morph::Blender blender(helixKey(n), spiralKey(n), morph::BlendOptions{});
-  const morph::Curve c = blender.evaluate(0.5);
+  const Joints j = jointsOf(n);
+  const morph::Curve& c = j.curve;
   std::vector<morph::detail::Q4> q(n);
-  for (int i = 1; i < n; ++i)  // the joints' rotations q_i = R_{i-1}^-1 R_i
-    q[i] = morph::detail::toQ4(c.frames[i - 1].conjugate() * c.frames[i]);
+  for (int i = 1; i < n; ++i)
+    q[i] = morph::detail::toQ4(j.q[i]);
   std::vector<morph::Quat> frames(n);
   for (auto _ : state) {
     morph::detail::Q4 R = morph::detail::toQ4(c.frames[0]);
@@ -93,11 +107,10 @@ void BM_ChainFloor(benchmark::State& state) {
 // is what the progressions cost.
 void BM_PropagateFloor(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const morph::Blender blender(helixKey(n), spiralKey(n), morph::BlendOptions{});
-  const morph::Curve c = blender.evaluate(0.5);
-  std::vector<morph::Quat> q(n), frames(n);
-  for (int i = 1; i < n; ++i)
-    q[i] = c.frames[i - 1].conjugate() * c.frames[i];
+  const Joints j = jointsOf(n);
+  const morph::Curve& c = j.curve;
+  const std::vector<morph::Quat>& q = j.q;
+  std::vector<morph::Quat> frames(n);
   std::vector<Vec3> points(n + 1);
   for (auto _ : state) {
     state.PauseTiming();

@@ -212,9 +212,9 @@ TEST(Closure, TheSeamLeavesNoTrace) {
     for (Method method : {Method::Q, Method::A}) {
       SCOPED_TRACE(std::string(lc.name) + (method == Method::Q ? " Q" : " A"));
       const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(method));
-      const bool apart = farApart(blend, polylineLength(lc.a));
       const double L0 = polylineLength(lc.a), lo = keyEdgeRange(lc, false),
                    hi = keyEdgeRange(lc, true);
+      const bool apart = farApart(blend, L0);
       const std::size_t n = lc.a.size() - 1;
       double worstTurn = 0, worstTorsion = 0, worstLength = 0, worstPhi = 0;
       std::vector<std::size_t> seams = {0};
@@ -439,9 +439,8 @@ TEST(Closure, MixesTimelinesAndSpeedDoNotDependOnTheFirstPoint) {
             method == Method::Q ? "mix of 3 loops Q" : "mix of 3 loops A");
     // Relative weights: key 1's a mask along the loop, key 2's constant.
     Curve c, d;
-    mix.evaluateRelative(
-        {ScalarField{{0.0, 0.5, 1.0}, {0.1, 0.6, 0.1}}, ScalarField::constant(0.2)}, c);
     const ScalarField mask{{0.0, 0.5, 1.0}, {0.1, 0.6, 0.1}};
+    mix.evaluateRelative({mask, ScalarField::constant(0.2)}, c);
     mixTurned.evaluateRelative({turnedField(mask), ScalarField::constant(0.2)}, d);
     compare(c, d, method == Method::Q ? "mix with a mask Q" : "mix with a mask A");
   }
@@ -524,22 +523,14 @@ TEST(Closure, ContinuousInTime) {
       const char* name = method == Method::Q ? " Q" : " A";
       const Blender blend({lc.a, {}}, {lc.b, {}}, closedWith(method));
       const double L = polylineLength(lc.a);
-      Curve prev = blend.evaluate(0.0);
-      double worst = 0, worstFrame = 0;
-      for (int k = 1; k <= 200; ++k) {
-        const Curve c = blend.evaluate(k / 200.0);
-        for (std::size_t i = 0; i < c.points.size(); ++i)
-          worst = std::max(worst, (c.points[i] - prev.points[i]).norm());
-        for (std::size_t i = 0; i < c.frames.size(); ++i)
-          worstFrame = std::max(worstFrame, c.frames[i].angularDistance(prev.frames[i]));
-        prev = c;
-      }
-      std::cout << "  " << lc.name << name << ": a step of 1/200 moves a point by " << worst / L
+      double worst = 0, worstFrame = 0;  // worst in units of L
+      largestSteps(blend, 200, L, worst, worstFrame);
+      std::cout << "  " << lc.name << name << ": a step of 1/200 moves a point by " << worst
                 << " L and turns a frame by " << worstFrame << " rad at most; "
                 << blend.jumps().size() << " jumps\n";
       if (!farApart(blend, L)) {
         EXPECT_TRUE(blend.jumps().empty()) << lc.name << name;
-        EXPECT_LT(worst, 0.05 * L) << lc.name << name;
+        EXPECT_LT(worst, 0.05) << lc.name << name;
         EXPECT_LT(worstFrame, 0.5) << lc.name << name;
       }
     }

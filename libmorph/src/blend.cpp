@@ -256,30 +256,35 @@ void Blender::liftCrossing() {
   };
   LoopCorrection first;
   correctionAt(forward_, transition_[0], first);
-  crossing_.push_back({transition_[0], rollAt(transition_[0], first.roll)});
+  auto twistSample = [](double t, double roll) {
+    Sample s{t, {}};
+    s.x.roll = roll;
+    return s;
+  };
+  crossing_.push_back(twistSample(transition_[0], rollAt(transition_[0], first.roll)));
   const double span = transition_[1] - transition_[0];
   double step = span / 32;
-  while (crossing_.back().first < transition_[1]) {
-    const auto [t, roll] = crossing_.back();
+  while (crossing_.back().t < transition_[1]) {
+    const double t = crossing_.back().t, roll = crossing_.back().x.roll;
     const double next = std::min(t + step, transition_[1]);
     const double r = rollAt(next, roll);
     if (std::abs(r - roll) > 1.0 && step > span / 4096) {
       step /= 2;
       continue;
     }
-    crossing_.push_back({next, r});
+    crossing_.push_back(twistSample(next, r));
     step = std::min(2 * step, span / 32);
   }
   // The backward branch goes on from where the crossing ends, by whole 4 pi (as liftBackward).
   LoopCorrection last;
   correctionAt(backward_, transition_[1], last);
-  const double shift = 4 * M_PI * std::round((crossing_.back().second - last.roll) / (4 * M_PI));
+  const double shift = 4 * M_PI * std::round((crossing_.back().x.roll - last.roll) / (4 * M_PI));
   for (Sample& s : backward_)
     s.x.roll += shift;
 }
 
-// The start of the closure in the crossing: the branches' corrections blended (smoothstep), the
-// twist lifted from the followed one (crossing_) once that is built.
+// The start of the closure in the crossing: the branches' corrections blended (smoothstep);
+// its twist is the crossing's own (crossing_, set by the caller).
 void Blender::crossingStart(double t, LoopCorrection& start) const {
   LoopCorrection b;
   correctionAt(forward_, t, start);
@@ -289,16 +294,6 @@ void Blender::crossingStart(double t, LoopCorrection& start) const {
     start.omega[j] = (1 - w) * start.omega[j] + w * b.omega[j];
     start.delta[j] = (1 - w) * start.delta[j] + w * b.delta[j];
   }
-  start.roll = (1 - w) * start.roll + w * b.roll;
-  if (crossing_.size() < 2) return;
-  const auto it =
-      std::upper_bound(crossing_.begin(), crossing_.end(), t,
-                       [](double v, const std::pair<double, double>& s) { return v < s.first; });
-  const std::size_t k = std::min<std::size_t>(
-      std::max<std::ptrdiff_t>(it - crossing_.begin(), 1) - 1, crossing_.size() - 2);
-  const auto &a = crossing_[k], &e = crossing_[k + 1];
-  const double u = std::clamp((t - a.first) / (e.first - a.first), 0.0, 1.0);
-  start.roll = (1 - u) * a.second + u * e.second;
 }
 
 void Blender::correctionAt(const std::vector<Sample>& branch, double t, LoopCorrection& x) {
@@ -425,6 +420,9 @@ void Blender::evaluateLoop(double t, Curve& out) const {
     // least-change steps (the least change jumps from one branch to the other), so the
     // in-between goes continuously from one branch's closure to the other's.
     crossingStart(t, start);
+    LoopCorrection twist;  // the crossing's own twist, followed in t (liftCrossing)
+    correctionAt(crossing_, t, twist);
+    start.roll = twist.roll;
     closure.maxIterations = 0;
   } else if (!forward_.empty()) {
     correctionAt(t < switch_ ? forward_ : backward_, t, start);

@@ -9,8 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <ostream>
 #include <streambuf>
 #include <vector>
 
@@ -72,22 +71,25 @@ class HashingFileBuf : public std::streambuf {
   void drain() {
     const char* p = pbase();
     const std::size_t n = static_cast<std::size_t>(pptr() - pbase());
+    // The UUID's bytes among these, [lo, hi): kept aside, not hashed.
+    const std::size_t lo = std::clamp(kAt, offset_, offset_ + n) - offset_;
+    const std::size_t hi = std::clamp(kAt + kLen, offset_, offset_ + n) - offset_;
+    if (lo < hi) std::copy(p + lo, p + hi, uuid_ + (offset_ + lo - kAt));
+    hash(p, p + lo);
+    hash(p + hi, p + n);
+    file_.write(p, n);
+    offset_ += n;
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+  }
+  void hash(const char* from, const char* to) {
     std::uint64_t h1 = h1_, h2 = h2_;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t at = offset_ + i;
-      if (at >= kAt && at < kAt + kLen) {
-        uuid_[at - kAt] = p[i];
-        continue;
-      }
-      const auto c = static_cast<unsigned char>(p[i]);
+    for (; from < to; ++from) {
+      const auto c = static_cast<unsigned char>(*from);
       h1 = (h1 ^ c) * 1099511628211ull;
       h2 = (h2 ^ c) * 14029467366897019727ull;
     }
     h1_ = h1;
     h2_ = h2;
-    file_.write(p, n);
-    offset_ += n;
-    setp(buffer_.data(), buffer_.data() + buffer_.size());
   }
   bool looksLikeUuid() const {
     for (std::size_t i = 0; i < kLen; ++i) {
@@ -288,9 +290,7 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
       stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
     stream.write(grids);
     buffer.finish();
-  } catch (const io::Interrupted&) {
-    throw;
-  } catch (const io::OutputError&) {
+  } catch (const io::Error&) {  // the file's own (OutputError, Interrupted): as they are
     throw;
   } catch (const std::exception& e) {
     throw io::OutputError(path + ": cannot encode the VDB grids: " + e.what());

@@ -133,8 +133,8 @@ class Blender {
   double switch_ = 2;
   double transition_[2] = {2, 2};  // loops: (t0, t1) where the blend goes from one branch to
                                    // the other (buildContinuation), empty unless both exist
-  std::vector<std::pair<double, double>> crossing_;  // loops: (t, twist) followed through the
-                                                     // transition (liftCrossing)
+  std::vector<Sample> crossing_;   // loops: the twist (x.roll alone) followed through the
+                                   // transition (liftCrossing)
   std::vector<double> jumps_;
   static void correctionAt(const std::vector<Sample>& branch, double t, LoopCorrection& x);
 };
