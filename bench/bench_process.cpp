@@ -116,7 +116,13 @@ void pair(benchmark::State& state, const std::vector<std::string>& ours,
   std::vector<double> a, b, ratio;
   double peakA = 0, peakB = 0;
   for (auto _ : state) {
+    // Each process starts on a clean disk, untimed: without it skelmorph's fsync (its atomic
+    // write) also waits for the peer's file written just before and never synced (ext4
+    // commits a journal with every file's pending data), a cost a user running one command
+    // does not see.
+    sync();
     const Run x = runProcess(state, ours);
+    sync();
     const Run y = runProcess(state, peer);
     if (x.seconds == 0 || y.seconds == 0) break;
     a.push_back(x.seconds);

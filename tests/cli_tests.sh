@@ -372,5 +372,30 @@ rc=$?
 rc=$?
 [ "$rc" -eq 1 ] && [ -z "$(ls "$tmp/big")" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: curve write under a size limit: exit $rc, left $(ls "$tmp/big")"; }
 
+# The launcher (apps/skelmorph/launcher.cpp): it starts skelmorph-core, beside it or in
+# ../libexec/skelmorph/, with glibc's huge-page tunable added to the user's; arguments as
+# given. Observed through a stand-in core that prints what it was started with.
+launcher="$(dirname "$bin")/skelmorph"
+mkdir -p "$tmp/launch/bin" "$tmp/launch/libexec/skelmorph" "$tmp/lonely"
+cp "$launcher" "$tmp/launch/bin/skelmorph"
+cp "$launcher" "$tmp/lonely/skelmorph"
+printf '#!/bin/sh\nprintf "%%s|" "$GLIBC_TUNABLES" "$@"\nexit 7\n' >"$tmp/launch/libexec/skelmorph/skelmorph-core"
+chmod +x "$tmp/launch/libexec/skelmorph/skelmorph-core"
+launched() {  # launched NAME EXPECTED_STDOUT [VAR=VALUE...] -- ARGS...
+  local name="$1" want="$2" envs=()
+  shift 2
+  while [ "$1" != -- ]; do envs+=("$1"); shift; done
+  shift
+  env -u GLIBC_TUNABLES "${envs[@]}" "$tmp/launch/bin/skelmorph" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  local rc=$?
+  if [ "$rc" -eq 7 ] && [ "$(cat "$tmp/stdout")" = "$want" ]; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL launcher $name: exit $rc, started with '$(cat "$tmp/stdout")', expected '$want'"; fi
+}
+launched plain 'glibc.malloc.hugetlb=1|run|a b||--x=|' -- run "a b" "" --x=
+launched kept 'glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1|tube|' GLIBC_TUNABLES=glibc.malloc.arena_max=2 -- tube
+launched user-off 'glibc.malloc.hugetlb=0|--help|' GLIBC_TUNABLES=glibc.malloc.hugetlb=0 -- --help
+check launcher-no-core 1 "$tmp/lonely/skelmorph" --help
+says launcher-no-core "cannot start the program skelmorph-core"
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,7 +1,17 @@
 # The command line program: options, signals, progress; the work, and the scheduling of a
 # run's frames (scene/run.h), is in the libraries. No TBB here.
-add_executable(skelmorph main.cpp signals.cpp cmd_blend.cpp cmd_run.cpp cmd_check.cpp cmd_tube.cpp
-               cmd_convolve.cpp cmd_render.cpp cmd_cache.cpp frame_range.cpp)
-target_link_libraries(skelmorph PRIVATE skelmorph::scene skelmorph::vdb skelmorph::preview
+#
+# `skelmorph` is a launcher (launcher.cpp, the C library only) that starts `skelmorph-core`,
+# the program, with glibc's heap on transparent huge pages (docs/performance.md, "Huge
+# pages"). Building the target skelmorph builds both; tests and benchmarks run the launcher.
+add_executable(skelmorph_core main.cpp signals.cpp cmd_blend.cpp cmd_run.cpp cmd_check.cpp
+               cmd_tube.cpp cmd_convolve.cpp cmd_render.cpp cmd_cache.cpp frame_range.cpp)
+set_target_properties(skelmorph_core PROPERTIES OUTPUT_NAME skelmorph-core)
+target_link_libraries(skelmorph_core PRIVATE skelmorph::scene skelmorph::vdb skelmorph::preview
                       skelmorph::skin skelmorph::morph skelmorph::io CLI11::CLI11
                       skelmorph_warnings)
+
+add_executable(skelmorph launcher.cpp)
+target_link_libraries(skelmorph PRIVATE skelmorph_warnings)
+target_link_options(skelmorph PRIVATE -Wl,--as-needed)  # libc alone: no libstdc++ to load
+add_dependencies(skelmorph skelmorph_core)
