@@ -30,6 +30,7 @@ using morph::Curve;
 using morph::Quat;
 using preview::MeshFileInfo;
 using preview::readMesh;
+using preview::readMeshPositions;
 namespace fs = std::filesystem;
 
 namespace {
@@ -510,15 +511,52 @@ TEST(MeshIo, ObjVerticesOpenMeshWouldDropAreRefusedByLine) {
   };
   for (const auto& [text, message] : cases) {
     std::ofstream(path) << text;
-    try {
-      readMesh(path);
-      ADD_FAILURE() << text;
-    } catch (const io::InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
-    }
+    for (int positionsOnly = 0; positionsOnly < 2; ++positionsOnly)  // point caches read so
+      try {
+        positionsOnly ? (void)readMeshPositions(path) : (void)readMesh(path);
+        ADD_FAILURE() << text;
+      } catch (const io::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+      }
   }
   std::ofstream(path) << "v 0 0 0 1\nv +1 0 0\nv 0 1e-40 3e38\t\r\nf 1 2 3\n";  // w, +, tiny
-  EXPECT_EQ(readMesh(path).vertices, 3u);
+  Mesh back;
+  EXPECT_EQ(readMesh(path, &back).vertices, 3u);
+  EXPECT_EQ(readMeshPositions(path), back.positions);  // 1e-40: a subnormal float, alike
+  EXPECT_EQ(back.positions[2].y(), double(1e-40f));
+  fs::remove_all(dir);
+}
+
+// The point caches' reader (readMeshPositions) gives the positions of OpenMesh's reader, in
+// the file's order, caps (and a PLY's seam copies) included, bit for bit; an OBJ's are the
+// written doubles rounded once to single precision (the text is their shortest round trip).
+TEST(MeshIo, PointCachePositionsAreTheMeshReadersOwn) {
+  char tmpl[] = "/tmp/skelmorph-pos-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  const std::vector<Vec3> pts = morph::helixCurve(1.0, 0.3, 4.0, 300);
+  for (const Caps caps : {Caps::Flat, Caps::Round}) {
+    TubeOptions o = tubeOptions(0.05, Profile::circle(9), caps);
+    o.uvUnits = UvUnits::Normalized;  // UVs that wrap: the writers copy the seam's vertices
+    const Mesh m = buildTube(curveOf(pts), o);
+    for (const char* ext : {".obj", ".ply"}) {
+      const std::string path = (dir / (std::string("t") + ext)).string();
+      writeMesh(path, m, nullptr, morph::UpAxis::Z, Precision::Double);
+      Mesh back;
+      readMesh(path, &back);
+      const std::vector<Vec3> positions = readMeshPositions(path);
+      const bool obj = std::string(ext) == ".obj";
+      if (obj)  // OBJ copies the seam's texture coordinates (vt), PLY its vertices
+        ASSERT_EQ(positions.size(), m.vertexCount());
+      else
+        ASSERT_GT(positions.size(), m.vertexCount());
+      EXPECT_EQ(positions, back.positions) << ext;
+      std::size_t rounded = 0;
+      for (std::size_t v = 0; obj && v < m.vertexCount(); ++v)
+        for (int k = 0; k < 3; ++k)
+          rounded += positions[v][k] == double(float(m.positions[v][k]));
+      if (obj) EXPECT_EQ(rounded, 3 * m.vertexCount());
+    }
+  }
   fs::remove_all(dir);
 }
 

@@ -617,24 +617,36 @@ void checkPly(const std::string& path, std::uintmax_t size) {
 // An OBJ vertex as OpenMesh's reader takes it: three coordinates read as single-precision
 // floats. One that does not parse (NaN, "inf") or lies beyond float's range (1e39) makes the
 // reader drop the vertex without a word, the vertices after it shifted ("has 61 vertices"
-// in a point cache): refused, naming the line.
-void checkObjVertex(const std::string& path, const std::string& line, std::size_t from,
-                    std::size_t number, std::size_t vertex) {
+// in a point cache): refused, naming the line. Returns the vertex as the reader gives it.
+skin::Vec3 checkObjVertex(const std::string& path, const std::string& line, std::size_t from,
+                          std::size_t number, std::size_t vertex) {
   const char* const space = " \t\r\n\v\f";
+  skin::Vec3 p;
   std::size_t w = line.find_first_not_of(space, from);
   for (int k = 0; k < 3; ++k, w = line.find_first_not_of(space, w)) {
     if (w == std::string::npos)
       refuse(path,
              "line " + str(number) + ": vertex " + str(vertex) + " has fewer than 3 coordinates");
     const std::size_t end = std::min(line.find_first_of(space, w), line.size());
-    const std::string token = line.substr(w, end - w);
+    char buffer[64];  // a coordinate of its own, 0-terminated for strtof (most fit here)
+    std::string longer;
+    const char* token = buffer;
+    if (end - w < sizeof buffer) {
+      std::memcpy(buffer, line.data() + w, end - w);
+      buffer[end - w] = '\0';
+    } else {
+      longer = line.substr(w, end - w);
+      token = longer.c_str();
+    }
     char* parsed = nullptr;
-    const float v = std::strtof(token.c_str(), &parsed);
-    if (parsed != token.c_str() + token.size() || !std::isfinite(v))
-      refuse(path, "line " + str(number) + ": vertex " + str(vertex) + " has coordinate '" + token +
-                       "', not a finite single-precision number");
+    const float v = std::strtof(token, &parsed);
+    if (parsed != token + (end - w) || !std::isfinite(v))
+      refuse(path, "line " + str(number) + ": vertex " + str(vertex) + " has coordinate '" +
+                       line.substr(w, end - w) + "', not a finite single-precision number");
+    p[k] = v;
     w = end;
   }
+  return p;
 }
 
 // OBJ: every vertex has three finite coordinates (checkObjVertex); every `mtllib` the reader
@@ -642,8 +654,9 @@ void checkObjVertex(const std::string& path, const std::string& line, std::size_
 // folder of the file) must be absent, a folder or a regular file; and no face corner may
 // lack its vertex index ("f /1/1 ..."): Debian's OpenMesh keeps its
 // assertions, and the reader asserts that the face has a vertex before it sets a texture
-// coordinate or a normal, aborting the program (the fuzzer's third find).
-void checkObj(const std::string& path) {
+// coordinate or a normal, aborting the program (the fuzzer's third find). With `positions`,
+// every vertex in the file's order, as OpenMesh's reader takes it.
+void checkObj(const std::string& path, std::vector<skin::Vec3>* positions = nullptr) {
   namespace fs = std::filesystem;
   const std::size_t slash = path.rfind('/');
   const std::string folder = slash == std::string::npos ? "./" : path.substr(0, slash + 1);
@@ -666,7 +679,8 @@ void checkObj(const std::string& path) {
     const std::size_t at = line.find_first_not_of(space);
     if (at == std::string::npos) continue;
     if (keyword(at, "v")) {
-      checkObjVertex(path, line, at + 1, number, ++vertices);
+      const skin::Vec3 p = checkObjVertex(path, line, at + 1, number, ++vertices);
+      if (positions) positions->push_back(p);
     } else if (keyword(at, "f")) {
       for (std::size_t w = line.find_first_not_of(space, at + 1); w != std::string::npos;
            w = line.find_first_not_of(space, line.find_first_of(space, w)))
@@ -743,6 +757,18 @@ MeshFileInfo readMesh(const std::string& path, skin::Mesh* out) {
     }
   }
   return info;
+}
+
+std::vector<skin::Vec3> readMeshPositions(const std::string& path) {
+  std::vector<skin::Vec3> positions;
+  if (skin::requireMeshFormat(path) != io::Format::Obj) {
+    skin::Mesh mesh;
+    readMesh(path, &mesh);
+    return std::move(mesh.positions);
+  }
+  io::requireRegularFile(path, "mesh");
+  checkObj(path, &positions);  // what OpenMesh would refuse, refused alike
+  return positions;
 }
 
 }  // namespace skelmorph::preview

@@ -77,9 +77,9 @@ CacheStats writeCaches(const Scene& s, const std::string& dir, bool skipExisting
     io::checkInterrupt(interrupter);
     const std::string& name = s.tubes[c.tube].name;
     const std::string base = frameName(dir, name, s.first, s.meshFormat);
-    skin::Mesh first, read;
+    std::vector<morph::Vec3> first = preview::readMeshPositions(base), read;  // frame 0 below
     skin::PointCacheInfo info;
-    info.points = int(preview::readMesh(base, &first).vertices);  // read once: frame 0 below
+    info.points = int(first.size());
     info.frames = s.last - s.first + 1;
     info.first = s.first;
     info.fps = s.fps;
@@ -87,18 +87,19 @@ CacheStats writeCaches(const Scene& s, const std::string& dir, bool skipExisting
         c.path, info,
         [&](int k, std::vector<morph::Vec3>& points) {
           const std::string path = frameName(dir, name, s.first + k, s.meshFormat);
-          if (k > 0) preview::readMesh(path, &read);  // an OBJ vertex not finite: named by line
-          const skin::Mesh& m = k > 0 ? read : first;
-          for (std::size_t v = 0; v < m.positions.size(); ++v)
-            if (!m.positions[v].allFinite())
+          if (k > 0)
+            read = preview::readMeshPositions(path);  // an OBJ vertex not finite: named by line
+          const std::vector<morph::Vec3>& m = k > 0 ? read : first;
+          for (std::size_t v = 0; v < m.size(); ++v)
+            if (!m[v].allFinite())
               throw io::InputError(path + ": vertex " + std::to_string(v + 1) +
                                    " is not finite (NaN or infinite coordinates); a point "
                                    "cache needs finite positions");
-          if (m.positions.size() != std::size_t(info.points))
-            throw io::InputError(path + ": has " + std::to_string(m.positions.size()) +
-                                 " vertices, " + base + " has " + std::to_string(info.points) +
+          if (m.size() != std::size_t(info.points))
+            throw io::InputError(path + ": has " + std::to_string(m.size()) + " vertices, " + base +
+                                 " has " + std::to_string(info.points) +
                                  "; a point cache needs the same topology on every frame");
-          points = m.positions;
+          points = m;
         },
         interrupter);
     writeRecord(c.path, hash);  // after the file: a crash between leaves it stale

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "skelmorph/skin/mesh.h"
 
@@ -24,5 +25,10 @@ struct MeshFileInfo {
 /// OBJ vertex without three finite single-precision coordinates (NaN, 1e39), which OpenMesh
 /// would drop silently, is refused naming its line.
 MeshFileInfo readMesh(const std::string& path, skin::Mesh* mesh = nullptr);
+/// The vertex positions a mesh file lists, in its order, for point caches: an OBJ's `v` lines
+/// are read here, with readMesh's checks and messages, without building its faces (the
+/// vertices readMesh gives, but for the copies OpenMesh makes of those of a face it cannot
+/// join to the mesh); other formats go through readMesh.
+std::vector<skin::Vec3> readMeshPositions(const std::string& path);
 
 }  // namespace skelmorph::preview
