@@ -394,8 +394,32 @@ launched() {  # launched NAME EXPECTED_STDOUT [VAR=VALUE...] -- ARGS...
 launched plain 'glibc.malloc.hugetlb=1|run|a b||--x=|' -- run "a b" "" --x=
 launched kept 'glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1|tube|' GLIBC_TUNABLES=glibc.malloc.arena_max=2 -- tube
 launched user-off 'glibc.malloc.hugetlb=0|--help|' GLIBC_TUNABLES=glibc.malloc.hugetlb=0 -- --help
+launched empty 'glibc.malloc.hugetlb=1|x|' GLIBC_TUNABLES= -- x
+# Through a link in another folder (the core is beside the real file) and through PATH.
+mkdir -p "$tmp/elsewhere"
+ln -sf "$tmp/launch/bin/skelmorph" "$tmp/elsewhere/sk"
+env -u GLIBC_TUNABLES "$tmp/elsewhere/sk" a >"$tmp/stdout" 2>&1
+[ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = 'glibc.malloc.hugetlb=1|a|' ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL launcher through a link: $(cat "$tmp/stdout")"; }
+env -u GLIBC_TUNABLES PATH="$tmp/elsewhere:$PATH" sk b >"$tmp/stdout" 2>&1
+[ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = 'glibc.malloc.hugetlb=1|b|' ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL launcher through PATH: $(cat "$tmp/stdout")"; }
+# Without /proc (a mount namespace hiding it; where unshare may, as root in CI).
+if unshare -m true 2>/dev/null; then
+  unshare -m sh -c 'mount -t tmpfs none /proc && exec env -u GLIBC_TUNABLES "$0" c' "$tmp/elsewhere/sk" >"$tmp/stdout" 2>&1
+  [ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = 'glibc.malloc.hugetlb=1|c|' ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL launcher without /proc: $(cat "$tmp/stdout")"; }
+fi
+# The core beside the launcher comes first; a core that cannot run is named with its reason.
+mkdir -p "$tmp/beside/bin" "$tmp/beside/libexec/skelmorph"
+cp "$launcher" "$tmp/beside/bin/skelmorph"
+printf '#!/bin/sh\nexit 8\n' >"$tmp/beside/bin/skelmorph-core"
+printf '#!/bin/sh\nexit 9\n' >"$tmp/beside/libexec/skelmorph/skelmorph-core"
+chmod +x "$tmp/beside/bin/skelmorph-core" "$tmp/beside/libexec/skelmorph/skelmorph-core"
+check launcher-beside 8 "$tmp/beside/bin/skelmorph"
+chmod -x "$tmp/beside/bin/skelmorph-core" "$tmp/beside/libexec/skelmorph/skelmorph-core"
+check launcher-not-executable 1 "$tmp/beside/bin/skelmorph"
+says launcher-not-executable "bin/../libexec/skelmorph/skelmorph-core: Permission denied"
 check launcher-no-core 1 "$tmp/lonely/skelmorph" --help
 says launcher-no-core "cannot start the program skelmorph-core"
+says launcher-no-core "(reinstall skelmorph)"
 
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

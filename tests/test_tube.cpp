@@ -508,6 +508,11 @@ TEST(MeshIo, ObjVerticesOpenMeshWouldDropAreRefusedByLine) {
       {"# c\nv 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n", "line 4: vertex 3 has coordinate '1e39'"},
       {"v 0 0 0\nv 1 0 0\nv 0 1\nf 1 2 3\n", "line 3: vertex 3 has fewer than 3 coordinates"},
       {"v 0 0 0\nv 1 0 0\nv 0 -inf 0\nf 1 2 3\n", "vertex 3 has coordinate '-inf'"},
+      // OpenMesh reads "0" of it and drops the vertex; strtof alone would take 8.
+      {"v 0 0 0\nv 0x1p3 0 0\nv 0 1 0\nf 1 2 3\n", "line 2: vertex 2 has coordinate '0x1p3'"},
+      // OpenMesh refuses the whole file at a texture coordinate it cannot read.
+      {"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0\nf 1 2 3\n", "line 4: a texture coordinate (vt) with"},
+      {"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt nan 0\nf 1 2 3\n", "line 4: texture coordinate 'nan'"},
   };
   for (const auto& [text, message] : cases) {
     std::ofstream(path) << text;
@@ -524,6 +529,12 @@ TEST(MeshIo, ObjVerticesOpenMeshWouldDropAreRefusedByLine) {
   EXPECT_EQ(readMesh(path, &back).vertices, 3u);
   EXPECT_EQ(readMeshPositions(path), back.positions);  // 1e-40: a subnormal float, alike
   EXPECT_EQ(back.positions[2].y(), double(1e-40f));
+  // A line that starts with \v or \f is no vertex to OpenMesh (it trims spaces, tabs and line
+  // ends only, then skips a line that starts with another space); CRLF, tabs, w, colours are.
+  std::ofstream(path) << "v 0 0 0\n\vv 5 5 5\n\fv 6 6 6\n\t v 1 0 0\r\nv 0 1 0 1 0.5 0.5\n"
+                         "vt 0.5 0.5 0\nf 1 2 3\n";
+  EXPECT_EQ(readMesh(path, &back).vertices, 3u);
+  EXPECT_EQ(readMeshPositions(path), back.positions);
   fs::remove_all(dir);
 }
 

@@ -13,5 +13,15 @@ target_link_libraries(skelmorph_core PRIVATE skelmorph::scene skelmorph::vdb ske
 
 add_executable(skelmorph launcher.cpp)
 target_link_libraries(skelmorph PRIVATE skelmorph_warnings)
+# Where the installed core is from the installed launcher (cmake/install.cmake): relative
+# when both folders are under the prefix (they move with `--prefix`), else absolute.
+include(GNUInstallDirs)
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBEXECDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_BINDIR}")
+  set(core_from_bin "${CMAKE_INSTALL_FULL_LIBEXECDIR}/skelmorph")
+else()
+  file(RELATIVE_PATH core_from_bin "${CMAKE_INSTALL_FULL_BINDIR}"
+       "${CMAKE_INSTALL_FULL_LIBEXECDIR}/skelmorph")
+endif()
+target_compile_definitions(skelmorph PRIVATE SKELMORPH_CORE_FROM_BIN="${core_from_bin}")
 target_link_options(skelmorph PRIVATE -Wl,--as-needed)  # libc alone: no libstdc++ to load
 add_dependencies(skelmorph skelmorph_core)

@@ -6,66 +6,89 @@
 // and replaces itself with the core (execv: the same process, the same PID for SLURM and
 // signals, the arguments as given). A tunable the user set is kept; one naming hugetlb
 // already, 0 too, wins. What it gains, measured as whole processes, is in
-// docs/performance.md ("Huge pages"). The launcher uses the C library only: it must cost
-// next to nothing to load.
+// docs/performance.md ("Huge pages: the launcher"). The launcher uses the C library only: it
+// must cost next to nothing to load.
 #include <limits.h>
+#include <stdlib.h>
+#include <sys/auxv.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
+
+#ifndef SKELMORPH_CORE_FROM_BIN
+#define SKELMORPH_CORE_FROM_BIN "../libexec/skelmorph"
+#endif
 
 namespace {
 
 constexpr const char kTunable[] = "glibc.malloc.hugetlb=1";
 
-// `dir` + `name` into out (size PATH_MAX); false when it does not fit.
-bool join(char* out, const char* dir, std::size_t dirLength, const char* name) {
+// This program's own path, links resolved (the core is beside the real file, not beside a
+// link to it): /proc/self/exe, or without /proc the path execve was given (AT_EXECFN).
+bool ownPath(char (&self)[PATH_MAX]) {
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self);
+  if (n > 0 && std::size_t(n) < sizeof self) {
+    self[n] = '\0';
+    return true;
+  }
+  const char* given = reinterpret_cast<const char*>(getauxval(AT_EXECFN));
+  return given != nullptr && realpath(given, self) != nullptr;
+}
+
+// `dir` (with its last slash) + `name` into out; false when it does not fit.
+bool join(char (&out)[PATH_MAX], const char* dir, std::size_t dirLength, const char* name) {
   const std::size_t nameLength = std::strlen(name);
-  if (dirLength + nameLength + 1 > PATH_MAX) return false;
+  if (dirLength + nameLength + 1 > sizeof out) return false;
   std::memcpy(out, dir, dirLength);
   std::memcpy(out + dirLength, name, nameLength + 1);
   return true;
 }
 
-}  // namespace
-
-int main(int, char** argv) {
-  char self[PATH_MAX];
-  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-  if (n <= 0) {
-    std::fprintf(stderr, "skelmorph: cannot find its own program (/proc/self/exe): %s\n",
-                 std::strerror(errno));
-    return 1;
-  }
-  self[n] = '\0';
-  const std::size_t dirLength = std::size_t(std::strrchr(self, '/') - self) + 1;
-  // Beside the launcher (the build folder), or where `cmake --install` puts it.
-  char core[PATH_MAX], installed[PATH_MAX];
-  const bool fits = join(core, self, dirLength, "skelmorph-core") &&
-                    join(installed, self, dirLength, "../libexec/skelmorph/skelmorph-core");
-  if (fits && access(core, X_OK) != 0 && access(installed, X_OK) == 0)
-    std::memcpy(core, installed, sizeof core);
-
+void addTunable() {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   if (tunables == nullptr || *tunables == '\0') {
     setenv("GLIBC_TUNABLES", kTunable, 1);
   } else if (std::strstr(tunables, "glibc.malloc.hugetlb=") == nullptr) {
     const std::size_t length = std::strlen(tunables);
     char* joined = static_cast<char*>(std::malloc(length + sizeof kTunable + 1));
-    if (joined != nullptr) {
-      std::memcpy(joined, tunables, length);
-      joined[length] = ':';
-      std::memcpy(joined + length + 1, kTunable, sizeof kTunable);
-      setenv("GLIBC_TUNABLES", joined, 1);
-    }
+    if (joined == nullptr) return;  // the core then runs without it
+    std::memcpy(joined, tunables, length);
+    joined[length] = ':';
+    std::memcpy(joined + length + 1, kTunable, sizeof kTunable);
+    setenv("GLIBC_TUNABLES", joined, 1);
   }
-  if (fits) execv(core, argv);
-  const int error = fits ? errno : ENAMETOOLONG;
-  std::fprintf(stderr,
-               "skelmorph: cannot start the program skelmorph-core, looked for beside %s and in "
-               "../libexec/skelmorph/ from there: %s (reinstall skelmorph)\n",
-               self, std::strerror(error));
+}
+
+}  // namespace
+
+int main(int, char** argv) {
+  char self[PATH_MAX];
+  if (!ownPath(self)) {
+    std::fprintf(stderr, "skelmorph: cannot find its own program (/proc/self/exe): %s\n",
+                 std::strerror(errno));
+    return 1;
+  }
+  addTunable();
+  // Beside the launcher (the build folder), then where `cmake --install` puts it.
+  const std::size_t dirLength = std::size_t(std::strrchr(self, '/') - self) + 1;
+  const char* const names[2] = {"skelmorph-core", SKELMORPH_CORE_FROM_BIN "/skelmorph-core"};
+  char tried[2][PATH_MAX];
+  int error[2];
+  for (int k = 0; k < 2; ++k) {
+    const bool absolute = names[k][0] == '/';
+    if (!join(tried[k], self, absolute ? 0 : dirLength, names[k])) {
+      std::snprintf(tried[k], sizeof tried[k], "%s", names[k]);
+      error[k] = ENAMETOOLONG;
+      continue;
+    }
+    execv(tried[k], argv);  // returns only when it failed
+    error[k] = errno;
+  }
+  const bool missing = error[0] == ENOENT && error[1] == ENOENT;
+  std::fprintf(stderr, "skelmorph: cannot start the program skelmorph-core: %s: %s; %s: %s%s\n",
+               tried[0], std::strerror(error[0]), tried[1], std::strerror(error[1]),
+               missing ? " (reinstall skelmorph)" : "");
   return 1;
 }

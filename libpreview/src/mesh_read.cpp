@@ -1,6 +1,7 @@
 #include "skelmorph/preview/mesh_read.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -614,21 +615,23 @@ void checkPly(const std::string& path, std::uintmax_t size) {
   PlyBody(in, path, size, *header).check();
 }
 
-// An OBJ vertex as OpenMesh's reader takes it: three coordinates read as single-precision
-// floats. One that does not parse (NaN, "inf") or lies beyond float's range (1e39) makes the
-// reader drop the vertex without a word, the vertices after it shifted ("has 61 vertices"
-// in a point cache): refused, naming the line. Returns the vertex as the reader gives it.
-skin::Vec3 checkObjVertex(const std::string& path, const std::string& line, std::size_t from,
-                          std::size_t number, std::size_t vertex) {
+// The numbers of an OBJ line as OpenMesh's reader takes them: `count` words after `from`,
+// each read as a single-precision float (operator>>). One that does not parse, parses only in
+// part (hex, "1e5e3"), is not finite or lies beyond float's range (NaN, "inf", 1e39) makes the
+// reader drop a vertex without a word, the vertices after it shifted ("has 61 vertices" in a
+// point cache), or refuse the file at a texture coordinate: refused, naming the line and the
+// words what() says (e.g. "vertex 3 has coordinate"; fewer() when a word is missing), made
+// only then. Returns the numbers as the reader gives them.
+template <int count, class What, class Fewer>
+std::array<float, count> objNumbers(const std::string& path, const std::string& line,
+                                    std::size_t from, std::size_t number, What what, Fewer fewer) {
   const char* const space = " \t\r\n\v\f";
-  skin::Vec3 p;
+  std::array<float, count> values{};
   std::size_t w = line.find_first_not_of(space, from);
-  for (int k = 0; k < 3; ++k, w = line.find_first_not_of(space, w)) {
-    if (w == std::string::npos)
-      refuse(path,
-             "line " + str(number) + ": vertex " + str(vertex) + " has fewer than 3 coordinates");
+  for (int k = 0; k < count; ++k, w = line.find_first_not_of(space, w)) {
+    if (w == std::string::npos) refuse(path, "line " + str(number) + ": " + fewer());
     const std::size_t end = std::min(line.find_first_of(space, w), line.size());
-    char buffer[64];  // a coordinate of its own, 0-terminated for strtof (most fit here)
+    char buffer[64];  // the word alone, 0-terminated for strtof (most fit here)
     std::string longer;
     const char* token = buffer;
     if (end - w < sizeof buffer) {
@@ -640,16 +643,18 @@ skin::Vec3 checkObjVertex(const std::string& path, const std::string& line, std:
     }
     char* parsed = nullptr;
     const float v = std::strtof(token, &parsed);
-    if (parsed != token + (end - w) || !std::isfinite(v))
-      refuse(path, "line " + str(number) + ": vertex " + str(vertex) + " has coordinate '" +
-                       line.substr(w, end - w) + "', not a finite single-precision number");
-    p[k] = v;
+    const bool decimal = std::strspn(token, "0123456789+-.eE") == end - w;  // no hex, no "inf"
+    if (!decimal || parsed != token + (end - w) || !std::isfinite(v))
+      refuse(path, "line " + str(number) + ": " + what() + " '" + line.substr(w, end - w) +
+                       "', not a finite single-precision number");
+    values[std::size_t(k)] = v;
     w = end;
   }
-  return p;
+  return values;
 }
 
-// OBJ: every vertex has three finite coordinates (checkObjVertex); every `mtllib` the reader
+// OBJ: every vertex has three finite coordinates and every texture coordinate two
+// (objNumbers); every `mtllib` the reader
 // would open (the rest of the line, trimmed, or its first word in older OpenMesh, after the
 // folder of the file) must be absent, a folder or a regular file; and no face corner may
 // lack its vertex index ("f /1/1 ..."): Debian's OpenMesh keeps its
@@ -664,6 +669,7 @@ void checkObj(const std::string& path, std::vector<skin::Vec3>* positions = null
   std::istream& in = file.stream();
   std::string line;
   const char* const space = " \t\r\n\v\f";
+  const char* const trimmed = " \t\r\n";  // what OpenMesh trims from a line's start
   auto trim = [&](const std::string& s) {
     const std::size_t a = s.find_first_not_of(space), b = s.find_last_not_of(space);
     return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
@@ -676,11 +682,20 @@ void checkObj(const std::string& path, std::vector<skin::Vec3>* positions = null
   };
   std::size_t vertices = 0;
   for (std::size_t number = 1; std::getline(in, line); ++number) {
-    const std::size_t at = line.find_first_not_of(space);
-    if (at == std::string::npos) continue;
+    // A line that still starts with a space (\v, \f) after the trim is skipped, as a comment.
+    const std::size_t at = line.find_first_not_of(trimmed);
+    if (at == std::string::npos || line[at] == '#' || std::strchr(space, line[at]) != nullptr)
+      continue;
     if (keyword(at, "v")) {
-      const skin::Vec3 p = checkObjVertex(path, line, at + 1, number, ++vertices);
-      if (positions) positions->push_back(p);
+      const std::size_t v = ++vertices;
+      const std::array<float, 3> p = objNumbers<3>(
+          path, line, at + 1, number, [&] { return "vertex " + str(v) + " has coordinate"; },
+          [&] { return "vertex " + str(v) + " has fewer than 3 coordinates"; });
+      if (positions) positions->push_back(skin::Vec3(p[0], p[1], p[2]));
+    } else if (keyword(at, "vt")) {  // the reader refuses the file at one it cannot read
+      objNumbers<2>(
+          path, line, at + 2, number, [] { return std::string("texture coordinate"); },
+          [] { return std::string("a texture coordinate (vt) with fewer than 2 numbers"); });
     } else if (keyword(at, "f")) {
       for (std::size_t w = line.find_first_not_of(space, at + 1); w != std::string::npos;
            w = line.find_first_not_of(space, line.find_first_of(space, w)))

@@ -50,6 +50,17 @@ print(skelmorph.__file__, skelmorph.blend(np.eye(3), np.eye(3)[::-1], 0.5).shape
     *) bad "the installed python package does not import from the prefix: $out" ;;
   esac
 fi
+# The program: the launcher in P/bin starts the core from P/libexec/skelmorph, also once the
+# prefix has moved (the path between them is relative).
+[ -x "$tmp/prefix/bin/skelmorph" ] && [ ! -e "$tmp/prefix/bin/skelmorph-core" ] && ok ||
+  bad "P/bin holds not just the launcher: $(ls "$tmp/prefix/bin")"
+mv "$tmp/prefix" "$tmp/moved"
+out=$("$tmp/moved/bin/skelmorph" --help 2>&1)
+case "$out" in
+  *"Usage: skelmorph"*) ok ;;
+  *) bad "the installed skelmorph does not start its core: $out" ;;
+esac
+mv "$tmp/moved" "$tmp/prefix"
 config=$(find "$tmp/prefix" -name skelmorphConfig.cmake | head -n 1)
 [ -n "$config" ] && ok || bad "no skelmorphConfig.cmake under the prefix"
 
