@@ -9,11 +9,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <iterator>
 #include <set>
@@ -21,6 +23,7 @@
 #include <vector>
 
 #include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/commit_queue.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/format.h"
 #include "skelmorph/io/input.h"
@@ -407,4 +410,164 @@ TEST(AtomicFile, ReadOnlyFilesAreNotReplaced) {
   ::chmod(path.c_str(), 0644);
   EXPECT_NO_THROW(io::writeFileAtomic(path, "theirs\n"));
   std::filesystem::remove_all(dir);
+}
+
+// ---- The commit queue (io/commit_queue.h): a run's files synced and renamed on a thread
+// of their own ----
+
+namespace {
+
+// Holds the queue's thread in a job until opened: what is queued after it waits.
+struct Gate {
+  std::promise<void> open, entered;
+  std::shared_future<void> opened = open.get_future().share();
+  std::function<void()> job() {
+    return [this, f = opened] {
+      entered.set_value();
+      f.wait();
+    };
+  }
+};
+
+std::size_t temporaries(const TempDir& dir) {
+  std::size_t n = 0;
+  for (const std::string& name : dir.names())
+    n += name.find(".skelmorph-tmp.") != std::string::npos;
+  return n;
+}
+
+}  // namespace
+
+TEST(CommitQueue, FilesAppearWholeInTheOrderCommitted) {
+  TempDir dir{"io"};
+  io::CommitQueue queue;
+  io::CommitQueue::Batch batch = queue.batch();
+  Gate gate;
+  batch.then(gate.job());
+  std::vector<std::set<std::string>> seen;  // by the jobs, on the queue's thread
+  {
+    io::DeferCommits defer(batch);
+    io::writeFileAtomic(dir / "a.obj", "a");
+    batch.then([&] {
+      std::set<std::string> inPlace;
+      for (const std::string& name : dir.names())
+        if (name.find(".skelmorph-tmp.") == std::string::npos) inPlace.insert(name);
+      seen.push_back(inPlace);
+    });
+    io::writeFileAtomic(dir / "b.obj", std::string(3 << 20, 'b'));  // past the buffer
+    io::writeFileAtomic(dir / "c.obj", "c");
+  }
+  io::writeFileAtomic(dir / "now.obj", "now");  // no scope: in place at once
+  EXPECT_TRUE(fs::exists(dir / "now.obj"));
+  EXPECT_FALSE(fs::exists(dir / "a.obj")) << "a deferred file waits for its commit";
+  EXPECT_EQ(temporaries(dir), 3u);
+  std::exception_ptr error = std::make_exception_ptr(std::runtime_error("not run"));
+  batch.end([&](std::exception_ptr e) { error = e; });
+  gate.open.set_value();
+  queue.drain();
+  EXPECT_EQ(error, nullptr);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0], (std::set<std::string>{"a.obj", "now.obj"}))
+      << "a job runs after the files queued before it, before those after";
+  EXPECT_EQ(slurp(dir / "b.obj"), std::string(3 << 20, 'b'));
+  EXPECT_EQ(slurp(dir / "c.obj"), "c");
+  EXPECT_EQ(temporaries(dir), 0u);
+}
+
+TEST(CommitQueue, AFailureSkipsTheRestOfItsBatchOnly) {
+  TempDir dir{"io"};
+  io::CommitQueue queue;
+  io::CommitQueue::Batch first = queue.batch(), second = queue.batch();
+  Gate gate;
+  first.then(gate.job());
+  bool ran = false;
+  std::string firstError = "none", secondError = "none";
+  {
+    io::DeferCommits defer(first);
+    io::writeFileAtomic(dir / "x.vdb", "x");
+    fs::create_directories(fs::path(dir / "x.vdb") / "inside");  // its name taken: no rename
+    io::writeFileAtomic(dir / "y.vdb", "y");
+    first.then([&] { ran = true; });
+    {
+      io::DeferCommits nested(second);  // the innermost scope takes the commits
+      io::writeFileAtomic(dir / "z.vdb", "z");
+    }
+    EXPECT_EQ(io::DeferCommits::current(), &first) << "the scope before is restored";
+  }
+  EXPECT_EQ(io::DeferCommits::current(), nullptr);
+  auto message = [](std::string& out) {
+    return [&out](std::exception_ptr e) {
+      out = "";
+      try {
+        if (e) std::rethrow_exception(e);
+      } catch (const io::OutputError& x) {
+        out = x.what();
+      }
+    };
+  };
+  first.end(message(firstError));
+  second.end(message(secondError));
+  gate.open.set_value();
+  queue.drain();
+  EXPECT_NE(firstError.find("x.vdb: rename failed"), std::string::npos) << firstError;
+  EXPECT_FALSE(ran) << "a job after the failure is skipped";
+  EXPECT_FALSE(fs::exists(dir / "y.vdb")) << "a file after the failure is not put in place";
+  EXPECT_EQ(secondError, "");
+  EXPECT_EQ(slurp(dir / "z.vdb"), "z") << "another batch goes on";
+  EXPECT_EQ(temporaries(dir), 0u);
+}
+
+TEST(CommitQueue, AStopKeepsTheWaitingFilesOut) {
+  struct Flag : io::Interrupter {
+    std::atomic<bool> stop{false};
+    bool stopRequested() const override { return stop; }
+    int signal() const override { return 15; }
+  } flag;
+  TempDir dir{"io"};
+  int signal = 0;
+  {
+    io::CommitQueue queue(&flag);
+    io::CommitQueue::Batch batch = queue.batch();
+    Gate gate;
+    batch.then(gate.job());
+    {
+      io::DeferCommits defer(batch);
+      io::writeFileAtomic(dir / "f.exr", "f");
+    }
+    batch.end([&](std::exception_ptr e) {
+      try {
+        if (e) std::rethrow_exception(e);
+      } catch (const io::Interrupted& x) {
+        signal = x.signal();
+      }
+    });
+    flag.stop = true;
+    gate.open.set_value();
+  }  // destroyed: drained first
+  EXPECT_EQ(signal, 15);
+  EXPECT_TRUE(dir.names().empty()) << "neither the file nor its temporary";
+}
+
+TEST(CommitQueue, ABatchWaitsForRoomAndTheQueueFinishesWhenDestroyed) {
+  TempDir dir{"io"};
+  std::future<void> third;
+  {
+    io::CommitQueue queue(nullptr, 2);
+    io::CommitQueue::Batch batch = queue.batch();
+    Gate gate;
+    batch.then(gate.job());  // taken by the queue's thread, which then waits
+    gate.entered.get_future().wait();
+    queue.batch().then([] {});
+    batch.then([] {});
+    third = std::async(std::launch::async, [&] {
+      io::DeferCommits defer(batch);
+      io::writeFileAtomic(dir / "late.ply", "late");
+    });
+    EXPECT_EQ(third.wait_for(std::chrono::milliseconds(200)), std::future_status::timeout)
+        << "a third waiting item must wait for room";
+    gate.open.set_value();
+    third.get();
+  }
+  EXPECT_EQ(slurp(dir / "late.ply"), "late");
+  EXPECT_EQ(temporaries(dir), 0u);
 }

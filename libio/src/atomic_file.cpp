@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <random>
 
+#include "pending_file.h"
+#include "skelmorph/io/commit_queue.h"
 #include "skelmorph/io/error.h"
 
 namespace skelmorph::io {
@@ -281,23 +283,51 @@ void AtomicFile::write(const void* data, std::size_t bytes) {
   }
 }
 
+namespace detail {
+
+void commitPending(PendingFile& file, const Interrupter* interrupter) {
+  struct Release {  // the slot is freed whichever way the commit ends
+    PendingFile& f;
+    ~Release() { setSlot(f.slot, kOpen, kFree); }
+  } release{file};
+  auto fail = [&](const char* step, int err) {
+    if (file.fd >= 0) ::close(file.fd);
+    file.fd = -1;
+    ::unlink(file.tmp.c_str());
+    throw OutputError(file.path + ": " + step + " failed: " + std::strerror(err));
+  };
+  if (::fsync(file.fd) != 0) fail("fsync", errno);
+  if (interrupter && interrupter->stopRequested()) {  // the last moment a stop can keep it out
+    ::close(file.fd);
+    file.fd = -1;
+    ::unlink(file.tmp.c_str());
+    throw Interrupted(interrupter->signal(), file.path + ": interrupted; not written");
+  }
+  const int fd = file.fd;
+  file.fd = -1;
+  if (::close(fd) != 0) fail("close", errno);
+  if (::rename(file.tmp.c_str(), file.path.c_str()) != 0) fail("rename", errno);
+}
+
+void discardPending(PendingFile& file) noexcept {
+  if (file.fd >= 0) ::close(file.fd);
+  file.fd = -1;
+  ::unlink(file.tmp.c_str());
+  setSlot(file.slot, kOpen, kFree);
+}
+
+}  // namespace detail
+
 void AtomicFile::commit() {
   if (fd_ < 0) throw OutputError(path_ + ": commit after the file was committed or failed");
   flush();
-  if (::fsync(fd_) != 0) fail("fsync");
-  checkStop();  // the last moment a stop can keep the file from appearing
-  const int fd = fd_;
+  detail::PendingFile file{fd_, tmp_, path_, slot_};
   fd_ = -1;
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp_.c_str());
-    throw OutputError(path_ + ": close failed: " + std::strerror(err));
-  }
-  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp_.c_str());
-    throw OutputError(path_ + ": rename failed: " + std::strerror(err));
-  }
+  slot_ = -1;  // the pending file frees it
+  if (CommitQueue::Batch* batch = DeferCommits::current())
+    batch->commitLater(std::move(file));
+  else
+    detail::commitPending(file, interrupter_);
 }
 
 void writeFileAtomic(const std::string& path, std::string_view contents,

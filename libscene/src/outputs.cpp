@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 #include "frame_skins.h"
 #include "skelmorph/morph/curve_io.h"
@@ -30,15 +31,15 @@ std::vector<vdb::MovingCurve> motionOf(const Scene& s, const Convolution& c,
   return moving;
 }
 
-}  // namespace
-
-FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
-                      const std::string& dir, bool skipExisting, const preview::Camera* camera,
-                      io::Interrupter* interrupter) {
+// writeFrame, its commits and records handed to `batch` when there is one.
+void writeFrameTo(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
+                  const std::string& dir, bool skipExisting, const preview::Camera* camera,
+                  io::Interrupter* interrupter, io::CommitQueue::Batch* batch, FrameStats& stats) {
   using Kind = Output::Kind;
   if (s.preview.enabled && !camera)
     throw SceneError("writeFrame: the scene's preview is enabled but no camera given");
-  FrameStats stats;
+  std::optional<io::DeferCommits> defer;
+  if (batch) defer.emplace(*batch);
   const std::vector<Output> outputs = frameOutputs(s, dir, f);
   std::vector<bool> keep(outputs.size(), false);
   // What makes each file (scene/record.h): a file is kept only when its record matches.
@@ -53,7 +54,7 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
   }
   if (std::all_of(keep.begin(), keep.end(), [](bool b) { return b; })) {
     stats.kept = outputs.size();
-    return stats;
+    return;
   }
   const detail::FrameSkins k = detail::buildSkins(s, timelines, f, interrupter);
   for (std::size_t t = 0; t < s.tubes.size(); ++t)
@@ -112,11 +113,33 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
           preview::writePng(o.path, image);
         break;
     }
-    writeRecord(o.path, hashes[n]);  // after the file: a crash between leaves it stale
+    // The record after the file (a crash between leaves the file stale), once it is in place.
+    auto record = [&stats, path = o.path, hash = hashes[n]] {
+      writeRecord(path, hash);
+      stats.bytes += fs::file_size(path);
+    };
+    if (batch)
+      batch->then(record);
+    else
+      record();
     ++stats.written;
-    stats.bytes += fs::file_size(o.path);
   }
+}
+
+}  // namespace
+
+FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
+                      const std::string& dir, bool skipExisting, const preview::Camera* camera,
+                      io::Interrupter* interrupter) {
+  FrameStats stats;
+  writeFrameTo(s, timelines, f, dir, skipExisting, camera, interrupter, nullptr, stats);
   return stats;
+}
+
+void writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
+                const std::string& dir, bool skipExisting, const preview::Camera* camera,
+                io::Interrupter* interrupter, io::CommitQueue::Batch& batch, FrameStats& stats) {
+  writeFrameTo(s, timelines, f, dir, skipExisting, camera, interrupter, &batch, stats);
 }
 
 }  // namespace skelmorph::scene

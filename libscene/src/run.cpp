@@ -13,6 +13,7 @@
 #include <tbb/task_group.h>
 
 #include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/commit_queue.h"
 #include "skelmorph/scene/budget.h"
 #include "skelmorph/scene/caches.h"
 #include "skelmorph/scene/clearance.h"
@@ -119,16 +120,19 @@ std::size_t framesInFlight(const Scene& s, const std::vector<morph::Timeline>& t
 // to in the report.
 class FramePipeline {
  public:
+  // `signals`: the caller's interrupter, whose stop keeps the files still waiting for their
+  // commit out (a frame that fails does not: the frames done before it stay done).
   FramePipeline(const PreparedScene& p, const std::string& dir, bool skipExisting,
                 const preview::Camera* camera, Progress& progress, RunInterrupter& stop,
-                RunReport& report)
+                io::Interrupter* signals, RunReport& report)
       : p_(p),
         dir_(dir),
         skipExisting_(skipExisting),
         camera_(camera),
         progress_(progress),
         stop_(stop),
-        report_(report) {}
+        report_(report),
+        commits_(signals) {}
 
   // A pipeline, not a parallel loop: at most inFlight frames are built at once, while every
   // thread stays free for the work inside a frame (convolution leaves, tube rings, tiles).
@@ -147,12 +151,16 @@ class FramePipeline {
     tbb::parallel_pipeline(
         inFlight, tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, produce) &
                       tbb::make_filter<std::size_t, void>(tbb::filter_mode::parallel, work));
+    commits_.drain();  // every frame's files in place, or its failure reported
     std::sort(report_.complete.begin(), report_.complete.end());
   }
 
  private:
+  // A frame is computed and written on a pipeline thread; its files are synced and renamed,
+  // and their records written, on the commit queue's thread, where it is then counted.
   void frame(int f) {
-    FrameStats st;
+    auto st = std::make_shared<FrameStats>();
+    io::CommitQueue::Batch batch = commits_.batch();
     try {
       // Each frame in a context of its own: when another frame fails, the pipeline is
       // cancelled, and that must not cut short the parallel loops inside this frame (a
@@ -160,16 +168,32 @@ class FramePipeline {
       tbb::task_group_context context(tbb::task_group_context::isolated);
       tbb::task_group group(context);
       group.run_and_wait([&] {
-        st = writeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_);
+        writeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, batch, *st);
       });
+    } catch (...) {
+      failed(std::current_exception());
+      batch.end(nullptr);  // what it wrote before the failure is still put in place
+      return;
+    }
+    batch.end([this, f, st](std::exception_ptr error) { committed(f, *st, error); });
+  }
+
+  // An Interrupted frame is just not complete; any other failure stops the run.
+  void failed(std::exception_ptr error) {
+    try {
+      std::rethrow_exception(error);
     } catch (const io::Interrupted&) {
       return;
     } catch (...) {
-      std::lock_guard<std::mutex> lock(lock_);
-      if (!report_.error) report_.error = std::current_exception();
-      stop_.fail();
-      return;
     }
+    std::lock_guard<std::mutex> lock(lock_);
+    if (!report_.error) report_.error = error;
+    stop_.fail();
+  }
+
+  // On the commit queue's thread, once frame f's files are in place (or failed).
+  void committed(int f, const FrameStats& st, std::exception_ptr error) {
+    if (error) return failed(error);
     std::lock_guard<std::mutex> lock(lock_);
     report_.written += st.written;
     report_.kept += st.kept;
@@ -190,6 +214,7 @@ class FramePipeline {
   RunReport& report_;
   Clock::time_point start_;
   std::mutex lock_;
+  io::CommitQueue commits_;  // last: destroyed (drained) first
 };
 
 // With --skip-existing, the frames of the run that a stop or a failure left unreached but
@@ -317,7 +342,7 @@ RunReport run(const Scene& scene, const RunOptions& options, Progress* progress,
   const Clock::time_point start = Clock::now();
   RunInterrupter stop(interrupter);  // the caller's stop, or a frame that failed
   FramePipeline(p, report.folder, options.skipExisting, s.preview.enabled ? &camera : nullptr, out,
-                stop, report)
+                stop, interrupter, report)
       .run(inFlight, start);
   report.interrupted = interrupter && interrupter->stopRequested();
   if (report.interrupted) report.signal = interrupter->signal();

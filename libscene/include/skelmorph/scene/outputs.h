@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "skelmorph/io/commit_queue.h"
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/timeline.h"
 #include "skelmorph/preview/render.h"
@@ -29,5 +30,12 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
                       const std::string& dir, bool skipExisting,
                       const preview::Camera* camera = nullptr,
                       io::Interrupter* interrupter = nullptr);
+/// The same, with the files' commits (sync, rename) and their records handed to `batch`
+/// (io/commit_queue.h) instead of made before it returns: the frame's thread waits for no
+/// disk. `stats` is whole (its bytes too) once the batch's end runs, and must live till then;
+/// a failure of a commit or a record reaches the batch's end. For a run's frames.
+void writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+                const std::string& dir, bool skipExisting, const preview::Camera* camera,
+                io::Interrupter* interrupter, io::CommitQueue::Batch& batch, FrameStats& stats);
 
 }  // namespace skelmorph::scene
