@@ -17,6 +17,7 @@
 #include <fstream>
 #include <functional>
 #include <future>
+#include <stdexcept>
 #include <iterator>
 #include <set>
 #include <string>
@@ -440,9 +441,9 @@ std::size_t temporaries(const TempDir& dir) {
 
 TEST(CommitQueue, FilesAppearWholeInTheOrderCommitted) {
   TempDir dir{"io"};
+  Gate gate;
   io::CommitQueue queue;
   io::CommitQueue::Batch batch = queue.batch();
-  Gate gate;
   batch.then(gate.job());
   std::vector<std::set<std::string>> seen;  // by the jobs, on the queue's thread
   {
@@ -476,9 +477,9 @@ TEST(CommitQueue, FilesAppearWholeInTheOrderCommitted) {
 
 TEST(CommitQueue, AFailureSkipsTheRestOfItsBatchOnly) {
   TempDir dir{"io"};
+  Gate gate;
   io::CommitQueue queue;
   io::CommitQueue::Batch first = queue.batch(), second = queue.batch();
-  Gate gate;
   first.then(gate.job());
   bool ran = false;
   std::string firstError = "none", secondError = "none";
@@ -526,9 +527,9 @@ TEST(CommitQueue, AStopKeepsTheWaitingFilesOut) {
   TempDir dir{"io"};
   int signal = 0;
   {
+    Gate gate;  // before the queue: its job may still be entering it when the scope ends
     io::CommitQueue queue(&flag);
     io::CommitQueue::Batch batch = queue.batch();
-    Gate gate;
     batch.then(gate.job());
     {
       io::DeferCommits defer(batch);
@@ -552,9 +553,9 @@ TEST(CommitQueue, ABatchWaitsForRoomAndTheQueueFinishesWhenDestroyed) {
   TempDir dir{"io"};
   std::future<void> third;
   {
+    Gate gate;
     io::CommitQueue queue(nullptr, 2);
     io::CommitQueue::Batch batch = queue.batch();
-    Gate gate;
     batch.then(gate.job());  // taken by the queue's thread, which then waits
     gate.entered.get_future().wait();
     queue.batch().then([] {});
@@ -570,4 +571,29 @@ TEST(CommitQueue, ABatchWaitsForRoomAndTheQueueFinishesWhenDestroyed) {
   }
   EXPECT_EQ(slurp(dir / "late.ply"), "late");
   EXPECT_EQ(temporaries(dir), 0u);
+}
+
+TEST(CommitQueue, AnEndThatThrowsReachesDrainAndTheQueueCannotWaitForItself) {
+  io::CommitQueue queue;
+  std::string inner = "not run";
+  io::CommitQueue::Batch batch = queue.batch();
+  batch.then([&] { queue.batch().then([] {}); });  // queues from the queue's thread
+  batch.end([&](std::exception_ptr e) {
+    try {
+      if (e) std::rethrow_exception(e);
+      inner = "no error";
+    } catch (const std::logic_error& x) {
+      inner = x.what();
+    }
+    throw std::runtime_error("the end's own failure");
+  });
+  try {
+    queue.drain();
+    ADD_FAILURE() << "drain() must rethrow what the end let out";
+  } catch (const std::runtime_error& x) {
+    EXPECT_STREQ(x.what(), "the end's own failure");
+  }
+  EXPECT_NE(inner.find("queued from the queue's own thread"), std::string::npos) << inner;
+  queue.batch().end(nullptr);
+  EXPECT_NO_THROW(queue.drain()) << "reported once";
 }

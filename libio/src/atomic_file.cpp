@@ -23,6 +23,9 @@ namespace skelmorph::io {
 namespace {
 
 constexpr std::size_t kBufferBytes = std::size_t(1) << 20;
+// How much is written before its writeback is started: large enough that a small file is
+// only synced once, at its commit.
+constexpr std::size_t kWritebackBytes = std::size_t(8) << 20;
 constexpr const char* kMarker = ".skelmorph-tmp.";
 
 bool hostChar(char c) {
@@ -243,6 +246,14 @@ void AtomicFile::writeAll(const char* data, std::size_t left) {
     since += static_cast<std::size_t>(n);
     written_ += static_cast<std::size_t>(n);
   }
+  if (written_ - queued_ >= kWritebackBytes) {
+    // Starts the writeback of what is written so far and returns without waiting for it: the
+    // disk works while the rest is encoded. Advice only: an error (a file system without it)
+    // is the commit's fsync's to report.
+    ::sync_file_range(fd_, static_cast<off_t>(queued_), static_cast<off_t>(written_ - queued_),
+                      SYNC_FILE_RANGE_WRITE);
+    queued_ = written_;
+  }
 }
 
 void AtomicFile::overwrite(std::size_t offset, const void* data, std::size_t bytes) {
@@ -296,13 +307,16 @@ void commitPending(PendingFile& file, const Interrupter* interrupter) {
     ::unlink(file.tmp.c_str());
     throw OutputError(file.path + ": " + step + " failed: " + std::strerror(err));
   };
-  if (::fsync(file.fd) != 0) fail("fsync", errno);
-  if (interrupter && interrupter->stopRequested()) {  // the last moment a stop can keep it out
+  auto checkStop = [&] {
+    if (!interrupter || !interrupter->stopRequested()) return;
     ::close(file.fd);
     file.fd = -1;
     ::unlink(file.tmp.c_str());
     throw Interrupted(interrupter->signal(), file.path + ": interrupted; not written");
-  }
+  };
+  checkStop();  // a file that waited in a queue is not synced for nothing
+  if (::fsync(file.fd) != 0) fail("fsync", errno);
+  checkStop();  // the last moment a stop can keep it out
   const int fd = file.fd;
   file.fd = -1;
   if (::close(fd) != 0) fail("close", errno);
@@ -310,10 +324,13 @@ void commitPending(PendingFile& file, const Interrupter* interrupter) {
 }
 
 void discardPending(PendingFile& file) noexcept {
-  if (file.fd >= 0) ::close(file.fd);
+  if (file.fd >= 0) {
+    ::close(file.fd);
+    ::unlink(file.tmp.c_str());
+  }
   file.fd = -1;
-  ::unlink(file.tmp.c_str());
   setSlot(file.slot, kOpen, kFree);
+  file.slot = -1;
 }
 
 }  // namespace detail

@@ -3,6 +3,7 @@
 #include <condition_variable>
 #include <deque>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <utility>
 
@@ -30,9 +31,13 @@ struct CommitQueue::Impl {
   std::condition_variable changed;
   std::deque<Item> items;
   bool busy = false, closing = false;
+  std::exception_ptr lost;  // the first exception a batch's end let out, for drain()
   std::thread thread;
 
   void push(Item&& item) {
+    // The queue's own thread would wait for itself: a job or an end that queues more.
+    if (std::this_thread::get_id() == thread.get_id())
+      throw std::logic_error("io::CommitQueue: work queued from the queue's own thread");
     std::unique_lock<std::mutex> hold(lock);
     changed.wait(hold, [&] { return items.size() < maxQueued; });
     items.push_back(std::move(item));
@@ -56,7 +61,12 @@ struct CommitQueue::Impl {
         batch.error = std::current_exception();
       }
     } else if (item.done) {
-      item.done(batch.error);  // must not throw: it runs on the queue's thread
+      try {
+        item.done(batch.error);
+      } catch (...) {  // nobody to tell on this thread: the next drain() throws it
+        std::lock_guard<std::mutex> hold(lock);
+        if (!lost) lost = std::current_exception();
+      }
     }
   }
 
@@ -127,6 +137,7 @@ CommitQueue::Batch CommitQueue::batch() {
 void CommitQueue::drain() {
   std::unique_lock<std::mutex> hold(impl_->lock);
   impl_->changed.wait(hold, [&] { return impl_->items.empty() && !impl_->busy; });
+  if (std::exception_ptr lost = std::exchange(impl_->lost, nullptr)) std::rethrow_exception(lost);
 }
 
 namespace {

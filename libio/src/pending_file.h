@@ -3,23 +3,51 @@
 #pragma once
 
 #include <string>
+#include <utility>
 
 #include "skelmorph/io/interrupter.h"
 
 namespace skelmorph::io::detail {
 
+struct PendingFile;
+/// Closes and removes the temporary, frees its slot.
+void discardPending(PendingFile& file) noexcept;
+
+/// Owns its temporary: destroyed still holding it (never committed, a queue that could not
+/// take it), it removes it. Moved, the source holds nothing.
 struct PendingFile {
   int fd = -1;       ///< the temporary, open, every byte written
   std::string tmp;   ///< its name
   std::string path;  ///< where it goes
   int slot = -1;     ///< its place in the registry of live temporaries
+
+  PendingFile() = default;
+  PendingFile(int fd_, std::string tmp_, std::string path_, int slot_)
+      : fd(fd_), tmp(std::move(tmp_)), path(std::move(path_)), slot(slot_) {}
+  PendingFile(PendingFile&& o) noexcept
+      : fd(std::exchange(o.fd, -1)),
+        tmp(std::move(o.tmp)),
+        path(std::move(o.path)),
+        slot(std::exchange(o.slot, -1)) {}
+  PendingFile& operator=(PendingFile&& o) noexcept {
+    if (this != &o) {
+      if (fd >= 0) discardPending(*this);
+      fd = std::exchange(o.fd, -1);
+      tmp = std::move(o.tmp);
+      path = std::move(o.path);
+      slot = std::exchange(o.slot, -1);
+    }
+    return *this;
+  }
+  PendingFile(const PendingFile&) = delete;
+  PendingFile& operator=(const PendingFile&) = delete;
+  ~PendingFile() {
+    if (fd >= 0) discardPending(*this);
+  }
 };
 
-/// Syncs the file, then (unless `interrupter` asks to stop) closes and renames it into place;
-/// every way frees its slot. Throws OutputError ("PATH: fsync failed: ...") or Interrupted
+/// Syncs the file, then (unless `interrupter` asks to stop, before the sync or after it)
+/// closes and renames it into place; every way frees its slot. Throws OutputError ("PATH: fsync failed: ...") or Interrupted
 /// ("PATH: interrupted; not written") with the temporary removed.
 void commitPending(PendingFile& file, const Interrupter* interrupter);
-/// Closes and removes the temporary, frees its slot.
-void discardPending(PendingFile& file) noexcept;
-
 }  // namespace skelmorph::io::detail

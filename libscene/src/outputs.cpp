@@ -34,7 +34,9 @@ std::vector<vdb::MovingCurve> motionOf(const Scene& s, const Convolution& c,
 // writeFrame, its commits and records handed to `batch` when there is one.
 void writeFrameTo(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
                   const std::string& dir, bool skipExisting, const preview::Camera* camera,
-                  io::Interrupter* interrupter, io::CommitQueue::Batch* batch, FrameStats& stats) {
+                  io::Interrupter* interrupter, io::CommitQueue::Batch* batch,
+                  const std::shared_ptr<FrameStats>& shared) {
+  FrameStats& stats = *shared;
   using Kind = Output::Kind;
   if (s.preview.enabled && !camera)
     throw SceneError("writeFrame: the scene's preview is enabled but no camera given");
@@ -114,9 +116,10 @@ void writeFrameTo(const Scene& s, const std::vector<morph::Timeline>& timelines,
         break;
     }
     // The record after the file (a crash between leaves the file stale), once it is in place.
-    auto record = [&stats, path = o.path, hash = hashes[n]] {
+    // The job holds the stats: it may run after a failed frame's thread has gone on.
+    auto record = [shared, path = o.path, hash = hashes[n]] {
       writeRecord(path, hash);
-      stats.bytes += fs::file_size(path);
+      shared->bytes += fs::file_size(path);
     };
     if (batch)
       batch->then(record);
@@ -131,14 +134,15 @@ void writeFrameTo(const Scene& s, const std::vector<morph::Timeline>& timelines,
 FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
                       const std::string& dir, bool skipExisting, const preview::Camera* camera,
                       io::Interrupter* interrupter) {
-  FrameStats stats;
+  auto stats = std::make_shared<FrameStats>();
   writeFrameTo(s, timelines, f, dir, skipExisting, camera, interrupter, nullptr, stats);
-  return stats;
+  return *stats;
 }
 
 void writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
                 const std::string& dir, bool skipExisting, const preview::Camera* camera,
-                io::Interrupter* interrupter, io::CommitQueue::Batch& batch, FrameStats& stats) {
+                io::Interrupter* interrupter, io::CommitQueue::Batch& batch,
+                const std::shared_ptr<FrameStats>& stats) {
   writeFrameTo(s, timelines, f, dir, skipExisting, camera, interrupter, &batch, stats);
 }
 

@@ -168,7 +168,7 @@ class FramePipeline {
       tbb::task_group_context context(tbb::task_group_context::isolated);
       tbb::task_group group(context);
       group.run_and_wait([&] {
-        writeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, batch, *st);
+        writeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, batch, st);
       });
     } catch (...) {
       failed(std::current_exception());

@@ -18,6 +18,8 @@ namespace skelmorph::io {
 /// Every failure (cannot create, disk full, size limit, rename) throws OutputError naming PATH.
 /// With an interrupter, every flush (1 MiB) and the commit poll it: a stop removes the
 /// temporary and throws Interrupted, so a long write stops at once and leaves nothing.
+/// Every 8 MiB written the disk is asked to start writing them back (sync_file_range, not
+/// waiting), so that the sync of commit() waits for the file's tail, not for the whole of it.
 class AtomicFile {
  public:
   explicit AtomicFile(const std::string& path, const Interrupter* interrupter = nullptr);
@@ -44,6 +46,7 @@ class AtomicFile {
   const Interrupter* interrupter_;
   int fd_ = -1;
   std::size_t written_ = 0;  // bytes sent to the file so far
+  std::size_t queued_ = 0;   // of those, the bytes whose writeback to the disk has been started
   int slot_ = -1;            // in the registry of live temporaries (removeLiveTemporaries)
   std::vector<char> buffer_;
 };

@@ -34,7 +34,9 @@ class CommitQueue {
     /// skipped after a failure of the batch (an exception from it is one).
     void then(std::function<void()> job);
     /// Closes the batch: `done` runs on the queue's thread after all of it, with its first
-    /// failure (nullptr: every file in place, every job run). Called once, last.
+    /// failure (nullptr: every file in place, every job run). Called once, last. An exception
+    /// out of `done` comes out of the queue's next drain(). Neither a job nor `done` may queue
+    /// more work (std::logic_error: the queue's thread would wait for itself).
     void end(std::function<void(std::exception_ptr)> done);
 
    private:
@@ -55,7 +57,8 @@ class CommitQueue {
   CommitQueue& operator=(const CommitQueue&) = delete;
 
   Batch batch();
-  /// Waits until everything queued so far is done.
+  /// Waits until everything queued so far is done; rethrows the first exception a batch's
+  /// `done` let out since the last drain().
   void drain();
 
  private:

@@ -2,6 +2,7 @@
 // record (scene/record.h).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -32,10 +33,11 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
                       io::Interrupter* interrupter = nullptr);
 /// The same, with the files' commits (sync, rename) and their records handed to `batch`
 /// (io/commit_queue.h) instead of made before it returns: the frame's thread waits for no
-/// disk. `stats` is whole (its bytes too) once the batch's end runs, and must live till then;
-/// a failure of a commit or a record reaches the batch's end. For a run's frames.
+/// disk. `stats` is whole (its bytes too) once the batch's end runs (the batch's jobs hold it
+/// till then); a failure of a commit or a record reaches the batch's end. For a run's frames.
 void writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
                 const std::string& dir, bool skipExisting, const preview::Camera* camera,
-                io::Interrupter* interrupter, io::CommitQueue::Batch& batch, FrameStats& stats);
+                io::Interrupter* interrupter, io::CommitQueue::Batch& batch,
+                const std::shared_ptr<FrameStats>& stats);
 
 }  // namespace skelmorph::scene
