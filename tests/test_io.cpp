@@ -17,9 +17,9 @@
 #include <fstream>
 #include <functional>
 #include <future>
-#include <stdexcept>
 #include <iterator>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 

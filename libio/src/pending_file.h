@@ -47,7 +47,9 @@ struct PendingFile {
 };
 
 /// Syncs the file, then (unless `interrupter` asks to stop, before the sync or after it)
-/// closes and renames it into place; every way frees its slot. Throws OutputError ("PATH: fsync failed: ...") or Interrupted
-/// ("PATH: interrupted; not written") with the temporary removed.
+/// closes and renames it into place; every way frees its slot. Throws OutputError ("PATH:
+/// fsync failed: ...") or Interrupted ("PATH: interrupted; not written") with the temporary
+/// removed.
 void commitPending(PendingFile& file, const Interrupter* interrupter);
+
 }  // namespace skelmorph::io::detail
