@@ -1,8 +1,9 @@
 // The run as a library call (scene/run.h): a scene run into a folder writes every frame file
 // with its record and the point caches, two chunks give the files of one run, a stop after a
 // frame leaves complete files and no temporary and says which frames are complete, a resume
-// with skipExisting rewrites only what is missing, and a frame computed in memory holds what
-// the files of that frame hold.
+// with skipExisting rewrites only what is missing, a frame that fails after its first file
+// keeps that file whole, and a frame computed in memory holds what the files of that frame
+// hold.
 #include <gtest/gtest.h>
 
 #include "scene_texts.h"
@@ -21,6 +22,7 @@
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
+#include "skelmorph/io/error.h"
 #include "skelmorph/morph/curve_io.h"
 #include "skelmorph/preview/mesh_read.h"
 #include "skelmorph/scene/caches.h"
@@ -30,13 +32,12 @@
 #include "skelmorph/scene/scene.h"
 
 using namespace skelmorph;
-using fixtures::TempDir;
 using fixtures::slurp;
+using fixtures::TempDir;
 
 namespace fs = std::filesystem;
 
 namespace {
-
 
 // Every file under `dir` (records included) by its path relative to `dir`, with its bytes.
 std::map<std::string, std::string> filesOf(const fs::path& dir) {
@@ -195,6 +196,38 @@ TEST(Run, StoppedAfterTheFirstFrameLeavesCompleteFilesAndSaysSo) {
     EXPECT_NE(name.find(".0001."), std::string::npos) << name;
     EXPECT_TRUE(all.count(name) && all.at(name) == bytes) << name << " is not the whole run's";
   }
+}
+
+// A frame that fails after it wrote its first file (the second is a read-only file, refused
+// on the frame's thread) fails the run; its first file, handed to the commit thread before
+// the failure, is still put in place with its record (under ASan: the record's job outlives
+// the frame's thread, and must hold what it writes).
+TEST(Run, AFrameThatFailsAfterItsFirstFileKeepsThatFileWhole) {
+  const scene::Scene s = smallScene();
+  TempDir dir{"run"}, whole{"run"};
+  ASSERT_TRUE(scene::run(s, into(whole)).finished());
+  const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir.str(), 3);
+  ASSERT_EQ(outputs.size(), kFilesPerFrame);
+  { std::ofstream(outputs[1].path) << "kept"; }
+  fs::permissions(outputs[1].path, fs::perms::owner_read | fs::perms::group_read);
+  scene::RunOptions o = into(dir);
+  o.threads = 1;
+  const scene::RunReport r = scene::run(s, o);
+  ASSERT_TRUE(r.error);
+  try {
+    std::rethrow_exception(r.error);
+  } catch (const io::OutputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              outputs[1].path + ": is read-only; not replaced (make it writable or remove it)");
+  }
+  EXPECT_FALSE(r.finished());
+  EXPECT_EQ(std::count(r.complete.begin(), r.complete.end(), 3), 0);
+  EXPECT_EQ(slurp(outputs[1].path), "kept");
+  const scene::Output& first = outputs[0];
+  EXPECT_EQ(slurp(first.path), slurp(fs::path(whole.str()) / fs::relative(first.path, dir.str())));
+  EXPECT_EQ(scene::recordState(first.path, scene::outputHash(s, first, 3)),
+            scene::RecordState::Current);
+  EXPECT_TRUE(temporaries(dir.path).empty());
 }
 
 TEST(Run, SkipExistingRewritesOnlyWhatIsMissing) {
