@@ -14,6 +14,7 @@
 #include "fixtures.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/frames.h"
 #include "skelmorph/morph/rotation.h"
@@ -22,6 +23,7 @@
 #include "skelmorph/skin/error.h"
 #include "skelmorph/skin/mesh_io.h"
 #include "skelmorph/skin/tube.h"
+#include "skelmorph/skin/tube_io.h"
 
 using namespace skelmorph;
 
@@ -459,6 +461,86 @@ TEST(MeshIo, LargeMeshesAreWrittenInParallelAlike) {
   for (const auto& e : fs::directory_iterator(dir))
     files += e.is_regular_file();
   EXPECT_EQ(files, 8u);  // the eight above: nothing of the stopped one, no temporary
+  fs::remove_all(dir);
+}
+
+// Issue 24: writeTube writes, without holding the mesh, what writeMesh writes of buildTube's
+// mesh, byte for byte: open tubes with each cap (a centre fan, ear clipping, round caps), a
+// closed loop (seamV), both UV units, every format, both axes and both PLY precisions; long
+// enough for several chunks of the writers. The same refusals, with the same messages.
+TEST(TubeIo, WrittenAsSweptIsTheMeshWrittenByteForByte) {
+  char tmpl[] = "/tmp/skelmorph-tubeio-XXXXXX";
+  const fs::path dir = ::mkdtemp(tmpl);
+  auto bytesOf = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::vector<Vec3> helix = morph::helixCurve(1.0, 0.3, 12.0, 4500);
+  const std::vector<Vec3> loop = morph::ringCurve(2.0, 2000);
+  const Curve open = curveOf(helix);
+  const Curve closed{loop, morph::closedFrames(loop, morph::FrameType::Rpaf)};
+  // Not star-shaped about the origin (the square beside it): its flat caps are ear-clipped.
+  const Profile offset = Profile::polygon({{0.5, 0.5}, {1.5, 0.5}, {1.5, 1.5}, {0.5, 1.5}});
+  ASSERT_FALSE(offset.starShapedAboutOrigin());
+  struct Case {
+    const char* name;
+    const Curve& curve;
+    TubeOptions options;
+  };
+  std::vector<Case> cases{
+      {"flat", open, tubeOptions(0.05, Profile::circle(12), Caps::Flat)},
+      {"round", open, tubeOptions(0.05, Profile::circle(9), Caps::Round)},
+      {"none", open, tubeOptions(0.05, Profile::square(), Caps::None)},
+      {"clipped", open, tubeOptions(0.05, offset, Caps::Flat)},
+      {"loop", closed, tubeOptions(0.2, Profile::circle(10), Caps::Round)},
+  };
+  cases[1].options.capRings = 4;
+  cases[2].options.uvUnits = UvUnits::Normalized;
+  cases[4].options.closed = true;
+  std::size_t compared = 0;
+  for (const Case& c : cases) {
+    const Mesh m = buildTube(c.curve, c.options);
+    ASSERT_GT(m.vertexCount(), 1u << 14) << c.name;  // two chunks at least
+    for (const char* ext : {".obj", ".ply", ".off", ".stl"})
+      for (morph::UpAxis up : {morph::UpAxis::Z, morph::UpAxis::Y})
+        for (Precision precision : {Precision::Float, Precision::Double}) {
+          if (precision == Precision::Double && std::string(ext) != ".ply") continue;
+          const std::string held = (dir / (std::string("held") + ext)).string(),
+                            swept = (dir / (std::string("swept") + ext)).string();
+          writeMesh(held, m, nullptr, up, precision);
+          writeTube(swept, c.curve, c.options, up, precision);
+          EXPECT_EQ(bytesOf(held), bytesOf(swept))
+              << c.name << ext << (up == morph::UpAxis::Y ? " y-up" : "")
+              << (precision == Precision::Double ? " double" : "");
+          ++compared;
+        }
+  }
+  EXPECT_EQ(compared, 5u * 10);
+  // The tight bends are told alike.
+  TubeOptions tight = tubeOptions(1.5);  // past the helix's radius of curvature
+  int told = 0, toldHeld = 0;
+  tight.onTightBend = [&](const TightBend&) { ++toldHeld; };
+  const Mesh bent = buildTube(open, tight);
+  tight.onTightBend = [&](const TightBend&) { ++told; };
+  writeTube((dir / "bent.ply").string(), open, tight);
+  EXPECT_GT(told, 0);
+  EXPECT_EQ(told, toldHeld);
+  // A radius past single precision: the same refusal, before any file.
+  TubeOptions huge = tubeOptions(1e300);
+  std::string heldError, sweptError;
+  try {
+    writeMesh((dir / "h.ply").string(), buildTube(open, huge));
+  } catch (const io::InputError& e) {
+    heldError = e.what();
+  }
+  try {
+    writeTube((dir / "h.ply").string(), open, huge);
+  } catch (const io::InputError& e) {
+    sweptError = e.what();
+  }
+  EXPECT_NE(heldError.find("h.ply: vertex 0 is at ("), std::string::npos) << heldError;
+  EXPECT_EQ(sweptError, heldError);
+  EXPECT_FALSE(fs::exists(dir / "h.ply"));
   fs::remove_all(dir);
 }
 

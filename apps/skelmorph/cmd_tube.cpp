@@ -8,6 +8,7 @@
 #include "skelmorph/morph/frames.h"
 #include "skelmorph/skin/mesh_io.h"
 #include "skelmorph/skin/tube.h"
+#include "skelmorph/skin/tube_io.h"
 
 namespace skelmorph::app {
 
@@ -78,8 +79,8 @@ void addTubeCommand(CLI::App& root) {
     morph::Curve curve{points, o.closed ? morph::closedFrames(points, morph::FrameType::Rpaf)
                                         : morph::computeFrames(points, morph::FrameType::Rpaf)};
     o.interrupter = signalInterrupter();
-    const skin::Mesh mesh = skin::buildTube(curve, o);
-    skin::writeMesh(args->out, mesh, o.interrupter, args->dcc.upAxis(), args->precision);
+    // Written as it is swept: the mesh is never held whole (skin/tube_io.h).
+    skin::writeTube(args->out, curve, o, args->dcc.upAxis(), args->precision);
   });
 }
 

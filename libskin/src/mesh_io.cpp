@@ -9,10 +9,13 @@
 #include <memory>
 #include <sstream>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_pipeline.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
+#include "mesh_source.h"
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/format.h"
@@ -107,18 +110,14 @@ void writeChunks(io::AtomicFile& f, std::size_t n, std::size_t maxRecord, const 
 // corners of three 10-digit indices. Binary: a PLY vertex of doubles is 44 bytes, STL's 50.
 constexpr std::size_t kTextRecord = 128, kBinaryRecord = 64;
 
-bool hasNormals(const Mesh& m) {
-  return m.normals.size() == m.positions.size();
-}
-bool hasUv(const Mesh& m) {
-  return m.uv.size() == m.positions.size();
-}
+using detail::MeshSource;
+using detail::SourceVertex;
 
-// Which of a vertex's texture coordinates corner k of triangle t uses: 0 its own, 1 with
-// seamU, 2 with seamV, 3 with both (a closed tube's two seams cross at vertex 0).
-int cornerVariant(const Mesh& m, std::size_t t, int k) {
-  const int c = m.seamCorners[t];
-  return (c >> k & 1) | ((m.seamV.empty() ? 0 : c >> (3 + k) & 1) << 1);
+// Which of a vertex's texture coordinates a corner uses, from its triangle's seam flags `c`:
+// 0 its own, 1 with seamU, 2 with seamV, 3 with both (a closed tube's two seams cross at
+// vertex 0).
+int cornerVariant(std::uint8_t c, bool seamV, int k) {
+  return (c >> k & 1) | ((seamV ? c >> (3 + k) & 1 : 0) << 1);
 }
 
 // The copies of seam vertices (with the u, the v or both seen from a seam's far side),
@@ -129,34 +128,42 @@ int cornerVariant(const Mesh& m, std::size_t t, int k) {
 struct SeamCopies {
   std::vector<std::pair<std::size_t, int>> index;
   std::vector<std::pair<int, int>> list;
-  int of(const Mesh& m, std::size_t t, int k) const {
-    const int v = m.triangles[t][k];
+  bool seamV = false;
+  // The file's vertex of corner k of a triangle `tri` whose seam flags are `c`.
+  int of(const std::array<int, 3>& tri, std::uint8_t c, int k) const {
+    const int v = tri[k];
     if (index.empty()) return v;  // no seams (or no UVs, no seamCorners at all)
-    const int variant = cornerVariant(m, t, k);
+    const int variant = cornerVariant(c, seamV, k);
     if (variant == 0) return v;
     const std::size_t key = 3 * std::size_t(v) + variant - 1;
     return std::lower_bound(index.begin(), index.end(), std::make_pair(key, 0))->second;
   }
+  // Triangle t's seam flags, read only when some corner uses a copy.
+  std::uint8_t flags(const MeshSource& m, std::size_t t) const {
+    return index.empty() ? 0 : m.seamCorners(t);
+  }
 };
 
-SeamCopies seamCopies(const Mesh& m) {
+SeamCopies seamCopies(const MeshSource& m) {
   SeamCopies c;
-  if (!hasUv(m) || m.seamCorners.size() != m.triangles.size() ||
-      m.seamU.size() != m.positions.size() ||
-      (!m.seamV.empty() && m.seamV.size() != m.positions.size()))
-    return c;
+  if (!m.hasUv() || !m.hasSeams()) return c;
+  c.seamV = m.hasSeamV();
   // Every corner that uses a copy, (key, its place among them), in the triangles' order.
+  const std::size_t triangles = m.triangleCount();
   std::size_t count = 0;
-  for (std::size_t t = 0; t < m.triangles.size(); ++t)
-    count += m.seamCorners[t] != 0;
+  for (std::size_t t = 0; t < triangles; ++t)
+    count += m.seamCorners(t) != 0;
   std::vector<std::pair<std::size_t, std::size_t>> corners;
   corners.reserve(3 * count);
-  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+  for (std::size_t t = 0; t < triangles; ++t) {
+    const std::uint8_t flags = m.seamCorners(t);
+    if (flags == 0) continue;
+    const std::array<int, 3> tri = m.triangle(t);
     for (int k = 0; k < 3; ++k) {
-      const int variant = cornerVariant(m, t, k);
-      if (variant != 0)
-        corners.push_back({3 * std::size_t(m.triangles[t][k]) + variant - 1, corners.size()});
+      const int variant = cornerVariant(flags, c.seamV, k);
+      if (variant != 0) corners.push_back({3 * std::size_t(tri[k]) + variant - 1, corners.size()});
     }
+  }
   // One copy per key, numbered in the order of its first corner.
   std::sort(corners.begin(), corners.end());
   corners.erase(std::unique(corners.begin(), corners.end(),
@@ -164,7 +171,7 @@ SeamCopies seamCopies(const Mesh& m) {
                 corners.end());
   std::sort(corners.begin(), corners.end(),
             [](const auto& a, const auto& b) { return a.second < b.second; });
-  const int nv = static_cast<int>(m.positions.size());
+  const int nv = static_cast<int>(m.vertexCount());
   c.list.reserve(corners.size());
   c.index.reserve(corners.size());
   for (std::size_t i = 0; i < corners.size(); ++i) {
@@ -176,26 +183,46 @@ SeamCopies seamCopies(const Mesh& m) {
   return c;
 }
 
-// The texture coordinate of vertex v in a variant.
-Eigen::Vector2f variantUv(const Mesh& m, int v, int variant) {
-  return Eigen::Vector2f(variant & 1 ? m.seamU[v] : m.uv[v].x(),
-                         variant & 2 ? m.seamV[v] : m.uv[v].y());
+// The texture coordinate of a vertex in a variant.
+Eigen::Vector2f variantUv(const SourceVertex& x, int variant) {
+  return Eigen::Vector2f(variant & 1 ? x.seamU : x.uv.x(), variant & 2 ? x.seamV : x.uv.y());
 }
 
-void checkIndices(const Mesh& m, const std::string& path) {
-  const std::size_t nv = m.positions.size();
+// The first index in [0, n) where bad(i) holds, or n: in parallel, the same index a loop in
+// order finds.
+template <class Bad>
+std::size_t firstWhere(std::size_t n, const Bad& bad) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, std::size_t(1) << 14), n,
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
+        for (std::size_t i = r.begin(); i < r.end() && i < found; ++i)
+          if (bad(i)) return i;
+        return found;
+      },
+      [](std::size_t a, std::size_t b) { return std::min(a, b); });
+}
+
+void checkIndices(const MeshSource& m, const std::string& path) {
+  const std::size_t nv = m.vertexCount(), triangles = m.triangleCount();
   if (nv > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw io::OutputError(path + ": more vertices than a 32-bit index holds");
-  for (std::size_t f = 0; f < m.triangles.size(); ++f)
-    for (int v : m.triangles[f])
-      if (v < 0 || static_cast<std::size_t>(v) >= nv)
-        throw io::OutputError(path + ": triangle " + std::to_string(f) + " refers to vertex " +
-                              std::to_string(v) + " of " + std::to_string(nv));
+  auto outside = [&](int v) { return v < 0 || static_cast<std::size_t>(v) >= nv; };
+  const std::size_t f = firstWhere(triangles, [&](std::size_t t) {
+    const std::array<int, 3> tri = m.triangle(t);
+    return outside(tri[0]) || outside(tri[1]) || outside(tri[2]);
+  });
+  if (f == triangles) return;
+  for (int v : m.triangle(f))
+    if (outside(v))
+      throw io::OutputError(path + ": triangle " + std::to_string(f) + " refers to vertex " +
+                            std::to_string(v) + " of " + std::to_string(nv));
 }
 
 // Every coordinate finite and within single precision, the precision DCC tools read meshes
 // in (and STL and the point caches store): a radius of 1e300 or a NaN must not reach a file.
-void checkValues(const Mesh& m, const std::string& path) {
+// The first vertex with a bad position is named, else the first with a bad normal, else the
+// first with a bad texture coordinate.
+void checkValues(const MeshSource& m, const std::string& path) {
   constexpr double kMax = std::numeric_limits<float>::max();
   auto fits = [&](double v) { return std::isfinite(v) && std::abs(v) <= kMax; };
   auto text = [](double v) {
@@ -203,39 +230,59 @@ void checkValues(const Mesh& m, const std::string& path) {
     s << v;
     return s.str();
   };
-  for (std::size_t v = 0; v < m.positions.size(); ++v) {
-    const Vec3& p = m.positions[v];
-    if (!fits(p.x()) || !fits(p.y()) || !fits(p.z()))
-      throw io::InputError(path + ": vertex " + std::to_string(v) + " is at (" + text(p.x()) +
-                           ", " + text(p.y()) + ", " + text(p.z()) +
-                           "), not a finite single-precision position; nothing is written (is a "
-                           "radius or a coordinate too large?)");
+  const std::size_t nv = m.vertexCount();
+  const bool normals = m.hasNormals(), uv = m.hasUv(), seams = uv && m.hasSeams();
+  struct Firsts {
+    std::size_t position, normal, uv;
+  };
+  const Firsts none{nv, nv, nv};
+  const Firsts first = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, nv, std::size_t(1) << 14), none,
+      [&](const tbb::blocked_range<std::size_t>& r, Firsts found) {
+        for (std::size_t v = r.begin(); v < r.end() && v < found.position; ++v) {
+          const SourceVertex x = m.vertex(v);
+          const Vec3& p = x.position;
+          if (!fits(p.x()) || !fits(p.y()) || !fits(p.z())) found.position = v;
+          if (normals && !x.normal.allFinite()) found.normal = std::min(found.normal, v);
+          if (uv && (!x.uv.allFinite() || (seams && !std::isfinite(x.seamU))))
+            found.uv = std::min(found.uv, v);
+        }
+        return found;
+      },
+      [](const Firsts& a, const Firsts& b) {
+        return Firsts{std::min(a.position, b.position), std::min(a.normal, b.normal),
+                      std::min(a.uv, b.uv)};
+      });
+  if (first.position < nv) {
+    const Vec3 p = m.vertex(first.position).position;
+    throw io::InputError(path + ": vertex " + std::to_string(first.position) + " is at (" +
+                         text(p.x()) + ", " + text(p.y()) + ", " + text(p.z()) +
+                         "), not a finite single-precision position; nothing is written (is a "
+                         "radius or a coordinate too large?)");
   }
-  for (std::size_t v = 0; v < m.normals.size(); ++v)
-    if (!m.normals[v].allFinite())
-      throw io::InputError(path + ": the normal of vertex " + std::to_string(v) +
-                           " is not finite; nothing is written (is a radius too large?)");
-  for (std::size_t v = 0; v < m.uv.size(); ++v)
-    if (!m.uv[v].allFinite() || (v < m.seamU.size() && !std::isfinite(m.seamU[v])))
-      throw io::InputError(path + ": the texture coordinate of vertex " + std::to_string(v) +
-                           " is not finite in single precision; nothing is written (is a "
-                           "radius too large for world-unit UVs?)");
+  if (first.normal < nv)
+    throw io::InputError(path + ": the normal of vertex " + std::to_string(first.normal) +
+                         " is not finite; nothing is written (is a radius too large?)");
+  if (first.uv < nv)
+    throw io::InputError(path + ": the texture coordinate of vertex " + std::to_string(first.uv) +
+                         " is not finite in single precision; nothing is written (is a "
+                         "radius too large for world-unit UVs?)");
 }
 
 // Wavefront OBJ: v, vn, vt per vertex; the corners on the profile's seam get a vt of their
 // own (u from the far side), so textures do not smear across the seam.
-void writeObj(io::AtomicFile& f, const Mesh& m) {
-  const bool normals = hasNormals(m), uv = hasUv(m);
-  const std::size_t nv = m.positions.size();
+void writeObj(io::AtomicFile& f, const MeshSource& m) {
+  const bool normals = m.hasNormals(), uv = m.hasUv();
+  const std::size_t nv = m.vertexCount();
   f.write("# skelmorph mesh: " + std::to_string(nv) + " vertices, " +
-          std::to_string(m.triangles.size()) + " triangles\n");
+          std::to_string(m.triangleCount()) + " triangles\n");
   writeChunks(f, nv, kTextRecord, [&](std::size_t v, Put& put) {
-    const Vec3& p = m.positions[v];
+    const Vec3 p = m.position(v);
     put.text("v ").num(p.x()).sp().num(p.y()).sp().num(p.z()).text("\n");
   });
   if (normals)
     writeChunks(f, nv, kTextRecord, [&](std::size_t v, Put& put) {
-      const Eigen::Vector3f& n = m.normals[v];
+      const Eigen::Vector3f n = m.vertex(v).normal;
       put.text("vn ").num(n.x()).sp().num(n.y()).sp().num(n.z()).text("\n");
     });
   // The vt lines: one per vertex, then one per seam copy (its u, v or both from a seam's far
@@ -243,18 +290,21 @@ void writeObj(io::AtomicFile& f, const Mesh& m) {
   const SeamCopies copy = uv ? seamCopies(m) : SeamCopies{};
   if (uv)
     writeChunks(f, nv + copy.list.size(), kTextRecord, [&](std::size_t i, Put& put) {
-      const Eigen::Vector2f t =
-          i < nv ? m.uv[i] : variantUv(m, copy.list[i - nv].first, copy.list[i - nv].second);
+      const Eigen::Vector2f t = i < nv ? m.vertex(i).uv
+                                       : variantUv(m.vertex(std::size_t(copy.list[i - nv].first)),
+                                                   copy.list[i - nv].second);
       put.text("vt ").num(t.x()).sp().num(t.y()).text("\n");
     });
-  writeChunks(f, m.triangles.size(), kTextRecord, [&](std::size_t t, Put& put) {
+  writeChunks(f, m.triangleCount(), kTextRecord, [&](std::size_t t, Put& put) {
+    const std::array<int, 3> tri = m.triangle(t);
+    const std::uint8_t flags = copy.flags(m, t);
     put.text("f");
     for (int k = 0; k < 3; ++k) {
-      const int v = m.triangles[t][k];
+      const int v = tri[k];
       put.sp().num(v + 1);
       if (uv || normals) {
         put.text("/");
-        if (uv) put.num(copy.of(m, t, k) + 1);
+        if (uv) put.num(copy.of(tri, flags, k) + 1);
         if (normals) put.text("/").num(v + 1);
       }
     }
@@ -265,10 +315,10 @@ void writeObj(io::AtomicFile& f, const Mesh& m) {
 // Binary little-endian PLY: float (or double) x y z, float nx ny nz, float s t (the names
 // Blender reads), int triangle lists. UVs are per vertex in PLY: each seam vertex is written
 // twice, the copy with the u of the seam's far side, and the seam's corners use the copy.
-void writePly(io::AtomicFile& f, const Mesh& m, Precision precision) {
-  const bool normals = hasNormals(m), uv = hasUv(m);
+void writePly(io::AtomicFile& f, const MeshSource& m, Precision precision) {
+  const bool normals = m.hasNormals(), uv = m.hasUv();
   const SeamCopies copy = seamCopies(m);
-  const std::size_t nv = m.positions.size();
+  const std::size_t nv = m.vertexCount();
   // The file's vertices: every vertex, then the copies (fileVertices(m, Ply)).
   const std::size_t vertices = nv + copy.list.size();
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment skelmorph\n";
@@ -278,64 +328,71 @@ void writePly(io::AtomicFile& f, const Mesh& m, Precision precision) {
                     : "property float x\nproperty float y\nproperty float z\n";
   if (normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
   if (uv) header += "property float s\nproperty float t\n";
-  header += "element face " + std::to_string(m.triangles.size()) + "\n";
+  header += "element face " + std::to_string(m.triangleCount()) + "\n";
   header += "property list uchar int vertex_indices\nend_header\n";
   f.write(header);
   writeChunks(f, vertices, kBinaryRecord, [&](std::size_t i, Put& put) {
-    const int v = i < nv ? static_cast<int>(i) : copy.list[i - nv].first;
+    const std::size_t v = i < nv ? i : std::size_t(copy.list[i - nv].first);
+    const SourceVertex x = m.vertex(v);
     for (int k = 0; k < 3; ++k)
       if (doubles)
-        put.bin(m.positions[v][k]);
+        put.bin(x.position[k]);
       else
-        put.bin(static_cast<float>(m.positions[v][k]));
+        put.bin(static_cast<float>(x.position[k]));
     if (normals)
       for (int k = 0; k < 3; ++k)
-        put.bin(m.normals[v][k]);
+        put.bin(x.normal[k]);
     if (uv) {
-      const Eigen::Vector2f t = variantUv(m, v, i < nv ? 0 : copy.list[i - nv].second);
+      const Eigen::Vector2f t = variantUv(x, i < nv ? 0 : copy.list[i - nv].second);
       put.bin(t.x()).bin(t.y());
     }
   });
-  writeChunks(f, m.triangles.size(), kBinaryRecord, [&](std::size_t t, Put& put) {
+  writeChunks(f, m.triangleCount(), kBinaryRecord, [&](std::size_t t, Put& put) {
+    const std::array<int, 3> tri = m.triangle(t);
+    const std::uint8_t flags = copy.flags(m, t);
     put.bin(std::uint8_t(3));
     for (int k = 0; k < 3; ++k)
-      put.bin(std::int32_t(copy.of(m, t, k)));
+      put.bin(std::int32_t(copy.of(tri, flags, k)));
   });
 }
 
 // OFF (NOFF with per-vertex normals).
-void writeOff(io::AtomicFile& f, const Mesh& m) {
-  const bool normals = hasNormals(m);
-  f.write(std::string(normals ? "NOFF\n" : "OFF\n") + std::to_string(m.positions.size()) + " " +
-          std::to_string(m.triangles.size()) + " 0\n");
-  writeChunks(f, m.positions.size(), kTextRecord, [&](std::size_t v, Put& put) {
-    const Vec3& p = m.positions[v];
-    put.num(p.x()).sp().num(p.y()).sp().num(p.z());
+void writeOff(io::AtomicFile& f, const MeshSource& m) {
+  const bool normals = m.hasNormals();
+  f.write(std::string(normals ? "NOFF\n" : "OFF\n") + std::to_string(m.vertexCount()) + " " +
+          std::to_string(m.triangleCount()) + " 0\n");
+  writeChunks(f, m.vertexCount(), kTextRecord, [&](std::size_t v, Put& put) {
     if (normals) {
-      const Eigen::Vector3f& n = m.normals[v];
+      const SourceVertex x = m.vertex(v);
+      const Vec3& p = x.position;
+      const Eigen::Vector3f& n = x.normal;
+      put.num(p.x()).sp().num(p.y()).sp().num(p.z());
       put.sp().num(n.x()).sp().num(n.y()).sp().num(n.z());
+    } else {
+      const Vec3 p = m.position(v);
+      put.num(p.x()).sp().num(p.y()).sp().num(p.z());
     }
     put.text("\n");
   });
-  writeChunks(f, m.triangles.size(), kTextRecord, [&](std::size_t i, Put& put) {
-    const auto& t = m.triangles[i];
+  writeChunks(f, m.triangleCount(), kTextRecord, [&](std::size_t i, Put& put) {
+    const std::array<int, 3> t = m.triangle(i);
     put.text("3 ").num(t[0]).sp().num(t[1]).sp().num(t[2]).text("\n");
   });
 }
 
 // Binary STL: an 80-byte header, the count, then per triangle its unit normal and corners
 // (float) and a zero attribute.
-void writeStl(io::AtomicFile& f, const Mesh& m, const std::string& path) {
-  if (m.triangles.size() > std::numeric_limits<std::uint32_t>::max())
+void writeStl(io::AtomicFile& f, const MeshSource& m, const std::string& path) {
+  if (m.triangleCount() > std::numeric_limits<std::uint32_t>::max())
     throw io::OutputError(path + ": more triangles than binary STL can hold");
   char header[84] = {};
   std::memcpy(header, "skelmorph binary STL", 20);
-  const auto count = static_cast<std::uint32_t>(m.triangles.size());
+  const auto count = static_cast<std::uint32_t>(m.triangleCount());
   Put{header + 80}.bin(count);
   f.write(header, sizeof header);
-  writeChunks(f, m.triangles.size(), kBinaryRecord, [&](std::size_t i, Put& put) {
-    const auto& t = m.triangles[i];
-    const Vec3 &a = m.positions[t[0]], &b = m.positions[t[1]], &c = m.positions[t[2]];
+  writeChunks(f, m.triangleCount(), kBinaryRecord, [&](std::size_t i, Put& put) {
+    const std::array<int, 3> t = m.triangle(i);
+    const Vec3 a = m.position(t[0]), b = m.position(t[1]), c = m.position(t[2]);
     const Vec3 cross = (b - a).cross(c - a);
     const Vec3 n = cross.norm() > 0 ? Vec3(cross.normalized()) : Vec3::Zero();
     for (const Vec3* p : {&n, &a, &b, &c})
@@ -345,27 +402,68 @@ void writeStl(io::AtomicFile& f, const Mesh& m, const std::string& path) {
   });
 }
 
+// A source in the files' axes: positions and normals turned as toUpAxis turns a Mesh.
+class TurnedSource final : public MeshSource {
+ public:
+  TurnedSource(const MeshSource& s, morph::UpAxis up) : s_(s), up_(up) {}
+  std::size_t vertexCount() const override { return s_.vertexCount(); }
+  std::size_t triangleCount() const override { return s_.triangleCount(); }
+  bool hasNormals() const override { return s_.hasNormals(); }
+  bool hasUv() const override { return s_.hasUv(); }
+  bool hasSeams() const override { return s_.hasSeams(); }
+  bool hasSeamV() const override { return s_.hasSeamV(); }
+  SourceVertex vertex(std::size_t v) const override {
+    SourceVertex x = s_.vertex(v);
+    x.position = morph::toUpAxis(x.position, up_);
+    x.normal = morph::toUpAxis(x.normal.cast<double>(), up_).cast<float>();
+    return x;
+  }
+  Vec3 position(std::size_t v) const override { return morph::toUpAxis(s_.position(v), up_); }
+  std::array<int, 3> triangle(std::size_t t) const override { return s_.triangle(t); }
+  std::uint8_t seamCorners(std::size_t t) const override { return s_.seamCorners(t); }
+
+ private:
+  const MeshSource& s_;
+  const morph::UpAxis up_;
+};
+
 }  // namespace
 
-void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter* interrupter,
-               morph::UpAxis up, Precision precision) {
-  if (up != morph::UpAxis::Z) {
-    Mesh turned = mesh;
-    toUpAxis(turned, up);
-    return writeMesh(path, turned, interrupter, morph::UpAxis::Z, precision);
-  }
+namespace detail {
+
+SourceVertex HeldMesh::vertex(std::size_t v) const {
+  SourceVertex x;
+  x.position = m_.positions[v];
+  if (v < m_.normals.size()) x.normal = m_.normals[v];
+  if (v < m_.uv.size()) x.uv = m_.uv[v];
+  if (v < m_.seamU.size()) x.seamU = m_.seamU[v];
+  if (v < m_.seamV.size()) x.seamV = m_.seamV[v];
+  return x;
+}
+
+void writeSource(const std::string& path, const MeshSource& source,
+                 const io::Interrupter* interrupter, morph::UpAxis up, Precision precision) {
+  if (up != morph::UpAxis::Z)
+    return writeSource(path, TurnedSource(source, up), interrupter, morph::UpAxis::Z, precision);
   const io::Format format = requireMeshFormat(path);
-  checkIndices(mesh, path);
-  checkValues(mesh, path);
+  checkIndices(source, path);
+  checkValues(source, path);
   // Written straight into the atomic file, every write checked (a full disk or a size limit
   // is an error, not a truncated file), then synced and renamed into place. No lock: the
   // frames of a run write in parallel.
   io::AtomicFile file(path, interrupter);
-  if (format == io::Format::Obj) writeObj(file, mesh);
-  if (format == io::Format::Ply) writePly(file, mesh, precision);
-  if (format == io::Format::Off) writeOff(file, mesh);
-  if (format == io::Format::Stl) writeStl(file, mesh, path);
+  if (format == io::Format::Obj) writeObj(file, source);
+  if (format == io::Format::Ply) writePly(file, source, precision);
+  if (format == io::Format::Off) writeOff(file, source);
+  if (format == io::Format::Stl) writeStl(file, source, path);
   file.commit();
+}
+
+}  // namespace detail
+
+void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter* interrupter,
+               morph::UpAxis up, Precision precision) {
+  detail::writeSource(path, detail::HeldMesh(mesh), interrupter, up, precision);
 }
 
 std::vector<int> fileVertices(const Mesh& mesh, io::Format format) {
@@ -376,7 +474,7 @@ std::vector<int> fileVertices(const Mesh& mesh, io::Format format) {
   for (std::size_t v = 0; v < out.size(); ++v)
     out[v] = static_cast<int>(v);
   if (format == io::Format::Ply) {
-    for (const auto& [v, variant] : seamCopies(mesh).list)
+    for (const auto& [v, variant] : seamCopies(detail::HeldMesh(mesh)).list)
       out.push_back(v);
   }
   return out;

@@ -10,9 +10,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "mesh_source.h"
 #include "skelmorph/morph/frames.h"
 #include "skelmorph/morph/rotation.h"
 #include "skelmorph/skin/error.h"
+#include "skelmorph/skin/tube_io.h"
 
 namespace skelmorph::skin {
 namespace {
@@ -153,23 +155,96 @@ std::vector<RingFrame> ringFrames(const morph::Curve& curve, const std::vector<Q
   return ring;
 }
 
+// The tube's shape, ring by ring: what a vertex is, wherever it is stored.
+struct TubeShape {
+  TubeShape(const TubeOptions& o, const std::vector<RingFrame>& ring, double L)
+      : o(o),
+        profile(o.profile),
+        ring(ring),
+        n(static_cast<int>(ring.size()) - 1),
+        M(o.profile.size()),
+        rings(o.closed ? n : n + 1),
+        closed(o.closed),
+        world(o.uvUnits == UvUnits::World),
+        L(L),
+        perimeter(o.profile.perimeter()) {}
+
+  // Vertex v: profile vertex j scaled by `scale` and lifted by `lift` along `D` around ring f.
+  detail::SourceVertex vertex(std::size_t v, const RingFrame& f, int j, double scale, const Vec3& D,
+                              double lift, double cosPhi, double sinPhi, double vCoord) const {
+    const Vec2& p = profile.points()[j];
+    const Vec2& pn = profile.normals()[j];
+    Vec3 off = f.radius * scale * (p.x() * f.Y + p.y() * f.Z);
+    Vec3 nrm = pn.x() * f.Y + pn.y() * f.Z;
+    if (f.stretch != 1.0) {
+      off += (f.stretch - 1.0) * off.dot(f.across) * f.across;
+      nrm += (1.0 / f.stretch - 1.0) * nrm.dot(f.across) * f.across;  // inverse transpose
+    }
+    nrm.normalize();
+    // Radius changing along the curve tilts the side normal towards -T by r' (p . n).
+    Vec3 side = nrm - f.dr * p.dot(pn) * f.T;
+    side.normalize();
+    const Vec3 normal = (cosPhi * side + sinPhi * D).normalized();
+    detail::SourceVertex x;
+    x.position = f.center + off + lift * D;
+    x.normal = normal.cast<float>();
+    const double uEnd = world ? perimeter * f.radius : 1.0;
+    x.uv = Vector2f(static_cast<float>(profile.perimeterFraction()[j] * uEnd),
+                    static_cast<float>(vCoord));
+    x.seamU = j == 0 ? static_cast<float>(uEnd) : x.uv.x();
+    if (closed) x.seamV = v < std::size_t(M) ? static_cast<float>(world ? L : 1.0) : x.uv.y();
+    return x;
+  }
+  // Vertex v of the rings at the skeleton's vertices (v < rings M).
+  detail::SourceVertex ringVertex(std::size_t v) const {
+    const RingFrame& f = ring[v / M];
+    return vertex(v, f, static_cast<int>(v % M), 1.0, f.T, 0.0, 1.0, 0.0, vOf(f.s));
+  }
+  double vOf(double arc) const { return world ? arc : arc / L; }
+
+  // Triangle t < n M 2 of the strips between consecutive rings (the seam at j = M - 1 -> 0),
+  // and its seam flags: quad (i, j) -> (a, b, c), (a, c, d).
+  std::array<int, 3> stripTriangle(std::size_t t, std::uint8_t& flags) const {
+    const int i = static_cast<int>(t / (2 * std::size_t(M)));
+    const int j = static_cast<int>(t % (2 * std::size_t(M)) / 2);
+    const bool second = t & 1;
+    const int ringA = i * M, ringB = (i + 1) % rings * M, jn = (j + 1) % M;
+    const int a = ringA + j, b = ringA + jn, c = ringB + jn, d = ringB + j;
+    const bool seamB = j == M - 1;  // b and c sit at j = 0 on the far side
+    flags = seamB ? (second ? 0b010 : 0b110) : 0;
+    if (closed && i == n - 1)  // ring 0 seen from the loop's end: its corners take seamV
+      flags |= (second ? 0b110 : 0b100) << 3;
+    return second ? std::array<int, 3>{a, c, d} : std::array<int, 3>{a, b, c};
+  }
+
+  const TubeOptions& o;
+  const Profile& profile;
+  const std::vector<RingFrame>& ring;
+  const int n, M, rings;  // edges, profile vertices, rings
+  const bool closed, world;
+  const double L, perimeter;
+};
+
 // Writes the tube's vertices and triangles into a mesh whose buffers it sizes once. Vertex
 // layout: the rings of M, then each cap's vertices (tubeSize); triangles: the strips, then
 // the caps.
+// `mesh` may hold the caps alone (allocateCaps): its vertex and triangle k are then the tube's
+// vBase_ + k and tBase_ + k.
 class TubeBuilder {
  public:
-  TubeBuilder(const TubeOptions& o, const std::vector<RingFrame>& ring, double L, Mesh& mesh)
-      : o_(o),
-        profile_(o.profile),
-        ring_(ring),
+  TubeBuilder(const TubeShape& shape, Mesh& mesh)
+      : shape_(shape),
+        o_(shape.o),
+        profile_(shape.profile),
+        ring_(shape.ring),
         mesh_(mesh),
-        n_(static_cast<int>(ring.size()) - 1),
-        M_(o.profile.size()),
-        rings_(o.closed ? n_ : n_ + 1),
-        closed_(o.closed),
-        world_(o.uvUnits == UvUnits::World),
-        L_(L),
-        perimeter_(o.profile.perimeter()) {}
+        n_(shape.n),
+        M_(shape.M),
+        rings_(shape.rings),
+        closed_(shape.closed),
+        world_(shape.world),
+        L_(shape.L),
+        perimeter_(shape.perimeter) {}
 
   void allocate(const TubeSize& size) {
     resizeLarge(mesh_.positions, size.vertices);
@@ -181,6 +256,19 @@ class TubeBuilder {
     resizeLarge(mesh_.triangles, size.triangles);
     resizeLarge(mesh_.seamCorners, mesh_.triangles.size());
     std::fill(mesh_.seamCorners.begin(), mesh_.seamCorners.end(), std::uint8_t(0));
+  }
+  // The caps' vertices and triangles only (an open tube's, after the rings and strips).
+  void allocateCaps(const TubeSize& size) {
+    vBase_ = static_cast<std::size_t>(n_ + 1) * M_;
+    tBase_ = static_cast<std::size_t>(n_) * M_ * 2;
+    const std::size_t vertices = closed_ ? 0 : size.vertices - vBase_;
+    const std::size_t triangles = closed_ ? 0 : size.triangles - tBase_;
+    mesh_.positions.resize(vertices);
+    mesh_.normals.resize(vertices);
+    mesh_.uv.resize(vertices);
+    mesh_.seamU.resize(vertices);
+    mesh_.triangles.resize(triangles);
+    mesh_.seamCorners.assign(triangles, 0);
   }
 
   // The rings at the skeleton's vertices (in parallel for long curves).
@@ -221,45 +309,31 @@ class TubeBuilder {
   }
 
  private:
-  // A vertex of the profile scaled by `scale` and lifted by `lift` along `D` around ring f.
+  // Vertex v: profile vertex j scaled by `scale` and lifted by `lift` along `D` around ring f.
   void place(std::size_t v, const RingFrame& f, int j, double scale, const Vec3& D, double lift,
              double cosPhi, double sinPhi, double vCoord) {
-    const Vec2& p = profile_.points()[j];
-    const Vec2& pn = profile_.normals()[j];
-    Vec3 off = f.radius * scale * (p.x() * f.Y + p.y() * f.Z);
-    Vec3 nrm = pn.x() * f.Y + pn.y() * f.Z;
-    if (f.stretch != 1.0) {
-      off += (f.stretch - 1.0) * off.dot(f.across) * f.across;
-      nrm += (1.0 / f.stretch - 1.0) * nrm.dot(f.across) * f.across;  // inverse transpose
-    }
-    nrm.normalize();
-    // Radius changing along the curve tilts the side normal towards -T by r' (p . n).
-    Vec3 side = nrm - f.dr * p.dot(pn) * f.T;
-    side.normalize();
-    const Vec3 normal = (cosPhi * side + sinPhi * D).normalized();
-    mesh_.positions[v] = f.center + off + lift * D;
-    mesh_.normals[v] = normal.cast<float>();
-    const double uEnd = world_ ? perimeter_ * f.radius : 1.0;
-    mesh_.uv[v] = Vector2f(static_cast<float>(profile_.perimeterFraction()[j] * uEnd),
-                           static_cast<float>(vCoord));
-    mesh_.seamU[v] = j == 0 ? static_cast<float>(uEnd) : mesh_.uv[v].x();
-    if (closed_)
-      mesh_.seamV[v] =
-          v < std::size_t(M_) ? static_cast<float>(world_ ? L_ : 1.0) : mesh_.uv[v].y();
+    store(v, shape_.vertex(v, f, j, scale, D, lift, cosPhi, sinPhi, vCoord));
+  }
+  void store(std::size_t v, const detail::SourceVertex& x) {
+    v -= vBase_;
+    mesh_.positions[v] = x.position;
+    mesh_.normals[v] = x.normal;
+    mesh_.uv[v] = x.uv;
+    mesh_.seamU[v] = x.seamU;
+    if (closed_) mesh_.seamV[v] = x.seamV;
   }
   double vOf(double arc) const { return world_ ? arc : arc / L_; }
 
   void ringRange(int i0, int i1) {
     if (o_.interrupter && o_.interrupter->stopRequested()) return;  // checked after the loop
-    for (int i = i0; i < i1; ++i)
-      for (int j = 0; j < M_; ++j)
-        place(static_cast<std::size_t>(i) * M_ + j, ring_[i], j, 1.0, ring_[i].T, 0.0, 1.0, 0.0,
-              vOf(ring_[i].s));
+    for (std::size_t v = std::size_t(i0) * M_, end = std::size_t(i1) * M_; v < end; ++v)
+      store(v, shape_.ringVertex(v));
   }
 
   // Quad (i, j) -> (a, b, c), (a, c, d) between two rings of M vertices whose first vertices
   // are ringA and ringB.
   void quadStrip(std::size_t tri, int ringA, int ringB, bool flip) {
+    tri -= tBase_;
     for (int j = 0; j < M_; ++j) {
       const int jn = (j + 1) % M_;
       const int a = ringA + j, b = ringA + jn, c = ringB + jn, d = ringB + j;
@@ -280,32 +354,27 @@ class TubeBuilder {
 
   void stripRange(int i0, int i1) {
     if (o_.interrupter && o_.interrupter->stopRequested()) return;  // checked after the loop
-    for (int i = i0; i < i1; ++i) {
-      const std::size_t first = static_cast<std::size_t>(i) * M_ * 2;
-      quadStrip(first, i * M_, (i + 1) % rings_ * M_, false);
-      if (closed_ && i == n_ - 1)  // ring 0 seen from the loop's end: its corners take seamV
-        for (int j = 0; j < M_; ++j) {
-          mesh_.seamCorners[first + 2 * j] |= 0b100 << 3;      // (a, b, c): c
-          mesh_.seamCorners[first + 2 * j + 1] |= 0b110 << 3;  // (a, c, d): c, d
-        }
-    }
+    for (std::size_t t = std::size_t(i0) * M_ * 2, end = std::size_t(i1) * M_ * 2; t < end; ++t)
+      mesh_.triangles[t] = shape_.stripTriangle(t, mesh_.seamCorners[t]);
   }
 
   // A centre or pole vertex at `p` with normal D, and the fan joining it to a ring.
   int apex(const Vec3& p, const Vec3& D, double radius, double arc) {
-    mesh_.positions[vert_] = p;
-    mesh_.normals[vert_] = D.cast<float>();
-    mesh_.uv[vert_] = Vector2f(static_cast<float>(0.5 * (world_ ? perimeter_ * radius : 1.0)),
-                               static_cast<float>(vOf(arc)));
-    mesh_.seamU[vert_] = mesh_.uv[vert_].x();
+    const std::size_t v = vert_ - vBase_;
+    mesh_.positions[v] = p;
+    mesh_.normals[v] = D.cast<float>();
+    mesh_.uv[v] = Vector2f(static_cast<float>(0.5 * (world_ ? perimeter_ * radius : 1.0)),
+                           static_cast<float>(vOf(arc)));
+    mesh_.seamU[v] = mesh_.uv[v].x();
     return static_cast<int>(vert_++);
   }
   void fan(int ringFirst, int top, bool flip) {
     for (int j = 0; j < M_; ++j) {
       const int a = ringFirst + j, b = ringFirst + (j + 1) % M_;
       const bool seam = j == M_ - 1;  // b sits at j = 0 on the far side
-      mesh_.triangles[tri_] = flip ? std::array<int, 3>{a, top, b} : std::array<int, 3>{a, b, top};
-      mesh_.seamCorners[tri_++] = seam ? (flip ? 0b100 : 0b010) : 0;
+      mesh_.triangles[tri_ - tBase_] =
+          flip ? std::array<int, 3>{a, top, b} : std::array<int, 3>{a, b, top};
+      mesh_.seamCorners[tri_++ - tBase_] = seam ? (flip ? 0b100 : 0b010) : 0;
     }
   }
 
@@ -317,9 +386,9 @@ class TubeBuilder {
     }
     for (const auto& t : triangulatePolygon(profile_.points())) {
       if (flip)
-        mesh_.triangles[tri_++] = {base + t[0], base + t[2], base + t[1]};
+        mesh_.triangles[tri_++ - tBase_] = {base + t[0], base + t[2], base + t[1]};
       else
-        mesh_.triangles[tri_++] = {base + t[0], base + t[1], base + t[2]};
+        mesh_.triangles[tri_++ - tBase_] = {base + t[0], base + t[1], base + t[2]};
     }
   }
 
@@ -343,6 +412,7 @@ class TubeBuilder {
     fan(prev, apex(f.center + f.radius * D, D, f.radius, poleArc), flip);
   }
 
+  const TubeShape& shape_;
   const TubeOptions& o_;
   const Profile& profile_;
   const std::vector<RingFrame>& ring_;
@@ -350,7 +420,59 @@ class TubeBuilder {
   const int n_, M_, rings_;  // edges, profile vertices, rings
   const bool closed_, world_;
   const double L_, perimeter_;
-  std::size_t tri_ = 0, vert_ = 0;  // the caps' next triangle and vertex
+  std::size_t tri_ = 0, vert_ = 0;     // the caps' next triangle and vertex
+  std::size_t vBase_ = 0, tBase_ = 0;  // the tube's indices of the mesh's first ones
+};
+
+// The tube as the writers ask for it, never held whole: a ring's vertices come from its
+// frame, the strips' triangles from the ring numbers; only the caps (a few rings) are built
+// and kept. The same values as buildTube's mesh, bit for bit.
+class TubeSource final : public detail::MeshSource {
+ public:
+  TubeSource(const TubeShape& shape, const TubeSize& size)
+      : shape_(shape),
+        size_(size),
+        ringVertices_(std::size_t(shape.rings) * shape.M),
+        stripTriangles_(std::size_t(shape.n) * shape.M * 2) {
+    TubeBuilder caps(shape, caps_);
+    caps.allocateCaps(size);
+    caps.caps();
+  }
+  std::size_t vertexCount() const override { return size_.vertices; }
+  std::size_t triangleCount() const override { return size_.triangles; }
+  bool hasNormals() const override { return true; }
+  bool hasUv() const override { return true; }
+  bool hasSeams() const override { return true; }
+  bool hasSeamV() const override { return shape_.closed; }
+  detail::SourceVertex vertex(std::size_t v) const override {
+    if (v < ringVertices_) return shape_.ringVertex(v);
+    v -= ringVertices_;
+    detail::SourceVertex x;
+    x.position = caps_.positions[v];
+    x.normal = caps_.normals[v];
+    x.uv = caps_.uv[v];
+    x.seamU = caps_.seamU[v];
+    return x;
+  }
+  std::array<int, 3> triangle(std::size_t t) const override {
+    std::uint8_t flags;
+    return t < stripTriangles_ ? shape_.stripTriangle(t, flags)
+                               : caps_.triangles[t - stripTriangles_];
+  }
+  std::uint8_t seamCorners(std::size_t t) const override {
+    std::uint8_t flags = 0;
+    if (t < stripTriangles_)
+      shape_.stripTriangle(t, flags);
+    else
+      flags = caps_.seamCorners[t - stripTriangles_];
+    return flags;
+  }
+
+ private:
+  const TubeShape& shape_;
+  const TubeSize size_;
+  const std::size_t ringVertices_, stripTriangles_;
+  Mesh caps_;  // vertex k: the tube's ringVertices_ + k; triangle k: stripTriangles_ + k
 };
 
 }  // namespace
@@ -378,7 +500,8 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   std::vector<TightBend> bends;
   const std::vector<RingFrame> ring = ringFrames(curve, frames, o, arc, bends);
 
-  TubeBuilder builder(o, ring, arc.total(), mesh);
+  const TubeShape shape(o, ring, arc.total());
+  TubeBuilder builder(shape, mesh);
   builder.allocate(size);
   builder.rings();
   io::reportProgress(o.interrupter, 0.5);
@@ -387,6 +510,22 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   if (o.onTightBend)
     for (const TightBend& b : bends)
       o.onTightBend(b);
+}
+
+void writeTube(const std::string& path, const morph::Curve& curve, const TubeOptions& o,
+               morph::UpAxis up, Precision precision) {
+  morph::validatePolyline(curve.points, "tube skeleton");
+  const TubeSize size = tubeSize(curve.points.size(), o);
+  checkTube(curve, o, size);
+  const std::vector<Quat> frames = edgeFrames(curve, o);
+  const ArcLengths arc(curve.points);
+  std::vector<TightBend> bends;
+  const std::vector<RingFrame> ring = ringFrames(curve, frames, o, arc, bends);
+  if (o.onTightBend)
+    for (const TightBend& b : bends)
+      o.onTightBend(b);
+  const TubeShape shape(o, ring, arc.total());
+  detail::writeSource(path, TubeSource(shape, size), o.interrupter, up, precision);
 }
 
 Mesh buildTube(const morph::Curve& curve, const TubeOptions& options) {
