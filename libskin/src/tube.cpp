@@ -491,41 +491,54 @@ TubeSize tubeSize(std::size_t points, const TubeOptions& o) {
   return {(n + 1) * M + 2 * capVerts, n * M * 2 + 2 * capTris};
 }
 
-void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
+namespace {
+
+// What buildTube and writeTube check and compute first: the size, the rings' frames, the
+// tight bends.
+struct Rings {
+  TubeSize size;
+  std::vector<RingFrame> ring;
+  double length = 0;
+  std::vector<TightBend> bends;
+};
+Rings ringsOf(const morph::Curve& curve, const TubeOptions& o) {
   morph::validatePolyline(curve.points, "tube skeleton");
-  const TubeSize size = tubeSize(curve.points.size(), o);
-  checkTube(curve, o, size);
+  Rings r;
+  r.size = tubeSize(curve.points.size(), o);
+  checkTube(curve, o, r.size);
   const std::vector<Quat> frames = edgeFrames(curve, o);
   const ArcLengths arc(curve.points);
-  std::vector<TightBend> bends;
-  const std::vector<RingFrame> ring = ringFrames(curve, frames, o, arc, bends);
+  r.ring = ringFrames(curve, frames, o, arc, r.bends);
+  r.length = arc.total();
+  return r;
+}
 
-  const TubeShape shape(o, ring, arc.total());
+void tellTightBends(const TubeOptions& o, const Rings& r) {
+  if (o.onTightBend)
+    for (const TightBend& b : r.bends)
+      o.onTightBend(b);
+}
+
+}  // namespace
+
+void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
+  const Rings r = ringsOf(curve, o);
+  const TubeShape shape(o, r.ring, r.length);
   TubeBuilder builder(shape, mesh);
-  builder.allocate(size);
+  builder.allocate(r.size);
   builder.rings();
   io::reportProgress(o.interrupter, 0.5);
   builder.strips();
   builder.caps();
-  if (o.onTightBend)
-    for (const TightBend& b : bends)
-      o.onTightBend(b);
+  tellTightBends(o, r);
 }
 
 void writeTube(const std::string& path, const morph::Curve& curve, const TubeOptions& o,
                morph::UpAxis up, Precision precision) {
-  morph::validatePolyline(curve.points, "tube skeleton");
-  const TubeSize size = tubeSize(curve.points.size(), o);
-  checkTube(curve, o, size);
-  const std::vector<Quat> frames = edgeFrames(curve, o);
-  const ArcLengths arc(curve.points);
-  std::vector<TightBend> bends;
-  const std::vector<RingFrame> ring = ringFrames(curve, frames, o, arc, bends);
-  if (o.onTightBend)
-    for (const TightBend& b : bends)
-      o.onTightBend(b);
-  const TubeShape shape(o, ring, arc.total());
-  detail::writeSource(path, TubeSource(shape, size), o.interrupter, up, precision);
+  const Rings r = ringsOf(curve, o);
+  tellTightBends(o, r);
+  const TubeShape shape(o, r.ring, r.length);
+  detail::writeSource(path, TubeSource(shape, r.size), o.interrupter, up, precision);
 }
 
 Mesh buildTube(const morph::Curve& curve, const TubeOptions& options) {
