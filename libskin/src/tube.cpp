@@ -174,12 +174,10 @@ struct TubeShape {
                               double lift, double cosPhi, double sinPhi, double vCoord) const {
     const Vec2& p = profile.points()[j];
     const Vec2& pn = profile.normals()[j];
-    Vec3 off = f.radius * scale * (p.x() * f.Y + p.y() * f.Z);
+    const Vec3 off = offset(f, j, scale);
     Vec3 nrm = pn.x() * f.Y + pn.y() * f.Z;
-    if (f.stretch != 1.0) {
-      off += (f.stretch - 1.0) * off.dot(f.across) * f.across;
+    if (f.stretch != 1.0)
       nrm += (1.0 / f.stretch - 1.0) * nrm.dot(f.across) * f.across;  // inverse transpose
-    }
     nrm.normalize();
     // Radius changing along the curve tilts the side normal towards -T by r' (p . n).
     Vec3 side = nrm - f.dr * p.dot(pn) * f.T;
@@ -194,6 +192,18 @@ struct TubeShape {
     x.seamU = j == 0 ? static_cast<float>(uEnd) : x.uv.x();
     if (closed) x.seamV = v < std::size_t(M) ? static_cast<float>(world ? L : 1.0) : x.uv.y();
     return x;
+  }
+  // Profile vertex j scaled by `scale` around ring f, stretched across the bend.
+  Vec3 offset(const RingFrame& f, int j, double scale) const {
+    const Vec2& p = profile.points()[j];
+    Vec3 off = f.radius * scale * (p.x() * f.Y + p.y() * f.Z);
+    if (f.stretch != 1.0) off += (f.stretch - 1.0) * off.dot(f.across) * f.across;
+    return off;
+  }
+  // The position of ring vertex v alone (ringVertex(v).position).
+  Vec3 ringPosition(std::size_t v) const {
+    const RingFrame& f = ring[v / M];
+    return f.center + offset(f, static_cast<int>(v % M), 1.0) + 0.0 * f.T;
   }
   // Vertex v of the rings at the skeleton's vertices (v < rings M).
   detail::SourceVertex ringVertex(std::size_t v) const {
@@ -453,6 +463,9 @@ class TubeSource final : public detail::MeshSource {
     x.uv = caps_.uv[v];
     x.seamU = caps_.seamU[v];
     return x;
+  }
+  Vec3 position(std::size_t v) const override {
+    return v < ringVertices_ ? shape_.ringPosition(v) : caps_.positions[v - ringVertices_];
   }
   std::array<int, 3> triangle(std::size_t t) const override {
     std::uint8_t flags;
