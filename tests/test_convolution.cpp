@@ -495,17 +495,33 @@ TEST(Convolution, VdbUuidIsTheContentsHash) {
   ASSERT_GT(a.size(), std::size_t(3) << 20);
   EXPECT_EQ(a.substr(21, 36), uuidOf(a));
   // Byte for byte what OpenVDB's io::Stream writes into memory, its UUID replaced by the
-  // hash of the rest (as the writer did before it wrote straight to the file).
-  {
+  // hash of the rest (as the writer did before it wrote straight to the file): the leaves,
+  // which writeVdb compresses in parallel chunks of 64, in OpenVDB's order and encoding; a
+  // vector grid too, and on one thread as on two.
+  auto streamed = [&](const openvdb::GridPtrVec& grids) {
     std::ostringstream os(std::ios::out | std::ios::binary);
     openvdb::io::Stream stream(os);
     stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-    stream.write(openvdb::GridPtrVec{g.surface, g.density});
+    stream.write(grids);
     std::string memory = os.str();
-    ASSERT_EQ(memory.size(), a.size());
     memory.replace(21, 36, uuidOf(memory));
-    EXPECT_TRUE(memory == a) << "the file differs from the stream's bytes";
+    return memory;
+  };
+  ASSERT_GT(g.surface->tree().leafCount(), 10u * 64);
+  EXPECT_TRUE(streamed({g.surface, g.density}) == a) << "the file differs from the stream's bytes";
+  openvdb::Vec3SGrid::Ptr vectors = openvdb::Vec3SGrid::create();
+  vectors->setName("v");
+  for (auto it = g.density->cbeginValueOn(); it; ++it)
+    vectors->tree().setValue(it.getCoord(), openvdb::Vec3s(*it, 2 * *it, it.getCoord().x()));
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    writeVdb((dir / "v1.vdb").string(), {vectors, g.surface});
   }
+  writeVdb((dir / "v.vdb").string(), {vectors, g.surface});
+  EXPECT_TRUE(streamed({vectors, g.surface}) == bytes(dir / "v.vdb"));
+  EXPECT_TRUE(bytes(dir / "v1.vdb") == bytes(dir / "v.vdb"));
+  fs::remove(dir / "v.vdb");
+  fs::remove(dir / "v1.vdb");
   writeVdb((dir / "b.vdb").string(), {g.surface});
   const std::string b = bytes(dir / "b.vdb");
   EXPECT_EQ(b.substr(21, 36), uuidOf(b));

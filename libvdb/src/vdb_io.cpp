@@ -9,9 +9,18 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <ostream>
+#include <sstream>
+#include <stdexcept>
 #include <streambuf>
+#include <string>
 #include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/Compression.h>
@@ -267,6 +276,70 @@ class FloatGridReader : public openvdb::io::Archive {
   }
 };
 
+// A grid that writes its leaves as OpenVDB writes them, byte for byte (each leaf's mask and
+// compressed values, in the tree's order), but compresses them in parallel first: OpenVDB's
+// writer compresses one leaf after another, a serial tenth of `convolve`'s time (issue 24).
+// It shares the grid's tree, transform and metadata; the archive asks it for its buffers
+// with the stream's per-grid state (compression, background, half floats) set, which each
+// chunk's stream copies (copyfmt: the iword and pword slots OpenVDB keeps them in).
+template <class GridT>
+class ParallelBuffers final : public GridT {
+ public:
+  explicit ParallelBuffers(GridT& grid) : GridT(grid, openvdb::ShallowCopy()) {}
+
+  void writeBuffers(std::ostream& os) const override {
+    if (this->hasMultiPassIO()) return GridT::writeBuffers(os);
+    using LeafT = typename GridT::TreeType::LeafNodeType;
+    std::vector<const LeafT*> leaves;  // in the order the tree writes them (depth first)
+    leaves.reserve(this->tree().leafCount());
+    for (auto it = this->tree().cbeginLeaf(); it; ++it)
+      leaves.push_back(it.getLeaf());
+    const bool toHalf = this->saveFloatAsHalf();
+    constexpr std::size_t kLeaves = 64;
+    const std::size_t chunks = (leaves.size() + kLeaves - 1) / kLeaves;
+    std::vector<std::string> bytes(chunks);
+    std::vector<char> done(chunks, 0);
+    // A context of its own: a cancelled caller (another frame of a run failing) must not end
+    // the loop early and leave chunks out of the file. Isolated: a waiting thread runs only
+    // this loop's chunks.
+    tbb::task_group_context own(tbb::task_group_context::isolated);
+    tbb::this_task_arena::isolate([&] {
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, chunks, 1),
+          [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t c = r.begin(); c < r.end(); ++c) {
+              std::ostringstream out;
+              out.copyfmt(os);
+              for (std::size_t i = c * kLeaves, end = std::min(leaves.size(), i + kLeaves); i < end;
+                   ++i)
+                leaves[i]->writeBuffers(out, toHalf);
+              bytes[c] = out.str();
+              done[c] = 1;
+            }
+          },
+          own);
+    });
+    if (std::count(done.begin(), done.end(), 1) != std::ptrdiff_t(chunks))
+      throw std::runtime_error("the grid's leaves were not all encoded");
+    for (const std::string& b : bytes)
+      os.write(b.data(), static_cast<std::streamsize>(b.size()));
+  }
+};
+
+// The grids to hand the archive: float and vector grids (skelmorph's own) as ParallelBuffers.
+openvdb::GridCPtrVec withParallelBuffers(const openvdb::GridPtrVec& grids) {
+  openvdb::GridCPtrVec out;
+  for (const openvdb::GridBase::Ptr& g : grids) {
+    if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(g))
+      out.push_back(std::make_shared<ParallelBuffers<openvdb::FloatGrid>>(*f));
+    else if (auto v = openvdb::GridBase::grid<openvdb::Vec3SGrid>(g))
+      out.push_back(std::make_shared<ParallelBuffers<openvdb::Vec3SGrid>>(*v));
+    else
+      out.push_back(g);
+  }
+  return out;
+}
+
 }  // namespace
 
 void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
@@ -288,7 +361,7 @@ void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
     openvdb::io::Stream stream(os);
     if (openvdb::io::Archive::hasBloscCompression())
       stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-    stream.write(grids);
+    stream.write(withParallelBuffers(grids));
     buffer.finish();
   } catch (const io::Error&) {  // the file's own (OutputError, Interrupted): as they are
     throw;
