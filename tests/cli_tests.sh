@@ -398,14 +398,15 @@ launched empty 'glibc.malloc.hugetlb=1|x|' GLIBC_TUNABLES= -- x
 # Through a link in another folder (the core is beside the real file) and through PATH.
 mkdir -p "$tmp/elsewhere"
 ln -sf "$tmp/launch/bin/skelmorph" "$tmp/elsewhere/sk"
-env -u GLIBC_TUNABLES "$tmp/elsewhere/sk" a >"$tmp/stdout" 2>&1
+env -u GLIBC_TUNABLES "$tmp/elsewhere/sk" a >"$tmp/stdout" 2>"$tmp/stderr"
 [ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = 'glibc.malloc.hugetlb=1|a|' ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL launcher through a link: $(cat "$tmp/stdout")"; }
-env -u GLIBC_TUNABLES PATH="$tmp/elsewhere:$PATH" sk b >"$tmp/stdout" 2>&1
+env -u GLIBC_TUNABLES PATH="$tmp/elsewhere:$PATH" sk b >"$tmp/stdout" 2>"$tmp/stderr"
 [ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = 'glibc.malloc.hugetlb=1|b|' ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL launcher through PATH: $(cat "$tmp/stdout")"; }
 # Without /proc (a mount namespace hiding it; where unshare may, as root in CI).
 if unshare -m true 2>/dev/null; then
-  unshare -m sh -c 'mount -t tmpfs none /proc && exec env -u GLIBC_TUNABLES "$0" c' "$tmp/elsewhere/sk" >"$tmp/stdout" 2>&1
-  [ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = 'glibc.malloc.hugetlb=1|c|' ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL launcher without /proc: $(cat "$tmp/stdout")"; }
+  # stdout alone: a sanitizer build's launcher warns on stderr that it cannot name itself.
+  unshare -m sh -c 'mount -t tmpfs none /proc && exec env -u GLIBC_TUNABLES "$0" c' "$tmp/elsewhere/sk" >"$tmp/stdout" 2>"$tmp/stderr"
+  [ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = 'glibc.malloc.hugetlb=1|c|' ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL launcher without /proc: $(cat "$tmp/stdout" "$tmp/stderr")"; }
 fi
 # The core beside the launcher comes first; a core that cannot run is named with its reason.
 mkdir -p "$tmp/beside/bin" "$tmp/beside/libexec/skelmorph"
