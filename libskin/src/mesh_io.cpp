@@ -55,13 +55,14 @@ struct Put {
 // Records [0, n) encoded in chunks, in parallel, and written to the file in order while the
 // next chunks are encoded (a pipeline: one chunk to the file at a time, the others encoding on
 // the other threads). The bytes are those of one pass in order: each record's encoding
-// depends on the record alone. record(i, put) writes record i, at most maxRecord bytes. Each
+// depends on the record alone. records(begin, end, put) writes records [begin, end), at most
+// maxRecord bytes each (a chunk's, so that a source computes them as a block). Each
 // chunk in flight has a buffer, reused: the pipeline holds at most `tokens` chunks and
 // writes them in order, so chunk c's buffer (c mod tokens) was written out with chunk
 // c - tokens. Isolated: a thread waiting here runs only this pipeline's work, not another
 // frame of a run (which would hold its own file and meshes meanwhile).
-template <class Record>
-void writeChunks(io::AtomicFile& f, std::size_t n, std::size_t maxRecord, const Record& record) {
+template <class Records>
+void writeChunks(io::AtomicFile& f, std::size_t n, std::size_t maxRecord, const Records& records) {
   constexpr std::size_t kChunk = std::size_t(1) << 14;
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   if (chunks == 0) return;
@@ -81,8 +82,7 @@ void writeChunks(io::AtomicFile& f, std::size_t n, std::size_t maxRecord, const 
     std::unique_ptr<char[]>& buffer = buffers[c % tokens];
     if (!buffer) buffer.reset(new char[std::min(n, kChunk) * maxRecord]);
     Put put{buffer.get()};
-    for (std::size_t i = c * kChunk, end = std::min(n, i + kChunk); i < end; ++i)
-      record(i, put);
+    records(c * kChunk, std::min(n, c * kChunk + kChunk), put);
     return Piece{buffer.get(), static_cast<std::size_t>(put.p - buffer.get())};
   };
   std::size_t written = 0;
@@ -138,10 +138,6 @@ struct SeamCopies {
     const std::size_t key = 3 * std::size_t(v) + variant - 1;
     return std::lower_bound(index.begin(), index.end(), std::make_pair(key, 0))->second;
   }
-  // Triangle t's seam flags, read only when some corner uses a copy.
-  std::uint8_t flags(const MeshSource& m, std::size_t t) const {
-    return index.empty() ? 0 : m.seamCorners(t);
-  }
 };
 
 SeamCopies seamCopies(const MeshSource& m) {
@@ -149,15 +145,11 @@ SeamCopies seamCopies(const MeshSource& m) {
   if (!m.hasUv() || !m.hasSeams()) return c;
   c.seamV = m.hasSeamV();
   // Every corner that uses a copy, (key, its place among them), in the triangles' order.
-  const std::size_t triangles = m.triangleCount();
-  std::size_t count = 0;
-  for (std::size_t t = 0; t < triangles; ++t)
-    count += m.seamCorners(t) != 0;
+  const std::vector<std::size_t> seams = m.seamTriangles();
   std::vector<std::pair<std::size_t, std::size_t>> corners;
-  corners.reserve(3 * count);
-  for (std::size_t t = 0; t < triangles; ++t) {
+  corners.reserve(3 * seams.size());
+  for (std::size_t t : seams) {
     const std::uint8_t flags = m.seamCorners(t);
-    if (flags == 0) continue;
     const std::array<int, 3> tri = m.triangle(t);
     for (int k = 0; k < 3; ++k) {
       const int variant = cornerVariant(flags, c.seamV, k);
@@ -183,34 +175,61 @@ SeamCopies seamCopies(const MeshSource& m) {
   return c;
 }
 
+// A chunk's vertices, positions or triangles, fetched as a block into this thread's buffers
+// (reused: the chunks of a file are all of one size).
+struct Block {
+  const SourceVertex* vertices(const MeshSource& m, std::size_t begin, std::size_t end) {
+    vertex.resize(end - begin);
+    m.vertices(begin, end, vertex.data());
+    return vertex.data();
+  }
+  const Vec3* positions(const MeshSource& m, std::size_t begin, std::size_t end) {
+    position.resize(end - begin);
+    m.positions(begin, end, position.data());
+    return position.data();
+  }
+  // Triangles, and their seam flags when `withFlags` (else flags() is not to be read).
+  const std::array<int, 3>* triangles(const MeshSource& m, std::size_t begin, std::size_t end,
+                                      bool withFlags) {
+    triangle.resize(end - begin);
+    flag.resize(withFlags ? end - begin : 0);
+    m.triangles(begin, end, triangle.data(), withFlags ? flag.data() : nullptr);
+    return triangle.data();
+  }
+  std::uint8_t flags(std::size_t k) const { return flag.empty() ? 0 : flag[k]; }
+
+  std::vector<SourceVertex> vertex;
+  std::vector<Vec3> position;
+  std::vector<std::array<int, 3>> triangle;
+  std::vector<std::uint8_t> flag;
+};
+thread_local Block tBlock;
+
 // The texture coordinate of a vertex in a variant.
 Eigen::Vector2f variantUv(const SourceVertex& x, int variant) {
   return Eigen::Vector2f(variant & 1 ? x.seamU : x.uv.x(), variant & 2 ? x.seamV : x.uv.y());
 }
 
-// The first index in [0, n) where bad(i) holds, or n: in parallel, the same index a loop in
-// order finds.
-template <class Bad>
-std::size_t firstWhere(std::size_t n, const Bad& bad) {
-  return tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n, std::size_t(1) << 14), n,
-      [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
-        for (std::size_t i = r.begin(); i < r.end() && i < found; ++i)
-          if (bad(i)) return i;
-        return found;
-      },
-      [](std::size_t a, std::size_t b) { return std::min(a, b); });
-}
+// Blocks of 16 Ki vertices or triangles for the checks, in parallel.
+constexpr std::size_t kCheckBlock = std::size_t(1) << 14;
 
 void checkIndices(const MeshSource& m, const std::string& path) {
   const std::size_t nv = m.vertexCount(), triangles = m.triangleCount();
   if (nv > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw io::OutputError(path + ": more vertices than a 32-bit index holds");
+  if (m.indicesInRange()) return;
   auto outside = [&](int v) { return v < 0 || static_cast<std::size_t>(v) >= nv; };
-  const std::size_t f = firstWhere(triangles, [&](std::size_t t) {
-    const std::array<int, 3> tri = m.triangle(t);
-    return outside(tri[0]) || outside(tri[1]) || outside(tri[2]);
-  });
+  // The first triangle with a corner outside, or `triangles`: the one a loop in order finds.
+  const std::size_t f = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, triangles, kCheckBlock), triangles,
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
+        if (r.begin() >= found) return found;
+        const std::array<int, 3>* tri = tBlock.triangles(m, r.begin(), r.end(), false);
+        for (std::size_t t = r.begin(); t < r.end(); ++t, ++tri)
+          if (outside((*tri)[0]) || outside((*tri)[1]) || outside((*tri)[2])) return t;
+        return found;
+      },
+      [](std::size_t a, std::size_t b) { return std::min(a, b); });
   if (f == triangles) return;
   for (int v : m.triangle(f))
     if (outside(v))
@@ -237,14 +256,15 @@ void checkValues(const MeshSource& m, const std::string& path) {
   };
   const Firsts none{nv, nv, nv};
   const Firsts first = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, nv, std::size_t(1) << 14), none,
+      tbb::blocked_range<std::size_t>(0, nv, kCheckBlock), none,
       [&](const tbb::blocked_range<std::size_t>& r, Firsts found) {
-        for (std::size_t v = r.begin(); v < r.end() && v < found.position; ++v) {
-          const SourceVertex x = m.vertex(v);
-          const Vec3& p = x.position;
+        if (r.begin() >= found.position) return found;
+        const SourceVertex* x = tBlock.vertices(m, r.begin(), r.end());
+        for (std::size_t v = r.begin(); v < r.end() && v < found.position; ++v, ++x) {
+          const Vec3& p = x->position;
           if (!fits(p.x()) || !fits(p.y()) || !fits(p.z())) found.position = v;
-          if (normals && !x.normal.allFinite()) found.normal = std::min(found.normal, v);
-          if (uv && (!x.uv.allFinite() || (seams && !std::isfinite(x.seamU))))
+          if (normals && !x->normal.allFinite()) found.normal = std::min(found.normal, v);
+          if (uv && (!x->uv.allFinite() || (seams && !std::isfinite(x->seamU))))
             found.uv = std::min(found.uv, v);
         }
         return found;
@@ -269,6 +289,16 @@ void checkValues(const MeshSource& m, const std::string& path) {
                          "radius too large for world-unit UVs?)");
 }
 
+// The face records of [begin, end): `corner(tri, flags, k)` for each corner k, in a block.
+template <class Face>
+auto faces(const MeshSource& m, const SeamCopies& copy, const Face& face) {
+  return [&m, &copy, face](std::size_t begin, std::size_t end, Put& put) {  // used at once
+    const std::array<int, 3>* tri = tBlock.triangles(m, begin, end, !copy.index.empty());
+    for (std::size_t k = 0; k < end - begin; ++k)
+      face(tri[k], tBlock.flags(k), put);
+  };
+}
+
 // Wavefront OBJ: v, vn, vt per vertex; the corners on the profile's seam get a vt of their
 // own (u from the far side), so textures do not smear across the seam.
 void writeObj(io::AtomicFile& f, const MeshSource& m) {
@@ -276,40 +306,48 @@ void writeObj(io::AtomicFile& f, const MeshSource& m) {
   const std::size_t nv = m.vertexCount();
   f.write("# skelmorph mesh: " + std::to_string(nv) + " vertices, " +
           std::to_string(m.triangleCount()) + " triangles\n");
-  writeChunks(f, nv, kTextRecord, [&](std::size_t v, Put& put) {
-    const Vec3 p = m.position(v);
-    put.text("v ").num(p.x()).sp().num(p.y()).sp().num(p.z()).text("\n");
+  writeChunks(f, nv, kTextRecord, [&](std::size_t begin, std::size_t end, Put& put) {
+    const Vec3* p = tBlock.positions(m, begin, end);
+    for (std::size_t v = begin; v < end; ++v, ++p)
+      put.text("v ").num(p->x()).sp().num(p->y()).sp().num(p->z()).text("\n");
   });
   if (normals)
-    writeChunks(f, nv, kTextRecord, [&](std::size_t v, Put& put) {
-      const Eigen::Vector3f n = m.vertex(v).normal;
-      put.text("vn ").num(n.x()).sp().num(n.y()).sp().num(n.z()).text("\n");
+    writeChunks(f, nv, kTextRecord, [&](std::size_t begin, std::size_t end, Put& put) {
+      const SourceVertex* x = tBlock.vertices(m, begin, end);
+      for (std::size_t v = begin; v < end; ++v, ++x) {
+        const Eigen::Vector3f& n = x->normal;
+        put.text("vn ").num(n.x()).sp().num(n.y()).sp().num(n.z()).text("\n");
+      }
     });
   // The vt lines: one per vertex, then one per seam copy (its u, v or both from a seam's far
   // side) in the order of the corners, as PLY numbers its copies.
   const SeamCopies copy = uv ? seamCopies(m) : SeamCopies{};
   if (uv)
-    writeChunks(f, nv + copy.list.size(), kTextRecord, [&](std::size_t i, Put& put) {
-      const Eigen::Vector2f t = i < nv ? m.vertex(i).uv
-                                       : variantUv(m.vertex(std::size_t(copy.list[i - nv].first)),
-                                                   copy.list[i - nv].second);
-      put.text("vt ").num(t.x()).sp().num(t.y()).text("\n");
-    });
-  writeChunks(f, m.triangleCount(), kTextRecord, [&](std::size_t t, Put& put) {
-    const std::array<int, 3> tri = m.triangle(t);
-    const std::uint8_t flags = copy.flags(m, t);
-    put.text("f");
-    for (int k = 0; k < 3; ++k) {
-      const int v = tri[k];
-      put.sp().num(v + 1);
-      if (uv || normals) {
-        put.text("/");
-        if (uv) put.num(copy.of(tri, flags, k) + 1);
-        if (normals) put.text("/").num(v + 1);
-      }
-    }
-    put.text("\n");
-  });
+    writeChunks(
+        f, nv + copy.list.size(), kTextRecord, [&](std::size_t begin, std::size_t end, Put& put) {
+          const SourceVertex* x = tBlock.vertices(m, std::min(begin, nv), std::min(end, nv));
+          for (std::size_t i = begin; i < end; ++i) {
+            const Eigen::Vector2f t =
+                i < nv ? x[i - begin].uv
+                       : variantUv(m.vertex(std::size_t(copy.list[i - nv].first)),
+                                   copy.list[i - nv].second);
+            put.text("vt ").num(t.x()).sp().num(t.y()).text("\n");
+          }
+        });
+  writeChunks(f, m.triangleCount(), kTextRecord,
+              faces(m, copy, [&](const std::array<int, 3>& tri, std::uint8_t flags, Put& put) {
+                put.text("f");
+                for (int k = 0; k < 3; ++k) {
+                  const int v = tri[k];
+                  put.sp().num(v + 1);
+                  if (uv || normals) {
+                    put.text("/");
+                    if (uv) put.num(copy.of(tri, flags, k) + 1);
+                    if (normals) put.text("/").num(v + 1);
+                  }
+                }
+                put.text("\n");
+              }));
 }
 
 // Binary little-endian PLY: float (or double) x y z, float nx ny nz, float s t (the names
@@ -331,29 +369,31 @@ void writePly(io::AtomicFile& f, const MeshSource& m, Precision precision) {
   header += "element face " + std::to_string(m.triangleCount()) + "\n";
   header += "property list uchar int vertex_indices\nend_header\n";
   f.write(header);
-  writeChunks(f, vertices, kBinaryRecord, [&](std::size_t i, Put& put) {
-    const std::size_t v = i < nv ? i : std::size_t(copy.list[i - nv].first);
-    const SourceVertex x = m.vertex(v);
-    for (int k = 0; k < 3; ++k)
-      if (doubles)
-        put.bin(x.position[k]);
-      else
-        put.bin(static_cast<float>(x.position[k]));
-    if (normals)
+  writeChunks(f, vertices, kBinaryRecord, [&](std::size_t begin, std::size_t end, Put& put) {
+    const SourceVertex* block = tBlock.vertices(m, std::min(begin, nv), std::min(end, nv));
+    for (std::size_t i = begin; i < end; ++i) {
+      const SourceVertex x =
+          i < nv ? block[i - begin] : m.vertex(std::size_t(copy.list[i - nv].first));
       for (int k = 0; k < 3; ++k)
-        put.bin(x.normal[k]);
-    if (uv) {
-      const Eigen::Vector2f t = variantUv(x, i < nv ? 0 : copy.list[i - nv].second);
-      put.bin(t.x()).bin(t.y());
+        if (doubles)
+          put.bin(x.position[k]);
+        else
+          put.bin(static_cast<float>(x.position[k]));
+      if (normals)
+        for (int k = 0; k < 3; ++k)
+          put.bin(x.normal[k]);
+      if (uv) {
+        const Eigen::Vector2f t = variantUv(x, i < nv ? 0 : copy.list[i - nv].second);
+        put.bin(t.x()).bin(t.y());
+      }
     }
   });
-  writeChunks(f, m.triangleCount(), kBinaryRecord, [&](std::size_t t, Put& put) {
-    const std::array<int, 3> tri = m.triangle(t);
-    const std::uint8_t flags = copy.flags(m, t);
-    put.bin(std::uint8_t(3));
-    for (int k = 0; k < 3; ++k)
-      put.bin(std::int32_t(copy.of(tri, flags, k)));
-  });
+  writeChunks(f, m.triangleCount(), kBinaryRecord,
+              faces(m, copy, [&](const std::array<int, 3>& tri, std::uint8_t flags, Put& put) {
+                put.bin(std::uint8_t(3));
+                for (int k = 0; k < 3; ++k)
+                  put.bin(std::int32_t(copy.of(tri, flags, k)));
+              }));
 }
 
 // OFF (NOFF with per-vertex normals).
@@ -361,23 +401,26 @@ void writeOff(io::AtomicFile& f, const MeshSource& m) {
   const bool normals = m.hasNormals();
   f.write(std::string(normals ? "NOFF\n" : "OFF\n") + std::to_string(m.vertexCount()) + " " +
           std::to_string(m.triangleCount()) + " 0\n");
-  writeChunks(f, m.vertexCount(), kTextRecord, [&](std::size_t v, Put& put) {
+  writeChunks(f, m.vertexCount(), kTextRecord, [&](std::size_t begin, std::size_t end, Put& put) {
     if (normals) {
-      const SourceVertex x = m.vertex(v);
-      const Vec3& p = x.position;
-      const Eigen::Vector3f& n = x.normal;
-      put.num(p.x()).sp().num(p.y()).sp().num(p.z());
-      put.sp().num(n.x()).sp().num(n.y()).sp().num(n.z());
+      const SourceVertex* x = tBlock.vertices(m, begin, end);
+      for (std::size_t v = begin; v < end; ++v, ++x) {
+        const Vec3& p = x->position;
+        const Eigen::Vector3f& n = x->normal;
+        put.num(p.x()).sp().num(p.y()).sp().num(p.z());
+        put.sp().num(n.x()).sp().num(n.y()).sp().num(n.z()).text("\n");
+      }
     } else {
-      const Vec3 p = m.position(v);
-      put.num(p.x()).sp().num(p.y()).sp().num(p.z());
+      const Vec3* p = tBlock.positions(m, begin, end);
+      for (std::size_t v = begin; v < end; ++v, ++p)
+        put.num(p->x()).sp().num(p->y()).sp().num(p->z()).text("\n");
     }
-    put.text("\n");
   });
-  writeChunks(f, m.triangleCount(), kTextRecord, [&](std::size_t i, Put& put) {
-    const std::array<int, 3> t = m.triangle(i);
-    put.text("3 ").num(t[0]).sp().num(t[1]).sp().num(t[2]).text("\n");
-  });
+  const SeamCopies none;
+  writeChunks(f, m.triangleCount(), kTextRecord,
+              faces(m, none, [](const std::array<int, 3>& t, std::uint8_t, Put& put) {
+                put.text("3 ").num(t[0]).sp().num(t[1]).sp().num(t[2]).text("\n");
+              }));
 }
 
 // Binary STL: an 80-byte header, the count, then per triangle its unit normal and corners
@@ -390,16 +433,17 @@ void writeStl(io::AtomicFile& f, const MeshSource& m, const std::string& path) {
   const auto count = static_cast<std::uint32_t>(m.triangleCount());
   Put{header + 80}.bin(count);
   f.write(header, sizeof header);
-  writeChunks(f, m.triangleCount(), kBinaryRecord, [&](std::size_t i, Put& put) {
-    const std::array<int, 3> t = m.triangle(i);
-    const Vec3 a = m.position(t[0]), b = m.position(t[1]), c = m.position(t[2]);
-    const Vec3 cross = (b - a).cross(c - a);
-    const Vec3 n = cross.norm() > 0 ? Vec3(cross.normalized()) : Vec3::Zero();
-    for (const Vec3* p : {&n, &a, &b, &c})
-      for (int k = 0; k < 3; ++k)
-        put.bin(static_cast<float>((*p)[k]));
-    put.bin(std::uint16_t(0));
-  });
+  const SeamCopies none;
+  writeChunks(f, m.triangleCount(), kBinaryRecord,
+              faces(m, none, [&](const std::array<int, 3>& t, std::uint8_t, Put& put) {
+                const Vec3 a = m.position(t[0]), b = m.position(t[1]), c = m.position(t[2]);
+                const Vec3 cross = (b - a).cross(c - a);
+                const Vec3 n = cross.norm() > 0 ? Vec3(cross.normalized()) : Vec3::Zero();
+                for (const Vec3* p : {&n, &a, &b, &c})
+                  for (int k = 0; k < 3; ++k)
+                    put.bin(static_cast<float>((*p)[k]));
+                put.bin(std::uint16_t(0));
+              }));
 }
 
 // A source in the files' axes: positions and normals turned as toUpAxis turns a Mesh.
@@ -421,6 +465,24 @@ class TurnedSource final : public MeshSource {
   Vec3 position(std::size_t v) const override { return morph::toUpAxis(s_.position(v), up_); }
   std::array<int, 3> triangle(std::size_t t) const override { return s_.triangle(t); }
   std::uint8_t seamCorners(std::size_t t) const override { return s_.seamCorners(t); }
+  void vertices(std::size_t begin, std::size_t end, SourceVertex* out) const override {
+    s_.vertices(begin, end, out);
+    for (std::size_t v = begin; v < end; ++v, ++out) {
+      out->position = morph::toUpAxis(out->position, up_);
+      out->normal = morph::toUpAxis(out->normal.cast<double>(), up_).cast<float>();
+    }
+  }
+  void positions(std::size_t begin, std::size_t end, Vec3* out) const override {
+    s_.positions(begin, end, out);
+    for (std::size_t v = begin; v < end; ++v, ++out)
+      *out = morph::toUpAxis(*out, up_);
+  }
+  void triangles(std::size_t begin, std::size_t end, std::array<int, 3>* out,
+                 std::uint8_t* flags) const override {
+    s_.triangles(begin, end, out, flags);
+  }
+  std::vector<std::size_t> seamTriangles() const override { return s_.seamTriangles(); }
+  bool indicesInRange() const override { return s_.indicesInRange(); }
 
  private:
   const MeshSource& s_;

@@ -3,10 +3,12 @@
 // skin/tube_io.h). Internal to libskin.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -40,6 +42,33 @@ class MeshSource {
   virtual Vec3 position(std::size_t v) const { return vertex(v).position; }
   virtual std::array<int, 3> triangle(std::size_t t) const = 0;
   virtual std::uint8_t seamCorners(std::size_t t) const = 0;
+
+  // In blocks, for the writers' chunks: vertices, positions and triangles [begin, end) into
+  // `out` (flags: seamCorners, when not null).
+  virtual void vertices(std::size_t begin, std::size_t end, SourceVertex* out) const {
+    for (std::size_t v = begin; v < end; ++v)
+      *out++ = vertex(v);
+  }
+  virtual void positions(std::size_t begin, std::size_t end, Vec3* out) const {
+    for (std::size_t v = begin; v < end; ++v)
+      *out++ = position(v);
+  }
+  virtual void triangles(std::size_t begin, std::size_t end, std::array<int, 3>* out,
+                         std::uint8_t* flags) const {
+    for (std::size_t t = begin; t < end; ++t) {
+      *out++ = triangle(t);
+      if (flags) *flags++ = seamCorners(t);
+    }
+  }
+  /// The triangles whose seamCorners are not 0, in order (with hasSeams()).
+  virtual std::vector<std::size_t> seamTriangles() const {
+    std::vector<std::size_t> out;
+    for (std::size_t t = 0, n = triangleCount(); t < n; ++t)
+      if (seamCorners(t) != 0) out.push_back(t);
+    return out;
+  }
+  /// Every triangle's corners are vertices of the mesh by construction (no check needed).
+  virtual bool indicesInRange() const { return false; }
 };
 
 /// A Mesh held in memory.
@@ -60,6 +89,14 @@ class HeldMesh final : public MeshSource {
   Vec3 position(std::size_t v) const override { return m_.positions[v]; }
   std::array<int, 3> triangle(std::size_t t) const override { return m_.triangles[t]; }
   std::uint8_t seamCorners(std::size_t t) const override { return m_.seamCorners[t]; }
+  void positions(std::size_t begin, std::size_t end, Vec3* out) const override {
+    std::copy(m_.positions.begin() + begin, m_.positions.begin() + end, out);
+  }
+  void triangles(std::size_t begin, std::size_t end, std::array<int, 3>* out,
+                 std::uint8_t* flags) const override {
+    std::copy(m_.triangles.begin() + begin, m_.triangles.begin() + end, out);
+    if (flags) std::copy(m_.seamCorners.begin() + begin, m_.seamCorners.begin() + end, flags);
+  }
 
  private:
   const Mesh& m_;

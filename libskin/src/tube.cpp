@@ -215,9 +215,11 @@ struct TubeShape {
   // Triangle t < n M 2 of the strips between consecutive rings (the seam at j = M - 1 -> 0),
   // and its seam flags: quad (i, j) -> (a, b, c), (a, c, d).
   std::array<int, 3> stripTriangle(std::size_t t, std::uint8_t& flags) const {
-    const int i = static_cast<int>(t / (2 * std::size_t(M)));
-    const int j = static_cast<int>(t % (2 * std::size_t(M)) / 2);
-    const bool second = t & 1;
+    return stripTriangle(static_cast<int>(t / (2 * std::size_t(M))),
+                         static_cast<int>(t % (2 * std::size_t(M)) / 2), t & 1, flags);
+  }
+  // The first (a, b, c) or second (a, c, d) triangle of quad j of strip i.
+  std::array<int, 3> stripTriangle(int i, int j, bool second, std::uint8_t& flags) const {
     const int ringA = i * M, ringB = (i + 1) % rings * M, jn = (j + 1) % M;
     const int a = ringA + j, b = ringA + jn, c = ringB + jn, d = ringB + j;
     const bool seamB = j == M - 1;  // b and c sit at j = 0 on the far side
@@ -480,6 +482,64 @@ class TubeSource final : public detail::MeshSource {
       flags = caps_.seamCorners[t - stripTriangles_];
     return flags;
   }
+  // The blocks walk the rings and quads in order (no division a vertex or a triangle).
+  void vertices(std::size_t begin, std::size_t end, detail::SourceVertex* out) const override {
+    const std::size_t M = std::size_t(shape_.M), rings = std::min(end, ringVertices_);
+    std::size_t v = begin, i = v / M, j = v % M;
+    for (; v < rings; ++v) {
+      const RingFrame& f = shape_.ring[i];
+      *out++ = shape_.vertex(v, f, int(j), 1.0, f.T, 0.0, 1.0, 0.0, shape_.vOf(f.s));
+      if (++j == M) j = 0, ++i;
+    }
+    for (; v < end; ++v)
+      *out++ = vertex(v);
+  }
+  void positions(std::size_t begin, std::size_t end, Vec3* out) const override {
+    const std::size_t M = std::size_t(shape_.M), rings = std::min(end, ringVertices_);
+    std::size_t v = begin, i = v / M, j = v % M;
+    for (; v < rings; ++v) {
+      const RingFrame& f = shape_.ring[i];
+      *out++ = f.center + shape_.offset(f, int(j), 1.0) + 0.0 * f.T;
+      if (++j == M) j = 0, ++i;
+    }
+    for (; v < end; ++v)
+      *out++ = caps_.positions[v - ringVertices_];
+  }
+  void triangles(std::size_t begin, std::size_t end, std::array<int, 3>* out,
+                 std::uint8_t* flags) const override {
+    const std::size_t quads = 2 * std::size_t(shape_.M), strips = std::min(end, stripTriangles_);
+    std::size_t t = begin, i = t / quads, r = t % quads;
+    std::uint8_t flag = 0;
+    for (; t < strips; ++t) {
+      *out++ = shape_.stripTriangle(int(i), int(r / 2), r & 1, flag);
+      if (flags) *flags++ = flag;
+      if (++r == quads) r = 0, ++i;
+    }
+    for (; t < end; ++t) {
+      *out++ = caps_.triangles[t - stripTriangles_];
+      if (flags) *flags++ = caps_.seamCorners[t - stripTriangles_];
+    }
+  }
+  // Quad M - 1 of every strip (its corners at j = 0 seen from the far side), the whole last
+  // strip of a loop (ring 0 seen from the loop's end), then the caps' own.
+  std::vector<std::size_t> seamTriangles() const override {
+    std::vector<std::size_t> out;
+    const std::size_t quads = 2 * std::size_t(shape_.M);
+    for (int i = 0; i < shape_.n; ++i) {
+      const std::size_t first = std::size_t(i) * quads;
+      if (shape_.closed && i == shape_.n - 1) {
+        for (std::size_t t = first; t < first + quads; ++t)
+          out.push_back(t);
+      } else {
+        out.push_back(first + quads - 2);
+        out.push_back(first + quads - 1);
+      }
+    }
+    for (std::size_t k = 0; k < caps_.seamCorners.size(); ++k)
+      if (caps_.seamCorners[k] != 0) out.push_back(stripTriangles_ + k);
+    return out;
+  }
+  bool indicesInRange() const override { return true; }  // the rings' and caps' numbers
 
  private:
   const TubeShape& shape_;
