@@ -544,8 +544,9 @@ TEST(TubeIo, WrittenAsSweptIsTheMeshWrittenByteForByte) {
   fs::remove_all(dir);
 }
 
-// Issue 15 item 5: what does not fit single precision is refused before a file is made: a
-// radius of 1e300 (positions), 1e38 (world-unit UVs past FLT_MAX), a NaN position.
+// Issue 15 item 5: what does not fit single precision is refused and no file is left (OBJ,
+// OFF and STL check before the file is made, PLY as it encodes, its temporary then removed):
+// a radius of 1e300 (positions), 1e38 (world-unit UVs past FLT_MAX), a NaN position.
 TEST(MeshIo, NonFiniteOrHugeValuesAreRefusedBeforeWriting) {
   char tmpl[] = "/tmp/skelmorph-huge-XXXXXX";
   const fs::path dir = ::mkdtemp(tmpl);
@@ -571,6 +572,32 @@ TEST(MeshIo, NonFiniteOrHugeValuesAreRefusedBeforeWriting) {
   Mesh nan = buildTube(c, tubeOptions(0.1));
   nan.positions[7].y() = NAN;
   EXPECT_THROW(writeMesh((dir / "n.ply").string(), nan), io::InputError);
+  // Which is named: the first bad position, else the first bad normal, else the first bad
+  // texture coordinate (PLY checks them as it encodes, in parallel chunks; OBJ before).
+  nan.positions[7].y() = 0;
+  nan.uv[3].x() = NAN;
+  nan.normals[5].z() = NAN;
+  for (const char* name : {"n.ply", "n.obj"}) {
+    const std::string path = (dir / name).string();
+    try {
+      writeMesh(path, nan);
+      ADD_FAILURE() << name << " written";
+    } catch (const io::InputError& e) {
+      EXPECT_EQ(std::string(e.what()), path +
+                                           ": the normal of vertex 5 is not finite; nothing "
+                                           "is written (is a radius too large?)");
+    }
+  }
+  nan.positions[nan.positions.size() - 1].x() = NAN;  // the last vertex, the last chunk
+  EXPECT_THROW(
+      try { writeMesh((dir / "n.ply").string(), nan); } catch (const io::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(
+                      ": vertex " + std::to_string(nan.positions.size() - 1) + " is at (nan"),
+                  std::string::npos)
+            << e.what();
+        throw;
+      },
+      io::InputError);
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir))
     files += e.path().filename() == "u.obj" ? 0 : 1;

@@ -1,6 +1,7 @@
 #include "skelmorph/skin/mesh_io.h"
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -10,8 +11,10 @@
 #include <sstream>
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
@@ -51,6 +54,16 @@ struct Put {
     return *this;
   }
 };
+
+// Runs `work` (TBB algorithms) in a context of its own, isolated: a cancelled caller (another
+// frame of a run failing) cannot cut a check or a sort short, and a thread waiting here runs
+// only this work, not another frame of a run.
+template <class Work>
+void whole(const Work& work) {
+  tbb::task_group_context own(tbb::task_group_context::isolated);
+  tbb::task_group group(own);
+  tbb::this_task_arena::isolate([&] { group.run_and_wait(work); });
+}
 
 // Records [0, n) encoded in chunks, in parallel, and written to the file in order while the
 // next chunks are encoded (a pipeline: one chunk to the file at a time, the others encoding on
@@ -156,13 +169,16 @@ SeamCopies seamCopies(const MeshSource& m) {
       if (variant != 0) corners.push_back({3 * std::size_t(tri[k]) + variant - 1, corners.size()});
     }
   }
-  // One copy per key, numbered in the order of its first corner.
-  std::sort(corners.begin(), corners.end());
+  // One copy per key, numbered in the order of its first corner. (Every sort here orders
+  // distinct elements: in parallel, the same result.)
+  whole([&] { tbb::parallel_sort(corners.begin(), corners.end()); });
   corners.erase(std::unique(corners.begin(), corners.end(),
                             [](const auto& a, const auto& b) { return a.first == b.first; }),
                 corners.end());
-  std::sort(corners.begin(), corners.end(),
-            [](const auto& a, const auto& b) { return a.second < b.second; });
+  whole([&] {
+    tbb::parallel_sort(corners.begin(), corners.end(),
+                       [](const auto& a, const auto& b) { return a.second < b.second; });
+  });
   const int nv = static_cast<int>(m.vertexCount());
   c.list.reserve(corners.size());
   c.index.reserve(corners.size());
@@ -171,7 +187,7 @@ SeamCopies seamCopies(const MeshSource& m) {
     c.list.push_back({int(key / 3), int(key % 3) + 1});
     c.index.push_back({key, nv + int(i)});
   }
-  std::sort(c.index.begin(), c.index.end());
+  whole([&] { tbb::parallel_sort(c.index.begin(), c.index.end()); });
   return c;
 }
 
@@ -220,16 +236,19 @@ void checkIndices(const MeshSource& m, const std::string& path) {
   if (m.indicesInRange()) return;
   auto outside = [&](int v) { return v < 0 || static_cast<std::size_t>(v) >= nv; };
   // The first triangle with a corner outside, or `triangles`: the one a loop in order finds.
-  const std::size_t f = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, triangles, kCheckBlock), triangles,
-      [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
-        if (r.begin() >= found) return found;
-        const std::array<int, 3>* tri = tBlock.triangles(m, r.begin(), r.end(), false);
-        for (std::size_t t = r.begin(); t < r.end(); ++t, ++tri)
-          if (outside((*tri)[0]) || outside((*tri)[1]) || outside((*tri)[2])) return t;
-        return found;
-      },
-      [](std::size_t a, std::size_t b) { return std::min(a, b); });
+  std::size_t f = triangles;
+  whole([&] {
+    f = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, triangles, kCheckBlock), triangles,
+        [&](const tbb::blocked_range<std::size_t>& r, std::size_t found) {
+          if (r.begin() >= found) return found;
+          const std::array<int, 3>* tri = tBlock.triangles(m, r.begin(), r.end(), false);
+          for (std::size_t t = r.begin(); t < r.end(); ++t, ++tri)
+            if (outside((*tri)[0]) || outside((*tri)[1]) || outside((*tri)[2])) return t;
+          return found;
+        },
+        [](std::size_t a, std::size_t b) { return std::min(a, b); });
+  });
   if (f == triangles) return;
   for (int v : m.triangle(f))
     if (outside(v))
@@ -240,53 +259,77 @@ void checkIndices(const MeshSource& m, const std::string& path) {
 // Every coordinate finite and within single precision, the precision DCC tools read meshes
 // in (and STL and the point caches store): a radius of 1e300 or a NaN must not reach a file.
 // The first vertex with a bad position is named, else the first with a bad normal, else the
-// first with a bad texture coordinate.
-void checkValues(const MeshSource& m, const std::string& path) {
-  constexpr double kMax = std::numeric_limits<float>::max();
-  auto fits = [&](double v) { return std::isfinite(v) && std::abs(v) <= kMax; };
-  auto text = [](double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-  };
-  const std::size_t nv = m.vertexCount();
-  const bool normals = m.hasNormals(), uv = m.hasUv(), seams = uv && m.hasSeams();
-  struct Firsts {
-    std::size_t position, normal, uv;
-  };
-  const Firsts none{nv, nv, nv};
-  const Firsts first = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, nv, kCheckBlock), none,
-      [&](const tbb::blocked_range<std::size_t>& r, Firsts found) {
-        if (r.begin() >= found.position) return found;
-        const SourceVertex* x = tBlock.vertices(m, r.begin(), r.end());
-        for (std::size_t v = r.begin(); v < r.end() && v < found.position; ++v, ++x) {
-          const Vec3& p = x->position;
-          if (!fits(p.x()) || !fits(p.y()) || !fits(p.z())) found.position = v;
-          if (normals && !x->normal.allFinite()) found.normal = std::min(found.normal, v);
-          if (uv && (!x->uv.allFinite() || (seams && !std::isfinite(x->seamU))))
-            found.uv = std::min(found.uv, v);
-        }
-        return found;
-      },
-      [](const Firsts& a, const Firsts& b) {
-        return Firsts{std::min(a.position, b.position), std::min(a.normal, b.normal),
-                      std::min(a.uv, b.uv)};
-      });
-  if (first.position < nv) {
-    const Vec3 p = m.vertex(first.position).position;
-    throw io::InputError(path + ": vertex " + std::to_string(first.position) + " is at (" +
-                         text(p.x()) + ", " + text(p.y()) + ", " + text(p.z()) +
-                         "), not a finite single-precision position; nothing is written (is a "
-                         "radius or a coordinate too large?)");
+// first with a bad texture coordinate. Vertices are scanned in blocks (ValueScan::scan, in
+// any order) and the firsts kept (a block's scan stops at its first bad position).
+class ValueScan {
+ public:
+  explicit ValueScan(const MeshSource& m)
+      : m_(m),
+        nv_(m.vertexCount()),
+        normals_(m.hasNormals()),
+        uv_(m.hasUv()),
+        seams_(uv_ && m.hasSeams()),
+        position_(nv_),
+        normal_(nv_),
+        uvFirst_(nv_) {}
+
+  // Vertices [begin, end), x[0] being vertex begin.
+  void scan(std::size_t begin, std::size_t end, const SourceVertex* x) {
+    constexpr double kMax = std::numeric_limits<float>::max();
+    auto fits = [&](double v) { return std::isfinite(v) && std::abs(v) <= kMax; };
+    for (std::size_t v = begin; v < end && v < position_; ++v, ++x) {
+      const Vec3& p = x->position;
+      if (!fits(p.x()) || !fits(p.y()) || !fits(p.z())) lower(position_, v);
+      if (normals_ && !x->normal.allFinite()) lower(normal_, v);
+      if (uv_ && (!x->uv.allFinite() || (seams_ && !std::isfinite(x->seamU)))) lower(uvFirst_, v);
+    }
   }
-  if (first.normal < nv)
-    throw io::InputError(path + ": the normal of vertex " + std::to_string(first.normal) +
-                         " is not finite; nothing is written (is a radius too large?)");
-  if (first.uv < nv)
-    throw io::InputError(path + ": the texture coordinate of vertex " + std::to_string(first.uv) +
-                         " is not finite in single precision; nothing is written (is a "
-                         "radius too large for world-unit UVs?)");
+  bool done(std::size_t begin) const { return begin >= position_; }
+
+  void throwFirst(const std::string& path) const {
+    auto text = [](double v) {
+      std::ostringstream s;
+      s << v;
+      return s.str();
+    };
+    if (position_ < nv_) {
+      const Vec3 p = m_.vertex(position_).position;
+      throw io::InputError(path + ": vertex " + std::to_string(position_) + " is at (" +
+                           text(p.x()) + ", " + text(p.y()) + ", " + text(p.z()) +
+                           "), not a finite single-precision position; nothing is written (is "
+                           "a radius or a coordinate too large?)");
+    }
+    if (normal_ < nv_)
+      throw io::InputError(path + ": the normal of vertex " + std::to_string(normal_) +
+                           " is not finite; nothing is written (is a radius too large?)");
+    if (uvFirst_ < nv_)
+      throw io::InputError(path + ": the texture coordinate of vertex " + std::to_string(uvFirst_) +
+                           " is not finite in single precision; nothing is written (is a "
+                           "radius too large for world-unit UVs?)");
+  }
+
+ private:
+  static void lower(std::atomic<std::size_t>& first, std::size_t v) {
+    std::size_t now = first.load();
+    while (v < now && !first.compare_exchange_weak(now, v)) {
+    }
+  }
+  const MeshSource& m_;
+  const std::size_t nv_;
+  const bool normals_, uv_, seams_;
+  std::atomic<std::size_t> position_, normal_, uvFirst_;
+};
+
+void checkValues(const MeshSource& m, const std::string& path) {
+  ValueScan scan(m);
+  whole([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.vertexCount(), kCheckBlock),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        if (scan.done(r.begin())) return;
+                        scan.scan(r.begin(), r.end(), tBlock.vertices(m, r.begin(), r.end()));
+                      });
+  });
+  scan.throwFirst(path);
 }
 
 // The face records of [begin, end): `corner(tri, flags, k)` for each corner k, in a block.
@@ -353,7 +396,9 @@ void writeObj(io::AtomicFile& f, const MeshSource& m) {
 // Binary little-endian PLY: float (or double) x y z, float nx ny nz, float s t (the names
 // Blender reads), int triangle lists. UVs are per vertex in PLY: each seam vertex is written
 // twice, the copy with the u of the seam's far side, and the seam's corners use the copy.
-void writePly(io::AtomicFile& f, const MeshSource& m, Precision precision) {
+// `scan`: the values are checked as the vertices are encoded (each is computed once), and
+// the file refused after them (the caller's atomic file is then never committed).
+void writePly(io::AtomicFile& f, const MeshSource& m, Precision precision, ValueScan& scan) {
   const bool normals = m.hasNormals(), uv = m.hasUv();
   const SeamCopies copy = seamCopies(m);
   const std::size_t nv = m.vertexCount();
@@ -371,6 +416,7 @@ void writePly(io::AtomicFile& f, const MeshSource& m, Precision precision) {
   f.write(header);
   writeChunks(f, vertices, kBinaryRecord, [&](std::size_t begin, std::size_t end, Put& put) {
     const SourceVertex* block = tBlock.vertices(m, std::min(begin, nv), std::min(end, nv));
+    scan.scan(std::min(begin, nv), std::min(end, nv), block);
     for (std::size_t i = begin; i < end; ++i) {
       const SourceVertex x =
           i < nv ? block[i - begin] : m.vertex(std::size_t(copy.list[i - nv].first));
@@ -388,6 +434,7 @@ void writePly(io::AtomicFile& f, const MeshSource& m, Precision precision) {
       }
     }
   });
+  scan.throwFirst(f.path());
   writeChunks(f, m.triangleCount(), kBinaryRecord,
               faces(m, copy, [&](const std::array<int, 3>& tri, std::uint8_t flags, Put& put) {
                 put.bin(std::uint8_t(3));
@@ -509,13 +556,16 @@ void writeSource(const std::string& path, const MeshSource& source,
     return writeSource(path, TurnedSource(source, up), interrupter, morph::UpAxis::Z, precision);
   const io::Format format = requireMeshFormat(path);
   checkIndices(source, path);
-  checkValues(source, path);
+  // PLY checks the values as it encodes them (a tube's vertices computed once); the others
+  // before the file is made.
+  if (format != io::Format::Ply) checkValues(source, path);
+  ValueScan scan(source);
   // Written straight into the atomic file, every write checked (a full disk or a size limit
   // is an error, not a truncated file), then synced and renamed into place. No lock: the
   // frames of a run write in parallel.
   io::AtomicFile file(path, interrupter);
   if (format == io::Format::Obj) writeObj(file, source);
-  if (format == io::Format::Ply) writePly(file, source, precision);
+  if (format == io::Format::Ply) writePly(file, source, precision, scan);
   if (format == io::Format::Off) writeOff(file, source);
   if (format == io::Format::Stl) writeStl(file, source, path);
   file.commit();

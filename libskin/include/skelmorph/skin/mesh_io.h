@@ -22,11 +22,12 @@ inline constexpr io::NameTable<Precision, 2> kPrecisionNames{
     {{Precision::Float, "float"}, {Precision::Double, "double"}}};
 
 /// Writes `mesh` atomically (a temporary sibling, then rename). Throws io::InputError for an
-/// unknown format or a position or normal that is not finite or beyond single precision
-/// (before anything is written), and io::OutputError naming the path when any step fails; no file
-/// is left behind then. `interrupter` is polled every MiB written (io::Interrupted: nothing is
-/// left). The mesh is written in the files' axes `up` (positions and normals turned alike,
-/// morph/axes.h; a copy is turned, `mesh` is not changed). `precision`: PLY positions.
+/// unknown format or a position, normal or texture coordinate that is not finite or beyond
+/// single precision (the first such vertex named; OBJ, OFF and STL before the file is made,
+/// PLY as its vertices are encoded), and io::OutputError naming the path when any step fails;
+/// no file is left behind then. `interrupter` is polled every MiB written (io::Interrupted:
+/// nothing is left). The mesh is written in the files' axes `up` (positions and normals turned
+/// as they are read; `mesh` is not changed). `precision`: PLY positions.
 void writeMesh(const std::string& path, const Mesh& mesh,
                const io::Interrupter* interrupter = nullptr, morph::UpAxis up = morph::UpAxis::Z,
                Precision precision = Precision::Float);
