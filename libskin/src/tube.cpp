@@ -200,15 +200,16 @@ struct TubeShape {
     if (f.stretch != 1.0) off += (f.stretch - 1.0) * off.dot(f.across) * f.across;
     return off;
   }
-  // The position of ring vertex v alone (ringVertex(v).position).
-  Vec3 ringPosition(std::size_t v) const {
-    const RingFrame& f = ring[v / M];
-    return f.center + offset(f, static_cast<int>(v % M), 1.0) + 0.0 * f.T;
+  // Vertex v of the rings at the skeleton's vertices (v < rings M), vertex j of ring f.
+  detail::SourceVertex ringVertex(std::size_t v, const RingFrame& f, int j) const {
+    return vertex(v, f, j, 1.0, f.T, 0.0, 1.0, 0.0, vOf(f.s));
   }
-  // Vertex v of the rings at the skeleton's vertices (v < rings M).
   detail::SourceVertex ringVertex(std::size_t v) const {
-    const RingFrame& f = ring[v / M];
-    return vertex(v, f, static_cast<int>(v % M), 1.0, f.T, 0.0, 1.0, 0.0, vOf(f.s));
+    return ringVertex(v, ring[v / M], static_cast<int>(v % M));
+  }
+  // The position alone (ringVertex(v, f, j).position).
+  Vec3 ringPosition(const RingFrame& f, int j) const {
+    return f.center + offset(f, j, 1.0) + 0.0 * f.T;
   }
   double vOf(double arc) const { return world ? arc : arc / L; }
 
@@ -467,7 +468,8 @@ class TubeSource final : public detail::MeshSource {
     return x;
   }
   Vec3 position(std::size_t v) const override {
-    return v < ringVertices_ ? shape_.ringPosition(v) : caps_.positions[v - ringVertices_];
+    return v < ringVertices_ ? shape_.ringPosition(shape_.ring[v / shape_.M], int(v % shape_.M))
+                             : caps_.positions[v - ringVertices_];
   }
   std::array<int, 3> triangle(std::size_t t) const override {
     std::uint8_t flags;
@@ -484,24 +486,16 @@ class TubeSource final : public detail::MeshSource {
   }
   // The blocks walk the rings and quads in order (no division a vertex or a triangle).
   void vertices(std::size_t begin, std::size_t end, detail::SourceVertex* out) const override {
-    const std::size_t M = std::size_t(shape_.M), rings = std::min(end, ringVertices_);
-    std::size_t v = begin, i = v / M, j = v % M;
-    for (; v < rings; ++v) {
-      const RingFrame& f = shape_.ring[i];
-      *out++ = shape_.vertex(v, f, int(j), 1.0, f.T, 0.0, 1.0, 0.0, shape_.vOf(f.s));
-      if (++j == M) j = 0, ++i;
-    }
+    std::size_t v = walkRings(begin, end, [&](std::size_t w, const RingFrame& f, int j) {
+      *out++ = shape_.ringVertex(w, f, j);
+    });
     for (; v < end; ++v)
       *out++ = vertex(v);
   }
   void positions(std::size_t begin, std::size_t end, Vec3* out) const override {
-    const std::size_t M = std::size_t(shape_.M), rings = std::min(end, ringVertices_);
-    std::size_t v = begin, i = v / M, j = v % M;
-    for (; v < rings; ++v) {
-      const RingFrame& f = shape_.ring[i];
-      *out++ = f.center + shape_.offset(f, int(j), 1.0) + 0.0 * f.T;
-      if (++j == M) j = 0, ++i;
-    }
+    std::size_t v = walkRings(begin, end, [&](std::size_t, const RingFrame& f, int j) {
+      *out++ = shape_.ringPosition(f, j);
+    });
     for (; v < end; ++v)
       *out++ = caps_.positions[v - ringVertices_];
   }
@@ -546,6 +540,19 @@ class TubeSource final : public detail::MeshSource {
   const TubeSize size_;
   const std::size_t ringVertices_, stripTriangles_;
   Mesh caps_;  // vertex k: the tube's ringVertices_ + k; triangle k: stripTriangles_ + k
+
+  // Calls each(v, ring, j) for the ring vertices v of [begin, end), in order; returns the
+  // first vertex after them (a cap's, or end).
+  template <class Each>
+  std::size_t walkRings(std::size_t begin, std::size_t end, const Each& each) const {
+    const std::size_t M = std::size_t(shape_.M), last = std::min(end, ringVertices_);
+    std::size_t v = begin, i = v / M, j = v % M;
+    for (; v < last; ++v) {
+      each(v, shape_.ring[i], int(j));
+      if (++j == M) j = 0, ++i;
+    }
+    return v;
+  }
 };
 
 }  // namespace
