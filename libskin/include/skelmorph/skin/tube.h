@@ -51,7 +51,8 @@ struct TubeOptions {
   /// Called once per tight bend (after the mesh is built), on the calling thread.
   std::function<void(const TightBend&)> onTightBend;
   /// Refuse (before allocating) a tube with more triangles: a tube takes about 41 bytes a
-  /// triangle while it is built and written, so the default is about 8 GiB.
+  /// triangle while it is built and written, so the default is about 8 GiB (writeTube, which
+  /// holds none of them, keeps the same limit).
   double maxTriangles = 2e8;
   /// A closed loop (the skeleton's last point its first, morph::isClosed): n rings for n
   /// edges, the last strip back to ring 0, no caps (watertight, Euler characteristic 0).
