@@ -564,6 +564,10 @@ TEST(MeshIo, NonFiniteOrHugeValuesAreRefusedBeforeWriting) {
           << e.what();
     }
   }
+  // A bad value comes before a path that cannot be written, in PLY (checked as it encodes)
+  // as in the others.
+  for (const char* name : {"no/such/h.ply", "no/such/h.obj"})
+    EXPECT_THROW(writeMesh((dir / name).string(), huge), io::InputError) << name;
   o = tubeOptions(1e38);
   o.uvUnits = UvUnits::World;
   EXPECT_THROW(writeMesh((dir / "u.obj").string(), buildTube(c, o)), io::InputError);

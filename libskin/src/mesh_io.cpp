@@ -15,6 +15,7 @@
 #include <tbb/parallel_pipeline.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/parallel_sort.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
@@ -192,7 +193,7 @@ SeamCopies seamCopies(const MeshSource& m) {
 }
 
 // A chunk's vertices, positions or triangles, fetched as a block into this thread's buffers
-// (reused: the chunks of a file are all of one size).
+// (reused: the writers' chunks and the checks' blocks are at most 16 Ki records).
 struct Block {
   const SourceVertex* vertices(const MeshSource& m, std::size_t begin, std::size_t end) {
     vertex.resize(end - begin);
@@ -247,7 +248,7 @@ void checkIndices(const MeshSource& m, const std::string& path) {
             if (outside((*tri)[0]) || outside((*tri)[1]) || outside((*tri)[2])) return t;
           return found;
         },
-        [](std::size_t a, std::size_t b) { return std::min(a, b); });
+        [](std::size_t a, std::size_t b) { return std::min(a, b); }, tbb::simple_partitioner());
   });
   if (f == triangles) return;
   for (int v : m.triangle(f))
@@ -323,11 +324,13 @@ class ValueScan {
 void checkValues(const MeshSource& m, const std::string& path) {
   ValueScan scan(m);
   whole([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.vertexCount(), kCheckBlock),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        if (scan.done(r.begin())) return;
-                        scan.scan(r.begin(), r.end(), tBlock.vertices(m, r.begin(), r.end()));
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, m.vertexCount(), kCheckBlock),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          if (scan.done(r.begin())) return;
+          scan.scan(r.begin(), r.end(), tBlock.vertices(m, r.begin(), r.end()));
+        },
+        tbb::simple_partitioner());  // blocks of at most kCheckBlock (tBlock)
   });
   scan.throwFirst(path);
 }
@@ -556,19 +559,33 @@ void writeSource(const std::string& path, const MeshSource& source,
     return writeSource(path, TurnedSource(source, up), interrupter, morph::UpAxis::Z, precision);
   const io::Format format = requireMeshFormat(path);
   checkIndices(source, path);
-  // PLY checks the values as it encodes them (a tube's vertices computed once); the others
-  // before the file is made.
-  if (format != io::Format::Ply) checkValues(source, path);
-  ValueScan scan(source);
   // Written straight into the atomic file, every write checked (a full disk or a size limit
   // is an error, not a truncated file), then synced and renamed into place. No lock: the
   // frames of a run write in parallel.
-  io::AtomicFile file(path, interrupter);
-  if (format == io::Format::Obj) writeObj(file, source);
-  if (format == io::Format::Ply) writePly(file, source, precision, scan);
-  if (format == io::Format::Off) writeOff(file, source);
-  if (format == io::Format::Stl) writeStl(file, source, path);
-  file.commit();
+  auto write = [&](ValueScan* scan) {
+    io::AtomicFile file(path, interrupter);
+    if (format == io::Format::Obj) writeObj(file, source);
+    if (format == io::Format::Ply) writePly(file, source, precision, *scan);
+    if (format == io::Format::Off) writeOff(file, source);
+    if (format == io::Format::Stl) writeStl(file, source, path);
+    file.commit();
+  };
+  if (format != io::Format::Ply) {
+    checkValues(source, path);
+    return write(nullptr);
+  }
+  // PLY checks the values as it encodes them (a tube's vertices computed once). A bad value
+  // still comes first, as for the other formats: when the file cannot be made or written
+  // (or a stop comes), the values are checked before that error is told.
+  ValueScan scan(source);
+  try {
+    write(&scan);
+  } catch (const io::InputError&) {
+    throw;
+  } catch (const io::Error&) {
+    checkValues(source, path);
+    throw;
+  }
 }
 
 }  // namespace detail

@@ -17,8 +17,7 @@
 #include <string>
 #include <vector>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
@@ -297,32 +296,39 @@ class ParallelBuffers final : public GridT {
     const bool toHalf = this->saveFloatAsHalf();
     constexpr std::size_t kLeaves = 64;
     const std::size_t chunks = (leaves.size() + kLeaves - 1) / kLeaves;
-    std::vector<std::string> bytes(chunks);
-    std::vector<char> done(chunks, 0);
-    // A context of its own: a cancelled caller (another frame of a run failing) must not end
-    // the loop early and leave chunks out of the file. Isolated: a waiting thread runs only
-    // this loop's chunks.
+    if (chunks == 0) return;
+    // A pipeline: chunks encoded in parallel, written in order as they come, at most `tokens`
+    // in memory (not the whole grid's bytes). A context of its own: a cancelled caller
+    // (another frame of a run failing) must not end it early and leave chunks out of the
+    // file. Isolated: a waiting thread runs only this grid's chunks.
+    const std::size_t tokens = std::min<std::size_t>(
+        chunks, static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 2);
+    std::size_t next = 0, written = 0;
+    auto source = [&](tbb::flow_control& fc) -> std::size_t {
+      if (next == chunks) fc.stop();
+      return next++;
+    };
+    auto encode = [&](std::size_t c) {
+      std::ostringstream out;
+      out.copyfmt(os);
+      for (std::size_t i = c * kLeaves, end = std::min(leaves.size(), i + kLeaves); i < end; ++i)
+        leaves[i]->writeBuffers(out, toHalf);
+      return std::move(out).str();
+    };
+    auto sink = [&](const std::string& bytes) {
+      os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      ++written;
+    };
     tbb::task_group_context own(tbb::task_group_context::isolated);
     tbb::this_task_arena::isolate([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, chunks, 1),
-          [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t c = r.begin(); c < r.end(); ++c) {
-              std::ostringstream out;
-              out.copyfmt(os);
-              for (std::size_t i = c * kLeaves, end = std::min(leaves.size(), i + kLeaves); i < end;
-                   ++i)
-                leaves[i]->writeBuffers(out, toHalf);
-              bytes[c] = out.str();
-              done[c] = 1;
-            }
-          },
+      tbb::parallel_pipeline(
+          tokens,
+          tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, source) &
+              tbb::make_filter<std::size_t, std::string>(tbb::filter_mode::parallel, encode) &
+              tbb::make_filter<std::string, void>(tbb::filter_mode::serial_in_order, sink),
           own);
     });
-    if (std::count(done.begin(), done.end(), 1) != std::ptrdiff_t(chunks))
-      throw std::runtime_error("the grid's leaves were not all encoded");
-    for (const std::string& b : bytes)
-      os.write(b.data(), static_cast<std::streamsize>(b.size()));
+    if (written != chunks) throw std::runtime_error("the grid's leaves were not all written");
   }
 };
 
