@@ -359,7 +359,8 @@ stops convolve-term TERM 143 1 "$bin" convolve "$tmp/long.xyz" --radius 0.05 --v
 stops convolve-int INT 130 1 "$bin" convolve "$tmp/long.xyz" --radius 0.05 --voxel 0.002 -o "$tmp/stop/c.vdb"
 stops tube-term TERM 143 0.5 "$bin" tube "$tmp/long.xyz" --radius 0.01 --sides 100 -o "$tmp/stop/t.ply"
 stops render-term TERM 143 1 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/stop/r.png" --width 4000 --height 4000 --samples 16
-stops run-term TERM 143 1 "$bin" run --out "$tmp/stop" --threads 2
+# creature (about 2.5 s on two threads): the demo now runs in about a second, the delay
+stops run-term TERM 143 1 "$bin" run "$data/../../scenes/creature.toml" --out "$tmp/stop" --threads 2
 
 # A file size limit (a full disk): a clean error naming the file, exit 1, nothing left.
 ( ulimit -f 16; "$bin" tube "$data/helix.obj" --radius 0.1 --sides 64 -o "$tmp/big/huge.obj" ) >/dev/null 2>"$tmp/big.err" || true
