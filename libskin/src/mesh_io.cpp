@@ -582,6 +582,8 @@ void writeSource(const std::string& path, const MeshSource& source,
     write(&scan);
   } catch (const io::InputError&) {
     throw;
+  } catch (const io::Interrupted&) {  // a stop is told at once
+    throw;
   } catch (const io::Error&) {
     checkValues(source, path);
     throw;

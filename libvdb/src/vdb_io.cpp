@@ -308,14 +308,19 @@ class ParallelBuffers final : public GridT {
       if (next == chunks) fc.stop();
       return next++;
     };
+    // Chunk c in buffer c mod tokens (written out with chunk c - tokens): the pipeline carries
+    // only numbers, none of whose items a cancelled pipeline could leave undestroyed.
+    std::vector<std::string> buffers(tokens);
     auto encode = [&](std::size_t c) {
       std::ostringstream out;
       out.copyfmt(os);
       for (std::size_t i = c * kLeaves, end = std::min(leaves.size(), i + kLeaves); i < end; ++i)
         leaves[i]->writeBuffers(out, toHalf);
-      return std::move(out).str();
+      buffers[c % tokens] = std::move(out).str();
+      return c;
     };
-    auto sink = [&](const std::string& bytes) {
+    auto sink = [&](std::size_t c) {
+      const std::string& bytes = buffers[c % tokens];
       os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
       ++written;
     };
@@ -324,8 +329,8 @@ class ParallelBuffers final : public GridT {
       tbb::parallel_pipeline(
           tokens,
           tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, source) &
-              tbb::make_filter<std::size_t, std::string>(tbb::filter_mode::parallel, encode) &
-              tbb::make_filter<std::string, void>(tbb::filter_mode::serial_in_order, sink),
+              tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel, encode) &
+              tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, sink),
           own);
     });
     if (written != chunks) throw std::runtime_error("the grid's leaves were not all written");
