@@ -41,6 +41,7 @@ namespace scene = skelmorph::scene;
 
 struct Run {
   double seconds = 0;
+  double cpuSeconds = 0;  // user + system, every thread
   double peakMB = 0;
 };
 
@@ -68,6 +69,8 @@ Run runProcess(benchmark::State& state, const std::vector<std::string>& argv) {
   wait4(pid, &status, 0, &usage);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.peakMB = usage.ru_maxrss / 1024.0;
+  r.cpuSeconds = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+                 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     state.SkipWithError((argv[0] + " " + argv[1] + " failed").c_str());
   return r;
@@ -178,6 +181,9 @@ void BM_ProcessTube(benchmark::State& state) {
 // holds their results in memory, no file. kernels_s is their sum over the frames, run_s the
 // process's median, outside_share = 1 - kernels_s / run_s: what a run spends outside the
 // kernels (start-up, the velocity grids, encoding and writing the files, records, caches).
+// On a machine of two cores or more the run writes a frame's files on a writer thread while
+// its compute thread goes on (scene/run.cpp): cpu_s, the process's user and system time
+// (median), and outside_cpu_share = 1 - kernels_s / cpu_s say what that overlap hides.
 void BM_ProcessRun(benchmark::State& state) {
   const bool creature = state.range(0) != 0;
   const std::string path = std::string(SKELMORPH_SOURCE_DIR) + "/scenes/creature.toml";
@@ -200,7 +206,7 @@ void BM_ProcessRun(benchmark::State& state) {
   if (creature) argv.push_back(path);
   const std::string out = (scratch() / (creature ? "run_creature" : "run_demo")).string();
   argv.insert(argv.end(), {"--out", out, "--threads", "1", "--quiet"});
-  std::vector<double> seconds;
+  std::vector<double> seconds, cpu;
   double peak = 0;
   for (auto _ : state) {
     std::error_code ec;
@@ -208,6 +214,7 @@ void BM_ProcessRun(benchmark::State& state) {
     const Run r = runProcess(state, argv);
     if (r.seconds == 0) break;
     seconds.push_back(r.seconds);
+    cpu.push_back(r.cpuSeconds);
     peak = std::max(peak, r.peakMB);
     state.SetIterationTime(r.seconds);
   }
@@ -215,6 +222,9 @@ void BM_ProcessRun(benchmark::State& state) {
   state.counters["run_s"] = run;
   state.counters["kernels_s"] = kernels;
   state.counters["outside_share"] = run > 0 ? 1 - kernels / run : 0;
+  const double cpuRun = median(cpu);
+  state.counters["cpu_s"] = cpuRun;
+  state.counters["outside_cpu_share"] = cpuRun > 0 ? 1 - kernels / cpuRun : 0;
   state.counters["peak_MB"] = peak;
   state.counters["frames"] = double(s.last - s.first + 1);
 }

@@ -27,11 +27,13 @@ for r in runs:
 
 if runs_of_scenes:
     print()
-    print(f"{'skelmorph run, one thread':40} {'frames':>6} {'run':>8} {'kernels':>8} {'outside':>8} {'peak MB':>8}")
+    print(f"{'skelmorph run, one compute thread':40} {'frames':>6} {'run':>8} {'kernels':>8} "
+          f"{'outside':>8} {'cpu':>8} {'outside':>8} {'peak MB':>8}")
     for r in runs_of_scenes:
         name = "demo" if "/0/" in r["name"] else "scenes/creature.toml"
         if r.get("error_occurred"):
             print(f"{name:40} skipped: {r.get('error_message', '')}")
             continue
         print(f"{name:40} {r['frames']:6.0f} {r['run_s']:7.2f}s {r['kernels_s']:7.2f}s "
-              f"{100 * r['outside_share']:7.0f}% {r['peak_MB']:8.0f}")
+              f"{100 * r['outside_share']:7.0f}% {r['cpu_s']:7.2f}s "
+              f"{100 * r['outside_cpu_share']:7.0f}% {r['peak_MB']:8.0f}")

@@ -38,6 +38,9 @@ gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60)
 # outputs byte-identical (tests/output_hashes.sh ... write updates the list on purpose).
 add_test(NAME output_hashes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/output_hashes.sh $<TARGET_FILE:skelmorph>
          ${PROJECT_SOURCE_DIR}/scenes check ${CMAKE_CURRENT_SOURCE_DIR}/data/output_hashes.sha256)
+# The same with one compute thread: the frames' files written on the run's writer thread.
+add_test(NAME output_hashes_writer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/output_hashes.sh $<TARGET_FILE:skelmorph>
+         ${PROJECT_SOURCE_DIR}/scenes check ${CMAKE_CURRENT_SOURCE_DIR}/data/output_hashes.sha256 1)
 
 # The installed package as a user's project sees it: install into a temporary prefix, build
 # tests/consumer against it, run it, and check that skelmorph::skin alone loads no OpenVDB,

@@ -4,14 +4,17 @@
 #
 #   output_hashes.sh SKELMORPH SCENES_DIR check HASHES   compare with the list (the test)
 #   output_hashes.sh SKELMORPH SCENES_DIR write HASHES   write the list anew
+#
+# A fifth argument sets the run's --threads (2 unless given; 1 on a machine of two cores or
+# more also writes each frame's files on the run's writer thread: the same bytes).
 set -euo pipefail
-bin=$1 scenes=$2 mode=$3 list=$4
+bin=$1 scenes=$2 mode=$3 list=$4 threads=${5:-2}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 run() {  # run NAME [SCENE]
   local name=$1
   shift
-  "$bin" run "$@" --out "$tmp/$name" --threads 2 --quiet
+  "$bin" run "$@" --out "$tmp/$name" --threads "$threads" --quiet
   (cd "$tmp/$name" && sha256sum -- * | sed "s|  |  $name/|")
 }
 {

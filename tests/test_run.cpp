@@ -2,8 +2,9 @@
 // with its record and the point caches, two chunks give the files of one run, a stop after a
 // frame leaves complete files and no temporary and says which frames are complete, a resume
 // with skipExisting rewrites only what is missing, a frame that fails after its first file
-// keeps that file whole, and a frame computed in memory holds what the files of that frame
-// hold.
+// keeps that file whole (on the frame's thread or the writer's), one compute thread with a core
+// to spare hands frames to the writer thread for the same bytes, and a frame computed in memory
+// holds what the files of that frame hold.
 #include <gtest/gtest.h>
 
 #include "scene_texts.h"
@@ -21,10 +22,12 @@
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <tbb/info.h>
 
 #include "skelmorph/io/error.h"
 #include "skelmorph/morph/curve_io.h"
 #include "skelmorph/preview/mesh_read.h"
+#include "skelmorph/scene/budget.h"
 #include "skelmorph/scene/caches.h"
 #include "skelmorph/scene/outputs.h"
 #include "skelmorph/scene/record.h"
@@ -178,8 +181,9 @@ TEST(Run, StoppedAfterTheFirstFrameLeavesCompleteFilesAndSaysSo) {
   TempDir dir, whole;
   ASSERT_TRUE(scene::run(s, into(whole)).finished());
   scene::RunOptions o = into(dir);
-  o.threads = 1;  // one frame in flight: the stop comes before the second starts
-  StopAfter stop(1);
+  o.threads = 1;  // one frame in flight, memory for no more (so no writer thread either):
+  o.memory = 1.5 * scene::frameBytes(s, scene::prepare(s).timelines);  // the stop comes
+  StopAfter stop(1);                                                   // before the second
   const scene::RunReport r = scene::run(s, o, &stop, &stop);
   EXPECT_FALSE(r.finished());
   EXPECT_TRUE(r.interrupted);
@@ -196,6 +200,35 @@ TEST(Run, StoppedAfterTheFirstFrameLeavesCompleteFilesAndSaysSo) {
     EXPECT_NE(name.find(".0001."), std::string::npos) << name;
     EXPECT_TRUE(all.count(name) && all.at(name) == bytes) << name << " is not the whole run's";
   }
+}
+
+// The same stop with the writer thread (one compute thread, a core to spare): two frames can
+// be on their way when it comes, and either may be the one done first; what is complete is
+// whole, what is on disk is the whole run's bytes, no temporary, no point cache.
+TEST(Run, StoppedWithTheWriterLeavesCompleteFilesOnly) {
+  if (tbb::info::default_concurrency() < 2) GTEST_SKIP() << "one core: no writer thread";
+  const scene::Scene s = smallScene();
+  TempDir dir, whole;
+  ASSERT_TRUE(scene::run(s, into(whole)).finished());
+  scene::RunOptions o = into(dir);
+  o.threads = 1;
+  StopAfter stop(1);
+  const scene::RunReport r = scene::run(s, o, &stop, &stop);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_FALSE(r.error);
+  EXPECT_GE(r.writerFrames, 1u);
+  ASSERT_GE(r.complete.size(), 1u);
+  EXPECT_LT(r.complete.size(), r.frames.size());
+  EXPECT_TRUE(temporaries(dir.path).empty());
+  EXPECT_FALSE(fs::exists(dir.file("arm_tube.pc2"))) << "a stopped run wrote the point cache";
+  const std::map<std::string, std::string> files = filesOf(dir.path), all = filesOf(whole.path);
+  for (const auto& [name, bytes] : files)
+    EXPECT_TRUE(all.count(name) && all.at(name) == bytes) << name << " is not the whole run's";
+  for (int f : r.complete)
+    for (const scene::Output& out : scene::frameOutputs(s, dir.str(), f))
+      EXPECT_EQ(scene::recordState(out.path, scene::outputHash(s, out, f)),
+                scene::RecordState::Current)
+          << out.path;
 }
 
 // A frame that fails after it wrote its first file (the second is a read-only file, refused
@@ -226,6 +259,71 @@ TEST(Run, AFrameThatFailsAfterItsFirstFileKeepsThatFileWhole) {
   const scene::Output& first = outputs[0];
   EXPECT_EQ(slurp(first.path), slurp(fs::path(whole.str()) / fs::relative(first.path, dir.str())));
   EXPECT_EQ(scene::recordState(first.path, scene::outputHash(s, first, 3)),
+            scene::RecordState::Current);
+  EXPECT_TRUE(temporaries(dir.path).empty());
+}
+
+// One compute thread on a machine of two cores or more: the first frame is always handed to
+// the idle writer thread (others when it is idle again), and the files are the bytes a run
+// without the writer writes (as many threads as cores). Memory for one frame only: no writer.
+TEST(Run, OneComputeThreadHandsFramesToTheWriterAndWritesTheSameFiles) {
+  const int cores = tbb::info::default_concurrency();
+  if (cores < 2) GTEST_SKIP() << "one core: the run has no writer thread";
+  const scene::Scene s = smallScene();
+  TempDir without{"run"}, with{"run"}, tight{"run"};
+  scene::RunOptions all = into(without);
+  all.threads = cores;
+  const scene::RunReport reference = scene::run(s, all);
+  ASSERT_TRUE(reference.finished());
+  EXPECT_EQ(reference.writerFrames, 0u);
+  scene::RunOptions one = into(with);
+  one.threads = 1;
+  const scene::RunReport r = scene::run(s, one);
+  ASSERT_TRUE(r.finished());
+  EXPECT_GE(r.writerFrames, 1u);
+  EXPECT_LE(r.writerFrames, r.frames.size());
+  EXPECT_EQ(r.complete, r.frames);
+  EXPECT_EQ(r.written, reference.written);
+  EXPECT_EQ(r.bytes, reference.bytes);
+  EXPECT_EQ(filesOf(with.path), filesOf(without.path));
+  scene::RunOptions small = into(tight);
+  small.threads = 1;
+  small.memory = 1.5 * scene::frameBytes(s, scene::prepare(s).timelines);
+  const scene::RunReport alone = scene::run(s, small);
+  ASSERT_TRUE(alone.finished());
+  EXPECT_EQ(alone.writerFrames, 0u);
+  EXPECT_EQ(filesOf(tight.path), filesOf(without.path));
+}
+
+// A file that fails on the writer thread (the first frame's second file, read-only): the
+// run reports it as the frame's own thread would, the frame is not complete, its first file
+// is whole and current, no temporary is left.
+TEST(Run, AFileThatFailsOnTheWriterThreadFailsItsFrameCleanly) {
+  if (tbb::info::default_concurrency() < 2) GTEST_SKIP() << "one core: no writer thread";
+  const scene::Scene s = smallScene();
+  TempDir dir{"run"}, whole{"run"};
+  ASSERT_TRUE(scene::run(s, into(whole)).finished());
+  const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir.str(), 1);
+  ASSERT_EQ(outputs.size(), kFilesPerFrame);
+  { std::ofstream(outputs[1].path) << "kept"; }
+  fs::permissions(outputs[1].path, fs::perms::owner_read | fs::perms::group_read);
+  scene::RunOptions o = into(dir);
+  o.threads = 1;
+  const scene::RunReport r = scene::run(s, o);
+  EXPECT_GE(r.writerFrames, 1u);
+  ASSERT_TRUE(r.error);
+  try {
+    std::rethrow_exception(r.error);
+  } catch (const io::OutputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              outputs[1].path + ": is read-only; not replaced (make it writable or remove it)");
+  }
+  EXPECT_FALSE(r.finished());
+  EXPECT_EQ(std::count(r.complete.begin(), r.complete.end(), 1), 0);
+  EXPECT_EQ(slurp(outputs[1].path), "kept");
+  const scene::Output& first = outputs[0];
+  EXPECT_EQ(slurp(first.path), slurp(fs::path(whole.str()) / fs::relative(first.path, dir.str())));
+  EXPECT_EQ(scene::recordState(first.path, scene::outputHash(s, first, 1)),
             scene::RecordState::Current);
   EXPECT_TRUE(temporaries(dir.path).empty());
 }

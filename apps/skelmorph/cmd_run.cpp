@@ -157,7 +157,8 @@ void addRunOptions(CLI::App* cmd, RunArgs& args) {
                   "as task I of a farm's N (docs/farm.md); the N chunks are every frame once");
   cmd->add_option("--out", args.out, "output folder, created if missing")
       ->default_str("the scene's [output] folder");
-  cmd->add_option("--threads", args.threads, "worker threads (0: all cores)")
+  cmd->add_option("--threads", args.threads,
+                  "compute threads (0: all cores; with fewer, one more thread writes files)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   cmd->add_option("--memory", args.memory,

@@ -31,42 +31,98 @@ std::vector<vdb::MovingCurve> motionOf(const Scene& s, const Convolution& c,
   return moving;
 }
 
-// writeFrame, its commits and records handed to `batch` when there is one.
-void writeFrameTo(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
-                  const std::string& dir, bool skipExisting, const preview::Camera* camera,
-                  io::Interrupter* interrupter, io::CommitQueue::Batch* batch,
-                  const std::shared_ptr<FrameStats>& shared) {
-  FrameStats& stats = *shared;
+}  // namespace
+
+// What a frame's files are made of, computed and not yet written (computeFrame, writeFiles).
+struct ComputedFrame {
+  const Scene* scene = nullptr;
+  int frame = 0;
+  std::vector<Output> outputs;
+  std::vector<bool> keep;           // per output: its record matches, the file stays
+  std::vector<std::string> hashes;  // per output: what makes it (its record)
+  detail::FrameSkins skins;
+  std::vector<morph::Curve> before, after;        // at f -+ 1/2, for the velocity grids
+  std::vector<std::optional<skin::Mesh>> meshes;  // per output: a convolution's mesh
+  preview::Image image;                           // rendered once, for the EXRs and the PNG
+};
+
+std::shared_ptr<ComputedFrame> computeFrame(const Scene& s,
+                                            const std::vector<morph::Timeline>& timelines, int f,
+                                            const std::string& dir, bool skipExisting,
+                                            const preview::Camera* camera,
+                                            io::Interrupter* interrupter, FrameStats& stats) {
   using Kind = Output::Kind;
   if (s.preview.enabled && !camera)
     throw SceneError("writeFrame: the scene's preview is enabled but no camera given");
-  std::optional<io::DeferCommits> defer;
-  if (batch) defer.emplace(*batch);
-  const std::vector<Output> outputs = frameOutputs(s, dir, f);
-  std::vector<bool> keep(outputs.size(), false);
+  auto c = std::make_shared<ComputedFrame>();
+  c->scene = &s;
+  c->frame = f;
+  c->outputs = frameOutputs(s, dir, f);
+  const std::vector<Output>& outputs = c->outputs;
+  c->keep.assign(outputs.size(), false);
   // What makes each file (scene/record.h): a file is kept only when its record matches.
   const RecordHasher hasher(s);
-  std::vector<std::string> hashes(outputs.size());
+  c->hashes.resize(outputs.size());
   for (std::size_t k = 0; k < outputs.size(); ++k) {
-    hashes[k] = hasher.hash(outputs[k], f);
+    c->hashes[k] = hasher.hash(outputs[k], f);
     if (!skipExisting) continue;
-    const RecordState state = recordState(outputs[k].path, hashes[k]);
-    keep[k] = state == RecordState::Current;
+    const RecordState state = recordState(outputs[k].path, c->hashes[k]);
+    c->keep[k] = state == RecordState::Current;
     if (state == RecordState::Stale) ++stats.stale;
   }
-  if (std::all_of(keep.begin(), keep.end(), [](bool b) { return b; })) {
+  if (std::all_of(c->keep.begin(), c->keep.end(), [](bool b) { return b; })) {
     stats.kept = outputs.size();
-    return;
+    return nullptr;
   }
-  const detail::FrameSkins k = detail::buildSkins(s, timelines, f, interrupter);
+  c->skins = detail::buildSkins(s, timelines, f, interrupter);
+  const detail::FrameSkins& k = c->skins;
   for (std::size_t t = 0; t < s.tubes.size(); ++t)
     if (k.tight[t]) stats.tightTubes.push_back(int(t));
-  std::vector<morph::Curve> before, after;  // at f -+ 1/2, for the velocity grids
-  preview::Image image;                     // rendered once, for the EXRs and the PNG
+  c->meshes.resize(outputs.size());
   bool rendered = false;
   for (std::size_t n = 0; n < outputs.size(); ++n) {
     const Output& o = outputs[n];
-    if (keep[n]) {
+    if (c->keep[n]) continue;
+    io::checkInterrupt(interrupter);
+    switch (o.kind) {
+      case Kind::ConvolutionVdb:
+        if (c->before.empty()) {
+          c->before = evaluate(s, timelines, f - 0.5);
+          c->after = evaluate(s, timelines, f + 0.5);
+        }
+        break;
+      case Kind::ConvolutionMesh:
+        c->meshes[n] =
+            vdb::meshLevelSet(*k.grids[o.index].surface, s.convolutions[o.index].adaptivity);
+        break;
+      case Kind::PreviewExr:
+      case Kind::PreviewPasses:
+      case Kind::PreviewPng:
+        if (!rendered) {
+          preview::RenderOptions ro = s.preview.render;
+          ro.interrupter = interrupter;
+          c->image = detail::renderSkins(s, k, *camera, ro);
+        }
+        rendered = true;
+        break;
+      default:
+        break;
+    }
+  }
+  return c;
+}
+
+void writeFiles(const ComputedFrame& c, io::Interrupter* interrupter, io::CommitQueue::Batch* batch,
+                const std::shared_ptr<FrameStats>& shared) {
+  using Kind = Output::Kind;
+  const Scene& s = *c.scene;
+  const detail::FrameSkins& k = c.skins;
+  FrameStats& stats = *shared;
+  std::optional<io::DeferCommits> defer;
+  if (batch) defer.emplace(*batch);
+  for (std::size_t n = 0; n < c.outputs.size(); ++n) {
+    const Output& o = c.outputs[n];
+    if (c.keep[n]) {
       ++stats.kept;
       continue;
     }
@@ -79,45 +135,31 @@ void writeFrameTo(const Scene& s, const std::vector<morph::Timeline>& timelines,
         skin::writeMesh(o.path, k.tubes[o.index], interrupter, s.up, s.precision);
         break;
       case Kind::ConvolutionVdb: {
-        if (before.empty()) {
-          before = evaluate(s, timelines, f - 0.5);
-          after = evaluate(s, timelines, f + 0.5);
-        }
         vdb::VelocityOptions vo;
         vo.name = s.velocity;
-        vo.frame = f;
+        vo.frame = c.frame;
         vo.interrupter = interrupter;
         vdb::writeConvolution(o.path, k.grids[o.index],
-                              motionOf(s, s.convolutions[o.index], k.curves, before, after), vo,
+                              motionOf(s, s.convolutions[o.index], k.curves, c.before, c.after), vo,
                               s.up, interrupter);
         break;
       }
       case Kind::ConvolutionMesh:
-        skin::writeMesh(
-            o.path,
-            vdb::meshLevelSet(*k.grids[o.index].surface, s.convolutions[o.index].adaptivity),
-            interrupter, s.up, s.precision);
+        skin::writeMesh(o.path, *c.meshes[n], interrupter, s.up, s.precision);
         break;
       case Kind::PreviewExr:
+        preview::writeExr(o.path, c.image);
+        break;
       case Kind::PreviewPasses:
+        preview::writeExrPasses(o.path, c.image);
+        break;
       case Kind::PreviewPng:
-        if (!rendered) {
-          preview::RenderOptions ro = s.preview.render;
-          ro.interrupter = interrupter;
-          image = detail::renderSkins(s, k, *camera, ro);
-        }
-        rendered = true;
-        if (o.kind == Kind::PreviewExr)
-          preview::writeExr(o.path, image);
-        else if (o.kind == Kind::PreviewPasses)
-          preview::writeExrPasses(o.path, image);
-        else
-          preview::writePng(o.path, image);
+        preview::writePng(o.path, c.image);
         break;
     }
     // The record after the file (a crash between leaves the file stale), once it is in place.
     // The job holds the stats: it may run after a failed frame's thread has gone on.
-    auto record = [shared, path = o.path, hash = hashes[n]] {
+    auto record = [shared, path = o.path, hash = c.hashes[n]] {
       writeRecord(path, hash);
       shared->bytes += fs::file_size(path);
     };
@@ -129,21 +171,13 @@ void writeFrameTo(const Scene& s, const std::vector<morph::Timeline>& timelines,
   }
 }
 
-}  // namespace
-
 FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
                       const std::string& dir, bool skipExisting, const preview::Camera* camera,
                       io::Interrupter* interrupter) {
   auto stats = std::make_shared<FrameStats>();
-  writeFrameTo(s, timelines, f, dir, skipExisting, camera, interrupter, nullptr, stats);
+  if (const auto c = computeFrame(s, timelines, f, dir, skipExisting, camera, interrupter, *stats))
+    writeFiles(*c, interrupter, nullptr, stats);
   return *stats;
-}
-
-void writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
-                const std::string& dir, bool skipExisting, const preview::Camera* camera,
-                io::Interrupter* interrupter, io::CommitQueue::Batch& batch,
-                const std::shared_ptr<FrameStats>& stats) {
-  writeFrameTo(s, timelines, f, dir, skipExisting, camera, interrupter, &batch, stats);
 }
 
 }  // namespace skelmorph::scene

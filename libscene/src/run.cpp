@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
+#include <thread>
 
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
@@ -91,9 +95,16 @@ void prepareFolder(const std::string& dir, Progress& progress) {
     progress.note("removed " + std::to_string(stale) + " unfinished file(s) of an earlier run");
 }
 
-// Frames in flight: as many as there are threads, unless memory holds fewer.
-std::size_t framesInFlight(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                           std::size_t frames, const RunOptions& options, Progress& progress) {
+struct FramePlan {
+  std::size_t inFlight = 1;  // frames computed at once
+  bool writer = false;       // a writer thread (FrameWriter) beside them
+};
+
+// Frames in flight: as many as there are threads, unless memory holds fewer; and a writer
+// thread when there is a core the threads leave free (--threads under the cores this process
+// may use: a farm's task pinned to its cores gets none) and memory holds one frame more.
+FramePlan planFrames(const Scene& s, const std::vector<morph::Timeline>& timelines,
+                     std::size_t frames, const RunOptions& options, Progress& progress) {
   const double perFrame = frameBytes(s, timelines);
   const double budget = options.memory > 0 ? options.memory : memoryBudget();
   const int threads =
@@ -113,8 +124,74 @@ std::size_t framesInFlight(const Scene& s, const std::vector<morph::Timeline>& t
                     std::to_string(inFlight) + " frame(s) in flight fit in " +
                     describeBytes(budget));
   }
-  return inFlight;
+  const bool spareCore = threads < tbb::info::default_concurrency();  // the affinity mask's
+  return {inFlight, spareCore && fit > inFlight && frames > 1};
 }
+
+// One more thread that writes frames' files while the frames' threads compute the next ones.
+// A frame's thread hands its computed frame over when the writer is idle and writes it itself
+// otherwise: no thread waits for another, and at most one frame more than the frames in flight
+// is held. Without `enabled`, no thread: every frame is written where it was computed.
+class FrameWriter {
+ public:
+  explicit FrameWriter(bool enabled) {
+    if (enabled) thread_ = std::thread([this] { loop(); });
+  }
+  ~FrameWriter() {
+    {
+      std::lock_guard<std::mutex> lock(lock_);
+      closing_ = true;
+    }
+    wake_.notify_all();
+    if (thread_.joinable()) thread_.join();  // after the job it has, if any
+  }
+  FrameWriter(const FrameWriter&) = delete;
+  FrameWriter& operator=(const FrameWriter&) = delete;
+
+  // Takes `job` (which must not throw) to run it on the writer's thread if that is idle; false,
+  // `job` untouched, when it is busy or there is none.
+  bool offer(std::function<void()>& job) {
+    if (!thread_.joinable()) return false;
+    {
+      std::lock_guard<std::mutex> lock(lock_);
+      if (busy_) return false;
+      job_ = std::move(job);
+      busy_ = true;
+    }
+    wake_.notify_all();
+    return true;
+  }
+
+  // Waits until the job it took, if any, is done.
+  void drain() {
+    std::unique_lock<std::mutex> lock(lock_);
+    idle_.wait(lock, [this] { return !busy_; });
+  }
+
+ private:
+  void loop() {
+    std::unique_lock<std::mutex> lock(lock_);
+    for (;;) {
+      wake_.wait(lock, [this] { return job_ || closing_; });
+      if (!job_) return;
+      std::function<void()> job = std::move(job_);
+      job_ = nullptr;
+      lock.unlock();
+      job();
+      job = nullptr;  // what it holds freed before the writer is idle
+      lock.lock();
+      busy_ = false;
+      idle_.notify_all();
+    }
+  }
+
+  std::mutex lock_;
+  std::condition_variable wake_, idle_;
+  std::function<void()> job_;  // taken, not yet started
+  bool busy_ = false;          // from a job's offer to its end
+  bool closing_ = false;
+  std::thread thread_;  // last: started once the rest is made
+};
 
 // The frames of a run written by a TBB pipeline: what its frames share, and what they add up
 // to in the report.
@@ -124,7 +201,7 @@ class FramePipeline {
   // commit out (a frame that fails does not: the frames done before it stay done).
   FramePipeline(const PreparedScene& p, const std::string& dir, bool skipExisting,
                 const preview::Camera* camera, Progress& progress, RunInterrupter& stop,
-                io::Interrupter* signals, RunReport& report)
+                io::Interrupter* signals, bool writer, RunReport& report)
       : p_(p),
         dir_(dir),
         skipExisting_(skipExisting),
@@ -132,7 +209,8 @@ class FramePipeline {
         progress_(progress),
         stop_(stop),
         report_(report),
-        commits_(signals) {}
+        commits_(signals),
+        writer_(writer) {}
 
   // A pipeline, not a parallel loop: at most inFlight frames are built at once, while every
   // thread stays free for the work inside a frame (convolution leaves, tube rings, tiles).
@@ -151,31 +229,53 @@ class FramePipeline {
     tbb::parallel_pipeline(
         inFlight, tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, produce) &
                       tbb::make_filter<std::size_t, void>(tbb::filter_mode::parallel, work));
-    commits_.drain();  // every frame's files in place, or its failure reported
+    writer_.drain();   // every frame's files written,
+    commits_.drain();  // and in place, or its failure reported
     std::sort(report_.complete.begin(), report_.complete.end());
   }
 
  private:
-  // A frame is computed and written on a pipeline thread; its files are synced and renamed,
-  // and their records written, on the commit queue's thread, where it is then counted.
+  // A frame is computed on a pipeline thread and its files written there or, when the writer
+  // is idle, on the writer's thread while this one computes the next frame; the files are
+  // synced and renamed, and their records written, on the commit queue's thread, where the
+  // frame is then counted.
   void frame(int f) {
     auto st = std::make_shared<FrameStats>();
     io::CommitQueue::Batch batch = commits_.batch();
+    std::shared_ptr<ComputedFrame> computed;
+    if (!guarded(batch, [&] {
+          computed =
+              computeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, *st);
+        }))
+      return;
+    std::function<void()> write = [this, f, st, computed, batch]() mutable {
+      if (computed && !guarded(batch, [&] { writeFiles(*computed, &stop_, &batch, st); })) return;
+      computed.reset();  // the frame's grids and meshes freed before its files wait for the disk
+      batch.end([this, f, st](std::exception_ptr error) { committed(f, *st, error); });
+    };
+    if (computed && writer_.offer(write)) {
+      std::lock_guard<std::mutex> lock(lock_);
+      ++report_.writerFrames;
+    } else {
+      write();
+    }
+  }
+
+  // Runs `work` in a TBB context of its own: when another frame fails, the pipeline is
+  // cancelled, and that must not cut short the parallel loops inside this frame (a cut-short
+  // loop leaves grids half computed); the frame stops at `stop_` instead. A failure is
+  // reported and ends the batch (what the frame wrote before it is still put in place): false.
+  bool guarded(io::CommitQueue::Batch& batch, const std::function<void()>& work) {
     try {
-      // Each frame in a context of its own: when another frame fails, the pipeline is
-      // cancelled, and that must not cut short the parallel loops inside this frame (a
-      // cut-short loop leaves grids half computed); this frame stops at `stop_` instead.
       tbb::task_group_context context(tbb::task_group_context::isolated);
       tbb::task_group group(context);
-      group.run_and_wait([&] {
-        writeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, batch, st);
-      });
+      group.run_and_wait(work);
+      return true;
     } catch (...) {
       failed(std::current_exception());
-      batch.end(nullptr);  // what it wrote before the failure is still put in place
-      return;
+      batch.end(nullptr);
+      return false;
     }
-    batch.end([this, f, st](std::exception_ptr error) { committed(f, *st, error); });
   }
 
   // An Interrupted frame is just not complete; any other failure stops the run.
@@ -214,7 +314,8 @@ class FramePipeline {
   RunReport& report_;
   Clock::time_point start_;
   std::mutex lock_;
-  io::CommitQueue commits_;  // last: destroyed (drained) first
+  io::CommitQueue commits_;  // destroyed (drained) after the writer, whose frames it commits
+  FrameWriter writer_;       // last: destroyed (drained) first
 };
 
 // With --skip-existing, the frames of the run that a stop or a failure left unreached but
@@ -338,12 +439,12 @@ RunReport run(const Scene& scene, const RunOptions& options, Progress* progress,
   if (options.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                   options.threads);
-  const std::size_t inFlight = framesInFlight(s, p.timelines, report.frames.size(), options, out);
+  const FramePlan plan = planFrames(s, p.timelines, report.frames.size(), options, out);
   const Clock::time_point start = Clock::now();
   RunInterrupter stop(interrupter);  // the caller's stop, or a frame that failed
   FramePipeline(p, report.folder, options.skipExisting, s.preview.enabled ? &camera : nullptr, out,
-                stop, interrupter, report)
-      .run(inFlight, start);
+                stop, interrupter, plan.writer, report)
+      .run(plan.inFlight, start);
   report.interrupted = interrupter && interrupter->stopRequested();
   if (report.interrupted) report.signal = interrupter->signal();
   if (report.finished())

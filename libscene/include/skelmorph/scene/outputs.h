@@ -31,13 +31,23 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
                       const std::string& dir, bool skipExisting,
                       const preview::Camera* camera = nullptr,
                       io::Interrupter* interrupter = nullptr);
-/// The same, with the files' commits (sync, rename) and their records handed to `batch`
-/// (io/commit_queue.h) instead of made before it returns: the frame's thread waits for no
-/// disk. `stats` is whole (its bytes too) once the batch's end runs (the batch's jobs hold it
-/// till then); a failure of a commit or a record reaches the batch's end. For a run's frames.
-void writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
-                const std::string& dir, bool skipExisting, const preview::Camera* camera,
-                io::Interrupter* interrupter, io::CommitQueue::Batch& batch,
-                const std::shared_ptr<FrameStats>& stats);
+/// writeFrame in two steps, for a run's frames: the second may run on another thread while
+/// the first's thread computes the next frame. computeFrame checks the records and computes
+/// what the files are made of (the kernels: blend, sweep, field, meshing, the preview's
+/// render), writing nothing; it returns nullptr when every file is kept (`stats` says so).
+/// The frame holds `s`, which must outlive it.
+struct ComputedFrame;
+std::shared_ptr<ComputedFrame> computeFrame(const Scene& s,
+                                            const std::vector<morph::Timeline>& timelines,
+                                            int frame, const std::string& dir, bool skipExisting,
+                                            const preview::Camera* camera,
+                                            io::Interrupter* interrupter, FrameStats& stats);
+/// Encodes and writes the files of `frame`, each followed by its record; with a `batch`, the
+/// commits (sync, rename) and the records are handed to it (io/commit_queue.h) instead of
+/// made before it returns: the thread waits for no disk, and `stats` is whole (its bytes too)
+/// once the batch's end runs (the batch's jobs hold it till then); a failure of a commit or a
+/// record reaches the batch's end.
+void writeFiles(const ComputedFrame& frame, io::Interrupter* interrupter,
+                io::CommitQueue::Batch* batch, const std::shared_ptr<FrameStats>& stats);
 
 }  // namespace skelmorph::scene

@@ -45,7 +45,9 @@ struct RunOptions {
   /// Keep the files whose records (scene/record.h) say they were made from the scene as it is
   /// now; write the missing and the stale ones.
   bool skipExisting = false;
-  int threads = 0;    ///< worker threads (0: all cores)
+  /// Compute threads (0: all cores). Fewer than the cores this process may use (its
+  /// affinity mask), the run also writes frames' files on one thread more (see run()).
+  int threads = 0;
   double memory = 0;  ///< bytes the frames in flight may take (0: scene::memoryBudget())
 };
 
@@ -106,6 +108,8 @@ struct RunReport {
   std::size_t bytes = 0;    ///< bytes of the frame files written
   /// Per tube of the scene: on how many of the frames written it folds in a tight bend.
   std::vector<std::size_t> tightFrames;
+  /// Frames handed to the writer thread, their files written while a compute thread went on.
+  std::size_t writerFrames = 0;
   double seconds = 0;  ///< from the first frame to the last file
   /// The first failure of a frame (the other frames then stopped): rethrow it to report it.
   std::exception_ptr error;
@@ -123,8 +127,11 @@ std::string describeComplete(const RunReport& report);
 /// the run's frames warned of; a skeleton whose self_intersection is "error" refuses the scene
 /// when ANY frame of the scene has a contact, whatever the frames or chunk pick, so that every
 /// chunk of a farm run refuses alike), the dead temporaries of earlier runs removed, then each
-/// frame by scene::writeFrame, at most as many at once as there are threads and as
-/// scene::frameBytes says `options.memory` holds. Then the preview's contact sheet and figure
+/// frame as scene::writeFrame does, at most as many at once as there are threads and as
+/// scene::frameBytes says `options.memory` holds. With fewer threads than cores and memory
+/// for one frame more, a frame's files are written on a writer thread, when it is idle,
+/// while the frame's thread computes the next one (the same bytes; the kernels of the next
+/// frame overlap the encoding of the last). Then the preview's contact sheet and figure
 /// (when the preview is on) and, when the run holds every frame of the scene (not a farm's
 /// chunk), the point caches. `interrupter` (nullptr: none) is polled between frames and inside
 /// them; a stop, or a failed frame, stops the others cleanly. With skipExisting, the frames
