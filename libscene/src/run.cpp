@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -97,12 +98,13 @@ void prepareFolder(const std::string& dir, Progress& progress) {
 
 struct FramePlan {
   std::size_t inFlight = 1;  // frames computed at once
-  bool writer = false;       // a writer thread (FrameWriter) beside them
+  std::size_t writer = 0;    // frames a writer thread (FrameWriter) beside them may hold
 };
 
 // Frames in flight: as many as there are threads, unless memory holds fewer; and a writer
 // thread when there is a core the threads leave free (--threads under the cores this process
-// may use: a farm's task pinned to its cores gets none) and memory holds one frame more.
+// may use: a farm's task pinned to its cores gets none), holding the frames memory holds
+// beyond those in flight, two at most (the one it writes and one waiting).
 FramePlan planFrames(const Scene& s, const std::vector<morph::Timeline>& timelines,
                      std::size_t frames, const RunOptions& options, Progress& progress) {
   const double perFrame = frameBytes(s, timelines);
@@ -125,17 +127,19 @@ FramePlan planFrames(const Scene& s, const std::vector<morph::Timeline>& timelin
                     describeBytes(budget));
   }
   const bool spareCore = threads < tbb::info::default_concurrency();  // the affinity mask's
-  return {inFlight, spareCore && fit > inFlight && frames > 1};
+  const std::size_t writer = spareCore && frames > 1 && fit > inFlight ? fit - inFlight : 0;
+  return {inFlight, std::min<std::size_t>(writer, 2)};
 }
 
 // One more thread that writes frames' files while the frames' threads compute the next ones.
-// A frame's thread hands its computed frame over when the writer is idle and writes it itself
-// otherwise: no thread waits for another, and at most one frame more than the frames in flight
-// is held. Without `enabled`, no thread: every frame is written where it was computed.
+// It holds up to `capacity` frames (the one it writes and those waiting, in order); a frame's
+// thread that finds it full writes its frame itself, so no thread waits for another, and a
+// waiting frame keeps the writer busy while that thread writes. Capacity 0: no thread, every
+// frame is written where it was computed.
 class FrameWriter {
  public:
-  explicit FrameWriter(bool enabled) {
-    if (enabled) thread_ = std::thread([this] { loop(); });
+  explicit FrameWriter(std::size_t capacity) : capacity_(capacity) {
+    if (capacity_ > 0) thread_ = std::thread([this] { loop(); });
   }
   ~FrameWriter() {
     {
@@ -143,52 +147,52 @@ class FrameWriter {
       closing_ = true;
     }
     wake_.notify_all();
-    if (thread_.joinable()) thread_.join();  // after the job it has, if any
+    if (thread_.joinable()) thread_.join();  // after the jobs it holds
   }
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
 
-  // Takes `job` (which must not throw) to run it on the writer's thread if that is idle; false,
-  // `job` untouched, when it is busy or there is none.
+  // Takes `job` (which must not throw) to run it on the writer's thread after those it holds;
+  // false, `job` untouched, when it holds `capacity` already or there is no writer.
   bool offer(std::function<void()>& job) {
-    if (!thread_.joinable()) return false;
     {
       std::lock_guard<std::mutex> lock(lock_);
-      if (busy_) return false;
-      job_ = std::move(job);
-      busy_ = true;
+      if (held_ >= capacity_) return false;
+      waiting_.push_back(std::move(job));
+      ++held_;
     }
     wake_.notify_all();
     return true;
   }
 
-  // Waits until the job it took, if any, is done.
+  // Waits until every job it took is done.
   void drain() {
     std::unique_lock<std::mutex> lock(lock_);
-    idle_.wait(lock, [this] { return !busy_; });
+    idle_.wait(lock, [this] { return held_ == 0; });
   }
 
  private:
   void loop() {
     std::unique_lock<std::mutex> lock(lock_);
     for (;;) {
-      wake_.wait(lock, [this] { return job_ || closing_; });
-      if (!job_) return;
-      std::function<void()> job = std::move(job_);
-      job_ = nullptr;
+      wake_.wait(lock, [this] { return !waiting_.empty() || closing_; });
+      if (waiting_.empty()) return;
+      std::function<void()> job = std::move(waiting_.front());
+      waiting_.pop_front();
       lock.unlock();
       job();
-      job = nullptr;  // what it holds freed before the writer is idle
+      job = nullptr;  // what it holds freed before the frame counts as gone
       lock.lock();
-      busy_ = false;
+      --held_;
       idle_.notify_all();
     }
   }
 
+  const std::size_t capacity_;
   std::mutex lock_;
   std::condition_variable wake_, idle_;
-  std::function<void()> job_;  // taken, not yet started
-  bool busy_ = false;          // from a job's offer to its end
+  std::deque<std::function<void()>> waiting_;  // taken, not yet started
+  std::size_t held_ = 0;                       // waiting and running
   bool closing_ = false;
   std::thread thread_;  // last: started once the rest is made
 };
@@ -201,7 +205,7 @@ class FramePipeline {
   // commit out (a frame that fails does not: the frames done before it stay done).
   FramePipeline(const PreparedScene& p, const std::string& dir, bool skipExisting,
                 const preview::Camera* camera, Progress& progress, RunInterrupter& stop,
-                io::Interrupter* signals, bool writer, RunReport& report)
+                io::Interrupter* signals, std::size_t writer, RunReport& report)
       : p_(p),
         dir_(dir),
         skipExisting_(skipExisting),
@@ -248,12 +252,18 @@ class FramePipeline {
               computeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, *st);
         }))
       return;
-    std::function<void()> write = [this, f, st, computed, batch]() mutable {
-      if (computed && !guarded(batch, [&] { writeFiles(*computed, &stop_, &batch, st); })) return;
-      computed.reset();  // the frame's grids and meshes freed before its files wait for the disk
-      batch.end([this, f, st](std::exception_ptr error) { committed(f, *st, error); });
+    const bool toWrite = computed != nullptr;
+    // The job owns the frame (its grids and meshes freed before the files wait for the disk).
+    std::function<void()> write = [this, f, st, computed = std::move(computed), batch]() mutable {
+      try {
+        if (computed && !guarded(batch, [&] { writeFiles(*computed, &stop_, &batch, st); })) return;
+        computed.reset();
+        batch.end([this, f, st](std::exception_ptr error) { committed(f, *st, error); });
+      } catch (...) {  // out of memory for the batch's own bookkeeping: the run fails cleanly
+        failed(std::current_exception());
+      }
     };
-    if (computed && writer_.offer(write)) {
+    if (toWrite && writer_.offer(write)) {
       std::lock_guard<std::mutex> lock(lock_);
       ++report_.writerFrames;
     } else {

@@ -108,7 +108,7 @@ struct RunReport {
   std::size_t bytes = 0;    ///< bytes of the frame files written
   /// Per tube of the scene: on how many of the frames written it folds in a tight bend.
   std::vector<std::size_t> tightFrames;
-  /// Frames handed to the writer thread, their files written while a compute thread went on.
+  /// Frames handed to the writer thread (their files written, or their failure met, there).
   std::size_t writerFrames = 0;
   double seconds = 0;  ///< from the first frame to the last file
   /// The first failure of a frame (the other frames then stopped): rethrow it to report it.
@@ -129,9 +129,9 @@ std::string describeComplete(const RunReport& report);
 /// chunk of a farm run refuses alike), the dead temporaries of earlier runs removed, then each
 /// frame as scene::writeFrame does, at most as many at once as there are threads and as
 /// scene::frameBytes says `options.memory` holds. With fewer threads than cores and memory
-/// for one frame more, a frame's files are written on a writer thread, when it is idle,
-/// while the frame's thread computes the next one (the same bytes; the kernels of the next
-/// frame overlap the encoding of the last). Then the preview's contact sheet and figure
+/// for a frame more, one more thread writes frames' files while the frames' threads compute
+/// the next ones (the same bytes; it holds one or two frames, and a frame's thread that finds
+/// it full writes its own frame). Then the preview's contact sheet and figure
 /// (when the preview is on) and, when the run holds every frame of the scene (not a farm's
 /// chunk), the point caches. `interrupter` (nullptr: none) is polled between frames and inside
 /// them; a stop, or a failed frame, stops the others cleanly. With skipExisting, the frames
