@@ -3,7 +3,7 @@
 #   make test   install what is missing, build, run the whole test suite
 DEPS := cmake ninja-build g++ pkg-config libeigen3-dev libtbb-dev libcli11-dev \
         libgtest-dev libgmock-dev libbenchmark-dev libopenmesh-dev \
-        libopenvdb-dev libboost-iostreams-dev libtomlplusplus-dev \
+        libopenvdb-dev libboost-iostreams-dev libtomlplusplus-dev libxxhash-dev \
         libopenexr-dev libpng-dev pybind11-dev python3-dev python3-numpy python3-pytest
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 BUILD_DIR ?= build

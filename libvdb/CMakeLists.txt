@@ -6,6 +6,9 @@ set_target_properties(skelmorph_vdb PROPERTIES EXPORT_NAME vdb)
 target_include_directories(skelmorph_vdb PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# XXH3 hashes a .vdb's bytes for its UUID (vdb_io.cpp): Debian's libxxhash-dev, header only.
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+target_include_directories(skelmorph_vdb PRIVATE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(skelmorph_vdb PUBLIC skelmorph::skin skelmorph::morph skelmorph::io OpenVDB::openvdb
                       PRIVATE TBB::tbb $<BUILD_INTERFACE:skelmorph_warnings>)
 # The sampler's closed-form kernel runs on vectors of voxels: sqrt without errno, selects

@@ -24,6 +24,9 @@
 #include "skelmorph/vdb/convolution.h"
 #include "skelmorph/vdb/vdb_io.h"
 
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
 using namespace skelmorph;
 
 using namespace vdb;
@@ -477,13 +480,10 @@ TEST(Convolution, VdbUuidIsTheContentsHash) {
     std::ifstream in(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
-  auto uuidOf = [](const std::string& data) {  // the hash of every byte but the UUID's 36
-    std::uint64_t h1 = 1469598103934665603ull, h2 = 1099511628211ull;
-    for (std::size_t i = 0; i < data.size(); ++i) {
-      if (i >= 21 && i < 57) continue;
-      h1 = (h1 ^ static_cast<unsigned char>(data[i])) * 1099511628211ull;
-      h2 = (h2 ^ static_cast<unsigned char>(data[i])) * 14029467366897019727ull;
-    }
+  auto uuidOf = [](const std::string& data) {  // XXH3-128 of every byte but the UUID's 36
+    const std::string rest = data.substr(0, 21) + data.substr(57);
+    const XXH128_hash_t h = XXH3_128bits(rest.data(), rest.size());
+    const std::uint64_t h1 = h.high64, h2 = h.low64;
     char uuid[40];
     std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1 >> 32),
                   unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),

@@ -28,6 +28,9 @@
 #include <openvdb/io/Stream.h>
 #include <openvdb/io/io.h>
 
+#define XXH_INLINE_ALL  // Debian's libxxhash-dev, header only: no library to link or export
+#include <xxhash.h>
+
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/input.h"
@@ -40,22 +43,27 @@ namespace {
 // header start), so two runs never give the same bytes. skelmorph replaces it by one derived
 // from a hash of the rest of the file: identical grids, identical files, and the UUID still
 // tells different contents apart. The encoder's bytes go straight to the atomic file through
-// this buffer, hashed on the way (two FNV-1a streams over every byte but the UUID's); the
+// this buffer, hashed on the way (XXH3's 128 bits over every byte but the UUID's: FNV-1a
+// byte by byte, as it was, took 11 ms of `convolve`'s serial writer for a 10 MB file); the
 // UUID is written over OpenVDB's at the end, before the file is committed. No image of the
 // file in memory (a string grown by doubling, then copied: 7 % of `convolve`'s samples).
 class HashingFileBuf : public std::streambuf {
  public:
-  explicit HashingFileBuf(io::AtomicFile& file) : file_(file), buffer_(kBytes) {
+  explicit HashingFileBuf(io::AtomicFile& file)
+      : file_(file), buffer_(kBytes), state_(XXH3_createState()) {
+    if (!state_ || XXH3_128bits_reset(state_.get()) != XXH_OK) throw std::bad_alloc();
     setp(buffer_.data(), buffer_.data() + buffer_.size());
   }
   /// Sends what is buffered to the file; then writes the UUID of the hash over OpenVDB's.
   void finish() {
     drain();
     if (offset_ <= kAt + kLen || !looksLikeUuid()) return;  // not a file OpenVDB stamped
+    const XXH128_hash_t h = XXH3_128bits_digest(state_.get());
+    const std::uint64_t h1 = h.high64, h2 = h.low64;
     char uuid[40];
-    std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1_ >> 32),
-                  unsigned(h1_ >> 16 & 0xffff), unsigned(h1_ & 0xfff), unsigned(h2_ >> 52 & 0xfff),
-                  static_cast<unsigned long long>(h2_ & 0xffffffffffffull));
+    std::snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx", unsigned(h1 >> 32),
+                  unsigned(h1 >> 16 & 0xffff), unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
+                  static_cast<unsigned long long>(h2 & 0xffffffffffffull));
     file_.overwrite(kAt, uuid, kLen);
   }
 
@@ -90,14 +98,7 @@ class HashingFileBuf : public std::streambuf {
     setp(buffer_.data(), buffer_.data() + buffer_.size());
   }
   void hash(const char* from, const char* to) {
-    std::uint64_t h1 = h1_, h2 = h2_;
-    for (; from < to; ++from) {
-      const auto c = static_cast<unsigned char>(*from);
-      h1 = (h1 ^ c) * 1099511628211ull;
-      h2 = (h2 ^ c) * 14029467366897019727ull;
-    }
-    h1_ = h1;
-    h2_ = h2;
+    if (from < to) XXH3_128bits_update(state_.get(), from, static_cast<std::size_t>(to - from));
   }
   bool looksLikeUuid() const {
     for (std::size_t i = 0; i < kLen; ++i) {
@@ -114,7 +115,10 @@ class HashingFileBuf : public std::streambuf {
   std::vector<char> buffer_;
   std::size_t offset_ = 0;
   char uuid_[kLen] = {};
-  std::uint64_t h1_ = 1469598103934665603ull, h2_ = 1099511628211ull;
+  struct FreeState {
+    void operator()(XXH3_state_t* s) const { XXH3_freeState(s); }
+  };
+  std::unique_ptr<XXH3_state_t, FreeState> state_;
 };
 
 // OpenVDB 10 (Debian 12's) reads a leaf's uncompressed chunk into the leaf's buffer before
