@@ -112,9 +112,13 @@ namespace {
 enum SlotState : int { kFree, kOpening, kOpen, kTaken };
 constexpr int kSlots = 256;
 constexpr std::size_t kSlotPath = 4096;
+// Every member initialized, so the table is constant-initialized (zeros in .bss, touched
+// only where used): with `path` left uninitialized the compiler made a dynamic initializer
+// that wrote each slot's state at start-up, 256 pages faulted in by every process (1 MB;
+// 255 of the 1,238 page faults of `skelmorph --help`).
 struct Slot {
   std::atomic<int> state{kFree};
-  char path[kSlotPath];
+  char path[kSlotPath] = {};
 };
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free atomics");
 Slot gSlots[kSlots];
