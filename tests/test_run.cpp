@@ -231,36 +231,45 @@ TEST(Run, StoppedWithTheWriterLeavesCompleteFilesOnly) {
           << out.path;
 }
 
-// A frame that fails after it wrote its first file (the second is a read-only file, refused
-// on the frame's thread) fails the run; its first file, handed to the commit thread before
-// the failure, is still put in place with its record (under ASan: the record's job outlives
-// the frame's thread, and must hold what it writes).
-TEST(Run, AFrameThatFailsAfterItsFirstFileKeepsThatFileWhole) {
+// Frame f's second file made read-only, then a run on one compute thread: the run fails with
+// that file's message, frame f is not complete, its first file, handed to the commit thread
+// before the failure, is whole (the whole run's bytes) with its record, no temporary is left.
+// The report, for what the caller checks of where it failed.
+scene::RunReport runFailingOnTheSecondFileOf(int f) {
   const scene::Scene s = smallScene();
   TempDir dir{"run"}, whole{"run"};
-  ASSERT_TRUE(scene::run(s, into(whole)).finished());
-  const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir.str(), 3);
-  ASSERT_EQ(outputs.size(), kFilesPerFrame);
+  EXPECT_TRUE(scene::run(s, into(whole)).finished());
+  const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir.str(), f);
+  EXPECT_EQ(outputs.size(), kFilesPerFrame);
   { std::ofstream(outputs[1].path) << "kept"; }
   fs::permissions(outputs[1].path, fs::perms::owner_read | fs::perms::group_read);
   scene::RunOptions o = into(dir);
   o.threads = 1;
   const scene::RunReport r = scene::run(s, o);
-  ASSERT_TRUE(r.error);
+  EXPECT_TRUE(r.error);
   try {
-    std::rethrow_exception(r.error);
+    if (r.error) std::rethrow_exception(r.error);
   } catch (const io::OutputError& e) {
     EXPECT_EQ(std::string(e.what()),
               outputs[1].path + ": is read-only; not replaced (make it writable or remove it)");
   }
   EXPECT_FALSE(r.finished());
-  EXPECT_EQ(std::count(r.complete.begin(), r.complete.end(), 3), 0);
+  EXPECT_EQ(std::count(r.complete.begin(), r.complete.end(), f), 0);
   EXPECT_EQ(slurp(outputs[1].path), "kept");
   const scene::Output& first = outputs[0];
   EXPECT_EQ(slurp(first.path), slurp(fs::path(whole.str()) / fs::relative(first.path, dir.str())));
-  EXPECT_EQ(scene::recordState(first.path, scene::outputHash(s, first, 3)),
+  EXPECT_EQ(scene::recordState(first.path, scene::outputHash(s, first, f)),
             scene::RecordState::Current);
   EXPECT_TRUE(temporaries(dir.path).empty());
+  return r;
+}
+
+// A frame that fails after it wrote its first file (the second is a read-only file, refused
+// on the thread that writes the frame) fails the run; its first file is still put in place
+// with its record (under ASan: the record's job outlives the frame's thread, and must hold
+// what it writes).
+TEST(Run, AFrameThatFailsAfterItsFirstFileKeepsThatFileWhole) {
+  runFailingOnTheSecondFileOf(3);
 }
 
 // One compute thread on a machine of two cores or more: the first frame is always handed to
@@ -295,37 +304,11 @@ TEST(Run, OneComputeThreadHandsFramesToTheWriterAndWritesTheSameFiles) {
   EXPECT_EQ(filesOf(tight.path), filesOf(without.path));
 }
 
-// A file that fails on the writer thread (the first frame's second file, read-only): the
-// run reports it as the frame's own thread would, the frame is not complete, its first file
-// is whole and current, no temporary is left.
+// The same failure on the writer thread (the first frame always goes to the idle writer when
+// there is one): reported as the frame's own thread would, the frame's first file kept whole.
 TEST(Run, AFileThatFailsOnTheWriterThreadFailsItsFrameCleanly) {
   if (tbb::info::default_concurrency() < 2) GTEST_SKIP() << "one core: no writer thread";
-  const scene::Scene s = smallScene();
-  TempDir dir{"run"}, whole{"run"};
-  ASSERT_TRUE(scene::run(s, into(whole)).finished());
-  const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir.str(), 1);
-  ASSERT_EQ(outputs.size(), kFilesPerFrame);
-  { std::ofstream(outputs[1].path) << "kept"; }
-  fs::permissions(outputs[1].path, fs::perms::owner_read | fs::perms::group_read);
-  scene::RunOptions o = into(dir);
-  o.threads = 1;
-  const scene::RunReport r = scene::run(s, o);
-  EXPECT_GE(r.writerFrames, 1u);
-  ASSERT_TRUE(r.error);
-  try {
-    std::rethrow_exception(r.error);
-  } catch (const io::OutputError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              outputs[1].path + ": is read-only; not replaced (make it writable or remove it)");
-  }
-  EXPECT_FALSE(r.finished());
-  EXPECT_EQ(std::count(r.complete.begin(), r.complete.end(), 1), 0);
-  EXPECT_EQ(slurp(outputs[1].path), "kept");
-  const scene::Output& first = outputs[0];
-  EXPECT_EQ(slurp(first.path), slurp(fs::path(whole.str()) / fs::relative(first.path, dir.str())));
-  EXPECT_EQ(scene::recordState(first.path, scene::outputHash(s, first, 1)),
-            scene::RecordState::Current);
-  EXPECT_TRUE(temporaries(dir.path).empty());
+  EXPECT_GE(runFailingOnTheSecondFileOf(1).writerFrames, 1u);
 }
 
 TEST(Run, SkipExistingRewritesOnlyWhatIsMissing) {
