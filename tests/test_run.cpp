@@ -60,6 +60,12 @@ scene::Scene smallScene() {
 
 constexpr std::size_t kFilesPerFrame = 4;
 
+// A memory budget that holds one frame of `s` and not two (scene::frameBytes): one frame in
+// flight, no room for the writer thread's.
+double memoryForOneFrame(const scene::Scene& s) {
+  return 1.5 * scene::frameBytes(s, scene::prepare(s).timelines);
+}
+
 scene::RunOptions into(const TempDir& dir) {
   scene::RunOptions o;
   o.out = dir.str();
@@ -181,9 +187,9 @@ TEST(Run, StoppedAfterTheFirstFrameLeavesCompleteFilesAndSaysSo) {
   TempDir dir, whole;
   ASSERT_TRUE(scene::run(s, into(whole)).finished());
   scene::RunOptions o = into(dir);
-  o.threads = 1;  // one frame in flight, memory for no more (so no writer thread either):
-  o.memory = 1.5 * scene::frameBytes(s, scene::prepare(s).timelines);  // the stop comes
-  StopAfter stop(1);                                                   // before the second
+  o.threads = 1;  // one frame in flight and no writer thread: the stop comes before the second
+  o.memory = memoryForOneFrame(s);
+  StopAfter stop(1);
   const scene::RunReport r = scene::run(s, o, &stop, &stop);
   EXPECT_FALSE(r.finished());
   EXPECT_TRUE(r.interrupted);
@@ -297,7 +303,7 @@ TEST(Run, OneComputeThreadHandsFramesToTheWriterAndWritesTheSameFiles) {
   EXPECT_EQ(filesOf(with.path), filesOf(without.path));
   scene::RunOptions small = into(tight);
   small.threads = 1;
-  small.memory = 1.5 * scene::frameBytes(s, scene::prepare(s).timelines);
+  small.memory = memoryForOneFrame(s);
   const scene::RunReport alone = scene::run(s, small);
   ASSERT_TRUE(alone.finished());
   EXPECT_EQ(alone.writerFrames, 0u);

@@ -240,7 +240,7 @@ class FramePipeline {
 
  private:
   // A frame is computed on a pipeline thread and its files written there or, when the writer
-  // is idle, on the writer's thread while this one computes the next frame; the files are
+  // has room for it, on the writer's thread while this one computes the next frame; the files are
   // synced and renamed, and their records written, on the commit queue's thread, where the
   // frame is then counted.
   void frame(int f) {
