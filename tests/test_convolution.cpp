@@ -496,8 +496,9 @@ TEST(Convolution, VdbUuidIsTheContentsHash) {
   EXPECT_EQ(a.substr(21, 36), uuidOf(a));
   // Byte for byte what OpenVDB's io::Stream writes into memory, its UUID replaced by the
   // hash of the rest (as the writer did before it wrote straight to the file): the leaves,
-  // which writeVdb compresses in parallel chunks of 64, in OpenVDB's order and encoding; a
-  // vector grid too, and on one thread as on two.
+  // which writeVdb compresses once, in parallel chunks of 64, in OpenVDB's order and
+  // encoding, and the delayed-load metadata OpenVDB computes by compressing them a second
+  // time; a vector grid too, and on one thread as on two.
   auto streamed = [&](const openvdb::GridPtrVec& grids) {
     std::ostringstream os(std::ios::out | std::ios::binary);
     openvdb::io::Stream stream(os);
@@ -522,6 +523,30 @@ TEST(Convolution, VdbUuidIsTheContentsHash) {
   EXPECT_TRUE(bytes(dir / "v1.vdb") == bytes(dir / "v.vdb"));
   fs::remove(dir / "v.vdb");
   fs::remove(dir / "v1.vdb");
+  // writeVdb's own encoder names and numbers the grids as Archive::write does (a repeated
+  // name and an empty one get suffixes) and records an empty grid's empty delayed-load
+  // metadata; what it hands to OpenVDB's writer comes out the same too: half floats, an
+  // integer grid, two grids of one tree (an instance).
+  auto same = [&](const openvdb::GridPtrVec& grids, const char* what) {
+    const fs::path p = dir / "same.vdb";
+    writeVdb(p.string(), grids);
+    EXPECT_TRUE(streamed(grids) == bytes(p)) << what;
+    fs::remove(p);
+  };
+  openvdb::FloatGrid::Ptr twin = g.density->deepCopy();  // also named "density"
+  twin->tree().setValue(openvdb::Coord(0), 0.5f);
+  same({g.density, twin, openvdb::FloatGrid::create(1.f)}, "repeated and empty names, no leaves");
+  openvdb::FloatGrid::Ptr half = g.surface->deepCopy();
+  half->setSaveFloatAsHalf(true);
+  same({half}, "half floats");
+  openvdb::Int32Grid::Ptr ints = openvdb::Int32Grid::create();
+  ints->setName("ints");
+  for (auto it = g.surface->cbeginValueOn(); it; ++it)
+    ints->tree().setValue(it.getCoord(), it.getCoord().x());
+  same({ints, g.surface}, "an integer grid");
+  openvdb::FloatGrid::Ptr instance = g.surface->copy();  // the same tree
+  instance->setName("instance");
+  same({g.surface, instance}, "an instance");
   writeVdb((dir / "b.vdb").string(), {g.surface});
   const std::string b = bytes(dir / "b.vdb");
   EXPECT_EQ(b.substr(21, 36), uuidOf(b));
