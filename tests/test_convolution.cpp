@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <openvdb/io/File.h>
@@ -490,7 +491,9 @@ TEST(Convolution, VdbUuidIsTheContentsHash) {
                   static_cast<unsigned long long>(h2 & 0xffffffffffffull));
     return std::string(uuid);
   };
+  const std::size_t encodedBefore = detail::gridsEncodedHere();
   writeVdb((dir / "a.vdb").string(), {g.surface, g.density});
+  EXPECT_EQ(detail::gridsEncodedHere(), encodedBefore + 2);  // by writeVdb's own encoder
   const std::string a = bytes(dir / "a.vdb");
   ASSERT_GT(a.size(), std::size_t(3) << 20);
   EXPECT_EQ(a.substr(21, 36), uuidOf(a));
@@ -519,34 +522,70 @@ TEST(Convolution, VdbUuidIsTheContentsHash) {
     writeVdb((dir / "v1.vdb").string(), {vectors, g.surface});
   }
   writeVdb((dir / "v.vdb").string(), {vectors, g.surface});
+  EXPECT_EQ(detail::gridsEncodedHere(), encodedBefore + 6);  // a.vdb's, v1.vdb's, v.vdb's
   EXPECT_TRUE(streamed({vectors, g.surface}) == bytes(dir / "v.vdb"));
   EXPECT_TRUE(bytes(dir / "v1.vdb") == bytes(dir / "v.vdb"));
   fs::remove(dir / "v.vdb");
   fs::remove(dir / "v1.vdb");
   // writeVdb's own encoder names and numbers the grids as Archive::write does (a repeated
-  // name and an empty one get suffixes) and records an empty grid's empty delayed-load
-  // metadata; what it hands to OpenVDB's writer comes out the same too: half floats, an
-  // integer grid, two grids of one tree (an instance).
-  auto same = [&](const openvdb::GridPtrVec& grids, const char* what) {
+  // name and an empty one get suffixes), records an empty grid's empty delayed-load metadata,
+  // and reads every leaf layout of writeCompressedValues right; what it hands to OpenVDB's
+  // writer (half floats, an integer grid, two grids of one tree) comes out the same too.
+  auto same = [&](const openvdb::GridPtrVec& grids, std::size_t own, const char* what) {
     const fs::path p = dir / "same.vdb";
+    const std::size_t before = detail::gridsEncodedHere();
     writeVdb(p.string(), grids);
+    EXPECT_EQ(detail::gridsEncodedHere() - before, own) << what << ": grids encoded here";
     EXPECT_TRUE(streamed(grids) == bytes(p)) << what;
     fs::remove(p);
   };
   openvdb::FloatGrid::Ptr twin = g.density->deepCopy();  // also named "density"
   twin->tree().setValue(openvdb::Coord(0), 0.5f);
-  same({g.density, twin, openvdb::FloatGrid::create(1.f)}, "repeated and empty names, no leaves");
+  same({g.density, twin, openvdb::FloatGrid::create(1.f)}, 3, "repeated and empty names");
+  // One leaf per mask layout (the inactive values all +background, all -background, one
+  // other value, +-background, background and another, two others, more), a leaf without an
+  // active voxel, and one of random values (incompressible); a vector leaf with two others.
+  openvdb::FloatGrid::Ptr layouts = openvdb::FloatGrid::create(1.f);
+  layouts->setName("layouts");
+  const std::vector<std::vector<float>> inactive = {{1},    {-1},   {3},      {1, -1},
+                                                    {1, 3}, {3, 4}, {3, 4, 5}};
+  for (std::size_t k = 0; k < inactive.size(); ++k) {
+    const openvdb::Coord o(int(8 * k), 0, 0);
+    layouts->tree().setValueOn(o, 0.25f);
+    for (int n = 1; n < 512; ++n)
+      layouts->tree().setValueOff(o + openvdb::Coord(n >> 6, n >> 3 & 7, n & 7),
+                                  inactive[k][std::size_t(n) % inactive[k].size()]);
+  }
+  layouts->tree().setValueOff(openvdb::Coord(0, 16, 0), 3.f);  // no active voxel
+  std::mt19937 bits(7);
+  for (int n = 0; n < 512; ++n)
+    layouts->tree().setValueOn(openvdb::Coord(n >> 6, 24 + (n >> 3 & 7), n & 7),
+                               std::uniform_real_distribution<float>(-1, 1)(bits));
+  std::set<int> kinds;
+  using LeafT = openvdb::FloatTree::LeafNodeType;
+  for (auto leaf = layouts->tree().cbeginLeaf(); leaf; ++leaf)
+    kinds.insert(openvdb::io::MaskCompress<float, LeafT::NodeMaskType>(
+                     leaf->valueMask(), LeafT::NodeMaskType(), leaf->buffer().data(), 1.f)
+                     .metadata);
+  EXPECT_EQ(kinds.size(), 7u) << "every layout";
+  openvdb::Vec3SGrid::Ptr vlayouts = openvdb::Vec3SGrid::create();
+  vlayouts->setName("vlayouts");
+  vlayouts->tree().setValueOn(openvdb::Coord(0), openvdb::Vec3s(1, 2, 3));
+  for (int n = 1; n < 512; ++n)
+    vlayouts->tree().setValueOff(openvdb::Coord(n >> 6, n >> 3 & 7, n & 7),
+                                 openvdb::Vec3s(float(4 + n % 2), 0, 0));
+  same({layouts, vlayouts}, 2, "every leaf layout");
   openvdb::FloatGrid::Ptr half = g.surface->deepCopy();
   half->setSaveFloatAsHalf(true);
-  same({half}, "half floats");
+  same({half}, 0, "half floats");
   openvdb::Int32Grid::Ptr ints = openvdb::Int32Grid::create();
   ints->setName("ints");
   for (auto it = g.surface->cbeginValueOn(); it; ++it)
     ints->tree().setValue(it.getCoord(), it.getCoord().x());
-  same({ints, g.surface}, "an integer grid");
+  same({ints, g.surface}, 0, "an integer grid");
   openvdb::FloatGrid::Ptr instance = g.surface->copy();  // the same tree
   instance->setName("instance");
-  same({g.surface, instance}, "an instance");
+  same({g.surface, instance}, 0, "an instance");
   writeVdb((dir / "b.vdb").string(), {g.surface});
   const std::string b = bytes(dir / "b.vdb");
   EXPECT_EQ(b.substr(21, 36), uuidOf(b));

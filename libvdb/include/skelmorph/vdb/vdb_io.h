@@ -2,6 +2,7 @@
 // derived from the content so that identical grids give identical files.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -16,9 +17,10 @@ namespace skelmorph::vdb {
 
 /// Writes grids to a .vdb file (Blosc compression when OpenVDB has it), atomically. Throws
 /// io::OutputError naming the path.
-/// `interrupter` is polled every MiB written (io::Interrupted: nothing is left). The grids'
-/// transforms map into the files' axes `up` (withUpAxis; the trees are shared, not changed):
-/// vector values must already be in those axes (writeConvolution's velocity is).
+/// `interrupter` is polled every MiB written and every 64 leaves encoded (io::Interrupted:
+/// nothing is left). The grids' transforms map into the files' axes `up` (withUpAxis; the
+/// trees are shared, not changed): vector values must already be in those axes
+/// (writeConvolution's velocity is).
 void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids,
               const io::Interrupter* interrupter = nullptr, morph::UpAxis up = morph::UpAxis::Z);
 
@@ -37,5 +39,11 @@ void writeConvolution(const std::string& path, const ConvolutionGrids& grids,
 /// vdb_io.cpp). Throws io::InputError naming the path when it cannot be read or holds none,
 /// and for a point grid in a file that does not record where it ends.
 std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path);
+
+namespace detail {
+/// How many grids writeVdb has encoded itself in this process (the others went to OpenVDB's
+/// own writer, see vdb_io.cpp): for the tests, which compare both with io::Stream's bytes.
+std::size_t gridsEncodedHere();
+}  // namespace detail
 
 }  // namespace skelmorph::vdb
