@@ -1,6 +1,7 @@
 // Shared pieces of the skelmorph command line program: the commands, signals, arguments.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,6 +50,16 @@ struct FrameSpec {
   int first = 0, last = 0, step = 1;
 };
 FrameSpec parseFrameSpec(const std::string& text);
+
+/// Keeps `memory` (a command's grids) until the process ends, which then does not free it:
+/// the kernel takes a process's memory back at once, where freeing a grid's leaves one by
+/// one took milliseconds. In a build with a sanitizer it is freed as usual.
+void keepUntilExit(std::shared_ptr<const void> memory);
+/// Ends the process with `code` once the standard streams are flushed, without the
+/// destructors of static objects (nothing of skelmorph's is left to them: every file is
+/// committed or removed and every thread joined before a command returns). A build with a
+/// sanitizer exits as usual, so that its leak check runs.
+[[noreturn]] void endProcess(int code);
 
 void addBlendCommand(CLI::App& root);
 void addRunCommand(CLI::App& root);

@@ -108,6 +108,8 @@ void addConvolveCommand(CLI::App& root) {
       std::cout << ", mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount()
                 << " triangles";
     std::cout << "\n";
+    keepUntilExit(grids.surface);  // freed by the process's end, not leaf by leaf
+    keepUntilExit(grids.density);
   });
 }
 

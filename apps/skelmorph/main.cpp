@@ -11,7 +11,9 @@
 
 using namespace skelmorph;
 
-int main(int argc, char** argv) {
+namespace {
+
+int runCommand(int argc, char** argv) {
   // The heap grows 16 MiB at a time and keeps blocks up to 32 MiB (the end state of glibc's
   // dynamic mmap threshold) instead of mapping each fresh: with the launcher's huge pages a
   // grown heap is faulted in 2 MiB at a time, where growing it by what was asked (mprotect
@@ -38,8 +40,8 @@ int main(int argc, char** argv) {
   app::addCheckCommand(root);
   app::addRenderCommand(root);
   app::addCacheCommand(root);
-  // Exit codes (docs/architecture.md, "Errors and exit codes"): 0 done, 1 the work failed (an output), 2 bad usage or input,
-  // 128 + signal when stopped by SIGINT (130) or SIGTERM (143).
+  // Exit codes (docs/architecture.md, "Errors and exit codes"): 0 done, 1 the work failed (an
+  // output), 2 bad usage or input, 128 + signal when stopped by SIGINT (130) or SIGTERM (143).
   // CLI11 drops empty values ("--chunk ''" would silently mean no chunk): the one option of
   // skelmorph that takes an empty value is --object ('' the unnamed object of an OBJ file;
   // `--object=` is given to CLI11 as `--object ''`), so any other one is bad usage.
@@ -87,4 +89,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  app::endProcess(runCommand(argc, argv));
 }

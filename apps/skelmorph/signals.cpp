@@ -1,7 +1,11 @@
 // SIGINT and SIGTERM: a flag that every long loop of the libraries polls through the
 // process's io::Interrupter. Blocking calls are not restarted after the handler.
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <vector>
 
 #include <unistd.h>
 
@@ -52,6 +56,26 @@ void installSignalHandlers() {
 io::Interrupter* signalInterrupter() {
   static SignalInterrupter interrupter;
   return &interrupter;
+}
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kQuickExit = false;  // the sanitizers' checks run at exit
+#else
+constexpr bool kQuickExit = true;
+#endif
+
+void keepUntilExit(std::shared_ptr<const void> memory) {
+  if (!kQuickExit) return;
+  static auto* kept = new std::vector<std::shared_ptr<const void>>;  // never freed, on purpose
+  kept->push_back(std::move(memory));
+}
+
+void endProcess(int code) {
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  if (kQuickExit) std::_Exit(code);
+  std::exit(code);
 }
 
 }  // namespace skelmorph::app
