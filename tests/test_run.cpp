@@ -25,6 +25,7 @@
 #include <tbb/info.h>
 
 #include "skelmorph/io/error.h"
+#include "skelmorph/io/heap.h"
 #include "skelmorph/morph/curve_io.h"
 #include "skelmorph/preview/mesh_read.h"
 #include "skelmorph/scene/budget.h"
@@ -308,6 +309,31 @@ TEST(Run, OneComputeThreadHandsFramesToTheWriterAndWritesTheSameFiles) {
   ASSERT_TRUE(alone.finished());
   EXPECT_EQ(alone.writerFrames, 0u);
   EXPECT_EQ(filesOf(tight.path), filesOf(without.path));
+}
+
+// What the heap's arenas may keep beyond what they hold comes out of the memory budget, one
+// pad an arena: with io::tuneHeap() (as skelmorph's main calls it) a budget of one and a half
+// frames plus the pads of two threads' run (five) holds one frame in flight, where the pads
+// alone would hold more.
+TEST(Run, TheHeapsPadComesOutOfTheMemoryBudget) {
+  io::tuneHeap();  // the process's heap settings only: nothing the tests compare changes
+  ASSERT_GT(io::heapPadBytes(), 0u) << "glibc refused the heap's settings";
+  const scene::Scene s = smallScene();
+  const double frame = scene::frameBytes(s, scene::prepare(s).timelines);
+  ASSERT_GT(5.0 * double(io::heapPadBytes()), 0.5 * frame) << "the pads must hold a frame more";
+  struct Notes : scene::Progress {
+    std::vector<std::string> lines;
+    void note(const std::string& line) override { lines.push_back(line); }
+  } notes;
+  TempDir dir{"run"};
+  scene::RunOptions o = into(dir);  // two threads: five pads
+  o.memory = 1.5 * frame + 5.0 * double(io::heapPadBytes());
+  const scene::RunReport r = scene::run(s, o, &notes);
+  ASSERT_TRUE(r.finished());
+  bool one = false;
+  for (const std::string& line : notes.lines)
+    one = one || line.find(": 1 frame(s) in flight fit in") != std::string::npos;
+  EXPECT_TRUE(one) << "no note of one frame in flight";
 }
 
 // The same failure on the writer thread (the first frame always goes to the idle writer when

@@ -1,6 +1,4 @@
 // skelmorph: animate 3D skeleton curves ([Lazarus 1995]) and the surfaces around them.
-#include <malloc.h>
-
 #include <csignal>
 #include <iostream>
 #include <string>
@@ -8,21 +6,17 @@
 
 #include "app.h"
 #include "skelmorph/io/error.h"
+#include "skelmorph/io/heap.h"
 
 using namespace skelmorph;
 
 namespace {
 
 int runCommand(int argc, char** argv) {
-  // The heap grows 16 MiB at a time and keeps blocks up to 32 MiB (the end state of glibc's
-  // dynamic mmap threshold) instead of mapping each fresh: with the launcher's huge pages a
-  // grown heap is faulted in 2 MiB at a time, where growing it by what was asked (mprotect
-  // page by page, most in the worker threads' arenas) faulted it in 4 KiB at a time, and a
-  // page fault costs this machine's virtual CPUs microseconds: `convolve` at h 0.002 took
-  // 5,500 of them (12,800 without huge pages), 0.25 s -> 0.22 s (docs/performance.md).
-  // Before any thread: an arena is sized when it is made.
-  mallopt(M_TOP_PAD, 16 << 20);
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  // The heap grown 16 MiB at a time, before any thread (io/heap.h): with the launcher's huge
+  // pages it is then faulted in 2 MiB at a time, not 4 KiB (a page fault costs this machine's
+  // virtual CPUs microseconds: `convolve` at h 0.002 took 5,500 of them, 0.25 s -> 0.22 s).
+  io::tuneHeap();
   // A file size limit (ulimit -f) must fail the write with EFBIG, which the atomic writer
   // turns into a clean error, instead of killing the process mid-file.
   std::signal(SIGXFSZ, SIG_IGN);

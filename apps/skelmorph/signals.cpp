@@ -58,8 +58,18 @@ io::Interrupter* signalInterrupter() {
   return &interrupter;
 }
 
+// A sanitizer's checks run at exit (the leak check from atexit): GCC says so with
+// __SANITIZE_*__, clang (14, the sanitize build's) only through __has_feature.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kQuickExit = false;  // the sanitizers' checks run at exit
+#define SKELMORPH_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(leak_sanitizer) || __has_feature(memory_sanitizer)
+#define SKELMORPH_SANITIZED 1
+#endif
+#endif
+#ifdef SKELMORPH_SANITIZED
+constexpr bool kQuickExit = false;
 #else
 constexpr bool kQuickExit = true;
 #endif

@@ -19,6 +19,7 @@
 
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/commit_queue.h"
+#include "skelmorph/io/heap.h"
 #include "skelmorph/scene/budget.h"
 #include "skelmorph/scene/caches.h"
 #include "skelmorph/scene/clearance.h"
@@ -108,9 +109,12 @@ struct FramePlan {
 FramePlan planFrames(const Scene& s, const std::vector<morph::Timeline>& timelines,
                      std::size_t frames, const RunOptions& options, Progress& progress) {
   const double perFrame = frameBytes(s, timelines);
-  const double budget = options.memory > 0 ? options.memory : memoryBudget();
   const int threads =
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  // Less what the heap's arenas may keep beyond what they hold (io::tuneHeap's pad): about
+  // one arena a thread, the compute threads' and the main, writer and commit threads'.
+  const double budget = std::max(0.0, (options.memory > 0 ? options.memory : memoryBudget()) -
+                                          double(threads + 3) * double(io::heapPadBytes()));
   // Clamped before the cast: a tiny frame in a large budget (or a budget of 1e300 from
   // --memory) would overflow the conversion.
   const double fits = perFrame > 0 ? std::min(budget / perFrame, double(1 << 20)) : 1 << 20;

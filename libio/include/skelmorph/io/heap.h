@@ -1,0 +1,21 @@
+// The heap's settings for a process that makes and frees large grids and meshes (glibc).
+#pragma once
+
+#include <cstddef>
+
+namespace skelmorph::io {
+
+/// Sets glibc's heap to grow 16 MiB at a time (M_TOP_PAD) and to keep blocks up to 32 MiB
+/// (M_MMAP_THRESHOLD, the end state of its dynamic threshold, which M_TOP_PAD turns off)
+/// instead of mapping each fresh: with transparent huge pages (skelmorph's launcher asks
+/// glibc for them) a heap grown by what was asked is faulted in 4 KiB at a time, one grown
+/// 16 MiB at a time in 2 MiB pages (docs/performance.md, "The second round of 2026-12-24").
+/// Call before any thread starts: an arena is sized when it is made. Leaves the heap as it
+/// was when glibc refuses the threshold (a user's own tunables may cap it).
+void tuneHeap();
+
+/// What an arena may keep beyond what it holds once tuneHeap() took effect (the pad), 0
+/// before or without it: a run's memory budget counts it once an arena (scene::run).
+std::size_t heapPadBytes();
+
+}  // namespace skelmorph::io
