@@ -316,6 +316,9 @@ TEST(Run, OneComputeThreadHandsFramesToTheWriterAndWritesTheSameFiles) {
 // frames plus the pads of two threads' run (five) holds one frame in flight, where the pads
 // alone would hold more.
 TEST(Run, TheHeapsPadComesOutOfTheMemoryBudget) {
+#ifdef SKELMORPH_SANITIZED
+  GTEST_SKIP() << "a sanitizer's allocator: glibc's heap settings do not apply";
+#endif
   io::tuneHeap();  // the process's heap settings only: nothing the tests compare changes
   ASSERT_GT(io::heapPadBytes(), 0u) << "glibc refused the heap's settings";
   const scene::Scene s = smallScene();

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "skelmorph/io/atomic_file.h"
+#include "skelmorph/io/heap.h"
 
 #include "app.h"
 
@@ -58,16 +59,7 @@ io::Interrupter* signalInterrupter() {
   return &interrupter;
 }
 
-// A sanitizer's checks run at exit (the leak check from atexit): GCC says so with
-// __SANITIZE_*__, clang (14, the sanitize build's) only through __has_feature.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define SKELMORPH_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(leak_sanitizer) || __has_feature(memory_sanitizer)
-#define SKELMORPH_SANITIZED 1
-#endif
-#endif
+// A sanitizer's checks run at exit (the leak check from atexit): SKELMORPH_SANITIZED.
 #ifdef SKELMORPH_SANITIZED
 constexpr bool kQuickExit = false;
 #else

@@ -3,6 +3,18 @@
 
 #include <cstddef>
 
+// Defined in a build with a sanitizer, whose allocator replaces glibc's (mallopt does nothing
+// there) and whose checks run at exit: GCC says so with __SANITIZE_*__, clang (14, the
+// sanitize build's) only through __has_feature.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SKELMORPH_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(leak_sanitizer) || __has_feature(memory_sanitizer)
+#define SKELMORPH_SANITIZED 1
+#endif
+#endif
+
 namespace skelmorph::io {
 
 /// Sets glibc's heap to grow 16 MiB at a time (M_TOP_PAD) and to keep blocks up to 32 MiB
@@ -11,7 +23,8 @@ namespace skelmorph::io {
 /// glibc for them) a heap grown by what was asked is faulted in 4 KiB at a time, one grown
 /// 16 MiB at a time in 2 MiB pages (docs/performance.md, "The second round of 2026-12-24").
 /// Call before any thread starts: an arena is sized when it is made. Leaves the heap as it
-/// was when glibc refuses the threshold (a user's own tunables may cap it).
+/// was when glibc refuses the threshold (a user's own tunables may cap it), and under a
+/// sanitizer (SKELMORPH_SANITIZED), whose allocator is not glibc's.
 void tuneHeap();
 
 /// What an arena may keep beyond what it holds once tuneHeap() took effect (the pad), 0
