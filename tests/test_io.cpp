@@ -11,8 +11,10 @@
 
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -260,6 +262,70 @@ TEST(AtomicFile, CommitReplacesAtomically) {
   EXPECT_THROW(f.write("more"), io::OutputError);
   EXPECT_THROW(f.commit(), io::OutputError);
   EXPECT_EQ(slurp(path), data);
+}
+
+// A large file is synced while it is written (every 32 MiB, on a thread of its own, so that
+// the commit's fsync waits for the tail only), and comes out byte for byte as written.
+TEST(AtomicFile, LargeFilesAreSyncedWhileWritten) {
+  TempDir dir{"io"};
+  const std::string path = dir / "tube.ply";
+  std::string piece(std::size_t(1) << 20, ' ');
+  const std::size_t pieces = 100;
+  const std::size_t before = io::detail::backgroundSyncs();
+  {
+    io::AtomicFile f(path);
+    for (std::size_t k = 0; k < pieces; ++k) {
+      for (std::size_t i = 0; i < piece.size(); i += 4096)
+        piece[i] = char('a' + (k + i / 4096) % 26);  // every page differs from its piece's next
+      f.write(piece.data(), k % 2 ? piece.size() : piece.size() - 1);  // odd offsets too
+    }
+    f.write("end");
+    f.commit();
+  }
+  const std::size_t syncs = io::detail::backgroundSyncs() - before;
+  EXPECT_GE(syncs, 1u) << "no sync while 100 MiB were written";
+  EXPECT_LE(syncs, 3u) << "one at most every 32 MiB";
+  const std::string back = slurp(path);
+  ASSERT_EQ(back.size(), pieces * piece.size() - pieces / 2 + 3);
+  std::size_t at = 0;
+  for (std::size_t k = 0; k < pieces; ++k) {
+    for (std::size_t i = 0; i < piece.size(); i += 4096)
+      piece[i] = char('a' + (k + i / 4096) % 26);
+    const std::size_t n = k % 2 ? piece.size() : piece.size() - 1;
+    ASSERT_EQ(back.compare(at, n, piece, 0, n), 0) << "piece " << k;
+    at += n;
+  }
+  EXPECT_EQ(back.substr(at), "end");
+  EXPECT_EQ(dir.names(), std::set<std::string>{"tube.ply"});
+}
+
+// What a background sync reports is the commit's: the kernel reports a failed writeback to
+// one sync of a file only, so a later fsync may succeed. A file whose sync failed is never put
+// in place, whether the failure is seen at the next sync (while writing) or at the commit.
+TEST(AtomicFile, AFailedBackgroundSyncKeepsTheFileOut) {
+  struct Restore {
+    io::detail::DataSync old;
+    ~Restore() { io::detail::replaceDataSync(old); }
+  } restore{io::detail::replaceDataSync([](int) {
+    errno = EIO;
+    return -1;
+  })};
+  for (const std::size_t mib : {40, 100}) {  // seen at the commit; seen at the next sync
+    TempDir dir{"io"};
+    const std::string path = dir / "frame.ply";
+    spit(path, "old");
+    const std::string piece(std::size_t(1) << 20, 'x');
+    const std::string what = messageOf<io::OutputError>([&] {
+      io::AtomicFile f(path);
+      for (std::size_t k = 0; k < mib; ++k)
+        f.write(piece);
+      f.commit();
+    });
+    EXPECT_NE(what.find(path + ": fsync failed: " + std::strerror(EIO)), std::string::npos)
+        << mib << " MiB: " << what;
+    EXPECT_EQ(slurp(path), "old") << mib << " MiB";
+    EXPECT_EQ(dir.names(), std::set<std::string>{"frame.ply"}) << mib << " MiB";
+  }
 }
 
 TEST(Format, ExtensionsIgnoreCase) {

@@ -14,6 +14,7 @@
 #include <ctime>
 #include <filesystem>
 #include <random>
+#include <system_error>
 
 #include "pending_file.h"
 #include "skelmorph/io/commit_queue.h"
@@ -26,7 +27,13 @@ constexpr std::size_t kBufferBytes = std::size_t(1) << 20;
 // How much is written before its writeback is started: large enough that a small file is
 // only synced once, at its commit.
 constexpr std::size_t kWritebackBytes = std::size_t(8) << 20;
+// How much more is written before a background sync: the disk's own cache (a virtual disk's,
+// the host's) is written out while the rest is encoded, not all of it in commit()'s fsync.
+constexpr std::size_t kSyncBytes = std::size_t(32) << 20;
 constexpr const char* kMarker = ".skelmorph-tmp.";
+
+std::atomic<std::size_t> gBackgroundSyncs{0};
+std::atomic<detail::DataSync> gDataSync{::fdatasync};
 
 bool hostChar(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
@@ -205,27 +212,52 @@ AtomicFile::AtomicFile(const std::string& path, const Interrupter* interrupter)
 }
 
 AtomicFile::~AtomicFile() {
-  if (fd_ >= 0) {
-    ::close(fd_);
-    ::unlink(tmp_.c_str());
-  }
+  if (fd_ >= 0) discard();
   setSlot(slot_, kOpen, kFree);
+}
+
+void AtomicFile::discard() {
+  waitSync();  // its thread uses the descriptor: closed only once it is done
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
 }
 
 void AtomicFile::fail(const char* step) {
   const int err = errno;
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  ::unlink(tmp_.c_str());
+  discard();
   throw OutputError(path_ + ": " + step + " failed: " + std::strerror(err));
 }
 
 void AtomicFile::checkStop() {
   if (!interrupter_ || !interrupter_->stopRequested()) return;
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  ::unlink(tmp_.c_str());
+  discard();
   throw Interrupted(interrupter_->signal(), path_ + ": interrupted; not written");
+}
+
+int AtomicFile::waitSync() {
+  return sync_.valid() ? sync_.get() : 0;
+}
+
+void AtomicFile::startSync() {
+  if (sync_.valid()) {
+    if (sync_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+    // Its error is this file's: the kernel reports a failed writeback to one sync of the
+    // file only, so the commit's fsync may well succeed after it.
+    if (const int err = sync_.get()) {
+      errno = err;
+      fail("fsync");
+    }
+  }
+  const int fd = fd_;
+  const detail::DataSync dataSync = gDataSync.load();
+  try {
+    sync_ =
+        std::async(std::launch::async, [fd, dataSync] { return dataSync(fd) == 0 ? 0 : errno; });
+    synced_ = written_;
+    ++gBackgroundSyncs;
+  } catch (const std::system_error&) {  // no thread to be had: commit()'s fsync does it all
+  }
 }
 
 void AtomicFile::flush() {
@@ -257,6 +289,7 @@ void AtomicFile::writeAll(const char* data, std::size_t left) {
     ::sync_file_range(fd_, static_cast<off_t>(queued_), static_cast<off_t>(written_ - queued_),
                       SYNC_FILE_RANGE_WRITE);
     queued_ = written_;
+    if (written_ - synced_ >= kSyncBytes) startSync();
   }
 }
 
@@ -300,6 +333,14 @@ void AtomicFile::write(const void* data, std::size_t bytes) {
 
 namespace detail {
 
+std::size_t backgroundSyncs() {
+  return gBackgroundSyncs.load();
+}
+
+DataSync replaceDataSync(DataSync sync) {
+  return gDataSync.exchange(sync);
+}
+
 void commitPending(PendingFile& file, const Interrupter* interrupter) {
   struct Release {  // the slot is freed whichever way the commit ends
     PendingFile& f;
@@ -342,6 +383,10 @@ void discardPending(PendingFile& file) noexcept {
 void AtomicFile::commit() {
   if (fd_ < 0) throw OutputError(path_ + ": commit after the file was committed or failed");
   flush();
+  if (const int err = waitSync()) {
+    errno = err;
+    fail("fsync");
+  }
   detail::PendingFile file{fd_, tmp_, path_, slot_};
   fd_ = -1;
   slot_ = -1;  // the pending file frees it

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <future>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -19,7 +20,10 @@ namespace skelmorph::io {
 /// With an interrupter, every flush (1 MiB) and the commit poll it: a stop removes the
 /// temporary and throws Interrupted, so a long write stops at once and leaves nothing.
 /// Every 8 MiB written the disk is asked to start writing them back (sync_file_range, not
-/// waiting), so that the sync of commit() waits for the file's tail, not for the whole of it.
+/// waiting), and every 32 MiB a thread of the file's own syncs what is written so far
+/// (fdatasync, while the writer goes on; one such sync at a time), so that the sync of
+/// commit() waits for the file's tail, not for the whole of it. What such a sync reports is
+/// the commit's: a failed one fails it ("PATH: fsync failed: ..."), whatever the last sync says.
 class AtomicFile {
  public:
   explicit AtomicFile(const std::string& path, const Interrupter* interrupter = nullptr);
@@ -39,14 +43,18 @@ class AtomicFile {
   void flush();
   void writeAll(const char* data, std::size_t bytes);  // to the file, polling the interrupter
   [[noreturn]] void fail(const char* step);
-
   void checkStop();
+  void startSync();  // the background sync of what is written so far, unless one is running
+  int waitSync();    // waits for it: its errno, 0 when it succeeded or none ran
+  void discard();    // closes and removes the temporary (a failure or a stop)
 
   std::string path_, tmp_;
   const Interrupter* interrupter_;
   int fd_ = -1;
   std::size_t written_ = 0;  // bytes sent to the file so far
   std::size_t queued_ = 0;   // of those, the bytes whose writeback to the disk has been started
+  std::size_t synced_ = 0;   // the bytes written when the last background sync started
+  std::future<int> sync_;    // that sync, while it may still run or its result is unread
   int slot_ = -1;            // in the registry of live temporaries (removeLiveTemporaries)
   std::vector<char> buffer_;
 };
@@ -95,6 +103,16 @@ inline constexpr std::chrono::hours kAbandonedTemporaryAge{24};
 /// folder). Others' files and recent temporaries of other hosts or of live writers are left
 /// alone. Returns how many it removed.
 std::size_t removeDeadTemporaries(const std::string& dir);
+
+namespace detail {
+/// How many background syncs the AtomicFiles of this process have started: for the tests.
+std::size_t backgroundSyncs();
+/// The call a background sync makes on the temporary's descriptor: fdatasync, unless a test
+/// puts one in its place that fails (the error's way to the commit, which no real disk shows
+/// on demand). Returns the one it replaces.
+using DataSync = int (*)(int fd);
+DataSync replaceDataSync(DataSync sync);
+}  // namespace detail
 
 /// This machine's host name as used in temporaries (letters, digits, '-' and '.').
 const std::string& hostName();
