@@ -554,5 +554,15 @@ ok "blend-resampled-onto-itself: nothing written" test ! -e "$tmp/bl.xyz"
 check chunk-huge-20-digits 2 "$bin" run --out "$tmp/ch" --chunk 1/99999999999999999999
 says chunk-huge-20-digits "use at most 48 chunks"
 
+# A report that cannot be written whole (a full disk, a closed standard output) fails the
+# command: exit 1 with a message, not 0 with the report lost.
+check stdout-full 1 bash -c '"$0" check "$1" >/dev/full' "$bin" "$scenes/creature.toml"
+says stdout-full "skelmorph: cannot write the standard output"
+says stdout-full "what it printed is incomplete"
+check stdout-closed 1 bash -c '"$0" check "$1" >&-' "$bin" "$scenes/creature.toml"
+says stdout-closed "skelmorph: cannot write the standard output"
+check stdout-small-full 1 bash -c '"$0" convolve "$1" --radius 0.15 --voxel 0.05 -o "$2" >/dev/full' "$bin" "$data/arc.xyz" "$tmp/full.vdb"
+says stdout-small-full "cannot write the standard output: No space left on device"
+
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

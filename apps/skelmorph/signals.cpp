@@ -1,10 +1,13 @@
 // SIGINT and SIGTERM: a flag that every long loop of the libraries polls through the
 // process's io::Interrupter. Blocking calls are not restarted after the handler.
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <unistd.h>
@@ -73,7 +76,18 @@ void keepUntilExit(std::shared_ptr<const void> memory) {
 }
 
 void endProcess(int code) {
+  // What a command printed (a scene's report, a summary) is its output too: one that could
+  // not be written all (a full disk, a closed terminal) is a failure, not a silent loss.
+  errno = 0;
   std::cout.flush();
+  const bool lost = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (lost && code == 0) {
+    // The reason is known when this last flush failed; an earlier write's is overwritten.
+    std::cerr << "skelmorph: cannot write the standard output"
+              << (errno ? std::string(": ") + std::strerror(errno) : std::string())
+              << "; what it printed is incomplete\n";
+    code = 1;
+  }
   std::cerr.flush();
   std::fflush(nullptr);
   if (kQuickExit) std::_Exit(code);
