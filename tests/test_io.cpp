@@ -23,6 +23,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "skelmorph/io/atomic_file.h"
@@ -264,14 +265,16 @@ TEST(AtomicFile, CommitReplacesAtomically) {
   EXPECT_EQ(slurp(path), data);
 }
 
-// A large file is synced while it is written (every 32 MiB, on a thread of its own, so that
-// the commit's fsync waits for the tail only), and comes out byte for byte as written.
+// A large file is synced while it is written (at most every 32 MiB, on a thread of its own, so
+// that the commit's fsync waits for the tail only), comes out byte for byte as written, and
+// is put in place only once every sync of it has ended.
 TEST(AtomicFile, LargeFilesAreSyncedWhileWritten) {
   TempDir dir{"io"};
   const std::string path = dir / "tube.ply";
   std::string piece(std::size_t(1) << 20, ' ');
   const std::size_t pieces = 100;
   const std::size_t before = io::detail::backgroundSyncs();
+  const std::size_t endedBefore = io::detail::backgroundSyncsEnded();
   {
     io::AtomicFile f(path);
     for (std::size_t k = 0; k < pieces; ++k) {
@@ -285,6 +288,8 @@ TEST(AtomicFile, LargeFilesAreSyncedWhileWritten) {
   const std::size_t syncs = io::detail::backgroundSyncs() - before;
   EXPECT_GE(syncs, 1u) << "no sync while 100 MiB were written";
   EXPECT_LE(syncs, 3u) << "one at most every 32 MiB";
+  EXPECT_EQ(io::detail::backgroundSyncsEnded() - endedBefore, syncs)
+      << "the file was put in place before its syncs ended";
   const std::string back = slurp(path);
   ASSERT_EQ(back.size(), pieces * piece.size() - pieces / 2 + 3);
   std::size_t at = 0;
@@ -299,32 +304,144 @@ TEST(AtomicFile, LargeFilesAreSyncedWhileWritten) {
   EXPECT_EQ(dir.names(), std::set<std::string>{"tube.ply"});
 }
 
-// What a background sync reports is the commit's: the kernel reports a failed writeback to
-// one sync of a file only, so a later fsync may succeed. A file whose sync failed is never put
-// in place, whether the failure is seen at the next sync (while writing) or at the commit.
+namespace {
+
+// Background syncs that a test puts in place of fdatasync (io::detail::replaceDataSync),
+// restored when it ends.
+struct FakeSyncs {
+  static inline std::atomic<int> calls{0};
+  static inline std::atomic<int> failFirst{0};  // so many calls fail (EIO), the later succeed
+  static inline std::atomic<int> sleepMs{0};    // each call takes so long
+  static inline std::atomic<int> openAfterSleep{0}, closedAfterSleep{0};  // its descriptor
+  io::detail::DataSync old;
+  FakeSyncs(int fail, int ms) {
+    calls = 0;
+    failFirst = fail;
+    sleepMs = ms;
+    openAfterSleep = closedAfterSleep = 0;
+    old = io::detail::replaceDataSync([](int fd) {
+      const int call = calls++;
+      std::this_thread::sleep_for(std::chrono::milliseconds(sleepMs.load()));
+      struct stat st {};
+      ++(::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? openAfterSleep : closedAfterSleep);
+      if (call < failFirst) {
+        errno = EIO;
+        return -1;
+      }
+      return 0;
+    });
+  }
+  ~FakeSyncs() { io::detail::replaceDataSync(old); }
+};
+
+void waitForSyncsEnded(std::size_t n) {
+  for (int k = 0; k < 5000 && io::detail::backgroundSyncsEnded() < n; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+
+}  // namespace
+
+// What a background sync reports is the file's: the kernel reports a failed writeback to one
+// sync of a file only, so a later one (the next background sync, the commit's fsync) succeeds.
+// A file whose sync failed is never put in place: the failure is seen by the next write that
+// would start another sync, or else by the commit.
 TEST(AtomicFile, AFailedBackgroundSyncKeepsTheFileOut) {
-  struct Restore {
-    io::detail::DataSync old;
-    ~Restore() { io::detail::replaceDataSync(old); }
-  } restore{io::detail::replaceDataSync([](int) {
-    errno = EIO;
-    return -1;
-  })};
-  for (const std::size_t mib : {40, 100}) {  // seen at the commit; seen at the next sync
+  const std::string piece(std::size_t(1) << 20, 'x');
+  for (const bool atCommit : {true, false}) {
+    const FakeSyncs fake(1, 0);  // the first sync fails, every later one succeeds
     TempDir dir{"io"};
     const std::string path = dir / "frame.ply";
     spit(path, "old");
-    const std::string piece(std::size_t(1) << 20, 'x');
+    bool committed = false;
     const std::string what = messageOf<io::OutputError>([&] {
       io::AtomicFile f(path);
-      for (std::size_t k = 0; k < mib; ++k)
+      const std::size_t ended = io::detail::backgroundSyncsEnded();
+      for (std::size_t k = 0; k < 40; ++k)  // the first sync starts at 32 MiB
         f.write(piece);
+      waitForSyncsEnded(ended + 1);
+      if (!atCommit)
+        for (std::size_t k = 0; k < 60; ++k)  // the next one would start at 72 MiB
+          f.write(piece);
+      committed = true;
       f.commit();
     });
-    EXPECT_NE(what.find(path + ": fsync failed: " + std::strerror(EIO)), std::string::npos)
-        << mib << " MiB: " << what;
-    EXPECT_EQ(slurp(path), "old") << mib << " MiB";
-    EXPECT_EQ(dir.names(), std::set<std::string>{"frame.ply"}) << mib << " MiB";
+    EXPECT_NE(what.find(path + ": fsync failed: " + std::strerror(EIO)), std::string::npos) << what;
+    EXPECT_EQ(committed, atCommit) << "seen by " << (atCommit ? "the commit" : "a write");
+    EXPECT_EQ(fake.calls.load(), 1) << "no second sync once the first failed";
+    EXPECT_EQ(slurp(path), "old");
+    EXPECT_EQ(dir.names(), std::set<std::string>{"frame.ply"});
+  }
+}
+
+// A background sync holds neither the writer nor a stop: a deferred commit (a run's frame)
+// hands the file over without waiting for it, the queue's thread waits and renames; a stop or
+// an exception removes the temporary at once while the sync goes on with a descriptor of its
+// own (never one closed under it, or reused).
+TEST(AtomicFile, ABackgroundSyncHoldsNeitherTheWriterNorAStop) {
+  const std::string piece(std::size_t(1) << 20, 'y');
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::duration d) {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(d).count();
+  };
+  {
+    const FakeSyncs fake(0, 400);
+    TempDir dir{"io"};
+    io::CommitQueue queue;
+    io::CommitQueue::Batch batch = queue.batch();
+    Clock::duration commitTook{};
+    {
+      io::DeferCommits defer(batch);
+      io::AtomicFile f(dir / "big.ply");
+      for (int k = 0; k < 40; ++k)
+        f.write(piece);
+      const auto start = Clock::now();
+      f.commit();
+      commitTook = Clock::now() - start;
+    }
+    EXPECT_LT(ms(commitTook), 200) << "a deferred commit waited for the background sync";
+    std::exception_ptr error = std::make_exception_ptr(std::runtime_error("not run"));
+    batch.end([&](std::exception_ptr e) { error = e; });
+    queue.drain();
+    EXPECT_EQ(error, nullptr);
+    EXPECT_EQ(slurp(dir / "big.ply").size(), std::size_t(40) << 20);
+    EXPECT_EQ(fake.openAfterSleep.load(), 1);
+  }
+  struct Stop : io::Interrupter {
+    std::atomic<bool> stop{false};
+    bool stopRequested() const override { return stop; }
+  };
+  for (const bool byStop : {true, false}) {
+    const FakeSyncs fake(0, 400);
+    TempDir dir{"io"};
+    Stop stop;
+    const std::size_t ended = io::detail::backgroundSyncsEnded();
+    Clock::duration leaving{};
+    try {
+      io::AtomicFile f(dir / "big.ply", &stop);
+      for (int k = 0; k < 40; ++k)
+        f.write(piece);
+      const auto start = Clock::now();
+      try {
+        if (byStop) {
+          stop.stop = true;
+          f.write(piece);
+        } else {
+          throw std::runtime_error("cancelled");
+        }
+      } catch (...) {
+        leaving = Clock::now() - start;
+        throw;
+      }
+    } catch (const io::Interrupted&) {
+      EXPECT_TRUE(byStop);
+    } catch (const std::runtime_error&) {
+      EXPECT_FALSE(byStop);
+    }
+    EXPECT_LT(ms(leaving), 200) << (byStop ? "a stop" : "an exception") << " waited for the sync";
+    EXPECT_TRUE(dir.names().empty()) << "the temporary is removed at once";
+    waitForSyncsEnded(ended + 1);
+    EXPECT_EQ(fake.openAfterSleep.load(), 1) << "the sync's descriptor was closed under it";
+    EXPECT_EQ(fake.closedAfterSleep.load(), 0);
   }
 }
 

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <random>
 #include <system_error>
+#include <thread>
 
 #include "pending_file.h"
 #include "skelmorph/io/commit_queue.h"
@@ -32,7 +33,7 @@ constexpr std::size_t kWritebackBytes = std::size_t(8) << 20;
 constexpr std::size_t kSyncBytes = std::size_t(32) << 20;
 constexpr const char* kMarker = ".skelmorph-tmp.";
 
-std::atomic<std::size_t> gBackgroundSyncs{0};
+std::atomic<std::size_t> gBackgroundSyncs{0}, gBackgroundSyncsEnded{0};
 std::atomic<detail::DataSync> gDataSync{::fdatasync};
 
 bool hostChar(char c) {
@@ -217,10 +218,10 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::discard() {
-  waitSync();  // its thread uses the descriptor: closed only once it is done
-  if (fd_ >= 0) ::close(fd_);
+  if (fd_ >= 0) ::close(fd_);  // a background sync has a descriptor of its own
   fd_ = -1;
   ::unlink(tmp_.c_str());
+  sync_.reset();  // its thread holds it until it ends
 }
 
 void AtomicFile::fail(const char* step) {
@@ -235,29 +236,16 @@ void AtomicFile::checkStop() {
   throw Interrupted(interrupter_->signal(), path_ + ": interrupted; not written");
 }
 
-int AtomicFile::waitSync() {
-  return sync_.valid() ? sync_.get() : 0;
-}
-
 void AtomicFile::startSync() {
-  if (sync_.valid()) {
-    if (sync_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
-    // Its error is this file's: the kernel reports a failed writeback to one sync of the
-    // file only, so the commit's fsync may well succeed after it.
-    if (const int err = sync_.get()) {
+  if (sync_) {
+    if (!sync_->finished()) return;
+    if (const int err = sync_->wait()) {
       errno = err;
       fail("fsync");
     }
   }
-  const int fd = fd_;
-  const detail::DataSync dataSync = gDataSync.load();
-  try {
-    sync_ =
-        std::async(std::launch::async, [fd, dataSync] { return dataSync(fd) == 0 ? 0 : errno; });
-    synced_ = written_;
-    ++gBackgroundSyncs;
-  } catch (const std::system_error&) {  // no thread to be had: commit()'s fsync does it all
-  }
+  sync_ = detail::BackgroundSync::start(fd_);
+  if (sync_) synced_ = written_;
 }
 
 void AtomicFile::flush() {
@@ -289,7 +277,7 @@ void AtomicFile::writeAll(const char* data, std::size_t left) {
     ::sync_file_range(fd_, static_cast<off_t>(queued_), static_cast<off_t>(written_ - queued_),
                       SYNC_FILE_RANGE_WRITE);
     queued_ = written_;
-    if (written_ - synced_ >= kSyncBytes) startSync();
+    if (written_ - synced_ >= kSyncBytes && !committing_) startSync();
   }
 }
 
@@ -337,8 +325,57 @@ std::size_t backgroundSyncs() {
   return gBackgroundSyncs.load();
 }
 
+std::size_t backgroundSyncsEnded() {
+  return gBackgroundSyncsEnded.load();
+}
+
 DataSync replaceDataSync(DataSync sync) {
   return gDataSync.exchange(sync);
+}
+
+std::shared_ptr<BackgroundSync> BackgroundSync::start(int fd) {
+  const int own = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
+  if (own < 0) return nullptr;
+  auto sync = std::make_shared<BackgroundSync>();
+  const DataSync dataSync = gDataSync.load();
+  // The thread takes no SIGINT or SIGTERM: the handler runs on the writers' threads, and a
+  // sync is not cut short (EINTR) by a stop, which the writer sees by itself.
+  sigset_t stops, old;
+  sigemptyset(&stops);
+  sigaddset(&stops, SIGINT);
+  sigaddset(&stops, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stops, &old);
+  try {
+    std::thread([sync, own, dataSync] {
+      const int err = dataSync(own) == 0 ? 0 : (errno != 0 ? errno : EIO);
+      ::close(own);
+      ++gBackgroundSyncsEnded;
+      {
+        const std::lock_guard<std::mutex> lock(sync->m);
+        sync->error = err;
+        sync->done = true;
+      }
+      sync->cv.notify_all();
+    }).detach();
+  } catch (const std::exception&) {  // no thread to be had: the commit's fsync does it all
+    pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    ::close(own);
+    return nullptr;
+  }
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  ++gBackgroundSyncs;
+  return sync;
+}
+
+bool BackgroundSync::finished() {
+  const std::lock_guard<std::mutex> lock(m);
+  return done;
+}
+
+int BackgroundSync::wait() {
+  std::unique_lock<std::mutex> lock(m);
+  cv.wait(lock, [&] { return done; });
+  return error;
 }
 
 void commitPending(PendingFile& file, const Interrupter* interrupter) {
@@ -359,7 +396,12 @@ void commitPending(PendingFile& file, const Interrupter* interrupter) {
     ::unlink(file.tmp.c_str());
     throw Interrupted(interrupter->signal(), file.path + ": interrupted; not written");
   };
-  checkStop();  // a file that waited in a queue is not synced for nothing
+  checkStop();      // a file that waited in a queue is not synced for nothing
+  if (file.sync) {  // the sync of the file's first part: its failure is the file's
+    const int err = file.sync->wait();
+    file.sync.reset();
+    if (err != 0) fail("fsync", err);
+  }
   if (::fsync(file.fd) != 0) fail("fsync", errno);
   checkStop();  // the last moment a stop can keep it out
   const int fd = file.fd;
@@ -382,12 +424,11 @@ void discardPending(PendingFile& file) noexcept {
 
 void AtomicFile::commit() {
   if (fd_ < 0) throw OutputError(path_ + ": commit after the file was committed or failed");
+  committing_ = true;
   flush();
-  if (const int err = waitSync()) {
-    errno = err;
-    fail("fsync");
-  }
-  detail::PendingFile file{fd_, tmp_, path_, slot_};
+  // Its background sync goes with it: the commit waits for it, on the queue's thread when
+  // the commit is deferred (a frame's thread waits for no sync).
+  detail::PendingFile file{fd_, tmp_, path_, slot_, std::move(sync_)};
   fd_ = -1;
   slot_ = -1;  // the pending file frees it
   if (CommitQueue::Batch* batch = DeferCommits::current())

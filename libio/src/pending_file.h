@@ -2,12 +2,32 @@
 // CommitQueue's thread (internal to libio).
 #pragma once
 
+#include <condition_variable>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 
 #include "skelmorph/io/interrupter.h"
 
 namespace skelmorph::io::detail {
+
+/// A sync of a temporary's data (AtomicFile's background sync) on a thread and a descriptor of
+/// its own (a duplicate): the file can be closed and removed while it runs; the thread ends
+/// on its own. Shared by the writer, then its PendingFile, and the thread.
+struct BackgroundSync {
+  std::mutex m;
+  std::condition_variable cv;
+  bool done = false;
+  int error = 0;  // errno of the failed sync
+
+  /// Starts one for `fd`; null when no descriptor or thread could be had (the commit's fsync
+  /// then does it all).
+  static std::shared_ptr<BackgroundSync> start(int fd);
+  bool finished();
+  /// Waits for its end: its errno, 0 when it succeeded.
+  int wait();
+};
 
 struct PendingFile;
 /// Closes and removes the temporary, frees its slot.
@@ -16,19 +36,26 @@ void discardPending(PendingFile& file) noexcept;
 /// Owns its temporary: destroyed still holding it (never committed, a queue that could not
 /// take it), it removes it. Moved, the source holds nothing.
 struct PendingFile {
-  int fd = -1;       ///< the temporary, open, every byte written
-  std::string tmp;   ///< its name
-  std::string path;  ///< where it goes
-  int slot = -1;     ///< its place in the registry of live temporaries
+  int fd = -1;                           ///< the temporary, open, every byte written
+  std::string tmp;                       ///< its name
+  std::string path;                      ///< where it goes
+  int slot = -1;                         ///< its place in the registry of live temporaries
+  std::shared_ptr<BackgroundSync> sync;  ///< its background sync whose result is unread
 
   PendingFile() = default;
-  PendingFile(int fd_, std::string tmp_, std::string path_, int slot_)
-      : fd(fd_), tmp(std::move(tmp_)), path(std::move(path_)), slot(slot_) {}
+  PendingFile(int fd_, std::string tmp_, std::string path_, int slot_,
+              std::shared_ptr<BackgroundSync> sync_ = nullptr)
+      : fd(fd_),
+        tmp(std::move(tmp_)),
+        path(std::move(path_)),
+        slot(slot_),
+        sync(std::move(sync_)) {}
   PendingFile(PendingFile&& o) noexcept
       : fd(std::exchange(o.fd, -1)),
         tmp(std::move(o.tmp)),
         path(std::move(o.path)),
-        slot(std::exchange(o.slot, -1)) {}
+        slot(std::exchange(o.slot, -1)),
+        sync(std::move(o.sync)) {}
   PendingFile& operator=(PendingFile&& o) noexcept {
     if (this != &o) {
       if (fd >= 0) discardPending(*this);
@@ -36,6 +63,7 @@ struct PendingFile {
       tmp = std::move(o.tmp);
       path = std::move(o.path);
       slot = std::exchange(o.slot, -1);
+      sync = std::move(o.sync);
     }
     return *this;
   }
@@ -46,10 +74,10 @@ struct PendingFile {
   }
 };
 
-/// Syncs the file, then (unless `interrupter` asks to stop, before the sync or after it)
-/// closes and renames it into place; every way frees its slot. Throws OutputError ("PATH:
-/// fsync failed: ...") or Interrupted ("PATH: interrupted; not written") with the temporary
-/// removed.
+/// Waits for its background sync (its failure is the commit's), syncs the file, then (unless
+/// `interrupter` asks to stop, before the sync or after it) closes and renames it into place; every
+/// way frees its slot. Throws OutputError ("PATH: fsync failed: ...") or Interrupted ("PATH:
+/// interrupted; not written") with the temporary removed.
 void commitPending(PendingFile& file, const Interrupter* interrupter);
 
 }  // namespace skelmorph::io::detail

@@ -4,7 +4,7 @@
 
 #include <chrono>
 #include <cstddef>
-#include <future>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,6 +13,10 @@
 
 namespace skelmorph::io {
 
+namespace detail {
+struct BackgroundSync;  // libio/src/pending_file.h
+}
+
 /// A file written in pieces and put in place atomically. The data goes through a buffer to
 /// the temporary `temporaryName(PATH)`; commit() flushes, syncs and renames it to PATH.
 /// Destroyed without commit() (an exception, a cancelled frame) the temporary is removed.
@@ -20,10 +24,13 @@ namespace skelmorph::io {
 /// With an interrupter, every flush (1 MiB) and the commit poll it: a stop removes the
 /// temporary and throws Interrupted, so a long write stops at once and leaves nothing.
 /// Every 8 MiB written the disk is asked to start writing them back (sync_file_range, not
-/// waiting), and every 32 MiB a thread of the file's own syncs what is written so far
-/// (fdatasync, while the writer goes on; one such sync at a time), so that the sync of
-/// commit() waits for the file's tail, not for the whole of it. What such a sync reports is
-/// the commit's: a failed one fails it ("PATH: fsync failed: ..."), whatever the last sync says.
+/// waiting), and once 32 MiB more are written than when the last background sync started, a
+/// new one syncs what is written so far (fdatasync on a thread and a descriptor of its own,
+/// one at a time, skipped while one runs), so that the sync of commit() waits for the file's
+/// tail, not for the whole of it (on a virtual disk the host's cache too). A stop or a failure
+/// does not wait for it. What such a sync reports is the file's: the kernel reports a failed
+/// writeback to one sync only, so a failed one fails the next write that would start another
+/// or the commit ("PATH: fsync failed: ..."), whatever the commit's own fsync says.
 class AtomicFile {
  public:
   explicit AtomicFile(const std::string& path, const Interrupter* interrupter = nullptr);
@@ -45,8 +52,7 @@ class AtomicFile {
   [[noreturn]] void fail(const char* step);
   void checkStop();
   void startSync();  // the background sync of what is written so far, unless one is running
-  int waitSync();    // waits for it: its errno, 0 when it succeeded or none ran
-  void discard();    // closes and removes the temporary (a failure or a stop)
+  void discard();    // closes and removes the temporary (a failure or a stop), not waiting
 
   std::string path_, tmp_;
   const Interrupter* interrupter_;
@@ -54,7 +60,8 @@ class AtomicFile {
   std::size_t written_ = 0;  // bytes sent to the file so far
   std::size_t queued_ = 0;   // of those, the bytes whose writeback to the disk has been started
   std::size_t synced_ = 0;   // the bytes written when the last background sync started
-  std::future<int> sync_;    // that sync, while it may still run or its result is unread
+  std::shared_ptr<detail::BackgroundSync> sync_;  // that sync, until its result is read
+  bool committing_ = false;  // commit()'s last flush starts no sync (it would only wait for it)
   int slot_ = -1;            // in the registry of live temporaries (removeLiveTemporaries)
   std::vector<char> buffer_;
 };
@@ -105,11 +112,14 @@ inline constexpr std::chrono::hours kAbandonedTemporaryAge{24};
 std::size_t removeDeadTemporaries(const std::string& dir);
 
 namespace detail {
-/// How many background syncs the AtomicFiles of this process have started: for the tests.
+/// How many background syncs the AtomicFiles of this process have started, and how many of
+/// them have ended: for the tests.
 std::size_t backgroundSyncs();
-/// The call a background sync makes on the temporary's descriptor: fdatasync, unless a test
-/// puts one in its place that fails (the error's way to the commit, which no real disk shows
-/// on demand). Returns the one it replaces.
+std::size_t backgroundSyncsEnded();
+/// The call a background sync makes on its descriptor (a duplicate of the temporary's):
+/// fdatasync, unless a test puts one in its place that fails or takes long (the error's way
+/// to the commit, a stop meanwhile: no real disk shows them on demand). Returns the one it
+/// replaces.
 using DataSync = int (*)(int fd);
 DataSync replaceDataSync(DataSync sync);
 }  // namespace detail
