@@ -422,6 +422,43 @@ says launcher-not-executable "bin/../libexec/skelmorph/skelmorph-core: Permissio
 check launcher-no-core 1 "$tmp/lonely/skelmorph" --help
 says launcher-no-core "cannot start the program skelmorph-core"
 says launcher-no-core "(reinstall skelmorph)"
+# tube and blend start skelmorph-mesh (beside the launcher or in libexec) where there is one,
+# any other first argument skelmorph-core; without skelmorph-mesh the core runs them (the
+# "kept" case above: `tube` reached the stand-in core).
+mkdir -p "$tmp/meshed/bin" "$tmp/meshed/libexec/skelmorph"
+cp "$launcher" "$tmp/meshed/bin/skelmorph"
+printf '#!/bin/sh\nprintf "%%s|" core "$@"\nexit 7\n' >"$tmp/meshed/libexec/skelmorph/skelmorph-core"
+printf '#!/bin/sh\nprintf "%%s|" mesh "$@"\nexit 7\n' >"$tmp/meshed/libexec/skelmorph/skelmorph-mesh"
+chmod +x "$tmp/meshed/libexec/skelmorph/skelmorph-core" "$tmp/meshed/libexec/skelmorph/skelmorph-mesh"
+for args in "tube|mesh|tube|x.xyz|" "blend|mesh|blend|" "run|core|run|" "--help|core|--help|" \
+  "tubes|core|tubes|" "convolve|core|convolve|tube|"; do
+  first="${args%%|*}"
+  want="${args#*|}"
+  case "$first" in convolve) set -- convolve tube ;; tube) set -- tube x.xyz ;; *) set -- "$first" ;; esac
+  "$tmp/meshed/bin/skelmorph" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  rc=$?
+  [ "$rc" -eq 7 ] && [ "$(cat "$tmp/stdout")" = "$want" ] && pass=$((pass + 1)) ||
+    { fail=$((fail + 1)); echo "FAIL launcher routes '$*': exit $rc, '$(cat "$tmp/stdout")', expected '$want'"; }
+done
+# The real programs: tube and blend load no libopenvdb (the dynamic linker's 40 ms), a
+# command with VDB work does; the files and messages are the core's own (output_hashes).
+LD_DEBUG=libs "$bin" tube "$data/arc.xyz" --radius 0.1 -o "$tmp/nolib.obj" >/dev/null 2>"$tmp/ld.txt"
+[ -s "$tmp/nolib.obj" ] && grep -q "calling init" "$tmp/ld.txt" && ! grep -q "libopenvdb" "$tmp/ld.txt" &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: tube loaded libopenvdb: $(grep -m1 libopenvdb "$tmp/ld.txt")"; }
+LD_DEBUG=libs "$bin" blend "$data/arc.xyz" "$data/arc.xyz" --t 0.5 -o "$tmp/nolib.xyz" >/dev/null 2>"$tmp/ld.txt"
+[ -s "$tmp/nolib.xyz" ] && ! grep -q "libopenvdb" "$tmp/ld.txt" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: blend loaded libopenvdb"; }
+LD_DEBUG=libs "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o "$tmp/lib.vdb" >/dev/null 2>"$tmp/ld.txt"
+grep -q "calling init: .*libopenvdb" "$tmp/ld.txt" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: convolve did not load libopenvdb (is LD_DEBUG seen?)"; }
+for help in "tube --help" "blend --help" "tube --bogus"; do
+  # shellcheck disable=SC2086
+  "$(dirname "$launcher")/skelmorph-core" $help >"$tmp/core.out" 2>&1
+  # shellcheck disable=SC2086
+  "$launcher" $help >"$tmp/mesh.out" 2>&1
+  cmp -s "$tmp/core.out" "$tmp/mesh.out" && pass=$((pass + 1)) ||
+    { fail=$((fail + 1)); echo "FAIL: 'skelmorph $help' differs from skelmorph-core's"; diff "$tmp/core.out" "$tmp/mesh.out" | head -5; }
+done
 
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -2,7 +2,7 @@
 # run's frames (scene/run.h), is in the libraries. No TBB here.
 #
 # `skelmorph` is a launcher (launcher.cpp, the C library only) that starts `skelmorph-core`,
-# the program, with glibc's heap on transparent huge pages (docs/performance.md, "Huge
+# the program (or for tube and blend `skelmorph-mesh`, below), with glibc's heap on transparent huge pages (docs/performance.md, "Huge
 # pages"). Building the target skelmorph builds both; tests and benchmarks run the launcher.
 add_executable(skelmorph_core main.cpp signals.cpp cmd_blend.cpp cmd_run.cpp cmd_check.cpp
                cmd_tube.cpp cmd_convolve.cpp cmd_render.cpp cmd_cache.cpp frame_range.cpp)
@@ -10,6 +10,19 @@ set_target_properties(skelmorph_core PROPERTIES OUTPUT_NAME skelmorph-core)
 target_link_libraries(skelmorph_core PRIVATE skelmorph::scene skelmorph::vdb skelmorph::preview
                       skelmorph::skin skelmorph::morph skelmorph::io CLI11::CLI11
                       skelmorph_warnings)
+
+# `skelmorph-mesh`: the commands that need no OpenVDB (tube, blend), which the launcher starts
+# for them: it loads neither libopenvdb nor the libraries it brings (their relocations are
+# 40 ms of every start of the core; docs/performance.md). No scene header reaches these
+# files (app.h holds none; scene_arg.h is for run and cache): OpenVDB's headers would bring
+# its static objects, and with them the library. --as-needed drops what the static
+# libraries' interfaces name but no object uses.
+add_executable(skelmorph_mesh main.cpp signals.cpp cmd_blend.cpp cmd_tube.cpp frame_range.cpp)
+set_target_properties(skelmorph_mesh PROPERTIES OUTPUT_NAME skelmorph-mesh)
+target_compile_definitions(skelmorph_mesh PRIVATE SKELMORPH_MESH_CORE)
+target_link_options(skelmorph_mesh PRIVATE -Wl,--as-needed)
+target_link_libraries(skelmorph_mesh PRIVATE skelmorph::skin skelmorph::morph skelmorph::io
+                      CLI11::CLI11 skelmorph_warnings)
 
 add_executable(skelmorph launcher.cpp)
 target_link_libraries(skelmorph PRIVATE skelmorph_warnings)
@@ -24,4 +37,4 @@ else()
 endif()
 target_compile_definitions(skelmorph PRIVATE SKELMORPH_CORE_FROM_BIN="${core_from_bin}")
 target_link_options(skelmorph PRIVATE -Wl,--as-needed)  # libc alone: no libstdc++ to load
-add_dependencies(skelmorph skelmorph_core)
+add_dependencies(skelmorph skelmorph_core skelmorph_mesh)

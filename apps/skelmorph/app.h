@@ -12,7 +12,6 @@
 #include "skelmorph/io/names.h"
 #include "skelmorph/morph/axes.h"
 #include "skelmorph/morph/curve.h"
-#include "skelmorph/scene/scene.h"
 
 namespace skelmorph::app {
 
@@ -40,9 +39,6 @@ struct DccOptions {
   morph::UpAxis upAxis() const;
 };
 void addDccOptions(CLI::App* cmd, DccOptions& options);
-
-/// The scene file at `path`, or the embedded demo when `path` is empty.
-scene::Scene loadSceneArg(const std::string& path);
 
 /// "A-B", "A-B:STEP" or "A" (inclusive, STEP >= 1), parsed without making the list;
 /// throws io::InputError.

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app.h"
+#include "scene_arg.h"
 #include "skelmorph/scene/caches.h"
 
 namespace skelmorph::app {

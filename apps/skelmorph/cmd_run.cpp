@@ -12,8 +12,10 @@
 #include <vector>
 
 #include "app.h"
+#include "scene_arg.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/scene/run.h"
+#include "skelmorph/scene/scene.h"
 
 namespace skelmorph::app {
 namespace {
@@ -180,6 +182,11 @@ void addRunOptions(CLI::App* cmd, RunArgs& args) {
 }
 
 }  // namespace
+
+scene::Scene loadSceneArg(const std::string& path) {
+  if (path.empty()) return scene::parse(scene::demoScene(), "<embedded demo>", ".");
+  return scene::load(path);
+}
 
 void addRunCommand(CLI::App& root) {
   auto args = std::make_shared<RunArgs>();

@@ -4,7 +4,6 @@
 #include "app.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/morph/curve_io.h"
-#include "skelmorph/scene/scene.h"
 
 namespace skelmorph::app {
 namespace {
@@ -47,11 +46,6 @@ void addDccOptions(CLI::App* cmd, DccOptions& o) {
                   "up axis of the written files: z (as computed) or y (Houdini, Maya)")
       ->check(CLI::IsMember({"z", "y"}))
       ->capture_default_str();
-}
-
-scene::Scene loadSceneArg(const std::string& path) {
-  if (path.empty()) return scene::parse(scene::demoScene(), "<embedded demo>", ".");
-  return scene::load(path);
 }
 
 FrameSpec parseFrameSpec(const std::string& text) {

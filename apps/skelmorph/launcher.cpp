@@ -61,6 +61,32 @@ void addTunable() {
   }
 }
 
+// Starts `program` (execv: returns only when it could not), beside the launcher (the build
+// folder), then where `cmake --install` puts it; `tried` and `error` say where and why not.
+void start(const char* program, const char* self, std::size_t dirLength, char** argv,
+           char (&tried)[2][PATH_MAX], int (&error)[2]) {
+  for (int k = 0; k < 2; ++k) {
+    char name[PATH_MAX];
+    std::snprintf(name, sizeof name, "%s%s", k == 0 ? "" : SKELMORPH_CORE_FROM_BIN "/", program);
+    const bool absolute = name[0] == '/';
+    if (!join(tried[k], self, absolute ? 0 : dirLength, name)) {
+      std::snprintf(tried[k], sizeof tried[k], "%s", name);
+      error[k] = ENAMETOOLONG;
+      continue;
+    }
+    execv(tried[k], argv);  // returns only when it failed
+    error[k] = errno;
+  }
+}
+
+// `tube` and `blend` need no OpenVDB: their program, skelmorph-mesh, does not load it (its
+// 69,000 symbol relocations are 40 ms of every start of skelmorph-core). Any other first
+// argument (a command, an option, a typo) goes to skelmorph-core, which has every command.
+bool meshCommand(const char* command) {
+  return command != nullptr &&
+         (std::strcmp(command, "tube") == 0 || std::strcmp(command, "blend") == 0);
+}
+
 }  // namespace
 
 int main(int, char** argv) {
@@ -71,21 +97,13 @@ int main(int, char** argv) {
     return 1;
   }
   addTunable();
-  // Beside the launcher (the build folder), then where `cmake --install` puts it.
   const std::size_t dirLength = std::size_t(std::strrchr(self, '/') - self) + 1;
-  const char* const names[2] = {"skelmorph-core", SKELMORPH_CORE_FROM_BIN "/skelmorph-core"};
   char tried[2][PATH_MAX];
   int error[2];
-  for (int k = 0; k < 2; ++k) {
-    const bool absolute = names[k][0] == '/';
-    if (!join(tried[k], self, absolute ? 0 : dirLength, names[k])) {
-      std::snprintf(tried[k], sizeof tried[k], "%s", names[k]);
-      error[k] = ENAMETOOLONG;
-      continue;
-    }
-    execv(tried[k], argv);  // returns only when it failed
-    error[k] = errno;
-  }
+  // Without skelmorph-mesh (an install that predates it), the core runs those commands too.
+  if (argv[0] != nullptr && meshCommand(argv[1]))
+    start("skelmorph-mesh", self, dirLength, argv, tried, error);
+  start("skelmorph-core", self, dirLength, argv, tried, error);
   const bool missing = error[0] == ENOENT && error[1] == ENOENT;
   std::fprintf(stderr, "skelmorph: cannot start the program skelmorph-core: %s: %s; %s: %s%s\n",
                tried[0], std::strerror(error[0]), tried[1], std::strerror(error[1]),

@@ -27,6 +27,10 @@ int runCommand(int argc, char** argv) {
       "skelmorph"};
   root.require_subcommand(1);
   root.footer("Run 'skelmorph COMMAND --help' for the options of a command.");
+#ifdef SKELMORPH_MESH_CORE  // skelmorph-mesh: the launcher starts it for these two only
+  app::addBlendCommand(root);
+  app::addTubeCommand(root);
+#else
   app::addBlendCommand(root);
   app::addRunCommand(root);
   app::addTubeCommand(root);
@@ -34,6 +38,7 @@ int runCommand(int argc, char** argv) {
   app::addCheckCommand(root);
   app::addRenderCommand(root);
   app::addCacheCommand(root);
+#endif
   // Exit codes (docs/architecture.md, "Errors and exit codes"): 0 done, 1 the work failed (an
   // output), 2 bad usage or input, 128 + signal when stopped by SIGINT (130) or SIGTERM (143).
   // CLI11 drops empty values ("--chunk ''" would silently mean no chunk): the one option of

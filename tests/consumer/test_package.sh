@@ -60,6 +60,15 @@ case "$out" in
   *"Usage: skelmorph"*) ok ;;
   *) bad "the installed skelmorph does not start its core: $out" ;;
 esac
+# tube and blend start skelmorph-mesh, installed beside the core, which loads no OpenVDB.
+[ -x "$tmp/moved/libexec/skelmorph/skelmorph-mesh" ] && ok ||
+  bad "no skelmorph-mesh in P/libexec/skelmorph: $(ls "$tmp/moved/libexec/skelmorph")"
+out=$(LD_DEBUG=libs "$tmp/moved/bin/skelmorph" tube --help 2>&1)
+case "$out" in
+  *libopenvdb*) bad "the installed skelmorph tube loaded libopenvdb" ;;
+  *"Usage: skelmorph tube"*) ok ;;
+  *) bad "the installed skelmorph tube does not start: $out" ;;
+esac
 mv "$tmp/moved" "$tmp/prefix"
 config=$(find "$tmp/prefix" -name skelmorphConfig.cmake | head -n 1)
 [ -n "$config" ] && ok || bad "no skelmorphConfig.cmake under the prefix"
