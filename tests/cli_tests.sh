@@ -440,6 +440,28 @@ for args in "tube|mesh|tube|x.xyz|" "blend|mesh|blend|" "run|core|run|" "--help|
   [ "$rc" -eq 7 ] && [ "$(cat "$tmp/stdout")" = "$want" ] && pass=$((pass + 1)) ||
     { fail=$((fail + 1)); echo "FAIL launcher routes '$*': exit $rc, '$(cat "$tmp/stdout")', expected '$want'"; }
 done
+# Both programs from one place: a core beside the launcher and an older installation's
+# skelmorph-mesh in libexec: tube goes to the core beside it, not to the other installation.
+mkdir -p "$tmp/skew/bin" "$tmp/skew/libexec/skelmorph"
+cp "$launcher" "$tmp/skew/bin/skelmorph"
+printf '#!/bin/sh\nprintf "%%s|" beside "$@"\nexit 7\n' >"$tmp/skew/bin/skelmorph-core"
+printf '#!/bin/sh\nprintf "%%s|" old-mesh "$@"\nexit 7\n' >"$tmp/skew/libexec/skelmorph/skelmorph-mesh"
+chmod +x "$tmp/skew/bin/skelmorph-core" "$tmp/skew/libexec/skelmorph/skelmorph-mesh"
+"$tmp/skew/bin/skelmorph" tube >"$tmp/stdout" 2>"$tmp/stderr"
+[ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = "beside|tube|" ] && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL launcher took another installation's program: '$(cat "$tmp/stdout")'"; }
+# The files of both programs are the same bytes (skelmorph-core keeps tube and blend).
+core="$(dirname "$launcher")/skelmorph-core"
+for ext in obj ply stl; do
+  "$core" tube "$data/helix.obj" --radius 0.05 --caps round -o "$tmp/core.$ext" >/dev/null 2>&1
+  "$launcher" tube "$data/helix.obj" --radius 0.05 --caps round -o "$tmp/mesh.$ext" >/dev/null 2>&1
+  [ -s "$tmp/core.$ext" ] && cmp -s "$tmp/core.$ext" "$tmp/mesh.$ext" && pass=$((pass + 1)) ||
+    { fail=$((fail + 1)); echo "FAIL: tube to .$ext differs between skelmorph-core and skelmorph-mesh"; }
+done
+"$core" blend "$data/arc.xyz" "$data/helix.obj" --t 0.3 --samples 40 -o "$tmp/core.obj" >/dev/null 2>&1
+"$launcher" blend "$data/arc.xyz" "$data/helix.obj" --t 0.3 --samples 40 -o "$tmp/mesh.obj" >/dev/null 2>&1
+[ -s "$tmp/core.obj" ] && cmp -s "$tmp/core.obj" "$tmp/mesh.obj" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: blend differs between skelmorph-core and skelmorph-mesh"; }
 # The real programs: tube and blend load no libopenvdb (the dynamic linker's 40 ms), a
 # command with VDB work does; the files and messages are the core's own (output_hashes).
 LD_DEBUG=libs "$bin" tube "$data/arc.xyz" --radius 0.1 -o "$tmp/nolib.obj" >/dev/null 2>"$tmp/ld.txt"

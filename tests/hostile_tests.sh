@@ -563,6 +563,28 @@ check stdout-closed 1 bash -c '"$0" check "$1" >&-' "$bin" "$scenes/creature.tom
 says stdout-closed "skelmorph: cannot write the standard output"
 check stdout-small-full 1 bash -c '"$0" convolve "$1" --radius 0.15 --voxel 0.05 -o "$2" >/dev/full' "$bin" "$data/arc.xyz" "$tmp/full.vdb"
 says stdout-small-full "cannot write the standard output: No space left on device"
+# A signal while the report's write waits for a reader (a full pipe: `check | less`, then
+# Ctrl-C) cuts the write short (EINTR): a stop, exit 128 + signal, not a failed write.
+for sig in INT TERM; do
+  check "stdout-signal-$sig" 0 /usr/bin/python3 - "$bin" "$scenes/creature.toml" "$sig" "$tmp/sig.err" <<'PY'
+import fcntl, os, signal, subprocess, sys, time
+r, w = os.pipe()
+fcntl.fcntl(w, 1031, 4096)  # F_SETPIPE_SZ: the report (16 KB) does not fit
+err = open(sys.argv[4], "wb")
+p = subprocess.Popen([sys.argv[1], "check", sys.argv[2]], stdout=w, stderr=err)
+os.close(w)
+time.sleep(1.0)
+p.send_signal(getattr(signal, "SIG" + sys.argv[3]))
+time.sleep(0.2)
+while os.read(r, 65536):
+    pass
+want = 128 + getattr(signal, "SIG" + sys.argv[3])
+rc = p.wait()
+print("exit", rc, "expected", want)
+sys.exit(0 if rc == want else 1)
+PY
+  ok "stdout-signal-$sig: no write failure claimed" bash -c '! grep -q "cannot write the standard output" "$0"' "$tmp/sig.err"
+done
 
 echo "hostile: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

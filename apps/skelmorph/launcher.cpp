@@ -61,22 +61,23 @@ void addTunable() {
   }
 }
 
-// Starts `program` (execv: returns only when it could not), beside the launcher (the build
-// folder), then where `cmake --install` puts it; `tried` and `error` say where and why not.
-void start(const char* program, const char* self, std::size_t dirLength, char** argv,
-           char (&tried)[2][PATH_MAX], int (&error)[2]) {
-  for (int k = 0; k < 2; ++k) {
-    char name[PATH_MAX];
-    std::snprintf(name, sizeof name, "%s%s", k == 0 ? "" : SKELMORPH_CORE_FROM_BIN "/", program);
-    const bool absolute = name[0] == '/';
-    if (!join(tried[k], self, absolute ? 0 : dirLength, name)) {
-      std::snprintf(tried[k], sizeof tried[k], "%s", name);
-      error[k] = ENAMETOOLONG;
-      continue;
-    }
-    execv(tried[k], argv);  // returns only when it failed
-    error[k] = errno;
+// Starts `program` from one place (execv: returns only when it could not): k 0 beside the
+// launcher (the build folder), 1 where `cmake --install` puts it; `tried` and `error` say
+// where and why not.
+void start(const char* program, int k, const char* self, std::size_t dirLength, char** argv,
+           char (&tried)[PATH_MAX], int& error) {
+  char name[PATH_MAX];
+  const int n =
+      std::snprintf(name, sizeof name, "%s%s", k == 0 ? "" : SKELMORPH_CORE_FROM_BIN "/", program);
+  const bool absolute = name[0] == '/';
+  if (n < 0 || std::size_t(n) >= sizeof name ||
+      !join(tried, self, absolute ? 0 : dirLength, name)) {
+    std::snprintf(tried, sizeof tried, "%s", name);
+    error = ENAMETOOLONG;
+    return;
   }
+  execv(tried, argv);  // returns only when it failed
+  error = errno;
 }
 
 // `tube` and `blend` need no OpenVDB: their program, skelmorph-mesh, does not load it (its
@@ -100,10 +101,16 @@ int main(int, char** argv) {
   const std::size_t dirLength = std::size_t(std::strrchr(self, '/') - self) + 1;
   char tried[2][PATH_MAX];
   int error[2];
-  // Without skelmorph-mesh (an install that predates it), the core runs those commands too.
-  if (argv[0] != nullptr && meshCommand(argv[1]))
-    start("skelmorph-mesh", self, dirLength, argv, tried, error);
-  start("skelmorph-core", self, dirLength, argv, tried, error);
+  // Place by place, so that both programs come from one installation: beside the launcher
+  // skelmorph-mesh for tube and blend, then skelmorph-core; then the installed ones. Without
+  // skelmorph-mesh (or one that cannot run) the core runs those commands too.
+  const bool mesh = argv[0] != nullptr && meshCommand(argv[1]);
+  for (int k = 0; k < 2; ++k) {
+    char meshTried[PATH_MAX];
+    int meshError = 0;
+    if (mesh) start("skelmorph-mesh", k, self, dirLength, argv, meshTried, meshError);
+    start("skelmorph-core", k, self, dirLength, argv, tried[k], error[k]);
+  }
   const bool missing = error[0] == ENOENT && error[1] == ENOENT;
   std::fprintf(stderr, "skelmorph: cannot start the program skelmorph-core: %s: %s; %s: %s%s\n",
                tried[0], std::strerror(error[0]), tried[1], std::strerror(error[1]),

@@ -81,12 +81,18 @@ void endProcess(int code) {
   errno = 0;
   std::cout.flush();
   const bool lost = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  const int err = errno;  // known when this last flush failed; an earlier write's is gone
   if (lost && code == 0) {
-    // The reason is known when this last flush failed; an earlier write's is overwritten.
-    std::cerr << "skelmorph: cannot write the standard output"
-              << (errno ? std::string(": ") + std::strerror(errno) : std::string())
-              << "; what it printed is incomplete\n";
-    code = 1;
+    if (gSignal != 0) {  // a write cut short by SIGINT or SIGTERM (no SA_RESTART): a stop
+      code = 128 + gSignal;
+      std::cerr << "skelmorph: interrupted; what it printed is incomplete\n";
+    } else {
+      std::cerr << "skelmorph: cannot write the standard output"
+                << (err != 0 && err != EINTR ? std::string(": ") + std::strerror(err)
+                                             : std::string())
+                << "; what it printed is incomplete\n";
+      code = 1;
+    }
   }
   std::cerr.flush();
   std::fflush(nullptr);
