@@ -23,8 +23,9 @@ foreach(lib io morph skin vdb preview scene)
   install(EXPORT skelmorph_${lib}Targets NAMESPACE skelmorph:: DESTINATION ${SKELMORPH_CMAKE_DIR})
 endforeach()
 install(TARGETS skelmorph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The program the launcher starts (apps/skelmorph/launcher.cpp looks here, or beside itself).
-install(TARGETS skelmorph_core skelmorph_mesh RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/skelmorph)
+# The programs the launcher starts (apps/skelmorph/launcher.cpp looks here, or beside itself).
+install(TARGETS skelmorph_core skelmorph_mesh
+        RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/skelmorph)
 
 # Headers: each lib*/CMakeLists.txt installs its include/skelmorph/<name>/ into
 # include/skelmorph/ (included as <skelmorph/<name>/...>) and names include/ in its

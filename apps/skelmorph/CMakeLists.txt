@@ -2,8 +2,9 @@
 # run's frames (scene/run.h), is in the libraries. No TBB here.
 #
 # `skelmorph` is a launcher (launcher.cpp, the C library only) that starts `skelmorph-core`,
-# the program (or for tube and blend `skelmorph-mesh`, below), with glibc's heap on transparent huge pages (docs/performance.md, "Huge
-# pages"). Building the target skelmorph builds both; tests and benchmarks run the launcher.
+# the program (for tube and blend `skelmorph-mesh`, below), with glibc's heap on transparent
+# huge pages (docs/performance.md, "Huge pages"). Building the target skelmorph builds all
+# three; tests and benchmarks run the launcher.
 add_executable(skelmorph_core main.cpp signals.cpp cmd_blend.cpp cmd_run.cpp cmd_check.cpp
                cmd_tube.cpp cmd_convolve.cpp cmd_render.cpp cmd_cache.cpp frame_range.cpp)
 set_target_properties(skelmorph_core PROPERTIES OUTPUT_NAME skelmorph-core)

@@ -105,10 +105,8 @@ int main(int, char** argv) {
   // skelmorph-mesh for tube and blend, then skelmorph-core; then the installed ones. Without
   // skelmorph-mesh (or one that cannot run) the core runs those commands too.
   const bool mesh = argv[0] != nullptr && meshCommand(argv[1]);
-  for (int k = 0; k < 2; ++k) {
-    char meshTried[PATH_MAX];
-    int meshError = 0;
-    if (mesh) start("skelmorph-mesh", k, self, dirLength, argv, meshTried, meshError);
+  for (int k = 0; k < 2; ++k) {  // what the core's start says is what the message names
+    if (mesh) start("skelmorph-mesh", k, self, dirLength, argv, tried[k], error[k]);
     start("skelmorph-core", k, self, dirLength, argv, tried[k], error[k]);
   }
   const bool missing = error[0] == ENOENT && error[1] == ENOENT;

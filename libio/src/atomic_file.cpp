@@ -13,8 +13,8 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <future>
 #include <random>
-#include <system_error>
 #include <thread>
 
 #include "pending_file.h"
@@ -221,7 +221,7 @@ void AtomicFile::discard() {
   if (fd_ >= 0) ::close(fd_);  // a background sync has a descriptor of its own
   fd_ = -1;
   ::unlink(tmp_.c_str());
-  sync_.reset();  // its thread holds it until it ends
+  sync_ = {};  // not waited for: the thread ends by itself
 }
 
 void AtomicFile::fail(const char* step) {
@@ -237,15 +237,15 @@ void AtomicFile::checkStop() {
 }
 
 void AtomicFile::startSync() {
-  if (sync_) {
-    if (!sync_->finished()) return;
-    if (const int err = sync_->wait()) {
+  if (sync_.valid()) {
+    if (sync_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+    if (const int err = sync_.get()) {
       errno = err;
       fail("fsync");
     }
   }
-  sync_ = detail::BackgroundSync::start(fd_);
-  if (sync_) synced_ = written_;
+  sync_ = detail::startBackgroundSync(fd_);
+  if (sync_.valid()) synced_ = written_;
 }
 
 void AtomicFile::flush() {
@@ -333,10 +333,11 @@ DataSync replaceDataSync(DataSync sync) {
   return gDataSync.exchange(sync);
 }
 
-std::shared_ptr<BackgroundSync> BackgroundSync::start(int fd) {
+std::future<int> startBackgroundSync(int fd) {
   const int own = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
-  if (own < 0) return nullptr;
-  auto sync = std::make_shared<BackgroundSync>();
+  if (own < 0) return {};
+  std::promise<int> result;
+  std::future<int> sync = result.get_future();
   const DataSync dataSync = gDataSync.load();
   // The thread takes no SIGINT or SIGTERM: the handler runs on the writers' threads, and a
   // sync is not cut short (EINTR) by a stop, which the writer sees by itself.
@@ -346,36 +347,20 @@ std::shared_ptr<BackgroundSync> BackgroundSync::start(int fd) {
   sigaddset(&stops, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stops, &old);
   try {
-    std::thread([sync, own, dataSync] {
+    std::thread([result = std::move(result), own, dataSync]() mutable {
       const int err = dataSync(own) == 0 ? 0 : (errno != 0 ? errno : EIO);
       ::close(own);
       ++gBackgroundSyncsEnded;
-      {
-        const std::lock_guard<std::mutex> lock(sync->m);
-        sync->error = err;
-        sync->done = true;
-      }
-      sync->cv.notify_all();
+      result.set_value(err);
     }).detach();
   } catch (const std::exception&) {  // no thread to be had: the commit's fsync does it all
     pthread_sigmask(SIG_SETMASK, &old, nullptr);
     ::close(own);
-    return nullptr;
+    return {};
   }
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   ++gBackgroundSyncs;
   return sync;
-}
-
-bool BackgroundSync::finished() {
-  const std::lock_guard<std::mutex> lock(m);
-  return done;
-}
-
-int BackgroundSync::wait() {
-  std::unique_lock<std::mutex> lock(m);
-  cv.wait(lock, [&] { return done; });
-  return error;
 }
 
 void commitPending(PendingFile& file, const Interrupter* interrupter) {
@@ -396,11 +381,9 @@ void commitPending(PendingFile& file, const Interrupter* interrupter) {
     ::unlink(file.tmp.c_str());
     throw Interrupted(interrupter->signal(), file.path + ": interrupted; not written");
   };
-  checkStop();      // a file that waited in a queue is not synced for nothing
-  if (file.sync) {  // the sync of the file's first part: its failure is the file's
-    const int err = file.sync->wait();
-    file.sync.reset();
-    if (err != 0) fail("fsync", err);
+  checkStop();              // a file that waited in a queue is not synced for nothing
+  if (file.sync.valid()) {  // the sync of the file's first part: its failure is the file's
+    if (const int err = file.sync.get()) fail("fsync", err);
   }
   if (::fsync(file.fd) != 0) fail("fsync", errno);
   checkStop();  // the last moment a stop can keep it out

@@ -2,9 +2,7 @@
 // CommitQueue's thread (internal to libio).
 #pragma once
 
-#include <condition_variable>
-#include <memory>
-#include <mutex>
+#include <future>
 #include <string>
 #include <utility>
 
@@ -12,22 +10,11 @@
 
 namespace skelmorph::io::detail {
 
-/// A sync of a temporary's data (AtomicFile's background sync) on a thread and a descriptor of
-/// its own (a duplicate): the file can be closed and removed while it runs; the thread ends
-/// on its own. Shared by the writer, then its PendingFile, and the thread.
-struct BackgroundSync {
-  std::mutex m;
-  std::condition_variable cv;
-  bool done = false;
-  int error = 0;  // errno of the failed sync
-
-  /// Starts one for `fd`; null when no descriptor or thread could be had (the commit's fsync
-  /// then does it all).
-  static std::shared_ptr<BackgroundSync> start(int fd);
-  bool finished();
-  /// Waits for its end: its errno, 0 when it succeeded.
-  int wait();
-};
+/// Starts a sync of `fd`'s data (AtomicFile's background sync) on a detached thread and a
+/// descriptor of its own (a duplicate), so that the file can be closed and removed while it
+/// runs: its errno, 0 when it succeeded. Not valid when no descriptor or thread could be had
+/// (the commit's fsync then does it all).
+std::future<int> startBackgroundSync(int fd);
 
 struct PendingFile;
 /// Closes and removes the temporary, frees its slot.
@@ -36,15 +23,14 @@ void discardPending(PendingFile& file) noexcept;
 /// Owns its temporary: destroyed still holding it (never committed, a queue that could not
 /// take it), it removes it. Moved, the source holds nothing.
 struct PendingFile {
-  int fd = -1;                           ///< the temporary, open, every byte written
-  std::string tmp;                       ///< its name
-  std::string path;                      ///< where it goes
-  int slot = -1;                         ///< its place in the registry of live temporaries
-  std::shared_ptr<BackgroundSync> sync;  ///< its background sync whose result is unread
+  int fd = -1;            ///< the temporary, open, every byte written
+  std::string tmp;        ///< its name
+  std::string path;       ///< where it goes
+  int slot = -1;          ///< its place in the registry of live temporaries
+  std::future<int> sync;  ///< its background sync, whose result is unread
 
   PendingFile() = default;
-  PendingFile(int fd_, std::string tmp_, std::string path_, int slot_,
-              std::shared_ptr<BackgroundSync> sync_ = nullptr)
+  PendingFile(int fd_, std::string tmp_, std::string path_, int slot_, std::future<int> sync_ = {})
       : fd(fd_),
         tmp(std::move(tmp_)),
         path(std::move(path_)),

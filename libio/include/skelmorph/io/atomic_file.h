@@ -4,7 +4,7 @@
 
 #include <chrono>
 #include <cstddef>
-#include <memory>
+#include <future>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,10 +12,6 @@
 #include "skelmorph/io/interrupter.h"
 
 namespace skelmorph::io {
-
-namespace detail {
-struct BackgroundSync;  // libio/src/pending_file.h
-}
 
 /// A file written in pieces and put in place atomically. The data goes through a buffer to
 /// the temporary `temporaryName(PATH)`; commit() flushes, syncs and renames it to PATH.
@@ -60,7 +56,7 @@ class AtomicFile {
   std::size_t written_ = 0;  // bytes sent to the file so far
   std::size_t queued_ = 0;   // of those, the bytes whose writeback to the disk has been started
   std::size_t synced_ = 0;   // the bytes written when the last background sync started
-  std::shared_ptr<detail::BackgroundSync> sync_;  // that sync, until its result is read
+  std::future<int> sync_;    // that sync's errno (0: it succeeded), until it is read
   bool committing_ = false;  // commit()'s last flush starts no sync (it would only wait for it)
   int slot_ = -1;            // in the registry of live temporaries (removeLiveTemporaries)
   std::vector<char> buffer_;
