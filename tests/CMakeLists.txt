@@ -18,12 +18,14 @@ gtest_discover_tests(morph_tests DISCOVERY_TIMEOUT 60)
 # The IO layer alone: links nothing but skelmorph::io.
 add_executable(io_tests test_io.cpp)
 target_link_libraries(io_tests PRIVATE skelmorph::io GTest::gtest_main skelmorph_warnings)
+target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/libio/src)  # sync_hooks.h
 gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 add_executable(skin_tests test_tube.cpp test_convolution.cpp test_render.cpp test_clearance.cpp)
-target_include_directories(skin_tests PRIVATE ${XXHASH_INCLUDE_DIR})  # the .vdb UUID's oracle
+target_include_directories(skin_tests PRIVATE ${XXHASH_INCLUDE_DIR}  # the .vdb UUID's oracle
+                           ${PROJECT_SOURCE_DIR}/libvdb/src)  # vdb_io_counters.h
 target_link_libraries(skin_tests PRIVATE skelmorph::skin skelmorph::vdb skelmorph::preview TBB::tbb
                       OpenEXR::OpenEXR GTest::gtest_main skelmorph_warnings)
 target_compile_definitions(skin_tests PRIVATE SKELMORPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -24,6 +24,7 @@
 #include "skelmorph/skin/error.h"
 #include "skelmorph/vdb/convolution.h"
 #include "skelmorph/vdb/vdb_io.h"
+#include "vdb_io_counters.h"
 
 #define XXH_INLINE_ALL
 #include <xxhash.h>

@@ -32,6 +32,7 @@
 #include "skelmorph/io/format.h"
 #include "skelmorph/io/input.h"
 #include "skelmorph/io/interrupter.h"
+#include "sync_hooks.h"
 
 using namespace skelmorph;
 using fixtures::slurp;

@@ -20,6 +20,7 @@
 #include "pending_file.h"
 #include "skelmorph/io/commit_queue.h"
 #include "skelmorph/io/error.h"
+#include "sync_hooks.h"
 
 namespace skelmorph::io {
 namespace {
@@ -415,7 +416,7 @@ void AtomicFile::commit() {
   fd_ = -1;
   slot_ = -1;  // the pending file frees it
   if (CommitQueue::Batch* batch = DeferCommits::current())
-    batch->commitLater(std::move(file));
+    PendingCommits::commitLater(*batch, std::move(file));
   else
     detail::commitPending(file, interrupter_);
 }

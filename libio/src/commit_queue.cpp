@@ -105,13 +105,13 @@ void CommitQueue::Batch::end(std::function<void(std::exception_ptr)> done) {
   queue_->push(std::move(item));
 }
 
-void CommitQueue::Batch::commitLater(detail::PendingFile&& file) {
-  Impl::Item item;
-  item.batch = state_;
+void PendingCommits::commitLater(CommitQueue::Batch& batch, detail::PendingFile&& file) {
+  CommitQueue::Impl::Item item;
+  item.batch = batch.state_;
   item.file = std::move(file);
   file.fd = -1;
   file.slot = -1;
-  queue_->push(std::move(item));
+  batch.queue_->push(std::move(item));
 }
 
 CommitQueue::CommitQueue(const Interrupter* interrupter, std::size_t maxQueued)

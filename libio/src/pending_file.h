@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "skelmorph/io/commit_queue.h"
 #include "skelmorph/io/interrupter.h"
 
 namespace skelmorph::io::detail {
@@ -67,3 +68,13 @@ struct PendingFile {
 void commitPending(PendingFile& file, const Interrupter* interrupter);
 
 }  // namespace skelmorph::io::detail
+
+namespace skelmorph::io {
+
+/// AtomicFile::commit() under DeferCommits: the file, written whole, handed to its batch (the
+/// batch's one door for files; kept out of the installed commit_queue.h).
+struct PendingCommits {
+  static void commitLater(CommitQueue::Batch& batch, detail::PendingFile&& file);
+};
+
+}  // namespace skelmorph::io

@@ -37,6 +37,7 @@
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/input.h"
 #include "skelmorph/io/text.h"
+#include "vdb_io_counters.h"
 
 namespace skelmorph::vdb {
 namespace {

@@ -107,19 +107,6 @@ inline constexpr std::chrono::hours kAbandonedTemporaryAge{24};
 /// alone. Returns how many it removed.
 std::size_t removeDeadTemporaries(const std::string& dir);
 
-namespace detail {
-/// How many background syncs the AtomicFiles of this process have started, and how many of
-/// them have ended: for the tests.
-std::size_t backgroundSyncs();
-std::size_t backgroundSyncsEnded();
-/// The call a background sync makes on its descriptor (a duplicate of the temporary's):
-/// fdatasync, unless a test puts one in its place that fails or takes long (the error's way
-/// to the commit, a stop meanwhile: no real disk shows them on demand). Returns the one it
-/// replaces.
-using DataSync = int (*)(int fd);
-DataSync replaceDataSync(DataSync sync);
-}  // namespace detail
-
 /// This machine's host name as used in temporaries (letters, digits, '-' and '.').
 const std::string& hostName();
 

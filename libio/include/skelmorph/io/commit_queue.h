@@ -13,9 +13,6 @@
 namespace skelmorph::io {
 
 class AtomicFile;
-namespace detail {
-struct PendingFile;  // an AtomicFile written whole, still its temporary (libio/src)
-}
 
 /// One thread that commits, in order, what batches hand it: the files AtomicFile::commit()
 /// defers (DeferCommits), and jobs to run after them (a file's record). The first failure of a
@@ -25,6 +22,7 @@ struct PendingFile;  // an AtomicFile written whole, still its temporary (libio/
 /// temporaries instead, and the batches hear Interrupted. Destroyed, it first finishes (drain).
 class CommitQueue {
   struct Impl;
+  friend struct PendingCommits;
 
  public:
   /// A batch of work (a frame's files), used by the thread that made it until end().
@@ -41,10 +39,9 @@ class CommitQueue {
 
    private:
     friend class CommitQueue;
-    friend class AtomicFile;
+    friend struct PendingCommits;  // libio/src/pending_file.h: AtomicFile::commit() deferred
     struct State;
     Batch(Impl* queue, std::shared_ptr<State> state);
-    void commitLater(detail::PendingFile&& file);  // AtomicFile::commit() under DeferCommits
     Impl* queue_;
     std::shared_ptr<State> state_;
   };

@@ -40,10 +40,4 @@ void writeConvolution(const std::string& path, const ConvolutionGrids& grids,
 /// and for a point grid in a file that does not record where it ends.
 std::vector<openvdb::FloatGrid::Ptr> readLevelSets(const std::string& path);
 
-namespace detail {
-/// How many grids writeVdb has encoded itself in this process (the others went to OpenVDB's
-/// own writer, see vdb_io.cpp): for the tests, which compare both with io::Stream's bytes.
-std::size_t gridsEncodedHere();
-}  // namespace detail
-
 }  // namespace skelmorph::vdb
