@@ -9,9 +9,7 @@ class FileError(Exception):
     pass
 
 
-def frame_path(folder, name, frame, ext):
-    """skelmorph's NAME.####.EXT (docs/scene-format.md)."""
-    return os.path.join(folder, "%s.%04d.%s" % (name, frame, ext))
+PC2_HEADER = struct.Struct("<12siiffi")  # magic, version, points, start frame, rate, samples
 
 
 def read_curve(path):
@@ -67,16 +65,52 @@ def write_pc2(path, samples, start_frame):
     s, n = samples.shape[0], samples.shape[1]
     tmp = path + ".tmp"
     with open(tmp, "wb") as f:
-        f.write(struct.pack("<12siiffi", b"POINTCACHE2\0", 1, n, float(start_frame), 1.0, s))
+        f.write(PC2_HEADER.pack(b"POINTCACHE2\0", 1, n, float(start_frame), 1.0, s))
         f.write(samples.tobytes())
     os.replace(tmp, path)
+
+
+def check_pc2(path, points, start, samples):
+    """Raises FileError unless `path` is a whole PC2 file of `samples` samples of `points`
+    points (one a frame, rate 1) from frame `start`: what the Mesh Cache modifier is given."""
+    try:
+        size = os.path.getsize(path)
+        with open(path, "rb") as f:
+            head = f.read(PC2_HEADER.size)
+    except OSError as e:
+        raise FileError("%s: %s" % (path, e.strerror or e))
+    if len(head) < PC2_HEADER.size:
+        raise FileError("%s: %d bytes, shorter than a PC2 header (%d)" % (path, len(head), PC2_HEADER.size))
+    magic, version, n, first, rate, s = PC2_HEADER.unpack(head)
+    if magic != b"POINTCACHE2\0" or version != 1:
+        raise FileError("%s: not a PC2 file (no POINTCACHE2 version 1 header)" % path)
+    if n != points:
+        raise FileError("%s: %d points a frame, its mesh has %d" % (path, n, points))
+    if s != samples or first != start or rate != 1.0:
+        raise FileError("%s: %d samples from frame %g (rate %g); the scene's frames %d-%d need %d "
+                        "from %d (rate 1)" % (path, s, first, rate, start, start + samples - 1,
+                                              samples, start))
+    want = PC2_HEADER.size + 12 * samples * points
+    if size != want:
+        raise FileError("%s: %d bytes, a PC2 of %d samples of %d points has %d (%s)"
+                        % (path, size, samples, points, want,
+                           "truncated" if size < want else "extra bytes"))
+
+
+def loop_edges(points, closed):
+    """A curve's edge mesh: (vertices, edges). A closed curve (last point = first, as files
+    and scenes spell it) is a loop: its vertices once, an edge back to vertex 0."""
+    n = len(points)
+    if closed:
+        return points[:-1], [(i, (i + 1) % (n - 1)) for i in range(n - 1)]
+    return points, [(i, i + 1) for i in range(n - 1)]
 
 
 def read_pc2(path):
     """(samples (S, n, 3) float32, start frame)."""
     with open(path, "rb") as f:
         head = f.read(32)
-        magic, version, n, start, rate, s = struct.unpack("<12siiffi", head)
+        magic, version, n, start, rate, s = PC2_HEADER.unpack(head)
         if magic != b"POINTCACHE2\0":
             raise FileError("%s: not a PC2 file" % path)
         data = np.frombuffer(f.read(), dtype="<f4")

@@ -10,7 +10,7 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from . import module, scene_import
+from . import files, module, scene_import
 from .module import AddonError
 
 _suspend = False  # no re-evaluation while an operator fills in the settings
@@ -238,25 +238,36 @@ def live_scene(obj, fps):
     hit = _cache.get(obj.name)
     if hit is not None and hit[0] == sig:
         return hit[1]
-    keys = live_keys(obj)
+    value = scene_of(sm, s.skeleton, s, live_keys(obj), fps, obj.name)
+    _cache[obj.name] = (sig, value)
+    return value
+
+
+def scene_of(sm, name, s, keys, fps, what):
+    """(skelmorph.Scene, skeleton name, first, last) of a skeleton `name` with keys
+    [(frame, points)] sorted by frame and the options of `s`; the scene's rules (frames,
+    names, options) refuse what it cannot be, with `what` in the message."""
     first, last = keys[0][0], keys[-1][0]
     if first == last:
         last = first + 1
-    text = scene_toml(s.skeleton, s, keys, fps, first, last)
+    text = scene_toml(name, s, keys, fps, first, last)
     try:
-        scene = sm.Scene.from_toml(text, name="<%s>" % obj.name)
+        scene = sm.Scene.from_toml(text, name="<%s>" % what)
     except sm.InputError as e:
         raise AddonError(str(e))
-    value = (scene, s.skeleton, first, last)
-    _cache[obj.name] = (sig, value)
-    return value
+    return scene, name, first, last
 
 
 def evaluate(obj, frame, fps=24.0):
     """The live object's (points (n, 3) float64, tube skelmorph.Mesh or None) at a frame
     (held outside its keys)."""
+    return evaluate_scene(live_scene(obj, fps), frame)
+
+
+def evaluate_scene(value, frame):
+    """scene_of's scene at a frame (held outside its keys): (points, tube Mesh or None)."""
     sm = module.get()
-    scene, name, first, last = live_scene(obj, fps)
+    scene, name, first, last = value
     f = min(max(int(frame), first), last)
     try:
         fr = scene.frame(f)
@@ -268,12 +279,13 @@ def evaluate(obj, frame, fps=24.0):
 # --- writing the results into meshes ----------------------------------------------------
 
 def _set_curve(me, pts):
-    n = len(pts)
-    if len(me.vertices) != n or len(me.edges) != n - 1 or len(me.polygons):
+    """The edge mesh of a curve: a chain, or a loop (one vertex a point, an edge closing it)."""
+    verts, edges = files.loop_edges(pts, module.get().is_closed(pts))
+    if len(me.vertices) != len(verts) or len(me.edges) != len(edges) or len(me.polygons):
         me.clear_geometry()
-        me.from_pydata(pts.tolist(), [(i, i + 1) for i in range(n - 1)], [])
+        me.from_pydata(verts.tolist(), edges, [])
     else:
-        me.vertices.foreach_set("co", pts.astype(np.float32).ravel())
+        me.vertices.foreach_set("co", verts.astype(np.float32).ravel())
     me.update()
 
 
@@ -383,57 +395,69 @@ class SKELMORPH_OT_blend_selected(bpy.types.Operator):
     def draw(self, context):
         draw_options(self.layout, self, with_frames=True)
 
-    def execute(self, context):
-        global _suspend
+    def _checked(self, context):
+        """(curves, frames, keys) of the selection, and the live scene they make evaluated
+        once: everything refused before any Blender data is made."""
+        sm = module.get()
         curves = sorted((o for o in context.selected_objects if o.type == "CURVE"), key=lambda o: o.name)
         others = [o.name for o in context.selected_objects if o.type != "CURVE" and not o.skelmorph.is_live
                   and not o.skelmorph.is_shapes]
+        if others:
+            raise AddonError("not curve objects: %s (select curve objects only)" % ", ".join(others))
+        if len(curves) < 2:
+            raise AddonError("select two or more curve objects (%d selected)" % len(curves))
+        frames = _parse_frames(self.frames, len(curves), context.scene)
+        keys = [curve_points(context, o) for o in curves]
+        bscene = context.scene
+        value = scene_of(sm, safe_name(self.name), self, list(zip(frames, keys)),
+                         bscene.render.fps / bscene.render.fps_base, self.name or "blend")
+        evaluate_scene(value, bscene.frame_current)
+        return curves, frames, keys
+
+    def _make(self, context, curves, frames, keys, made):
+        global _suspend
+        name = safe_name(self.name)
+        me = bpy.data.meshes.new(name)
+        made.append(me)
+        obj = bpy.data.objects.new(name, me)
+        made.append(obj)
+        context.collection.objects.link(obj)
+        s = obj.skelmorph
+        _suspend = True
+        try:
+            for o in OPTIONS:
+                setattr(s, o, getattr(self, o))
+            s.skeleton = safe_name(obj.name)
+            for o, f, pts in zip(curves, frames, keys):
+                k = s.keys.add()
+                k.object, k.frame = o, f
+                _store_points(k, pts)
+            s.keys_version = 1
+            if self.use_tube:
+                tme = bpy.data.meshes.new(obj.name + "_tube")
+                made.append(tme)
+                tube = bpy.data.objects.new(obj.name + "_tube", tme)
+                made.append(tube)
+                context.collection.objects.link(tube)
+                tube["skelmorph_live"] = obj.name
+                s.tube_object = tube
+            s.is_live = True
+        finally:
+            _suspend = False
+        refresh(obj, context.scene)
+        if s.error:
+            raise AddonError(s.error)
+        return obj
+
+    def execute(self, context):
         made = []
         try:
-            if others:
-                raise AddonError("not curve objects: %s (select curve objects only)" % ", ".join(others))
-            if len(curves) < 2:
-                raise AddonError("select two or more curve objects (%d selected)" % len(curves))
-            frames = _parse_frames(self.frames, len(curves), context.scene)
-            keys = [curve_points(context, o) for o in curves]
-            module.get()
-            name = safe_name(self.name)
-            me = bpy.data.meshes.new(name)
-            obj = bpy.data.objects.new(name, me)
-            made.append(obj)
-            context.collection.objects.link(obj)
-            s = obj.skelmorph
-            _suspend = True
-            try:
-                for o in OPTIONS:
-                    setattr(s, o, getattr(self, o))
-                s.skeleton = safe_name(obj.name)
-                for o, f, pts in zip(curves, frames, keys):
-                    k = s.keys.add()
-                    k.object, k.frame = o, f
-                    _store_points(k, pts)
-                s.keys_version = 1
-                if self.use_tube:
-                    tme = bpy.data.meshes.new(obj.name + "_tube")
-                    tube = bpy.data.objects.new(obj.name + "_tube", tme)
-                    made.append(tube)
-                    context.collection.objects.link(tube)
-                    tube["skelmorph_live"] = obj.name
-                    s.tube_object = tube
-                s.is_live = True
-            finally:
-                _suspend = False
-            refresh(obj, context.scene)
-            if s.error:
-                raise AddonError(s.error)
-        except AddonError as e:
-            for o in made:
-                d = o.data
-                _cache.pop(o.name, None)
-                bpy.data.objects.remove(o)
-                if d is not None and d.users == 0:
-                    bpy.data.meshes.remove(d)
-            self.report({"ERROR"}, str(e))
+            curves, frames, keys = self._checked(context)
+            obj = self._make(context, curves, frames, keys, made)
+        except Exception as e:  # a report, never a traceback; nothing made is left
+            remove_made(made)
+            msg = str(e) if isinstance(e, AddonError) else "%s: %s" % (type(e).__name__, e)
+            self.report({"ERROR"}, msg)
             return {"CANCELLED"}
         for o in context.selected_objects:
             o.select_set(False)
@@ -441,6 +465,21 @@ class SKELMORPH_OT_blend_selected(bpy.types.Operator):
         context.view_layer.objects.active = obj
         self.report({"INFO"}, "%s: %d keys at frames %s" % (obj.name, len(keys), ", ".join(map(str, frames))))
         return {"FINISHED"}
+
+
+def remove_made(made):
+    """Removes the objects and meshes an operator made (objects first), and their cache."""
+    for d in [d for d in made if isinstance(d, bpy.types.Object)] + \
+            [d for d in made if not isinstance(d, bpy.types.Object)]:
+        try:
+            if isinstance(d, bpy.types.Object):
+                _cache.pop(d.name, None)
+                bpy.data.objects.remove(d)
+            elif d.users == 0:
+                bpy.data.meshes.remove(d)
+        except ReferenceError:  # removed already
+            pass
+    made.clear()
 
 
 def active_live(context):
@@ -462,14 +501,17 @@ class SKELMORPH_OT_update_keys(bpy.types.Operator):
         if obj is None:
             self.report({"ERROR"}, "the active object is not a live skelmorph blend")
             return {"CANCELLED"}
-        try:
+        try:  # every key read before any is stored: a failure changes none
+            read = []
             for k in obj.skelmorph.keys:
                 if k.object is None:
                     raise AddonError("the key at frame %d has lost its curve object" % k.frame)
-                _store_points(k, curve_points(context, k.object))
+                read.append((k, curve_points(context, k.object)))
         except AddonError as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
+        for k, pts in read:
+            _store_points(k, pts)
         obj.skelmorph.keys_version += 1
         refresh(obj, context.scene)
         return {"FINISHED"}

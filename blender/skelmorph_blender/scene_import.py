@@ -6,9 +6,9 @@
 # second import updates them.
 import math
 import os
-import tomllib
 
 import bpy
+import numpy as np
 from bpy_extras.io_utils import ImportHelper
 
 from . import files, module
@@ -37,9 +37,26 @@ def _collection(context, scene_path):
     return c
 
 
+# The datablocks an import may add, removed again when it fails (objects first: they use
+# the others), so that a failed import changes nothing in the .blend.
+_DATA = ("objects", "meshes", "volumes", "materials", "images", "collections")
+
+
+class _Added:
+    def __init__(self):
+        self.before = {k: set(getattr(bpy.data, k)) for k in _DATA}
+
+    def remove(self):
+        for k in _DATA:
+            data = getattr(bpy.data, k)
+            for d in [d for d in data if d not in self.before[k]]:
+                data.remove(d)
+
+
 def _place(context, coll, scene_path, oid, name, data, up):
     """The object of that id with `data` (an existing object gets the new data, its
-    materials kept), rotated for the files' up axis."""
+    materials kept, its old data deleted when nothing else uses it), rotated for the files'
+    up axis."""
     obj = find_object(scene_path, oid)
     if obj is not None and (obj.data is None or type(obj.data) is not type(data)):
         bpy.data.objects.remove(obj)
@@ -55,6 +72,9 @@ def _place(context, coll, scene_path, oid, name, data, up):
         obj.data = data
         if old.users == 0 and isinstance(old, bpy.types.Mesh):
             bpy.data.meshes.remove(old)
+        elif old.users == 0 and isinstance(old, bpy.types.Volume):
+            bpy.data.volumes.remove(old)
+    data.name = name  # the old data's name, now free
     if context.scene not in obj.users_scene:
         coll.objects.link(obj)
     # Y-up files hold (x, z, -y): +90 degrees about x turns them back into Blender's Z-up.
@@ -88,8 +108,6 @@ def _import_mesh(path, fmt):
         raise AddonError("importing %s: %s" % (path, e))
     new = [o for o in bpy.data.objects if o not in before]
     if len(new) != 1 or new[0].type != "MESH":
-        for o in new:
-            bpy.data.objects.remove(o)
         raise AddonError("%s: expected one mesh, the importer made %d objects" % (path, len(new)))
     me = new[0].data
     bpy.data.objects.remove(new[0])
@@ -98,7 +116,7 @@ def _import_mesh(path, fmt):
 
 def _curve_mesh(name, points, edges):
     me = bpy.data.meshes.new(name)
-    me.from_pydata(points.tolist(), edges.tolist(), [])
+    me.from_pydata(np.asarray(points).tolist(), [tuple(e) for e in edges], [])
     return me
 
 
@@ -127,21 +145,6 @@ def set_fps(scene, fps):
     scene.render.fps, scene.render.fps_base = int(round(fps * 1000)), 1000.0
 
 
-def _scene_settings(path):
-    """What the module does not tell: output formats and per-skin switches (the scene is
-    valid TOML once skelmorph has loaded it)."""
-    with open(path, "rb") as f:
-        t = tomllib.load(f)
-    out = t.get("output", {})
-    return {
-        "curves": out.get("curves", "obj"),
-        "meshes": out.get("meshes", "obj"),
-        "vdb": out.get("vdb", True),
-        "velocity": out.get("velocity", "velocity"),
-        "write_curve": {s["name"]: s.get("write_curve", True) for s in t.get("skeleton", [])},
-    }
-
-
 def output_folder(scene, scene_path, out):
     if out:
         return os.path.abspath(bpy.path.abspath(out))
@@ -150,11 +153,120 @@ def output_folder(scene, scene_path, out):
                            os.path.join(os.path.dirname(scene_path), folder))
 
 
-def import_scene(context, filepath, out="", run=True, up_axis="SCENE", contacts=True,
-                 threads=0):
-    """Returns (objects by id, warnings, report lines). Raises AddonError."""
-    sm = module.get()
-    scene_path = os.path.abspath(bpy.path.abspath(filepath))
+def _by_kind(entries, kind):
+    return {e["name"]: e for e in entries if e["kind"] == kind}
+
+
+def _skeleton_frames(sm, sf, name, first, last, warnings):
+    """(points of every frame, edges) of a skeleton's curve files; a loop (OBJ: its vertices
+    once; .xyz: the first point repeated) as a loop. One frame when the point count changes."""
+    frames, edges = [], None
+    for f in range(first, last + 1):
+        entry = _by_kind(sf.frame(f), "curve")[name]
+        try:
+            pts, e = files.read_curve(entry["path"])
+        except files.FileError as err:
+            raise AddonError(str(err))
+        if entry["ext"] == "xyz" and sm.is_closed(pts):
+            pts, e = files.loop_edges(pts, True)
+        if frames and len(pts) != len(frames[0]):
+            warnings.append("skeleton %s: its point count changes over the frames; imported as "
+                            "frame %d only" % (name, first))
+            return frames[:1], edges
+        if edges is None:
+            edges = e
+        frames.append(pts)
+    return frames, edges
+
+
+def _plan(sm, scene, sf, warnings):
+    """Everything an import reads, checked before Blender's data is changed: the tubes' mesh
+    files and caches, the skeletons' curves, the convolutions' first .vdb (the writer's
+    names, from skelmorph.scene_files)."""
+    first, last = sf.first, sf.last
+    at_first = sf.frame(first)
+    caches = {c["tube"]: c["path"] for c in sf.caches if c["format"] == "pc2"}
+    plan = {"tubes": [], "skeletons": [], "convolutions": []}
+    for name, e in _by_kind(at_first, "tube").items():
+        if e["ext"] == "stl":
+            warnings.append("tube %s: STL meshes have no point cache; skipped" % name)
+            continue
+        pc2 = caches.get(name, os.path.join(sf.out, name + ".pc2"))
+        if not os.path.isfile(pc2):
+            raise AddonError("missing point cache %s (a chunked run: `skelmorph cache SCENE "
+                             "--out DIR` writes it)" % pc2)
+        if not os.path.isfile(e["path"]):
+            raise AddonError("missing file " + e["path"])
+        plan["tubes"].append((name, e["path"], e["ext"], pc2))
+    for name in _by_kind(at_first, "curve"):
+        frames, edges = _skeleton_frames(sm, sf, name, first, last, warnings)
+        plan["skeletons"].append((name, frames, edges))
+    vdbs = _by_kind(at_first, "vdb")
+    if not vdbs and scene.convolutions:
+        warnings.append("convolutions %s: the scene writes no .vdb ([output] vdb = false); "
+                        "their mesh sequences are not imported" % ", ".join(scene.convolutions))
+    elif vdbs and first < 0:
+        warnings.append("convolutions %s: Blender's volume sequences do not load negative "
+                        "frame numbers (%s); not imported"
+                        % (", ".join(vdbs), os.path.basename(next(iter(vdbs.values()))["path"])))
+        vdbs = {}
+    for name, e in vdbs.items():
+        if not os.path.isfile(e["path"]):
+            raise AddonError("missing file " + e["path"])
+        plan["convolutions"].append((name, e["path"]))
+    return plan
+
+
+def _volume(name, path, velocity, first, last):
+    vol = bpy.data.volumes.new(name)
+    vol.filepath = path
+    # The velocity grid is chosen among loaded grids: load the first frame's as a single
+    # file (a sequence's original data would load frame 0), then the sequence.
+    vol.is_sequence = False
+    vol.grids.load()
+    if velocity not in vol.grids:
+        raise AddonError("%s: no grid named %r (%s)" % (path, velocity, vol.grids.error_message
+                                                         or "grids: " + ", ".join(g.name for g in vol.grids)))
+    vol.velocity_grid = velocity
+    vol.is_sequence = True
+    vol.frame_duration = last - first + 1
+    vol.frame_start = first
+    vol.frame_offset = first - 1  # the file of scene frame f is NAME.f.vdb
+    vol.sequence_mode = "EXTEND"
+    vol.velocity_unit = "SECOND"  # skelmorph writes world units per second at fps
+    vol.velocity_scale = 1.0
+    return vol
+
+
+def _build(plan, sf):
+    """The new meshes and volumes (not yet in any object) and the skeletons' caches written;
+    raises AddonError naming the file (the caller removes what was made)."""
+    first, last = sf.first, sf.last
+    built = []  # (id, name, data, cache or None)
+    for name, path, fmt, pc2 in plan["tubes"]:
+        me = _import_mesh(path, fmt)  # named NAME.####.EXT until it is placed
+        try:
+            files.check_pc2(pc2, len(me.vertices), first, last - first + 1)
+        except files.FileError as e:
+            raise AddonError(str(e))
+        built.append(("tube:" + name, name, me, pc2))
+    for name, frames, edges in plan["skeletons"]:
+        built.append(("skeleton:" + name, name, _curve_mesh(name, frames[0], edges),
+                      os.path.join(sf.out, name + ".skeleton.pc2")))
+    for name, path in plan["convolutions"]:
+        built.append(("convolution:" + name, name, _volume(name, path, sf.velocity, first, last), None))
+    for name, frames, edges in plan["skeletons"]:
+        pc2 = os.path.join(sf.out, name + ".skeleton.pc2")
+        try:
+            files.write_pc2(pc2, frames, first)
+        except OSError as e:
+            raise AddonError("writing %s: %s" % (pc2, e))
+    return built
+
+
+def _load(sm, scene_path, out, run, threads, warnings):
+    """(skelmorph.Scene, skelmorph.scene_files) of a scene, run first with `run`; changes
+    nothing in Blender."""
     if not os.path.isfile(scene_path):
         raise AddonError("no scene file " + scene_path)
     try:
@@ -162,7 +274,6 @@ def import_scene(context, filepath, out="", run=True, up_axis="SCENE", contacts=
     except (sm.InputError, OSError) as e:
         raise AddonError(str(e))
     out_dir = output_folder(scene, scene_path, out)
-    warnings, report = [], []
     if run:
         try:
             r = scene.run(out_dir, skip_existing=True, threads=threads or None)
@@ -176,107 +287,63 @@ def import_scene(context, filepath, out="", run=True, up_axis="SCENE", contacts=
     elif not os.path.isdir(out_dir):
         raise AddonError("no output folder " + out_dir + " (import with Run on)")
     try:
-        settings = _scene_settings(scene_path)
-    except (OSError, tomllib.TOMLDecodeError) as e:
+        sf = sm.scene_files(scene_path, out_dir)
+    except (sm.InputError, OSError) as e:
         raise AddonError(str(e))
+    return scene, sf
+
+
+def import_scene(context, filepath, out="", run=True, up_axis="SCENE", contacts=True,
+                 threads=0):
+    """Returns (objects by id, warnings, report lines). Raises AddonError, having changed
+    nothing in Blender: every file is read and checked, and the new data made, before the
+    scene's frame range, fps and objects are set."""
+    sm = module.get()
+    scene_path = os.path.abspath(bpy.path.abspath(filepath))
+    warnings, report = [], []
+    scene, sf = _load(sm, scene_path, out, run, threads, warnings)
+    plan = _plan(sm, scene, sf, warnings)
+    added = _Added()
+    try:
+        built = _build(plan, sf)
+        if contacts:
+            try:
+                report = list(scene.contacts())
+            except (sm.InputError, KeyboardInterrupt) as e:
+                warnings.append("self-intersection check: %s" % e)
+        return _apply(context, scene, sf, scene_path, up_axis, built, contacts, report, warnings)
+    except BaseException:
+        added.remove()
+        raise
+
+
+def _apply(context, scene, sf, scene_path, up_axis, built, contacts, report, warnings):
+    """The checked import into Blender: frame range, fps, the collection, the objects."""
     up = scene.up_axis if up_axis == "SCENE" else up_axis.lower()
-    first, last = scene.first, scene.last
+    first, last = sf.first, sf.last
     bscene = context.scene
-    bscene.frame_start, bscene.frame_end = first, last
+    # Blender's frame range starts at 0 or later; a Mesh Cache or a key may start before.
+    bscene.frame_start, bscene.frame_end = max(first, 0), max(last, 0)
+    if first < 0:
+        warnings.append("frames %d to %d are before Blender's frame range (it starts at 0 at the "
+                        "earliest; Preferences > Animation > Allow Negative Frames shows them)"
+                        % (first, min(last, -1)))
     set_fps(bscene, scene.fps)
     coll = _collection(context, scene_path)
     made = {}
-
-    for name in scene.tubes:
-        fmt = settings["meshes"]
-        if fmt == "stl":
-            warnings.append("tube %s: STL meshes have no point cache; skipped" % name)
-            continue
-        pc2 = os.path.join(out_dir, name + ".pc2")
-        if not os.path.isfile(pc2):
-            raise AddonError("missing point cache %s (a chunked run: `skelmorph cache SCENE "
-                             "--out DIR` writes it)" % pc2)
-        me = _import_mesh(files.frame_path(out_dir, name, first, fmt), fmt)
-        me.name = name
-        obj = _place(context, coll, scene_path, "tube:" + name, name, me, up)
-        mesh_cache(obj, pc2, first)
-        made["tube:" + name] = obj
-
-    for name in scene.skeletons:
-        fmt = settings["curves"]
-        if fmt == "none" or not settings["write_curve"].get(name, True):
-            continue
-        frames = []
-        for f in range(first, last + 1):
-            try:
-                pts, edges = files.read_curve(files.frame_path(out_dir, name, f, fmt))
-            except files.FileError as e:
-                raise AddonError(str(e))
-            if frames and len(pts) != len(frames[0]):
-                frames = None
-                warnings.append("skeleton %s: its point count changes over the frames; "
-                                "imported as frame %d only" % (name, first))
-                break
-            if not frames:
-                base_edges = edges
-            frames.append(pts)
-        if frames is None:
-            pts, base_edges = files.read_curve(files.frame_path(out_dir, name, first, fmt))
-            frames = [pts]
-        me = _curve_mesh(name, frames[0], base_edges)
-        obj = _place(context, coll, scene_path, "skeleton:" + name, name, me, up)
-        pc2 = os.path.join(out_dir, name + ".skeleton.pc2")
-        try:
-            files.write_pc2(pc2, frames, first)
-        except OSError as e:
-            raise AddonError("writing %s: %s" % (pc2, e))
-        mesh_cache(obj, pc2, first)
-        made["skeleton:" + name] = obj
-
-    if not settings["vdb"] and scene.convolutions:
-        warnings.append("convolutions %s: the scene writes no .vdb ([output] vdb = false); "
-                        "their mesh sequences are not imported" % ", ".join(scene.convolutions))
-    if settings["vdb"]:
-        for name in scene.convolutions:
-            path = files.frame_path(out_dir, name, first, "vdb")
-            if not os.path.isfile(path):
-                raise AddonError("missing file " + path)
-            oid = "convolution:" + name
-            obj = find_object(scene_path, oid)
-            vol = obj.data if obj is not None and isinstance(obj.data, bpy.types.Volume) \
-                else bpy.data.volumes.new(name)
-            vol.filepath = path
-            # The velocity grid is chosen among loaded grids: load the first frame's as a
-            # single file (a sequence's original data would load frame 0), then the sequence.
-            vol.is_sequence = False
-            vol.grids.load()
-            if settings["velocity"] not in vol.grids:
-                raise AddonError("%s: no grid named %r (%s)" % (path, settings["velocity"],
-                                 vol.grids.error_message or "grids: " + ", ".join(g.name for g in vol.grids)))
-            vol.velocity_grid = settings["velocity"]
-            vol.is_sequence = True
-            vol.frame_duration = last - first + 1
-            vol.frame_start = first
-            vol.frame_offset = first - 1  # the file of scene frame f is NAME.f.vdb
-            vol.sequence_mode = "EXTEND"
-            vol.velocity_unit = "SECOND"  # skelmorph writes world units per second at fps
-            vol.velocity_scale = 1.0
-            obj = _place(context, coll, scene_path, oid, name, vol, up)
-            made[oid] = obj
-
-    if contacts:
-        try:
-            report = list(scene.contacts())
-        except (sm.InputError, KeyboardInterrupt) as e:
-            warnings.append("self-intersection check: %s" % e)
+    for oid, name, data, cache in built:
+        obj = _place(context, coll, scene_path, oid, name, data, up)
+        if cache:
+            mesh_cache(obj, cache, first)
+        made[oid] = obj
     lines = ["%s: %d frames (%d-%d), %g fps, up %s, %s" % (
-        os.path.basename(scene_path), last - first + 1, first, last, scene.fps, up, out_dir)]
+        os.path.basename(scene_path), last - first + 1, first, last, scene.fps, up, sf.out)]
     lines += ["self-intersection: " + c for c in report] if contacts else []
     if contacts and not report:
         lines.append("self-intersection: none")
     lines += ["warning: " + w for w in warnings]
     bscene.skelmorph_last_scene = scene_path
-    bscene.skelmorph_last_out = out_dir
+    bscene.skelmorph_last_out = sf.out
     bscene.skelmorph_report = "\n".join(lines[:MAX_REPORT])
     return made, warnings, report
 
@@ -315,6 +382,9 @@ class SKELMORPH_OT_import_scene(bpy.types.Operator, ImportHelper):
                                                   self.up_axis, self.contacts, self.threads)
         except AddonError as e:
             self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        except Exception as e:  # never a traceback; the import has removed what it made
+            self.report({"ERROR"}, "importing %s: %s: %s" % (self.filepath, type(e).__name__, e))
             return {"CANCELLED"}
         for w in warnings[:10]:
             self.report({"WARNING"}, w)

@@ -15,6 +15,7 @@ import numpy as np
 
 from . import _skelmorph
 from ._skelmorph import Frame, InputError, Mesh, OutputError, Scene
+from ._skelmorph import frame_path, is_closed, scene_files  # noqa: F401 (bind_files.cpp)
 
 __all__ = [
     "Blender", "Frame", "InputError", "Mesh", "Mixer", "OutputError", "Scene",

@@ -119,3 +119,19 @@ class Scene:
             progress: Optional[Callable[[int, int, int], None]] = None,
             memory: Optional[float] = None) -> Dict[str, object]: ...
     def contacts(self) -> List[str]: ...
+
+# The names of a run's files (python/src/bind_files.cpp), as the writers give them.
+def frame_path(folder: str, name: str, frame: int, ext: str) -> str: ...  # NAME.-0003.EXT
+def is_closed(points: ArrayLike) -> bool: ...  # the first point repeated at the end
+
+class SceneFiles:  # what scene_files returns (a types.SimpleNamespace)
+    path: str
+    out: str
+    first: int
+    last: int
+    velocity: str  # [output] velocity, the .vdb files' vec3s grid
+    caches: List[Dict[str, str]]  # dicts of tube, format ("pc2" or "mdd"), path
+    # dicts of kind ("curve", "tube", "vdb", ...), name, ext, path, in the order written
+    def frame(self, frame: int) -> List[Dict[str, str]]: ...
+
+def scene_files(path: str, out: str) -> SceneFiles: ...  # the scene read as Scene.load

@@ -57,21 +57,58 @@ def mesh_vertices(me):
     return co.reshape(-1, 3).astype(np.float64)
 
 
+def is_loop_mesh(me, ref, tol=1e-5):
+    """A closed curve's edge mesh (issue 37, 19): one vertex a point (the repeated last
+    one left out), as many edges, the last closing the loop, every vertex in two edges."""
+    n = len(ref) - 1
+    edges = sorted(tuple(sorted(e.vertices)) for e in me.edges)
+    return (maxdiff(ref[0], ref[-1]) < 1e-12 and len(me.vertices) == n
+            and maxdiff(mesh_vertices(me), ref[:-1]) < tol
+            and edges == sorted([(i, i + 1) for i in range(n - 1)] + [(0, n - 1)]))
+
+
 def maxdiff(a, b):
     a, b = np.asarray(a), np.asarray(b)
     return float(np.abs(a - b).max()) if a.shape == b.shape and a.size else float("inf")
 
 
+def state():
+    """What a failed operator must leave as it was: the counts of objects, meshes, volumes,
+    collections and materials, the scene's frame range and fps, and every object's data,
+    modifiers' files and skelmorph options."""
+    sc = bpy.context.scene
+    objs = tuple((o.name, o.data.name if o.data else None,
+                  tuple(getattr(m, "filepath", "") for m in o.modifiers),
+                  tuple(getattr(o.skelmorph, p) for p in live.OPTIONS),
+                  tuple(repr(t.weight) for t in o.skelmorph_shapes)) for o in bpy.data.objects)
+    return (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.volumes),
+            len(bpy.data.collections), len(bpy.data.materials), sc.frame_start, sc.frame_end,
+            sc.render.fps, sc.render.fps_base, objs)
+
+
+def run_op(call):
+    """An operator's result, or its error report (bpy.ops raises it as a RuntimeError)."""
+    try:
+        return call()
+    except RuntimeError as e:
+        print("     report: %s" % str(e).strip()[:200])
+        return {"ERROR"}
+
+
 def expect_error(call, words, what):
-    before = len(bpy.data.objects)
+    """The operator is cancelled with an error report holding `words` (bpy.ops raises it as
+    a RuntimeError), no traceback, and nothing in bpy.data or the scene changed."""
+    before = state()
     try:
         call()
         check(False, "%s: refused (it ran)" % what)
     except RuntimeError as e:
         msg = str(e)
-        check(all(w in msg for w in words) and "Traceback" not in msg
-              and len(bpy.data.objects) == before,
-              "%s: refused with %r, no object left" % (what, msg.strip()[:110]))
+        after = state()
+        check(all(w in msg for w in words) and "Traceback" not in msg and after == before,
+              "%s: refused with %r, nothing changed" % (what, msg.strip()[:110]))
+        if after != before:
+            print("     changed: %s" % [(a, b) for a, b in zip(before, after) if a != b])
 
 
 # 0. Enable the add-on from the install tree, the way a user does.
@@ -216,6 +253,82 @@ expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=os.pat
                                                     run=False),
              ["no output folder"], "import_scene run=False on a missing folder")
 
+# A truncated or mismatched point cache (issue 37, 18): refused naming the file, before
+# Blender's data changes (Blender itself would only log "Vertex coordinate read failed").
+import shutil  # noqa: E402
+for case in ("truncated", "points"):
+    out_bad = os.path.join(tmp, "pc2_" + case)
+    shutil.copytree(out_z, out_bad)
+    pc2 = os.path.join(out_bad, "spine_tube.pc2")
+    with open(pc2, "r+b") as f:
+        if case == "truncated":
+            f.truncate(os.path.getsize(pc2) - 12)
+        else:
+            head = bytearray(f.read(32))
+            head[16:20] = (int.from_bytes(head[16:20], "little") + 1).to_bytes(4, "little")
+            f.seek(0)
+            f.write(head)
+    expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=out_bad, run=False),
+                 ["spine_tube.pc2", "truncated" if case == "truncated" else "points a frame"],
+                 "import_scene run=False over a %s .pc2" % ("truncated" if case == "truncated"
+                                                            else "wrong point count's"))
+check(mod[0].filepath.endswith(os.path.join("z", "spine_tube.pc2")),
+      "the tube's Mesh Cache still reads the good folder's cache")
+
+# A missing frame file: refused naming it, the frame range and fps not changed (they were
+# set before the files were read).
+out_gap = os.path.join(tmp, "gap")
+shutil.copytree(out_z, out_gap)
+os.remove(os.path.join(out_gap, "spine.0012.obj"))
+bscene.frame_start, bscene.frame_end, bscene.render.fps = 5, 7, 30
+expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=out_gap, run=False),
+             ["spine.0012.obj"], "import_scene with a frame file missing")
+
+# A scene starting with a UTF-8 byte-order mark (issue 37, 8): read as the module reads it;
+# an error in one names the file.
+scene_bom = os.path.join(tmp, "scene_bom.toml")
+with open(scene_bom, "wb") as f:
+    f.write(b"\xef\xbb\xbf" + scene_text.encode())
+r = run_op(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_bom, out=out_z, run=False,
+                                                 contacts=False))
+bom = {o.get("skelmorph_id") for o in bpy.data.objects if o.get("skelmorph_scene") == scene_bom}
+check(r == {"FINISHED"} and len(bom) == 3, "a scene with a byte-order mark imports (%d objects)" % len(bom))
+bad_bom = os.path.join(tmp, "bad_bom.toml")
+with open(bad_bom, "wb") as f:
+    f.write(b"\xef\xbb\xbf" + scene_text.replace("voxel = 0.05", "voxel = -1").encode())
+expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=bad_bom, out=os.path.join(tmp, "bad_bom")),
+             ["bad_bom.toml:"], "import_scene of a bad scene with a byte-order mark names the file")
+
+# Negative frames (issue 37, 6): the writer's NAME.-0003.obj, found through the module
+# (skelmorph.frame_path); Blender's range starts at 0, the Mesh Cache at the scene's -3.
+check(sm.frame_path(out_z, "spine_tube", -3, "obj") == os.path.join(out_z, "spine_tube.-0003.obj")
+      and sm.frame_path(out_z, "a", 12345, "vdb") == os.path.join(out_z, "a.12345.vdb"),
+      "skelmorph.frame_path names frame -3 NAME.-0003.obj, frame 12345 NAME.12345.vdb")
+scene_neg = os.path.join(tmp, "scene_neg.toml")
+with open(scene_neg, "w") as f:
+    f.write(scene_text.replace("frames = [1, 12]", "frames = [-3, 4]")
+            .replace("  frame = 1\n", "  frame = -3\n").replace("  frame = 12\n", "  frame = 4\n"))
+out_neg = os.path.join(tmp, "neg")
+bpy.ops.wm.read_homefile(use_empty=True)
+bscene = bpy.context.scene
+r = run_op(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_neg, out=out_neg, contacts=False))
+neg = {o.get("skelmorph_id"): o for o in bpy.data.objects if o.get("skelmorph_scene") == scene_neg}
+ok = r == {"FINISHED"} and sorted(neg) == ["skeleton:spine", "tube:spine_tube"]
+warned = "Allow Negative Frames" in bscene.skelmorph_report and "volume sequences" in bscene.skelmorph_report
+if ok:
+    cache = [m for m in neg["tube:spine_tube"].modifiers if m.type == "MESH_CACHE"][0]
+    errs = []
+    for f in (-3, -1, 0, 4):
+        bscene.frame_set(f)
+        errs.append(maxdiff(evaluated_vertices(neg["tube:spine_tube"]),
+                            read_v(os.path.join(out_neg, "spine_tube.%s.obj" % ("%05d" % f if f < 0 else "%04d" % f)))))
+        errs.append(maxdiff(evaluated_vertices(neg["skeleton:spine"]),
+                            read_v(os.path.join(out_neg, "spine.%s.obj" % ("%05d" % f if f < 0 else "%04d" % f)))))
+    ok = cache.frame_start == -3 and max(errs) < 1e-5 and (bscene.frame_start, bscene.frame_end) == (0, 4)
+check(ok and warned, "a scene of frames -3 to 4 imports: frames -3, -1, 0, 4 = NAME.-0003.obj ... NAME.0004.obj "
+      "(max %.2g), Blender's range 0-4, warnings for frames below 0 and the volume"
+      % (max(errs) if ok else float("nan")))
+
 # 2. blend_selected: poly, Bezier and NURBS curve objects, evaluated as Blender shows them.
 bpy.ops.wm.read_homefile(use_empty=True)
 bscene = bpy.context.scene
@@ -271,6 +384,12 @@ expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, x, 20"), ["fram
              "blend_selected with a bad frame list")
 expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, 20"), ["2 given for 3"],
              "blend_selected with too few frames")
+# A frame beyond Blender's int (issue 37, 7): the scene's frame rule refuses it, no object
+# or mesh named blend is left.
+expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, 5, 99999999999"), ["frame"],
+             "blend_selected with frame 99999999999")
+check(bpy.data.objects.get("blend") is None and bpy.data.meshes.get("blend") is None,
+      "no object or mesh 'blend' left by the refused blend_selected")
 expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, 10, 20", samples=0),
              ["point"], "blend_selected of keys of different point counts without samples")
 nurbs.select_set(False)
@@ -381,11 +500,12 @@ if ok:
     run_tube = read_v(os.path.join(tmp, "bake_loop", "out", "loop_tube.0006.obj"))
     run_curve = read_v(os.path.join(tmp, "bake_loop", "out", "loop.0006.obj"))
     ok = (rb == {"FINISHED"} and all(maxdiff(k[0], k[-1]) == 0 for k in lk) and maxdiff(pts, ref) == 0
-          and maxdiff(pts[0], pts[-1]) < 1e-12 and maxdiff(mesh_vertices(loop.data), ref) < 1e-5
+          and maxdiff(pts[0], pts[-1]) < 1e-12 and is_loop_mesh(loop.data, ref)
           and maxdiff(mesh_vertices(loop.skelmorph.tube_object.data), run_tube) < 1e-5
           and len(run_tube) == 8 * (len(ref) - 1))
-check(ok, "cyclic Bezier and NURBS keys: closed keys, a closed blend = skelmorph.blend, its tube "
-          "(no caps) = the run's loop_tube.0006.obj")
+check(ok, "cyclic Bezier and NURBS keys: closed keys, a closed blend = skelmorph.blend (its edge "
+          "mesh a loop: one vertex a point, an edge closing it), its tube (no caps) = the run's "
+          "loop_tube.0006.obj")
 
 # Saved and opened again: the keys are in the file, the handler comes back.
 blend_file = os.path.join(tmp, "live.blend")
@@ -517,11 +637,24 @@ check(refused and "edge" in err and maxdiff(mesh_vertices(sh.data), before) == 0
       % (bad_w2, err[:90]))
 select(poly, poly, bez, nurbs)
 counts = (len(bpy.data.objects), len(bpy.data.meshes))
-expect_error(lambda: bpy.ops.skelmorph.blend_shapes(), ["edge"], "blend_shapes at a refused weight")
+expect_error(lambda: bpy.ops.skelmorph.blend_shapes(sides=5), ["edge"], "blend_shapes at a refused weight")
+check(sh.skelmorph.sides == SIDES, "the refused update left the object's options (sides %d)" % sh.skelmorph.sides)
 check(bpy.data.objects.get("k0_poly_shapes") == sh and maxdiff(mesh_vertices(sh.data), before) == 0,
       "the refused update keeps the object and its shape")
 tg[1].weight = 0.5
 shape_check(v, 0.5, "weight 2 back to 0.5: the error is gone")
+# A slider at 3.4e38 or NaN (issue 37, 14): refused by the add-on naming the target (the
+# base's 1 - sum would lose the 1: the library saw weights summing to 0), the shape kept.
+for bad_w, words in ((3.4e38, ["k2_nurbs", "out of range"]), (float("nan"), ["k2_nurbs", "not a number"])):
+    before = mesh_vertices(sh.data)
+    tg[1].weight = bad_w
+    err = sh.skelmorph.error
+    check(all(w in err for w in words) and maxdiff(mesh_vertices(sh.data), before) == 0,
+          "slider at %g: the panel says %r, the shape kept" % (bad_w, err[:100]))
+    select(poly, poly, bez, nurbs)
+    expect_error(lambda: bpy.ops.skelmorph.blend_shapes(), words, "blend_shapes at a slider of %g" % bad_w)
+tg[1].weight = 0.5
+shape_check(v, 0.5, "weight 2 back to 0.5 again")
 
 # Run again: the same objects, updated (weights and keyframes kept; options given are set).
 r = bpy.ops.skelmorph.blend_shapes(sides=7)
@@ -551,10 +684,10 @@ if ok:
     ref = sm.blend_weighted(lkeys, [0.4, 0.6], samples=40)
     tube = mesh_vertices(lsh.skelmorph.tube_object.data)
     ok = (all(maxdiff(k[0], k[-1]) == 0 for k in lkeys) and maxdiff(ref[0], ref[-1]) == 0
-          and maxdiff(mesh_vertices(lsh.data), ref) < 1e-6 and not lsh.skelmorph.error
+          and is_loop_mesh(lsh.data, ref, 1e-6) and not lsh.skelmorph.error
           and len(tube) == 8 * (len(ref) - 1))
-check(ok, "blend_shapes of cyclic curves: a loop = blend_weighted of the loops at 0.4, 0.6, "
-          "its tube closed without caps")
+check(ok, "blend_shapes of cyclic curves: a loop = blend_weighted of the loops at 0.4, 0.6 (an edge "
+          "loop of %d vertices and edges), its tube closed without caps" % (len(ref) - 1 if ok else -1))
 
 
 
