@@ -572,8 +572,8 @@ class SKELMORPH_OT_bake(bpy.types.Operator):
             path, out = bake(context, obj, self.directory)
             if self.import_result:
                 scene_import.import_scene(context, path, out, run=False)
-        except AddonError as e:
-            self.report({"ERROR"}, str(e))
+        except Exception as e:  # a report, never a traceback (the import removes what it made)
+            self.report({"ERROR"}, str(e) if isinstance(e, AddonError) else "%s: %s" % (type(e).__name__, e))
             return {"CANCELLED"}
         self.report({"INFO"}, "baked %s into %s" % (os.path.basename(path), out))
         return {"FINISHED"}
