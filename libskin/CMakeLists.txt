@@ -6,6 +6,9 @@ add_library(skelmorph_skin STATIC
   src/tube.cpp
   src/point_cache.cpp
   src/clearance.cpp
+  src/axial.cpp
+  src/axial_search.cpp
+  src/axial_deform.cpp
 )
 add_library(skelmorph::skin ALIAS skelmorph_skin)
 set_target_properties(skelmorph_skin PROPERTIES EXPORT_NAME skin)

@@ -1,0 +1,248 @@
+#include "skelmorph/skin/axial.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <string>
+
+#include "axial_kernel.h"
+#include "axial_search.h"
+#include "skelmorph/io/text.h"
+#include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/error.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/morph/rotation.h"
+#include "skelmorph/skin/error.h"
+
+namespace skelmorph::skin {
+
+using morph::Quat;
+using morph::Vec3;
+
+namespace {
+
+constexpr double kAdapted = 1e-6;  // how far a frame's first column may be off its edge
+
+// The bisector of the joint between edges of tangents Ta, Tb (frame Ra of the first): where
+// the curve reverses, Ra's normal (any direction across both edges would do).
+Vec3 bisector(const Vec3& Ta, const Vec3& Tb, const Quat& Ra) {
+  const Vec3 s = Ta + Tb;
+  if (s.norm() > 1e-8) return s.normalized();
+  const Vec3 n = Ra * Vec3::UnitY();
+  return (n - Ta * Ta.dot(n)).normalized();
+}
+
+// The roll rho at a joint: M(Tb -> b) Rb = M(Ta -> b) Ra rotX(rho), in (-pi, pi].
+double jointRoll(const Vec3& Ta, const Quat& Ra, const Vec3& Tb, const Quat& Rb, const Vec3& b) {
+  const Quat Qa = Quat::FromTwoVectors(Ta, b) * Ra, Qb = Quat::FromTwoVectors(Tb, b) * Rb;
+  Quat D = Qa.conjugate() * Qb;
+  if (D.w() < 0) D.coeffs() = -D.coeffs();
+  return 2 * std::atan2(D.x(), D.w());
+}
+
+void setEdge(AxialPose::Edge& E, const Quat& R, const Vec3& bs, const Vec3& be, double rs,
+             double re) {
+  const Vec3 T = E.e / E.length;
+  const Quat A = R * morph::rotX(-0.5 * rs);
+  Quat B = R * morph::rotX(0.5 * re);
+  if (A.coeffs().dot(B.coeffs()) < 0) B.coeffs() = -B.coeffs();
+  const double a[4] = {A.w(), A.x(), A.y(), A.z()}, b[4] = {B.w(), B.x(), B.y(), B.z()};
+  for (int k = 0; k < 4; ++k)
+    E.g0[k] = a[k], E.dg[k] = b[k] - a[k];
+  E.b0 = bs, E.db = be - bs;
+  E.c0 = T.cross(bs), E.dc = T.cross(be) - E.c0;
+  E.t0 = T.dot(bs), E.dt = T.dot(be) - E.t0;
+  E.en0 = E.e.dot(bs), E.den = E.e.dot(be) - E.en0;
+}
+
+// The sweep of a curve with n + 1 points and n adapted frames (skin/axial.h), into pose.edges.
+void fillPose(const std::vector<Vec3>& p, const std::vector<Quat>& frames, bool closed,
+              AxialPose& pose, const std::string& what) {
+  const std::size_t n = p.size() - 1;
+  if (frames.size() != n)
+    throw InvalidOptions(what + ": " + std::to_string(frames.size()) + " frames for " +
+                         std::to_string(n) + " edges");
+  auto& edges = pose.edges;
+  edges.resize(n);
+  std::vector<Quat>& R = pose.frames;  // the adapted frames (the curve's own, or its given ones)
+  if (&R != &frames) R.resize(n);
+  double s = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    AxialPose::Edge& E = edges[i];
+    E.P = p[i], E.e = p[i + 1] - p[i], E.length = E.e.norm(), E.s0 = s;
+    s += E.length;
+    const Vec3 T = E.e / E.length;
+    const Quat q = frames[i].normalized();
+    const Vec3 c = morph::firstColumn(q);
+    if (!q.coeffs().allFinite() || (c - T).norm() > kAdapted)
+      throw InvalidOptions(
+          what + ": frame " + std::to_string(i) + " is not adapted to edge " + std::to_string(i) +
+          " (its first column is off the edge's direction by " + io::number((c - T).norm()) + ")");
+    R[i] = (Quat::FromTwoVectors(c, T) * q).normalized();
+  }
+  const auto T = [&](std::size_t i) { return Vec3(edges[i].e / edges[i].length); };
+  // Joint j's bisector and roll (joint 0 and n: the ends, or a loop's seam joint).
+  const auto joint = [&](std::size_t j, Vec3& b, double& rho) {
+    if (!closed && (j == 0 || j == n)) {
+      b = T(j == 0 ? 0 : n - 1), rho = 0;
+      return;
+    }
+    const std::size_t a = j == 0 || j == n ? n - 1 : j - 1, c = j == n ? 0 : j;
+    b = bisector(T(a), T(c), R[a]);
+    rho = jointRoll(T(a), R[a], T(c), R[c], b);
+  };
+  Vec3 bs, be;
+  double rs = 0, re = 0;
+  joint(0, bs, rs);
+  for (std::size_t i = 0; i < n; ++i) {
+    joint(i + 1, be, re);
+    setEdge(edges[i], R[i], bs, be, rs, re);
+    bs = be, rs = re;
+  }
+}
+
+double smoothFall(double distance, const AxialOptions& o) {
+  if (distance <= o.zone) return 1;
+  if (!(o.falloff > 0) || distance >= o.zone + o.falloff) return 0;
+  const double t = (distance - o.zone) / o.falloff;
+  return 1 - t * t * (3 - 2 * t);
+}
+
+void checkOptions(const AxialOptions& o) {
+  if (!(o.zone > 0))
+    throw InvalidOptions("zone must be > 0 (world units; infinite for no zone), got " +
+                         io::number(o.zone));
+  if (!(o.falloff >= 0) || !std::isfinite(o.falloff))
+    throw InvalidOptions("falloff must be a finite number >= 0 (world units), got " +
+                         io::number(o.falloff));
+  if (!(o.ambiguity >= 0) || !std::isfinite(o.ambiguity))
+    throw InvalidOptions("ambiguity must be a finite number >= 0, got " + io::number(o.ambiguity));
+}
+
+void checkVertices(const std::vector<Vec3>& vertices, const std::vector<Vec3>* normals,
+                   const std::vector<double>* weights) {
+  const std::size_t V = vertices.size();
+  if (V > std::size_t(std::numeric_limits<std::uint32_t>::max()))
+    throw InvalidOptions("vertices: " + std::to_string(V) + " is more than 2^32 - 1");
+  for (std::size_t v = 0; v < V; ++v)
+    if (!vertices[v].allFinite())
+      throw InvalidOptions("vertices: vertex " + std::to_string(v) + " is not finite");
+  if (normals && normals->size() != V)
+    throw InvalidOptions("normals: " + std::to_string(normals->size()) + " for " +
+                         std::to_string(V) + " vertices");
+  if (normals)
+    for (std::size_t v = 0; v < V; ++v)
+      if (!(*normals)[v].allFinite())
+        throw InvalidOptions("normals: normal " + std::to_string(v) + " is not finite");
+  if (weights && weights->size() != V)
+    throw InvalidOptions("weights: " + std::to_string(weights->size()) + " for " +
+                         std::to_string(V) + " vertices");
+  if (weights)
+    for (std::size_t v = 0; v < V; ++v)
+      if (!((*weights)[v] >= 0 && (*weights)[v] <= 1))
+        throw InvalidOptions("weights: weight " + std::to_string(v) + " is " +
+                             io::number((*weights)[v]) + ", not in [0, 1]");
+}
+
+}  // namespace
+
+AxialBinding::AxialBinding(const std::vector<Vec3>& vertices, const morph::Curve& rest,
+                           const AxialOptions& options, const std::vector<Vec3>* normals,
+                           const std::vector<double>* weights, const io::Interrupter* interrupter)
+    : options_(options) {
+  checkOptions(options);
+  morph::validatePolyline(rest.points, "rest curve");
+  checkVertices(vertices, normals, weights);
+  points_ = static_cast<int>(rest.points.size());
+  closed_ = morph::isClosed(rest.points);
+  if (rest.frames.empty()) {
+    rest_.frames = closed_ ? morph::closedFrames(rest.points, morph::FrameType::Rpaf)
+                           : morph::computeFrames(rest.points, morph::FrameType::Rpaf);
+    fillPose(rest.points, rest_.frames, closed_, rest_, "rest curve");
+  } else {
+    fillPose(rest.points, rest.frames, closed_, rest_, "rest curve");
+  }
+  bindAll(vertices, normals, weights, interrupter);
+}
+
+void AxialBinding::pose(const morph::Curve& target, AxialPose& pose) const {
+  if (target.points.size() != static_cast<std::size_t>(points_))
+    throw morph::InvalidCurve("target curve has " + std::to_string(target.points.size()) +
+                              " points; the rest curve it deforms from has " +
+                              std::to_string(points_));
+  morph::validatePolyline(target.points, "target curve");
+  if (!target.frames.empty()) {
+    fillPose(target.points, target.frames, closed_, pose, "target curve");
+    return;
+  }
+  if (closed_ && !morph::isClosed(target.points))
+    throw morph::InvalidCurve(
+        "target curve: the rest curve is a closed loop, so the target's "
+        "last point must equal its first");
+  pose.frames = closed_ ? morph::closedFrames(target.points, morph::FrameType::Rpaf)
+                        : morph::computeFrames(target.points, morph::FrameType::Rpaf);
+  fillPose(target.points, pose.frames, closed_, pose, "target curve");
+}
+
+void AxialBinding::bindAll(const std::vector<Vec3>& vertices, const std::vector<Vec3>* normals,
+                           const std::vector<double>* weights, const io::Interrupter* interrupter) {
+  const std::size_t V = vertices.size();
+  const axial::EdgeTree tree(rest_, closed_, options_.ambiguity);
+  bound_.resize(V);
+  if (normals) localNormals_.resize(V);
+  std::vector<axial::Found> found(V);
+  std::vector<double> fold(V, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, V, 4096), [&](const auto& r) {
+    io::checkInterrupt(interrupter);
+    for (std::size_t v = r.begin(); v < r.end(); ++v) {
+      const axial::Found f = tree.find(vertices[v]);
+      found[v] = f;
+      const axial::Edge& E = rest_.edges[f.edge];
+      const Vec3 o = vertices[v] - axial::placeAt(E, f.u);
+      const Eigen::Matrix3d F = axial::frameAt(E, f.u);
+      const Vec3 d = F.transpose() * o;
+      const bool end = f.kind == axial::Kind::BeforeStart || f.kind == axial::Kind::AfterEnd;
+      bound_[v] = Bound{f.u, {d.x(), d.y(), d.z()}, end ? -1 - f.edge : f.edge, -1};
+      if (normals) localNormals_[v] = F.transpose() * (*normals)[v];
+      if (!end) fold[v] = axial::foldRatio(E, f.u, o);
+    }
+  });
+  AxialSummary& s = summary_;
+  s.vertices = V;
+  for (std::size_t v = 0; v < V; ++v) {
+    const axial::Found& f = found[v];
+    const double w = smoothFall(f.distance, options_) * (weights ? (*weights)[v] : 1.0);
+    if (w != 1) {
+      bound_[v].slot = static_cast<std::int32_t>(partial_.size());
+      partial_.push_back({w, vertices[v], normals ? (*normals)[v] : Vec3::Zero()});
+      if (w == 0) {
+        ++s.still;
+        continue;
+      }
+      ++s.partial;
+    }
+    s.beforeStart += f.kind == axial::Kind::BeforeStart;
+    s.afterEnd += f.kind == axial::Kind::AfterEnd;
+    s.offPlane += f.kind == axial::Kind::OffPlane;
+    s.maxDistance = std::max(s.maxDistance, f.distance);
+    if (f.ambiguous && s.ambiguous++ < AxialSummary::kListed)
+      s.ambiguousFirst.push_back({v, f.arc, f.distance, f.otherArc});
+    if (fold[v] >= 1 && s.folded++ < AxialSummary::kListed)
+      s.foldedFirst.push_back({v, f.arc, f.distance, fold[v]});
+  }
+}
+
+AxialBinding::Place AxialBinding::place(std::size_t v) const {
+  const Bound& b = bound_.at(v);
+  Place p;
+  p.end = b.edge < 0;
+  p.edge = p.end ? -1 - b.edge : b.edge;
+  p.u = b.u;
+  const AxialPose::Edge& E = rest_.edges[p.edge];
+  p.arc = E.s0 + b.u * E.length;
+  p.weight = b.slot < 0 ? 1.0 : partial_[b.slot].weight;
+  return p;
+}
+
+}  // namespace skelmorph::skin
