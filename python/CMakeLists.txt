@@ -3,7 +3,8 @@
 # P/lib/python3/dist-packages/skelmorph, where Debian's python3 and Blender 3.4 find it.
 # Python3 and pybind11 are found at the top (the tests run this Python too).
 set(SKELMORPH_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR}/skelmorph)
-pybind11_add_module(skelmorph_python MODULE src/module.cpp src/arrays.cpp src/work.cpp)
+pybind11_add_module(skelmorph_python MODULE src/module.cpp src/arrays.cpp src/work.cpp
+                    src/bind_axial.cpp)
 set_target_properties(skelmorph_python PROPERTIES OUTPUT_NAME _skelmorph
                       LIBRARY_OUTPUT_DIRECTORY ${SKELMORPH_PYTHON_DIR})
 target_link_libraries(skelmorph_python PRIVATE skelmorph::scene skelmorph_warnings)

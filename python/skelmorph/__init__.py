@@ -14,10 +14,10 @@ from typing import Optional, Sequence, Union
 import numpy as np
 
 from . import _skelmorph
-from ._skelmorph import Frame, InputError, Mesh, OutputError, Scene
+from ._skelmorph import AxialBinding, Frame, InputError, Mesh, OutputError, Scene
 
 __all__ = [
-    "Blender", "Frame", "InputError", "Mesh", "Mixer", "OutputError", "Scene",
+    "AxialBinding", "Blender", "Frame", "InputError", "Mesh", "Mixer", "OutputError", "Scene",
     "blend", "blend_weighted", "convolve", "tube",
 ]
 __version__ = "0.1.0"

@@ -119,3 +119,33 @@ class Scene:
             progress: Optional[Callable[[int, int, int], None]] = None,
             memory: Optional[float] = None) -> Dict[str, object]: ...
     def contacts(self) -> List[str]: ...
+
+# A mesh's vertices bound to a rest curve (docs/deform.md). rest_frames / frames: the curve's
+# (n - 1, 3, 3) frames (columns T, N, B, as Blender.evaluate(return_frames=True) gives them);
+# None frames a curve by its own shape. weights: (V,) in [0, 1]. zone, falloff: world units.
+class AxialBinding:
+    vertices: int  # V
+    points: int  # n, the rest's point count every curve must have
+    closed: bool  # the rest is a closed loop
+    has_normals: bool
+    # counts (vertices, before_start, after_end, off_plane, still, partial, ambiguous, folded),
+    # ambiguous_first / folded_first: (vertex, arc, distance, other) tuples, max_distance
+    summary: Dict[str, object]
+    def __init__(self, vertices: ArrayLike, rest: ArrayLike, *,
+                 rest_frames: Optional[npt.NDArray[np.floating]] = None,
+                 normals: Optional[ArrayLike] = None,
+                 weights: Optional[npt.NDArray[np.floating]] = None, zone: float = ...,
+                 falloff: float = 0.0, ambiguity: float = 1e-6) -> None: ...
+    # (V, 3) float64 positions; (positions, normals) when normals were bound; the uint32
+    # indices of the vertices that fold on this curve last with return_folds=True.
+    def deform(self, curve: ArrayLike, *, frames: Optional[npt.NDArray[np.floating]] = None,
+               scale: Optional[npt.NDArray[np.floating]] = None, return_folds: bool = False
+               ) -> Union[npt.NDArray[np.float64], Tuple[npt.NDArray, ...]]: ...
+    # (T, n, 3) curves (and (T, n - 1, 3, 3) frames): (T, V, 3) positions (and normals).
+    def deform_many(self, curves: npt.NDArray[np.floating], *,
+                    frames: Optional[npt.NDArray[np.floating]] = None,
+                    scale: Optional[npt.NDArray[np.floating]] = None
+                    ) -> Union[npt.NDArray[np.float64],
+                               Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]: ...
+    # edge, u, arc (world units from point 0), weight, end (bound rigidly to an end frame)
+    def place(self, vertex: int) -> Dict[str, object]: ...

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "arrays.h"
+#include "bind_axial.h"
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/names.h"
@@ -660,4 +661,5 @@ PYBIND11_MODULE(_skelmorph, m) {
   m.def("convolve", &convolve, "curves"_a, "radius"_a, "voxel"_a, py::kw_only(), "lambda_"_a = 1.2,
         "adaptivity"_a = 0.0, "vdb"_a = py::none(), "velocity"_a = "velocity", "frame"_a = 0);
   bindScene(m);
+  bindAxial(m);
 }

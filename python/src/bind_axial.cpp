@@ -1,0 +1,256 @@
+// skelmorph.AxialBinding: a mesh's vertices bound to a rest curve (skin::AxialBinding,
+// docs/deform.md), deformed by curves of the same point count into new float64 arrays. The
+// numbers are the C++ call's, bit for bit: the same function writes into the array.
+#include "bind_axial.h"
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "arrays.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/text.h"
+#include "skelmorph/morph/curve.h"
+#include "skelmorph/skin/axial.h"
+#include "work.h"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace skelmorph::python {
+
+namespace {
+
+using morph::Quat;
+using morph::Vec3;
+
+constexpr std::size_t kMaxVertices = std::numeric_limits<std::uint32_t>::max();
+
+std::string shapeOf(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t k = 0; k < a.ndim(); ++k)
+    s += (k ? ", " : "") + std::to_string(a.shape(k));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// `value` as a float64 array of ndim dimensions whose shape ends in `tail` (any float dtype and
+// strides), or io::InputError naming `what` and `expected`.
+py::array_t<double> floatArray(const py::handle& value, const std::string& what, int ndim,
+                               const std::vector<py::ssize_t>& tail, const char* expected) {
+  py::array a;
+  try {
+    a = py::array::ensure(value);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a)
+    throw io::InputError(what + ": expected " + expected + ", got a " +
+                         std::string(py::str(value.get_type().attr("__name__"))));
+  if (a.dtype().kind() != 'f')
+    throw io::InputError(what + ": expected " + expected + ", got dtype " +
+                         std::string(py::str(a.dtype())) +
+                         " (pass numpy.asarray(x, dtype=float) for integers)");
+  bool ok = a.ndim() == ndim;
+  for (std::size_t k = 0; ok && k < tail.size(); ++k)
+    ok = a.shape(ndim - static_cast<py::ssize_t>(tail.size()) + k) == tail[k];
+  if (!ok) throw io::InputError(what + ": expected " + expected + ", got shape " + shapeOf(a));
+  return py::array_t<double>::ensure(a);
+}
+
+// A 1-D float array of `count` finite values (checked further by the library).
+std::vector<double> valuesArg(const py::handle& value, const std::string& what, std::size_t count) {
+  const auto a = floatArray(value, what, 1, {}, "a 1-D float array");
+  const auto r = a.unchecked<1>();
+  if (static_cast<std::size_t>(r.shape(0)) != count)
+    throw io::InputError(what + ": " + std::to_string(r.shape(0)) + " values for " +
+                         std::to_string(count) + (what == "weights" ? " vertices" : " points"));
+  std::vector<double> out(count);
+  for (std::size_t k = 0; k < count; ++k)
+    out[k] = r(k);
+  return out;
+}
+
+// (m, 3, 3) rotation matrices (columns T, N, B, as Blender.evaluate returns them) as frames.
+std::vector<Quat> framesArg(const py::handle& value, const std::string& what, std::size_t edges) {
+  const auto a = floatArray(value, what, 3, {3, 3}, "an (n - 1, 3, 3) float array of rotations");
+  const auto r = a.unchecked<3>();
+  if (static_cast<std::size_t>(r.shape(0)) != edges)
+    throw io::InputError(what + ": " + std::to_string(r.shape(0)) + " frames for " +
+                         std::to_string(edges) + " edges");
+  std::vector<Quat> out(edges);
+  for (std::size_t i = 0; i < edges; ++i) {
+    Eigen::Matrix3d R;
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 3; ++col)
+        R(row, col) = r(i, row, col);
+    if (!R.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+        R.determinant() < 0)
+      throw io::InputError(what + ": frame " + std::to_string(i) + " is not a rotation matrix");
+    out[i] = Quat(R);
+  }
+  return out;
+}
+
+struct PyAxial {
+  std::shared_ptr<const skin::AxialBinding> binding;
+};
+
+PyAxial makeAxial(const py::handle& vertices, const py::handle& rest, const py::handle& restFrames,
+                  const py::handle& normals, const py::handle& weights, double zone, double falloff,
+                  double ambiguity) {
+  const std::vector<Vec3> v = pointsArg(vertices, "vertices", kMaxVertices);
+  morph::Curve c{pointsArg(rest, "rest"), {}};
+  if (c.points.size() < 2)
+    throw io::InputError("rest: " + std::to_string(c.points.size()) +
+                         " point(s); at least 2 are needed");
+  if (!restFrames.is_none()) c.frames = framesArg(restFrames, "rest_frames", c.points.size() - 1);
+  std::optional<std::vector<Vec3>> n;
+  if (!normals.is_none()) n = pointsArg(normals, "normals", kMaxVertices);
+  std::optional<std::vector<double>> w;
+  if (!weights.is_none()) w = valuesArg(weights, "weights", v.size());
+  skin::AxialOptions o;
+  o.zone = zone, o.falloff = falloff, o.ambiguity = ambiguity;
+  std::shared_ptr<const skin::AxialBinding> b;
+  runReleased([&](PythonInterrupter& stop) {
+    b = std::make_shared<const skin::AxialBinding>(v, c, o, n ? &*n : nullptr, w ? &*w : nullptr,
+                                                   &stop);
+  });
+  return PyAxial{std::move(b)};
+}
+
+// The deform options from keyword arguments (scale of the binding's point count).
+std::optional<std::vector<double>> scaleArg(const PyAxial& a, const py::handle& scale) {
+  if (scale.is_none()) return std::nullopt;
+  return valuesArg(scale, "scale", static_cast<std::size_t>(a.binding->pointCount()));
+}
+
+py::object deformOne(const PyAxial& a, const py::handle& curve, const py::handle& frames,
+                     const py::handle& scale, bool returnFolds) {
+  const skin::AxialBinding& b = *a.binding;
+  morph::Curve c{pointsArg(curve, "curve"), {}};
+  if (!frames.is_none() && c.points.size() >= 2)
+    c.frames = framesArg(frames, "frames", c.points.size() - 1);
+  const std::optional<std::vector<double>> s = scaleArg(a, scale);
+  const std::size_t V = b.vertexCount();
+  py::array_t<double> points({V, std::size_t(3)});
+  py::array_t<double> normals({b.hasNormals() ? V : 0, std::size_t(3)});
+  std::vector<std::uint32_t> folds;
+  {
+    py::gil_scoped_release release;
+    skin::AxialPose pose;
+    b.pose(c, pose);
+    skin::AxialDeformOptions o;
+    o.scale = s ? &*s : nullptr;
+    o.folds = returnFolds ? &folds : nullptr;
+    b.deform(pose, reinterpret_cast<Vec3*>(points.mutable_data()),
+             b.hasNormals() ? reinterpret_cast<Vec3*>(normals.mutable_data()) : nullptr, o);
+  }
+  py::list out;
+  out.append(points);
+  if (b.hasNormals()) out.append(normals);
+  if (returnFolds) out.append(py::array_t<std::uint32_t>(folds.size(), folds.data()));
+  if (out.size() == 1) return std::move(points);
+  return py::tuple(out);
+}
+
+// (T, n, 3) curves (and (T, n - 1, 3, 3) frames): (T, V, 3) points (and normals).
+py::object deformMany(const PyAxial& a, const py::handle& curves, const py::handle& frames,
+                      const py::handle& scale) {
+  const skin::AxialBinding& b = *a.binding;
+  const auto ca = floatArray(curves, "curves", 3, {3}, "a (T, n, 3) float array");
+  const auto cr = ca.unchecked<3>();
+  const std::size_t T = cr.shape(0), n = cr.shape(1), V = b.vertexCount();
+  if (n != static_cast<std::size_t>(b.pointCount()))
+    throw io::InputError("curves: " + std::to_string(n) + " points a curve; the rest has " +
+                         std::to_string(b.pointCount()));
+  std::vector<morph::Curve> c(T);
+  for (std::size_t t = 0; t < T; ++t)
+    for (std::size_t i = 0; i < n; ++i) {
+      c[t].points.emplace_back(cr(t, i, 0), cr(t, i, 1), cr(t, i, 2));
+      if (!c[t].points.back().allFinite())
+        throw io::InputError("curves: curve " + std::to_string(t) + ", point " + std::to_string(i) +
+                             " is not finite");
+    }
+  if (!frames.is_none()) {
+    const auto fa = floatArray(frames, "frames", 4, {3, 3}, "a (T, n - 1, 3, 3) float array");
+    if (static_cast<std::size_t>(fa.shape(0)) != T)
+      throw io::InputError("frames: " + std::to_string(fa.shape(0)) + " frame sets for " +
+                           std::to_string(T) + " curves");
+    for (std::size_t t = 0; t < T; ++t)
+      c[t].frames = framesArg(fa[py::int_(t)], "frames[" + std::to_string(t) + "]", n - 1);
+  }
+  const std::optional<std::vector<double>> s = scaleArg(a, scale);
+  py::array_t<double> points({T, V, std::size_t(3)});
+  py::array_t<double> normals({b.hasNormals() ? T : 0, V, std::size_t(3)});
+  double* pout = points.mutable_data();
+  double* nout = normals.mutable_data();
+  runReleased([&](PythonInterrupter& stop) {
+    skin::AxialPose pose;
+    skin::AxialDeformOptions o;
+    o.scale = s ? &*s : nullptr;
+    o.interrupter = &stop;
+    for (std::size_t t = 0; t < T; ++t) {
+      io::checkInterrupt(&stop);
+      b.pose(c[t], pose);
+      b.deform(pose, reinterpret_cast<Vec3*>(pout + 3 * V * t),
+               b.hasNormals() ? reinterpret_cast<Vec3*>(nout + 3 * V * t) : nullptr, o);
+    }
+  });
+  if (!b.hasNormals()) return std::move(points);
+  return py::make_tuple(points, normals);
+}
+
+py::dict summaryOf(const PyAxial& a) {
+  const skin::AxialSummary& s = a.binding->summary();
+  const auto places = [](const std::vector<skin::AxialPlace>& p) {
+    py::list l;
+    for (const skin::AxialPlace& x : p)
+      l.append(py::make_tuple(x.vertex, x.arc, x.distance, x.other));
+    return l;
+  };
+  return py::dict("vertices"_a = s.vertices, "before_start"_a = s.beforeStart,
+                  "after_end"_a = s.afterEnd, "off_plane"_a = s.offPlane, "still"_a = s.still,
+                  "partial"_a = s.partial, "ambiguous"_a = s.ambiguous,
+                  "ambiguous_first"_a = places(s.ambiguousFirst), "folded"_a = s.folded,
+                  "folded_first"_a = places(s.foldedFirst), "max_distance"_a = s.maxDistance);
+}
+
+}  // namespace
+
+void bindAxial(py::module_& m) {
+  py::class_<PyAxial>(m, "AxialBinding",
+                      "A mesh's vertices bound to a rest curve, deformed by curves of the same "
+                      "point count (docs/deform.md).")
+      .def(py::init(&makeAxial), "vertices"_a, "rest"_a, py::kw_only(),
+           "rest_frames"_a = py::none(), "normals"_a = py::none(), "weights"_a = py::none(),
+           "zone"_a = std::numeric_limits<double>::infinity(), "falloff"_a = 0.0,
+           "ambiguity"_a = 1e-6)
+      .def("deform", &deformOne, "curve"_a, py::kw_only(), "frames"_a = py::none(),
+           "scale"_a = py::none(), "return_folds"_a = false,
+           "(V, 3) float64 positions; with normals bound, (positions, normals); with "
+           "return_folds, the uint32 indices of the vertices that fold last.")
+      .def("deform_many", &deformMany, "curves"_a, py::kw_only(), "frames"_a = py::none(),
+           "scale"_a = py::none(),
+           "(T, V, 3) positions of T curves (T, n, 3); with normals bound, (positions, normals).")
+      .def_property_readonly("vertices", [](const PyAxial& a) { return a.binding->vertexCount(); })
+      .def_property_readonly("points", [](const PyAxial& a) { return a.binding->pointCount(); })
+      .def_property_readonly("closed", [](const PyAxial& a) { return a.binding->closed(); })
+      .def_property_readonly("has_normals",
+                             [](const PyAxial& a) { return a.binding->hasNormals(); })
+      .def_property_readonly("summary", &summaryOf)
+      .def(
+          "place",
+          [](const PyAxial& a, std::size_t v) {
+            const skin::AxialBinding::Place p = a.binding->place(v);
+            return py::dict("edge"_a = p.edge, "u"_a = p.u, "arc"_a = p.arc, "weight"_a = p.weight,
+                            "end"_a = p.end);
+          },
+          "vertex"_a, "Where a vertex is bound: edge, u, arc length, weight, end.");
+}
+
+}  // namespace skelmorph::python
