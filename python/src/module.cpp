@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "arrays.h"
+#include "bind_axial.h"
 #include "bind_files.h"
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
@@ -662,4 +663,5 @@ PYBIND11_MODULE(_skelmorph, m) {
         "adaptivity"_a = 0.0, "vdb"_a = py::none(), "velocity"_a = "velocity", "frame"_a = 0);
   bindScene(m);
   bindFiles(m);
+  bindAxial(m);
 }
