@@ -6,6 +6,10 @@ add_library(skelmorph_skin STATIC
   src/tube.cpp
   src/point_cache.cpp
   src/clearance.cpp
+  src/user_mesh.cpp
+  src/user_mesh_obj.cpp
+  src/user_mesh_ply.cpp
+  src/user_mesh_off.cpp
 )
 add_library(skelmorph::skin ALIAS skelmorph_skin)
 set_target_properties(skelmorph_skin PROPERTIES EXPORT_NAME skin)

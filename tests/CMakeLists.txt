@@ -22,7 +22,8 @@ gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-add_executable(skin_tests test_tube.cpp test_convolution.cpp test_render.cpp test_clearance.cpp)
+add_executable(skin_tests test_tube.cpp test_convolution.cpp test_render.cpp test_clearance.cpp
+                          test_user_mesh.cpp)
 target_include_directories(skin_tests PRIVATE ${XXHASH_INCLUDE_DIR})  # the .vdb UUID's oracle
 target_link_libraries(skin_tests PRIVATE skelmorph::skin skelmorph::vdb skelmorph::preview TBB::tbb
                       OpenEXR::OpenEXR GTest::gtest_main skelmorph_warnings)

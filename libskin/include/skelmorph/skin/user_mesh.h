@@ -1,0 +1,86 @@
+// The user's own modeled mesh (.obj, .ply, .off), read as a template and written back with
+// moved positions and turned normals only: faces, vertex order, UVs, materials, groups,
+// comments, colours and every other property are the input's, byte for byte (axial
+// deformation, issue 39; docs/deform.md "Mesh files"). Project-own readers (no OpenMesh):
+// polygons are kept as polygons, OBJ's per-corner texture coordinates and normals as they are.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "skelmorph/io/format.h"
+#include "skelmorph/io/interrupter.h"
+#include "skelmorph/morph/axes.h"
+#include "skelmorph/skin/mesh.h"
+
+namespace skelmorph::skin {
+
+/// What writeUserMesh keeps of the file read (its bytes and where each vertex and normal
+/// lies in them); opaque, shared by the copies of a UserMesh and never changed.
+class UserMeshFile;
+
+/// A mesh file as read, world coordinates (Z up: the file's axes `up` turned back).
+struct UserMesh {
+  std::string path;  ///< the file read, for messages
+  io::Format format = io::Format::Unknown;
+  morph::UpAxis up = morph::UpAxis::Z;  ///< the axes the file was read in
+  std::string object;                   ///< the OBJ object read ("": the whole file or unnamed)
+  /// Vertex positions, world units, in file order (an OBJ object's: its own, in file order).
+  std::vector<Vec3> positions;
+  /// Normals (unit as the file gives them; not normalised): PLY's nx ny nz and NOFF's, one
+  /// per vertex, or OBJ's `vn` lines, in file order. Empty when the file has none.
+  std::vector<Vec3> normals;
+  /// For each normal, the vertex whose rotation turns it: PLY and OFF the vertex itself;
+  /// OBJ the vertex of the first face corner (f, l or p) that uses the `vn`, or -1 when no
+  /// corner uses it (it is written back unchanged).
+  std::vector<int> normalVertex;
+  /// The faces as polygons (3 or more corners): face f's vertices, as indices into
+  /// `positions`, are faceVertices[faceOffsets[f]] to faceVertices[faceOffsets[f + 1] - 1],
+  /// counter-clockwise as the file gives them. faceOffsets has faceCount() + 1 entries.
+  std::vector<std::size_t> faceOffsets{0};
+  std::vector<int> faceVertices;
+  /// The template writeUserMesh writes from.
+  std::shared_ptr<const UserMeshFile> file;
+
+  std::size_t vertexCount() const { return positions.size(); }
+  std::size_t faceCount() const { return faceOffsets.size() - 1; }
+};
+
+/// Reads a mesh, format by extension (.obj, .ply, .off; any case). OBJ: v, vn, f, l and p
+/// read (negative indices relative to the vertices defined so far), all else kept as text;
+/// `object` picks an object by its `o` name as the curve readers do (std::nullopt: the whole
+/// file; "": the unnamed one, the lines before the first `o` or an `o` without a name; a name
+/// given twice is refused). The object's vertices are those of its lines and those its
+/// elements use; its file keeps them, its texture coordinates and normals likewise, the
+/// file's `mtllib` and opening comments, and the last usemtl, s and g set before it.
+/// PLY: ascii, binary_little_endian or binary_big_endian; the element `vertex` with float or
+/// double x y z (and nx ny nz), `face` with a list `vertex_indices` (or `vertex_index`); any
+/// other elements and properties kept. OFF: [ST][C][N]OFF text, one vertex or face a line.
+/// Files are read in the axes `up` (morph/axes.h) and returned in world axes.
+/// Throws io::InputError (morph::ParseError "PATH:LINE: ...") naming the file and the line,
+/// vertex or face at fault: a file that is not regular or is larger than 4 GiB, a line over
+/// 64 MiB, a coordinate that is not a finite double, an index out of range, counts the file
+/// cannot hold, a truncated binary PLY, no vertex, an unknown or missing object.
+UserMesh readUserMesh(const std::string& path, const std::optional<std::string>& object = {},
+                      morph::UpAxis up = morph::UpAxis::Z);
+
+/// Writes `mesh` to `path` with `positions` (world units, one per mesh vertex) in place of
+/// its positions and `normals` (one per mesh normal; nullptr: the file's own) in place of its
+/// normals, in the files' axes `up` (morph::toUpAxis); the format is the input's (the path's
+/// extension must name it). A vertex or normal equal to the input's (bit for bit, in the
+/// file's axes) keeps its text as it is; the others are written in the shortest form that
+/// reads back to the same double (PLY float properties: the same float). So unchanged
+/// positions give back the input byte for byte. Atomic (io::AtomicFile): nothing is left
+/// under `path` on any failure. Throws skin::InvalidOptions for counts that do not match the
+/// mesh, io::InputError naming the first vertex (or normal) that is not finite (or beyond
+/// single precision for a float PLY property) before any file is made, io::OutputError when
+/// the file cannot be written, io::Interrupted when `interrupter` asks to stop (polled every
+/// MiB).
+void writeUserMesh(const UserMesh& mesh, const std::vector<Vec3>& positions,
+                   const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
+                   const io::Interrupter* interrupter = nullptr);
+
+}  // namespace skelmorph::skin

@@ -1,0 +1,378 @@
+// Wavefront OBJ as a template (user_mesh.h): every line kept, `v` and `vn` lines rewritten
+// when their values change; an object picked by its `o` name, its elements renumbered.
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
+#include "skelmorph/io/error.h"
+#include "skelmorph/morph/error.h"
+#include "user_mesh_file.h"
+
+namespace skelmorph::skin {
+namespace {
+
+using morph::ParseError;
+
+enum class LineKind : std::uint8_t { Other, Blank, V, Vt, Vn, Element, Object, Mtllib, State };
+
+struct ObjLine {
+  TextLine text;
+  std::uint32_t section = 0;
+  std::uint32_t index = 0;  // V, Vt, Vn: which one; Element: into ObjFile::elements
+  LineKind kind = LineKind::Other;
+};
+
+// A corner of an f, l or p element: 0-based indices, -1 where the corner has none.
+struct Corner {
+  int v = -1, vt = -1, vn = -1;
+};
+
+struct Element {
+  std::size_t first = 0, count = 0;  // into ObjFile::corners
+  char tag = 'f';
+  bool relative = false;  // a negative index: relative to the lines before it
+};
+
+// One `o` object: sections[0] is what comes before any `o`.
+struct Section {
+  std::string name;
+  std::size_t line = 0;  // of its `o`; 0 for the lines before the first
+  std::size_t elements = 0, vertices = 0;
+  std::size_t unsupported = 0;  // the line of its first free-form statement
+  std::string unsupportedTag;
+};
+
+struct ObjFile {
+  std::vector<ObjLine> lines;
+  std::vector<Section> sections{Section{}};
+  std::vector<Vec3> v, vn;
+  std::vector<std::uint32_t> vSection, vtSection, vnSection;
+  std::vector<Element> elements;
+  std::vector<Corner> corners;
+};
+
+bool freeForm(std::string_view tag) {
+  for (const char* t : {"cstype", "deg", "curv", "curv2", "surf", "parm", "trim", "hole", "scrv",
+                        "sp", "end", "bmat", "step", "con"})
+    if (tag == t) return true;
+  return false;
+}
+
+// One index of a corner: 1-based, or negative relative to the `count` defined so far.
+int resolve(std::string_view part, std::size_t count, const char* what, std::string_view corner,
+            const std::string& path, std::size_t lineNo, bool& relative) {
+  long index = 0;
+  if (part.empty() || !parseInteger(part, index) || index == 0)
+    throw ParseError(path, lineNo,
+                     std::string("bad ") + what + " index in the corner " + quote(corner) +
+                         " (expected v, v/vt, v//vn or v/vt/vn with indices from 1, or "
+                         "negative from the last)");
+  const long n = static_cast<long>(count);
+  const long r = index > 0 ? index - 1 : n + index;
+  relative = relative || index < 0;
+  if (r < 0 || r >= n)
+    throw ParseError(path, lineNo,
+                     std::string(what) + " index " + std::to_string(index) + " in " +
+                         quote(corner) + " refers to no " + what + " defined so far (" +
+                         std::to_string(n) + " defined)");
+  return static_cast<int>(r);
+}
+
+void readElement(ObjFile& o, const std::vector<std::string_view>& tok, std::size_t vt,
+                 const std::string& path, std::size_t lineNo) {
+  const char tag = tok[0][0];
+  const std::size_t least = tag == 'f' ? 3 : tag == 'l' ? 2 : 1;
+  if (tok.size() - 1 < least)
+    throw ParseError(path, lineNo,
+                     std::string("an '") + tag + "' element needs at least " +
+                         std::to_string(least) + " corners, got " + std::to_string(tok.size() - 1));
+  Element e;
+  e.tag = tag;
+  e.first = o.corners.size();
+  e.count = tok.size() - 1;
+  for (std::size_t k = 1; k < tok.size(); ++k) {
+    const std::string_view c = tok[k];
+    const std::size_t s1 = c.find('/');
+    const std::size_t s2 = s1 == std::string_view::npos ? s1 : c.find('/', s1 + 1);
+    if (s2 != std::string_view::npos && c.find('/', s2 + 1) != std::string_view::npos)
+      throw ParseError(path, lineNo, "the corner " + quote(c) + " has more than three indices");
+    Corner x;
+    x.v = resolve(c.substr(0, s1), o.v.size(), "vertex", c, path, lineNo, e.relative);
+    if (s1 != std::string_view::npos) {
+      const std::string_view t = c.substr(s1 + 1, s2 == std::string_view::npos ? s2 : s2 - s1 - 1);
+      if (!t.empty() || s2 == std::string_view::npos)
+        x.vt = resolve(t, vt, "texture coordinate", c, path, lineNo, e.relative);
+      if (s2 != std::string_view::npos)
+        x.vn = resolve(c.substr(s2 + 1), o.vn.size(), "normal", c, path, lineNo, e.relative);
+    }
+    o.corners.push_back(x);
+  }
+  o.elements.push_back(e);
+}
+
+Vec3 readPoint(const std::vector<std::string_view>& tok, const char* what, std::size_t number,
+               const std::string& path, std::size_t lineNo) {
+  if (tok.size() < 4)
+    throw ParseError(path, lineNo,
+                     std::string("expected '") + std::string(tok[0]) + " x y z', got " +
+                         std::to_string(tok.size() - 1) + " numbers");
+  Vec3 p;
+  for (int k = 0; k < 3; ++k)
+    if (!parseNumber(tok[1 + k], p[k]))
+      throw ParseError(path, lineNo,
+                       std::string(what) + " " + std::to_string(number) + " has coordinate " +
+                           quote(tok[1 + k]) + ", not a finite number");
+  return p;
+}
+
+// Reads every line: the vertices, normals and elements of the whole file, by section.
+void parse(ObjFile& o, const std::string& bytes, const std::string& path) {
+  const std::size_t start = bytes.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // UTF-8 BOM
+  LineWalker walker(bytes, path, start);
+  TextLine t;
+  std::size_t vt = 0;
+  while (walker.next(t)) {
+    ObjLine line{t, static_cast<std::uint32_t>(o.sections.size() - 1), 0, LineKind::Other};
+    const std::string_view content(bytes.data() + t.begin, t.end - t.begin);
+    const std::vector<std::string_view> tok = lineTokens(content);
+    Section& section = o.sections.back();
+    if (tok.empty()) {
+      line.kind = LineKind::Blank;
+    } else if (tok.back().back() == '\\') {
+      throw ParseError(path, t.number, "line continuations ('\\') are not supported");
+    } else if (tok[0] == "v") {
+      if (o.v.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max()))
+        throw ParseError(path, t.number, "more vertices than a 32-bit index holds");
+      o.v.push_back(readPoint(tok, "vertex", o.v.size() + 1, path, t.number));
+      o.vSection.push_back(line.section);
+      line.kind = LineKind::V, line.index = std::uint32_t(o.v.size() - 1);
+      ++section.vertices;
+    } else if (tok[0] == "vn") {
+      o.vn.push_back(readPoint(tok, "normal", o.vn.size() + 1, path, t.number));
+      o.vnSection.push_back(line.section);
+      line.kind = LineKind::Vn, line.index = std::uint32_t(o.vn.size() - 1);
+    } else if (tok[0] == "vt") {
+      o.vtSection.push_back(line.section);
+      line.kind = LineKind::Vt, line.index = std::uint32_t(vt++);
+    } else if (tok[0] == "f" || tok[0] == "l" || tok[0] == "p") {
+      readElement(o, tok, vt, path, t.number);
+      line.kind = LineKind::Element, line.index = std::uint32_t(o.elements.size() - 1);
+      ++section.elements;
+    } else if (tok[0] == "o") {
+      Section s;
+      for (std::size_t k = 1; k < tok.size(); ++k)
+        s.name += (k > 1 ? " " : "") + std::string(tok[k]);
+      s.line = t.number;
+      o.sections.push_back(std::move(s));
+      line.kind = LineKind::Object, line.section = std::uint32_t(o.sections.size() - 1);
+    } else if (tok[0] == "mtllib") {
+      line.kind = LineKind::Mtllib;
+    } else if (tok[0] == "usemtl" || tok[0] == "s" || tok[0] == "g") {
+      line.kind = LineKind::State;
+    } else if (freeForm(tok[0]) && section.unsupported == 0) {
+      section.unsupported = t.number, section.unsupportedTag = std::string(tok[0]);
+    }
+    o.lines.push_back(line);
+  }
+}
+
+std::string objectList(const std::vector<Section>& sections) {
+  std::string list;
+  for (const Section& s : sections)
+    if (s.line > 0 || s.elements + s.vertices > 0)
+      list += (list.empty() ? "'" : ", '") + s.name + (s.name.empty() ? "' (unnamed)" : "'");
+  return list;
+}
+
+// The section `object` names, as the curve readers pick (curve_io.h): "" the unnamed one.
+std::uint32_t pickSection(const ObjFile& o, const std::string& object, const std::string& path) {
+  const std::vector<Section>& s = o.sections;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    for (std::size_t j = 1; j < i; ++j)
+      if (s[i].name == s[j].name && !s[i].name.empty())
+        throw ParseError(path, s[i].line,
+                         "two objects named '" + s[i].name + "' (lines " +
+                             std::to_string(s[j].line) + " and " + std::to_string(s[i].line) + ")");
+  std::int64_t found = -1;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i].name != object) continue;
+    if (object.empty() && s[i].elements == 0 && s.size() > 1) continue;  // unnamed: with faces
+    if (found >= 0)
+      throw ParseError(
+          path, s[i].line,
+          (s[found].line == 0
+               ? "the lines before the first 'o' (line " + std::to_string(s[1].line) + ")"
+               : "the unnamed 'o' of line " + std::to_string(s[found].line)) +
+              " and this unnamed 'o' both hold faces; name the objects");
+    found = std::int64_t(i);
+  }
+  if (found < 0 && object.empty())
+    throw io::InputError(path +
+                         ": has no unnamed object with faces: the lines before its first "
+                         "'o' (line " +
+                         std::to_string(s[1].line) + ") hold none; objects: " + objectList(s));
+  if (found < 0)
+    throw io::InputError(path + ": has no object '" + object + "' (objects: " + objectList(s) +
+                         ")");
+  if (s[found].elements + s[found].vertices == 0)
+    throw ParseError(path, s[found].line, "object '" + object + "' holds no vertex and no face");
+  return std::uint32_t(found);
+}
+
+// New 0-based numbers of the kept ones (-1: dropped), counting in file order.
+std::vector<int> renumber(const std::vector<char>& keep) {
+  std::vector<int> out(keep.size(), -1);
+  int next = 0;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) out[i] = next++;
+  return out;
+}
+
+struct Kept {
+  std::vector<char> section, v, vt, vn;
+  std::vector<int> newV, newVt, newVn;
+};
+
+Kept keptParts(const ObjFile& o, std::optional<std::uint32_t> picked) {
+  Kept k;
+  k.section.assign(o.sections.size(), !picked);
+  if (picked) k.section[*picked] = 1;
+  auto mark = [&](std::vector<char>& keep, const std::vector<std::uint32_t>& section) {
+    keep.resize(section.size());
+    for (std::size_t i = 0; i < section.size(); ++i)
+      keep[i] = k.section[section[i]];
+  };
+  mark(k.v, o.vSection);
+  mark(k.vt, o.vtSection);
+  mark(k.vn, o.vnSection);
+  for (const ObjLine& line : o.lines)
+    if (line.kind == LineKind::Element && k.section[line.section]) {
+      const Element& e = o.elements[line.index];
+      for (std::size_t c = e.first; c < e.first + e.count; ++c) {
+        const Corner& x = o.corners[c];
+        k.v[x.v] = 1;
+        if (x.vt >= 0) k.vt[x.vt] = 1;
+        if (x.vn >= 0) k.vn[x.vn] = 1;
+      }
+    }
+  k.newV = renumber(k.v), k.newVt = renumber(k.vt), k.newVn = renumber(k.vn);
+  return k;
+}
+
+// An element's line with its corners renumbered (positive indices), or "" when the numbers
+// it has are the new ones.
+std::string renumbered(const ObjFile& o, const Element& e, const Kept& k, std::string_view line) {
+  bool same = !e.relative;
+  for (std::size_t c = e.first; same && c < e.first + e.count; ++c) {
+    const Corner& x = o.corners[c];
+    same = k.newV[x.v] == x.v && (x.vt < 0 || k.newVt[x.vt] == x.vt) &&
+           (x.vn < 0 || k.newVn[x.vn] == x.vn);
+  }
+  if (same) return {};
+  std::string out(1, e.tag);
+  for (std::size_t c = e.first; c < e.first + e.count; ++c) {
+    const Corner& x = o.corners[c];
+    out += " " + std::to_string(k.newV[x.v] + 1);
+    if (x.vt >= 0 || x.vn >= 0) out += "/";
+    if (x.vt >= 0) out += std::to_string(k.newVt[x.vt] + 1);
+    if (x.vn >= 0) out += "/" + std::to_string(k.newVn[x.vn] + 1);
+  }
+  const std::size_t hash = line.find('#');
+  if (hash != std::string_view::npos) out += " " + std::string(line.substr(hash));
+  return out;
+}
+
+// Lines outside the picked object that stay: mtllib, and the comments and blank lines
+// before the first `o`.
+bool keptOutside(const ObjLine& line, const std::string& bytes) {
+  if (line.kind == LineKind::Mtllib) return true;
+  if (line.section != 0) return false;
+  const std::string_view c(bytes.data() + line.text.begin, line.text.end - line.text.begin);
+  return line.kind == LineKind::Blank || lineTokens(c).empty();
+}
+
+void buildPieces(const ObjFile& o, const Kept& k, std::optional<std::uint32_t> picked,
+                 UserMeshFile& f) {
+  std::string carried;  // the last usemtl, s and g of the lines dropped before the object
+  std::string lastState[3];
+  for (const ObjLine& line : o.lines) {
+    const TextLine& t = line.text;
+    const std::string_view content(f.bytes.data() + t.begin, t.end - t.begin);
+    const bool in = k.section[line.section];
+    if (line.kind == LineKind::V || line.kind == LineKind::Vn) {
+      const std::vector<char>& keep = line.kind == LineKind::V ? k.v : k.vn;
+      if (!keep[line.index]) continue;
+      const std::vector<int>& number = line.kind == LineKind::V ? k.newV : k.newVn;
+      f.pieces.push_back({t.begin, t.end, std::uint32_t(number[line.index]),
+                          line.kind == LineKind::V ? FilePiece::Vertex : FilePiece::Normal});
+      addCopy(f, t.end, t.next);
+    } else if (line.kind == LineKind::Vt) {
+      if (k.vt[line.index]) addCopy(f, t.begin, t.next);
+    } else if (line.kind == LineKind::Element) {
+      if (!in) continue;
+      // The whole file: every index, relative ones too, is still right.
+      const std::string text = picked ? renumbered(o, o.elements[line.index], k, content) : "";
+      if (text.empty()) {
+        addCopy(f, t.begin, t.next);
+      } else {
+        f.texts.push_back(text);
+        f.pieces.push_back({0, 0, std::uint32_t(f.texts.size() - 1), FilePiece::Text});
+        addCopy(f, t.end, t.next);
+      }
+    } else if (in || keptOutside(line, f.bytes)) {
+      addCopy(f, t.begin, t.next);
+      if (picked && line.kind == LineKind::Object && !carried.empty()) {
+        f.texts.push_back(carried);
+        f.pieces.push_back({0, 0, std::uint32_t(f.texts.size() - 1), FilePiece::Text});
+      }
+    } else if (line.kind == LineKind::State) {
+      const std::string_view tag = lineTokens(content)[0];
+      const int which = tag == "usemtl" ? 0 : tag == "s" ? 1 : 2;
+      lastState[which] = std::string(content) + "\n";
+      carried = lastState[0] + lastState[1] + lastState[2];
+    }
+  }
+}
+
+void fillMesh(const ObjFile& o, const Kept& k, UserMesh& m) {
+  for (std::size_t i = 0; i < o.v.size(); ++i)
+    if (k.v[i]) m.positions.push_back(o.v[i]);
+  for (std::size_t i = 0; i < o.vn.size(); ++i)
+    if (k.vn[i]) m.normals.push_back(o.vn[i]);
+  m.normalVertex.assign(m.normals.size(), -1);
+  for (const ObjLine& line : o.lines) {
+    if (line.kind != LineKind::Element || !k.section[line.section]) continue;
+    const Element& e = o.elements[line.index];
+    for (std::size_t c = e.first; c < e.first + e.count; ++c) {
+      const Corner& x = o.corners[c];
+      if (x.vn >= 0 && m.normalVertex[k.newVn[x.vn]] < 0)
+        m.normalVertex[k.newVn[x.vn]] = k.newV[x.v];
+      if (e.tag == 'f') m.faceVertices.push_back(k.newV[x.v]);
+    }
+    if (e.tag == 'f') m.faceOffsets.push_back(m.faceVertices.size());
+  }
+}
+
+}  // namespace
+
+void readObjMesh(UserMesh& m, UserMeshFile& f, const std::optional<std::string>& object) {
+  ObjFile o;
+  parse(o, f.bytes, m.path);
+  std::optional<std::uint32_t> picked;
+  if (object && (o.sections.size() > 1 || !object->empty()))
+    picked = pickSection(o, *object, m.path);
+  for (std::size_t s = 0; s < o.sections.size(); ++s)
+    if ((!picked || s == *picked) && o.sections[s].unsupported)
+      throw ParseError(m.path, o.sections[s].unsupported,
+                       "free-form geometry ('" + o.sections[s].unsupportedTag +
+                           "') is not supported in a mesh; convert it to polygons");
+  const Kept k = keptParts(o, picked);
+  if (o.lines.empty() || o.lines.front().text.begin > 0)
+    addCopy(f, 0, std::min<std::size_t>(3, f.bytes.size()));
+  buildPieces(o, k, picked, f);
+  fillMesh(o, k, m);
+  f.position = {FileSlot{1}, FileSlot{2}, FileSlot{3}};
+  f.normal = {FileSlot{1}, FileSlot{2}, FileSlot{3}};
+}
+
+}  // namespace skelmorph::skin
