@@ -108,7 +108,7 @@ FUZZ_RUN = mkdir -p $(SAN_DIR)/corpus/$(1) $(SAN_DIR)/artifacts && \
 	  $(SAN_DIR)/corpus/$(1) $(2) tests/fuzz/seeds/$(1) tests/fuzz/regressions/$(1)
 # One rule per target, so that `make -j2 fuzz` (CI) runs two at a time, each still for
 # FUZZ_SECONDS.
-FUZZ_TARGETS := fuzz-scene fuzz-curve fuzz-profile fuzz-mesh fuzz-vdb
+FUZZ_TARGETS := fuzz-scene fuzz-curve fuzz-profile fuzz-mesh fuzz-user-mesh fuzz-vdb
 .PHONY: $(FUZZ_TARGETS)
 fuzz: $(FUZZ_TARGETS)
 fuzz-scene: sanitize-build
@@ -119,6 +119,8 @@ fuzz-profile: sanitize-build
 	$(call FUZZ_RUN,profile,)
 fuzz-mesh: sanitize-build
 	$(call FUZZ_RUN,mesh,)
+fuzz-user-mesh: sanitize-build
+	$(call FUZZ_RUN,user_mesh,)
 fuzz-vdb: sanitize-build
 	$(call FUZZ_RUN,vdb,tests/data,-detect_leaks=0 -fork=1)
 

@@ -131,6 +131,23 @@ TEST(UserMesh, ObjKeepsPolygonsUvsNormalsAndObjects) {
   roundTrip(data("user_two_objects.obj"), "obj", {"v ", "vn "});
 }
 
+TEST(UserMesh, UnchangedVerticesKeepTheirTextMovedOnesAreWrittenShortest) {
+  TempDir dir("user-mesh");
+  const std::string in = "v 0.50 1.0e0 -0 0.25 # colour\nv +2 0 0\nv 0 3 0\nf 1 2 3\n";
+  spit(dir / "t.obj", in);
+  const UserMesh m = readUserMesh(dir / "t.obj");
+  writeUserMesh(m, m.positions, nullptr, dir / "same.obj", morph::UpAxis::Z);
+  EXPECT_EQ(slurp(dir / "same.obj"), in);
+  std::vector<Vec3> p = m.positions;
+  p[0].x() = 0.1 + 0.2;  // 0.30000000000000004: the shortest form that reads back the same
+  p[1].z() = 1.0 / 3.0;
+  writeUserMesh(m, p, nullptr, dir / "moved.obj", morph::UpAxis::Z);
+  EXPECT_EQ(slurp(dir / "moved.obj"),
+            "v 0.30000000000000004 1 -0 0.25 # colour\nv 2 0 0.3333333333333333\nv 0 3 0\n"
+            "f 1 2 3\n");
+  EXPECT_EQ(readUserMesh(dir / "moved.obj").positions, p);
+}
+
 TEST(UserMesh, ObjObjectIsPickedRenumberedAndKeepsItsState) {
   TempDir dir("user-mesh");
   const UserMesh tail = readUserMesh(data("user_two_objects.obj"), std::string("Tail"));

@@ -46,10 +46,10 @@ std::vector<std::string_view> lineTokens(std::string_view line) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r'))
+    while (i < line.size() && isBlank(line[i]))
       ++i;
     const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r')
+    while (i < line.size() && !isBlank(line[i]))
       ++i;
     if (i > start) out.push_back(line.substr(start, i - start));
   }
@@ -168,10 +168,10 @@ void rewriteLine(io::AtomicFile& out, const std::string& bytes, std::size_t begi
   int token = 0;
   char buf[64];
   while (i < stop) {
-    while (i < stop && (line[i] == ' ' || line[i] == '\t'))
+    while (i < stop && isBlank(line[i]))
       ++i;
     const std::size_t start = i;
-    while (i < stop && line[i] != ' ' && line[i] != '\t')
+    while (i < stop && !isBlank(line[i]))
       ++i;
     if (i == start) break;
     for (int s = 0; s < 2; ++s)
@@ -273,6 +273,7 @@ void writeUserMesh(const UserMesh& mesh, const std::vector<Vec3>& positions,
   if (format != mesh.format)
     throw io::InputError(path + ": a mesh read from " + mesh.path + " is written as ." +
                          io::extension(mesh.format) + ", its own format");
+  if (normals && normals->empty()) normals = nullptr;  // a mesh without normals
   const std::vector<Vec3> p = fileValues(positions, up, f.position, path, "vertex");
   std::vector<Vec3> n;
   if (normals) n = fileValues(*normals, up, f.normal, path, "normal");

@@ -75,6 +75,11 @@ class LineWalker {
   std::size_t at_, number_;
 };
 
+/// The characters that separate tokens in a line (a '\r' inside a line too).
+inline bool isBlank(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
+
 /// The blank-separated tokens of a line's content up to a '#' (none: an empty line).
 std::vector<std::string_view> lineTokens(std::string_view line);
 /// A line's content up to a '#'.
