@@ -6,7 +6,8 @@
 # huge pages (docs/performance.md, "Huge pages"). Building the target skelmorph builds all
 # three; tests and benchmarks run the launcher.
 add_executable(skelmorph_core main.cpp signals.cpp cmd_blend.cpp cmd_run.cpp cmd_check.cpp
-               cmd_tube.cpp cmd_convolve.cpp cmd_render.cpp cmd_cache.cpp frame_range.cpp)
+               cmd_tube.cpp cmd_convolve.cpp cmd_render.cpp cmd_cache.cpp cmd_deform.cpp
+               frame_range.cpp)
 set_target_properties(skelmorph_core PROPERTIES OUTPUT_NAME skelmorph-core)
 target_link_libraries(skelmorph_core PRIVATE skelmorph::scene skelmorph::vdb skelmorph::preview
                       skelmorph::skin skelmorph::morph skelmorph::io CLI11::CLI11
@@ -18,7 +19,8 @@ target_link_libraries(skelmorph_core PRIVATE skelmorph::scene skelmorph::vdb ske
 # files (app.h holds none; scene_arg.h is for run and cache): OpenVDB's headers would bring
 # its static objects, and with them the library. --as-needed drops what the static
 # libraries' interfaces name but no object uses.
-add_executable(skelmorph_mesh main.cpp signals.cpp cmd_blend.cpp cmd_tube.cpp frame_range.cpp)
+add_executable(skelmorph_mesh main.cpp signals.cpp cmd_blend.cpp cmd_tube.cpp cmd_deform.cpp
+               frame_range.cpp)
 set_target_properties(skelmorph_mesh PROPERTIES OUTPUT_NAME skelmorph-mesh)
 target_compile_definitions(skelmorph_mesh PRIVATE SKELMORPH_MESH_CORE)
 target_link_options(skelmorph_mesh PRIVATE -Wl,--as-needed)

@@ -64,6 +64,7 @@ void addTubeCommand(CLI::App& root);
 void addConvolveCommand(CLI::App& root);
 void addRenderCommand(CLI::App& root);
 void addCacheCommand(CLI::App& root);
+void addDeformCommand(CLI::App& root);
 
 /// An option that takes one of the names of an enum's table (shared with the scene parser);
 /// its default, shown by --help, is the value `value` holds (from an Options struct).

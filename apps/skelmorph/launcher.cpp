@@ -85,7 +85,8 @@ void start(const char* program, int k, const char* self, std::size_t dirLength, 
 // argument (a command, an option, a typo) goes to skelmorph-core, which has every command.
 bool meshCommand(const char* command) {
   return command != nullptr &&
-         (std::strcmp(command, "tube") == 0 || std::strcmp(command, "blend") == 0);
+         (std::strcmp(command, "tube") == 0 || std::strcmp(command, "blend") == 0 ||
+          std::strcmp(command, "deform") == 0);
 }
 
 }  // namespace

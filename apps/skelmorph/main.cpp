@@ -27,13 +27,15 @@ int runCommand(int argc, char** argv) {
       "skelmorph"};
   root.require_subcommand(1);
   root.footer("Run 'skelmorph COMMAND --help' for the options of a command.");
-#ifdef SKELMORPH_MESH_CORE  // skelmorph-mesh: the launcher starts it for these two only
+#ifdef SKELMORPH_MESH_CORE  // skelmorph-mesh: the launcher starts it for these three only
   app::addBlendCommand(root);
   app::addTubeCommand(root);
+  app::addDeformCommand(root);
 #else
   app::addBlendCommand(root);
   app::addRunCommand(root);
   app::addTubeCommand(root);
+  app::addDeformCommand(root);
   app::addConvolveCommand(root);
   app::addCheckCommand(root);
   app::addRenderCommand(root);
