@@ -22,6 +22,8 @@ target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/libio/src)  # 
 gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# skelmorph deform: a bar bent onto an arc, at rest, moved rigidly, bad input (docs/deform.md).
+add_test(NAME deform_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deform_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 add_executable(skin_tests test_tube.cpp test_convolution.cpp test_render.cpp test_clearance.cpp
                test_axial.cpp test_user_mesh.cpp)

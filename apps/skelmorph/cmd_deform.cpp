@@ -77,20 +77,27 @@ void deform(const DeformArgs& args) {
   const skin::UserMesh mesh = skin::readUserMesh(args.mesh, object, up);
   morph::Curve rest, target;
   curvesOf(args, rest, target);
-  // Normals turn with the mesh when each belongs to one vertex; OBJ's shared `vn` lines are
-  // turned by the vertex of their first corner (skin/user_mesh.h).
-  std::vector<morph::Vec3> vertexNormals;
-  const bool perVertex = !mesh.normals.empty() && mesh.normals.size() == mesh.vertexCount();
-  if (perVertex) vertexNormals = mesh.normals;
-  const skin::AxialBinding binding(mesh.positions, rest, args.axial,
-                                   perVertex ? &vertexNormals : nullptr, nullptr,
+  const skin::AxialBinding binding(mesh.positions, rest, args.axial, nullptr, nullptr,
                                    signalInterrupter());
   printSummary(args.mesh, binding.summary());
-  std::vector<morph::Vec3> positions, normals;
   skin::AxialDeformOptions o;
   o.interrupter = signalInterrupter();
-  binding.deform(target, positions, perVertex ? &normals : nullptr, o);
-  skin::writeUserMesh(mesh, positions, perVertex ? &normals : nullptr, args.out, up,
+  std::vector<morph::Vec3> positions, normals;
+  binding.deform(target, positions, nullptr, o);
+  if (!mesh.normals.empty()) {
+    // Each normal is turned by the rotation of its vertex (skin/user_mesh.h: PLY's and OFF's
+    // their own, an OBJ `vn` its first corner's): bound again at those vertices, with the
+    // normals, so that deform turns them. A `vn` no corner uses stays as it is.
+    std::vector<morph::Vec3> at(mesh.normals.size()), turned;
+    for (std::size_t k = 0; k < at.size(); ++k)
+      at[k] = mesh.normalVertex[k] >= 0 ? mesh.positions[mesh.normalVertex[k]] : rest.points[0];
+    const skin::AxialBinding normalBinding(at, rest, args.axial, &mesh.normals, nullptr,
+                                           signalInterrupter());
+    normalBinding.deform(target, turned, &normals, o);
+    for (std::size_t k = 0; k < normals.size(); ++k)
+      if (mesh.normalVertex[k] < 0) normals[k] = mesh.normals[k];
+  }
+  skin::writeUserMesh(mesh, positions, mesh.normals.empty() ? nullptr : &normals, args.out, up,
                       signalInterrupter());
 }
 

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# skelmorph deform (docs/deform.md): a bar bent onto an arc of its length, at rest, moved
+# rigidly, the file's other lines kept, options and bad input (exit codes, messages, no file).
+set -u
+bin="$1"
+data="$2"
+here="$(dirname "${BASH_SOURCE[0]}")"
+# shellcheck source=checks.sh
+source "$here/checks.sh"
+py=/usr/bin/python3
+$py "$here/deform/make_cases.py" "$tmp"
+measure() { $py "$here/deform/measure.py" "$@"; }
+small() { awk -v d="$1" -v e="$2" 'BEGIN { exit !(d <= e) }'; }
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+check help 0 "$bin" deform --help
+grep -q "Example" "$tmp/stdout" && ok || bad "deform --help has no example"
+# The rest curve as target gives the mesh back (1e-12 of its size, 2), every other line kept.
+check at-rest 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/rest.xyz" -o "$tmp/rest.obj"
+small "$(measure rest "$tmp/bar.obj" "$tmp/rest.obj")" 2e-12 && ok || bad "at rest: moved $(measure rest "$tmp/bar.obj" "$tmp/rest.obj")"
+measure same "$tmp/bar.obj" "$tmp/rest.obj" && ok || bad "at rest: lines other than v and vn changed"
+# A rigid motion of the target moves the mesh rigidly (curves framed by their own shape; a
+# straight rest leaves the roll free, so the rest is the arc).
+check rigid 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/arc.xyz" --to "$tmp/moved.xyz" -o "$tmp/moved.obj"
+small "$(measure rigid "$tmp/bar.obj" "$tmp/moved.obj")" 1e-11 && ok || bad "rigid: off by $(measure rigid "$tmp/bar.obj" "$tmp/moved.obj")"
+# Bent onto an arc of the same length: every vertex keeps its distance to the skeleton (within
+# 0.3 % of R on 64 points: the chords lie inside the circle), the normals point away from it,
+# the faces, UVs, material and object lines are the input's.
+check arc 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/arc.obj"
+small "$(measure arc "$tmp/arc.obj")" 3e-3 && ok || bad "arc: distance to the skeleton off by $(measure arc "$tmp/arc.obj") R"
+small "$(measure normals "$tmp/arc.obj")" 3e-3 && ok || bad "arc: normals not radial: $(measure normals "$tmp/arc.obj")"
+measure same "$tmp/bar.obj" "$tmp/arc.obj" && ok || bad "arc: lines other than v and vn changed"
+# --keys K0 K1 --t 0 is the rest (the blend gives its first key back), --t 1 the arc's shape.
+check keys-0 0 "$bin" deform "$tmp/bar.obj" --keys "$tmp/rest.xyz" "$tmp/arc.xyz" --t 0 -o "$tmp/k0.obj"
+small "$(measure rest "$tmp/bar.obj" "$tmp/k0.obj")" 1e-11 && ok || bad "keys at t = 0: moved $(measure rest "$tmp/bar.obj" "$tmp/k0.obj")"
+check keys-1 0 "$bin" deform "$tmp/bar.obj" --keys "$tmp/rest.xyz" "$tmp/arc.xyz" --t 1 -o "$tmp/k1.obj"
+small "$(measure arc "$tmp/k1.obj")" 3e-3 && ok || bad "keys at t = 1: distance off by $(measure arc "$tmp/k1.obj") R"
+# A zone smaller than the bar's radius: nothing moves (weight 0 keeps the input's text).
+check zone 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --zone 0.05 -o "$tmp/zone.obj"
+cmp -s <(grep '^v ' "$tmp/bar.obj") <(grep '^v ' "$tmp/zone.obj") && ok || bad "zone 0.05: vertices at 0.1 moved"
+
+# Bad input: exit 2, the message names it, no file.
+check no-target 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" -o "$tmp/x.obj"
+check no-curves 2 "$bin" deform "$tmp/bar.obj" -o "$tmp/x.obj"
+says no-curves "--rest"
+check both-forms 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --keys "$tmp/rest.xyz" "$tmp/arc.xyz" --t 0.5 -o "$tmp/x.obj"
+check missing-mesh 2 "$bin" deform "$tmp/nope.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.obj"
+says missing-mesh "nope.obj"
+check other-format 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.ply"
+says other-format "format"
+check bad-zone 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --zone 0 -o "$tmp/x.obj"
+says bad-zone "--zone"
+check nan-falloff 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --falloff nan -o "$tmp/x.obj"
+says nan-falloff "--falloff"
+head -10 "$tmp/arc.xyz" >"$tmp/short.xyz"
+check count-mismatch 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/short.xyz" -o "$tmp/x.obj"
+says count-mismatch "--samples"
+check unknown-object 2 "$bin" deform "$tmp/bar.obj" --object tail --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.obj"
+says unknown-object "tail"
+[ ! -e "$tmp/x.obj" ] && [ ! -e "$tmp/x.ply" ] && ok || bad "an output was written on bad input"
+check unwritable 1 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/no/dir/x.obj"
+says unwritable "$tmp/no/dir/x.obj"
+# --samples resamples both: a 10-point target against the 64-point rest.
+check samples 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/short.xyz" --samples 32 -o "$tmp/s.obj"
+# skelmorph-mesh runs it: no libopenvdb loaded.
+LD_DEBUG=libs "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/nolib.obj" >/dev/null 2>"$tmp/ld.txt"
+[ -s "$tmp/nolib.obj" ] && grep -q "calling init" "$tmp/ld.txt" && ! grep -q "libopenvdb" "$tmp/ld.txt" && ok ||
+  bad "deform loaded libopenvdb"
+
+echo "deform: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
