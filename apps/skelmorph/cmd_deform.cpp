@@ -10,8 +10,7 @@
 #include "skelmorph/io/format.h"
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/resample.h"
-#include "skelmorph/skin/axial.h"
-#include "skelmorph/skin/user_mesh.h"
+#include "skelmorph/skin/user_mesh_binding.h"
 
 namespace skelmorph::app {
 
@@ -77,26 +76,12 @@ void deform(const DeformArgs& args) {
   const skin::UserMesh mesh = skin::readUserMesh(args.mesh, object, up);
   morph::Curve rest, target;
   curvesOf(args, rest, target);
-  const skin::AxialBinding binding(mesh.positions, rest, args.axial, nullptr, nullptr,
-                                   signalInterrupter());
-  printSummary(args.mesh, binding.summary());
+  const skin::UserMeshBinding binding(mesh, rest, args.axial, nullptr, signalInterrupter());
+  printSummary(args.mesh, binding.vertices().summary());
   skin::AxialDeformOptions o;
   o.interrupter = signalInterrupter();
   std::vector<morph::Vec3> positions, normals;
-  binding.deform(target, positions, nullptr, o);
-  if (!mesh.normals.empty()) {
-    // Each normal is turned by the rotation of its vertex (skin/user_mesh.h: PLY's and OFF's
-    // their own, an OBJ `vn` its first corner's): bound again at those vertices, with the
-    // normals, so that deform turns them. A `vn` no corner uses stays as it is.
-    std::vector<morph::Vec3> at(mesh.normals.size()), turned;
-    for (std::size_t k = 0; k < at.size(); ++k)
-      at[k] = mesh.normalVertex[k] >= 0 ? mesh.positions[mesh.normalVertex[k]] : rest.points[0];
-    const skin::AxialBinding normalBinding(at, rest, args.axial, &mesh.normals, nullptr,
-                                           signalInterrupter());
-    normalBinding.deform(target, turned, &normals, o);
-    for (std::size_t k = 0; k < normals.size(); ++k)
-      if (mesh.normalVertex[k] < 0) normals[k] = mesh.normals[k];
-  }
+  binding.deform(target, positions, normals, o);
   skin::writeUserMesh(mesh, positions, mesh.normals.empty() ? nullptr : &normals, args.out, up,
                       signalInterrupter());
 }
