@@ -1,5 +1,5 @@
 # A project that uses the installed package, as a user's would: find_package(skelmorph) and
-# one target each. tests/consumer_test.sh installs the build tree and builds this against it.
+# one target each. tests/consumer/test_package.sh installs the build tree and builds this against it.
 cmake_minimum_required(VERSION 3.22)
 project(skelmorph_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
