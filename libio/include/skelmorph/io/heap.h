@@ -21,7 +21,7 @@ namespace skelmorph::io {
 /// (M_MMAP_THRESHOLD, the end state of its dynamic threshold, which M_TOP_PAD turns off)
 /// instead of mapping each fresh: with transparent huge pages (skelmorph's launcher asks
 /// glibc for them) a heap grown by what was asked is faulted in 4 KiB at a time, one grown
-/// 16 MiB at a time in 2 MiB pages (docs/performance.md, "The second round of 2026-12-24").
+/// 16 MiB at a time in 2 MiB pages (docs/performance.md, "The heap's growth").
 /// Call before any thread starts: an arena is sized when it is made. Leaves the heap as it
 /// was when glibc refuses the threshold (a user's own tunables may cap it), and under a
 /// sanitizer (SKELMORPH_SANITIZED), whose allocator is not glibc's.
