@@ -12,7 +12,7 @@ JOBS ?= 2
 FUZZ_DEPS := clang-14 libclang-rt-14-dev
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps fuzz-deps configure build demo test dcc-test sanitize-build sanitize tsan fuzz bench bench-peers clean
+.PHONY: all deps fuzz-deps configure build addon-zip demo test dcc-test sanitize-build sanitize tsan fuzz bench bench-peers clean
 
 all: build
 
@@ -37,6 +37,12 @@ configure: deps
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# The Blender add-on with the compiled module inside, for Preferences > Add-ons > Install
+# (docs/dcc.md, "Install from a zip"): writes $(BUILD_DIR)/skelmorph_blender-VERSION.zip,
+# the same bytes when built again from the same sources.
+addon-zip: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target blender_zip
 
 demo: build
 	$(BUILD_DIR)/apps/skelmorph/skelmorph run --out out

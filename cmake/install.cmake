@@ -40,3 +40,10 @@ write_basic_package_version_file(${SKELMORPH_PACKAGE_BUILD_DIR}/skelmorphConfigV
 install(FILES ${SKELMORPH_PACKAGE_BUILD_DIR}/skelmorphConfig.cmake
               ${SKELMORPH_PACKAGE_BUILD_DIR}/skelmorphConfigVersion.cmake
         DESTINATION ${SKELMORPH_CMAKE_DIR})
+
+# The Blender add-on as a zip with the compiled module inside (blender/CMakeLists.txt,
+# docs/dcc.md "Install from a zip"): P/share/skelmorph/blender/skelmorph_blender-VERSION.zip,
+# in the default install and alone with `cmake --install build --component blender_zip`.
+if(TARGET blender_zip)
+  install(FILES ${SKELMORPH_ADDON_ZIP} DESTINATION share/skelmorph/blender COMPONENT blender_zip)
+endif()

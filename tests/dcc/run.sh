@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # make dcc-test: skelmorph's files in headless Blender (stock features only), then the
-# add-on installed from the build (cmake --install BUILD --prefix TMP/P) as a user gets it.
+# add-on installed from the build (cmake --install BUILD --prefix TMP/P) as a user gets it,
+# and from its zip (zip_run.sh).
 #   tests/dcc/run.sh SKELMORPH [BUILD_DIR]   (BUILD_DIR: default the binary's build tree)
 set -euo pipefail
 bin="$1"
@@ -44,4 +45,8 @@ env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$h
   grep -E '^(ok|FAIL|addon check|Error: Python|Traceback|  File|    |[A-Z][A-Za-z]*Error:)'
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 set -e
+# The add-on from its zip (make addon-zip) in a fresh user profile, nothing set: installed,
+# used, removed, installed again (zip_check.py); then a zip without the module, refused
+# clearly. The zip rebuilt from copies of its inputs (other file times) is the same bytes.
+"$here/zip_run.sh" "$build" "$tmp/zip" || status=1
 exit "$status"
