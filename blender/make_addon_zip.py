@@ -65,7 +65,8 @@ def entries(addon, module):
     if not os.path.isfile(os.path.join(module, "__init__.py")):
         raise BadInput("--module %s: no skelmorph package there (no __init__.py)" % module)
     if not any(n.startswith("_skelmorph") and n.endswith(".so") for n in os.listdir(module)):
-        raise BadInput("--module %s: no compiled module _skelmorph*.so (build skelmorph_python)" % module)
+        raise BadInput("--module %s: no compiled module _skelmorph*.so (build skelmorph_python)"
+                       % module)
     addon_files = [e for e in files_under(addon, ADDON) if not e[1].startswith(ADDON + "/_vendor/")]
     # The package's own files only (its folder in the build may hold other things).
     module_files = [(os.path.join(module, n), VENDOR + "/" + n) for n in os.listdir(module)

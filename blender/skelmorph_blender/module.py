@@ -78,10 +78,10 @@ def get():
             return skelmorph
         except ImportError as e:
             tried.append((path or "sys.path") + " (" + str(e) + ")")
-    raise AddonError("the skelmorph Python module is not found: install the add-on from "
-                     "skelmorph_blender-VERSION.zip (it holds the module), or set the module's "
-                     "folder (P/lib/python3/dist-packages) in the add-on's preferences or "
-                     "PYTHONPATH; tried " + "; ".join(tried))
+    raise AddonError("the skelmorph Python module is not found (or does not load): install "
+                     "the add-on from skelmorph_blender-VERSION.zip (it holds the module), or "
+                     "set the module's folder (P/lib/python3/dist-packages) in the add-on's "
+                     "preferences or PYTHONPATH; tried " + "; ".join(tried))
 
 
 class SKELMORPH_AP_preferences(bpy.types.AddonPreferences):

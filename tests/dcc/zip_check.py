@@ -145,9 +145,8 @@ def blend_selected(what):
         ref = sm.blend(keys[0], keys[1], 4 / 9, samples=32)
         err = maxdiff(mesh_vertices(obj.data), ref)
         tube = obj.skelmorph.tube_object
-        terr = maxdiff(mesh_vertices(tube.data), sm.tube(ref, np.array([[0, 0.1], [1, 0.05]]), sides=8,
-                                                           caps="flat").vertices) \
-            if tube is not None else float("inf")
+        tref = sm.tube(ref, np.array([[0, 0.1], [1, 0.05]]), sides=8, caps="flat").vertices
+        terr = maxdiff(mesh_vertices(tube.data), tref) if tube is not None else float("inf")
         ok = err < 1e-5 and terr < 1e-5
     check(ok, "%s: blend_selected of two curves: frame 5 = skelmorph.blend(t = 4/9) (%.2g), its tube "
           "= skelmorph.tube (%.2g)" % (what, err, terr))
@@ -161,7 +160,8 @@ def module_inside(what):
         check(False, "%s: the module: %s" % (what, e))
         return
     vendor = os.path.join(addons_dir, ADDON, "_vendor")
-    check(under(sm.__file__, vendor) and os.path.isfile(sm.__file__) and sm.__file__ == sys.modules["skelmorph"].__file__
+    check(under(sm.__file__, vendor) and os.path.isfile(sm.__file__)
+          and sm is sys.modules["skelmorph"]
           and not any(real(p) == real(vendor) for p in sys.path if p),
           "%s: the add-on loaded the module from its own folder: %s (sys.path left as it was)"
           % (what, sm.__file__))
@@ -175,7 +175,8 @@ if no_module:
         g.write(f.read())
     n = len(bpy.data.objects)
     r, msg = run_op(lambda: bpy.ops.skelmorph.import_scene(filepath=scene, out=os.path.join(tmp, "z")))
-    check(r == {"ERROR"} and "skelmorph Python module is not found" in msg and "_vendor" in msg
+    check(r == {"ERROR"} and "skelmorph Python module is not found (or does not load)" in msg
+          and "_vendor" in msg
           and "Traceback" not in msg and len(bpy.data.objects) == n,
           "zip without the module: import_scene refused, naming where the add-on looked, nothing made")
 else:
