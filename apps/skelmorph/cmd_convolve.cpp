@@ -58,6 +58,8 @@ void addConvolveCommand(CLI::App& root) {
       throw io::InputError("--radius must be a positive number of world units");
     if (!(args->voxel > 0) || !std::isfinite(args->voxel))
       throw io::InputError("--voxel must be a positive number of world units");
+    vdb::requireAdaptivity(args->adaptivity, "--adaptivity");
+    vdb::requireVelocityName(args->velocity, "--velocity");
     if (args->vdb.empty() && args->mesh.empty())
       throw io::InputError("nothing to write: give -o OUT.vdb and/or --mesh OUT.obj");
     // Every output is checked before any work: a bad --mesh must not leave a .vdb behind.

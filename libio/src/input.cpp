@@ -14,7 +14,15 @@
 
 namespace skelmorph::io {
 
+void requireNoNulByte(const std::string& path, const std::string& what) {
+  const std::size_t at = path.find('\0');
+  if (at != std::string::npos)
+    throw InputError(what + ": embedded null byte (byte " + std::to_string(at) + " of '" +
+                     path.substr(0, at) + "...')");
+}
+
 void requireRegularFile(const std::string& path, const std::string& what) {
+  requireNoNulByte(path, what);
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);

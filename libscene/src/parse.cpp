@@ -16,6 +16,7 @@
 #include "skelmorph/morph/resample.h"
 #include "skelmorph/morph/rotation.h"
 #include "skelmorph/morph/shapes.h"
+#include "skelmorph/vdb/velocity.h"
 
 namespace skelmorph::scene {
 namespace {
@@ -430,14 +431,8 @@ class Parser {
       s.precision = choice(*f, "precision", skin::kPrecisionNames);
     if (const toml::node* f = t->get("velocity")) {
       s.velocity = text(*f, "velocity");
-      if (s.velocity.empty() ||
-          s.velocity.find_first_not_of(
-              "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
-              std::string::npos ||
-          s.velocity == "surface" || s.velocity == "density")
-        fail(f->source(), "velocity is '" + s.velocity +
-                              "'; expected a grid name of letters, digits and '_' other than "
-                              "'surface' and 'density' (Blender reads 'velocity', Houdini 'vel')");
+      const std::string error = vdb::velocityNameError(s.velocity, "velocity");
+      if (!error.empty()) fail(f->source(), error);
     }
   }
 

@@ -597,6 +597,10 @@ void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter*
   detail::writeSource(path, detail::HeldMesh(mesh), interrupter, up, precision);
 }
 
+void checkMeshValues(const Mesh& mesh, const std::string& what) {
+  checkValues(detail::HeldMesh(mesh), what);
+}
+
 std::vector<int> fileVertices(const Mesh& mesh, io::Format format) {
   std::vector<int> out;
   if (format != io::Format::Obj && format != io::Format::Ply && format != io::Format::Off)

@@ -28,6 +28,7 @@
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/quadrature.h"
 #include "skelmorph/skin/error.h"
+#include "skelmorph/vdb/velocity.h"
 
 namespace skelmorph::vdb {
 
@@ -320,7 +321,7 @@ double requireFits(const ConvolutionField& field, const ConvolutionOptions& o) {
 // is thread-safe and cheap); the loop's caller throws after the loop.
 class StopFlag {
  public:
-  explicit StopFlag(io::Interrupter* interrupter) : interrupter_(interrupter) {}
+  explicit StopFlag(const io::Interrupter* interrupter) : interrupter_(interrupter) {}
   bool poll() {
     if (!interrupter_) return false;
     if (stop_.load(std::memory_order_relaxed)) return true;
@@ -334,7 +335,7 @@ class StopFlag {
   }
 
  private:
-  io::Interrupter* interrupter_;
+  const io::Interrupter* interrupter_;
   std::atomic<bool> stop_{false};
 };
 
@@ -858,10 +859,10 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   stop.throwIfStopped();
   requireInside(*sdf, field, h);
   grids.surface = sdf;
-  grids.surface->setName("surface");
+  grids.surface->setName(kSurfaceGridName);
   grids.density = grids.surface->deepCopy();
   openvdb::tools::sdfToFogVolume(*grids.density);
-  grids.density->setName("density");
+  grids.density->setName(kDensityGridName);
   requireContained(*grids.density, field, h);
   for (const auto& g : {grids.surface, grids.density}) {
     g->insertMeta("creator", openvdb::StringMetadata("skelmorph"));
@@ -872,11 +873,21 @@ ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
   return grids;
 }
 
-Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double isovalue) {
+void requireAdaptivity(double adaptivity, const std::string& what) {
+  if (!(adaptivity >= 0 && adaptivity <= 1))
+    throw InvalidOptions(what + " must be a number in [0, 1], got " + number(adaptivity));
+}
+
+Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double isovalue,
+                  const io::Interrupter* interrupter) {
+  requireAdaptivity(adaptivity, "adaptivity");
+  StopFlag stop(interrupter);
+  stop.throwIfStopped();
   std::vector<openvdb::Vec3s> points;
   std::vector<openvdb::Vec3I> tris;
   std::vector<openvdb::Vec4I> quads;
   openvdb::tools::volumeToMesh(surface, points, tris, quads, isovalue, adaptivity);
+  stop.throwIfStopped();
   // Converted in parallel into buffers sized once (grown by push_back they cost a third of
   // the meshing: reallocations and fresh pages); every value as a pass in order gives it.
   Mesh m;
@@ -884,19 +895,23 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
   m.positions.resize(nv);
   m.triangles.resize(nt + 2 * nq);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& r) {
+    if (stop.poll()) return;
     for (std::size_t v = r.begin(); v < r.end(); ++v)
       m.positions[v] = Vec3(points[v].x(), points[v].y(), points[v].z());
   });
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nt), [&](const auto& r) {
+    if (stop.poll()) return;
     for (std::size_t t = r.begin(); t < r.end(); ++t)
       m.triangles[t] = {int(tris[t][0]), int(tris[t][1]), int(tris[t][2])};
   });
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nq), [&](const auto& r) {
+    if (stop.poll()) return;
     for (std::size_t q = r.begin(); q < r.end(); ++q) {
       m.triangles[nt + 2 * q] = {int(quads[q][0]), int(quads[q][1]), int(quads[q][2])};
       m.triangles[nt + 2 * q + 1] = {int(quads[q][0]), int(quads[q][2]), int(quads[q][3])};
     }
   });
+  stop.throwIfStopped();
   // volumeToMesh's winding depends on whether inside is below or above the isovalue: fix
   // it by the sign of the enclosed volume.
   if (signedVolume(m) < 0)
@@ -904,6 +919,7 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
       for (std::size_t t = r.begin(); t < r.end(); ++t)
         std::swap(m.triangles[t][1], m.triangles[t][2]);
     });
+  stop.throwIfStopped();
   // Area-weighted vertex normals: each vertex's face normals summed in the triangles' order
   // (the order of one pass over them, so the same bits), vertices in parallel, from a list of
   // each vertex's corners in that order.
@@ -920,8 +936,10 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
       for (int k = 0; k < 3; ++k)
         corners[next[m.triangles[t][k]]++] = static_cast<std::uint32_t>(t);
   }
+  stop.throwIfStopped();
   m.normals.resize(nv);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const auto& r) {
+    if (stop.poll()) return;
     for (std::size_t v = r.begin(); v < r.end(); ++v) {
       Vec3 n = Vec3::Zero();
       for (std::size_t c = first[v]; c < first[v + 1]; ++c) {
@@ -931,6 +949,7 @@ Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity, double i
       m.normals[v] = (n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ()).cast<float>();
     }
   });
+  stop.throwIfStopped();
   return m;  // no texture coordinates: a level set's mesh has none to give
 }
 

@@ -27,6 +27,32 @@ double nearest(const Segment& s, const Vec3& p, double& t) {
 
 }  // namespace
 
+std::string velocityNameError(const std::string& name, const std::string& what) {
+  static constexpr char kAllowed[] =
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_";
+  if (!name.empty() && name.find_first_not_of(kAllowed) == std::string::npos &&
+      name != kSurfaceGridName && name != kDensityGridName)
+    return "";
+  std::string shown;
+  for (const char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      shown += c;
+      continue;
+    }
+    static constexpr char kHex[] = "0123456789abcdef";
+    shown += std::string("\\x") + kHex[u >> 4] + kHex[u & 15];
+  }
+  return what + " is '" + shown +
+         "'; expected a grid name of letters, digits and '_' other than '" + kSurfaceGridName +
+         "' and '" + kDensityGridName + "' (Blender reads 'velocity', Houdini 'vel')";
+}
+
+void requireVelocityName(const std::string& name, const std::string& what) {
+  const std::string error = velocityNameError(name, what);
+  if (!error.empty()) throw InvalidOptions(error);
+}
+
 std::vector<Vec3> centralDifference(const std::vector<Vec3>& before, const std::vector<Vec3>& after,
                                     double fps) {
   if (before.size() != after.size())
@@ -41,6 +67,7 @@ std::vector<Vec3> centralDifference(const std::vector<Vec3>& before, const std::
 openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
                                      const std::vector<MovingCurve>& curves,
                                      const VelocityOptions& o) {
+  requireVelocityName(o.name, "the velocity grid's name");
   std::vector<Segment> segments;
   for (const MovingCurve& c : curves) {
     if (c.velocity.size() != c.points.size())

@@ -8,12 +8,18 @@
 #include <pybind11/stl.h>
 
 #include <chrono>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
 #include <optional>
 
 #include "arrays.h"
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
+#include "skelmorph/io/format.h"
 #include "skelmorph/io/names.h"
+#include "skelmorph/io/text.h"
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/frames.h"
@@ -22,10 +28,12 @@
 #include "skelmorph/scene/run.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/mesh.h"
+#include "skelmorph/skin/mesh_io.h"
 #include "skelmorph/skin/profile.h"
 #include "skelmorph/skin/tube.h"
 #include "skelmorph/vdb/convolution.h"
 #include "skelmorph/vdb/vdb_io.h"
+#include "skelmorph/vdb/velocity.h"
 #include "work.h"
 
 namespace py = pybind11;
@@ -33,6 +41,65 @@ using namespace pybind11::literals;
 
 namespace skelmorph::python {
 namespace {
+
+// `v` in the fewest significant digits (at least 6) that read back to it: 1.00000001 is not
+// "1", and 1e300 is not 301 digits.
+std::string exact(double v) {
+  for (int digits = 6;; ++digits) {
+    const std::string s = io::number(v, digits);
+    if (digits >= 17 || std::strtod(s.c_str(), nullptr) == v || std::isnan(v)) return s;
+  }
+}
+
+// The C++ object of `self`, an instance of T; TypeError when it is none (an instance made
+// by T.__new__ without __init__ holds no T: its memory is whatever it was) or not a T.
+template <class T>
+T& initialised(const py::handle& self, const char* name) {
+  static const py::detail::type_info* info = py::detail::get_type_info(typeid(T));
+  if (!info || !PyObject_TypeCheck(self.ptr(), info->type))
+    throw py::type_error(std::string("expected a skelmorph.") + name + ", got " + typeName(self));
+  const py::detail::value_and_holder vh =
+      reinterpret_cast<py::detail::instance*>(self.ptr())->get_value_and_holder(info, false);
+  if (!vh || !vh.holder_constructed())
+    throw py::type_error(std::string("this skelmorph.") + name +
+                         " was never initialised (made by __new__ without __init__); make "
+                         "one with skelmorph's functions or its constructor");
+  return *vh.value_ptr<T>();
+}
+
+// A method f(const T&, args...) bound so that it refuses an uninitialised self (initialised).
+template <class T, class R, class... A>
+auto method(R (*f)(const T&, A...), const char* name) {
+  return [f, name](py::handle self, A... a) -> R {
+    return f(initialised<T>(self, name), std::forward<A>(a)...);
+  };
+}
+
+// A read-only property `get(const T&)` that refuses an uninitialised self.
+template <class T, class F>
+auto guarded(F get, const char* name) {
+  return [get, name](py::handle self) { return get(initialised<T>(self, name)); };
+}
+
+// pybind11 ignores a second __init__ of an instance already made (its dispatcher returns
+// None: the object stays what the first made it): refuse it instead.
+template <class T>
+void refuseSecondInit(py::class_<T>& cls, const char* name) {
+  py::object init = cls.attr("__init__");
+  cls.attr("__init__") = py::cpp_function(
+      [init, name](py::handle self, py::args args, py::kwargs kwargs) {
+        static const py::detail::type_info* info = py::detail::get_type_info(typeid(T));
+        if (PyObject_TypeCheck(self.ptr(), info->type) &&
+            reinterpret_cast<py::detail::instance*>(self.ptr())
+                ->get_value_and_holder(info, false)
+                .holder_constructed())
+          throw py::type_error(std::string(name) +
+                               ".__init__: this one is already made; make a new " + name);
+        init(self, *args, **kwargs);
+      },
+      // Not named __init__: pybind11 would take it for a constructor and ignore it likewise.
+      py::name("init"), py::is_method(cls));
+}
 
 // The value named `name` in `table`, or io::InputError listing the names.
 template <class E, std::size_t N>
@@ -88,29 +155,29 @@ PyBlender makeBlender(const py::handle& key0, const py::handle& key1, const std:
 }
 
 double timeArg(double t) {
-  if (!(t >= 0 && t <= 1)) throw io::InputError("t must be in [0, 1], got " + std::to_string(t));
+  if (!(t >= 0 && t <= 1)) throw io::InputError("t must be in [0, 1], got " + exact(t));
   return t;
 }
 
 // One curve at t: points, and frames on request.
 py::object evaluateOne(const PyBlender& b, double t, bool returnFrames) {
   morph::Curve c;
+  timeArg(t);
   {
     py::gil_scoped_release release;
-    b.blender.evaluate(timeArg(t), c);
+    b.blender.evaluate(t, c);
   }
   py::array points = pointsArray(std::move(c.points));
   if (!returnFrames) return points;
   return py::make_tuple(points, framesArray(c.frames));
 }
 
-// A stack of curves at the times of a 1-D array: (T, m, 3), and (T, m - 1, 3, 3) frames.
-py::object evaluateMany(const PyBlender& b, const py::array_t<double>& ts, bool returnFrames) {
-  if (ts.ndim() != 1) throw io::InputError("t must be a number or a 1-D array of times");
-  const auto tr = ts.unchecked<1>();
-  const std::size_t T = tr.shape(0), m = b.points, edges = m - 1;
+// A stack of curves at the times of a 1-D array: (T, m, 3), and (T, m - 1, 3, 3) frames. The
+// times are a copy (read with the GIL released: another thread could change the array).
+py::object evaluateMany(const PyBlender& b, const std::vector<double>& tr, bool returnFrames) {
+  const std::size_t T = tr.size(), m = b.points, edges = m - 1;
   for (std::size_t k = 0; k < T; ++k)
-    timeArg(tr(k));
+    timeArg(tr[k]);
   py::array_t<double> points({T, m, std::size_t(3)});
   py::array_t<double> frames({returnFrames ? T : 0, edges, std::size_t(3), std::size_t(3)});
   double* out = points.mutable_data();
@@ -119,7 +186,7 @@ py::object evaluateMany(const PyBlender& b, const py::array_t<double>& ts, bool 
     py::gil_scoped_release release;
     morph::Curve c;
     for (std::size_t k = 0; k < T; ++k) {
-      b.blender.evaluate(tr(k), c);
+      b.blender.evaluate(tr[k], c);
       std::copy(c.points.front().data(), c.points.front().data() + 3 * m, out + 3 * m * k);
       if (!returnFrames) continue;
       for (std::size_t i = 0; i < edges; ++i) {
@@ -136,12 +203,13 @@ py::object evaluateMany(const PyBlender& b, const py::array_t<double>& ts, bool 
 }
 
 py::object evaluateAt(const PyBlender& b, const py::object& t, bool returnFrames) {
-  if (py::isinstance<py::float_>(t) || py::isinstance<py::int_>(t))
-    return evaluateOne(b, t.cast<double>(), returnFrames);
-  return evaluateMany(b, py::array_t<double>::ensure(t), returnFrames);
+  if (const std::optional<double> v = numberOf(t)) return evaluateOne(b, *v, returnFrames);
+  return evaluateMany(b, numbersArg(t, "t", "a number or a 1-D array of times in [0, 1]"),
+                      returnFrames);
 }
 
 std::vector<double> timeCpp(const PyBlender& b, double t, int repeats) {
+  timeArg(t);
   std::vector<double> seconds;
   morph::Curve c;
   py::gil_scoped_release release;
@@ -178,7 +246,7 @@ PyMixer makeMixer(const py::sequence& keyArrays, const std::string& method,
   std::vector<morph::Key> keys =
       morph::matchKeyList(std::move(points), samples.value_or(0), names, "samples=N");
   if (!twists.is_none()) {
-    const py::sequence t = twists.cast<py::sequence>();
+    const py::sequence t = sequenceArg(twists, "twists", "None or K entries (None or a field)");
     if (py::len(t) != K)
       throw io::InputError("twists: " + std::to_string(py::len(t)) + " entries for " +
                            std::to_string(K) + " keys (None where a key has no twist)");
@@ -200,11 +268,6 @@ py::object curveResult(morph::Curve&& c, bool returnFrames) {
   return py::make_tuple(points, frames);
 }
 
-bool isNumber(const py::handle& h) {
-  return py::isinstance<py::float_>(h) || py::isinstance<py::int_>(h) ||
-         (py::isinstance<py::array>(h) && py::array::ensure(h).ndim() == 0);
-}
-
 // weights: K numbers (one curve), a (T, K) array (a stack of T curves), or K entries of which
 // some are (k, 2) arrays of (u, weight) rows (masks along the first key's arc length).
 py::object evaluateMix(const PyMixer& m, const py::object& weights, bool returnFrames,
@@ -212,8 +275,8 @@ py::object evaluateMix(const PyMixer& m, const py::object& weights, bool returnF
   const std::size_t K = m.mixer.keyCount();
   const auto fieldInterp = choiceArg(morph::kFieldInterpNames, interp, "interp");
   if (py::isinstance<py::array>(weights) && py::array::ensure(weights).ndim() == 2) {
-    const py::array_t<double> w = py::array_t<double, py::array::forcecast>::ensure(weights);
-    if (!w || w.shape(1) != static_cast<py::ssize_t>(K))
+    const py::array_t<double> w = realArray(weights, "weights", "a (T, K) array of numbers", 2);
+    if (w.shape(1) != static_cast<py::ssize_t>(K))
       throw io::InputError("weights: a (T, " + std::to_string(K) + ") array for " +
                            std::to_string(K) + " keys");
     const auto r = w.unchecked<2>();
@@ -233,72 +296,75 @@ py::object evaluateMix(const PyMixer& m, const py::object& weights, bool returnF
     }
     return std::move(out);
   }
-  const py::sequence entries = weights.cast<py::sequence>();
+  const py::sequence entries = sequenceArg(
+      weights, "weights", "K numbers, a (T, K) array or K fields ((k, 2) arrays of (u, weight))");
   if (py::len(entries) != K)
     throw io::InputError("weights: " + std::to_string(py::len(entries)) + " for " +
                          std::to_string(K) + " keys");
-  bool constant = true;
+  std::vector<double> w;
   for (std::size_t k = 0; k < K; ++k)
-    constant = constant && isNumber(entries[k]);
+    if (const std::optional<double> v = numberOf(entries[k])) w.push_back(*v);
   morph::Curve c;
-  if (constant) {
-    std::vector<double> w(K);
-    for (std::size_t k = 0; k < K; ++k)
-      w[k] = entries[k].cast<double>();
+  if (w.size() == K) {
     py::gil_scoped_release release;
     m.mixer.evaluate(w, c);
   } else {
-    std::vector<morph::ScalarField> w;
+    std::vector<morph::ScalarField> fields;
     for (std::size_t k = 0; k < K; ++k)
-      w.push_back(fieldArg(entries[k], "weights[" + std::to_string(k) + "]", false, fieldInterp));
+      fields.push_back(
+          fieldArg(entries[k], "weights[" + std::to_string(k) + "]", false, fieldInterp));
     py::gil_scoped_release release;
-    m.mixer.evaluate(w, c);
+    m.mixer.evaluate(fields, c);
   }
   return curveResult(std::move(c), returnFrames);
 }
 
 // ---- meshes -------------------------------------------------------------------------------
 
+// A read-only view of one of a mesh's arrays, `columns` values of T a row, kept alive by it.
+template <class T, class V>
+py::array meshView(py::handle self, const std::vector<V>& rows, std::size_t columns) {
+  return viewOf(rows.empty() ? nullptr : rows[0].data(), rows.size(), columns, sizeof(V), self);
+}
+
 void bindMesh(py::module_& m) {
-  py::class_<skin::Mesh>(m, "Mesh",
-                         "A triangle mesh. Arrays are read-only views of its memory (no "
-                         "copies): vertices (V, 3) float64, faces (F, 3) int32 (counter-"
-                         "clockwise seen from outside), normals (V, 3) float32 (unit, "
-                         "outward), uv (V, 2) float32 ((0, 2) when the mesh has none).")
+  using skin::Mesh;
+  static_assert(sizeof(std::array<int, 3>) == 12, "packed faces");
+  py::class_<Mesh>(m, "Mesh",
+                   "A triangle mesh. Arrays are read-only views of its memory (no "
+                   "copies): vertices (V, 3) float64, faces (F, 3) int32 (counter-"
+                   "clockwise seen from outside), normals (V, 3) float32 (unit, "
+                   "outward), uv (V, 2) float32 ((0, 2) when the mesh has none).")
       .def_property_readonly("vertices",
-                             [](py::object self) {
-                               const auto& mesh = self.cast<const skin::Mesh&>();
-                               return viewOf(
-                                   mesh.positions.empty() ? nullptr : mesh.positions[0].data(),
-                                   mesh.positions.size(), 3, sizeof(morph::Vec3), self);
+                             [](py::handle self) {
+                               const Mesh& mesh = initialised<Mesh>(self, "Mesh");
+                               return meshView<double>(self, mesh.positions, 3);
                              })
       .def_property_readonly("faces",
-                             [](py::object self) {
-                               const auto& mesh = self.cast<const skin::Mesh&>();
-                               static_assert(sizeof(std::array<int, 3>) == 12, "packed faces");
-                               return viewOf(
-                                   mesh.triangles.empty() ? nullptr : mesh.triangles[0].data(),
-                                   mesh.triangles.size(), 3, 12, self);
+                             [](py::handle self) {
+                               const Mesh& mesh = initialised<Mesh>(self, "Mesh");
+                               return meshView<int>(self, mesh.triangles, 3);
                              })
       .def_property_readonly("normals",
-                             [](py::object self) {
-                               const auto& mesh = self.cast<const skin::Mesh&>();
-                               return viewOf(
-                                   mesh.normals.empty() ? nullptr : mesh.normals[0].data(),
-                                   mesh.normals.size(), 3, sizeof(Eigen::Vector3f), self);
+                             [](py::handle self) {
+                               const Mesh& mesh = initialised<Mesh>(self, "Mesh");
+                               return meshView<float>(self, mesh.normals, 3);
                              })
       .def_property_readonly("uv",
-                             [](py::object self) {
-                               const auto& mesh = self.cast<const skin::Mesh&>();
-                               return viewOf(mesh.uv.empty() ? nullptr : mesh.uv[0].data(),
-                                             mesh.uv.size(), 2, sizeof(Eigen::Vector2f), self);
+                             [](py::handle self) {
+                               const Mesh& mesh = initialised<Mesh>(self, "Mesh");
+                               return meshView<float>(self, mesh.uv, 2);
                              })
-      .def("volume", &skin::signedVolume, "Signed enclosed volume (> 0: outward faces).")
-      .def("area", &skin::surfaceArea, "Total area of the triangles.")
-      .def("__repr__", [](const skin::Mesh& mesh) {
-        return "<skelmorph.Mesh " + std::to_string(mesh.vertexCount()) + " vertices, " +
-               std::to_string(mesh.triangleCount()) + " triangles>";
-      });
+      .def("volume", method(&skin::signedVolume, "Mesh"),
+           "Signed enclosed volume (> 0: outward faces).")
+      .def("area", method(&skin::surfaceArea, "Mesh"), "Total area of the triangles.")
+      .def("__repr__", guarded<Mesh>(
+                           [](const Mesh& mesh) {
+                             return "<skelmorph.Mesh " + std::to_string(mesh.vertexCount()) +
+                                    " vertices, " + std::to_string(mesh.triangleCount()) +
+                                    " triangles>";
+                           },
+                           "Mesh"));
 }
 
 skin::Profile profileArg(const py::handle& profile, int sides) {
@@ -312,11 +378,13 @@ skin::Profile profileArg(const py::handle& profile, int sides) {
       skin::Profile p = skin::Profile::named(*shape, sides);
       return *shape == skin::ProfileShape::Square ? skin::Profile::polygon(p.points()) : p;
     }
-    return skin::Profile::fromFile(name);
+    return skin::Profile::fromFile(pathArg(name, "profile"));
   }
-  py::array_t<double> a = py::array_t<double>::ensure(profile);
-  if (!a || a.ndim() != 2 || a.shape(1) != 2)
-    throw io::InputError("profile: expected 'circle', 'square', a file name or a (k, 2) array");
+  const char* expected = "'circle', 'square', a file name or a (k, 2) array";
+  const py::array_t<double> a = realArray(profile, "profile", expected, 2);
+  if (a.shape(1) != 2)
+    throw io::InputError(std::string("profile: expected ") + expected + ", got " +
+                         std::to_string(a.shape(1)) + " columns");
   const auto r = a.unchecked<2>();
   std::vector<Eigen::Vector2d> points;
   for (py::ssize_t i = 0; i < r.shape(0); ++i)
@@ -347,32 +415,59 @@ skin::Mesh tube(const py::handle& curve, const py::handle& radius, int sides,
     const morph::Curve c{points, o.closed ? morph::closedFrames(points, morph::FrameType::Rpaf)
                                           : morph::computeFrames(points, morph::FrameType::Rpaf)};
     mesh = skin::buildTube(c, o);
+    skin::checkMeshValues(mesh, "tube");  // what the writers refuse (a UV beyond a float)
   });
   return mesh;
 }
 
 // ---- convolution ------------------------------------------------------------------------------
 
-skin::Mesh convolve(const py::handle& curves, const py::handle& radius, double voxel, double lambda,
-                    double adaptivity, const std::optional<std::string>& vdb,
-                    const std::string& velocity, int frame) {
-  std::vector<vdb::ConvolutionCurve> cs;
-  // One (n, 3) array, or a sequence of them.
+// One (n, 3) array (or nested lists numpy reads as one), or a sequence of them.
+std::vector<vdb::ConvolutionCurve> convolutionCurves(const py::handle& curves,
+                                                     const morph::ScalarField& radius) {
   py::list items;
-  if (py::isinstance<py::array>(curves) &&
-      py::array(py::reinterpret_borrow<py::array>(curves)).ndim() == 2)
+  const py::array a = py::isinstance<py::str>(curves) ? noArray() : arrayOf(curves);
+  if (a && a.ndim() == 2) {
     items.append(curves);
-  else
-    for (const py::handle& c : curves)
+  } else {
+    for (const py::handle& c :
+         sequenceArg(curves, "curves", "an (n, 3) float array or a sequence of them"))
       items.append(c);
-  const morph::ScalarField r = fieldArg(radius, "radius", true, morph::ScalarField::Interp::Linear);
+  }
+  if (items.empty()) throw io::InputError("curves: no curve given");
+  std::vector<vdb::ConvolutionCurve> cs;
   for (std::size_t k = 0; k < items.size(); ++k) {
     const std::string what = "curves[" + std::to_string(k) + "]";
     std::vector<morph::Vec3> p = pointsArg(items[k], what);
     morph::validatePolyline(p, what.c_str());
-    cs.push_back({std::move(p), r, 1.0});
+    cs.push_back({std::move(p), radius, 1.0});
   }
-  if (vdb && !vdb->empty()) io::requireWritableOutput(*vdb);
+  return cs;
+}
+
+// The .vdb to write, checked as `convolve -o` checks it (a .vdb name, a writable place) and
+// more (no NUL byte, not empty); std::nullopt for none.
+std::optional<std::string> vdbArg(const std::optional<std::string>& vdb) {
+  if (!vdb) return vdb;
+  pathArg(*vdb, "vdb");
+  if (vdb->empty()) throw io::InputError("vdb: an empty path; give a .vdb file, or None for none");
+  try {
+    io::requireFormat(*vdb, {io::Format::Vdb}, "grid");
+  } catch (const io::InputError& e) {
+    throw io::InputError(std::string("vdb: ") + e.what());
+  }
+  io::requireWritableOutput(*vdb);
+  return vdb;
+}
+
+skin::Mesh convolve(const py::handle& curves, const py::handle& radius, double voxel, double lambda,
+                    double adaptivity, const std::optional<std::string>& vdbPath,
+                    const std::string& velocity, int frame) {
+  const morph::ScalarField r = fieldArg(radius, "radius", true, morph::ScalarField::Interp::Linear);
+  const std::vector<vdb::ConvolutionCurve> cs = convolutionCurves(curves, r);
+  vdb::requireAdaptivity(adaptivity, "adaptivity");
+  vdb::requireVelocityName(velocity, "velocity");
+  const std::optional<std::string> vdb = vdbArg(vdbPath);
   vdb::ConvolutionOptions o;
   o.voxelSize = voxel;
   o.lambda = lambda;
@@ -381,33 +476,46 @@ skin::Mesh convolve(const py::handle& curves, const py::handle& radius, double v
   runReleased([&](PythonInterrupter& stop) {
     o.interrupter = &stop;
     const vdb::ConvolutionGrids grids = vdb::convolve(cs, o);
-    if (vdb && !vdb->empty()) {
+    // The mesh first, then the .vdb: a stop while meshing leaves no file at all (the .vdb
+    // written first stayed), and the .vdb's write removes its temporary when stopped.
+    mesh = vdb::meshLevelSet(*grids.surface, adaptivity, 0.0, &stop);
+    if (vdb) {
       vdb::VelocityOptions vo;
       vo.name = velocity;
       vo.frame = frame;
       vo.interrupter = &stop;
       vdb::writeConvolution(*vdb, grids, {}, vo, morph::UpAxis::Z, &stop);
     }
-    io::checkInterrupt(&stop);
-    mesh = vdb::meshLevelSet(*grids.surface, adaptivity);
   });
   return mesh;
 }
 
 // ---- scenes ---------------------------------------------------------------------------------
 
+// A scene's prepared form once asked for, shared by the threads that ask: made once, under
+// its lock (threads calling frame() on a fresh scene replaced it under each other's feet).
+struct Prepared {
+  std::mutex lock;
+  std::shared_ptr<const scene::PreparedScene> value;
+};
+
 // A scene and, once asked for, its prepared form (timelines encoded, "avoid" choices made).
 struct PyScene {
   std::shared_ptr<scene::Scene> scene;
-  mutable std::shared_ptr<scene::PreparedScene> prepared;
-  const scene::PreparedScene& prepare() const {
-    if (!prepared) {
-      py::gil_scoped_release release;
-      prepared = std::make_shared<scene::PreparedScene>(scene::prepare(*scene));
-    }
-    return *prepared;
+  std::shared_ptr<Prepared> prepared = std::make_shared<Prepared>();
+  // Prepared once with the GIL released (so the lock is never held waiting for the GIL).
+  std::shared_ptr<const scene::PreparedScene> prepare() const {
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> hold(prepared->lock);
+    if (!prepared->value)
+      prepared->value = std::make_shared<const scene::PreparedScene>(scene::prepare(*scene));
+    return prepared->value;
   }
 };
+
+PyScene sceneOf(scene::Scene&& s) {
+  return PyScene{std::make_shared<scene::Scene>(std::move(s))};
+}
 
 struct PyFrame {
   int frame = 0;
@@ -420,9 +528,9 @@ PyFrame frameOf(const PyScene& s, int f) {
   if (f < s.scene->first || f > s.scene->last)
     throw io::InputError("frame " + std::to_string(f) + " is outside the scene's frames " +
                          std::to_string(s.scene->first) + "-" + std::to_string(s.scene->last));
-  const scene::PreparedScene& p = s.prepare();
+  const std::shared_ptr<const scene::PreparedScene> p = s.prepare();
   scene::FrameResult r;
-  runReleased([&](PythonInterrupter& stop) { r = scene::evaluateFrame(p, f, &stop); });
+  runReleased([&](PythonInterrupter& stop) { r = scene::evaluateFrame(*p, f, &stop); });
   PyFrame out;
   out.frame = f;
   for (auto& [name, curve] : r.curves)
@@ -468,34 +576,56 @@ class CallbackProgress final : public scene::Progress {
   PythonInterrupter*& stop_;
 };
 
+// frames: a frame, a range, or (first, last[, step]), of frame numbers that are ints.
 scene::FrameRange framesArg(const py::handle& frames) {
-  std::vector<int> v;
-  if (py::isinstance<py::int_>(frames)) return {frames.cast<int>(), frames.cast<int>(), 1};
+  auto frameArg = [](const py::handle& h, const std::string& what) {
+    return integerArg(h, what, INT_MIN, INT_MAX);
+  };
+  const std::string expected = "a frame, a range or (first, last[, step])";
+  if (numberOf(frames)) {  // a float is refused as not an integer
+    const int f = int(frameArg(frames, "frames"));
+    return {f, f, 1};
+  }
   if (py::isinstance(frames, py::module_::import("builtins").attr("range"))) {
-    const int start = frames.attr("start").cast<int>(), stop = frames.attr("stop").cast<int>(),
-              step = frames.attr("step").cast<int>();
+    const long long start = frameArg(frames.attr("start"), "frames.start"),
+                    stop = frameArg(frames.attr("stop"), "frames.stop"),
+                    step = frameArg(frames.attr("step"), "frames.step");
     if (step < 1 || stop <= start) throw io::InputError("frames: an empty or descending range");
-    return {start, start + (stop - 1 - start) / step * step, step};
+    return {int(start), int(start + (stop - 1 - start) / step * step), int(step)};
   }
-  try {
-    v = frames.cast<std::vector<int>>();
-  } catch (const py::cast_error&) {
-  }
-  if (v.size() < 2 || v.size() > 3)
-    throw io::InputError("frames: expected a frame, a range or (first, last[, step])");
-  return {v[0], v[1], v.size() == 3 ? v[2] : 1};
+  const py::sequence v = sequenceArg(frames, "frames", expected);
+  if (py::len(v) < 2 || py::len(v) > 3)
+    throw io::InputError("frames: expected " + expected + ", got " + std::to_string(py::len(v)) +
+                         " entries");
+  std::vector<int> f;
+  for (std::size_t k = 0; k < py::len(v); ++k)
+    f.push_back(int(frameArg(v[k], "frames[" + std::to_string(k) + "]")));
+  return {f[0], f[1], f.size() == 3 ? f[2] : 1};
+}
+
+// chunk: (index, count), the command line's --chunk I/N.
+scene::Chunk chunkArg(const py::handle& chunk) {
+  const char* expected = "(index, count), as the command line's --chunk I/N";
+  const py::sequence c = sequenceArg(chunk, "chunk", expected);
+  if (py::len(c) != 2)
+    throw io::InputError(std::string("chunk: expected ") + expected + ", got " +
+                         std::to_string(py::len(c)) + " entries");
+  return scene::Chunk{integerArg(c[0], "chunk[0]", LLONG_MIN, LLONG_MAX),
+                      integerArg(c[1], "chunk[1]", LLONG_MIN, LLONG_MAX)};
 }
 
 py::dict runScene(const PyScene& s, const std::optional<std::string>& out,
                   std::optional<int> threads, const py::object& chunk, const py::object& frames,
                   bool skipExisting, const py::object& progress, std::optional<double> memoryGiB) {
   scene::RunOptions o;
-  if (out) o.out = *out;
+  if (out) o.out = pathArg(*out, "out");
   if (!frames.is_none()) o.frames = framesArg(frames);
-  if (!chunk.is_none()) {
-    const auto c = chunk.cast<std::pair<long long, long long>>();
-    o.chunk = scene::Chunk{c.first, c.second};
-  }
+  if (!chunk.is_none()) o.chunk = chunkArg(chunk);
+  if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
+    throw io::InputError(
+        "progress: expected None or a callable progress(frame, done, total), "
+        "got " +
+        typeName(progress));
   o.skipExisting = skipExisting;
   if (threads) {
     if (*threads < 0) throw io::InputError("threads must be >= 0 (0: all cores)");
@@ -537,7 +667,8 @@ py::dict runScene(const PyScene& s, const std::optional<std::string>& out,
 }
 
 std::vector<std::string> contactsOf(const PyScene& s) {
-  const scene::PreparedScene& p = s.prepare();
+  const std::shared_ptr<const scene::PreparedScene> prepared = s.prepare();
+  const scene::PreparedScene& p = *prepared;
   std::vector<std::string> out;
   std::vector<scene::SkinContact> found;
   runReleased([&](PythonInterrupter&) {
@@ -558,55 +689,62 @@ std::vector<std::string> namesOf(const std::vector<T>& items) {
 
 void bindScene(py::module_& m) {
   py::class_<PyFrame>(m, "Frame", "One frame of a scene in memory (Scene.frame).")
-      .def_readonly("frame", &PyFrame::frame)
-      .def_readonly("curves", &PyFrame::curves, "skeleton name -> (n, 3) float64 points")
-      .def_readonly("tubes", &PyFrame::tubes, "tube name -> Mesh")
-      .def_readonly("convolution_meshes", &PyFrame::convolutionMeshes,
-                    "convolution name -> Mesh (those whose mesh is on)")
-      .def_readonly("tight_tubes", &PyFrame::tightTubes,
-                    "tubes that fold in a tight bend on this frame");
+      .def_property_readonly("frame",
+                             guarded<PyFrame>([](const PyFrame& f) { return f.frame; }, "Frame"))
+      .def_property_readonly("curves",
+                             guarded<PyFrame>([](const PyFrame& f) { return f.curves; }, "Frame"),
+                             "skeleton name -> (n, 3) float64 points")
+      .def_property_readonly("tubes",
+                             guarded<PyFrame>([](const PyFrame& f) { return f.tubes; }, "Frame"),
+                             "tube name -> Mesh")
+      .def_property_readonly(
+          "convolution_meshes",
+          guarded<PyFrame>([](const PyFrame& f) { return f.convolutionMeshes; }, "Frame"),
+          "convolution name -> Mesh (those whose mesh is on)")
+      .def_property_readonly(
+          "tight_tubes", guarded<PyFrame>([](const PyFrame& f) { return f.tightTubes; }, "Frame"),
+          "tubes that fold in a tight bend on this frame");
+  auto property = [](auto get) { return guarded<PyScene>(get, "Scene"); };
   py::class_<PyScene>(m, "Scene", "A scene file (docs/scene-format.md), parsed and checked.")
       .def_static(
           "load",
           [](const std::string& path) {
+            pathArg(path, "path");
             py::gil_scoped_release release;
-            return PyScene{std::make_shared<scene::Scene>(scene::load(path)), nullptr};
+            return sceneOf(scene::load(path));
           },
           "path"_a, "Reads and checks a scene file (InputError names file:line:column).")
       .def_static(
           "from_toml",
           [](const std::string& text, const std::string& name, const std::string& base) {
-            return PyScene{std::make_shared<scene::Scene>(scene::parse(text, name, base)), nullptr};
+            return sceneOf(scene::parse(text, name, pathArg(base, "base_dir")));
           },
           "text"_a, "name"_a = "<string>", "base_dir"_a = ".",
           "Parses scene text; `name` is used in messages, `base_dir` resolves key files.")
       .def_static(
-          "demo",
-          [] {
-            return PyScene{std::make_shared<scene::Scene>(
-                               scene::parse(scene::demoScene(), "<embedded demo>", ".")),
-                           nullptr};
-          },
+          "demo", [] { return sceneOf(scene::parse(scene::demoScene(), "<embedded demo>", ".")); },
           "The embedded demo scene (what `skelmorph run` runs without a scene).")
-      .def_property_readonly("path", [](const PyScene& s) { return s.scene->path; })
-      .def_property_readonly("first", [](const PyScene& s) { return s.scene->first; })
-      .def_property_readonly("last", [](const PyScene& s) { return s.scene->last; })
-      .def_property_readonly("fps", [](const PyScene& s) { return s.scene->fps; })
-      .def_property_readonly("folder", [](const PyScene& s) { return s.scene->folder; })
-      .def_property_readonly(
-          "up_axis", [](const PyScene& s) { return io::nameOf(morph::kUpAxisNames, s.scene->up); })
+      .def_property_readonly("path", property([](const PyScene& s) { return s.scene->path; }))
+      .def_property_readonly("first", property([](const PyScene& s) { return s.scene->first; }))
+      .def_property_readonly("last", property([](const PyScene& s) { return s.scene->last; }))
+      .def_property_readonly("fps", property([](const PyScene& s) { return s.scene->fps; }))
+      .def_property_readonly("folder", property([](const PyScene& s) { return s.scene->folder; }))
+      .def_property_readonly("up_axis", property([](const PyScene& s) {
+                               return std::string(io::nameOf(morph::kUpAxisNames, s.scene->up));
+                             }))
       .def_property_readonly("skeletons",
-                             [](const PyScene& s) { return namesOf(s.scene->skeletons); })
-      .def_property_readonly("tubes", [](const PyScene& s) { return namesOf(s.scene->tubes); })
-      .def_property_readonly("convolutions",
-                             [](const PyScene& s) { return namesOf(s.scene->convolutions); })
-      .def("frame", &frameOf, "frame"_a,
+                             property([](const PyScene& s) { return namesOf(s.scene->skeletons); }))
+      .def_property_readonly("tubes",
+                             property([](const PyScene& s) { return namesOf(s.scene->tubes); }))
+      .def_property_readonly(
+          "convolutions", property([](const PyScene& s) { return namesOf(s.scene->convolutions); }))
+      .def("frame", method(&frameOf, "Scene"), "frame"_a,
            "That frame's curves and meshes in memory (no files are written).")
-      .def("run", &runScene, "out"_a = py::none(), py::kw_only(), "threads"_a = py::none(),
-           "chunk"_a = py::none(), "frames"_a = py::none(), "skip_existing"_a = false,
-           "progress"_a = py::none(), "memory"_a = py::none(),
+      .def("run", method(&runScene, "Scene"), "out"_a = py::none(), py::kw_only(),
+           "threads"_a = py::none(), "chunk"_a = py::none(), "frames"_a = py::none(),
+           "skip_existing"_a = false, "progress"_a = py::none(), "memory"_a = py::none(),
            "Writes what `skelmorph run` writes, byte for byte; returns the run's report.")
-      .def("contacts", &contactsOf,
+      .def("contacts", method(&contactsOf, "Scene"),
            "Where a skin passes through itself, over every frame: one line per contact.");
 }
 
@@ -635,24 +773,33 @@ PYBIND11_MODULE(_skelmorph, m) {
   using namespace skelmorph::python;
   m.doc() = "skelmorph's C++ core; use the skelmorph package.";
   registerErrors(m);
-  py::class_<PyBlender>(m, "Blender")
+  py::class_<PyBlender> blender(m, "Blender");
+  blender
       .def(py::init(&makeBlender), "key0"_a, "key1"_a, py::kw_only(), "method"_a = "q",
            "frame"_a = "rpaf", "roll"_a = "frenet", "twist_mode"_a = "separate",
            "samples"_a = py::none(), "closed"_a = py::none(), "twist"_a = py::none())
-      .def("evaluate", &evaluateAt, "t"_a, py::kw_only(), "return_frames"_a = false)
-      .def("_time_cpp", &timeCpp, "t"_a, "repeats"_a,
+      .def("evaluate", method(&evaluateAt, "Blender"), "t"_a, py::kw_only(),
+           "return_frames"_a = false)
+      .def("_time_cpp", method(&timeCpp, "Blender"), "t"_a, "repeats"_a,
            "Seconds of each of `repeats` C++ Blender::evaluate calls at t into a reused curve, "
            "for bench/python_blend.py (the module's overhead against the C++ call).")
-      .def_readonly("points", &PyBlender::points)
-      .def_readonly("closed", &PyBlender::closed);
-  py::class_<PyMixer>(m, "Mixer")
+      .def_property_readonly(
+          "points", guarded<PyBlender>([](const PyBlender& b) { return b.points; }, "Blender"))
+      .def_property_readonly(
+          "closed", guarded<PyBlender>([](const PyBlender& b) { return b.closed; }, "Blender"));
+  refuseSecondInit(blender, "Blender");
+  py::class_<PyMixer> mixer(m, "Mixer");
+  mixer
       .def(py::init(&makeMixer), "keys"_a, py::kw_only(), "method"_a = "q", "frame"_a = "rpaf",
            "roll"_a = "frenet", "twist_mode"_a = "separate", "samples"_a = py::none(),
            "twists"_a = py::none())
-      .def("evaluate", &evaluateMix, "weights"_a, py::kw_only(), "return_frames"_a = false,
-           "interp"_a = "linear")
-      .def_readonly("points", &PyMixer::points)
-      .def_property_readonly("keys", [](const PyMixer& m) { return m.mixer.keyCount(); });
+      .def("evaluate", method(&evaluateMix, "Mixer"), "weights"_a, py::kw_only(),
+           "return_frames"_a = false, "interp"_a = "linear")
+      .def_property_readonly("points",
+                             guarded<PyMixer>([](const PyMixer& x) { return x.points; }, "Mixer"))
+      .def_property_readonly(
+          "keys", guarded<PyMixer>([](const PyMixer& x) { return x.mixer.keyCount(); }, "Mixer"));
+  refuseSecondInit(mixer, "Mixer");
   bindMesh(m);
   m.def("tube", &tube, "curve"_a, "radius"_a, py::kw_only(), "sides"_a = 16, "caps"_a = "flat",
         "profile"_a = py::none(), "cap_rings"_a = 8, "uv"_a = "world", "limit_radius"_a = false,

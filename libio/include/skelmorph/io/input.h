@@ -9,8 +9,15 @@
 
 namespace skelmorph::io {
 
+/// Throws InputError "WHAT: embedded null byte (byte N of 'PATH...')" when `path` holds a NUL
+/// byte: the system would read it only up to that byte, another file than the one named
+/// (Python's open() refuses such paths alike). For paths that come from strings that can hold
+/// one (Python's str, TOML's "\u0000"); argv cannot.
+void requireNoNulByte(const std::string& path, const std::string& what);
+
 /// Throws InputError unless `path` names a regular file (after symlinks): "PATH: no such
-/// file", "PATH: is a directory, not a WHAT", "PATH: is not a regular file".
+/// file", "PATH: is a directory, not a WHAT", "PATH: is not a regular file", and a path with a
+/// NUL byte (requireNoNulByte).
 void requireRegularFile(const std::string& path, const std::string& what);
 
 /// True when `path` names a regular file (after symlinks); never opens it.

@@ -32,6 +32,12 @@ void writeMesh(const std::string& path, const Mesh& mesh,
                const io::Interrupter* interrupter = nullptr, morph::UpAxis up = morph::UpAxis::Z,
                Precision precision = Precision::Float);
 
+/// The values check writeMesh makes before it writes: throws io::InputError "WHAT: vertex ..."
+/// naming the first vertex whose position, normal or texture coordinate is not finite or
+/// beyond single precision (what DCC tools, STL and the point caches read), for callers that
+/// hand a mesh on without a file (the Python module).
+void checkMeshValues(const Mesh& mesh, const std::string& what);
+
 /// The vertices a mesh file of `format` holds, as indices into mesh.positions, in file order:
 /// each vertex once for OBJ and OFF (UVs per face corner or none); for PLY, whose UVs are per
 /// vertex, then a copy of each seam vertex; empty for STL (a triangle soup). Point caches of a

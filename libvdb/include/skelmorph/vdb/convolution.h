@@ -14,6 +14,7 @@
 // on each end, docs/convolution.md). Ends lying on another curve (branches) get no such term.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <openvdb/openvdb.h>
@@ -118,9 +119,17 @@ inline constexpr double kBytesPerEstimatedVoxel = 14;
 ConvolutionGrids convolve(const std::vector<ConvolutionCurve>& curves,
                           const ConvolutionOptions& options);
 
-/// Polygonises a level set (tools::volumeToMesh, adaptivity in [0, 1]) into a triangle mesh
-/// with outward orientation and area-weighted vertex normals, and no texture coordinates.
-Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity = 0.0,
-                  double isovalue = 0.0);
+/// Throws InvalidOptions "WHAT must be a number in [0, 1], got V" unless 0 <= adaptivity <= 1
+/// (NaN refused): the adaptivity of meshLevelSet, for the command line, scenes and the module
+/// to refuse before any work.
+void requireAdaptivity(double adaptivity, const std::string& what);
+
+/// Polygonises a level set (tools::volumeToMesh, adaptivity in [0, 1], requireAdaptivity)
+/// into a triangle mesh with outward orientation and area-weighted vertex normals, and no
+/// texture coordinates. `interrupter` is polled before and after tools::volumeToMesh (which
+/// has no poll of its own: a stop waits for it) and inside the parallel loops that follow
+/// (io::Interrupted).
+Mesh meshLevelSet(const openvdb::FloatGrid& surface, double adaptivity = 0.0, double isovalue = 0.0,
+                  const io::Interrupter* interrupter = nullptr);
 
 }  // namespace skelmorph::vdb

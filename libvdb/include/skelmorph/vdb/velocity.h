@@ -30,6 +30,20 @@ struct MovingCurve {
 std::vector<morph::Vec3> centralDifference(const std::vector<morph::Vec3>& before,
                                            const std::vector<morph::Vec3>& after, double fps);
 
+/// The names of a convolution's own grids (convolve names them; a .vdb holds both).
+inline constexpr const char* kSurfaceGridName = "surface";
+inline constexpr const char* kDensityGridName = "density";
+
+/// The one rule of a velocity grid's name (scenes' [output] velocity, `convolve --velocity`,
+/// the module's velocity=): one or more ASCII letters, digits and '_', other than
+/// kSurfaceGridName and kDensityGridName (two grids of one name in a file: readers take the
+/// first). Returns "" when `name` follows it, else the message "WHAT is 'NAME'; expected ..."
+/// (control characters in NAME written as \xHH).
+std::string velocityNameError(const std::string& name, const std::string& what);
+
+/// Throws InvalidOptions with velocityNameError's message unless `name` follows the rule.
+void requireVelocityName(const std::string& name, const std::string& what);
+
 struct VelocityOptions {
   std::string name = "velocity";  ///< grid name: Blender's "velocity", Houdini's "vel"
   morph::UpAxis up =
@@ -43,7 +57,8 @@ struct VelocityOptions {
 /// point of `curves` (segments' velocities linear between their ends). Leaves in parallel (TBB).
 /// No curves (nothing moves): a grid of its background, zero, everywhere, with no active voxel
 /// and no leaf (readers take zero; a band of zeros took 12 bytes a voxel in the file).
-/// Throws InvalidOptions when a curve's velocity count differs from its point count.
+/// Throws InvalidOptions when a curve's velocity count differs from its point count, or when
+/// options.name breaks the name rule (requireVelocityName).
 openvdb::Vec3SGrid::Ptr velocityGrid(const openvdb::FloatGrid& density,
                                      const std::vector<MovingCurve>& curves,
                                      const VelocityOptions& options = {});
