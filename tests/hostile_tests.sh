@@ -138,6 +138,21 @@ check convolve-mesh-format 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --vox
 says convolve-mesh-format "c.xyz: unknown mesh format"
 ok "convolve-mesh-format: no c.vdb" test ! -e c.vdb
 rm -f c.vdb
+# Issue 37 item 10: the velocity grid's name follows the scenes' rule (vdb::velocityNameError):
+# not the name of the file's other grids, not empty, letters, digits and '_' only; refused
+# before any work, no file. Item 14: an adaptivity that is NaN (which CLI11's range lets
+# through) or outside [0, 1] is refused the same way.
+for v in surface density "a b/c" ""; do
+  check "convolve-velocity-'$v'" 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o c.vdb --mesh c.obj --velocity "$v"
+  [ -n "$v" ] && says "convolve-velocity-'$v'" "--velocity is '$v'; expected a grid name of letters, digits and '_' other than 'surface' and 'density'"
+  ok "convolve-velocity-'$v': no file" test ! -e c.vdb -a ! -e c.obj
+done
+check convolve-adaptivity-nan 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o c.vdb --mesh c.obj --adaptivity nan
+says convolve-adaptivity-nan "--adaptivity must be a number in [0, 1], got nan"
+for a in -1 5; do
+  check "convolve-adaptivity-$a" 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o c.vdb --mesh c.obj --adaptivity "$a"
+done
+ok "convolve-adaptivity: no file" test ! -e c.vdb -a ! -e c.obj
 ok "convolve: no temporaries" noTemporaries .
 cd "$tmp" || exit 1
 
