@@ -138,8 +138,10 @@ def convolve(curves, radius: Field, voxel: float, *, lambda_: float = 1.2,
     curves: an (n, 3) float array or a sequence of them; they blend into one surface.
     radius: the surface's radius around each curve (world units, a number or a field).
     voxel: voxel size (world units). lambda_: kernel support over radius (> 1).
-    vdb: if given, also writes the .vdb file (grids 'surface', 'density' and a zero velocity
-        grid named `velocity`) exactly as `skelmorph convolve -o VDB` does.
+    vdb: if given (a path ending in .vdb), also writes the .vdb file (grids 'surface',
+        'density' and a zero velocity grid named `velocity`: letters, digits and '_', not
+        'surface' or 'density') exactly as `skelmorph convolve -o VDB` does, once the mesh
+        is made. adaptivity: in [0, 1].
     Returns the level set's Mesh.
     """
     return _skelmorph.convolve(curves, radius, voxel, lambda_=lambda_, adaptivity=adaptivity,
