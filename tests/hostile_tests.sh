@@ -298,6 +298,14 @@ ok "convolve-size-limit: neither file" test ! -e lim.vdb -a ! -e lim.ply
 ok "convolve-size-limit: no temporaries" noTemporaries .
 check convolve-no-limit 0 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.01 --adaptivity 1 -o lim.vdb --mesh lim.ply
 ok "convolve-no-limit: the mesh fits the limit above" test "$(stat -c %s lim.ply)" -lt $((1024 * 1024)) -a "$(stat -c %s lim.vdb)" -gt $((1024 * 1024))
+# The other way round: the .vdb (4.2 MB) is in place when the mesh (a 24 MB OBJ) fails under an
+# 8 MiB limit: the call writes both files or neither, so the .vdb is taken away again.
+rm -f lim.vdb lim.ply
+check convolve-mesh-size-limit 1 bash -c 'ulimit -f 8192; exec "$@"' sh \
+  "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.01 -o lim.vdb --mesh lim.obj
+says convolve-mesh-size-limit "lim.obj: write failed: File too large"
+ok "convolve-mesh-size-limit: neither file" test ! -e lim.vdb -a ! -e lim.obj
+ok "convolve-mesh-size-limit: no temporaries" noTemporaries .
 cd "$tmp" || exit 1
 
 # --- issue 22, item 1: point caches are recorded like frame files. With --skip-existing a

@@ -1,5 +1,6 @@
 // skelmorph convolve CURVE... --radius R --voxel H: a convolution surface as VDB and mesh.
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <future>
 #include <iostream>
@@ -94,15 +95,22 @@ void addConvolveCommand(CLI::App& root) {
     std::exception_ptr meshFailed;
     if (!args->mesh.empty()) {
       try {
-        mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity);
+        mesh = vdb::meshLevelSet(*grids.surface, args->adaptivity, 0.0, signalInterrupter());
       } catch (...) {
         meshFailed = std::current_exception();
       }
     }
     if (vdbWritten.valid()) vdbWritten.get();
-    if (meshFailed) std::rethrow_exception(meshFailed);
-    if (!args->mesh.empty())
-      skin::writeMesh(args->mesh, mesh, signalInterrupter(), up, args->precision);
+    // The call writes both files or neither: a mesh stopped or failed after the .vdb was in
+    // place takes the .vdb away again (docs/reliability.md).
+    try {
+      if (meshFailed) std::rethrow_exception(meshFailed);
+      if (!args->mesh.empty())
+        skin::writeMesh(args->mesh, mesh, signalInterrupter(), up, args->precision);
+    } catch (...) {
+      if (!args->vdb.empty()) std::remove(args->vdb.c_str());
+      throw;
+    }
     std::cout << "surface: " << grids.surface->activeVoxelCount()
               << " active voxels, density: " << grids.density->activeVoxelCount()
               << " active voxels";
