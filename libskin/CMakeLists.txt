@@ -18,3 +18,5 @@ target_include_directories(skelmorph_skin PUBLIC
 target_link_libraries(skelmorph_skin PUBLIC skelmorph::morph skelmorph::io
                       PRIVATE TBB::tbb $<BUILD_INTERFACE:skelmorph_warnings>)
 install(DIRECTORY include/skelmorph/skin DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelmorph)
+# The deform kernel's sqrt in vectorised loops: IEEE sqrt without errno (the same values).
+set_source_files_properties(src/axial_deform.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

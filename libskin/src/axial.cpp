@@ -47,12 +47,21 @@ void setEdge(AxialPose::Edge& E, const Quat& R, const Vec3& bs, const Vec3& be, 
   const Quat A = R * morph::rotX(-0.5 * rs);
   Quat B = R * morph::rotX(0.5 * re);
   if (A.coeffs().dot(B.coeffs()) < 0) B.coeffs() = -B.coeffs();
-  const double a[4] = {A.w(), A.x(), A.y(), A.z()}, b[4] = {B.w(), B.x(), B.y(), B.z()};
-  for (int k = 0; k < 4; ++k)
-    E.g0[k] = a[k], E.dg[k] = b[k] - a[k];
+  B.coeffs() -= A.coeffs();  // G(u) = A + u B
+  // L(u) = (T.n(u), T x n(u)) = L0 + u L1; A(u) = L(u) G(u) expanded in u.
+  const Vec3 c0 = T.cross(bs), c1 = T.cross(be) - c0;
+  const double t0 = T.dot(bs), t1 = T.dot(be) - t0;
+  const Quat L0(t0, c0.x(), c0.y(), c0.z()), L1(t1, c1.x(), c1.y(), c1.z());
+  const Quat q0 = L0 * A, q1a = L0 * B, q1b = L1 * A, q2 = L1 * B;
+  const auto put = [](double* to, const Quat& q) {
+    to[0] = q.w(), to[1] = q.x(), to[2] = q.y(), to[3] = q.z();
+  };
+  put(E.A0, q0), put(E.A2, q2), put(E.g0, A), put(E.dg, B);
+  Quat q1;
+  q1.coeffs() = q1a.coeffs() + q1b.coeffs();
+  put(E.A1, q1);
   E.b0 = bs, E.db = be - bs;
-  E.c0 = T.cross(bs), E.dc = T.cross(be) - E.c0;
-  E.t0 = T.dot(bs), E.dt = T.dot(be) - E.t0;
+  E.k0 = bs.squaredNorm(), E.k1 = 2 * bs.dot(E.db), E.k2 = E.db.squaredNorm();
   E.en0 = E.e.dot(bs), E.den = E.e.dot(be) - E.en0;
 }
 

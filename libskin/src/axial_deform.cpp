@@ -8,6 +8,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "axial_kernel.h"
 #include "skelmorph/io/text.h"
@@ -23,12 +24,104 @@ using morph::Vec3;
 namespace {
 
 constexpr std::size_t kBlock = 8192;  // vertices between two polls of the interrupter
+constexpr int kLanes = 64;            // vertices a chunk of deformRange
 
 Quat unitQuat(const double q[4]) {
   return Quat(q[0], q[1], q[2], q[3]).normalized();
 }
 
 }  // namespace
+
+// Vertices [begin, end) in chunks of kLanes: their frames' quaternions gathered from the edges,
+// then turned into rotations and applied in loops the compiler vectorises (the same operations
+// as axial::frameQuat and axial::rotationOf, in the same order), then placed and written.
+void AxialBinding::deformRange(const AxialPose& pose, std::size_t begin, std::size_t end,
+                               Vec3* positions, Vec3* normals, const std::vector<double>* scale,
+                               std::vector<std::uint32_t>* folds) const {
+  constexpr int K = kLanes;
+  alignas(64) double u[K], r[K], q[4][K], g[4][K], d[3][K], nl[3][K];
+  for (std::size_t c0 = begin; c0 < end; c0 += K) {
+    const int m = static_cast<int>(std::min<std::size_t>(K, end - c0));
+    for (int j = 0; j < m; ++j) {
+      const Bound& b = bound_[c0 + j];
+      const std::int32_t i = b.edge < 0 ? -1 - b.edge : b.edge;
+      const axial::Edge& E = pose.edges[i];
+      const double uj = b.u;
+      u[j] = uj;
+      r[j] = E.k0 + uj * (E.k1 + uj * E.k2);
+      for (int k = 0; k < 4; ++k) {
+        q[k][j] = E.A0[k] + uj * (E.A1[k] + uj * E.A2[k]);
+        g[k][j] = E.g0[k] + uj * E.dg[k];
+      }
+      const double sc = scale ? (1 - uj) * (*scale)[i] + uj * (*scale)[i + 1] : 1.0;
+      for (int k = 0; k < 3; ++k)
+        d[k][j] = scale ? b.d[k] * sc : b.d[k];
+      if (normals)
+        for (int k = 0; k < 3; ++k)
+          nl[k][j] = localNormals_[c0 + j][k];
+    }
+    const auto rotate = [&](auto withNormals) {
+      for (int j = 0; j < m; ++j) {
+        const double nn = std::sqrt(r[j]);
+        for (int k = 0; k < 4; ++k)
+          q[k][j] += nn * g[k][j];
+        const double w = q[0][j], x = q[1][j], y = q[2][j], z = q[3][j];
+        const double s = 2 / (w * w + x * x + y * y + z * z);
+        const double xx = s * x * x, yy = s * y * y, zz = s * z * z;
+        const double xy = s * x * y, xz = s * x * z, yz = s * y * z;
+        const double wx = s * w * x, wy = s * w * y, wz = s * w * z;
+        const double m00 = 1 - (yy + zz), m01 = xy - wz, m02 = xz + wy;
+        const double m10 = xy + wz, m11 = 1 - (xx + zz), m12 = yz - wx;
+        const double m20 = xz - wy, m21 = yz + wx, m22 = 1 - (xx + yy);
+        const double dx = d[0][j], dy = d[1][j], dz = d[2][j];
+        d[0][j] = m00 * dx + m01 * dy + m02 * dz;
+        d[1][j] = m10 * dx + m11 * dy + m12 * dz;
+        d[2][j] = m20 * dx + m21 * dy + m22 * dz;
+        if constexpr (decltype(withNormals)::value) {
+          const double nx = nl[0][j], ny = nl[1][j], nz = nl[2][j];
+          nl[0][j] = m00 * nx + m01 * ny + m02 * nz;
+          nl[1][j] = m10 * nx + m11 * ny + m12 * nz;
+          nl[2][j] = m20 * nx + m21 * ny + m22 * nz;
+        }
+      }
+    };
+    if (normals)
+      rotate(std::true_type{});
+    else
+      rotate(std::false_type{});
+    for (int j = 0; j < m; ++j) {
+      const std::size_t v = c0 + j;
+      const Bound& b = bound_[v];
+      const bool end = b.edge < 0;
+      const std::int32_t i = end ? -1 - b.edge : b.edge;
+      const axial::Edge& E = pose.edges[i];
+      const Vec3 o(d[0][j], d[1][j], d[2][j]);
+      const Partial* part = b.slot < 0 ? nullptr : &partial_[b.slot];
+      if (part && part->weight == 0) {
+        positions[v] = part->x;
+        if (normals) normals[v] = part->n;
+        continue;
+      }
+      if (folds && !end && axial::foldRatio(E, u[j], o) >= 1)
+        folds->push_back(static_cast<std::uint32_t>(v));
+      const Vec3 x = axial::placeAt(E, u[j]) + o;
+      if (!part) {
+        positions[v] = x;
+        if (normals) normals[v] = Vec3(nl[0][j], nl[1][j], nl[2][j]);
+        continue;
+      }
+      const double w = part->weight;
+      positions[v] = (1 - w) * part->x + w * x;
+      if (normals) {  // the rest normal turned by slerp(identity, F' F^T, w)
+        double qr[4];
+        axial::frameQuat(rest_.edges[i], u[j], qr);
+        const double qd[4] = {q[0][j], q[1][j], q[2][j], q[3][j]};
+        const Quat turn = unitQuat(qd) * unitQuat(qr).conjugate();
+        normals[v] = morph::slerp(Quat::Identity(), turn, w) * part->n;
+      }
+    }
+  }
+}
 
 void AxialBinding::deform(const AxialPose& pose, Vec3* positions, Vec3* normals,
                           const AxialDeformOptions& options) const {
@@ -51,42 +144,8 @@ void AxialBinding::deform(const AxialPose& pose, Vec3* positions, Vec3* normals,
   const std::size_t V = bound_.size();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, V, kBlock), [&](const auto& r) {
     io::checkInterrupt(options.interrupter);
-    std::vector<std::uint32_t>* foldsHere = folds ? &foldParts->local() : nullptr;
-    for (std::size_t v = r.begin(); v < r.end(); ++v) {
-      const Bound& b = bound_[v];
-      const Partial* part = b.slot < 0 ? nullptr : &partial_[b.slot];
-      if (part && part->weight == 0) {
-        positions[v] = part->x;
-        if (turnNormals) normals[v] = part->n;
-        continue;
-      }
-      const bool end = b.edge < 0;
-      const std::int32_t i = end ? -1 - b.edge : b.edge;
-      const axial::Edge& E = pose.edges[i];
-      const double u = b.u;
-      double q[4];
-      axial::frameQuat(E, u, q);
-      const Eigen::Matrix3d F = axial::rotationOf(q);
-      Vec3 d(b.d[0], b.d[1], b.d[2]);
-      if (scale) d *= (1 - u) * (*scale)[i] + u * (*scale)[i + 1];
-      const Vec3 o = F * d;
-      if (foldsHere && !end && axial::foldRatio(E, u, o) >= 1)
-        foldsHere->push_back(static_cast<std::uint32_t>(v));
-      const Vec3 x = axial::placeAt(E, u) + o;
-      if (!part) {
-        positions[v] = x;
-        if (turnNormals) normals[v] = F * localNormals_[v];
-        continue;
-      }
-      const double w = part->weight;
-      positions[v] = (1 - w) * part->x + w * x;
-      if (turnNormals) {  // the rest normal turned by slerp(identity, F' F^T, w)
-        double qr[4];
-        axial::frameQuat(rest_.edges[i], u, qr);
-        const Quat turn = unitQuat(q) * unitQuat(qr).conjugate();
-        normals[v] = morph::slerp(Quat::Identity(), turn, w) * part->n;
-      }
-    }
+    deformRange(pose, r.begin(), r.end(), positions, turnNormals ? normals : nullptr, scale,
+                folds ? &foldParts->local() : nullptr);
   });
   if (folds) {
     folds->clear();

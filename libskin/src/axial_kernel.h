@@ -19,18 +19,13 @@ inline Vec3 placeAt(const Edge& E, double u) {
   return E.P + u * E.e;
 }
 
-/// F(u) as a quaternion (w, x, y, z), not normalised: M(T -> n(u)) (R X)(u), with
-/// M = (|n| + T.n, T x n) and (R X)(u) = R X(0) + u (R X(1) - R X(0)).
+/// F(u) as a quaternion (w, x, y, z), not normalised: M(T -> n(u)) (R X)(u) with the minimal
+/// rotation M = (|n| + T.n, T x n) and (R X)(u) = R X(0) + u (R X(1) - R X(0)), expanded per
+/// edge into A(u) + |n(u)| (R X)(u) (AxialPose::Edge).
 inline void frameQuat(const Edge& E, double u, double q[4]) {
-  const Vec3 n = E.b0 + u * E.db;
-  const double mw = n.norm() + E.t0 + u * E.dt;
-  const Vec3 mv = E.c0 + u * E.dc;
-  const double gw = E.g0[0] + u * E.dg[0], gx = E.g0[1] + u * E.dg[1];
-  const double gy = E.g0[2] + u * E.dg[2], gz = E.g0[3] + u * E.dg[3];
-  q[0] = mw * gw - mv.x() * gx - mv.y() * gy - mv.z() * gz;
-  q[1] = mw * gx + gw * mv.x() + mv.y() * gz - mv.z() * gy;
-  q[2] = mw * gy + gw * mv.y() + mv.z() * gx - mv.x() * gz;
-  q[3] = mw * gz + gw * mv.z() + mv.x() * gy - mv.y() * gx;
+  const double nn = std::sqrt(E.k0 + u * (E.k1 + u * E.k2));
+  for (int k = 0; k < 4; ++k)
+    q[k] = E.A0[k] + u * (E.A1[k] + u * E.A2[k]) + nn * (E.g0[k] + u * E.dg[k]);
 }
 
 /// The rotation matrix of a quaternion that need not be unit (divided by its squared norm).

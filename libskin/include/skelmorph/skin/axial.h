@@ -76,13 +76,16 @@ struct AxialSummary {
 struct AxialPose {
   /// One edge's sweep, precomputed (the layout deform reads; world units).
   struct Edge {
-    morph::Vec3 P, e;               // start point, edge vector
-    morph::Vec3 b0, db;             // unit bisector at the start, b_{i+1} - b_i
-    morph::Vec3 c0, dc;             // T x b_i and its change: M(u)'s vector part
-    double t0 = 0, dt = 0;          // T . b_i and its change: M(u)'s scalar part less |n(u)|
-    double g0[4] = {}, dg[4] = {};  // R_i X(0) and X(1) - X(0) as (w, x, y, z): the rolled frame
-    double en0 = 0, den = 0;        // e . n(0) and its change: the fold test's denominator
-    double s0 = 0, length = 0;      // arc length at P, |e|
+    morph::Vec3 P, e;    // start point, edge vector
+    morph::Vec3 b0, db;  // unit bisector at the start, b_{i+1} - b_i
+    // F(u) as a quaternion (w, x, y, z), not normalised: A(u) + |n(u)| G(u), where
+    // A(u) = (T.n(u), T x n(u)) G(u) = A0 + u A1 + u^2 A2 and G(u) = g0 + u dg = (R_i X)(u),
+    // the frame rolled, and |n(u)|^2 = k0 + u k1 + u^2 k2.
+    double A0[4] = {}, A1[4] = {}, A2[4] = {};
+    double g0[4] = {}, dg[4] = {};
+    double k0 = 1, k1 = 0, k2 = 0;
+    double en0 = 0, den = 0;    // e . n(0) and its change: the fold test's denominator
+    double s0 = 0, length = 0;  // arc length at P, |e|
   };
   std::vector<Edge> edges;
   std::vector<morph::Quat> frames;  // the curve's own frames when it came without any
@@ -163,6 +166,9 @@ class AxialBinding {
  private:
   void bindAll(const std::vector<morph::Vec3>& vertices, const std::vector<morph::Vec3>* normals,
                const std::vector<double>* weights, const io::Interrupter* interrupter);
+  void deformRange(const AxialPose& pose, std::size_t begin, std::size_t end,
+                   morph::Vec3* positions, morph::Vec3* normals, const std::vector<double>* scale,
+                   std::vector<std::uint32_t>* folds) const;
 
   int points_ = 0;
   bool closed_ = false;
