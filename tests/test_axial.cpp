@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <random>
@@ -15,6 +16,8 @@
 #include <vector>
 
 #include "fixtures.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/frames.h"
 #include "skelmorph/morph/rotation.h"
@@ -103,6 +106,8 @@ TEST(Axial, ExactAtRest) {
     std::vector<Vec3> out;
     b.deform(curveOf(rest), out);
     EXPECT_LE(fixtures::maxDistance(out, v), 1e-12 * sizeOf(v)) << "closed " << closed;
+    std::printf("[ figure ] at rest (%s): largest |x' - x| / size %.3g\n", closed ? "loop" : "open",
+                fixtures::maxDistance(out, v) / sizeOf(v));
     // Frames given (Frenet, not the RPAF the binding would take): exact as well.
     const Curve framed{
         rest, closed ? std::vector<Quat>{} : morph::computeFrames(rest, morph::FrameType::Frenet)};
@@ -118,12 +123,16 @@ TEST(Axial, ExactUnderRigidMotions) {
     const std::vector<Vec3> rest = closed ? loop(40, 2, 0.3, 0.4) : fixtures::randomCurve(rng, 30);
     const std::vector<Vec3> v = around(rest, rng, 2000, 0.5);
     const AxialBinding b(v, curveOf(rest));
+    double worst = 0;
     for (int trial = 0; trial < 5; ++trial) {
       const fixtures::Rigid m = fixtures::randomRigid(rng);
       std::vector<Vec3> out;
       b.deform(curveOf(m.apply(rest)), out);
       EXPECT_LE(fixtures::maxDistance(out, m.apply(v)), 1e-12 * sizeOf(v)) << "closed " << closed;
+      worst = std::max(worst, fixtures::maxDistance(out, m.apply(v)) / sizeOf(v));
     }
+    std::printf("[ figure ] rigid motions (%s): largest error / size %.3g\n",
+                closed ? "loop" : "open", worst);
   }
 }
 
@@ -170,6 +179,10 @@ TEST(Axial, BentBarMatchesTheClosedForm) {
   EXPECT_LE(worst, 1e-3 * r);
   EXPECT_LE(worstN, 1e-3);
   EXPECT_LE(worstR, 1e-3 * r);
+  std::printf(
+      "[ figure ] bent bar: position error / r %.3g, normal error %.3g, distance "
+      "change / r %.3g, roll %.4f rad\n",
+      worst / r, worstN, worstR / r, phi);
   // At rest the normals are the input's.
   b.deform(curveOf(segment(L, n)), out, &normals);
   EXPECT_LE(fixtures::maxDistance(normals, m.n), 1e-12);
@@ -240,6 +253,10 @@ TEST(Axial, NoFlippedFaceWhereTheBendLeavesRoom) {
       EXPECT_GE(localKappa(v) * r, 0.8) << "vertex " << v << " reported folded";
     foldsSeen += folds.size();
   }
+  std::printf(
+      "[ figure ] random curves: %zu faces with kappa r < 0.9 tested, none flipped; "
+      "%zu fold reports\n",
+      tested, foldsSeen);
   EXPECT_GT(tested, m.f.size() * 4);
   EXPECT_GT(foldsSeen, 0u);  // the curves are bent enough somewhere for the report to matter
 }
@@ -269,6 +286,8 @@ TEST(Axial, ContinuousAcrossASharpJoint) {
       most = std::max(most, ratio), least = std::min(least, ratio);
     }
   // The frames turn by alpha / 2 along each edge beside the joint: stretch <= 1 + r alpha.
+  std::printf("[ figure ] sharp joint (60 deg, r 0.2): edge length ratios %.4f to %.4f\n", least,
+              most);
   EXPECT_LE(most, 1 + r * alpha);
   EXPECT_GE(least, 1 - r * alpha);
   for (const auto& f : m.f) {
@@ -321,11 +340,14 @@ TEST(Axial, ClosedLoopHasNoSeam) {
   EXPECT_EQ(b.summary().ambiguous, 0u);
   std::vector<Vec3> out;
   b.deform(curveOf(target), out);
+  double gap = 0;
   for (std::size_t ring = 0; ring < 4; ++ring)
     for (int j = 0; j < 16; ++j) {
       const std::size_t p = ring * 32 + j, q = p + 16;
+      if (ring == 0) gap = std::max(gap, (out[p] - out[q]).norm());
       EXPECT_LE((out[p] - out[q]).norm(), 1e3 * delta) << "angle " << at[ring] << " vertex " << j;
     }
+  std::printf("[ figure ] loop seam: rings 2e-7 apart across it end %.3g apart\n", gap);
 }
 
 TEST(Axial, ZoneFalloffAndWeights) {
@@ -444,6 +466,29 @@ TEST(Axial, SameBitsOnOneThread) {
     b.deform(curveOf(target), one);
   }
   EXPECT_EQ(std::memcmp(many.data(), one.data(), many.size() * sizeof(Vec3)), 0);
+}
+
+struct StopNow final : io::Interrupter {
+  bool stopRequested() const override { return true; }
+  int signal() const override { return 15; }
+};
+
+TEST(Axial, StopsWhenAsked) {
+  std::mt19937 rng(9);
+  const std::vector<Vec3> rest = fixtures::randomCurve(rng, 20);
+  const std::vector<Vec3> v = around(rest, rng, 1000, 0.3);
+  const StopNow stop;
+  try {
+    AxialBinding(v, curveOf(rest), {}, nullptr, nullptr, &stop);
+    ADD_FAILURE() << "binding did not stop";
+  } catch (const io::Interrupted& e) {
+    EXPECT_EQ(e.signal(), 15);
+  }
+  const AxialBinding b(v, curveOf(rest));
+  std::vector<Vec3> out;
+  skin::AxialDeformOptions o;
+  o.interrupter = &stop;
+  EXPECT_THROW(b.deform(curveOf(rest), out, nullptr, o), io::Interrupted);
 }
 
 template <class E>
