@@ -35,6 +35,9 @@ Quat unitQuat(const double q[4]) {
 // Vertices [begin, end) in chunks of kLanes: their frames' quaternions gathered from the edges,
 // then turned into rotations and applied in loops the compiler vectorises (the same operations
 // as axial::frameQuat and axial::rotationOf, in the same order), then placed and written.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 void AxialBinding::deformRange(const AxialPose& pose, std::size_t begin, std::size_t end,
                                Vec3* positions, Vec3* normals, const std::vector<double>* scale,
                                std::vector<std::uint32_t>* folds) const {
