@@ -2,8 +2,11 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "axial_kernel.h"
@@ -198,30 +201,45 @@ void AxialBinding::bindAll(const std::vector<Vec3>& vertices, const std::vector<
                            const std::vector<double>* weights, const io::Interrupter* interrupter) {
   const std::size_t V = vertices.size();
   const axial::EdgeTree tree(rest_, closed_, options_.ambiguity);
-  bound_.resize(V);
-  if (normals) localNormals_.resize(V);
-  std::vector<axial::Found> found(V);
-  std::vector<double> fold(V, 0.0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, V, 4096), [&](const auto& r) {
-    io::checkInterrupt(interrupter);
-    for (std::size_t v = r.begin(); v < r.end(); ++v) {
-      const axial::Found f = tree.find(vertices[v]);
-      found[v] = f;
-      const axial::Edge& E = rest_.edges[f.edge];
-      const Vec3 o = vertices[v] - axial::placeAt(E, f.u);
-      const Eigen::Matrix3d F = axial::frameAt(E, f.u);
-      const Vec3 d = F.transpose() * o;
-      const bool end = f.kind == axial::Kind::BeforeStart || f.kind == axial::Kind::AfterEnd;
-      bound_[v] = Bound{f.u, {d.x(), d.y(), d.z()}, end ? -1 - f.edge : f.edge, -1};
-      if (normals) localNormals_[v] = F.transpose() * (*normals)[v];
-      if (!end) fold[v] = axial::foldRatio(E, f.u, o);
-    }
-  });
+  // Not zeroed: the pages are first touched by the blocks below, in parallel and between polls
+  // (zeroing 2e6 vertices' arrays took over a second here before the first poll).
+  count_ = V;
+  bound_.reset(new Bound[V]);
+  if (normals) localNormals_.reset(new Vec3[V]);
+  std::unique_ptr<double[]> distance(new double[V]);
+  std::unique_ptr<std::uint8_t[]> flags(new std::uint8_t[V]);  // kind | 4 ambiguous | 8 folded
+  // simple_partitioner: every block at most 4096 vertices, so that a stop is seen within one
+  // (auto_partitioner hands a thread far larger ranges when nothing steals).
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, V, 4096),
+      [&](const auto& r) {
+        io::checkInterrupt(interrupter);
+        for (std::size_t v = r.begin(); v < r.end(); ++v) {
+          const axial::Found f = tree.find(vertices[v]);
+          const axial::Edge& E = rest_.edges[f.edge];
+          const Vec3 o = vertices[v] - axial::placeAt(E, f.u);
+          const Eigen::Matrix3d F = axial::frameAt(E, f.u);
+          const Vec3 d = F.transpose() * o;
+          const bool end = f.kind == axial::Kind::BeforeStart || f.kind == axial::Kind::AfterEnd;
+          bound_[v] = Bound{f.u, {d.x(), d.y(), d.z()}, end ? -1 - f.edge : f.edge, -1};
+          if (normals) localNormals_[v] = F.transpose() * (*normals)[v];
+          distance[v] = f.distance;
+          flags[v] = static_cast<std::uint8_t>(static_cast<int>(f.kind) | (f.ambiguous ? 4 : 0) |
+                                               (!end && axial::foldRatio(E, f.u, o) >= 1 ? 8 : 0));
+        }
+      },
+      tbb::simple_partitioner());
+  summarise(vertices, normals, weights, tree, distance.get(), flags.get());
+}
+
+// The weights (partial_, slots) and the summary, in vertex order.
+void AxialBinding::summarise(const std::vector<Vec3>& vertices, const std::vector<Vec3>* normals,
+                             const std::vector<double>* weights, const axial::EdgeTree& tree,
+                             const double* distance, const std::uint8_t* flags) {
   AxialSummary& s = summary_;
-  s.vertices = V;
-  for (std::size_t v = 0; v < V; ++v) {
-    const axial::Found& f = found[v];
-    const double w = smoothFall(f.distance, options_) * (weights ? (*weights)[v] : 1.0);
+  s.vertices = count_;
+  for (std::size_t v = 0; v < count_; ++v) {
+    const double w = smoothFall(distance[v], options_) * (weights ? (*weights)[v] : 1.0);
     if (w != 1) {
       bound_[v].slot = static_cast<std::int32_t>(partial_.size());
       partial_.push_back({w, vertices[v], normals ? (*normals)[v] : Vec3::Zero()});
@@ -231,19 +249,29 @@ void AxialBinding::bindAll(const std::vector<Vec3>& vertices, const std::vector<
       }
       ++s.partial;
     }
-    s.beforeStart += f.kind == axial::Kind::BeforeStart;
-    s.afterEnd += f.kind == axial::Kind::AfterEnd;
-    s.offPlane += f.kind == axial::Kind::OffPlane;
-    s.maxDistance = std::max(s.maxDistance, f.distance);
-    if (f.ambiguous && s.ambiguous++ < AxialSummary::kListed)
+    const auto kind = static_cast<axial::Kind>(flags[v] & 3);
+    s.beforeStart += kind == axial::Kind::BeforeStart;
+    s.afterEnd += kind == axial::Kind::AfterEnd;
+    s.offPlane += kind == axial::Kind::OffPlane;
+    s.maxDistance = std::max(s.maxDistance, distance[v]);
+    if ((flags[v] & 4) && s.ambiguous++ < AxialSummary::kListed) {
+      const axial::Found f = tree.find(vertices[v]);  // again, for the listed few
       s.ambiguousFirst.push_back({v, f.arc, f.distance, f.otherArc});
-    if (fold[v] >= 1 && s.folded++ < AxialSummary::kListed)
-      s.foldedFirst.push_back({v, f.arc, f.distance, fold[v]});
+    }
+    if ((flags[v] & 8) && s.folded++ < AxialSummary::kListed) {
+      const Place p = place(v);
+      const axial::Edge& E = rest_.edges[p.edge];
+      const double ratio = axial::foldRatio(E, p.u, vertices[v] - axial::placeAt(E, p.u));
+      s.foldedFirst.push_back({v, p.arc, distance[v], ratio});
+    }
   }
 }
 
 AxialBinding::Place AxialBinding::place(std::size_t v) const {
-  const Bound& b = bound_.at(v);
+  if (v >= count_)
+    throw std::out_of_range("vertex " + std::to_string(v) + " of a binding of " +
+                            std::to_string(count_) + " vertices");
+  const Bound& b = bound_[v];
   Place p;
   p.end = b.edge < 0;
   p.edge = p.end ? -1 - b.edge : b.edge;

@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include <algorithm>
 #include <cmath>
@@ -140,16 +141,20 @@ void AxialBinding::deform(const AxialPose& pose, Vec3* positions, Vec3* normals,
       if (!((*scale)[j] >= 0) || !std::isfinite((*scale)[j]))
         throw InvalidOptions("scale: value " + std::to_string(j) + " is " +
                              io::number((*scale)[j]) + ", not a finite number >= 0");
-  const bool turnNormals = normals && !localNormals_.empty();
+  const bool turnNormals = normals && localNormals_;
   std::vector<std::uint32_t>* folds = options.folds;
   std::optional<tbb::combinable<std::vector<std::uint32_t>>> foldParts;
   if (folds) foldParts.emplace();
-  const std::size_t V = bound_.size();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, V, kBlock), [&](const auto& r) {
-    io::checkInterrupt(options.interrupter);
-    deformRange(pose, r.begin(), r.end(), positions, turnNormals ? normals : nullptr, scale,
-                folds ? &foldParts->local() : nullptr);
-  });
+  const std::size_t V = count_;
+  // simple_partitioner: blocks of at most kBlock vertices, each polling the interrupter.
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, V, kBlock),
+      [&](const auto& r) {
+        io::checkInterrupt(options.interrupter);
+        deformRange(pose, r.begin(), r.end(), positions, turnNormals ? normals : nullptr, scale,
+                    folds ? &foldParts->local() : nullptr);
+      },
+      tbb::simple_partitioner());
   if (folds) {
     folds->clear();
     foldParts->combine_each([&](const std::vector<std::uint32_t>& p) {
@@ -163,8 +168,8 @@ void AxialBinding::deform(const morph::Curve& target, std::vector<Vec3>& positio
                           std::vector<Vec3>* normals, const AxialDeformOptions& options) const {
   AxialPose p;
   pose(target, p);
-  positions.resize(bound_.size());
-  if (normals && hasNormals()) normals->resize(bound_.size());
+  positions.resize(count_);
+  if (normals && hasNormals()) normals->resize(count_);
   deform(p, positions.data(), normals && hasNormals() ? normals->data() : nullptr, options);
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 namespace skelmorph::skin::axial {
 
@@ -148,22 +150,31 @@ Found EdgeTree::find(const Vec3& x) const {
       cand.add({last, 1, (w - E.e).norm(), total_, Kind::AfterEnd});
   };
 
-  std::int32_t stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& N = nodes_[stack[--top]];
-    if (boxDistance2(N.lo, N.hi, x) > cand.bound2()) continue;
+  // Best first: nodes in order of their boxes' distance, until the next is farther than the
+  // nearest place so far (grown by the tolerance). Depth first would find a far place first
+  // on curves that wind round the vertex (every half turn's plane passes through it) and then
+  // search everything within that distance.
+  thread_local std::vector<std::pair<double, std::int32_t>> heap;
+  heap.clear();
+  const auto later = [](const auto& a, const auto& b) { return a.first > b.first; };
+  heap.emplace_back(boxDistance2(nodes_[0].lo, nodes_[0].hi, x), 0);
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), later);
+    const auto [d2, id] = heap.back();
+    heap.pop_back();
+    if (d2 > cand.bound2()) break;
+    const Node& N = nodes_[id];
     if (N.left < 0) {
       for (std::int32_t k = N.first; k < N.first + N.count; ++k)
         consider(order_[k]);
       continue;
     }
-    const double dl = boxDistance2(nodes_[N.left].lo, nodes_[N.left].hi, x);
-    const double dr = boxDistance2(nodes_[N.right].lo, nodes_[N.right].hi, x);
-    const bool leftFirst = dl <= dr;  // pushed last, popped first
-    stack[top++] = leftFirst ? N.right : N.left;
-    stack[top++] = leftFirst ? N.left : N.right;
+    for (const std::int32_t c : {N.left, N.right}) {
+      const double dc = boxDistance2(nodes_[c].lo, nodes_[c].hi, x);
+      if (dc > cand.bound2()) continue;
+      heap.emplace_back(dc, c);
+      std::push_heap(heap.begin(), heap.end(), later);
+    }
   }
 
   Found f;

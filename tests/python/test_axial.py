@@ -183,3 +183,38 @@ def test_place_out_of_range():
     b = skelmorph.AxialBinding(np.zeros((2, 3)) + [0.5, 0.1, 0], segment(1, 5))
     with pytest.raises(IndexError):
         b.place(2)
+
+
+def test_ctrl_c_stops_a_long_binding_within_a_second():
+    import os
+    import signal
+    import subprocess
+    import sys
+    import textwrap
+    import time
+    # a binding of some seconds (2e6 vertices around a 4096-point helix) in a child python
+    script = textwrap.dedent("""\
+        import sys, numpy as np, skelmorph
+        s = np.linspace(0, 40, 4096)
+        rest = np.stack([np.cos(s), np.sin(s), 0.1 * s], 1)
+        rng = np.random.default_rng(1)
+        v = rest[rng.integers(0, 4096, 2000000)] + rng.normal(scale=0.3, size=(2000000, 3))
+        print("started", flush=True)
+        try:
+            for _ in range(20):
+                skelmorph.AxialBinding(v, rest)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(3)
+        print("finished", flush=True)
+        """)
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True,
+                         env=os.environ)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(0.5)
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    latency = time.monotonic() - sent
+    assert p.returncode == 3 and "interrupted" in out, out
+    assert latency < 1.0, latency

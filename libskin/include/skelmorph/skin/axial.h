@@ -17,12 +17,17 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/curve.h"
 
 namespace skelmorph::skin {
+
+namespace axial {
+class EdgeTree;  // libskin/src/axial_search.h
+}
 
 /// How a mesh is bound. Weights multiply: zone's, then the caller's per-vertex ones.
 struct AxialOptions {
@@ -105,7 +110,7 @@ struct AxialDeformOptions {
 
 /// A mesh's vertices bound to a rest curve. Binding is O(V log n) (a bounding-volume tree
 /// of the edges); deforming is O(V + n), parallel (TBB), writes into the caller's buffers, and
-/// gives the same bits whatever the thread count.
+/// gives the same bits whatever the thread count. Movable, not copyable.
 class AxialBinding {
  public:
   /// Binds `vertices` (world units) to `rest` (points validated as morph::validatePolyline;
@@ -138,10 +143,10 @@ class AxialBinding {
               std::vector<morph::Vec3>* normals = nullptr,
               const AxialDeformOptions& options = {}) const;
 
-  std::size_t vertexCount() const { return bound_.size(); }
+  std::size_t vertexCount() const { return count_; }
   int pointCount() const { return points_; }
   bool closed() const { return closed_; }
-  bool hasNormals() const { return !localNormals_.empty(); }
+  bool hasNormals() const { return localNormals_ != nullptr; }
   const AxialSummary& summary() const { return summary_; }
   /// Where vertex v is bound: edge, fraction u on it, arc length (world units), weight.
   struct Place {
@@ -166,6 +171,9 @@ class AxialBinding {
  private:
   void bindAll(const std::vector<morph::Vec3>& vertices, const std::vector<morph::Vec3>* normals,
                const std::vector<double>* weights, const io::Interrupter* interrupter);
+  void summarise(const std::vector<morph::Vec3>& vertices, const std::vector<morph::Vec3>* normals,
+                 const std::vector<double>* weights, const axial::EdgeTree& tree,
+                 const double* distance, const std::uint8_t* flags);
   void deformRange(const AxialPose& pose, std::size_t begin, std::size_t end,
                    morph::Vec3* positions, morph::Vec3* normals, const std::vector<double>* scale,
                    std::vector<std::uint32_t>* folds) const;
@@ -174,8 +182,9 @@ class AxialBinding {
   bool closed_ = false;
   AxialOptions options_;
   AxialPose rest_;
-  std::vector<Bound> bound_;
-  std::vector<morph::Vec3> localNormals_;  // F(u)^T n, when normals were given
+  std::size_t count_ = 0;
+  std::unique_ptr<Bound[]> bound_;               // one a vertex
+  std::unique_ptr<morph::Vec3[]> localNormals_;  // F(u)^T n, when normals were given
   std::vector<Partial> partial_;
   AxialSummary summary_;
 };
