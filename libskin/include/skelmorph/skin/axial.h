@@ -54,7 +54,8 @@ struct AxialPlace {
   double other = 0;
 };
 
-/// What binding found (for `check`): counts and the first few vertices of each kind.
+/// What binding found (for `check`): counts and the first few vertices (lowest indices) of
+/// each kind. Weight-0 vertices count as `still` only; every other count is of moving vertices.
 struct AxialSummary {
   static constexpr std::size_t kListed = 8;  ///< vertices listed of each kind, at most
   std::size_t vertices = 0;
