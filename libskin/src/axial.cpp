@@ -2,8 +2,11 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "axial_kernel.h"
@@ -47,12 +50,21 @@ void setEdge(AxialPose::Edge& E, const Quat& R, const Vec3& bs, const Vec3& be, 
   const Quat A = R * morph::rotX(-0.5 * rs);
   Quat B = R * morph::rotX(0.5 * re);
   if (A.coeffs().dot(B.coeffs()) < 0) B.coeffs() = -B.coeffs();
-  const double a[4] = {A.w(), A.x(), A.y(), A.z()}, b[4] = {B.w(), B.x(), B.y(), B.z()};
-  for (int k = 0; k < 4; ++k)
-    E.g0[k] = a[k], E.dg[k] = b[k] - a[k];
+  B.coeffs() -= A.coeffs();  // G(u) = A + u B
+  // L(u) = (T.n(u), T x n(u)) = L0 + u L1; A(u) = L(u) G(u) expanded in u.
+  const Vec3 c0 = T.cross(bs), c1 = T.cross(be) - c0;
+  const double t0 = T.dot(bs), t1 = T.dot(be) - t0;
+  const Quat L0(t0, c0.x(), c0.y(), c0.z()), L1(t1, c1.x(), c1.y(), c1.z());
+  const Quat q0 = L0 * A, q1a = L0 * B, q1b = L1 * A, q2 = L1 * B;
+  const auto put = [](double* to, const Quat& q) {
+    to[0] = q.w(), to[1] = q.x(), to[2] = q.y(), to[3] = q.z();
+  };
+  put(E.A0, q0), put(E.A2, q2), put(E.g0, A), put(E.dg, B);
+  Quat q1;
+  q1.coeffs() = q1a.coeffs() + q1b.coeffs();
+  put(E.A1, q1);
   E.b0 = bs, E.db = be - bs;
-  E.c0 = T.cross(bs), E.dc = T.cross(be) - E.c0;
-  E.t0 = T.dot(bs), E.dt = T.dot(be) - E.t0;
+  E.k0 = bs.squaredNorm(), E.k1 = 2 * bs.dot(E.db), E.k2 = E.db.squaredNorm();
   E.en0 = E.e.dot(bs), E.den = E.e.dot(be) - E.en0;
 }
 
@@ -189,30 +201,45 @@ void AxialBinding::bindAll(const std::vector<Vec3>& vertices, const std::vector<
                            const std::vector<double>* weights, const io::Interrupter* interrupter) {
   const std::size_t V = vertices.size();
   const axial::EdgeTree tree(rest_, closed_, options_.ambiguity);
-  bound_.resize(V);
-  if (normals) localNormals_.resize(V);
-  std::vector<axial::Found> found(V);
-  std::vector<double> fold(V, 0.0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, V, 4096), [&](const auto& r) {
-    io::checkInterrupt(interrupter);
-    for (std::size_t v = r.begin(); v < r.end(); ++v) {
-      const axial::Found f = tree.find(vertices[v]);
-      found[v] = f;
-      const axial::Edge& E = rest_.edges[f.edge];
-      const Vec3 o = vertices[v] - axial::placeAt(E, f.u);
-      const Eigen::Matrix3d F = axial::frameAt(E, f.u);
-      const Vec3 d = F.transpose() * o;
-      const bool end = f.kind == axial::Kind::BeforeStart || f.kind == axial::Kind::AfterEnd;
-      bound_[v] = Bound{f.u, {d.x(), d.y(), d.z()}, end ? -1 - f.edge : f.edge, -1};
-      if (normals) localNormals_[v] = F.transpose() * (*normals)[v];
-      if (!end) fold[v] = axial::foldRatio(E, f.u, o);
-    }
-  });
+  // Not zeroed: the pages are first touched by the blocks below, in parallel and between polls
+  // (zeroing 2e6 vertices' arrays took over a second here before the first poll).
+  count_ = V;
+  bound_.reset(new Bound[V]);
+  if (normals) localNormals_.reset(new Vec3[V]);
+  std::unique_ptr<double[]> distance(new double[V]);
+  std::unique_ptr<std::uint8_t[]> flags(new std::uint8_t[V]);  // kind | 4 ambiguous | 8 folded
+  // simple_partitioner: every block at most 4096 vertices, so that a stop is seen within one
+  // (auto_partitioner hands a thread far larger ranges when nothing steals).
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, V, 4096),
+      [&](const auto& r) {
+        io::checkInterrupt(interrupter);
+        for (std::size_t v = r.begin(); v < r.end(); ++v) {
+          const axial::Found f = tree.find(vertices[v]);
+          const axial::Edge& E = rest_.edges[f.edge];
+          const Vec3 o = vertices[v] - axial::placeAt(E, f.u);
+          const Eigen::Matrix3d F = axial::frameAt(E, f.u);
+          const Vec3 d = F.transpose() * o;
+          const bool end = f.kind == axial::Kind::BeforeStart || f.kind == axial::Kind::AfterEnd;
+          bound_[v] = Bound{f.u, {d.x(), d.y(), d.z()}, end ? -1 - f.edge : f.edge, -1};
+          if (normals) localNormals_[v] = F.transpose() * (*normals)[v];
+          distance[v] = f.distance;
+          flags[v] = static_cast<std::uint8_t>(static_cast<int>(f.kind) | (f.ambiguous ? 4 : 0) |
+                                               (!end && axial::foldRatio(E, f.u, o) >= 1 ? 8 : 0));
+        }
+      },
+      tbb::simple_partitioner());
+  summarise(vertices, normals, weights, tree, distance.get(), flags.get());
+}
+
+// The weights (partial_, slots) and the summary, in vertex order.
+void AxialBinding::summarise(const std::vector<Vec3>& vertices, const std::vector<Vec3>* normals,
+                             const std::vector<double>* weights, const axial::EdgeTree& tree,
+                             const double* distance, const std::uint8_t* flags) {
   AxialSummary& s = summary_;
-  s.vertices = V;
-  for (std::size_t v = 0; v < V; ++v) {
-    const axial::Found& f = found[v];
-    const double w = smoothFall(f.distance, options_) * (weights ? (*weights)[v] : 1.0);
+  s.vertices = count_;
+  for (std::size_t v = 0; v < count_; ++v) {
+    const double w = smoothFall(distance[v], options_) * (weights ? (*weights)[v] : 1.0);
     if (w != 1) {
       bound_[v].slot = static_cast<std::int32_t>(partial_.size());
       partial_.push_back({w, vertices[v], normals ? (*normals)[v] : Vec3::Zero()});
@@ -222,19 +249,29 @@ void AxialBinding::bindAll(const std::vector<Vec3>& vertices, const std::vector<
       }
       ++s.partial;
     }
-    s.beforeStart += f.kind == axial::Kind::BeforeStart;
-    s.afterEnd += f.kind == axial::Kind::AfterEnd;
-    s.offPlane += f.kind == axial::Kind::OffPlane;
-    s.maxDistance = std::max(s.maxDistance, f.distance);
-    if (f.ambiguous && s.ambiguous++ < AxialSummary::kListed)
+    const auto kind = static_cast<axial::Kind>(flags[v] & 3);
+    s.beforeStart += kind == axial::Kind::BeforeStart;
+    s.afterEnd += kind == axial::Kind::AfterEnd;
+    s.offPlane += kind == axial::Kind::OffPlane;
+    s.maxDistance = std::max(s.maxDistance, distance[v]);
+    if ((flags[v] & 4) && s.ambiguous++ < AxialSummary::kListed) {
+      const axial::Found f = tree.find(vertices[v]);  // again, for the listed few
       s.ambiguousFirst.push_back({v, f.arc, f.distance, f.otherArc});
-    if (fold[v] >= 1 && s.folded++ < AxialSummary::kListed)
-      s.foldedFirst.push_back({v, f.arc, f.distance, fold[v]});
+    }
+    if ((flags[v] & 8) && s.folded++ < AxialSummary::kListed) {
+      const Place p = place(v);
+      const axial::Edge& E = rest_.edges[p.edge];
+      const double ratio = axial::foldRatio(E, p.u, vertices[v] - axial::placeAt(E, p.u));
+      s.foldedFirst.push_back({v, p.arc, distance[v], ratio});
+    }
   }
 }
 
 AxialBinding::Place AxialBinding::place(std::size_t v) const {
-  const Bound& b = bound_.at(v);
+  if (v >= count_)
+    throw std::out_of_range("vertex " + std::to_string(v) + " of a binding of " +
+                            std::to_string(count_) + " vertices");
+  const Bound& b = bound_[v];
   Place p;
   p.end = b.edge < 0;
   p.edge = p.end ? -1 - b.edge : b.edge;

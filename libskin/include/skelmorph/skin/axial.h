@@ -17,12 +17,17 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/curve.h"
 
 namespace skelmorph::skin {
+
+namespace axial {
+class EdgeTree;  // libskin/src/axial_search.h
+}
 
 /// How a mesh is bound. Weights multiply: zone's, then the caller's per-vertex ones.
 struct AxialOptions {
@@ -49,7 +54,8 @@ struct AxialPlace {
   double other = 0;
 };
 
-/// What binding found (for `check`): counts and the first few vertices of each kind.
+/// What binding found (for `check`): counts and the first few vertices (lowest indices) of
+/// each kind. Weight-0 vertices count as `still` only; every other count is of moving vertices.
 struct AxialSummary {
   static constexpr std::size_t kListed = 8;  ///< vertices listed of each kind, at most
   std::size_t vertices = 0;
@@ -76,13 +82,16 @@ struct AxialSummary {
 struct AxialPose {
   /// One edge's sweep, precomputed (the layout deform reads; world units).
   struct Edge {
-    morph::Vec3 P, e;               // start point, edge vector
-    morph::Vec3 b0, db;             // unit bisector at the start, b_{i+1} - b_i
-    morph::Vec3 c0, dc;             // T x b_i and its change: M(u)'s vector part
-    double t0 = 0, dt = 0;          // T . b_i and its change: M(u)'s scalar part less |n(u)|
-    double g0[4] = {}, dg[4] = {};  // R_i X(0) and X(1) - X(0) as (w, x, y, z): the rolled frame
-    double en0 = 0, den = 0;        // e . n(0) and its change: the fold test's denominator
-    double s0 = 0, length = 0;      // arc length at P, |e|
+    morph::Vec3 P, e;    // start point, edge vector
+    morph::Vec3 b0, db;  // unit bisector at the start, b_{i+1} - b_i
+    // F(u) as a quaternion (w, x, y, z), not normalised: A(u) + |n(u)| G(u), where
+    // A(u) = (T.n(u), T x n(u)) G(u) = A0 + u A1 + u^2 A2 and G(u) = g0 + u dg = (R_i X)(u),
+    // the frame rolled, and |n(u)|^2 = k0 + u k1 + u^2 k2.
+    double A0[4] = {}, A1[4] = {}, A2[4] = {};
+    double g0[4] = {}, dg[4] = {};
+    double k0 = 1, k1 = 0, k2 = 0;
+    double en0 = 0, den = 0;    // e . n(0) and its change: the fold test's denominator
+    double s0 = 0, length = 0;  // arc length at P, |e|
   };
   std::vector<Edge> edges;
   std::vector<morph::Quat> frames;  // the curve's own frames when it came without any
@@ -102,7 +111,7 @@ struct AxialDeformOptions {
 
 /// A mesh's vertices bound to a rest curve. Binding is O(V log n) (a bounding-volume tree
 /// of the edges); deforming is O(V + n), parallel (TBB), writes into the caller's buffers, and
-/// gives the same bits whatever the thread count.
+/// gives the same bits whatever the thread count. Movable, not copyable.
 class AxialBinding {
  public:
   /// Binds `vertices` (world units) to `rest` (points validated as morph::validatePolyline;
@@ -135,10 +144,10 @@ class AxialBinding {
               std::vector<morph::Vec3>* normals = nullptr,
               const AxialDeformOptions& options = {}) const;
 
-  std::size_t vertexCount() const { return bound_.size(); }
+  std::size_t vertexCount() const { return count_; }
   int pointCount() const { return points_; }
   bool closed() const { return closed_; }
-  bool hasNormals() const { return !localNormals_.empty(); }
+  bool hasNormals() const { return localNormals_ != nullptr; }
   const AxialSummary& summary() const { return summary_; }
   /// Where vertex v is bound: edge, fraction u on it, arc length (world units), weight.
   struct Place {
@@ -163,13 +172,20 @@ class AxialBinding {
  private:
   void bindAll(const std::vector<morph::Vec3>& vertices, const std::vector<morph::Vec3>* normals,
                const std::vector<double>* weights, const io::Interrupter* interrupter);
+  void summarise(const std::vector<morph::Vec3>& vertices, const std::vector<morph::Vec3>* normals,
+                 const std::vector<double>* weights, const axial::EdgeTree& tree,
+                 const double* distance, const std::uint8_t* flags);
+  void deformRange(const AxialPose& pose, std::size_t begin, std::size_t end,
+                   morph::Vec3* positions, morph::Vec3* normals, const std::vector<double>* scale,
+                   std::vector<std::uint32_t>* folds) const;
 
   int points_ = 0;
   bool closed_ = false;
   AxialOptions options_;
   AxialPose rest_;
-  std::vector<Bound> bound_;
-  std::vector<morph::Vec3> localNormals_;  // F(u)^T n, when normals were given
+  std::size_t count_ = 0;
+  std::unique_ptr<Bound[]> bound_;               // one a vertex
+  std::unique_ptr<morph::Vec3[]> localNormals_;  // F(u)^T n, when normals were given
   std::vector<Partial> partial_;
   AxialSummary summary_;
 };
