@@ -31,6 +31,15 @@ check arc 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.x
 small "$(measure arc "$tmp/arc.obj")" 3e-3 && ok || bad "arc: distance to the skeleton off by $(measure arc "$tmp/arc.obj") R"
 small "$(measure normals "$tmp/arc.obj")" 3e-3 && ok || bad "arc: normals not radial: $(measure normals "$tmp/arc.obj")"
 measure same "$tmp/bar.obj" "$tmp/arc.obj" && ok || bad "arc: lines other than v and vn changed"
+# Shared normals (Blender's OBJ exporter: one vn a side, used by every ring): each is split
+# into one a vertex, so every vertex's normal turns with it; at rest the file reads back with
+# the same corners (vertex, vt, normal numbers), every line but v, vn and f the input's.
+check shared-rest 0 "$bin" deform "$tmp/bar_shared.obj" --rest "$tmp/rest.xyz" --to "$tmp/rest.xyz" -o "$tmp/shared-rest.obj"
+small "$(measure rest "$tmp/bar_shared.obj" "$tmp/shared-rest.obj")" 2e-12 && ok || bad "shared at rest: moved $(measure rest "$tmp/bar_shared.obj" "$tmp/shared-rest.obj")"
+measure corners "$tmp/bar_shared.obj" "$tmp/shared-rest.obj" && ok || bad "shared at rest: corners or other lines changed"
+check shared-arc 0 "$bin" deform "$tmp/bar_shared.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/shared-arc.obj"
+small "$(measure arc "$tmp/shared-arc.obj")" 3e-3 && ok || bad "shared arc: distance to the skeleton off by $(measure arc "$tmp/shared-arc.obj") R"
+small "$(measure normals "$tmp/shared-arc.obj")" 3e-3 && ok || bad "shared arc: normals not radial: $(measure normals "$tmp/shared-arc.obj")"
 # --keys K0 K1 --t 0 is the rest (the blend gives its first key back), --t 1 the arc's shape.
 check keys-0 0 "$bin" deform "$tmp/bar.obj" --keys "$tmp/rest.xyz" "$tmp/arc.xyz" --t 0 -o "$tmp/k0.obj"
 small "$(measure rest "$tmp/bar.obj" "$tmp/k0.obj")" 1e-11 && ok || bad "keys at t = 0: moved $(measure rest "$tmp/bar.obj" "$tmp/k0.obj")"

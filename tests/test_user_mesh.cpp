@@ -1,6 +1,7 @@
 // The user's own mesh as a template (skin/user_mesh.h): every format read and written back
 // byte for byte with its positions unchanged, moved positions read back equal, an OBJ object
-// picked and renumbered, and every hostile input refused with its place and reason.
+// picked and renumbered, OBJ normals shared by several vertices split into one a vertex, and
+// every hostile input refused with its place and reason.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -85,18 +87,99 @@ std::vector<std::string> linesWithout(const std::string& text, std::vector<std::
   return out;
 }
 
-// Reads `path`, writes it unchanged (byte for byte), moved and turned (read back equal, the
-// other lines kept), then the moved file back with the input's positions: the input again.
+// An OBJ face corner as a reader independent of the library's sees it: its vertex, texture
+// coordinate and normal (0-based, -1 none) and the numbers of its normal.
+struct ObjCorner {
+  int v = -1, vt = -1, vn = -1;
+  Vec3 n = Vec3::Constant(std::nan(""));
+  bool operator==(const ObjCorner& o) const {  // the normal by its numbers, not its index
+    return v == o.v && vt == o.vt && (n == o.n || (n.hasNaN() && o.n.hasNaN()));
+  }
+};
+
+// Every `f` corner of an OBJ text, in file order (indices from 1, or negative from the last
+// line defined so far).
+std::vector<ObjCorner> objCorners(const std::string& text) {
+  std::vector<ObjCorner> out;
+  std::vector<Vec3> vn;
+  int nv = 0, nvt = 0;
+  std::istringstream lines(text);
+  std::string line;
+  auto index = [](const std::string& s, int count) {
+    if (s.empty()) return -1;
+    const int i = std::stoi(s);
+    return i > 0 ? i - 1 : count + i;
+  };
+  while (std::getline(lines, line)) {
+    std::istringstream tok(line.substr(0, line.find('#')));
+    std::string tag;
+    tok >> tag;
+    if (tag == "v") ++nv;
+    if (tag == "vt") ++nvt;
+    if (tag == "vn") {
+      Vec3 n;
+      tok >> n.x() >> n.y() >> n.z();
+      vn.push_back(n);
+    }
+    if (tag != "f") continue;
+    for (std::string c; tok >> c;) {
+      const std::size_t s1 = c.find('/'), s2 = s1 == std::string::npos ? s1 : c.find('/', s1 + 1);
+      ObjCorner x;
+      x.v = index(c.substr(0, s1), nv);
+      if (s1 != std::string::npos) x.vt = index(c.substr(s1 + 1, s2 - s1 - 1), nvt);
+      if (s2 != std::string::npos) {
+        x.vn = index(c.substr(s2 + 1), int(vn.size()));
+        x.n = vn.at(std::size_t(x.vn));
+      }
+      out.push_back(x);
+    }
+  }
+  return out;
+}
+
+// Reads `path`, writes it unchanged (byte for byte; `shared`: its shared OBJ normals split,
+// the same mesh and corners, see expectSplit), moved and turned (read back equal, the other
+// lines kept), then the moved file back with the input's positions: the first file again.
 // `floats`: the file stores positions as floats (read back as the nearest float).
 void roundTrip(const std::string& path, const std::string& ext,
-               const std::vector<std::string>& vertexTags, bool floats = false) {
+               const std::vector<std::string>& vertexTags, bool floats = false,
+               bool shared = false);
+
+// `out`, written at rest from `in` whose OBJ normals are shared, is `in` with vn lines added
+// and faces renumbered: the same positions, UVs and faces, equal normals at every corner,
+// every other line kept, and it reads back as the same mesh, each normal used by one vertex.
+void expectSplit(const std::string& in, const std::string& out, const UserMesh& m) {
+  EXPECT_NE(slurp(out), slurp(in));
+  EXPECT_EQ(objCorners(slurp(out)), objCorners(slurp(in)));
+  EXPECT_EQ(linesWithout(slurp(out), {"vn ", "f "}), linesWithout(slurp(in), {"vn ", "f "}));
+  const UserMesh r = readUserMesh(out, m.object.empty() ? std::nullopt : std::optional(m.object));
+  EXPECT_EQ(r.positions, m.positions);
+  EXPECT_EQ(r.normals, m.normals);
+  EXPECT_EQ(r.normalVertex, m.normalVertex);
+  EXPECT_EQ(r.faceOffsets, m.faceOffsets);
+  EXPECT_EQ(r.faceVertices, m.faceVertices);
+  // Every corner using a vn of the file written is its normal's vertex's (the normals are
+  // the file's vn lines in order).
+  for (const ObjCorner& c : objCorners(slurp(out)))
+    if (c.vn >= 0) {
+      ASSERT_LT(std::size_t(c.vn), m.normalVertex.size());
+      EXPECT_EQ(m.normalVertex[std::size_t(c.vn)], c.v) << "vn " << c.vn + 1;
+    }
+}
+
+void roundTrip(const std::string& path, const std::string& ext,
+               const std::vector<std::string>& vertexTags, bool floats, bool shared) {
   SCOPED_TRACE(path);
   TempDir dir("user-mesh");
   const UserMesh m = readUserMesh(path);
   const std::string same = dir / ("same." + ext), move = dir / ("moved." + ext),
                     back = dir / ("back." + ext);
   writeUserMesh(m, m.positions, &m.normals, same, morph::UpAxis::Z);
-  EXPECT_EQ(slurp(same), slurp(path));
+  if (shared)
+    expectSplit(path, same, m);
+  else
+    EXPECT_EQ(slurp(same), slurp(path));
+  const std::string first = slurp(same);
   const std::vector<Vec3> p = moved(m.positions), n = turned(m.normals);
   writeUserMesh(m, p, m.normals.empty() ? nullptr : &n, move, morph::UpAxis::Z);
   const UserMesh r = readUserMesh(move);
@@ -108,11 +191,11 @@ void roundTrip(const std::string& path, const std::string& ext,
   EXPECT_EQ(r.faceVertices, m.faceVertices);
   EXPECT_EQ(r.normalVertex, m.normalVertex);
   if (!vertexTags.empty()) {
-    EXPECT_EQ(linesWithout(slurp(move), vertexTags), linesWithout(slurp(path), vertexTags));
+    EXPECT_EQ(linesWithout(slurp(move), vertexTags), linesWithout(first, vertexTags));
   }
-  EXPECT_NE(slurp(move), slurp(path));
+  EXPECT_NE(slurp(move), first);
   writeUserMesh(r, m.positions, &m.normals, back, morph::UpAxis::Z);
-  EXPECT_EQ(slurp(back), slurp(path));
+  EXPECT_EQ(slurp(back), first);
 }
 
 }  // namespace
@@ -125,10 +208,13 @@ TEST(UserMesh, ObjKeepsPolygonsUvsNormalsAndObjects) {
   EXPECT_EQ(m.faceOffsets, (std::vector<std::size_t>{0, 4, 7, 12}));
   // The tail's negative indices are the vertices before them.
   EXPECT_EQ(m.faceVertices, (std::vector<int>{0, 1, 2, 3, 3, 2, 4, 5, 6, 7, 8, 9}));
-  ASSERT_EQ(m.normals.size(), 2u);
-  EXPECT_EQ(m.normals[1], Vec3(0.6, 0, 0.8));
-  EXPECT_EQ(m.normalVertex, (std::vector<int>{0, 5}));  // the first corner using each
-  roundTrip(data("user_two_objects.obj"), "obj", {"v ", "vn "});
+  // Each object's one vn is used by its 5 vertices: split into one a vertex, each written
+  // after the vn it copies, in the order of the corners first using them.
+  ASSERT_EQ(m.normals.size(), 10u);
+  EXPECT_EQ(m.normals[4], Vec3(0, 0, 1));
+  EXPECT_EQ(m.normals[5], Vec3(0.6, 0, 0.8));
+  EXPECT_EQ(m.normalVertex, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+  roundTrip(data("user_two_objects.obj"), "obj", {"v ", "vn "}, false, true);
 }
 
 TEST(UserMesh, UnchangedVerticesKeepTheirTextMovedOnesAreWrittenShortest) {
@@ -154,7 +240,7 @@ TEST(UserMesh, ObjObjectIsPickedRenumberedAndKeepsItsState) {
   ASSERT_EQ(tail.vertexCount(), 5u);
   EXPECT_EQ(tail.positions[0], Vec3(2, 0, 0));
   EXPECT_EQ(tail.faceVertices, (std::vector<int>{0, 1, 2, 3, 4}));
-  EXPECT_EQ(tail.normalVertex, (std::vector<int>{0}));
+  EXPECT_EQ(tail.normalVertex, (std::vector<int>{0, 1, 2, 3, 4}));
   writeUserMesh(tail, tail.positions, nullptr, dir / "tail.obj", morph::UpAxis::Z);
   // The opening comment and mtllib, the object, the material, smoothing and group it takes
   // over from the lines before it, its own lines with positive indices.
@@ -164,9 +250,9 @@ TEST(UserMesh, ObjObjectIsPickedRenumberedAndKeepsItsState) {
             "o Tail\n"
             "usemtl skin\ns 1\ng body_front\n"
             "v 2 0 0\nv 3 0 0.25\nv 3 1 0.5\nv 2.5 1.5 0.75\nv 2 1 1\n"
-            "vn 0.6 0 0.8\n"
+            "vn 0.6 0 0.8\nvn 0.6 0 0.8\nvn 0.6 0 0.8\nvn 0.6 0 0.8\nvn 0.6 0 0.8\n"
             "g tail\n"
-            "f 1//1 2//1 3//1 4//1 5//1 # the tail's end\n"
+            "f 1//1 2//2 3//3 4//4 5//5 # the tail's end\n"
             "l 1 2\n");
   const UserMesh again = readUserMesh(dir / "tail.obj");
   expectSameGeometry(again, tail);
@@ -177,7 +263,7 @@ TEST(UserMesh, ObjObjectIsPickedRenumberedAndKeepsItsState) {
   writeUserMesh(body, moved(body.positions), nullptr, dir / "body.obj", morph::UpAxis::Z);
   const std::string text = slurp(dir / "body.obj");
   EXPECT_EQ(text.find("Tail"), std::string::npos);
-  EXPECT_NE(text.find("f 1/1/1 2/2/1 3/3/1 4/4/1\n"), std::string::npos);  // as it was
+  EXPECT_NE(text.find("f 1/1/1 2/2/2 3/3/3 4/4/4\n"), std::string::npos);  // vn split
   EXPECT_EQ(readUserMesh(dir / "body.obj").positions, moved(body.positions));
 }
 
@@ -214,6 +300,97 @@ TEST(UserMesh, ObjObjectNamesAreCheckedAsForCurves) {
   EXPECT_THROW(readUserMesh(data("user_cube.off"), std::string("A")), io::InputError);
 }
 
+TEST(UserMesh, ObjSharedNormalsAreSplitOnePerVertex) {
+  TempDir dir("user-mesh");
+  // vn 1 is used by 4 vertices, vn 3 by 2, vn 2 by one; vn 4 by none; relative indices.
+  const std::string in =
+      "# shared normals\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+      "vn 0 0 1 # up\nvn 1 0 0\n"
+      "f 1//1 2//1 3//1\n"
+      "vn 0 1 0\n"
+      "f 1//-3 3//-1 4//-3 # relative\n"
+      "f 4//3 3//3 2//2\n"
+      "vn 0.5 0.5 0.7071\n";
+  spit(dir / "s.obj", in);
+  const UserMesh m = readUserMesh(dir / "s.obj");
+  // In the order written: each vn, then its copies for the vertices of the corners after its
+  // first, placed after the last vn line before the face first using them.
+  EXPECT_EQ(m.normalVertex, (std::vector<int>{0, 1, 1, 2, 2, 3, 3, -1}));
+  EXPECT_EQ(m.normals, (std::vector<Vec3>{{0, 0, 1},
+                                          {1, 0, 0},
+                                          {0, 0, 1},
+                                          {0, 0, 1},
+                                          {0, 1, 0},
+                                          {0, 0, 1},
+                                          {0, 1, 0},
+                                          {0.5, 0.5, 0.7071}}));
+  writeUserMesh(m, m.positions, &m.normals, dir / "same.obj", morph::UpAxis::Z);
+  EXPECT_EQ(slurp(dir / "same.obj"),
+            "# shared normals\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+            "vn 0 0 1 # up\nvn 1 0 0\nvn 0 0 1\nvn 0 0 1\n"
+            "f 1//1 2//3 3//4\n"
+            "vn 0 1 0\nvn 0 0 1\nvn 0 1 0\n"
+            "f 1//1 3//5 4//6 # relative\n"
+            "f 4//7 3//5 2//2\n"
+            "vn 0.5 0.5 0.7071\n");
+  expectSplit(dir / "s.obj", dir / "same.obj", m);
+  roundTrip(dir / "s.obj", "obj", {"v ", "vn "}, false, true);
+  // Each normal turned on its own: the corners of a vertex read back its normal.
+  std::vector<Vec3> n = m.normals;
+  for (std::size_t k = 0; k < n.size(); ++k)
+    n[k] = Vec3(double(k), 1.0 / 3.0, -double(m.normalVertex[k]));
+  writeUserMesh(m, m.positions, &n, dir / "turned.obj", morph::UpAxis::Z);
+  for (const ObjCorner& c : objCorners(slurp(dir / "turned.obj")))
+    EXPECT_EQ(c.n.z(), -double(c.v));
+  EXPECT_EQ(readUserMesh(dir / "turned.obj").normals, n);
+
+  // One vn a vertex (and unused ones): nothing split, the file back byte for byte.
+  const std::string own =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\n"
+      "vn 1 0 0\nf 1//1 2//2 3//3\nf 3//-2 2//2 1//1\n";
+  spit(dir / "own.obj", own);
+  const UserMesh o = readUserMesh(dir / "own.obj");
+  EXPECT_EQ(o.normalVertex, (std::vector<int>{0, 1, 2, -1}));
+  writeUserMesh(o, o.positions, &o.normals, dir / "own-same.obj", morph::UpAxis::Z);
+  EXPECT_EQ(slurp(dir / "own-same.obj"), own);
+}
+
+TEST(UserMesh, ObjPickedObjectSplitsTheNormalsItShares) {
+  TempDir dir("user-mesh");
+  // B's first two corners use A's vn (relative -2), its last its own.
+  spit(dir / "ab.obj",
+       "o A\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n"
+       "o B\nv 0 0 1\nv 1 0 1\nv 0 1 1\nvn 1 0 0\nf -3//-2 -2//-2 -1//-1\n");
+  const UserMesh b = readUserMesh(dir / "ab.obj", std::string("B"));
+  EXPECT_EQ(b.faceVertices, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(b.normalVertex, (std::vector<int>{0, 2, 1}));
+  EXPECT_EQ(b.normals, (std::vector<Vec3>{{0, 0, 1}, {1, 0, 0}, {0, 0, 1}}));
+  writeUserMesh(b, b.positions, &b.normals, dir / "b.obj", morph::UpAxis::Z);
+  EXPECT_EQ(slurp(dir / "b.obj"),
+            "vn 0 0 1\no B\nv 0 0 1\nv 1 0 1\nv 0 1 1\nvn 1 0 0\nvn 0 0 1\n"
+            "f 1//1 2//3 3//2\n");
+  const UserMesh again = readUserMesh(dir / "b.obj", std::string("B"));
+  expectSameGeometry(again, b);
+  // A, picked, splits its own vn among its three vertices; B's is not read.
+  const UserMesh a = readUserMesh(dir / "ab.obj", std::string("A"));
+  EXPECT_EQ(a.normalVertex, (std::vector<int>{0, 1, 2}));
+  writeUserMesh(a, a.positions, &a.normals, dir / "a.obj", morph::UpAxis::Z);
+  EXPECT_EQ(slurp(dir / "a.obj"),
+            "o A\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\n"
+            "f 1//1 2//2 3//3\n");
+  // The whole file: A's vn split for A's other two vertices and for B's two using it, those
+  // after B's own vn (the last vn line before B's face).
+  const UserMesh whole = readUserMesh(dir / "ab.obj");
+  EXPECT_EQ(whole.normalVertex, (std::vector<int>{0, 1, 2, 5, 3, 4}));
+  writeUserMesh(whole, whole.positions, &whole.normals, dir / "w.obj", morph::UpAxis::Z);
+  EXPECT_EQ(slurp(dir / "w.obj"),
+            "o A\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\n"
+            "f 1//1 2//2 3//3\n"
+            "o B\nv 0 0 1\nv 1 0 1\nv 0 1 1\nvn 1 0 0\nvn 0 0 1\nvn 0 0 1\n"
+            "f 4//5 5//6 6//4\n");
+  expectSplit(dir / "ab.obj", dir / "w.obj", whole);
+}
+
 TEST(UserMesh, CrlfAndByteOrderMarkAreAccepted) {
   TempDir dir("user-mesh");
   std::string text = slurp(data("user_two_objects.obj")), crlf = "\xEF\xBB\xBF";
@@ -222,7 +399,7 @@ TEST(UserMesh, CrlfAndByteOrderMarkAreAccepted) {
   spit(dir / "crlf.obj", crlf);
   const UserMesh m = readUserMesh(dir / "crlf.obj");
   expectSameGeometry(m, readUserMesh(data("user_two_objects.obj")));
-  roundTrip(dir / "crlf.obj", "obj", {});
+  roundTrip(dir / "crlf.obj", "obj", {}, false, true);  // the vn lines added end in CRLF
   writeUserMesh(m, moved(m.positions), nullptr, dir / "moved.obj", morph::UpAxis::Z);
   const std::string out = slurp(dir / "moved.obj");
   EXPECT_EQ(out.compare(0, 3, "\xEF\xBB\xBF"), 0);

@@ -1,8 +1,10 @@
 // Wavefront OBJ as a template (user_mesh.h): every line kept, `v` and `vn` lines rewritten
-// when their values change; an object picked by its `o` name, its elements renumbered.
+// when their values change; an object picked by its `o` name, its elements renumbered; a `vn`
+// shared by the corners of several vertices split into one a vertex.
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <unordered_map>
 
 #include "skelmorph/io/error.h"
 #include "skelmorph/morph/error.h"
@@ -30,7 +32,8 @@ struct Corner {
 struct Element {
   std::size_t first = 0, count = 0;  // into ObjFile::corners
   char tag = 'f';
-  bool relative = false;  // a negative index: relative to the lines before it
+  bool relative = false;    // a negative index: relative to the lines before it
+  bool relativeVn = false;  // a negative normal index
 };
 
 // One `o` object: sections[0] is what comes before any `o`.
@@ -47,6 +50,7 @@ struct ObjFile {
   std::vector<Section> sections{Section{}};
   std::vector<Vec3> v, vn;
   std::vector<std::uint32_t> vSection, vtSection, vnSection;
+  std::vector<std::size_t> vnLine;  // each vn's line, into `lines`
   std::vector<Element> elements;
   std::vector<Corner> corners;
 };
@@ -103,10 +107,11 @@ void readElement(ObjFile& o, const std::vector<std::string_view>& tok, std::size
       if (!t.empty() || s2 == std::string_view::npos)
         x.vt = resolve(t, vt, "texture coordinate", c, path, lineNo, e.relative);
       if (s2 != std::string_view::npos)
-        x.vn = resolve(c.substr(s2 + 1), o.vn.size(), "normal", c, path, lineNo, e.relative);
+        x.vn = resolve(c.substr(s2 + 1), o.vn.size(), "normal", c, path, lineNo, e.relativeVn);
     }
     o.corners.push_back(x);
   }
+  e.relative = e.relative || e.relativeVn;
   o.elements.push_back(e);
 }
 
@@ -150,6 +155,7 @@ void parse(ObjFile& o, const std::string& bytes, const std::string& path) {
     } else if (tok[0] == "vn") {
       o.vn.push_back(readPoint(tok, "normal", o.vn.size() + 1, path, t.number));
       o.vnSection.push_back(line.section);
+      o.vnLine.push_back(o.lines.size());
       line.kind = LineKind::Vn, line.index = std::uint32_t(o.vn.size() - 1);
     } else if (tok[0] == "vt") {
       o.vtSection.push_back(line.section);
@@ -230,7 +236,7 @@ std::vector<int> renumber(const std::vector<char>& keep) {
 
 struct Kept {
   std::vector<char> section, v, vt, vn;
-  std::vector<int> newV, newVt, newVn;
+  std::vector<int> newV, newVt;
 };
 
 Kept keptParts(const ObjFile& o, std::optional<std::uint32_t> picked) {
@@ -255,18 +261,75 @@ Kept keptParts(const ObjFile& o, std::optional<std::uint32_t> picked) {
         if (x.vn >= 0) k.vn[x.vn] = 1;
       }
     }
-  k.newV = renumber(k.v), k.newVt = renumber(k.vt), k.newVn = renumber(k.vn);
+  k.newV = renumber(k.v), k.newVt = renumber(k.vt);
   return k;
 }
 
+// The normals as written: each kept `vn` in file order, each followed by the copies it gains
+// for the vertices of its corners but the first (one a vertex; user_mesh.h).
+struct Normals {
+  std::vector<int> vertex;  // each vn read: the (new) vertex of its first corner, -1 none
+  // The copies, in the order of their first corners: the vn copied, the vertex it belongs to,
+  // the kept vn line it is written after (the last one before its first corner).
+  std::vector<std::uint32_t> source, after;
+  std::vector<int> copyVertex;
+  std::vector<int> number;  // its number in the file written: vn j at j, copy c at vn.size() + c
+  std::vector<int> corner;  // each corner's normal in the file written, -1 none
+};
+
+Normals splitNormals(const ObjFile& o, const Kept& k) {
+  Normals s;
+  const std::size_t nvn = o.vn.size();
+  s.vertex.assign(nvn, -1);
+  s.corner.assign(o.corners.size(), -1);
+  std::unordered_map<std::uint64_t, int> copies;  // (vn, vertex) -> its normal, not the first
+  std::uint32_t lastVn = 0;
+  for (const ObjLine& line : o.lines) {
+    if (line.kind == LineKind::Vn && k.vn[line.index]) lastVn = line.index;
+    if (line.kind != LineKind::Element || !k.section[line.section]) continue;
+    const Element& e = o.elements[line.index];
+    for (std::size_t c = e.first; c < e.first + e.count; ++c) {
+      const Corner& x = o.corners[c];
+      if (x.vn < 0) continue;
+      const int v = k.newV[x.v];
+      int& first = s.vertex[x.vn];
+      if (first < 0 || first == v) {
+        first = v, s.corner[c] = x.vn;
+        continue;
+      }
+      const std::uint64_t key = (std::uint64_t(x.vn) << 32) | std::uint32_t(v);
+      const auto [at, made] = copies.emplace(key, int(nvn + s.source.size()));
+      if (made) {  // the vn lines before this element include x.vn's: lastVn >= x.vn
+        s.source.push_back(std::uint32_t(x.vn)), s.copyVertex.push_back(v);
+        s.after.push_back(lastVn);
+      }
+      s.corner[c] = at->second;
+    }
+  }
+  // Numbered in the order written: `after` grows with the file, as the copies were made.
+  s.number.assign(nvn + s.source.size(), -1);
+  int next = 0;
+  std::size_t c = 0;
+  for (std::size_t j = 0; j < nvn; ++j) {
+    if (!k.vn[j]) continue;
+    s.number[j] = next++;
+    for (; c < s.source.size() && s.after[c] == j; ++c)
+      s.number[nvn + c] = next++;
+  }
+  for (int& x : s.corner)
+    if (x >= 0) x = s.number[x];
+  return s;
+}
+
 // An element's line with its corners renumbered (positive indices), or "" when the numbers
-// it has are the new ones.
-std::string renumbered(const ObjFile& o, const Element& e, const Kept& k, std::string_view line) {
-  bool same = !e.relative;
+// it has are the new ones. `moved`: lines were dropped before it (an object picked: its
+// relative indices are wrong); `movedVn`: vn lines were added before it.
+std::string renumbered(const ObjFile& o, const Element& e, const Kept& k, const Normals& n,
+                       std::string_view line, bool moved, bool movedVn) {
+  bool same = !(e.relative && moved) && !(e.relativeVn && movedVn);
   for (std::size_t c = e.first; same && c < e.first + e.count; ++c) {
     const Corner& x = o.corners[c];
-    same = k.newV[x.v] == x.v && (x.vt < 0 || k.newVt[x.vt] == x.vt) &&
-           (x.vn < 0 || k.newVn[x.vn] == x.vn);
+    same = k.newV[x.v] == x.v && (x.vt < 0 || k.newVt[x.vt] == x.vt) && n.corner[c] == x.vn;
   }
   if (same) return {};
   std::string out(1, e.tag);
@@ -275,7 +338,7 @@ std::string renumbered(const ObjFile& o, const Element& e, const Kept& k, std::s
     out += " " + std::to_string(k.newV[x.v] + 1);
     if (x.vt >= 0 || x.vn >= 0) out += "/";
     if (x.vt >= 0) out += std::to_string(k.newVt[x.vt] + 1);
-    if (x.vn >= 0) out += "/" + std::to_string(k.newVn[x.vn] + 1);
+    if (x.vn >= 0) out += "/" + std::to_string(n.corner[c] + 1);
   }
   const std::size_t hash = line.find('#');
   if (hash != std::string_view::npos) out += " " + std::string(line.substr(hash));
@@ -291,27 +354,49 @@ bool keptOutside(const ObjLine& line, const std::string& bytes) {
   return line.kind == LineKind::Blank || lineTokens(c).empty();
 }
 
-void buildPieces(const ObjFile& o, const Kept& k, std::optional<std::uint32_t> picked,
-                 UserMeshFile& f) {
+// A kept vn line's piece, then those of its copies: its source's text as read (without its
+// comment), then this line's end (so CRLF stays CRLF). Returns the count of copies written.
+std::size_t normalPieces(const ObjFile& o, const Normals& n, const ObjLine& line,
+                         std::size_t copies, UserMeshFile& f) {
+  const TextLine& t = line.text;
+  f.pieces.push_back({t.begin, t.end, std::uint32_t(n.number[line.index]), FilePiece::Normal});
+  addCopy(f, t.end, t.next);
+  for (; copies < n.source.size() && n.after[copies] == line.index; ++copies) {
+    const TextLine& source = o.lines[o.vnLine[n.source[copies]]].text;
+    std::string_view text =
+        withoutComment({f.bytes.data() + source.begin, source.end - source.begin});
+    while (isBlank(text.back()))  // "vn" and its numbers are there
+      text.remove_suffix(1);
+    const int number = n.number[o.vn.size() + copies];
+    f.pieces.push_back(
+        {source.begin, source.begin + text.size(), std::uint32_t(number), FilePiece::Normal});
+    f.pieces.push_back({t.end, t.next, 0, FilePiece::Copy});
+  }
+  return copies;
+}
+
+void buildPieces(const ObjFile& o, const Kept& k, const Normals& n,
+                 std::optional<std::uint32_t> picked, UserMeshFile& f) {
   std::string carried;  // the last usemtl, s and g of the lines dropped before the object
   std::string lastState[3];
+  std::size_t copies = 0;  // the vn lines added so far
   for (const ObjLine& line : o.lines) {
     const TextLine& t = line.text;
     const std::string_view content(f.bytes.data() + t.begin, t.end - t.begin);
     const bool in = k.section[line.section];
-    if (line.kind == LineKind::V || line.kind == LineKind::Vn) {
-      const std::vector<char>& keep = line.kind == LineKind::V ? k.v : k.vn;
-      if (!keep[line.index]) continue;
-      const std::vector<int>& number = line.kind == LineKind::V ? k.newV : k.newVn;
-      f.pieces.push_back({t.begin, t.end, std::uint32_t(number[line.index]),
-                          line.kind == LineKind::V ? FilePiece::Vertex : FilePiece::Normal});
+    if (line.kind == LineKind::V) {
+      if (!k.v[line.index]) continue;
+      f.pieces.push_back({t.begin, t.end, std::uint32_t(k.newV[line.index]), FilePiece::Vertex});
       addCopy(f, t.end, t.next);
+    } else if (line.kind == LineKind::Vn) {
+      if (k.vn[line.index]) copies = normalPieces(o, n, line, copies, f);
     } else if (line.kind == LineKind::Vt) {
       if (k.vt[line.index]) addCopy(f, t.begin, t.next);
     } else if (line.kind == LineKind::Element) {
       if (!in) continue;
-      // The whole file: every index, relative ones too, is still right.
-      const std::string text = picked ? renumbered(o, o.elements[line.index], k, content) : "";
+      // The whole file without copies: every index, relative ones too, is still right.
+      const std::string text =
+          renumbered(o, o.elements[line.index], k, n, content, picked.has_value(), copies > 0);
       if (text.empty()) {
         addCopy(f, t.begin, t.next);
       } else {
@@ -334,22 +419,28 @@ void buildPieces(const ObjFile& o, const Kept& k, std::optional<std::uint32_t> p
   }
 }
 
-void fillMesh(const ObjFile& o, const Kept& k, UserMesh& m) {
+void fillMesh(const ObjFile& o, const Kept& k, const Normals& n, UserMesh& m) {
   for (std::size_t i = 0; i < o.v.size(); ++i)
     if (k.v[i]) m.positions.push_back(o.v[i]);
+  std::size_t count = 0;
   for (std::size_t i = 0; i < o.vn.size(); ++i)
-    if (k.vn[i]) m.normals.push_back(o.vn[i]);
-  m.normalVertex.assign(m.normals.size(), -1);
+    count += k.vn[i] ? 1 : 0;
+  count += n.source.size();
+  m.normals.resize(count);
+  m.normalVertex.assign(count, -1);
+  for (std::size_t i = 0; i < o.vn.size(); ++i)
+    if (k.vn[i]) m.normals[n.number[i]] = o.vn[i], m.normalVertex[n.number[i]] = n.vertex[i];
+  for (std::size_t c = 0; c < n.source.size(); ++c) {
+    const int at = n.number[o.vn.size() + c];
+    m.normals[at] = o.vn[n.source[c]], m.normalVertex[at] = n.copyVertex[c];
+  }
   for (const ObjLine& line : o.lines) {
     if (line.kind != LineKind::Element || !k.section[line.section]) continue;
     const Element& e = o.elements[line.index];
-    for (std::size_t c = e.first; c < e.first + e.count; ++c) {
-      const Corner& x = o.corners[c];
-      if (x.vn >= 0 && m.normalVertex[k.newVn[x.vn]] < 0)
-        m.normalVertex[k.newVn[x.vn]] = k.newV[x.v];
-      if (e.tag == 'f') m.faceVertices.push_back(k.newV[x.v]);
-    }
-    if (e.tag == 'f') m.faceOffsets.push_back(m.faceVertices.size());
+    if (e.tag != 'f') continue;
+    for (std::size_t c = e.first; c < e.first + e.count; ++c)
+      m.faceVertices.push_back(k.newV[o.corners[c].v]);
+    m.faceOffsets.push_back(m.faceVertices.size());
   }
 }
 
@@ -367,10 +458,11 @@ void readObjMesh(UserMesh& m, UserMeshFile& f, const std::optional<std::string>&
                        "free-form geometry ('" + o.sections[s].unsupportedTag +
                            "') is not supported in a mesh; convert it to polygons");
   const Kept k = keptParts(o, picked);
+  const Normals n = splitNormals(o, k);
   if (o.lines.empty() || o.lines.front().text.begin > 0)
     addCopy(f, 0, std::min<std::size_t>(3, f.bytes.size()));
-  buildPieces(o, k, picked, f);
-  fillMesh(o, k, m);
+  buildPieces(o, k, n, picked, f);
+  fillMesh(o, k, n, m);
   f.position = {FileSlot{1}, FileSlot{2}, FileSlot{3}};
   f.normal = {FileSlot{1}, FileSlot{2}, FileSlot{3}};
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes the deform command's test inputs into a folder: a bar mesh (a quad tube of radius R
-around the x axis from 0 to L, with vt and vn lines, a material and an object name), its rest
-segment, a circular arc of the same length starting at the segment's first point along its
+around the x axis from 0 to L, with vt and vn lines, a material and an object name), the same
+bar with its normals shared as Blender's OBJ exporter writes them (bar_shared.obj: one vn a
+side, used by every ring), its rest segment, a circular arc of the same length starting at the segment's first point along its
 direction, and the arc moved rigidly. Standard library only (tests/deform_tests.sh)."""
 import math
 import sys
@@ -17,8 +18,9 @@ def rigid(p):  # a rotation about (1, 2, 3) by 0.7 rad, then a translation
     return [p[k] * c + cr[k] * s + ax[k] * d * (1 - c) + (0.3, -1.2, 2.5)[k] for k in range(3)]
 
 
-def main(out):
-    with open(f"{out}/bar.obj", "w") as o:
+def bar(path, shared):
+    """The bar: one vn a vertex, or (shared) one vn a side used by every ring."""
+    with open(path, "w") as o:
         o.write("# a bar\nmtllib bar.mtl\no bar\nusemtl skin\n")
         for i in range(RINGS):
             for j in range(SIDES):
@@ -27,7 +29,7 @@ def main(out):
         for i in range(RINGS):
             for j in range(SIDES):
                 o.write("vt %r %r\n" % (j / SIDES, i / (RINGS - 1)))
-        for i in range(RINGS):  # one normal a vertex: each turns with its own vertex
+        for i in range(1 if shared else RINGS):  # per vertex: each turns with its own vertex
             for j in range(SIDES):
                 a = 2 * math.pi * j / SIDES
                 o.write("vn 0 %r %r\n" % (math.cos(a), math.sin(a)))
@@ -36,7 +38,13 @@ def main(out):
             for j in range(SIDES):
                 q = [i * SIDES + j, i * SIDES + (j + 1) % SIDES,
                      (i + 1) * SIDES + (j + 1) % SIDES, (i + 1) * SIDES + j]
-                o.write("f " + " ".join("%d/%d/%d" % (k + 1, k + 1, k + 1) for k in q) + "\n")
+                o.write("f " + " ".join("%d/%d/%d" % (k + 1, k + 1, (k % SIDES if shared else k) + 1)
+                                        for k in q) + "\n")
+
+
+def main(out):
+    bar(f"{out}/bar.obj", False)
+    bar(f"{out}/bar_shared.obj", True)
     rest = [(L * i / (N - 1), 0.0, 0.0) for i in range(N)]
     rad = L / math.pi
     arc = [(rad * math.sin(math.pi * i / (N - 1)), rad * (1 - math.cos(math.pi * i / (N - 1))), 0.0)

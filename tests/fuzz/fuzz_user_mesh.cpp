@@ -4,8 +4,10 @@
 // modulo 3 picks the OBJ object: none (the whole file), "" (the unnamed one) or "A". Anything but
 // an io::InputError is a bug, and so are: face offsets that do not increase by 3 or more from 0 to
 // the corners' count, a corner or a normal's vertex out of range, counts that disagree, a whole
-// file not written back byte for byte with its positions unchanged, and a file written with moved
-// positions and turned normals that does not read back with the same faces and counts.
+// file not written back byte for byte with its positions unchanged (an OBJ whose vn lines are
+// shared by several vertices gains vn lines: then the file written reads back as the same mesh
+// and is written back byte for byte), and a file written with moved positions and turned normals
+// that does not read back with the same faces and counts.
 #include <cstddef>
 #include <cstdint>
 #include <fstream>
@@ -44,6 +46,28 @@ std::string bytesOf(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// The `vn` lines of an OBJ text (a line whose first blank-separated token is "vn").
+std::size_t vnLines(const std::string& text) {
+  std::size_t count = 0, at = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  while (at < text.size()) {
+    while (at < text.size() && (text[at] == ' ' || text[at] == '\t' || text[at] == '\r'))
+      ++at;
+    const std::size_t end = text.find('\n', at);
+    const std::size_t stop = end == std::string::npos ? text.size() : end;
+    if (text.compare(at, 2, "vn") == 0 &&
+        (at + 2 == stop || text[at + 2] == ' ' || text[at + 2] == '\t' || text[at + 2] == '\r' ||
+         text[at + 2] == '#'))
+      ++count;
+    at = stop + 1;
+  }
+  return count;
+}
+
+bool sameMesh(const skin::UserMesh& a, const skin::UserMesh& b) {
+  return a.positions == b.positions && a.normals == b.normals && a.normalVertex == b.normalVertex &&
+         a.faceOffsets == b.faceOffsets && a.faceVertices == b.faceVertices;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -69,8 +93,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::fail("the mesh as read could not be written back");
   }
   const bool whole = pick == 0 || data[0] % 3 != 0;  // no OBJ object picked
-  if (whole && bytesOf(out) != std::string(reinterpret_cast<const char*>(data + 1), size - 1))
+  const std::string input(reinterpret_cast<const char*>(data + 1), size - 1);
+  const bool split = whole && data[0] % 3 == 0 && m.normals.size() != vnLines(input);
+  if (whole && !split && bytesOf(out) != input)
     fuzz::fail("the whole file was not written back byte for byte");
+  if (split) {  // shared vn lines split: the same mesh, and a fixed point of reading and writing
+    if (m.normals.size() < vnLines(input)) fuzz::fail("vn lines were lost");
+    const std::string first = bytesOf(out);
+    skin::UserMesh r;
+    try {
+      r = skin::readUserMesh(out);
+      skin::writeUserMesh(r, r.positions, &r.normals, out, morph::UpAxis::Z);
+    } catch (const io::InputError&) {
+      fuzz::fail("the file with its normals split could not be read back and written");
+    }
+    if (!sameMesh(r, m)) fuzz::fail("the file with its normals split reads back another mesh");
+    if (bytesOf(out) != first) fuzz::fail("the file with its normals split changed when rewritten");
+    if (vnLines(first) != m.normals.size()) fuzz::fail("not one vn line a normal");
+  }
   std::vector<skin::Vec3> p = m.positions, n = m.normals;
   for (skin::Vec3& x : p)
     x += skin::Vec3(0.25, -0.5, 1.0);

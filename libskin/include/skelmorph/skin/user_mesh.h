@@ -1,7 +1,8 @@
 // The user's own modeled mesh (.obj, .ply, .off), read as a template and written back with
 // moved positions and turned normals only: faces, vertex order, UVs, materials, groups,
 // comments, colours and every other property are the input's, byte for byte (axial
-// deformation, issue 39; docs/deform.md "Mesh files"). Project-own readers (no OpenMesh):
+// deformation, issue 39; docs/deform.md "Mesh files"), but for the `vn` lines an OBJ gains
+// when one is shared by several vertices (readUserMesh). Project-own readers (no OpenMesh):
 // polygons are kept as polygons, OBJ's per-corner texture coordinates and normals as they are.
 #pragma once
 
@@ -31,11 +32,12 @@ struct UserMesh {
   /// Vertex positions, world units, in file order (an OBJ object's: its own, in file order).
   std::vector<Vec3> positions;
   /// Normals (unit as the file gives them; not normalised): PLY's nx ny nz and NOFF's, one
-  /// per vertex, or OBJ's `vn` lines, in file order. Empty when the file has none.
+  /// per vertex, or OBJ's, one per (`vn`, vertex) pair, in the order of the file written
+  /// (readUserMesh: a `vn` shared by several vertices is split). Empty when the file has none.
   std::vector<Vec3> normals;
-  /// For each normal, the vertex whose rotation turns it: PLY and OFF the vertex itself;
-  /// OBJ the vertex of the first face corner (f, l or p) that uses the `vn`, or -1 when no
-  /// corner uses it (it is written back unchanged).
+  /// For each normal, the one vertex whose corners use it and whose rotation turns it: PLY
+  /// and OFF the vertex itself; OBJ the vertex of the (`vn`, vertex) pair, or -1 for a `vn`
+  /// no corner (f, l or p) uses (it is written back unchanged).
   std::vector<int> normalVertex;
   /// The faces as polygons (3 or more corners): face f's vertices, as indices into
   /// `positions`, are faceVertices[faceOffsets[f]] to faceVertices[faceOffsets[f + 1] - 1],
@@ -51,6 +53,13 @@ struct UserMesh {
 
 /// Reads a mesh, format by extension (.obj, .ply, .off; any case). OBJ: v, vn, f, l and p
 /// read (negative indices relative to the vertices defined so far), all else kept as text;
+/// a `vn` used by the corners of more than one vertex (exporters share them: Blender writes
+/// one for all the corners with the same normal) is split into one normal per vertex, so that
+/// each turns with its own vertex: the vertex of its first corner keeps the `vn` line, each
+/// other gets a copy of its numbers (comment dropped), a new `vn` line written after the
+/// last `vn` line before the first element using it, and the elements whose normal indices
+/// change are written anew with positive indices (every other byte kept). A file whose `vn`
+/// lines each belong to one vertex is not changed;
 /// `object` picks an object by its `o` name as the curve readers do (std::nullopt: the whole
 /// file; "": the unnamed one, the lines before the first `o` or an `o` without a name; a name
 /// given twice is refused). The object's vertices are those of its lines and those its
@@ -73,12 +82,13 @@ UserMesh readUserMesh(const std::string& path, const std::optional<std::string>&
 /// extension must name it). A vertex or normal equal to the input's (bit for bit, in the
 /// file's axes) keeps its text as it is; the others are written in the shortest form that
 /// reads back to the same double (PLY float properties: the same float). So unchanged
-/// positions give back the input byte for byte. Atomic (io::AtomicFile): nothing is left
-/// under `path` on any failure. Throws skin::InvalidOptions for counts that do not match the
-/// mesh, io::InputError naming the first vertex (or normal) that is not finite (or beyond
-/// single precision for a float PLY property) before any file is made, io::OutputError when
-/// the file cannot be written, io::Interrupted when `interrupter` asks to stop (polled every
-/// MiB).
+/// positions give back the input byte for byte (an OBJ with shared `vn`: with the lines its
+/// split adds, and the file written, read again, is written back byte for byte). Atomic
+/// (io::AtomicFile): nothing is left under `path` on any failure. Throws skin::InvalidOptions for
+/// counts that do not match the mesh, io::InputError naming the first vertex (or normal) that is
+/// not finite (or beyond single precision for a float PLY property) before any file is made,
+/// io::OutputError when the file cannot be written, io::Interrupted when `interrupter` asks to stop
+/// (polled every MiB).
 void writeUserMesh(const UserMesh& mesh, const std::vector<Vec3>& positions,
                    const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
                    const io::Interrupter* interrupter = nullptr);
