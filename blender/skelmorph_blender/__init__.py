@@ -14,11 +14,11 @@ bl_info = {
 
 if "bpy" in locals():  # F8 / script reload: pick up edited submodules
     import importlib
-    for _m in (module, files, scene_import, live, shapes, panel):  # noqa: F821
+    for _m in (module, files, scene_import, live, shapes, deform, panel):  # noqa: F821
         importlib.reload(_m)
 else:
     import bpy
-    from . import module, files, scene_import, live, shapes, panel
+    from . import module, files, scene_import, live, shapes, deform, panel
 
 _classes = None
 
@@ -26,16 +26,18 @@ _classes = None
 def register():
     global _classes
     _classes = (module.classes + scene_import.classes + live.classes + shapes.classes
-                + panel.classes)
+                + deform.classes + panel.classes)
     for cls in _classes:
         bpy.utils.register_class(cls)
     live.register()
     shapes.register()
+    deform.register()
     scene_import.register()
 
 
 def unregister():
     scene_import.unregister()
+    deform.unregister()
     shapes.unregister()
     live.unregister()
     for cls in reversed(_classes or ()):

@@ -1,7 +1,7 @@
 # The sidebar panel: 3D Viewport > Sidebar (N) > skelmorph.
 import bpy
 
-from . import live, module, shapes
+from . import deform, live, module, shapes
 
 
 class SKELMORPH_PT_main(bpy.types.Panel):
@@ -28,6 +28,7 @@ class SKELMORPH_PT_main(bpy.types.Panel):
         box.operator("skelmorph.blend_selected", text="Blend %d selected curves" % n
                      if n else "Blend selected curves", icon="MOD_CURVE").frames = ""
         box.operator("skelmorph.blend_shapes", text="Blend shapes (active = base)", icon="SHAPEKEY_DATA")
+        deform.draw_panel(layout, context)
         try:
             module.get()
         except module.AddonError:

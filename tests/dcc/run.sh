@@ -43,5 +43,11 @@ env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$h
   "$tmp/P" "$bin" "$here/scene.toml" "$tmp/addon" 2>&1 |
   grep -E '^(ok|FAIL|addon check|Error: Python|Traceback|  File|    |[A-Z][A-Za-z]*Error:)'
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+# The add-on's axial deformation against AxialBinding and Blender's Curve modifier.
+mkdir -p "$tmp/deform"
+env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$here/deform_check.py" -- \
+  "$tmp/P" "$tmp/deform" 2>&1 |
+  grep -E '^(ok|FAIL|deform check|Error: Python|Traceback|  File|    |[A-Z][A-Za-z]*Error:)'
+[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 set -e
 exit "$status"
