@@ -12,7 +12,7 @@ JOBS ?= 2
 FUZZ_DEPS := clang-14 libclang-rt-14-dev
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps fuzz-deps configure build demo test dcc-test sanitize-build sanitize tsan fuzz bench bench-peers clean
+.PHONY: all deps fuzz-deps configure build demo test dcc-test sanitize-build sanitize tsan fuzz bench bench-peers bench-blender-deform clean
 
 all: build
 
@@ -136,6 +136,14 @@ bench-peers: build
 	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_filter=BM_Process --benchmark_format=json \
 	  --benchmark_out=$(BUILD_DIR)/bench_peers.json --benchmark_out_format=json >/dev/null
 	/usr/bin/python3 bench/peers_table.py $(BUILD_DIR)/bench_peers.json
+
+# skelmorph's axial deformation against Blender's Curve modifier in one headless Blender run
+# (bench/blender_deform_peer.py, docs/deform.md): the snake's stretch and flips, a 1e6-vertex
+# mesh per frame, a 1e5-vertex mesh following a live blend.
+bench-blender-deform: build
+	@command -v blender >/dev/null 2>&1 || { echo "bench-blender-deform: blender is not installed (make dcc-test installs it)"; exit 1; }
+	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
+	  --python bench/blender_deform_peer.py 2>&1 | grep -v -E '^(Blender |Read |$$)'
 
 clean:
 	rm -rf $(BUILD_DIR) $(SAN_DIR) build-tsan build-fuzz out

@@ -746,7 +746,9 @@ gone = all(getattr(h, "__module__", "").split(".")[0] != "skelmorph_blender"
 addon_utils.enable("skelmorph_blender", default_set=True, handle_error=None)
 ours = [h for h in bpy.app.handlers.frame_change_post
         if getattr(h, "__module__", "").split(".")[0] == "skelmorph_blender"]
-check(gone and len(ours) == 1, "disable removes the frame handler and properties; enable adds one handler")
+# one handler each for the live objects (live.py) and the meshes following them (deform.py)
+check(gone and len(ours) == 2, "disable removes the frame handlers and properties; enable adds "
+      "one handler each for the live objects and the deformed meshes")
 
 print("addon check: %d failure(s), %.1f s" % (len(failures), time.time() - started))
 sys.exit(1 if failures else 0)
