@@ -60,6 +60,28 @@ check mix-count 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" "$data/arc_rev.
 says mix-count "2 values for 3 keys"
 check mix-sum 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights 0.5,0.6 -o "$tmp/x.xyz"
 says mix-sum "sum to"
+# Issue 37 (14): the sum as it is (not "1.000000"), weights too large to sum to 1, an
+# overflowing sum; --weights empty, with an empty or bad field (named by its place).
+check mix-sum-near 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights 0.50000001,0.5 -o "$tmp/x.xyz"
+says mix-sum-near "sum to 1.00000001"
+check mix-sum-huge 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights -3.4e38,3.4e38 -o "$tmp/x.xyz"
+says mix-sum-huge "weights as large as 3.4e+38 cannot sum to 1"
+check mix-sum-overflow 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights 1.7e308,1.7e308 -o "$tmp/x.xyz"
+says mix-sum-overflow "sum past the largest double"
+check mix-weights-empty 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights "" -o "$tmp/x.xyz"
+says mix-weights-empty "--weights: empty"
+check mix-weights-empty-inline 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights= -o "$tmp/x.xyz"
+says mix-weights-empty-inline "--weights: empty"
+check mix-weights-empty-field 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" "$data/arc.xyz" --weights 0.5,,0.5 -o "$tmp/x.xyz"
+says mix-weights-empty-field "field 2 of 3 is empty"
+check mix-weights-last-empty 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights 0.5,0.5, -o "$tmp/x.xyz"
+says mix-weights-last-empty "field 3 of 3 is empty"
+check mix-weights-word 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights 0.5,half -o "$tmp/x.xyz"
+says mix-weights-word "field 2 of 2 ('half') is not a number"
+[ ! -e "$tmp/x.xyz" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: output written for bad weights"; }
+check unknown-command 2 "$bin" nosuchcommand
+says unknown-command "unknown command 'nosuchcommand'"
+says unknown-command "the commands: blend, "
 # The arc is 9.41 long, the helix 12.63: (w, 1 - w) keeps edges positive for w < 3.92 only.
 check mix-edge-ok 0 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --weights 3.5,-2.5 --samples 30 -o "$tmp/y.xyz"
 check mix-edge-neg 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" --weights 4.5,-3.5 --samples 30 -o "$tmp/z.xyz"
@@ -357,10 +379,52 @@ stops() {  # stops NAME SIGNAL WANT_RC DELAY COMMAND...: signal after DELAY s, t
 }
 stops convolve-term TERM 143 1 "$bin" convolve "$tmp/long.xyz" --radius 0.05 --voxel 0.002 -o "$tmp/stop/c.vdb" --mesh "$tmp/stop/c.obj"
 stops convolve-int INT 130 1 "$bin" convolve "$tmp/long.xyz" --radius 0.05 --voxel 0.002 -o "$tmp/stop/c.vdb"
-stops tube-term TERM 143 0.5 "$bin" tube "$tmp/long.xyz" --radius 0.01 --sides 100 -o "$tmp/stop/t.ply"
+# tube-term at a known point (issue 37, 16): once the tube's temporary holds bytes (the sweep
+# is writing), the process is frozen (SIGSTOP), signalled, and let go (SIGCONT): it cannot
+# finish before the signal, however fast the machine (a 0.5 s delay lost the race here).
+stops_writing() {  # stops_writing NAME SIGNAL WANT_RC COMMAND...: as stops, at the first bytes
+  local name=$1 sig=$2 want=$3
+  shift 3
+  rm -rf "$tmp/stop" && mkdir -p "$tmp/stop"
+  "$@" >/dev/null 2>"$tmp/stop.err" &
+  local pid=$! waited=0
+  until [ -n "$(find "$tmp/stop" -type f -size +0 2>/dev/null)" ] || ! kill -0 "$pid" 2>/dev/null || [ "$waited" -ge 3000 ]; do
+    sleep 0.01; waited=$((waited + 1))
+  done
+  kill -STOP "$pid" 2>/dev/null
+  if ! kill -0 "$pid" 2>/dev/null || [ -z "$(find "$tmp/stop" -type f -size +0)" ]; then
+    fail=$((fail + 1)); echo "FAIL $name: no temporary with bytes seen (exit before writing?)"; kill -CONT "$pid" 2>/dev/null; wait "$pid"; return
+  fi
+  kill "-$sig" "$pid"
+  local t0 t1 rc
+  t0=$(date +%s%N)
+  kill -CONT "$pid"
+  wait "$pid"
+  rc=$?
+  t1=$(date +%s%N)
+  local ms=$(((t1 - t0) / 1000000)) left
+  left=$(ls -A "$tmp/stop")
+  if [ "$rc" -eq "$want" ] && [ "$ms" -le "$stop_ms" ] && [ -z "$left" ]; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL $name: exit $rc (expected $want) after $ms ms (limit $stop_ms), left: $left"; cat "$tmp/stop.err"; fi
+}
+stops_writing tube-term TERM 143 "$bin" tube "$tmp/long.xyz" --radius 0.01 --sides 100 -o "$tmp/stop/t.ply"
+stops_writing tube-int INT 130 "$bin" tube "$tmp/long.xyz" --radius 0.01 --sides 100 -o "$tmp/stop/t.ply"
 stops render-term TERM 143 1 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/stop/r.png" --width 4000 --height 4000 --samples 16
 # creature (about 2.5 s on two threads): the demo now runs in about a second, the delay
 stops run-term TERM 143 1 "$bin" run "$data/../../scenes/creature.toml" --out "$tmp/stop" --threads 2
+# Issue 37 (3): a 400-point ring becoming a trefoil over 40 frames, self_intersection "avoid"
+# (about 20 s of loop closures and contact searches on this machine: it cannot end before a
+# signal 1 s in). check and run stop within the limit, 130/143, nothing printed or written.
+{ printf 'version = 1\n[timeline]\nframes = [1, 40]\n[output]\nfolder = "out_c40"\nvdb = false\n'
+  printf '[[skeleton]]\nname = "loop"\nsamples = 400\nself_intersection = "avoid"\n'
+  printf '  [[skeleton.key]]\n  frame = 1\n  ring = { radius = 2.0, samples = 400 }\n'
+  printf '  [[skeleton.key]]\n  frame = 40\n  trefoil = { radius = 2.0, samples = 400 }\n'
+  printf '[[tube]]\nname = "t"\nskeleton = "loop"\nradius = 0.15\nsides = 16\n'
+  printf '[[convolution]]\nname = "b"\nskeletons = ["loop"]\nradius = 0.15\nvoxel = 0.05\n'; } >"$tmp/c40.toml"
+stops check-int INT 130 1 "$bin" check "$tmp/c40.toml"
+stops check-term TERM 143 1 "$bin" check "$tmp/c40.toml"
+stops run-c40-int INT 130 1 "$bin" run "$tmp/c40.toml" --out "$tmp/stop/out"
+[ ! -e "$tmp/stop/out" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL run-c40-int: the output folder was made"; }
 
 # A file size limit (a full disk): a clean error naming the file, exit 1, nothing left.
 ( ulimit -f 16; "$bin" tube "$data/helix.obj" --radius 0.1 --sides 64 -o "$tmp/big/huge.obj" ) >/dev/null 2>"$tmp/big.err" || true
@@ -450,6 +514,29 @@ chmod +x "$tmp/skew/bin/skelmorph-core" "$tmp/skew/libexec/skelmorph/skelmorph-m
 "$tmp/skew/bin/skelmorph" tube >"$tmp/stdout" 2>"$tmp/stderr"
 [ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = "beside|tube|" ] && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL launcher took another installation's program: '$(cat "$tmp/stdout")'"; }
+# Issue 37 (4): a skelmorph-mesh (or skelmorph-core) that is the launcher itself, as a link
+# or a copy, must not start the launcher for ever: a link is skipped (the same file), a copy
+# started by the launcher starts only skelmorph-core, one started a third time stops. Each
+# run bounded by `timeout` (without the guards it made 230 execve a second).
+selfcase() {  # selfcase NAME WANT_RC WANT_STDOUT_OR_STDERR_TEXT SETUP...
+  local name="$1" want="$2" text="$3" root="$tmp/self-$1"
+  shift 3
+  rm -rf "$root" && mkdir -p "$root/bin" "$root/libexec/skelmorph"
+  cp "$launcher" "$root/bin/skelmorph"
+  printf '#!/bin/sh\nprintf "%%s|" core "$@"\nexit 7\n' >"$root/core"
+  chmod +x "$root/core"
+  (cd "$root" && eval "$@")
+  timeout 10 "$root/bin/skelmorph" tube x.xyz >"$tmp/stdout" 2>"$tmp/stderr"
+  local rc=$?
+  if [ "$rc" -eq "$want" ] && grep -qF -- "$text" "$tmp/stdout" "$tmp/stderr"; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL launcher-self-$name: exit $rc (expected $want), '$(cat "$tmp/stdout" "$tmp/stderr")' lacks '$text'"; fi
+}
+selfcase mesh-link 7 "core|tube|x.xyz|" 'ln -s ../../bin/skelmorph libexec/skelmorph/skelmorph-mesh; mv core libexec/skelmorph/skelmorph-core'
+selfcase mesh-copy 7 "core|tube|x.xyz|" 'cp bin/skelmorph libexec/skelmorph/skelmorph-mesh; mv core libexec/skelmorph/skelmorph-core'
+selfcase core-link 1 "it is this launcher itself" 'ln -s ../../bin/skelmorph libexec/skelmorph/skelmorph-core'
+selfcase core-copy 1 "reinstall skelmorph" 'cp bin/skelmorph libexec/skelmorph/skelmorph-core'
+selfcase both-copies 1 "reinstall skelmorph" 'cp bin/skelmorph libexec/skelmorph/skelmorph-core; cp bin/skelmorph libexec/skelmorph/skelmorph-mesh; cp bin/skelmorph bin/skelmorph-core'
+
 # The files of both programs are the same bytes (skelmorph-core keeps tube and blend).
 core="$(dirname "$launcher")/skelmorph-core"
 for ext in obj ply stl; do

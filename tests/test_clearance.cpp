@@ -10,6 +10,8 @@
 #include <tuple>
 #include <vector>
 
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/shapes.h"
 #include "skelmorph/skin/clearance.h"
 #include "skelmorph/skin/error.h"
@@ -673,4 +675,35 @@ TEST(Clearance, TangleIsRefusedNotGathered) {
   } catch (const skin::InvalidOptions& e) {
     EXPECT_NE(std::string(e.what()).find("the skeletons are a tangle"), std::string::npos);
   }
+}
+
+// Issue 37 (3): the search polls its interrupter as it goes (every 64 segments), not only at
+// the end: asked to stop at the third poll, a 20,000-point coil stops there with
+// io::Interrupted carrying the signal; with no stop the same search answers (the coil touches
+// itself: a contact found, so the stop did cut real work short).
+TEST(Clearance, StopsWhenAskedMidSearch) {
+  struct StopAt : io::Interrupter {
+    explicit StopAt(int n) : n(n) {}
+    int n;
+    mutable int polls = 0;
+    bool stopRequested() const override { return ++polls >= n; }
+    int signal() const override { return 15; }
+  };
+  std::vector<Vec3> coil;
+  for (int i = 0; i < 20000; ++i) {
+    const double a = 0.01 * i;
+    coil.emplace_back(std::cos(a), std::sin(a), 0.002 * a);  // turns 0.0126 apart
+  }
+  const std::vector<ClearanceCurve> curves{withReach(coil, 0.01)};
+  StopAt never(1 << 30);
+  EXPECT_FALSE(findContacts(curves, nullptr, &never).empty());
+  EXPECT_GT(never.polls, 20000 / 64);
+  StopAt third(3);
+  try {
+    findContacts(curves, nullptr, &third);
+    FAIL() << "not stopped";
+  } catch (const io::Interrupted& e) {
+    EXPECT_EQ(e.signal(), 15);
+  }
+  EXPECT_EQ(third.polls, 3);
 }

@@ -32,6 +32,7 @@
 #include "skelmorph/io/format.h"
 #include "skelmorph/io/input.h"
 #include "skelmorph/io/interrupter.h"
+#include "skelmorph/io/text.h"
 
 using namespace skelmorph;
 using fixtures::slurp;
@@ -779,4 +780,17 @@ TEST(CommitQueue, AnEndThatThrowsReachesDrainAndTheQueueCannotWaitForItself) {
   EXPECT_NE(inner.find("queued from the queue's own thread"), std::string::npos) << inner;
   queue.batch().end(nullptr);
   EXPECT_NO_THROW(queue.drain()) << "reported once";
+}
+
+// Issue 37 (14): numbers in messages in the fewest digits that read back exactly: never
+// "1.000000" for 1.00000001, never 300 digits for 1e300.
+TEST(Text, ExactIsTheShortestRoundTrip) {
+  EXPECT_EQ(io::exact(1.00000001), "1.00000001");
+  EXPECT_EQ(io::exact(0.1), "0.1");
+  EXPECT_EQ(io::exact(1e300), "1e+300");
+  EXPECT_EQ(io::exact(-3.4e38), "-3.4e+38");
+  EXPECT_EQ(io::exact(0), "0");
+  for (double x : {3.141592653589793, 1 / 3.0, 1e-310, 1.7976931348623157e308, 0.30000000000000004})
+    EXPECT_EQ(std::strtod(io::exact(x).c_str(), nullptr), x) << io::exact(x);
+  EXPECT_EQ(io::exact(1 / 3.0).size(), 18u);  // 0.3333333333333333: 16 digits suffice
 }

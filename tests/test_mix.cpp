@@ -183,6 +183,32 @@ TEST(Mix, ExtrapolatesAndRefusesAnEdgeOfZeroLength) {
   EXPECT_THROW(mix.evaluate({NAN, 1.0}), morph::InvalidArgument);
 }
 
+// Issue 37 (14): the sum check says what the sum is. A sum of 1.00000001 is not "1.000000";
+// weights whose sum overflows, or so large that 1 is lost beside them (3.4e38 and 1 - 3.4e38
+// sum to 0 in doubles), are named as such; a sum within 1e-9 of 1 is accepted.
+TEST(Mix, TheSumCheckSaysWhatTheSumIs) {
+  const morph::Mixer mix({{fixtures::straight(20), {}}, {fixtures::planarArc(20), {}}});
+  const auto message = [&](std::vector<double> w) {
+    try {
+      mix.evaluate(w);
+    } catch (const morph::InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string near = message({0.50000001, 0.5});
+  EXPECT_NE(near.find("sum to 1.00000001"), std::string::npos) << near;
+  const std::string lost = message({1 - 3.4e38, 3.4e38});
+  EXPECT_NE(lost.find("sum to 0;"), std::string::npos) << lost;
+  EXPECT_NE(lost.find("weights as large as 3.4e+38 cannot sum to 1"), std::string::npos) << lost;
+  const std::string over = message({1.7e308, 1.7e308});
+  EXPECT_NE(over.find("past the largest double"), std::string::npos) << over;
+  EXPECT_EQ(over.find("inf"), std::string::npos) << over;
+  EXPECT_EQ(message({0.3, 0.7 + 5e-10}), "accepted");
+  const std::string off = message({0.3, 0.7 + 2e-9});
+  EXPECT_NE(off.find("sum to 1.000000002"), std::string::npos) << off;
+}
+
 // A mask: the second key acts on the second half of the curve only (weights as fields along
 // the normalised arc length). The first half is the first key's; the second half bends.
 TEST(Mix, AMaskedTargetActsOnItsPartOnly) {

@@ -7,6 +7,7 @@
 // holds what the files of that frame hold.
 #include <gtest/gtest.h>
 
+#include "fixtures.h"
 #include "scene_texts.h"
 #include "temp_files.h"
 
@@ -27,6 +28,7 @@
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/heap.h"
 #include "skelmorph/morph/curve_io.h"
+#include "skelmorph/morph/resample.h"
 #include "skelmorph/preview/mesh_read.h"
 #include "skelmorph/scene/budget.h"
 #include "skelmorph/scene/caches.h"
@@ -34,6 +36,7 @@
 #include "skelmorph/scene/record.h"
 #include "skelmorph/scene/run.h"
 #include "skelmorph/scene/scene.h"
+#include "skelmorph/skin/point_cache.h"
 
 using namespace skelmorph;
 using fixtures::slurp;
@@ -382,6 +385,50 @@ TEST(Run, StoppedResumeCountsTheFramesItKeeps) {
   std::ofstream(scene::frameName(dir.str(), "arm_tube", 2, "obj"), std::ios::app) << "# edited\n";
   const scene::RunReport again = scene::run(s, o, &stop, &stop);
   EXPECT_EQ(again.complete, (std::vector<int>{1, 3, 4}));
+}
+
+// Issue 37 (15b, d). A scene's frame is its timeline's curve at that frame, and the key itself
+// at a key frame (memory and files sharing a shift of the frame, f + 1, passed every test that
+// compares them); the run's point cache starts at the run's first frame (here 2, not 1) and
+// holds each frame's tube in order.
+TEST(Run, FramesAreTheTimelineAtTheirNumberAndTheCacheStartsAtTheFirst) {
+  std::string text = fixtures::sceneText("", fixtures::kArmTube);
+  const std::size_t at = text.find("frames = [1, 5]");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 15, "frames = [2, 5]");
+  const scene::Scene s = scene::parse(text, "late.toml", ".");
+  const scene::PreparedScene p = scene::prepare(s);
+  const std::size_t arm = 0;
+  ASSERT_EQ(s.skeletons[arm].name, "arm");
+  for (int f = 2; f <= 5; ++f) {
+    const morph::Curve want = p.timelines[arm].evaluate(f);
+    EXPECT_EQ(scene::evaluateFrame(p, f).curves.at("arm").points, want.points) << "frame " << f;
+  }
+  // Frame 5 is a key: its curve is the key's points resampled to the skeleton's samples.
+  const scene::Skeleton& sk = s.skeletons[arm];
+  ASSERT_EQ(sk.keys.back().frame, 5);
+  const std::vector<morph::Vec3> key =
+      morph::resampleArcLength(sk.keys.back().points, sk.options.samples);
+  EXPECT_LT(fixtures::maxDistance(scene::evaluateFrame(p, 5).curves.at("arm").points, key), 1e-9);
+  EXPECT_GT(fixtures::maxDistance(scene::evaluateFrame(p, 4).curves.at("arm").points, key), 1e-3)
+      << "frames 4 and 5 are alike: the comparison proves nothing";
+
+  TempDir dir;
+  ASSERT_TRUE(scene::run(s, into(dir)).finished());
+  const skin::PointCache pc = skin::readPointCache(dir.file("arm_tube.pc2"));
+  EXPECT_EQ(pc.info.first, 2);
+  ASSERT_EQ(pc.info.frames, 4);
+  for (int f = 2; f <= 5; ++f) {
+    const skin::Mesh m = scene::evaluateFrame(p, f).tubes.at("arm_tube");
+    ASSERT_EQ(std::size_t(pc.info.points), m.vertexCount());
+    double d = 0;
+    for (std::size_t v = 0; v < m.vertexCount(); ++v)
+      for (int c = 0; c < 3; ++c)
+        d = std::max(d,
+                     std::abs(double(pc.xyz[(std::size_t(f - 2) * m.vertexCount() + v) * 3 + c]) -
+                              m.positions[v][c]));
+    EXPECT_LT(d, 1e-5) << "cache sample " << f - 2 << " is not frame " << f;
+  }
 }
 
 // A frame in memory holds what its files hold: the curves' points exactly (the OBJ writer's

@@ -1,7 +1,9 @@
 // Generalized cylinders (skin::buildTube): analytic oracles over the shared test curves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -132,6 +134,33 @@ TEST(Tube, RoundCapIsAHalfSphere) {
   // Cylinder plus a sphere, polygonised: within 0.2 percent at this resolution.
   const double expected = M_PI * r * r * 3 + 4.0 / 3 * M_PI * r * r * r;
   EXPECT_NEAR(signedVolume(m), expected, 2e-3 * expected);
+}
+
+// Issue 37 (15a): a round cap's rings are at the latitudes phi_k = k pi / (2K), k = 1..K - 1,
+// then the pole (K = capRings): rings spaced k / (K + 1) also lie on the hemisphere, so the
+// test above lets them through; each ring's latitude is checked here, both ends.
+TEST(Tube, RoundCapRingsAreAtEqualLatitudes) {
+  const Curve c = curveOf(morph::lineCurve(Vec3::Zero(), Vec3(0, 0, 3), 4));
+  const double r = 0.7;
+  const int M = 12, K = 5;
+  TubeOptions o = tubeOptions(r, Profile::circle(M), Caps::Round);
+  o.capRings = K;
+  const Mesh m = buildTube(c, o);
+  std::vector<int> count[2] = {std::vector<int>(K + 1, 0), std::vector<int>(K + 1, 0)};
+  for (std::size_t v = 4 * M; v < m.vertexCount(); ++v) {
+    const Vec3& p = m.positions[v];
+    const int end = p.z() < 1.5 ? 0 : 1;
+    const double lift = end == 0 ? -p.z() : p.z() - 3;  // along the outward tangent
+    const double k = std::asin(std::clamp(lift / r, -1.0, 1.0)) / (0.5 * M_PI) * K;
+    const long nearest = std::lround(k);
+    EXPECT_NEAR(k, double(nearest), 1e-9) << "vertex " << v << " at latitude " << k << " / " << K;
+    if (nearest >= 1 && nearest <= K) ++count[end][nearest];
+  }
+  for (int end = 0; end < 2; ++end) {
+    for (int k = 1; k < K; ++k)
+      EXPECT_EQ(count[end][k], M) << "end " << end << ", ring " << k;
+    EXPECT_GE(count[end][K], 1) << "end " << end << ": no pole";
+  }
 }
 
 TEST(Tube, RadiusFieldScalesTheProfile) {

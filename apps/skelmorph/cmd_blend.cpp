@@ -1,6 +1,8 @@
 // skelmorph blend A B --t T: one blended curve between two key curves; skelmorph blend K0 K1
 // [K2 ...] --weights w0,w1[,...]: the keys mixed by weights in intrinsic space (morph/mix.h).
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 
 #include "app.h"
@@ -18,7 +20,8 @@ struct BlendArgs {
   std::vector<std::string> keys;
   std::string out;
   std::optional<double> t;
-  std::vector<double> weights;
+  std::string weightsText;      // --weights as given: w0,w1,...
+  std::vector<double> weights;  // parsed by parseWeights
   int samples = 0;
   double twist = 0;
   morph::BlendOptions options;  // the defaults --help shows
@@ -35,6 +38,34 @@ void blendTwo(const BlendArgs& args) {
   options.closed = keys.closed;
   const morph::Curve c = morph::blend(keys.key0, keys.key1, *args.t, options);
   morph::writePolyline(args.out, c.points, args.dcc.upAxis());
+}
+
+// "w0,w1,...": every field a number (CLI11's delimiter drops empty fields: "0.5,,0.5" was
+// taken as two weights); a field that is empty or no number is named by its position.
+std::vector<double> parseWeights(const std::string& text) {
+  if (text.empty())
+    throw io::InputError("--weights: empty; expected one weight per key, w0,w1,...");
+  std::vector<double> out;
+  std::size_t start = 0, count = 1;
+  for (char c : text)
+    count += c == ',';
+  for (std::size_t field = 1; field <= count; ++field) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    const std::string at =
+        "--weights '" + text + "': field " + std::to_string(field) + " of " + std::to_string(count);
+    if (item.empty()) throw io::InputError(at + " is empty; expected a number");
+    char* stop = nullptr;
+    errno = 0;
+    const double v = std::strtod(item.c_str(), &stop);
+    if (stop != item.c_str() + item.size() || item.find_first_of(" \t") != std::string::npos)
+      throw io::InputError(at + " ('" + item + "') is not a number");
+    if (errno == ERANGE && !std::isfinite(v))
+      throw io::InputError(at + " ('" + item + "') is beyond the doubles");
+    out.push_back(v);
+    start = end + 1;
+  }
+  return out;
 }
 
 void mixKeys(const BlendArgs& args) {
@@ -67,10 +98,9 @@ void addBlendCommand(CLI::App& root) {
       ->expected(2, -1);
   CLI::Option* t = cmd->add_option("--t", args->t, "blend time in [0, 1] of two keys")
                        ->check(CLI::Range(0.0, 1.0));
-  CLI::Option* w = cmd->add_option("--weights", args->weights,
+  CLI::Option* w = cmd->add_option("--weights", args->weightsText,
                                    "one weight per key, summing to 1 (any sign: above 1 or below "
-                                   "0 extrapolates): a mix in intrinsic space")
-                       ->delimiter(',');
+                                   "0 extrapolates): a mix in intrinsic space");
   t->excludes(w);
   w->excludes(t);
   addEnumOption(cmd, "--method", args->options.method, morph::kMethodNames,
@@ -102,10 +132,11 @@ void addBlendCommand(CLI::App& root) {
       "  skelmorph blend rest.xyz curl.xyz wave.xyz --weights 0.5,0.3,0.2 --samples 60 -o mix.obj\n"
       "  skelmorph blend key.xyz key.xyz --t 0.5 --twist 3.141592653589793 --twist-mode global "
       "-o straight.xyz\n");
-  cmd->callback([args]() {
+  cmd->callback([args, w]() {
     if (!std::isfinite(args->twist))
       throw io::InputError("--twist must be a finite angle in radians");
-    if (args->weights.empty()) {
+    if (w->count() > 0) args->weights = parseWeights(args->weightsText);
+    if (w->count() == 0) {
       if (!args->t) throw io::InputError("give --t T (two keys) or --weights w0,w1,... (a mix)");
       if (args->keys.size() != 2)
         throw io::InputError("--t blends two keys; " + std::to_string(args->keys.size()) +

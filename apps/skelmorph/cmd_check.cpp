@@ -122,7 +122,7 @@ void addCheckCommand(CLI::App& root) {
   cmd->callback([args]() {
     scene::Scene s = scene::load(args->path);
     // Encodes every key: bad curves fail here, before any run.
-    std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    std::vector<morph::Timeline> timelines = scene::buildTimelines(s, signalInterrupter());
     const double frameBytes = scene::frameBytes(s, timelines);
     if (args->json) {
       printJson(s, args->path, frameBytes);
@@ -130,9 +130,11 @@ void addCheckCommand(CLI::App& root) {
     }
     // What run would choose for skeletons that avoid self-intersection, then every frame's
     // contacts (a run warns of them, or refuses the scene for "error").
-    const std::vector<std::string> avoided = scene::avoidSelfIntersections(s, timelines);
+    // A stop (Ctrl-C) ends the search within milliseconds: exit 130 or 143, nothing printed.
+    const std::vector<std::string> avoided =
+        scene::avoidSelfIntersections(s, timelines, signalInterrupter());
     const std::vector<scene::SkinContact> contacts =
-        scene::rangeContacts(s, timelines, s.first, s.last);
+        scene::rangeContacts(s, timelines, s.first, s.last, signalInterrupter());
     std::cout << args->path << ": valid, version 1\n"
               << "frames " << s.first << "-" << s.last << " at " << s.fps << " fps ("
               << (s.last - s.first + 1) << " frames), output folder " << s.folder << "\n";

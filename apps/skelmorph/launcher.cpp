@@ -7,10 +7,14 @@
 // signals, the arguments as given). A tunable the user set is kept; one naming hugetlb
 // already, 0 too, wins. What it gains, measured as whole processes, is in
 // docs/performance.md ("Huge pages: the launcher"). The launcher uses the C library only: it
-// must cost next to nothing to load.
+// must cost next to nothing to load. After execv nothing of the launcher is left to check the
+// program's work (a skelmorph-mesh that exits 0 writing nothing gives exit 0): forking to wait
+// would give the program another PID and put a process between it and the signals; what the
+// cores write they check themselves (docs/reliability.md).
 #include <limits.h>
 #include <stdlib.h>
 #include <sys/auxv.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -24,6 +28,14 @@
 namespace {
 
 constexpr const char kTunable[] = "glibc.malloc.hugetlb=1";
+
+// A program that is this launcher (a link to it, or a copy of it installed as skelmorph-mesh
+// or skelmorph-core) would start the launcher again, for ever. Two guards: a candidate that is
+// this very file (st_dev, st_ino) is skipped; and the launcher marks what it starts with this
+// variable (the cores remove it), so that a launcher started by a launcher knows it stands in
+// for a program: it starts only skelmorph-core, and one started a third time stops.
+constexpr const char kDepth[] = "SKELMORPH_LAUNCHER_DEPTH";
+constexpr int kIsSelf = -1;  // an `error`: the candidate is this launcher's own file
 
 // This program's own path, links resolved (the core is beside the real file, not beside a
 // link to it): /proc/self/exe, or without /proc the path execve was given (AT_EXECFN).
@@ -65,7 +77,7 @@ void addTunable() {
 // launcher (the build folder), 1 where `cmake --install` puts it; `tried` and `error` say
 // where and why not.
 void start(const char* program, int k, const char* self, std::size_t dirLength, char** argv,
-           char (&tried)[PATH_MAX], int& error) {
+           const struct stat& own, char (&tried)[PATH_MAX], int& error) {
   char name[PATH_MAX];
   const int n =
       std::snprintf(name, sizeof name, "%s%s", k == 0 ? "" : SKELMORPH_CORE_FROM_BIN "/", program);
@@ -76,8 +88,18 @@ void start(const char* program, int k, const char* self, std::size_t dirLength, 
     error = ENAMETOOLONG;
     return;
   }
+  struct stat st {};
+  if (stat(tried, &st) == 0 && st.st_dev == own.st_dev && st.st_ino == own.st_ino) {
+    error = kIsSelf;
+    return;
+  }
   execv(tried, argv);  // returns only when it failed
   error = errno;
+}
+
+const char* describe(int error) {
+  return error == kIsSelf ? "it is this launcher itself (a link to it or the same file)"
+                          : std::strerror(error);
 }
 
 // `tube` and `blend` need no OpenVDB: their program, skelmorph-mesh, does not load it (its
@@ -98,20 +120,37 @@ int main(int, char** argv) {
     return 1;
   }
   addTunable();
+  // Started by a launcher in place of a program: this file is a copy of the launcher.
+  const char* depthText = std::getenv(kDepth);
+  const int depth = depthText != nullptr ? std::atoi(depthText) : 0;
+  if (depth >= 2) {
+    std::fprintf(stderr,
+                 "skelmorph: %s is a copy of the launcher installed in place of skelmorph-core "
+                 "or skelmorph-mesh (launchers started each other %d times): reinstall "
+                 "skelmorph\n",
+                 self, depth);
+    return 1;
+  }
+  setenv(kDepth, depth == 0 ? "1" : "2", 1);
+  struct stat own {};
+  if (stat(self, &own) != 0) own.st_ino = 0, own.st_dev = 0;
   const std::size_t dirLength = std::size_t(std::strrchr(self, '/') - self) + 1;
   char tried[2][PATH_MAX];
   int error[2];
   // Place by place, so that both programs come from one installation: beside the launcher
   // skelmorph-mesh for tube and blend, then skelmorph-core; then the installed ones. Without
   // skelmorph-mesh (or one that cannot run) the core runs those commands too.
-  const bool mesh = argv[0] != nullptr && meshCommand(argv[1]);
+  // A launcher standing in for a program (depth 1) starts only skelmorph-core: its
+  // skelmorph-mesh may be what started it.
+  const bool mesh = argv[0] != nullptr && meshCommand(argv[1]) && depth == 0;
   for (int k = 0; k < 2; ++k) {  // what the core's start says is what the message names
-    if (mesh) start("skelmorph-mesh", k, self, dirLength, argv, tried[k], error[k]);
-    start("skelmorph-core", k, self, dirLength, argv, tried[k], error[k]);
+    if (mesh) start("skelmorph-mesh", k, self, dirLength, argv, own, tried[k], error[k]);
+    start("skelmorph-core", k, self, dirLength, argv, own, tried[k], error[k]);
   }
-  const bool missing = error[0] == ENOENT && error[1] == ENOENT;
+  const auto gone = [](int e) { return e == ENOENT || e == kIsSelf; };
+  const bool missing = (gone(error[0]) && gone(error[1])) || depth > 0;
   std::fprintf(stderr, "skelmorph: cannot start the program skelmorph-core: %s: %s; %s: %s%s\n",
-               tried[0], std::strerror(error[0]), tried[1], std::strerror(error[1]),
+               tried[0], describe(error[0]), tried[1], describe(error[1]),
                missing ? " (reinstall skelmorph)" : "");
   return 1;
 }

@@ -1,5 +1,6 @@
 // skelmorph: animate 3D skeleton curves ([Lazarus 1995]) and the surfaces around them.
 #include <csignal>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@ int runCommand(int argc, char** argv) {
   // pages it is then faulted in 2 MiB at a time, not 4 KiB (a page fault costs this machine's
   // virtual CPUs microseconds: `convolve` at h 0.002 took 5,500 of them, 0.25 s -> 0.22 s).
   io::tuneHeap();
+  unsetenv("SKELMORPH_LAUNCHER_DEPTH");  // the launcher's mark: not for what this starts
   // A file size limit (ulimit -f) must fail the write with EFBIG, which the atomic writer
   // turns into a clean error, instead of killing the process mid-file.
   std::signal(SIGXFSZ, SIG_IGN);
@@ -57,11 +59,29 @@ int runCommand(int argc, char** argv) {
     const bool emptyArg = arg.empty() && std::string(args[i - 1]) != "--object",
                emptyInline = arg.size() > 2 && arg.back() == '=' && arg.rfind("--", 0) == 0;
     if (emptyArg || emptyInline) {
-      std::cerr << "skelmorph: "
-                << (emptyInline ? arg.substr(0, arg.size() - 1)
-                                : (i > 1 ? std::string(args[i - 1]) : std::string("an argument")))
-                << ": an empty value; expected I/N, a number, a path or a name\n"
+      const std::string option =
+          emptyInline ? arg.substr(0, arg.size() - 1)
+                      : (i > 1 ? std::string(args[i - 1]) : std::string("an argument"));
+      std::cerr << "skelmorph: " << option
+                << (option == "--weights"
+                        ? ": empty; expected one weight per key, w0,w1,...\n"
+                        : ": an empty value; expected I/N, a number, a path or a name\n")
                 << "(see 'skelmorph --help')\n";
+      return 2;
+    }
+  }
+  // A first argument that is neither an option nor a command (CLI11 says "A subcommand is
+  // required"): named, with the commands there are.
+  if (args.size() > 1 && args[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* c : root.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || c->get_name() == args[1];
+      names += (names.empty() ? "" : ", ") + c->get_name();
+    }
+    if (!known) {
+      std::cerr << "skelmorph: unknown command '" << args[1] << "'; the commands: " << names
+                << "\n(see 'skelmorph --help')\n";
       return 2;
     }
   }

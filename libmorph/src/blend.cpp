@@ -7,6 +7,7 @@
 
 #include "continuation.h"
 #include "kernels.h"
+#include "skelmorph/io/text.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/resample.h"
@@ -61,8 +62,8 @@ Blender::Blender(const Key& key0, const Key& key1, const BlendOptions& options)
 }
 
 Blender::Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options,
-                 std::size_t seam)
-    : options_(options), seam_(seam) {
+                 std::size_t seam, const io::Interrupter* interrupter)
+    : options_(options), interrupter_(interrupter), seam_(seam) {
   if (key0.length.size() != key1.length.size())
     throw InvalidArgument("keys have " + std::to_string(key0.length.size()) + " and " +
                           std::to_string(key1.length.size()) + " edges");
@@ -74,13 +75,14 @@ Blender::Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOption
                           std::to_string(key0.length.size()) + " edges" +
                           (options.closed ? "" : ": only loops have a seam"));
   prepare(key0, key1);
+  interrupter_ = nullptr;  // the caller's: not kept past the constructor
 }
 
 void Blender::prepare(const Intrinsic& key0, const Intrinsic& key1) {
   options_.speed.validate("speed field");
   for (std::size_t k = 0; k < options_.speed.value.size(); ++k)
     if (!(options_.speed.value[k] > 0))
-      throw InvalidArgument("speed field: value " + std::to_string(options_.speed.value[k]) +
+      throw InvalidArgument("speed field: value " + io::exact(options_.speed.value[k]) +
                             " of entry " + std::to_string(k) + " must be > 0");
   Intrinsic k0 = key0, k1 = key1;
   if (options_.roll == Roll::Minimal) {
@@ -179,6 +181,7 @@ void Blender::buildContinuation() {
     std::vector<double> length;
     std::vector<Quat> q;
     Curve c;
+    io::checkInterrupt(interrupter_);
     interpolateLoop(t, P0, R0, length, q);
     closeChain(P0, R0, length, q, c, options_.closure, start, &x);
   };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "skelmorph/io/text.h"
 #include "skelmorph/morph/error.h"
 
 namespace skelmorph::morph {
@@ -17,7 +18,7 @@ void ScalarField::validate(const char* what) const {
     if (!std::isfinite(position[k]) || !std::isfinite(value[k]))
       throw InvalidArgument(name + ": entry " + std::to_string(k) + " is not finite");
     if (position[k] < 0.0 || position[k] > 1.0)
-      throw InvalidArgument(name + ": position " + std::to_string(position[k]) + " of entry " +
+      throw InvalidArgument(name + ": position " + io::exact(position[k]) + " of entry " +
                             std::to_string(k) + " is outside [0, 1] (normalised arc length)");
     if (k > 0 && !(position[k] > position[k - 1]))
       throw InvalidArgument(name + ": positions must increase strictly (entry " +

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 #include <string>
 
 #include "continuation.h"
 #include "kernels.h"
+#include "skelmorph/io/text.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/intrinsic.h"
@@ -21,6 +23,29 @@ constexpr double kSumTolerance = 1e-9;
 
 std::string keyName(std::size_t k) {
   return "key " + std::to_string(k);
+}
+
+struct WeightSum {
+  double value = 0;        ///< the sum of the weights, as exactly as a double holds it
+  bool overflows = false;  ///< the sum is beyond the doubles (each weight finite)
+};
+
+// Neumaier's compensated sum of w[0..K) scaled by a power of 2 near 1 / largest (exact), so
+// that neither the sum nor its terms overflow and cancellation loses nothing: 3.4e38, -3.4e38
+// and 1 sum to 1, not 0.
+WeightSum sumWeights(const double* w, std::size_t K, double largest) {
+  int e = 0;
+  if (largest > 0) std::frexp(largest, &e);
+  double s = 0, c = 0;
+  for (std::size_t k = 0; k < K; ++k) {
+    const double x = std::ldexp(w[k], -e), t = s + x;
+    c += std::abs(s) >= std::abs(x) ? (s - t) + x : (x - t) + s;
+    s = t;
+  }
+  WeightSum out;
+  out.value = std::ldexp(s + c, e);
+  out.overflows = !std::isfinite(out.value);
+  return out;
 }
 
 }  // namespace
@@ -168,16 +193,29 @@ Mixer::Mixer(const std::vector<Key>& keys, const BlendOptions& options) : option
 void Mixer::check(const double* w, std::size_t rows, const char* where, bool indexed) const {
   const std::size_t K = keyCount();
   for (std::size_t r = 0; r < rows; ++r) {
-    double sum = 0;
+    const double* row = w + K * r;
+    double largest = 0;
     for (std::size_t k = 0; k < K; ++k) {
-      if (!std::isfinite(w[K * r + k]))
+      if (!std::isfinite(row[k]))
         throw InvalidArgument("the weight of " + keyName(k) + " is not finite");
-      sum += w[K * r + k];
+      largest = std::max(largest, std::abs(row[k]));
     }
-    if (!(std::abs(sum - 1) <= kSumTolerance))
-      throw InvalidArgument(std::string("the weights sum to ") + std::to_string(sum) + where +
-                            (indexed ? " " + std::to_string(r) : std::string()) +
-                            "; they must sum to 1");
+    const WeightSum sum = sumWeights(row, K, largest);
+    if (sum.overflows || !(std::abs(sum.value - 1) <= kSumTolerance)) {
+      std::string what = sum.overflows ? "the weights sum past the largest double (" +
+                                             io::exact(std::numeric_limits<double>::max()) + ")"
+                                       : "the weights sum to " + io::exact(sum.value);
+      what += where + (indexed ? " " + std::to_string(r) : std::string()) +
+              "; they must sum to 1 (within " + io::exact(kSumTolerance) + ")";
+      // Near a weight this large the doubles are further apart than the tolerance: 1 - w
+      // computed by the caller already lost the 1 it should add (3.4e38 and 1 - 3.4e38 sum to 0).
+      const double spacing = std::nextafter(largest, INFINITY) - largest;
+      if (spacing > kSumTolerance)
+        what += ": weights as large as " + io::exact(largest) +
+                " cannot sum to 1 that closely (doubles there are " + io::number(spacing, 3) +
+                " apart)";
+      throw InvalidArgument(what);
+    }
   }
 }
 
@@ -277,8 +315,7 @@ void mixStart(const double* w, const std::vector<Vec3>& P0, const Quat& R0mean,
 }
 
 [[noreturn]] void shrunkEdge(std::size_t i, double length) {
-  throw InvalidArgument("the weights make edge " + std::to_string(i) + " " +
-                        std::to_string(length) +
+  throw InvalidArgument("the weights make edge " + std::to_string(i) + " " + io::exact(length) +
                         " long; an extrapolation may not shrink an edge to zero or below");
 }
 

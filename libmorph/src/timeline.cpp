@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "skelmorph/io/text.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/resample.h"
@@ -103,7 +104,7 @@ Timeline::Timeline(Timeline&&) noexcept = default;
 Timeline& Timeline::operator=(Timeline&&) noexcept = default;
 
 Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
-                   const TimelineOptions& options)
+                   const TimelineOptions& options, const io::Interrupter* interrupter)
     : times_(times), options_(options) {
   if (keys.size() < 2)
     throw InvalidArgument("a timeline needs at least 2 keys, got " + std::to_string(keys.size()));
@@ -115,7 +116,7 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
       throw InvalidArgument("time of key " + std::to_string(k) + " is not finite");
     if (k > 0 && !(times[k] > times[k - 1]))
       throw InvalidArgument("key times must increase strictly: key " + std::to_string(k) + " at " +
-                            std::to_string(times[k]) + " follows " + std::to_string(times[k - 1]));
+                            io::exact(times[k]) + " follows " + io::exact(times[k - 1]));
   }
   if (options.samples != 0 && options.samples < 2)
     throw InvalidArgument("samples must be >= 2 (or 0 to keep the points), got " +
@@ -168,7 +169,7 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   if (!smooth) {
     segments_.reserve(keys.size() - 1);
     for (std::size_t k = 0; k + 1 < keys.size(); ++k)
-      segments_.emplace_back(enc[k], enc[k + 1], pair, seam_);
+      segments_.emplace_back(enc[k], enc[k + 1], pair, seam_, interrupter);
     return;
   }
 

@@ -39,14 +39,16 @@ skin::ClearanceCurve reachCurve(const morph::Curve& c, const morph::ScalarField&
 
 // The contacts of the skins that `keep` accepts (all when empty).
 std::vector<SkinContact> contactsOf(const Scene& s, const std::vector<morph::Curve>& curves,
-                                    double frame, const std::set<std::string>* keep) {
+                                    double frame, const std::set<std::string>* keep,
+                                    const io::Interrupter* interrupter) {
   std::vector<SkinContact> out;
   auto add = [&](const std::string& skinName, const std::vector<int>& skeletons,
                  const std::vector<skin::ClearanceCurve>& cc) {
     if (keep && !keep->count(skinName)) return;
+    io::checkInterrupt(interrupter);
     std::vector<skin::Contact> found;
     try {
-      found = skin::findContacts(cc);
+      found = skin::findContacts(cc, nullptr, interrupter);
     } catch (const skin::InvalidOptions& e) {  // a tangle: one entry says so
       SkinContact k;
       k.frame = frame;
@@ -132,22 +134,24 @@ std::string describe(const SkinContact& c) {
 }
 
 std::vector<SkinContact> frameContacts(const Scene& s, const std::vector<morph::Curve>& curves,
-                                       double frame) {
-  return contactsOf(s, curves, frame, nullptr);
+                                       double frame, const io::Interrupter* interrupter) {
+  return contactsOf(s, curves, frame, nullptr, interrupter);
 }
 
 std::vector<SkinContact> rangeContacts(const Scene& s,
                                        const std::vector<morph::Timeline>& timelines, int first,
-                                       int last) {
+                                       int last, const io::Interrupter* interrupter) {
   std::vector<SkinContact> out;
   for (int f = first; f <= last; ++f) {
-    const std::vector<SkinContact> c = frameContacts(s, evaluate(s, timelines, f), f);
+    io::checkInterrupt(interrupter);
+    const std::vector<SkinContact> c = frameContacts(s, evaluate(s, timelines, f), f, interrupter);
     out.insert(out.end(), c.begin(), c.end());
   }
   return out;
 }
 
-std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Timeline>& timelines) {
+std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Timeline>& timelines,
+                                                const io::Interrupter* interrupter) {
   std::vector<std::string> lines;
   for (std::size_t i = 0; i < s.skeletons.size(); ++i) {
     Skeleton& sk = s.skeletons[i];
@@ -168,14 +172,17 @@ std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Tim
     bool found = false;
     for (const morph::BlendOptions& b : choices) {
       sk.options.blend = b;
-      timelines[i] = buildTimeline(s, i);
+      timelines[i] = buildTimeline(s, i, interrupter);
       double worst = 0;
       bool clear = true;
-      for (int f = s.first; f <= s.last; ++f)
-        for (const SkinContact& c : contactsOf(s, evaluate(s, timelines, f), f, &skins)) {
+      for (int f = s.first; f <= s.last; ++f) {
+        io::checkInterrupt(interrupter);
+        for (const SkinContact& c :
+             contactsOf(s, evaluate(s, timelines, f), f, &skins, interrupter)) {
           clear = false;
           worst = std::min(worst, c.where.clearance);
         }
+      }
       if (&b == &choices.front()) worstKept = worst;
       if (clear) {
         lines.push_back("skeleton '" + sk.name + "': self_intersection = \"avoid\" chose " +
@@ -190,7 +197,7 @@ std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Tim
     }
     if (!found) {
       sk.options.blend = original;
-      timelines[i] = buildTimeline(s, i);
+      timelines[i] = buildTimeline(s, i, interrupter);
       lines.push_back("skeleton '" + sk.name +
                       "': self_intersection = \"avoid\": no choice of roll, twist mode and "
                       "method keeps it clear; kept " +

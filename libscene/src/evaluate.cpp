@@ -118,7 +118,7 @@ void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk) {
 
 }  // namespace
 
-morph::Timeline buildTimeline(const Scene& s, std::size_t i) {
+morph::Timeline buildTimeline(const Scene& s, std::size_t i, const io::Interrupter* interrupter) {
   const Skeleton& sk = s.skeletons[i];
   if (!sk.shapes.empty()) requireShapesMixEveryFrame(s, sk);
   std::vector<morph::Key> keys;
@@ -132,17 +132,17 @@ morph::Timeline buildTimeline(const Scene& s, std::size_t i) {
     times.push_back(times[0] + 1);
   }
   try {
-    return morph::Timeline(keys, times, sk.options);
+    return morph::Timeline(keys, times, sk.options, interrupter);
   } catch (const morph::Error& e) {
     requireValidKeys(s, sk);  // a key's curve: named by its line and column
     throw SceneError(s.path + ": skeleton '" + sk.name + "': " + e.what());
   }
 }
 
-std::vector<morph::Timeline> buildTimelines(const Scene& s) {
+std::vector<morph::Timeline> buildTimelines(const Scene& s, const io::Interrupter* interrupter) {
   std::vector<morph::Timeline> out;
   for (std::size_t i = 0; i < s.skeletons.size(); ++i)
-    out.push_back(buildTimeline(s, i));
+    out.push_back(buildTimeline(s, i, interrupter));
   return out;
 }
 

@@ -47,9 +47,9 @@ preview::Image renderSkins(const Scene& s, const FrameSkins& k, const preview::C
 
 }  // namespace detail
 
-PreparedScene prepare(const Scene& s) {
-  PreparedScene p{s, buildTimelines(s), {}};
-  p.choices = avoidSelfIntersections(p.scene, p.timelines);
+PreparedScene prepare(const Scene& s, const io::Interrupter* interrupter) {
+  PreparedScene p{s, buildTimelines(s, interrupter), {}};
+  p.choices = avoidSelfIntersections(p.scene, p.timelines, interrupter);
   return p;
 }
 

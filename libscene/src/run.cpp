@@ -58,7 +58,8 @@ class RunInterrupter final : public io::Interrupter {
 // frame of the scene ([timeline] frames), whatever the frames or the chunk pick: every chunk of
 // a farm run refuses alike, as "avoid" decides over the whole animation.
 void reportSelfIntersections(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                             const std::vector<int>& frames, Progress& progress) {
+                             const std::vector<int>& frames, Progress& progress,
+                             const io::Interrupter* interrupter) {
   std::size_t shown = 0, errors = 0;
   std::string firstError;
   const bool anyError = std::any_of(s.skeletons.begin(), s.skeletons.end(), [](const Skeleton& sk) {
@@ -67,7 +68,9 @@ void reportSelfIntersections(const Scene& s, const std::vector<morph::Timeline>&
   for (int f = anyError ? s.first : 0; anyError ? f <= s.last : f < int(frames.size()); ++f) {
     const int frame = anyError ? f : frames[f];
     const bool run = !anyError || std::binary_search(frames.begin(), frames.end(), frame);
-    for (const SkinContact& c : frameContacts(s, evaluate(s, timelines, frame), frame)) {
+    io::checkInterrupt(interrupter);
+    for (const SkinContact& c :
+         frameContacts(s, evaluate(s, timelines, frame), frame, interrupter)) {
       if (c.policy == SelfIntersection::Error) {
         if (errors++ == 0) firstError = describe(c);
         continue;
@@ -439,11 +442,11 @@ RunReport run(const Scene& scene, const RunOptions& options, Progress* progress,
   // Blend choices of skeletons that avoid self-intersection (over the whole animation, so
   // every chunk of a farm run chooses alike), then the contacts of this run's frames: warned
   // of, or the scene refused before anything is written ("error").
-  const PreparedScene p = prepare(scene);
+  const PreparedScene p = prepare(scene, interrupter);
   const Scene& s = p.scene;
   for (const std::string& line : p.choices)
     out.note(line);
-  reportSelfIntersections(s, p.timelines, report.frames, out);
+  reportSelfIntersections(s, p.timelines, report.frames, out, interrupter);
   report.folder = options.out.empty() ? s.folder : options.out;
   prepareFolder(report.folder, out);
   // The camera is fixed for the sequence; framing it evaluates every frame, so only for previews.

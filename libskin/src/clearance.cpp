@@ -21,6 +21,9 @@ constexpr double kFoldCos = 8 / (M_PI * M_PI) - 1;  // cos alpha where cos(alpha
 constexpr double kQuarter = 0.25;   // pieces are halved down to a quarter of the smaller reach
 constexpr int kMaxHalvings = 4096;  // per segment pair
 constexpr double kCellScale = 1.5;  // cell size over the typical grown box
+// Items between two polls of the interrupter: each item's pairs take microseconds (at most
+// 4096 halvings a pair), so a stop is seen within milliseconds.
+constexpr std::size_t kPollEvery = 64;
 
 std::string curveName(std::size_t k) {
   return "clearance curve " + std::to_string(k);
@@ -760,8 +763,8 @@ std::vector<Contact> contactsOf(const HitGroups& groups, const std::vector<Curve
 
 }  // namespace
 
-std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
-                                  ClearanceStats* stats) {
+std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves, ClearanceStats* stats,
+                                  const io::Interrupter* interrupter) {
   std::vector<CurveInfo> info = validate(curves);
   if (stats) *stats = {};
   if (curves.empty()) return {};
@@ -772,8 +775,11 @@ std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
   const PairTest test(segs, items, info, hierarchy);
   std::vector<Hit> hits;
   std::uint64_t tested = 0;
-  for (std::size_t a = 0; a < items.size(); ++a)
+  for (std::size_t a = 0; a < items.size(); ++a) {
+    if (a % kPollEvery == 0) io::checkInterrupt(interrupter);
     grid.forOverlaps(a, [&](std::size_t q) { test(a, q, hits, tested); });
+  }
+  io::checkInterrupt(interrupter);
   if (stats) stats->segmentPairsTested = tested;
   return contactsOf(HitGroups(std::move(hits), info), info, segs);
 }

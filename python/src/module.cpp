@@ -540,8 +540,8 @@ std::vector<std::string> contactsOf(const PyScene& s) {
   const scene::PreparedScene& p = s.prepare();
   std::vector<std::string> out;
   std::vector<scene::SkinContact> found;
-  runReleased([&](PythonInterrupter&) {
-    found = scene::rangeContacts(p.scene, p.timelines, p.scene.first, p.scene.last);
+  runReleased([&](PythonInterrupter& stop) {
+    found = scene::rangeContacts(p.scene, p.timelines, p.scene.first, p.scene.last, &stop);
   });
   for (const scene::SkinContact& c : found)
     out.push_back(scene::describe(c));

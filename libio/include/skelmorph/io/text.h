@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace skelmorph::io {
@@ -11,6 +12,17 @@ namespace skelmorph::io {
 inline std::string number(double v, int significant = 6) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  return buf;
+}
+
+/// `v` in the fewest significant digits (at most 17) that read back as `v` exactly: 1.00000001
+/// stays 1.00000001 (not "1.000000"), 0.1 stays 0.1, 1e300 stays 1e+300 (never 300 digits).
+inline std::string exact(double v) {
+  char buf[40];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
   return buf;
 }
 

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "skelmorph/io/interrupter.h"
 #include "skelmorph/io/names.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/curve.h"
@@ -72,8 +73,10 @@ class Blender {
   /// keys encoded closed, taken with the rolls and windings they have, both started at vertex
   /// `seam` of the curves they are (fromVertex; loopSeam() for in-betweens that do not depend on
   /// the curves' first point): the in-betweens are turned back by it, vertex 0 the curves' own).
+  /// `interrupter` is polled between the closures that build a loop's continuation (each
+  /// a few milliseconds; io::Interrupted), and not kept.
   Blender(const Intrinsic& key0, const Intrinsic& key1, const BlendOptions& options = {},
-          std::size_t seam = 0);
+          std::size_t seam = 0, const io::Interrupter* interrupter = nullptr);
 
   /// The blended curve at time t in [0, 1]: points and frames (twist included).
   void evaluate(double t, Curve& out) const;
@@ -106,6 +109,7 @@ class Blender {
   void crossingStart(double t, LoopCorrection& start) const;
 
   BlendOptions options_;
+  const io::Interrupter* interrupter_ = nullptr;  // while constructing only
   double roll_ = 0;
   Vec3 P0a_, P0b_;
   Slerp R0_;

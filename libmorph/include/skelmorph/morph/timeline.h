@@ -30,8 +30,10 @@ class Timeline {
  public:
   /// Throws InvalidArgument for fewer than 2 keys, times not strictly increasing,
   /// different point counts (when samples = 0) and bad options; InvalidCurve names the key.
+  /// `interrupter` is polled while the segments' Blenders are built (a loop's continuation
+  /// takes seconds for hundreds of points; io::Interrupted), and not kept.
   Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
-           const TimelineOptions& options = {});
+           const TimelineOptions& options = {}, const io::Interrupter* interrupter = nullptr);
   ~Timeline();
   Timeline(Timeline&&) noexcept;
   Timeline& operator=(Timeline&&) noexcept;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/timeline.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/clearance.h"
@@ -29,14 +30,16 @@ struct SkinContact {
 /// reach (clearance -0.031)".
 std::string describe(const SkinContact& c);
 
-/// The contacts of every skin at `frame` of curves made by scene::evaluate.
+/// The contacts of every skin at `frame` of curves made by scene::evaluate. `interrupter`
+/// (here and below) is polled inside the contact search and between frames and skins: a stop
+/// throws io::Interrupted within milliseconds.
 std::vector<SkinContact> frameContacts(const Scene& s, const std::vector<morph::Curve>& curves,
-                                       double frame);
+                                       double frame, const io::Interrupter* interrupter = nullptr);
 
 /// The contacts over frames first..last (inclusive), in frame order.
 std::vector<SkinContact> rangeContacts(const Scene& s,
                                        const std::vector<morph::Timeline>& timelines, int first,
-                                       int last);
+                                       int last, const io::Interrupter* interrupter = nullptr);
 
 /// For every skeleton whose policy is Avoid (parents first), the first blend choice, of the
 /// scene's own and then method x roll x twist mode, whose whole animation (the scene's frames)
@@ -44,6 +47,7 @@ std::vector<SkinContact> rangeContacts(const Scene& s,
 /// `timelines` are changed to it. Returns one line per such skeleton: the choice made, or
 /// that none keeps it clear (the scene's choice is kept then, and its contacts are reported
 /// like "warn").
-std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Timeline>& timelines);
+std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Timeline>& timelines,
+                                                const io::Interrupter* interrupter = nullptr);
 
 }  // namespace skelmorph::scene

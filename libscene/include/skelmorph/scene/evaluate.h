@@ -11,9 +11,12 @@
 namespace skelmorph::scene {
 
 /// The timeline of skeleton i (its keys encoded once). Throws SceneError naming it.
-morph::Timeline buildTimeline(const Scene& s, std::size_t i);
+/// `interrupter` is polled while a loop's timeline is built (seconds for hundreds of points).
+morph::Timeline buildTimeline(const Scene& s, std::size_t i,
+                              const io::Interrupter* interrupter = nullptr);
 /// One timeline per skeleton (keys encoded once). Throws SceneError naming the skeleton.
-std::vector<morph::Timeline> buildTimelines(const Scene& s);
+std::vector<morph::Timeline> buildTimelines(const Scene& s,
+                                            const io::Interrupter* interrupter = nullptr);
 
 /// The skeleton curves of every skeleton at `frame` (hierarchy applied: a child lives in its
 /// parent's frame at its attachment point), in scene order.

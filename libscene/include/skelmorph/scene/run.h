@@ -149,7 +149,9 @@ struct PreparedScene {
   std::vector<morph::Timeline> timelines;  ///< one per skeleton
   std::vector<std::string> choices;        ///< one line per "avoid" skeleton: what was chosen
 };
-PreparedScene prepare(const Scene& s);
+/// `interrupter` is polled between the frames and inside the contact search of the "avoid"
+/// choices (io::Interrupted).
+PreparedScene prepare(const Scene& s, const io::Interrupter* interrupter = nullptr);
 
 /// One frame of a scene in memory, what its files hold before they are written, keyed by the
 /// names the files take. In the scene's axes (z up): the files turn it to Scene::up.

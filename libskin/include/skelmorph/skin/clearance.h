@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/curve.h"
 
 namespace skelmorph::skin {
@@ -74,7 +75,10 @@ inline constexpr std::size_t kMaxContactPairs = 2'000'000;
 /// another size, reach not > 0 or not finite, a point not finite, a closed curve whose ends
 /// differ, a parent out of range or a parent chain that loops, attachArc outside the parent;
 /// and past kMaxContactPairs contacting segment pairs ("the skeletons are a tangle").
+/// `interrupter` is polled every 64 segments of the search (io::Interrupted: a stop within
+/// milliseconds).
 std::vector<Contact> findContacts(const std::vector<ClearanceCurve>& curves,
-                                  ClearanceStats* stats = nullptr);
+                                  ClearanceStats* stats = nullptr,
+                                  const io::Interrupter* interrupter = nullptr);
 
 }  // namespace skelmorph::skin
