@@ -1,9 +1,6 @@
 // Interpolating cubic spline and uniform arc-length resampling.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <cmath>
-
 #include "fixtures.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/resample.h"
@@ -83,45 +80,4 @@ TEST(Resample, RejectsBadInput) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("the largest curve accepted"), std::string::npos);
   }
-}
-
-// Issue 37 (17): a closed loop has no first vertex. An equilateral triangle resampled to 64
-// points (63 intervals, a vertex every 21 samples) from each of its three start vertices gives
-// one point set, shifted by 21 samples a start (the periodic spline: the not-a-knot one kept a
-// 120-degree turn at the seam and cut the other corners to 9 degrees); every corner turns alike.
-TEST(Resample, ClosedLoopFavoursNoVertex) {
-  const Vec3 v[3] = {{1, 0, 0}, {-0.5, std::sqrt(3.0) / 2, 0}, {-0.5, -std::sqrt(3.0) / 2, 0}};
-  std::vector<std::vector<Vec3>> out;
-  for (int start = 0; start < 3; ++start) {
-    std::vector<Vec3> loop;
-    for (int k = 0; k <= 3; ++k)
-      loop.push_back(v[(start + k) % 3]);
-    out.push_back(resampleArcLength(loop, 64));
-    ASSERT_EQ(out.back().size(), 64u);
-    EXPECT_EQ(out.back().front(), out.back().back());  // still closed
-  }
-  const int m = 63;
-  for (int start = 1; start < 3; ++start)
-    for (int i = 0; i < m; ++i)
-      EXPECT_LT((out[start][i] - out[0][(i + 21 * start) % m]).norm(), 1e-9)
-          << "start " << start << ", sample " << i;
-  const auto turn = [&](int i) {  // turning angle (radians) at sample i of the first output
-    const Vec3 a = out[0][i] - out[0][(i + m - 1) % m], b = out[0][(i + 1) % m] - out[0][i];
-    return std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0));
-  };
-  EXPECT_NEAR(turn(0), turn(21), 1e-9);
-  EXPECT_NEAR(turn(0), turn(42), 1e-9);
-  EXPECT_LT(turn(0), 0.5);  // rounded, not a corner (the average turn is 2 pi / 63)
-}
-
-// A smooth loop resampled stays on its curve across the seam as elsewhere: a 24-gon's
-// periodic spline is within 1e-4 of the unit circle at every sample.
-TEST(Resample, ClosedRingStaysRoundAtTheSeam) {
-  std::vector<Vec3> ring;
-  for (int k = 0; k <= 24; ++k) {
-    const double a = 2 * M_PI * (k % 24) / 24;
-    ring.emplace_back(std::cos(a), std::sin(a), 0);
-  }
-  for (const Vec3& p : resampleArcLength(ring, 101))
-    EXPECT_NEAR(p.norm(), 1.0, 1e-4);
 }

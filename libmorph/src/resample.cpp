@@ -9,62 +9,6 @@
 
 namespace skelmorph::morph {
 
-namespace {
-
-// Solves the tridiagonal system lower[r] x[r-1] + diag[r] x[r] + upper[r] x[r+1] = rhs[r]
-// (Thomas algorithm; diag and rhs are overwritten).
-std::vector<Vec3> solveTridiagonal(const std::vector<double>& lower, std::vector<double> diag,
-                                   const std::vector<double>& upper, std::vector<Vec3> rhs) {
-  const std::size_t m = diag.size();
-  for (std::size_t k = 1; k < m; ++k) {
-    const double w = lower[k] / diag[k - 1];
-    diag[k] -= w * upper[k - 1];
-    rhs[k] -= w * rhs[k - 1];
-  }
-  std::vector<Vec3> x(m);
-  x[m - 1] = rhs[m - 1] / diag[m - 1];
-  for (std::size_t k = m - 1; k-- > 0;)
-    x[k] = (rhs[k] - upper[k] * x[k + 1]) / diag[k];
-  return x;
-}
-
-// The second derivatives of the periodic spline through a closed loop (n knots, the last the
-// first again): the m = n - 1 equations of the joints taken cyclically, the seam's too, solved
-// as a tridiagonal system plus the two corner terms (Sherman-Morrison). No joint is an end, so
-// rotating the loop's start rotates the spline and nothing else.
-std::vector<Vec3> periodicMoments(const std::vector<Vec3>& points, const std::vector<double>& h) {
-  const std::size_t m = h.size();
-  const auto d = [&](std::size_t k) { return Vec3((points[k + 1] - points[k]) / h[k]); };
-  std::vector<double> lower(m), diag(m), upper(m);
-  std::vector<Vec3> r(m);
-  for (std::size_t k = 0; k < m; ++k) {
-    const std::size_t before = (k + m - 1) % m;
-    lower[k] = h[before];
-    diag[k] = 2 * (h[before] + h[k]);
-    upper[k] = h[k];
-    r[k] = 6 * (d(k) - d(before));
-  }
-  const double corner = h[m - 1];  // row 0's M_{m-1} and row m-1's M_0: symmetric
-  const double gamma = -diag[0];
-  std::vector<double> bb = diag;
-  bb[0] -= gamma;
-  bb[m - 1] -= corner * corner / gamma;
-  const std::vector<Vec3> x = solveTridiagonal(lower, bb, upper, r);
-  std::vector<Vec3> u(m, Vec3::Zero());
-  u[0] = Vec3::Constant(gamma);
-  u[m - 1] = Vec3::Constant(corner);
-  const std::vector<Vec3> z = solveTridiagonal(lower, bb, upper, u);
-  const double z0 = z[0].x(), zm = z[m - 1].x();
-  const double denominator = 1 + z0 + corner * zm / gamma;
-  std::vector<Vec3> M(m + 1);
-  for (std::size_t k = 0; k < m; ++k)
-    M[k] = x[k] - z[k].x() * (x[0] + corner * x[m - 1] / gamma) / denominator;
-  M[m] = M[0];
-  return M;
-}
-
-}  // namespace
-
 CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
   validatePolyline(points, "spline points");
   const std::size_t n = points.size();  // n knots, n - 1 segments
@@ -75,8 +19,7 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
   // Second derivatives M_k from h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} =
   // 6 (d_k - d_{k-1}), with not-a-knot ends (third derivative continuous at the second and
   // the second-to-last knot): M_0 = ((h_0 + h_1) M_1 - h_0 M_2) / h_1 and its mirror.
-  // Solved for M_1..M_{n-2} by the Thomas algorithm. Three points give one parabola. A
-  // closed loop has no ends: periodic (periodicMoments).
+  // Solved for M_1..M_{n-2} by the Thomas algorithm. Three points give one parabola.
   std::vector<Vec3> M(n, Vec3::Zero());
   std::vector<double> h(n - 1);
   for (std::size_t k = 0; k + 1 < n; ++k)
@@ -84,9 +27,7 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
   auto rhs = [&](std::size_t k) {
     return Vec3(6 * ((points[k + 1] - points[k]) / h[k] - (points[k] - points[k - 1]) / h[k - 1]));
   };
-  if (isClosed(points)) {
-    M = periodicMoments(points, h);
-  } else if (n == 3) {
+  if (n == 3) {
     M[0] = M[1] = M[2] = rhs(1) / (3 * (h[0] + h[1]));
   } else if (n > 3) {
     const std::size_t m = n - 2;  // unknowns M_1..M_{n-2}, row r is knot r + 1
@@ -103,9 +44,14 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
     const double ha = h[n - 3], hb = h[n - 2];
     diag[m - 1] += hb * (ha + hb) / ha;
     lower[m - 1] -= hb * hb / ha;
-    const std::vector<Vec3> inner = solveTridiagonal(lower, diag, upper, r);
-    for (std::size_t k = 0; k < m; ++k)
-      M[k + 1] = inner[k];
+    for (std::size_t k = 1; k < m; ++k) {
+      const double w = lower[k] / diag[k - 1];
+      diag[k] -= w * upper[k - 1];
+      r[k] -= w * r[k - 1];
+    }
+    M[m] = r[m - 1] / diag[m - 1];
+    for (std::size_t k = m - 1; k >= 1; --k)
+      M[k] = (r[k - 1] - upper[k - 1] * M[k + 1]) / diag[k - 1];
     M[0] = ((h[0] + h[1]) * M[1] - h[0] * M[2]) / h[1];
     M[n - 1] = ((ha + hb) * M[n - 2] - hb * M[n - 3]) / ha;
   }

@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <tbb/global_control.h>
@@ -442,11 +443,23 @@ RunReport run(const Scene& scene, const RunOptions& options, Progress* progress,
   // Blend choices of skeletons that avoid self-intersection (over the whole animation, so
   // every chunk of a farm run chooses alike), then the contacts of this run's frames: warned
   // of, or the scene refused before anything is written ("error").
-  const PreparedScene p = prepare(scene, interrupter);
+  // A stop meanwhile (loop timelines, the "avoid" choices, the contact search poll it) writes
+  // nothing and reports what the folder already holds, as a stop between frames does.
+  std::optional<PreparedScene> prepared;
+  try {
+    prepared.emplace(prepare(scene, interrupter));
+    for (const std::string& line : prepared->choices)
+      out.note(line);
+    reportSelfIntersections(prepared->scene, prepared->timelines, report.frames, out, interrupter);
+  } catch (const io::Interrupted&) {
+    report.interrupted = true;
+    report.signal = interrupter ? interrupter->signal() : 0;
+    report.folder = options.out.empty() ? scene.folder : options.out;
+    if (options.skipExisting) addCurrentFrames(scene, report.folder, report);
+    return report;
+  }
+  const PreparedScene& p = *prepared;
   const Scene& s = p.scene;
-  for (const std::string& line : p.choices)
-    out.note(line);
-  reportSelfIntersections(s, p.timelines, report.frames, out, interrupter);
   report.folder = options.out.empty() ? s.folder : options.out;
   prepareFolder(report.folder, out);
   // The camera is fixed for the sequence; framing it evaluates every frame, so only for previews.

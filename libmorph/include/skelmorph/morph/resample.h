@@ -11,10 +11,7 @@ namespace skelmorph::morph {
 
 /// A C2 cubic spline interpolating the points at chord-length parameters (knots u_k =
 /// cumulative chord length, world units), with not-a-knot end conditions (exact for cubics;
-/// natural ends would flatten the curvature at the ends). Two points give a segment. A closed
-/// loop (isClosed: the last point is the first) has no ends: its spline is periodic, C2
-/// across the seam too, so that point 0 is a joint like the others (a loop's start changes
-/// where its samples begin, not its shape).
+/// natural ends would flatten the curvature at the ends). Two points give a segment.
 class CubicSpline {
  public:
   /// Throws InvalidCurve (via validatePolyline) for < 2 points, non-finite or coincident points.
@@ -45,8 +42,7 @@ class CubicSpline {
 };
 
 /// Resamples `points` to `count` points equally spaced in arc length along the
-/// interpolating cubic spline (periodic for a closed loop: every corner is rounded alike, the
-/// seam's too); the first and last points are kept exactly.
+/// interpolating cubic spline; the first and last points are kept exactly.
 /// Throws InvalidArgument for count < 2 and InvalidCurve for a bad polyline.
 std::vector<Vec3> resampleArcLength(const std::vector<Vec3>& points, int count);
 
