@@ -15,6 +15,7 @@ add_library(skelmorph_scene STATIC
   src/budget.cpp
   src/preview.cpp
   src/frame_skins.cpp
+  src/deform.cpp
   src/caches.cpp
   src/record.cpp
   src/run.cpp

@@ -24,10 +24,18 @@ double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines)
       if (k.frame > s.first && k.frame < s.last) frames.push_back(k.frame);
   std::sort(frames.begin(), frames.end());
   frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+  // A deformed mesh, the same on every frame: its positions and turned normals (and the
+  // carriers' copies), and its file encoded from the template (the input's bytes, twice for
+  // numbers written longer than the input's).
+  constexpr double kDeformVertex = 96;
+  double deformed = 0;
+  for (const Deform& d : s.deforms)
+    deformed += kDeformVertex * double(d.mesh->positions.size() + d.mesh->normals.size()) +
+                2 * double(d.meshBytes);
   double most = 0;
   for (double f : frames) {
     const std::vector<morph::Curve> curves = evaluate(s, timelines, f);
-    double bytes = kFrame;
+    double bytes = kFrame + deformed;
     for (const morph::Curve& c : curves)
       bytes += kCurvePoint * double(c.points.size());
     for (const Tube& t : s.tubes)

@@ -37,6 +37,8 @@ std::vector<Output> frameOutputs(const Scene& s, const std::string& dir, int f) 
     if (s.vdb) add(Kind::ConvolutionVdb, i, s.convolutions[i].name, "vdb");
     if (s.convolutions[i].mesh) add(Kind::ConvolutionMesh, i, s.convolutions[i].name, s.meshFormat);
   }
+  for (std::size_t i = 0; i < s.deforms.size(); ++i)
+    add(Kind::DeformMesh, i, s.deforms[i].name, io::extension(s.deforms[i].format));
   if (s.preview.enabled) {
     add(Kind::PreviewExr, 0, s.preview.name, "exr");
     add(Kind::PreviewPasses, 0, s.preview.name + ".passes", "exr");

@@ -9,7 +9,7 @@ namespace skelmorph::scene {
 namespace detail {
 
 FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
-                      io::Interrupter* interrupter) {
+                      io::Interrupter* interrupter, const DeformBindings* deforms) {
   FrameSkins k;
   k.curves = evaluate(s, timelines, f);
   for (const Tube& t : s.tubes) {
@@ -28,6 +28,16 @@ FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timeli
     o.interrupter = interrupter;
     k.grids.push_back(vdb::convolve(convolutionCurves(c, k.curves), o));
   }
+  if (!s.deforms.empty()) {
+    DeformBindings bound;
+    if (!deforms) bound = bindDeforms(s, timelines, interrupter);
+    const DeformBindings& b = deforms ? *deforms : bound;
+    for (std::size_t i = 0; i < s.deforms.size(); ++i) {
+      io::checkInterrupt(interrupter);
+      const Deform& d = s.deforms[i];
+      k.deformed.push_back(deformMesh(s, d, *b[i], k.curves[d.skeleton], interrupter));
+    }
+  }
   return k;
 }
 
@@ -38,6 +48,8 @@ preview::Image renderSkins(const Scene& s, const FrameSkins& k, const preview::C
     r.addMesh(m);
   for (const auto& g : k.grids)
     r.addLevelSet(g.surface);
+  for (const DeformedMesh& m : k.deformed)
+    r.addMesh(triangulated(m));
   preview::Image img = r.render(camera, options);
   if (s.preview.curves)
     for (const morph::Curve& c : k.curves)
@@ -48,14 +60,15 @@ preview::Image renderSkins(const Scene& s, const FrameSkins& k, const preview::C
 }  // namespace detail
 
 PreparedScene prepare(const Scene& s) {
-  PreparedScene p{s, buildTimelines(s), {}};
+  PreparedScene p{s, buildTimelines(s), {}, {}};
   p.choices = avoidSelfIntersections(p.scene, p.timelines);
+  p.deforms = bindDeforms(p.scene, p.timelines);  // with the choices made: the frames' curves
   return p;
 }
 
 FrameResult evaluateFrame(const PreparedScene& p, int frame, io::Interrupter* interrupter) {
   const Scene& s = p.scene;
-  detail::FrameSkins k = detail::buildSkins(s, p.timelines, frame, interrupter);
+  detail::FrameSkins k = detail::buildSkins(s, p.timelines, frame, interrupter, &p.deforms);
   FrameResult r;
   r.frame = frame;
   for (std::size_t i = 0; i < s.skeletons.size(); ++i)
@@ -73,6 +86,8 @@ FrameResult evaluateFrame(const PreparedScene& p, int frame, io::Interrupter* in
     }
     r.grids.emplace(conv.name, std::move(k.grids[c]));
   }
+  for (std::size_t d = 0; d < s.deforms.size(); ++d)
+    r.deforms.emplace(s.deforms[d].name, std::move(k.deformed[d]));
   return r;
 }
 

@@ -6,6 +6,7 @@
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/timeline.h"
 #include "skelmorph/preview/render.h"
+#include "skelmorph/scene/deform.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/vdb/convolution.h"
@@ -17,10 +18,13 @@ struct FrameSkins {
   std::vector<skin::Mesh> tubes;
   std::vector<bool> tight;  ///< per tube: it folds in a tight bend
   std::vector<vdb::ConvolutionGrids> grids;
+  std::vector<DeformedMesh> deformed;  ///< per [[deform]]
 };
 
+/// `deforms`: the scene's bindings (scene::prepare); nullptr: bound for this frame alone.
 FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
-                      io::Interrupter* interrupter = nullptr);
+                      io::Interrupter* interrupter = nullptr,
+                      const DeformBindings* deforms = nullptr);
 
 preview::Image renderSkins(const Scene& s, const FrameSkins& k, const preview::Camera& camera,
                            const preview::RenderOptions& options);

@@ -9,6 +9,7 @@
 #include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/record.h"
 #include "skelmorph/skin/mesh_io.h"
+#include "skelmorph/skin/user_mesh.h"
 #include "skelmorph/vdb/vdb_io.h"
 #include "skelmorph/vdb/velocity.h"
 
@@ -50,7 +51,8 @@ std::shared_ptr<ComputedFrame> computeFrame(const Scene& s,
                                             const std::vector<morph::Timeline>& timelines, int f,
                                             const std::string& dir, bool skipExisting,
                                             const preview::Camera* camera,
-                                            io::Interrupter* interrupter, FrameStats& stats) {
+                                            io::Interrupter* interrupter, FrameStats& stats,
+                                            const DeformBindings* deforms) {
   using Kind = Output::Kind;
   if (s.preview.enabled && !camera)
     throw SceneError("writeFrame: the scene's preview is enabled but no camera given");
@@ -74,7 +76,7 @@ std::shared_ptr<ComputedFrame> computeFrame(const Scene& s,
     stats.kept = outputs.size();
     return nullptr;
   }
-  c->skins = detail::buildSkins(s, timelines, f, interrupter);
+  c->skins = detail::buildSkins(s, timelines, f, interrupter, deforms);
   const detail::FrameSkins& k = c->skins;
   for (std::size_t t = 0; t < s.tubes.size(); ++t)
     if (k.tight[t]) stats.tightTubes.push_back(int(t));
@@ -156,6 +158,12 @@ void writeFiles(const ComputedFrame& c, io::Interrupter* interrupter, io::Commit
       case Kind::PreviewPng:
         preview::writePng(o.path, c.image);
         break;
+      case Kind::DeformMesh: {
+        const DeformedMesh& m = k.deformed[o.index];
+        skin::writeUserMesh(*m.mesh, m.positions, m.normals.empty() ? nullptr : &m.normals, o.path,
+                            s.up, interrupter);
+        break;
+      }
     }
     // The record after the file (a crash between leaves the file stale), once it is in place.
     // The job holds the stats: it may run after a failed frame's thread has gone on.
@@ -173,9 +181,10 @@ void writeFiles(const ComputedFrame& c, io::Interrupter* interrupter, io::Commit
 
 FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
                       const std::string& dir, bool skipExisting, const preview::Camera* camera,
-                      io::Interrupter* interrupter) {
+                      io::Interrupter* interrupter, const DeformBindings* deforms) {
   auto stats = std::make_shared<FrameStats>();
-  if (const auto c = computeFrame(s, timelines, f, dir, skipExisting, camera, interrupter, *stats))
+  if (const auto c =
+          computeFrame(s, timelines, f, dir, skipExisting, camera, interrupter, *stats, deforms))
     writeFiles(*c, interrupter, nullptr, stats);
   return *stats;
 }

@@ -16,6 +16,7 @@
 #include "skelmorph/morph/resample.h"
 #include "skelmorph/morph/rotation.h"
 #include "skelmorph/morph/shapes.h"
+#include "skelmorph/scene/record.h"
 
 namespace skelmorph::scene {
 namespace {
@@ -307,7 +308,9 @@ class Parser {
     }
     Scene s;
     s.path = file_;
-    checkKeys(root, {"version", "timeline", "output", "skeleton", "tube", "convolution", "preview"},
+    checkKeys(root,
+              {"version", "timeline", "output", "skeleton", "tube", "convolution", "deform",
+               "preview"},
               "the scene");
     const int version = integer(require(root, "version", "the scene"), "version", 1, 1000);
     if (version != 1)
@@ -321,6 +324,7 @@ class Parser {
     hierarchy(s);
     if (const toml::node* n = root.get("tube")) tubes(*n, s);
     if (const toml::node* n = root.get("convolution")) convolutions(*n, s);
+    if (const toml::node* n = root.get("deform")) deforms(*n, s);
     if (const toml::node* n = root.get("preview")) preview(*n, s);
     return s;
   }
@@ -721,6 +725,112 @@ class Parser {
         c.adaptivity = number(*f, w + " adaptivity", 0.0, 1.0);
       if (const toml::node* f = t->get("mesh")) c.mesh = boolean(*f, w + " mesh");
       s.convolutions.push_back(std::move(c));
+    }
+  }
+
+  // [[deform]]: the user's mesh following a skeleton (docs/deform_scenes.md).
+  void deforms(const toml::node& n, Scene& s) {
+    const toml::array* arr = n.as_array();
+    if (!arr) fail(n.source(), "deform must be an array of tables: [[deform]]");
+    for (const toml::node& item : *arr) {
+      const toml::table* t = item.as_table();
+      if (!t) fail(item.source(), "each [[deform]] must be a table");
+      checkKeys(*t, {"name", "skeleton", "mesh", "object", "rest", "zone", "falloff", "format"},
+                "[[deform]]");
+      Deform d;
+      d.line = int(t->source().begin.line);
+      d.column = int(t->source().begin.column);
+      const toml::node& nameNode = require(*t, "name", "[[deform]]");
+      d.name = text(nameNode, "name");
+      claim(nameNode, d.name);
+      const std::string w = "deform '" + d.name + "'";
+      d.skeleton = findSkeleton(require(*t, "skeleton", w), w + " skeleton");
+      deformMesh(*t, w, d);
+      deformRest(*t, w, s.skeletons[d.skeleton], d);
+      if (const toml::node* f = t->get("zone"))
+        d.options.zone = number(*f, w + " zone", 0.0, 1e308, true);
+      if (const toml::node* f = t->get("falloff"))
+        d.options.falloff = number(*f, w + " falloff", 0.0, 1e308);
+      d.format = d.mesh->format;
+      if (const toml::node* f = t->get("format")) {
+        const io::Format asked = choice(*f, w + " format", kDeformFormatNames);
+        if (asked != d.format)
+          fail(f->source(), w + " format is '" + io::extension(asked) + "' but its mesh is " +
+                                io::extension(d.format) +
+                                ": a deformed mesh is written in its file's own format (the "
+                                "input kept as the template of its topology, UVs and normals)");
+      }
+      s.deforms.push_back(std::move(d));
+    }
+  }
+
+  // A [[deform]]'s mesh (and OBJ object), read once; its bytes' digest for the records.
+  void deformMesh(const toml::table& t, const std::string& w, Deform& d) const {
+    const toml::node& m = require(t, "mesh", w);
+    d.meshPath = (fs::path(base_) / text(m, w + " mesh")).string();
+    const toml::node* o = t.get("object");
+    if (o) d.object = text(*o, w + " object");
+    try {
+      const io::Format f =
+          io::requireFormat(d.meshPath, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
+      if (o && f != io::Format::Obj)
+        fail(o->source(), w + ": 'object' picks an object of an OBJ mesh; " + d.meshPath +
+                              " is " + io::extension(f));
+      d.mesh = std::make_shared<const skin::UserMesh>(skin::readUserMesh(d.meshPath, d.object));
+      d.meshDigest = fileDigest(d.meshPath, &d.meshBytes);
+    } catch (const SceneError&) {
+      throw;
+    } catch (const io::InputError& e) {
+      fail(o && std::string(e.what()).find("object") != std::string::npos ? o->source()
+                                                                            : m.source(),
+           w + " mesh: " + e.what());
+    }
+  }
+
+  // A [[deform]]'s rest: a key index of its skeleton, or a curve file resampled as its keys.
+  void deformRest(const toml::table& t, const std::string& w, const Skeleton& sk,
+                  Deform& d) const {
+    const toml::node* r = t.get("rest");
+    if (!r) return;  // key 0
+    if (r->is_integer()) {
+      d.restKey = integer(*r, w + " rest (a key index of skeleton '" + sk.name + "')", 0,
+                          long(sk.keys.size()) - 1);
+      return;
+    }
+    if (!r->is_string())
+      fail(r->source(), w + " rest must be a key index of skeleton '" + sk.name +
+                            "' or a curve file (\"rest.xyz\")");
+    d.restFile = text(*r, w + " rest");
+    const std::string what = w + " rest";
+    try {
+      d.restPoints = morph::readPolyline((fs::path(base_) / d.restFile).string());
+      claimKeyPoints(static_cast<long long>(d.restPoints.size()), *r, what);
+      morph::validatePolyline(d.restPoints, what.c_str());
+    } catch (const SceneError&) {
+      throw;
+    } catch (const io::InputError& e) {
+      fail(r->source(), e.what());
+    }
+    if (morph::isClosed(d.restPoints) != sk.options.blend.closed)
+      fail(r->source(), what + (sk.options.blend.closed ? " is open and skeleton '" + sk.name +
+                                                              "' is a loop; a loop's rest is a loop"
+                                                        : " is closed and skeleton '" + sk.name +
+                                                              "' is open; give an open rest"));
+    const std::size_t count = pointCount(sk);
+    if (sk.options.samples >= 2) {
+      claimKeyPoints(sk.options.samples, *r, what + " resampled");
+      d.restPoints = morph::resampleArcLength(d.restPoints, sk.options.samples);
+      try {
+        morph::validatePolyline(d.restPoints, (what + " resampled to " +
+                                               std::to_string(sk.options.samples) + " points")
+                                                  .c_str());
+      } catch (const morph::InvalidCurve& e) {
+        fail(r->source(), e.what());
+      }
+    } else if (d.restPoints.size() != count) {
+      fail(r->source(), what + " has " + std::to_string(d.restPoints.size()) +
+                            " points, skeleton '" + sk.name + "' has " + std::to_string(count) +
+                            "; set the skeleton's samples to resample them");
     }
   }
 

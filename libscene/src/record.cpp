@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
@@ -125,7 +126,41 @@ void convolutionPart(Hash& h, const Convolution& c) {
   h.number(c.options.halfWidth);
 }
 
+void deformPart(Hash& h, const Deform& d) {
+  h.text("deform");
+  h.text(d.meshDigest);
+  h.integer(d.object ? 1 : 0);
+  if (d.object) h.text(*d.object);
+  h.integer(d.restKey);
+  h.integer(static_cast<long long>(d.restPoints.size()));
+  for (const morph::Vec3& p : d.restPoints)
+    h.point(p);
+  h.number(d.options.zone);
+  h.number(d.options.falloff);
+  h.number(d.options.ambiguity);
+  h.integer(static_cast<long long>(d.format));
+}
+
 }  // namespace
+
+std::string fileDigest(const std::string& path, std::uintmax_t* bytes) {
+  io::InputFile file(path, "mesh");
+  std::istream& in = file.stream();
+  Hash h;
+  std::vector<char> buf(std::size_t(1) << 20);
+  std::uintmax_t total = 0;
+  while (in) {
+    in.read(buf.data(), std::streamsize(buf.size()));
+    const std::size_t got = static_cast<std::size_t>(in.gcount());
+    if (got == 0) break;
+    h.text(std::string(buf.data(), got));
+    total += got;
+  }
+  if (in.bad()) throw io::InputError(path + ": cannot read the mesh file");
+  h.integer(static_cast<long long>(total));
+  if (bytes) *bytes = total;
+  return h.hex();
+}
 
 const char* version() {
   return SKELMORPH_VERSION;
@@ -186,6 +221,12 @@ std::string RecordHasher::hash(const Output& o, int frame) const {
       }
       break;
     }
+    case Kind::DeformMesh: {
+      const Deform& d = s_.deforms[o.index];
+      h.text(skeleton_[d.skeleton]);
+      deformPart(h, d);
+      break;
+    }
     case Kind::PreviewExr:
     case Kind::PreviewPasses:
     case Kind::PreviewPng: {
@@ -201,6 +242,10 @@ std::string RecordHasher::hash(const Output& o, int frame) const {
         for (int i : c.skeletons)
           h.integer(i);
         convolutionPart(h, c);
+      }
+      for (const Deform& d : s_.deforms) {  // none: the hashes of scenes without them
+        h.integer(d.skeleton);
+        deformPart(h, d);
       }
       const Preview& p = s_.preview;
       h.integer(p.render.width);
@@ -229,6 +274,10 @@ std::string RecordHasher::hash(const Output& o, int frame) const {
 }
 
 std::string RecordHasher::cacheHash(int tube, io::Format format) const {
+  return cacheHash(Output::Kind::TubeMesh, tube, format);
+}
+
+std::string RecordHasher::cacheHash(Output::Kind kind, int index, io::Format format) const {
   Hash h;
   h.text(kRecordHeader);
   h.text(version());
@@ -237,7 +286,7 @@ std::string RecordHasher::cacheHash(int tube, io::Format format) const {
   h.integer(s_.first);
   h.integer(s_.last);
   if (format == io::Format::Mdd) h.number(s_.fps);
-  const Output frameFile{Output::Kind::TubeMesh, tube, "", "", ""};
+  const Output frameFile{kind, index, "", "", ""};
   for (int f = s_.first; f <= s_.last; ++f)
     h.text(hash(frameFile, f));
   return h.hex();

@@ -253,7 +253,7 @@ class FramePipeline {
     std::shared_ptr<ComputedFrame> computed;
     if (!guarded(batch, [&] {
           computed =
-              computeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, *st);
+          computeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, *st, &p_.deforms);
         }))
       return;
     const bool toWrite = computed != nullptr;

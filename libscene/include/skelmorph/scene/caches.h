@@ -1,5 +1,5 @@
-// The per-sequence files of a scene: a point cache for every tube (NAME.pc2, and NAME.mdd
-// when [output] mdd is set), assembled from the frame files once every frame is written, by
+// The per-sequence files of a scene: a point cache for every tube and every [[deform]]
+// (NAME.pc2, and NAME.mdd when [output] mdd is set), assembled from the frame files once every frame is written, by
 // `run` or, after a farm's chunked runs, by `skelmorph cache`.
 #pragma once
 
@@ -8,19 +8,23 @@
 
 #include "skelmorph/io/format.h"
 #include "skelmorph/io/interrupter.h"
+#include "skelmorph/scene/frame_files.h"
 #include "skelmorph/scene/scene.h"
 
 namespace skelmorph::scene {
 
 /// One point cache of a sequence.
 struct CacheOutput {
-  int tube = 0;       ///< index into the scene's tubes
+  int tube = 0;       ///< index into the scene's tubes (or deforms, for a DeformMesh `kind`)
   io::Format format;  ///< Pc2 or Mdd
   std::string path;   ///< dir/NAME.pc2 or dir/NAME.mdd
+  /// The frame files it is made of: TubeMesh or DeformMesh.
+  Output::Kind kind = Output::Kind::TubeMesh;
 };
 
-/// The point caches a scene has: every tube's (its topology is the same on all frames);
-/// none when the meshes are STL (a triangle soup has no shared vertices to cache).
+/// The point caches a scene has: every tube's (its topology is the same on all frames),
+/// none when the meshes are STL (a triangle soup has no shared vertices to cache); then
+/// every [[deform]]'s (the input's topology on every frame).
 std::vector<CacheOutput> sequenceOutputs(const Scene& s, const std::string& dir);
 
 struct CacheStats {
@@ -28,8 +32,9 @@ struct CacheStats {
   std::size_t stale = 0;  ///< with skipExisting: caches there but made otherwise (rewritten)
 };
 
-/// Writes every sequenceOutputs() file from the tube frame files s.first..s.last in `dir`,
-/// each read back (the points in file order, so the base mesh is any frame file), and its
+/// Writes every sequenceOutputs() file from the tube (or deform) frame files s.first..s.last
+/// in `dir`, each read back (the points in file order, so the base mesh is any frame file; a
+/// deform's by skin::readUserMesh, the input's vertices in its order), and its
 /// record (scene/record.h, RecordHasher::cacheHash: made of those frame files, the frame
 /// range, the format, the fps for MDD). Every frame file must be current, as
 /// `--skip-existing` decides for frame files (its record matches the scene now, its size

@@ -10,6 +10,7 @@
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/timeline.h"
 #include "skelmorph/preview/render.h"
+#include "skelmorph/scene/deform.h"
 #include "skelmorph/scene/frame_files.h"
 #include "skelmorph/scene/scene.h"
 
@@ -27,10 +28,13 @@ struct FrameStats {
 /// when the scene's preview is enabled. Thread-safe: frames run in parallel. `interrupter`
 /// is polled between the steps and inside the long ones (io::Interrupted: no file of this
 /// frame is left half written; the files already renamed into place are complete).
+/// `deforms`: the scene's [[deform]] bindings (scene::prepare, scene::bindDeforms); nullptr:
+/// bound for this frame alone.
 FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
                       const std::string& dir, bool skipExisting,
                       const preview::Camera* camera = nullptr,
-                      io::Interrupter* interrupter = nullptr);
+                      io::Interrupter* interrupter = nullptr,
+                      const DeformBindings* deforms = nullptr);
 /// writeFrame in two steps, for a run's frames: the second may run on another thread while
 /// the first's thread computes the next frame. computeFrame checks the records and computes
 /// what the files are made of (the kernels: blend, sweep, field, meshing, the preview's
@@ -41,7 +45,8 @@ std::shared_ptr<ComputedFrame> computeFrame(const Scene& s,
                                             const std::vector<morph::Timeline>& timelines,
                                             int frame, const std::string& dir, bool skipExisting,
                                             const preview::Camera* camera,
-                                            io::Interrupter* interrupter, FrameStats& stats);
+                                            io::Interrupter* interrupter, FrameStats& stats,
+                                            const DeformBindings* deforms = nullptr);
 /// Encodes and writes the files of `frame`, each followed by its record; with a `batch`, the
 /// commits (sync, rename) and the records are handed to it (io/commit_queue.h) instead of
 /// made before it returns: the thread waits for no disk, and `stats` is whole (its bytes too)

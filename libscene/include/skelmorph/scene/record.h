@@ -43,6 +43,8 @@ std::string recordPath(const std::string& outputPath);
 /// - a convolution VDB: its skeletons, radius field, voxel size, lambda, half width, the fps
 ///   and the velocity grid's name; its mesh: the same but fps and velocity, plus adaptivity
 ///   and the mesh format;
+/// - a deformed mesh ([[deform]]): its skeleton, the mesh file's bytes (Deform::meshDigest),
+///   the object, the rest (key index, or the rest file's points), zone, falloff, the format;
 /// - a point cache: see cacheHash();
 /// - a preview image: every skeleton, tube and convolution, the preview settings, the
 ///   camera (given, or framed on the scene's first..last frames).
@@ -59,6 +61,9 @@ class RecordHasher {
   /// a kept cache was assembled from the frame files that are current now), the frame
   /// range, the format and, for MDD (times in seconds), the fps.
   std::string cacheHash(int tube, io::Format format) const;
+  /// The same for the point cache of the frame files of `kind` (TubeMesh or DeformMesh)
+  /// `index` (into the scene's tubes or deforms).
+  std::string cacheHash(Output::Kind kind, int index, io::Format format) const;
 
  private:
   const Scene& s_;
@@ -67,6 +72,10 @@ class RecordHasher {
 
 /// The hash of one output of a frame (a RecordHasher made for it alone).
 std::string outputHash(const Scene& s, const Output& o, int frame);
+
+/// 32 hex digits of the bytes of the file at `path` (the records' hash, streamed), and its
+/// size in `bytes` when not nullptr. Throws io::InputError when it cannot be read.
+std::string fileDigest(const std::string& path, std::uintmax_t* bytes = nullptr);
 
 /// What a file on disk is for a hash.
 enum class RecordState {

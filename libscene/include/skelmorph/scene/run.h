@@ -18,6 +18,7 @@
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/curve.h"
 #include "skelmorph/morph/timeline.h"
+#include "skelmorph/scene/deform.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/vdb/convolution.h"
@@ -143,11 +144,13 @@ RunReport run(const Scene& s, const RunOptions& options, Progress* progress = nu
 
 /// A scene made ready to compute frames, as run() does first: its timelines built once, and
 /// every skeleton whose self_intersection is "avoid" given the blend choice that keeps its
-/// animation clear (scene::avoidSelfIntersections).
+/// animation clear (scene::avoidSelfIntersections), and every [[deform]]'s mesh bound to its
+/// rest curve (scene::bindDeforms), once: a frame only poses and deforms.
 struct PreparedScene {
   Scene scene;                             ///< with the choices made
   std::vector<morph::Timeline> timelines;  ///< one per skeleton
   std::vector<std::string> choices;        ///< one line per "avoid" skeleton: what was chosen
+  DeformBindings deforms;                  ///< one per [[deform]], shared by the frames
 };
 PreparedScene prepare(const Scene& s);
 
@@ -164,6 +167,8 @@ struct FrameResult {
   /// velocity grid, which needs two more frames of the curves).
   std::map<std::string, vdb::ConvolutionGrids> grids;
   std::vector<std::string> tightTubes;  ///< tubes that fold in a tight bend on this frame
+  /// Every [[deform]]'s mesh: its template and this frame's positions and normals.
+  std::map<std::string, DeformedMesh> deforms;
 };
 
 /// Computes frame `frame` of a prepared scene and writes nothing. Thread-safe: frames may be

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,8 +17,10 @@
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/timeline.h"
 #include "skelmorph/preview/render.h"
+#include "skelmorph/skin/axial.h"
 #include "skelmorph/skin/mesh_io.h"
 #include "skelmorph/skin/tube.h"
+#include "skelmorph/skin/user_mesh.h"
 #include "skelmorph/vdb/convolution.h"
 
 namespace skelmorph::scene {
@@ -105,6 +108,33 @@ struct Convolution {
   bool mesh = true;
 };
 
+/// An axial deformation ([[deform]], docs/deform_scenes.md): the user's own mesh bound once
+/// to a rest curve of a skeleton (skin::AxialBinding), following the skeleton's curve on every
+/// frame; its files keep the input's topology, UVs and normals (skin::writeUserMesh).
+struct Deform {
+  std::string name;
+  int skeleton = 0;
+  std::string meshPath;                ///< the mesh file, resolved against the scene's folder
+  std::optional<std::string> object;   ///< an OBJ object picked by name (none: the whole file)
+  std::shared_ptr<const skin::UserMesh> mesh;  ///< read once, with the scene (world axes)
+  std::string meshDigest;              ///< 32 hex digits of the mesh file's bytes (records)
+  std::uintmax_t meshBytes = 0;        ///< the mesh file's size (the memory budget)
+  /// The rest: key `restKey` of the skeleton (its curve on that key's frame, as every frame's
+  /// is computed), unless `restPoints` holds a curve file's points (`restFile`), resampled to
+  /// the skeleton's samples.
+  int restKey = 0;
+  std::string restFile;
+  std::vector<morph::Vec3> restPoints;
+  skin::AxialOptions options;  ///< zone and falloff (world units)
+  io::Format format = io::Format::Unknown;  ///< of the files written: the mesh file's
+  int line = 0, column = 0;                 ///< its table in the scene file
+};
+
+/// The names a [[deform]]'s `format` takes (the mesh file's own format is the only one its
+/// template writes).
+inline constexpr io::NameTable<io::Format, 3> kDeformFormatNames{
+    {{io::Format::Obj, "obj"}, {io::Format::Ply, "ply"}, {io::Format::Off, "off"}}};
+
 struct Preview {
   bool enabled = false;           ///< [preview] enabled; `run --preview` / `--no-preview` override
   std::string name = "preview";   ///< files NAME.####.exr / .png, NAME.sheet.png, NAME.figure.png
@@ -138,6 +168,7 @@ struct Scene {
   std::vector<Skeleton> skeletons;    ///< in dependency order: parents before children
   std::vector<Tube> tubes;
   std::vector<Convolution> convolutions;
+  std::vector<Deform> deforms;
   Preview preview;
 };
 

@@ -1,0 +1,140 @@
+#include "skelmorph/scene/deform.h"
+
+#include <array>
+
+#include "skelmorph/scene/evaluate.h"
+
+namespace skelmorph::scene {
+
+namespace {
+
+using morph::Vec3;
+
+// The same curve bit for bit: points and frames.
+bool sameCurve(const morph::Curve& a, const morph::Curve& b) {
+  if (a.points != b.points || a.frames.size() != b.frames.size()) return false;
+  for (std::size_t i = 0; i < a.frames.size(); ++i)
+    if (a.frames[i].coeffs() != b.frames[i].coeffs()) return false;
+  return true;
+}
+
+// Whether the mesh's normals are one a vertex, normal k on vertex k.
+bool perVertexNormals(const skin::UserMesh& m) {
+  if (m.normals.size() != m.positions.size()) return false;
+  for (std::size_t k = 0; k < m.normalVertex.size(); ++k)
+    if (m.normalVertex[k] != int(k)) return false;
+  return true;
+}
+
+[[noreturn]] void refuse(const Scene& s, const Deform& d, const std::string& what) {
+  throw SceneError(s.path, d.line, d.column, "deform '" + d.name + "': " + what);
+}
+
+std::shared_ptr<const DeformBinding> bindOne(const Scene& s, const Deform& d,
+                                             const std::vector<morph::Timeline>& timelines,
+                                             const io::Interrupter* interrupter) {
+  const skin::UserMesh& m = *d.mesh;
+  morph::Curve rest = restCurve(s, d, timelines);
+  const bool perVertex = !m.normals.empty() && perVertexNormals(m);
+  try {
+    skin::AxialBinding binding(m.positions, rest, d.options, perVertex ? &m.normals : nullptr,
+                               nullptr, interrupter);
+    auto b = std::make_shared<DeformBinding>(DeformBinding{std::move(rest), std::move(binding),
+                                                           std::nullopt, {}});
+    if (!m.normals.empty() && !perVertex) {
+      std::vector<Vec3> at, normals;
+      for (std::size_t k = 0; k < m.normals.size(); ++k)
+        if (m.normalVertex[k] >= 0) {
+          at.push_back(m.positions[std::size_t(m.normalVertex[k])]);
+          normals.push_back(m.normals[k]);
+          b->carried.push_back(k);
+        }
+      if (!at.empty())
+        b->carriers.emplace(at, b->rest, d.options, &normals, nullptr, interrupter);
+    }
+    return b;
+  } catch (const io::Interrupted&) {
+    throw;
+  } catch (const morph::Error& e) {
+    refuse(s, d, std::string("binding mesh ") + d.meshPath + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+morph::Curve restCurve(const Scene& s, const Deform& d,
+                       const std::vector<morph::Timeline>& timelines) {
+  if (!d.restPoints.empty()) return morph::Curve{d.restPoints, {}};
+  const double frame = s.skeletons[d.skeleton].keys[std::size_t(d.restKey)].frame;
+  return std::move(evaluate(s, timelines, frame)[std::size_t(d.skeleton)]);
+}
+
+DeformBindings bindDeforms(const Scene& s, const std::vector<morph::Timeline>& timelines,
+                           const io::Interrupter* interrupter) {
+  DeformBindings out;
+  for (const Deform& d : s.deforms)
+    out.push_back(bindOne(s, d, timelines, interrupter));
+  return out;
+}
+
+DeformedMesh deformMesh(const Scene& s, const Deform& d, const DeformBinding& b,
+                        const morph::Curve& curve, const io::Interrupter* interrupter) {
+  const skin::UserMesh& m = *d.mesh;
+  DeformedMesh out{d.mesh, {}, {}};
+  if (sameCurve(curve, b.rest)) {  // the rest key's frame: the input itself
+    out.positions = m.positions;
+    out.normals = m.normals;
+    return out;
+  }
+  try {
+    skin::AxialDeformOptions o;
+    o.interrupter = interrupter;
+    skin::AxialPose pose;
+    b.binding.pose(curve, pose);
+    out.positions.resize(m.positions.size());
+    if (b.binding.hasNormals()) out.normals.resize(m.normals.size());
+    b.binding.deform(pose, out.positions.data(),
+                     b.binding.hasNormals() ? out.normals.data() : nullptr, o);
+    if (!b.binding.hasNormals()) out.normals = m.normals;  // a normal no corner uses: as it is
+    if (b.carriers) {
+      b.carriers->pose(curve, pose);
+      std::vector<Vec3> at(b.carried.size()), turned(b.carried.size());
+      b.carriers->deform(pose, at.data(), turned.data(), o);
+      for (std::size_t i = 0; i < b.carried.size(); ++i)
+        out.normals[b.carried[i]] = turned[i];
+    }
+  } catch (const io::Interrupted&) {
+    throw;
+  } catch (const morph::Error& e) {
+    refuse(s, d, e.what());
+  }
+  return out;
+}
+
+skin::Mesh triangulated(const DeformedMesh& m) {
+  const skin::UserMesh& u = *m.mesh;
+  skin::Mesh t;
+  t.positions = m.positions;
+  std::vector<Vec3> normals(m.positions.size(), Vec3::Zero());
+  for (std::size_t f = 0; f < u.faceCount(); ++f) {
+    const std::size_t a = u.faceOffsets[f], n = u.faceOffsets[f + 1] - a;
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      const std::array<int, 3> tri{u.faceVertices[a], u.faceVertices[a + k],
+                                   u.faceVertices[a + k + 1]};
+      const Vec3 area = (t.positions[std::size_t(tri[1])] - t.positions[std::size_t(tri[0])])
+                            .cross(t.positions[std::size_t(tri[2])] -
+                                   t.positions[std::size_t(tri[0])]);
+      for (int v : tri)
+        normals[std::size_t(v)] += area;
+      t.triangles.push_back(tri);
+    }
+  }
+  t.normals.reserve(normals.size());
+  for (const Vec3& n : normals) {
+    const double len = n.norm();
+    t.normals.push_back(len > 0 ? (n / len).cast<float>() : Eigen::Vector3f(0, 0, 1));
+  }
+  return t;
+}
+
+}  // namespace skelmorph::scene
