@@ -6,8 +6,10 @@
 #include "app.h"
 #include "skelmorph/scene/budget.h"
 #include "skelmorph/scene/clearance.h"
+#include "skelmorph/scene/deform.h"
 #include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/frame_files.h"
+#include "skelmorph/scene/run.h"
 
 namespace skelmorph::app {
 namespace {
@@ -81,8 +83,42 @@ void printShape(const scene::Shape& sh) {
   std::cout << "\n";
 }
 
+// Each [[deform]]'s binding (scene::describeBinding).
+void printDeforms(const scene::Scene& s, const scene::DeformBindings& b) {
+  for (std::size_t i = 0; i < s.deforms.size(); ++i)
+    for (const std::string& line : scene::describeBinding(s, s.deforms[i], *b[i]))
+      std::cout << line << "\n";
+}
+
+// The same as JSON fields: the summary's counts and the first vertices of each kind.
+void printDeformsJson(const scene::Scene& s, const scene::DeformBindings& b, std::ostream& o) {
+  auto places = [&](const std::vector<skin::AxialPlace>& first) {
+    o << "[";
+    for (std::size_t k = 0; k < first.size(); ++k)
+      o << (k ? ", " : "") << "{\"vertex\": " << first[k].vertex << ", \"arc\": " << first[k].arc
+        << ", \"distance\": " << first[k].distance << ", \"other\": " << first[k].other << "}";
+    o << "]";
+  };
+  o << ",\n  \"deforms\": [";
+  for (std::size_t i = 0; i < s.deforms.size(); ++i) {
+    const skin::AxialSummary& m = b[i]->binding.summary();
+    o << (i ? "," : "") << "\n    {\"name\": " << quoted(s.deforms[i].name)
+      << ", \"mesh\": " << quoted(s.deforms[i].meshPath) << ", \"vertices\": " << m.vertices
+      << ", \"faces\": " << s.deforms[i].mesh->faceCount() << ", \"ambiguous\": " << m.ambiguous
+      << ", \"ambiguous_first\": ";
+    places(m.ambiguousFirst);
+    o << ", \"folded\": " << m.folded << ", \"folded_first\": ";
+    places(m.foldedFirst);
+    o << ", \"before_start\": " << m.beforeStart << ", \"after_end\": " << m.afterEnd
+      << ", \"off_plane\": " << m.offPlane << ", \"still\": " << m.still
+      << ", \"partial\": " << m.partial << ", \"max_distance\": " << m.maxDistance << "}";
+  }
+  o << "\n  ]";
+}
+
 // One JSON object a line of fields, for the farm script and other tools (docs/farm.md).
-void printJson(const scene::Scene& s, const std::string& path, double frameBytes) {
+void printJson(const scene::Scene& s, const std::string& path, double frameBytes,
+               const scene::DeformBindings& deforms) {
   std::ostringstream o;
   o.precision(17);
   o << "{\n  \"scene\": " << quoted(path) << ",\n  \"version\": 1,\n  \"fps\": " << s.fps
@@ -100,7 +136,9 @@ void printJson(const scene::Scene& s, const std::string& path, double frameBytes
       << ", \"name\": " << quoted(out.name) << ", \"ext\": " << quoted(out.ext)
       << ", \"pattern\": " << quoted(scene::framePattern(s.folder, out.name, out.ext)) << "}";
   }
-  o << (outputs.empty() ? "" : "\n  ") << "]\n}\n";
+  o << (outputs.empty() ? "" : "\n  ") << "]";
+  if (!s.deforms.empty()) printDeformsJson(s, deforms, o);
+  o << "\n}\n";
   std::cout << o.str();
 }
 
@@ -125,7 +163,10 @@ void addCheckCommand(CLI::App& root) {
     std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
     const double frameBytes = scene::frameBytes(s, timelines);
     if (args->json) {
-      printJson(s, args->path, frameBytes);
+      // The deforms bound as a run binds them: after its "avoid" choices.
+      const scene::PreparedScene p =
+          s.deforms.empty() ? scene::PreparedScene{} : scene::prepare(s);
+      printJson(s, args->path, frameBytes, p.deforms);
       return;
     }
     // What run would choose for skeletons that avoid self-intersection, then every frame's
@@ -133,6 +174,7 @@ void addCheckCommand(CLI::App& root) {
     const std::vector<std::string> avoided = scene::avoidSelfIntersections(s, timelines);
     const std::vector<scene::SkinContact> contacts =
         scene::rangeContacts(s, timelines, s.first, s.last);
+    const scene::DeformBindings deforms = scene::bindDeforms(s, timelines);
     std::cout << args->path << ": valid, version 1\n"
               << "frames " << s.first << "-" << s.last << " at " << s.fps << " fps ("
               << (s.last - s.first + 1) << " frames), output folder " << s.folder << "\n";
@@ -152,6 +194,7 @@ void addCheckCommand(CLI::App& root) {
     for (const auto& c : s.convolutions)
       std::cout << "convolution " << c.name << ": " << c.skeletons.size() << " skeleton(s), voxel "
                 << c.options.voxelSize << "\n";
+    printDeforms(s, deforms);
     const std::size_t perFrame = scene::frameOutputs(s, s.folder, s.first).size();
     for (const std::string& line : avoided)
       std::cout << line << "\n";

@@ -1,6 +1,7 @@
 #include "skelmorph/scene/deform.h"
 
 #include <array>
+#include <sstream>
 
 #include "skelmorph/scene/evaluate.h"
 
@@ -109,6 +110,38 @@ DeformedMesh deformMesh(const Scene& s, const Deform& d, const DeformBinding& b,
     refuse(s, d, e.what());
   }
   return out;
+}
+
+std::vector<std::string> describeBinding(const Scene& s, const Deform& d, const DeformBinding& b) {
+  const skin::AxialSummary& m = b.binding.summary();
+  std::ostringstream o;
+  o << "deform " << d.name << " on " << s.skeletons[d.skeleton].name << ": " << d.meshPath
+    << (d.object ? " object '" + *d.object + "'" : "") << ", " << m.vertices << " vertices, "
+    << d.mesh->faceCount() << " faces, rest ";
+  if (d.restPoints.empty())
+    o << "key " << d.restKey << " (frame " << s.skeletons[d.skeleton].keys[d.restKey].frame << ")";
+  else
+    o << d.restFile;
+  o << ", zone " << d.options.zone << ", falloff " << d.options.falloff << "; farthest moving "
+    << m.maxDistance << ", " << m.still << " still, " << m.partial << " partly moved";
+  std::vector<std::string> lines{o.str()};
+  auto list = [&](const char* what, std::size_t count, const std::vector<skin::AxialPlace>& first,
+                  const char* other) {
+    std::ostringstream l;
+    l << "  " << count << " " << what;
+    for (std::size_t i = 0; i < first.size(); ++i)
+      l << (i ? "; " : ": ") << "vertex " << first[i].vertex << " at arc " << first[i].arc
+        << " (distance " << first[i].distance << ", " << other << " " << first[i].other << ")";
+    if (count > first.size()) l << "; ...";
+    lines.push_back(l.str());
+  };
+  list("ambiguous (bound to the smaller arc)", m.ambiguous, m.ambiguousFirst, "as near at arc");
+  list("folded on the rest (fold ratio >= 1)", m.folded, m.foldedFirst, "fold ratio");
+  std::ostringstream ends;
+  ends << "  " << m.beforeStart << " before the start, " << m.afterEnd
+       << " after the end (following the end frames), " << m.offPlane << " off every plane";
+  lines.push_back(ends.str());
+  return lines;
 }
 
 skin::Mesh triangulated(const DeformedMesh& m) {

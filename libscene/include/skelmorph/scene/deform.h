@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "skelmorph/io/interrupter.h"
@@ -58,6 +59,12 @@ struct DeformedMesh {
 /// exactly. Thread-safe. Throws SceneError naming the deform for a curve the binding refuses.
 DeformedMesh deformMesh(const Scene& s, const Deform& d, const DeformBinding& b,
                         const morph::Curve& curve, const io::Interrupter* interrupter = nullptr);
+
+/// What binding `d` found, for `skelmorph check`: a line with the mesh, its counts and the
+/// rest, then one line per kind of vertex the rule had to decide (ambiguous, folded on the
+/// rest, beyond the ends, off every cutting plane) with the first few (vertex indices in file
+/// order from 0, arc lengths in world units).
+std::vector<std::string> describeBinding(const Scene& s, const Deform& d, const DeformBinding& b);
 
 /// The deformed mesh as triangles (polygons fanned) with area-weighted vertex normals, for
 /// the preview's renderer.
