@@ -32,7 +32,8 @@ target_link_libraries(skin_tests PRIVATE skelmorph::skin skelmorph::vdb skelmorp
 target_compile_definitions(skin_tests PRIVATE SKELMORPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(skin_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(scene_tests test_scene.cpp test_outputs.cpp test_scene_docs.cpp test_run.cpp)
+add_executable(scene_tests test_scene.cpp test_outputs.cpp test_scene_docs.cpp test_run.cpp
+               test_scene_deform.cpp)
 target_link_libraries(scene_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
 target_compile_definitions(scene_tests PRIVATE SKELMORPH_SCENES="${PROJECT_SOURCE_DIR}/scenes"
                            SKELMORPH_DOCS="${PROJECT_SOURCE_DIR}/docs")

@@ -164,8 +164,7 @@ void addCheckCommand(CLI::App& root) {
     const double frameBytes = scene::frameBytes(s, timelines);
     if (args->json) {
       // The deforms bound as a run binds them: after its "avoid" choices.
-      const scene::PreparedScene p =
-          s.deforms.empty() ? scene::PreparedScene{} : scene::prepare(s);
+      const scene::PreparedScene p = s.deforms.empty() ? scene::PreparedScene{} : scene::prepare(s);
       printJson(s, args->path, frameBytes, p.deforms);
       return;
     }

@@ -40,8 +40,8 @@ std::shared_ptr<const DeformBinding> bindOne(const Scene& s, const Deform& d,
   try {
     skin::AxialBinding binding(m.positions, rest, d.options, perVertex ? &m.normals : nullptr,
                                nullptr, interrupter);
-    auto b = std::make_shared<DeformBinding>(DeformBinding{std::move(rest), std::move(binding),
-                                                           std::nullopt, {}});
+    auto b = std::make_shared<DeformBinding>(
+        DeformBinding{std::move(rest), std::move(binding), std::nullopt, {}});
     if (!m.normals.empty() && !perVertex) {
       std::vector<Vec3> at, normals;
       for (std::size_t k = 0; k < m.normals.size(); ++k)
@@ -50,8 +50,7 @@ std::shared_ptr<const DeformBinding> bindOne(const Scene& s, const Deform& d,
           normals.push_back(m.normals[k]);
           b->carried.push_back(k);
         }
-      if (!at.empty())
-        b->carriers.emplace(at, b->rest, d.options, &normals, nullptr, interrupter);
+      if (!at.empty()) b->carriers.emplace(at, b->rest, d.options, &normals, nullptr, interrupter);
     }
     return b;
   } catch (const io::Interrupted&) {
@@ -154,9 +153,9 @@ skin::Mesh triangulated(const DeformedMesh& m) {
     for (std::size_t k = 1; k + 1 < n; ++k) {
       const std::array<int, 3> tri{u.faceVertices[a], u.faceVertices[a + k],
                                    u.faceVertices[a + k + 1]};
-      const Vec3 area = (t.positions[std::size_t(tri[1])] - t.positions[std::size_t(tri[0])])
-                            .cross(t.positions[std::size_t(tri[2])] -
-                                   t.positions[std::size_t(tri[0])]);
+      const Vec3 area =
+          (t.positions[std::size_t(tri[1])] - t.positions[std::size_t(tri[0])])
+              .cross(t.positions[std::size_t(tri[2])] - t.positions[std::size_t(tri[0])]);
       for (int v : tri)
         normals[std::size_t(v)] += area;
       t.triangles.push_back(tri);

@@ -308,10 +308,10 @@ class Parser {
     }
     Scene s;
     s.path = file_;
-    checkKeys(root,
-              {"version", "timeline", "output", "skeleton", "tube", "convolution", "deform",
-               "preview"},
-              "the scene");
+    checkKeys(
+        root,
+        {"version", "timeline", "output", "skeleton", "tube", "convolution", "deform", "preview"},
+        "the scene");
     const int version = integer(require(root, "version", "the scene"), "version", 1, 1000);
     if (version != 1)
       fail(root.get("version")->source(), "version " + std::to_string(version) +
@@ -771,25 +771,24 @@ class Parser {
     const toml::node* o = t.get("object");
     if (o) d.object = text(*o, w + " object");
     try {
-      const io::Format f =
-          io::requireFormat(d.meshPath, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
+      const io::Format f = io::requireFormat(
+          d.meshPath, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
       if (o && f != io::Format::Obj)
-        fail(o->source(), w + ": 'object' picks an object of an OBJ mesh; " + d.meshPath +
-                              " is " + io::extension(f));
+        fail(o->source(), w + ": 'object' picks an object of an OBJ mesh; " + d.meshPath + " is " +
+                              io::extension(f));
       d.mesh = std::make_shared<const skin::UserMesh>(skin::readUserMesh(d.meshPath, d.object));
       d.meshDigest = fileDigest(d.meshPath, &d.meshBytes);
     } catch (const SceneError&) {
       throw;
     } catch (const io::InputError& e) {
-      fail(o && std::string(e.what()).find("object") != std::string::npos ? o->source()
-                                                                            : m.source(),
-           w + " mesh: " + e.what());
+      fail(
+          o && std::string(e.what()).find("object") != std::string::npos ? o->source() : m.source(),
+          w + " mesh: " + e.what());
     }
   }
 
   // A [[deform]]'s rest: a key index of its skeleton, or a curve file resampled as its keys.
-  void deformRest(const toml::table& t, const std::string& w, const Skeleton& sk,
-                  Deform& d) const {
+  void deformRest(const toml::table& t, const std::string& w, const Skeleton& sk, Deform& d) const {
     const toml::node* r = t.get("rest");
     if (!r) return;  // key 0
     if (r->is_integer()) {
@@ -812,18 +811,19 @@ class Parser {
       fail(r->source(), e.what());
     }
     if (morph::isClosed(d.restPoints) != sk.options.blend.closed)
-      fail(r->source(), what + (sk.options.blend.closed ? " is open and skeleton '" + sk.name +
-                                                              "' is a loop; a loop's rest is a loop"
-                                                        : " is closed and skeleton '" + sk.name +
-                                                              "' is open; give an open rest"));
+      fail(
+          r->source(),
+          what + (sk.options.blend.closed
+                      ? " is open and skeleton '" + sk.name + "' is a loop; a loop's rest is a loop"
+                      : " is closed and skeleton '" + sk.name + "' is open; give an open rest"));
     const std::size_t count = pointCount(sk);
     if (sk.options.samples >= 2) {
       claimKeyPoints(sk.options.samples, *r, what + " resampled");
       d.restPoints = morph::resampleArcLength(d.restPoints, sk.options.samples);
       try {
-        morph::validatePolyline(d.restPoints, (what + " resampled to " +
-                                               std::to_string(sk.options.samples) + " points")
-                                                  .c_str());
+        morph::validatePolyline(
+            d.restPoints,
+            (what + " resampled to " + std::to_string(sk.options.samples) + " points").c_str());
       } catch (const morph::InvalidCurve& e) {
         fail(r->source(), e.what());
       }

@@ -252,8 +252,8 @@ class FramePipeline {
     io::CommitQueue::Batch batch = commits_.batch();
     std::shared_ptr<ComputedFrame> computed;
     if (!guarded(batch, [&] {
-          computed =
-          computeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_, *st, &p_.deforms);
+          computed = computeFrame(p_.scene, p_.timelines, f, dir_, skipExisting_, camera_, &stop_,
+                                  *st, &p_.deforms);
         }))
       return;
     const bool toWrite = computed != nullptr;

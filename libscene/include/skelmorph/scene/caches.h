@@ -1,6 +1,6 @@
 // The per-sequence files of a scene: a point cache for every tube and every [[deform]]
-// (NAME.pc2, and NAME.mdd when [output] mdd is set), assembled from the frame files once every frame is written, by
-// `run` or, after a farm's chunked runs, by `skelmorph cache`.
+// (NAME.pc2, and NAME.mdd when [output] mdd is set), assembled from the frame files once every
+// frame is written, by `run` or, after a farm's chunked runs, by `skelmorph cache`.
 #pragma once
 
 #include <string>

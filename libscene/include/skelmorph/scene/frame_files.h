@@ -47,9 +47,9 @@ inline constexpr io::NameTable<Output::Kind, 8> kOutputKindNames{
 std::string framePattern(const std::string& dir, const std::string& name, const std::string& ext);
 
 /// Every file one frame writes, in the order it writes them: curves, tubes, each
-/// convolution's VDB then mesh, the deformed meshes, then the preview (only when s.preview.enabled). Positions,
-/// normals, velocities and VDB transforms follow s.up. The per-sequence point caches are
-/// scene/caches.h, written once every frame is.
+/// convolution's VDB then mesh, the deformed meshes, then the preview (only when
+/// s.preview.enabled). Positions, normals, velocities and VDB transforms follow s.up. The
+/// per-sequence point caches are scene/caches.h, written once every frame is.
 std::vector<Output> frameOutputs(const Scene& s, const std::string& dir, int frame);
 
 }  // namespace skelmorph::scene

@@ -114,18 +114,18 @@ struct Convolution {
 struct Deform {
   std::string name;
   int skeleton = 0;
-  std::string meshPath;                ///< the mesh file, resolved against the scene's folder
-  std::optional<std::string> object;   ///< an OBJ object picked by name (none: the whole file)
+  std::string meshPath;               ///< the mesh file, resolved against the scene's folder
+  std::optional<std::string> object;  ///< an OBJ object picked by name (none: the whole file)
   std::shared_ptr<const skin::UserMesh> mesh;  ///< read once, with the scene (world axes)
-  std::string meshDigest;              ///< 32 hex digits of the mesh file's bytes (records)
-  std::uintmax_t meshBytes = 0;        ///< the mesh file's size (the memory budget)
+  std::string meshDigest;                      ///< 32 hex digits of the mesh file's bytes (records)
+  std::uintmax_t meshBytes = 0;                ///< the mesh file's size (the memory budget)
   /// The rest: key `restKey` of the skeleton (its curve on that key's frame, as every frame's
   /// is computed), unless `restPoints` holds a curve file's points (`restFile`), resampled to
   /// the skeleton's samples.
   int restKey = 0;
   std::string restFile;
   std::vector<morph::Vec3> restPoints;
-  skin::AxialOptions options;  ///< zone and falloff (world units)
+  skin::AxialOptions options;               ///< zone and falloff (world units)
   io::Format format = io::Format::Unknown;  ///< of the files written: the mesh file's
   int line = 0, column = 0;                 ///< its table in the scene file
 };
