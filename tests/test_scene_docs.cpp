@@ -2,6 +2,7 @@
 // (the parser has none of its own), so the tables are read and compared here.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -129,4 +130,10 @@ TEST(SceneDocs, DefaultsAreTheOptionsStructs) {
   EXPECT_EQ(def("[[convolution]]", "lambda"), num(convolution.options.lambda));
   EXPECT_EQ(def("[[convolution]]", "adaptivity"), num(convolution.adaptivity));
   EXPECT_EQ(def("[[convolution]]", "mesh"), boolean(convolution.mesh));
+
+  const scene::Deform deform;
+  EXPECT_EQ(def("[[deform]]", "rest"), num(deform.restKey));
+  EXPECT_EQ(def("[[deform]]", "falloff"), num(deform.options.falloff));
+  EXPECT_TRUE(std::isinf(deform.options.zone));
+  EXPECT_EQ(def("[[deform]]", "zone"), "infinite");
 }
