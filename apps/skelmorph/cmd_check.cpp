@@ -101,7 +101,7 @@ void printDeformsJson(const scene::Scene& s, const scene::DeformBindings& b, std
   };
   o << ",\n  \"deforms\": [";
   for (std::size_t i = 0; i < s.deforms.size(); ++i) {
-    const skin::AxialSummary& m = b[i]->binding.summary();
+    const skin::AxialSummary& m = b[i]->binding.vertices().summary();
     o << (i ? "," : "") << "\n    {\"name\": " << quoted(s.deforms[i].name)
       << ", \"mesh\": " << quoted(s.deforms[i].meshPath) << ", \"vertices\": " << m.vertices
       << ", \"faces\": " << s.deforms[i].mesh->faceCount() << ", \"ambiguous\": " << m.ambiguous

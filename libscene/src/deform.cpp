@@ -11,22 +11,6 @@ namespace {
 
 using morph::Vec3;
 
-// The same curve bit for bit: points and frames.
-bool sameCurve(const morph::Curve& a, const morph::Curve& b) {
-  if (a.points != b.points || a.frames.size() != b.frames.size()) return false;
-  for (std::size_t i = 0; i < a.frames.size(); ++i)
-    if (a.frames[i].coeffs() != b.frames[i].coeffs()) return false;
-  return true;
-}
-
-// Whether the mesh's normals are one a vertex, normal k on vertex k.
-bool perVertexNormals(const skin::UserMesh& m) {
-  if (m.normals.size() != m.positions.size()) return false;
-  for (std::size_t k = 0; k < m.normalVertex.size(); ++k)
-    if (m.normalVertex[k] != int(k)) return false;
-  return true;
-}
-
 [[noreturn]] void refuse(const Scene& s, const Deform& d, const std::string& what) {
   throw SceneError(s.path, d.line, d.column, "deform '" + d.name + "': " + what);
 }
@@ -34,25 +18,9 @@ bool perVertexNormals(const skin::UserMesh& m) {
 std::shared_ptr<const DeformBinding> bindOne(const Scene& s, const Deform& d,
                                              const std::vector<morph::Timeline>& timelines,
                                              const io::Interrupter* interrupter) {
-  const skin::UserMesh& m = *d.mesh;
-  morph::Curve rest = restCurve(s, d, timelines);
-  const bool perVertex = !m.normals.empty() && perVertexNormals(m);
   try {
-    skin::AxialBinding binding(m.positions, rest, d.options, perVertex ? &m.normals : nullptr,
-                               nullptr, interrupter);
-    auto b = std::make_shared<DeformBinding>(
-        DeformBinding{std::move(rest), std::move(binding), std::nullopt, {}});
-    if (!m.normals.empty() && !perVertex) {
-      std::vector<Vec3> at, normals;
-      for (std::size_t k = 0; k < m.normals.size(); ++k)
-        if (m.normalVertex[k] >= 0) {
-          at.push_back(m.positions[std::size_t(m.normalVertex[k])]);
-          normals.push_back(m.normals[k]);
-          b->carried.push_back(k);
-        }
-      if (!at.empty()) b->carriers.emplace(at, b->rest, d.options, &normals, nullptr, interrupter);
-    }
-    return b;
+    return std::make_shared<DeformBinding>(DeformBinding{skin::UserMeshBinding(
+        *d.mesh, restCurve(s, d, timelines), d.options, nullptr, interrupter)});
   } catch (const io::Interrupted&) {
     throw;
   } catch (const morph::Error& e) {
@@ -79,30 +47,11 @@ DeformBindings bindDeforms(const Scene& s, const std::vector<morph::Timeline>& t
 
 DeformedMesh deformMesh(const Scene& s, const Deform& d, const DeformBinding& b,
                         const morph::Curve& curve, const io::Interrupter* interrupter) {
-  const skin::UserMesh& m = *d.mesh;
   DeformedMesh out{d.mesh, {}, {}};
-  if (sameCurve(curve, b.rest)) {  // the rest key's frame: the input itself
-    out.positions = m.positions;
-    out.normals = m.normals;
-    return out;
-  }
   try {
     skin::AxialDeformOptions o;
     o.interrupter = interrupter;
-    skin::AxialPose pose;
-    b.binding.pose(curve, pose);
-    out.positions.resize(m.positions.size());
-    if (b.binding.hasNormals()) out.normals.resize(m.normals.size());
-    b.binding.deform(pose, out.positions.data(),
-                     b.binding.hasNormals() ? out.normals.data() : nullptr, o);
-    if (!b.binding.hasNormals()) out.normals = m.normals;  // a normal no corner uses: as it is
-    if (b.carriers) {
-      b.carriers->pose(curve, pose);
-      std::vector<Vec3> at(b.carried.size()), turned(b.carried.size());
-      b.carriers->deform(pose, at.data(), turned.data(), o);
-      for (std::size_t i = 0; i < b.carried.size(); ++i)
-        out.normals[b.carried[i]] = turned[i];
-    }
+    b.binding.deform(curve, out.positions, out.normals, o);  // the rest itself: the input
   } catch (const io::Interrupted&) {
     throw;
   } catch (const morph::Error& e) {
@@ -112,7 +61,7 @@ DeformedMesh deformMesh(const Scene& s, const Deform& d, const DeformBinding& b,
 }
 
 std::vector<std::string> describeBinding(const Scene& s, const Deform& d, const DeformBinding& b) {
-  const skin::AxialSummary& m = b.binding.summary();
+  const skin::AxialSummary& m = b.binding.vertices().summary();
   std::ostringstream o;
   o << "deform " << d.name << " on " << s.skeletons[d.skeleton].name << ": " << d.meshPath
     << (d.object ? " object '" + *d.object + "'" : "") << ", " << m.vertices << " vertices, "

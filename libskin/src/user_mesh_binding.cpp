@@ -6,6 +6,14 @@ namespace skelmorph::skin {
 
 namespace {
 
+// The same curve bit for bit: points and frames.
+bool sameCurve(const morph::Curve& a, const morph::Curve& b) {
+  if (a.points != b.points || a.frames.size() != b.frames.size()) return false;
+  for (std::size_t i = 0; i < a.frames.size(); ++i)
+    if (a.frames[i].coeffs() != b.frames[i].coeffs()) return false;
+  return true;
+}
+
 // Whether every normal is its own vertex's (PLY, NOFF): then one binding turns both.
 bool onePerVertex(const UserMesh& mesh) {
   if (mesh.normals.size() != mesh.vertexCount()) return false;
@@ -26,7 +34,9 @@ AxialBinding bindVertices(const UserMesh& mesh, const morph::Curve& rest,
 UserMeshBinding::UserMeshBinding(const UserMesh& mesh, const morph::Curve& rest,
                                  const AxialOptions& options, const std::vector<double>* weights,
                                  const io::Interrupter* interrupter)
-    : vertices_(bindVertices(mesh, rest, options, weights, interrupter)),
+    : rest_(rest),
+      input_(mesh.positions),
+      vertices_(bindVertices(mesh, rest, options, weights, interrupter)),
       normalVertex_(mesh.normalVertex),
       fileNormals_(mesh.normals) {
   if (mesh.normals.empty() || vertices_.hasNormals()) return;
@@ -64,6 +74,11 @@ void UserMeshBinding::deform(const AxialPose& pose, std::vector<Vec3>& positions
 
 void UserMeshBinding::deform(const morph::Curve& target, std::vector<Vec3>& positions,
                              std::vector<Vec3>& normals, const AxialDeformOptions& options) const {
+  if (sameCurve(target, rest_)) {
+    positions = input_;
+    normals = fileNormals_;
+    return;
+  }
   AxialPose p;
   pose(target, p);
   deform(p, positions, normals, options);

@@ -13,23 +13,17 @@
 #include "skelmorph/morph/curve.h"
 #include "skelmorph/morph/timeline.h"
 #include "skelmorph/scene/scene.h"
-#include "skelmorph/skin/axial.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/skin/user_mesh.h"
+#include "skelmorph/skin/user_mesh_binding.h"
 
 namespace skelmorph::scene {
 
 /// A [[deform]] made ready for frames: its mesh's vertices bound to the rest curve.
 struct DeformBinding {
-  morph::Curve rest;  ///< the curve bound to (world units), with the frames it was bound in
-  /// The mesh's vertices, with their normals when the file has one a vertex (PLY, OFF, an OBJ
-  /// whose `vn` are its `v` one to one).
-  skin::AxialBinding binding;
-  /// Otherwise (OBJ normals shared or split at hard edges), each normal a face corner uses is
-  /// carried by a copy of that corner's vertex, bound alike, and turned by its rotation;
-  /// `carried[i]` is the normal index carrier i turns.
-  std::optional<skin::AxialBinding> carriers;
-  std::vector<std::size_t> carried;
+  /// The mesh's vertices and normals bound to the rest curve (the curve bound to, with the
+  /// frames it was bound in: binding.rest()); each normal turned by its vertex's rotation.
+  skin::UserMeshBinding binding;
 };
 using DeformBindings = std::vector<std::shared_ptr<const DeformBinding>>;
 

@@ -35,6 +35,8 @@ class UserMeshBinding {
               const AxialDeformOptions& options = {}) const;
 
  private:
+  morph::Curve rest_;
+  std::vector<Vec3> input_;  // the mesh's positions, given back for the rest itself
   AxialBinding vertices_;
   std::optional<AxialBinding> normals_;  // normals not one a vertex: bound at their vertices
   std::vector<int> normalVertex_;
