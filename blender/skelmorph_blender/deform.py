@@ -439,9 +439,8 @@ def deform_table(name, skeleton, mesh_file, zone, falloff):
 
 def bake(context, obj, directory):
     """Writes DIR/NAME.toml (the live blend's scene and the mesh's [[deform]]), DIR/keys,
-    DIR/meshes/MESH.obj (the rest, world space) and runs it into DIR/out. A module that does
-    not read [[deform]] yet: the scene without it, and DIR/out/MESH.pc2 of the mesh's frames
-    written by the add-on (the same numbers as the live mesh) with MESH.obj its base.
+    DIR/meshes/MESH.obj (the rest, world space) and runs it into DIR/out: the mesh's frames
+    MESH.####.obj and its point cache MESH.pc2, written by skelmorph run.
     Returns (scene path, output folder, how)."""
     sm = module.get()
     if not directory:
@@ -458,7 +457,8 @@ def bake(context, obj, directory):
     name, mname = s.skeleton, live.safe_name(obj.name)
     rest_local, _ = _rest_of(obj)
     m = np.array(dd.matrix, dtype=np.float64).reshape(4, 4)
-    frames = [deformed(obj, f, fps)[0] for f in range(first, last + 1)]  # refused before writing
+    for f in range(first, last + 1):  # every frame deforms: refused before anything is written
+        deformed(obj, f, fps)
     try:
         for sub in ("keys", "meshes", "out"):
             os.makedirs(os.path.join(d, sub), exist_ok=True)
@@ -474,30 +474,19 @@ def bake(context, obj, directory):
             f.write(_obj_text(obj.data, _to_world(m, rest_local)))
         text = live.scene_toml(name, s, keys, fps, first, last, key_files=rel)
         path = os.path.join(d, name + ".toml")
-        with_deform = text + deform_table(mname, name, mesh_rel, dd.zone, dd.falloff)
-        try:
-            sm.Scene.from_toml(with_deform, name=path, base_dir=d)
-            text, how = with_deform, "[[deform]]"
-        except sm.InputError as e:
-            if "deform" not in str(e):
-                raise AddonError(str(e))
-            how = "pc2"  # this module's scenes have no [[deform]] yet
+        text += deform_table(mname, name, mesh_rel, dd.zone, dd.falloff)
+        sm.Scene.from_toml(text, name=path, base_dir=d)  # refused before anything is run
         with open(path, "w", encoding="utf-8") as f:
             f.write(text)
         out = os.path.join(d, "out")
         sm.Scene.load(path).run(out)
-        if how == "pc2":
-            world = np.stack([_to_world(m, p) for p in frames])
-            with open(os.path.join(out, mname + ".obj"), "w", encoding="utf-8") as f:
-                f.write(_obj_text(obj.data, world[0]))
-            files.write_pc2(os.path.join(out, mname + ".pc2"), world, first)
     except OSError as e:
         raise AddonError("bake: %s" % e)
     except (sm.InputError, sm.OutputError) as e:
         raise AddonError(str(e))
     except KeyboardInterrupt:
         raise AddonError("bake interrupted")
-    return path, out, how
+    return path, out, "[[deform]]"
 
 
 class SKELMORPH_OT_deform_bake(bpy.types.Operator):
