@@ -336,7 +336,12 @@ check render-format 2 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/x.jpg
 rm -rf "$tmp/int"
 "$bin" run --out "$tmp/int" --threads 1 >/dev/null 2>"$tmp/int.err" &
 pid=$!
-sleep 0.4
+# Sent once the run writes its first frame, not after a fixed delay: a background job starts
+# with SIGINT ignored, so a signal that came before the handlers (a loaded machine) was lost.
+for _ in $(seq 1 1000); do
+  [ -n "$(ls -A "$tmp/int" 2>/dev/null)" ] && break
+  sleep 0.01
+done
 kill -INT "$pid"
 wait "$pid"
 rc=$?
