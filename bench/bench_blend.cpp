@@ -1,6 +1,6 @@
 // Blend evaluation against the memory-bound floor: a plain per-vertex lerp of two point
 // arrays; and the serial chain alone, the floor of any evaluation that multiplies the
-// frames in the paper's order (issue 24: how far below the blend the chain lets it go).
+// frames in the paper's order (how far below the blend the chain lets it go).
 // Run: build/bench/skelmorph_bench --benchmark_filter='Blend|Lerp|Chain|Propagate'
 #include <benchmark/benchmark.h>
 

@@ -47,7 +47,8 @@ Setup trefoil(int resolution) {
   return s;
 }
 
-// The helix of issue 12: (0.4 cos 6s, 0.4 sin 6s, s), s in [0, 1], 200 segments, r = 0.05.
+// The helix of docs/convolution.md "Accuracy": (0.4 cos 6s, 0.4 sin 6s, s), s in [0, 1], 200
+// segments, r = 0.05.
 constexpr double kHelixRadius = 0.05;
 vdb::Vec3 helixPoint(double s) {
   return vdb::Vec3(0.4 * std::cos(6 * s), 0.4 * std::sin(6 * s), s);
@@ -156,7 +157,7 @@ void BM_ParticleUnion(benchmark::State& state) {
   state.counters["spheres"] = double(spheres.size());
 }
 
-// The .vdb encoding's compression (issue 24): the helix's convolution grids (surface and
+// The .vdb encoding's compression (docs/performance.md): the helix's convolution grids (surface and
 // density, as `skelmorph convolve` writes them) encoded in memory with io::Stream, as
 // vdb::writeVdb does, and decoded again, per compression: 0 none, 1 the active mask only,
 // 2 zip + active mask (OpenVDB's default for io::File), 3 Blosc + active mask (what Houdini

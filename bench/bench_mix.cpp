@@ -2,8 +2,8 @@
 // K keys of N points mixed by weights, and in the same benchmark the paper's two-key blend
 // (morph::Blender) of the first two keys at the same N, timed over as many evaluations.
 // Counters: blend_ms (the two-key evaluation), ratio (mix over blend) and bound ((K + 1) / 2,
-// issue 25's target: each extra key adds at most half a two-key blend's work).
-// Run: build/bench/skelmorph_bench --benchmark_filter=Mix
+// the target of docs/blend-shapes.md "Speed": each extra key adds at most half a two-key blend's
+// work). Run: build/bench/skelmorph_bench --benchmark_filter=Mix
 #include <benchmark/benchmark.h>
 
 #include <chrono>

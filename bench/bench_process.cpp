@@ -1,5 +1,5 @@
-// Whole processes against their peers' whole processes (issue 24): what a user waits for,
-// start-up, reading, writing and exit included. Every iteration runs skelmorph's command and
+// Whole processes against their peers' whole processes (docs/performance.md): what a user waits
+// for, start-up, reading, writing and exit included. Every iteration runs skelmorph's command and
 // then the peer's on the same input, each timed from spawn to exit; the counters are the
 // medians over the iterations (skelmorph_s, peer_s), the median of the per-iteration ratios
 // (ratio = skelmorph / peer: below 1 skelmorph is faster) and the largest resident set of
@@ -98,7 +98,7 @@ const fs::path& scratch() {
   return dir.path;
 }
 
-// The helix of issue 24: (0.4 cos 6s, 0.4 sin 6s, s) with `segments` segments.
+// The helix of docs/performance.md: (0.4 cos 6s, 0.4 sin 6s, s) with `segments` segments.
 std::string helixFile(const std::string& name, int segments, double turnsScale = 1) {
   const fs::path p = scratch() / name;
   if (!fs::exists(p)) {

@@ -63,7 +63,7 @@ string(REPLACE ";" " " _skelmorph_link_flags "${CMAKE_EXE_LINKER_FLAGS};${SKELMO
 set_tests_properties(package_consumer PROPERTIES PROCESSORS 2 TIMEOUT 600 ENVIRONMENT
   "SKELMORPH_CXX=${CMAKE_CXX_COMPILER};SKELMORPH_CXX_FLAGS=${_skelmorph_cxx_flags};SKELMORPH_LINKER_FLAGS=${_skelmorph_link_flags};SKELMORPH_LAUNCHER=${_skelmorph_launcher}")
 
-# What DCC tools read: point caches, velocity grids, PLY seams, up axes (issue 13).
+# What DCC tools read: point caches, velocity grids, PLY seams, up axes (docs/dcc.md).
 add_executable(dcc_tests test_dcc.cpp)
 target_link_libraries(dcc_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
 gtest_discover_tests(dcc_tests DISCOVERY_TIMEOUT 60)
@@ -73,7 +73,7 @@ add_executable(record_tests test_record.cpp)
 target_link_libraries(record_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
 gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60)
 
-# Hostile inputs and faults (issue 15): a failed write in a parallel run (2 threads, repeated),
+# Hostile inputs and faults: a failed write in a parallel run (2 threads, repeated),
 # a file size limit, others' temporaries, 20000-deep and cyclic hierarchies, outputs checked
 # before the work, FIFOs and devices as inputs, absurd frame ranges (docs/reliability.md).
 add_test(NAME hostile_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -60,7 +60,7 @@ check mix-count 2 "$bin" blend "$data/arc.xyz" "$data/helix.obj" "$data/arc_rev.
 says mix-count "2 values for 3 keys"
 check mix-sum 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights 0.5,0.6 -o "$tmp/x.xyz"
 says mix-sum "sum to"
-# Issue 37 (14): the sum as it is (not "1.000000"), weights too large to sum to 1, an
+# The sum as it is (not "1.000000"), weights too large to sum to 1, an
 # overflowing sum; --weights empty, with an empty or bad field (named by its place).
 check mix-sum-near 2 "$bin" blend "$data/arc.xyz" "$data/arc_rev.xyz" --weights 0.50000001,0.5 -o "$tmp/x.xyz"
 says mix-sum-near "sum to 1.00000001"
@@ -379,7 +379,7 @@ stops() {  # stops NAME SIGNAL WANT_RC DELAY COMMAND...: signal after DELAY s, t
 }
 stops convolve-term TERM 143 1 "$bin" convolve "$tmp/long.xyz" --radius 0.05 --voxel 0.002 -o "$tmp/stop/c.vdb" --mesh "$tmp/stop/c.obj"
 stops convolve-int INT 130 1 "$bin" convolve "$tmp/long.xyz" --radius 0.05 --voxel 0.002 -o "$tmp/stop/c.vdb"
-# tube-term at a known point (issue 37, 16): once the tube's temporary holds bytes (the sweep
+# tube-term at a known point: once the tube's temporary holds bytes (the sweep
 # is writing), the process is frozen (SIGSTOP), signalled, and let go (SIGCONT): it cannot
 # finish before the signal, however fast the machine (a 0.5 s delay lost the race here).
 stops_writing() {  # stops_writing NAME SIGNAL WANT_RC COMMAND...: as stops, at the first bytes
@@ -412,7 +412,7 @@ stops_writing tube-int INT 130 "$bin" tube "$tmp/long.xyz" --radius 0.01 --sides
 stops render-term TERM 143 1 "$bin" render "$tmp/out/fig5_tube.0024.obj" -o "$tmp/stop/r.png" --width 4000 --height 4000 --samples 16
 # creature (about 2.5 s on two threads): the demo now runs in about a second, the delay
 stops run-term TERM 143 1 "$bin" run "$data/../../scenes/creature.toml" --out "$tmp/stop" --threads 2
-# Issue 37 (3): a 400-point ring becoming a trefoil over 40 frames, self_intersection "avoid"
+# A 400-point ring becoming a trefoil over 40 frames, self_intersection "avoid"
 # (about 20 s of loop closures and contact searches on this machine: it cannot end before a
 # signal 1 s in). check and run stop within the limit, 130/143, nothing printed or written.
 { printf 'version = 1\n[timeline]\nframes = [1, 40]\n[output]\nfolder = "out_c40"\nvdb = false\n'
@@ -514,7 +514,7 @@ chmod +x "$tmp/skew/bin/skelmorph-core" "$tmp/skew/libexec/skelmorph/skelmorph-m
 "$tmp/skew/bin/skelmorph" tube >"$tmp/stdout" 2>"$tmp/stderr"
 [ "$?" -eq 7 ] && [ "$(cat "$tmp/stdout")" = "beside|tube|" ] && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL launcher took another installation's program: '$(cat "$tmp/stdout")'"; }
-# Issue 37 (4): a skelmorph-mesh (or skelmorph-core) that is the launcher itself, as a link
+# A skelmorph-mesh (or skelmorph-core) that is the launcher itself, as a link
 # or a copy, must not start the launcher for ever: a link is skipped (the same file), a copy
 # started by the launcher starts only skelmorph-core, one started a third time stops. Each
 # run bounded by `timeout` (without the guards it made 230 execve a second).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Hostile inputs and faults (issue 15): a failed write in a parallel run, a file size limit,
+# Hostile inputs and faults: a failed write in a parallel run, a file size limit,
 # others' files in the output folder, deep and cyclic hierarchies, outputs checked before the
 # work, FIFOs and devices as inputs, absurd frame ranges. docs/reliability.md lists each case.
 # Usage: hostile_tests.sh SKELMORPH TESTS_DATA_DIR
@@ -28,7 +28,7 @@ sameAsClean() {  # sameAsClean NAME DIR CLEAN: every regular file in DIR equals 
   [ "$bad" -eq 0 ] && pass=$((pass + 1)) || fail=$((fail + 1))
 }
 
-# --- items 1 and 2: one frame's output cannot be written, 2 threads, a tube and a convolution.
+# --- one frame's output cannot be written, 2 threads, a tube and a convolution.
 # Frame 10's .vdb name is taken by a folder: the run exits 1 naming it (no crash: 139/134), the
 # other frames in flight stop cleanly, no temporary is left, and every file that is left is
 # the clean run's file. Repeated: the failure races with the next frame's convolution.
@@ -65,7 +65,7 @@ done
 check size-limit-resume 0 "$bin" run "$tmp/ply.toml" --out "$tmp/limited" --frames 1-16 --threads 2 --skip-existing --quiet
 ok "size-limit-resume: identical to a clean run" diff -r "$tmp/limited" "$tmp/pclean"
 
-# --- item 3: a run removes only its own dead temporaries. Kept: names with '.tmp-' that are
+# --- a run removes only its own dead temporaries. Kept: names with '.tmp-' that are
 # not skelmorph's pattern, another host's recent temporary, a temporary of a live process,
 # near misses of the pattern (15 hex digits, a folder). Removed: this host's temporary of a
 # dead process (in the folder and in its record folder), and any host's older than 24 h.
@@ -89,7 +89,7 @@ done
 ok "own-temporaries: kept files unchanged" test "$(cat "$own/notes.tmp-old.txt")" = "not skelmorph's"
 for f in "${gone[@]}"; do ok "own-temporaries: $f removed" test ! -e "$own/$f"; done
 
-# --- item 4: hierarchies. 20000 parents in a chain (each the previous one's child), in file
+# --- hierarchies. 20000 parents in a chain (each the previous one's child), in file
 # order and reversed: refused within seconds at the 1001st ancestor's 'parent', no crash;
 # exactly 1000 ancestors are accepted; a 3-cycle names the skeleton that is its own ancestor.
 chain() {  # chain N REVERSED: N skeletons, s_i child of s_(i-1) (or of s_(i+1) when reversed)
@@ -123,7 +123,7 @@ grep -q "child of s999" "$tmp/stdout" && pass=$((pass + 1)) || { fail=$((fail + 
 check cycle 2 timeout 20 "$bin" check "$tmp/cycle.toml"
 says cycle "cycle.toml:6:10: skeleton 'a' is its own ancestor"
 
-# --- item 6: every output of convolve is checked before any work: a --mesh in a missing
+# --- every output of convolve is checked before any work: a --mesh in a missing
 # folder (exit 1, the output cannot be written) or of a curve format (exit 2) leaves no .vdb.
 mkdir -p "$tmp/conv" && cd "$tmp/conv" || exit 1
 check convolve-mesh-nodir 1 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o c.vdb --mesh nodir/c.obj
@@ -138,9 +138,9 @@ check convolve-mesh-format 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --vox
 says convolve-mesh-format "c.xyz: unknown mesh format"
 ok "convolve-mesh-format: no c.vdb" test ! -e c.vdb
 rm -f c.vdb
-# Issue 37 item 10: the velocity grid's name follows the scenes' rule (vdb::velocityNameError):
+# The velocity grid's name follows the scenes' rule (vdb::velocityNameError):
 # not the name of the file's other grids, not empty, letters, digits and '_' only; refused
-# before any work, no file. Item 14: an adaptivity that is NaN (which CLI11's range lets
+# before any work, no file. An adaptivity that is NaN (which CLI11's range lets
 # through) or outside [0, 1] is refused the same way.
 for v in surface density "a b/c" ""; do
   check "convolve-velocity-'$v'" 2 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.05 -o c.vdb --mesh c.obj --velocity "$v"
@@ -156,7 +156,7 @@ ok "convolve-adaptivity: no file" test ! -e c.vdb -a ! -e c.obj
 ok "convolve: no temporaries" noTemporaries .
 cd "$tmp" || exit 1
 
-# --- item 7: no hang, no runaway read. A FIFO as a curve, as the scene and as a scene's key
+# --- no hang, no runaway read. A FIFO as a curve, as the scene and as a scene's key
 # file is refused at once (timeout 10: a hang exits 124); devices likewise; absurd --frames.
 mkfifo "$tmp/pipe.xyz" "$tmp/pipe.toml"
 check fifo-curve 2 timeout 10 "$bin" tube "$tmp/pipe.xyz" --radius 0.1 -o "$tmp/t.obj"
@@ -259,7 +259,7 @@ sed 's/^frames = \[1, 48\]$/frames = [-2, 1]/; s/^  frame = 1$/  frame = -2/' "$
 check negative-frames 0 "$bin" run "$tmp/negative.toml" --out "$tmp/neg" --quiet
 ok "negative-frames: s.-0001.obj" test -s "$tmp/neg/fig5.-0001.obj" -a -s "$tmp/neg/fig5.0000.obj" -a -s "$tmp/neg/fig5.-0002.obj"
 
-# --- issue 16: self-intersection on the command line. "error" refuses before anything is
+# --- self-intersection on the command line. "error" refuses before anything is
 # written; the default warns; "avoid" says what it chose. Closed loops from files close.
 sed 's/^self_intersection = "avoid"$/self_intersection = "error"/; s/^method = "q"$/method = "q"/' \
   "$scenes/avoid.toml" >"$tmp/si_error.toml"
@@ -280,7 +280,7 @@ ok "closed-tube: 30 rings of 8, no caps" test "$(grep -c '^v ' "$tmp/loop.obj")"
 check closed-blend 0 "$bin" blend "$tmp/loop.xyz" "$tmp/loop.xyz" --t 0.5 --twist 1 -o "$tmp/loop_half.obj"
 ok "closed-blend: a loop in OBJ" grep -q '^l 30 1$' "$tmp/loop_half.obj"
 
-# --- item 6: a render under a file size limit fails cleanly and leaves no copy of the VDB
+# --- a render under a file size limit fails cleanly and leaves no copy of the VDB
 # in the temp folder (VDBs are read without delayed loading).
 mkdir -p "$tmp/render/tmpdir" && cd "$tmp/render" || exit 1
 check render-vdb-source 0 "$bin" convolve "$data/arc.xyz" --radius 0.15 --voxel 0.02 -o big.vdb
@@ -288,7 +288,7 @@ check render-size-limit 1 env TMPDIR="$tmp/render/tmpdir" bash -c 'ulimit -f 4; 
 says render-size-limit "r.png: write failed: File too large"
 ok "render-size-limit: no temp copy, no r.png" test -z "$(ls -A tmpdir)" -a ! -e r.png
 ok "render-size-limit: no temporaries" noTemporaries .
-# --- issue 24: convolve writes the .vdb on a thread of its own while it makes the mesh; a
+# --- convolve writes the .vdb on a thread of its own while it makes the mesh; a
 # .vdb that cannot be written (a 4.2 MB file under a 1 MiB limit) leaves no mesh (130 KB,
 # within the limit) and no temporary, as when the mesh was made after the .vdb.
 check convolve-size-limit 1 bash -c 'ulimit -f 1024; exec "$@"' sh \
@@ -308,7 +308,7 @@ ok "convolve-mesh-size-limit: neither file" test ! -e lim.vdb -a ! -e lim.obj
 ok "convolve-mesh-size-limit: no temporaries" noTemporaries .
 cd "$tmp" || exit 1
 
-# --- issue 22, item 1: point caches are recorded like frame files. With --skip-existing a
+# --- point caches are recorded like frame files. With --skip-existing a
 # cache is kept only when its record names the frame files, range, format (and MDD's fps) of
 # the scene now and its size; `cache` refuses a frame file that is not current.
 pcScene() {  # pcScene FRAMES FPS RADIUS: a 6-frame tube scene with both caches
@@ -359,7 +359,7 @@ says pc-cache-half-frame "t.0004.obj: not made from this scene as it is now"
 ok "pc-cache-half-frame: cache unchanged" cmp -s "$tmp/pc/t.pc2" "$tmp/pc/t.pc2.before"
 rm "$tmp/pc/t.pc2.before"
 
-# --- issue 22, item 3: a FIFO where skelmorph reads (a record, a cache's record, a frame file
+# --- a FIFO where skelmorph reads (a record, a cache's record, a frame file
 # `cache` reads back, a curve) is refused or treated as no record, never opened blocking.
 pcScene '[1, 3]' 24 0.1 >"$tmp/ff.toml"
 check fifo-record-first 0 "$bin" run "$tmp/ff.toml" --out "$tmp/ff" --quiet
@@ -378,7 +378,7 @@ rmdir "$tmp/ff/t.0002.obj" && mkfifo "$tmp/ff/t.0002.obj"
 check fifo-frame-file 0 timeout 20 "$bin" run "$tmp/ff.toml" --out "$tmp/ff" --skip-existing --quiet
 ok "fifo-frame-file: written again" test -f "$tmp/ff/t.0002.obj"
 
-# --- issue 22, item 5: self_intersection = "error" refuses the scene in every chunk and with
+# --- self_intersection = "error" refuses the scene in every chunk and with
 # any --frames (ring_trefoil's contacts are on frames 11-20), not only where the contacts are.
 sed 's/^self_intersection = .*/self_intersection = "error"/' "$scenes/ring_trefoil.toml" >"$tmp/rt_error.toml"
 ok "rt-error scene made" grep -q '^self_intersection = "error"$' "$tmp/rt_error.toml"
@@ -389,7 +389,7 @@ for spec in "--chunk 0/4" "--chunk 3/4" "--frames 1-5"; do
 done
 ok "si-error-everywhere: nothing written" test ! -e "$tmp/rt_error"
 
-# --- issue 22, items 4 and 7: duplicate object names are refused; a ring with round-off closes.
+# --- duplicate object names are refused; a ring with round-off closes.
 printf 'o A\nv 0 0 0\nv 1 0 0\nl 1 2\no B\nv 0 1 0\no A\nv 0 2 0\nv 0 3 0\nl 4 5\n' >"$tmp/dup.obj"
 check obj-duplicate-names 2 "$bin" tube "$tmp/dup.obj" --object A --radius 0.1 -o "$tmp/dup.ply"
 says obj-duplicate-names "dup.obj:7: two objects named 'A' (lines 1 and 7)"
@@ -397,7 +397,7 @@ awk 'BEGIN { for (k = 0; k < 30; k++) printf "%.17g %.17g 0\n", cos(2*3.14159265
 check round-off-loop 0 "$bin" tube "$tmp/rloop.xyz" --radius 0.1 --sides 8 -o "$tmp/rloop.obj"
 ok "round-off-loop: 30 rings of 8, no caps" test "$(grep -c '^v ' "$tmp/rloop.obj")" -eq 240 -a "$(grep -c '^f ' "$tmp/rloop.obj")" -eq 480
 
-# --- issue 22, item 10: check --json escapes a byte that is not UTF-8 (valid JSON always);
+# --- check --json escapes a byte that is not UTF-8 (valid JSON always);
 # --chunk past the frames says how many chunks there may be, whatever the digits.
 cp "$scenes/fig5.toml" "$tmp/"$'s\xff\xc3\xa9'.toml
 check json-non-utf8 0 "$bin" check "$tmp/"$'s\xff\xc3\xa9'.toml --json
@@ -445,15 +445,15 @@ else
   fail=$((fail + 1)); echo "FAIL kept-frames-complete: exit $rc"; cat "$tmp/kept.err"
 fi
 
-# --- issue 22, item 2: the issue's short straight segment meshes (it was refused as "could
-# not be closed"); a shift of half a voxel and lambda 1.05 too.
+# --- a short straight segment meshes (it was once refused as "could not be
+# closed"; Convolution.ShortStraightSegmentsAllMesh); a shift of half a voxel and lambda 1.05 too.
 printf -- '-0.3278 -0.5371 1.2099\n-0.1269 -0.6840 1.2133\n' >"$tmp/s2.xyz"
 check short-segment 0 "$bin" convolve "$tmp/s2.xyz" --radius 0.05 --voxel 0.02 -o "$tmp/s2.vdb" --mesh "$tmp/s2.obj"
 ok "short-segment: a mesh" test "$(grep -c '^f ' "$tmp/s2.obj")" -gt 100
 printf -- '-0.3178 -0.5271 1.2199\n-0.1169 -0.6740 1.2233\n' >"$tmp/s2b.xyz"
 check short-segment-shifted 0 "$bin" convolve "$tmp/s2b.xyz" --radius 0.05 --voxel 0.02 --lambda 1.05 -o "$tmp/s2b.vdb"
 
-# --- issue 22, item 6: two TERMs close together (`timeout` signals the child, then its
+# --- two TERMs close together (`timeout` signals the child, then its
 # group): the second stops the process at once, but removes the temporaries of the files
 # being written first and says so. Every file left is complete. Pairs 1-9 ms apart, then
 # `timeout` itself; bounded: about 1 s a round.
@@ -479,7 +479,7 @@ for round in 1 2 3 4; do
   sameAsClean "timeout-term-$round" "$tmp/term2" "$tmp/clean"
 done
 
-# --- issue 22, item 9: a closed shape of 2 or 3 samples (it was silently the 4-sample
+# --- a closed shape of 2 or 3 samples (it was once silently the 4-sample
 # triangle) is refused at its key; 4 is the triangle.
 for n in 2 3; do
   sed "s/ring = { radius = 2.0, samples = 120 }/ring = { radius = 2.0, samples = $n }/" "$scenes/ring_trefoil.toml" >"$tmp/ring$n.toml"
@@ -490,7 +490,7 @@ done
 sed "s/ring = { radius = 2.0, samples = 120 }/ring = { radius = 2.0, samples = 4 }/" "$scenes/ring_trefoil.toml" >"$tmp/ring4.toml"
 check ring-samples-4 0 "$bin" check "$tmp/ring4.toml"
 
-# --- issue 22, item 8: a frame file `cache` reads back holding a NaN or 1e39 vertex (same
+# --- a frame file `cache` reads back holding a NaN or 1e39 vertex (same
 # size, so its record still matches) is refused naming the file and line (it said "has 61
 # vertices ... same topology"); a folder in a frame file's place is "not a regular file".
 poison() {  # poison FILE TOKEN: the first vertex coordinate as long as TOKEN or longer becomes
@@ -519,7 +519,7 @@ rm "$tmp/pn/t.0002.obj" && mkdir "$tmp/pn/t.0002.obj"
 check cache-frame-folder 2 timeout 20 "$bin" cache "$tmp/pn.toml" --out "$tmp/pn"
 says cache-frame-folder "t.0002.obj: is a directory, not a regular file"
 
-# --- issue 22, item 9: the unnamed first object of an OBJ (the lines before any 'o') is
+# --- the unnamed first object of an OBJ (the lines before any 'o') is
 # picked by --object '' (and --object=) and by a scene's object = "" (it was refused / ignored);
 # a file whose lines before the first 'o' hold no curve is refused naming the file.
 printf 'v 0 0 0\nv 1 0 0\nv 2 1 0\nl 1 2 3\no B\nv 0 1 0\nv 0 2 0\nl 4 5\n' >"$tmp/unnamed.obj"
@@ -548,7 +548,7 @@ check scene-object-no-unnamed 2 "$bin" check "$tmp/no.toml"
 says scene-object-no-unnamed "no.toml:8:10: "
 says scene-object-no-unnamed "named.obj: has no unnamed object with a curve"
 
-# --- issue 22, item 10: a closed line resampled onto itself names the key and its place in
+# --- a closed line resampled onto itself names the key and its place in
 # the scene (it said "curve: points 5 and 6 coincide"), and blend --samples names the file.
 cat >"$tmp/backline.toml" <<'EOF'
 version = 1

@@ -677,7 +677,7 @@ TEST(Clearance, TangleIsRefusedNotGathered) {
   }
 }
 
-// Issue 37 (3): the search polls its interrupter as it goes (every 64 segments), not only at
+// The search polls its interrupter as it goes (every 64 segments), not only at
 // the end: asked to stop at the third poll, a 20,000-point coil stops there with
 // io::Interrupted carrying the signal; with no stop the same search answers (the coil touches
 // itself: a contact found, so the stop did cut real work short).

@@ -1,4 +1,4 @@
-// Closed skeleton loops (issues 16 and 20): the closure of blended loops (morph/closure.h)
+// Closed skeleton loops (docs/closed-loops.md): the closure of blended loops (morph/closure.h)
 // measured as a user looks at a loop: the seam vertex against its neighbours, edge lengths
 // against the keys', the keys at t = 0 and 1, continuity in t, the seam's place, rigid motions.
 #include <gtest/gtest.h>
@@ -90,10 +90,10 @@ std::vector<Vec3> randomLoop(std::mt19937& rng, int count) {
 }
 
 // The closed rounded square (56 points, z = 0.3) and the saddle (1.2 cos u, 0.9 sin u,
-// 0.45 cos 2u) of issue 20, resampled to `count` points.
+// 0.45 cos 2u) of docs/closed-loops.md, resampled to `count` points.
 std::vector<Vec3> roundedSquare(int count) {
   // Sides of 1.2 between quarter circles of radius 0.4 (corners at (+-1, +-1)), from the
-  // middle of the right side, dense, then resampled: 56 points as the issue's, then `count`.
+  // middle of the right side, dense, then resampled: 56 points as first reported, then `count`.
   std::vector<Vec3> p;
   const double r = 0.4, h = 0.6;
   for (int c = 0; c < 4; ++c) {
@@ -612,11 +612,11 @@ TEST(Closure, ClosedFramesSpreadTheHolonomy) {
   EXPECT_THROW(closedFrames(arcCurve(1, 2, 20), FrameType::Rpaf), InvalidCurve);
 }
 
-// Blend shapes of loops (issue 25, morph::Mixer with options.closed): three random smooth loops
-// and the rounded square mixed by weights. Every mix closes and its seam leaves no trace (as
-// TheSeamLeavesNoTrace holds a blend's), its edges stay within the keys' range, one-hot
-// weights give the keys, two keys give the closed blend, and moving the weights moves the loop
-// continuously.
+// Blend shapes of loops (docs/blend-shapes.md "Loops", morph::Mixer with options.closed): three
+// random smooth loops and the rounded square mixed by weights. Every mix closes and its seam leaves
+// no trace (as TheSeamLeavesNoTrace holds a blend's), its edges stay within the keys' range,
+// one-hot weights give the keys, two keys give the closed blend, and moving the weights moves the
+// loop continuously.
 TEST(Closure, MixesOfLoopsCloseAndLeaveNoSeam) {
   std::mt19937 rng(25);
   std::vector<Key> keys;

@@ -70,7 +70,8 @@ double distanceToPolylines(const Vec3& p, const std::vector<std::vector<Vec3>>& 
   return best;
 }
 
-// The helix of issue 12: (0.4 cos 6s, 0.4 sin 6s, s), s in [0, 1], 200 segments.
+// The helix of docs/convolution.md "Accuracy": (0.4 cos 6s, 0.4 sin 6s, s), s in [0, 1], 200
+// segments.
 std::vector<Vec3> issueHelix() {
   std::vector<Vec3> p;
   for (int k = 0; k <= 200; ++k) {
@@ -200,9 +201,9 @@ TEST(Convolution, BulgeAtABendAndABranchStaysWithinFivePercent) {
 }
 
 TEST(Convolution, CapsAreHemispheresAndTheBentSideHasRadiusR) {
-  // The helix of issue 12 at voxel r / 25, its mesh vertices against the skeleton: past an end
-  // plane (the cap) the distance to the end point is r within 1 percent; behind it (the side,
-  // the bend, the junction of cap and body) the distance to the polyline is r within 0.5.
+  // The helix of docs/convolution.md at voxel r / 25, its mesh vertices against the skeleton: past
+  // an end plane (the cap) the distance to the end point is r within 1 percent; behind it (the
+  // side, the bend, the junction of cap and body) the distance to the polyline is r within 0.5.
   const double r = 0.05;
   const std::vector<Vec3> pts = issueHelix();
   ConvolutionOptions o;
@@ -418,7 +419,7 @@ TEST(Convolution, VdbRoundTrip) {
   fs::remove_all(dir);
 }
 
-// Issue 24: the level set's mesh is converted and its normals summed in parallel; the mesh
+// The level set's mesh is converted and its normals summed in parallel; the mesh
 // is the one of a single thread to the bit (each vertex's face normals summed in the
 // triangles' order), its normals unit and pointing out of the tube.
 TEST(Convolution, MeshIsTheSameOnEveryThreadCount) {
@@ -468,7 +469,7 @@ TEST(Convolution, MeshIsTheSameOnEveryThreadCount) {
   EXPECT_EQ(inward, 0u);
 }
 
-// Issue 24: the grids are encoded straight into the file, hashed on the way. The UUID is
+// The grids are encoded straight into the file, hashed on the way. The UUID is
 // then the hash of every other byte of the file (a file of several MiB: the encoder's
 // buffer drained many times), other grids give another UUID, and a stop in the middle
 // leaves no file.
@@ -738,7 +739,7 @@ TEST(Convolution, RejectsBadInputBeforeAllocating) {
   EXPECT_THROW(convolve({curveOf(fixtures::helix(10), 0.1)}, o), vdb::InvalidOptions);
 }
 
-// Issue 15 items 5 and 9: what the grid cannot hold is refused by name before any work,
+// What the grid cannot hold is refused by name before any work,
 // never written as an empty grid: coordinates past the index range, values past single
 // precision, a voxel coarser than the surface, lambda beyond the scenes' cap, and a lambda
 // whose supports span the curve's bends so that the inside would leak.
@@ -776,7 +777,7 @@ TEST(Convolution, RefusesWhatTheGridCannotHold) {
   EXPECT_EQ(message(arc, 0.15, 0.05, 10), "accepted");
 }
 
-// Issue 16: a closed loop's ends lie on the loop itself, so its field has no end terms and
+// A closed loop's ends lie on the loop itself, so its field has no end terms and
 // its surface is a torus (genus 1: Euler characteristic 0); the same ring opened by a gap has
 // its two caps.
 TEST(Convolution, ClosedLoopsHaveNoCaps) {
@@ -794,7 +795,7 @@ TEST(Convolution, ClosedLoopsHaveNoCaps) {
   EXPECT_EQ(t.euler(), 0);
 }
 
-// Issue 22 item 2: a short straight segment (r 0.05, voxel 0.02, lambda 1.2) was refused as
+// A short straight segment (r 0.05, voxel 0.02, lambda 1.2) was once refused as
 // "could not be closed": the segment index listed a segment only in the cells its support
 // reaches, the sampler asked for the band beyond it, and a leaf past the support box got no
 // candidate and was dropped, so the flood fill leaked. Many random short segments and nearly
@@ -805,7 +806,7 @@ TEST(Convolution, ShortStraightSegmentsAllMesh) {
   std::mt19937 rng(22);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<std::vector<Vec3>> cases{
-      {Vec3(-0.3278, -0.5371, 1.2099), Vec3(-0.1269, -0.6840, 1.2133)}};  // the issue's
+      {Vec3(-0.3278, -0.5371, 1.2099), Vec3(-0.1269, -0.6840, 1.2133)}};  // as first reported
   for (int k = 0; k < 14; ++k) {                                          // random directions
     const Vec3 a(u(rng), u(rng), u(rng));
     const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized();

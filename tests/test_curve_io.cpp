@@ -201,7 +201,7 @@ TEST(CurveIo, FailedWriteLeavesNothing) {
   EXPECT_EQ(fileCount(dir.path), 1u);
 }
 
-// Curves as DCC tools export them (issue 13): one 'l' per edge written, objects picked by
+// Curves as DCC tools export them (docs/dcc.md): one 'l' per edge written, objects picked by
 // name, NURBS / B-spline and Bezier curves evaluated, anything else refused at its line.
 TEST(CurveIo, ObjCurvesAreWrittenOneEdgePerLine) {
   TempDir dir{"curve-io"};
@@ -239,7 +239,7 @@ TEST(CurveIo, ObjObjectsArePickedByName) {
 }
 
 // Two objects of one name: a name would pick the last silently; refused with both lines,
-// whichever object is asked for (issue 22).
+// whichever object is asked for.
 TEST(CurveIo, ObjDuplicateObjectNamesAreRefused) {
   const std::string text =
       "o A\nv 0 0 0\nv 1 0 0\nl 1 2\no B\nv 0 1 0\no A\nv 0 2 0\nv 0 3 0\nl 4 5\n";
@@ -257,8 +257,8 @@ TEST(CurveIo, ObjDuplicateObjectNamesAreRefused) {
   }
 }
 
-// Issue 22 item 9: the unnamed first object (the lines before any 'o') is picked by "" (it
-// could not be: "" meant no object given); a file whose lines before its first 'o' hold no
+// The unnamed first object (the lines before any 'o') is picked by "" (it once could not
+// be: "" meant no object given); a file whose lines before its first 'o' hold no
 // curve is refused naming the file; without 'o' lines the whole file is the unnamed object.
 TEST(CurveIo, ObjUnnamedFirstObjectIsPickedByAnEmptyName) {
   const std::string text = "v 0 0 0\nv 1 0 0\nv 2 0 0\nl 1 2 3\no B\nv 0 1 0\nv 0 2 0\nl 4 5\n";
@@ -296,7 +296,7 @@ TEST(CurveIo, ObjUnnamedFirstObjectIsPickedByAnEmptyName) {
   EXPECT_THROW(readObj(xyzLike, "x.obj", "Named"), io::InputError);
 }
 
-// Issue 22 item 9: a NURBS surface in another object is stepped over like faces (it made
+// A NURBS surface in another object is stepped over like faces (it once made
 // "unsupported free-form statement"), trimming curves and 'con' too; a surface alone is
 // no curve; a 'surf' without its 'end' is named.
 TEST(CurveIo, ObjSurfacesElsewhereAreSteppedOver) {
@@ -375,7 +375,7 @@ TEST(CurveIo, ObjFreeFormErrorsNameTheLine) {
       EXPECT_EQ(e.line(), line) << body << e.what();
     }
   }
-  // Issue 22 item 10: decreasing knots name their 'parm' line (not the 'curv' line) and the
+  // Decreasing knots name their 'parm' line (not the 'curv' line) and the
   // two knots; small numbers print as such, not "0.000000".
   const std::pair<const char*, const char*> messages[] = {
       {"cstype bspline\ndeg 1\ncurv 0 1 1 2\nparm u 0 0\nparm u 1 0.5\nend\n",
@@ -398,7 +398,7 @@ TEST(CurveIo, ObjFreeFormErrorsNameTheLine) {
   }
 }
 
-// Issue 15 item 10: a byte order mark is skipped, "+-1" is not a number, and an OBJ edge given
+// A byte order mark is skipped, "+-1" is not a number, and an OBJ edge given
 // twice or joining a vertex to itself is named as such (not as "the polyline is closed").
 TEST(CurveIo, BomSignsAndBadEdgesAreReadRight) {
   std::istringstream bom(
@@ -432,7 +432,7 @@ TEST(CurveIo, BomSignsAndBadEdgesAreReadRight) {
             "e.obj:3: the 'l' element joins vertex 1 to itself (a zero-length edge)");
 }
 
-// Issue 16: a closed OBJ polyline is a loop (first point repeated at the end, in the order of
+// A closed OBJ polyline is a loop (first point repeated at the end, in the order of
 // the first 'l'); written back it is a loop again, with its vertices once.
 TEST(CurveIo, ClosedPolylinesRoundTrip) {
   std::istringstream loop("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nl 2 3\nl 3 4\nl 4 1\nl 1 2\n");
@@ -461,7 +461,7 @@ TEST(CurveIo, ClosedPolylinesRoundTrip) {
 
 // A ring computed in floating point (numpy: the last point (1, -2.4e-16, 0)) closes the loop:
 // a last point within kClosureTolerance of the curve's size of the first is snapped onto it,
-// in .xyz and .obj; one visibly apart stays open (issue 22).
+// in .xyz and .obj; one visibly apart stays open (docs/closed-loops.md).
 TEST(CurveIo, RoundOffClosesTheLoop) {
   std::string ring;
   for (int k = 0; k < 12; ++k)

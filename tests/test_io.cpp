@@ -570,7 +570,7 @@ TEST(Interrupter, StopsOnlyWhenAsked) {
   }
 }
 
-// Issue 15 item 10: a file its owner made read-only is not replaced by a rename, even by
+// A file its owner made read-only is not replaced by a rename, even by
 // root (whom access() never refuses); the check for several outputs says the same.
 TEST(AtomicFile, ReadOnlyFilesAreNotReplaced) {
   char tmpl[] = "/tmp/skelmorph-ro-XXXXXX";
@@ -783,7 +783,7 @@ TEST(CommitQueue, AnEndThatThrowsReachesDrainAndTheQueueCannotWaitForItself) {
   EXPECT_NO_THROW(queue.drain()) << "reported once";
 }
 
-// Issue 37 (14): numbers in messages in the fewest digits that read back exactly: never
+// Numbers in messages in the fewest digits that read back exactly: never
 // "1.000000" for 1.00000001, never 300 digits for 1e300.
 TEST(Text, ExactIsTheShortestRoundTrip) {
   EXPECT_EQ(io::exact(1.00000001), "1.00000001");

@@ -183,7 +183,7 @@ TEST(Mix, ExtrapolatesAndRefusesAnEdgeOfZeroLength) {
   EXPECT_THROW(mix.evaluate({NAN, 1.0}), morph::InvalidArgument);
 }
 
-// Issue 37 (14): the sum check says what the sum is. A sum of 1.00000001 is not "1.000000";
+// The sum check says what the sum is. A sum of 1.00000001 is not "1.000000";
 // weights whose sum overflows, or so large that 1 is lost beside them (3.4e38 and 1 - 3.4e38
 // sum to 0 in doubles), are named as such; a sum within 1e-9 of 1 is accepted.
 TEST(Mix, TheSumCheckSaysWhatTheSumIs) {

@@ -203,7 +203,7 @@ TEST(Budget, GrowsWithTheSkinsSizes) {
   EXPECT_NEAR(t64 / t8, tri64 / tri8, 0.1 * tri64 / tri8);
 }
 
-// Issue 15 item 10: frame numbers keep 4 digits after a sign, so -1 sorts and pads like its
+// Frame numbers keep 4 digits after a sign, so -1 sorts and pads like its
 // neighbours ("s.-0001.obj", not "s.-001.obj").
 TEST(SceneOutputs, NegativeFramesKeepFourDigits) {
   EXPECT_EQ(scene::frameName("d", "s", -1, "obj"), "d/s.-0001.obj");

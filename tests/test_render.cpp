@@ -150,7 +150,7 @@ TEST(Render, ImagesRoundTrip) {
   fs::remove_all(dir);
 }
 
-// Issue 15 item 7: an image past 8192 x 8192 pixels (or a side past 16384) is refused before
+// An image past 8192 x 8192 pixels (or a side past 16384) is refused before
 // its buffers are allocated (16384^2 ran out of memory after 17 s).
 TEST(Render, HugeImagesAreRefusedBeforeAllocating) {
   preview::Renderer r;

@@ -366,7 +366,7 @@ TEST(Run, SkipExistingRewritesOnlyWhatIsMissing) {
   EXPECT_TRUE(filesOf(dir.path) == filesOf(whole.path)) << "the resumed run differs";
 }
 
-// Issue 22 item 10: a run with skipExisting stopped before it reached the frames that are
+// A run with skipExisting stopped before it reached the frames that are
 // complete on disk (kept, as a rerun keeps them) counts them as complete.
 TEST(Run, StoppedResumeCountsTheFramesItKeeps) {
   const scene::Scene s = smallScene();
@@ -387,7 +387,7 @@ TEST(Run, StoppedResumeCountsTheFramesItKeeps) {
   EXPECT_EQ(again.complete, (std::vector<int>{1, 3, 4}));
 }
 
-// Issue 37 (15b, d). A scene's frame is its timeline's curve at that frame, and the key itself
+// A scene's frame is its timeline's curve at that frame, and the key itself
 // at a key frame (memory and files sharing a shift of the frame, f + 1, passed every test that
 // compares them); the run's point cache starts at the run's first frame (here 2, not 1) and
 // holds each frame's tube in order.

@@ -331,7 +331,7 @@ TEST(Scene, PreviewCameraIsFixedForTheSequence) {
   }
 }
 
-// Issue 16: keys that are loops make a closed skeleton (every in-between closed, tubes without
+// Keys that are loops make a closed skeleton (every in-between closed, tubes without
 // caps); `closed = true` closes a list of points; `closed = false` or one open key keeps the
 // blend open.
 TEST(Scene, ClosedKeysMakeClosedSkeletons) {
@@ -391,7 +391,7 @@ sides = 8
             std::string::npos);
 }
 
-// Issue 16: the shipped scenes' self-intersection reports. The ring cannot become a trefoil
+// The shipped scenes' self-intersection reports. The ring cannot become a trefoil
 // without passing through itself; the coil's default blend folds into itself and "avoid"
 // picks a choice that keeps it clear on every frame.
 TEST(Scene, SelfIntersectionIsReportedAndAvoided) {
@@ -491,11 +491,11 @@ TEST(Scene, BlendShapesMixIntoTheKey) {
   EXPECT_GT(moved, 0.1 * L);  // the tip curls
 }
 
-// The shapes of a loop are loops (issue 25): a ring with a trefoil and a flattened, lifted
-// ring as shapes, their sliders animated. Every frame closes (the tube and convolution need a
-// loop), the first frame is the ring, and the frame where the trefoil's slider reaches 1 alone
-// is the trefoil (to the closure's tolerance: the mix closes along the path from the ring);
-// an open shape of a loop is refused.
+// The shapes of a loop are loops (docs/blend-shapes.md "Loops"): a ring with a trefoil and a
+// flattened, lifted ring as shapes, their sliders animated. Every frame closes (the tube and
+// convolution need a loop), the first frame is the ring, and the frame where the trefoil's slider
+// reaches 1 alone is the trefoil (to the closure's tolerance: the mix closes along the path from
+// the ring); an open shape of a loop is refused.
 TEST(Scene, BlendShapesOfALoopAreLoops) {
   const std::string text =
       "version = 1\n[timeline]\nframes = [1, 9]\n[[skeleton]]\nname = \"loop\"\n"

@@ -136,7 +136,7 @@ TEST(Tube, RoundCapIsAHalfSphere) {
   EXPECT_NEAR(signedVolume(m), expected, 2e-3 * expected);
 }
 
-// Issue 37 (15a): a round cap's rings are at the latitudes phi_k = k pi / (2K), k = 1..K - 1,
+// A round cap's rings are at the latitudes phi_k = k pi / (2K), k = 1..K - 1,
 // then the pole (K = capRings): rings spaced k / (K + 1) also lie on the hemisphere, so the
 // test above lets them through; each ring's latitude is checked here, both ends.
 TEST(Tube, RoundCapRingsAreAtEqualLatitudes) {
@@ -438,7 +438,7 @@ TEST(MeshIo, EveryFormatRoundTrips) {
   fs::remove_all(dir);
 }
 
-// Issue 24: large meshes are encoded in chunks on every thread while earlier chunks go to the
+// Large meshes are encoded in chunks on every thread while earlier chunks go to the
 // file. The files are those of one thread, byte for byte, in every format; they read back
 // to the mesh (the chunks in order, none lost or doubled); a stop in the middle of the
 // writing leaves no file.
@@ -493,7 +493,7 @@ TEST(MeshIo, LargeMeshesAreWrittenInParallelAlike) {
   fs::remove_all(dir);
 }
 
-// Issue 24: writeTube writes, without holding the mesh, what writeMesh writes of buildTube's
+// writeTube writes, without holding the mesh, what writeMesh writes of buildTube's
 // mesh, byte for byte: open tubes with each cap (a centre fan, ear clipping, round caps), a
 // closed loop (seamV), both UV units, every format, both axes and both PLY precisions; long
 // enough for several chunks of the writers. The same refusals, with the same messages.
@@ -573,7 +573,7 @@ TEST(TubeIo, WrittenAsSweptIsTheMeshWrittenByteForByte) {
   fs::remove_all(dir);
 }
 
-// Issue 15 item 5: what does not fit single precision is refused and no file is left (OBJ,
+// What does not fit single precision is refused and no file is left (OBJ,
 // OFF and STL check before the file is made, PLY as it encodes, its temporary then removed):
 // a radius of 1e300 (positions), 1e38 (world-unit UVs past FLT_MAX), a NaN position.
 TEST(MeshIo, NonFiniteOrHugeValuesAreRefusedBeforeWriting) {
@@ -638,8 +638,8 @@ TEST(MeshIo, NonFiniteOrHugeValuesAreRefusedBeforeWriting) {
   fs::remove_all(dir);
 }
 
-// Issue 22 item 8: OpenMesh's OBJ reader drops, without a word, a vertex whose coordinate does
-// not parse as a float (NaN, 1e39, a missing one): the vertices after it shift and a point
+// OpenMesh's OBJ reader drops, without a word, a vertex whose coordinate does not parse as a
+// float (NaN, 1e39, a missing one): the vertices after it shift and, before this check, a point
 // cache said "has 61 vertices". readMesh refuses it, naming the file and the line.
 TEST(MeshIo, ObjVerticesOpenMeshWouldDropAreRefusedByLine) {
   char tmpl[] = "/tmp/skelmorph-objv-XXXXXX";
@@ -713,7 +713,7 @@ TEST(MeshIo, PointCachePositionsAreTheMeshReadersOwn) {
   fs::remove_all(dir);
 }
 
-// Issue 15 item 7: profiles have a point limit, and the simplicity check finds the same
+// Profiles have a point limit, and the simplicity check finds the same
 // first crossing as all pairs would, in near-linear time (a fine non-star profile with a cap
 // triangulated by ear clipping is quick; all pairs took about 20 s at 1e5 points).
 TEST(Profile, CrossingsAndLimitsAtScale) {
@@ -779,7 +779,7 @@ TEST(Profile, CrossingsAndLimitsAtScale) {
   fs::remove_all(dir);
 }
 
-// Issue 16: a tube around a closed loop has no caps and closes on itself: watertight,
+// A tube around a closed loop has no caps and closes on itself: watertight,
 // oriented, Euler characteristic 0 (a torus), the volume of a torus, and texture
 // coordinates that run on across both seams (no triangle spans the whole v or u range).
 TEST(Tube, ClosedLoopsMakeTori) {
@@ -849,7 +849,7 @@ TEST(Tube, ClosedLoopsMakeTori) {
   EXPECT_THROW(buildTube(curveOf(fixtures::helix(20)), o), InvalidOptions);
 }
 
-// Issue 20: tubes around every in-between of a closed blend, measured as a user would look at
+// Tubes around every in-between of a closed blend, measured as a user would look at
 // them: every vertex at r from the skeleton (from its ring's edges, within 1 % of r) away
 // from tight bends (which the tight-bend check reports), watertight, Euler characteristic 0:
 // no torn or pinched ring at the seam.

@@ -408,10 +408,10 @@ EncodedLeaves encodeLeaves(const GridT& grid, std::uint32_t flags,
 // io::Stream's encoder (Archive::write and writeGrid of OpenVDB 10, the file format of io::File
 // without grid offsets), but each leaf compressed once: OpenVDB's writeGrid fills the delayed-load
 // metadata by compressing every leaf to learn its size, then compresses them all again for the
-// file, one after another (a fifth of `convolve`'s time at h 0.002, issue 24). Here the leaves are
-// encoded first, in parallel, the metadata taken from their bytes, and the bytes written after the
-// grid's topology. The same bytes as OpenVDB's, field by field (the test compares them with
-// io::Stream's): the header, the file's empty metadata, the grid count, then per grid its
+// file, one after another (a fifth of `convolve`'s time at h 0.002, docs/performance.md). Here the
+// leaves are encoded first, in parallel, the metadata taken from their bytes, and the bytes written
+// after the grid's topology. The same bytes as OpenVDB's, field by field (the test compares them
+// with io::Stream's): the header, the file's empty metadata, the grid count, then per grid its
 // descriptor, compression, metadata (the delayed-load record and the statistics OpenVDB adds),
 // transform, topology and leaves. Only where every grid is skelmorph's kind: float or Vec3s values,
 // full floats, Blosc with active-mask compression (the flags the delayed-load sizes assume), no

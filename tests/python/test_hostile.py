@@ -1,4 +1,4 @@
-"""Hostile inputs to the Python module (issue 37): every bad value is an exception naming the
+"""Hostile inputs to the Python module: every bad value is an exception naming the
 argument, never a crash; threads, signals and other threads' writes do not change results;
 the module reads numbers as the command line does. docs/reliability.md lists each case.
 Run by CTest (python_module) with PYTHONPATH at the build's python/ folder and SKELMORPH_BIN
@@ -42,7 +42,7 @@ def trefoil(n):
     return p
 
 
-def write_17g(path, points):  # as the issue wrote them: %.17g, exact doubles
+def write_17g(path, points):  # as a script printing %.17g writes them: exact doubles
     with open(path, "w") as f:
         for p in points:
             f.write(" ".join("%.17g" % c for c in p) + "\n")
@@ -81,7 +81,7 @@ def same_frame(a, b):
                     and np.array_equal(a.tubes[k].faces, b.tubes[k].faces) for k in a.tubes))
 
 
-# ---- item 1: a fresh Scene shared by threads ------------------------------------------------
+# ---- a fresh Scene shared by threads --------------------------------------------------------
 
 def test_frames_from_threads_on_a_fresh_scene_equal_the_serial_ones():
     serial_scene = skelmorph.Scene.from_toml(SCENE)
@@ -122,7 +122,7 @@ def test_a_progress_callback_may_evaluate_a_fresh_scene(tmp_path):
     assert all(same_frame(frames[f], reference.frame(f)) for f in frames)
 
 
-# ---- item 2: every conversion checked ----------------------------------------------------
+# ---- every conversion checked ------------------------------------------------------------
 
 K = helix(20)
 BAD = ["abc", {}, 0.5 + 0j, [[0.5], [0.2, 0.3]], object(), b"xy"]
@@ -207,7 +207,7 @@ def test_a_second_init_is_refused_and_changes_nothing():
         m.__init__([ring(30)])
 
 
-# ---- item 5: loops that miss by round-off close, as in files ----------------------------------
+# ---- loops that miss by round-off close, as in files ------------------------------------------
 
 def test_a_ring_that_misses_by_round_off_closes_as_on_the_command_line(tmp_path):
     r, k = ring(60), trefoil(80)
@@ -227,7 +227,7 @@ def test_a_ring_that_misses_by_round_off_closes_as_on_the_command_line(tmp_path)
     assert tube.faces.shape == (2 * 8 * 60, 3)  # closed on itself: no caps
 
 
-# ---- items 9 and 13: no file from an interrupted or refused call ------------------------------
+# ---- no file from an interrupted or refused call ----------------------------------------------
 
 def test_ctrl_c_while_meshing_leaves_no_vdb(tmp_path):
     # A convolution whose meshing is a large share of the call; SIGINT late in the call, where
@@ -359,7 +359,7 @@ def test_convolve_options_are_refused_before_any_work(tmp_path, monkeypatch, kw,
     assert list(tmp_path.iterdir()) == []
 
 
-# ---- item 12: an array changed by another thread during a call -------------------------------
+# ---- an array changed by another thread during a call ----------------------------------------
 
 def test_times_changed_by_another_thread_mid_call_do_not_reach_the_blend():
     b = skelmorph.Blender(helix(300), helix(300, turns=3.0))

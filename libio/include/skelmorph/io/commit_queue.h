@@ -1,6 +1,6 @@
 // The commits of atomic files (sync, then rename) on a thread of their own, so that the
 // thread that wrote a file goes on computing while the disk takes it: a run's frames wait for
-// no fsync (issue 24). Files appear in the order they were committed, each only whole.
+// no fsync (docs/architecture.md). Files appear in the order they were committed, each only whole.
 #pragma once
 
 #include <cstddef>

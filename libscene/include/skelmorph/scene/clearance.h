@@ -1,4 +1,4 @@
-// Self-intersection of a scene's skins, every frame (issue 16): where a skeleton passes
+// Self-intersection of a scene's skins, every frame (docs/closed-loops.md): where a skeleton passes
 // through itself, or two skeletons of one convolution skin, closer than the skin reaches.
 // Tubes reach r times the profile's extent; convolution skins reach the kernel's support,
 // lambda r, where the fields of two parts add and the surfaces merge. skin::findContacts

@@ -137,8 +137,8 @@ std::string describeComplete(const RunReport& report);
 /// chunk), the point caches. `interrupter` (nullptr: none) is polled between frames and inside
 /// them; a stop, or a failed frame, stops the others cleanly. With skipExisting, the frames
 /// that a stop or a failure left unreached but whose files are all current count as complete
-/// too: a rerun keeps them (issue 22: a stop before the first frame said "0 of 8 frames
-/// complete" with 6 of them on disk).
+/// too: a rerun keeps them (without this, a stop before the first frame said "0 of 8 frames
+/// complete" with 6 of them on disk; Run.StoppedResumeCountsTheFramesItKeeps).
 RunReport run(const Scene& s, const RunOptions& options, Progress* progress = nullptr,
               io::Interrupter* interrupter = nullptr);
 

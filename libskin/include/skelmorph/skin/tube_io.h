@@ -1,4 +1,4 @@
-// A tube written straight to a mesh file, never held whole in memory (issue 24): what
+// A tube written straight to a mesh file, never held whole in memory (docs/tubes.md): what
 // writeMesh(path, buildTube(curve, options)) writes, byte for byte, without the mesh's arrays
 // (about 75 bytes a vertex, 240 MB for a 1e5-point curve of 32 sides).
 #pragma once

@@ -1,7 +1,7 @@
 // The user's own modeled mesh (.obj, .ply, .off), read as a template and written back with
 // moved positions and turned normals only: faces, vertex order, UVs, materials, groups,
 // comments, colours and every other property are the input's, byte for byte (axial
-// deformation, issue 39; docs/deform.md "Mesh files"), but for the `vn` lines an OBJ gains
+// deformation, docs/deform.md "Mesh files"), but for the `vn` lines an OBJ gains
 // when one is shared by several vertices (readUserMesh). Project-own readers (no OpenMesh):
 // polygons are kept as polygons, OBJ's per-corner texture coordinates and normals as they are.
 #pragma once
