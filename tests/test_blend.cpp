@@ -4,6 +4,7 @@
 #include "fixtures.h"
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/error.h"
+#include "skelmorph/morph/intrinsic.h"
 #include "skelmorph/morph/resample.h"
 #include "skelmorph/morph/rotation.h"
 #include "skelmorph/morph/shapes.h"
@@ -183,6 +184,61 @@ TEST(Blend, SeparateTwistKeepsTheGeometryGlobalTwistChangesIt) {
       }
     }
   }
+}
+
+TEST(Blend, SeparateTwistOfBothKeysRollsTheFramesByTheLerpedField) {
+  // Section 5.1, separate mode, both keys twisted (open blend, unevenly spaced points): the
+  // in-between's points do not depend on the twist, and each frame is the untwisted blend's
+  // rolled about its tangent by (1 - t) phi0 + t phi1, phi_k the key's field at the middle of
+  // that edge on its own normalised arc length; the ends are the keys' twisted frames.
+  std::mt19937 rng(37);
+  const std::vector<Vec3> a = fixtures::knotLike(40), b = fixtures::randomCurve(rng, 40);
+  const ScalarField twist0{{0.0, 0.4, 1.0}, {0.5, -2.0, 3.0}, ScalarField::Interp::Smooth};
+  const ScalarField twist1{{0.2, 0.9}, {-1.0, 5.0}, ScalarField::Interp::Linear};
+  auto middles = [](const std::vector<Vec3>& p) {
+    std::vector<double> u;
+    const double L = polylineLength(p);
+    double s = 0;
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+      const double e = (p[i + 1] - p[i]).norm();
+      u.push_back((s + 0.5 * e) / L);
+      s += e;
+    }
+    return u;
+  };
+  const std::vector<double> u0 = middles(a), u1 = middles(b);
+  for (Method m : {Method::Q, Method::A})
+    for (FrameType f : {FrameType::Rpaf, FrameType::Frenet}) {
+      BlendOptions o;
+      o.method = m;
+      o.frame = f;
+      const std::string name =
+          std::string(m == Method::Q ? "Q" : "A") + (f == FrameType::Rpaf ? "/rpaf" : "/frenet");
+      const Blender plain(Key{a, {}}, Key{b, {}}, o);
+      const Blender twisted(Key{a, twist0}, Key{b, twist1}, o);
+      for (double t : {0.0, 0.25, 0.5, 0.8, 1.0}) {
+        const Curve c0 = plain.evaluate(t), c = twisted.evaluate(t);
+        EXPECT_LT(maxDistance(c.points, c0.points), 1e-12) << name << " t=" << t;
+        ASSERT_EQ(c.frames.size(), u0.size());
+        for (std::size_t i = 0; i < c.frames.size(); ++i) {
+          // The roll of frame i against the untwisted one: a rotation about T (x) alone.
+          const Quat rel = (c0.frames[i].conjugate() * c.frames[i]).normalized();
+          EXPECT_LT(std::hypot(rel.y(), rel.z()), 1e-9) << name << " t=" << t << " edge " << i;
+          const double roll = 2 * std::atan2(rel.x(), rel.w());
+          const double want = (1 - t) * twist0(u0[i]) + t * twist1(u1[i]);
+          EXPECT_NEAR(std::remainder(roll - want, 2 * M_PI), 0.0, 1e-9)
+              << name << " t=" << t << " edge " << i << ": rolled " << roll << ", field " << want;
+        }
+        if (t == 0.0 || t == 1.0) {
+          // The keys themselves, twisted frames included.
+          const Curve key = reconstruct(encode(t == 0.0 ? a : b, f, t == 0.0 ? twist0 : twist1));
+          EXPECT_LT(maxDistance(c.points, key.points), 1e-10) << name << " t=" << t;
+          for (std::size_t i = 0; i < c.frames.size(); ++i)
+            EXPECT_LT(c.frames[i].angularDistance(key.frames[i]), 1e-9)
+                << name << " t=" << t << " edge " << i;
+        }
+      }
+    }
 }
 
 TEST(Blend, SpeedFieldSweepsAlongTheCurve) {
