@@ -81,6 +81,12 @@ def convolve(curves: Union[ArrayLike, Sequence[ArrayLike]], radius: Field, voxel
 class Frame:
     frame: int
     curves: Dict[str, npt.NDArray[np.float64]]  # skeleton name -> (n, 3)
+    # skeleton name -> (n - 1, 3, 3): one rotation an edge, columns T, N, B,
+    # as Blender.evaluate(return_frames=True) gives them
+    curve_frames: Dict[str, npt.NDArray[np.float64]]
+    # [[deform]] name -> {"positions": (V, 3), "normals": (K, 3)}, Z-up; normals (0, 3) when
+    # the mesh has none; on the rest key's frame the input mesh's own values bit for bit
+    deforms: Dict[str, Dict[str, npt.NDArray[np.float64]]]
     tubes: Dict[str, Mesh]
     convolution_meshes: Dict[str, Mesh]
     tight_tubes: List[str]

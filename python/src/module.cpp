@@ -522,7 +522,9 @@ PyScene sceneOf(scene::Scene&& s) {
 struct PyFrame {
   int frame = 0;
   py::dict curves;                    ///< name -> (n, 3) float64
+  py::dict curveFrames;               ///< name -> (n - 1, 3, 3) float64, columns T, N, B
   py::dict tubes, convolutionMeshes;  ///< name -> Mesh
+  py::dict deforms;                   ///< name -> {"positions": (V, 3), "normals": (K, 3)} float64
   std::vector<std::string> tightTubes;
 };
 
@@ -535,8 +537,16 @@ PyFrame frameOf(const PyScene& s, int f) {
   runReleased([&](PythonInterrupter& stop) { r = scene::evaluateFrame(*p, f, &stop); });
   PyFrame out;
   out.frame = f;
-  for (auto& [name, curve] : r.curves)
+  for (auto& [name, curve] : r.curves) {
+    out.curveFrames[py::str(name)] = framesArray(curve.frames);
     out.curves[py::str(name)] = pointsArray(std::move(curve.points));
+  }
+  for (auto& [name, mesh] : r.deforms) {
+    py::dict d;
+    d["positions"] = pointsArray(std::move(mesh.positions));
+    d["normals"] = pointsArray(std::move(mesh.normals));
+    out.deforms[py::str(name)] = d;
+  }
   for (auto& [name, mesh] : r.tubes)
     out.tubes[py::str(name)] = py::cast(std::move(mesh));
   for (auto& [name, mesh] : r.convolutionMeshes)
@@ -696,6 +706,12 @@ void bindScene(py::module_& m) {
       .def_property_readonly("curves",
                              guarded<PyFrame>([](const PyFrame& f) { return f.curves; }, "Frame"),
                              "skeleton name -> (n, 3) float64 points")
+      .def_property_readonly(
+          "curve_frames", guarded<PyFrame>([](const PyFrame& f) { return f.curveFrames; }, "Frame"),
+          "skeleton name -> (n - 1, 3, 3) float64 frames, one an edge (columns T, N, B)")
+      .def_property_readonly(
+          "deforms", guarded<PyFrame>([](const PyFrame& f) { return f.deforms; }, "Frame"),
+          "[[deform]] name -> {'positions': (V, 3), 'normals': (K, 3)} float64, Z-up")
       .def_property_readonly("tubes",
                              guarded<PyFrame>([](const PyFrame& f) { return f.tubes; }, "Frame"),
                              "tube name -> Mesh")
