@@ -136,10 +136,13 @@ bench: build
 
 # Whole processes against the peers' (bench/bench_process.cpp): one table of work, skelmorph,
 # peer, ratio (medians of 5 paired runs) and peak memory. VTK (python3-vtk9) for the tube peer.
+# Then BM_AxialDeform (bench/bench_deform.cpp): a frame of axial deformation against a memcpy of
+# its bytes (vsMemcpy, target 4).
 BENCH_PEER_DEPS := python3-vtk9
 bench-peers: build
 	$(call INSTALL_MISSING,$(BENCH_PEER_DEPS))
-	$(BUILD_DIR)/bench/skelmorph_bench --benchmark_filter=BM_Process --benchmark_format=json \
+	$(BUILD_DIR)/bench/skelmorph_bench '--benchmark_filter=BM_Process|BM_AxialDeform' \
+	  --benchmark_format=json \
 	  --benchmark_out=$(BUILD_DIR)/bench_peers.json --benchmark_out_format=json >/dev/null
 	/usr/bin/python3 bench/peers_table.py $(BUILD_DIR)/bench_peers.json
 
