@@ -262,8 +262,9 @@ def test_ctrl_c_while_meshing_leaves_no_vdb(tmp_path):
         if p.returncode == 3:
             interrupted += 1
             assert not vdb.exists(), fraction
-        else:
-            assert p.returncode == 0 and vdb.stat().st_size > 0, (p.returncode, out)
+        else:  # the call ended before the signal: the file is whole (the signal may then end
+            # the script after its last print: exit 0 or killed by SIGINT)
+            assert "finished" in out and vdb.stat().st_size > 0, (p.returncode, out)
             vdb.unlink()
         assert not list(tmp_path.glob("*.skelmorph-tmp.*"))
     assert interrupted > 0
