@@ -12,7 +12,7 @@ JOBS ?= 2
 FUZZ_DEPS := clang-14 libclang-rt-14-dev
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps fuzz-deps configure build addon-zip demo test dcc-test sanitize-build sanitize tsan fuzz bench bench-peers bench-blender-deform clean
+.PHONY: all deps fuzz-deps configure build addon-zip demo test dcc-test sanitize-build sanitize tsan fuzz bench bench-peers bench-blender-deform bench-blender-live clean
 
 all: build
 
@@ -150,6 +150,14 @@ bench-blender-deform: build
 	@command -v blender >/dev/null 2>&1 || { echo "bench-blender-deform: blender is not installed (make dcc-test installs it)"; exit 1; }
 	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
 	  --python bench/blender_deform_peer.py 2>&1 | grep -v -E '^(Blender |Read |$$)'
+
+# The add-on's live tube against Geometry Nodes Curve to Mesh in one headless Blender run
+# (bench/blender_live_peer.py, docs/performance.md "Live in Blender"): N = 1e4 points,
+# samples = N, a 16-sided tube, the median per frame change over 38 frames.
+bench-blender-live: build
+	@command -v blender >/dev/null 2>&1 || { echo "bench-blender-live: blender is not installed (make dcc-test installs it)"; exit 1; }
+	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
+	  --python bench/blender_live_peer.py 2>&1 | grep -v -E '^(Blender |Read |Info: |$$)'
 
 clean:
 	rm -rf $(BUILD_DIR) $(SAN_DIR) build-tsan build-fuzz out

@@ -93,6 +93,12 @@ class SKELMORPH_PG_live(bpy.types.PropertyGroup):
         "keys": bpy.props.CollectionProperty(type=SKELMORPH_PG_key),
         "keys_version": bpy.props.IntProperty(default=0),
         "tube_object": bpy.props.PointerProperty(type=bpy.types.Object),
+        # how the live tube is shaded (not an option of the scene: Bake writes the module's)
+        "normals": bpy.props.EnumProperty(name="Normals", default="blender", update=_changed, items=[
+            ("blender", "Blender's", "Smooth shading by Blender's vertex normals of the faces: "
+                                     "interactive (docs/performance.md, Live in Blender)"),
+            ("module", "skelmorph's", "The module's normals as custom split normals (auto smooth): "
+                                      "several times slower a frame in Blender 3.4")]),
         "error": bpy.props.StringProperty(),
     }
 
@@ -289,11 +295,28 @@ def _set_curve(me, pts):
     me.update()
 
 
-def _set_tube(me, mesh):
+_written = {}  # mesh name -> (topology key, the per-vertex UVs last written)
+
+
+def _topology(mesh, s):
+    """What fixes a tube's faces: its vertex and face counts and the options that shape them
+    (sides, caps, cap rings, profile, normals), and a sample of the faces (a closed skeleton's
+    tube has no caps); equal keys: the faces are the same, only positions (and normals) move."""
+    f = mesh.faces
+    step = max(1, len(f) // 61)
+    return (len(mesh.vertices), len(f), s.sides, s.caps, s.cap_rings, s.profile, s.normals,
+            f[::step].tobytes())
+
+
+def _set_tube(me, mesh, s):
+    """Writes a tube into mesh `me`: faces and UVs only when they changed (the topology key of
+    `s`'s options, the UV values), positions (and, with s.normals "module", custom normals)
+    straight from the module's arrays."""
     v, f = mesh.vertices, mesh.faces
-    sig = "%d:%d:%x" % (len(v), len(f), hash(f.tobytes()))
-    if me.get("skelmorph_faces") != sig or len(me.vertices) != len(v):
-        me.clear_geometry()
+    key = _topology(mesh, s)
+    last = _written.get(me.name)
+    if last is None or last[0] != key or len(me.vertices) != len(v) or len(me.polygons) != len(f):
+        me.clear_geometry()  # custom normals go with the loops
         me.vertices.add(len(v))
         me.loops.add(3 * len(f))
         me.polygons.add(len(f))
@@ -303,15 +326,17 @@ def _set_tube(me, mesh):
         me.polygons.foreach_set("use_smooth", np.ones(len(f), dtype=bool))
         me.vertices.foreach_set("co", v.astype(np.float32).ravel())
         me.update(calc_edges=True)
-        me["skelmorph_faces"] = sig
+        me.use_auto_smooth = s.normals == "module"
+        last = None
     else:
         me.vertices.foreach_set("co", v.astype(np.float32).ravel())
     uv = mesh.uv
-    if len(uv):
+    if len(uv) and (last is None or last[1] is None or not np.array_equal(last[1], uv)):
         layer = me.uv_layers.get("UVMap") or me.uv_layers.new(name="UVMap")
         layer.data.foreach_set("uv", uv[f.ravel()].astype(np.float32).ravel())
-    me.use_auto_smooth = True
-    me.normals_split_custom_set_from_vertices(mesh.normals.astype(np.float32).tolist())
+    _written[me.name] = (key, uv.copy() if len(uv) else None)
+    if s.normals == "module":
+        me.normals_split_custom_set_from_vertices(mesh.normals.astype(np.float32))
     me.update()
 
 
@@ -329,7 +354,7 @@ def refresh(obj, scene):
         _set_curve(obj.data, pts)
         t = s.tube_object
         if tube is not None and t is not None and t.type == "MESH":
-            _set_tube(t.data, tube)
+            _set_tube(t.data, tube, s)
         if s.error:
             s.error = ""
     except Exception as e:  # a handler must not raise into Blender
@@ -647,6 +672,8 @@ def draw_options(layout, s, with_frames=False, skeleton_rows=SKELETON_ROWS, tube
     sub.active = s.use_tube
     for p, label in tube_rows:
         _row(sub, s, p, label)
+    if "normals" in s.bl_rna.properties:  # the live object's, not an operator's option
+        _row(sub, s, "normals", "Normals")
 
 
 classes = [SKELMORPH_PG_key, SKELMORPH_PG_live, SKELMORPH_OT_blend_selected,
@@ -664,3 +691,4 @@ def unregister():
         bpy.app.handlers.frame_change_post.remove(on_frame_change)
     del bpy.types.Object.skelmorph
     _cache.clear()
+    _written.clear()

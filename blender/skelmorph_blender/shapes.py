@@ -137,7 +137,7 @@ def refresh(obj, scene):
         live._set_curve(obj.data, pts)
         t = s.tube_object
         if tube is not None and t is not None and t.type == "MESH":
-            live._set_tube(t.data, tube)
+            live._set_tube(t.data, tube, s)
         if s.error:
             s.error = ""
     except Exception as e:  # called from handlers and property updates: must not raise

@@ -464,6 +464,59 @@ check(maxdiff(mesh_vertices(obj.skelmorph.tube_object.data), tref.vertices) < 1e
       "tube sides 7 set in the panel: the tube remade with %d vertices" % len(tref.vertices))
 obj.skelmorph.sides = SIDES
 
+
+# The live tube's per-frame path (issue 40): the mesh equals skelmorph.tube of the blend at
+# that frame (positions, faces, UVs) before and after a frame change that keeps the topology
+# and after an option that changes it; a frame change that keeps the faces and UVs does not
+# write them (a probe in the UV layer stays); the normals are Blender's or the module's.
+def tube_matches(f, sides, uv, what):
+    tme = obj.skelmorph.tube_object.data
+    tref = sm.tube(reference(f)[0], radius, sides=sides, caps="round", cap_rings=3, uv=uv)
+    lv = np.empty(len(tme.loops), dtype=np.int32)
+    tme.loops.foreach_get("vertex_index", lv)
+    luv = np.empty(2 * len(tme.loops), dtype=np.float32)
+    tme.uv_layers["UVMap"].data.foreach_get("uv", luv)
+    verr = maxdiff(mesh_vertices(tme), tref.vertices)
+    faces_ok = np.array_equal(lv, tref.faces.ravel())
+    uerr = maxdiff(luv.reshape(-1, 2), tref.uv[tref.faces.ravel()]) if faces_ok else float("inf")
+    check(verr < 1e-6 and faces_ok and uerr < 1e-6,
+          "live tube %s, frame %d: = skelmorph.tube (%d vertices %.2g, faces equal, UVs %.2g)"
+          % (what, f, len(tref.vertices), verr, uerr))
+    return tref
+
+
+obj.skelmorph.uv = "normalized"
+bscene.frame_set(6)
+tube_matches(6, SIDES, "normalized", "before a frame change")
+bscene.frame_set(7)
+tube_matches(7, SIDES, "normalized", "after a frame change keeping the topology")
+# past the last key the blend is held: the same UVs (the round caps' v moves with the length)
+bscene.frame_set(21)
+tme = obj.skelmorph.tube_object.data
+good = tuple(tme.uv_layers["UVMap"].data[0].uv)
+tme.uv_layers["UVMap"].data[0].uv = (7.0, 7.0)  # a probe: kept unless the UVs are written
+bscene.frame_set(22)
+check(tuple(tme.uv_layers["UVMap"].data[0].uv) == (7.0, 7.0),
+      "a frame change that keeps the topology and the UVs does not rewrite the UV layer")
+tme.uv_layers["UVMap"].data[0].uv = good
+check(not tme.has_custom_normals and not tme.use_auto_smooth and all(p.use_smooth for p in tme.polygons),
+      "live tube normals 'blender': smooth faces, no custom normals")
+obj.skelmorph.sides = 9
+bscene.frame_set(8)
+tube_matches(8, 9, "normalized", "after sides 9 (topology changed)")
+obj.skelmorph.normals = "module"
+tref = tube_matches(8, 9, "normalized", "normals 'module'")
+tme.calc_normals_split()
+ln = np.empty(3 * len(tme.loops), dtype=np.float32)
+tme.loops.foreach_get("normal", ln)
+nerr = maxdiff(ln.reshape(-1, 3), tref.normals[tref.faces.ravel()])
+check(tme.has_custom_normals and nerr < 1e-3,
+      "live tube normals 'module': custom normals = skelmorph.tube's normals (%.2g)" % nerr)
+obj.skelmorph.normals = "blender"
+check(not tme.has_custom_normals, "live tube normals back to 'blender': the custom normals removed")
+obj.skelmorph.uv = "world"
+obj.skelmorph.sides = SIDES
+
 # A bevelled key: its centre line, unchanged.
 bez.data.bevel_depth = 0.2
 bpy.context.view_layer.objects.active = obj
