@@ -295,7 +295,7 @@ def _set_curve(me, pts):
     me.update()
 
 
-_written = {}  # mesh name -> (topology key, the per-vertex UVs last written)
+_written = {}  # mesh name -> (topology key, the per-vertex UVs last written, loops)
 
 
 def _topology(mesh, s):
@@ -308,6 +308,29 @@ def _topology(mesh, s):
             f[::step].tobytes())
 
 
+def _polygons(f):
+    """The polygons of triangles f (F, 3): each aligned pair (a, b, c), (a, c, d) one quad
+    a b c d (Blender splits a quad along 0-2: the same two triangles), the others as they are.
+    (loops, loop_start, loop_total) int32; half the faces of a tube's sides for the depsgraph."""
+    f = f.astype(np.int32)
+    m = len(f) // 2 * 2
+    a, b = f[0:m:2], f[1:m:2]
+    quad = np.zeros(len(f), dtype=bool)
+    quad[0:m:2] = (a[:, 0] == b[:, 0]) & (a[:, 2] == b[:, 1])
+    drop = np.zeros(len(f), dtype=bool)
+    drop[1:m:2] = quad[0:m:2]
+    keep = ~drop
+    total = np.where(quad, 4, 3)[keep].astype(np.int32)
+    start = np.zeros(len(total), dtype=np.int32)
+    np.cumsum(total[:-1], out=start[1:])
+    loops = np.empty(int(total.sum()), dtype=np.int32)
+    kept, q = f[keep], quad[keep]
+    loops[start[:, None] + np.arange(3)] = kept
+    nxt = np.flatnonzero(quad) + 1
+    loops[start[q] + 3] = f[nxt, 2]
+    return loops, start, total
+
+
 def _set_tube(me, mesh, s):
     """Writes a tube into mesh `me`: faces and UVs only when they changed (the topology key of
     `s`'s options, the UV values), positions (and, with s.normals "module", custom normals)
@@ -315,26 +338,28 @@ def _set_tube(me, mesh, s):
     v, f = mesh.vertices, mesh.faces
     key = _topology(mesh, s)
     last = _written.get(me.name)
-    if last is None or last[0] != key or len(me.vertices) != len(v) or len(me.polygons) != len(f):
+    if last is None or last[0] != key or len(me.vertices) != len(v):
+        loops, start, total = _polygons(f)
         me.clear_geometry()  # custom normals go with the loops
         me.vertices.add(len(v))
-        me.loops.add(3 * len(f))
-        me.polygons.add(len(f))
-        me.loops.foreach_set("vertex_index", f.astype(np.int32).ravel())
-        me.polygons.foreach_set("loop_start", np.arange(0, 3 * len(f), 3, dtype=np.int32))
-        me.polygons.foreach_set("loop_total", np.full(len(f), 3, dtype=np.int32))
-        me.polygons.foreach_set("use_smooth", np.ones(len(f), dtype=bool))
-        me.vertices.foreach_set("co", v.astype(np.float32).ravel())
+        me.loops.add(len(loops))
+        me.polygons.add(len(total))
+        me.loops.foreach_set("vertex_index", loops)
+        me.polygons.foreach_set("loop_start", start)
+        me.polygons.foreach_set("loop_total", total)
+        me.polygons.foreach_set("use_smooth", np.ones(len(total), dtype=bool))
+        me.vertices.foreach_set("co", np.asarray(v, dtype=np.float32).ravel())
         me.update(calc_edges=True)
         me.use_auto_smooth = s.normals == "module"
-        last = None
+        uv_last = None
     else:
-        me.vertices.foreach_set("co", v.astype(np.float32).ravel())
+        loops, uv_last = last[2], last[1]
+        me.vertices.foreach_set("co", np.asarray(v, dtype=np.float32).ravel())
     uv = mesh.uv
-    if len(uv) and (last is None or last[1] is None or not np.array_equal(last[1], uv)):
+    if len(uv) and (uv_last is None or not np.array_equal(uv_last, uv)):
         layer = me.uv_layers.get("UVMap") or me.uv_layers.new(name="UVMap")
-        layer.data.foreach_set("uv", uv[f.ravel()].astype(np.float32).ravel())
-    _written[me.name] = (key, uv.copy() if len(uv) else None)
+        layer.data.foreach_set("uv", np.asarray(uv, dtype=np.float32)[loops].ravel())
+    _written[me.name] = (key, uv.copy() if len(uv) else None, loops)
     if s.normals == "module":
         me.normals_split_custom_set_from_vertices(mesh.normals.astype(np.float32))
     me.update()

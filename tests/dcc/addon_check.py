@@ -477,11 +477,14 @@ def tube_matches(f, sides, uv, what):
     luv = np.empty(2 * len(tme.loops), dtype=np.float32)
     tme.uv_layers["UVMap"].data.foreach_get("uv", luv)
     verr = maxdiff(mesh_vertices(tme), tref.vertices)
-    faces_ok = np.array_equal(lv, tref.faces.ravel())
-    uerr = maxdiff(luv.reshape(-1, 2), tref.uv[tref.faces.ravel()]) if faces_ok else float("inf")
+    # the polygons split as Blender splits them (a quad along 0-2) are the module's triangles
+    tris = [(p.vertices[0], p.vertices[i], p.vertices[i + 1]) for p in tme.polygons
+            for i in range(1, len(p.vertices) - 1)]
+    faces_ok = np.array_equal(np.array(tris), tref.faces) and sum(p.loop_total == 4 for p in tme.polygons) > 0
+    uerr = maxdiff(luv.reshape(-1, 2), tref.uv[lv]) if faces_ok else float("inf")
     check(verr < 1e-6 and faces_ok and uerr < 1e-6,
-          "live tube %s, frame %d: = skelmorph.tube (%d vertices %.2g, faces equal, UVs %.2g)"
-          % (what, f, len(tref.vertices), verr, uerr))
+          "live tube %s, frame %d: = skelmorph.tube (%d vertices %.2g, its triangles the "
+          "polygons' (%d), UVs %.2g)" % (what, f, len(tref.vertices), verr, len(tme.polygons), uerr))
     return tref
 
 
@@ -509,7 +512,9 @@ tref = tube_matches(8, 9, "normalized", "normals 'module'")
 tme.calc_normals_split()
 ln = np.empty(3 * len(tme.loops), dtype=np.float32)
 tme.loops.foreach_get("normal", ln)
-nerr = maxdiff(ln.reshape(-1, 3), tref.normals[tref.faces.ravel()])
+lv = np.empty(len(tme.loops), dtype=np.int32)
+tme.loops.foreach_get("vertex_index", lv)
+nerr = maxdiff(ln.reshape(-1, 3), tref.normals[lv])
 check(tme.has_custom_normals and nerr < 1e-3,
       "live tube normals 'module': custom normals = skelmorph.tube's normals (%.2g)" % nerr)
 obj.skelmorph.normals = "blender"
