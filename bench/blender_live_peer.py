@@ -2,7 +2,8 @@
 # Blender run (make bench-blender-live; docs/performance.md "Live in Blender"):
 #   PYTHONPATH=build/python blender -b --factory-startup --python bench/blender_live_peer.py
 # blend_selected of a poly segment and a helix, both with N points, samples = N, a 16-sided
-# tube (flat caps): scene.frame_set(f) over 38 frames, the median per frame change. The peer:
+# tube (flat caps): scene.frame_set(f) over 38 frames, the median per frame change (with the
+# live option normals "blender", then "module"). The peer:
 # a poly curve set to the same in-betweens (the same N points) with a Geometry Nodes
 # modifier, Curve to Mesh with a 16-sided Curve Circle of the same radius, caps filled; each
 # step writes the curve's points and updates the depsgraph (median over the same frames).
@@ -84,6 +85,11 @@ tube = blend.skelmorph.tube_object
 ours = median_of(lambda f: sc.frame_set(f), FRAMES)
 assert not blend.skelmorph.error, blend.skelmorph.error
 nv = len(tube.data.vertices)
+module_normals = None
+if "normals" in blend.skelmorph.bl_rna.properties:  # the live option (an older add-on has none)
+    blend.skelmorph.normals = "module"
+    module_normals = median_of(lambda f: sc.frame_set(f), FRAMES)
+    blend.skelmorph.normals = "blender"
 inbetween = {f: live.evaluate(blend, f, 24)[0] for f in FRAMES}
 module_tube = median_of(lambda f: skelmorph.tube(inbetween[f], RADIUS, sides=SIDES, caps="flat"), FRAMES)
 for o in (blend, tube):  # the peer's steps change no frame: the live objects stay as they are
@@ -106,6 +112,9 @@ ev.to_mesh_clear()
 print("N = %d points, samples = N, %d-sided tube, median of %d frame changes" % (N, SIDES, len(FRAMES)))
 print("  %-52s %9s %8s %10s" % ("", "vertices", "ms", "frames/s"))
 print("  %-52s %9d %8.1f %10.0f" % ("skelmorph live tube, scene.frame_set", nv, 1e3 * ours, 1 / ours))
+if module_normals is not None:
+    print("  %-52s %9d %8.1f %10.0f" % ("  the same, normals 'module' (custom split normals)", nv,
+                                        1e3 * module_normals, 1 / module_normals))
 print("  %-52s %9d %8.1f %10.0f" % ("  of which skelmorph.tube of the in-between (module)", nv, 1e3 * module_tube,
                                     1 / module_tube))
 print("  %-52s %9d %8.1f %10.0f" % ("Geometry Nodes Curve to Mesh, points + depsgraph", pv, 1e3 * theirs,
