@@ -295,7 +295,7 @@ def _set_curve(me, pts):
     me.update()
 
 
-_written = {}  # mesh name -> (topology key, the per-vertex UVs last written, loops)
+_written = {}  # mesh name -> (topology key, the per-vertex UVs last written, loops, polygon count)
 
 
 def _topology(mesh, s):
@@ -338,7 +338,8 @@ def _set_tube(me, mesh, s):
     v, f = mesh.vertices, mesh.faces
     key = _topology(mesh, s)
     last = _written.get(me.name)
-    if last is None or last[0] != key or len(me.vertices) != len(v):
+    if last is None or last[0] != key or len(me.vertices) != len(v) or len(me.loops) != len(last[2]) \
+            or len(me.polygons) != last[3]:
         loops, start, total = _polygons(f)
         me.clear_geometry()  # custom normals go with the loops
         me.vertices.add(len(v))
@@ -359,7 +360,7 @@ def _set_tube(me, mesh, s):
     if len(uv) and (uv_last is None or not np.array_equal(uv_last, uv)):
         layer = me.uv_layers.get("UVMap") or me.uv_layers.new(name="UVMap")
         layer.data.foreach_set("uv", np.asarray(uv, dtype=np.float32)[loops].ravel())
-    _written[me.name] = (key, uv.copy() if len(uv) else None, loops)
+    _written[me.name] = (key, uv.copy() if len(uv) else None, loops, len(me.polygons))
     if s.normals == "module":
         me.normals_split_custom_set_from_vertices(mesh.normals.astype(np.float32))
     me.update()
@@ -386,6 +387,15 @@ def refresh(obj, scene):
         msg = str(e) if isinstance(e, (AddonError, ValueError, OSError)) else "%s: %s" % (type(e).__name__, e)
         if s.error != msg:
             s.error = msg
+
+
+@persistent
+def forget_written(*args):
+    """Undo, redo and loading a file bring back meshes whatever was written last: write all."""
+    _written.clear()
+
+
+_RESET = ("undo_post", "redo_post", "load_post")
 
 
 @persistent
@@ -709,11 +719,17 @@ def register():
     bpy.types.Object.skelmorph = bpy.props.PointerProperty(type=SKELMORPH_PG_live)
     if on_frame_change not in bpy.app.handlers.frame_change_post:
         bpy.app.handlers.frame_change_post.append(on_frame_change)
+    for h in _RESET:
+        if forget_written not in getattr(bpy.app.handlers, h):
+            getattr(bpy.app.handlers, h).append(forget_written)
 
 
 def unregister():
     if on_frame_change in bpy.app.handlers.frame_change_post:
         bpy.app.handlers.frame_change_post.remove(on_frame_change)
+    for h in _RESET:
+        if forget_written in getattr(bpy.app.handlers, h):
+            getattr(bpy.app.handlers, h).remove(forget_written)
     del bpy.types.Object.skelmorph
     _cache.clear()
     _written.clear()

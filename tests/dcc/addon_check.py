@@ -519,6 +519,15 @@ check(tme.has_custom_normals and nerr < 1e-3,
       "live tube normals 'module': custom normals = skelmorph.tube's normals (%.2g)" % nerr)
 obj.skelmorph.normals = "blender"
 check(not tme.has_custom_normals, "live tube normals back to 'blender': the custom normals removed")
+import bmesh  # noqa: E402  a face removed by hand (same vertices): the next frame writes all again
+bm = bmesh.new()
+bm.from_mesh(tme)
+bm.faces.ensure_lookup_table()
+bmesh.ops.delete(bm, geom=[bm.faces[0]], context="FACES_ONLY")
+bm.to_mesh(tme)
+bm.free()
+bscene.frame_set(9)
+tube_matches(9, 9, "normalized", "after a face removed by hand")
 obj.skelmorph.uv = "world"
 obj.skelmorph.sides = SIDES
 
