@@ -93,6 +93,12 @@ class SKELMORPH_PG_live(bpy.types.PropertyGroup):
         "keys": bpy.props.CollectionProperty(type=SKELMORPH_PG_key),
         "keys_version": bpy.props.IntProperty(default=0),
         "tube_object": bpy.props.PointerProperty(type=bpy.types.Object),
+        # how the live tube is shaded (not an option of the scene: Bake writes the module's)
+        "normals": bpy.props.EnumProperty(name="Normals", default="blender", update=_changed, items=[
+            ("blender", "Blender's", "Smooth shading by Blender's vertex normals of the faces: "
+                                     "interactive (docs/performance.md, Live in Blender)"),
+            ("module", "skelmorph's", "The module's normals as custom split normals (auto smooth): "
+                                      "several times slower a frame in Blender 3.4")]),
         "error": bpy.props.StringProperty(),
     }
 
@@ -289,29 +295,74 @@ def _set_curve(me, pts):
     me.update()
 
 
-def _set_tube(me, mesh):
+_written = {}  # mesh name -> (topology key, the per-vertex UVs last written, loops, polygon count)
+
+
+def _topology(mesh, s):
+    """What fixes a tube's faces: its vertex and face counts and the options that shape them
+    (sides, caps, cap rings, profile, normals), and a sample of the faces (a closed skeleton's
+    tube has no caps); equal keys: the faces are the same, only positions (and normals) move."""
+    f = mesh.faces
+    step = max(1, len(f) // 61)
+    return (len(mesh.vertices), len(f), s.sides, s.caps, s.cap_rings, s.profile, s.normals,
+            f[::step].tobytes())
+
+
+def _polygons(f):
+    """The polygons of triangles f (F, 3): each aligned pair (a, b, c), (a, c, d) one quad
+    a b c d (Blender splits a quad along 0-2: the same two triangles), the others as they are.
+    (loops, loop_start, loop_total) int32; half the faces of a tube's sides for the depsgraph."""
+    f = f.astype(np.int32)
+    m = len(f) // 2 * 2
+    a, b = f[0:m:2], f[1:m:2]
+    quad = np.zeros(len(f), dtype=bool)
+    quad[0:m:2] = (a[:, 0] == b[:, 0]) & (a[:, 2] == b[:, 1])
+    drop = np.zeros(len(f), dtype=bool)
+    drop[1:m:2] = quad[0:m:2]
+    keep = ~drop
+    total = np.where(quad, 4, 3)[keep].astype(np.int32)
+    start = np.zeros(len(total), dtype=np.int32)
+    np.cumsum(total[:-1], out=start[1:])
+    loops = np.empty(int(total.sum()), dtype=np.int32)
+    kept, q = f[keep], quad[keep]
+    loops[start[:, None] + np.arange(3)] = kept
+    nxt = np.flatnonzero(quad) + 1
+    loops[start[q] + 3] = f[nxt, 2]
+    return loops, start, total
+
+
+def _set_tube(me, mesh, s):
+    """Writes a tube into mesh `me`: faces and UVs only when they changed (the topology key of
+    `s`'s options, the UV values), positions (and, with s.normals "module", custom normals)
+    straight from the module's arrays."""
     v, f = mesh.vertices, mesh.faces
-    sig = "%d:%d:%x" % (len(v), len(f), hash(f.tobytes()))
-    if me.get("skelmorph_faces") != sig or len(me.vertices) != len(v):
-        me.clear_geometry()
+    key = _topology(mesh, s)
+    last = _written.get(me.name)
+    if last is None or last[0] != key or len(me.vertices) != len(v) or len(me.loops) != len(last[2]) \
+            or len(me.polygons) != last[3]:
+        loops, start, total = _polygons(f)
+        me.clear_geometry()  # custom normals go with the loops
         me.vertices.add(len(v))
-        me.loops.add(3 * len(f))
-        me.polygons.add(len(f))
-        me.loops.foreach_set("vertex_index", f.astype(np.int32).ravel())
-        me.polygons.foreach_set("loop_start", np.arange(0, 3 * len(f), 3, dtype=np.int32))
-        me.polygons.foreach_set("loop_total", np.full(len(f), 3, dtype=np.int32))
-        me.polygons.foreach_set("use_smooth", np.ones(len(f), dtype=bool))
-        me.vertices.foreach_set("co", v.astype(np.float32).ravel())
+        me.loops.add(len(loops))
+        me.polygons.add(len(total))
+        me.loops.foreach_set("vertex_index", loops)
+        me.polygons.foreach_set("loop_start", start)
+        me.polygons.foreach_set("loop_total", total)
+        me.polygons.foreach_set("use_smooth", np.ones(len(total), dtype=bool))
+        me.vertices.foreach_set("co", np.asarray(v, dtype=np.float32).ravel())
         me.update(calc_edges=True)
-        me["skelmorph_faces"] = sig
+        me.use_auto_smooth = s.normals == "module"
+        uv_last = None
     else:
-        me.vertices.foreach_set("co", v.astype(np.float32).ravel())
+        loops, uv_last = last[2], last[1]
+        me.vertices.foreach_set("co", np.asarray(v, dtype=np.float32).ravel())
     uv = mesh.uv
-    if len(uv):
+    if len(uv) and (uv_last is None or not np.array_equal(uv_last, uv)):
         layer = me.uv_layers.get("UVMap") or me.uv_layers.new(name="UVMap")
-        layer.data.foreach_set("uv", uv[f.ravel()].astype(np.float32).ravel())
-    me.use_auto_smooth = True
-    me.normals_split_custom_set_from_vertices(mesh.normals.astype(np.float32).tolist())
+        layer.data.foreach_set("uv", np.asarray(uv, dtype=np.float32)[loops].ravel())
+    _written[me.name] = (key, uv.copy() if len(uv) else None, loops, len(me.polygons))
+    if s.normals == "module":
+        me.normals_split_custom_set_from_vertices(mesh.normals.astype(np.float32))
     me.update()
 
 
@@ -329,13 +380,22 @@ def refresh(obj, scene):
         _set_curve(obj.data, pts)
         t = s.tube_object
         if tube is not None and t is not None and t.type == "MESH":
-            _set_tube(t.data, tube)
+            _set_tube(t.data, tube, s)
         if s.error:
             s.error = ""
     except Exception as e:  # a handler must not raise into Blender
         msg = str(e) if isinstance(e, (AddonError, ValueError, OSError)) else "%s: %s" % (type(e).__name__, e)
         if s.error != msg:
             s.error = msg
+
+
+@persistent
+def forget_written(*args):
+    """Undo, redo and loading a file bring back meshes whatever was written last: write all."""
+    _written.clear()
+
+
+_RESET = ("undo_post", "redo_post", "load_post")
 
 
 @persistent
@@ -647,6 +707,8 @@ def draw_options(layout, s, with_frames=False, skeleton_rows=SKELETON_ROWS, tube
     sub.active = s.use_tube
     for p, label in tube_rows:
         _row(sub, s, p, label)
+    if "normals" in s.bl_rna.properties:  # the live object's, not an operator's option
+        _row(sub, s, "normals", "Normals")
 
 
 classes = [SKELMORPH_PG_key, SKELMORPH_PG_live, SKELMORPH_OT_blend_selected,
@@ -657,10 +719,17 @@ def register():
     bpy.types.Object.skelmorph = bpy.props.PointerProperty(type=SKELMORPH_PG_live)
     if on_frame_change not in bpy.app.handlers.frame_change_post:
         bpy.app.handlers.frame_change_post.append(on_frame_change)
+    for h in _RESET:
+        if forget_written not in getattr(bpy.app.handlers, h):
+            getattr(bpy.app.handlers, h).append(forget_written)
 
 
 def unregister():
     if on_frame_change in bpy.app.handlers.frame_change_post:
         bpy.app.handlers.frame_change_post.remove(on_frame_change)
+    for h in _RESET:
+        if forget_written in getattr(bpy.app.handlers, h):
+            getattr(bpy.app.handlers, h).remove(forget_written)
     del bpy.types.Object.skelmorph
     _cache.clear()
+    _written.clear()
