@@ -16,7 +16,6 @@ from .module import AddonError
 REST = "skelmorph_rest"  # POINT FLOAT_VECTOR: the mesh's vertices when bound (object space)
 REST_NORMAL = "skelmorph_rest_normal"  # CORNER FLOAT_VECTOR: its custom split normals then
 _bindings = {}  # mesh object name -> (signature, binding, normal binding or None, loop map)
-_segments = {}  # live blend name -> (signature, (keys, [skelmorph.Blender] or None))
 _suspend = False
 
 
@@ -55,48 +54,18 @@ def _fps(scene):
 
 # --- the blend's curve and frames -------------------------------------------------------
 
-def _segments_of(blend):
-    """(keys, blenders): the live blend's keys [(frame, points)] and, when its options make
-    every frame the pairwise blend of the two keys around it (linear interpolation, speed 1,
-    no 'avoid', an open curve, roll Frenet or two keys: docs/deform.md), one skelmorph.Blender
-    a pair of keys (they give the blend's own frames); else None."""
-    sm = module.get()
-    s = blend.skelmorph
-    sig = (tuple(getattr(s, o) for o in live.OPTIONS),
-           tuple((k.frame, k.get("version", 0)) for k in s.keys), s.keys_version)
-    hit = _segments.get(blend.name)
-    if hit is not None and hit[0] == sig:
-        return hit[1]
-    keys = live.live_keys(blend)
-    pairwise = (len(keys) >= 2 and s.interpolation == "linear" and abs(s.speed - 1.0) <= 1e-12
-                and s.self_intersection != "avoid" and not sm.is_closed(keys[0][1])
-                and (len(keys) == 2 or s.roll == "frenet"))
-    blenders = None
-    if pairwise:
-        try:
-            blenders = [sm.Blender(a[1], b[1], method=s.method, frame=s.frame_type, roll=s.roll,
-                                   twist_mode=s.twist_mode, samples=s.samples or None)
-                        for a, b in zip(keys, keys[1:])]
-        except sm.InputError as e:
-            raise AddonError("%s: %s" % (blend.name, e))
-    _segments[blend.name] = (sig, (keys, blenders))
-    return keys, blenders
-
-
 def blend_curve(blend, frame, fps=24.0):
-    """The live blend's curve at a frame (held outside its keys): (points (n, 3) float64,
-    frames (n - 1, 3, 3) or None). Frames are the blend's own (Blender.evaluate) where the
-    pairwise blend is the live object's; None otherwise: AxialBinding frames the curve by
-    its own shape."""
-    keys, blenders = _segments_of(blend)
-    if blenders is None:
-        return live.evaluate(blend, frame, fps)[0], None
-    f = min(max(int(frame), keys[0][0]), keys[-1][0])
-    k = len(keys) - 2
-    while k > 0 and keys[k][0] > f:  # the last key at or before f (as the timeline picks)
-        k -= 1
-    t = (f - keys[k][0]) / (keys[k + 1][0] - keys[k][0])
-    return blenders[k].evaluate(t, return_frames=True)
+    """The live blend's curve at a frame (held outside its keys), as its scene gives it:
+    (points (n, 3) float64, frames (n - 1, 3, 3): the blend's own, Scene.frame's curve_frames,
+    whatever its interpolation, speed, roll or loops)."""
+    sm = module.get()
+    scene, name, first, last = live.live_scene(blend, fps)
+    f = min(max(int(frame), first), last)
+    try:
+        fr = scene.frame(f)
+    except (sm.InputError, sm.OutputError) as e:
+        raise AddonError("%s: %s" % (blend.name, e))
+    return fr.curves[name], fr.curve_frames[name]
 
 
 def rest_curve(blend, fps=24.0):
@@ -553,4 +522,3 @@ def unregister():
         bpy.app.handlers.frame_change_post.remove(on_frame_change)
     del bpy.types.Object.skelmorph_deform
     _bindings.clear()
-    _segments.clear()
