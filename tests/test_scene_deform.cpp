@@ -1,4 +1,4 @@
-// Scenes' [[deform]] tables (docs/deform_scenes.md): the user's mesh, bound once, follows a
+// Scenes' [[deform]] tables (docs/deform.md, "In scenes"): the user's mesh, bound once, follows a
 // skeleton's blend; its files keep the input's topology, and the input comes back on the rest
 // key's frame; point caches, records and --skip-existing as for tubes; bad tables refused
 // with file:line:column.

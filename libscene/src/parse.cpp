@@ -723,7 +723,7 @@ class Parser {
     }
   }
 
-  // [[deform]]: the user's mesh following a skeleton (docs/deform_scenes.md).
+  // [[deform]]: the user's mesh following a skeleton (docs/deform.md, "In scenes").
   void deforms(const toml::node& n, Scene& s) {
     const toml::array* arr = n.as_array();
     if (!arr) fail(n.source(), "deform must be an array of tables: [[deform]]");

@@ -1,4 +1,4 @@
-// The [[deform]] tables of a scene (docs/deform_scenes.md): each mesh bound once to its rest
+// The [[deform]] tables of a scene (docs/deform.md, "In scenes"): each mesh bound once to its rest
 // curve (skin::AxialBinding), then deformed on every frame by its skeleton's curve with the
 // blend's own moving frames. Binding is done once per run (scene::prepare); a frame only poses
 // and deforms, into buffers of its own, so frames run in parallel.

@@ -108,7 +108,7 @@ struct Convolution {
   bool mesh = true;
 };
 
-/// An axial deformation ([[deform]], docs/deform_scenes.md): the user's own mesh bound once
+/// An axial deformation ([[deform]], docs/deform.md, "In scenes"): the user's own mesh bound once
 /// to a rest curve of a skeleton (skin::AxialBinding), following the skeleton's curve on every
 /// frame; its files keep the input's topology, UVs and normals (skin::writeUserMesh).
 struct Deform {
