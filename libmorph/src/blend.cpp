@@ -349,30 +349,19 @@ void Blender::evaluate(double t, Curve& out) const {
   const double t0 = speed ? speedLaw(speedStart_, t) : t;
   const Vec3 P = (1 - t0) * P0a_ + t0 * P0b_;
   const Q4 R0 = detail::toQ4(R0_(t0));
-  // The edges' lerps read through pointers held by value, and the speed law's branch taken
-  // once out here, not per edge: inside the chain's loop they cost registers and reloads
-  // that lengthened its critical path (BM_BlendQ 7.6 -> 10.5 ms, docs/performance.md).
-  const double *l0 = length0_.data(), *l1 = length1_.data();
-  const double *w0 = twist0_.data(), *w1 = twist1_.data();
+  auto te = [&](std::size_t i) { return speed ? speedLaw(speedEdge_[i], t) : t; };
+  auto length = [&](std::size_t i) {
+    const double e = te(i);
+    return (1 - e) * length0_[i] + e * length1_[i];
+  };
+  auto twist = [&](std::size_t i) {
+    const double e = te(i);
+    return (1 - e) * twist0_[i] + e * twist1_[i];
+  };
   // Method A without a twist part multiplies by pure swings (x = 0): a shorter product.
-  const bool swingOnly = options_.method == Method::A && !hasPhi_;
   Vec3* points = out.points.data();
-  if (speed) {
-    const double* a = speedEdge_.data();
-    auto length = [l0, l1, a, t](std::size_t i) {
-      const double e = speedLaw(a[i], t);
-      return (1 - e) * l0[i] + e * l1[i];
-    };
-    auto twist = [w0, w1, a, t](std::size_t i) {
-      const double e = speedLaw(a[i], t);
-      return (1 - e) * w0[i] + e * w1[i];
-    };
-    detail::propagate(swingOnly, hasTwist_, n, R0, P, frames, points, length, twist);
-  } else {
-    auto length = [l0, l1, t](std::size_t i) { return (1 - t) * l0[i] + t * l1[i]; };
-    auto twist = [w0, w1, t](std::size_t i) { return (1 - t) * w0[i] + t * w1[i]; };
-    detail::propagate(swingOnly, hasTwist_, n, R0, P, frames, points, length, twist);
-  }
+  detail::propagate(options_.method == Method::A && !hasPhi_, hasTwist_, n, R0, P, frames, points,
+                    length, twist);
 }
 
 // A loop at t: all n joints interpolated as pass 1 above does, the lengths lerped, then
