@@ -61,13 +61,7 @@ std::string_view content(const std::string& raw) {
   return line;
 }
 
-std::string quoted(std::string_view s) {
-  std::string out = "'";
-  for (char c : s.substr(0, 60))
-    out += (static_cast<unsigned char>(c) < 32 || c == 127) ? '?' : c;
-  if (s.size() > 60) out += "...";
-  return out + "'";
-}
+using io::quoted;
 
 Vec3 parsePoint(const std::vector<std::string_view>& tok, std::size_t first,
                 const std::string& name, std::size_t lineNo, std::string_view line) {

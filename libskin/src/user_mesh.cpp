@@ -73,14 +73,6 @@ bool parseInteger(std::string_view token, long& value) {
   return r.ec == std::errc() && r.ptr == end && !token.empty();
 }
 
-std::string quote(std::string_view s) {
-  std::string out = "'";
-  for (char c : s.substr(0, 60))
-    out += (static_cast<unsigned char>(c) < 32 || c == 127) ? '?' : c;
-  if (s.size() > 60) out += "...";
-  return out + "'";
-}
-
 void addCopy(UserMeshFile& f, std::size_t begin, std::size_t end) {
   if (begin >= end) return;
   if (!f.pieces.empty() && f.pieces.back().kind == FilePiece::Copy && f.pieces.back().end == begin)

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "skelmorph/io/text.h"
 #include "skelmorph/skin/user_mesh.h"
 
 namespace skelmorph::skin {
@@ -89,8 +90,8 @@ std::string_view withoutComment(std::string_view line);
 bool parseNumber(std::string_view token, double& value);
 /// An integer token; false when it is not one or does not fit a long.
 bool parseInteger(std::string_view token, long& value);
-/// A token quoted for a message (at most 60 characters, control characters as '?').
-std::string quote(std::string_view token);
+/// A token quoted for a message (io::quoted: at most 60 characters, control characters '?').
+using io::quoted;
 
 /// The world point of a file's point read in the axes `up` (the inverse of toUpAxis).
 inline Vec3 fromUpAxis(const Vec3& p, morph::UpAxis up) {

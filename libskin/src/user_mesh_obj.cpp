@@ -68,7 +68,7 @@ int resolve(std::string_view part, std::size_t count, const char* what, std::str
   long index = 0;
   if (part.empty() || !parseInteger(part, index) || index == 0)
     throw ParseError(path, lineNo,
-                     std::string("bad ") + what + " index in the corner " + quote(corner) +
+                     std::string("bad ") + what + " index in the corner " + quoted(corner) +
                          " (expected v, v/vt, v//vn or v/vt/vn with indices from 1, or "
                          "negative from the last)");
   const long n = static_cast<long>(count);
@@ -77,7 +77,7 @@ int resolve(std::string_view part, std::size_t count, const char* what, std::str
   if (r < 0 || r >= n)
     throw ParseError(path, lineNo,
                      std::string(what) + " index " + std::to_string(index) + " in " +
-                         quote(corner) + " refers to no " + what + " defined so far (" +
+                         quoted(corner) + " refers to no " + what + " defined so far (" +
                          std::to_string(n) + " defined)");
   return static_cast<int>(r);
 }
@@ -99,7 +99,7 @@ void readElement(ObjFile& o, const std::vector<std::string_view>& tok, std::size
     const std::size_t s1 = c.find('/');
     const std::size_t s2 = s1 == std::string_view::npos ? s1 : c.find('/', s1 + 1);
     if (s2 != std::string_view::npos && c.find('/', s2 + 1) != std::string_view::npos)
-      throw ParseError(path, lineNo, "the corner " + quote(c) + " has more than three indices");
+      throw ParseError(path, lineNo, "the corner " + quoted(c) + " has more than three indices");
     Corner x;
     x.v = resolve(c.substr(0, s1), o.v.size(), "vertex", c, path, lineNo, e.relative);
     if (s1 != std::string_view::npos) {
@@ -126,7 +126,7 @@ Vec3 readPoint(const std::vector<std::string_view>& tok, const char* what, std::
     if (!parseNumber(tok[1 + k], p[k]))
       throw ParseError(path, lineNo,
                        std::string(what) + " " + std::to_string(number) + " has coordinate " +
-                           quote(tok[1 + k]) + ", not a finite number");
+                           quoted(tok[1 + k]) + ", not a finite number");
   return p;
 }
 

@@ -33,7 +33,7 @@ bool offKeyword(std::string_view k, const std::string& path, std::size_t lineNo)
   if (normals) rest.remove_prefix(1);
   if (rest != "OFF")
     throw ParseError(path, lineNo,
-                     "expected 'OFF' (or NOFF, COFF, STOFF...), got " + quote(k) +
+                     "expected 'OFF' (or NOFF, COFF, STOFF...), got " + quoted(k) +
                          (rest == "4OFF" || rest == "nOFF" ? ": only 3D OFF files are read" : ""));
   return normals;
 }
@@ -87,7 +87,7 @@ void readOffMesh(UserMesh& m, UserMeshFile& f) {
       if (!parseNumber(tok[k], x))
         throw ParseError(path, t.number,
                          "vertex " + std::to_string(v) + " has " +
-                             (k < 3 ? "coordinate " : "normal ") + quote(tok[k]) +
+                             (k < 3 ? "coordinate " : "normal ") + quoted(tok[k]) +
                              ", not a finite number");
       (k < 3 ? m.positions[v][k] : m.normals[v][k - 3]) = x;
     }
@@ -102,13 +102,13 @@ void readOffMesh(UserMesh& m, UserMeshFile& f) {
     if (!parseInteger(tok[0], n) || n < 3 || std::size_t(n) > tok.size() - 1)
       throw ParseError(path, t.number,
                        "face " + std::to_string(i) + ": expected 'N i1 .. iN' with N >= 3, got " +
-                           quote(std::string_view(f.bytes.data() + t.begin, t.end - t.begin)));
+                           quoted(std::string_view(f.bytes.data() + t.begin, t.end - t.begin)));
     for (long k = 1; k <= n; ++k) {
       long index = -1;
       if (!parseInteger(tok[k], index) || index < 0 || index >= nv)
         throw ParseError(path, t.number,
                          "face " + std::to_string(i) + " corner " + std::to_string(k - 1) +
-                             " refers to vertex " + quote(tok[k]) + ", not one of the " +
+                             " refers to vertex " + quoted(tok[k]) + ", not one of the " +
                              std::to_string(nv) + " vertices 0 to " + std::to_string(nv - 1));
       m.faceVertices.push_back(int(index));
     }

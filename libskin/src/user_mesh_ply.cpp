@@ -114,7 +114,7 @@ PlyHeader readHeader(const std::string& bytes, const std::string& path) {
       if (h.elements.empty()) throw ParseError(path, t.number, "a 'property' before any 'element'");
       h.elements.back().properties.push_back(readProperty(tok, path, t.number));
     } else {
-      throw ParseError(path, t.number, "unknown PLY header line " + quote(line));
+      throw ParseError(path, t.number, "unknown PLY header line " + quoted(line));
     }
   }
   throw io::InputError(path + ": the PLY header has no 'end_header'");
@@ -356,7 +356,7 @@ void readAscii(const PlyHeader& h, UserMesh& m, UserMeshFile& f) {
             long index = 0;
             if (!parseInteger(tok[at], index))
               throw ParseError(path, t.number,
-                               "face " + std::to_string(i) + " has index " + quote(tok[at]));
+                               "face " + std::to_string(i) + " has index " + quoted(tok[at]));
             corners.push_back(double(index));
           }
           for (int d = 0; vertex && d < 3; ++d) {
@@ -364,7 +364,7 @@ void readAscii(const PlyHeader& h, UserMesh& m, UserMeshFile& f) {
             if (!number)
               throw ParseError(path, t.number,
                                "vertex " + std::to_string(i) + " has " + p.name + " " +
-                                   quote(tok[at]) + ", not a finite number");
+                                   quoted(tok[at]) + ", not a finite number");
             (int(k) == v.xyz[d] ? m.positions[i][d] : m.normals[i][d]) = x;
           }
         }

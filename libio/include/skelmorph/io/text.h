@@ -1,10 +1,11 @@
-// Numbers in messages: "%g"-style, so that 1e-10 stays 1e-10 (std::to_string gives 0.000000)
-// and 1e300 stays short.
+// Numbers and pieces of files in messages: "%g"-style, so that 1e-10 stays 1e-10 (std::to_string
+// gives 0.000000) and 1e300 stays short.
 #pragma once
 
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <string_view>
 
 namespace skelmorph::io {
 
@@ -24,6 +25,16 @@ inline std::string exact(double v) {
     if (std::strtod(buf, nullptr) == v) break;
   }
   return buf;
+}
+
+/// A piece of a file in a message: in single quotes, its first 60 characters (then "..."),
+/// control characters shown as '?'.
+inline std::string quoted(std::string_view s) {
+  std::string out = "'";
+  for (char c : s.substr(0, 60))
+    out += (static_cast<unsigned char>(c) < 32 || c == 127) ? '?' : c;
+  if (s.size() > 60) out += "...";
+  return out + "'";
 }
 
 }  // namespace skelmorph::io
