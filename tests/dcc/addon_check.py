@@ -58,7 +58,7 @@ def mesh_vertices(me):
 
 
 def is_loop_mesh(me, ref, tol=1e-5):
-    """A closed curve's edge mesh (issue 37, 19): one vertex a point (the repeated last
+    """A closed curve's edge mesh (docs/dcc.md): one vertex a point (the repeated last
     one left out), as many edges, the last closing the loop, every vertex in two edges."""
     n = len(ref) - 1
     edges = sorted(tuple(sorted(e.vertices)) for e in me.edges)
@@ -253,7 +253,7 @@ expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=os.pat
                                                     run=False),
              ["no output folder"], "import_scene run=False on a missing folder")
 
-# A truncated or mismatched point cache (issue 37, 18): refused naming the file, before
+# A truncated or mismatched point cache (docs/reliability.md): refused naming the file, before
 # Blender's data changes (Blender itself would only log "Vertex coordinate read failed").
 import shutil  # noqa: E402
 for case in ("truncated", "points"):
@@ -284,7 +284,7 @@ bscene.frame_start, bscene.frame_end, bscene.render.fps = 5, 7, 30
 expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=out_gap, run=False),
              ["spine.0012.obj"], "import_scene with a frame file missing")
 
-# A scene starting with a UTF-8 byte-order mark (issue 37, 8): read as the module reads it;
+# A scene starting with a UTF-8 byte-order mark (docs/reliability.md): read as the module reads it;
 # an error in one names the file.
 scene_bom = os.path.join(tmp, "scene_bom.toml")
 with open(scene_bom, "wb") as f:
@@ -299,7 +299,7 @@ with open(bad_bom, "wb") as f:
 expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=bad_bom, out=os.path.join(tmp, "bad_bom")),
              ["bad_bom.toml:"], "import_scene of a bad scene with a byte-order mark names the file")
 
-# Negative frames (issue 37, 6): the writer's NAME.-0003.obj, found through the module
+# Negative frames (docs/reliability.md): the writer's NAME.-0003.obj, found through the module
 # (skelmorph.frame_path); Blender's range starts at 0, the Mesh Cache at the scene's -3.
 check(sm.frame_path(out_z, "spine_tube", -3, "obj") == os.path.join(out_z, "spine_tube.-0003.obj")
       and sm.frame_path(out_z, "a", 12345, "vdb") == os.path.join(out_z, "a.12345.vdb"),
@@ -384,7 +384,7 @@ expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, x, 20"), ["fram
              "blend_selected with a bad frame list")
 expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, 20"), ["2 given for 3"],
              "blend_selected with too few frames")
-# A frame beyond Blender's int (issue 37, 7): the scene's frame rule refuses it, no object
+# A frame beyond Blender's int (docs/reliability.md): the scene's frame rule refuses it, no object
 # or mesh named blend is left.
 expect_error(lambda: bpy.ops.skelmorph.blend_selected(frames="1, 5, 99999999999"), ["frame"],
              "blend_selected with frame 99999999999")
@@ -465,7 +465,7 @@ check(maxdiff(mesh_vertices(obj.skelmorph.tube_object.data), tref.vertices) < 1e
 obj.skelmorph.sides = SIDES
 
 
-# The live tube's per-frame path (issue 40): the mesh equals skelmorph.tube of the blend at
+# The live tube's per-frame path (docs/performance.md, "Live in Blender"): the mesh equals skelmorph.tube of the blend at
 # that frame (positions, faces, UVs) before and after a frame change that keeps the topology
 # and after an option that changes it; a frame change that keeps the faces and UVs does not
 # write them (a probe in the UV layer stays); the normals are Blender's or the module's.
@@ -710,7 +710,7 @@ check(bpy.data.objects.get("k0_poly_shapes") == sh and maxdiff(mesh_vertices(sh.
       "the refused update keeps the object and its shape")
 tg[1].weight = 0.5
 shape_check(v, 0.5, "weight 2 back to 0.5: the error is gone")
-# A slider at 3.4e38 or NaN (issue 37, 14): refused by the add-on naming the target (the
+# A slider at 3.4e38 or NaN (docs/reliability.md): refused by the add-on naming the target (the
 # base's 1 - sum would lose the 1: the library saw weights summing to 0), the shape kept.
 for bad_w, words in ((3.4e38, ["k2_nurbs", "out of range"]), (float("nan"), ["k2_nurbs", "not a number"])):
     before = mesh_vertices(sh.data)
