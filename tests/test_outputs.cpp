@@ -30,14 +30,12 @@ using fixtures::kArmTube;
 using fixtures::kBlob;
 using fixtures::kLegTube;
 using fixtures::sceneText;
-using fixtures::TempDir;
 using fixtures::slurp;
+using fixtures::TempDir;
 
 namespace fs = std::filesystem;
 
 namespace {
-
-
 
 // Counts the calls: zero calls means the frame computed nothing.
 struct CountingInterrupter : io::Interrupter {
@@ -98,7 +96,8 @@ TEST(FrameOutputs, ListExactlyWhatWriteFrameWrites) {
         scene::writeFrame(s, timelines, 3, dir.path.string(), false, camera ? &*camera : nullptr);
     std::vector<std::string> sorted = c.files;
     std::sort(sorted.begin(), sorted.end());
-    EXPECT_EQ(dir.outputNames(), sorted) << "the folder holds exactly the listed files, no temporary";
+    EXPECT_EQ(dir.outputNames(), sorted)
+        << "the folder holds exactly the listed files, no temporary";
     EXPECT_EQ(stats.written, outputs.size());
     EXPECT_EQ(stats.kept, 0u);
     std::size_t bytes = 0;
