@@ -24,7 +24,7 @@ struct DeformArgs {
   int samples = 0;
   skin::AxialOptions axial;     // the defaults --help shows
   morph::BlendOptions options;  // for --keys
-  std::string up = "z";
+  morph::UpAxis up = morph::UpAxis::Z;
 };
 
 // The rest and target curves: --rest and --to framed by their own shapes (the binding frames
@@ -65,7 +65,7 @@ void printSummary(const std::string& mesh, const skin::AxialSummary& s) {
 }
 
 void deform(const DeformArgs& args) {
-  const morph::UpAxis up = args.up == "y" ? morph::UpAxis::Y : morph::UpAxis::Z;
+  const morph::UpAxis up = args.up;
   const io::Format inFormat =
       io::requireFormat(args.mesh, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
   if (io::formatOf(args.out) != inFormat)
@@ -122,9 +122,8 @@ void addDeformCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--object", args->object, "the OBJ object of MESH to deform, by its 'o' name")
       ->each([args](const std::string&) { args->objectGiven = true; });
-  cmd->add_option("--up", args->up, "axes of the mesh file read and written: z or y")
-      ->check(CLI::IsMember({"z", "y"}))
-      ->capture_default_str();
+  addEnumOption(cmd, "--up", args->up, morph::kUpAxisNames,
+                "axes of the mesh file read and written: z or y");
   cmd->add_option("-o,--output", args->out, "the deformed mesh, in MESH's format")->required();
   cmd->footer(
       "Example:\n  skelmorph deform snake.obj --rest straight.xyz --to coil.xyz -o coiled.obj\n"

@@ -58,13 +58,7 @@ def blend_curve(blend, frame, fps=24.0):
     """The live blend's curve at a frame (held outside its keys), as its scene gives it:
     (points (n, 3) float64, frames (n - 1, 3, 3): the blend's own, Scene.frame's curve_frames,
     whatever its interpolation, speed, roll or loops)."""
-    sm = module.get()
-    scene, name, first, last = live.live_scene(blend, fps)
-    f = min(max(int(frame), first), last)
-    try:
-        fr = scene.frame(f)
-    except (sm.InputError, sm.OutputError) as e:
-        raise AddonError("%s: %s" % (blend.name, e))
+    fr, name = live.scene_frame(live.live_scene(blend, fps), frame, blend.name)
     return fr.curves[name], fr.curve_frames[name]
 
 

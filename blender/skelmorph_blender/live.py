@@ -270,15 +270,21 @@ def evaluate(obj, frame, fps=24.0):
     return evaluate_scene(live_scene(obj, fps), frame)
 
 
-def evaluate_scene(value, frame):
-    """scene_of's scene at a frame (held outside its keys): (points, tube Mesh or None)."""
+def scene_frame(value, frame, what=""):
+    """scene_of's scene at a frame (held outside its keys): (skelmorph.Frame, skeleton name).
+    A refusal is an AddonError, its message prefixed by `what` when given."""
     sm = module.get()
     scene, name, first, last = value
     f = min(max(int(frame), first), last)
     try:
-        fr = scene.frame(f)
+        return scene.frame(f), name
     except (sm.InputError, sm.OutputError) as e:
-        raise AddonError(str(e))
+        raise AddonError("%s: %s" % (what, e) if what else str(e))
+
+
+def evaluate_scene(value, frame):
+    """scene_of's scene at a frame (held outside its keys): (points, tube Mesh or None)."""
+    fr, name = scene_frame(value, frame)
     return fr.curves[name], fr.tubes.get(name + "_tube")
 
 

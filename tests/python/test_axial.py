@@ -185,13 +185,8 @@ def test_place_out_of_range():
         b.place(2)
 
 
-def test_ctrl_c_stops_a_long_binding_within_a_second():
-    import os
-    import signal
-    import subprocess
-    import sys
+def test_ctrl_c_stops_a_long_binding_within_a_second(interrupt_after):
     import textwrap
-    import time
     # a binding of some seconds (2e6 vertices around a 4096-point helix) in a child python
     script = textwrap.dedent("""\
         import sys, numpy as np, skelmorph
@@ -208,13 +203,6 @@ def test_ctrl_c_stops_a_long_binding_within_a_second():
             sys.exit(3)
         print("finished", flush=True)
         """)
-    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True,
-                         env=os.environ)
-    assert p.stdout.readline().strip() == "started"
-    time.sleep(0.5)
-    sent = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=60)
-    latency = time.monotonic() - sent
-    assert p.returncode == 3 and "interrupted" in out, out
+    code, out, latency = interrupt_after(script)
+    assert code == 3 and "interrupted" in out, out
     assert latency < 1.0, latency

@@ -8,11 +8,8 @@ import math
 import os
 import pathlib
 import re
-import signal
 import subprocess
-import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
@@ -448,7 +445,7 @@ def test_a_progress_callback_that_raises_stops_the_run(tmp_path):
     assert not list((tmp_path / "o").glob("*.skelmorph-tmp.*"))
 
 
-def test_ctrl_c_stops_a_long_convolve_within_a_second(tmp_path):
+def test_ctrl_c_stops_a_long_convolve_within_a_second(tmp_path, interrupt_after):
     # a convolution of some seconds in a child python; SIGINT once it has started
     script = textwrap.dedent(f"""\
         import sys, numpy as np, skelmorph
@@ -462,15 +459,8 @@ def test_ctrl_c_stops_a_long_convolve_within_a_second(tmp_path):
             sys.exit(3)
         print("finished", flush=True)
         """)
-    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True,
-                         env=os.environ)
-    assert p.stdout.readline().strip() == "started"
-    time.sleep(0.5)
-    sent = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=30)
-    latency = time.monotonic() - sent
-    assert p.returncode == 3 and "interrupted" in out, out
+    code, out, latency = interrupt_after(script, timeout=30)
+    assert code == 3 and "interrupted" in out, out
     assert latency < 1.0, latency
     assert not (tmp_path / "x.vdb").exists()
     assert not list(tmp_path.glob("*.skelmorph-tmp.*"))
