@@ -1,4 +1,4 @@
-// The whole demo scene, frame by frame: BM_DemoFrame writes one frame of the paper's figure 5
+// Scenes frame by frame. BM_DemoFrame writes one frame of the paper's figure 5
 // (curve, round-capped tube, convolution surface at a voxel of 1/256 of the extent with its
 // .vdb and mesh) into a temporary folder, all cores.
 #include <benchmark/benchmark.h>
@@ -8,6 +8,7 @@
 #include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/outputs.h"
 #include "skelmorph/scene/preview.h"
+#include "skelmorph/scene/run.h"
 #include "skelmorph/skin/tube.h"
 #include "skelmorph/vdb/convolution.h"
 
@@ -18,7 +19,7 @@ namespace {
 void BM_DemoFrame(benchmark::State& state) {
   scene::Scene s = scene::parse(scene::demoScene(), "demo", ".");
   s.convolutions[0].options.voxelSize = 6.0 / 256;  // the demo's extent is 6
-  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const scene::Timelines timelines = scene::buildTimelines(s);
   const std::string dir =
       (std::filesystem::temp_directory_path() / "skelmorph_bench_demo").string();
   std::filesystem::create_directories(dir);
@@ -44,7 +45,7 @@ void BM_Preview(benchmark::State& state) {
   scene::Scene s = scene::parse(scene::demoScene(), "demo", ".");
   s.preview.enabled = true;
   s.preview.render.samples = static_cast<int>(state.range(0));
-  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const scene::Timelines timelines = scene::buildTimelines(s);
   const preview::Camera camera = scene::previewCamera(s, timelines);
   preview::Renderer r;
   // Skins built once: the benchmark measures the rendering.
@@ -62,3 +63,36 @@ void BM_Preview(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Preview)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+namespace {
+
+// scenes/blend_shapes.toml (a tentacle of 64 points, its key and three shapes mixed by
+// animated sliders, a 24-sided tube): every skeleton's curve at a frame (scene::evaluate, as
+// the budget, the self-intersection check and the velocity grids call it), and a frame in
+// memory (scene::evaluateFrame: the curve and its tube), one thread, cycling the 48 frames.
+// The mixer of the shapes is built once, with the timelines (scene::Timelines); before, each
+// evaluation built it again (docs/performance.md has both).
+void BM_BlendShapesCurves(benchmark::State& state) {
+  const scene::Scene s = scene::load(SKELMORPH_SOURCE_DIR "/scenes/blend_shapes.toml");
+  const auto timelines = scene::buildTimelines(s);
+  int frame = s.first;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(scene::evaluate(s, timelines, frame)[0].points.data());
+    frame = frame == s.last ? s.first : frame + 1;
+  }
+}
+
+void BM_BlendShapesFrame(benchmark::State& state) {
+  const scene::PreparedScene p =
+      scene::prepare(scene::load(SKELMORPH_SOURCE_DIR "/scenes/blend_shapes.toml"));
+  int frame = p.scene.first;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(scene::evaluateFrame(p, frame).tubes.size());
+    frame = frame == p.scene.last ? p.scene.first : frame + 1;
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_BlendShapesCurves)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BlendShapesFrame)->Unit(benchmark::kMicrosecond);

@@ -35,8 +35,9 @@ target_compile_definitions(skin_tests PRIVATE SKELMORPH_TEST_DATA="${CMAKE_CURRE
 gtest_discover_tests(skin_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(scene_tests test_scene.cpp test_outputs.cpp test_scene_docs.cpp test_run.cpp
-               test_scene_deform.cpp)
+               test_scene_deform.cpp test_scene_frames.cpp)
 target_link_libraries(scene_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
+target_include_directories(scene_tests PRIVATE ${PROJECT_SOURCE_DIR}/libscene/src)  # timelines_counters.h
 target_compile_definitions(scene_tests PRIVATE SKELMORPH_SCENES="${PROJECT_SOURCE_DIR}/scenes"
                            SKELMORPH_DOCS="${PROJECT_SOURCE_DIR}/docs")
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60)

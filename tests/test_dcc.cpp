@@ -262,7 +262,7 @@ TEST(SceneCaches, FromTheFrameFilesAndOnlyWhenAllAreThere) {
   TempDir dir{"dcc"};
   const scene::Scene s = scene::parse(kScene, "dcc.toml", ".");
   EXPECT_EQ(s.velocity, "vel");
-  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const scene::Timelines timelines = scene::buildTimelines(s);
   for (int f = 3; f <= 5; ++f)
     scene::writeFrame(s, timelines, f, dir.path.string(), false);
   try {
@@ -327,7 +327,7 @@ sides = 6
   const scene::Scene y =
       scene::parse("version = 1\n[output]\nup_axis = \"y\"\n" + body, "y.toml", ".");
   ASSERT_EQ(y.up, morph::UpAxis::Y);
-  const std::vector<morph::Timeline> tz = scene::buildTimelines(z), ty = scene::buildTimelines(y);
+  const scene::Timelines tz = scene::buildTimelines(z), ty = scene::buildTimelines(y);
   for (int f = 1; f <= 3; ++f) {
     scene::writeFrame(z, tz, f, zdir.path.string(), false);
     scene::writeFrame(y, ty, f, ydir.path.string(), false);

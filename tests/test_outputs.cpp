@@ -80,7 +80,7 @@ TEST(FrameOutputs, ListExactlyWhatWriteFrameWrites) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     const scene::Scene s = scene::parse(sceneText(c.output, c.skins), "s.toml", ".");
-    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    const scene::Timelines timelines = scene::buildTimelines(s);
     TempDir dir{"outputs"};
     const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir.path.string(), 3);
     std::vector<std::string> listed;
@@ -112,7 +112,7 @@ TEST(FrameOutputs, ListExactlyWhatWriteFrameWrites) {
 TEST(FrameOutputs, SkipExistingRewritesOnlyWhatIsMissing) {
   const scene::Scene s =
       scene::parse(sceneText("curves = \"obj\"", std::string(kArmTube) + kBlob), "s.toml", ".");
-  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const scene::Timelines timelines = scene::buildTimelines(s);
   TempDir dir{"outputs"};
   const std::string d = dir.path.string();
   const std::vector<scene::Output> outputs = scene::frameOutputs(s, d, 4);

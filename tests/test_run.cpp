@@ -401,7 +401,7 @@ TEST(Run, FramesAreTheTimelineAtTheirNumberAndTheCacheStartsAtTheFirst) {
   const std::size_t arm = 0;
   ASSERT_EQ(s.skeletons[arm].name, "arm");
   for (int f = 2; f <= 5; ++f) {
-    const morph::Curve want = p.timelines[arm].evaluate(f);
+    const morph::Curve want = p.timelines.timeline(arm).evaluate(f);
     EXPECT_EQ(scene::evaluateFrame(p, f).curves.at("arm").points, want.points) << "frame " << f;
   }
   // Frame 5 is a key: its curve is the key's points resampled to the skeleton's samples.

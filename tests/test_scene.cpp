@@ -375,7 +375,7 @@ sides = 8
   EXPECT_FALSE(s.skeletons[1].options.blend.closed);
   EXPECT_TRUE(s.tubes[0].options.closed);
   EXPECT_FALSE(s.tubes[1].options.closed);
-  const std::vector<morph::Timeline> tl = scene::buildTimelines(s);
+  const scene::Timelines tl = scene::buildTimelines(s);
   for (double f : {1.0, 4.0, 7.5, 10.0}) {
     const std::vector<morph::Curve> c = scene::evaluate(s, tl, f);
     EXPECT_TRUE(morph::isClosed(c[0].points)) << f;
@@ -396,7 +396,7 @@ sides = 8
 // picks a choice that keeps it clear on every frame.
 TEST(Scene, SelfIntersectionIsReportedAndAvoided) {
   scene::Scene ring = scene::load(SKELMORPH_SCENES "/ring_trefoil.toml");
-  std::vector<morph::Timeline> tl = scene::buildTimelines(ring);
+  scene::Timelines tl = scene::buildTimelines(ring);
   const std::vector<scene::SkinContact> knot =
       scene::rangeContacts(ring, tl, ring.first, ring.last);
   ASSERT_FALSE(knot.empty());
@@ -428,13 +428,13 @@ TEST(Scene, SelfIntersectionIsReportedAndAvoided) {
 }
 
 // Blend shapes (docs/blend-shapes.md): the skeleton's key is the base, each shape mixed in with
-// its slider's weight at the frame times its mask. Every edge of every frame of
+// its slider's weight at the frame times its mask. Every edge of every frame and half frame of
 // scenes/blend_shapes.toml is the weighted sum of the base's and the shapes' edges (the masks
 // taken at the base's edge midpoints), frame 1 (all sliders at 0) is the base, and where the
 // curl's mask is 0 the curled frames keep the base's points.
 TEST(Scene, BlendShapesMixIntoTheKey) {
   const scene::Scene s = scene::load(sceneFile("blend_shapes.toml"));
-  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const scene::Timelines timelines = scene::buildTimelines(s);
   const scene::Skeleton& sk = s.skeletons.at(0);
   ASSERT_EQ(sk.shapes.size(), 3u);
   const std::vector<Vec3> base = morph::resampleArcLength(sk.keys[0].points, sk.options.samples);
@@ -453,7 +453,7 @@ TEST(Scene, BlendShapesMixIntoTheKey) {
     at += l;
   }
   double worst = 0, longest = 0, shortest = 1e300;
-  for (int f = s.first; f <= s.last; ++f) {
+  for (double f = s.first; f <= s.last; f += 0.5) {  // sub-frames too: the sliders at f
     const std::vector<double> got = edges(scene::evaluate(s, timelines, f)[0].points);
     ASSERT_EQ(got.size(), l0.size());
     double total = 0;
@@ -508,7 +508,7 @@ TEST(Scene, BlendShapesOfALoopAreLoops) {
       "samples = 61 }\n  closed = true\n"
       "  weight = { frames = [1, 5, 9], values = [0, 0, 0.8] }\n";
   const scene::Scene s = scene::parse(text, "loops.toml", ".");
-  const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+  const scene::Timelines timelines = scene::buildTimelines(s);
   const std::vector<Vec3> ring = morph::ringCurve(2, 60), knot = morph::trefoilCurve(2, 60);
   const double L = morph::polylineLength(knot);
   for (int f = 1; f <= 9; ++f) {

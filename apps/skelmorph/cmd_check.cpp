@@ -160,7 +160,7 @@ void addCheckCommand(CLI::App& root) {
   cmd->callback([args]() {
     scene::Scene s = scene::load(args->path);
     // Encodes every key: bad curves fail here, before any run.
-    std::vector<morph::Timeline> timelines = scene::buildTimelines(s, signalInterrupter());
+    scene::Timelines timelines = scene::buildTimelines(s, signalInterrupter());
     const double frameBytes = scene::frameBytes(s, timelines);
     if (args->json) {
       // The deforms bound as a run binds them: after its "avoid" choices.

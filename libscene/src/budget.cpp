@@ -12,7 +12,7 @@
 
 namespace skelmorph::scene {
 
-double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines) {
+double frameBytes(const Scene& s, const Timelines& timelines) {
   // Measured peaks (docs/reliability.md): an evaluated curve point with its frame and
   // scratch, a tube triangle built and written, a pixel of the preview, and what a small
   // frame takes besides (grids' trees, encoders: the creature scene's frame, 15 MB).

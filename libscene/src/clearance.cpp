@@ -138,8 +138,7 @@ std::vector<SkinContact> frameContacts(const Scene& s, const std::vector<morph::
   return contactsOf(s, curves, frame, nullptr, interrupter);
 }
 
-std::vector<SkinContact> rangeContacts(const Scene& s,
-                                       const std::vector<morph::Timeline>& timelines, int first,
+std::vector<SkinContact> rangeContacts(const Scene& s, const Timelines& timelines, int first,
                                        int last, const io::Interrupter* interrupter) {
   std::vector<SkinContact> out;
   for (int f = first; f <= last; ++f) {
@@ -150,7 +149,7 @@ std::vector<SkinContact> rangeContacts(const Scene& s,
   return out;
 }
 
-std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Timeline>& timelines,
+std::vector<std::string> avoidSelfIntersections(Scene& s, Timelines& timelines,
                                                 const io::Interrupter* interrupter) {
   std::vector<std::string> lines;
   for (std::size_t i = 0; i < s.skeletons.size(); ++i) {
@@ -172,7 +171,7 @@ std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Tim
     bool found = false;
     for (const morph::BlendOptions& b : choices) {
       sk.options.blend = b;
-      timelines[i] = buildTimeline(s, i, interrupter);
+      timelines.rebuild(s, i, interrupter);
       double worst = 0;
       bool clear = true;
       for (int f = s.first; f <= s.last; ++f) {
@@ -197,7 +196,7 @@ std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Tim
     }
     if (!found) {
       sk.options.blend = original;
-      timelines[i] = buildTimeline(s, i, interrupter);
+      timelines.rebuild(s, i, interrupter);
       lines.push_back("skeleton '" + sk.name +
                       "': self_intersection = \"avoid\": no choice of roll, twist mode and "
                       "method keeps it clear; kept " +

@@ -16,7 +16,7 @@ using morph::Vec3;
 }
 
 std::shared_ptr<const DeformBinding> bindOne(const Scene& s, const Deform& d,
-                                             const std::vector<morph::Timeline>& timelines,
+                                             const Timelines& timelines,
                                              const io::Interrupter* interrupter) {
   try {
     return std::make_shared<DeformBinding>(DeformBinding{skin::UserMeshBinding(
@@ -30,14 +30,13 @@ std::shared_ptr<const DeformBinding> bindOne(const Scene& s, const Deform& d,
 
 }  // namespace
 
-morph::Curve restCurve(const Scene& s, const Deform& d,
-                       const std::vector<morph::Timeline>& timelines) {
+morph::Curve restCurve(const Scene& s, const Deform& d, const Timelines& timelines) {
   if (!d.restPoints.empty()) return morph::Curve{d.restPoints, {}};
   const double frame = s.skeletons[d.skeleton].keys[std::size_t(d.restKey)].frame;
   return std::move(evaluate(s, timelines, frame)[std::size_t(d.skeleton)]);
 }
 
-DeformBindings bindDeforms(const Scene& s, const std::vector<morph::Timeline>& timelines,
+DeformBindings bindDeforms(const Scene& s, const Timelines& timelines,
                            const io::Interrupter* interrupter) {
   DeformBindings out;
   for (const Deform& d : s.deforms)

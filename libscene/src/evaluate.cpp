@@ -1,11 +1,13 @@
 #include "skelmorph/scene/evaluate.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <sstream>
 
 #include "skelmorph/morph/mix.h"
 #include "skelmorph/morph/resample.h"
+#include "timelines_counters.h"
 
 namespace skelmorph::scene {
 
@@ -47,8 +49,11 @@ void requireValidKeys(const Scene& s, const Skeleton& sk) {
   }
 }
 
-// A skeleton's blend shapes: its key (the base) and its shapes encoded once.
+std::atomic<std::size_t> mixerCount{0};
+
+// A skeleton's blend shapes: its key (the base) and its shapes encoded, once per Timelines.
 morph::Mixer shapeMixer(const Scene& s, const Skeleton& sk) {
+  ++mixerCount;
   std::vector<morph::Key> keys;
   keys.push_back({sk.options.samples >= 2
                       ? morph::resampleArcLength(sk.keys[0].points, sk.options.samples)
@@ -92,8 +97,7 @@ void mixShapes(const Scene& s, const Skeleton& sk, const morph::Mixer& mixer, do
 // shapes would take 10 s), else the frames where a slider has a key and the ends: between
 // them linear sliders move linearly, and so do the edge lengths, which are linear in the
 // weights (smooth sliders are monotone there, so their extremes are the ends too, one by one).
-void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk) {
-  const morph::Mixer mixer = shapeMixer(s, sk);
+void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk, const morph::Mixer& mixer) {
   morph::Curve scratch;
   const double lo = s.first - 0.5, hi = s.last + 0.5;
   // A loop's mix closes along a path of about 33 closures of some 20 steps each. Past the cap,
@@ -118,9 +122,14 @@ void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk) {
 
 }  // namespace
 
-morph::Timeline buildTimeline(const Scene& s, std::size_t i, const io::Interrupter* interrupter) {
+Timelines::Entry Timelines::build(const Scene& s, std::size_t i,
+                                  const io::Interrupter* interrupter) {
   const Skeleton& sk = s.skeletons[i];
-  if (!sk.shapes.empty()) requireShapesMixEveryFrame(s, sk);
+  std::optional<morph::Mixer> mixer;
+  if (!sk.shapes.empty()) {
+    mixer.emplace(shapeMixer(s, sk));
+    requireShapesMixEveryFrame(s, sk, *mixer);
+  }
   std::vector<morph::Key> keys;
   std::vector<double> times;
   for (const Key& k : sk.keys) {
@@ -132,28 +141,34 @@ morph::Timeline buildTimeline(const Scene& s, std::size_t i, const io::Interrupt
     times.push_back(times[0] + 1);
   }
   try {
-    return morph::Timeline(keys, times, sk.options, interrupter);
+    return {morph::Timeline(keys, times, sk.options, interrupter), std::move(mixer)};
   } catch (const morph::Error& e) {
     requireValidKeys(s, sk);  // a key's curve: named by its line and column
     throw SceneError(s.path + ": skeleton '" + sk.name + "': " + e.what());
   }
 }
 
-std::vector<morph::Timeline> buildTimelines(const Scene& s, const io::Interrupter* interrupter) {
-  std::vector<morph::Timeline> out;
+void Timelines::rebuild(const Scene& s, std::size_t i, const io::Interrupter* interrupter) {
+  skeletons_.at(i) = build(s, i, interrupter);
+}
+
+Timelines buildTimelines(const Scene& s, const io::Interrupter* interrupter) {
+  Timelines out;
   for (std::size_t i = 0; i < s.skeletons.size(); ++i)
-    out.push_back(buildTimeline(s, i, interrupter));
+    out.skeletons_.push_back(Timelines::build(s, i, interrupter));
   return out;
 }
 
-std::vector<morph::Curve> evaluate(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                                   double frame) {
+std::vector<morph::Curve> evaluate(const Scene& s, const Timelines& timelines, double frame) {
+  if (timelines.size() != s.skeletons.size())
+    throw SceneError(s.path + ": evaluate: timelines of " + std::to_string(timelines.size()) +
+                     " skeletons for a scene of " + std::to_string(s.skeletons.size()));
   std::vector<morph::Curve> curves(s.skeletons.size());
   for (std::size_t i = 0; i < s.skeletons.size(); ++i) {
-    if (s.skeletons[i].shapes.empty())
-      timelines[i].evaluate(frame, curves[i]);
+    if (const morph::Mixer* mixer = timelines.mixer(i))
+      mixShapes(s, s.skeletons[i], *mixer, frame, curves[i]);
     else
-      mixShapes(s, s.skeletons[i], shapeMixer(s, s.skeletons[i]), frame, curves[i]);
+      timelines.timeline(i).evaluate(frame, curves[i]);
     const int parent = s.skeletons[i].parent;
     if (parent < 0) continue;
     morph::Vec3 P = curves[parent].points.front();
@@ -175,4 +190,11 @@ std::vector<vdb::ConvolutionCurve> convolutionCurves(const Convolution& c,
   return cc;
 }
 
+namespace detail {
+
+std::size_t mixersBuilt() {
+  return mixerCount.load();
+}
+
+}  // namespace detail
 }  // namespace skelmorph::scene

@@ -1,5 +1,8 @@
 #include "frame_skins.h"
 
+#include <cmath>
+
+#include "skelmorph/io/text.h"
 #include "skelmorph/scene/clearance.h"
 #include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/run.h"
@@ -8,7 +11,7 @@
 namespace skelmorph::scene {
 namespace detail {
 
-FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
+FrameSkins buildSkins(const Scene& s, const Timelines& timelines, double f,
                       io::Interrupter* interrupter, const DeformBindings* deforms) {
   FrameSkins k;
   k.curves = evaluate(s, timelines, f);
@@ -24,7 +27,7 @@ FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timeli
   for (const Convolution& c : s.convolutions) {
     io::checkInterrupt(interrupter);
     vdb::ConvolutionOptions o = c.options;
-    o.frame = f;
+    o.frame = static_cast<int>(std::floor(f));  // metadata: a sub-frame's whole frame
     o.interrupter = interrupter;
     k.grids.push_back(vdb::convolve(convolutionCurves(c, k.curves), o));
   }
@@ -66,8 +69,22 @@ PreparedScene prepare(const Scene& s, const io::Interrupter* interrupter) {
   return p;
 }
 
-FrameResult evaluateFrame(const PreparedScene& p, int frame, io::Interrupter* interrupter) {
+void requireFrame(const Scene& s, double frame) {
+  if (std::isfinite(frame) && frame >= s.first && frame <= s.last) return;
+  const std::string name = "frame " + io::exact(frame);
+  const std::string range = "the scene's frames " + std::to_string(s.first) + "-" +
+                            std::to_string(s.last) + " ([timeline] frames of " + s.path + ")";
+  const std::string reason = std::isfinite(frame) ? name + " is outside " + range
+                                                  : name +
+                                                        " is not a frame: expected a number "
+                                                        "within " +
+                                                        range;
+  throw FrameSelectionError(FrameSelectionError::Option::Frames, reason, reason);
+}
+
+FrameResult evaluateFrame(const PreparedScene& p, double frame, io::Interrupter* interrupter) {
   const Scene& s = p.scene;
+  requireFrame(s, frame);
   detail::FrameSkins k = detail::buildSkins(s, p.timelines, frame, interrupter, &p.deforms);
   FrameResult r;
   r.frame = frame;
@@ -91,7 +108,8 @@ FrameResult evaluateFrame(const PreparedScene& p, int frame, io::Interrupter* in
   return r;
 }
 
-FrameResult evaluateFrame(const Scene& s, int frame, io::Interrupter* interrupter) {
+FrameResult evaluateFrame(const Scene& s, double frame, io::Interrupter* interrupter) {
+  requireFrame(s, frame);  // before the scene is prepared
   return evaluateFrame(prepare(s), frame, interrupter);
 }
 

@@ -4,9 +4,9 @@
 #include <vector>
 
 #include "skelmorph/io/interrupter.h"
-#include "skelmorph/morph/timeline.h"
 #include "skelmorph/preview/render.h"
 #include "skelmorph/scene/deform.h"
+#include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/vdb/convolution.h"
@@ -21,8 +21,9 @@ struct FrameSkins {
   std::vector<DeformedMesh> deformed;  ///< per [[deform]]
 };
 
-/// `deforms`: the scene's bindings (scene::prepare); nullptr: bound for this frame alone.
-FrameSkins buildSkins(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+/// The skins at `frame` (whole, or between two: a sub-frame). `deforms`: the scene's bindings
+/// (scene::prepare); nullptr: bound for this frame alone.
+FrameSkins buildSkins(const Scene& s, const Timelines& timelines, double frame,
                       io::Interrupter* interrupter = nullptr,
                       const DeformBindings* deforms = nullptr);
 

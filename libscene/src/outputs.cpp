@@ -47,8 +47,7 @@ struct ComputedFrame {
   preview::Image image;                           // rendered once, for the EXRs and the PNG
 };
 
-std::shared_ptr<ComputedFrame> computeFrame(const Scene& s,
-                                            const std::vector<morph::Timeline>& timelines, int f,
+std::shared_ptr<ComputedFrame> computeFrame(const Scene& s, const Timelines& timelines, int f,
                                             const std::string& dir, bool skipExisting,
                                             const preview::Camera* camera,
                                             io::Interrupter* interrupter, FrameStats& stats,
@@ -179,8 +178,8 @@ void writeFiles(const ComputedFrame& c, io::Interrupter* interrupter, io::Commit
   }
 }
 
-FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int f,
-                      const std::string& dir, bool skipExisting, const preview::Camera* camera,
+FrameStats writeFrame(const Scene& s, const Timelines& timelines, int f, const std::string& dir,
+                      bool skipExisting, const preview::Camera* camera,
                       io::Interrupter* interrupter, const DeformBindings* deforms) {
   auto stats = std::make_shared<FrameStats>();
   if (const auto c =

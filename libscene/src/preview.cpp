@@ -11,12 +11,12 @@ namespace skelmorph::scene {
 
 namespace fs = std::filesystem;
 
-preview::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+preview::Image renderFrame(const Scene& s, const Timelines& timelines, int frame,
                            const preview::Camera& camera, const preview::RenderOptions& options) {
   return detail::renderSkins(s, detail::buildSkins(s, timelines, frame), camera, options);
 }
 
-preview::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>& timelines) {
+preview::Camera previewCamera(const Scene& s, const Timelines& timelines) {
   if (s.preview.camera) return *s.preview.camera;
   morph::Vec3 lo = morph::Vec3::Constant(INFINITY), hi = morph::Vec3::Constant(-INFINITY);
   for (int f = s.first; f <= s.last; ++f)
@@ -36,8 +36,8 @@ preview::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>
                               double(s.preview.render.width) / s.preview.render.height);
 }
 
-std::size_t writeSheets(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                        const std::string& dir, const preview::Camera& camera) {
+std::size_t writeSheets(const Scene& s, const Timelines& timelines, const std::string& dir,
+                        const preview::Camera& camera) {
   std::size_t files = 0;
   const int frames = s.last - s.first + 1;
   if (s.preview.sheet > 0) {

@@ -58,7 +58,7 @@ class RunInterrupter final : public io::Interrupter {
 // InputError naming the first contact whose skeleton says self_intersection = "error" on ANY
 // frame of the scene ([timeline] frames), whatever the frames or the chunk pick: every chunk of
 // a farm run refuses alike, as "avoid" decides over the whole animation.
-void reportSelfIntersections(const Scene& s, const std::vector<morph::Timeline>& timelines,
+void reportSelfIntersections(const Scene& s, const Timelines& timelines,
                              const std::vector<int>& frames, Progress& progress,
                              const io::Interrupter* interrupter) {
   std::size_t shown = 0, errors = 0;
@@ -110,8 +110,8 @@ struct FramePlan {
 // thread when there is a core the threads leave free (--threads under the cores this process
 // may use: a farm's task pinned to its cores gets none), holding the frames memory holds
 // beyond those in flight, two at most (the one it writes and one waiting).
-FramePlan planFrames(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                     std::size_t frames, const RunOptions& options, Progress& progress) {
+FramePlan planFrames(const Scene& s, const Timelines& timelines, std::size_t frames,
+                     const RunOptions& options, Progress& progress) {
   const double perFrame = frameBytes(s, timelines);
   const int threads =
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
     const std::string dir = argv[1];
     const int frame = std::atoi(argv[2]);
     const scene::Scene s = scene::parse(scene::demoScene(), "demo", ".");
-    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    const scene::Timelines timelines = scene::buildTimelines(s);
     std::filesystem::create_directories(dir);
     const scene::FrameStats stats = scene::writeFrame(s, timelines, frame, dir, false);
     const std::vector<scene::Output> outputs = scene::frameOutputs(s, dir, frame);

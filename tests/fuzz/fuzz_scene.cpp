@@ -35,7 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // sanitizer build).
     for (const scene::Skeleton& sk : s.skeletons)
       if (sk.options.blend.closed && sk.keys.size() > 1) return 0;
-    const std::vector<morph::Timeline> timelines = scene::buildTimelines(s);
+    const scene::Timelines timelines = scene::buildTimelines(s);
     for (int frame : {s.first, s.last}) {
       for (const morph::Curve& c : scene::evaluate(s, timelines, frame))
         for (const morph::Vec3& p : c.points)

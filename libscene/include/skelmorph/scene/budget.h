@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "skelmorph/morph/timeline.h"
+#include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/scene.h"
 
 namespace skelmorph::scene {
@@ -13,7 +13,7 @@ namespace skelmorph::scene {
 /// About how many bytes one frame takes while it is built and written: its curves, tubes,
 /// convolution grids and meshes and preview, the largest over the key frames. `run` keeps
 /// no more frames in flight than the machine's memory holds.
-double frameBytes(const Scene& s, const std::vector<morph::Timeline>& timelines);
+double frameBytes(const Scene& s, const Timelines& timelines);
 
 /// The tightest memory limit of this process's cgroups, v2 (memory.max) and v1
 /// (memory.limit_in_bytes), in bytes; 0 when there is none. A limit on any ancestor of the

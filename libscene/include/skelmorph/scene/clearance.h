@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "skelmorph/io/interrupter.h"
-#include "skelmorph/morph/timeline.h"
+#include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/clearance.h"
 
@@ -37,8 +37,7 @@ std::vector<SkinContact> frameContacts(const Scene& s, const std::vector<morph::
                                        double frame, const io::Interrupter* interrupter = nullptr);
 
 /// The contacts over frames first..last (inclusive), in frame order.
-std::vector<SkinContact> rangeContacts(const Scene& s,
-                                       const std::vector<morph::Timeline>& timelines, int first,
+std::vector<SkinContact> rangeContacts(const Scene& s, const Timelines& timelines, int first,
                                        int last, const io::Interrupter* interrupter = nullptr);
 
 /// For every skeleton whose policy is Avoid (parents first), the first blend choice, of the
@@ -47,7 +46,7 @@ std::vector<SkinContact> rangeContacts(const Scene& s,
 /// `timelines` are changed to it. Returns one line per such skeleton: the choice made, or
 /// that none keeps it clear (the scene's choice is kept then, and its contacts are reported
 /// like "warn").
-std::vector<std::string> avoidSelfIntersections(Scene& s, std::vector<morph::Timeline>& timelines,
+std::vector<std::string> avoidSelfIntersections(Scene& s, Timelines& timelines,
                                                 const io::Interrupter* interrupter = nullptr);
 
 }  // namespace skelmorph::scene

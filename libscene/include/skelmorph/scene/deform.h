@@ -11,7 +11,7 @@
 
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/curve.h"
-#include "skelmorph/morph/timeline.h"
+#include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/skin/user_mesh.h"
@@ -31,12 +31,11 @@ using DeformBindings = std::vector<std::shared_ptr<const DeformBinding>>;
 /// its skeleton's curve on the frame of key `restKey` as scene::evaluate gives every frame's
 /// (resampled to the skeleton's samples, the blend's frames, placed under its parent), so that
 /// on that frame the mesh is its input exactly.
-morph::Curve restCurve(const Scene& s, const Deform& d,
-                       const std::vector<morph::Timeline>& timelines);
+morph::Curve restCurve(const Scene& s, const Deform& d, const Timelines& timelines);
 
 /// Binds every [[deform]] of `s`, O(V log n) each. Throws SceneError naming the table
 /// (file:line:column) when a binding refuses its mesh or rest; io::Interrupted on a stop.
-DeformBindings bindDeforms(const Scene& s, const std::vector<morph::Timeline>& timelines,
+DeformBindings bindDeforms(const Scene& s, const Timelines& timelines,
                            const io::Interrupter* interrupter = nullptr);
 
 /// A [[deform]]'s mesh on one frame, in the scene's axes (z up; its file turns it to

@@ -8,9 +8,9 @@
 
 #include "skelmorph/io/commit_queue.h"
 #include "skelmorph/io/interrupter.h"
-#include "skelmorph/morph/timeline.h"
 #include "skelmorph/preview/render.h"
 #include "skelmorph/scene/deform.h"
+#include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/frame_files.h"
 #include "skelmorph/scene/scene.h"
 
@@ -30,9 +30,8 @@ struct FrameStats {
 /// frame is left half written; the files already renamed into place are complete).
 /// `deforms`: the scene's [[deform]] bindings (scene::prepare, scene::bindDeforms); nullptr:
 /// bound for this frame alone.
-FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
-                      const std::string& dir, bool skipExisting,
-                      const preview::Camera* camera = nullptr,
+FrameStats writeFrame(const Scene& s, const Timelines& timelines, int frame, const std::string& dir,
+                      bool skipExisting, const preview::Camera* camera = nullptr,
                       io::Interrupter* interrupter = nullptr,
                       const DeformBindings* deforms = nullptr);
 /// writeFrame in two steps, for a run's frames: the second may run on another thread while
@@ -41,9 +40,8 @@ FrameStats writeFrame(const Scene& s, const std::vector<morph::Timeline>& timeli
 /// render), writing nothing; it returns nullptr when every file is kept (`stats` says so).
 /// The frame holds `s`, which must outlive it.
 struct ComputedFrame;
-std::shared_ptr<ComputedFrame> computeFrame(const Scene& s,
-                                            const std::vector<morph::Timeline>& timelines,
-                                            int frame, const std::string& dir, bool skipExisting,
+std::shared_ptr<ComputedFrame> computeFrame(const Scene& s, const Timelines& timelines, int frame,
+                                            const std::string& dir, bool skipExisting,
                                             const preview::Camera* camera,
                                             io::Interrupter* interrupter, FrameStats& stats,
                                             const DeformBindings* deforms = nullptr);

@@ -5,23 +5,23 @@
 #include <string>
 #include <vector>
 
-#include "skelmorph/morph/timeline.h"
 #include "skelmorph/preview/render.h"
+#include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/scene.h"
 
 namespace skelmorph::scene {
 
 /// The preview camera: the scene's, or one framed on the bounds of every frame's curves
 /// (widened by the largest skin radius), fixed for the whole sequence.
-preview::Camera previewCamera(const Scene& s, const std::vector<morph::Timeline>& timelines);
+preview::Camera previewCamera(const Scene& s, const Timelines& timelines);
 
 /// Renders one frame's skins (tubes, convolution surfaces) and, if asked, its curves.
-preview::Image renderFrame(const Scene& s, const std::vector<morph::Timeline>& timelines, int frame,
+preview::Image renderFrame(const Scene& s, const Timelines& timelines, int frame,
                            const preview::Camera& camera, const preview::RenderOptions& options);
 
 /// The contact sheet (`preview.sheet` evenly spaced frames, quarter size, numbered) and the
 /// figure (`preview.figure` curves from dark blue to yellow), written into `dir`.
-std::size_t writeSheets(const Scene& s, const std::vector<morph::Timeline>& timelines,
-                        const std::string& dir, const preview::Camera& camera);
+std::size_t writeSheets(const Scene& s, const Timelines& timelines, const std::string& dir,
+                        const preview::Camera& camera);
 
 }  // namespace skelmorph::scene

@@ -17,8 +17,8 @@
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/curve.h"
-#include "skelmorph/morph/timeline.h"
 #include "skelmorph/scene/deform.h"
+#include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/vdb/convolution.h"
@@ -54,7 +54,8 @@ struct RunOptions {
 
 /// Frames or a chunk that a run of the scene cannot take: a range outside the scene's frames
 /// (or empty, or with a step < 1), a chunk of more chunks than frames (or not 0 <= index <
-/// count; checked after the frames). what() names the option ("frames ...", "chunk I/N: ...");
+/// count; checked after the frames), or a frame in memory that requireFrame refuses (Option::
+/// Frames, "frame ..."). what() names the option ("frames ...", "chunk I/N: ...");
 /// reason() alone is for a program that names its own option in front of it.
 class FrameSelectionError : public io::InputError {
  public:
@@ -142,43 +143,57 @@ std::string describeComplete(const RunReport& report);
 RunReport run(const Scene& s, const RunOptions& options, Progress* progress = nullptr,
               io::Interrupter* interrupter = nullptr);
 
-/// A scene made ready to compute frames, as run() does first: its timelines built once, and
+/// A scene made ready to compute frames, as run() does first: its animation built once
+/// (scene::Timelines: the timelines and the blend shapes' mixers, read by every frame), and
 /// every skeleton whose self_intersection is "avoid" given the blend choice that keeps its
 /// animation clear (scene::avoidSelfIntersections), and every [[deform]]'s mesh bound to its
 /// rest curve (scene::bindDeforms), once: a frame only poses and deforms.
 struct PreparedScene {
-  Scene scene;                             ///< with the choices made
-  std::vector<morph::Timeline> timelines;  ///< one per skeleton
-  std::vector<std::string> choices;        ///< one line per "avoid" skeleton: what was chosen
-  DeformBindings deforms;                  ///< one per [[deform]], shared by the frames
+  Scene scene;          ///< with the choices made
+  Timelines timelines;  ///< the animation: one timeline per skeleton, mixers for blend shapes
+  std::vector<std::string> choices;  ///< one line per "avoid" skeleton: what was chosen
+  DeformBindings deforms;            ///< one per [[deform]], shared by the frames
 };
 /// `interrupter` is polled between the frames and inside the contact search of the "avoid"
 /// choices (io::Interrupted).
 PreparedScene prepare(const Scene& s, const io::Interrupter* interrupter = nullptr);
 
+/// Refuses a frame that a scene cannot be evaluated at: NaN, infinite, or outside the scene's
+/// frames s.first..s.last (a fraction between them is a frame: a sub-frame). Throws
+/// FrameSelectionError (Option::Frames), like "frame 60 is outside the scene's frames 1-48
+/// ([timeline] frames of scene.toml)" or "frame nan is not a frame: expected a number within
+/// the scene's frames 1-48 (...)".
+void requireFrame(const Scene& s, double frame);
+
 /// One frame of a scene in memory, what its files hold before they are written, keyed by the
 /// names the files take. In the scene's axes (z up): the files turn it to Scene::up.
 struct FrameResult {
-  int frame = 0;
+  double frame = 0;  ///< the frame evaluated: whole, or a sub-frame like 12.5
   /// Every skeleton's curve (also those that write no curve file), by skeleton name.
   std::map<std::string, morph::Curve> curves;
   std::map<std::string, skin::Mesh> tubes;  ///< by tube name
   /// The level set of every convolution whose `mesh` is on, meshed as its mesh file is.
   std::map<std::string, skin::Mesh> convolutionMeshes;
   /// Every convolution's 'surface' and 'density' grids, as its .vdb holds them (but the
-  /// velocity grid, which needs two more frames of the curves).
+  /// velocity grid, which needs two more frames of the curves). Their "frame" metadata (an
+  /// integer) is the whole frame at or before a sub-frame.
   std::map<std::string, vdb::ConvolutionGrids> grids;
   std::vector<std::string> tightTubes;  ///< tubes that fold in a tight bend on this frame
   /// Every [[deform]]'s mesh: its template and this frame's positions and normals.
   std::map<std::string, DeformedMesh> deforms;
 };
 
-/// Computes frame `frame` of a prepared scene and writes nothing. Thread-safe: frames may be
-/// computed in parallel. `interrupter` is polled inside the long steps (io::Interrupted).
-FrameResult evaluateFrame(const PreparedScene& p, int frame,
+/// Computes frame `frame` of a prepared scene and writes nothing. A whole frame gives what its
+/// files hold; a fractional one (12.5: motion blur, sub-frame simulation) the scene at that
+/// time, by the same rule: the frame is every skeleton's timeline time and every slider's
+/// frame (scene::evaluate), so the skeletons and skins move continuously from frame 12 to 13.
+/// Throws FrameSelectionError for a frame requireFrame refuses, before anything is computed.
+/// Thread-safe: frames may be computed in parallel. `interrupter` is polled inside the long
+/// steps (io::Interrupted).
+FrameResult evaluateFrame(const PreparedScene& p, double frame,
                           io::Interrupter* interrupter = nullptr);
 /// The same for a scene prepared for this call alone (prepare() once for many frames: the
 /// "avoid" choices evaluate the whole animation).
-FrameResult evaluateFrame(const Scene& s, int frame, io::Interrupter* interrupter = nullptr);
+FrameResult evaluateFrame(const Scene& s, double frame, io::Interrupter* interrupter = nullptr);
 
 }  // namespace skelmorph::scene
