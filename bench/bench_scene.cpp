@@ -70,8 +70,7 @@ namespace {
 // animated sliders, a 24-sided tube): every skeleton's curve at a frame (scene::evaluate, as
 // the budget, the self-intersection check and the velocity grids call it), and a frame in
 // memory (scene::evaluateFrame: the curve and its tube), one thread, cycling the 48 frames.
-// The mixer of the shapes is built once, with the timelines (scene::Timelines); before, each
-// evaluation built it again (docs/performance.md has both).
+// The shapes' mixer is built once, with the timelines (scene::Timelines), not per evaluation.
 void BM_BlendShapesCurves(benchmark::State& state) {
   const scene::Scene s = scene::load(SKELMORPH_SOURCE_DIR "/scenes/blend_shapes.toml");
   const auto timelines = scene::buildTimelines(s);
