@@ -240,4 +240,6 @@ TEST(SceneSubFrames, FramesOutsideTheSceneOrNotFiniteAreRefused) {
   }
   for (double f : {1.0, 1.5, 47.999, 48.0})
     EXPECT_EQ(scene::evaluateFrame(p, f).frame, f);
+  // Timelines prepared for another scene (here: none) are refused, not read past their end.
+  EXPECT_THROW(scene::evaluate(s, scene::Timelines{}, 12.5), scene::SceneError);
 }
