@@ -4,6 +4,7 @@ add_library(skelmorph_skin STATIC
   src/mesh.cpp
   src/mesh_io.cpp
   src/tube.cpp
+  src/tube_builder.cpp
   src/point_cache.cpp
   src/clearance.cpp
   src/axial.cpp

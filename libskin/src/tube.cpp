@@ -613,6 +613,23 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   tellTightBends(o, r);
 }
 
+void buildTubeVertices(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
+  const Rings r = ringsOf(curve, o);
+  if (mesh.vertexCount() != r.size.vertices || mesh.triangleCount() != r.size.triangles ||
+      mesh.seamCorners.size() != r.size.triangles || mesh.normals.size() != r.size.vertices ||
+      mesh.uv.size() != r.size.vertices || mesh.seamU.size() != r.size.vertices ||
+      mesh.seamV.size() != (o.closed ? r.size.vertices : 0))
+    throw InvalidOptions("buildTubeVertices: the mesh does not hold a tube of " +
+                         std::to_string(r.size.vertices) + " vertices and " +
+                         std::to_string(r.size.triangles) + " triangles");
+  const TubeShape shape(o, r.ring, r.length);
+  TubeBuilder builder(shape, mesh);
+  builder.rings();
+  io::reportProgress(o.interrupter, 0.5);
+  builder.caps();  // the caps' few triangles are written again (the same values)
+  tellTightBends(o, r);
+}
+
 void writeTube(const std::string& path, const morph::Curve& curve, const TubeOptions& o,
                morph::UpAxis up, Precision precision) {
   const Rings r = ringsOf(curve, o);

@@ -16,10 +16,11 @@ import numpy as np
 from . import _skelmorph
 from ._skelmorph import AxialBinding, Frame, InputError, Mesh, OutputError, Scene
 from ._skelmorph import frame_path, is_closed, scene_files  # noqa: F401 (bind_files.cpp)
+from ._skelmorph import TubeBuilder  # bind_live.cpp
 
 __all__ = [
     "AxialBinding", "Blender", "Frame", "InputError", "Mesh", "Mixer", "OutputError", "Scene",
-    "blend", "blend_weighted", "convolve", "tube",
+    "blend", "blend_weighted", "convolve", "tube", "TubeBuilder",
 ]
 __version__ = "0.1.0"
 

@@ -17,6 +17,7 @@
 #include "arrays.h"
 #include "bind_axial.h"
 #include "bind_files.h"
+#include "bind_live.h"
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/format.h"
@@ -827,4 +828,5 @@ PYBIND11_MODULE(_skelmorph, m) {
   bindScene(m);
   bindFiles(m);
   bindAxial(m);
+  bindLive(m, profileArg);
 }

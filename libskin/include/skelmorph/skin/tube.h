@@ -88,4 +88,11 @@ Mesh buildTube(const morph::Curve& curve, const TubeOptions& options = {});
 /// not change, so nothing is allocated.
 void buildTube(const morph::Curve& curve, const TubeOptions& options, Mesh& out);
 
+/// buildTube(curve, options, out) less the strips' triangles and seam flags: `out` holds the
+/// tube of a curve of as many points from options that give the same faces (the same profile
+/// points, caps, capRings and closed: TubeBuilder tells), whose triangles and seam flags are
+/// kept; the vertices (positions, normals, uv, seamU, seamV) are written. The same mesh as
+/// buildTube, bit for bit. InvalidOptions when `out`'s sizes are not the tube's.
+void buildTubeVertices(const morph::Curve& curve, const TubeOptions& options, Mesh& out);
+
 }  // namespace skelmorph::skin

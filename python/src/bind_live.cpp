@@ -1,0 +1,212 @@
+// skelmorph.TubeBuilder: the tube of one curve after another (a live object's frames) into
+// buffers kept between builds (skin::TubeBuilder), seen from numpy without copies; the faces
+// are written (and reported) only when they change. docs/python.md and docs/performance.md
+// ("Live in Blender") say how a DCC uses it.
+#include "bind_live.h"
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "arrays.h"
+#include "skelmorph/io/error.h"
+#include "skelmorph/io/names.h"
+#include "skelmorph/morph/closure.h"
+#include "skelmorph/morph/frames.h"
+#include "skelmorph/skin/mesh_io.h"
+#include "skelmorph/skin/tube.h"
+#include "skelmorph/skin/tube_builder.h"
+#include "work.h"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace skelmorph::python {
+namespace {
+
+// One size of tube: what the views of it see. A build of another size while views of these
+// are alive makes new buffers (the views keep these, unchanged); of the same size it writes
+// into these (the views see the new values).
+struct LiveBuffers {
+  skin::TubeBuilder builder;
+  std::vector<Eigen::Vector3f> positions32;  ///< builder.mesh().positions rounded to float
+};
+
+template <class E, std::size_t N>
+E nameArg(const io::NameTable<E, N>& table, const std::string& name, const char* what) {
+  if (const auto v = io::valueOf(table, name)) return *v;
+  std::string names;
+  for (std::size_t k = 0; k < N; ++k)
+    names += std::string(k ? (k + 1 == N ? " or " : ", ") : "") + "'" + table[k].name + "'";
+  throw io::InputError(std::string(what) + " must be " + names + ", got '" + name + "'");
+}
+
+class PyTubeBuilder {
+ public:
+  PyTubeBuilder(ProfileArg profileArg, const py::handle& radius, int sides, const std::string& caps,
+                const py::handle& profile, int capRings, const std::string& uv, bool limitRadius,
+                std::optional<bool> closed)
+      : closed_(closed), buffers_(std::make_shared<LiveBuffers>()) {
+    // skelmorph.tube's rules (module.cpp tube()), in its order.
+    skin::TubeOptions& o = buffers_->builder.options();
+    o.profile = profileArg(profile, sides);
+    o.radius = fieldArg(radius, "radius", true, morph::ScalarField::Interp::Linear);
+    o.caps = nameArg(skin::kCapsNames, caps, "caps");
+    o.uvUnits = nameArg(skin::kUvUnitsNames, uv, "uv");
+    if (capRings < 1 || capRings > 10000)
+      throw io::InputError("cap_rings must be in [1, 10000], got " + std::to_string(capRings));
+    o.capRings = capRings;
+    o.limitRadius = limitRadius;
+  }
+
+  bool build(const py::handle& curve) {
+    std::unique_lock<std::mutex> lock(busy_, std::try_to_lock);
+    if (!lock.owns_lock())
+      throw py::value_error("TubeBuilder.build: this builder is building in another thread");
+    std::vector<morph::Vec3> points = pointsArg(curve, "curve");
+    morph::validatePolyline(points, "curve");
+    const bool closed = closed_ ? *closed_ : morph::isClosed(points);
+    if (closed && !morph::isClosed(points))
+      throw io::InputError("closed=True needs a closed curve (the last point equal to the first)");
+    skin::TubeOptions o = buffers_->builder.options();
+    o.closed = closed;
+    const skin::TubeSize size = skin::tubeSize(points.size(), o);
+    const skin::Mesh& now = buffers_->builder.mesh();
+    if (buffers_.use_count() > 1 &&
+        (size.vertices != now.vertexCount() || size.triangles != now.triangleCount() ||
+         o.closed != !now.seamV.empty())) {  // views of these are alive: keep them as they are
+      auto fresh = std::make_shared<LiveBuffers>();
+      fresh->builder.options() = o;
+      buffers_ = std::move(fresh);
+    }
+    built_ = false;
+    LiveBuffers& b = *buffers_;
+    runReleased([&](PythonInterrupter& stop) {
+      b.builder.options().closed = closed;
+      b.builder.options().interrupter = &stop;
+      try {
+        const morph::Curve c{points, closed ? morph::closedFrames(points, morph::FrameType::Rpaf)
+                                            : morph::computeFrames(points, morph::FrameType::Rpaf)};
+        b.builder.build(c);
+      } catch (...) {
+        b.builder.options().interrupter = nullptr;
+        throw;
+      }
+      b.builder.options().interrupter = nullptr;
+      const skin::Mesh& mesh = b.builder.mesh();
+      skin::checkMeshValues(mesh, "tube");  // skelmorph.tube's refusal (a UV beyond a float)
+      b.positions32.resize(mesh.positions.size());
+      for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+        b.positions32[v] = mesh.positions[v].cast<float>();
+    });
+    built_ = true;
+    return b.builder.topologyChanged();
+  }
+
+  // A read-only view of `rows` that keeps the buffers alive.
+  template <class T, class V>
+  py::array view(const std::vector<V>& rows, std::size_t columns) const {
+    if (!built_)
+      throw py::value_error(
+          "TubeBuilder: no tube yet (build(curve) has not been called, or the last build "
+          "failed)");
+    auto* keep = new std::shared_ptr<LiveBuffers>(buffers_);
+    py::capsule owner(keep, [](void* p) { delete static_cast<std::shared_ptr<LiveBuffers>*>(p); });
+    return viewOf(rows.empty() ? nullptr : reinterpret_cast<const T*>(rows[0].data()), rows.size(),
+                  columns, sizeof(V), owner);
+  }
+  const skin::Mesh& mesh() const { return buffers_->builder.mesh(); }
+  const LiveBuffers& buffers() const { return *buffers_; }
+  bool built() const { return built_; }
+
+ private:
+  std::optional<bool> closed_;
+  std::shared_ptr<LiveBuffers> buffers_;
+  std::mutex busy_;
+  bool built_ = false;
+};
+
+// The builder of `self`: TypeError when it is none or was never initialised (made by
+// TubeBuilder.__new__ without __init__: its memory is whatever it was). module.cpp's
+// initialised<T> is the same rule for the module's other classes.
+PyTubeBuilder& builderOf(const py::handle& self) {
+  static const py::detail::type_info* info = py::detail::get_type_info(typeid(PyTubeBuilder));
+  if (!info || !PyObject_TypeCheck(self.ptr(), info->type))
+    throw py::type_error("expected a skelmorph.TubeBuilder, got " + typeName(self));
+  const py::detail::value_and_holder vh =
+      reinterpret_cast<py::detail::instance*>(self.ptr())->get_value_and_holder(info, false);
+  if (!vh || !vh.holder_constructed())
+    throw py::type_error(
+        "this skelmorph.TubeBuilder was never initialised (made by __new__ without "
+        "__init__); make one with its constructor");
+  return *vh.value_ptr<PyTubeBuilder>();
+}
+
+template <class F>
+auto guarded(F get) {
+  return [get](py::handle self) { return get(builderOf(self)); };
+}
+
+}  // namespace
+
+void bindLive(py::module_& m, ProfileArg profileArg) {
+  static_assert(sizeof(std::array<int, 3>) == 12 && sizeof(Eigen::Vector3f) == 12, "packed rows");
+  py::class_<PyTubeBuilder>(
+      m, "TubeBuilder",
+      "skelmorph.tube of one curve after another into buffers kept between builds: each "
+      "build's arrays are skelmorph.tube(curve, **options)'s, bit for bit; the faces are "
+      "written only when they change (build returns True). The arrays are read-only views of "
+      "the builder's buffers: a build of the same size writes new values into them; after a "
+      "build of another size the views taken before keep the old values (and their memory).")
+      .def(py::init([profileArg](const py::handle& radius, int sides, const std::string& caps,
+                                 const py::handle& profile, int capRings, const std::string& uv,
+                                 bool limitRadius, std::optional<bool> closed) {
+             return std::make_unique<PyTubeBuilder>(profileArg, radius, sides, caps, profile,
+                                                    capRings, uv, limitRadius, closed);
+           }),
+           "radius"_a, py::kw_only(), "sides"_a = 16, "caps"_a = "flat", "profile"_a = py::none(),
+           "cap_rings"_a = 8, "uv"_a = "world", "limit_radius"_a = false, "closed"_a = py::none(),
+           "The options of skelmorph.tube, checked as it checks them.")
+      .def(
+          "build",
+          [](py::handle self, const py::handle& curve) { return builderOf(self).build(curve); },
+          "curve"_a,
+          "Builds the tube of `curve` (n, 3), the GIL released; True when the faces were "
+          "written (the first build, another point count, closed or not), False when they are "
+          "the last build's and only the vertices changed.")
+      .def_property_readonly("vertices", guarded([](const PyTubeBuilder& b) {
+                               return b.view<double>(b.mesh().positions, 3);
+                             }),
+                             "(V, 3) float64 positions")
+      .def_property_readonly(
+          "vertices32",
+          guarded([](const PyTubeBuilder& b) { return b.view<float>(b.buffers().positions32, 3); }),
+          "(V, 3) float32: vertices rounded to float (what Blender's foreach_set('co') takes)")
+      .def_property_readonly("normals", guarded([](const PyTubeBuilder& b) {
+                               return b.view<float>(b.mesh().normals, 3);
+                             }),
+                             "(V, 3) float32 unit outward normals")
+      .def_property_readonly("faces", guarded([](const PyTubeBuilder& b) {
+                               return b.view<int>(b.mesh().triangles, 3);
+                             }),
+                             "(F, 3) int32 triangles, counter-clockwise seen from outside")
+      .def_property_readonly(
+          "uv", guarded([](const PyTubeBuilder& b) { return b.view<float>(b.mesh().uv, 2); }),
+          "(V, 2) float32 texture coordinates")
+      .def_property_readonly("topology_changed", guarded([](const PyTubeBuilder& b) {
+                               return b.built() && b.buffers().builder.topologyChanged();
+                             }),
+                             "the last build wrote the faces (what build returned)")
+      .def_property_readonly(
+          "uv_changed", guarded([](const PyTubeBuilder& b) {
+            return b.built() && b.buffers().builder.uvChanged();
+          }),
+          "the last build's uv differ from the build before's in a bit, or the faces changed "
+          "(world-unit v is arc length: a curve that stretches moves it)");
+}
+
+}  // namespace skelmorph::python
