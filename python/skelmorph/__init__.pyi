@@ -170,3 +170,31 @@ class AxialBinding:
                                Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]: ...
     # edge, u, arc (world units from point 0), weight, end (bound rigidly to an end frame)
     def place(self, vertex: int) -> Dict[str, object]: ...
+
+# tube of one curve after another into buffers kept between builds (python/src/bind_live.cpp):
+# each build's arrays are tube(curve, radius, **options)'s, bit for bit. The arrays are
+# read-only views of the builder's buffers: a build of the same size writes its values into
+# them; after a build of another size the views taken before keep the old values (and memory).
+# ValueError reading them before the first build or after a failed one.
+class TubeBuilder:
+    def __init__(self, radius: Field, *, sides: int = 16, caps: str = "flat",
+                 profile: Union[None, str, npt.NDArray[np.floating]] = None, cap_rings: int = 8,
+                 uv: str = "world", limit_radius: bool = False,
+                 closed: Optional[bool] = None) -> None: ...
+    # True when the faces were written (the first build, after a failed one, another point
+    # count, closed or not); False: only the vertices changed. The GIL is released.
+    def build(self, curve: ArrayLike) -> bool: ...
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]: ...  # (V, 3)
+    @property
+    def vertices32(self) -> npt.NDArray[np.float32]: ...  # (V, 3), vertices rounded to float
+    @property
+    def normals(self) -> npt.NDArray[np.float32]: ...  # (V, 3), unit, outward
+    @property
+    def faces(self) -> npt.NDArray[np.int32]: ...  # (F, 3), counter-clockwise from outside
+    @property
+    def uv(self) -> npt.NDArray[np.float32]: ...  # (V, 2)
+    @property
+    def topology_changed(self) -> bool: ...  # what the last build returned
+    @property
+    def uv_changed(self) -> bool: ...  # the last build's uv differ in a bit, or faces changed

@@ -83,6 +83,9 @@ class PyTubeBuilder {
       fresh->builder.options() = o;
       buffers_ = std::move(fresh);
     }
+    // Until this build is done: after a failed one the caller has seen no faces, so the next
+    // build reports them changed whatever the C++ builder kept.
+    const bool seen = built_;
     built_ = false;
     LiveBuffers& b = *buffers_;
     runReleased([&](PythonInterrupter& stop) {
@@ -104,7 +107,9 @@ class PyTubeBuilder {
         b.positions32[v] = mesh.positions[v].cast<float>();
     });
     built_ = true;
-    return b.builder.topologyChanged();
+    facesChanged_ = b.builder.topologyChanged() || !seen;
+    uvChanged_ = b.builder.uvChanged() || facesChanged_;
+    return facesChanged_;
   }
 
   // A read-only view of `rows` that keeps the buffers alive.
@@ -122,12 +127,14 @@ class PyTubeBuilder {
   const skin::Mesh& mesh() const { return buffers_->builder.mesh(); }
   const LiveBuffers& buffers() const { return *buffers_; }
   bool built() const { return built_; }
+  bool facesChanged() const { return built_ && facesChanged_; }
+  bool uvChanged() const { return built_ && uvChanged_; }
 
  private:
   std::optional<bool> closed_;
   std::shared_ptr<LiveBuffers> buffers_;
   std::mutex busy_;
-  bool built_ = false;
+  bool built_ = false, facesChanged_ = false, uvChanged_ = false;
 };
 
 // The builder of `self`: TypeError when it is none or was never initialised (made by
@@ -197,14 +204,11 @@ void bindLive(py::module_& m, ProfileArg profileArg) {
       .def_property_readonly(
           "uv", guarded([](const PyTubeBuilder& b) { return b.view<float>(b.mesh().uv, 2); }),
           "(V, 2) float32 texture coordinates")
-      .def_property_readonly("topology_changed", guarded([](const PyTubeBuilder& b) {
-                               return b.built() && b.buffers().builder.topologyChanged();
-                             }),
+      .def_property_readonly("topology_changed",
+                             guarded([](const PyTubeBuilder& b) { return b.facesChanged(); }),
                              "the last build wrote the faces (what build returned)")
       .def_property_readonly(
-          "uv_changed", guarded([](const PyTubeBuilder& b) {
-            return b.built() && b.buffers().builder.uvChanged();
-          }),
+          "uv_changed", guarded([](const PyTubeBuilder& b) { return b.uvChanged(); }),
           "the last build's uv differ from the build before's in a bit, or the faces changed "
           "(world-unit v is arc length: a curve that stretches moves it)");
 }

@@ -1,0 +1,162 @@
+"""skelmorph.TubeBuilder (python/src/bind_live.cpp): skelmorph.tube of curve after curve into
+kept buffers, bit for bit, with the faces written (and reported) only when they change."""
+import gc
+
+import numpy as np
+import pytest
+
+import skelmorph
+
+
+def blend_frames(n, ts):
+    b = skelmorph.Blender(helix(n), knot(n))
+    return [b.evaluate(t) for t in ts]
+
+
+def helix(n):
+    a = np.linspace(0.0, 4.0 * np.pi, n)
+    return np.stack([np.cos(a), np.sin(a), a / (2.0 * np.pi)], axis=1)
+
+
+def knot(n):
+    t = np.linspace(0.0, 1.8 * np.pi, n)
+    return np.stack([np.sin(t) + 2 * np.sin(2 * t), np.cos(t) - 2 * np.cos(2 * t), -np.sin(3 * t)], axis=1)
+
+
+def loop(n):
+    a = np.linspace(0.0, 2.0 * np.pi, n)
+    p = np.stack([2 * np.cos(a), np.sin(a), 0.3 * np.sin(2 * a)], axis=1)
+    p[-1] = p[0]
+    return p
+
+
+def expect_same(builder, mesh, what):
+    assert np.array_equal(builder.vertices, mesh.vertices), what
+    assert builder.vertices.dtype == np.float64 and builder.vertices32.dtype == np.float32
+    # float32 positions: exactly numpy's rounding of the float64 ones
+    assert builder.vertices32.tobytes() == mesh.vertices.astype(np.float32).tobytes(), what
+    assert builder.normals.tobytes() == mesh.normals.tobytes(), what
+    assert builder.faces.tobytes() == mesh.faces.tobytes(), what
+    assert builder.uv.tobytes() == mesh.uv.tobytes(), what
+
+
+def test_every_build_is_tube_bit_for_bit():
+    options = dict(sides=12, caps="flat")
+    b = skelmorph.TubeBuilder(0.1, **options)
+    steps = [(c, True if k == 0 else False) for k, c in enumerate(blend_frames(40, [0.0, 0.3, 0.9]))]
+    steps += [(c, k == 0) for k, c in enumerate(blend_frames(57, [0.5, 0.1]))]  # another count
+    steps += [(loop(30), True), (loop(30) * 1.1, False), (helix(57), True)]  # a loop and back
+    steps += [(c, k == 0) for k, c in enumerate(blend_frames(6000, [0.2, 0.4]))]  # in parallel
+    for k, (curve, faces) in enumerate(steps):
+        assert b.build(curve) is faces, k
+        assert b.topology_changed is faces
+        expect_same(b, skelmorph.tube(curve, 0.1, **options), "step %d" % k)
+
+
+@pytest.mark.parametrize("options", [
+    dict(radius=np.array([[0.0, 0.05], [1.0, 0.2]]), caps="round", cap_rings=3, uv="normalized"),
+    dict(radius=0.1, profile="square", caps="none"),
+    dict(radius=0.1, profile=np.array([[-1, -1], [1, -1], [1, -0.2], [-0.2, -0.2], [-0.2, 1], [-1, 1]]),
+         limit_radius=True),
+])
+def test_options_as_tube(options):
+    radius = options.pop("radius")
+    b = skelmorph.TubeBuilder(radius, **options)
+    for curve in blend_frames(33, [0.0, 0.5, 1.0]):
+        b.build(curve)
+        expect_same(b, skelmorph.tube(curve, radius, **options), str(options))
+
+
+def test_topology_and_uv_flags():
+    b = skelmorph.TubeBuilder(0.1)
+    assert not b.topology_changed and not b.uv_changed  # nothing built yet
+    a, c = blend_frames(20, [0.0, 0.5])
+    assert b.build(a) and b.uv_changed
+    assert not b.build(c) and b.uv_changed  # v is arc length, which the blend changes
+    assert not b.build(c) and not b.uv_changed  # the same curve: the same uv
+    assert not b.build(c + 1.0) and not b.uv_changed  # moved rigidly: the same arc lengths
+    assert b.build(helix(21))
+
+
+def test_views_and_their_lifetime():
+    b = skelmorph.TubeBuilder(0.1)
+    with pytest.raises(ValueError, match="no tube yet"):
+        b.vertices
+    a, c = blend_frames(20, [0.0, 0.5])
+    b.build(a)
+    v, faces = b.vertices, b.faces
+    assert not v.flags.writeable and not faces.flags.writeable
+    b.build(c)  # the same size: the views see the new values
+    assert np.array_equal(v, skelmorph.tube(c, 0.1).vertices)
+    before = v.copy()
+    b.build(helix(50))  # another size: the views taken before keep their values and memory
+    assert v.shape == before.shape and np.array_equal(v, before)
+    assert b.vertices.shape == skelmorph.tube(helix(50), 0.1).vertices.shape
+    n = b.normals
+    del b
+    gc.collect()
+    assert np.array_equal(n, skelmorph.tube(helix(50), 0.1).normals)  # the view keeps it alive
+
+
+@pytest.mark.parametrize("bad", [
+    dict(sides=2), dict(caps="domed"), dict(uv="polar"), dict(cap_rings=0), dict(cap_rings=10001),
+    dict(profile="no such profile file"), dict(profile=np.zeros((2, 2)))])
+def test_options_refused_as_tube_refuses_them(bad):
+    with pytest.raises(Exception) as expected:
+        skelmorph.tube(helix(10), 0.1, **bad)
+    with pytest.raises(type(expected.value)) as got:
+        skelmorph.TubeBuilder(0.1, **bad)
+    assert str(got.value) == str(expected.value)
+
+
+@pytest.mark.parametrize("radius", [-1.0, 0.0, np.array([[0.5, 1.0], [0.2, 2.0]]), "wide"])
+def test_radius_refused_as_tube_refuses_it(radius):
+    with pytest.raises(Exception) as expected:
+        skelmorph.tube(helix(10), radius)
+    with pytest.raises(type(expected.value)) as got:
+        skelmorph.TubeBuilder(radius)
+    assert str(got.value) == str(expected.value)
+
+
+@pytest.mark.parametrize("curve", [np.zeros((1, 3)), np.array([[0, 0, 0], [np.nan, 0, 0]]), "curve",
+                                   np.zeros((4, 2))])
+def test_curves_refused_as_tube_refuses_them(curve):
+    with pytest.raises(Exception) as expected:
+        skelmorph.tube(curve, 0.1)
+    b = skelmorph.TubeBuilder(0.1)
+    b.build(helix(10))
+    with pytest.raises(type(expected.value)) as got:
+        b.build(curve)
+    assert str(got.value) == str(expected.value)
+    expect_same(b, skelmorph.tube(helix(10), 0.1), "refused before building: the last tube stays")
+
+
+def test_a_failed_build_leaves_no_tube():
+    b = skelmorph.TubeBuilder(0.1)
+    b.build(helix(10))
+    with pytest.raises(skelmorph.InputError) as expected:
+        skelmorph.tube(helix(10) * 1e39, 0.1)  # beyond single precision, found once built
+    with pytest.raises(skelmorph.InputError) as got:
+        b.build(helix(10) * 1e39)
+    assert str(got.value) == str(expected.value)
+    with pytest.raises(ValueError, match="no tube yet"):
+        b.vertices
+    assert not b.topology_changed
+    assert b.build(helix(10))  # the next build writes the faces
+    expect_same(b, skelmorph.tube(helix(10), 0.1), "after a failed build")
+
+
+def test_closed_as_tube():
+    with pytest.raises(skelmorph.InputError, match="closed=True needs a closed curve"):
+        skelmorph.TubeBuilder(0.1, closed=True).build(helix(10))
+    b = skelmorph.TubeBuilder(0.1, closed=False)
+    b.build(loop(30))
+    expect_same(b, skelmorph.tube(loop(30), 0.1, closed=False), "a loop built open")
+
+
+def test_uninitialised_builder_is_refused():
+    b = skelmorph.TubeBuilder.__new__(skelmorph.TubeBuilder)
+    with pytest.raises(TypeError, match="never initialised"):
+        b.build(helix(10))
+    with pytest.raises(TypeError, match="never initialised"):
+        b.vertices
