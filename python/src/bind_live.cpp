@@ -1,7 +1,7 @@
 // skelmorph.TubeBuilder: the tube of one curve after another (a live object's frames) into
 // buffers kept between builds (skin::TubeBuilder), seen from numpy without copies; the faces
-// are written (and reported) only when they change. docs/python.md and docs/performance.md
-// ("Live in Blender") say how a DCC uses it.
+// are written (and reported) only when they change. docs/performance.md ("Live in Blender")
+// says how a DCC uses it.
 #include "bind_live.h"
 
 #include <pybind11/numpy.h>
