@@ -130,8 +130,13 @@ TEST(TubeBuilder, TellsWhenTheFacesAndUvChange) {
   builder.options().capRings = 4;  // with round caps it does
   EXPECT_TRUE(builder.build(helixToKnot(31).evaluate(0.5)));
   EXPECT_FALSE(builder.build(helixToKnot(31).evaluate(0.6)));
-  builder.options().profile = Profile::polygon(Profile::circle(16).points(), 0.3);  // other points
+  builder.options().caps = Caps::Flat;
+  builder.options().profile = ell(0);
   EXPECT_TRUE(builder.build(helixToKnot(31).evaluate(0.6)));
+  const auto before = builder.mesh().triangles;
+  builder.options().profile = ell(2);  // as many points, other cap faces
+  EXPECT_TRUE(builder.build(helixToKnot(31).evaluate(0.6)));
+  EXPECT_NE(builder.mesh().triangles, before);
   // A failed build leaves the mesh unusable: the next one writes (and reports) the faces.
   builder.options().radius = morph::ScalarField::constant(-1.0);
   EXPECT_THROW(builder.build(helixToKnot(31).evaluate(0.6)), InvalidOptions);

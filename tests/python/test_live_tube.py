@@ -74,7 +74,9 @@ def test_topology_and_uv_flags():
     assert b.build(a) and b.uv_changed
     assert not b.build(c) and b.uv_changed  # v is arc length, which the blend changes
     assert not b.build(c) and not b.uv_changed  # the same curve: the same uv
-    assert not b.build(c + 1.0) and not b.uv_changed  # moved rigidly: the same arc lengths
+    turned = np.stack([-c[:, 1], c[:, 0], c[:, 2]], axis=1)  # a quarter turn: the same lengths, exactly
+    assert not b.build(turned) and not b.uv_changed
+    assert not np.array_equal(b.vertices, skelmorph.tube(c, 0.1).vertices)
     assert b.build(helix(21))
 
 
