@@ -115,6 +115,10 @@ class PyTubeBuilder {
   // A read-only view of `rows` that keeps the buffers alive.
   template <class T, class V>
   py::array view(const std::vector<V>& rows, std::size_t columns) const {
+    // A view made while another thread builds could see buffers being reallocated.
+    std::unique_lock<std::mutex> lock(busy_, std::try_to_lock);
+    if (!lock.owns_lock())
+      throw py::value_error("TubeBuilder: this builder is building in another thread");
     if (!built_)
       throw py::value_error(
           "TubeBuilder: no tube yet (build(curve) has not been called, or the last build "
@@ -133,7 +137,7 @@ class PyTubeBuilder {
  private:
   std::optional<bool> closed_;
   std::shared_ptr<LiveBuffers> buffers_;
-  std::mutex busy_;
+  mutable std::mutex busy_;  ///< held by build (the GIL is released meanwhile)
   bool built_ = false, facesChanged_ = false, uvChanged_ = false;
 };
 

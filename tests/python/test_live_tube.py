@@ -162,3 +162,30 @@ def test_uninitialised_builder_is_refused():
         b.build(helix(10))
     with pytest.raises(TypeError, match="never initialised"):
         b.vertices
+
+
+def test_views_while_another_thread_builds():
+    """Views are refused while a build runs in another thread (the GIL is released then):
+    what is returned is always a whole tube's arrays, of one of the sizes built."""
+    import threading
+    b = skelmorph.TubeBuilder(0.1, sides=8)
+    small, large = helix(50), helix(100000)
+    sizes = {len(skelmorph.tube(c, 0.1, sides=8).vertices) for c in (small, large)}
+    b.build(small)
+    refused, seen = [0], set()
+
+    def work():
+        for c in (large, small, large):
+            b.build(c)
+
+    t = threading.Thread(target=work)
+    t.start()
+    while t.is_alive():
+        try:
+            seen.add(len(b.vertices))
+        except ValueError as e:
+            assert "building in another thread" in str(e)
+            refused[0] += 1
+    t.join()
+    assert seen <= sizes
+    assert len(b.vertices) in sizes
