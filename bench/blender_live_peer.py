@@ -130,7 +130,7 @@ class NoTube:
 
 def only(obj):
     """Shows `obj` alone among the bench's objects: the depsgraph evaluates it alone."""
-    for o in (blend, tube, peer, floor_obj):
+    for o in (blend, tube, peer, floor_obj):  # noqa: F821 (floor_obj: made before the first call)
         o.hide_viewport = o is not obj
     bpy.context.view_layer.update()
 
@@ -205,9 +205,13 @@ only(floor_obj)
 floor = median_of(lambda f: floor_step(floor_me, f), FRAMES)
 only(tube)
 floor_uv = median_of(lambda f: floor_step(tube.data, f), FRAMES)
+floor_me.attributes.new("UVMap", "FLOAT2", "CORNER")  # what Blender 3.5 makes of a UV map
+only(floor_obj)
+floor_attr = median_of(lambda f: floor_step(floor_me, f), FRAMES)
 
 builder = skelmorph.TubeBuilder(RADIUS, sides=SIDES, caps="flat")
 me, state = tube.data, {}
+only(tube)
 
 
 def builder_step(f, uv=True):
@@ -231,7 +235,28 @@ def builder_step(f, uv=True):
 
 
 ours_builder = median_of(builder_step, FRAMES)
+assert min(ts[-1] for ts in state[True]) > 0 and len(me.vertices) == nv
 ours_builder_no_uv = median_of(lambda f: builder_step(f, uv=False), FRAMES)
+attr_builder, attr_state = skelmorph.TubeBuilder(RADIUS, sides=SIDES, caps="flat"), {}
+
+
+def attr_step(f):
+    """TubeBuilder's way into the bare mesh of the same faces, its UVs a FLOAT2 corner attribute."""
+    fr, name = live.scene_frame(curve_value, f)
+    if attr_builder.build(fr.curves[name]):  # the faces are floor_me's already
+        attr_state["loops"] = live._polygons(attr_builder.faces)[0]
+        attr_state["uv"] = np.empty((len(attr_state["loops"]), 2), dtype=np.float32)
+    floor_me.vertices.foreach_set("co", attr_builder.vertices32.reshape(-1))
+    if attr_builder.uv_changed:
+        np.take(attr_builder.uv, attr_state["loops"], axis=0, out=attr_state["uv"])
+        floor_me.attributes["UVMap"].data.foreach_set("vector", attr_state["uv"].reshape(-1))
+    floor_me.update()
+    bpy.context.view_layer.update()
+
+
+only(floor_obj)
+ours_attr = median_of(attr_step, FRAMES)
+only(tube)
 builder_step(FRAMES[3])
 got = np.empty(3 * len(me.vertices), dtype=np.float32)
 me.vertices.foreach_get("co", got)
@@ -253,11 +278,14 @@ if module_normals is not None:
 row("Geometry Nodes Curve to Mesh, points + depsgraph", theirs, pv)
 row("the add-on's way with skelmorph.TubeBuilder (+ UVs that changed)", ours_builder)
 row("  the same, UVs not rewritten", ours_builder_no_uv)
+row("  the same, UVs (that changed) as a FLOAT2 corner attribute", ours_attr)
 row("  of which TubeBuilder.build of the in-between", build_only)
 row("floor: foreach_set('co') + update() + depsgraph, bare mesh", floor)
 row("  the same, the tube's mesh (its UV layer)", floor_uv)
-print("  Curve to Mesh / skelmorph live tube: %.2fx; / TubeBuilder's way: %.2fx; / floor: %.2fx"
-      % (theirs / ours, theirs / ours_builder, theirs / floor))
+row("  the same, the bare mesh with a FLOAT2 corner attribute", floor_attr)
+print("  Curve to Mesh / skelmorph live tube: %.2fx; / TubeBuilder's way: %.2fx (UVs not rewritten %.2fx, "
+      "UVs an attribute %.2fx); / floor: %.2fx"
+      % (theirs / ours, theirs / ours_builder, theirs / ours_builder_no_uv, theirs / ours_attr, theirs / floor))
 print("  60 frames a second (16.7 ms) is %s on this machine: the floor is %.1f ms"
       % ("reachable" if floor < 1 / 60 else "NOT reachable by any add-on", 1e3 * floor))
 print("where the live tube's frame goes (each part alone, ms):")
