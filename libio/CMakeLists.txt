@@ -1,7 +1,7 @@
 # The IO layer under every library: the atomic writer, format detection, input checks, the
 # error roots and the interrupter. Depends on nothing but the standard library.
 add_library(skelmorph_io STATIC src/atomic_file.cpp src/commit_queue.cpp src/format.cpp
-            src/heap.cpp src/input.cpp)
+            src/heap.cpp src/input.cpp src/text.cpp)
 add_library(skelmorph::io ALIAS skelmorph_io)
 set_target_properties(skelmorph_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
 target_include_directories(skelmorph_io PUBLIC

@@ -19,6 +19,7 @@ add_library(skelmorph_scene STATIC
   src/caches.cpp
   src/record.cpp
   src/run.cpp
+  src/summary.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/demo.cpp
 )
 add_library(skelmorph::scene ALIAS skelmorph_scene)

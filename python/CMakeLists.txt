@@ -4,7 +4,8 @@
 # Python3 and pybind11 are found at the top (the tests run this Python too).
 set(SKELMORPH_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR}/skelmorph)
 pybind11_add_module(skelmorph_python MODULE src/module.cpp src/arrays.cpp src/work.cpp
-                    src/bind_files.cpp src/bind_axial.cpp)
+                    src/bind_files.cpp src/bind_axial.cpp src/bind_blend.cpp
+                    src/bind_mesh.cpp src/bind_convolve.cpp src/bind_scene.cpp)
 set_target_properties(skelmorph_python PROPERTIES OUTPUT_NAME _skelmorph
                       LIBRARY_OUTPUT_DIRECTORY ${SKELMORPH_PYTHON_DIR})
 target_link_libraries(skelmorph_python PRIVATE skelmorph::scene skelmorph_warnings)

@@ -756,3 +756,24 @@ TEST(Closure, FarApartKeysMoveContinuously) {
     }
   EXPECT_GE(cases, 4);
 }
+
+// A curve swept on its own (the command line's and the module's tube) is framed by one rule:
+// a loop's frames close up, an open curve's are the plain adapted frames.
+TEST(Closure, PolylineFramesCloseALoopOnly) {
+  const std::vector<Vec3> ring = ringCurve(2.0, 40);
+  const std::vector<Vec3> helix = helixCurve(1.0, 0.5, 2.0, 40);
+  for (FrameType type : {FrameType::Rpaf, FrameType::Frenet}) {
+    const std::vector<Quat> closed = polylineFrames(ring, type, true);
+    const std::vector<Quat> expected = closedFrames(ring, type);
+    ASSERT_EQ(closed.size(), expected.size());
+    for (std::size_t i = 0; i < closed.size(); ++i)
+      EXPECT_EQ(closed[i].coeffs(), expected[i].coeffs()) << i;
+    const std::vector<Quat> open = polylineFrames(helix, type, false);
+    const std::vector<Quat> plain = computeFrames(helix, type);
+    for (std::size_t i = 0; i < open.size(); ++i)
+      EXPECT_EQ(open[i].coeffs(), plain[i].coeffs()) << i;
+    // the closed frames of the ring meet again across the seam; the open ones need not
+    EXPECT_LT(std::abs(seamRoll(closed)), 1e-9);
+  }
+  EXPECT_THROW(polylineFrames(helix, FrameType::Rpaf, true), InvalidCurve);
+}

@@ -795,3 +795,19 @@ TEST(Text, ExactIsTheShortestRoundTrip) {
     EXPECT_EQ(std::strtod(io::exact(x).c_str(), nullptr), x) << io::exact(x);
   EXPECT_EQ(io::exact(1 / 3.0).size(), 18u);  // 0.3333333333333333: 16 digits suffice
 }
+
+// JSON string literals (io::jsonString, what `check --json` writes names and paths with):
+// RFC 8259 escapes, well-formed UTF-8 kept, any other byte as Python's surrogateescape.
+TEST(Text, JsonStringsEscapeAndKeepEveryByte) {
+  EXPECT_EQ(io::jsonString("scenes/fig5.toml"), "\"scenes/fig5.toml\"");
+  EXPECT_EQ(io::jsonString("a\"b\\c"), "\"a\\\"b\\\\c\"");
+  EXPECT_EQ(io::jsonString(std::string("t\tn\n\x01", 5)), "\"t\\u0009n\\u000a\\u0001\"");
+  EXPECT_EQ(io::jsonString("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x90\x8d"),
+            "\"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x90\x8d\"");
+  // a stray byte, an overlong form, a surrogate, a cut sequence: each byte \udcXX
+  EXPECT_EQ(io::jsonString("\xff"), "\"\\udcff\"");
+  EXPECT_EQ(io::jsonString("\xc0\xaf"), "\"\\udcc0\\udcaf\"");
+  EXPECT_EQ(io::jsonString("\xed\xa0\x80"), "\"\\udced\\udca0\\udc80\"");
+  EXPECT_EQ(io::jsonString("x\xe2\x82"), "\"x\\udce2\\udc82\"");
+  EXPECT_EQ(io::jsonString(""), "\"\"");
+}

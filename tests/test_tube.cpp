@@ -901,3 +901,72 @@ TEST(Tube, ClosedBlendTubesAreRoundEverywhere) {
     }
   }
 }
+
+// One rule for the profile that the command line, scenes and the module name
+// (skin::resolveProfile): the same Profile, point for point, as each built it before.
+TEST(Profile, ResolvedByOneRule) {
+  const auto same = [](const Profile& a, const Profile& b) {
+    if (a.size() != b.size()) return false;
+    for (int j = 0; j < a.size(); ++j)
+      if (a.points()[j] != b.points()[j]) return false;
+    return true;
+  };
+  ProfileChoice c;
+  EXPECT_EQ(c.sides, TubeOptions{}.profile.size());
+  EXPECT_TRUE(same(resolveProfile(c), Profile::circle(kDefaultSides)));
+  c.sides = 5;
+  EXPECT_TRUE(same(resolveProfile(c), Profile::circle(5)));
+  c.rotation = 0.3;
+  EXPECT_TRUE(same(resolveProfile(c), Profile::polygon(Profile::circle(5).points(), 0.3)));
+  c.name = "square";
+  EXPECT_TRUE(same(resolveProfile(c), Profile::polygon(Profile::square().points(), 0.3)));
+  c.rotation = 0;
+  EXPECT_TRUE(same(resolveProfile(c), Profile::square()));
+  // A clockwise polygon, turned: what the scene's two steps (polygon, then turned) gave.
+  const std::vector<Vec2> cw{{0, 1}, {1, -1}, {-1, -1}};
+  c.polygon = cw;
+  c.rotation = 0.7;
+  EXPECT_TRUE(same(resolveProfile(c), Profile::polygon(Profile::polygon(cw).points(), 0.7)));
+  // An empty polygon is refused, not taken for the circle.
+  c.polygon = std::vector<Vec2>{};
+  EXPECT_THROW(resolveProfile(c), InvalidProfile);
+  c = ProfileChoice{};
+  c.name = "/nonexistent/profile.txt";
+  EXPECT_THROW(resolveProfile(c), io::InputError);
+  for (int sides : {2, kMaxProfilePoints + 1}) {
+    c = ProfileChoice{};
+    c.sides = sides;
+    c.polygon = cw;  // checked whatever the profile
+    try {
+      resolveProfile(c);
+      ADD_FAILURE() << sides;
+    } catch (const InvalidOptions& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "sides must be in [3, 100000], got " + std::to_string(sides));
+    }
+  }
+}
+
+// The cap rings' limit (kMaxCapRings) is the library's: buildTube refuses more, as the
+// command line, scenes and the module do.
+TEST(Tube, CapRingsAreLimitedInTheLibrary) {
+  EXPECT_NO_THROW(requireCapRings(kMaxCapRings, "cap_rings"));
+  try {
+    requireCapRings(kMaxCapRings + 1, "cap_rings");
+    ADD_FAILURE();
+  } catch (const InvalidOptions& e) {
+    EXPECT_STREQ(e.what(), "cap_rings must be in [1, 10000], got 10001");
+  }
+  Curve c;
+  c.points = {{0, 0, 0}, {1, 0, 0}, {2, 0.5, 0}};
+  TubeOptions o;
+  o.caps = Caps::Round;
+  o.radius = morph::ScalarField::constant(0.1);
+  o.profile = Profile::circle(3);
+  o.capRings = kMaxCapRings;
+  EXPECT_NO_THROW(buildTube(c, o));
+  for (int rings : {0, kMaxCapRings + 1}) {
+    o.capRings = rings;
+    EXPECT_THROW(buildTube(c, o), InvalidOptions) << rings;
+  }
+}

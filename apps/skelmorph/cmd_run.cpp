@@ -101,7 +101,7 @@ scene::RunOptions runOptions(const RunArgs& args) {
   if (args.chunked) o.chunk = parseChunk(args.chunk);
   o.skipExisting = args.skipExisting;
   o.threads = args.threads;
-  o.memory = args.memory * double(1 << 30);
+  if (args.memory != 0) o.memory = scene::memoryBytes(args.memory, "--memory");
   return o;
 }
 
@@ -138,10 +138,6 @@ void runScene(const RunArgs& args) {
   scene::RunReport report;
   try {
     report = scene::run(s, options, &progress, signalInterrupter());
-  } catch (const scene::FrameSelectionError& e) {
-    const bool frames = e.option() == scene::FrameSelectionError::Option::Frames;
-    throw io::InputError((frames ? "--frames '" + args.frames : "--chunk '" + args.chunk) +
-                         "': " + e.reason());
   } catch (...) {
     progress.endBar();
     throw;

@@ -7,6 +7,7 @@
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/frames.h"
 #include "skelmorph/skin/mesh_io.h"
+#include "skelmorph/skin/profile.h"
 #include "skelmorph/skin/tube.h"
 #include "skelmorph/skin/tube_io.h"
 
@@ -14,30 +15,29 @@ namespace skelmorph::app {
 
 void addTubeCommand(CLI::App& root) {
   struct Args {
-    std::string curve, out, profile;
-    double radius = 0, rotation = 0;
-    int sides = 0;
-    skin::TubeOptions options;  // the defaults --help shows
+    std::string curve, out;
+    double radius = 0;
+    skin::ProfileChoice profile;  // the defaults --help shows
+    skin::TubeOptions options;
     skin::Precision precision = skin::Precision::Float;
     DccOptions dcc;
   };
   auto args = std::make_shared<Args>();
-  args->sides = args->options.profile.size();
-  args->profile = io::nameOf(skin::kProfileShapeNames, skin::ProfileShape::Circle);
   CLI::App* cmd = root.add_subcommand("tube", "Sweep a cross-section along a curve into a mesh");
   cmd->add_option("CURVE", args->curve, "skeleton curve (.xyz or .obj); RPAF frames")->required();
   cmd->add_option("--radius", args->radius, "tube radius (world units), > 0")->required();
-  cmd->add_option("--sides", args->sides, "sides of the circle profile")
+  cmd->add_option("--sides", args->profile.sides, "sides of the circle profile")
       ->check(CLI::Range(3, skin::kMaxProfilePoints))
       ->capture_default_str();
-  cmd->add_option("--profile", args->profile,
+  cmd->add_option("--profile", args->profile.name,
                   "circle, square, or a file of 'y z' lines (a closed polygon, unit scale)")
       ->capture_default_str();
-  cmd->add_option("--rotation", args->rotation, "turn the profile about the tangent (radians)")
+  cmd->add_option("--rotation", args->profile.rotation,
+                  "turn the profile about the tangent (radians)")
       ->capture_default_str();
   addEnumOption(cmd, "--caps", args->options.caps, skin::kCapsNames, "end caps");
   cmd->add_option("--cap-rings", args->options.capRings, "rings of a round cap")
-      ->check(CLI::Range(1, 10000))
+      ->check(CLI::Range(1, skin::kMaxCapRings))
       ->capture_default_str();
   addEnumOption(cmd, "--uv", args->options.uvUnits, skin::kUvUnitsNames,
                 "texture coordinate units: world or normalized");
@@ -52,16 +52,10 @@ void addTubeCommand(CLI::App& root) {
   cmd->callback([args]() {
     if (!(args->radius > 0) || !std::isfinite(args->radius))
       throw io::InputError("--radius must be a positive number of world units");
-    if (!std::isfinite(args->rotation)) throw io::InputError("--rotation must be finite");
+    if (!std::isfinite(args->profile.rotation)) throw io::InputError("--rotation must be finite");
     skin::requireMeshFormat(args->out);  // before any work
     skin::TubeOptions o = args->options;
-    if (const auto shape = io::valueOf(skin::kProfileShapeNames, args->profile)) {
-      o.profile = skin::Profile::named(*shape, args->sides);
-      if (args->rotation != 0 || *shape == skin::ProfileShape::Square)
-        o.profile = skin::Profile::polygon(o.profile.points(), args->rotation);
-    } else {
-      o.profile = skin::Profile::fromFile(args->profile, args->rotation);
-    }
+    o.profile = skin::resolveProfile(args->profile);
     o.radius = morph::ScalarField::constant(args->radius);
     o.onTightBend = [&](const skin::TightBend& b) {
       std::cerr << "skelmorph: warning: " << args->curve << ": tight bend at vertex " << b.vertex
@@ -76,8 +70,8 @@ void addTubeCommand(CLI::App& root) {
     const std::vector<morph::Vec3> points = readCurveArg(args->curve, args->dcc.object(0, 1));
     // A closed curve (last point = first): a tube closed on itself, on frames that close.
     o.closed = morph::isClosed(points);
-    morph::Curve curve{points, o.closed ? morph::closedFrames(points, morph::FrameType::Rpaf)
-                                        : morph::computeFrames(points, morph::FrameType::Rpaf)};
+    const morph::Curve curve{points,
+                             morph::polylineFrames(points, morph::FrameType::Rpaf, o.closed)};
     o.interrupter = signalInterrupter();
     // Written as it is swept: the mesh is never held whole (skin/tube_io.h).
     skin::writeTube(args->out, curve, o, args->dcc.upAxis(), args->precision);

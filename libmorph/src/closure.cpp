@@ -257,6 +257,10 @@ std::vector<Quat> closedFrames(const std::vector<Vec3>& points, FrameType type, 
   return frames;
 }
 
+std::vector<Quat> polylineFrames(const std::vector<Vec3>& points, FrameType type, bool closed) {
+  return closed ? closedFrames(points, type) : computeFrames(points, type);
+}
+
 namespace {
 
 // The least change of lengths and progressions that closes a chain (closure.h). Unknowns

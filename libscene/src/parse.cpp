@@ -642,31 +642,28 @@ class Parser {
       tube.options.closed = s.skeletons[tube.skeleton].options.blend.closed;  // no caps then
       skin::TubeOptions& o = tube.options;
       o.radius = field(require(*t, "radius", w), w + " radius", 0.0, true);
-      const int sides = t->get("sides")
-                            ? integer(*t->get("sides"), w + " sides", 3, skin::kMaxProfilePoints)
-                            : o.profile.size();  // TubeOptions' default
-      const double rotation =
-          t->get("rotation") ? number(*t->get("rotation"), w + " rotation") : 0.0;
+      skin::ProfileChoice profile;
+      if (const toml::node* f = t->get("sides"))
+        profile.sides = integer(*f, w + " sides", 3, skin::kMaxProfilePoints);
+      if (const toml::node* f = t->get("rotation")) profile.rotation = number(*f, w + " rotation");
       try {
-        o.profile = skin::Profile::named(skin::ProfileShape::Circle, sides);
         if (const toml::node* p = t->get("profile")) {
           if (p->is_string()) {
-            o.profile =
-                skin::Profile::named(choice(*p, w + " profile", skin::kProfileShapeNames), sides);
+            profile.name = io::nameOf(skin::kProfileShapeNames,
+                                      choice(*p, w + " profile", skin::kProfileShapeNames));
           } else if (const toml::array* a = p->as_array()) {
-            std::vector<skin::Vec2> poly;
+            profile.polygon.emplace();
             for (const toml::node& q : *a) {
               const toml::array* yz = q.as_array();
               if (!yz || yz->size() != 2) fail(q.source(), w + " profile points must be [y, z]");
-              poly.push_back(
+              profile.polygon->push_back(
                   skin::Vec2(number((*yz)[0], w + " profile"), number((*yz)[1], w + " profile")));
             }
-            o.profile = skin::Profile::polygon(poly);
           } else {
             fail(p->source(), w + " profile must be \"circle\", \"square\" or [[y, z], ...]");
           }
         }
-        if (rotation != 0) o.profile = skin::Profile::polygon(o.profile.points(), rotation);
+        o.profile = skin::resolveProfile(profile);
       } catch (const SceneError&) {
         throw;
       } catch (const io::InputError& e) {
@@ -676,7 +673,7 @@ class Parser {
         o.caps = choice(*f, w + " caps", skin::kCapsNames);
       }
       if (const toml::node* f = t->get("cap_rings"))
-        o.capRings = integer(*f, w + " cap_rings", 1, 10000);
+        o.capRings = integer(*f, w + " cap_rings", 1, skin::kMaxCapRings);
       if (const toml::node* f = t->get("uv"))
         o.uvUnits = choice(*f, w + " uv", skin::kUvUnitsNames);
       if (const toml::node* f = t->get("limit_radius"))

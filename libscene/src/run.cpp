@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -371,6 +372,12 @@ void writeSequence(const PreparedScene& p, const std::string& dir, bool skipExis
 }
 
 }  // namespace
+
+double memoryBytes(double gib, const std::string& what) {
+  if (!(gib > 0) || !std::isfinite(gib))
+    throw io::InputError(what + " must be a positive number of GiB");
+  return gib * double(1 << 30);
+}
 
 std::vector<int> runFrames(const Scene& s, const RunOptions& options) {
   using Option = FrameSelectionError::Option;

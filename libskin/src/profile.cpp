@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -150,6 +151,20 @@ Profile Profile::polygon(std::vector<Vec2> points, double rotation) {
 
 Profile Profile::named(ProfileShape shape, int sides) {
   return shape == ProfileShape::Square ? square() : circle(sides);
+}
+
+Profile resolveProfile(const ProfileChoice& c) {
+  if (c.sides < 3 || c.sides > kMaxProfilePoints)
+    throw InvalidOptions("sides must be in [3, " + std::to_string(kMaxProfilePoints) + "], got " +
+                         std::to_string(c.sides));
+  if (c.polygon) return Profile::polygon(*c.polygon, c.rotation);
+  const std::optional<ProfileShape> shape = io::valueOf(kProfileShapeNames, c.name);
+  if (!shape) return Profile::fromFile(c.name, c.rotation);
+  Profile p = Profile::named(*shape, c.sides);
+  // A polygon again: the square's (or a turned circle's) points checked as any polygon's.
+  if (c.rotation != 0 || *shape == ProfileShape::Square)
+    return Profile::polygon(p.points(), c.rotation);
+  return p;
 }
 
 Profile Profile::fromFile(const std::string& path, double rotation) {

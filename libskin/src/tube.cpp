@@ -71,8 +71,7 @@ std::vector<Quat> edgeFrames(const morph::Curve& curve, const TubeOptions& o) {
   if (static_cast<int>(frames.size()) != n)
     throw InvalidOptions("tube skeleton has " + std::to_string(n) + " edges but " +
                          std::to_string(frames.size()) + " frames");
-  if (o.capRings < 1)
-    throw InvalidOptions("capRings must be >= 1, got " + std::to_string(o.capRings));
+  requireCapRings(o.capRings, "capRings");
   o.radius.validate("tube radius field");
   if (o.radius.empty()) throw InvalidOptions("tube radius field is empty");
   for (std::size_t k = 0; k < o.radius.value.size(); ++k)
@@ -556,6 +555,12 @@ class TubeSource final : public detail::MeshSource {
 };
 
 }  // namespace
+
+void requireCapRings(int rings, const std::string& what) {
+  if (rings < 1 || rings > kMaxCapRings)
+    throw InvalidOptions(what + " must be in [1, " + std::to_string(kMaxCapRings) + "], got " +
+                         std::to_string(rings));
+}
 
 TubeSize tubeSize(std::size_t points, const TubeOptions& o) {
   const std::size_t n = points - 1, M = static_cast<std::size_t>(o.profile.size());

@@ -392,3 +392,62 @@ def test_times_changed_by_another_thread_mid_call_do_not_reach_the_blend():
     finally:
         stop.set()
         writer.join()
+
+
+# ---- one rule, one message: the module and the command line say the library's words -------
+
+@pytest.mark.parametrize("kw,args,message", [
+    ({"frames": (4, 9)}, ["--frames", "4-9"],
+     "frames 4-9 are outside the scene's frames 1-6 ([timeline] frames of "),
+    ({"chunk": (3, 3)}, ["--chunk", "3/3"], "chunk 3/3: expected I/N, 0 <= I < N"),
+    ({"chunk": (0, 7)}, ["--chunk", "0/7"], "chunk 0/7: 6 frame(s) to split ("),
+    ({"memory": float("nan")}, ["--memory", "nan"], "memory must be a positive number of GiB"),
+    ({"memory": float("inf")}, ["--memory", "inf"], "memory must be a positive number of GiB"),
+])
+def test_a_bad_run_selection_reads_alike_in_the_module_and_the_command_line(
+        tmp_path, kw, args, message):
+    (tmp_path / "s.toml").write_text(SCENE)
+    with pytest.raises(skelmorph.InputError) as e:
+        skelmorph.Scene.load(str(tmp_path / "s.toml")).run(str(tmp_path / "o"), **kw)
+    assert str(e.value).startswith(message), str(e.value)  # not reworded
+    r = subprocess.run([BIN, "run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "c")] + args,
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and message in r.stderr, r.stderr
+    assert not (tmp_path / "o").exists() and not (tmp_path / "c").exists()
+
+
+def test_the_cap_rings_limit_is_the_same_everywhere(tmp_path):
+    with pytest.raises(skelmorph.InputError, match=r"cap_rings must be in \[1, 10000\], got 10001"):
+        skelmorph.tube(K, 0.1, caps="round", cap_rings=10001)
+    assert skelmorph.tube(K, 0.1, sides=3, caps="round", cap_rings=10000).vertices.shape[0] > 0
+    with pytest.raises(skelmorph.InputError, match="cap_rings"):
+        skelmorph.Scene.from_toml(SCENE + "cap_rings = 10001\n")
+    skelmorph.Scene.from_toml(SCENE + "cap_rings = 10000\n")
+    np.savetxt(tmp_path / "k.xyz", K, fmt="%.17g")
+    for rings, code in [(10000, 0), (10001, 2)]:
+        r = subprocess.run([BIN, "tube", tmp_path / "k.xyz", "--radius", "0.1", "--sides", "3",
+                            "--caps", "round", "--cap-rings", str(rings), "-o",
+                            tmp_path / f"k{rings}.obj"], capture_output=True, text=True)
+        assert r.returncode == code, r.stderr
+
+
+def test_a_profile_is_the_same_from_the_module_a_scene_and_the_command_line(tmp_path):
+    # skin::resolveProfile for all three: the square, and a clockwise polygon
+    square = skelmorph.tube(K, 0.1, profile="square")
+    s = skelmorph.Scene.from_toml(SCENE.replace("sides = 8", 'profile = "square"'))
+    assert s.frame(1).tubes["arm_tube"].faces.shape == square.faces.shape
+    np.savetxt(tmp_path / "k.xyz", K, fmt="%.17g")
+    tri = np.array([[0.0, 1.0], [1.0, -1.0], [-1.0, -1.0]])
+    np.savetxt(tmp_path / "tri.txt", tri, fmt="%.17g")
+    r = subprocess.run([BIN, "tube", tmp_path / "k.xyz", "--radius", "0.1", "--profile",
+                        tmp_path / "tri.txt", "-o", tmp_path / "t.obj"], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    mine = skelmorph.tube(K, 0.1, profile=tri)
+    from_file = skelmorph.tube(K, 0.1, profile=str(tmp_path / "tri.txt"))
+    assert np.array_equal(mine.vertices, from_file.vertices)
+    v = np.array([[float(x) for x in ln.split()[1:4]]
+                  for ln in (tmp_path / "t.obj").read_text().splitlines() if ln.startswith("v ")])
+    assert v.shape == mine.vertices.shape and np.allclose(v, mine.vertices, atol=1e-6)
+    with pytest.raises(skelmorph.InputError, match="at least 3 points"):
+        skelmorph.tube(K, 0.1, profile=np.zeros((0, 2)))

@@ -37,4 +37,10 @@ inline std::string quoted(std::string_view s) {
   return out + "'";
 }
 
+/// `text` as a JSON string literal (RFC 8259: quote, backslash and control characters
+/// escaped). A byte that is not part of well-formed UTF-8 (a path is bytes) is written \udcXX,
+/// the lone surrogate of Python's "surrogateescape": the output is always valid JSON, and
+/// os.fsencode(json.loads(...)) gives the path's bytes back.
+std::string jsonString(const std::string& text);
+
 }  // namespace skelmorph::io

@@ -123,4 +123,10 @@ double seamRoll(const std::vector<Quat>& frames);
 /// turns to the roll (2 pi turns), spread alike.
 std::vector<Quat> closedFrames(const std::vector<Vec3>& points, FrameType type, int turns = 0);
 
+/// The adapted frames of a polyline swept or bound on its own (no blend gave it frames):
+/// closedFrames(points, type) when `closed` (a loop; InvalidCurve unless isClosed(points)),
+/// else computeFrames(points, type). What a tube of the command line and of the module is
+/// swept along.
+std::vector<Quat> polylineFrames(const std::vector<Vec3>& points, FrameType type, bool closed);
+
 }  // namespace skelmorph::morph

@@ -52,6 +52,11 @@ struct RunOptions {
   double memory = 0;  ///< bytes the frames in flight may take (0: scene::memoryBudget())
 };
 
+/// `gib` GiB (2^30 bytes) as RunOptions::memory, for the command line's `--memory` and the
+/// module's `memory=`: InputError "WHAT must be a positive number of GiB" unless it is finite
+/// and > 0.
+double memoryBytes(double gib, const std::string& what);
+
 /// Frames or a chunk that a run of the scene cannot take: a range outside the scene's frames
 /// (or empty, or with a step < 1), a chunk of more chunks than frames (or not 0 <= index <
 /// count; checked after the frames). what() names the option ("frames ...", "chunk I/N: ...");

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,10 @@ inline constexpr io::NameTable<ProfileShape, 2> kProfileShapeNames{
 /// and the cap's ear clipping are near-linear in practice, but a tube of more sides than
 /// this is past any use).
 inline constexpr int kMaxProfilePoints = 100'000;
+
+/// The sides of the default circle profile (TubeOptions' profile, `--sides`, a scene's and
+/// the module's `sides`).
+inline constexpr int kDefaultSides = 16;
 
 /// A simple closed polygon in the (y, z) plane of a frame, counter-clockwise seen from the
 /// tangent (+x), at unit scale: the tube radius multiplies it. The polygon is not repeated
@@ -69,6 +74,26 @@ class Profile {
   double perimeter_ = 0, extent_ = 0, area_ = 0;
   bool star_ = false;
 };
+
+/// A tube's cross-section as the command line (`--profile`, `--sides`, `--rotation`), the
+/// Python module (`profile=`, `sides=`) and a scene's [[tube]] (`profile`, `sides`,
+/// `rotation`) name it; resolveProfile makes it a Profile, the one rule for all three.
+struct ProfileChoice {
+  /// "circle" or "square" (kProfileShapeNames); any other name is a profile file's path
+  /// (Profile::fromFile). Unused when `polygon` is given.
+  std::string name{io::nameOf(kProfileShapeNames, ProfileShape::Circle)};
+  /// A polygon's (y, z) points (unit scale), when given: used instead of `name`.
+  std::optional<std::vector<Vec2>> polygon;
+  int sides = kDefaultSides;  ///< the circle's sides, in [3, kMaxProfilePoints]
+  double rotation = 0.0;      ///< radians about the tangent, counter-clockwise seen from +x
+};
+
+/// The profile `choice` names, turned by its rotation: Profile::polygon(polygon, rotation)
+/// for a polygon; the named shape (a circle of `sides`, the square, made a polygon when
+/// turned); else Profile::fromFile(name, rotation). Throws InvalidOptions "sides must be in
+/// [3, 100000], got N" (checked first, whatever the profile), InvalidProfile for a polygon or
+/// file that is no simple polygon, io::InputError for a file that cannot be read.
+Profile resolveProfile(const ProfileChoice& choice);
 
 /// Triangulates a simple counter-clockwise polygon by ear clipping: size() - 2 triangles of
 /// vertex indices, each counter-clockwise.

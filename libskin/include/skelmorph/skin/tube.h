@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/io/names.h"
@@ -30,6 +31,13 @@ inline constexpr io::NameTable<Caps, 3> kCapsNames{
 inline constexpr io::NameTable<UvUnits, 2> kUvUnitsNames{
     {{UvUnits::World, "world"}, {UvUnits::Normalized, "normalized"}}};
 
+/// The most rings a round cap may have (`--cap-rings`, a scene's and the module's
+/// `cap_rings`; buildTube refuses more, and fewer than 1: requireCapRings).
+inline constexpr int kMaxCapRings = 10'000;
+
+/// Throws InvalidOptions "WHAT must be in [1, 10000], got N" unless 1 <= rings <= kMaxCapRings.
+void requireCapRings(int rings, const std::string& what);
+
 /// A place where the tube folds over itself: rings cross inside a bend.
 struct TightBend {
   int vertex = 0;              ///< skeleton vertex index
@@ -40,11 +48,11 @@ struct TightBend {
 };
 
 struct TubeOptions {
-  Profile profile = Profile::circle(16);  ///< cross-section (default: 16-sided circle)
+  Profile profile = Profile::circle(kDefaultSides);  ///< cross-section (default: 16-sided circle)
   /// Radius (world units) over normalised arc length; default 1 everywhere. Values > 0.
   morph::ScalarField radius = morph::ScalarField::constant(1.0);
   Caps caps = Caps::Flat;            ///< default flat
-  int capRings = 8;                  ///< rings of a round cap, pole excluded (>= 1)
+  int capRings = 8;                  ///< rings of a round cap, pole excluded (requireCapRings)
   UvUnits uvUnits = UvUnits::World;  ///< default world units
   /// Where r kappa > 1, shrink the radius at that vertex to just below 1 / kappa.
   bool limitRadius = false;
