@@ -180,11 +180,10 @@ check run-small-memory 0 "$bin" run --out "$tmp/mem" --threads 2 --memory 0.001 
 says run-small-memory "running one frame at a time"
 for f in "$tmp/mem"/*; do cmp -s "$f" "$tmp/out/$(basename "$f")" || { fail=$((fail + 1)); echo "FAIL: $f differs under a small memory budget"; }; done
 check run-bad-memory 2 "$bin" run --out "$tmp/mem" --memory -3
-# nan and inf pass the option parser's "positive": refused as the module refuses them.
-for v in nan inf; do
-  check run-$v-memory 2 "$bin" run --out "$tmp/mem-$v" --memory $v --frames 1-2
-  says run-$v-memory "--memory must be a positive number of GiB"
-done
+# nan passes the option parser's "positive" (it was taken, a budget of nan bytes): refused
+# as the module refuses it.
+check run-nan-memory 2 "$bin" run --out "$tmp/mem-nan" --memory nan --frames 1-2
+says run-nan-memory "--memory must be a positive number of GiB"
 
 # Every scene of scenes/ runs (two frames each) and writes what check announces.
 for scene in "$data"/../../scenes/*.toml; do

@@ -1,4 +1,4 @@
-"""Scene.frame(f)'s curve frames and [[deform]] meshes (python/src/module.cpp, bindScene) over
+"""Scene.frame(f)'s curve frames and [[deform]] meshes (python/src/bind_scene.cpp) over
 scenes/deform_snake.toml: on the rest key's frame the deformed mesh is the input mesh bit for
 bit; on another frame it is what `skelmorph run` writes (the OBJ writer writes the shortest
 round-trip decimal, so the parse is exact); each curve frame is a rotation whose first column
