@@ -33,6 +33,14 @@ py::array meshView(py::handle self, const std::vector<V>& rows, std::size_t colu
   return viewOf(rows.empty() ? nullptr : rows[0].data(), rows.size(), columns, sizeof(V), self);
 }
 
+// The read-only property viewing the Mesh's `rows` (meshView), refusing an uninitialised self.
+template <class T, class M>
+auto meshArray(M skin::Mesh::*rows, std::size_t columns) {
+  return [rows, columns](py::handle self) {
+    return meshView<T>(self, initialised<skin::Mesh>(self, "Mesh").*rows, columns);
+  };
+}
+
 // profile: None (the circle of `sides`), a shape's name or a file's, or a (k, 2) array.
 skin::ProfileChoice profileArg(const py::handle& profile, int sides) {
   skin::ProfileChoice c;
@@ -90,26 +98,10 @@ void bindMesh(py::module_& m) {
                    "copies): vertices (V, 3) float64, faces (F, 3) int32 (counter-"
                    "clockwise seen from outside), normals (V, 3) float32 (unit, "
                    "outward), uv (V, 2) float32 ((0, 2) when the mesh has none).")
-      .def_property_readonly("vertices",
-                             [](py::handle self) {
-                               const Mesh& mesh = initialised<Mesh>(self, "Mesh");
-                               return meshView<double>(self, mesh.positions, 3);
-                             })
-      .def_property_readonly("faces",
-                             [](py::handle self) {
-                               const Mesh& mesh = initialised<Mesh>(self, "Mesh");
-                               return meshView<int>(self, mesh.triangles, 3);
-                             })
-      .def_property_readonly("normals",
-                             [](py::handle self) {
-                               const Mesh& mesh = initialised<Mesh>(self, "Mesh");
-                               return meshView<float>(self, mesh.normals, 3);
-                             })
-      .def_property_readonly("uv",
-                             [](py::handle self) {
-                               const Mesh& mesh = initialised<Mesh>(self, "Mesh");
-                               return meshView<float>(self, mesh.uv, 2);
-                             })
+      .def_property_readonly("vertices", meshArray<double>(&Mesh::positions, 3))
+      .def_property_readonly("faces", meshArray<int>(&Mesh::triangles, 3))
+      .def_property_readonly("normals", meshArray<float>(&Mesh::normals, 3))
+      .def_property_readonly("uv", meshArray<float>(&Mesh::uv, 2))
       .def("volume", method(&skin::signedVolume, "Mesh"),
            "Signed enclosed volume (> 0: outward faces).")
       .def("area", method(&skin::surfaceArea, "Mesh"), "Total area of the triangles.")
