@@ -79,7 +79,7 @@ def convolve(curves: Union[ArrayLike, Sequence[ArrayLike]], radius: Field, voxel
              velocity: str = "velocity", frame: int = 0) -> Mesh: ...
 
 class Frame:
-    frame: int
+    frame: Union[int, float]  # the frame asked for (an int when whole)
     curves: Dict[str, npt.NDArray[np.float64]]  # skeleton name -> (n, 3)
     # skeleton name -> (n - 1, 3, 3): one rotation an edge, columns T, N, B,
     # as Blender.evaluate(return_frames=True) gives them
@@ -116,7 +116,7 @@ class Scene:
     def tubes(self) -> List[str]: ...
     @property
     def convolutions(self) -> List[str]: ...
-    def frame(self, frame: int) -> Frame: ...
+    def frame(self, frame: float) -> Frame: ...  # whole or fractional (sub-frames)
     # frames: a frame, a range, or (first, last[, step]); chunk: (index, count).
     def run(self, out: Optional[str] = None, *, threads: Optional[int] = None,
             chunk: Optional[Tuple[int, int]] = None,

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "arrays.h"
+#include "bind_mesh.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/names.h"
 #include "skelmorph/morph/closure.h"
@@ -36,31 +37,14 @@ struct LiveBuffers {
   std::vector<Eigen::Vector3f> positions32;  ///< builder.mesh().positions rounded to float
 };
 
-template <class E, std::size_t N>
-E nameArg(const io::NameTable<E, N>& table, const std::string& name, const char* what) {
-  if (const auto v = io::valueOf(table, name)) return *v;
-  std::string names;
-  for (std::size_t k = 0; k < N; ++k)
-    names += std::string(k ? (k + 1 == N ? " or " : ", ") : "") + "'" + table[k].name + "'";
-  throw io::InputError(std::string(what) + " must be " + names + ", got '" + name + "'");
-}
-
 class PyTubeBuilder {
  public:
-  PyTubeBuilder(ProfileArg profileArg, const py::handle& radius, int sides, const std::string& caps,
+  PyTubeBuilder(const py::handle& radius, int sides, const std::string& caps,
                 const py::handle& profile, int capRings, const std::string& uv, bool limitRadius,
                 std::optional<bool> closed)
       : closed_(closed), buffers_(std::make_shared<LiveBuffers>()) {
-    // skelmorph.tube's rules (module.cpp tube()), in its order.
-    skin::TubeOptions& o = buffers_->builder.options();
-    o.profile = profileArg(profile, sides);
-    o.radius = fieldArg(radius, "radius", true, morph::ScalarField::Interp::Linear);
-    o.caps = nameArg(skin::kCapsNames, caps, "caps");
-    o.uvUnits = nameArg(skin::kUvUnitsNames, uv, "uv");
-    if (capRings < 1 || capRings > 10000)
-      throw io::InputError("cap_rings must be in [1, 10000], got " + std::to_string(capRings));
-    o.capRings = capRings;
-    o.limitRadius = limitRadius;
+    buffers_->builder.options() =
+        tubeOptionsArg(radius, sides, caps, profile, capRings, uv, limitRadius);
   }
 
   bool build(const py::handle& curve) {
@@ -69,9 +53,7 @@ class PyTubeBuilder {
       throw py::value_error("TubeBuilder.build: this builder is building in another thread");
     std::vector<morph::Vec3> points = pointsArg(curve, "curve");
     morph::validatePolyline(points, "curve");
-    const bool closed = closed_ ? *closed_ : morph::isClosed(points);
-    if (closed && !morph::isClosed(points))
-      throw io::InputError("closed=True needs a closed curve (the last point equal to the first)");
+    const bool closed = closedArg(closed_, points);
     skin::TubeOptions o = buffers_->builder.options();
     o.closed = closed;
     const skin::TubeSize size = skin::tubeSize(points.size(), o);
@@ -92,8 +74,7 @@ class PyTubeBuilder {
       b.builder.options().closed = closed;
       b.builder.options().interrupter = &stop;
       try {
-        const morph::Curve c{points, closed ? morph::closedFrames(points, morph::FrameType::Rpaf)
-                                            : morph::computeFrames(points, morph::FrameType::Rpaf)};
+        const morph::Curve c{points, morph::polylineFrames(points, morph::FrameType::Rpaf, closed)};
         b.builder.build(c);
       } catch (...) {
         b.builder.options().interrupter = nullptr;
@@ -164,7 +145,7 @@ auto guarded(F get) {
 
 }  // namespace
 
-void bindLive(py::module_& m, ProfileArg profileArg) {
+void bindLive(py::module_& m) {
   static_assert(sizeof(std::array<int, 3>) == 12 && sizeof(Eigen::Vector3f) == 12, "packed rows");
   py::class_<PyTubeBuilder>(
       m, "TubeBuilder",
@@ -173,11 +154,11 @@ void bindLive(py::module_& m, ProfileArg profileArg) {
       "written only when they change (build returns True). The arrays are read-only views of "
       "the builder's buffers: a build of the same size writes new values into them; after a "
       "build of another size the views taken before keep the old values (and their memory).")
-      .def(py::init([profileArg](const py::handle& radius, int sides, const std::string& caps,
-                                 const py::handle& profile, int capRings, const std::string& uv,
-                                 bool limitRadius, std::optional<bool> closed) {
-             return std::make_unique<PyTubeBuilder>(profileArg, radius, sides, caps, profile,
-                                                    capRings, uv, limitRadius, closed);
+      .def(py::init([](const py::handle& radius, int sides, const std::string& caps,
+                       const py::handle& profile, int capRings, const std::string& uv,
+                       bool limitRadius, std::optional<bool> closed) {
+             return std::make_unique<PyTubeBuilder>(radius, sides, caps, profile, capRings, uv,
+                                                    limitRadius, closed);
            }),
            "radius"_a, py::kw_only(), "sides"_a = 16, "caps"_a = "flat", "profile"_a = py::none(),
            "cap_rings"_a = 8, "uv"_a = "world", "limit_radius"_a = false, "closed"_a = py::none(),
