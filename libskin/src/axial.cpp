@@ -5,6 +5,7 @@
 #include <tbb/partitioner.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -25,7 +26,8 @@ using morph::Vec3;
 
 namespace {
 
-constexpr double kAdapted = 1e-6;  // how far a frame's first column may be off its edge
+constexpr double kAdapted = 1e-6;        // how far a frame's first column may be off its edge
+constexpr std::size_t kPoseBlock = 512;  // edges a block of fillPose
 
 // The bisector of the joint between edges of tangents Ta, Tb (frame Ra of the first): where
 // the curve reverses, Ra's normal (any direction across both edges would do).
@@ -69,6 +71,8 @@ void setEdge(AxialPose::Edge& E, const Quat& R, const Vec3& bs, const Vec3& be, 
 }
 
 // The sweep of a curve with n + 1 points and n adapted frames (skin/axial.h), into pose.edges.
+// Edges and joints are independent: made in parallel blocks (the same operations on each, so
+// the same bits), the arc lengths summed and a bad frame reported in order after them.
 void fillPose(const std::vector<Vec3>& p, const std::vector<Quat>& frames, bool closed,
               AxialPose& pose, const std::string& what) {
   const std::size_t n = p.size() - 1;
@@ -79,23 +83,41 @@ void fillPose(const std::vector<Vec3>& p, const std::vector<Quat>& frames, bool 
   edges.resize(n);
   std::vector<Quat>& R = pose.frames;  // the adapted frames (the curve's own, or its given ones)
   if (&R != &frames) R.resize(n);
-  double s = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<double>& off = pose.rolls;  // first: each frame's first column off its edge
+  off.resize(n + 1);
+  pose.bisectors.resize(n + 1);
+  const auto blocks = [&](std::size_t count, const auto& body) {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, count, kPoseBlock),
+        [&](const auto& r) {
+          for (std::size_t i = r.begin(); i < r.end(); ++i)
+            body(i);
+        },
+        tbb::simple_partitioner());
+  };
+  blocks(n, [&](std::size_t i) {
     AxialPose::Edge& E = edges[i];
-    E.P = p[i], E.e = p[i + 1] - p[i], E.length = E.e.norm(), E.s0 = s;
-    s += E.length;
+    E.P = p[i], E.e = p[i + 1] - p[i], E.length = E.e.norm();
     const Vec3 T = E.e / E.length;
     const Quat q = frames[i].normalized();
     const Vec3 c = morph::firstColumn(q);
-    if (!q.coeffs().allFinite() || (c - T).norm() > kAdapted)
+    off[i] = q.coeffs().allFinite() ? (c - T).norm() : std::numeric_limits<double>::quiet_NaN();
+    R[i] = (Quat::FromTwoVectors(c, T) * q).normalized();
+  });
+  double s = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(off[i] <= kAdapted))
       throw InvalidOptions(
           what + ": frame " + std::to_string(i) + " is not adapted to edge " + std::to_string(i) +
-          " (its first column is off the edge's direction by " + io::number((c - T).norm()) + ")");
-    R[i] = (Quat::FromTwoVectors(c, T) * q).normalized();
+          " (its first column is off the edge's direction by " + io::number(off[i]) + ")");
+    edges[i].s0 = s;
+    s += edges[i].length;
   }
   const auto T = [&](std::size_t i) { return Vec3(edges[i].e / edges[i].length); };
   // Joint j's bisector and roll (joint 0 and n: the ends, or a loop's seam joint).
-  const auto joint = [&](std::size_t j, Vec3& b, double& rho) {
+  blocks(n + 1, [&](std::size_t j) {
+    Vec3& b = pose.bisectors[j];
+    double& rho = pose.rolls[j];
     if (!closed && (j == 0 || j == n)) {
       b = T(j == 0 ? 0 : n - 1), rho = 0;
       return;
@@ -103,15 +125,11 @@ void fillPose(const std::vector<Vec3>& p, const std::vector<Quat>& frames, bool 
     const std::size_t a = j == 0 || j == n ? n - 1 : j - 1, c = j == n ? 0 : j;
     b = bisector(T(a), T(c), R[a]);
     rho = jointRoll(T(a), R[a], T(c), R[c], b);
-  };
-  Vec3 bs, be;
-  double rs = 0, re = 0;
-  joint(0, bs, rs);
-  for (std::size_t i = 0; i < n; ++i) {
-    joint(i + 1, be, re);
-    setEdge(edges[i], R[i], bs, be, rs, re);
-    bs = be, rs = re;
-  }
+  });
+  blocks(n, [&](std::size_t i) {
+    setEdge(edges[i], R[i], pose.bisectors[i], pose.bisectors[i + 1], pose.rolls[i],
+            pose.rolls[i + 1]);
+  });
 }
 
 double smoothFall(double distance, const AxialOptions& o) {

@@ -33,9 +33,12 @@ Quat unitQuat(const double q[4]) {
 
 }  // namespace
 
-// Vertices [begin, end) in chunks of kLanes: their frames' quaternions gathered from the edges,
-// then turned into rotations and applied in loops the compiler vectorises (the same operations
-// as axial::frameQuat and axial::rotationOf, in the same order), then placed and written.
+// Vertices [begin, end) in chunks of kLanes: their frames' quaternions from the edges, then
+// turned into rotations and applied in loops the compiler vectorises (the same operations as
+// axial::frameQuat and axial::rotationOf, in the same order), then placed and written. A run of
+// vertices on one edge (a mesh's rings, in file order) takes that edge's coefficients once, in
+// a vectorised loop; a chunk on one edge is placed in one too. Every path computes the same
+// expressions in the same order, so the bits do not depend on the path.
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
@@ -44,26 +47,44 @@ void AxialBinding::deformRange(const AxialPose& pose, std::size_t begin, std::si
                                std::vector<std::uint32_t>* folds) const {
   constexpr int K = kLanes;
   alignas(64) double u[K], r[K], q[4][K], g[4][K], d[3][K], nl[3][K];
+  alignas(64) std::int32_t edge[K];
   for (std::size_t c0 = begin; c0 < end; c0 += K) {
     const int m = static_cast<int>(std::min<std::size_t>(K, end - c0));
+    const Bound* bc = bound_.get() + c0;
+    bool whole = true;  // every vertex of weight 1: no rest to blend with
     for (int j = 0; j < m; ++j) {
-      const Bound& b = bound_[c0 + j];
-      const std::int32_t i = b.edge < 0 ? -1 - b.edge : b.edge;
-      const axial::Edge& E = pose.edges[i];
-      const double uj = b.u;
-      u[j] = uj;
-      r[j] = E.k0 + uj * (E.k1 + uj * E.k2);
-      for (int k = 0; k < 4; ++k) {
-        q[k][j] = E.A0[k] + uj * (E.A1[k] + uj * E.A2[k]);
-        g[k][j] = E.g0[k] + uj * E.dg[k];
-      }
-      const double sc = scale ? (1 - uj) * (*scale)[i] + uj * (*scale)[i + 1] : 1.0;
+      const Bound& b = bc[j];
+      edge[j] = b.edge < 0 ? -1 - b.edge : b.edge;
+      u[j] = b.u;
       for (int k = 0; k < 3; ++k)
-        d[k][j] = scale ? b.d[k] * sc : b.d[k];
-      if (normals)
+        d[k][j] = b.d[k];
+      whole &= b.slot < 0;
+    }
+    // Runs of vertices on one edge (a mesh's rings, in file order) take its coefficients once.
+    int runs = 0;
+    for (int j0 = 0, j1; j0 < m; j0 = j1, ++runs) {
+      for (j1 = j0 + 1; j1 < m && edge[j1] == edge[j0];)
+        ++j1;
+      const axial::Edge& E = pose.edges[edge[j0]];
+      for (int j = j0; j < j1; ++j) {
+        const double uj = u[j];
+        r[j] = E.k0 + uj * (E.k1 + uj * E.k2);
+        for (int k = 0; k < 4; ++k) {
+          q[k][j] = E.A0[k] + uj * (E.A1[k] + uj * E.A2[k]);
+          g[k][j] = E.g0[k] + uj * E.dg[k];
+        }
+      }
+    }
+    if (scale)
+      for (int j = 0; j < m; ++j) {
+        const double sc = (1 - u[j]) * (*scale)[edge[j]] + u[j] * (*scale)[edge[j] + 1];
+        for (int k = 0; k < 3; ++k)
+          d[k][j] *= sc;
+      }
+    if (normals)
+      for (int j = 0; j < m; ++j)
         for (int k = 0; k < 3; ++k)
           nl[k][j] = localNormals_[c0 + j][k];
-    }
     const auto rotate = [&](auto withNormals) {
       for (int j = 0; j < m; ++j) {
         const double nn = std::sqrt(r[j]);
@@ -93,37 +114,59 @@ void AxialBinding::deformRange(const AxialPose& pose, std::size_t begin, std::si
       rotate(std::true_type{});
     else
       rotate(std::false_type{});
-    for (int j = 0; j < m; ++j) {
-      const std::size_t v = c0 + j;
-      const Bound& b = bound_[v];
-      const bool end = b.edge < 0;
-      const std::int32_t i = end ? -1 - b.edge : b.edge;
-      const axial::Edge& E = pose.edges[i];
-      const Vec3 o(d[0][j], d[1][j], d[2][j]);
-      const Partial* part = b.slot < 0 ? nullptr : &partial_[b.slot];
-      if (part && part->weight == 0) {
-        positions[v] = part->x;
-        if (normals) normals[v] = part->n;
-        continue;
+    if (runs == 1 && whole && !folds) {  // x' = C'(u) + F'(u) d, as axial::placeAt(E, u) + o
+      const axial::Edge& E = pose.edges[edge[0]];
+      double* out = positions[c0].data();
+      for (int j = 0; j < m; ++j)
+        for (int k = 0; k < 3; ++k)
+          out[3 * j + k] = (E.P[k] + u[j] * E.e[k]) + d[k][j];
+      if (normals) {
+        double* on = normals[c0].data();
+        for (int j = 0; j < m; ++j)
+          for (int k = 0; k < 3; ++k)
+            on[3 * j + k] = nl[k][j];
       }
-      if (folds && !end && axial::foldRatio(E, u[j], o) >= 1)
-        folds->push_back(static_cast<std::uint32_t>(v));
-      const Vec3 x = axial::placeAt(E, u[j]) + o;
-      if (!part) {
-        positions[v] = x;
-        if (normals) normals[v] = Vec3(nl[0][j], nl[1][j], nl[2][j]);
-        continue;
-      }
-      const double w = part->weight;
-      positions[v] = (1 - w) * part->x + w * x;
-      if (normals) {  // the rest normal turned by slerp(identity, F' F^T, w)
-        double qr[4];
-        axial::frameQuat(rest_.edges[i], u[j], qr);
-        const double qd[4] = {q[0][j], q[1][j], q[2][j], q[3][j]};
-        const Quat turn = unitQuat(qd) * unitQuat(qr).conjugate();
-        normals[v] = morph::slerp(Quat::Identity(), turn, w) * part->n;
-      }
+      continue;
     }
+    for (int j = 0; j < m; ++j) {
+      const double qd[4] = {q[0][j], q[1][j], q[2][j], q[3][j]};
+      placeOne(pose, c0 + j, u[j], Vec3(d[0][j], d[1][j], d[2][j]), qd,
+               normals ? Vec3(nl[0][j], nl[1][j], nl[2][j]) : Vec3::Zero(), positions, normals,
+               folds);
+    }
+  }
+}
+
+// Vertex v of a chunk the fast path does not take: at rest (weight 0), blended (0 < weight <
+// 1), or looked at for folds. `o` = F'(u) d, `qd` F'(u)'s quaternion, `n` F'(u) F(u)^T n.
+void AxialBinding::placeOne(const AxialPose& pose, std::size_t v, double u, const Vec3& o,
+                            const double qd[4], const Vec3& n, Vec3* positions, Vec3* normals,
+                            std::vector<std::uint32_t>* folds) const {
+  const Bound& b = bound_[v];
+  const bool end = b.edge < 0;
+  const std::int32_t i = end ? -1 - b.edge : b.edge;
+  const axial::Edge& E = pose.edges[i];
+  const Partial* part = b.slot < 0 ? nullptr : &partial_[b.slot];
+  if (part && part->weight == 0) {
+    positions[v] = part->x;
+    if (normals) normals[v] = part->n;
+    return;
+  }
+  if (folds && !end && axial::foldRatio(E, u, o) >= 1)
+    folds->push_back(static_cast<std::uint32_t>(v));
+  const Vec3 x = axial::placeAt(E, u) + o;
+  if (!part) {
+    positions[v] = x;
+    if (normals) normals[v] = n;
+    return;
+  }
+  const double w = part->weight;
+  positions[v] = (1 - w) * part->x + w * x;
+  if (normals) {  // the rest normal turned by slerp(identity, F' F^T, w)
+    double qr[4];
+    axial::frameQuat(rest_.edges[i], u, qr);
+    const Quat turn = unitQuat(qd) * unitQuat(qr).conjugate();
+    normals[v] = morph::slerp(Quat::Identity(), turn, w) * part->n;
   }
 }
 

@@ -94,7 +94,9 @@ struct AxialPose {
     double s0 = 0, length = 0;  // arc length at P, |e|
   };
   std::vector<Edge> edges;
-  std::vector<morph::Quat> frames;  // the curve's own frames when it came without any
+  std::vector<morph::Quat> frames;     // the curve's own frames when it came without any
+  std::vector<morph::Vec3> bisectors;  // b_j, one a joint (kept: pose() allocates nothing)
+  std::vector<double> rolls;           // rho_j, one a joint
 };
 
 /// Per-deform options.
@@ -178,6 +180,9 @@ class AxialBinding {
   void deformRange(const AxialPose& pose, std::size_t begin, std::size_t end,
                    morph::Vec3* positions, morph::Vec3* normals, const std::vector<double>* scale,
                    std::vector<std::uint32_t>* folds) const;
+  void placeOne(const AxialPose& pose, std::size_t v, double u, const morph::Vec3& o,
+                const double qd[4], const morph::Vec3& n, morph::Vec3* positions,
+                morph::Vec3* normals, std::vector<std::uint32_t>* folds) const;
 
   int points_ = 0;
   bool closed_ = false;
