@@ -4,12 +4,16 @@
 //  - BM_AxialDeform/normals: one frame (pose + deform, all threads), timed beside a memcpy of
 //    the bytes the deform reads and writes, in the same iteration: the counter vsMemcpy is the
 //    ratio of their times (the target: within 4);
+//  - BM_ShuffledAxialDeform/normals: the same with the vertices in a random order, so that no
+//    run of consecutive vertices lies on one edge (the kernel's slow path: docs/deform.md);
 //  - BM_AxialBind: binding the mesh (the tree of the edges and a search a vertex).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include "skelmorph/morph/frames.h"
@@ -50,8 +54,23 @@ const Scene& scene() {
   return s;
 }
 
-void BM_AxialDeform(benchmark::State& state) {
-  const Scene& s = scene();
+// The scene's vertices and normals in a fixed random order (xorshift, Fisher-Yates).
+const Scene& shuffled() {
+  static const Scene s = [] {
+    Scene c = scene();
+    std::uint64_t x = 88172645463325252u;
+    for (std::size_t i = c.vertices.size() - 1; i > 0; --i) {
+      x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+      const std::size_t j = x % (i + 1);
+      std::swap(c.vertices[i], c.vertices[j]);
+      std::swap(c.normals[i], c.normals[j]);
+    }
+    return c;
+  }();
+  return s;
+}
+
+void deformAgainstMemcpy(benchmark::State& state, const Scene& s) {
   const bool withNormals = state.range(0) != 0;
   const skin::AxialBinding b(s.vertices, s.rest, {}, withNormals ? &s.normals : nullptr);
   const std::size_t V = s.vertices.size();
@@ -81,6 +100,14 @@ void BM_AxialDeform(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(read + written));
 }
 
+void BM_AxialDeform(benchmark::State& state) {
+  deformAgainstMemcpy(state, scene());
+}
+
+void BM_ShuffledAxialDeform(benchmark::State& state) {
+  deformAgainstMemcpy(state, shuffled());
+}
+
 void BM_AxialBind(benchmark::State& state) {
   const Scene& s = scene();
   for (auto _ : state) {
@@ -93,6 +120,12 @@ void BM_AxialBind(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_AxialDeform)
+    ->ArgName("normals")
+    ->Arg(0)
+    ->Arg(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShuffledAxialDeform)
     ->ArgName("normals")
     ->Arg(0)
     ->Arg(1)

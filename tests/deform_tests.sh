@@ -48,6 +48,11 @@ small "$(measure arc "$tmp/k1.obj")" 3e-3 && ok || bad "keys at t = 1: distance 
 # A zone smaller than the bar's radius: nothing moves (weight 0 keeps the input's text).
 check zone 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --zone 0.05 -o "$tmp/zone.obj"
 cmp -s <(grep '^v ' "$tmp/bar.obj") <(grep '^v ' "$tmp/zone.obj") && ok || bad "zone 0.05: vertices at 0.1 moved"
+# A falloff as a percentage of the zone (skin::parseFalloff): 50% of 0.08 is 0.04 world units.
+check falloff-percent 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --zone 0.08 --falloff 50% -o "$tmp/fp.obj"
+check falloff-world 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --zone 0.08 --falloff 0.04 -o "$tmp/fw.obj"
+cmp -s "$tmp/fp.obj" "$tmp/fw.obj" && ok || bad "--falloff 50% of --zone 0.08 is not --falloff 0.04"
+cmp -s "$tmp/fp.obj" "$tmp/bar.obj" && bad "--zone 0.08 --falloff 50%: nothing moved" || ok
 
 # Bad input: exit 2, the message names it, no file.
 check no-target 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" -o "$tmp/x.obj"
@@ -62,6 +67,10 @@ check bad-zone 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/
 says bad-zone "--zone"
 check nan-falloff 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --falloff nan -o "$tmp/x.obj"
 says nan-falloff "--falloff"
+check text-falloff 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --falloff 20x -o "$tmp/x.obj"
+says text-falloff "--falloff is '20x'"
+check percent-no-zone 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --falloff 20% -o "$tmp/x.obj"
+says percent-no-zone "of the zone"
 head -10 "$tmp/arc.xyz" >"$tmp/short.xyz"
 check count-mismatch 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/short.xyz" -o "$tmp/x.obj"
 says count-mismatch "--samples"

@@ -394,6 +394,51 @@ TEST(Axial, ZoneFalloffAndWeights) {
   }
 }
 
+// A falloff given as a percentage of the zone ("80%": 0.8 of it, skin::parseFalloff, the rule
+// scenes, the command line and Python share) is that many world units of falloff.
+TEST(Axial, FalloffAsAPercentageOfTheZone) {
+  const std::vector<Vec3> rest = segment(4, 41);
+  std::vector<Vec3> target, v;
+  for (const Vec3& p : rest)
+    target.emplace_back(p.x(), 0.2 * std::sin(p.x()), 0.1 * p.x() * p.x());
+  for (double d : {0.1, 0.4, 0.6})
+    for (int k = 0; k < 20; ++k)
+      v.emplace_back(0.1 + 0.19 * k, d * std::cos(0.3 * k), d * std::sin(0.3 * k));
+  AxialOptions percent, world;
+  percent.zone = world.zone = 0.25;
+  skin::parseFalloff(" 80 %", percent);
+  EXPECT_TRUE(percent.falloffOfZone);
+  EXPECT_EQ(percent.falloff, 0.8);
+  world.falloff = 0.8 * 0.25;
+  EXPECT_EQ(skin::resolveFalloff(percent).falloff, world.falloff);
+  const AxialBinding a(v, curveOf(rest), percent), b(v, curveOf(rest), world);
+  EXPECT_EQ(a.summary().partial, 20u);
+  EXPECT_EQ(a.summary().still, 20u);
+  EXPECT_NEAR(a.place(20).weight, 1 - 0.75 * 0.75 * (3 - 2 * 0.75), 1e-12);  // t = 0.15 / 0.2
+  std::vector<Vec3> pa, pb;
+  a.deform(curveOf(target), pa);
+  b.deform(curveOf(target), pb);
+  EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Vec3)), 0);
+  // World units as before; a number's text alike.
+  AxialOptions o;
+  skin::parseFalloff("0.25", o);
+  EXPECT_FALSE(o.falloffOfZone);
+  EXPECT_EQ(o.falloff, 0.25);
+  for (const char* bad :
+       {"", "%", "abc", "20%%", "-1", "-5%", "inf", "nan%", "1e400", "0.2x", "2,5"})
+    EXPECT_THROW(skin::parseFalloff(bad, o, "--falloff"), skin::InvalidOptions) << bad;
+  try {
+    skin::parseFalloff("x%", o, "--falloff");
+  } catch (const skin::InvalidOptions& e) {
+    EXPECT_NE(std::string(e.what()).find("--falloff is 'x%'"), std::string::npos) << e.what();
+  }
+  AxialOptions noZone;
+  skin::parseFalloff("20%", noZone);
+  EXPECT_THROW(skin::resolveFalloff(noZone),
+               skin::InvalidOptions);  // a fraction of an infinite zone
+  EXPECT_THROW(AxialBinding(v, curveOf(rest), noZone), skin::InvalidOptions);
+}
+
 // A linear twist of the target's frames (angle k s) turns the bar's cross-sections by k s.
 TEST(Axial, TwistAndScaleFields) {
   const double L = 4, k = 1.0;

@@ -195,6 +195,8 @@ TEST(SceneDeform, BadTablesNamePlaces) {
       {kDeform + "zone = -1.5\n", "zone", at + 3},
       {kDeform + "zone = nan\n", "zone must be finite", at + 3},
       {kDeform + "falloff = nan\n", "falloff must be finite", at + 3},
+      {kDeform + "falloff = \"20%\"\n", "falloff is 20% of the zone, but the zone is inf", at + 3},
+      {kDeform + "zone = 1\nfalloff = \"20 percent\"\n", "falloff is '20 percent'", at + 4},
       {kDeform + "format = \"ply\"\n", "own format", at + 3},
       {kDeform + "radius = 1\n", "unknown key 'radius'", at + 3},
       {"name = \"spine\"\nskeleton = \"spine\"\nmesh = \"body.obj\"\n", "used twice", at},
@@ -212,6 +214,17 @@ TEST(SceneDeform, BadTablesNamePlaces) {
           << e.what();
     }
   }
+}
+
+// falloff = "50%" is half the zone, in world units once read (so the record, which hashes the
+// falloff, holds the distance the files are made of): as falloff = 0.05, to the bit.
+TEST(SceneDeform, FalloffAsAPercentageOfTheZone) {
+  const Folder percent(kDeform + "zone = 0.1\nfalloff = \"50%\"\n"),
+      world(kDeform + "zone = 0.1\nfalloff = 0.05\n");
+  const scene::Scene a = scene::load(percent.scene), b = scene::load(world.scene);
+  ASSERT_EQ(a.deforms.size(), 1u);
+  EXPECT_EQ(a.deforms[0].options.falloff, b.deforms[0].options.falloff);
+  EXPECT_FALSE(a.deforms[0].options.falloffOfZone);
 }
 
 // --skip-existing keeps the current deform files and rewrites them once the mesh changed.

@@ -23,6 +23,7 @@ struct DeformArgs {
   std::optional<double> t;
   int samples = 0;
   skin::AxialOptions axial;     // the defaults --help shows
+  std::string falloff = "0";    // as given: world units, or "20%" of the zone
   morph::BlendOptions options;  // for --keys
   morph::UpAxis up = morph::UpAxis::Z;
 };
@@ -117,8 +118,9 @@ void addDeformCommand(CLI::App& root) {
   cmd->add_option("--zone", args->axial.zone,
                   "vertices within this distance of the curve follow it (world units; default "
                   "every vertex)");
-  cmd->add_option("--falloff", args->axial.falloff,
-                  "beyond --zone the weight falls smoothly to 0 over this distance (world units)")
+  cmd->add_option("--falloff", args->falloff,
+                  "beyond --zone the weight falls smoothly to 0 over this distance: world units "
+                  "(0.25), or a percentage of --zone (20%)")
       ->capture_default_str();
   cmd->add_option("--object", args->object, "the OBJ object of MESH to deform, by its 'o' name")
       ->each([args](const std::string&) { args->objectGiven = true; });
@@ -134,8 +136,8 @@ void addDeformCommand(CLI::App& root) {
       throw io::InputError("give --rest REST --to CURVE, or --keys K0 K1 --t T");
     if (!(args->axial.zone > 0) || std::isnan(args->axial.zone))
       throw io::InputError("--zone must be a positive distance in world units");
-    if (!(args->axial.falloff >= 0) || !std::isfinite(args->axial.falloff))
-      throw io::InputError("--falloff must be a finite distance >= 0 in world units");
+    skin::parseFalloff(args->falloff, args->axial, "--falloff");  // the library's rule
+    args->axial = skin::resolveFalloff(args->axial);
     deform(*args);
   });
 }

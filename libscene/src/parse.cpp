@@ -17,6 +17,7 @@
 #include "skelmorph/morph/rotation.h"
 #include "skelmorph/morph/shapes.h"
 #include "skelmorph/scene/record.h"
+#include "skelmorph/skin/error.h"
 #include "skelmorph/vdb/velocity.h"
 
 namespace skelmorph::scene {
@@ -744,8 +745,7 @@ class Parser {
       deformRest(*t, w, s.skeletons[d.skeleton], d);
       if (const toml::node* f = t->get("zone"))
         d.options.zone = number(*f, w + " zone", 0.0, 1e308, true);
-      if (const toml::node* f = t->get("falloff"))
-        d.options.falloff = number(*f, w + " falloff", 0.0, 1e308);
+      deformFalloff(*t, w, d);
       d.format = d.mesh->format;
       if (const toml::node* f = t->get("format")) {
         const io::Format asked = choice(*f, w + " format", kDeformFormatNames);
@@ -756,6 +756,23 @@ class Parser {
                                 "input kept as the template of its topology, UVs and normals)");
       }
       s.deforms.push_back(std::move(d));
+    }
+  }
+
+  // A [[deform]]'s falloff: a number (world units) or "20%" of its zone (skin::parseFalloff),
+  // kept in world units (the records hash what the files are made of).
+  void deformFalloff(const toml::table& t, const std::string& w, Deform& d) const {
+    const toml::node* f = t.get("falloff");
+    if (!f) return;
+    if (!f->is_string()) {
+      d.options.falloff = number(*f, w + " falloff", 0.0, 1e308);
+      return;
+    }
+    try {
+      skin::parseFalloff(text(*f, w + " falloff"), d.options, "falloff");
+      d.options = skin::resolveFalloff(d.options);
+    } catch (const skin::InvalidOptions& e) {
+      fail(f->source(), w + " " + e.what());
     }
   }
 

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -140,6 +141,8 @@ double smoothFall(double distance, const AxialOptions& o) {
 }
 
 void checkOptions(const AxialOptions& o) {
+  if (o.falloffOfZone)
+    throw InvalidOptions("falloff: a fraction of the zone left unresolved (resolveFalloff)");
   if (!(o.zone > 0))
     throw InvalidOptions("zone must be > 0 (world units; infinite for no zone), got " +
                          io::number(o.zone));
@@ -177,11 +180,43 @@ void checkVertices(const std::vector<Vec3>& vertices, const std::vector<Vec3>* n
 
 }  // namespace
 
+void parseFalloff(const std::string& text, AxialOptions& options, const std::string& what) {
+  const std::size_t first = text.find_first_not_of(" \t");
+  std::size_t last = text.find_last_not_of(" \t");
+  const bool percent = last != std::string::npos && text[last] == '%';
+  if (percent) last = last > first ? text.find_last_not_of(" \t", last - 1) : std::string::npos;
+  double value = std::numeric_limits<double>::quiet_NaN();
+  if (first != std::string::npos && last != std::string::npos && last >= first) {
+    const char* begin = text.data() + first;
+    const char* end = text.data() + last + 1;
+    const auto [stop, error] = std::from_chars(begin, end, value);  // not the locale's
+    if (error != std::errc() || stop != end) value = std::numeric_limits<double>::quiet_NaN();
+  }
+  if (!std::isfinite(value) || !(value >= 0))
+    throw InvalidOptions(what + " is '" + text +
+                         "': give a distance >= 0 in world units (0.25) or a percentage of the "
+                         "zone (20%)");
+  options.falloff = percent ? value / 100 : value;
+  options.falloffOfZone = percent;
+}
+
+AxialOptions resolveFalloff(const AxialOptions& options) {
+  AxialOptions o = options;
+  if (!o.falloffOfZone) return o;
+  if (!(o.zone > 0) || !std::isfinite(o.zone))
+    throw InvalidOptions("falloff is " + io::number(100 * o.falloff) +
+                         "% of the zone, but the zone is " + io::number(o.zone) +
+                         ": give a finite zone > 0, or the falloff in world units");
+  o.falloff = o.falloff * o.zone;
+  o.falloffOfZone = false;
+  return o;
+}
+
 AxialBinding::AxialBinding(const std::vector<Vec3>& vertices, const morph::Curve& rest,
                            const AxialOptions& options, const std::vector<Vec3>* normals,
                            const std::vector<double>* weights, const io::Interrupter* interrupter)
-    : options_(options) {
-  checkOptions(options);
+    : options_(resolveFalloff(options)) {
+  checkOptions(options_);
   morph::validatePolyline(rest.points, "rest curve");
   checkVertices(vertices, normals, weights);
   points_ = static_cast<int>(rest.points.size());

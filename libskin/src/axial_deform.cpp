@@ -26,6 +26,7 @@ namespace {
 
 constexpr std::size_t kBlock = 8192;  // vertices between two polls of the interrupter
 constexpr int kLanes = 64;            // vertices a chunk of deformRange
+constexpr int kRun = 8;  // a chunk's runs on one edge at least this long on average: taken whole
 
 Quat unitQuat(const double q[4]) {
   return Quat(q[0], q[1], q[2], q[3]).normalized();
@@ -51,30 +52,40 @@ void AxialBinding::deformRange(const AxialPose& pose, std::size_t begin, std::si
   for (std::size_t c0 = begin; c0 < end; c0 += K) {
     const int m = static_cast<int>(std::min<std::size_t>(K, end - c0));
     const Bound* bc = bound_.get() + c0;
-    bool whole = true;  // every vertex of weight 1: no rest to blend with
+    // Runs of vertices on one edge (a mesh's rings, in file order) take its coefficients once,
+    // in a vectorised loop; chunks of short runs (a mesh in no order along the curve) gather
+    // them vertex by vertex as they are read (a vectorised loop a run of one or two is slower).
+    int runs = 1;
+    bool whole = bc[0].slot < 0;  // every vertex of weight 1: no rest to blend with
+    for (int j = 1; j < m; ++j) {
+      runs += bc[j].edge != bc[j - 1].edge;
+      whole &= bc[j].slot < 0;
+    }
+    const auto coefficients = [&](const axial::Edge& E, int j) {
+      const double uj = u[j];
+      r[j] = E.k0 + uj * (E.k1 + uj * E.k2);
+      for (int k = 0; k < 4; ++k) {
+        q[k][j] = E.A0[k] + uj * (E.A1[k] + uj * E.A2[k]);
+        g[k][j] = E.g0[k] + uj * E.dg[k];
+      }
+    };
+    const bool byRuns = runs * kRun <= m;
     for (int j = 0; j < m; ++j) {
       const Bound& b = bc[j];
       edge[j] = b.edge < 0 ? -1 - b.edge : b.edge;
       u[j] = b.u;
       for (int k = 0; k < 3; ++k)
         d[k][j] = b.d[k];
-      whole &= b.slot < 0;
+      if (!byRuns) coefficients(pose.edges[edge[j]], j);
     }
-    // Runs of vertices on one edge (a mesh's rings, in file order) take its coefficients once.
-    int runs = 0;
-    for (int j0 = 0, j1; j0 < m; j0 = j1, ++runs) {
-      for (j1 = j0 + 1; j1 < m && edge[j1] == edge[j0];)
-        ++j1;
-      const axial::Edge& E = pose.edges[edge[j0]];
-      for (int j = j0; j < j1; ++j) {
-        const double uj = u[j];
-        r[j] = E.k0 + uj * (E.k1 + uj * E.k2);
-        for (int k = 0; k < 4; ++k) {
-          q[k][j] = E.A0[k] + uj * (E.A1[k] + uj * E.A2[k]);
-          g[k][j] = E.g0[k] + uj * E.dg[k];
-        }
+    if (byRuns)
+      for (int j0 = 0, j1; j0 < m; j0 = j1) {
+        for (j1 = j0 + 1; j1 < m && edge[j1] == edge[j0];)
+          ++j1;
+        const axial::Edge& E = pose.edges[edge[j0]];
+        for (int j = j0; j < j1; ++j)
+          coefficients(E, j);
       }
-    }
     if (scale)
       for (int j = 0; j < m; ++j) {
         const double sc = (1 - u[j]) * (*scale)[edge[j]] + u[j] * (*scale)[edge[j] + 1];
@@ -114,12 +125,20 @@ void AxialBinding::deformRange(const AxialPose& pose, std::size_t begin, std::si
       rotate(std::true_type{});
     else
       rotate(std::false_type{});
-    if (runs == 1 && whole && !folds) {  // x' = C'(u) + F'(u) d, as axial::placeAt(E, u) + o
-      const axial::Edge& E = pose.edges[edge[0]];
+    if (whole && !folds) {  // x' = C'(u) + F'(u) d, as axial::placeAt(E, u) + o
       double* out = positions[c0].data();
-      for (int j = 0; j < m; ++j)
-        for (int k = 0; k < 3; ++k)
-          out[3 * j + k] = (E.P[k] + u[j] * E.e[k]) + d[k][j];
+      if (runs == 1) {
+        const axial::Edge& E = pose.edges[edge[0]];
+        for (int j = 0; j < m; ++j)
+          for (int k = 0; k < 3; ++k)
+            out[3 * j + k] = (E.P[k] + u[j] * E.e[k]) + d[k][j];
+      } else {
+        for (int j = 0; j < m; ++j) {
+          const axial::Edge& E = pose.edges[edge[j]];
+          for (int k = 0; k < 3; ++k)
+            out[3 * j + k] = (E.P[k] + u[j] * E.e[k]) + d[k][j];
+        }
+      }
       if (normals) {
         double* on = normals[c0].data();
         for (int j = 0; j < m; ++j)

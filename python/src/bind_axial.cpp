@@ -101,8 +101,8 @@ struct PyAxial {
 };
 
 PyAxial makeAxial(const py::handle& vertices, const py::handle& rest, const py::handle& restFrames,
-                  const py::handle& normals, const py::handle& weights, double zone, double falloff,
-                  double ambiguity) {
+                  const py::handle& normals, const py::handle& weights, double zone,
+                  const py::handle& falloff, double ambiguity) {
   const std::vector<Vec3> v = pointsArg(vertices, "vertices", kMaxVertices);
   morph::Curve c{pointsArg(rest, "rest"), {}};
   if (c.points.size() < 2)
@@ -114,7 +114,20 @@ PyAxial makeAxial(const py::handle& vertices, const py::handle& rest, const py::
   std::optional<std::vector<double>> w;
   if (!weights.is_none()) w = valuesArg(weights, "weights", v.size());
   skin::AxialOptions o;
-  o.zone = zone, o.falloff = falloff, o.ambiguity = ambiguity;
+  o.zone = zone, o.ambiguity = ambiguity;
+  // A distance (a number, world units) or a percentage of the zone ("20%"): libskin's rule.
+  if (py::isinstance<py::str>(falloff)) {
+    skin::parseFalloff(falloff.cast<std::string>(), o, "falloff");
+  } else {
+    try {
+      o.falloff = falloff.cast<double>();
+    } catch (const py::cast_error&) {
+      throw io::InputError(
+          "falloff: give a number (world units) or a percentage of the zone "
+          "(\"20%\"), not a " +
+          std::string(py::str(falloff.get_type().attr("__name__"))));
+    }
+  }
   std::shared_ptr<const skin::AxialBinding> b;
   runReleased([&](PythonInterrupter& stop) {
     b = std::make_shared<const skin::AxialBinding>(v, c, o, n ? &*n : nullptr, w ? &*w : nullptr,

@@ -118,6 +118,11 @@ def test_weights_zone_and_normals():
     # a zone smaller than the bar's radius: nothing moves
     zoned = skelmorph.AxialBinding(v, rest, zone=0.1, falloff=0.1)
     assert zoned.deform(target).tobytes() == v.tobytes()
+    # a falloff as a percentage of the zone (libskin's rule): 50% of 0.25 is 0.125
+    percent = skelmorph.AxialBinding(v, rest, zone=0.25, falloff="50%")
+    world = skelmorph.AxialBinding(v, rest, zone=0.25, falloff=0.125)
+    assert percent.deform(target).tobytes() == world.deform(target).tobytes()
+    assert percent.summary["partial"] == world.summary["partial"] > 0
     # without normals, deform returns the positions alone
     assert isinstance(skelmorph.AxialBinding(v, rest).deform(target), np.ndarray)
 
@@ -161,6 +166,9 @@ def test_summary_scale_and_folds():
     (lambda r, v: skelmorph.AxialBinding(v, r, weights=np.full(len(v), 2.0)), "weights"),
     (lambda r, v: skelmorph.AxialBinding(v, r, zone=0.0), "zone"),
     (lambda r, v: skelmorph.AxialBinding(v, r, falloff=-1.0), "falloff"),
+    (lambda r, v: skelmorph.AxialBinding(v, r, falloff="20x"), "falloff"),
+    (lambda r, v: skelmorph.AxialBinding(v, r, falloff=[1]), "falloff"),
+    (lambda r, v: skelmorph.AxialBinding(v, r, falloff="20%"), "zone"),
     (lambda r, v: skelmorph.AxialBinding(v, r, ambiguity=math.nan), "ambiguity"),
     (lambda r, v: skelmorph.AxialBinding(v, r, rest_frames=np.zeros((len(r) - 1, 3, 3))),
      "rest_frames"),

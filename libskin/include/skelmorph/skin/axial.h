@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "skelmorph/io/interrupter.h"
@@ -38,11 +39,27 @@ struct AxialOptions {
   /// 1 - (3 t^2 - 2 t^3), t = (distance - zone) / falloff (world units, >= 0; 0: a hard edge).
   /// Vertices past zone + falloff do not move at all.
   double falloff = 0;
+  /// true: `falloff` is a fraction of `zone` (a rigger's "20%" is 0.2), not world units; the
+  /// zone must then be finite. resolveFalloff() turns it into world units.
+  bool falloffOfZone = false;
   /// Two places on the rest curve whose distances to a vertex agree to this relative
   /// tolerance, and that lie apart along the curve (more than (pi / 2) times the distance),
   /// make the vertex ambiguous (default 1e-6; >= 0).
   double ambiguity = 1e-6;
 };
+
+/// Reads a falloff as scenes, the command line and the Python module take it: a distance in
+/// world units ("0.25", a decimal number as std::from_chars reads it, whatever the locale) or a
+/// percentage of the zone ("20%", fraction 0.2; spaces around the number allowed). Sets
+/// options.falloff and options.falloffOfZone. Throws InvalidOptions naming `what` for anything
+/// else, a negative or non-finite number.
+void parseFalloff(const std::string& text, AxialOptions& options,
+                  const std::string& what = "falloff");
+
+/// `options` with a falloff given as a fraction of the zone turned into world units (falloff *
+/// zone, falloffOfZone false); others as they are. Throws InvalidOptions for a fraction of an
+/// infinite zone (no zone given). AxialBinding calls it; so do callers that record the falloff.
+AxialOptions resolveFalloff(const AxialOptions& options);
 
 /// A vertex and its place on the rest curve (arc length from point 0, world units).
 struct AxialPlace {
