@@ -4,7 +4,9 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
+#include <charconv>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -25,7 +27,8 @@ using morph::Vec3;
 
 namespace {
 
-constexpr double kAdapted = 1e-6;  // how far a frame's first column may be off its edge
+constexpr double kAdapted = 1e-6;        // how far a frame's first column may be off its edge
+constexpr std::size_t kPoseBlock = 512;  // edges a block of fillPose
 
 // The bisector of the joint between edges of tangents Ta, Tb (frame Ra of the first): where
 // the curve reverses, Ra's normal (any direction across both edges would do).
@@ -69,6 +72,8 @@ void setEdge(AxialPose::Edge& E, const Quat& R, const Vec3& bs, const Vec3& be, 
 }
 
 // The sweep of a curve with n + 1 points and n adapted frames (skin/axial.h), into pose.edges.
+// Edges and joints are independent: made in parallel blocks (the same operations on each, so
+// the same bits), the arc lengths summed and a bad frame reported in order after them.
 void fillPose(const std::vector<Vec3>& p, const std::vector<Quat>& frames, bool closed,
               AxialPose& pose, const std::string& what) {
   const std::size_t n = p.size() - 1;
@@ -79,23 +84,41 @@ void fillPose(const std::vector<Vec3>& p, const std::vector<Quat>& frames, bool 
   edges.resize(n);
   std::vector<Quat>& R = pose.frames;  // the adapted frames (the curve's own, or its given ones)
   if (&R != &frames) R.resize(n);
-  double s = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<double>& off = pose.rolls;  // first: each frame's first column off its edge
+  off.resize(n + 1);
+  pose.bisectors.resize(n + 1);
+  const auto blocks = [&](std::size_t count, const auto& body) {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, count, kPoseBlock),
+        [&](const auto& r) {
+          for (std::size_t i = r.begin(); i < r.end(); ++i)
+            body(i);
+        },
+        tbb::simple_partitioner());
+  };
+  blocks(n, [&](std::size_t i) {
     AxialPose::Edge& E = edges[i];
-    E.P = p[i], E.e = p[i + 1] - p[i], E.length = E.e.norm(), E.s0 = s;
-    s += E.length;
+    E.P = p[i], E.e = p[i + 1] - p[i], E.length = E.e.norm();
     const Vec3 T = E.e / E.length;
     const Quat q = frames[i].normalized();
     const Vec3 c = morph::firstColumn(q);
-    if (!q.coeffs().allFinite() || (c - T).norm() > kAdapted)
+    off[i] = q.coeffs().allFinite() ? (c - T).norm() : std::numeric_limits<double>::quiet_NaN();
+    R[i] = (Quat::FromTwoVectors(c, T) * q).normalized();
+  });
+  double s = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(off[i] <= kAdapted))
       throw InvalidOptions(
           what + ": frame " + std::to_string(i) + " is not adapted to edge " + std::to_string(i) +
-          " (its first column is off the edge's direction by " + io::number((c - T).norm()) + ")");
-    R[i] = (Quat::FromTwoVectors(c, T) * q).normalized();
+          " (its first column is off the edge's direction by " + io::number(off[i]) + ")");
+    edges[i].s0 = s;
+    s += edges[i].length;
   }
   const auto T = [&](std::size_t i) { return Vec3(edges[i].e / edges[i].length); };
   // Joint j's bisector and roll (joint 0 and n: the ends, or a loop's seam joint).
-  const auto joint = [&](std::size_t j, Vec3& b, double& rho) {
+  blocks(n + 1, [&](std::size_t j) {
+    Vec3& b = pose.bisectors[j];
+    double& rho = pose.rolls[j];
     if (!closed && (j == 0 || j == n)) {
       b = T(j == 0 ? 0 : n - 1), rho = 0;
       return;
@@ -103,15 +126,11 @@ void fillPose(const std::vector<Vec3>& p, const std::vector<Quat>& frames, bool 
     const std::size_t a = j == 0 || j == n ? n - 1 : j - 1, c = j == n ? 0 : j;
     b = bisector(T(a), T(c), R[a]);
     rho = jointRoll(T(a), R[a], T(c), R[c], b);
-  };
-  Vec3 bs, be;
-  double rs = 0, re = 0;
-  joint(0, bs, rs);
-  for (std::size_t i = 0; i < n; ++i) {
-    joint(i + 1, be, re);
-    setEdge(edges[i], R[i], bs, be, rs, re);
-    bs = be, rs = re;
-  }
+  });
+  blocks(n, [&](std::size_t i) {
+    setEdge(edges[i], R[i], pose.bisectors[i], pose.bisectors[i + 1], pose.rolls[i],
+            pose.rolls[i + 1]);
+  });
 }
 
 double smoothFall(double distance, const AxialOptions& o) {
@@ -122,6 +141,8 @@ double smoothFall(double distance, const AxialOptions& o) {
 }
 
 void checkOptions(const AxialOptions& o) {
+  if (o.falloffOfZone)
+    throw InvalidOptions("falloff: a fraction of the zone left unresolved (resolveFalloff)");
   if (!(o.zone > 0))
     throw InvalidOptions("zone must be > 0 (world units; infinite for no zone), got " +
                          io::number(o.zone));
@@ -159,11 +180,43 @@ void checkVertices(const std::vector<Vec3>& vertices, const std::vector<Vec3>* n
 
 }  // namespace
 
+void parseFalloff(const std::string& text, AxialOptions& options, const std::string& what) {
+  const std::size_t first = text.find_first_not_of(" \t");
+  std::size_t last = text.find_last_not_of(" \t");
+  const bool percent = last != std::string::npos && text[last] == '%';
+  if (percent) last = last > first ? text.find_last_not_of(" \t", last - 1) : std::string::npos;
+  double value = std::numeric_limits<double>::quiet_NaN();
+  if (first != std::string::npos && last != std::string::npos && last >= first) {
+    const char* begin = text.data() + first;
+    const char* end = text.data() + last + 1;
+    const auto [stop, error] = std::from_chars(begin, end, value);  // not the locale's
+    if (error != std::errc() || stop != end) value = std::numeric_limits<double>::quiet_NaN();
+  }
+  if (!std::isfinite(value) || !(value >= 0))
+    throw InvalidOptions(what + " is '" + text +
+                         "': give a distance >= 0 in world units (0.25) or a percentage of the "
+                         "zone (20%)");
+  options.falloff = percent ? value / 100 : value;
+  options.falloffOfZone = percent;
+}
+
+AxialOptions resolveFalloff(const AxialOptions& options) {
+  AxialOptions o = options;
+  if (!o.falloffOfZone) return o;
+  if (!(o.zone > 0) || !std::isfinite(o.zone))
+    throw InvalidOptions("falloff is " + io::number(100 * o.falloff) +
+                         "% of the zone, but the zone is " + io::number(o.zone) +
+                         ": give a finite zone > 0, or the falloff in world units");
+  o.falloff = o.falloff * o.zone;
+  o.falloffOfZone = false;
+  return o;
+}
+
 AxialBinding::AxialBinding(const std::vector<Vec3>& vertices, const morph::Curve& rest,
                            const AxialOptions& options, const std::vector<Vec3>* normals,
                            const std::vector<double>* weights, const io::Interrupter* interrupter)
-    : options_(options) {
-  checkOptions(options);
+    : options_(resolveFalloff(options)) {
+  checkOptions(options_);
   morph::validatePolyline(rest.points, "rest curve");
   checkVertices(vertices, normals, weights);
   points_ = static_cast<int>(rest.points.size());
