@@ -4,11 +4,9 @@ import sys
 
 import bpy
 
+from .scene_text import AddonError  # noqa: F401 (module.AddonError)
+
 ADDON = __package__
-
-
-class AddonError(Exception):
-    """A message for the user (operators report it; never a traceback)."""
 
 
 def _here():

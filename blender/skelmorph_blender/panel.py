@@ -2,6 +2,68 @@
 import bpy
 
 from . import deform, live, module, shapes
+from .scene_text import MIX_OPTIONS
+
+
+def _row(col, s, p, label):
+    # label | value, so that long option names stay readable in a narrow sidebar
+    split = col.split(factor=0.46, align=True)
+    split.label(text=label)
+    split.prop(s, p, text="")
+
+
+SKELETON_ROWS = [("method", "Method"), ("frame_type", "Frame"), ("roll", "Roll"),
+                 ("interpolation", "Interpolation"), ("twist_mode", "Twist"),
+                 ("samples", "Samples"), ("speed", "Speed"), ("self_intersection", "Intersections")]
+TUBE_ROWS = [("radius_start", "Radius start"), ("radius_end", "Radius end"), ("sides", "Sides"),
+             ("profile", "Profile"), ("rotation", "Rotation"), ("caps", "Caps"),
+             ("cap_rings", "Cap rings"), ("uv", "UV"), ("limit_radius", "Limit radius")]
+# The rows of the options a mix takes (scene_text.MIX_OPTIONS; the tube's rotation is a
+# scene's over time: not a mix's).
+MIX_SKELETON_ROWS = [r for r in SKELETON_ROWS if r[0] in MIX_OPTIONS]
+MIX_TUBE_ROWS = [r for r in TUBE_ROWS if r[0] != "rotation"]
+
+
+def draw_options(layout, s, with_frames=False, skeleton_rows=SKELETON_ROWS, tube_rows=TUBE_ROWS):
+    col = layout.column(align=True)
+    if with_frames:
+        _row(col, s, "frames", "Frames")
+        _row(col, s, "name", "Name")
+    col = layout.column(align=True)
+    col.label(text="Skeleton", icon="CURVE_PATH")
+    for p, label in skeleton_rows:
+        _row(col, s, p, label)
+    col = layout.column(align=True)
+    col.prop(s, "use_tube")
+    sub = col.column(align=True)
+    sub.active = s.use_tube
+    for p, label in tube_rows:
+        _row(sub, s, p, label)
+    if "normals" in s.bl_rna.properties:  # the live object's, not an operator's option
+        _row(sub, s, "normals", "Normals")
+
+
+def draw_deform(layout, context):
+    """The deform box of the main panel: the button, and the active deformed mesh's state."""
+    box = layout.box()
+    box.label(text="Deform meshes", icon="MOD_SIMPLEDEFORM")
+    box.operator("skelmorph.deform_selected", text="Deform selected mesh along the live blend",
+                 icon="MOD_CURVE")
+    obj = deform.active_deformed(context)
+    if obj is None:
+        return
+    d = obj.skelmorph_deform
+    box.label(text="%s follows %s" % (obj.name, d.blend.name), icon="LINKED")
+    if d.error:
+        box.label(text=d.error[:120], icon="ERROR")
+    col = box.column(align=True)
+    col.prop(d, "zone")
+    col.prop(d, "falloff")
+    if deform.REST_NORMAL in obj.data.attributes:
+        col.prop(d, "turn_normals")
+    row = box.row(align=True)
+    row.operator("skelmorph.deform_unbind", icon="UNLINKED")
+    row.operator("skelmorph.deform_bake", icon="EXPORT")
 
 
 class SKELMORPH_PT_main(bpy.types.Panel):
@@ -28,7 +90,7 @@ class SKELMORPH_PT_main(bpy.types.Panel):
         box.operator("skelmorph.blend_selected", text="Blend %d selected curves" % n
                      if n else "Blend selected curves", icon="MOD_CURVE").frames = ""
         box.operator("skelmorph.blend_shapes", text="Blend shapes (active = base)", icon="SHAPEKEY_DATA")
-        deform.draw_panel(layout, context)
+        draw_deform(layout, context)
         try:
             module.get()
         except module.AddonError:
@@ -67,7 +129,7 @@ class SKELMORPH_PT_live(bpy.types.Panel):
         row = layout.row(align=True)
         row.operator("skelmorph.update_keys", text="Re-read", icon="FILE_REFRESH")
         row.operator("skelmorph.bake", icon="EXPORT")
-        live.draw_options(layout, s)
+        draw_options(layout, s)
 
 
 class SKELMORPH_PT_shapes(bpy.types.Panel):
@@ -92,7 +154,7 @@ class SKELMORPH_PT_shapes(bpy.types.Panel):
         for t in obj.skelmorph_shapes:  # right-click a slider: Insert Keyframe
             col.prop(t, "weight", text=t.name if t.object else t.name + " (curve removed)", slider=True)
         layout.operator("skelmorph.update_shapes", text="Re-read", icon="FILE_REFRESH")
-        live.draw_options(layout, s, skeleton_rows=shapes.SKELETON_ROWS, tube_rows=shapes.TUBE_ROWS)
+        draw_options(layout, s, skeleton_rows=MIX_SKELETON_ROWS, tube_rows=MIX_TUBE_ROWS)
 
 
 class SKELMORPH_PT_report(bpy.types.Panel):

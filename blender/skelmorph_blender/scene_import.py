@@ -11,8 +11,9 @@ import bpy
 import numpy as np
 from bpy_extras.io_utils import ImportHelper
 
-from . import files, module
+from . import mesh_data, module
 from .module import AddonError
+from .scene_text import loop_edges
 
 ID_KEY, SCENE_KEY = "skelmorph_id", "skelmorph_scene"
 MAX_REPORT = 200
@@ -88,14 +89,7 @@ def _import_mesh(path, fmt):
     if not os.path.isfile(path):
         raise AddonError("missing file " + path)
     if fmt == "off":
-        try:
-            verts, faces = files.read_off(path)
-        except files.FileError as e:
-            raise AddonError(str(e))
-        me = bpy.data.meshes.new(os.path.basename(path))
-        me.from_pydata(verts.tolist(), [], faces)
-        me.validate()
-        return me
+        return mesh_data.mesh_from_file(path, os.path.basename(path))
     before = set(bpy.data.objects)
     try:
         if fmt == "obj":
@@ -111,12 +105,6 @@ def _import_mesh(path, fmt):
         raise AddonError("%s: expected one mesh, the importer made %d objects" % (path, len(new)))
     me = new[0].data
     bpy.data.objects.remove(new[0])
-    return me
-
-
-def _curve_mesh(name, points, edges):
-    me = bpy.data.meshes.new(name)
-    me.from_pydata(np.asarray(points).tolist(), [tuple(e) for e in edges], [])
     return me
 
 
@@ -157,39 +145,34 @@ def _by_kind(entries, kind):
     return {e["name"]: e for e in entries if e["kind"] == kind}
 
 
-def _skeleton_frames(sm, sf, name, first, last, warnings):
-    """(points of every frame, edges) of a skeleton's curve files; a loop (OBJ: its vertices
-    once; .xyz: the first point repeated) as a loop. One frame when the point count changes."""
-    frames, edges = [], None
-    for f in range(first, last + 1):
-        entry = _by_kind(sf.frame(f), "curve")[name]
-        try:
-            pts, e = files.read_curve(entry["path"])
-        except files.FileError as err:
-            raise AddonError(str(err))
-        if entry["ext"] == "xyz" and sm.is_closed(pts):
-            pts, e = files.loop_edges(pts, True)
-        if frames and len(pts) != len(frames[0]):
-            warnings.append("skeleton %s: its point count changes over the frames; imported as "
-                            "frame %d only" % (name, first))
-            return frames[:1], edges
-        if edges is None:
-            edges = e
-        frames.append(pts)
-    return frames, edges
+def check_cache(sm, path, points, first, samples):
+    """Raises AddonError unless `path` is a whole point cache (skelmorph.read_point_cache) of
+    `samples` samples of `points` points from frame `first`: what the Mesh Cache is given."""
+    try:
+        c = sm.read_point_cache(path)
+    except (sm.InputError, OSError) as e:
+        raise AddonError(str(e))
+    s, n = c.samples.shape[0], c.samples.shape[1]
+    if n != points:
+        raise AddonError("%s: %d points a frame, its mesh has %d" % (path, n, points))
+    if s != samples or c.first != first:
+        raise AddonError("%s: %d samples from frame %d; the scene's frames %d-%d need %d from %d"
+                         % (path, s, c.first, first, first + samples - 1, samples, first))
 
 
-def _plan(sm, scene, sf, warnings):
-    """Everything an import reads, checked before Blender's data is changed: the tubes' mesh
-    files and caches, the skeletons' curves, the convolutions' first .vdb (the writer's
-    names, from skelmorph.scene_files)."""
-    first, last = sf.first, sf.last
-    at_first = sf.frame(first)
-    caches = {c["tube"]: c["path"] for c in sf.caches if c["format"] == "pc2"}
-    plan = {"tubes": [], "skeletons": [], "convolutions": []}
-    for name, e in _by_kind(at_first, "tube").items():
+# --- one pair of functions per skin kind: what it reads (checked before Blender's data
+# changes: plan_KIND(sm, scene, sf, at_first, warnings) -> [item]) and the data it makes
+# (build_KIND(sm, item, sf) -> (id, name, data, point cache or None, a write of a file the
+# import makes, run once all data is made, or None)). KINDS lists them.
+
+def _plan_cached_meshes(kind, sf, at_first, warnings):
+    """Frame meshes of `kind` ('tube', 'deform') with their point caches: (name, first
+    frame's file, its format, cache)."""
+    caches = {c["name"]: c["path"] for c in sf.caches if c["format"] == "pc2" and c["kind"] == kind}
+    items = []
+    for name, e in _by_kind(at_first, kind).items():
         if e["ext"] == "stl":
-            warnings.append("tube %s: STL meshes have no point cache; skipped" % name)
+            warnings.append("%s %s: STL meshes have no point cache; skipped" % (kind, name))
             continue
         pc2 = caches.get(name, os.path.join(sf.out, name + ".pc2"))
         if not os.path.isfile(pc2):
@@ -197,71 +180,126 @@ def _plan(sm, scene, sf, warnings):
                              "--out DIR` writes it)" % pc2)
         if not os.path.isfile(e["path"]):
             raise AddonError("missing file " + e["path"])
-        plan["tubes"].append((name, e["path"], e["ext"], pc2))
-    for name in _by_kind(at_first, "curve"):
-        frames, edges = _skeleton_frames(sm, sf, name, first, last, warnings)
-        plan["skeletons"].append((name, frames, edges))
+        items.append((name, e["path"], e["ext"], pc2))
+    return items
+
+
+def plan_tubes(sm, scene, sf, at_first, warnings):
+    return _plan_cached_meshes("tube", sf, at_first, warnings)
+
+
+def plan_deforms(sm, scene, sf, at_first, warnings):
+    return _plan_cached_meshes("deform", sf, at_first, warnings)
+
+
+def _build_cached_mesh(kind):
+    def build(sm, item, sf):
+        name, path, fmt, pc2 = item
+        me = _import_mesh(path, fmt)  # named NAME.####.EXT until it is placed
+        check_cache(sm, pc2, len(me.vertices), sf.first, sf.last - sf.first + 1)
+        return kind + ":" + name, name, me, pc2, None
+    return build
+
+
+def _skeleton_frames(sm, sf, name, warnings):
+    """(points of every frame, edges) of a skeleton's curve files (skelmorph.read_curve: a
+    loop comes back with its first point repeated, and is made a loop). One frame when the
+    point count changes."""
+    frames, edges = [], None
+    for f in range(sf.first, sf.last + 1):
+        entry = _by_kind(sf.frame(f), "curve")[name]
+        try:
+            pts = sm.read_curve(entry["path"])
+        except (sm.InputError, OSError) as err:
+            raise AddonError(str(err))
+        pts, e = loop_edges(pts, sm.is_closed(pts))
+        if frames and len(pts) != len(frames[0]):
+            warnings.append("skeleton %s: its point count changes over the frames; imported as "
+                            "frame %d only" % (name, sf.first))
+            return frames[:1], edges
+        if edges is None:
+            edges = e
+        frames.append(pts)
+    return frames, edges
+
+
+def plan_skeletons(sm, scene, sf, at_first, warnings):
+    return [(name,) + _skeleton_frames(sm, sf, name, warnings) for name in _by_kind(at_first, "curve")]
+
+
+def build_skeleton(sm, item, sf):
+    """The skeleton's edge mesh at the first frame, its frames written as
+    NAME.skeleton.pc2 (skelmorph.write_point_cache)."""
+    name, frames, edges = item
+    pc2 = os.path.join(sf.out, name + ".skeleton.pc2")
+
+    def write():
+        try:
+            sm.write_point_cache(pc2, np.asarray(frames), first=sf.first)
+        except (sm.InputError, sm.OutputError, OSError) as e:
+            raise AddonError("writing %s: %s" % (pc2, e))
+    return "skeleton:" + name, name, mesh_data.curve_mesh(name, frames[0], edges), pc2, write
+
+
+def plan_convolutions(sm, scene, sf, at_first, warnings):
+    """The convolutions' first .vdb files (their sequences)."""
     vdbs = _by_kind(at_first, "vdb")
     if not vdbs and scene.convolutions:
         warnings.append("convolutions %s: the scene writes no .vdb ([output] vdb = false); "
                         "their mesh sequences are not imported" % ", ".join(scene.convolutions))
-    elif vdbs and first < 0:
+    elif vdbs and sf.first < 0:
         warnings.append("convolutions %s: Blender's volume sequences do not load negative "
                         "frame numbers (%s); not imported"
                         % (", ".join(vdbs), os.path.basename(next(iter(vdbs.values()))["path"])))
         vdbs = {}
-    for name, e in vdbs.items():
+    for e in vdbs.values():
         if not os.path.isfile(e["path"]):
             raise AddonError("missing file " + e["path"])
-        plan["convolutions"].append((name, e["path"]))
-    return plan
+    return [(name, e["path"]) for name, e in vdbs.items()]
 
 
-def _volume(name, path, velocity, first, last):
+def build_convolution(sm, item, sf):
+    name, path = item
     vol = bpy.data.volumes.new(name)
     vol.filepath = path
     # The velocity grid is chosen among loaded grids: load the first frame's as a single
     # file (a sequence's original data would load frame 0), then the sequence.
     vol.is_sequence = False
     vol.grids.load()
-    if velocity not in vol.grids:
-        raise AddonError("%s: no grid named %r (%s)" % (path, velocity, vol.grids.error_message
+    if sf.velocity not in vol.grids:
+        raise AddonError("%s: no grid named %r (%s)" % (path, sf.velocity, vol.grids.error_message
                                                          or "grids: " + ", ".join(g.name for g in vol.grids)))
-    vol.velocity_grid = velocity
+    vol.velocity_grid = sf.velocity
     vol.is_sequence = True
-    vol.frame_duration = last - first + 1
-    vol.frame_start = first
-    vol.frame_offset = first - 1  # the file of scene frame f is NAME.f.vdb
+    vol.frame_duration = sf.last - sf.first + 1
+    vol.frame_start = sf.first
+    vol.frame_offset = sf.first - 1  # the file of scene frame f is NAME.f.vdb
     vol.sequence_mode = "EXTEND"
     vol.velocity_unit = "SECOND"  # skelmorph writes world units per second at fps
     vol.velocity_scale = 1.0
-    return vol
+    return "convolution:" + name, name, vol, None, None
 
 
-def _build(plan, sf):
+# In the order objects are made: a new skin kind adds its pair here.
+KINDS = [(plan_tubes, _build_cached_mesh("tube")), (plan_skeletons, build_skeleton),
+         (plan_convolutions, build_convolution), (plan_deforms, _build_cached_mesh("deform"))]
+
+
+def _plan(sm, scene, sf, warnings):
+    """Everything an import reads, checked before Blender's data is changed (the writer's
+    names, from skelmorph.scene_files): one list of items per KINDS entry."""
+    at_first = sf.frame(sf.first)
+    return [plan(sm, scene, sf, at_first, warnings) for plan, _ in KINDS]
+
+
+def _build(sm, plan, sf):
     """The new meshes and volumes (not yet in any object) and the skeletons' caches written;
     raises AddonError naming the file (the caller removes what was made)."""
-    first, last = sf.first, sf.last
-    built = []  # (id, name, data, cache or None)
-    for name, path, fmt, pc2 in plan["tubes"]:
-        me = _import_mesh(path, fmt)  # named NAME.####.EXT until it is placed
-        try:
-            files.check_pc2(pc2, len(me.vertices), first, last - first + 1)
-        except files.FileError as e:
-            raise AddonError(str(e))
-        built.append(("tube:" + name, name, me, pc2))
-    for name, frames, edges in plan["skeletons"]:
-        built.append(("skeleton:" + name, name, _curve_mesh(name, frames[0], edges),
-                      os.path.join(sf.out, name + ".skeleton.pc2")))
-    for name, path in plan["convolutions"]:
-        built.append(("convolution:" + name, name, _volume(name, path, sf.velocity, first, last), None))
-    for name, frames, edges in plan["skeletons"]:
-        pc2 = os.path.join(sf.out, name + ".skeleton.pc2")
-        try:
-            files.write_pc2(pc2, frames, first)
-        except OSError as e:
-            raise AddonError("writing %s: %s" % (pc2, e))
-    return built
+    built = [build(sm, item, sf) for (_, build), items in zip(KINDS, plan) for item in items]
+    for *_, write in built:
+        if write is not None:
+            write()
+    return [b[:4] for b in built]
 
 
 def _load(sm, scene_path, out, run, threads, warnings):
@@ -305,7 +343,7 @@ def import_scene(context, filepath, out="", run=True, up_axis="SCENE", contacts=
     plan = _plan(sm, scene, sf, warnings)
     added = _Added()
     try:
-        built = _build(plan, sf)
+        built = _build(sm, plan, sf)
         if contacts:
             try:
                 report = list(scene.contacts())
@@ -402,14 +440,8 @@ classes = [SKELMORPH_OT_import_scene]
 
 
 def register():
-    S = bpy.types.Scene
-    S.skelmorph_last_scene = bpy.props.StringProperty(name="Scene file", subtype="FILE_PATH")
-    S.skelmorph_last_out = bpy.props.StringProperty(name="Output folder", subtype="DIR_PATH")
-    S.skelmorph_report = bpy.props.StringProperty(name="Report")
     bpy.types.TOPBAR_MT_file_import.append(_menu)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(_menu)
-    for p in ("skelmorph_last_scene", "skelmorph_last_out", "skelmorph_report"):
-        delattr(bpy.types.Scene, p)

@@ -15,7 +15,8 @@ import numpy as np
 
 from . import _skelmorph
 from ._skelmorph import AxialBinding, Frame, InputError, Mesh, OutputError, Scene
-from ._skelmorph import frame_path, is_closed, scene_files  # noqa: F401 (bind_files.cpp)
+from ._skelmorph import (frame_path, is_closed, option_names, read_curve, read_mesh,  # noqa: F401
+                         read_point_cache, scene_files, write_curve, write_point_cache)  # bind_files.cpp
 
 __all__ = [
     "AxialBinding", "Blender", "Frame", "InputError", "Mesh", "Mixer", "OutputError", "Scene",

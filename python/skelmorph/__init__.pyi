@@ -136,11 +136,33 @@ class SceneFiles:  # what scene_files returns (a types.SimpleNamespace)
     first: int
     last: int
     velocity: str  # [output] velocity, the .vdb files' vec3s grid
-    caches: List[Dict[str, str]]  # dicts of tube, format ("pc2" or "mdd"), path
+    # dicts of kind ("tube" or "deform"), name, tube (the name; None for a deform), format
+    # ("pc2" or "mdd"), path
+    caches: List[Dict[str, Optional[str]]]
     # dicts of kind ("curve", "tube", "vdb", ...), name, ext, path, in the order written
     def frame(self, frame: int) -> List[Dict[str, str]]: ...
 
 def scene_files(path: str, out: str) -> SceneFiles: ...  # the scene read as Scene.load
+class PointCache:  # what read_point_cache returns (a types.SimpleNamespace)
+    samples: npt.NDArray[np.float32]  # (S, n, 3), one sample a frame
+    first: int  # the first sample's frame
+    fps: float
+
+def read_point_cache(path: str) -> PointCache: ...  # .pc2 or .mdd, by extension
+def write_point_cache(path: str, samples: npt.NDArray[np.floating], *, first: int = 1,
+                      fps: float = 24.0) -> None: ...  # atomic; .pc2 or .mdd, by extension
+def read_curve(path: str, object: Optional[str] = None) -> npt.NDArray[np.float64]: ...  # .xyz/.obj
+def write_curve(path: str, points: ArrayLike) -> None: ...  # .xyz or .obj, atomic
+
+class MeshFile:  # what read_mesh returns (a types.SimpleNamespace)
+    vertices: npt.NDArray[np.float64]  # (V, 3)
+    face_offsets: npt.NDArray[np.int64]  # (F + 1,)
+    face_vertices: npt.NDArray[np.int32]  # face f: face_vertices[face_offsets[f]:face_offsets[f + 1]]
+
+def read_mesh(path: str) -> MeshFile: ...  # .obj, .ply or .off
+# key (method, frame, roll, interpolation, twist_mode, self_intersection, profile, caps, uv)
+# -> {"names": (name, ...), "default": name}
+def option_names() -> Dict[str, Dict[str, object]]: ...
 # A mesh's vertices bound to a rest curve (docs/deform.md). rest_frames / frames: the curve's
 # (n - 1, 3, 3) frames (columns T, N, B, as Blender.evaluate(return_frames=True) gives them);
 # None frames a curve by its own shape. weights: (V,) in [0, 1]. zone, falloff: world units.

@@ -79,7 +79,7 @@ def state():
     sc = bpy.context.scene
     objs = tuple((o.name, o.data.name if o.data else None,
                   tuple(getattr(m, "filepath", "") for m in o.modifiers),
-                  tuple(getattr(o.skelmorph, p) for p in live.OPTIONS),
+                  tuple(getattr(o.skelmorph, p) for p in addon_text.OPTIONS),
                   tuple(repr(t.weight) for t in o.skelmorph_shapes)) for o in bpy.data.objects)
     return (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.volumes),
             len(bpy.data.collections), len(bpy.data.materials), sc.frame_start, sc.frame_end,
@@ -124,6 +124,7 @@ sm = addon_module.get()
 check(os.path.realpath(sm.__file__).startswith(os.path.realpath(prefix)),
       "the add-on found the installed module by itself: %s" % sm.__file__)
 import skelmorph_blender.live as live  # noqa: E402
+import skelmorph_blender.scene_text as addon_text  # noqa: E402
 
 FIRST, LAST = 1, 12
 with open(scene_src) as f:
@@ -221,7 +222,6 @@ check(maxdiff(wb[0], wb[1]) < 0.11, "up_axis y: the volume's world bounds = the 
 # PLY and OFF tube meshes: the base mesh from the frame file, its vertices (PLY: seam copies
 # included) moved by the Mesh Cache exactly to the .pc2's samples, on the OBJ's surface.
 sys.path.insert(0, os.path.join(prefix, "share", "skelmorph", "blender", "addons"))
-from skelmorph_blender import files as addon_files  # noqa: E402
 for fmt in ("ply", "off"):
     path = os.path.join(tmp, "scene_%s.toml" % fmt)
     with open(path, "w") as f:
@@ -230,7 +230,7 @@ for fmt in ("ply", "off"):
     r = bpy.ops.skelmorph.import_scene(filepath=path, out=out, contacts=False)
     t = next(o for o in bpy.data.objects if o.get("skelmorph_scene") == os.path.abspath(path)
              and o.get("skelmorph_id") == "tube:spine_tube")
-    samples, start = addon_files.read_pc2(os.path.join(out, "spine_tube.pc2"))
+    samples = sm.read_point_cache(os.path.join(out, "spine_tube.pc2")).samples
     for f in (2, 11):
         bscene.frame_set(f)
         ev = evaluated_vertices(t)
@@ -256,22 +256,28 @@ expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=os.pat
 # A truncated or mismatched point cache (docs/reliability.md): refused naming the file, before
 # Blender's data changes (Blender itself would only log "Vertex coordinate read failed").
 import shutil  # noqa: E402
-for case in ("truncated", "points"):
+# The file read by the module (skelmorph.read_point_cache), checked against the mesh and the
+# scene's frames by the add-on.
+for case, want in (("truncated", "truncated point cache"), ("header", "truncated point cache"),
+                   ("points", "points a frame, its mesh has"), ("start", "samples from frame 2")):
     out_bad = os.path.join(tmp, "pc2_" + case)
     shutil.copytree(out_z, out_bad)
     pc2 = os.path.join(out_bad, "spine_tube.pc2")
-    with open(pc2, "r+b") as f:
-        if case == "truncated":
-            f.truncate(os.path.getsize(pc2) - 12)
-        else:
-            head = bytearray(f.read(32))
-            head[16:20] = (int.from_bytes(head[16:20], "little") + 1).to_bytes(4, "little")
-            f.seek(0)
-            f.write(head)
+    good_cache = sm.read_point_cache(pc2).samples
+    if case in ("points", "start"):  # whole caches, of another point count or first frame
+        sm.write_point_cache(pc2, good_cache[:, 1:] if case == "points" else good_cache,
+                             first=2 if case == "start" else FIRST)
+    else:
+        with open(pc2, "r+b") as f:
+            if case == "truncated":
+                f.truncate(os.path.getsize(pc2) - 12)
+            else:  # a header that says one point more a frame than the file holds
+                head = bytearray(f.read(32))
+                head[16:20] = (int.from_bytes(head[16:20], "little") + 1).to_bytes(4, "little")
+                f.seek(0)
+                f.write(head)
     expect_error(lambda: bpy.ops.skelmorph.import_scene(filepath=scene_z, out=out_bad, run=False),
-                 ["spine_tube.pc2", "truncated" if case == "truncated" else "points a frame"],
-                 "import_scene run=False over a %s .pc2" % ("truncated" if case == "truncated"
-                                                            else "wrong point count's"))
+                 ["spine_tube.pc2", want], "import_scene run=False over a .pc2 (%s)" % case)
 check(mod[0].filepath.endswith(os.path.join("z", "spine_tube.pc2")),
       "the tube's Mesh Cache still reads the good folder's cache")
 
@@ -813,9 +819,9 @@ gone = all(getattr(h, "__module__", "").split(".")[0] != "skelmorph_blender"
 addon_utils.enable("skelmorph_blender", default_set=True, handle_error=None)
 ours = [h for h in bpy.app.handlers.frame_change_post
         if getattr(h, "__module__", "").split(".")[0] == "skelmorph_blender"]
-# one handler each for the live objects (live.py) and the meshes following them (deform.py)
-check(gone and len(ours) == 2, "disable removes the frame handlers and properties; enable adds "
-      "one handler each for the live objects and the deformed meshes")
+# one handler for the live objects and the meshes following them (handlers.py)
+check(gone and len(ours) == 1, "disable removes the frame handler and properties; enable adds "
+      "one handler for the live objects and the deformed meshes")
 
 print("addon check: %d failure(s), %.1f s" % (len(failures), time.time() - started))
 sys.exit(1 if failures else 0)

@@ -203,8 +203,8 @@ if "[[deform]]" in toml:
     check(np.abs(got - (want_local @ M[:3, :3].T + M[:3, 3])).max() <= 1e-6,
           "bake: the scene's [[deform]] frame 31 equals the live mesh")
 else:
-    from skelmorph_blender import files  # noqa: E402
-    samples, start = files.read_pc2(pc2)
+    cache = sm.read_point_cache(pc2)
+    samples, start = cache.samples, cache.first
     check(samples.shape == (48, len(pos), 3) and start == 1
           and np.abs(samples[30] - (want_local @ M[:3, :3].T + M[:3, 3])).max() <= 1e-5,
           "bake (this module has no [[deform]]): snake.pc2's frame 31 is the live mesh (world space)")

@@ -1,0 +1,81 @@
+# Curve objects as key curves: the points Blender shows (evaluated), stored on a key and
+# read back.
+import bpy
+import numpy as np
+
+from .scene_text import AddonError, ordered_path
+
+
+def _centre_line_copy(context, obj):
+    """A temporary copy of a bevelled, extruded or filled curve object without them (the key
+    is the centre line), or None when it has none."""
+    data = obj.data
+    if not (data.bevel_depth > 0 or data.extrude > 0 or data.bevel_object is not None
+            or (data.dimensions == "2D" and data.fill_mode != "NONE")):
+        return None
+    tmp_data = data.copy()
+    tmp_data.bevel_depth, tmp_data.extrude, tmp_data.bevel_object = 0.0, 0.0, None
+    if tmp_data.dimensions == "2D":
+        tmp_data.fill_mode = "NONE"
+    tmp = obj.copy()
+    tmp.data = tmp_data
+    context.scene.collection.objects.link(tmp)
+    return tmp
+
+
+def curve_points(context, obj):
+    """The curve as Blender shows it (evaluated depsgraph: resolution, modifiers, shape
+    keys, animation), in world space: an (n, 3) float64 array. Bevel, extrusion and 2D
+    fill are left out (the key is the centre line)."""
+    if obj.type != "CURVE":
+        raise AddonError("%s is a %s, not a curve object" % (obj.name, obj.type.lower()))
+    tmp = _centre_line_copy(context, obj)
+    try:
+        ev = (tmp or obj).evaluated_get(context.evaluated_depsgraph_get())
+        me = ev.to_mesh()
+        try:
+            if me is None or len(me.vertices) < 2:
+                raise AddonError("%s: its evaluated curve has fewer than 2 points" % obj.name)
+            if len(me.polygons):
+                raise AddonError("%s: evaluates to a surface (%d faces)" % (obj.name, len(me.polygons)))
+            n = len(me.vertices)
+            co = np.empty(3 * n, dtype=np.float32)
+            me.vertices.foreach_get("co", co)
+            ed = np.empty(2 * len(me.edges), dtype=np.int32)
+            me.edges.foreach_get("vertices", ed)
+            m = np.array(ev.matrix_world, dtype=np.float64)
+        finally:
+            ev.to_mesh_clear()
+    finally:
+        if tmp is not None:
+            d = tmp.data
+            bpy.data.objects.remove(tmp)
+            bpy.data.curves.remove(d)
+    order = ordered_path(n, ed.reshape(-1, 2).tolist(), obj.name)
+    local = co.reshape(-1, 3).astype(np.float64)[order]
+    return local @ m[:3, :3].T + m[:3, 3]
+
+
+def store_points(item, pts):
+    """A key's (or target's) points, as the ID property "points", its version counted."""
+    item["points"] = [float(x) for x in pts.ravel()]
+    item["version"] = item.get("version", 0) + 1
+
+
+def stored_points(item, what):
+    pts = item.get("points")
+    if pts is None or len(pts) < 6:
+        raise AddonError("%s has no points (Re-read)" % what)
+    return np.asarray(pts.to_list(), dtype=np.float64).reshape(-1, 3)
+
+
+def read_again(context, items):
+    """Every (item, what) whose curve object is read again, stored only when all were read:
+    a failure changes none."""
+    read = []
+    for item, what in items:
+        if item.object is None:
+            raise AddonError("%s has lost its curve object" % what)
+        read.append((item, curve_points(context, item.object)))
+    for item, pts in read:
+        store_points(item, pts)

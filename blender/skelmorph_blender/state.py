@@ -1,0 +1,42 @@
+# The add-on's module state, all of it, in one place. Why there is any: evaluating a live
+# object means building a skelmorph.Scene (or Mixer, or AxialBinding) from its settings,
+# which costs far more than a frame change may; so each is built once and kept until what
+# it was built from changes (the caches below, keyed by object name, each entry with the
+# signature it was built from). And Blender calls a property's update callback on every
+# assignment: while an operator fills in a new object's settings one by one, no
+# re-evaluation may run on the half-filled settings (`suspended`).
+import contextlib
+
+scenes = {}  # live object name -> (signature, (skelmorph.Scene, skeleton, first, last))
+mixers = {}  # blend-shapes object name -> (signature, skelmorph.Mixer)
+bindings = {}  # deformed mesh object name -> (signature, binding, normal binding, loop map)
+# tube mesh name -> (topology key, the UVs last written, loops, polygon count): what the
+# live tube's mesh holds, so that a frame change writes only the positions (mesh_data.py)
+written = {}
+
+_suspend = [False]
+
+
+def suspended():
+    return _suspend[0]
+
+
+@contextlib.contextmanager
+def suspend():
+    """No re-evaluation from property updates inside (an operator filling in settings)."""
+    _suspend[0] = True
+    try:
+        yield
+    finally:
+        _suspend[0] = False
+
+
+def forget(name):
+    """An object's cached values (it was removed, or its data replaced)."""
+    for c in (scenes, mixers, bindings):
+        c.pop(name, None)
+
+
+def clear():
+    for c in (scenes, mixers, bindings, written):
+        c.clear()
