@@ -135,33 +135,39 @@ class SKELMORPH_OT_blend_selected(props.OptionsMixin, bpy.types.Operator):
         return {"FINISHED"}
 
 
-def _read_again(op, context, obj, items):
-    """Update keys / update shapes: the curves read again, the object refreshed."""
-    try:
-        curves.read_again(context, items)
-    except AddonError as e:
-        op.report({"ERROR"}, str(e))
-        return {"CANCELLED"}
-    obj.skelmorph.keys_version += 1
-    handlers.refresh(obj, context.scene)
-    if obj.skelmorph.error:
-        op.report({"ERROR"}, obj.skelmorph.error)
-    return {"FINISHED"}
-
-
-class SKELMORPH_OT_update_keys(bpy.types.Operator):
-    """Read the key curves again (as Blender shows them now)"""
-    bl_idname = "skelmorph.update_keys"
-    bl_label = "Re-read keys"
+class _ReadAgain:
+    """Re-read: the active object's curves read again (as Blender shows them now), stored
+    only when all were read, the object refreshed. find(context) is the object, or None;
+    curve_items(obj) its (item, what) pairs."""
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
-        obj = live.active_live(context)
+        obj = self.find(context)
         if obj is None:
-            self.report({"ERROR"}, "the active object is not a live skelmorph blend")
+            self.report({"ERROR"}, "the active object is not " + self.what)
             return {"CANCELLED"}
-        return _read_again(self, context, obj, [(k, "the key at frame %d" % k.frame)
-                                                for k in obj.skelmorph.keys])
+        try:
+            curves.read_again(context, self.curve_items(obj))
+        except AddonError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        obj.skelmorph.keys_version += 1
+        handlers.refresh(obj, context.scene)
+        if obj.skelmorph.error:
+            self.report({"ERROR"}, obj.skelmorph.error)
+        return {"FINISHED"}
+
+
+class SKELMORPH_OT_update_keys(_ReadAgain, bpy.types.Operator):
+    """Read the key curves again (as Blender shows them now)"""
+    bl_idname = "skelmorph.update_keys"
+    bl_label = "Re-read keys"
+    what = "a live skelmorph blend"
+    find = staticmethod(live.active_live)
+
+    @staticmethod
+    def curve_items(obj):
+        return [(k, "the key at frame %d" % k.frame) for k in obj.skelmorph.keys]
 
 
 class SKELMORPH_OT_contacts(bpy.types.Operator):
@@ -344,19 +350,16 @@ class SKELMORPH_OT_blend_shapes(props.OptionsMixin, bpy.types.Operator):
         return {"FINISHED"}
 
 
-class SKELMORPH_OT_update_shapes(bpy.types.Operator):
+class SKELMORPH_OT_update_shapes(_ReadAgain, bpy.types.Operator):
     """Read the base and target curves again (as Blender shows them now)"""
     bl_idname = "skelmorph.update_shapes"
     bl_label = "Re-read shapes"
-    bl_options = {"REGISTER", "UNDO"}
+    what = "a skelmorph blend-shapes object"
+    find = staticmethod(shapes.active_shapes)
 
-    def execute(self, context):
-        obj = shapes.active_shapes(context)
-        if obj is None:
-            self.report({"ERROR"}, "the active object is not a skelmorph blend-shapes object")
-            return {"CANCELLED"}
-        return _read_again(self, context, obj, [(obj.skelmorph.keys[0], "the base")] +
-                           [(t, "target " + t.name) for t in obj.skelmorph_shapes])
+    @staticmethod
+    def curve_items(obj):
+        return [(obj.skelmorph.keys[0], "the base")] + [(t, "target " + t.name) for t in obj.skelmorph_shapes]
 
 
 # --- deformed meshes --------------------------------------------------------------------

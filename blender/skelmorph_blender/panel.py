@@ -66,11 +66,27 @@ def draw_deform(layout, context):
     row.operator("skelmorph.deform_bake", icon="EXPORT")
 
 
-class SKELMORPH_PT_main(bpy.types.Panel):
-    bl_label = "skelmorph"
+class _Sidebar:
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
     bl_category = "skelmorph"
+
+
+class _ObjectPanel(_Sidebar):
+    """A panel of the active live object that find(context) gives (None: no panel)."""
+
+    @classmethod
+    def poll(cls, context):
+        return cls.find(context) is not None
+
+    def draw(self, context):
+        obj = self.find(context)
+        draw_header(self.layout, obj)
+        self.draw_object(self.layout, obj, obj.skelmorph)
+
+
+class SKELMORPH_PT_main(_Sidebar, bpy.types.Panel):
+    bl_label = "skelmorph"
 
     def draw(self, context):
         layout = self.layout
@@ -105,21 +121,12 @@ def draw_header(layout, obj):
             layout.label(text=line, icon="ERROR" if i == 0 else "BLANK1")
 
 
-class SKELMORPH_PT_live(bpy.types.Panel):
+class SKELMORPH_PT_live(_ObjectPanel, bpy.types.Panel):
     bl_label = "Live blend"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "skelmorph"
+    find = staticmethod(live.active_live)
 
-    @classmethod
-    def poll(cls, context):
-        return live.active_live(context) is not None
-
-    def draw(self, context):
-        layout = self.layout
-        obj = live.active_live(context)
-        s = obj.skelmorph
-        draw_header(layout, obj)
+    @staticmethod
+    def draw_object(layout, obj, s):
         col = layout.column(align=True)
         col.label(text="Keys")
         for k in s.keys:
@@ -132,21 +139,12 @@ class SKELMORPH_PT_live(bpy.types.Panel):
         draw_options(layout, s)
 
 
-class SKELMORPH_PT_shapes(bpy.types.Panel):
+class SKELMORPH_PT_shapes(_ObjectPanel, bpy.types.Panel):
     bl_label = "Blend shapes"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "skelmorph"
+    find = staticmethod(shapes.active_shapes)
 
-    @classmethod
-    def poll(cls, context):
-        return shapes.active_shapes(context) is not None
-
-    def draw(self, context):
-        layout = self.layout
-        obj = shapes.active_shapes(context)
-        s = obj.skelmorph
-        draw_header(layout, obj)
+    @staticmethod
+    def draw_object(layout, obj, s):
         col = layout.column(align=True)
         base = s.keys[0].object if len(s.keys) else None
         w = shapes.weights(obj)
@@ -157,11 +155,8 @@ class SKELMORPH_PT_shapes(bpy.types.Panel):
         draw_options(layout, s, skeleton_rows=MIX_SKELETON_ROWS, tube_rows=MIX_TUBE_ROWS)
 
 
-class SKELMORPH_PT_report(bpy.types.Panel):
+class SKELMORPH_PT_report(_Sidebar, bpy.types.Panel):
     bl_label = "Self-intersection report"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "skelmorph"
 
     def draw(self, context):
         layout = self.layout

@@ -126,6 +126,26 @@ check(os.path.realpath(sm.__file__).startswith(os.path.realpath(prefix)),
 import skelmorph_blender.live as live  # noqa: E402
 import skelmorph_blender.scene_text as addon_text  # noqa: E402
 
+# The enum options offer the module's names (skelmorph.option_names: the libraries' tables), in
+# their order, with the scene's defaults, on the live object and the operators alike; the
+# scene text module needs no Blender.
+names = sm.option_names()
+keys = {**addon_text.SKELETON_KEYS, **addon_text.TUBE_KEYS}
+enums = {}
+for rna in (bpy.types.Object.bl_rna.properties["skelmorph"].fixed_type, bpy.ops.skelmorph.blend_selected.get_rna_type(),
+            bpy.ops.skelmorph.blend_shapes.get_rna_type()):
+    for attr, key in keys.items():
+        p = rna.properties[attr]
+        if p.type == "ENUM":
+            enums.setdefault(key, []).append((tuple(i.identifier for i in p.enum_items), p.default))
+check(set(enums) == set(names) and all(v == [(names[k]["names"], names[k]["default"])] * 3
+                                       for k, v in enums.items()),
+      "the enum options are skelmorph.option_names' (%d options, names and defaults)" % len(names))
+import ast  # noqa: E402
+text_imports = {a.name for n in ast.walk(ast.parse(open(addon_text.__file__).read()))
+                if isinstance(n, (ast.Import, ast.ImportFrom)) for a in n.names}
+check(text_imports <= {"math", "re"}, "scene_text.py imports no Blender (%s)" % sorted(text_imports))
+
 FIRST, LAST = 1, 12
 with open(scene_src) as f:
     scene_text = f.read()
@@ -794,7 +814,9 @@ class FakeLayout:
 
 select(sh, sh)
 shown = []
-panel = type("P", (), {"layout": FakeLayout(shown)})()
+PT = bpy.types.SKELMORPH_PT_shapes
+panel = type("P", (), {"layout": FakeLayout(shown), "find": staticmethod(PT.find),
+                       "draw_object": staticmethod(PT.draw_object)})()
 ok = bpy.types.SKELMORPH_PT_shapes.poll(bpy.context)
 bpy.types.SKELMORPH_PT_shapes.draw(panel, bpy.context)
 sliders = [(d.name, t) for d, n, t, sl in shown if n == "weight" and sl]

@@ -202,6 +202,21 @@ if "[[deform]]" in toml:
     got = np.array([[float(x) for x in ln.split()[1:4]] for ln in open(frame_obj) if ln.startswith("v ")])
     check(np.abs(got - (want_local @ M[:3, :3].T + M[:3, 3])).max() <= 1e-6,
           "bake: the scene's [[deform]] frame 31 equals the live mesh")
+    # Imported back (scene_import.py's deform kind): the first frame's mesh with the stock
+    # Mesh Cache on snake.pc2, at frame 31 the baked frame.
+    r = bpy.ops.skelmorph.import_scene(filepath=os.path.join(bake_dir, "blend.toml"),
+                                       out=os.path.join(bake_dir, "out"), run=False, contacts=False)
+    imp = next((o for o in bpy.data.objects if o.get("skelmorph_id") == "deform:snake"), None)
+    mods = [m for m in imp.modifiers if m.type == "MESH_CACHE"] if imp is not None else []
+    sc.frame_set(31)
+    ev = imp.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh() if imp is not None else None
+    evv = np.array([v.co[:] for v in ev.vertices]) if ev is not None else np.zeros((0, 3))
+    check(r == {"FINISHED"} and len(mods) == 1 and mods[0].filepath == pc2 and evv.shape == got.shape
+          and np.abs(evv - got).max() <= 1e-5,
+          "import_scene of the baked scene: deform snake a mesh with Mesh Cache on snake.pc2, frame 31 "
+          "the baked frame")
+    if ev is not None:
+        imp.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh_clear()
 else:
     cache = sm.read_point_cache(pc2)
     samples, start = cache.samples, cache.first
