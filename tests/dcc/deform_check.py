@@ -202,6 +202,11 @@ if "[[deform]]" in toml:
     got = np.array([[float(x) for x in ln.split()[1:4]] for ln in open(frame_obj) if ln.startswith("v ")])
     check(np.abs(got - (want_local @ M[:3, :3].T + M[:3, 3])).max() <= 1e-6,
           "bake: the scene's [[deform]] frame 31 equals the live mesh")
+    caches = sm.scene_files(os.path.join(bake_dir, "blend.toml"), os.path.join(bake_dir, "out")).caches
+    check({"kind": "deform", "name": "snake", "tube": None, "format": "pc2", "path": pc2} in caches
+          and all(c["kind"] == "tube" and c["tube"] == c["name"] for c in caches if c["path"] != pc2),
+          "scene_files lists the deform's cache under its own name: %s"
+          % [(c["kind"], c["name"]) for c in caches])
     # Imported back (scene_import.py's deform kind): the first frame's mesh with the stock
     # Mesh Cache on snake.pc2, at frame 31 the baked frame.
     r = bpy.ops.skelmorph.import_scene(filepath=os.path.join(bake_dir, "blend.toml"),
