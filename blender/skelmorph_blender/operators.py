@@ -61,18 +61,12 @@ def other_selected(context):
             and not o.skelmorph.is_shapes]
 
 
-class SKELMORPH_OT_blend_selected(props.OptionsMixin, bpy.types.Operator):
-    """Blend the selected curve objects (keys, in name order, at the given frames) into a
-    live skeleton and tube, re-evaluated by skelmorph on every frame change"""
-    bl_idname = "skelmorph.blend_selected"
-    bl_label = "Blend selected curves"
+class _MakeLive(props.OptionsMixin):
+    """An operator that makes (or updates) a live object from the selected curves:
+    _checked(context) refuses before anything changes, _make(context, *checked, made) makes
+    it (what it made in `made`, removed again on a failure), _done(context, obj, checked)
+    reports."""
     bl_options = {"REGISTER", "UNDO"}
-
-    frames: bpy.props.StringProperty(
-        name="Frames", description="The keys' frames, in the curves' name order, e.g. "
-        "'1, 24, 48'; empty: spread over the scene's frame range")
-    name: bpy.props.StringProperty(name="Name", default="blend",
-                                   description="The live object's (and skeleton's) name")
 
     @classmethod
     def poll(cls, context):
@@ -80,6 +74,30 @@ class SKELMORPH_OT_blend_selected(props.OptionsMixin, bpy.types.Operator):
 
     def invoke(self, context, event):
         return context.window_manager.invoke_props_dialog(self, width=360)
+
+    def execute(self, context):
+        made = []
+        try:
+            checked = self._checked(context)
+            obj = self._make(context, *checked, made)
+        except Exception as e:  # a report, never a traceback; nothing made is left
+            remove_made(made)
+            self.report({"ERROR"}, error_text(e))
+            return {"CANCELLED"}
+        return self._done(context, obj, checked)
+
+
+class SKELMORPH_OT_blend_selected(_MakeLive, bpy.types.Operator):
+    """Blend the selected curve objects (keys, in name order, at the given frames) into a
+    live skeleton and tube, re-evaluated by skelmorph on every frame change"""
+    bl_idname = "skelmorph.blend_selected"
+    bl_label = "Blend selected curves"
+
+    frames: bpy.props.StringProperty(
+        name="Frames", description="The keys' frames, in the curves' name order, e.g. "
+        "'1, 24, 48'; empty: spread over the scene's frame range")
+    name: bpy.props.StringProperty(name="Name", default="blend",
+                                   description="The live object's (and skeleton's) name")
 
     def draw(self, context):
         panel.draw_options(self.layout, self, with_frames=True)
@@ -118,15 +136,8 @@ class SKELMORPH_OT_blend_selected(props.OptionsMixin, bpy.types.Operator):
             s.is_live = True
         return finish_made(obj, context.scene)
 
-    def execute(self, context):
-        made = []
-        try:
-            curves_, frames, keys = self._checked(context)
-            obj = self._make(context, curves_, frames, keys, made)
-        except Exception as e:  # a report, never a traceback; nothing made is left
-            remove_made(made)
-            self.report({"ERROR"}, error_text(e))
-            return {"CANCELLED"}
+    def _done(self, context, obj, checked):
+        curves_, frames, keys = checked
         for o in context.selected_objects:
             o.select_set(False)
         obj.select_set(True)
@@ -270,22 +281,14 @@ def _shape_targets(context):
     return base, targets
 
 
-class SKELMORPH_OT_blend_shapes(props.OptionsMixin, bpy.types.Operator):
+class SKELMORPH_OT_blend_shapes(_MakeLive, bpy.types.Operator):
     """Blend shapes: the active curve object is the base, the other selected curves are
     targets mixed in by weights (sliders, keyable); run again to update"""
     bl_idname = "skelmorph.blend_shapes"
     bl_label = "Blend shapes"
-    bl_options = {"REGISTER", "UNDO"}
 
     name: bpy.props.StringProperty(name="Name", default="",
                                    description="The object's name (empty: BASE_shapes)")
-
-    @classmethod
-    def poll(cls, context):
-        return context.mode == "OBJECT"
-
-    def invoke(self, context, event):
-        return context.window_manager.invoke_props_dialog(self, width=360)
 
     def draw(self, context):
         self.layout.prop(self, "name")
@@ -335,15 +338,7 @@ class SKELMORPH_OT_blend_shapes(props.OptionsMixin, bpy.types.Operator):
         state.mixers[obj.name] = (shapes.signature(obj), m)  # the mixer checked above
         return finish_made(obj, context.scene)
 
-    def execute(self, context):
-        made = []
-        try:
-            checked = self._checked(context)
-            obj = self._make(context, *checked, made)
-        except Exception as e:  # a report, never a traceback; nothing made is left
-            remove_made(made)
-            self.report({"ERROR"}, error_text(e))
-            return {"CANCELLED"}
+    def _done(self, context, obj, checked):
         base, targets = checked[0], checked[1]
         self.report({"INFO"}, "%s: base %s, %d target(s) %s"
                     % (obj.name, base.name, len(targets), ", ".join(o.name for o in targets)))
