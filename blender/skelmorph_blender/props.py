@@ -6,6 +6,7 @@
 import bpy
 
 from . import handlers, module, state
+from .scene_text import OPTIONS
 
 
 def _changed(self, context):
@@ -100,7 +101,6 @@ class LiveOptionsMixin:
 def copy_options(dst, src):
     """The options of `src` (an operator, an object's settings) set on `dst`, without
     re-evaluating on each (the caller refreshes once)."""
-    from .scene_text import OPTIONS
     with state.suspend():
         for o in OPTIONS:
             setattr(dst, o, getattr(src, o))

@@ -1,9 +1,11 @@
 # bpy.ops.skelmorph.import_scene: a scene's output folder as Blender objects (docs/dcc.md).
-# One object per skin: tubes are the first frame's mesh with the stock Mesh Cache modifier on
-# NAME.pc2, convolutions a Volume on the VDB sequence with its velocity grid, skeletons an
-# edge mesh with Mesh Cache on NAME.skeleton.pc2 (written here from the curve files).
-# Objects are found again by their custom properties skelmorph_scene and skelmorph_id, so a
-# second import updates them.
+# One object per skin: tubes and deformed meshes are the first frame's mesh with the stock
+# Mesh Cache modifier on NAME.pc2, convolutions a Volume on the VDB sequence with its velocity
+# grid, skeletons an edge mesh with Mesh Cache on NAME.skeleton.pc2 (written here from the
+# curve files). One plan/build pair of functions per skin kind (KINDS). Files are read and
+# written through the module (skelmorph.scene_files, read_point_cache, read_curve, read_mesh,
+# write_point_cache). Objects are found again by their custom properties skelmorph_scene and
+# skelmorph_id, so a second import updates them.
 import math
 import os
 
