@@ -17,7 +17,8 @@ import numpy as np
 # only the one-call forms blend and blend_weighted.
 from ._skelmorph import AxialBinding, Blender, Frame, InputError, Mesh, Mixer, OutputError, Scene
 from ._skelmorph import convolve, tube
-from ._skelmorph import frame_path, is_closed, scene_files  # noqa: F401 (bind_files.cpp)
+from ._skelmorph import (frame_path, is_closed, option_names, read_curve, read_mesh,  # noqa: F401
+                         read_point_cache, scene_files, write_curve, write_point_cache)  # bind_files.cpp
 from ._skelmorph import TubeBuilder  # bind_live.cpp
 
 __all__ = [
