@@ -144,6 +144,20 @@ void mixJointsQ(std::size_t m, std::size_t K, const double* weights, std::size_t
 void mixValues(std::size_t count, std::size_t m, std::size_t K, const double* weights,
                std::size_t stride, const double* values, double* out);
 
+/// q unchanged, but opaque to the optimiser: an empty asm that takes and gives back its four
+/// values in SSE registers (no instruction). Stored as frames[i] in the chain below, R would
+/// otherwise start GCC 12's SLP vectoriser (-O3) on the four adjacent stores: it rebuilt the
+/// whole product R_{i-1} q_i a second time in packed form (unpck/shuf, a spill) beside the scalar
+/// one the tangent and the next step need, and BM_BlendQ/1e6 took 1.37x as long (the regression
+/// of 00830e3, which moved the chain here; docs/performance.md "The chain's stores"). Bits are
+/// unchanged: the same scalar product is computed once.
+inline Q4 opaque(Q4 q) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__)) && defined(__SSE2__)
+  asm("" : "+x"(q.w), "+x"(q.x), "+x"(q.y), "+x"(q.z));
+#endif
+  return q;
+}
+
 /// The propagation chain of an evaluation: R_0 = R, R_i = R_{i-1} q_i (q_i read from
 /// frames[i], i >= 1, as a pass of slerpJoints() or swingJoints() left it; kSwingOnly: pure
 /// swings, x = 0), renormalised every 16 steps; frames[i] <- R_i rotX(twist(i)) when kTwist,
@@ -165,7 +179,7 @@ inline void propagate(std::size_t n, Q4 R, Vec3 P, Quat* frames, Vec3* points, L
       sinCos(0.5 * twist(i), s, c);
       frames[i] = toQuat(mul(R, Q4{c, s, 0, 0}));
     } else {
-      frames[i] = toQuat(R);
+      frames[i] = toQuat(opaque(R));
     }
     P += length(i) * tangent(R);
     points[i + 1] = P;
