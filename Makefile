@@ -145,6 +145,9 @@ bench-peers: build
 	  --benchmark_format=json \
 	  --benchmark_out=$(BUILD_DIR)/bench_peers.json --benchmark_out_format=json >/dev/null
 	/usr/bin/python3 bench/peers_table.py $(BUILD_DIR)/bench_peers.json
+	@# The kernels against the stored medians of this machine type (bench/baseline_cpp2.json,
+	@# docs/performance.md "Stored medians"): prints REGRESSION and fails when one holds.
+	/usr/bin/python3 bench/kernel_check.py $(BUILD_DIR)/bench/skelmorph_bench
 
 # skelmorph's axial deformation against Blender's Curve modifier in one headless Blender run
 # (bench/blender_deform_peer.py, docs/deform.md): the snake's stretch and flips, a 1e6-vertex
