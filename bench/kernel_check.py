@@ -3,20 +3,22 @@
 Runs skelmorph_bench's kernel benchmarks (the blend, the mix, the axial deformation and the
 lerp floor; the filter and the repetitions are the baseline file's), medians of the
 repetitions interleaved at random so that a change of load on a shared machine falls on all of
-them alike, and compares each benchmark's ratio to its in-run reference with the stored one:
-the blend's and the mix's time over BM_LerpBaseline's (a plain lerp of two point arrays, no
-skelmorph code) measured in the same run, the deformation's vsMemcpy counter (its time over a
-memcpy of its bytes timed in the same iterations), the mix's ratio counter (its time over the
-two-key blend timed in the same iterations). The blend's and the lerp's times are their CPU
-times ("time": "cpu_time"): on a machine shared by other builds the wall time counts the
-other processes' turns on the core, the CPU time only ours. Ratios hold on a loaded machine
-where absolute times do not (both sides slow down together); absolute medians are printed
-beside them for information. A ratio more than `tolerance` above the stored one is measured once
-more; if the second run agrees the check prints REGRESSION with the figures and exits 1.
+them alike, and compares each with its stored median and with a reference timed in the same
+run: the blends' CPU time over BM_LerpBaseline's (a plain lerp of two point arrays, no
+skelmorph code); the mix's ratio counter (its time over the two-key blend timed in the same
+iterations); the deformation's vsMemcpy counter (its time over a memcpy of its bytes). A
+kernel is slower when both its ratio and its time are more than `tolerance` above the stored
+ones: load slows both sides of a ratio alike (the time moves, the ratio holds), and a
+memory-bound reference (the lerp, the memcpy) under other processes' memory traffic moves the
+ratio alone; a slower kernel moves both. The blends and the lerp are timed in CPU time, not
+wall time: on a core shared with other builds the wall time counts their turns too (the mix
+and the deformation time themselves: wall time). A benchmark above
+the tolerance is measured once more; if the second run agrees, the check prints REGRESSION
+with the figures and exits 1.
 
-  kernel_check.py BENCH_BINARY [--baseline FILE]      check (make bench-peers)
-  kernel_check.py BENCH_BINARY --record [--baseline FILE]   store this run as the baseline
-  kernel_check.py --json RUN.json [--baseline FILE]   check a run already made (no re-run)
+  kernel_check.py BENCH_BINARY [--baseline FILE]           check (make bench-peers)
+  kernel_check.py BENCH_BINARY --record [--baseline FILE]  store this run as the baseline
+  kernel_check.py --json RUN.json [--baseline FILE]        check a run already made
 
 docs/performance.md "Stored medians" says when and how to refresh the baseline."""
 import argparse
@@ -93,7 +95,8 @@ def compare(fig, spec):
     tol = spec["tolerance"]
     print(f"kernels against {os.path.basename(spec['path'])} ({spec['machine']['cpu']}, "
           f"{spec['machine']['cpus']} CPUs), tolerance +{100 * tol:.0f} % on the ratios")
-    print(f"{'benchmark':42} {'ms':>8} {'stored':>8} {'ratio':>7} {'stored':>7} {'change':>7}")
+    print(f"{'benchmark':38} {'ms':>8} {'stored':>8} {'change':>7} {'ratio':>7} {'stored':>7} "
+          f"{'change':>7}")
     slow = []
     for name, stored in spec["benchmarks"].items():
         against = spec["reference"] if stored["against"] == "reference" else stored["against"]
@@ -102,12 +105,14 @@ def compare(fig, spec):
             continue
         ms, ratio = fig[name]
         change = ratio / stored["ratio"] - 1
+        change_ms = ms / stored["median_ms"] - 1
         verdict = ""
-        if change > tol:
+        if change > tol and change_ms > tol:
             verdict = "  REGRESSION?"
             slow.append(name)
-        print(f"{name:42} {ms:8.3f} {stored['median_ms']:8.3f} {ratio:7.3f} "
-              f"{stored['ratio']:7.3f} {100 * change:+6.1f}%{verdict}   ({stored.get('ratio_is', 'over ' + against)})")
+        print(f"{name:38} {ms:8.3f} {stored['median_ms']:8.3f} {100 * change_ms:+6.1f}% "
+              f"{ratio:7.3f} {stored['ratio']:7.3f} {100 * change:+6.1f}%{verdict}   "
+              f"({stored.get('ratio_is', 'over ' + against)})")
     return slow
 
 
@@ -161,10 +166,10 @@ def main():
         for name in slow:
             b = spec["benchmarks"][name]
             ms, ratio = (again if args.binary else fig)[name]
-            print(f"REGRESSION: {name} {ms:.3f} ms, {ratio:.3f}x its reference "
-                  f"(stored {b['median_ms']:.3f} ms, {b['ratio']:.3f}x: "
-                  f"{100 * (ratio / b['ratio'] - 1):+.1f} %, tolerance "
-                  f"+{100 * spec['tolerance']:.0f} %)")
+            print(f"REGRESSION: {name} {ms:.3f} ms ({100 * (ms / b['median_ms'] - 1):+.1f} %), "
+                  f"{ratio:.3f}x its reference ({100 * (ratio / b['ratio'] - 1):+.1f} %); "
+                  f"stored {b['median_ms']:.3f} ms, {b['ratio']:.3f}x, tolerance "
+                  f"+{100 * spec['tolerance']:.0f} %")
         return 1
     print("kernel_check: no kernel above its stored ratio + tolerance")
     return 0
