@@ -42,7 +42,8 @@ def main():
             m = res[label] = medians(binary, filt, field)
             print(f"round {r} {label:10} " + "  ".join(
                 f"{n.split('/')[0][3:]} {m.get(n, float('nan')):6.2f} ms" for n in NAMES) +
-                f"   Q/lerp {m[NAMES[0]] / m[NAMES[2]]:.2f}  A/lerp {m[NAMES[1]] / m[NAMES[2]]:.2f}",
+                f"   Q/lerp {m[NAMES[0]] / m[NAMES[2]]:.2f}"
+                f"  A/lerp {m[NAMES[1]] / m[NAMES[2]]:.2f}",
                 flush=True)
         ref = bins[0][0]
         for label, _ in bins[1:]:

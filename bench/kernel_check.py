@@ -94,7 +94,8 @@ def compare(fig, spec):
     """Prints the table; returns the names whose ratio is above the stored one + tolerance."""
     tol = spec["tolerance"]
     print(f"kernels against {os.path.basename(spec['path'])} ({spec['machine']['cpu']}, "
-          f"{spec['machine']['cpus']} CPUs), tolerance +{100 * tol:.0f} % on the ratios")
+          f"{spec['machine']['cpus']} CPUs), tolerance +{100 * tol:.0f} % on the times and the "
+          "ratios")
     print(f"{'benchmark':38} {'ms':>8} {'stored':>8} {'change':>7} {'ratio':>7} {'stored':>7} "
           f"{'change':>7}")
     slow = []
@@ -171,7 +172,7 @@ def main():
                   f"stored {b['median_ms']:.3f} ms, {b['ratio']:.3f}x, tolerance "
                   f"+{100 * spec['tolerance']:.0f} %")
         return 1
-    print("kernel_check: no kernel above its stored ratio + tolerance")
+    print("kernel_check: no kernel above both its stored time and ratio + tolerance")
     return 0
 
 
