@@ -122,7 +122,7 @@ def deformed(obj, frame, fps):
 
 def refresh(obj, scene):
     """Deforms a bound mesh at the scene's frame (handlers.refresh keeps a failure)."""
-    mesh_data.set_positions(obj.data, *deformed(obj, scene.frame_current, live.fps_of(scene)))
+    mesh_data.set_positions(obj.data, *deformed(obj, live.frame_of(scene), live.fps_of(scene)))
 
 
 def is_bound(obj):

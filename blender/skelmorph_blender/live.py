@@ -17,6 +17,12 @@ def fps_of(bscene):
     return bscene.render.fps / bscene.render.fps_base
 
 
+def frame_of(bscene):
+    """The scene's frame with its sub-frame (frame_set(12, subframe=0.5): 12.5), as motion
+    blur and sub-frame simulation step it: live objects move between whole frames too."""
+    return bscene.frame_current + bscene.frame_subframe
+
+
 def live_keys(obj):
     """[(frame, points)] of a live object's keys, sorted by frame."""
     s = obj.skelmorph
@@ -73,7 +79,7 @@ def scene_frame(value, frame, what=""):
     A refusal is an AddonError, its message prefixed by `what` when given."""
     sm = module.get()
     scene, name, first, last = value
-    f = min(max(int(frame), first), last)
+    f = min(max(frame, first), last)  # whole or fractional (Scene.frame takes both)
     try:
         return scene.frame(f), name
     except (sm.InputError, sm.OutputError) as e:
@@ -103,7 +109,7 @@ def write(obj, pts, tube):
 
 def refresh(obj, scene):
     """Re-evaluates a live blend at the scene's frame (handlers.refresh keeps a failure)."""
-    write(obj, *evaluate(obj, scene.frame_current, fps_of(scene)))
+    write(obj, *evaluate(obj, frame_of(scene), fps_of(scene)))
 
 
 def owner_of(context):

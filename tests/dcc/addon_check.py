@@ -463,6 +463,29 @@ for f in (1, 4, 10, 15, 20, 25):
           "live frame %2d = skelmorph.blend(key%d, key%d, t=%.3f): mesh %.2g, float64 %.2g, tube %.2g"
           % (f, i, i + 1, t, mesh_err, exact, terr))
 
+# Sub-frames (motion blur, sub-frame simulation): frame_set(f, subframe=0.5) moves the live
+# object to the blend at frame f + 0.5, between its whole frames.
+whole = {}
+for f in (12, 13):
+    bscene.frame_set(f)
+    whole[f] = mesh_vertices(obj.data)
+for f, sub in ((12, 0.5), (12, 0.25), (4, 0.75)):
+    bscene.frame_set(f, subframe=sub)
+    ref, (i, t) = reference(f + sub)
+    mesh_err = maxdiff(mesh_vertices(obj.data), ref)
+    tref = sm.tube(ref, radius, sides=SIDES, caps="round", cap_rings=3)
+    terr = maxdiff(mesh_vertices(obj.skelmorph.tube_object.data), tref.vertices)
+    check(mesh_err < 1e-5 and terr < 1e-5,
+          "live sub-frame %g = skelmorph.blend(key%d, key%d, t=%.4f): mesh %.2g, tube %.2g"
+          % (f + sub, i, i + 1, t, mesh_err, terr))
+bscene.frame_set(12, subframe=0.5)
+mid = mesh_vertices(obj.data)
+apart = maxdiff(whole[12], whole[13])
+check(apart > 1e-3 and maxdiff(mid, whole[12]) < apart and maxdiff(mid, whole[13]) < apart
+      and maxdiff(mid, whole[12]) > 1e-4 and maxdiff(mid, whole[13]) > 1e-4,
+      "frame 12.5 lies between frames 12 and 13 (%.3g and %.3g from them, %.3g apart)"
+      % (maxdiff(mid, whole[12]), maxdiff(mid, whole[13]), apart))
+
 # The command line's blend of the same keys (as Blender evaluates them).
 for i, k in enumerate(keys):
     np.savetxt(os.path.join(tmp, "key%d.xyz" % i), k, fmt="%.17g")
