@@ -39,6 +39,7 @@ add_executable(scene_tests test_scene.cpp test_outputs.cpp test_scene_docs.cpp t
 target_link_libraries(scene_tests PRIVATE skelmorph::scene GTest::gtest_main skelmorph_warnings)
 target_include_directories(scene_tests PRIVATE ${PROJECT_SOURCE_DIR}/libscene/src)  # timelines_counters.h
 target_compile_definitions(scene_tests PRIVATE SKELMORPH_SCENES="${PROJECT_SOURCE_DIR}/scenes"
+                           SKELMORPH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                            SKELMORPH_DOCS="${PROJECT_SOURCE_DIR}/docs")
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60)
 

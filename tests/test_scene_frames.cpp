@@ -112,26 +112,8 @@ TEST(SceneSubFrames, WholeFramesAreTheIntegerFrames) {
 // length move linearly in time, so every point of the curve, and every vertex of its tube
 // (the same sweep frames, a constant radius), at frame 12.5 is the midpoint of the two keys'.
 TEST(SceneSubFrames, ALinearSegmentAtTwelveAndAHalfIsHalfWay) {
-  const std::string text = R"(version = 1
-[timeline]
-frames = [1, 24]
-[output]
-[[skeleton]]
-name = "bar"
-samples = 11
-  [[skeleton.key]]
-  frame = 12
-  line = { from = [0, 0, 0], to = [1, 0, 0] }
-  [[skeleton.key]]
-  frame = 13
-  line = { from = [0, 1, 0.5], to = [3, 1, 0.5] }
-[[tube]]
-name = "bar_tube"
-skeleton = "bar"
-radius = 0.1
-sides = 8
-)";
-  const scene::PreparedScene p = scene::prepare(scene::parse(text, "bar.toml", "."));
+  const scene::PreparedScene p =
+      scene::prepare(scene::load(std::string(SKELMORPH_TEST_DATA) + "/subframe_bar.toml"));
   const scene::FrameResult a = scene::evaluateFrame(p, 12), b = scene::evaluateFrame(p, 13);
   for (double f : {12.25, 12.5, 12.75}) {
     const double t = f - 12;

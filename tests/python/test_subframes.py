@@ -1,6 +1,7 @@
 """Scene.frame at a fractional frame (sub-frames for motion blur and sub-frame simulation):
 the curve and the tube at 12.5 lie between frames 12 and 13 (docs/scene-format.md)."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -9,29 +10,11 @@ import skelmorph
 
 # A bar keyed at frames 12 and 13, swept linearly in time (same frames, constant radius):
 # each point and tube vertex at 12 + t is (1 - t) of frame 12's plus t of frame 13's.
-BAR = """version = 1
-[timeline]
-frames = [1, 24]
-[output]
-[[skeleton]]
-name = "bar"
-samples = 11
-  [[skeleton.key]]
-  frame = 12
-  line = { from = [0, 0, 0], to = [1, 0, 0] }
-  [[skeleton.key]]
-  frame = 13
-  line = { from = [0, 1, 0.5], to = [3, 1, 0.5] }
-[[tube]]
-name = "bar_tube"
-skeleton = "bar"
-radius = 0.1
-sides = 8
-"""
+BAR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "subframe_bar.toml")
 
 
 def test_a_sub_frame_of_a_linear_bar_lies_between_its_frames():
-    s = skelmorph.Scene.from_toml(BAR)
+    s = skelmorph.Scene.load(BAR)
     a, b = s.frame(12), s.frame(13)
     assert a.frame == 12 and isinstance(a.frame, int)
     for f in (12.25, 12.5, 12.75, np.float32(12.5)):
@@ -65,6 +48,6 @@ def test_the_papers_blend_at_a_sub_frame_is_the_blend_at_its_time():
     (True, "frame: expected a frame number"),
 ])
 def test_a_frame_that_is_not_one_of_the_scenes_is_refused(bad, words):
-    s = skelmorph.Scene.from_toml(BAR)
+    s = skelmorph.Scene.load(BAR)
     with pytest.raises(skelmorph.InputError, match=words):
         s.frame(bad)
