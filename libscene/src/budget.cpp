@@ -101,14 +101,14 @@ double memoryBudget() {
   }
   const double limit = cgroupMemoryLimit();
   if (limit > 0) available = std::min(available > 0 ? available : limit, limit);
-  if (!(available > 0)) available = 4.0 * (1 << 30);  // unknown: assume a small machine
+  if (!(available > 0)) available = 4.0 * kGiB;  // unknown: assume a small machine
   return 0.8 * available;
 }
 
 std::string describeBytes(double bytes) {
   char buf[32];
-  if (bytes >= double(1 << 30))
-    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1 << 30));
+  if (bytes >= kGiB)
+    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / kGiB);
   else
     std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
   return buf;

@@ -376,7 +376,7 @@ void writeSequence(const PreparedScene& p, const std::string& dir, bool skipExis
 double memoryBytes(double gib, const std::string& what) {
   if (!(gib > 0) || !std::isfinite(gib))
     throw io::InputError(what + " must be a positive number of GiB");
-  return gib * double(1 << 30);
+  return gib * kGiB;
 }
 
 std::vector<int> runFrames(const Scene& s, const RunOptions& options) {

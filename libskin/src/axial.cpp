@@ -222,8 +222,7 @@ AxialBinding::AxialBinding(const std::vector<Vec3>& vertices, const morph::Curve
   points_ = static_cast<int>(rest.points.size());
   closed_ = morph::isClosed(rest.points);
   if (rest.frames.empty()) {
-    rest_.frames = closed_ ? morph::closedFrames(rest.points, morph::FrameType::Rpaf)
-                           : morph::computeFrames(rest.points, morph::FrameType::Rpaf);
+    rest_.frames = morph::polylineFrames(rest.points, morph::FrameType::Rpaf, closed_);
     fillPose(rest.points, rest_.frames, closed_, rest_, "rest curve");
   } else {
     fillPose(rest.points, rest.frames, closed_, rest_, "rest curve");
@@ -245,8 +244,7 @@ void AxialBinding::pose(const morph::Curve& target, AxialPose& pose) const {
     throw morph::InvalidCurve(
         "target curve: the rest curve is a closed loop, so the target's "
         "last point must equal its first");
-  pose.frames = closed_ ? morph::closedFrames(target.points, morph::FrameType::Rpaf)
-                        : morph::computeFrames(target.points, morph::FrameType::Rpaf);
+  pose.frames = morph::polylineFrames(target.points, morph::FrameType::Rpaf, closed_);
   fillPose(target.points, pose.frames, closed_, pose, "target curve");
 }
 

@@ -19,14 +19,7 @@ namespace skelmorph::python {
 
 namespace py = pybind11;
 
-// `v` in the fewest significant digits (at least 6) that read back to it: 1.00000001 is not
-// "1", and 1e300 is not 301 digits.
-inline std::string exact(double v) {
-  for (int digits = 6;; ++digits) {
-    const std::string s = io::number(v, digits);
-    if (digits >= 17 || std::strtod(s.c_str(), nullptr) == v || std::isnan(v)) return s;
-  }
-}
+using io::exact;  // numbers in messages: the fewest digits that read back (io/text.h)
 
 // The C++ object of `self`, an instance of T; TypeError when it is none (an instance made
 // by T.__new__ without __init__ holds no T: its memory is whatever it was) or not a T.

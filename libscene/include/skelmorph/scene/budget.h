@@ -21,6 +21,10 @@ double frameBytes(const Scene& s, const Timelines& timelines);
 /// task in a child of it.
 double cgroupMemoryLimit();
 
+/// Bytes in a GiB (2^30): the unit of `--memory`, `memory=` (scene::memoryBytes) and of the
+/// budget's messages.
+inline constexpr double kGiB = 1073741824.0;
+
 /// Bytes the frames in flight of a run may take by default: 80 % of the memory available now,
 /// and no more than the cgroup's limit (a container or a SLURM job's --mem); 80 % of 4 GiB
 /// when neither is known.
