@@ -23,15 +23,18 @@ def _centre_line_copy(context, obj):
     return tmp
 
 
-def curve_points(context, obj):
+def curve_points(context, obj, depsgraph=None):
     """The curve as Blender shows it (evaluated depsgraph: resolution, modifiers, shape
     keys, animation), in world space: an (n, 3) float64 array. Bevel, extrusion and 2D
-    fill are left out (the key is the centre line)."""
+    fill are left out (the key is the centre line). `depsgraph`: an evaluated one to read
+    from (a depsgraph handler's; default, and for a centre-line copy, the context's)."""
     if obj.type != "CURVE":
         raise AddonError("%s is a %s, not a curve object" % (obj.name, obj.type.lower()))
     tmp = _centre_line_copy(context, obj)
     try:
-        ev = (tmp or obj).evaluated_get(context.evaluated_depsgraph_get())
+        if tmp is not None or depsgraph is None:
+            depsgraph = context.evaluated_depsgraph_get()
+        ev = (tmp or obj).evaluated_get(depsgraph)
         me = ev.to_mesh()
         try:
             if me is None or len(me.vertices) < 2:
@@ -57,7 +60,10 @@ def curve_points(context, obj):
 
 
 def store_points(item, pts):
-    """A key's (or target's) points, as the ID property "points", its version counted."""
+    """A key's (or target's) points, as the ID property "points", its version counted (a
+    read error of it, read_live's, cleared)."""
+    if "error" in item:
+        del item["error"]
     item["points"] = [float(x) for x in pts.ravel()]
     item["version"] = item.get("version", 0) + 1
 
@@ -79,3 +85,53 @@ def read_again(context, items):
         read.append((item, curve_points(context, item.object)))
     for item, pts in read:
         store_points(item, pts)
+
+
+def key_items(obj):
+    """[(item, what)]: the items holding a live object's curves and their points (a live
+    blend's keys; a blend-shapes object's base and targets), for messages."""
+    s = obj.skelmorph
+    if s.is_shapes:
+        base = [(s.keys[0], "the base")] if len(s.keys) else []
+        return base + [(t, "target " + t.name) for t in obj.skelmorph_shapes]
+    return [(k, "the key at frame %d" % k.frame) for k in s.keys]
+
+
+def read_live(context, items, changed=None, depsgraph=None):
+    """Live keys (handlers.py): each (item, what) whose curve object is in `changed` (a
+    set of ID pointers, the objects' and their curve data's; None: every item) read again,
+    each for itself: its points stored when they differ from the stored ones (the version
+    counted), a curve that cannot be read kept as the item's "error" (its points as they
+    were) until it reads again. (the number of items read, whether a points or an error
+    changed)."""
+    any_change, read = False, 0
+    for item, what in items:
+        o = item.object
+        if o is None or (changed is not None and o.as_pointer() not in changed
+                         and (o.data is None or o.data.as_pointer() not in changed)):
+            continue
+        read += 1
+        try:
+            pts = curve_points(context, o, depsgraph)
+        except AddonError as e:
+            msg = "%s: %s" % (what, e)
+            if item.get("error") != msg:
+                item["error"], any_change = msg, True
+            continue
+        if "error" in item:
+            del item["error"]
+            any_change = True
+        old = item.get("points")
+        if old is None or len(old) != pts.size or not np.array_equal(np.asarray(old.to_list()), pts.ravel()):
+            store_points(item, pts)
+            any_change = True
+    return read, any_change
+
+
+def read_error(items):
+    """The first item's read error (read_live), or ""."""
+    for item, what in items:
+        e = item.get("error")
+        if e:
+            return e
+    return ""

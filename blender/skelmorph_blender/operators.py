@@ -176,9 +176,7 @@ class SKELMORPH_OT_update_keys(_ReadAgain, bpy.types.Operator):
     what = "a live skelmorph blend"
     find = staticmethod(live.active_live)
 
-    @staticmethod
-    def curve_items(obj):
-        return [(k, "the key at frame %d" % k.frame) for k in obj.skelmorph.keys]
+    curve_items = staticmethod(curves.key_items)
 
 
 class SKELMORPH_OT_contacts(bpy.types.Operator):
@@ -352,9 +350,7 @@ class SKELMORPH_OT_update_shapes(_ReadAgain, bpy.types.Operator):
     what = "a skelmorph blend-shapes object"
     find = staticmethod(shapes.active_shapes)
 
-    @staticmethod
-    def curve_items(obj):
-        return [(obj.skelmorph.keys[0], "the base")] + [(t, "target " + t.name) for t in obj.skelmorph_shapes]
+    curve_items = staticmethod(curves.key_items)
 
 
 # --- deformed meshes --------------------------------------------------------------------

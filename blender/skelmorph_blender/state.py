@@ -14,7 +14,12 @@ bindings = {}  # deformed mesh object name -> (signature, binding, normal bindin
 # live tube's mesh holds, so that a frame change writes only the positions (mesh_data.py)
 written = {}
 
+# Live keys (handlers.py): what the depsgraph handler did, counted (a test reads them):
+# "updates" handler calls, "keys_read" curves read again, "refreshed" objects re-evaluated
+counts = {"updates": 0, "keys_read": 0, "refreshed": 0}
+
 _suspend = [False]
+_reading = [False]
 
 
 def suspended():
@@ -29,6 +34,21 @@ def suspend():
         yield
     finally:
         _suspend[0] = False
+
+
+def reading():
+    """True while keys are read again: reading a bevelled curve evaluates the depsgraph,
+    which calls the depsgraph handler inside itself (it must do nothing then)."""
+    return _reading[0]
+
+
+@contextlib.contextmanager
+def read_keys():
+    _reading[0] = True
+    try:
+        yield
+    finally:
+        _reading[0] = False
 
 
 def forget(name):

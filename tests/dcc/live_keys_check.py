@@ -1,0 +1,307 @@
+# Live keys in headless Blender (run.sh runs it; docs/dcc.md, "Live keys"):
+#   blender -b --factory-startup --python tests/dcc/live_keys_check.py -- P [nohandler|noundo]
+# P: an install prefix (the add-on enabled from P/share/skelmorph/blender, the module found
+# by the add-on in P/lib/python3/dist-packages). A live blend of a poly, a Bezier and a poly
+# curve and a blend-shapes object: a key curve edited (a point, a handle, the object moved,
+# a bevelled key) moves the live edge mesh and tube at once, with no "Re-read keys", to
+# skelmorph.blend / skelmorph.tube of the keys as Blender evaluates them now; a non-key edit
+# reads and evaluates nothing; a bad key keeps the last mesh and shows the error, fixing it
+# clears it; undo and redo (bpy.ops.ed.undo / redo on pushed steps: they work headless) leave
+# the live object and its stored keys as the curves are. `nohandler`: the add-on's depsgraph,
+# undo and redo handlers removed, `noundo`: its undo and redo handlers (the checks of what
+# they do must then fail). Any failure exits 1.
+import os
+import sys
+
+import addon_utils
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import curves  # noqa: E402  tests/dcc/curves.py
+
+args = sys.argv[sys.argv.index("--") + 1:]
+prefix = args[0]
+without = "nohandler" in args[1:]
+without_undo = "noundo" in args[1:]
+failures = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def maxdiff(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.abs(a - b).max()) if a.shape == b.shape and a.size else float("inf")
+
+
+def mesh_vertices(me):
+    co = np.empty(3 * len(me.vertices), dtype=np.float32)
+    me.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3).astype(np.float64)
+
+
+def blender_key(o):
+    """The curve as Blender evaluates it now (world space, float64): the reference key,
+    read without the add-on (a bevelled curve: its centre line, from a copy without it)."""
+    tmp = None
+    if o.data.bevel_depth > 0:
+        tmp = o.copy()
+        tmp.data = o.data.copy()
+        tmp.data.bevel_depth = 0.0
+        bpy.context.scene.collection.objects.link(tmp)
+    src = tmp or o
+    ev = src.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    me = ev.to_mesh()
+    co = mesh_vertices(me)
+    m = np.array(ev.matrix_world)
+    ev.to_mesh_clear()
+    if tmp is not None:
+        d = tmp.data
+        bpy.data.objects.remove(tmp)
+        bpy.data.curves.remove(d)
+    return co @ m[:3, :3].T + m[:3, 3]
+
+
+bpy.context.preferences.filepaths.script_directory = os.path.join(prefix, "share", "skelmorph", "blender")
+bpy.utils.refresh_script_paths()
+addon_utils.enable("skelmorph_blender", default_set=True, handle_error=None)
+import skelmorph_blender.handlers as handlers  # noqa: E402
+import skelmorph_blender.module as addon_module  # noqa: E402
+import skelmorph_blender.state as addon_state  # noqa: E402
+sm = addon_module.get()
+check(handlers.on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
+      and handlers.on_undo_redo in bpy.app.handlers.undo_post
+      and handlers.on_undo_redo in bpy.app.handlers.redo_post,
+      "the add-on's depsgraph, undo and redo handlers are registered")
+if without or without_undo:
+    print("note: without the %s handlers (the checks of what they do should fail)"
+          % ("undo and redo" if without_undo else "depsgraph, undo and redo"))
+    if without:
+        bpy.app.handlers.depsgraph_update_post.remove(handlers.on_depsgraph_update)
+    bpy.app.handlers.undo_post.remove(handlers.on_undo_redo)
+    bpy.app.handlers.redo_post.remove(handlers.on_undo_redo)
+
+bpy.ops.wm.read_homefile(use_empty=True)
+bscene = bpy.context.scene
+bscene.frame_start, bscene.frame_end = 1, 25
+col = bscene.collection
+k0 = curves.add_curve(col, "k0_poly", "POLY", [(0.25 * i, 0.0, 0.02 * i * i) for i in range(17)], loc=(0.5, 0, 0))
+k1 = curves.add_curve(col, "k1_bezier", "BEZIER",
+                      [((0, 0, 0), (-0.4, 0, 0), (0.4, 0.6, 0)), ((1.5, 1.0, 0.5), (1.0, 1.2, 0.3), (2.0, 0.8, 0.7)),
+                       ((3.0, 0.0, 1.0), (2.7, -0.3, 0.9), (3.3, 0.3, 1.1))], rot=(0.3, 0, 0.5))
+k2 = curves.add_curve(col, "k2_poly", "POLY", [(0.2 * i, 0.3 * np.sin(0.5 * i), 0.1 * i) for i in range(12)])
+other = curves.add_curve(col, "z_other", "POLY", [(0, 0, 0), (1, 0, 0), (2, 1, 0)])  # not a key
+cube = bpy.data.objects.new("z_cube", bpy.data.meshes.new("z_cube"))
+col.objects.link(cube)
+
+SAMPLES, SIDES, R0, R1, KEYF = 48, 10, 0.12, 0.05, (1, 10, 20)
+for o in (k0, k1, k2):
+    o.select_set(True)
+r = bpy.ops.skelmorph.blend_selected(frames="1, 10, 20", name="blend", samples=SAMPLES, sides=SIDES,
+                                     radius_start=R0, radius_end=R1, caps="round", cap_rings=3)
+blend = bpy.data.objects["blend"]
+radius = np.array([[0.0, R0], [1.0, R1]])
+# a blend-shapes object sharing key 0 (its base) and key 2 (its target)
+for o in bpy.context.selected_objects:
+    o.select_set(False)
+k0.select_set(True)
+k2.select_set(True)
+bpy.context.view_layer.objects.active = k0
+r2 = bpy.ops.skelmorph.blend_shapes(samples=SAMPLES, sides=SIDES)
+shp = bpy.data.objects["k0_poly_shapes"]
+shp.skelmorph_shapes[0].weight = 0.4
+check(r == {"FINISHED"} and r2 == {"FINISHED"} and blend.skelmorph.is_live and shp.skelmorph.is_shapes,
+      "blend_selected and blend_shapes made the live blend and the blend-shapes object")
+F = 5  # between key 0 (frame 1) and key 1 (frame 10)
+bscene.frame_set(F)
+bpy.context.view_layer.update()
+
+
+def objects():
+    """The objects by name (undo replaces every Python reference)."""
+    d = bpy.data.objects
+    return d["blend"], d["k0_poly_shapes"], d["k0_poly"], d["k1_bezier"], d["k2_poly"]
+
+
+def blend_matches(what, frame=F):
+    """The live blend's edge mesh and tube = skelmorph.blend / skelmorph.tube of the keys as
+    Blender evaluates them now, at `frame`; its stored keys = those curves; no error."""
+    blend, _, *keys = objects()
+    now = [blender_key(o) for o in keys]
+    f = min(max(frame, KEYF[0]), KEYF[-1])
+    i = 0 if f < KEYF[1] else 1
+    t = (f - KEYF[i]) / (KEYF[i + 1] - KEYF[i])
+    ref = sm.blend(now[i], now[i + 1], t, samples=SAMPLES)
+    tref = sm.tube(ref, radius, sides=SIDES, caps="round", cap_rings=3)
+    stored = [np.array(k["points"].to_list()).reshape(-1, 3) for k in blend.skelmorph.keys]
+    merr = maxdiff(mesh_vertices(blend.data), ref)
+    terr = maxdiff(mesh_vertices(blend.skelmorph.tube_object.data), tref.vertices)
+    serr = max(maxdiff(a, b) for a, b in zip(stored, now))
+    ok = merr < 1e-5 and terr < 1e-5 and serr < 1e-12 and not blend.skelmorph.error
+    check(ok, "%s: live mesh = skelmorph.blend of the keys now (%.2g), tube = skelmorph.tube (%.2g), "
+          "stored keys = the curves (%.2g), error %r" % (what, merr, terr, serr, blend.skelmorph.error))
+    return ok
+
+
+def shapes_matches(what):
+    _, shp, k0, _, k2 = objects()
+    ref = sm.blend_weighted([blender_key(k0), blender_key(k2)], [0.6, 0.4], samples=SAMPLES)
+    err = maxdiff(mesh_vertices(shp.data), ref)
+    check(err < 1e-5 and not shp.skelmorph.error,
+          "%s: blend-shapes mesh = blend_weighted of its curves now (%.2g)" % (what, err))
+
+
+def snapshot():
+    blend, shp = objects()[:2]
+    return (mesh_vertices(blend.data), mesh_vertices(blend.skelmorph.tube_object.data), mesh_vertices(shp.data),
+            dict(addon_state.counts), addon_state.scenes.get("blend"))
+
+
+blend_matches("made, frame %d" % F)
+before = snapshot()
+# 1. A point of the poly key 0, the Bezier key 1's point and handle, key 1 moved: at once.
+k0.data.splines[0].points[5].co = (1.25, 0.4, 0.3, 1.0)
+bpy.context.view_layer.update()
+blend_matches("poly key 0's point 5 moved")
+shapes_matches("poly key 0's point 5 moved (the base)")
+c = addon_state.counts
+check(c["keys_read"] - before[3]["keys_read"] == 2 and c["refreshed"] - before[3]["refreshed"] == 2,
+      "only key 0 was read again, for both objects using it (%d reads, %d objects re-evaluated)"
+      % (c["keys_read"] - before[3]["keys_read"], c["refreshed"] - before[3]["refreshed"]))
+bp = k1.data.splines[0].bezier_points[1]
+bp.co = (1.6, 1.3, 0.2)
+bpy.context.view_layer.update()
+blend_matches("Bezier key 1's point 1 moved")
+bp.handle_right = (2.4, 0.5, 1.0)
+bpy.context.view_layer.update()
+blend_matches("Bezier key 1's handle moved")
+k1.location = (0.3, -0.2, 0.4)
+bpy.context.view_layer.update()
+blend_matches("Bezier key 1's object moved")
+k2.data.splines[0].points[3].co = (0.6, 0.5, 0.4, 1.0)
+bpy.context.view_layer.update()
+blend_matches("poly key 2's point 3 moved (frame 5 uses keys 0 and 1: the mesh as it was)")
+shapes_matches("poly key 2's point 3 moved (the target)")
+bscene.frame_set(15)
+blend_matches("then frame 15 (keys 1 and 2)", 15)
+bscene.frame_set(F)
+bpy.context.view_layer.update()
+# The add-on's own writes bring it back to nothing: updates after an edit read no key.
+before = snapshot()
+for _ in range(3):
+    objects()[0].skelmorph.radius_start = R0  # an option set (to its value): the meshes written
+    bpy.context.view_layer.update()
+bscene.frame_set(F + 1)
+bscene.frame_set(F)
+bpy.context.view_layer.update()
+after = snapshot()
+check(after[3]["updates"] > before[3]["updates"] and after[3]["keys_read"] == before[3]["keys_read"]
+      and after[3]["refreshed"] == before[3]["refreshed"],
+      "updates after an edit (its own mesh writes, a frame change) read no key again (%d handler calls)"
+      % (after[3]["updates"] - before[3]["updates"]))
+
+# 2. A non-key edit: nothing read, nothing evaluated, the scene not built again.
+before = snapshot()
+cube.location = (3, 0, 0)
+bpy.context.view_layer.update()
+other.data.splines[0].points[1].co = (1, 1, 1, 1)
+other.location = (0, 0, 1)
+bpy.context.view_layer.update()
+after = snapshot()
+check(after[3]["updates"] > before[3]["updates"] and after[3]["keys_read"] == before[3]["keys_read"]
+      and after[3]["refreshed"] == before[3]["refreshed"] and after[4] is before[4]
+      and all(maxdiff(a, b) == 0 for a, b in zip(after[:3], before[:3])),
+      "a mesh and a non-key curve edited: %d updates seen, no key read, nothing evaluated, the "
+      "live scene the same object" % (after[3]["updates"] - before[3]["updates"]))
+
+# 3. A bevelled key edited: its centre line (read in the handler from a copy without bevel).
+k1.data.bevel_depth = 0.1
+bpy.context.view_layer.update()
+k1.data.splines[0].bezier_points[0].co = (0.1, -0.2, 0.1)
+bpy.context.view_layer.update()
+check(len(bpy.data.curves) == 4, "no temporary curve left (%d curves)" % len(bpy.data.curves))
+blend_matches("bevelled Bezier key 1's point 0 moved")
+k1.data.bevel_depth = 0.0
+bpy.context.view_layer.update()
+
+# 4. A bad key: the last good mesh kept, the error shown, on frame changes too; fixed, cleared.
+good = snapshot()
+sp2 = k1.data.splines.new("POLY")
+sp2.points.add(1)
+sp2.points[0].co, sp2.points[1].co = (5, 5, 5, 1), (6, 5, 5, 1)
+bpy.context.view_layer.update()
+err = objects()[0].skelmorph.error
+bad = snapshot()
+check("k1_bezier" in err and "spline" in err and maxdiff(bad[0], good[0]) == 0 and maxdiff(bad[1], good[1]) == 0,
+      "key 1 given a second spline: the error %r, the last good mesh and tube kept" % err)
+bscene.frame_set(F + 3)
+err2 = objects()[0].skelmorph.error
+check(err2 == err and maxdiff(mesh_vertices(objects()[0].data), good[0]) == 0,
+      "a frame change keeps the error and the last good mesh")
+bscene.frame_set(F)
+k1.data.splines.remove(sp2)
+bpy.context.view_layer.update()
+blend_matches("the second spline removed: the error cleared")
+# a key that reads but that the blend refuses: a blend of samples 0 needs equal point counts
+for o in bpy.context.selected_objects:
+    o.select_set(False)
+pa = curves.add_curve(col, "p0", "POLY", [(0.3 * i, 0, 0) for i in range(8)])
+pb = curves.add_curve(col, "p1", "POLY", [(0.3 * i, 0.1 * i, 0.2) for i in range(8)])
+pa.select_set(True)
+pb.select_set(True)
+bpy.ops.skelmorph.blend_selected(frames="1, 10", name="even", samples=0, use_tube=False)
+even = bpy.data.objects["even"]
+last = mesh_vertices(even.data)
+pb.data.splines[0].points.add(1)
+pb.data.splines[0].points[-1].co = (2.4, 0.8, 0.2, 1)
+bpy.context.view_layer.update()
+check(even.skelmorph.error != "" and maxdiff(mesh_vertices(even.data), last) == 0,
+      "samples 0, key 1 given a 9th point: the error %r, the last mesh kept" % even.skelmorph.error[:90])
+cu = pb.data
+cu.splines.remove(cu.splines[0])
+sp = cu.splines.new("POLY")
+sp.points.add(7)
+for i, p in enumerate(sp.points):
+    p.co = (0.3 * i, 0.1 * i, 0.5, 1)
+bpy.context.view_layer.update()
+ref = sm.blend(blender_key(pa), blender_key(pb), (F - 1) / 9)
+check(even.skelmorph.error == "" and maxdiff(mesh_vertices(even.data), ref) < 1e-5,
+      "8 points again: the error cleared, the mesh = skelmorph.blend of the keys now (%.2g)"
+      % maxdiff(mesh_vertices(even.data), ref))
+
+# 5. Undo and redo. As in Blender, a step is pushed when the edit is done and the handler
+# reads the key after it: the step holds the moved curve and the keys stored before.
+bpy.context.view_layer.update()
+bpy.ops.ed.undo_push(message="before")
+k0 = objects()[2]
+k0.data.splines[0].points[8].co = (2.0, -0.5, 0.6, 1.0)
+bpy.ops.ed.undo_push(message="move k0 point 8")
+bpy.context.view_layer.update()
+blend_matches("key 0's point 8 moved (before undo)")
+moved = blender_key(objects()[2])
+bpy.ops.ed.undo()
+bpy.context.view_layer.update()
+check(maxdiff(blender_key(objects()[2]), moved) > 1e-3, "undo brought key 0's point 8 back")
+blend_matches("after undo")
+shapes_matches("after undo")
+bpy.ops.ed.redo()
+bpy.context.view_layer.update()
+check(maxdiff(blender_key(objects()[2]), moved) == 0, "redo moved key 0's point 8 again")
+blend_matches("after redo")
+shapes_matches("after redo")
+bpy.ops.ed.undo()
+bpy.context.view_layer.update()
+# an edit after the undo: the keys' versions went back with the step, the edit counts one
+# up again, and must not find the scene built before the undo
+k0 = objects()[2]
+k0.data.splines[0].points[8].co = (2.0, 0.7, -0.2, 1.0)
+bpy.context.view_layer.update()
+blend_matches("undo, then key 0's point 8 moved elsewhere")
+shapes_matches("undo, then key 0's point 8 moved elsewhere")
+
+print("live keys check: %d failure(s)" % len(failures))
+sys.exit(1 if failures else 0)
