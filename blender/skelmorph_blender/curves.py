@@ -23,6 +23,22 @@ def _centre_line_copy(context, obj):
     return tmp
 
 
+def _chain_order(n, ed):
+    """ordered_path's order, found without a loop over the vertices, when the edges are
+    Blender's for one spline (a chain 0-1, 1-2, ..., and for a cyclic one the edge back to
+    0 last): live keys read a key on every edit. None for any other edge list."""
+    if n < 3 or len(ed) not in (n - 1, n):
+        return None
+    i = np.arange(n - 1)
+    if not (np.array_equal(ed[:n - 1, 0], i) and np.array_equal(ed[:n - 1, 1], i + 1)):
+        return None
+    if len(ed) == n - 1:
+        return np.arange(n)
+    if sorted(ed[n - 1].tolist()) == [0, n - 1]:
+        return np.append(np.arange(n), 0)
+    return None
+
+
 def curve_points(context, obj, depsgraph=None):
     """The curve as Blender shows it (evaluated depsgraph: resolution, modifiers, shape
     keys, animation), in world space: an (n, 3) float64 array. Bevel, extrusion and 2D
@@ -54,7 +70,9 @@ def curve_points(context, obj, depsgraph=None):
             d = tmp.data
             bpy.data.objects.remove(tmp)
             bpy.data.curves.remove(d)
-    order = ordered_path(n, ed.reshape(-1, 2).tolist(), obj.name)
+    order = _chain_order(n, ed.reshape(-1, 2))
+    if order is None:
+        order = ordered_path(n, ed.reshape(-1, 2).tolist(), obj.name)
     local = co.reshape(-1, 3).astype(np.float64)[order]
     return local @ m[:3, :3].T + m[:3, 3]
 
@@ -64,7 +82,7 @@ def store_points(item, pts):
     read error of it, read_live's, cleared)."""
     if "error" in item:
         del item["error"]
-    item["points"] = [float(x) for x in pts.ravel()]
+    item["points"] = np.asarray(pts, dtype=np.float64).ravel().tolist()
     item["version"] = item.get("version", 0) + 1
 
 

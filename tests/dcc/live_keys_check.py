@@ -1,5 +1,5 @@
 # Live keys in headless Blender (run.sh runs it; docs/dcc.md, "Live keys"):
-#   blender -b --factory-startup --python tests/dcc/live_keys_check.py -- P [nohandler|noundo]
+#   blender -b --factory-startup --python tests/dcc/live_keys_check.py -- P [nohandler|noundo|bench]
 # P: an install prefix (the add-on enabled from P/share/skelmorph/blender, the module found
 # by the add-on in P/lib/python3/dist-packages). A live blend of a poly, a Bezier and a poly
 # curve and a blend-shapes object: a key curve edited (a point, a handle, the object moved,
@@ -9,9 +9,11 @@
 # clears it; undo and redo (bpy.ops.ed.undo / redo on pushed steps: they work headless) leave
 # the live object and its stored keys as the curves are. `nohandler`: the add-on's depsgraph,
 # undo and redo handlers removed, `noundo`: its undo and redo handlers (the checks of what
-# they do must then fail). Any failure exits 1.
+# they do must then fail); `bench`: what live keys cost, printed (docs/dcc.md). Any failure
+# exits 1.
 import os
 import sys
+import time
 
 import addon_utils
 import bpy
@@ -228,6 +230,22 @@ blend_matches("bevelled Bezier key 1's point 0 moved")
 k1.data.bevel_depth = 0.0
 bpy.context.view_layer.update()
 
+# Edit Mode: key 0's points moved by the transform operator, as a user moves them.
+for o in bpy.context.selected_objects:
+    o.select_set(False)
+bpy.context.view_layer.objects.active = k0
+k0.select_set(True)
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.curve.select_all(action="DESELECT")
+k0.data.splines[0].points[2].select = True
+k0.data.splines[0].points[3].select = True
+bpy.ops.transform.translate(value=(0.0, 0.3, -0.2))
+bpy.context.view_layer.update()
+blend_matches("in Edit Mode, key 0's points 2 and 3 moved by transform.translate")
+bpy.ops.object.mode_set(mode="OBJECT")
+bpy.context.view_layer.update()
+blend_matches("back in Object Mode")
+
 # 4. A bad key: the last good mesh kept, the error shown, on frame changes too; fixed, cleared.
 good = snapshot()
 sp2 = k1.data.splines.new("POLY")
@@ -303,5 +321,61 @@ bpy.context.view_layer.update()
 blend_matches("undo, then key 0's point 8 moved elsewhere")
 shapes_matches("undo, then key 0's point 8 moved elsewhere")
 
+
+
+def median_ms(step, reps=15):
+    ts = []
+    for i in range(reps):
+        t0 = time.perf_counter()
+        step(i)
+        ts.append(time.perf_counter() - t0)
+    return 1e3 * float(np.median(ts))
+
+
+def bench(n, sides=16):
+    """What live keys cost (docs/dcc.md, "Live keys"), printed: a live blend of a poly segment
+    and a helix of n points each (samples n, a tube of `sides`), 200 other objects; medians
+    of a non-key edit's update with and without the handler, a key point's edit, a frame
+    change."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    col = bpy.context.scene.collection
+    u = np.linspace(0, 1, n)
+    a = curves.add_curve(col, "b0", "POLY", [(4 * x, 0, 0) for x in u])
+    b = curves.add_curve(col, "b1", "POLY", [(np.cos(12 * x), np.sin(12 * x), 4 * x) for x in u])
+    cubes = []
+    for i in range(200):
+        c = bpy.data.objects.new("c%d" % i, bpy.data.meshes.new("c%d" % i))
+        col.objects.link(c)
+        cubes.append(c)
+    a.select_set(True)
+    b.select_set(True)
+    bpy.ops.skelmorph.blend_selected(frames="1, 20", name="bench", samples=n, sides=sides)
+    bpy.context.scene.frame_set(7)
+    bpy.context.view_layer.update()
+    vl = bpy.context.view_layer
+
+    def other(i):
+        cubes[i % 200].location.x += 0.01
+        vl.update()
+
+    def key(i):
+        a.data.splines[0].points[n // 2].co = (2, 0.01 * (i % 7 + 1), 0, 1)
+        vl.update()
+
+    dg = bpy.app.handlers.depsgraph_update_post
+    with_h = median_ms(other, 41)
+    dg.remove(handlers.on_depsgraph_update)
+    without_h = median_ms(other, 41)
+    dg.append(handlers.on_depsgraph_update)
+    edit = median_ms(key)
+    frame = median_ms(lambda i: bpy.context.scene.frame_set(5 + i % 9))
+    print("note: n = %d, %d sides: a non-key edit's update %.3f ms with the handler, %.3f ms "
+          "without; a key point's edit %.1f ms; a frame change %.1f ms"
+          % (n, sides, with_h, without_h, edit, frame))
+
+
+if "bench" in args[1:]:
+    for n in (1000, 10000):
+        bench(n)
 print("live keys check: %d failure(s)" % len(failures))
 sys.exit(1 if failures else 0)

@@ -50,6 +50,11 @@ env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$h
   "$tmp/P" "$tmp/deform" 2>&1 |
   grep -E '^(ok|FAIL|deform check|Error: Python|Traceback|  File|    |[A-Z][A-Za-z]*Error:)'
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+# Live keys: a key curve edited moves the live blend at once; undo and redo.
+env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$here/live_keys_check.py" -- \
+  "$tmp/P" 2>&1 |
+  grep -E '^(ok|FAIL|live keys check|note|Error: Python|Traceback|  File|    |[A-Z][A-Za-z]*Error:)'
+[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 set -e
 # The add-on from its zip (make addon-zip) in a fresh user profile, nothing set: installed,
 # used, removed, installed again (zip_check.py); then a zip without the module, refused
