@@ -47,9 +47,23 @@ def refresh(obj, scene):
         if s.error:
             s.error = ""
     except Exception as e:  # called from handlers and property updates: must not raise
-        msg = str(e) if isinstance(e, (AddonError, ValueError, OSError)) else "%s: %s" % (type(e).__name__, e)
-        if s.error != msg:
-            s.error = msg
+        _keep_error(s, e)
+
+
+def _keep_error(s, e):
+    msg = str(e) if isinstance(e, (AddonError, ValueError, OSError)) else "%s: %s" % (type(e).__name__, e)
+    if s.error != msg:
+        s.error = msg
+
+
+def _read_keys(obj, changed=None, depsgraph=None):
+    """curves.read_live of obj's keys (all when `changed` is None): (read, changed); never
+    raises (what is not a reading error is kept in the object's `error`)."""
+    try:
+        return curves.read_live(bpy.context, curves.key_items(obj), changed, depsgraph)
+    except Exception as e:  # a handler must not raise into Blender
+        _keep_error(obj.skelmorph, e)
+        return 0, False
 
 
 @persistent
@@ -111,7 +125,7 @@ def on_depsgraph_update(scene, depsgraph):
     redo = []
     with state.read_keys():
         for obj in _users(scene):
-            read, moved = curves.read_live(bpy.context, curves.key_items(obj), changed, depsgraph)
+            read, moved = _read_keys(obj, changed, depsgraph)
             state.counts["keys_read"] += read
             if moved:
                 redo.append(obj)
@@ -120,7 +134,7 @@ def on_depsgraph_update(scene, depsgraph):
 
 
 @persistent
-def forget_written(*args):
+def on_load(*args):
     """Loading a file brings back meshes whatever was written last, and objects whose cached
     values (by name and versions) may be another file's: write all, build all again."""
     state.clear()
@@ -136,12 +150,12 @@ def on_undo_redo(scene, *args):
     with state.read_keys():
         objs = _users(scene)
         for obj in objs:
-            curves.read_live(bpy.context, curves.key_items(obj))
+            _read_keys(obj)
         _refresh_with_followers(scene, objs)
 
 
 _HANDLERS = (("frame_change_post", on_frame_change), ("depsgraph_update_post", on_depsgraph_update),
-             ("undo_post", on_undo_redo), ("redo_post", on_undo_redo), ("load_post", forget_written))
+             ("undo_post", on_undo_redo), ("redo_post", on_undo_redo), ("load_post", on_load))
 
 
 def register():

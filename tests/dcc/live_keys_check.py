@@ -164,12 +164,48 @@ def snapshot():
 
 
 blend_matches("made, frame %d" % F)
+# a mesh deformed along the live blend (bound at its first key): it follows a key's edit
+rest = blender_key(k0)[::3] + np.array([0.0, 0.05, 0.02])
+fme = bpy.data.meshes.new("z_follow")
+fme.from_pydata(rest.tolist(), [(i, i + 1) for i in range(len(rest) - 1)], [])
+follow = bpy.data.objects.new("z_follow", fme)
+col.objects.link(follow)
+for o in bpy.context.selected_objects:
+    o.select_set(False)
+follow.select_set(True)
+blend.select_set(True)
+bpy.context.view_layer.objects.active = blend
+r3 = bpy.ops.skelmorph.deform_selected()
+bscene.frame_set(F)
+bpy.context.view_layer.update()
+
+
+def followed():
+    return mesh_vertices(bpy.data.objects["z_follow"].data)
+
+
+def follows(what, prior):
+    """The deformed mesh after an edit moved from `prior` (before the edit) to what a frame
+    change away and back gives it (with the keys the edit stored)."""
+    now = followed()
+    bscene.frame_set(F + 1)
+    bscene.frame_set(F)
+    again = followed()
+    check(maxdiff(now, prior) > 1e-3 and maxdiff(now, again) < 1e-6,
+          "%s: the mesh deformed along the blend followed (moved %.2g, %.2g from its frame's "
+          "evaluation)" % (what, maxdiff(now, prior), maxdiff(now, again)))
+
+
+check(r3 == {"FINISHED"} and bpy.data.objects["z_follow"].skelmorph_deform.blend == blend,
+      "deform_selected bound a mesh to the live blend")
 before = snapshot()
+prior = followed()
 # 1. A point of the poly key 0, the Bezier key 1's point and handle, key 1 moved: at once.
 k0.data.splines[0].points[5].co = (1.25, 0.4, 0.3, 1.0)
 bpy.context.view_layer.update()
 blend_matches("poly key 0's point 5 moved")
 shapes_matches("poly key 0's point 5 moved (the base)")
+follows("poly key 0's point 5 moved", prior)
 c = addon_state.counts
 check(c["keys_read"] - before[3]["keys_read"] == 2 and c["refreshed"] - before[3]["refreshed"] == 2,
       "only key 0 was read again, for both objects using it (%d reads, %d objects re-evaluated)"
@@ -181,9 +217,11 @@ blend_matches("Bezier key 1's point 1 moved")
 bp.handle_right = (2.4, 0.5, 1.0)
 bpy.context.view_layer.update()
 blend_matches("Bezier key 1's handle moved")
+prior = followed()
 k1.location = (0.3, -0.2, 0.4)
 bpy.context.view_layer.update()
 blend_matches("Bezier key 1's object moved")
+follows("Bezier key 1's object moved", prior)
 k2.data.splines[0].points[3].co = (0.6, 0.5, 0.4, 1.0)
 bpy.context.view_layer.update()
 blend_matches("poly key 2's point 3 moved (frame 5 uses keys 0 and 1: the mesh as it was)")
