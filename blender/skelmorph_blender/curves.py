@@ -6,6 +6,11 @@ import numpy as np
 from .scene_text import AddonError, ordered_path
 
 
+class NotEvaluated(AddonError):
+    """A curve object Blender does not evaluate (disabled in viewports, its collection
+    excluded): nothing to read, which is no fault of the curve."""
+
+
 def _centre_line_copy(context, obj):
     """A temporary copy of a bevelled, extruded or filled curve object without them (the key
     is the centre line), or None when it has none."""
@@ -53,7 +58,10 @@ def curve_points(context, obj, depsgraph=None):
         ev = (tmp or obj).evaluated_get(depsgraph)
         me = ev.to_mesh()
         try:
-            if me is None or len(me.vertices) < 2:
+            if me is None:
+                raise NotEvaluated("%s is not evaluated (disabled in viewports, or its collection "
+                                   "excluded): enable it to read it" % obj.name)
+            if len(me.vertices) < 2:
                 raise AddonError("%s: its evaluated curve has fewer than 2 points" % obj.name)
             if len(me.polygons):
                 raise AddonError("%s: evaluates to a surface (%d faces)" % (obj.name, len(me.polygons)))
@@ -120,7 +128,8 @@ def read_live(context, items, changed=None, depsgraph=None):
     set of ID pointers, the objects' and their curve data's; None: every item) read again,
     each for itself: its points stored when they differ from the stored ones (the version
     counted), a curve that cannot be read kept as the item's "error" (its points as they
-    were) until it reads again. (the number of items read, whether a points or an error
+    were) until it reads again; a curve Blender does not evaluate (disabled in viewports)
+    left as it was read. (the number of items read, whether a points or an error
     changed)."""
     any_change, read = False, 0
     for item, what in items:
@@ -131,6 +140,8 @@ def read_live(context, items, changed=None, depsgraph=None):
         read += 1
         try:
             pts = curve_points(context, o, depsgraph)
+        except NotEvaluated:  # hidden from the depsgraph: the key stays as it was read
+            continue
         except AddonError as e:
             msg = "%s: %s" % (what, e)
             if item.get("error") != msg:

@@ -258,6 +258,21 @@ check(after[3]["updates"] > before[3]["updates"] and after[3]["keys_read"] == be
       "a mesh and a non-key curve edited: %d updates seen, no key read, nothing evaluated, the "
       "live scene the same object" % (after[3]["updates"] - before[3]["updates"]))
 
+# A key curve disabled in viewports (Blender evaluates it no more): kept as it was, no error;
+# enabled again, read again (an edit made while disabled included).
+k2.hide_viewport = True
+bpy.context.view_layer.update()
+k2.data.splines[0].points[4].co = (0.9, 0.6, 0.3, 1.0)
+bpy.context.view_layer.update()
+hid = snapshot()
+check(objects()[0].skelmorph.error == "" and objects()[1].skelmorph.error == ""
+      and maxdiff(hid[2], after[2]) == 0,
+      "key 2 disabled in viewports and edited: no error, the blend-shapes mesh as it was")
+k2.hide_viewport = False
+bpy.context.view_layer.update()
+blend_matches("key 2 enabled again")
+shapes_matches("key 2 enabled again (its edit read)")
+
 # 3. A bevelled key edited: its centre line (read in the handler from a copy without bevel).
 k1.data.bevel_depth = 0.1
 bpy.context.view_layer.update()
