@@ -16,6 +16,7 @@ add_library(skelmorph_scene STATIC
   src/preview.cpp
   src/frame_skins.cpp
   src/deform.cpp
+  src/edit.cpp
   src/caches.cpp
   src/record.cpp
   src/run.cpp

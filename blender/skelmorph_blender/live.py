@@ -2,7 +2,8 @@
 # edge mesh (and its tube) that the skelmorph module re-evaluates on every frame change, in
 # memory. Its options are those of a scene's [[skeleton]] and [[tube]]; it is evaluated as a
 # scene made from them (skelmorph.Scene.from_toml(...).frame(f)), so "Bake" writes that very
-# scene. The operators are in operators.py, the frame handler in handlers.py.
+# scene; a key's edit replaces that key's points in it (Scene.with_key_points, the same
+# scene bit for bit without its text). The operators are in operators.py, the frame handler in handlers.py.
 import os
 
 import bpy
@@ -23,15 +24,18 @@ def frame_of(bscene):
     return bscene.frame_current + bscene.frame_subframe
 
 
+def key_points(obj, k):
+    """A live object's key k (an item of its keys): its stored points, (n, 3) float64."""
+    pts = k.get("points")
+    if pts is None or len(pts) < 6:
+        raise AddonError("%s: key at frame %d has no points (Re-read keys)" % (obj.name, k.frame))
+    return np.asarray(pts.to_list(), dtype=np.float64).reshape(-1, 3)
+
+
 def live_keys(obj):
     """[(frame, points)] of a live object's keys, sorted by frame."""
     s = obj.skelmorph
-    keys = []
-    for k in s.keys:
-        pts = k.get("points")
-        if pts is None or len(pts) < 6:
-            raise AddonError("%s: key at frame %d has no points (Re-read keys)" % (obj.name, k.frame))
-        keys.append((k.frame, np.asarray(pts.to_list(), dtype=np.float64).reshape(-1, 3)))
+    keys = [(k.frame, key_points(obj, k)) for k in s.keys]
     if not keys:
         raise AddonError("%s has no keys" % obj.name)
     keys.sort(key=lambda fk: fk[0])
@@ -48,15 +52,50 @@ def signature(s):
 
 
 def live_scene(obj, fps):
-    """(skelmorph.Scene, skeleton name, first, last) of a live object, cached."""
+    """(skelmorph.Scene, skeleton name, first, last) of a live object, cached: when only keys'
+    points changed since (their versions), the cached scene with those keys' points replaced
+    (Scene.with_key_points: no scene text, only the skeleton prepared again), else made
+    from its scene text."""
     s = obj.skelmorph
     sig = (signature(s), fps)
     hit = state.scenes.get(obj.name)
     if hit is not None and hit[0] == sig:
         return hit[1]
-    value = scene_of(module.get(), s.skeleton, s, live_keys(obj), fps, obj.name)
+    edited = changed_keys(hit[0], sig) if hit is not None else None
+    if edited:
+        value = with_points(obj, hit[1], edited)
+        state.counts["scenes_edited"] += 1
+    else:
+        value = scene_of(module.get(), s.skeleton, s, live_keys(obj), fps, obj.name)
+        state.counts["scenes_built"] += 1
     state.scenes[obj.name] = (sig, value)
     return value
+
+
+def changed_keys(old, new):
+    """The positions (in s.keys) of the keys whose points alone changed from the signature
+    `old` to `new` (live_scene's), or None when anything else did (options, frames, keys
+    added or removed, the fps)."""
+    (o_opts, o_keys, *o_rest), o_fps = old
+    (n_opts, n_keys, *n_rest), n_fps = new
+    if (o_opts, o_rest, o_fps) != (n_opts, n_rest, n_fps) or [f for f, _ in o_keys] != [f for f, _ in n_keys]:
+        return None
+    return [i for i, (a, b) in enumerate(zip(o_keys, n_keys)) if a[1] != b[1]] or None
+
+
+def with_points(obj, value, changed):
+    """scene_of's `value` with the keys at positions `changed` of obj's keys given their
+    stored points (their place in the scene: their rank by frame)."""
+    sm = module.get()
+    scene, name, first, last = value
+    keys = obj.skelmorph.keys
+    frames = sorted(k.frame for k in keys)
+    for i in changed:
+        try:
+            scene = scene.with_key_points(name, frames.index(keys[i].frame), key_points(obj, keys[i]))
+        except sm.InputError as e:
+            raise AddonError(str(e))
+    return scene, name, first, last
 
 
 def scene_of(sm, name, s, keys, fps, what):

@@ -15,8 +15,10 @@ bindings = {}  # deformed mesh object name -> (signature, binding, normal bindin
 written = {}
 
 # Live keys (handlers.py): what the depsgraph handler did, counted (a test reads them):
-# "updates" handler calls, "keys_read" curves read again, "refreshed" objects re-evaluated
-counts = {"updates": 0, "keys_read": 0, "refreshed": 0}
+# "updates" handler calls, "keys_read" curves read again, "refreshed" objects re-evaluated;
+# live scenes (live.py) made from their text ("scenes_built") or from the cached scene with
+# keys' points replaced ("scenes_edited")
+counts = {"updates": 0, "keys_read": 0, "refreshed": 0, "scenes_built": 0, "scenes_edited": 0}
 
 _suspend = [False]
 _reading = [False]

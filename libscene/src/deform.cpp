@@ -44,6 +44,18 @@ DeformBindings bindDeforms(const Scene& s, const Timelines& timelines,
   return out;
 }
 
+DeformBindings rebindDeforms(const Scene& s, const Timelines& timelines,
+                             const DeformBindings& bound, const std::vector<bool>& moved,
+                             const io::Interrupter* interrupter) {
+  DeformBindings out;
+  for (std::size_t i = 0; i < s.deforms.size(); ++i) {
+    const Deform& d = s.deforms[i];
+    const bool again = d.restPoints.empty() && moved.at(std::size_t(d.skeleton));
+    out.push_back(again ? bindOne(s, d, timelines, interrupter) : bound.at(i));
+  }
+  return out;
+}
+
 DeformedMesh deformMesh(const Scene& s, const Deform& d, const DeformBinding& b,
                         const morph::Curve& curve, const io::Interrupter* interrupter) {
   DeformedMesh out{d.mesh, {}, {}};

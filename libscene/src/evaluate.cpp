@@ -122,8 +122,8 @@ void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk, const morph:
 
 }  // namespace
 
-Timelines::Entry Timelines::build(const Scene& s, std::size_t i,
-                                  const io::Interrupter* interrupter) {
+std::shared_ptr<const Timelines::Entry> Timelines::build(const Scene& s, std::size_t i,
+                                                         const io::Interrupter* interrupter) {
   const Skeleton& sk = s.skeletons[i];
   std::optional<morph::Mixer> mixer;
   if (!sk.shapes.empty()) {
@@ -141,7 +141,8 @@ Timelines::Entry Timelines::build(const Scene& s, std::size_t i,
     times.push_back(times[0] + 1);
   }
   try {
-    return {morph::Timeline(keys, times, sk.options, interrupter), std::move(mixer)};
+    return std::make_shared<const Entry>(
+        Entry{morph::Timeline(keys, times, sk.options, interrupter), std::move(mixer)});
   } catch (const morph::Error& e) {
     requireValidKeys(s, sk);  // a key's curve: named by its line and column
     throw SceneError(s.path + ": skeleton '" + sk.name + "': " + e.what());

@@ -20,6 +20,7 @@
 #include "skelmorph/io/names.h"
 #include "skelmorph/morph/frames.h"
 #include "skelmorph/scene/clearance.h"
+#include "skelmorph/scene/edit.h"
 #include "skelmorph/scene/run.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/mesh.h"
@@ -225,6 +226,47 @@ std::vector<std::string> contactsOf(const PyScene& s) {
   return out;
 }
 
+// A new scene: `s` with one key's points replaced (scene::withKeyPoints, the parser's checks),
+// sharing what did not change: the other skeletons' timelines, the bindings of the meshes
+// that do not follow the skeleton, when `s` was prepared (scene::reprepare); else prepared
+// in full when a frame is asked for.
+PyScene withKeyPoints(const PyScene& s, const std::string& skeleton, const py::handle& key,
+                      const py::handle& points) {
+  const scene::Scene& sc = *s.scene;
+  std::size_t i = 0;
+  while (i < sc.skeletons.size() && sc.skeletons[i].name != skeleton)
+    ++i;
+  if (i == sc.skeletons.size()) {
+    std::string names;
+    for (const scene::Skeleton& sk : sc.skeletons)
+      names += (names.empty() ? "'" : ", '") + sk.name + "'";
+    throw io::InputError("skeleton: the scene has no skeleton '" + skeleton + "' (it has " + names +
+                         ")");
+  }
+  const scene::Skeleton& sk = sc.skeletons[i];
+  const std::string w = "skeleton '" + sk.name + "'";
+  if (py::isinstance<py::bool_>(key))
+    throw io::InputError("key_index: expected a key index of " + w + ", got a bool");
+  const std::size_t k = std::size_t(
+      integerArg(key, "key_index (" + w + " has " + std::to_string(sk.keys.size()) + " keys)", 0,
+                 static_cast<long long>(sk.keys.size()) - 1));
+  std::vector<morph::Vec3> pts = pointsArg(points, w + " key " + std::to_string(k) + " points");
+  std::shared_ptr<const scene::PreparedScene> before;
+  PyScene out;
+  runReleased([&](PythonInterrupter& stop) {
+    {
+      std::lock_guard<std::mutex> hold(s.prepared->lock);
+      before = s.prepared->value;
+    }
+    scene::Scene edited = scene::withKeyPoints(sc, i, k, std::move(pts));
+    if (before)
+      out.prepared->value =
+          std::make_shared<const scene::PreparedScene>(scene::reprepare(*before, edited, i, &stop));
+    out.scene = std::make_shared<scene::Scene>(std::move(edited));
+  });
+  return out;
+}
+
 template <class T>
 std::vector<std::string> namesOf(const std::vector<T>& items) {
   std::vector<std::string> out;
@@ -299,6 +341,11 @@ void bindScene(py::module_& m) {
            "threads"_a = py::none(), "chunk"_a = py::none(), "frames"_a = py::none(),
            "skip_existing"_a = false, "progress"_a = py::none(), "memory"_a = py::none(),
            "Writes what `skelmorph run` writes, byte for byte; returns the run's report.")
+      .def("with_key_points", method(&withKeyPoints, "Scene"), "skeleton"_a, "key_index"_a,
+           "points"_a,
+           "A new Scene: this one with key `key_index` of `skeleton` holding `points` ((n, 3),\n"
+           "checked as a scene file's key points are); what did not change is shared, and once\n"
+           "this scene was prepared (a frame asked for) only that skeleton is prepared again.")
       .def("contacts", method(&contactsOf, "Scene"),
            "Where a skin passes through itself, over every frame: one line per contact.");
 }

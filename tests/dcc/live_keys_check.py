@@ -72,6 +72,7 @@ bpy.context.preferences.filepaths.script_directory = os.path.join(prefix, "share
 bpy.utils.refresh_script_paths()
 addon_utils.enable("skelmorph_blender", default_set=True, handle_error=None)
 import skelmorph_blender.handlers as handlers  # noqa: E402
+import skelmorph_blender.live as live  # noqa: E402
 import skelmorph_blender.module as addon_module  # noqa: E402
 import skelmorph_blender.state as addon_state  # noqa: E402
 sm = addon_module.get()
@@ -210,6 +211,31 @@ c = addon_state.counts
 check(c["keys_read"] - before[3]["keys_read"] == 2 and c["refreshed"] - before[3]["refreshed"] == 2,
       "only key 0 was read again, for both objects using it (%d reads, %d objects re-evaluated)"
       % (c["keys_read"] - before[3]["keys_read"], c["refreshed"] - before[3]["refreshed"]))
+check(c["scenes_edited"] - before[3]["scenes_edited"] == 1 and c["scenes_built"] == before[3]["scenes_built"],
+      "the live scene had key 0's points replaced (Scene.with_key_points), not made from text "
+      "again (%d edited, %d built)" % (c["scenes_edited"] - before[3]["scenes_edited"],
+                                      c["scenes_built"] - before[3]["scenes_built"]))
+
+
+def same_as_text(what):
+    """The live blend's cached scene (edited by with_key_points) = the scene made from the
+    text of its keys now, bit for bit, at whole and fractional frames."""
+    blend = objects()[0]
+    cached = addon_state.scenes["blend"][1]
+    fresh = live.scene_of(sm, blend.skelmorph.skeleton, blend.skelmorph, live.live_keys(blend),
+                          live.fps_of(bscene), "check")
+    name = cached[1]
+    same = cached[1:] == fresh[1:]
+    for f in (F, F + 0.5, 15):
+        a, b = cached[0].frame(f), fresh[0].frame(f)
+        same = same and np.array_equal(a.curves[name], b.curves[name]) and np.array_equal(
+            a.curve_frames[name], b.curve_frames[name]) and np.array_equal(
+            a.tubes[name + "_tube"].vertices, b.tubes[name + "_tube"].vertices)
+    check(same, "%s: the edited live scene = the scene made from its text, bit for bit "
+          "(frames %d, %g, 15)" % (what, F, F + 0.5))
+
+
+same_as_text("poly key 0's point 5 moved")
 bp = k1.data.splines[0].bezier_points[1]
 bp.co = (1.6, 1.3, 0.2)
 bpy.context.view_layer.update()
@@ -225,6 +251,7 @@ follows("Bezier key 1's object moved", prior)
 k2.data.splines[0].points[3].co = (0.6, 0.5, 0.4, 1.0)
 bpy.context.view_layer.update()
 blend_matches("poly key 2's point 3 moved (frame 5 uses keys 0 and 1: the mesh as it was)")
+same_as_text("then key 1 and key 2 edited")
 shapes_matches("poly key 2's point 3 moved (the target)")
 bscene.frame_set(15)
 blend_matches("then frame 15 (keys 1 and 2)", 15)
@@ -420,11 +447,20 @@ def bench(n, sides=16):
     dg.remove(handlers.on_depsgraph_update)
     without_h = median_ms(other, 41)
     dg.append(handlers.on_depsgraph_update)
-    edit = median_ms(key)
+    # a key point's edit, the live scene made from its text (the key-points path turned off)
+    # and with the key's points replaced, alternately; then a frame change
+    fast = live.changed_keys
+    text, edit = [], []
+    for r in range(3):
+        live.changed_keys = lambda old, new: None
+        text.append(median_ms(key, 5))
+        live.changed_keys = fast
+        edit.append(median_ms(key, 5))
     frame = median_ms(lambda i: bpy.context.scene.frame_set(5 + i % 9))
     print("note: n = %d, %d sides: a non-key edit's update %.3f ms with the handler, %.3f ms "
-          "without; a key point's edit %.1f ms; a frame change %.1f ms"
-          % (n, sides, with_h, without_h, edit, frame))
+          "without; a key point's edit %.1f ms (%.1f ms with the scene made from text); a frame "
+          "change %.1f ms" % (n, sides, with_h, without_h, float(np.median(edit)),
+                              float(np.median(text)), frame))
 
 
 if "bench" in args[1:]:

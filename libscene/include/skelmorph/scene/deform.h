@@ -38,6 +38,14 @@ morph::Curve restCurve(const Scene& s, const Deform& d, const Timelines& timelin
 DeformBindings bindDeforms(const Scene& s, const Timelines& timelines,
                            const io::Interrupter* interrupter = nullptr);
 
+/// bindDeforms(s, timelines) from `bound` (the same [[deform]]s bound before skeletons'
+/// keys changed): the deforms whose rest is a key of a skeleton flagged in `moved` (one flag a
+/// skeleton; those whose curves changed) bound again, the others shared with `bound` (a rest
+/// file's binding reads no key). scene::reprepare.
+DeformBindings rebindDeforms(const Scene& s, const Timelines& timelines,
+                             const DeformBindings& bound, const std::vector<bool>& moved,
+                             const io::Interrupter* interrupter = nullptr);
+
 /// A [[deform]]'s mesh on one frame, in the scene's axes (z up; its file turns it to
 /// Scene::up).
 struct DeformedMesh {

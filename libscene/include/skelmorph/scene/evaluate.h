@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -19,22 +20,36 @@ namespace skelmorph::scene {
 /// keys encoded into a morph::Timeline and, for a skeleton with blend shapes, its key and
 /// shapes encoded into a morph::Mixer. Everything that evaluates frames of the scene
 /// (evaluate, frameBytes, the self-intersection checks, the outputs, the preview, the run)
-/// reads this value: nothing is encoded again per frame. Move-only; const use is thread-safe.
+/// reads this value: nothing is encoded again per frame. Move-only (share() gives a copy
+/// holding the same encoded skeletons, each replaced only by its own rebuild); const use is
+/// thread-safe.
 class Timelines {
  public:
   Timelines() = default;
+  Timelines(Timelines&&) = default;
+  Timelines& operator=(Timelines&&) = default;
+  Timelines(const Timelines&) = delete;
+  Timelines& operator=(const Timelines&) = delete;
+  /// The same skeletons' timelines and mixers, shared, not copied (O(skeletons)): a rebuild
+  /// of one replaces it in this value alone (scene::reprepare).
+  Timelines share() const {
+    Timelines t;
+    t.skeletons_ = skeletons_;
+    return t;
+  }
   /// Skeletons prepared, one per skeleton of the scene it was built for.
   std::size_t size() const { return skeletons_.size(); }
   /// Skeleton i's timeline (a skeleton with blend shapes: the one of its key, unused by
   /// evaluate).
-  const morph::Timeline& timeline(std::size_t i) const { return skeletons_.at(i).timeline; }
+  const morph::Timeline& timeline(std::size_t i) const { return skeletons_.at(i)->timeline; }
   /// Skeleton i's blend shapes (its key the base); nullptr when it has none.
   const morph::Mixer* mixer(std::size_t i) const {
-    const std::optional<morph::Mixer>& m = skeletons_.at(i).mixer;
+    const std::optional<morph::Mixer>& m = skeletons_.at(i)->mixer;
     return m ? &*m : nullptr;
   }
   /// Encodes skeleton i of `s` again, after its options changed (the "avoid" choices,
-  /// scene::avoidSelfIntersections). Throws SceneError naming it; `interrupter` as below.
+  /// scene::avoidSelfIntersections) or a key did (scene::reprepare). Throws SceneError naming it;
+  /// `interrupter` as below.
   void rebuild(const Scene& s, std::size_t i, const io::Interrupter* interrupter = nullptr);
 
  private:
@@ -42,9 +57,10 @@ class Timelines {
     morph::Timeline timeline;
     std::optional<morph::Mixer> mixer;
   };
-  static Entry build(const Scene& s, std::size_t i, const io::Interrupter* interrupter);
+  static std::shared_ptr<const Entry> build(const Scene& s, std::size_t i,
+                                            const io::Interrupter* interrupter);
   friend Timelines buildTimelines(const Scene& s, const io::Interrupter* interrupter);
-  std::vector<Entry> skeletons_;
+  std::vector<std::shared_ptr<const Entry>> skeletons_;  // immutable once built: shared
 };
 
 /// Every skeleton's timeline (its keys encoded once) and mixer (its blend shapes encoded once,
