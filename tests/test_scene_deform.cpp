@@ -11,6 +11,7 @@
 
 #include "skelmorph/morph/curve.h"
 #include "skelmorph/scene/deform.h"
+#include "skelmorph/scene/edit.h"
 #include "skelmorph/scene/run.h"
 #include "skelmorph/scene/scene.h"
 #include "skelmorph/skin/user_mesh.h"
@@ -260,4 +261,53 @@ TEST(SceneDeform, UpAxisTurnsTheFiles) {
   for (std::size_t v = 0; v < in.vertexCount(); ++v)
     ASSERT_EQ(out.positions[v],
               Vec3(in.positions[v].x(), in.positions[v].z(), -in.positions[v].y()));
+}
+
+// A key's points replaced (scene/edit.h): the meshes whose rest is a key of that skeleton or
+// of a child of it bound again, the others' bindings shared (a rest file's, another
+// skeleton's); the frames those of prepare() of the edited scene, bit for bit.
+TEST(SceneDeform, AKeyEditRebindsOnlyTheMeshesOnItsSkeleton) {
+  const std::string more =
+      kDeform +
+      "[[skeleton]]\nname = \"tail\"\nparent = \"spine\"\nat = 0.5\nsamples = 20\n"
+      "  [[skeleton.key]]\n  frame = 1\n  line = { from = [0, 0, 0], to = [1, 0, 0] }\n"
+      "  [[skeleton.key]]\n  frame = 5\n  line = { from = [0, 0, 0], to = [1, 1, 0] }\n"
+      "[[skeleton]]\nname = \"other\"\nsamples = 40\n"
+      "  [[skeleton.key]]\n  frame = 1\n  line = { from = [0, 0, 0], to = [0, 0, 4] }\n"
+      "  [[skeleton.key]]\n  frame = 5\n  arc = { radius = 3, angle = 1 }\n"
+      "[[deform]]\nname = \"fin\"\nskeleton = \"tail\"\nmesh = \"body.obj\"\n"
+      "[[deform]]\nname = \"filed\"\nskeleton = \"spine\"\nmesh = \"body.obj\"\n"
+      "rest = \"rest.xyz\"\n"
+      "[[deform]]\nname = \"twin\"\nskeleton = \"other\"\nmesh = \"body.obj\"\n";
+  const Folder f(more);
+  std::string rest;
+  for (int i = 0; i < 40; ++i)
+    rest += "0 0 " + std::to_string(4.0 * i / 39) + "\n";
+  fixtures::spit(f.dir / "rest.xyz", rest);
+  const scene::Scene s = scene::load(f.scene);
+  ASSERT_EQ(s.skeletons[0].name, "spine");
+  ASSERT_EQ(s.skeletons[1].name, "tail");
+  const scene::PreparedScene p = scene::prepare(s);
+  std::vector<Vec3> bent = s.skeletons[0].keys[0].points;  // the rest key of 'body'
+  for (Vec3& v : bent)
+    v.x() += 0.1 * std::sin(v.z());
+  const scene::Scene e = scene::withKeyPoints(s, 0, 0, bent);
+  const scene::PreparedScene r = scene::reprepare(p, e, 0), ref = scene::prepare(e);
+  EXPECT_NE(r.deforms[0], p.deforms[0]);  // body, on the spine
+  EXPECT_NE(r.deforms[1], p.deforms[1]);  // fin, on its child
+  EXPECT_EQ(r.deforms[2], p.deforms[2]);  // filed: its rest is a file
+  EXPECT_EQ(r.deforms[3], p.deforms[3]);  // twin: another skeleton
+  for (double frame : {1.0, 2.5, 5.0}) {
+    const scene::FrameResult a = scene::evaluateFrame(r, frame),
+                             b = scene::evaluateFrame(ref, frame);
+    for (const char* name : {"body", "fin", "filed", "twin"}) {
+      EXPECT_EQ(a.deforms.at(name).positions, b.deforms.at(name).positions) << name << frame;
+      EXPECT_EQ(a.deforms.at(name).normals, b.deforms.at(name).normals) << name << frame;
+    }
+  }
+  // on the rest key's frame the mesh is its input: bound to the edited rest
+  const skin::UserMesh in = skin::readUserMesh(f.dir / "body.obj");
+  const scene::FrameResult one = scene::evaluateFrame(r, 1);
+  for (std::size_t v = 0; v < in.positions.size(); v += 31)
+    EXPECT_LE((one.deforms.at("body").positions[v] - in.positions[v]).norm(), 1e-9) << v;
 }

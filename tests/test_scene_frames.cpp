@@ -6,6 +6,8 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <memory>
+#include <sstream>
 #include <string>
 
 #include "fixtures.h"
@@ -14,6 +16,7 @@
 #include "skelmorph/morph/resample.h"
 #include "skelmorph/scene/budget.h"
 #include "skelmorph/scene/clearance.h"
+#include "skelmorph/scene/edit.h"
 #include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/outputs.h"
 #include "skelmorph/scene/preview.h"
@@ -224,4 +227,243 @@ TEST(SceneSubFrames, FramesOutsideTheSceneOrNotFiniteAreRefused) {
     EXPECT_EQ(scene::evaluateFrame(p, f).frame, f);
   // Timelines prepared for another scene (here: none) are refused, not read past their end.
   EXPECT_THROW(scene::evaluate(s, scene::Timelines{}, 12.5), scene::SceneError);
+}
+
+// --- A key's points replaced without text (scene/edit.h): the parsed scene's frames --------
+
+namespace {
+
+std::string pointsToml(const std::vector<Vec3>& p) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "[";
+  for (std::size_t i = 0; i < p.size(); ++i)
+    o << (i ? ", [" : "[") << p[i].x() << ", " << p[i].y() << ", " << p[i].z() << "]";
+  return o.str() + "]";
+}
+
+// An arm (samples 30, minimal roll) with a hand under it, and another skeleton; tubes on all.
+std::string editedText(const std::vector<std::vector<Vec3>>& keys) {
+  std::string t =
+      "version = 1\n[timeline]\nframes = [1, 9]\n"
+      "[[skeleton]]\nname = \"arm\"\nsamples = 30\nroll = \"minimal\"\n"
+      "  [[skeleton.key]]\n  frame = 1\n  points = " +
+      pointsToml(keys[0]) + "\n  [[skeleton.key]]\n  frame = 5\n  points = " + pointsToml(keys[1]) +
+      "\n  [[skeleton.key]]\n  frame = 9\n  points = " + pointsToml(keys[2]) +
+      "\n[[skeleton]]\nname = \"hand\"\nparent = \"arm\"\nat = 0.7\n"
+      "  [[skeleton.key]]\n  frame = 1\n  points = " +
+      pointsToml(keys[3]) + "\n  [[skeleton.key]]\n  frame = 9\n  points = " + pointsToml(keys[4]) +
+      "\n[[skeleton]]\nname = \"other\"\n"
+      "  [[skeleton.key]]\n  frame = 1\n  line = { from = [3, 0, 0], to = [3, 0, 2] }\n"
+      "  [[skeleton.key]]\n  frame = 9\n  arc = { radius = 1, angle = 2 }\n";
+  for (const char* sk : {"arm", "hand", "other"})
+    t += std::string("[[tube]]\nname = \"") + sk + "_tube\"\nskeleton = \"" + sk +
+         "\"\nradius = 0.05\nsides = 6\n";
+  return t;
+}
+
+std::vector<std::vector<Vec3>> editedKeys() {
+  auto wave = [](double a, double b, int n) {
+    return fixtures::sampleByParameter(
+        [=](double s) { return Vec3(4 * s, a * std::sin(3 * s), b * s * s); }, 0, 1, n);
+  };
+  return {wave(0.2, 0.1, 25), wave(0.8, -0.3, 41), wave(-0.5, 0.6, 33), wave(0.1, 0.2, 12),
+          wave(0.4, -0.2, 12)};
+}
+
+bool sameQuats(const std::vector<morph::Quat>& a, const std::vector<morph::Quat>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].coeffs() != b[i].coeffs()) return false;
+  return true;
+}
+
+// Every curve, frame, tube and deformed mesh of the two frames equal, bit for bit.
+void expectSameFrame(const scene::FrameResult& a, const scene::FrameResult& b, double f) {
+  ASSERT_EQ(a.curves.size(), b.curves.size());
+  for (const auto& [name, c] : a.curves) {
+    EXPECT_EQ(c.points, b.curves.at(name).points) << name << " at " << f;
+    EXPECT_TRUE(sameQuats(c.frames, b.curves.at(name).frames)) << name << " at " << f;
+  }
+  ASSERT_EQ(a.tubes.size(), b.tubes.size());
+  for (const auto& [name, m] : a.tubes) {
+    EXPECT_EQ(m.positions, b.tubes.at(name).positions) << name << " at " << f;
+    EXPECT_EQ(m.normals, b.tubes.at(name).normals) << name << " at " << f;
+    EXPECT_EQ(m.triangles, b.tubes.at(name).triangles) << name << " at " << f;
+  }
+  ASSERT_EQ(a.deforms.size(), b.deforms.size());
+  for (const auto& [name, m] : a.deforms) {
+    EXPECT_EQ(m.positions, b.deforms.at(name).positions) << name << " at " << f;
+    EXPECT_EQ(m.normals, b.deforms.at(name).normals) << name << " at " << f;
+  }
+}
+
+std::string editError(const scene::Scene& s, std::size_t sk, std::size_t key,
+                      const std::vector<Vec3>& points, const scene::Limits& limits = {}) {
+  try {
+    scene::withKeyPoints(s, sk, key, points, limits);
+  } catch (const io::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+// A key's points replaced, and the scene prepared again for that skeleton alone, give the
+// frames of the scene parsed from the same text (whole and sub-frames, the child placed on
+// the edited parent, every tube); the other skeletons' timelines are the very ones prepared
+// before, the edited one's and only its are new.
+TEST(SceneEdit, KeyPointsGiveTheParsedScenesFrames) {
+  std::vector<std::vector<Vec3>> keys = editedKeys();
+  const scene::Scene s = scene::parse(editedText(keys), "<edit>", ".");
+  const scene::PreparedScene p = scene::prepare(s);
+  for (std::size_t key : {0u, 1u, 2u}) {  // each key of the arm, one after the other
+    keys[key][key + 3] += Vec3(0.05, -0.2, 0.1);
+    keys[key].back() += Vec3(0, 0.1, 0);
+  }
+  keys[3][4] += Vec3(0.1, 0.1, 0);  // and the hand's key 0
+  scene::Scene e = scene::withKeyPoints(s, 0, 0, keys[0]);
+  std::shared_ptr<const scene::PreparedScene> q =
+      std::make_shared<scene::PreparedScene>(scene::reprepare(p, e, 0));
+  EXPECT_EQ(&q->timelines.timeline(1), &p.timelines.timeline(1));  // shared
+  EXPECT_EQ(&q->timelines.timeline(2), &p.timelines.timeline(2));
+  EXPECT_NE(&q->timelines.timeline(0), &p.timelines.timeline(0));
+  for (std::size_t key : {1u, 2u}) {
+    e = scene::withKeyPoints(e, 0, key, keys[key]);
+    q = std::make_shared<scene::PreparedScene>(scene::reprepare(*q, e, 0));
+  }
+  e = scene::withKeyPoints(e, 1, 0, keys[3]);
+  const scene::PreparedScene r = scene::reprepare(*q, e, 1);
+  EXPECT_EQ(&r.timelines.timeline(0), &q->timelines.timeline(0));
+  EXPECT_EQ(&r.timelines.timeline(2), &p.timelines.timeline(2));
+  const scene::Scene parsed = scene::parse(editedText(keys), "<edit>", ".");
+  for (std::size_t i = 0; i < 2; ++i)
+    for (std::size_t k = 0; k < parsed.skeletons[i].keys.size(); ++k) {
+      EXPECT_EQ(e.skeletons[i].keys[k].points, parsed.skeletons[i].keys[k].points) << i << k;
+      EXPECT_EQ(e.skeletons[i].keys[k].line, parsed.skeletons[i].keys[k].line) << i << k;
+    }
+  const scene::PreparedScene ref = scene::prepare(parsed);
+  for (double f : {1.0, 3.0, 4.5, 5.0, 7.25, 9.0})
+    expectSameFrame(scene::evaluateFrame(r, f), scene::evaluateFrame(ref, f), f);
+  // the first scene is as it was: its frames are the original text's
+  const scene::PreparedScene before =
+      scene::prepare(scene::parse(editedText(editedKeys()), "", "."));
+  expectSameFrame(scene::evaluateFrame(p, 4.5), scene::evaluateFrame(before, 4.5), 4.5);
+}
+
+// A key that closes or opens the skeleton makes it a loop (every key closed) or open, its
+// tube following, as the parsed text does; with blend shapes, the count and kind rules.
+TEST(SceneEdit, AKeyThatClosesTheSkeletonClosesItsTube) {
+  std::vector<Vec3> ring;
+  for (int i = 0; i <= 24; ++i)
+    ring.push_back(Vec3(std::cos(2 * M_PI * (i % 24) / 24), std::sin(2 * M_PI * (i % 24) / 24),
+                        0.1 * std::sin(4 * M_PI * i / 24)));
+  std::vector<Vec3> open(ring.begin(), ring.end() - 3);
+  auto text = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    return "version = 1\n[timeline]\nframes = [1, 5]\n[[skeleton]]\nname = \"loop\"\n"
+           "samples = 20\n  [[skeleton.key]]\n  frame = 1\n  points = " +
+           pointsToml(a) + "\n  [[skeleton.key]]\n  frame = 5\n  points = " + pointsToml(b) +
+           "\n[[tube]]\nname = \"t\"\nskeleton = \"loop\"\nradius = 0.05\nsides = 5\n";
+  };
+  std::vector<Vec3> ring2 = ring;
+  for (Vec3& v : ring2)
+    v *= 1.5;
+  const scene::Scene s = scene::parse(text(open, ring2), "<loop>", ".");
+  ASSERT_FALSE(s.skeletons[0].options.blend.closed);
+  const scene::Scene e = scene::withKeyPoints(s, 0, 0, ring);
+  EXPECT_TRUE(e.skeletons[0].keys[0].closed);
+  EXPECT_TRUE(e.skeletons[0].options.blend.closed);
+  EXPECT_TRUE(e.tubes[0].options.closed);
+  const scene::PreparedScene r = scene::reprepare(scene::prepare(s), e, 0);
+  const scene::PreparedScene ref = scene::prepare(scene::parse(text(ring, ring2), "<loop>", "."));
+  for (double f : {1.0, 2.5, 5.0})
+    expectSameFrame(scene::evaluateFrame(r, f), scene::evaluateFrame(ref, f), f);
+  const scene::Scene back = scene::withKeyPoints(e, 0, 0, open);  // open again
+  EXPECT_FALSE(back.skeletons[0].options.blend.closed);
+  EXPECT_FALSE(back.tubes[0].options.closed);
+  // blend shapes: of the key's point count (samples 0) and kind
+  const std::string shapes =
+      "version = 1\n[[skeleton]]\nname = \"face\"\n  [[skeleton.key]]\n  frame = 1\n"
+      "  points = " +
+      pointsToml(ring) +
+      "\n  [[skeleton.shape]]\n  name = \"wide\"\n  points = " + pointsToml(ring2) + "\n";
+  const scene::Scene f = scene::parse(shapes, "<face>", ".");
+  std::vector<Vec3> cut = ring;  // open, of the same count
+  cut.back() += Vec3(0, 0, 0.3);
+  EXPECT_NE(editError(f, 0, 0, cut)
+                .find("skeleton 'face' key 0 points makes the skeleton open "
+                      "and its shape 'wide' is not"),
+            std::string::npos)
+      << editError(f, 0, 0, cut);
+  std::vector<Vec3> fewer(ring.begin(), ring.begin() + 12);
+  fewer.push_back(ring.front());
+  EXPECT_NE(editError(f, 0, 0, fewer)
+                .find("<face>:4:3: skeleton 'face' shape 'wide' has 25 "
+                      "points, key 0 has 13"),
+            std::string::npos)
+      << editError(f, 0, 0, fewer);
+}
+
+// What the parser refuses in a key's points is refused, naming the scene, skeleton and key:
+// too few points, a repeated point, a value that is not finite, another point count than key 0
+// (samples 0), more key points than the limits; and indices that are no skeleton or key.
+TEST(SceneEdit, BadPointsAreRefusedAsTheParserRefusesThem) {
+  const scene::Scene s = scene::parse(
+      "version = 1\n[[skeleton]]\nname = \"a\"\n  [[skeleton.key]]\n  frame = 1\n"
+      "  points = [[0, 0, 0], [1, 0, 0], [2, 1, 0]]\n  [[skeleton.key]]\n  frame = 9\n"
+      "  points = [[0, 0, 1], [1, 0, 1], [2, 1, 3]]\n",
+      "<bad>", ".");
+  const std::vector<Vec3> ok{Vec3(0, 0, 0), Vec3(1, 1, 0), Vec3(2, 2, 0)};
+  EXPECT_EQ(editError(s, 0, 1, ok), "");
+  auto expectError = [&](std::size_t key, const std::vector<Vec3>& pts, const std::string& what) {
+    const std::string e = editError(s, 0, key, pts);
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+    // and the parser says it alike of the same text
+    if (key == 1 && std::isfinite(pts[0].x())) {
+      const std::string text =
+          "version = 1\n[[skeleton]]\nname = \"a\"\n  [[skeleton.key]]\n  frame = 1\n"
+          "  points = [[0, 0, 0], [1, 0, 0], [2, 1, 0]]\n  [[skeleton.key]]\n  frame = 9\n"
+          "  points = " +
+          pointsToml(pts) + "\n";
+      try {
+        scene::parse(text, "<bad>", ".");
+        ADD_FAILURE() << "the parser took " << text;
+      } catch (const scene::SceneError& p) {
+        EXPECT_NE(std::string(p.what()).find(what), std::string::npos) << p.what();
+      }
+    }
+  };
+  expectError(1, {Vec3(0, 0, 0)}, "skeleton 'a' key 1 points");
+  expectError(1, {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 0, 0)}, "skeleton 'a' key 1 points");
+  expectError(0, {Vec3(0, 0, 0), Vec3(std::nan(""), 0, 0), Vec3(1, 0, 0)},
+              "<bad>:4:3: skeleton 'a' key 0 points");
+  expectError(1, {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 1, 0), Vec3(3, 1, 0)},
+              "skeleton 'a' key 1 has 4 points, key 0 has 3; set samples to resample the keys");
+  expectError(0, {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 1, 0), Vec3(3, 1, 0)},
+              "skeleton 'a' key 1 has 3 points, key 0 has 4; set samples to resample the keys");
+  scene::Limits small;
+  small.keyPoints = 6;
+  EXPECT_NE(editError(s, 0, 1, {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 1, 0), Vec3(3, 1, 0)}, small)
+                .find("brings the scene's keys to 7 points; the largest scene accepted has 6"),
+            std::string::npos);
+  EXPECT_NE(editError(s, 1, 0, ok).find("skeleton 1 is not one of the scene's 1 skeletons"),
+            std::string::npos);
+  EXPECT_NE(editError(s, 0, 2, ok).find("skeleton 'a' has 2 keys; there is no key 2"),
+            std::string::npos);
+}
+
+// A skeleton that avoids self-intersection makes its choice again over the whole animation:
+// the coil's edited key 0 (the spiral itself: no fold) keeps the scene's own method q, where
+// the helix needed method a; and prepared again it is prepare() of the edited scene.
+TEST(SceneEdit, AvoidChoicesAreMadeAgain) {
+  const scene::Scene coil = scene::load(SKELMORPH_SCENES "/avoid.toml");
+  const scene::PreparedScene p = scene::prepare(coil);
+  ASSERT_EQ(p.scene.skeletons[0].options.blend.method, morph::Method::A);
+  const scene::Scene e = scene::withKeyPoints(coil, 0, 0, coil.skeletons[0].keys[1].points);
+  const scene::PreparedScene r = scene::reprepare(p, e, 0), ref = scene::prepare(e);
+  EXPECT_EQ(r.choices, ref.choices);
+  EXPECT_EQ(r.scene.skeletons[0].options.blend.method, morph::Method::Q);
+  for (double f : {1.0, 8.0, 12.5})
+    expectSameFrame(scene::evaluateFrame(r, f), scene::evaluateFrame(ref, f), f);
 }

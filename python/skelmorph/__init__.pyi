@@ -125,6 +125,9 @@ class Scene:
             progress: Optional[Callable[[int, int, int], None]] = None,
             memory: Optional[float] = None) -> Dict[str, object]: ...
     def contacts(self) -> List[str]: ...
+    # A new Scene: key key_index of the skeleton given (n, 3) points, checked as a scene
+    # file's key points; the rest shared, and only that skeleton prepared again.
+    def with_key_points(self, skeleton: str, key_index: int, points: ArrayLike) -> "Scene": ...
 
 # The names of a run's files (python/src/bind_files.cpp), as the writers give them.
 def frame_path(folder: str, name: str, frame: int, ext: str) -> str: ...  # NAME.-0003.EXT
