@@ -79,7 +79,8 @@ def test_float32_and_lists_are_points_too():
     ("arm", 1.0, None, "key_index (skeleton 'arm' has 2 keys): expected an integer"),
     ("arm", 0, [[0.0, 0, 0]], "skeleton 'arm' key 0 points has 1 point(s); at least 2 are needed"),
     ("arm", 0, [[0.0, 0, 0], [1, 0, 0], [1, 0, 0]], "skeleton 'arm' key 0 points: points 1 and 2 coincide"),
-    ("arm", 1, [[0.0, 0, 0], [np.nan, 0, 0], [2, 0, 0]], "skeleton 'arm' key 1 points: point 1 (nan, 0, 0) is not finite"),
+    ("arm", 1, [[0.0, 0, 0], [np.nan, 0, 0], [2, 0, 0]],
+     "skeleton 'arm' key 1 points: point 1 (nan, 0, 0) is not finite"),
     ("arm", 1, [[0.0, 0, 0], [1.0, 0], [2.0, 0, 0]], "skeleton 'arm' key 1 points"),
     ("arm", 0, "points", "skeleton 'arm' key 0 points"),
     ("hand", 0, [[0.0, 0, 0], [1, 0, 0]], None),  # one key: any count
