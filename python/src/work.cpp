@@ -42,7 +42,21 @@ void runReleased(const std::function<void(PythonInterrupter&)>& work) {
     lock.unlock();
     worker.join();
   }
-  if (signalled) throw py::error_already_set();
+  if (signalled && failure) {
+    // The work stopped (or failed) after the signal: the library's error is raised, and
+    // io::Interrupted becomes KeyboardInterrupt("interrupted") (module.cpp); no file is left.
+    PyErr_Clear();
+    std::rethrow_exception(failure);
+  }
+  if (signalled) {
+    // The work had passed its last poll and finished: its files are whole. A Ctrl-C is not
+    // lost: pending again, Python raises it (a KeyboardInterrupt without a message) once the
+    // call has returned. Another handler's exception (SystemExit, ...) is raised as it is.
+    if (!PyErr_ExceptionMatches(PyExc_KeyboardInterrupt)) throw py::error_already_set();
+    PyErr_Clear();
+    PyErr_SetInterrupt();
+    return;
+  }
   if (failure) std::rethrow_exception(failure);
 }
 

@@ -27,9 +27,10 @@ class PythonInterrupter final : public io::Interrupter {
   std::atomic<bool> stop_{false};
 };
 
-/// Runs `work(interrupter)` as described above; rethrows what it throws. If a signal's
-/// handler raised (KeyboardInterrupt), that Python error is raised after the work stopped.
-/// Called with the GIL held.
+/// Runs `work(interrupter)` as described above; rethrows what it throws (a stop:
+/// io::Interrupted, KeyboardInterrupt("interrupted")). A Ctrl-C that came too late to stop
+/// the work (it finished, its files whole) is left pending: Python raises it, without a
+/// message, once the call has returned. Called with the GIL held.
 void runReleased(const std::function<void(PythonInterrupter&)>& work);
 
 }  // namespace skelmorph::python

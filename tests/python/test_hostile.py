@@ -239,32 +239,41 @@ def test_ctrl_c_while_meshing_leaves_no_vdb(tmp_path):
         c = np.stack([0.4 * np.cos(9 * s), 0.4 * np.sin(9 * s), s], 1)
         print("started", flush=True)
         t = time.monotonic()
+        done = False
         try:
             skelmorph.convolve(c, 0.05, 0.0015, vdb=sys.argv[1])
-        except KeyboardInterrupt:
-            print("interrupted", flush=True)
-            sys.exit(3)
-        print("finished", time.monotonic() - t, flush=True)
+            done = True
+            print("finished", time.monotonic() - t, flush=True)
+        except KeyboardInterrupt as e:
+            # the call stopped: "interrupted" (3); the call had finished: Python's own, no
+            # message (4), raised once it returned
+            late = done or not e.args
+            print("late" if late else "interrupted", flush=True)
+            sys.exit(4 if late else 3)
         """)
     vdb = tmp_path / "x.vdb"
     first = subprocess.run([sys.executable, "-c", script, str(vdb)], capture_output=True,
                            text=True, check=True)
     seconds = float(first.stdout.split()[-1])
+    whole = vdb.stat().st_size
     vdb.unlink()
     interrupted = 0
-    for fraction in [0.7, 0.8, 0.9, 0.95]:
+    # Late in the call, where the meshing runs; the earlier fractions make an interruption
+    # certain on a loaded machine whose calls run slower than the first.
+    for fraction in [0.5, 0.7, 0.8, 0.9, 0.95]:
         p = subprocess.Popen([sys.executable, "-c", script, str(vdb)], stdout=subprocess.PIPE,
                              text=True)
         assert p.stdout.readline().strip() == "started"
         time.sleep(fraction * seconds)
         p.send_signal(signal.SIGINT)
         out, _ = p.communicate(timeout=60)
-        if p.returncode == 3:
-            interrupted += 1
+        if p.returncode == 3:  # the call was interrupted: it left nothing
             assert not vdb.exists(), fraction
-        else:  # the call ended before the signal: the file is whole (the signal may then end
-            # the script after its last print: exit 0 or killed by SIGINT)
-            assert "finished" in out and vdb.stat().st_size > 0, (p.returncode, out)
+            interrupted += 1
+        else:  # the call ended before the signal: the file is whole, whatever the signal then
+            # did to the script (exit 0, 4, or killed by SIGINT after its last print)
+            assert ("finished" in out or "late" in out) and vdb.stat().st_size == whole, \
+                (fraction, p.returncode, out)
             vdb.unlink()
         assert not list(tmp_path.glob("*.skelmorph-tmp.*"))
     assert interrupted > 0
