@@ -30,6 +30,7 @@ import snake  # noqa: E402  tests/dcc/snake.py
 import skelmorph  # noqa: E402  (PYTHONPATH=build/python)
 import skelmorph_blender  # noqa: E402
 import skelmorph_blender.live as live  # noqa: E402
+import skelmorph_blender.mesh_data as mesh_data  # noqa: E402
 
 N = int(os.environ.get("N", "10000"))
 SIDES, RADIUS, FIRST, LAST, FPS = 16, 0.1, 1, 40, 24.0
@@ -136,8 +137,8 @@ def only(obj):
 
 
 def write_faces(me, faces, uv):
-    """The add-on's first write of a tube (live._set_tube's faces branch): quads, loops, UVs."""
-    loops, start, total = live._polygons(faces)
+    """The add-on's first write of a tube (mesh_data.set_tube's faces branch): quads, loops, UVs."""
+    loops, start, total = mesh_data.polygons(faces)
     me.clear_geometry()
     me.vertices.add(len(uv))
     me.loops.add(len(loops))
@@ -156,7 +157,7 @@ def parts(value, curve_value):
     me, out = tube.data, []
     meshes = {f: live.evaluate_scene(value, f)[1] for f in FRAMES}
     co = {f: np.asarray(meshes[f].vertices, dtype=np.float32).ravel() for f in FRAMES}
-    loops = live._polygons(meshes[FRAMES[0]].faces)[0]
+    loops = mesh_data.polygons(meshes[FRAMES[0]].faces)[0]
     layer = me.uv_layers.get("UVMap")
     out.append(("Scene.frame: the blend and the tube (module)", median_of(lambda f: live.scene_frame(value, f), FRAMES)))
     out.append(("  of which the blend (the scene of the curve alone)",
@@ -164,7 +165,7 @@ def parts(value, curve_value):
     out.append(("skelmorph.tube of the in-between (module)", module_tube))
     out.append(("the tube's vertices into float32 (numpy astype)",
                 median_of(lambda f: np.asarray(meshes[f].vertices, dtype=np.float32).ravel(), FRAMES)))
-    out.append(("live._topology (the faces' key)", median_of(lambda f: live._topology(meshes[f], blend.skelmorph), FRAMES)))
+    out.append(("mesh_data._topology (the faces' key)", median_of(lambda f: mesh_data._topology(meshes[f], blend.skelmorph, False), FRAMES)))
     out.append(("the UVs compared with the last ones", median_of(lambda f: np.array_equal(meshes[f].uv, meshes[FRAMES[0]].uv), FRAMES)))
     out.append(("the UVs gathered per loop and foreach_set('uv')",
                 median_of(lambda f: layer.data.foreach_set("uv", meshes[f].uv[loops].ravel()), FRAMES)))
@@ -244,7 +245,7 @@ def attr_step(f):
     """TubeBuilder's way into the bare mesh of the same faces, its UVs a FLOAT2 corner attribute."""
     fr, name = live.scene_frame(curve_value, f)
     if attr_builder.build(fr.curves[name]):  # the faces are floor_me's already
-        attr_state["loops"] = live._polygons(attr_builder.faces)[0]
+        attr_state["loops"] = mesh_data.polygons(attr_builder.faces)[0]
         attr_state["uv"] = np.empty((len(attr_state["loops"]), 2), dtype=np.float32)
     floor_me.vertices.foreach_set("co", attr_builder.vertices32.reshape(-1))
     if attr_builder.uv_changed:
