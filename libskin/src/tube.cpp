@@ -242,9 +242,9 @@ struct TubeShape {
 // the caps.
 // `mesh` may hold the caps alone (allocateCaps): its vertex and triangle k are then the tube's
 // vBase_ + k and tBase_ + k.
-class TubeBuilder {
+class TubeWriter {
  public:
-  TubeBuilder(const TubeShape& shape, Mesh& mesh)
+  TubeWriter(const TubeShape& shape, Mesh& mesh)
       : shape_(shape),
         o_(shape.o),
         profile_(shape.profile),
@@ -446,7 +446,7 @@ class TubeSource final : public detail::MeshSource {
         size_(size),
         ringVertices_(std::size_t(shape.rings) * shape.M),
         stripTriangles_(std::size_t(shape.n) * shape.M * 2) {
-    TubeBuilder caps(shape, caps_);
+    TubeWriter caps(shape, caps_);
     caps.allocateCaps(size);
     caps.caps();
   }
@@ -609,7 +609,7 @@ void tellTightBends(const TubeOptions& o, const Rings& r) {
 void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   const Rings r = ringsOf(curve, o);
   const TubeShape shape(o, r.ring, r.length);
-  TubeBuilder builder(shape, mesh);
+  TubeWriter builder(shape, mesh);
   builder.allocate(r.size);
   builder.rings();
   io::reportProgress(o.interrupter, 0.5);
@@ -628,7 +628,7 @@ void buildTubeVertices(const morph::Curve& curve, const TubeOptions& o, Mesh& me
                          std::to_string(r.size.vertices) + " vertices and " +
                          std::to_string(r.size.triangles) + " triangles");
   const TubeShape shape(o, r.ring, r.length);
-  TubeBuilder builder(shape, mesh);
+  TubeWriter builder(shape, mesh);
   builder.rings();
   io::reportProgress(o.interrupter, 0.5);
   builder.caps();  // the caps' few triangles are written again (the same values)
