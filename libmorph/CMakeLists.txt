@@ -19,7 +19,7 @@ target_include_directories(skelmorph_morph PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(skelmorph_morph PUBLIC skelmorph::io Eigen3::Eigen
-                      PRIVATE $<BUILD_INTERFACE:skelmorph_warnings>)
+                      PRIVATE TBB::tbb $<BUILD_INTERFACE:skelmorph_warnings>)
 # The AVX2 and default clones of the kernels must round alike: never contract to FMA. No errno
 # from sqrt (its arguments are sums of squares), so that the loops that take one vectorise.
 set_source_files_properties(src/kernels.cpp PROPERTIES COMPILE_OPTIONS

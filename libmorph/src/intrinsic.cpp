@@ -4,6 +4,9 @@
 #include <cmath>
 #include <string>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "frames_detail.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/morph/error.h"
@@ -209,9 +212,11 @@ double minimalRoll(const Intrinsic& k0, const Intrinsic& k1) {
   // (function values alone cannot locate a minimum better than sqrt(epsilon)).
   constexpr int kGrid = 720;
   const double step = 2.0 * M_PI / kGrid;
-  std::vector<double> grid(kGrid);
-  for (int k = 0; k < kGrid; ++k)
-    grid[k] = measure(-M_PI + step * k);
+  std::vector<double> grid(kGrid);  // each value alone, in parallel: the same bits on any threads
+  tbb::parallel_for(tbb::blocked_range<int>(0, kGrid, 8), [&](const auto& r) {
+    for (int k = r.begin(); k < r.end(); ++k)
+      grid[k] = measure(-M_PI + step * k);
+  });
   std::vector<std::pair<double, double>> minima;  // (measure, rho)
   for (int k = 0; k < kGrid; ++k) {
     const double prev = grid[(k + kGrid - 1) % kGrid], next = grid[(k + 1) % kGrid];

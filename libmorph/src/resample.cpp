@@ -4,6 +4,9 @@
 #include <cmath>
 #include <string>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/quadrature.h"
 
@@ -65,15 +68,22 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
     c_[k] = M[k] / 2;
     d_[k] = (M[k + 1] - M[k]) / (6 * h[k]);
   }
+  // The sub-intervals' arc lengths in parallel (each alone), then summed in order: the same
+  // bits on any number of threads.
   table_.assign((n - 1) * kSub + 1, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n - 1, 256), [&](const auto& r) {
+    for (std::size_t k = r.begin(); k < r.end(); ++k) {
+      const double sub = (knots_[k + 1] - knots_[k]) / kSub;
+      for (int j = 0; j < kSub; ++j) {
+        const double u0 = knots_[k] + j * sub;
+        table_[k * kSub + j + 1] = segmentArcLength(static_cast<int>(k), u0, u0 + sub);
+      }
+    }
+  });
   cumulative_.assign(n, 0.0);
   for (std::size_t k = 0; k + 1 < n; ++k) {
-    const double sub = (knots_[k + 1] - knots_[k]) / kSub;
-    for (int j = 0; j < kSub; ++j) {
-      const double u0 = knots_[k] + j * sub;
-      const std::size_t idx = k * kSub + j;
-      table_[idx + 1] = table_[idx] + segmentArcLength(static_cast<int>(k), u0, u0 + sub);
-    }
+    for (int j = 0; j < kSub; ++j)
+      table_[k * kSub + j + 1] += table_[k * kSub + j];
     cumulative_[k + 1] = table_[(k + 1) * kSub];
   }
 }
@@ -124,19 +134,28 @@ double CubicSpline::parameterAtArcLength(double s) const {
   const double h = (knots_[k + 1] - knots_[k]) / kSub;
   double lo = knots_[k] + j * h, hi = lo + h;
   const double base = table_[idx], uStart = lo;
-  // Newton on arc(u) - s with a bisection safeguard inside [lo, hi].
+  // Newton on arc(u) - s with a bisection safeguard inside [lo, hi]. Converged when Newton's
+  // own step is below the tolerance: tested before the bracket, since a converged step lands
+  // on u, which is now an end of [lo, hi], and taking that for a step out of the bracket sent
+  // the search back to bisection (31 to 34 iterations a sample instead of 3 to 5).
+  const double tol = 1e-15 * std::max(1.0, std::abs(hi));
   double u = lo + h * (s - base) / (table_[idx + 1] - base);
   for (int it = 0; it < 50; ++it) {
     const double f = base + segmentArcLength(k, uStart, u) - s;
-    if (f > 0)
-      hi = u;
-    else
-      lo = u;
+    if (f == 0) return u;
+    (f > 0 ? hi : lo) = u;
     const double speed = derivative(u).norm();
-    double next = speed > 0 ? u - f / speed : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - u) <= 1e-15 * std::max(1.0, std::abs(u))) return next;
-    u = next;
+    if (speed > 0) {
+      const double next = u - f / speed;
+      if (std::abs(next - u) <= tol) return next;
+      if (next > lo && next < hi) {
+        u = next;
+        continue;
+      }
+    }
+    const double mid = 0.5 * (lo + hi);
+    if (std::abs(mid - u) <= tol) return mid;
+    u = mid;
   }
   return u;
 }
@@ -151,8 +170,10 @@ std::vector<Vec3> resampleArcLength(const std::vector<Vec3>& points, int count) 
   const CubicSpline spline(points);
   std::vector<Vec3> out(count);
   const double L = spline.length();
-  for (int k = 0; k < count; ++k)
-    out[k] = spline.eval(spline.parameterAtArcLength(L * k / (count - 1)));
+  tbb::parallel_for(tbb::blocked_range<int>(0, count, 256), [&](const auto& r) {
+    for (int k = r.begin(); k < r.end(); ++k)
+      out[k] = spline.eval(spline.parameterAtArcLength(L * k / (count - 1)));
+  });
   out.front() = points.front();
   out.back() = points.back();
   return out;
