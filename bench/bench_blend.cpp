@@ -8,7 +8,9 @@
 
 #include "kernels.h"  // libmorph/src: the chain's own arithmetic
 #include "skelmorph/morph/blend.h"
+#include "skelmorph/morph/resample.h"
 #include "skelmorph/morph/shapes.h"
+#include "skelmorph/morph/timeline.h"
 
 using namespace skelmorph;
 
@@ -139,3 +141,56 @@ BENCHMARK(BM_LerpBaseline)
     ->RangeMultiplier(10)
     ->Range(1000, 1000000)
     ->Unit(benchmark::kMicrosecond);
+
+// Arc-length resampling of a key (what every edit of a key with `samples` pays), against the
+// naive peer: equal steps along the polyline's own chords, no spline.
+void BM_ResampleArcLength(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::vector<Vec3> key = helixKey(n).points;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(morph::resampleArcLength(key, n).data());
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
+void BM_ResamplePolylineBaseline(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::vector<Vec3> key = helixKey(n).points;
+  std::vector<Vec3> out(n);
+  for (auto _ : state) {
+    std::vector<double> s(key.size(), 0.0);
+    for (std::size_t i = 1; i < key.size(); ++i)
+      s[i] = s[i - 1] + (key[i] - key[i - 1]).norm();
+    std::size_t e = 0;
+    for (int k = 0; k < n; ++k) {
+      const double target = s.back() * k / (n - 1);
+      while (e + 2 < key.size() && s[e + 1] < target)
+        ++e;
+      const double f = (target - s[e]) / (s[e + 1] - s[e]);
+      out[k] = (1 - f) * key[e] + f * key[e + 1];
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
+// A two-key timeline built from its keys' points (a key edit's work in libmorph: both keys
+// resampled and encoded, the segment prepared), the default options and samples = n.
+void BM_TimelineBuild(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::vector<morph::Key> keys{{morph::lineCurve(Vec3(0, 0, 0), Vec3(4, 0, 0), n), {}},
+                                     helixKey(n)};
+  morph::TimelineOptions options;
+  options.samples = n;
+  for (auto _ : state) {
+    const morph::Timeline timeline(keys, {1.0, 40.0}, options);
+    benchmark::DoNotOptimize(&timeline);
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_ResampleArcLength)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ResamplePolylineBaseline)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TimelineBuild)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,6 +1,9 @@
 // Interpolating cubic spline and uniform arc-length resampling.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "fixtures.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/resample.h"
@@ -31,6 +34,20 @@ TEST(Spline, ArcLengthInverse) {
   for (double f : {0.0, 0.1, 0.37, 0.5, 0.99, 1.0}) {
     const double target = f * s.length();
     EXPECT_NEAR(s.arcLengthAt(s.parameterAtArcLength(target)), target, 1e-10);
+  }
+}
+
+// Newton converges to the rounding of the arc length itself: a few ulps of the length (the
+// search that fell back to bisection whenever its step had converged stopped at 1e-15 of it).
+TEST(Spline, ArcLengthInverseToRounding) {
+  for (const auto& c : fixtures::testCurves(40)) {
+    const CubicSpline s(c.points);
+    double worst = 0;
+    for (int k = 0; k <= 1000; ++k) {
+      const double target = s.length() * k / 1000;
+      worst = std::max(worst, std::abs(s.arcLengthAt(s.parameterAtArcLength(target)) - target));
+    }
+    EXPECT_LE(worst, 4e-16 * s.length()) << c.name;
   }
 }
 
