@@ -76,7 +76,8 @@ def tube(curve: ArrayLike, radius: Field, *, sides: int = 16, caps: str = "flat"
 
 def convolve(curves: Union[ArrayLike, Sequence[ArrayLike]], radius: Field, voxel: float, *,
              lambda_: float = 1.2, adaptivity: float = 0.0, vdb: Optional[str] = None,
-             velocity: str = "velocity", frame: int = 0) -> Mesh: ...
+             velocity: str = "velocity", frame: int = 0,
+             max_voxels: float = 400000000.0) -> Mesh: ...
 
 class Frame:
     frame: Union[int, float]  # the frame asked for (an int when whole)

@@ -3,6 +3,7 @@
 
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,9 +63,19 @@ std::optional<std::string> vdbArg(const std::optional<std::string>& vdb) {
   return vdb;
 }
 
+// The budget of active voxels (ConvolutionOptions::maxActiveVoxels): a number > 0 (NaN and
+// infinity refused: no budget at all is the library's default, not infinity).
+double maxVoxelsArg(const py::handle& value) {
+  const double v = numberArg(value, "max_voxels", "a number > 0");
+  if (!(v > 0) || !std::isfinite(v))
+    throw io::InputError("max_voxels must be a finite number > 0, got " +
+                         py::repr(value).cast<std::string>());
+  return v;
+}
+
 skin::Mesh convolve(const py::handle& curves, const py::handle& radius, double voxel, double lambda,
                     double adaptivity, const std::optional<std::string>& vdbPath,
-                    const std::string& velocity, int frame) {
+                    const std::string& velocity, int frame, const py::handle& maxVoxels) {
   const morph::ScalarField r = fieldArg(radius, "radius", true, morph::ScalarField::Interp::Linear);
   const std::vector<vdb::ConvolutionCurve> cs = convolutionCurves(curves, r);
   vdb::requireAdaptivity(adaptivity, "adaptivity");
@@ -74,6 +85,7 @@ skin::Mesh convolve(const py::handle& curves, const py::handle& radius, double v
   o.voxelSize = voxel;
   o.lambda = lambda;
   o.frame = frame;
+  o.maxActiveVoxels = maxVoxelsArg(maxVoxels);
   skin::Mesh mesh;
   runReleased([&](PythonInterrupter& stop) {
     o.interrupter = &stop;
@@ -99,6 +111,7 @@ void bindConvolve(py::module_& m) {
   m.def("convolve", &convolve, "curves"_a, "radius"_a, "voxel"_a, py::kw_only(),
         "lambda_"_a = d.lambda, "adaptivity"_a = 0.0, "vdb"_a = py::none(),
         "velocity"_a = vdb::VelocityOptions{}.name, "frame"_a = d.frame,
+        "max_voxels"_a = d.maxActiveVoxels,
         R"(The convolution surface of one or more curves, meshed, as `skelmorph convolve`.
 
 curves: an (n, 3) float array or a sequence of them; they blend into one surface.
@@ -108,6 +121,10 @@ vdb: if given (a path ending in .vdb), also writes the .vdb file (grids 'surface
     'density' and a zero velocity grid named `velocity`: letters, digits and '_', not
     'surface' or 'density') exactly as `skelmorph convolve -o VDB` does, once the mesh
     is made. adaptivity: in [0, 1].
+max_voxels: refuse (before any work, InputError "voxel size V would need about N active
+    voxels ...: use a larger voxel") when the surface would need more active voxels than
+    this (a frame peaks at about 14 bytes a voxel): a budget for a preview that must stay
+    interactive; the default is the library's.
 Returns the level set's Mesh.)");
 }
 

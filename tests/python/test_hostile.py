@@ -360,6 +360,11 @@ def test_the_integer_hint_is_shown_only_for_integers():
     ({"adaptivity": 5}, "adaptivity must be a number in [0, 1], got 5"),
     ({"vdb": ""}, "vdb: an empty path"),
     ({"vdb": "x.obj"}, "vdb: x.obj: unknown grid format '.obj' (expected .vdb)"),
+    ({"max_voxels": float("nan")}, "max_voxels must be a finite number > 0, got nan"),
+    ({"max_voxels": 0}, "max_voxels must be a finite number > 0, got 0"),
+    ({"max_voxels": "many"}, "max_voxels: expected a number > 0, got a str"),
+    # the budget the live preview sets: the library's refusal, with its estimate
+    ({"max_voxels": 100, "vdb": "c.vdb"}, "would need about"),
 ])
 def test_convolve_options_are_refused_before_any_work(tmp_path, monkeypatch, kw, message):
     monkeypatch.chdir(tmp_path)
