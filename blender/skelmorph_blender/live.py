@@ -9,7 +9,7 @@ import os
 import bpy
 import numpy as np
 
-from . import mesh_data, module, state
+from . import convolution, mesh_data, module, state
 from .module import AddonError
 from .scene_text import OPTIONS, bake_range, key_file, scene_toml
 
@@ -148,7 +148,9 @@ def write(obj, pts, tube):
 
 def refresh(obj, scene):
     """Re-evaluates a live blend at the scene's frame (handlers.refresh keeps a failure)."""
-    write(obj, *evaluate(obj, frame_of(scene), fps_of(scene)))
+    pts, tube = evaluate(obj, frame_of(scene), fps_of(scene))
+    write(obj, pts, tube)
+    convolution.refresh(obj, pts)  # the convolution preview, when on (convolution.py)
 
 
 def owner_of(context):
@@ -205,7 +207,8 @@ def bake(context, obj, directory):
         rel = write_keys(d, name, keys)
         path = os.path.join(d, name + ".toml")
         with open(path, "w", encoding="utf-8") as f:
-            f.write(scene_toml(name, s, keys, fps_of(bscene), first, last, key_files=rel))
+            f.write(scene_toml(name, s, keys, fps_of(bscene), first, last, key_files=rel)
+                    + convolution.scene_table(obj, name))
     except (OSError, sm.OutputError) as e:
         raise AddonError("bake: %s" % e)
     out = os.path.join(d, "out")

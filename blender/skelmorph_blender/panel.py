@@ -1,7 +1,7 @@
 # The sidebar panel: 3D Viewport > Sidebar (N) > skelmorph.
 import bpy
 
-from . import deform, live, module, shapes
+from . import convolution, deform, live, module, shapes
 from .scene_text import MIX_OPTIONS
 
 
@@ -137,6 +137,7 @@ class SKELMORPH_PT_live(_ObjectPanel, bpy.types.Panel):
         row.operator("skelmorph.update_keys", text="Re-read", icon="FILE_REFRESH")
         row.operator("skelmorph.bake", icon="EXPORT")
         draw_options(layout, s)
+        convolution.draw(layout, obj)
 
 
 class SKELMORPH_PT_shapes(_ObjectPanel, bpy.types.Panel):

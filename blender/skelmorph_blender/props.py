@@ -5,7 +5,7 @@
 # tables) with the scene's defaults: the add-on spells none of them.
 import bpy
 
-from . import handlers, module, state
+from . import convolution, handlers, module, state
 from .scene_text import OPTIONS
 
 
@@ -183,7 +183,7 @@ class SKELMORPH_PG_deform(_LiveZoneMixin, bpy.types.PropertyGroup):
     error: bpy.props.StringProperty()
 
 
-classes = [SKELMORPH_PG_key, SKELMORPH_PG_live, SKELMORPH_PG_shape, SKELMORPH_PG_deform]
+classes = [SKELMORPH_PG_key, SKELMORPH_PG_live, SKELMORPH_PG_shape, SKELMORPH_PG_deform] + convolution.classes
 
 
 def register():
@@ -191,6 +191,7 @@ def register():
     O.skelmorph = bpy.props.PointerProperty(type=SKELMORPH_PG_live)
     O.skelmorph_shapes = bpy.props.CollectionProperty(type=SKELMORPH_PG_shape)
     O.skelmorph_deform = bpy.props.PointerProperty(type=SKELMORPH_PG_deform)
+    convolution.register()  # Object.skelmorph_convolution: the live blend's preview
     S.skelmorph_last_scene = bpy.props.StringProperty(name="Scene file", subtype="FILE_PATH")
     S.skelmorph_last_out = bpy.props.StringProperty(name="Output folder", subtype="DIR_PATH")
     S.skelmorph_report = bpy.props.StringProperty(name="Report")
@@ -199,6 +200,7 @@ def register():
 def unregister():
     for p in ("skelmorph", "skelmorph_shapes", "skelmorph_deform"):
         delattr(bpy.types.Object, p)
+    convolution.unregister()
     for p in ("skelmorph_last_scene", "skelmorph_last_out", "skelmorph_report"):
         delattr(bpy.types.Scene, p)
     state.clear()

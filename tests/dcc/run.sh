@@ -55,6 +55,12 @@ env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$h
   "$tmp/P" 2>&1 |
   grep -E '^(ok|FAIL|live keys check|note|Error: Python|Traceback|  File|    |[A-Z][A-Za-z]*Error:)'
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+# The live blend's convolution preview: skelmorph.convolve of the blend at each frame; Bake.
+mkdir -p "$tmp/convolution"
+env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 --python "$here/convolution_check.py" -- \
+  "$tmp/P" "$tmp/convolution" 2>&1 |
+  grep -E '^(ok|FAIL|convolution check|Error: Python|Traceback|  File|    |[A-Z][A-Za-z]*Error:)'
+[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 set -e
 # The add-on from its zip (make addon-zip) in a fresh user profile, nothing set: installed,
 # used, removed, installed again (zip_check.py); then a zip without the module, refused
