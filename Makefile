@@ -159,11 +159,15 @@ bench-blender-deform: build
 
 # The add-on's live tube against Geometry Nodes Curve to Mesh in one headless Blender run
 # (bench/blender_live_peer.py, docs/performance.md "Live in Blender"): N = 1e4 points,
-# samples = N, a 16-sided tube, the median per frame change over 38 frames.
+# samples = N, a 16-sided tube, the median per frame change over 38 frames; then the live
+# convolution preview against Blender's metaballs on the demo's curves
+# (bench/blender_convolution_peer.py, "Live convolution preview"; VOXEL= the preview voxel).
 bench-blender-live: build
 	@command -v blender >/dev/null 2>&1 || { echo "bench-blender-live: blender is not installed (make dcc-test installs it)"; exit 1; }
 	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
 	  --python bench/blender_live_peer.py 2>&1 | grep -v -E '^(Blender |Read |Info: |$$)'
+	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
+	  --python bench/blender_convolution_peer.py 2>&1 | grep -v -E '^(Blender |Read |Info: |$$)'
 
 clean:
 	rm -rf $(BUILD_DIR) $(SAN_DIR) build-tsan build-fuzz out
