@@ -15,8 +15,8 @@ from . import mesh_data, module, state
 from .module import AddonError
 
 # The preview's budget of active voxels (skelmorph.convolve max_voxels): a frame of that many
-# takes about a second on 2 cores (docs/performance.md, "Live convolution preview"); a smaller
-# voxel is refused at once, naming its estimate, instead of stalling every frame change.
+# takes about half a second on 2 cores (docs/performance.md, "Live convolution preview"); a
+# smaller voxel is refused at once, naming its estimate, instead of stalling every frame.
 PREVIEW_MAX_VOXELS = 4e6
 
 
