@@ -51,6 +51,29 @@ def same_mesh(me, mesh):
             and np.array_equal(loops(me), mesh.faces.ravel()))
 
 
+class FakeLayout:
+    """Enough of UILayout to run a panel's draw headless: records the props it shows."""
+    active = True
+
+    def __init__(self, shown):
+        self.shown = shown
+
+    def prop(self, data, name, **kw):
+        assert hasattr(data, name), name
+        self.shown.append((data, name))
+
+    def operator(self, idname, **kw):
+        return type("Op", (), {})()
+
+    def label(self, **kw):
+        pass
+
+    def column(self, **kw):
+        return self
+
+    row = box = split = column
+
+
 bpy.context.preferences.filepaths.script_directory = os.path.join(prefix, "share", "skelmorph", "blender")
 bpy.utils.refresh_script_paths()
 addon_utils.enable("skelmorph_blender", default_set=True, handle_error=None)
@@ -104,6 +127,27 @@ mid = shapes[12.5].mean(axis=0)
 check(np.all(np.minimum(lo_.mean(axis=0), hi_.mean(axis=0)) - 0.05 <= mid)
       and np.all(mid <= np.maximum(lo_.mean(axis=0), hi_.mean(axis=0)) + 0.05),
       "frame 12.5: the preview lies between frames 12 and 13")
+
+shown = []
+PT = bpy.types.SKELMORPH_PT_live
+PT.draw(type("P", (), {"layout": FakeLayout(shown), "find": staticmethod(PT.find),
+                       "draw_object": staticmethod(PT.draw_object)})(), bpy.context)
+check([n for d, n in shown if d == c] == ["preview", "radius", "preview_voxel", "voxel"],
+      "the live blend's panel shows the preview's settings")
+
+# Saved and opened again: still previewed live.
+blend_name = blend.name
+bpy.ops.wm.save_as_mainfile(filepath=os.path.join(out, "preview.blend"))
+bpy.ops.wm.open_mainfile(filepath=os.path.join(out, "preview.blend"))
+sc = bpy.context.scene
+blend = bpy.data.objects[blend_name]
+c = blend.skelmorph_convolution
+obj = c.object
+sc.frame_set(27)
+check(c.preview and obj is not None and not blend.skelmorph.error and same_mesh(
+    obj.data, sm.convolve(live.evaluate(blend, 27, live.fps_of(sc))[0], R, VOX)),
+      "saved and opened again: frame 27's preview is skelmorph.convolve of its in-between")
+os.remove(os.path.join(out, "preview.blend"))
 
 # A voxel over the preview's budget: refused at once, shown, the last mesh kept.
 sc.frame_set(20)
