@@ -63,8 +63,8 @@ std::optional<std::string> vdbArg(const std::optional<std::string>& vdb) {
   return vdb;
 }
 
-// The budget of active voxels (ConvolutionOptions::maxActiveVoxels): a number > 0 (NaN and
-// infinity refused: no budget at all is the library's default, not infinity).
+// The budget of active voxels (ConvolutionOptions::maxActiveVoxels): a finite number > 0
+// (NaN and infinity refused; the default is the library's own limit, 4e8).
 double maxVoxelsArg(const py::handle& value) {
   const double v = numberArg(value, "max_voxels", "a number > 0");
   if (!(v > 0) || !std::isfinite(v))
