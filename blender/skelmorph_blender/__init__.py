@@ -19,13 +19,13 @@ bl_info = {
 
 if "bpy" in locals():  # F8 / script reload: pick up edited submodules (dependencies first)
     import importlib
-    for _m in (scene_text, module, state, curves, mesh_data, live, shapes, deform,  # noqa: F821
-               handlers, props, scene_import, panel, operators):  # noqa: F821
+    for _m in (scene_text, module, state, curves, mesh_data, convolution, live,  # noqa: F821
+               shapes, deform, handlers, props, scene_import, panel, operators):  # noqa: F821
         importlib.reload(_m)
 else:
     import bpy
-    from . import (scene_text, module, state, curves, mesh_data, live, shapes, deform, handlers,
-                   props, scene_import, panel, operators)
+    from . import (scene_text, module, state, curves, mesh_data, convolution, live, shapes, deform,
+                   handlers, props, scene_import, panel, operators)
 
 _classes = None
 
