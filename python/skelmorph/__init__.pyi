@@ -183,10 +183,13 @@ class AxialBinding:
                  weights: Optional[npt.NDArray[np.floating]] = None, zone: float = ...,
                  falloff: float = 0.0, ambiguity: float = 1e-6) -> None: ...
     # (V, 3) float64 positions; (positions, normals) when normals were bound; the uint32
-    # indices of the vertices that fold on this curve last with return_folds=True.
+    # indices of the vertices that fold on this curve last with return_folds=True. out: a
+    # kept C-contiguous (V, 3) float64 or float32 array written and returned in place of the
+    # positions (float32: the float64 positions rounded): nothing allocated per frame.
     def deform(self, curve: ArrayLike, *, frames: Optional[npt.NDArray[np.floating]] = None,
-               scale: Optional[npt.NDArray[np.floating]] = None, return_folds: bool = False
-               ) -> Union[npt.NDArray[np.float64], Tuple[npt.NDArray, ...]]: ...
+               scale: Optional[npt.NDArray[np.floating]] = None, return_folds: bool = False,
+               out: Optional[npt.NDArray[np.floating]] = None
+               ) -> Union[npt.NDArray[np.floating], Tuple[npt.NDArray, ...]]: ...
     # (T, n, 3) curves (and (T, n - 1, 3, 3) frames): (T, V, 3) positions (and normals).
     def deform_many(self, curves: npt.NDArray[np.floating], *,
                     frames: Optional[npt.NDArray[np.floating]] = None,

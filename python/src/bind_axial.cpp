@@ -1,6 +1,8 @@
 // skelmorph.AxialBinding: a mesh's vertices bound to a rest curve (skin::AxialBinding,
-// docs/deform.md), deformed by curves of the same point count into new float64 arrays. The
-// numbers are the C++ call's, bit for bit: the same function writes into the array.
+// docs/deform.md), deformed by curves of the same point count into new float64 arrays, or
+// into the caller's kept (V, 3) float64 / float32 array (`out=`: nothing allocated per frame,
+// what a live deform needs). The numbers are the C++ call's, bit for bit: the same function
+// writes into the array (float32: each double rounded to nearest, as numpy's astype does).
 #include "bind_axial.h"
 
 #include <pybind11/numpy.h>
@@ -9,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -96,8 +99,17 @@ std::vector<Quat> framesArg(const py::handle& value, const std::string& what, st
   return out;
 }
 
+// The pose and the float64 scratch of `out=` float32 are kept between calls (one call at a
+// time: `lock`), so that deforming into a kept array allocates nothing after the first.
+struct Kept {
+  std::mutex lock;
+  skin::AxialPose pose;
+  std::vector<Vec3> scratch;
+};
+
 struct PyAxial {
   std::shared_ptr<const skin::AxialBinding> binding;
+  std::shared_ptr<Kept> kept = std::make_shared<Kept>();
 };
 
 PyAxial makeAxial(const py::handle& vertices, const py::handle& rest, const py::handle& restFrames,
@@ -142,33 +154,59 @@ std::optional<std::vector<double>> scaleArg(const PyAxial& a, const py::handle& 
   return valuesArg(scale, "scale", static_cast<std::size_t>(a.binding->pointCount()));
 }
 
+// `out`: a writable C-contiguous (V, 3) float64 or float32 array, or io::InputError naming it.
+py::array outArg(const py::handle& out, std::size_t V) {
+  if (!py::isinstance<py::array>(out))
+    throw io::InputError("out: expected a (V, 3) float32 or float64 array, got a " +
+                         std::string(py::str(out.get_type().attr("__name__"))));
+  py::array a = py::reinterpret_borrow<py::array>(out);
+  if (!py::isinstance<py::array_t<double>>(a) && !py::isinstance<py::array_t<float>>(a))
+    throw io::InputError("out: expected dtype float32 or float64, got " +
+                         std::string(py::str(a.dtype())));
+  if (a.ndim() != 2 || static_cast<std::size_t>(a.shape(0)) != V || a.shape(1) != 3)
+    throw io::InputError("out: expected shape (" + std::to_string(V) + ", 3), got " + shapeOf(a));
+  if (!(a.flags() & py::array::c_style) || !a.writeable())
+    throw io::InputError("out: must be C-contiguous and writable");
+  return a;
+}
+
 py::object deformOne(const PyAxial& a, const py::handle& curve, const py::handle& frames,
-                     const py::handle& scale, bool returnFolds) {
+                     const py::handle& scale, bool returnFolds, const py::handle& out) {
   const skin::AxialBinding& b = *a.binding;
   morph::Curve c{pointsArg(curve, "curve"), {}};
   if (!frames.is_none() && c.points.size() >= 2)
     c.frames = framesArg(frames, "frames", c.points.size() - 1);
   const std::optional<std::vector<double>> s = scaleArg(a, scale);
   const std::size_t V = b.vertexCount();
-  py::array_t<double> points({V, std::size_t(3)});
+  py::array points = out.is_none() ? py::array_t<double>({V, std::size_t(3)}) : outArg(out, V);
+  const bool f32 = py::isinstance<py::array_t<float>>(points);
   py::array_t<double> normals({b.hasNormals() ? V : 0, std::size_t(3)});
   std::vector<std::uint32_t> folds;
   {
     py::gil_scoped_release release;
-    skin::AxialPose pose;
-    b.pose(c, pose);
+    Kept& k = *a.kept;
+    const std::lock_guard<std::mutex> hold(k.lock);
+    b.pose(c, k.pose);
     skin::AxialDeformOptions o;
     o.scale = s ? &*s : nullptr;
     o.folds = returnFolds ? &folds : nullptr;
-    b.deform(pose, reinterpret_cast<Vec3*>(points.mutable_data()),
-             b.hasNormals() ? reinterpret_cast<Vec3*>(normals.mutable_data()) : nullptr, o);
+    if (f32) k.scratch.resize(V);
+    Vec3* p = f32 ? k.scratch.data() : reinterpret_cast<Vec3*>(points.mutable_data());
+    b.deform(k.pose, p, b.hasNormals() ? reinterpret_cast<Vec3*>(normals.mutable_data()) : nullptr,
+             o);
+    if (f32) {
+      float* q = static_cast<float*>(points.mutable_data());
+      for (std::size_t v = 0; v < V; ++v)
+        for (int j = 0; j < 3; ++j)
+          q[3 * v + j] = static_cast<float>(p[v][j]);
+    }
   }
-  py::list out;
-  out.append(points);
-  if (b.hasNormals()) out.append(normals);
-  if (returnFolds) out.append(py::array_t<std::uint32_t>(folds.size(), folds.data()));
-  if (out.size() == 1) return std::move(points);
-  return py::tuple(out);
+  py::list result;
+  result.append(points);
+  if (b.hasNormals()) result.append(normals);
+  if (returnFolds) result.append(py::array_t<std::uint32_t>(folds.size(), folds.data()));
+  if (result.size() == 1) return std::move(points);
+  return py::tuple(result);
 }
 
 // (T, n, 3) curves (and (T, n - 1, 3, 3) frames): (T, V, 3) points (and normals).
@@ -244,9 +282,12 @@ void bindAxial(py::module_& m) {
            "zone"_a = std::numeric_limits<double>::infinity(), "falloff"_a = 0.0,
            "ambiguity"_a = 1e-6)
       .def("deform", &deformOne, "curve"_a, py::kw_only(), "frames"_a = py::none(),
-           "scale"_a = py::none(), "return_folds"_a = false,
+           "scale"_a = py::none(), "return_folds"_a = false, "out"_a = py::none(),
            "(V, 3) float64 positions; with normals bound, (positions, normals); with "
-           "return_folds, the uint32 indices of the vertices that fold last.")
+           "return_folds, the uint32 indices of the vertices that fold last. out: a kept "
+           "C-contiguous (V, 3) float64 or float32 array the positions are written into "
+           "(and returned in their place; float32: the float64 positions rounded), so that "
+           "a frame allocates nothing.")
       .def("deform_many", &deformMany, "curves"_a, py::kw_only(), "frames"_a = py::none(),
            "scale"_a = py::none(),
            "(T, V, 3) positions of T curves (T, n, 3); with normals bound, (positions, normals).")

@@ -101,6 +101,55 @@ def test_any_float_dtype_and_order_give_the_same_bits():
     assert a.tobytes() == b.tobytes()
 
 
+def test_out_kept_array_same_bits_as_a_new_one():
+    """deform(out=) writes into the caller's array (returned in place of a new one): float64
+    the same bits as a new array, float32 those bits rounded (astype), frame after frame into
+    the same array, with normals, weights and scale; the kept pose gives the same bits."""
+    rest, target = segment(4, 41), wavy(41)
+    v, normals = bar(4, 0.3, 21, 8)
+    w = np.where(np.arange(len(v)) % 3 == 0, 0.0, 1.0)
+    scale = np.linspace(1.0, 0.5, 41)
+    b = skelmorph.AxialBinding(v, rest, normals=normals, weights=w)
+    o64, o32 = np.empty((len(v), 3)), np.full((len(v), 3), np.nan, dtype=np.float32)
+    for curve in (target, target[:, [0, 2, 1]], rest, target):
+        p, n = b.deform(curve, scale=scale)
+        q, m = b.deform(curve, scale=scale, out=o64)
+        assert q is o64 and q.tobytes() == p.tobytes() and m.tobytes() == n.tobytes()
+        r, _ = b.deform(curve, scale=scale, out=o32)
+        assert r is o32 and r.tobytes() == p.astype(np.float32).tobytes()
+    plain = skelmorph.AxialBinding(v, rest)
+    assert plain.deform(target, out=o32) is o32
+    assert o32.tobytes() == plain.deform(target).astype(np.float32).tobytes()
+    out, folds = plain.deform(target, return_folds=True, out=o64)
+    assert out is o64 and folds.dtype == np.uint32
+
+
+@pytest.mark.parametrize("out, says", [
+    (np.empty((5, 3), dtype=np.int32), "dtype"),
+    (np.empty((5, 3), dtype=np.float16), "dtype"),
+    (np.empty((5, 3), dtype=">f8"), "dtype"),
+    (np.empty((4, 3)), "shape"),
+    (np.empty((5, 4)), "shape"),
+    (np.empty(15), "shape"),
+    (np.empty((3, 5)).T, "C-contiguous"),
+    (np.empty((5, 6))[:, :3], "C-contiguous"),
+    ([[0.0] * 3] * 5, "list"),
+])
+def test_out_refused_naming_itself(out, says):
+    b = skelmorph.AxialBinding(np.zeros((5, 3)) + [0.5, 0.1, 0], segment(1, 5))
+    with pytest.raises(skelmorph.InputError, match="out.*" + says):
+        b.deform(segment(1, 5), out=out)
+
+
+def test_out_read_only_refused_and_untouched():
+    b = skelmorph.AxialBinding(np.zeros((5, 3)) + [0.5, 0.1, 0], segment(1, 5))
+    out = np.zeros((5, 3), dtype=np.float32)
+    out.flags.writeable = False
+    with pytest.raises(skelmorph.InputError, match="out: must be C-contiguous and writable"):
+        b.deform(segment(2, 5), out=out)
+    assert not out.any()
+
+
 def test_weights_zone_and_normals():
     rest, target = segment(4, 41), wavy(41)
     v, normals = bar(4, 0.3, 21, 8)
