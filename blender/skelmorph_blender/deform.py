@@ -19,12 +19,43 @@ REST_NORMAL = "skelmorph_rest_normal"  # CORNER FLOAT_VECTOR: its custom split n
 
 # --- the blend's curve and frames -------------------------------------------------------
 
-def blend_curve(blend, frame, fps=24.0):
-    """The live blend's curve at a frame (held outside its keys), as its scene gives it:
-    (points (n, 3) float64, frames (n - 1, 3, 3): the blend's own, Scene.frame's curve_frames,
-    whatever its interpolation, speed, roll or loops)."""
-    fr, name = live.scene_frame(live.live_scene(blend, fps), frame, blend.name)
+class _CurveOnly:
+    """A live blend's options without its tube: the scene of its curve alone (a frame of it
+    gives the same curve and frames without building the tube a mesh does not follow)."""
+
+    def __init__(self, s):
+        self._s = s
+
+    def __getattr__(self, name):
+        return False if name == "use_tube" else getattr(self._s, name)
+
+
+def curve_only(blend, fps):
+    """scene_of's value of a scene of the live blend's curve alone (made anew: binding_of
+    keeps it), or None when the blend has no tube (its live scene is that already)."""
+    s = blend.skelmorph
+    if not s.use_tube:
+        return None
+    return live.scene_of(module.get(), s.skeleton, _CurveOnly(s), live.live_keys(blend), fps, blend.name)
+
+
+def curve_scene(blend, fps=24.0, kept=None):
+    """scene_of's value of the live blend's curve: `kept` (curve_only's), else its live scene
+    (the one live.py keeps)."""
+    return kept if kept is not None else live.live_scene(blend, fps)
+
+
+def curve_at(value, frame, what):
+    """(points (n, 3) float64, frames (n - 1, 3, 3)) of scene_of's `value` at a frame: the
+    blend's own, Scene.frame's curve_frames, whatever its interpolation, speed, roll or loops."""
+    fr, name = live.scene_frame(value, frame, what)
     return fr.curves[name], fr.curve_frames[name]
+
+
+def blend_curve(blend, frame, fps=24.0, kept=None):
+    """The live blend's curve at a frame (held outside its keys), as its scene gives it
+    (`kept`: curve_only's scene)."""
+    return curve_at(curve_scene(blend, fps, kept), frame, blend.name)
 
 
 def rest_curve(blend, fps=24.0):
@@ -65,6 +96,22 @@ def make_binding(sm, rest_local, rest_normals, m, rest, rest_frames, zone, fallo
     return vb, nb, inverse
 
 
+class Kept:
+    """What a bound mesh keeps from frame to frame, so that a frame change computes only what
+    it changes (the blend's curve, the positions) and allocates nothing: the scene of the
+    blend's curve alone (curve_only: None when its live scene is that), the world -> object transform as (rows R^T, t) or None when
+    it is the identity, and the float64 world / float32 object-space positions."""
+
+    def __init__(self, value, m, count):
+        self.scene = value
+        minv = np.linalg.inv(m)
+        same = np.array_equal(m, np.eye(4))
+        self.to_local = None if same else (minv[:3, :3].T, minv[:3, 3].copy())
+        self.world = None if same else np.empty((count, 3), dtype=np.float64)
+        self.moved = None if same else np.empty((count, 3), dtype=np.float64)
+        self.local = np.empty((count, 3), dtype=np.float32)
+
+
 def _stored_rest(me):
     """(rest positions, (loop vertices, loop normals) or None) stored when bound, or None."""
     if REST not in me.attributes or len(me.attributes[REST].data) != len(me.vertices):
@@ -76,8 +123,8 @@ def _stored_rest(me):
 
 
 def binding_of(obj, fps):
-    """The object's cached binding (bound again when its blend, keys, zone or falloff
-    change, or after a .blend is opened)."""
+    """The object's cached (binding, normal binding, loop map, Kept) (bound again when its
+    blend, keys, zone or falloff change, or after a .blend is opened)."""
     d = obj.skelmorph_deform
     me = obj.data
     bs = d.blend.skelmorph
@@ -91,10 +138,12 @@ def binding_of(obj, fps):
     if stored is None:
         raise AddonError("%s: its rest positions are missing (bind it again)" % obj.name)
     m = np.array(d.matrix, dtype=np.float64).reshape(4, 4)
-    rest, rest_frames = rest_curve(d.blend, fps)
-    value = make_binding(module.get(), stored[0], stored[1], m, rest, rest_frames, d.zone, d.falloff)
-    state.bindings[obj.name] = (sig,) + value
-    return value
+    value = curve_only(d.blend, fps)
+    rest, rest_frames = blend_curve(d.blend, live.live_keys(d.blend)[0][0], fps, value)
+    bound = make_binding(module.get(), stored[0], stored[1], m, rest, rest_frames, d.zone, d.falloff)
+    bound += (Kept(value, m, len(me.vertices)),)
+    state.bindings[obj.name] = (sig,) + bound
+    return bound
 
 
 # --- every frame ------------------------------------------------------------------------
@@ -102,8 +151,8 @@ def binding_of(obj, fps):
 def deformed(obj, frame, fps):
     """(object-space positions (V, 3) float64, loop normals (L, 3) or None) at a frame."""
     d = obj.skelmorph_deform
-    vb, nb, inverse = binding_of(obj, fps)
-    pts, frames = blend_curve(d.blend, frame, fps)
+    vb, nb, inverse, kept = binding_of(obj, fps)
+    pts, frames = blend_curve(d.blend, frame, fps, kept.scene)
     try:
         world = vb.deform(pts, frames=frames)
         turned = nb.deform(pts, frames=frames)[1] if nb is not None and d.turn_normals else None
@@ -120,9 +169,33 @@ def deformed(obj, frame, fps):
     return local, loop_normals
 
 
+def positions32(obj, frame, fps):
+    """The object-space positions at a frame, float32 (V, 3): the binding's kept array,
+    written in place (AxialBinding.deform(out=)), overwritten by the next frame."""
+    d = obj.skelmorph_deform
+    vb, _, _, kept = binding_of(obj, fps)
+    pts, frames = blend_curve(d.blend, frame, fps, kept.scene)
+    try:
+        if kept.to_local is None:
+            return vb.deform(pts, frames=frames, out=kept.local)
+        vb.deform(pts, frames=frames, out=kept.world)
+    except module.get().InputError as e:
+        raise AddonError(str(e))
+    rt, t = kept.to_local
+    np.matmul(kept.world, rt, out=kept.moved)
+    return np.add(kept.moved, t, out=kept.local)  # computed in float64, rounded once
+
+
 def refresh(obj, scene):
-    """Deforms a bound mesh at the scene's frame (handlers.refresh keeps a failure)."""
-    mesh_data.set_positions(obj.data, *deformed(obj, live.frame_of(scene), live.fps_of(scene)))
+    """Deforms a bound mesh at the scene's frame (handlers.refresh keeps a failure): its
+    positions alone (foreach_set of the kept float32 array, update()) unless its custom
+    normals turn too."""
+    frame, fps = live.frame_of(scene), live.fps_of(scene)
+    d = obj.skelmorph_deform
+    if d.turn_normals and binding_of(obj, fps)[1] is not None:
+        mesh_data.set_positions(obj.data, *deformed(obj, frame, fps))
+    else:
+        mesh_data.set_positions(obj.data, positions32(obj, frame, fps))
 
 
 def is_bound(obj):

@@ -164,6 +164,24 @@ for f in (10, 31):
     nerr = np.abs(ln.reshape(-1, 3) - turned).max()
     check(nerr <= 2e-3, "frame %d: the custom split normals are the bound ones turned (%.1e; "
           "Blender stores them compressed)" % (f, nerr))
+# The positions alone (Turn custom normals off: the kept float32 array, AxialBinding.deform
+# (out=)), and a live blend with a tube (the mesh follows a scene of the curve alone): the
+# same vertices at every frame.
+d = snake_obj.skelmorph_deform
+for use_tube in (False, True):
+    blend.skelmorph.use_tube = use_tube
+    d.turn_normals = False
+    for f in (10, 17, 31):
+        sc.frame_set(f)
+        pts, frames = pair.evaluate((f - 1) / 47, return_frames=True)
+        want_local = oracle.deform(pts, frames=frames) @ Minv[:3, :3].T + Minv[:3, 3]
+        err = np.abs(local_vertices(snake_obj) - want_local).max()
+        check(err <= 1e-6 and not d.error and snake_obj.data.has_custom_normals,
+              "%s, normals not turned, frame %d: the snake's vertices equal AxialBinding.deform "
+              "(%.1e)" % ("a blend with a tube" if use_tube else "positions alone", f, err))
+    d.turn_normals = True
+blend.skelmorph.use_tube = False
+sc.frame_set(31)
 check([(m.name, m.type) for m in snake_obj.modifiers] == [("Subdivision", "SUBSURF"), ("Bevel", "BEVEL")]
       and snake_obj.material_slots[0].material == mat and len(snake_obj.data.uv_layers) == 1
       and len(snake.evaluated(snake_obj)) > 4 * len(pos),
