@@ -151,7 +151,7 @@ bench-peers: build
 
 # skelmorph's axial deformation against Blender's Curve modifier in one headless Blender run
 # (bench/blender_deform_peer.py, docs/deform.md): the snake's stretch and flips, a 1e6-vertex
-# mesh per frame, a 1e5-vertex mesh following a live blend.
+# mesh per frame.
 bench-blender-deform: build
 	@command -v blender >/dev/null 2>&1 || { echo "bench-blender-deform: blender is not installed (make dcc-test installs it)"; exit 1; }
 	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
@@ -159,11 +159,15 @@ bench-blender-deform: build
 
 # The add-on's live tube against Geometry Nodes Curve to Mesh in one headless Blender run
 # (bench/blender_live_peer.py, docs/performance.md "Live in Blender"): N = 1e4 points,
-# samples = N, a 16-sided tube, the median per frame change over 38 frames.
+# samples = N, a 16-sided tube, the median per frame change over 38 frames. Then a 1e5-vertex
+# mesh following a live blend against the Curve modifier on it (bench/blender_live_deform.py,
+# docs/deform.md "Time per frame"): scene.frame_set, its parts, the floor, medians of 46.
 bench-blender-live: build
 	@command -v blender >/dev/null 2>&1 || { echo "bench-blender-live: blender is not installed (make dcc-test installs it)"; exit 1; }
 	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
 	  --python bench/blender_live_peer.py 2>&1 | grep -v -E '^(Blender |Read |Info: |$$)'
+	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
+	  --python bench/blender_live_deform.py 2>&1 | grep -v -E '^(Blender |Read |Info: |$$)'
 
 clean:
 	rm -rf $(BUILD_DIR) $(SAN_DIR) build-tsan build-fuzz out

@@ -5,8 +5,8 @@
 #    stretch along the body, flipped faces, for both (the same figures tests/dcc asserts);
 # 2. a 1e6-vertex tube on the in-between of frame 24: AxialBinding.deform (the C++ call into
 #    a new array) and deform + writing the mesh + depsgraph update, against the depsgraph
-#    evaluation of the Curve modifier on the same mesh and curve (medians);
-# 3. a 1e5-vertex tube following a live blend in the add-on: scene.frame_set timed (median).
+#    evaluation of the Curve modifier on the same mesh and curve (medians).
+# A 1e5-vertex mesh following a live blend in the add-on: bench/blender_live_deform.py.
 import os
 import statistics
 import sys
@@ -106,33 +106,3 @@ print("  skelmorph deform + foreach_set + depsgraph update  %8.1f ms" % (1e3 * f
 print("  Curve modifier, depsgraph update                   %8.1f ms   (%.1f ms with it off)" % (1e3 * theirs, 1e3 * idle))
 print("  Curve modifier / skelmorph deform                  %8.1fx" % (theirs / ours))
 print("  Curve modifier / skelmorph deform in Blender       %8.1fx" % (theirs / full))
-
-# 3. 1e5 vertices following a live blend in the add-on.
-import skelmorph_blender  # noqa: E402  blender/skelmorph_blender
-skelmorph_blender.register()
-col = fresh()
-sc = bpy.context.scene
-sc.frame_start, sc.frame_end = 1, 48
-k0, k1 = snake.poly_curve(col, "a_key", keys[0][1]), snake.poly_curve(col, "b_key", keys[1][1])
-mid, mq = snake.tube_grid(250, 400)
-obj = snake.mesh_object_fast(col, "tube_1e5", mid, mq)
-for o in (k0, k1):
-    o.select_set(True)
-bpy.context.view_layer.objects.active = k0
-bpy.ops.skelmorph.blend_selected(frames="1, 48", samples=40, use_tube=False)
-blend = bpy.context.active_object
-obj.select_set(True)
-bpy.ops.skelmorph.deform_selected()
-assert obj.skelmorph_deform.blend == blend and not obj.skelmorph_deform.error
-frame = [1]
-
-
-def step():
-    frame[0] = frame[0] % 48 + 1
-    sc.frame_set(frame[0])
-
-
-per = median_time(step, repeats=max(48, 5 * REPEATS))
-print()
-print("a %d-vertex tube following a live blend (add-on), scene.frame_set: median %.1f ms, "
-      "%.0f frame changes a second" % (len(mid), 1e3 * per, 1 / per))

@@ -99,8 +99,9 @@ def make_binding(sm, rest_local, rest_normals, m, rest, rest_frames, zone, fallo
 class Kept:
     """What a bound mesh keeps from frame to frame, so that a frame change computes only what
     it changes (the blend's curve, the positions) and allocates nothing: the scene of the
-    blend's curve alone (curve_only: None when its live scene is that), the world -> object transform as (rows R^T, t) or None when
-    it is the identity, and the float64 world / float32 object-space positions."""
+    blend's curve alone (curve_only: None when its live scene is that), the world -> object
+    transform as (rows R^T, t) or None when it is the identity, and the float64 world and
+    float32 object-space positions (V, 3)."""
 
     def __init__(self, value, m, count):
         self.scene = value
