@@ -84,8 +84,9 @@ k0, k1 = snake.poly_curve(col, "a_key", keys[0][1]), snake.poly_curve(col, "b_ke
 pos, quads = snake.tube_grid(RINGS, AROUND)
 obj = snake.mesh_object_fast(col, "tube_1e5", pos, quads)
 # moved and turned, its mesh holding the tube seen from the object (as a user's object is): the
-# add-on deforms in world space and writes object space
-obj.location, obj.rotation_euler = (0.3, -0.2, 0.5), (0.4, -0.3, 1.1)
+# add-on deforms in world space and writes object space (AT_ORIGIN=1: left at the origin)
+if not os.environ.get("AT_ORIGIN"):
+    obj.location, obj.rotation_euler = (0.3, -0.2, 0.5), (0.4, -0.3, 1.1)
 bpy.context.view_layer.update()
 M = np.array(obj.matrix_world, dtype=np.float64)
 Minv = np.linalg.inv(M)
@@ -253,8 +254,10 @@ bpy.app.handlers.frame_change_post.remove(peer_handler)
 for w, hs in saved.items():
     getattr(bpy.app.handlers, w).extend(hs)
 
-print("a %d-vertex mesh following a live blend (fig5's keys, 40 samples), median of %d frame changes; "
-      "load average %.2f at the start, %.2f at the end" % (nv, len(FRAMES), load0, os.getloadavg()[0]))
+print("a %d-vertex mesh %s following a live blend (fig5's keys, 40 samples), median of %d frame changes; "
+      "load average %.2f at the start, %.2f at the end"
+      % (nv, "at the origin" if os.environ.get("AT_ORIGIN") else "moved and turned", len(FRAMES), load0,
+         os.getloadavg()[0]))
 print("  %-64s %8s %10s" % ("", "ms", "frames/s"))
 
 
