@@ -128,7 +128,8 @@ for f in (FRAMES[0], FRAMES[len(FRAMES) // 2]):
     sc.frame_set(f)
     got = np.empty(3 * nv, dtype=np.float32)
     me.vertices.foreach_get("co", got)
-    want = oracle.deform(curve[f].curves[name], frames=curve[f].curve_frames[name]) @ Minv[:3, :3].T + Minv[:3, 3]
+    want = oracle.deform(curve[f].curves[name], frames=curve[f].curve_frames[name])
+    want = want @ Minv[:3, :3].T + Minv[:3, 3]
     err = np.abs(got.reshape(-1, 3) - want).max()
     assert err <= 1e-6, "frame %d: the live mesh is not AxialBinding.deform (%.1e)" % (f, err)
 
@@ -159,7 +160,8 @@ co = {f: (oracle.deform(pts[f], frames=frs[f]) @ Minv[:3, :3].T + Minv[:3, 3]).a
       for f in FRAMES}
 vb = deform.binding_of(obj, FPS)[0]
 parts = [("Scene.frame of the live blend's scene", median_of(lambda f: live.scene_frame(value, f)))]
-parts.append(("AxialBinding.deform into a new float64 array", median_of(lambda f: vb.deform(pts[f], frames=frs[f]))))
+parts.append(("AxialBinding.deform into a new float64 array",
+              median_of(lambda f: vb.deform(pts[f], frames=frs[f]))))
 if "out" in (vb.deform.__doc__ or ""):
     buf = np.empty((nv, 3), dtype=np.float32)
     parts.append(("AxialBinding.deform(out=) into a kept float32 array",
@@ -190,7 +192,8 @@ parts.append(("the depsgraph's evaluation of the mesh (positions changed)",
 saved = {w: list(getattr(bpy.app.handlers, w)) for w in ("frame_change_post", "depsgraph_update_post")}
 for w in saved:
     getattr(bpy.app.handlers, w).clear()
-parts.append(("frame_set with no handler (Blender's frame change alone)", median_of(lambda f: sc.frame_set(f))))
+parts.append(("frame_set with no handler (Blender's frame change alone)",
+              median_of(lambda f: sc.frame_set(f))))
 
 
 # 3. The floor: frame_set with a handler writing the same positions into a bare mesh of the
@@ -267,7 +270,7 @@ def row(what, seconds):
 
 row("skelmorph add-on, scene.frame_set", ours)
 row("  the same again, its parts timed inside it (medians of each):", ours_again)
-row("    the live blend's refresh (live.refresh: its Scene.frame, edge mesh)", np.median(inside["live"]))
+row("    the live blend's refresh (live.refresh: Scene.frame, edge mesh)", np.median(inside["live"]))
 row("    the mesh's deform and write (deform.refresh)", np.median(inside["deform"]))
 row("      of which Scene.frame, deform, to object space", np.median(inside["positions"]))
 row("      of which foreach_set('co') + update()", np.median(inside["write"]))
