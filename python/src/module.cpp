@@ -16,6 +16,7 @@
 #include "bind_mesh.h"
 #include "bind_scene.h"
 #include "skelmorph/io/error.h"
+#include "skelmorph/io/heap.h"
 
 namespace py = pybind11;
 
@@ -45,6 +46,10 @@ void registerErrors(py::module_& m) {
 PYBIND11_MODULE(_skelmorph, m) {
   using namespace skelmorph::python;
   m.doc() = "skelmorph's C++ core; use the skelmorph package.";
+  // glibc's heap as the command line sets it (docs/python.md, "Memory"): a frame's arrays of
+  // megabytes reused from the heap, not mapped and faulted in afresh by every call.
+  skelmorph::io::tuneHeap();
+  m.attr("_heap_pad_bytes") = skelmorph::io::heapPadBytes();
   registerErrors(m);
   bindBlend(m);
   bindMesh(m);  // before the functions and classes that return a Mesh
