@@ -14,6 +14,7 @@ add_library(skelmorph_skin STATIC
   src/user_mesh_obj.cpp
   src/user_mesh_ply.cpp
   src/user_mesh_off.cpp
+  src/user_mesh_write.cpp
   src/user_mesh_binding.cpp
 )
 add_library(skelmorph::skin ALIAS skelmorph_skin)

@@ -10,6 +10,7 @@
 #include "skelmorph/io/format.h"
 #include "skelmorph/morph/blend.h"
 #include "skelmorph/morph/resample.h"
+#include "skelmorph/skin/mesh_io.h"
 #include "skelmorph/skin/user_mesh_binding.h"
 
 namespace skelmorph::app {
@@ -26,6 +27,7 @@ struct DeformArgs {
   std::string falloff = "0";    // as given: world units, or "20%" of the zone
   morph::BlendOptions options;  // for --keys
   morph::UpAxis up = morph::UpAxis::Z;
+  skin::Precision precision = skin::Precision::Float;  // a PLY written from another format
 };
 
 // The rest and target curves: --rest and --to framed by their own shapes (the binding frames
@@ -67,14 +69,13 @@ void printSummary(const std::string& mesh, const skin::AxialSummary& s) {
 
 void deform(const DeformArgs& args) {
   const morph::UpAxis up = args.up;
-  const io::Format inFormat =
-      io::requireFormat(args.mesh, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
-  if (io::formatOf(args.out) != inFormat)
-    throw io::InputError("-o " + args.out + ": the output keeps the mesh's format (" +
-                         io::extension(inFormat) + "), its faces, UVs and other properties");
+  io::requireFormat(args.mesh, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
+  const io::Format outFormat = io::requireFormat(
+      args.out, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "output mesh");
   std::optional<std::string> object;
   if (args.objectGiven) object = args.object;
   const skin::UserMesh mesh = skin::readUserMesh(args.mesh, object, up);
+  skin::requireCarried(mesh, outFormat);  // before the work: what PLY and OFF cannot hold
   morph::Curve rest, target;
   curvesOf(args, rest, target);
   const skin::UserMeshBinding binding(mesh, rest, args.axial, nullptr, signalInterrupter());
@@ -83,8 +84,8 @@ void deform(const DeformArgs& args) {
   o.interrupter = signalInterrupter();
   std::vector<morph::Vec3> positions, normals;
   binding.deform(target, positions, normals, o);
-  skin::writeUserMesh(mesh, positions, mesh.normals.empty() ? nullptr : &normals, args.out, up,
-                      signalInterrupter());
+  skin::writeUserMeshAs(mesh, positions, mesh.normals.empty() ? nullptr : &normals, args.out, up,
+                        args.precision, signalInterrupter());
 }
 
 }  // namespace
@@ -126,7 +127,14 @@ void addDeformCommand(CLI::App& root) {
       ->each([args](const std::string&) { args->objectGiven = true; });
   addEnumOption(cmd, "--up", args->up, morph::kUpAxisNames,
                 "axes of the mesh file read and written: z or y");
-  cmd->add_option("-o,--output", args->out, "the deformed mesh, in MESH's format")->required();
+  addEnumOption(cmd, "--precision", args->precision, skin::kPrecisionNames,
+                "PLY positions written from an OBJ or OFF: float or double (a PLY MESH keeps "
+                "its own types)");
+  cmd->add_option("-o,--output", args->out,
+                  "the deformed mesh: .obj, .ply or .off (MESH's own format keeps every byte "
+                  "of it but the positions and normals; another is written anew from its "
+                  "faces, normals and UVs, docs/deform.md)")
+      ->required();
   cmd->footer(
       "Example:\n  skelmorph deform snake.obj --rest straight.xyz --to coil.xyz -o coiled.obj\n"
       "  skelmorph deform snake.obj --keys segment.xyz spiral.obj --t 0.5 --samples 64 "

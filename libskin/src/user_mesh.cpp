@@ -81,6 +81,11 @@ void addCopy(UserMeshFile& f, std::size_t begin, std::size_t end) {
     f.pieces.push_back({begin, end, 0, FilePiece::Copy});
 }
 
+void perVertexCorners(UserMesh& m) {
+  if (!m.uvs.empty()) m.cornerUvs = m.faceVertices;
+  if (!m.normals.empty()) m.cornerNormals = m.faceVertices;
+}
+
 UserMesh readUserMesh(const std::string& path, const std::optional<std::string>& object,
                       morph::UpAxis up) {
   const io::Format format =
@@ -119,29 +124,6 @@ bool sameBits(const Vec3& a, const Vec3& b) {
 std::string text(const Vec3& p) {
   return "(" + io::number(p.x(), 17) + ", " + io::number(p.y(), 17) + ", " + io::number(p.z(), 17) +
          ")";
-}
-
-// The values to write, in the file's axes, checked before any file is made: finite, and
-// within single precision where the file stores floats.
-std::vector<Vec3> fileValues(const std::vector<Vec3>& world, morph::UpAxis up,
-                             const std::array<FileSlot, 3>& slots, const std::string& path,
-                             const char* what) {
-  std::vector<Vec3> out(world.size());
-  constexpr double kFloat = std::numeric_limits<float>::max();
-  for (std::size_t i = 0; i < world.size(); ++i) {
-    out[i] = morph::toUpAxis(world[i], up);
-    for (int k = 0; k < 3; ++k) {
-      const double v = out[i][k];
-      if (!std::isfinite(v))
-        throw io::InputError(path + ": " + what + " " + std::to_string(i) + " is not finite " +
-                             text(world[i]) + "; nothing is written");
-      if (slots[k].single && std::abs(v) > kFloat)
-        throw io::InputError(path + ": " + what + " " + std::to_string(i) + " " + text(world[i]) +
-                             " is beyond single precision, which the file's float property "
-                             "holds; nothing is written");
-    }
-  }
-  return out;
 }
 
 // A number as the file's slot takes it: the shortest text that reads back the same.
@@ -249,17 +231,45 @@ void writeBinaryPly(io::AtomicFile& out, const UserMeshFile& f, const std::vecto
 
 }  // namespace
 
-void writeUserMesh(const UserMesh& mesh, const std::vector<Vec3>& positions,
-                   const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
-                   const io::Interrupter* interrupter) {
-  if (!mesh.file) throw InvalidOptions(path + ": the mesh was not read from a file");
-  const UserMeshFile& f = *mesh.file;
+// The values to write, in the file's axes, checked before any file is made: finite, and
+// within single precision where the file stores floats.
+std::vector<Vec3> fileValues(const std::vector<Vec3>& world, morph::UpAxis up,
+                             const std::array<FileSlot, 3>& slots, const std::string& path,
+                             const char* what) {
+  std::vector<Vec3> out(world.size());
+  constexpr double kFloat = std::numeric_limits<float>::max();
+  for (std::size_t i = 0; i < world.size(); ++i) {
+    out[i] = morph::toUpAxis(world[i], up);
+    for (int k = 0; k < 3; ++k) {
+      const double v = out[i][k];
+      if (!std::isfinite(v))
+        throw io::InputError(path + ": " + what + " " + std::to_string(i) + " is not finite " +
+                             text(world[i]) + "; nothing is written");
+      if (slots[k].single && std::abs(v) > kFloat)
+        throw io::InputError(path + ": " + what + " " + std::to_string(i) + " " + text(world[i]) +
+                             " is beyond single precision, which the file's float property "
+                             "holds; nothing is written");
+    }
+  }
+  return out;
+}
+
+void checkCounts(const UserMesh& mesh, const std::vector<Vec3>& positions,
+                 const std::vector<Vec3>* normals, const std::string& path) {
   if (positions.size() != mesh.positions.size())
     throw InvalidOptions(path + ": " + std::to_string(positions.size()) + " positions given for " +
                          mesh.path + "'s " + std::to_string(mesh.positions.size()) + " vertices");
   if (normals && normals->size() != mesh.normals.size())
     throw InvalidOptions(path + ": " + std::to_string(normals->size()) + " normals given for " +
                          mesh.path + "'s " + std::to_string(mesh.normals.size()));
+}
+
+void writeUserMesh(const UserMesh& mesh, const std::vector<Vec3>& positions,
+                   const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
+                   const io::Interrupter* interrupter) {
+  if (!mesh.file) throw InvalidOptions(path + ": the mesh was not read from a file");
+  const UserMeshFile& f = *mesh.file;
+  checkCounts(mesh, positions, normals, path);
   const io::Format format =
       io::requireFormat(path, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
   if (format != mesh.format)

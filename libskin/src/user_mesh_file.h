@@ -103,6 +103,21 @@ void readObjMesh(UserMesh& m, UserMeshFile& f, const std::optional<std::string>&
 void readPlyMesh(UserMesh& m, UserMeshFile& f);
 void readOffMesh(UserMesh& m, UserMeshFile& f);
 
+/// PLY and OFF: each corner's texture coordinate and normal are its vertex's (cornerUvs and
+/// cornerNormals set from faceVertices when the mesh has them).
+void perVertexCorners(UserMesh& m);
+
+/// The values to write, in the file's axes `up`, checked before any file is made: finite, and
+/// within single precision where `slots` store floats; io::InputError naming PATH and the
+/// first `what` (vertex, normal) at fault.
+std::vector<Vec3> fileValues(const std::vector<Vec3>& world, morph::UpAxis up,
+                             const std::array<FileSlot, 3>& slots, const std::string& path,
+                             const char* what);
+
+/// skin::InvalidOptions unless `positions` (and `normals`) have the mesh's counts.
+void checkCounts(const UserMesh& mesh, const std::vector<Vec3>& positions,
+                 const std::vector<Vec3>* normals, const std::string& path);
+
 /// Appends a Copy piece, merged with the last when they touch.
 void addCopy(UserMeshFile& f, std::size_t begin, std::size_t end);
 

@@ -2,6 +2,7 @@
 // when their values change; an object picked by its `o` name, its elements renumbered; a `vn`
 // shared by the corners of several vertices split into one a vertex.
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <unordered_map>
@@ -49,6 +50,7 @@ struct ObjFile {
   std::vector<ObjLine> lines;
   std::vector<Section> sections{Section{}};
   std::vector<Vec3> v, vn;
+  std::vector<std::array<double, 2>> vt;
   std::vector<std::uint32_t> vSection, vtSection, vnSection;
   std::vector<std::size_t> vnLine;  // each vn's line, into `lines`
   std::vector<Element> elements;
@@ -130,6 +132,19 @@ Vec3 readPoint(const std::vector<std::string_view>& tok, const char* what, std::
   return p;
 }
 
+// A `vt u [v [w]]` line's u and v (v 0 when missing; w dropped).
+std::array<double, 2> readUv(const std::vector<std::string_view>& tok, std::size_t number,
+                             const std::string& path, std::size_t lineNo) {
+  if (tok.size() < 2) throw ParseError(path, lineNo, "expected 'vt u [v [w]]', got no number");
+  std::array<double, 2> uv{0, 0};
+  for (std::size_t k = 0; k < 2 && k + 1 < tok.size(); ++k)
+    if (!parseNumber(tok[1 + k], uv[k]))
+      throw ParseError(path, lineNo,
+                       "texture coordinate " + std::to_string(number) + " has " +
+                           quoted(tok[1 + k]) + ", not a finite number");
+  return uv;
+}
+
 // Reads every line: the vertices, normals and elements of the whole file, by section.
 void parse(ObjFile& o, const std::string& bytes, const std::string& path) {
   const std::size_t start = bytes.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // UTF-8 BOM
@@ -158,6 +173,7 @@ void parse(ObjFile& o, const std::string& bytes, const std::string& path) {
       o.vnLine.push_back(o.lines.size());
       line.kind = LineKind::Vn, line.index = std::uint32_t(o.vn.size() - 1);
     } else if (tok[0] == "vt") {
+      o.vt.push_back(readUv(tok, o.vt.size() + 1, path, t.number));
       o.vtSection.push_back(line.section);
       line.kind = LineKind::Vt, line.index = std::uint32_t(vt++);
     } else if (tok[0] == "f" || tok[0] == "l" || tok[0] == "p") {
@@ -434,14 +450,22 @@ void fillMesh(const ObjFile& o, const Kept& k, const Normals& n, UserMesh& m) {
     const int at = n.number[o.vn.size() + c];
     m.normals[at] = o.vn[n.source[c]], m.normalVertex[at] = n.copyVertex[c];
   }
+  for (std::size_t i = 0; i < o.vt.size(); ++i)
+    if (k.vt[i]) m.uvs.push_back(o.vt[i]);
   for (const ObjLine& line : o.lines) {
     if (line.kind != LineKind::Element || !k.section[line.section]) continue;
     const Element& e = o.elements[line.index];
     if (e.tag != 'f') continue;
-    for (std::size_t c = e.first; c < e.first + e.count; ++c)
-      m.faceVertices.push_back(k.newV[o.corners[c].v]);
+    for (std::size_t c = e.first; c < e.first + e.count; ++c) {
+      const Corner& x = o.corners[c];
+      m.faceVertices.push_back(k.newV[x.v]);
+      m.cornerUvs.push_back(x.vt < 0 ? -1 : k.newVt[x.vt]);
+      m.cornerNormals.push_back(n.corner[c]);
+    }
     m.faceOffsets.push_back(m.faceVertices.size());
   }
+  if (m.uvs.empty()) m.cornerUvs.clear();
+  if (m.normals.empty()) m.cornerNormals.clear();
 }
 
 }  // namespace

@@ -24,11 +24,13 @@ bool nextContent(LineWalker& walker, UserMeshFile& f, TextLine& t,
   return false;
 }
 
-// "[ST][C][N]OFF": true with normals, refusing the variants skelmorph does not read.
-bool offKeyword(std::string_view k, const std::string& path, std::size_t lineNo) {
+// "[ST][C][N]OFF": true with normals, refusing the variants skelmorph does not read; `uvs`:
+// ST without C (with colours, whose count varies, the texture coordinates are kept as text).
+bool offKeyword(std::string_view k, const std::string& path, std::size_t lineNo, bool& uvs) {
   std::string_view rest = k;
-  if (rest.substr(0, 2) == "ST") rest.remove_prefix(2);
-  if (rest.substr(0, 1) == "C") rest.remove_prefix(1);
+  uvs = rest.substr(0, 2) == "ST";
+  if (uvs) rest.remove_prefix(2);
+  if (rest.substr(0, 1) == "C") rest.remove_prefix(1), uvs = false;
   const bool normals = rest.substr(0, 1) == "N";
   if (normals) rest.remove_prefix(1);
   if (rest != "OFF")
@@ -48,7 +50,8 @@ void readOffMesh(UserMesh& m, UserMeshFile& f) {
   TextLine t;
   std::vector<std::string_view> tok;
   if (!nextContent(walker, f, t, tok)) throw io::InputError(path + ": is empty; no OFF header");
-  const bool normals = offKeyword(tok[0], path, t.number);
+  bool uvs = false;
+  const bool normals = offKeyword(tok[0], path, t.number, uvs);
   if (tok.size() > 1 && tok[1] == "BINARY")
     throw ParseError(path, t.number, "binary OFF is not supported; write it as text OFF");
   addCopy(f, t.begin, t.next);
@@ -71,9 +74,10 @@ void readOffMesh(UserMesh& m, UserMeshFile& f) {
                      "the OFF announces " + std::to_string(nv) + " vertices and " +
                          std::to_string(nf) + " faces, more than a file of " +
                          std::to_string(size) + " bytes holds");
-  const int need = normals ? 6 : 3;
+  const int need = (normals ? 6 : 3) + (uvs ? 2 : 0);
   m.positions.resize(std::size_t(nv));
   if (normals) m.normals.resize(std::size_t(nv));
+  if (uvs) m.uvs.resize(std::size_t(nv));
   for (long v = 0; v < nv; ++v) {
     if (!nextContent(walker, f, t, tok))
       throw io::InputError(path + ": the OFF ends after vertex " + std::to_string(v) + " of " +
@@ -81,15 +85,23 @@ void readOffMesh(UserMesh& m, UserMeshFile& f) {
     if (tok.size() < std::size_t(need))
       throw ParseError(path, t.number,
                        "vertex " + std::to_string(v) + " has " + std::to_string(tok.size()) +
-                           " numbers; expected " + (normals ? "x y z nx ny nz" : "x y z"));
+                           " numbers; expected " + (normals ? "x y z nx ny nz" : "x y z") +
+                           (uvs ? " s t" : ""));
     for (int k = 0; k < need; ++k) {
       double x = 0;
       if (!parseNumber(tok[k], x))
         throw ParseError(path, t.number,
                          "vertex " + std::to_string(v) + " has " +
-                             (k < 3 ? "coordinate " : "normal ") + quoted(tok[k]) +
-                             ", not a finite number");
-      (k < 3 ? m.positions[v][k] : m.normals[v][k - 3]) = x;
+                             (k < 3                 ? "coordinate "
+                              : k < 3 + 3 * normals ? "normal "
+                                                    : "texture coordinate ") +
+                             quoted(tok[k]) + ", not a finite number");
+      if (k < 3)
+        m.positions[v][k] = x;
+      else if (k < 3 + 3 * normals)
+        m.normals[v][k - 3] = x;
+      else
+        m.uvs[v][k - 3 - 3 * normals] = x;
     }
     f.pieces.push_back({t.begin, t.end, std::uint32_t(v), FilePiece::Vertex});
     addCopy(f, t.end, t.next);
@@ -122,6 +134,7 @@ void readOffMesh(UserMesh& m, UserMeshFile& f) {
   m.normalVertex.resize(m.normals.size());
   for (std::size_t v = 0; v < m.normals.size(); ++v)
     m.normalVertex[v] = int(v);
+  perVertexCorners(m);
 }
 
 }  // namespace skelmorph::skin

@@ -123,7 +123,8 @@ PlyHeader readHeader(const std::string& bytes, const std::string& path) {
 // The fields of the vertex element the reader takes, checked.
 struct VertexFields {
   int xyz[3] = {-1, -1, -1}, n[3] = {-1, -1, -1};
-  bool normals = false;
+  int uv[2] = {-1, -1};  // s t, u v or texture_u texture_v: any numeric type
+  bool normals = false, uvs = false;
 };
 
 VertexFields vertexFields(const PlyElement& e, const std::string& path) {
@@ -144,6 +145,10 @@ VertexFields vertexFields(const PlyElement& e, const std::string& path) {
   if (f.xyz[0] < 0 || f.xyz[1] < 0 || f.xyz[2] < 0)
     throw ParseError(path, e.line, "the element 'vertex' has no x, y and z");
   f.normals = f.n[0] >= 0 && f.n[1] >= 0 && f.n[2] >= 0;
+  static const char* const kUv[][2] = {{"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}};
+  for (const auto& names : kUv)
+    if (!f.uvs && e.find(names[0]) >= 0 && e.find(names[1]) >= 0)
+      f.uv[0] = e.find(names[0]), f.uv[1] = e.find(names[1]), f.uvs = true;
   return f;
 }
 
@@ -249,10 +254,23 @@ void readBinary(const PlyHeader& h, UserMesh& m, UserMeshFile& f) {
         }
         offset += plySize(e.properties[k].type);
       }
+      std::size_t uvOffset[2] = {0, 0};
+      for (std::size_t k = 0, at = 0; k < e.properties.size();
+           at += plySize(e.properties[k].type), ++k)
+        for (int c = 0; c < 2; ++c)
+          if (v.uvs && v.uv[c] == int(k)) uvOffset[c] = at;
       m.positions.resize(e.count);
       if (v.normals) m.normals.resize(e.count);
+      if (v.uvs) m.uvs.resize(e.count);
       for (std::uint64_t i = 0; i < e.count; ++i) {
         const unsigned char* record = r.p;
+        for (int c = 0; c < 2 && v.uvs; ++c) {
+          r.p = record + uvOffset[c];
+          m.uvs[i][c] = r.number(e.properties[v.uv[c]].type);
+          if (!std::isfinite(m.uvs[i][c]))
+            throw io::InputError(path + ": the texture coordinate of vertex " + std::to_string(i) +
+                                 " is not finite");
+        }
         for (int c = 0; c < 3; ++c) {
           r.p = record + f.position[c].offset;
           m.positions[i][c] = r.number(e.properties[v.xyz[c]].type);
@@ -325,6 +343,7 @@ void readAscii(const PlyHeader& h, UserMesh& m, UserMeshFile& f) {
       f.normalsInVertexLine = v.normals;
       m.positions.resize(e.count);
       if (v.normals) m.normals.resize(e.count);
+      if (v.uvs) m.uvs.resize(e.count);
     }
     for (std::uint64_t i = 0; i < e.count; ++i) {
       std::vector<std::string_view> tok;
@@ -366,6 +385,14 @@ void readAscii(const PlyHeader& h, UserMesh& m, UserMeshFile& f) {
                                "vertex " + std::to_string(i) + " has " + p.name + " " +
                                    quoted(tok[at]) + ", not a finite number");
             (int(k) == v.xyz[d] ? m.positions[i][d] : m.normals[i][d]) = x;
+          }
+          for (int d = 0; vertex && v.uvs && d < 2; ++d) {
+            if (int(k) != v.uv[d]) continue;
+            if (!number)
+              throw ParseError(path, t.number,
+                               "vertex " + std::to_string(i) + " has " + p.name + " " +
+                                   quoted(tok[at]) + ", not a finite number");
+            m.uvs[i][d] = x;
           }
         }
       }
@@ -416,6 +443,7 @@ void readPlyMesh(UserMesh& m, UserMeshFile& f) {
   m.normalVertex.resize(m.normals.size());
   for (std::size_t v = 0; v < m.normals.size(); ++v)
     m.normalVertex[v] = int(v);
+  perVertexCorners(m);
 }
 
 }  // namespace skelmorph::skin

@@ -6,6 +6,7 @@
 // polygons are kept as polygons, OBJ's per-corner texture coordinates and normals as they are.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/axes.h"
 #include "skelmorph/skin/mesh.h"
+#include "skelmorph/skin/mesh_io.h"
 
 namespace skelmorph::skin {
 
@@ -44,6 +46,15 @@ struct UserMesh {
   /// counter-clockwise as the file gives them. faceOffsets has faceCount() + 1 entries.
   std::vector<std::size_t> faceOffsets{0};
   std::vector<int> faceVertices;
+  /// Texture coordinates (u, v) as the file gives them: OBJ's `vt` lines used by the kept
+  /// faces, in file order (a third number dropped, a missing v read as 0); PLY's `s t` (or
+  /// `u v`, `texture_u texture_v`) and STOFF's `s t` (without colours), one per vertex. Empty
+  /// when the file has none.
+  std::vector<std::array<double, 2>> uvs;
+  /// For each face corner (parallel to faceVertices): its texture coordinate, into `uvs`, and
+  /// its normal, into `normals`; -1 where the corner has none (an OBJ `f 1 2 3`). PLY and OFF:
+  /// the corner's vertex. Empty when the mesh has no `uvs` (no `normals`).
+  std::vector<int> cornerUvs, cornerNormals;
   /// The template writeUserMesh writes from.
   std::shared_ptr<const UserMeshFile> file;
 
@@ -92,5 +103,29 @@ UserMesh readUserMesh(const std::string& path, const std::optional<std::string>&
 void writeUserMesh(const UserMesh& mesh, const std::vector<Vec3>& positions,
                    const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
                    const io::Interrupter* interrupter = nullptr);
+
+/// Throws io::InputError naming `mesh.path`, `to` and the first vertex at fault when `mesh`
+/// cannot be written as `to` (Obj, Ply, Off) by writeUserMeshAs: PLY and OFF hold one texture
+/// coordinate and one normal a vertex, so each vertex's corners must all have the same one
+/// (the same values, bit for bit), or none of them one; splitting the vertex would change
+/// the vertex order every point cache relies on. OBJ carries everything; the input's own
+/// format always passes.
+void requireCarried(const UserMesh& mesh, io::Format to);
+
+/// Writes `mesh` as `path`'s format (.obj, .ply or .off): the input's own through
+/// writeUserMesh (the template, byte for byte at rest); another one made anew from the
+/// mesh's faces (polygons as they are), `positions`, `normals` (turned; nullptr or empty:
+/// the mesh's own) and texture coordinates, in the axes `up`; whatever else the input holds
+/// (OBJ groups, materials, `l` and `p` elements, PLY's other properties, colours, comments)
+/// is not carried. OBJ: `v`, `vt` and `vn` lines and `f v/vt/vn` with the corners' own
+/// indices, shortest round-trip doubles. PLY: binary little endian, `x y z` (and `nx ny nz`)
+/// floats or doubles (`precision`), `s t` floats, faces `uchar int` lists (`uint` past 255
+/// corners). OFF: `OFF`, `NOFF`, `STOFF` or `STNOFF` text. A vertex no face uses gets the
+/// texture coordinate 0 0 and the normal 0 0 0 in PLY and OFF. Refuses what requireCarried
+/// refuses, and everything writeUserMesh refuses, before any file is made; atomic.
+void writeUserMeshAs(const UserMesh& mesh, const std::vector<Vec3>& positions,
+                     const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
+                     Precision precision = Precision::Float,
+                     const io::Interrupter* interrupter = nullptr);
 
 }  // namespace skelmorph::skin
