@@ -26,7 +26,7 @@ add_test(NAME cli_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh $<TARGE
 add_test(NAME deform_tests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deform_tests.sh $<TARGET_FILE:skelmorph> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 add_executable(skin_tests test_tube.cpp test_tube_builder.cpp test_convolution.cpp test_render.cpp test_clearance.cpp
-               test_axial.cpp test_user_mesh.cpp)
+               test_axial.cpp test_user_mesh.cpp test_user_mesh_formats.cpp)
 target_include_directories(skin_tests PRIVATE ${XXHASH_INCLUDE_DIR}  # the .vdb UUID's oracle
                            ${PROJECT_SOURCE_DIR}/libvdb/src)  # vdb_io_counters.h
 target_link_libraries(skin_tests PRIVATE skelmorph::skin skelmorph::vdb skelmorph::preview TBB::tbb

@@ -38,7 +38,8 @@ std::vector<Output> frameOutputs(const Scene& s, const std::string& dir, int f) 
     if (s.convolutions[i].mesh) add(Kind::ConvolutionMesh, i, s.convolutions[i].name, s.meshFormat);
   }
   for (std::size_t i = 0; i < s.deforms.size(); ++i)
-    add(Kind::DeformMesh, i, s.deforms[i].name, io::extension(s.deforms[i].format));
+    for (const io::Format f : s.deforms[i].frames)  // none: `formats` lists caches alone
+      add(Kind::DeformMesh, i, s.deforms[i].name, io::extension(f));
   if (s.preview.enabled) {
     add(Kind::PreviewExr, 0, s.preview.name, "exr");
     add(Kind::PreviewPasses, 0, s.preview.name + ".passes", "exr");

@@ -159,8 +159,9 @@ void writeFiles(const ComputedFrame& c, io::Interrupter* interrupter, io::Commit
         break;
       case Kind::DeformMesh: {
         const DeformedMesh& m = k.deformed[o.index];
-        skin::writeUserMesh(*m.mesh, m.positions, m.normals.empty() ? nullptr : &m.normals, o.path,
-                            s.up, interrupter);
+        // The input's format: its template; another (`formats`): made anew (user_mesh.h).
+        skin::writeUserMeshAs(*m.mesh, m.positions, m.normals.empty() ? nullptr : &m.normals,
+                              o.path, s.up, s.precision, interrupter);
         break;
       }
     }

@@ -728,8 +728,10 @@ class Parser {
     for (const toml::node& item : *arr) {
       const toml::table* t = item.as_table();
       if (!t) fail(item.source(), "each [[deform]] must be a table");
-      checkKeys(*t, {"name", "skeleton", "mesh", "object", "rest", "zone", "falloff", "format"},
-                "[[deform]]");
+      checkKeys(
+          *t,
+          {"name", "skeleton", "mesh", "object", "rest", "zone", "falloff", "format", "formats"},
+          "[[deform]]");
       Deform d;
       d.line = int(t->source().begin.line);
       d.column = int(t->source().begin.column);
@@ -743,16 +745,51 @@ class Parser {
       if (const toml::node* f = t->get("zone"))
         d.options.zone = number(*f, w + " zone", 0.0, 1e308, true);
       deformFalloff(*t, w, d);
-      d.format = d.mesh->format;
-      if (const toml::node* f = t->get("format")) {
-        const io::Format asked = choice(*f, w + " format", kDeformFormatNames);
-        if (asked != d.format)
-          fail(f->source(), w + " format is '" + io::extension(asked) + "' but its mesh is " +
-                                io::extension(d.format) +
-                                ": a deformed mesh is written in its file's own format (the "
-                                "input kept as the template of its topology, UVs and normals)");
-      }
+      deformFormats(*t, w, d);
       s.deforms.push_back(std::move(d));
+    }
+  }
+
+  // A [[deform]]'s outputs: `formats` (frame formats and caches, each once), or the one frame
+  // format of `format`, or the mesh file's; each frame format one the mesh can be written in
+  // (skin::requireCarried: PLY and OFF hold one UV and one normal a vertex).
+  void deformFormats(const toml::table& t, const std::string& w, Deform& d) const {
+    d.format = d.mesh->format;
+    d.frames = {d.format};
+    const toml::node* one = t.get("format");
+    const toml::node* list = t.get("formats");
+    if (one && list)
+      fail(list->source(),
+           w + ": give 'formats' (a list) or 'format' (one frame format), not both");
+    if (one) d.frames = {choice(*one, w + " format", kDeformFormatNames)};
+    if (list) {
+      const toml::array* a = list->as_array();
+      if (!a || a->empty())
+        fail(list->source(), w + " formats must be a non-empty array of names: 'obj', 'ply', "
+                                 "'off' (frame files), 'pc2', 'mdd' (point caches)");
+      d.frames.clear();
+      d.listed = true, d.pc2 = false, d.mdd = false;
+      std::vector<io::Format> seen;
+      for (const toml::node& q : *a) {
+        const io::Format f = choice(q, w + " formats", kDeformOutputNames);
+        if (std::find(seen.begin(), seen.end(), f) != seen.end())
+          fail(q.source(), w + " formats names '" + io::extension(f) + "' twice");
+        seen.push_back(f);
+        if (f == io::Format::Pc2)
+          d.pc2 = true;
+        else if (f == io::Format::Mdd)
+          d.mdd = true;
+        else
+          d.frames.push_back(f);
+      }
+    }
+    for (const io::Format f : d.frames) {
+      try {
+        skin::requireCarried(*d.mesh, f);
+      } catch (const io::InputError& e) {
+        fail((list ? list : one)->source(),
+             w + " cannot be written as " + io::extension(f) + ": " + e.what());
+      }
     }
   }
 

@@ -225,6 +225,12 @@ std::string RecordHasher::hash(const Output& o, int frame) const {
       const Deform& d = s_.deforms[o.index];
       h.text(skeleton_[d.skeleton]);
       deformPart(h, d);
+      // A frame file in another format than the mesh's (`formats`): made anew, PLY's
+      // positions in the scene's precision. The input's own: the hash it always had.
+      if (!o.ext.empty() && o.ext != io::extension(d.format)) {
+        h.text(o.ext);
+        h.integer(static_cast<long long>(s_.precision));
+      }
       break;
     }
     case Kind::PreviewExr:

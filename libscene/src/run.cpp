@@ -365,7 +365,7 @@ void writeSequence(const PreparedScene& p, const std::string& dir, bool skipExis
   // The run's frames are distinct and within first..last: all of them when they are as many.
   const bool everyFrame = report.frames.size() == std::size_t(s.last - (long long)s.first + 1);
   if (!everyFrame) return;
-  const CacheStats c = writeCaches(s, dir, skipExisting, stop);
+  const CacheStats c = writeCaches(s, dir, skipExisting, stop, &p);
   report.written += c.written;
   report.kept += c.kept;
   report.stale += c.stale;

@@ -1,6 +1,7 @@
 // The per-sequence files of a scene: a point cache for every tube and every [[deform]]
-// (NAME.pc2, and NAME.mdd when [output] mdd is set), assembled from the frame files once every
-// frame is written, by `run` or, after a farm's chunked runs, by `skelmorph cache`.
+// (NAME.pc2, and NAME.mdd when [output] mdd is set; a deform's as its `formats` lists), by
+// `run` once every frame is written or, after a farm's chunked runs, by `skelmorph cache`:
+// tubes' from their frame files, deforms' from their frames computed again in memory.
 #pragma once
 
 #include <string>
@@ -32,17 +33,22 @@ struct CacheStats {
   std::size_t stale = 0;  ///< with skipExisting: caches there but made otherwise (rewritten)
 };
 
-/// Writes every sequenceOutputs() file from the tube (or deform) frame files s.first..s.last
-/// in `dir`, each read back (the points in file order, so the base mesh is any frame file; a
-/// deform's by skin::readUserMesh, the input's vertices in its order), and its
-/// record (scene/record.h, RecordHasher::cacheHash: made of those frame files, the frame
-/// range, the format, the fps for MDD). Every frame file must be current, as
+struct PreparedScene;  // scene/run.h
+
+/// Writes every sequenceOutputs() file and its record (scene/record.h,
+/// RecordHasher::cacheHash: made of the frames' records, the frame range, the format, the fps
+/// for MDD). A tube's from its frame files s.first..s.last in `dir`, each read back (the
+/// points in file order, so the base mesh is any frame file): every one must be current, as
 /// `--skip-existing` decides for frame files (its record matches the scene now, its size
 /// too); otherwise io::InputError names the first that is missing, not a regular file, or
-/// stale, and nothing is written. With `skipExisting` a cache whose record matches is kept.
-/// io::OutputError on a failed write.
+/// stale, and nothing is written. A [[deform]]'s from its frames computed in memory (the
+/// skeleton's curve on each frame, the binding deformed, in the files' axes): the values its
+/// frame files hold, in the input's vertex order, whether it has frame files or not
+/// (`formats = ["pc2"]`); `prepared` is the scene prepared (scene::prepare; nullptr: prepared
+/// here when a deform's cache is written). With `skipExisting` a cache whose record matches
+/// is kept. io::OutputError on a failed write.
 CacheStats writeCaches(const Scene& s, const std::string& dir, bool skipExisting,
-                       io::Interrupter* interrupter);
+                       io::Interrupter* interrupter, const PreparedScene* prepared = nullptr);
 /// The same, every cache written; returns how many.
 std::size_t writeCaches(const Scene& s, const std::string& dir,
                         io::Interrupter* interrupter = nullptr);

@@ -126,14 +126,26 @@ struct Deform {
   std::string restFile;
   std::vector<morph::Vec3> restPoints;
   skin::AxialOptions options;               ///< zone and falloff (world units)
-  io::Format format = io::Format::Unknown;  ///< of the files written: the mesh file's
-  int line = 0, column = 0;                 ///< its table in the scene file
+  io::Format format = io::Format::Unknown;  ///< the mesh file's (its records hash it)
+  /// The frame files' formats (Obj, Ply, Off), in the order `formats` lists them; without
+  /// `formats`, the one of `format` or, without it, the mesh file's own.
+  std::vector<io::Format> frames;
+  /// The point caches: without `formats` (listed false) a PC2, and an MDD with [output] mdd;
+  /// with `formats`, those it lists (`formats = ["pc2"]`: the cache alone).
+  bool listed = false, pc2 = true, mdd = false;
+  int line = 0, column = 0;  ///< its table in the scene file
 };
 
 /// The names a [[deform]]'s `format` takes (the mesh file's own format is the only one its
 /// template writes).
 inline constexpr io::NameTable<io::Format, 3> kDeformFormatNames{
     {{io::Format::Obj, "obj"}, {io::Format::Ply, "ply"}, {io::Format::Off, "off"}}};
+/// The names a [[deform]]'s `formats` takes: the frame files' and the point caches'.
+inline constexpr io::NameTable<io::Format, 5> kDeformOutputNames{{{io::Format::Obj, "obj"},
+                                                                  {io::Format::Ply, "ply"},
+                                                                  {io::Format::Off, "off"},
+                                                                  {io::Format::Pc2, "pc2"},
+                                                                  {io::Format::Mdd, "mdd"}}};
 
 struct Preview {
   bool enabled = false;           ///< [preview] enabled; `run --preview` / `--no-preview` override
