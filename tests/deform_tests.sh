@@ -61,8 +61,30 @@ says no-curves "--rest"
 check both-forms 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --keys "$tmp/rest.xyz" "$tmp/arc.xyz" --t 0.5 -o "$tmp/x.obj"
 check missing-mesh 2 "$bin" deform "$tmp/nope.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.obj"
 says missing-mesh "nope.obj"
-check other-format 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.ply"
-says other-format "format"
+check unknown-format 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.stl"
+says unknown-format "unknown output mesh format '.stl'"
+# A vertex whose corners have two texture coordinates (a UV seam not split): PLY and OFF hold
+# one a vertex, so it is refused (exit 2, the file and vertex named, no file); OBJ takes it.
+$py - "$tmp/bar.obj" "$tmp/seam.obj" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().splitlines(keepends=True)
+nvt = sum(l.startswith("vt ") for l in lines)
+out, done = [], False
+for l in lines:
+    if l.startswith("s ") and not done:
+        out.append("vt 0.5 0.5\n")  # vt nvt + 1, used by one corner of vertex 1 only
+        done = True
+    if l.startswith("f 1/1/1 2/2/2 "):
+        l = l.replace(" 2/2/2 ", " 2/%d/2 " % (nvt + 1))
+    out.append(l)
+open(sys.argv[2], "w").writelines(out)
+PY
+check seam-ply 2 "$bin" deform "$tmp/seam.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.ply"
+says seam-ply "seam.obj: vertex 1 (from 0, in file order) has, on its face corners, two different texture coordinates"
+check seam-off 2 "$bin" deform "$tmp/seam.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.off"
+says seam-off "a .off file holds one texture coordinate a vertex"
+check seam-obj 0 "$bin" deform "$tmp/seam.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/seam-arc.obj"
+[ ! -e "$tmp/x.off" ] && ok || bad "an OFF was written from a per-corner UV"
 check bad-zone 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --zone 0 -o "$tmp/x.obj"
 says bad-zone "--zone"
 check nan-falloff 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --falloff nan -o "$tmp/x.obj"
@@ -76,9 +98,22 @@ check count-mismatch 2 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to 
 says count-mismatch "--samples"
 check unknown-object 2 "$bin" deform "$tmp/bar.obj" --object tail --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/x.obj"
 says unknown-object "tail"
-[ ! -e "$tmp/x.obj" ] && [ ! -e "$tmp/x.ply" ] && ok || bad "an output was written on bad input"
+[ ! -e "$tmp/x.obj" ] && [ ! -e "$tmp/x.ply" ] && [ ! -e "$tmp/x.stl" ] && ok || bad "an output was written on bad input"
 check unwritable 1 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/no/dir/x.obj"
 says unwritable "$tmp/no/dir/x.obj"
+# Another format than the input's (docs/deform.md "Output formats"): OBJ -> PLY at rest gives the
+# input's positions back (doubles with --precision double; floats by default), bent onto the arc
+# the same as the OBJ output; PLY -> OFF -> OBJ keeps them.
+check ply-rest 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/rest.xyz" --precision double -o "$tmp/rest.ply"
+small "$(measure ply "$tmp/bar.obj" "$tmp/rest.ply")" 1e-15 && ok || bad "OBJ -> PLY at rest: moved $(measure ply "$tmp/bar.obj" "$tmp/rest.ply")"
+check ply-float 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/rest.xyz" -o "$tmp/restf.ply"
+small "$(measure ply "$tmp/bar.obj" "$tmp/restf.ply")" 2e-7 && ok || bad "OBJ -> float PLY at rest: moved $(measure ply "$tmp/bar.obj" "$tmp/restf.ply")"
+check ply-arc 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" --precision double -o "$tmp/arc.ply"
+small "$(measure ply "$tmp/arc.obj" "$tmp/arc.ply")" 1e-15 && ok || bad "OBJ -> PLY on the arc: not the OBJ's positions"
+check ply-off 0 "$bin" deform "$tmp/rest.ply" --rest "$tmp/rest.xyz" --to "$tmp/rest.xyz" -o "$tmp/rest.off"
+check off-obj 0 "$bin" deform "$tmp/rest.off" --rest "$tmp/rest.xyz" --to "$tmp/rest.xyz" -o "$tmp/back.obj"
+small "$(measure rest "$tmp/bar.obj" "$tmp/back.obj")" 1e-15 && ok || bad "PLY -> OFF -> OBJ: moved $(measure rest "$tmp/bar.obj" "$tmp/back.obj")"
+[ "$(grep -c '^vt ' "$tmp/back.obj")" = "$(grep -c '^vt ' "$tmp/bar.obj")" ] && ok || bad "PLY -> OFF -> OBJ lost the UVs"
 # --samples resamples both: a 10-point target against the 64-point rest.
 check samples 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/short.xyz" --samples 32 -o "$tmp/s.obj"
 # skelmorph-mesh runs it: no libopenvdb loaded.

@@ -4,12 +4,15 @@
 // with file:line:column.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <sstream>
 
 #include "skelmorph/morph/curve.h"
+#include "skelmorph/scene/caches.h"
 #include "skelmorph/scene/deform.h"
 #include "skelmorph/scene/edit.h"
 #include "skelmorph/scene/run.h"
@@ -198,12 +201,24 @@ TEST(SceneDeform, BadTablesNamePlaces) {
       {kDeform + "falloff = nan\n", "falloff must be finite", at + 3},
       {kDeform + "falloff = \"20%\"\n", "falloff is 20% of the zone, but the zone is inf", at + 3},
       {kDeform + "zone = 1\nfalloff = \"20 percent\"\n", "falloff is '20 percent'", at + 4},
-      {kDeform + "format = \"ply\"\n", "own format", at + 3},
+      {kDeform + "format = \"stl\"\n", "format is 'stl'; expected one of 'obj', 'ply', 'off'",
+       at + 3},
+      {kDeform + "formats = []\n", "formats must be a non-empty array", at + 3},
+      {kDeform + "formats = \"ply\"\n", "formats must be a non-empty array", at + 3},
+      {kDeform + "formats = [\"ply\", \"fbx\"]\n", "formats is 'fbx'; expected one of", at + 3},
+      {kDeform + "formats = [\"pc2\", \"ply\", \"pc2\"]\n", "formats names 'pc2' twice", at + 3},
+      {kDeform + "format = \"obj\"\nformats = [\"ply\"]\n", "not both", at + 4},
+      {"name = \"body\"\nskeleton = \"spine\"\nmesh = \"seam.obj\"\nformats = [\"obj\", \"off\"]\n",
+       "cannot be written as off: ", at + 3},
       {kDeform + "radius = 1\n", "unknown key 'radius'", at + 3},
       {"name = \"spine\"\nskeleton = \"spine\"\nmesh = \"body.obj\"\n", "used twice", at},
   };
   for (const Case& c : cases) {
     const Folder f(c.deform);
+    // vertex 2's corners have two texture coordinates: OBJ holds them, PLY and OFF do not
+    fixtures::spit(f.dir / "seam.obj",
+                   "v 0 0 0\nv 1 0 0\nv 1 1 1\nv 0 1 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                   "vt 0.5 0.5\nf 1/1 2/2 3/3\nf 1/1 3/5 4/4\n");
     try {
       scene::load(f.scene);
       ADD_FAILURE() << "accepted: " << c.deform;
@@ -310,4 +325,93 @@ TEST(SceneDeform, AKeyEditRebindsOnlyTheMeshesOnItsSkeleton) {
   const scene::FrameResult one = scene::evaluateFrame(r, 1);
   for (std::size_t v = 0; v < in.positions.size(); v += 31)
     EXPECT_LE((one.deforms.at("body").positions[v] - in.positions[v]).norm(), 1e-9) << v;
+}
+
+namespace {
+
+float asFloat(double x) {
+  volatile float f = static_cast<float>(x);
+  return f;
+}
+
+std::vector<std::string> names(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.is_regular_file()) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+// formats = ["ply", "pc2"] on an OBJ: PLY frames (no OBJ), the input's faces, and on the rest
+// frame its positions, normals and UVs as floats (the default precision); the PC2 the same
+// bytes as the default outputs' (a cache is made of the frames in memory, whatever the frame
+// files' format), its frames the PLY files' positions.
+TEST(SceneDeform, FormatsPlyAndPc2OnAnObj) {
+  const Folder plain, f(kDeform + "formats = [\"ply\", \"pc2\"]\n");
+  ASSERT_TRUE(plain.run().finished());
+  ASSERT_TRUE(f.run().finished());
+  std::vector<std::string> files = names(f.dir / "out");
+  EXPECT_EQ(files, (std::vector<std::string>{"body.0001.ply", "body.0002.ply", "body.0003.ply",
+                                             "body.0004.ply", "body.0005.ply", "body.pc2",
+                                             "spine.0001.obj", "spine.0002.obj", "spine.0003.obj",
+                                             "spine.0004.obj", "spine.0005.obj"}));
+  const skin::UserMesh in = skin::readUserMesh(f.dir / "body.obj");
+  const skin::UserMesh rest = skin::readUserMesh(f.dir / "out/body.0001.ply");
+  EXPECT_EQ(rest.faceOffsets, in.faceOffsets);
+  EXPECT_EQ(rest.faceVertices, in.faceVertices);
+  ASSERT_EQ(rest.vertexCount(), in.vertexCount());
+  ASSERT_EQ(rest.uvs.size(), in.vertexCount());
+  ASSERT_EQ(rest.normals.size(), in.vertexCount());
+  for (std::size_t c = 0; c < in.faceVertices.size(); ++c) {
+    const std::size_t v = std::size_t(in.faceVertices[c]);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(rest.positions[v][k], asFloat(in.positions[v][k])) << v;
+      EXPECT_EQ(rest.normals[v][k], asFloat(in.normals[std::size_t(in.cornerNormals[c])][k]));
+    }
+    for (int k = 0; k < 2; ++k)
+      EXPECT_EQ(rest.uvs[v][k], asFloat(in.uvs[std::size_t(in.cornerUvs[c])][k])) << v;
+  }
+  EXPECT_EQ(fixtures::slurp(f.dir / "out/body.pc2"), fixtures::slurp(plain.dir / "out/body.pc2"));
+  const Pc2 cache = readPc2(f.dir / "out/body.pc2");
+  ASSERT_EQ(cache.samples, 5);
+  for (int frame = 1; frame <= 5; ++frame) {
+    const skin::UserMesh m =
+        skin::readUserMesh(f.dir / ("out/body.000" + std::to_string(frame) + ".ply"));
+    for (std::size_t v = 0; v < m.vertexCount(); ++v)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(cache.data[(std::size_t(frame - 1) * m.vertexCount() + v) * 3 + std::size_t(k)],
+                  float(m.positions[v][k]))
+            << frame << " " << v;
+  }
+  // --skip-existing keeps them all
+  const scene::RunReport again = f.run(true);
+  EXPECT_EQ(again.written, 0u);
+  EXPECT_EQ(again.kept, files.size());
+}
+
+// formats = ["pc2"]: the cache alone, no frame file, the same bytes as the default's; a farm's
+// chunks then scene::writeCaches (skelmorph cache) make it again, from no frame file at all.
+TEST(SceneDeform, FormatsCacheAlone) {
+  const Folder plain, f(kDeform + "formats = [\"pc2\", \"mdd\"]\n");
+  ASSERT_TRUE(plain.run().finished());
+  ASSERT_TRUE(f.run().finished());
+  EXPECT_EQ(names(f.dir / "out"),
+            (std::vector<std::string>{"body.mdd", "body.pc2", "spine.0001.obj", "spine.0002.obj",
+                                      "spine.0003.obj", "spine.0004.obj", "spine.0005.obj"}));
+  const std::string pc2 = fixtures::slurp(plain.dir / "out/body.pc2");
+  EXPECT_EQ(fixtures::slurp(f.dir / "out/body.pc2"), pc2);
+  const scene::Scene s = scene::load(f.scene);
+  for (long long k = 0; k < 2; ++k) {  // two chunks: neither writes the caches
+    scene::RunOptions o;
+    o.out = f.dir / "farm";
+    o.chunk = scene::Chunk{k, 2};
+    o.threads = 1;
+    ASSERT_TRUE(scene::run(s, o).finished());
+  }
+  EXPECT_FALSE(std::filesystem::exists(f.dir / "farm/body.pc2"));
+  EXPECT_EQ(scene::writeCaches(s, f.dir / "farm"), 2u);
+  EXPECT_EQ(fixtures::slurp(f.dir / "farm/body.pc2"), pc2);
+  EXPECT_EQ(fixtures::slurp(f.dir / "farm/body.mdd"), fixtures::slurp(f.dir / "out/body.mdd"));
 }

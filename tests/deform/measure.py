@@ -9,7 +9,8 @@ vertex (corners paired through the f lines' v/vt/vn, so shared vn lines are meas
 vertex that uses them); `measure.py corners IN OUT` exits 1 unless every face corner has the
 same vertex and texture coordinate numbers in both and a normal within 1e-12 of the input's,
 and every line but the v, vn and f lines is the input's (a file whose shared normals were
-split)."""
+split); `measure.py ply IN.obj OUT.ply` the largest distance between IN's vertices and those
+of OUT, a binary little-endian PLY as skelmorph writes one (x y z floats or doubles)."""
 import math
 import sys
 
@@ -46,6 +47,30 @@ def corners(path):
     return out
 
 
+def ply_verts(path):
+    """The x y z of a binary little-endian PLY's vertex element (the first element)."""
+    import struct
+    data = open(path, "rb").read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    head = data[:end].decode().splitlines()
+    assert "format binary_little_endian 1.0" in head
+    count, props, in_vertex = 0, [], False
+    for line in head:
+        tok = line.split()
+        if tok[0] == "element":
+            in_vertex = tok[1] == "vertex"
+            count = int(tok[2]) if in_vertex else count
+        elif tok[0] == "property" and in_vertex:
+            props.append((tok[2], {"float": "f", "double": "d"}[tok[1]]))
+    fmt = "<" + "".join(t for _, t in props)
+    size, names = struct.calcsize(fmt), [n for n, _ in props]
+    out = []
+    for i in range(count):
+        rec = dict(zip(names, struct.unpack_from(fmt, data, end + i * size)))
+        out.append([rec["x"], rec["y"], rec["z"]])
+    return out
+
+
 def others(path):
     return [l for l in open(path) if not l.startswith(("v ", "vn ", "f "))]
 
@@ -53,6 +78,9 @@ def others(path):
 mode = sys.argv[1]
 if mode == "rest":
     a, b = verts(sys.argv[2]), verts(sys.argv[3])
+    print(max(math.dist(p, q) for p, q in zip(a, b)) if len(a) == len(b) else 1e300)
+elif mode == "ply":
+    a, b = verts(sys.argv[2]), ply_verts(sys.argv[3])
     print(max(math.dist(p, q) for p, q in zip(a, b)) if len(a) == len(b) else 1e300)
 elif mode == "rigid":
     a, b = verts(sys.argv[2]), verts(sys.argv[3])
