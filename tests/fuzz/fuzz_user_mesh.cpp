@@ -39,6 +39,34 @@ void checkMesh(const skin::UserMesh& m) {
     if (v < -1 || (v >= 0 && std::size_t(v) >= nv)) fuzz::fail("a normal's vertex is out of range");
   for (const skin::Vec3& p : m.positions)
     if (!p.allFinite()) fuzz::fail("a position is not finite");
+  auto corners = [&](const std::vector<int>& c, std::size_t values) {
+    if (values > 0 && c.size() != m.faceVertices.size()) fuzz::fail("not one index a corner");
+    for (int x : c)
+      if (x < -1 || (x >= 0 && std::size_t(x) >= values))
+        fuzz::fail("a corner's index is out of range");
+  };
+  corners(m.cornerUvs, m.uvs.size());
+  corners(m.cornerNormals, m.normals.size());
+}
+
+// Written into the next format (skin::writeUserMeshAs), refused with a message or read back
+// with the same vertices and faces.
+void convert(const skin::UserMesh& m, const fuzz::Scratch& scratch, int next) {
+  static const char* const kOut[] = {"as.obj", "as.ply", "as.off"};
+  const std::string out = scratch.write(kOut[next], nullptr, 0);
+  try {
+    skin::writeUserMeshAs(m, m.positions, &m.normals, out, morph::UpAxis::Z);
+  } catch (const io::InputError&) {  // a vertex PLY or OFF cannot carry, a float overflow
+    return;
+  }
+  try {
+    const skin::UserMesh r = skin::readUserMesh(out);
+    checkMesh(r);
+    if (r.vertexCount() != m.vertexCount() || r.faceVertices != m.faceVertices)
+      fuzz::fail("the mesh written in another format reads back other vertices or faces");
+  } catch (const io::InputError&) {
+    fuzz::fail("the mesh written in another format could not be read back");
+  }
 }
 
 std::string bytesOf(const std::string& path) {
@@ -111,6 +139,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (bytesOf(out) != first) fuzz::fail("the file with its normals split changed when rewritten");
     if (vnLines(first) != m.normals.size()) fuzz::fail("not one vn line a normal");
   }
+  convert(m, scratch, (data[0] % 3 + 1) % 3);
   std::vector<skin::Vec3> p = m.positions, n = m.normals;
   for (skin::Vec3& x : p)
     x += skin::Vec3(0.25, -0.5, 1.0);
