@@ -54,6 +54,9 @@ void requireOneAVertex(const UserMesh& m, const std::vector<int>& corners, Same 
       continue;
     }
     const std::string ext = io::extension(to);
+    const std::string writable = m.format == io::Format::Obj
+                                     ? std::string(".obj")
+                                     : "." + std::string(io::extension(m.format)) + " or .obj";
     const std::string which =
         f >= 0 && x >= 0
             ? "two different " + std::string(what) + "s, " + text(f) + " and " + text(x)
@@ -62,11 +65,8 @@ void requireOneAVertex(const UserMesh& m, const std::vector<int>& corners, Same 
                          " (from 0, in file order) has, on its face corners, " + which + "; a ." +
                          ext + " file holds one " + what +
                          " a vertex, and splitting the vertex would change the vertex order "
-                         "the point caches follow: write it as ." +
-                         io::extension(m.format) +
-                         " or .obj, or give each vertex's corners "
-                         "one " +
-                         what);
+                         "the point caches follow: write it as " +
+                         writable + ", or give each vertex's corners one " + what);
   }
 }
 
