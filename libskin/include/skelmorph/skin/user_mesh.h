@@ -4,6 +4,8 @@
 // deformation, docs/deform.md "Mesh files"), but for the `vn` lines an OBJ gains
 // when one is shared by several vertices (readUserMesh). Project-own readers (no OpenMesh):
 // polygons are kept as polygons, OBJ's per-corner texture coordinates and normals as they are.
+// Into another format than the input's, writeUserMeshAs writes the faces, positions, normals
+// and texture coordinates anew (docs/deform.md "Output formats").
 #pragma once
 
 #include <array>
@@ -62,7 +64,7 @@ struct UserMesh {
   std::size_t faceCount() const { return faceOffsets.size() - 1; }
 };
 
-/// Reads a mesh, format by extension (.obj, .ply, .off; any case). OBJ: v, vn, f, l and p
+/// Reads a mesh, format by extension (.obj, .ply, .off; any case). OBJ: v, vt, vn, f, l and p
 /// read (negative indices relative to the vertices defined so far), all else kept as text;
 /// a `vn` used by the corners of more than one vertex (exporters share them: Blender writes
 /// one for all the corners with the same normal) is split into one normal per vertex, so that
@@ -90,11 +92,11 @@ UserMesh readUserMesh(const std::string& path, const std::optional<std::string>&
 /// Writes `mesh` to `path` with `positions` (world units, one per mesh vertex) in place of
 /// its positions and `normals` (one per mesh normal; nullptr: the file's own) in place of its
 /// normals, in the files' axes `up` (morph::toUpAxis); the format is the input's (the path's
-/// extension must name it). A vertex or normal equal to the input's (bit for bit, in the
-/// file's axes) keeps its text as it is; the others are written in the shortest form that
-/// reads back to the same double (PLY float properties: the same float). So unchanged
-/// positions give back the input byte for byte (an OBJ with shared `vn`: with the lines its
-/// split adds, and the file written, read again, is written back byte for byte). Atomic
+/// extension must name it; writeUserMeshAs writes the others). A vertex or normal equal to the
+/// input's (bit for bit, in the file's axes) keeps its text as it is; the others are written in the
+/// shortest form that reads back to the same double (PLY float properties: the same float). So
+/// unchanged positions give back the input byte for byte (an OBJ with shared `vn`: with the lines
+/// its split adds, and the file written, read again, is written back byte for byte). Atomic
 /// (io::AtomicFile): nothing is left under `path` on any failure. Throws skin::InvalidOptions for
 /// counts that do not match the mesh, io::InputError naming the first vertex (or normal) that is
 /// not finite (or beyond single precision for a float PLY property) before any file is made,
