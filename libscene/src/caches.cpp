@@ -104,10 +104,6 @@ void requireCurrentFrame(const Scene& s, const RecordHasher& hasher, const std::
                          "skelmorph cache");
 }
 
-}  // namespace
-
-namespace {
-
 // One cache from `frames` (TubeFrames or DeformFrames): every frame's positions, the same
 // count on every frame.
 template <class Frames>
@@ -122,11 +118,8 @@ void writeCache(const Scene& s, const CacheOutput& c, const Frames& frames, cons
   skin::writePointCache(
       c.path, info,
       [&](int k, std::vector<morph::Vec3>& points) {
-        if (k == 0) {
-          points = first;
-          return;
-        }
-        points = frames.positions(s.first + k);  // a tube's OBJ vertex not finite: by line
+        // a tube's OBJ vertex not finite: named by line by its reader
+        points = k == 0 ? first : frames.positions(s.first + k);
         const std::string at = frames.where(s.first + k);
         for (std::size_t v = 0; v < points.size(); ++v)
           if (!points[v].allFinite())
