@@ -4,8 +4,11 @@
 // deformation, docs/deform.md "Mesh files"), but for the `vn` lines an OBJ gains
 // when one is shared by several vertices (readUserMesh). Project-own readers (no OpenMesh):
 // polygons are kept as polygons, OBJ's per-corner texture coordinates and normals as they are.
+// Into another format than the input's, writeUserMeshAs writes the faces, positions, normals
+// and texture coordinates anew (docs/deform.md "Output formats").
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -16,6 +19,7 @@
 #include "skelmorph/io/interrupter.h"
 #include "skelmorph/morph/axes.h"
 #include "skelmorph/skin/mesh.h"
+#include "skelmorph/skin/mesh_io.h"
 
 namespace skelmorph::skin {
 
@@ -44,6 +48,15 @@ struct UserMesh {
   /// counter-clockwise as the file gives them. faceOffsets has faceCount() + 1 entries.
   std::vector<std::size_t> faceOffsets{0};
   std::vector<int> faceVertices;
+  /// Texture coordinates (u, v) as the file gives them: OBJ's `vt` lines used by the kept
+  /// faces, in file order (a third number dropped, a missing v read as 0); PLY's `s t` (or
+  /// `u v`, `texture_u texture_v`) and STOFF's `s t` (without colours), one per vertex. Empty
+  /// when the file has none.
+  std::vector<std::array<double, 2>> uvs;
+  /// For each face corner (parallel to faceVertices): its texture coordinate, into `uvs`, and
+  /// its normal, into `normals`; -1 where the corner has none (an OBJ `f 1 2 3`). PLY and OFF:
+  /// the corner's vertex. Empty when the mesh has no `uvs` (no `normals`).
+  std::vector<int> cornerUvs, cornerNormals;
   /// The template writeUserMesh writes from.
   std::shared_ptr<const UserMeshFile> file;
 
@@ -51,7 +64,7 @@ struct UserMesh {
   std::size_t faceCount() const { return faceOffsets.size() - 1; }
 };
 
-/// Reads a mesh, format by extension (.obj, .ply, .off; any case). OBJ: v, vn, f, l and p
+/// Reads a mesh, format by extension (.obj, .ply, .off; any case). OBJ: v, vt, vn, f, l and p
 /// read (negative indices relative to the vertices defined so far), all else kept as text;
 /// a `vn` used by the corners of more than one vertex (exporters share them: Blender writes
 /// one for all the corners with the same normal) is split into one normal per vertex, so that
@@ -79,11 +92,11 @@ UserMesh readUserMesh(const std::string& path, const std::optional<std::string>&
 /// Writes `mesh` to `path` with `positions` (world units, one per mesh vertex) in place of
 /// its positions and `normals` (one per mesh normal; nullptr: the file's own) in place of its
 /// normals, in the files' axes `up` (morph::toUpAxis); the format is the input's (the path's
-/// extension must name it). A vertex or normal equal to the input's (bit for bit, in the
-/// file's axes) keeps its text as it is; the others are written in the shortest form that
-/// reads back to the same double (PLY float properties: the same float). So unchanged
-/// positions give back the input byte for byte (an OBJ with shared `vn`: with the lines its
-/// split adds, and the file written, read again, is written back byte for byte). Atomic
+/// extension must name it; writeUserMeshAs writes the others). A vertex or normal equal to the
+/// input's (bit for bit, in the file's axes) keeps its text as it is; the others are written in the
+/// shortest form that reads back to the same double (PLY float properties: the same float). So
+/// unchanged positions give back the input byte for byte (an OBJ with shared `vn`: with the lines
+/// its split adds, and the file written, read again, is written back byte for byte). Atomic
 /// (io::AtomicFile): nothing is left under `path` on any failure. Throws skin::InvalidOptions for
 /// counts that do not match the mesh, io::InputError naming the first vertex (or normal) that is
 /// not finite (or beyond single precision for a float PLY property) before any file is made,
@@ -92,5 +105,29 @@ UserMesh readUserMesh(const std::string& path, const std::optional<std::string>&
 void writeUserMesh(const UserMesh& mesh, const std::vector<Vec3>& positions,
                    const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
                    const io::Interrupter* interrupter = nullptr);
+
+/// Throws io::InputError naming `mesh.path`, `to` and the first vertex at fault when `mesh`
+/// cannot be written as `to` (Obj, Ply, Off) by writeUserMeshAs: PLY and OFF hold one texture
+/// coordinate and one normal a vertex, so each vertex's corners must all have the same one
+/// (the same values, bit for bit), or none of them one; splitting the vertex would change
+/// the vertex order every point cache relies on. OBJ carries everything; the input's own
+/// format always passes.
+void requireCarried(const UserMesh& mesh, io::Format to);
+
+/// Writes `mesh` as `path`'s format (.obj, .ply or .off): the input's own through
+/// writeUserMesh (the template, byte for byte at rest); another one made anew from the
+/// mesh's faces (polygons as they are), `positions`, `normals` (turned; nullptr or empty:
+/// the mesh's own) and texture coordinates, in the axes `up`; whatever else the input holds
+/// (OBJ groups, materials, `l` and `p` elements, PLY's other properties, colours, comments)
+/// is not carried. OBJ: `v`, `vt` and `vn` lines and `f v/vt/vn` with the corners' own
+/// indices, shortest round-trip doubles. PLY: binary little endian, `x y z` (and `nx ny nz`)
+/// floats or doubles (`precision`), `s t` floats, faces `uchar int` lists (`uint` past 255
+/// corners). OFF: `OFF`, `NOFF`, `STOFF` or `STNOFF` text. A vertex no face uses gets the
+/// texture coordinate 0 0 and the normal 0 0 0 in PLY and OFF. Refuses what requireCarried
+/// refuses, and everything writeUserMesh refuses, before any file is made; atomic.
+void writeUserMeshAs(const UserMesh& mesh, const std::vector<Vec3>& positions,
+                     const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
+                     Precision precision = Precision::Float,
+                     const io::Interrupter* interrupter = nullptr);
 
 }  // namespace skelmorph::skin
