@@ -153,3 +153,26 @@ TEST(TubeBuilder, VerticesOnlyRefusesAMeshOfAnotherSize) {
   o.caps = Caps::None;
   EXPECT_THROW(buildTubeVertices(curveOf(fixtures::helix(20)), o, m), InvalidOptions);
 }
+
+TEST(TubeBuilder, SweepsAlongTheCurvesOwnFrames) {
+  // A Frenet blend's in-betweens carry frames that are not RPAF of their points: the builder
+  // sweeps along them (a scene's tube does), bit for bit buildTube of the same curve, and
+  // not the tube of the points' RPAF.
+  morph::BlendOptions frenet;
+  frenet.frame = morph::FrameType::Frenet;
+  const morph::Blender b(morph::Key{fixtures::helix(40), {}},
+                         morph::Key{fixtures::knotLike(40), {}}, frenet);
+  TubeOptions o;
+  o.radius = morph::ScalarField::constant(0.1);
+  TubeBuilder builder(o);
+  for (double t : {0.0, 0.35, 0.8}) {
+    const Curve c = b.evaluate(t);
+    builder.build(c);
+    expectSameBits(builder.mesh(), buildTube(c, o), "frenet t " + std::to_string(t));
+    const Mesh rpaf = buildTube(curveOf(c.points), o);
+    double far = 0;
+    for (std::size_t v = 0; v < rpaf.positions.size(); ++v)
+      far = std::max(far, (rpaf.positions[v] - builder.mesh().positions[v]).norm());
+    EXPECT_GT(far, 1e-3) << "t " << t << ": the frames given are not the points' RPAF";
+  }
+}

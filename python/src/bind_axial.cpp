@@ -75,6 +75,8 @@ std::vector<double> valuesArg(const py::handle& value, const std::string& what, 
   return out;
 }
 
+}  // namespace
+
 // (m, 3, 3) rotation matrices (columns T, N, B, as Blender.evaluate returns them) as frames.
 std::vector<Quat> framesArg(const py::handle& value, const std::string& what, std::size_t edges) {
   const auto a = floatArray(value, what, 3, {3, 3}, "an (n - 1, 3, 3) float array of rotations");
@@ -95,6 +97,8 @@ std::vector<Quat> framesArg(const py::handle& value, const std::string& what, st
   }
   return out;
 }
+
+namespace {
 
 struct PyAxial {
   std::shared_ptr<const skin::AxialBinding> binding;

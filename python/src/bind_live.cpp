@@ -13,6 +13,7 @@
 #include <string>
 
 #include "arrays.h"
+#include "bind_axial.h"
 #include "bind_mesh.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/names.h"
@@ -41,19 +42,23 @@ class PyTubeBuilder {
  public:
   PyTubeBuilder(const py::handle& radius, int sides, const std::string& caps,
                 const py::handle& profile, int capRings, const std::string& uv, bool limitRadius,
-                std::optional<bool> closed)
+                std::optional<bool> closed, double rotation)
       : closed_(closed), buffers_(std::make_shared<LiveBuffers>()) {
     buffers_->builder.options() =
-        tubeOptionsArg(radius, sides, caps, profile, capRings, uv, limitRadius);
+        tubeOptionsArg(radius, sides, caps, profile, capRings, uv, limitRadius, rotation);
   }
 
-  bool build(const py::handle& curve) {
+  bool build(const py::handle& curve, const py::handle& frames) {
     std::unique_lock<std::mutex> lock(busy_, std::try_to_lock);
     if (!lock.owns_lock())
       throw py::value_error("TubeBuilder.build: this builder is building in another thread");
     std::vector<morph::Vec3> points = pointsArg(curve, "curve");
     morph::validatePolyline(points, "curve");
     const bool closed = closedArg(closed_, points);
+    // The curve's own frames (a blend's, Scene.frame's curve_frames), else RPAF as tube's.
+    const bool own = !frames.is_none();
+    std::vector<morph::Quat> given;
+    if (own) given = framesArg(frames, "frames", points.size() - 1);
     skin::TubeOptions o = buffers_->builder.options();
     o.closed = closed;
     const skin::TubeSize size = skin::tubeSize(points.size(), o);
@@ -74,7 +79,9 @@ class PyTubeBuilder {
       b.builder.options().closed = closed;
       b.builder.options().interrupter = &stop;
       try {
-        const morph::Curve c{points, morph::polylineFrames(points, morph::FrameType::Rpaf, closed)};
+        const morph::Curve c{points,
+                             !own ? morph::polylineFrames(points, morph::FrameType::Rpaf, closed)
+                                  : std::move(given)};
         b.builder.build(c);
       } catch (...) {
         b.builder.options().interrupter = nullptr;
@@ -156,20 +163,27 @@ void bindLive(py::module_& m) {
       "build of another size the views taken before keep the old values (and their memory).")
       .def(py::init([](const py::handle& radius, int sides, const std::string& caps,
                        const py::handle& profile, int capRings, const std::string& uv,
-                       bool limitRadius, std::optional<bool> closed) {
+                       bool limitRadius, std::optional<bool> closed, double rotation) {
              return std::make_unique<PyTubeBuilder>(radius, sides, caps, profile, capRings, uv,
-                                                    limitRadius, closed);
+                                                    limitRadius, closed, rotation);
            }),
            "radius"_a, py::kw_only(), "sides"_a = 16, "caps"_a = "flat", "profile"_a = py::none(),
            "cap_rings"_a = 8, "uv"_a = "world", "limit_radius"_a = false, "closed"_a = py::none(),
-           "The options of skelmorph.tube, checked as it checks them.")
+           "rotation"_a = 0.0,
+           "The options of skelmorph.tube, checked as it checks them; `rotation` turns the "
+           "profile about the tangent (radians, a scene's [[tube]] rotation).")
       .def(
           "build",
-          [](py::handle self, const py::handle& curve) { return builderOf(self).build(curve); },
-          "curve"_a,
+          [](py::handle self, const py::handle& curve, const py::handle& frames) {
+            return builderOf(self).build(curve, frames);
+          },
+          "curve"_a, py::kw_only(), "frames"_a = py::none(),
           "Builds the tube of `curve` (n, 3), the GIL released; True when the faces were "
           "written (the first build, another point count, closed or not), False when they are "
-          "the last build's and only the vertices changed.")
+          "the last build's and only the vertices changed. `frames`: the curve's own (n - 1, 3, "
+          "3) edge frames (columns T, N, B: Scene.frame's curve_frames, Blender.evaluate's), "
+          "swept along as a scene's tube sweeps its skeleton's; None: RPAF of the points, as "
+          "skelmorph.tube.")
       .def_property_readonly("vertices", guarded([](const PyTubeBuilder& b) {
                                return b.view<double>(b.mesh().positions, 3);
                              }),

@@ -83,9 +83,11 @@ skin::Mesh tube(const py::handle& curve, const py::handle& radius, int sides,
 
 skin::TubeOptions tubeOptionsArg(const py::handle& radius, int sides, const std::string& caps,
                                  const py::handle& profile, int capRings, const std::string& uv,
-                                 bool limitRadius) {
+                                 bool limitRadius, double rotation) {
   skin::TubeOptions o;
-  o.profile = skin::resolveProfile(profileArg(profile, sides));
+  skin::ProfileChoice choice = profileArg(profile, sides);
+  choice.rotation = rotation;
+  o.profile = skin::resolveProfile(choice);
   o.radius = fieldArg(radius, "radius", true, morph::ScalarField::Interp::Linear);
   o.caps = choiceArg(skin::kCapsNames, caps, "caps");
   o.uvUnits = choiceArg(skin::kUvUnitsNames, uv, "uv");

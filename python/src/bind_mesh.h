@@ -14,9 +14,10 @@ namespace skelmorph::python {
 
 /// skelmorph.tube's options from its arguments, the one rule of tube() and TubeBuilder (in
 /// this order: profile, radius, caps, uv, cap rings); `closed` is the curve's (closedArg).
+/// `rotation` (radians about the tangent) turns the profile as a scene's [[tube]] rotation.
 skin::TubeOptions tubeOptionsArg(const pybind11::handle& radius, int sides, const std::string& caps,
                                  const pybind11::handle& profile, int capRings,
-                                 const std::string& uv, bool limitRadius);
+                                 const std::string& uv, bool limitRadius, double rotation = 0.0);
 
 /// Whether the tube of `points` is closed: `closed` when given, else whether the curve closes
 /// (last point = first); closed=True on an open curve is refused.

@@ -189,3 +189,85 @@ def test_views_while_another_thread_builds():
     t.join()
     assert seen <= sizes
     assert len(b.vertices) in sizes
+
+
+def scene_of(frame, keys, sides=7, rotation=0.3):
+    """A scene blending `keys` over frames 1-40 with frame = `frame` and a tube (the add-on's
+    live scene, blender/skelmorph_blender/scene_text.py, writes the same tables)."""
+    def pts(p):
+        return "[" + ", ".join("[%r, %r, %r]" % tuple(map(float, q)) for q in p) + "]"
+    ks = "".join('  [[skeleton.key]]\n  frame = %d\n  points = %s\n' % (f, pts(p)) for f, p in keys)
+    return skelmorph.Scene.from_toml(
+        'version = 1\n[timeline]\nfps = 24.0\nframes = [1, 40]\n[[skeleton]]\nname = "s"\n'
+        'samples = 60\nframe = "%s"\n%s[[tube]]\nname = "s_tube"\nskeleton = "s"\n'
+        'radius = { positions = [0, 1], values = [0.1, 0.2] }\nsides = %d\nrotation = %r\n'
+        'caps = "round"\ncap_rings = 3\n' % (frame, ks, sides, rotation))
+
+
+def segment(n):
+    t = np.linspace(0.0, 1.0, n)
+    return np.stack([4.0 * t, np.zeros(n), np.zeros(n)], axis=1)
+
+
+@pytest.mark.parametrize("frame", ["rpaf", "frenet"])
+def test_frames_sweep_as_the_scenes_tube(frame):
+    # The scene's tube sweeps along the blend's own frames; given them (curve_frames), the
+    # builder does too. Its faces and UVs are the scene's bit for bit; its vertices to the
+    # rounding of the frames' way through rotation matrices (Scene.frame gives matrices, the
+    # tube turns quaternions: 1 ulp).
+    sc = scene_of(frame, [(1, segment(50)), (40, helix(50))])
+    radius = np.array([[0.0, 0.1], [1.0, 0.2]])
+    b = skelmorph.TubeBuilder(radius, sides=7, caps="round", cap_rings=3, rotation=0.3)
+    points_only = skelmorph.TubeBuilder(radius, sides=7, caps="round", cap_rings=3, rotation=0.3)
+    for f in [1, 12, 12.5, 30.25, 40]:
+        fr = sc.frame(f)
+        ref = fr.tubes["s_tube"]
+        b.build(fr.curves["s"], frames=fr.curve_frames["s"])
+        assert b.faces.tobytes() == ref.faces.tobytes() and b.uv.tobytes() == ref.uv.tobytes(), f
+        assert np.abs(b.vertices - ref.vertices).max() < 1e-13, f
+        assert np.abs(b.normals - ref.normals).max() < 1e-6, f
+        points_only.build(fr.curves["s"])
+        far = np.abs(points_only.vertices - ref.vertices).max()
+        if frame == "frenet" and f != 1:  # Frenet frames of a bent curve are not its RPAF
+            assert far > 1e-2, f
+        else:
+            assert far < 1e-12, f
+
+
+def test_frames_of_a_closed_blend_as_the_scenes_tube():
+    # A loop's frames close (morph::closedFrames): not skelmorph.tube's RPAF of its points.
+    ring = loop(40)
+    sc = scene_of("rpaf", [(1, ring), (40, ring * np.array([1.0, 1.5, 1.0]))])
+    b = skelmorph.TubeBuilder(np.array([[0.0, 0.1], [1.0, 0.2]]), sides=7, caps="round", cap_rings=3,
+                              rotation=0.3)
+    for f in [5, 20.5]:
+        fr = sc.frame(f)
+        ref = fr.tubes["s_tube"]
+        b.build(fr.curves["s"], frames=fr.curve_frames["s"])
+        assert b.faces.tobytes() == ref.faces.tobytes() and b.uv.tobytes() == ref.uv.tobytes(), f
+        assert np.abs(b.vertices - ref.vertices).max() < 1e-13, f
+
+
+@pytest.mark.parametrize("frames, message", [
+    (np.tile(np.eye(3), (5, 1, 1)), "frames: 5 frames for 9 edges"),
+    (np.zeros((9, 3)), r"frames: expected an \(n - 1, 3, 3\) float array of rotations"),
+    (np.tile(2 * np.eye(3), (9, 1, 1)), "frames: frame 0 is not a rotation matrix"),
+    (np.tile(np.eye(3, dtype=int), (9, 1, 1)), "frames: expected .* got dtype int"),
+    ("frames", "frames: expected"),
+])
+def test_frames_refused(frames, message):
+    b = skelmorph.TubeBuilder(0.1)
+    b.build(helix(10))
+    with pytest.raises(skelmorph.InputError, match=message):
+        b.build(helix(10), frames=frames)
+    expect_same(b, skelmorph.tube(helix(10), 0.1), "refused before building: the last tube stays")
+
+
+def test_rotation_turns_the_profile():
+    b = skelmorph.TubeBuilder(0.1, sides=4, rotation=0.5)
+    b.build(helix(10))
+    square = np.array([[np.cos(a), np.sin(a)] for a in 0.5 + np.arange(4) * np.pi / 2])
+    turned = skelmorph.tube(helix(10), 0.1, profile=square)
+    assert np.abs(b.vertices - turned.vertices).max() < 1e-12
+    with pytest.raises(skelmorph.InputError, match="rotation"):
+        skelmorph.TubeBuilder(0.1, rotation=float("nan"))
