@@ -1,9 +1,13 @@
 # A live blend (docs/dcc.md): curve objects are the keys of a skeleton, the result a live
 # edge mesh (and its tube) that the skelmorph module re-evaluates on every frame change, in
-# memory. Its options are those of a scene's [[skeleton]] and [[tube]]; it is evaluated as a
-# scene made from them (skelmorph.Scene.from_toml(...).frame(f)), so "Bake" writes that very
-# scene; a key's edit replaces that key's points in it (Scene.with_key_points, the same
-# scene bit for bit without its text). The operators are in operators.py, the frame handler in handlers.py.
+# memory. Its options are those of a scene's [[skeleton]] and [[tube]]; its curve is
+# evaluated as a scene made from them without the [[tube]] (skelmorph.Scene.from_toml(...)
+# .frame(f)), and its tube built from that frame's curve and frames by a skelmorph.TubeBuilder
+# the object keeps (the scene's tube of the same options, to the rounding of the frames'
+# matrices: docs/performance.md "Live in Blender"), so "Bake" writes that very scene with
+# its tube; a key's edit replaces that key's points in it (Scene.with_key_points, the same
+# scene bit for bit without its text). The operators are in operators.py, the frame handler
+# in handlers.py.
 import os
 
 import bpy
@@ -11,7 +15,7 @@ import numpy as np
 
 from . import mesh_data, module, state
 from .module import AddonError
-from .scene_text import OPTIONS, bake_range, key_file, scene_toml
+from .scene_text import OPTIONS, TUBE_KEYS, bake_range, key_file, scene_toml
 
 
 def fps_of(bscene):
@@ -51,6 +55,17 @@ def signature(s):
             s.keys_version, s.skeleton)
 
 
+class CurveOnly:
+    """A live object's options without the tube: the scene of its curve alone (the live
+    tube is built by its TubeBuilder, not by the scene)."""
+
+    def __init__(self, s):
+        self._s = s
+
+    def __getattr__(self, name):
+        return False if name == "use_tube" else getattr(self._s, name)
+
+
 def live_scene(obj, fps):
     """(skelmorph.Scene, skeleton name, first, last) of a live object, cached: when only keys'
     points changed since (their versions), the cached scene with those keys' points replaced
@@ -66,7 +81,7 @@ def live_scene(obj, fps):
         value = with_points(obj, hit[1], edited)
         state.counts["scenes_edited"] += 1
     else:
-        value = scene_of(module.get(), s.skeleton, s, live_keys(obj), fps, obj.name)
+        value = scene_of(module.get(), s.skeleton, CurveOnly(s), live_keys(obj), fps, obj.name)
         state.counts["scenes_built"] += 1
     state.scenes[obj.name] = (sig, value)
     return value
@@ -131,24 +146,85 @@ def evaluate_scene(value, frame):
     return fr.curves[name], fr.tubes.get(name + "_tube")
 
 
+def tube_builder(obj):
+    """The live object's skelmorph.TubeBuilder of its tube options (kept while they stay:
+    its buffers and faces are reused frame after frame), with its rest UVs when made."""
+    s = obj.skelmorph
+    sig = tuple(getattr(s, o) for o in TUBE_KEYS)
+    hit = state.builders.get(obj.name)
+    if hit is not None and hit[0] == sig:
+        return hit[1]
+    sm = module.get()
+    r0, r1 = s.radius_start, s.radius_end
+    radius = r0 if r0 == r1 else np.array([[0.0, r0], [1.0, r1]])  # scene_text's field
+    try:
+        b = sm.TubeBuilder(radius, sides=s.sides, caps=s.caps, profile=s.profile, cap_rings=s.cap_rings,
+                           uv=s.uv, limit_radius=s.limit_radius, rotation=s.rotation)
+    except (sm.InputError, ValueError) as e:
+        raise AddonError("%s: tube: %s" % (obj.name, e))
+    state.builders[obj.name] = (sig, {"builder": b})
+    return state.builders[obj.name][1]
+
+
+def build_tube(obj, value, fr, name):
+    """The live tube at the frame `fr` of `value` (live_scene's): the kept builder built
+    from the frame's curve and its own frames. Returns (builder, faces changed, uv): per
+    s.uv_map, (UVs, changed, what they are) for mesh_data.set_tube, or None for no UV map."""
+    sm = module.get()
+    kept = tube_builder(obj)
+    b = kept["builder"]
+    mode = getattr(obj.skelmorph, "uv_map", "changed")
+    faces = False
+    try:
+        if mode == "rest" and kept.get("rest_of") is not value:  # the first key's UVs, once
+            first = scene_frame(value, value[2])[0]
+            faces = b.build(first.curves[name], frames=first.curve_frames[name])
+            kept["rest"], kept["rest_of"] = b.uv.copy(), value
+        faces = b.build(fr.curves[name], frames=fr.curve_frames[name]) or faces
+    except (sm.InputError, sm.OutputError, ValueError) as e:
+        raise AddonError("%s: tube: %s" % (obj.name, e))
+    if mode == "none":
+        return b, faces, None
+    if mode == "rest":
+        return b, faces, (kept["rest"], False, kept["rest"])
+    # a build that was not written (evaluate's) leaves the mesh's UVs behind the builder's
+    return b, faces, (b.uv, b.uv_changed or kept.pop("unwritten", False), b)
+
+
 def evaluate(obj, frame, fps=24.0):
-    """The live object's (points (n, 3) float64, tube skelmorph.Mesh or None) at a frame
-    (held outside its keys)."""
-    return evaluate_scene(live_scene(obj, fps), frame)
+    """The live object's (points (n, 3) float64, tube skelmorph.TubeBuilder or None) at a
+    frame (held outside its keys); the meshes are not written."""
+    pts, tube = evaluate_frame(obj, frame, fps)[:2]
+    if tube is not None:
+        state.builders[obj.name][1]["unwritten"] = True
+    return pts, tube
 
 
-def write(obj, pts, tube):
-    """A live (or blend-shapes) object's meshes: its curve, and its tube when it has one."""
+def evaluate_frame(obj, frame, fps=24.0):
+    """(points, tube builder or None, faces changed, uv: build_tube's) at a frame."""
+    value = live_scene(obj, fps)
+    fr, name = scene_frame(value, frame)
+    pts = fr.curves[name]
+    if not obj.skelmorph.use_tube:
+        return pts, None, False, None
+    return (pts,) + build_tube(obj, value, fr, name)
+
+
+def write(obj, pts, tube, faces=False, uv=False):
+    """A live (or blend-shapes) object's meshes: its curve, and its tube when it has one (a
+    skelmorph.Mesh, or a TubeBuilder after its build: mesh_data.set_tube)."""
     s = obj.skelmorph
     closed = mesh_data.set_curve(obj.data, pts)
+    if uv is False and getattr(s, "uv_map", "") == "none":  # a mix's tube: no UV map either
+        uv = None
     t = s.tube_object
     if tube is not None and t is not None and t.type == "MESH":
-        mesh_data.set_tube(t.data, tube, s, closed)
+        mesh_data.set_tube(t.data, tube, s, closed, faces, uv)
 
 
 def refresh(obj, scene):
     """Re-evaluates a live blend at the scene's frame (handlers.refresh keeps a failure)."""
-    write(obj, *evaluate(obj, frame_of(scene), fps_of(scene)))
+    write(obj, *evaluate_frame(obj, frame_of(scene), fps_of(scene)))
 
 
 def owner_of(context):

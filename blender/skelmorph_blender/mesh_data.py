@@ -69,32 +69,52 @@ def set_polygons(me, vertices, loops, start, total, smooth=False):
     me.update(calc_edges=True)
 
 
-def set_tube(me, mesh, s, closed):
-    """Writes a tube (skelmorph.Mesh) into `me`: its faces only when the topology key of
-    `s`'s options changed (or the mesh was changed by hand), its UVs only when their values
-    did; positions (and, with s.normals "module", custom normals) straight from the module's
-    arrays."""
-    v = mesh.vertices
-    key = _topology(mesh, s, closed)
+def set_tube(me, tube, s, closed, faces=False, uv=False):
+    """Writes a tube into `me`: a skelmorph.Mesh, or a skelmorph.TubeBuilder after its build
+    (faces: that the build wrote its faces). The faces only when they changed or the topology
+    key of `s`'s options did (or the mesh was changed by hand); positions by one foreach_set
+    from the module's float32 buffer (and, with s.normals "module", custom normals). uv:
+    False: the tube's UVs, written when their values changed; None: no UV map; (UVs (V, 2),
+    changed, what they are): written when `changed` or the map holds other UVs (live.build_tube)."""
+    v = tube.vertices32 if hasattr(tube, "vertices32") else np.asarray(tube.vertices, dtype=np.float32)
+    key = _topology(tube, s, closed)
     last = state.written.get(me.name)
-    if last is None or last[0] != key or len(me.vertices) != len(v) or len(me.loops) != len(last[2]) \
+    if faces or last is None or last[0] != key or len(me.vertices) != len(v) or len(me.loops) != len(last[2]) \
             or len(me.polygons) != last[3]:
-        loops, start, total = polygons(mesh.faces)
+        loops, start, total = polygons(tube.faces)
         set_polygons(me, v, loops, start, total, smooth=True)
         me.use_auto_smooth = s.normals == "module"
-        uv_last = None
+        held = None  # what the UV map holds: nothing known
     else:
-        loops, uv_last = last[2], last[1]
-        me.vertices.foreach_set("co", np.asarray(v, dtype=np.float32).ravel())
-    uv = mesh.uv
-    if len(uv) and (uv_last is None or not np.array_equal(uv_last, uv)):
-        layer = me.uv_layers.get("UVMap") or me.uv_layers.new(name="UVMap")
-        layer.data.foreach_set("uv", np.asarray(uv, dtype=np.float32)[loops].ravel())
-        uv_last = uv.copy()
-    state.written[me.name] = (key, uv_last if len(uv) else None, loops, len(me.polygons))
+        loops, held = last[2], last[1]
+        me.vertices.foreach_set("co", v.reshape(-1))
+    held = _set_uv(me, tube, loops, held, uv)
+    state.written[me.name] = (key, held, loops, len(me.polygons))
     if s.normals == "module":
-        me.normals_split_custom_set_from_vertices(mesh.normals.astype(np.float32))
+        me.normals_split_custom_set_from_vertices(np.asarray(tube.normals, dtype=np.float32))
     me.update()
+
+
+def _set_uv(me, tube, loops, held, uv):
+    """set_tube's UV map (its `uv`); returns what the map holds now (state.written)."""
+    layer = me.uv_layers.get("UVMap")
+    if uv is None:  # no UV map in the live mesh
+        if layer is not None:
+            me.uv_layers.remove(layer)
+        return None
+    if uv is False:  # a Mesh's UVs: compared with the last ones written
+        values = tube.uv
+        write = not isinstance(held, np.ndarray) or not np.array_equal(held, values)
+        tag = values.copy
+    else:  # (values, changed, what they are: the builder, or its rest UVs)
+        values, changed, what = uv
+        write = changed or held is not what
+        tag = lambda: what  # noqa: E731
+    if len(values) and (write or layer is None):
+        layer = layer or me.uv_layers.new(name="UVMap")
+        layer.data.foreach_set("uv", np.asarray(values, dtype=np.float32)[loops].ravel())
+        return tag()
+    return held if len(values) else None
 
 
 def set_positions(me, local, loop_normals=None):

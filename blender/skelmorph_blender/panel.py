@@ -41,6 +41,7 @@ def draw_options(layout, s, with_frames=False, skeleton_rows=SKELETON_ROWS, tube
         _row(sub, s, p, label)
     if "normals" in s.bl_rna.properties:  # the live object's, not an operator's option
         _row(sub, s, "normals", "Normals")
+        _row(sub, s, "uv_map", "UV map")
 
 
 def draw_deform(layout, context):

@@ -128,6 +128,14 @@ class SKELMORPH_PG_live(LiveOptionsMixin, bpy.types.PropertyGroup):
                                  "interactive (docs/performance.md, Live in Blender)"),
         ("module", "skelmorph's", "The module's normals as custom split normals (auto smooth): "
                                   "several times slower a frame in Blender 3.4")])
+    # the live tube's UV map (not an option of the scene: Bake writes the module's UVs)
+    uv_map: bpy.props.EnumProperty(name="UV map", default="changed", update=_changed, items=[
+        ("changed", "Follow", "The tube's UVs, rewritten when they change (world v is arc length: "
+                              "every frame of a blend that stretches)"),
+        ("rest", "First key", "The tube's UVs at the first key's frame, written once: textures "
+                              "stay put on the surface, no UV rewrite a frame"),
+        ("none", "None", "No UV map in the live mesh: the fastest preview (a UV map costs Blender "
+                         "3.4's depsgraph 1.5-2.3x a frame; docs/performance.md)")])
     error: bpy.props.StringProperty()
 
 

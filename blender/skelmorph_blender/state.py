@@ -10,7 +10,10 @@ import contextlib
 scenes = {}  # live object name -> (signature, (skelmorph.Scene, skeleton, first, last))
 mixers = {}  # blend-shapes object name -> (signature, skelmorph.Mixer)
 bindings = {}  # deformed mesh object name -> (signature, binding, normal binding, loop map)
-# tube mesh name -> (topology key, the UVs last written, loops, polygon count): what the
+# live object name -> (its tube options, {"builder": skelmorph.TubeBuilder, "rest": its UVs at
+# the first key, "rest_of": the scene they are of}): live.tube_builder
+builders = {}
+# tube mesh name -> (topology key, what the UV map holds, loops, polygon count): what the
 # live tube's mesh holds, so that a frame change writes only the positions (mesh_data.py)
 written = {}
 
@@ -55,10 +58,10 @@ def read_keys():
 
 def forget(name):
     """An object's cached values (it was removed, or its data replaced)."""
-    for c in (scenes, mixers, bindings):
+    for c in (scenes, mixers, bindings, builders):
         c.pop(name, None)
 
 
 def clear():
-    for c in (scenes, mixers, bindings, written):
+    for c in (scenes, mixers, bindings, builders, written):
         c.clear()

@@ -578,6 +578,61 @@ bm.free()
 bscene.frame_set(9)
 tube_matches(9, 9, "normalized", "after a face removed by hand")
 obj.skelmorph.uv = "world"
+
+
+# The live tube's UV map (docs/dcc.md): "none" no UV map (the positions still the module's),
+# "rest" the UVs of the tube at the first key's frame, written once (a probe stays), "changed"
+# the frame's UVs again.
+def loop_uv(tme):
+    lv, luv = np.empty(len(tme.loops), dtype=np.int32), np.empty(2 * len(tme.loops), dtype=np.float32)
+    tme.loops.foreach_get("vertex_index", lv)
+    tme.uv_layers["UVMap"].data.foreach_get("uv", luv)
+    return lv, luv.reshape(-1, 2)
+
+
+def tube_of(f):
+    return sm.tube(reference(f)[0], radius, sides=9, caps="round", cap_rings=3)
+
+
+obj.skelmorph.uv_map = "none"
+bscene.frame_set(10)
+none_ok = "UVMap" not in tme.uv_layers and maxdiff(mesh_vertices(tme), tube_of(10).vertices) < 1e-6
+bscene.frame_set(11)
+check(none_ok and not tme.uv_layers and maxdiff(mesh_vertices(tme), tube_of(11).vertices) < 1e-6,
+      "live tube UV map 'none': no UV map in the mesh over frame changes, positions = skelmorph.tube")
+obj.skelmorph.uv_map = "rest"
+bscene.frame_set(12)
+lv, luv = loop_uv(tme)
+rest_uv, now_uv = tube_of(KEYF[0]).uv[lv], tube_of(12).uv[lv]
+check(maxdiff(luv, rest_uv) < 1e-6 and maxdiff(now_uv, rest_uv) > 1e-3
+      and maxdiff(mesh_vertices(tme), tube_of(12).vertices) < 1e-6,
+      "live tube UV map 'rest': the UVs of the first key's tube (%.2g; the frame's differ by %.2g), "
+      "positions the frame's" % (maxdiff(luv, rest_uv), maxdiff(now_uv, rest_uv)))
+tme.uv_layers["UVMap"].data[0].uv = (7.0, 7.0)  # a probe: kept unless the UVs are written
+bscene.frame_set(14)
+check(tuple(tme.uv_layers["UVMap"].data[0].uv) == (7.0, 7.0)
+      and maxdiff(mesh_vertices(tme), tube_of(14).vertices) < 1e-6,
+      "live tube UV map 'rest': a frame change writes no UVs")
+obj.skelmorph.uv_map = "changed"
+lv, luv = loop_uv(tme)
+check(maxdiff(luv, tube_of(14).uv[lv]) < 1e-6, "live tube UV map back to 'changed': the frame's UVs (%.2g)"
+      % maxdiff(luv, tube_of(14).uv[lv]))
+
+# frame = "frenet": the in-between's frames are not RPAF of its points; the live tube sweeps
+# along them as the scene's tube does (TubeBuilder.build's frames=), at whole and sub-frames.
+obj.skelmorph.frame_type = "frenet"
+full = live.scene_of(sm, obj.skelmorph.skeleton, obj.skelmorph, live.live_keys(obj), 24, "check")[0]
+for f, sub in ((5, 0.0), (12, 0.5), (17, 0.25)):
+    bscene.frame_set(f, subframe=sub)
+    ref = full.frame(f + sub).tubes[obj.skelmorph.skeleton + "_tube"]
+    pts = full.frame(f + sub).curves[obj.skelmorph.skeleton]
+    err = maxdiff(mesh_vertices(tme), ref.vertices)
+    off = maxdiff(sm.tube(pts, radius, sides=9, caps="round", cap_rings=3).vertices,
+                  ref.vertices)
+    check(err < 1e-6 and off > 1e-3,
+          "live tube frame = 'frenet', frame %g: = the scene's tube of the blend's own frames (%.2g; "
+          "skelmorph.tube of its points, RPAF, is %.2g off)" % (f + sub, err, off))
+obj.skelmorph.frame_type = "rpaf"
 obj.skelmorph.sides = SIDES
 
 # A bevelled key: its centre line, unchanged.
@@ -639,7 +694,9 @@ r = bpy.ops.skelmorph.contacts()
 check(r == {"FINISHED"} and bscene.skelmorph_report.startswith("blend:"),
       "self-intersection report: %r" % bscene.skelmorph_report.split("\n")[0])
 
-# Bake: the scene and its files; from frame 3 (the Mesh Cache's frame start is not 1).
+# Bake: the scene and its files; from frame 3 (the Mesh Cache's frame start is not 1). The
+# live tube's UV map "none" leaves the bake's UVs (the module's) as they are.
+obj.skelmorph.uv_map = "none"
 obj.skelmorph.keys[0].frame = 3
 bscene.frame_start, bscene.frame_end = 3, 20
 bake_dir = os.path.join(tmp, "bake")
@@ -650,6 +707,10 @@ check(r == {"FINISHED"} and os.path.isfile(os.path.join(bake_dir, "blend.toml"))
 baked = {o.get("skelmorph_id"): o for o in bpy.data.objects
          if o.get("skelmorph_scene") == os.path.join(bake_dir, "blend.toml")}
 check(sorted(baked) == ["skeleton:blend", "tube:blend_tube"], "bake imported %s" % sorted(baked))
+with open(os.path.join(bake_dir, "out", "blend_tube.0008.obj")) as fh:
+    vts = sum(line.startswith("vt ") for line in fh)
+check(vts > 0 and "uv_map" not in open(os.path.join(bake_dir, "blend.toml")).read(),
+      "bake with the live UV map 'none': the baked tube has its UVs (%d vt)" % vts)
 for f in (3, 8, 20):
     bscene.frame_set(f)
     pts = live.evaluate(obj, f, 24)[0]

@@ -222,15 +222,16 @@ def same_as_text(what):
     text of its keys now, bit for bit, at whole and fractional frames."""
     blend = objects()[0]
     cached = addon_state.scenes["blend"][1]
-    fresh = live.scene_of(sm, blend.skelmorph.skeleton, blend.skelmorph, live.live_keys(blend),
-                          live.fps_of(bscene), "check")
+    # the live scene is the curve's alone (the live tube is its TubeBuilder's, built from
+    # these points and frames: checked against skelmorph.tube by same_as_blend)
+    fresh = live.scene_of(sm, blend.skelmorph.skeleton, live.CurveOnly(blend.skelmorph),
+                          live.live_keys(blend), live.fps_of(bscene), "check")
     name = cached[1]
-    same = cached[1:] == fresh[1:]
+    same = cached[1:] == fresh[1:] and not cached[0].frame(F).tubes
     for f in (F, F + 0.5, 15):
         a, b = cached[0].frame(f), fresh[0].frame(f)
         same = same and np.array_equal(a.curves[name], b.curves[name]) and np.array_equal(
-            a.curve_frames[name], b.curve_frames[name]) and np.array_equal(
-            a.tubes[name + "_tube"].vertices, b.tubes[name + "_tube"].vertices)
+            a.curve_frames[name], b.curve_frames[name])
     check(same, "%s: the edited live scene = the scene made from its text, bit for bit "
           "(frames %d, %g, 15)" % (what, F, F + 0.5))
 
