@@ -2,19 +2,18 @@
 # Blender run (make bench-blender-live; docs/performance.md "Live in Blender"):
 #   PYTHONPATH=build/python blender -b --factory-startup --python bench/blender_live_peer.py
 # blend_selected of a poly segment and a helix, both with N points, samples = N, a 16-sided
-# tube (flat caps): scene.frame_set(f) over 38 frames, the median per frame change (with the
-# live option normals "blender", then "module"). The peer:
-# a poly curve set to the same in-betweens (the same N points) with a Geometry Nodes
-# modifier, Curve to Mesh with a 16-sided Curve Circle of the same radius, caps filled; each
-# step writes the curve's points and updates the depsgraph (median over the same frames).
-# Then where a live frame's time goes (each part alone, medians over the same frames), the
-# floor no add-on can beat (foreach_set("co") of the same positions into a bare mesh of the
-# same faces + update() + the depsgraph's evaluation: no skelmorph at all), and the live tube
-# as the add-on should drive it: the scene's frame of the curve alone, skelmorph.TubeBuilder
-# into its kept float32 buffer, foreach_set("co") once, update() (UVs written when they
-# changed), the depsgraph's evaluation.
+# tube (flat caps): scene.frame_set(f) over 38 frames, the median per frame change: the
+# add-on's own path (its TubeBuilder, live.py), with the live option UV map "changed" (the
+# default), "rest" and "none", and normals "module". The peer: a poly curve set to the same
+# in-betweens (the same N points) with a Geometry Nodes modifier, Curve to Mesh with a
+# 16-sided Curve Circle of the same radius, caps filled; each step writes the curve's points
+# and updates the depsgraph (median over the same frames). Then where a live frame's time
+# goes (each part alone, medians over the same frames), and the floor no add-on can beat
+# (foreach_set("co") of the same positions into a bare mesh of the same faces + update() +
+# the depsgraph's evaluation: no skelmorph at all).
 # N (default 10000) and ADDON (the add-on's parent folder, default blender/ of this checkout:
-# another checkout's add-on for a before/after) from the environment.
+# another checkout's add-on for a before/after; an add-on without the UV map option or the
+# TubeBuilder prints the rows it has) from the environment.
 import os
 import statistics
 import sys
@@ -92,11 +91,24 @@ tube = blend.skelmorph.tube_object
 ours = median_of(lambda f: sc.frame_set(f), FRAMES)
 assert not blend.skelmorph.error, blend.skelmorph.error
 nv = len(tube.data.vertices)
-module_normals = None
-if "normals" in blend.skelmorph.bl_rna.properties:  # the live option (an older add-on has none)
+module_normals, uv_maps = None, {}
+props = blend.skelmorph.bl_rna.properties
+if "uv_map" in props:  # the live option (an older add-on has none)
+    for mode in ("rest", "none"):
+        blend.skelmorph.uv_map = mode
+        uv_maps[mode] = median_of(lambda f: sc.frame_set(f), FRAMES)
+        assert not blend.skelmorph.error, blend.skelmorph.error
+    blend.skelmorph.uv_map = "changed"
+if "normals" in props:  # the live option (an older add-on has none)
     blend.skelmorph.normals = "module"
     module_normals = median_of(lambda f: sc.frame_set(f), FRAMES)
     blend.skelmorph.normals = "blender"
+sc.frame_set(FRAMES[3])
+got = np.empty(3 * nv, dtype=np.float32)
+tube.data.vertices.foreach_get("co", got)
+full = live.scene_of(skelmorph, blend.skelmorph.skeleton, blend.skelmorph, live.live_keys(blend), FPS, "bench")
+want = live.scene_frame(full, FRAMES[3])[0].tubes[blend.skelmorph.skeleton + "_tube"].vertices
+assert np.abs(got.reshape(-1, 3) - want).max() < 1e-5, "the live tube is not the scene's"
 inbetween = {f: live.evaluate(blend, f, FPS)[0] for f in FRAMES}
 module_tube = median_of(lambda f: skelmorph.tube(inbetween[f], RADIUS, sides=SIDES, caps="flat"), FRAMES)
 for o in (blend, tube):  # the peer's steps change no frame: the live objects stay as they are
@@ -136,22 +148,6 @@ def only(obj):
     bpy.context.view_layer.update()
 
 
-def write_faces(me, faces, uv):
-    """The add-on's first write of a tube (mesh_data.set_tube's faces branch): quads, loops, UVs."""
-    loops, start, total = mesh_data.polygons(faces)
-    me.clear_geometry()
-    me.vertices.add(len(uv))
-    me.loops.add(len(loops))
-    me.polygons.add(len(total))
-    me.loops.foreach_set("vertex_index", loops)
-    me.polygons.foreach_set("loop_start", start)
-    me.polygons.foreach_set("loop_total", total)
-    me.polygons.foreach_set("use_smooth", np.ones(len(total), dtype=bool))
-    me.update(calc_edges=True)
-    layer = me.uv_layers.get("UVMap") or me.uv_layers.new(name="UVMap")
-    return loops, layer
-
-
 def parts(value, curve_value):
     """Where a live frame's time goes, each part alone (ms): [(what, ms)]."""
     me, out = tube.data, []
@@ -185,7 +181,7 @@ def parts(value, curve_value):
     return out, co
 
 
-value = live.live_scene(blend, FPS)
+value = full  # the scene with its [[tube]]: Scene.frame builds the tube (the add-on's way before)
 curve_value = live.scene_of(skelmorph, blend.skelmorph.skeleton, NoTube(blend.skelmorph), live.live_keys(blend),
                             FPS, "bench")
 floor_me = tube.data.copy()
@@ -194,6 +190,13 @@ while floor_me.uv_layers:
 floor_obj = bpy.data.objects.new("floor", floor_me)
 col.objects.link(floor_obj)
 breakdown, co = parts(value, curve_value)
+curve_frames = {f: live.scene_frame(curve_value, f)[0] for f in FRAMES}
+name = blend.skelmorph.skeleton
+builder = skelmorph.TubeBuilder(RADIUS, sides=SIDES, caps="flat")
+breakdown.append(("TubeBuilder.build of the curve and its frames (module)", median_of(
+    lambda f: builder.build(curve_frames[f].curves[name], frames=curve_frames[f].curve_frames[name]), FRAMES)))
+breakdown.append(("  the same, of the points alone (RPAF)", median_of(
+    lambda f: builder.build(curve_frames[f].curves[name]), FRAMES)))
 
 
 def floor_step(me, f):
@@ -206,64 +209,6 @@ only(floor_obj)
 floor = median_of(lambda f: floor_step(floor_me, f), FRAMES)
 only(tube)
 floor_uv = median_of(lambda f: floor_step(tube.data, f), FRAMES)
-floor_me.attributes.new("UVMap", "FLOAT2", "CORNER")  # what Blender 3.5 makes of a UV map
-only(floor_obj)
-floor_attr = median_of(lambda f: floor_step(floor_me, f), FRAMES)
-
-builder = skelmorph.TubeBuilder(RADIUS, sides=SIDES, caps="flat")
-me, state = tube.data, {}
-only(tube)
-
-
-def builder_step(f, uv=True):
-    t = [time.perf_counter()]
-    fr, name = live.scene_frame(curve_value, f)
-    t.append(time.perf_counter())
-    if builder.build(fr.curves[name]):  # the faces changed: written once
-        state["loops"], state["layer"] = write_faces(me, builder.faces, builder.uv)
-        state["uv"] = np.empty((len(state["loops"]), 2), dtype=np.float32)
-    t.append(time.perf_counter())
-    me.vertices.foreach_set("co", builder.vertices32.reshape(-1))
-    t.append(time.perf_counter())
-    if uv and builder.uv_changed:
-        np.take(builder.uv, state["loops"], axis=0, out=state["uv"])
-        state["layer"].data.foreach_set("uv", state["uv"].reshape(-1))
-    me.update()
-    t.append(time.perf_counter())
-    bpy.context.view_layer.update()
-    t.append(time.perf_counter())
-    state.setdefault(uv, []).append(np.diff(t))
-
-
-ours_builder = median_of(builder_step, FRAMES)
-assert min(ts[-1] for ts in state[True]) > 0 and len(me.vertices) == nv
-ours_builder_no_uv = median_of(lambda f: builder_step(f, uv=False), FRAMES)
-attr_builder, attr_state = skelmorph.TubeBuilder(RADIUS, sides=SIDES, caps="flat"), {}
-
-
-def attr_step(f):
-    """TubeBuilder's way into the bare mesh of the same faces, its UVs a FLOAT2 corner attribute."""
-    fr, name = live.scene_frame(curve_value, f)
-    if attr_builder.build(fr.curves[name]):  # the faces are floor_me's already
-        attr_state["loops"] = mesh_data.polygons(attr_builder.faces)[0]
-        attr_state["uv"] = np.empty((len(attr_state["loops"]), 2), dtype=np.float32)
-    floor_me.vertices.foreach_set("co", attr_builder.vertices32.reshape(-1))
-    if attr_builder.uv_changed:
-        np.take(attr_builder.uv, attr_state["loops"], axis=0, out=attr_state["uv"])
-        floor_me.attributes["UVMap"].data.foreach_set("vector", attr_state["uv"].reshape(-1))
-    floor_me.update()
-    bpy.context.view_layer.update()
-
-
-only(floor_obj)
-ours_attr = median_of(attr_step, FRAMES)
-only(tube)
-builder_step(FRAMES[3])
-got = np.empty(3 * len(me.vertices), dtype=np.float32)
-me.vertices.foreach_get("co", got)
-fr, name = live.scene_frame(curve_value, FRAMES[3])
-assert np.array_equal(got, skelmorph.tube(fr.curves[name], RADIUS, sides=SIDES).vertices.astype(np.float32).ravel())
-build_only = median_of(lambda f: builder.build(inbetween[f]), FRAMES)
 
 print("N = %d points, samples = N, %d-sided tube, median of %d frame changes" % (N, SIDES, len(FRAMES)))
 print("  %-62s %9s %8s %10s" % ("", "vertices", "ms", "frames/s"))
@@ -273,27 +218,20 @@ def row(what, seconds, vertices=nv):
     print("  %-62s %9d %8.1f %10.0f" % (what, vertices, 1e3 * seconds, 1 / seconds))
 
 
-row("skelmorph live tube, scene.frame_set", ours)
+row("skelmorph live tube, scene.frame_set (UV map 'changed')", ours)
+for mode, what in (("rest", "'rest' (the first key's UVs, written once)"), ("none", "'none' (no UV map)")):
+    if mode in uv_maps:
+        row("  the same, UV map " + what, uv_maps[mode])
 if module_normals is not None:
     row("  the same, normals 'module' (custom split normals)", module_normals)
 row("Geometry Nodes Curve to Mesh, points + depsgraph", theirs, pv)
-row("the add-on's way with skelmorph.TubeBuilder (+ UVs that changed)", ours_builder)
-row("  the same, UVs not rewritten", ours_builder_no_uv)
-row("  the same, UVs (that changed) as a FLOAT2 corner attribute", ours_attr)
-row("  of which TubeBuilder.build of the in-between", build_only)
 row("floor: foreach_set('co') + update() + depsgraph, bare mesh", floor)
-row("  the same, the tube's mesh (its UV layer)", floor_uv)
-row("  the same, the bare mesh with a FLOAT2 corner attribute", floor_attr)
-print("  Curve to Mesh / skelmorph live tube: %.2fx; / TubeBuilder's way: %.2fx (UVs not rewritten %.2fx, "
-      "UVs an attribute %.2fx); / floor: %.2fx"
-      % (theirs / ours, theirs / ours_builder, theirs / ours_builder_no_uv, theirs / ours_attr, theirs / floor))
+row("  the same, the tube's mesh (its UV map, not rewritten)", floor_uv)
+print("  Curve to Mesh / skelmorph live tube: %.2fx%s; / floor: %.2fx"
+      % (theirs / ours, "".join(", UV map '%s' %.2fx" % (m, theirs / t) for m, t in uv_maps.items()),
+         theirs / floor))
 print("  60 frames a second (16.7 ms) is %s on this machine: the floor is %.1f ms"
       % ("reachable" if floor < 1 / 60 else "NOT reachable by any add-on", 1e3 * floor))
 print("where the live tube's frame goes (each part alone, ms):")
 for what, seconds in breakdown:
     print("  %-62s %8.1f" % (what, 1e3 * seconds))
-for uv in (True, False):
-    ms = 1e3 * np.median(np.array(state[uv][1:]), axis=0)  # the first: the faces written
-    print("TubeBuilder's way, %s, inside the step (ms): Scene.frame of the curve %.1f, build %.1f, "
-          "foreach_set('co') %.1f, UVs + update() %.1f, depsgraph %.1f"
-          % ("UVs that changed" if uv else "UVs not rewritten", *ms))
