@@ -129,6 +129,33 @@ ev = peer.evaluated_get(dg)
 pv = len(ev.to_mesh().vertices)
 ev.to_mesh_clear()
 peer.hide_viewport = True
+paired = None
+if hasattr(live, "evaluate_frame"):  # this add-on: its path and the way before, frame by frame
+    def before_step(f):
+        """The way before (the scene's tube from Scene.frame, written by mesh_data.set_tube)."""
+        fr, name = live.scene_frame(full, f)
+        live.write(blend, fr.curves[name], fr.tubes[name + "_tube"])
+        bpy.context.view_layer.update()
+
+    def addon_step(f):
+        """The add-on's refresh (live.refresh less the frame handler): TubeBuilder."""
+        live.write(blend, *live.evaluate_frame(blend, f, FPS))
+        bpy.context.view_layer.update()
+
+    for o in (blend, tube, peer):
+        o.hide_viewport = False
+    steps = {"before": before_step, "addon": addon_step, "peer": peer_step}
+    for step in steps.values():
+        step(FRAMES[-1])  # warm
+    times = {k: [] for k in steps}
+    for f in FRAMES:  # each frame: the three steps, one after another (a load's drift is shared)
+        for k, step in steps.items():
+            t = time.perf_counter()
+            step(f)
+            times[k].append(time.perf_counter() - t)
+    paired = {k: statistics.median(v) for k, v in times.items()}
+    for o in (blend, tube, peer):
+        o.hide_viewport = True
 
 
 class NoTube:
@@ -230,6 +257,14 @@ row("  the same, the tube's mesh (its UV map, not rewritten)", floor_uv)
 print("  Curve to Mesh / skelmorph live tube: %.2fx%s; / floor: %.2fx"
       % (theirs / ours, "".join(", UV map '%s' %.2fx" % (m, theirs / t) for m, t in uv_maps.items()),
          theirs / floor))
+if paired is not None:
+    print("paired, frame by frame in one loop (each step writes its object and updates the depsgraph):")
+    row("  the live tube, the add-on's refresh (TubeBuilder)", paired["addon"])
+    row("  the live tube, the way before (Scene.frame's tube)", paired["before"])
+    row("  Geometry Nodes Curve to Mesh", paired["peer"], pv)
+    print("  Curve to Mesh / the add-on's refresh: %.2fx; / the way before: %.2fx; before / after: %.2fx"
+          % (paired["peer"] / paired["addon"], paired["peer"] / paired["before"],
+             paired["before"] / paired["addon"]))
 print("  60 frames a second (16.7 ms) is %s on this machine: the floor is %.1f ms"
       % ("reachable" if floor < 1 / 60 else "NOT reachable by any add-on", 1e3 * floor))
 print("where the live tube's frame goes (each part alone, ms):")
