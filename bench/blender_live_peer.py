@@ -131,16 +131,29 @@ ev.to_mesh_clear()
 peer.hide_viewport = True
 paired = None
 if hasattr(live, "evaluate_frame"):  # this add-on: its path and the way before, frame by frame
+    split = {"before": [], "addon": []}
+
     def before_step(f):
         """The way before (the scene's tube from Scene.frame, written by mesh_data.set_tube)."""
+        t = [time.perf_counter()]
         fr, name = live.scene_frame(full, f)
+        t.append(time.perf_counter())
         live.write(blend, fr.curves[name], fr.tubes[name + "_tube"])
+        t.append(time.perf_counter())
         bpy.context.view_layer.update()
+        t.append(time.perf_counter())
+        split["before"].append(np.diff(t))
 
     def addon_step(f):
         """The add-on's refresh (live.refresh less the frame handler): TubeBuilder."""
-        live.write(blend, *live.evaluate_frame(blend, f, FPS))
+        t = [time.perf_counter()]
+        got = live.evaluate_frame(blend, f, FPS)
+        t.append(time.perf_counter())
+        live.write(blend, *got)
+        t.append(time.perf_counter())
         bpy.context.view_layer.update()
+        t.append(time.perf_counter())
+        split["addon"].append(np.diff(t))
 
     for o in (blend, tube, peer):
         o.hide_viewport = False
@@ -178,14 +191,20 @@ def only(obj):
 def parts(value, curve_value):
     """Where a live frame's time goes, each part alone (ms): [(what, ms)]."""
     me, out = tube.data, []
+    # Scene.frame with its tube alone, then while 38 tubes are held (the bench's way before
+    # this: a tube's fresh buffers cost what the allocator makes them cost)
+    out.append(("Scene.frame: the blend and the tube (module), nothing held",
+                median_of(lambda f: live.scene_frame(value, f), FRAMES)))
     meshes = {f: live.evaluate_scene(value, f)[1] for f in FRAMES}
     co = {f: np.asarray(meshes[f].vertices, dtype=np.float32).ravel() for f in FRAMES}
     loops = mesh_data.polygons(meshes[FRAMES[0]].faces)[0]
     layer = me.uv_layers.get("UVMap")
-    out.append(("Scene.frame: the blend and the tube (module)", median_of(lambda f: live.scene_frame(value, f), FRAMES)))
+    out.append(("  the same, while 38 tubes are held", median_of(lambda f: live.scene_frame(value, f), FRAMES)))
+    out.append(("  skelmorph.tube of the in-between, while 38 tubes are held", median_of(
+        lambda f: skelmorph.tube(inbetween[f], RADIUS, sides=SIDES, caps="flat"), FRAMES)))
     out.append(("  of which the blend (the scene of the curve alone)",
                 median_of(lambda f: live.scene_frame(curve_value, f), FRAMES)))
-    out.append(("skelmorph.tube of the in-between (module)", module_tube))
+    out.append(("skelmorph.tube of the in-between (module), nothing held", module_tube))
     out.append(("the tube's vertices into float32 (numpy astype)",
                 median_of(lambda f: np.asarray(meshes[f].vertices, dtype=np.float32).ravel(), FRAMES)))
     out.append(("mesh_data._topology (the faces' key)", median_of(lambda f: mesh_data._topology(meshes[f], blend.skelmorph, False), FRAMES)))
@@ -265,6 +284,10 @@ if paired is not None:
     print("  Curve to Mesh / the add-on's refresh: %.2fx; / the way before: %.2fx; before / after: %.2fx"
           % (paired["peer"] / paired["addon"], paired["peer"] / paired["before"],
              paired["before"] / paired["addon"]))
+    for k, what in (("addon", "the add-on's refresh"), ("before", "the way before")):
+        ms = 1e3 * np.median(np.array(split[k][1:]), axis=0)  # the first: warming
+        print("  %s, inside the step (ms): the curve and the tube %.1f, the meshes written %.1f, "
+              "depsgraph %.1f" % (what, *ms))
 print("  60 frames a second (16.7 ms) is %s on this machine: the floor is %.1f ms"
       % ("reachable" if floor < 1 / 60 else "NOT reachable by any add-on", 1e3 * floor))
 print("where the live tube's frame goes (each part alone, ms):")

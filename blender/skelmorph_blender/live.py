@@ -15,7 +15,7 @@ import numpy as np
 
 from . import mesh_data, module, state
 from .module import AddonError
-from .scene_text import OPTIONS, TUBE_KEYS, bake_range, key_file, scene_toml
+from .scene_text import SKELETON_KEYS, TUBE_KEYS, bake_range, key_file, scene_toml
 
 
 def fps_of(bscene):
@@ -50,8 +50,9 @@ def live_keys(obj):
 
 
 def signature(s):
-    """What a live object's scene is made of, but its keys' points (counted by versions)."""
-    return (tuple(getattr(s, o) for o in OPTIONS), tuple((k.frame, k.get("version", 0)) for k in s.keys),
+    """What a live object's scene is made of, but its keys' points (counted by versions): the
+    skeleton's options (the tube's are its TubeBuilder's: tube_builder)."""
+    return (tuple(getattr(s, o) for o in SKELETON_KEYS), tuple((k.frame, k.get("version", 0)) for k in s.keys),
             s.keys_version, s.skeleton)
 
 

@@ -553,9 +553,13 @@ check(tuple(tme.uv_layers["UVMap"].data[0].uv) == (7.0, 7.0),
 tme.uv_layers["UVMap"].data[0].uv = good
 check(not tme.has_custom_normals and not tme.use_auto_smooth and all(p.use_smooth for p in tme.polygons),
       "live tube normals 'blender': smooth faces, no custom normals")
+built = live.state.counts["scenes_built"]
 obj.skelmorph.sides = 9
 bscene.frame_set(8)
 tube_matches(8, 9, "normalized", "after sides 9 (topology changed)")
+check(live.state.counts["scenes_built"] == built,
+      "a tube option (sides) makes a new TubeBuilder, not the live scene again (%d built)"
+      % (live.state.counts["scenes_built"] - built))
 obj.skelmorph.normals = "module"
 tref = tube_matches(8, 9, "normalized", "normals 'module'")
 tme.calc_normals_split()
