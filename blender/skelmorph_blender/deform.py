@@ -19,29 +19,9 @@ REST_NORMAL = "skelmorph_rest_normal"  # CORNER FLOAT_VECTOR: its custom split n
 
 # --- the blend's curve and frames -------------------------------------------------------
 
-class _CurveOnly:
-    """A live blend's options without its tube: the scene of its curve alone (a frame of it
-    gives the same curve and frames without building the tube a mesh does not follow)."""
-
-    def __init__(self, s):
-        self._s = s
-
-    def __getattr__(self, name):
-        return False if name == "use_tube" else getattr(self._s, name)
-
-
-def curve_only(blend, fps):
-    """scene_of's value of a scene of the live blend's curve alone (made anew: binding_of
-    keeps it), or None when the blend has no tube (its live scene is that already)."""
-    s = blend.skelmorph
-    if not s.use_tube:
-        return None
-    return live.scene_of(module.get(), s.skeleton, _CurveOnly(s), live.live_keys(blend), fps, blend.name)
-
-
 def curve_scene(blend, fps=24.0, kept=None):
-    """scene_of's value of the live blend's curve: `kept` (curve_only's), else its live scene
-    (the one live.py keeps)."""
+    """scene_of's value of the live blend's curve: `kept`, else its live scene (the one
+    live.py keeps: the curve alone, its tube is the live object's TubeBuilder's)."""
     return kept if kept is not None else live.live_scene(blend, fps)
 
 
@@ -54,7 +34,7 @@ def curve_at(value, frame, what):
 
 def blend_curve(blend, frame, fps=24.0, kept=None):
     """The live blend's curve at a frame (held outside its keys), as its scene gives it
-    (`kept`: curve_only's scene)."""
+    (`kept`: a scene_of value to use instead of its live scene)."""
     return curve_at(curve_scene(blend, fps, kept), frame, blend.name)
 
 
@@ -98,8 +78,8 @@ def make_binding(sm, rest_local, rest_normals, m, rest, rest_frames, zone, fallo
 
 class Kept:
     """What a bound mesh keeps from frame to frame, so that a frame change computes only what
-    it changes (the blend's curve, the positions) and allocates nothing: the scene of the
-    blend's curve alone (curve_only: None when its live scene is that), the world -> object
+    it changes (the blend's curve, the positions) and allocates nothing: None (the blend's
+    live scene, its curve alone, is the one followed), the world -> object
     transform as (rows R^T, t) or None when it is the identity, and the float64 world and
     float32 object-space positions (V, 3)."""
 
@@ -139,7 +119,7 @@ def binding_of(obj, fps):
     if stored is None:
         raise AddonError("%s: its rest positions are missing (bind it again)" % obj.name)
     m = np.array(d.matrix, dtype=np.float64).reshape(4, 4)
-    value = curve_only(d.blend, fps)
+    value = None  # the live scene (live.live_scene) is the curve alone: no second scene
     rest, rest_frames = blend_curve(d.blend, live.live_keys(d.blend)[0][0], fps, value)
     bound = make_binding(module.get(), stored[0], stored[1], m, rest, rest_frames, d.zone, d.falloff)
     bound += (Kept(value, m, len(me.vertices)),)

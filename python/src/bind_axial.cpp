@@ -78,6 +78,8 @@ std::vector<double> valuesArg(const py::handle& value, const std::string& what, 
   return out;
 }
 
+}  // namespace
+
 // (m, 3, 3) rotation matrices (columns T, N, B, as Blender.evaluate returns them) as frames.
 std::vector<Quat> framesArg(const py::handle& value, const std::string& what, std::size_t edges) {
   const auto a = floatArray(value, what, 3, {3, 3}, "an (n - 1, 3, 3) float array of rotations");
@@ -98,6 +100,8 @@ std::vector<Quat> framesArg(const py::handle& value, const std::string& what, st
   }
   return out;
 }
+
+namespace {
 
 // The pose and the float64 scratch of `out=` float32 are kept between calls (one call at a
 // time: `lock`), so that deforming into a kept array allocates nothing after the first.
