@@ -128,17 +128,20 @@ def set_positions(me, local, loop_normals=None):
     me.update()
 
 
-def mesh_from_file(path, name):
+def mesh_from_file(path, name, object=None):
     """A new mesh of a mesh file read by the module (skelmorph.read_mesh: positions as
-    written, no axis change)."""
+    written, no axis change, the vertices in the file's order; `object`: an OBJ object), with
+    its corners' UVs when every corner has one."""
     sm = module.get()
     try:
-        m = sm.read_mesh(path)
+        m = sm.read_mesh(path, object)
     except (sm.InputError, OSError) as e:
         raise module.AddonError(str(e))
     off = m.face_offsets
     me = bpy.data.meshes.new(name)
     set_polygons(me, m.vertices, m.face_vertices, off[:-1], np.diff(off))
+    if m.uv is not None:
+        me.uv_layers.new(name="UVMap").data.foreach_set("uv", m.uv.astype(np.float32).ravel())
     me.validate()
     return me
 

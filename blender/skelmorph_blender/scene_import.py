@@ -176,6 +176,10 @@ def _plan_cached_meshes(kind, sf, at_first, warnings):
         if e["ext"] == "stl":
             warnings.append("%s %s: STL meshes have no point cache; skipped" % (kind, name))
             continue
+        if kind == "deform" and name not in caches:  # its formats list no "pc2"
+            warnings.append("deform %s: its formats write no .pc2, which the import reads "
+                            "(add \"pc2\" to them); skipped" % name)
+            continue
         pc2 = caches.get(name, os.path.join(sf.out, name + ".pc2"))
         if not os.path.isfile(pc2):
             raise AddonError("missing point cache %s (a chunked run: `skelmorph cache SCENE "
@@ -191,13 +195,34 @@ def plan_tubes(sm, scene, sf, at_first, warnings):
 
 
 def plan_deforms(sm, scene, sf, at_first, warnings):
-    return _plan_cached_meshes("deform", sf, at_first, warnings)
+    """The deformed meshes with frame files (the first's the base of its Mesh Cache), and
+    those that write their cache alone (formats = ["pc2"]): their own mesh file is the base,
+    item (name, (mesh file, OBJ object), "source", cache)."""
+    items = _plan_cached_meshes("deform", sf, at_first, warnings)
+    framed = set(_by_kind(at_first, "deform"))
+    for c in sf.caches:
+        if c["kind"] != "deform" or c["name"] in framed or c["format"] != "pc2":
+            continue
+        if not os.path.isfile(c["path"]):
+            raise AddonError("missing point cache %s (a chunked run: `skelmorph cache SCENE "
+                             "--out DIR` writes it)" % c["path"])
+        items.append((c["name"], (c["mesh"], c["object"]), "source", c["path"]))
+    names = {i[0] for i in items} | framed
+    for c in sf.caches:
+        if c["kind"] == "deform" and c["name"] not in names:
+            warnings.append("deform %s: only an .mdd cache, which the import does not read "
+                            "(add \"pc2\" to its formats); skipped" % c["name"])
+            names.add(c["name"])
+    return items
 
 
 def _build_cached_mesh(kind):
     def build(sm, item, sf):
         name, path, fmt, pc2 = item
-        me = _import_mesh(path, fmt)  # named NAME.####.EXT until it is placed
+        if fmt == "source":  # a deform's own mesh file: its vertices in the cache's order
+            me = mesh_data.mesh_from_file(path[0], name, path[1])
+        else:
+            me = _import_mesh(path, fmt)  # named NAME.####.EXT until it is placed
         check_cache(sm, pc2, len(me.vertices), sf.first, sf.last - sf.first + 1)
         return kind + ":" + name, name, me, pc2, None
     return build

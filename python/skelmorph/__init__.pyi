@@ -141,7 +141,7 @@ class SceneFiles:  # what scene_files returns (a types.SimpleNamespace)
     last: int
     velocity: str  # [output] velocity, the .vdb files' vec3s grid
     # dicts of kind ("tube" or "deform"), name, tube (the name; None for a deform), format
-    # ("pc2" or "mdd"), path
+    # ("pc2" or "mdd"), path, mesh and object (a deform's mesh file and OBJ object; else None)
     caches: List[Dict[str, Optional[str]]]
     # dicts of kind ("curve", "tube", "vdb", ...), name, ext, path, in the order written
     def frame(self, frame: int) -> List[Dict[str, str]]: ...
@@ -162,8 +162,9 @@ class MeshFile:  # what read_mesh returns (a types.SimpleNamespace)
     vertices: npt.NDArray[np.float64]  # (V, 3)
     face_offsets: npt.NDArray[np.int64]  # (F + 1,)
     face_vertices: npt.NDArray[np.int32]  # face f: face_vertices[face_offsets[f]:face_offsets[f + 1]]
+    uv: Optional[npt.NDArray[np.float64]]  # (C, 2) the corners', when every corner has one
 
-def read_mesh(path: str) -> MeshFile: ...  # .obj, .ply or .off
+def read_mesh(path: str, object: Optional[str] = None) -> MeshFile: ...  # .obj, .ply or .off
 # key (method, frame, roll, interpolation, twist_mode, self_intersection, profile, caps, uv)
 # -> {"names": (name, ...), "default": name}
 def option_names() -> Dict[str, Dict[str, object]]: ...

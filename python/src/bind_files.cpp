@@ -10,6 +10,8 @@
 
 #include <pybind11/stl.h>
 
+#include <algorithm>
+
 #include <climits>
 #include <cmath>
 #include <memory>
@@ -89,9 +91,15 @@ py::list cacheFiles(const scene::Scene& s, const std::string& dir) {
     // c.tube indexes the deforms for a deformed mesh's cache
     const bool deform = c.kind == scene::Output::Kind::DeformMesh;
     const std::string& name = deform ? s.deforms[c.tube].name : s.tubes[c.tube].name;
-    out.append(py::dict("kind"_a = io::nameOf(scene::kOutputKindNames, c.kind), "name"_a = name,
-                        "tube"_a = deform ? py::object(py::none()) : py::str(name),
-                        "format"_a = io::extension(c.format), "path"_a = c.path));
+    // a deformed mesh's own mesh file (and OBJ object): the topology its cache's points are
+    // of, for a reader of a cache without frame files (formats = ["pc2"])
+    const scene::Deform* d = deform ? &s.deforms[c.tube] : nullptr;
+    out.append(py::dict(
+        "kind"_a = io::nameOf(scene::kOutputKindNames, c.kind), "name"_a = name,
+        "tube"_a = deform ? py::object(py::none()) : py::str(name),
+        "format"_a = io::extension(c.format), "path"_a = c.path,
+        "mesh"_a = d ? py::object(py::str(d->meshPath)) : py::object(py::none()),
+        "object"_a = d && d->object ? py::object(py::str(*d->object)) : py::object(py::none())));
   }
   return out;
 }
@@ -193,12 +201,28 @@ void writeCurve(const py::handle& path, const py::handle& points) {
 
 // A mesh file's vertices (V, 3) float64 and its polygons as face_offsets (F + 1) and
 // face_vertices, the arrays Blender's Mesh.polygons / loops foreach_set take.
-py::object readMesh(const py::handle& path) {
+py::object readMesh(const py::handle& path, const py::handle& object) {
   const std::string p = textArg(path, "path");
+  std::optional<std::string> name;
+  if (!object.is_none()) name = textArg(object, "object");
   skin::UserMesh m;
   {
     py::gil_scoped_release release;
-    m = skin::readUserMesh(p);
+    m = skin::readUserMesh(p, name);
+  }
+  // (C, 2) float64 texture coordinates of the corners, when every corner has one
+  py::object uv = py::none();
+  const bool everyCorner =
+      !m.cornerUvs.empty() &&
+      std::none_of(m.cornerUvs.begin(), m.cornerUvs.end(), [](int i) { return i < 0; });
+  if (everyCorner) {
+    py::array_t<double> a({py::ssize_t(m.cornerUvs.size()), py::ssize_t(2)});
+    double* out = a.mutable_data();
+    for (std::size_t c = 0; c < m.cornerUvs.size(); ++c) {
+      out[2 * c] = m.uvs[m.cornerUvs[c]][0];
+      out[2 * c + 1] = m.uvs[m.cornerUvs[c]][1];
+    }
+    uv = a;
   }
   py::array_t<std::int64_t> offsets(py::ssize_t(m.faceOffsets.size()));
   std::copy(m.faceOffsets.begin(), m.faceOffsets.end(), offsets.mutable_data());
@@ -208,6 +232,7 @@ py::object readMesh(const py::handle& path) {
   f["vertices"] = pointsArray(std::move(m.positions));
   f["face_offsets"] = offsets;
   f["face_vertices"] = corners;
+  f["uv"] = uv;
   return namespaceOf(f);
 }
 
@@ -282,10 +307,12 @@ void bindFiles(py::module_& m) {
   m.def("write_curve", &writeCurve, "path"_a, "points"_a,
         "Writes an (n, 3) polyline as .xyz or .obj (by extension), each coordinate in the "
         "shortest form that reads back to the same double, atomically.");
-  m.def("read_mesh", &readMesh, "path"_a,
-        "A mesh file (.obj, .ply, .off) as skelmorph reads user meshes: a namespace of "
-        "vertices (V, 3) float64, face_offsets (F + 1) int64 and face_vertices int32 (face f's "
-        "corners are face_vertices[face_offsets[f]:face_offsets[f + 1]]).");
+  m.def("read_mesh", &readMesh, "path"_a, "object"_a = py::none(),
+        "A mesh file (.obj, .ply, .off) as skelmorph reads user meshes (object: an OBJ object "
+        "picked by name, as a [[deform]]'s): a namespace of vertices (V, 3) float64, "
+        "face_offsets (F + 1) int64, face_vertices int32 (face f's corners are "
+        "face_vertices[face_offsets[f]:face_offsets[f + 1]]) and uv, the corners' (C, 2) "
+        "float64 texture coordinates when every corner has one, else None.");
   m.def("option_names", &optionNames,
         "The choices of a scene's [[skeleton]] and [[tube]] keys method, frame, roll, "
         "interpolation, twist_mode, self_intersection, profile, caps and uv: a dict of key -> "

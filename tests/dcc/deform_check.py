@@ -221,7 +221,9 @@ if "[[deform]]" in toml:
     check(np.abs(got - (want_local @ M[:3, :3].T + M[:3, 3])).max() <= 1e-6,
           "bake: the scene's [[deform]] frame 31 equals the live mesh")
     caches = sm.scene_files(os.path.join(bake_dir, "blend.toml"), os.path.join(bake_dir, "out")).caches
-    check({"kind": "deform", "name": "snake", "tube": None, "format": "pc2", "path": pc2} in caches
+    mine = [{k: c[k] for k in ("kind", "name", "tube", "format", "path")} for c in caches]
+    check({"kind": "deform", "name": "snake", "tube": None, "format": "pc2", "path": pc2} in mine
+          and any(c["path"] == pc2 and c["mesh"] and os.path.isfile(c["mesh"]) for c in caches)
           and all(c["kind"] == "tube" and c["tube"] == c["name"] for c in caches if c["path"] != pc2),
           "scene_files lists the deform's cache under its own name: %s"
           % [(c["kind"], c["name"]) for c in caches])
@@ -240,6 +242,29 @@ if "[[deform]]" in toml:
           "the baked frame")
     if ev is not None:
         imp.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh_clear()
+    # The cache alone (formats = ["pc2"]): no frame file, the deform's own mesh file is the
+    # base of the Mesh Cache, its vertices in the cache's order; frame 31 the same positions.
+    alone = os.path.join(bake_dir, "alone.toml")
+    with open(alone, "w") as f:
+        f.write(toml.replace("[[deform]]\n", '[[deform]]\nformats = ["pc2"]\n', 1))
+    out2 = os.path.join(bake_dir, "out_alone")
+    for o in [o for o in bpy.data.objects if o.get("skelmorph_id")]:
+        bpy.data.objects.remove(o)
+    r = bpy.ops.skelmorph.import_scene(filepath=alone, out=out2, run=True, contacts=False)
+    frames_written = [n for n in os.listdir(out2) if n.startswith("snake.") and not n.endswith(".pc2")]
+    imp = next((o for o in bpy.data.objects if o.get("skelmorph_id") == "deform:snake"), None)
+    mods = [m for m in imp.modifiers if m.type == "MESH_CACHE"] if imp is not None else []
+    sc.frame_set(31)
+    dg = bpy.context.evaluated_depsgraph_get()
+    ev = imp.evaluated_get(dg).to_mesh() if imp is not None else None
+    evv = np.array([v.co[:] for v in ev.vertices]) if ev is not None else np.zeros((0, 3))
+    check(r == {"FINISHED"} and not frames_written and len(mods) == 1
+          and mods[0].filepath == os.path.join(out2, "snake.pc2") and evv.shape == got.shape
+          and np.abs(evv - got).max() <= 1e-5 and len(imp.data.uv_layers) == len(snake_obj.data.uv_layers),
+          "formats = [\"pc2\"]: no frame file (%s), imported as the deform's own mesh with Mesh Cache on "
+          "its snake.pc2, frame 31 the frame file's positions" % frames_written)
+    if ev is not None:
+        imp.evaluated_get(dg).to_mesh_clear()
 else:
     cache = sm.read_point_cache(pc2)
     samples, start = cache.samples, cache.first

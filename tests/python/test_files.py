@@ -104,3 +104,40 @@ def test_is_closed_is_the_loop_rule():
     assert not skelmorph.is_closed(np.array([[0.0, 0, 0], [1, 0, 0], [0, 0, 0]]))
     with pytest.raises(skelmorph.InputError, match="points"):
         skelmorph.is_closed("abc")
+
+
+OBJ_TWO = """o a
+v 0 0 0
+v 1 0 0
+v 0 1 0
+vt 0 0
+vt 1 0
+vt 0 1
+f 1/1 2/2 3/3
+o b
+v 5 0 0
+v 6 0 0
+v 6 1 0
+v 5 1 0
+vt 0.5 0.5
+f 4/4 5/4 6/4 7/4
+"""
+
+
+def test_read_mesh_picks_an_object_and_gives_its_corners_uvs(tmp_path):
+    p = tmp_path / "two.obj"
+    p.write_text(OBJ_TWO)
+    whole = skelmorph.read_mesh(str(p))
+    assert whole.vertices.shape == (7, 3) and list(whole.face_offsets) == [0, 3, 7]
+    assert whole.uv.shape == (7, 2) and whole.uv[1].tolist() == [1.0, 0.0]
+    b = skelmorph.read_mesh(str(p), object="b")
+    assert b.vertices[:, 0].tolist() == [5.0, 6.0, 6.0, 5.0]
+    assert list(b.face_offsets) == [0, 4] and list(b.face_vertices) == [0, 1, 2, 3]
+    assert b.uv.tolist() == [[0.5, 0.5]] * 4
+    with pytest.raises(skelmorph.InputError, match="c"):
+        skelmorph.read_mesh(str(p), object="c")
+    bare = tmp_path / "bare.obj"
+    bare.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    assert skelmorph.read_mesh(str(bare)).uv is None
+    with pytest.raises(skelmorph.InputError, match="object"):
+        skelmorph.read_mesh(str(p), object=3)
