@@ -37,14 +37,7 @@ FRAMES = list(range(2, 48))  # 46 frame changes
 FPS = 24.0
 
 
-def median_of(step, frames):
-    step(frames[-1])  # warm
-    ts = []
-    for f in frames:
-        t = time.perf_counter()
-        step(f)
-        ts.append(time.perf_counter() - t)
-    return statistics.median(ts)
+median_of = snake.median_of
 
 
 def along(pts, spacing):

@@ -42,13 +42,7 @@ RINGS, AROUND = 250, 400
 
 
 def median_of(step, frames=FRAMES):
-    step(frames[-1])  # warm
-    ts = []
-    for f in frames:
-        t = time.perf_counter()
-        step(f)
-        ts.append(time.perf_counter() - t)
-    return statistics.median(ts)
+    return snake.median_of(step, frames)
 
 
 def timed(module, name, into):

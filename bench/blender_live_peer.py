@@ -44,14 +44,7 @@ def curves(n):
     return segment, helix
 
 
-def median_of(step, frames):
-    step(frames[-1])  # warm
-    ts = []
-    for f in frames:
-        t = time.perf_counter()
-        step(f)
-        ts.append(time.perf_counter() - t)
-    return statistics.median(ts)
+median_of = snake.median_of
 
 
 def curve_to_mesh(obj):

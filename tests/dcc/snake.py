@@ -4,12 +4,26 @@ Curve-modifier copy of a mesh on a curve object (Blender's own axial deformation
 and the measures both are compared by (edge stretch, flipped faces)."""
 import importlib.util
 import os
+import statistics
+import time
 
 import bpy
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+
+
+def median_of(step, frames):
+    """The median wall time (s) of step(f) over `frames`, after one warm call (the benchmarks'
+    one way of timing a frame change or a part of one)."""
+    step(frames[-1])
+    ts = []
+    for f in frames:
+        t = time.perf_counter()
+        step(f)
+        ts.append(time.perf_counter() - t)
+    return statistics.median(ts)
 
 
 def fig5_keys(sm):
