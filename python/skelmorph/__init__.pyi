@@ -187,7 +187,8 @@ class AxialBinding:
     # (V, 3) float64 positions; (positions, normals) when normals were bound; the uint32
     # indices of the vertices that fold on this curve last with return_folds=True. out: a
     # kept C-contiguous (V, 3) float64 or float32 array written and returned in place of the
-    # positions (float32: the float64 positions rounded): nothing allocated per frame.
+    # positions (float32: the float64 positions rounded; beyond float32: InputError, out
+    # unchanged): no positions allocated per frame (normals, when bound: a new array a call).
     def deform(self, curve: ArrayLike, *, frames: Optional[npt.NDArray[np.floating]] = None,
                scale: Optional[npt.NDArray[np.floating]] = None, return_folds: bool = False,
                out: Optional[npt.NDArray[np.floating]] = None

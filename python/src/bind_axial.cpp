@@ -1,7 +1,7 @@
 // skelmorph.AxialBinding: a mesh's vertices bound to a rest curve (skin::AxialBinding,
 // docs/deform.md), deformed by curves of the same point count into new float64 arrays, or
-// into the caller's kept (V, 3) float64 / float32 array (`out=`: nothing allocated per frame,
-// what a live deform needs). The numbers are the C++ call's, bit for bit: the same function
+// into the caller's kept (V, 3) float64 / float32 array (`out=`: no positions allocated per
+// frame, what a live deform needs; the normals, when bound, are a new array each call). The numbers are the C++ call's, bit for bit: the same function
 // writes into the array (float32: each double rounded to nearest, as numpy's astype does).
 #include "bind_axial.h"
 
@@ -199,6 +199,15 @@ py::object deformOne(const PyAxial& a, const py::handle& curve, const py::handle
     b.deform(k.pose, p, b.hasNormals() ? reinterpret_cast<Vec3*>(normals.mutable_data()) : nullptr,
              o);
     if (f32) {
+      // float32 holds what every file and cache of positions holds: a position beyond it is
+      // refused, as the writers refuse it, before `out` is touched
+      const double top = std::numeric_limits<float>::max();
+      for (std::size_t v = 0; v < V; ++v)
+        if (!(std::abs(p[v].x()) <= top && std::abs(p[v].y()) <= top && std::abs(p[v].z()) <= top))
+          throw io::InputError("out: vertex " + std::to_string(v) + " deformed to (" +
+                               io::exact(p[v].x()) + ", " + io::exact(p[v].y()) + ", " +
+                               io::exact(p[v].z()) +
+                               "), beyond single precision (a float32 out); out is unchanged");
       float* q = static_cast<float*>(points.mutable_data());
       for (std::size_t v = 0; v < V; ++v)
         for (int j = 0; j < 3; ++j)
@@ -290,8 +299,9 @@ void bindAxial(py::module_& m) {
            "(V, 3) float64 positions; with normals bound, (positions, normals); with "
            "return_folds, the uint32 indices of the vertices that fold last. out: a kept "
            "C-contiguous (V, 3) float64 or float32 array the positions are written into "
-           "(and returned in their place; float32: the float64 positions rounded), so that "
-           "a frame allocates nothing.")
+           "(and returned in their place; float32: the float64 positions rounded; a position "
+           "beyond float32 is an InputError, out unchanged), so that a frame allocates no "
+           "positions (normals, when bound, are a new array each call).")
       .def("deform_many", &deformMany, "curves"_a, py::kw_only(), "frames"_a = py::none(),
            "scale"_a = py::none(),
            "(T, V, 3) positions of T curves (T, n, 3); with normals bound, (positions, normals).")

@@ -12,6 +12,7 @@
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
 #include "skelmorph/io/format.h"
+#include "skelmorph/io/text.h"
 #include "skelmorph/morph/closure.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/vdb/convolution.h"
@@ -63,13 +64,15 @@ std::optional<std::string> vdbArg(const std::optional<std::string>& vdb) {
   return vdb;
 }
 
-// The budget of active voxels (ConvolutionOptions::maxActiveVoxels): a finite number > 0
-// (NaN and infinity refused; the default is the library's own limit, 4e8).
+// The budget of active voxels (ConvolutionOptions::maxActiveVoxels): a number in (0, the
+// library's own limit, 4e8]: a budget lowers the guard (a preview's), never lifts it (NaN,
+// infinity and anything above the limit refused).
 double maxVoxelsArg(const py::handle& value) {
   const double v = numberArg(value, "max_voxels", "a number > 0");
-  if (!(v > 0) || !std::isfinite(v))
-    throw io::InputError("max_voxels must be a finite number > 0, got " +
-                         py::repr(value).cast<std::string>());
+  const double limit = vdb::ConvolutionOptions{}.maxActiveVoxels;
+  if (!(v > 0 && v <= limit))
+    throw io::InputError("max_voxels must be a number > 0 and at most the library's limit " +
+                         io::exact(limit) + ", got " + py::repr(value).cast<std::string>());
   return v;
 }
 

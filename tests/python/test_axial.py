@@ -263,3 +263,15 @@ def test_ctrl_c_stops_a_long_binding_within_a_second(interrupt_after):
     code, out, latency = interrupt_after(script)
     assert code == 3 and "interrupted" in out, out
     assert latency < 1.0, latency
+
+
+def test_float32_out_refuses_positions_beyond_single_precision_and_is_left_unchanged():
+    u = np.linspace(0, 1, 9)
+    rest = np.stack([2 * u, 0 * u, 0 * u], 1)
+    verts = np.array([[0.5, 0.05, 0.0], [1.5, 0.0, 0.05]])
+    b = skelmorph.AxialBinding(verts, rest)
+    out = np.full((2, 3), 7.0, dtype=np.float32)
+    with pytest.raises(skelmorph.InputError, match="out: vertex 0 deformed to .*beyond single precision"):
+        b.deform(rest * 1e39, out=out)
+    assert (out == 7.0).all()
+    assert np.isfinite(b.deform(rest * 1e39)).all()  # float64: finite, returned

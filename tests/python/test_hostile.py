@@ -360,8 +360,10 @@ def test_the_integer_hint_is_shown_only_for_integers():
     ({"adaptivity": 5}, "adaptivity must be a number in [0, 1], got 5"),
     ({"vdb": ""}, "vdb: an empty path"),
     ({"vdb": "x.obj"}, "vdb: x.obj: unknown grid format '.obj' (expected .vdb)"),
-    ({"max_voxels": float("nan")}, "max_voxels must be a finite number > 0, got nan"),
-    ({"max_voxels": 0}, "max_voxels must be a finite number > 0, got 0"),
+    ({"max_voxels": float("nan")}, "max_voxels must be a number > 0 and at most the library's limit 4e+08, got nan"),
+    ({"max_voxels": 0}, "max_voxels must be a number > 0 and at most the library's limit 4e+08, got 0"),
+    ({"max_voxels": 1e300}, "at most the library's limit 4e+08, got 1e+300"),
+    ({"max_voxels": float("inf")}, "at most the library's limit 4e+08, got inf"),
     ({"max_voxels": "many"}, "max_voxels: expected a number > 0, got a str"),
     # the budget the live preview sets: the library's refusal, with its estimate
     ({"max_voxels": 100, "vdb": "c.vdb"}, "would need about"),
