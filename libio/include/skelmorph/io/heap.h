@@ -22,9 +22,11 @@ namespace skelmorph::io {
 /// instead of mapping each fresh: with transparent huge pages (skelmorph's launcher asks
 /// glibc for them) a heap grown by what was asked is faulted in 4 KiB at a time, one grown
 /// 16 MiB at a time in 2 MiB pages (docs/performance.md, "The heap's growth").
-/// Call before any thread starts: an arena is sized when it is made. Leaves the heap as it
-/// was when glibc refuses the threshold (a user's own tunables may cap it), and under a
-/// sanitizer (SKELMORPH_SANITIZED), whose allocator is not glibc's.
+/// Call early (skelmorph's main: before any thread starts; the Python module: at import): an
+/// arena made before grows by the pad from then on. Leaves the heap as it was when the user
+/// set either in GLIBC_TUNABLES (glibc.malloc.mmap_threshold, glibc.malloc.top_pad: their
+/// choice is kept), when glibc refuses the threshold, and under a sanitizer
+/// (SKELMORPH_SANITIZED), whose allocator is not glibc's.
 void tuneHeap();
 
 /// What an arena may keep beyond what it holds once tuneHeap() took effect (the pad), 0
