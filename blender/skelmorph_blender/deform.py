@@ -19,12 +19,6 @@ REST_NORMAL = "skelmorph_rest_normal"  # CORNER FLOAT_VECTOR: its custom split n
 
 # --- the blend's curve and frames -------------------------------------------------------
 
-def curve_scene(blend, fps=24.0, kept=None):
-    """scene_of's value of the live blend's curve: `kept`, else its live scene (the one
-    live.py keeps: the curve alone, its tube is the live object's TubeBuilder's)."""
-    return kept if kept is not None else live.live_scene(blend, fps)
-
-
 def curve_at(value, frame, what):
     """(points (n, 3) float64, frames (n - 1, 3, 3)) of scene_of's `value` at a frame: the
     blend's own, Scene.frame's curve_frames, whatever its interpolation, speed, roll or loops."""
@@ -32,10 +26,10 @@ def curve_at(value, frame, what):
     return fr.curves[name], fr.curve_frames[name]
 
 
-def blend_curve(blend, frame, fps=24.0, kept=None):
-    """The live blend's curve at a frame (held outside its keys), as its scene gives it
-    (`kept`: a scene_of value to use instead of its live scene)."""
-    return curve_at(curve_scene(blend, fps, kept), frame, blend.name)
+def blend_curve(blend, frame, fps=24.0):
+    """The live blend's curve at a frame (held outside its keys), as its live scene gives it
+    (the one live.py keeps: the curve alone; its tube is the live object's TubeBuilder's)."""
+    return curve_at(live.live_scene(blend, fps), frame, blend.name)
 
 
 def rest_curve(blend, fps=24.0):
@@ -78,13 +72,11 @@ def make_binding(sm, rest_local, rest_normals, m, rest, rest_frames, zone, fallo
 
 class Kept:
     """What a bound mesh keeps from frame to frame, so that a frame change computes only what
-    it changes (the blend's curve, the positions) and allocates nothing: None (the blend's
-    live scene, its curve alone, is the one followed), the world -> object
-    transform as (rows R^T, t) or None when it is the identity, and the float64 world and
-    float32 object-space positions (V, 3)."""
+    it changes (the blend's curve, the positions) and allocates no positions: the world ->
+    object transform as (rows R^T, t) or None when it is the identity, and the float64 world
+    and float32 object-space positions (V, 3)."""
 
-    def __init__(self, value, m, count):
-        self.scene = value
+    def __init__(self, m, count):
         minv = np.linalg.inv(m)
         same = np.array_equal(m, np.eye(4))
         self.to_local = None if same else (minv[:3, :3].T, minv[:3, 3].copy())
@@ -119,10 +111,9 @@ def binding_of(obj, fps):
     if stored is None:
         raise AddonError("%s: its rest positions are missing (bind it again)" % obj.name)
     m = np.array(d.matrix, dtype=np.float64).reshape(4, 4)
-    value = None  # the live scene (live.live_scene) is the curve alone: no second scene
-    rest, rest_frames = blend_curve(d.blend, live.live_keys(d.blend)[0][0], fps, value)
+    rest, rest_frames = rest_curve(d.blend, fps)
     bound = make_binding(module.get(), stored[0], stored[1], m, rest, rest_frames, d.zone, d.falloff)
-    bound += (Kept(value, m, len(me.vertices)),)
+    bound += (Kept(m, len(me.vertices)),)
     state.bindings[obj.name] = (sig,) + bound
     return bound
 
@@ -133,7 +124,7 @@ def deformed(obj, frame, fps):
     """(object-space positions (V, 3) float64, loop normals (L, 3) or None) at a frame."""
     d = obj.skelmorph_deform
     vb, nb, inverse, kept = binding_of(obj, fps)
-    pts, frames = blend_curve(d.blend, frame, fps, kept.scene)
+    pts, frames = blend_curve(d.blend, frame, fps)
     try:
         world = vb.deform(pts, frames=frames)
         turned = nb.deform(pts, frames=frames)[1] if nb is not None and d.turn_normals else None
@@ -155,7 +146,7 @@ def positions32(obj, frame, fps):
     written in place (AxialBinding.deform(out=)), overwritten by the next frame."""
     d = obj.skelmorph_deform
     vb, _, _, kept = binding_of(obj, fps)
-    pts, frames = blend_curve(d.blend, frame, fps, kept.scene)
+    pts, frames = blend_curve(d.blend, frame, fps)
     try:
         if kept.to_local is None:
             return vb.deform(pts, frames=frames, out=kept.local)

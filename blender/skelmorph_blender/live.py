@@ -15,7 +15,7 @@ import numpy as np
 
 from . import convolution, mesh_data, module, state
 from .module import AddonError
-from .scene_text import SKELETON_KEYS, TUBE_KEYS, bake_range, key_file, scene_toml
+from .scene_text import SKELETON_KEYS, TUBE_KEYS, bake_range, key_file, scene_toml, tube_options
 
 
 def fps_of(bscene):
@@ -156,11 +156,10 @@ def tube_builder(obj):
     if hit is not None and hit[0] == sig:
         return hit[1]
     sm = module.get()
-    r0, r1 = s.radius_start, s.radius_end
-    radius = r0 if r0 == r1 else np.array([[0.0, r0], [1.0, r1]])  # scene_text's field
+    o = tube_options(s)  # Bake's [[tube]] options, the same rule
+    radius = o.pop("radius")
     try:
-        b = sm.TubeBuilder(radius, sides=s.sides, caps=s.caps, profile=s.profile, cap_rings=s.cap_rings,
-                           uv=s.uv, limit_radius=s.limit_radius, rotation=s.rotation)
+        b = sm.TubeBuilder(np.array(radius, dtype=np.float64) if isinstance(radius, list) else radius, **o)
     except (sm.InputError, ValueError) as e:
         raise AddonError("%s: tube: %s" % (obj.name, e))
     state.builders[obj.name] = (sig, {"builder": b})

@@ -34,14 +34,27 @@ def _points_toml(p):
     return "[" + ", ".join("[%s, %s, %s]" % (_num(a), _num(b), _num(c)) for a, b, c in p) + "]"
 
 
+def tube_options(s):
+    """The [[tube]] options of `s` (TUBE_KEYS' attributes) as the module's TubeBuilder and a
+    scene's table take them, one rule for both (the live tube and Bake): the radius a number,
+    or a field [(position, value)] from radius_start at 0 to radius_end at 1 when they differ."""
+    r0, r1 = float(s.radius_start), float(s.radius_end)
+    return {"radius": r0 if r0 == r1 else [(0.0, r0), (1.0, r1)], "sides": s.sides,
+            "profile": s.profile, "rotation": float(s.rotation), "caps": s.caps,
+            "cap_rings": s.cap_rings, "uv": s.uv, "limit_radius": bool(s.limit_radius)}
+
+
 def _tube_lines(name, s):
-    r0, r1 = s.radius_start, s.radius_end
-    radius = _num(r0) if r0 == r1 else "{ positions = [0, 1], values = [%s, %s] }" % (_num(r0), _num(r1))
+    o = tube_options(s)
+    r = o["radius"]
+    radius = _num(r) if not isinstance(r, list) else \
+        "{ positions = [%s], values = [%s] }" % (", ".join("%d" % p for p, _ in r),
+                                                 ", ".join(_num(v) for _, v in r))
     return ["", "[[tube]]", 'name = "%s_tube"' % name, 'skeleton = "%s"' % name,
-            "radius = " + radius, "sides = %d" % s.sides, 'profile = "%s"' % s.profile,
-            "rotation = %s" % _num(s.rotation), 'caps = "%s"' % s.caps,
-            "cap_rings = %d" % s.cap_rings, 'uv = "%s"' % s.uv,
-            "limit_radius = %s" % ("true" if s.limit_radius else "false")]
+            "radius = " + radius, "sides = %d" % o["sides"], 'profile = "%s"' % o["profile"],
+            "rotation = %s" % _num(o["rotation"]), 'caps = "%s"' % o["caps"],
+            "cap_rings = %d" % o["cap_rings"], 'uv = "%s"' % o["uv"],
+            "limit_radius = %s" % ("true" if o["limit_radius"] else "false")]
 
 
 def scene_toml(name, s, keys, fps, first, last, key_files=None):

@@ -8,7 +8,7 @@ import numpy as np
 from . import live, module, state
 from .curves import stored_points
 from .module import AddonError
-from .scene_text import MIX_OPTIONS, checked_weights
+from .scene_text import MIX_OPTIONS, checked_weights, tube_options
 
 
 def signature(obj):
@@ -56,10 +56,10 @@ def mix(sm, m, s, w):
         pts = m.evaluate(w)
         tube = None
         if s.use_tube:
-            r0, r1 = s.radius_start, s.radius_end
-            radius = r0 if r0 == r1 else np.array([[0.0, r0], [1.0, r1]])
-            tube = sm.tube(pts, radius, sides=s.sides, caps=s.caps, profile=s.profile,
-                           cap_rings=s.cap_rings, uv=s.uv, limit_radius=s.limit_radius)
+            o = tube_options(s)
+            del o["rotation"]  # a scene's over time, not a mix's (scene_text.MIX_OPTIONS)
+            r = o.pop("radius")
+            tube = sm.tube(pts, np.array(r, dtype=np.float64) if isinstance(r, list) else r, **o)
     except (sm.InputError, sm.OutputError, ValueError) as e:
         raise AddonError(str(e))
     return pts, tube
