@@ -173,7 +173,7 @@ def build_tube(obj, value, fr, name):
     sm = module.get()
     kept = tube_builder(obj)
     b = kept["builder"]
-    mode = getattr(obj.skelmorph, "uv_map", "changed")
+    mode = getattr(obj.skelmorph, "uv_map", "rest")
     faces = False
     try:
         if mode == "rest" and kept.get("rest_of") is not value:  # the first key's UVs, once

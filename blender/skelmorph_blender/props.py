@@ -129,7 +129,7 @@ class SKELMORPH_PG_live(LiveOptionsMixin, bpy.types.PropertyGroup):
         ("module", "skelmorph's", "The module's normals as custom split normals (auto smooth): "
                                   "several times slower a frame in Blender 3.4")])
     # the live tube's UV map (not an option of the scene: Bake writes the module's UVs)
-    uv_map: bpy.props.EnumProperty(name="UV map", default="changed", update=_changed, items=[
+    uv_map: bpy.props.EnumProperty(name="UV map", default="rest", update=_changed, items=[
         ("changed", "Follow", "The tube's UVs, rewritten when they change (world v is arc length: "
                               "every frame of a blend that stretches)"),
         ("rest", "First key", "The tube's UVs at the first key's frame, written once: textures "

@@ -537,6 +537,18 @@ def tube_matches(f, sides, uv, what):
     return tref
 
 
+# the default UV map is the first key's (a texture stays put on the surface, as on an
+# imported bake's Mesh Cache); the rows below follow the frame's UVs ("changed")
+tme0 = obj.skelmorph.tube_object.data
+lv0 = np.empty(len(tme0.loops), dtype=np.int32)
+tme0.loops.foreach_get("vertex_index", lv0)
+uv0 = np.empty(2 * len(tme0.loops), dtype=np.float32)
+tme0.uv_layers["UVMap"].data.foreach_get("uv", uv0)
+first_uv = sm.tube(reference(KEYF[0])[0], radius, sides=SIDES, caps="round", cap_rings=3).uv[lv0]
+check(obj.skelmorph.uv_map == "rest" and maxdiff(uv0.reshape(-1, 2), first_uv) < 1e-6,
+      "live tube UV map by default 'rest': the first key's UVs at frame %d (%.2g)"
+      % (bscene.frame_current, maxdiff(uv0.reshape(-1, 2), first_uv)))
+obj.skelmorph.uv_map = "changed"
 obj.skelmorph.uv = "normalized"
 bscene.frame_set(6)
 tube_matches(6, SIDES, "normalized", "before a frame change")
