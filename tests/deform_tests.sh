@@ -114,6 +114,20 @@ check ply-off 0 "$bin" deform "$tmp/rest.ply" --rest "$tmp/rest.xyz" --to "$tmp/
 check off-obj 0 "$bin" deform "$tmp/rest.off" --rest "$tmp/rest.xyz" --to "$tmp/rest.xyz" -o "$tmp/back.obj"
 small "$(measure rest "$tmp/bar.obj" "$tmp/back.obj")" 1e-15 && ok || bad "PLY -> OFF -> OBJ: moved $(measure rest "$tmp/bar.obj" "$tmp/back.obj")"
 [ "$(grep -c '^vt ' "$tmp/back.obj")" = "$(grep -c '^vt ' "$tmp/bar.obj")" ] && ok || bad "PLY -> OFF -> OBJ lost the UVs"
+# PLY and OFF carry what the mesh has: the bar without vt and vn gives an `OFF` and a PLY
+# without normals or UVs; with vt only, an `STOFF` and a PLY with s t but no nx (no zero normals).
+grep -v '^v[tn] ' "$tmp/bar.obj" | sed '/^f /s#/[0-9/]*##g' >"$tmp/plain.obj"
+grep -v '^vn ' "$tmp/bar.obj" | sed '/^f /s#\(/[0-9]*\)/[0-9]*#\1#g' >"$tmp/uvonly.obj"
+for m in plain uvonly; do
+  check "$m-off" 0 "$bin" deform "$tmp/$m.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/$m.off"
+  check "$m-ply" 0 "$bin" deform "$tmp/$m.obj" --rest "$tmp/rest.xyz" --to "$tmp/arc.xyz" -o "$tmp/$m.ply"
+done
+[ "$(head -1 "$tmp/plain.off")" = OFF ] && ok || bad "plain OBJ -> OFF: header $(head -1 "$tmp/plain.off")"
+[ "$(head -1 "$tmp/uvonly.off")" = STOFF ] && ok || bad "UV-only OBJ -> OFF: header $(head -1 "$tmp/uvonly.off")"
+header() { sed -n '1,/^end_header/p' "$1" 2>/dev/null | tr -d '\0'; }
+! header "$tmp/plain.ply" | grep -q ' nx$\| s$' && ok || bad "plain OBJ -> PLY has normals or UVs"
+header "$tmp/uvonly.ply" | grep -q ' s$' && ! header "$tmp/uvonly.ply" | grep -q ' nx$' && ok ||
+  bad "UV-only OBJ -> PLY: not s t without nx"
 # --samples resamples both: a 10-point target against the 64-point rest.
 check samples 0 "$bin" deform "$tmp/bar.obj" --rest "$tmp/rest.xyz" --to "$tmp/short.xyz" --samples 32 -o "$tmp/s.obj"
 # skelmorph-mesh runs it: no libopenvdb loaded.

@@ -188,3 +188,40 @@ TEST(UserMeshFormats, BadValuesAreRefusedBeforeAnyFile) {
   EXPECT_EQ(readUserMesh(dir / "big.ply").positions[3].y(), 1e300);
   EXPECT_THROW(writeUserMeshAs(m, p, nullptr, dir / "x.stl", morph::UpAxis::Z), io::InputError);
 }
+
+// PLY and OFF carry what the mesh has, no more: an OBJ without `vn` and `vt` gives a PLY
+// without nx ny nz and s t and an `OFF`; with `vt` only, s t and an `STOFF` (no made-up zero
+// normals); `vn` lines no face uses are no normal of any vertex. Read back: the same.
+TEST(UserMeshFormats, PlyAndOffCarryOnlyWhatTheObjHas) {
+  TempDir dir("user-mesh-formats");
+  const std::string v = "v 0 0 0\nv 1 0 0\nv 0 1 1\n";
+  struct Case {
+    std::string name, text, offHeader;
+    bool normals, uvs;
+  };
+  const std::vector<Case> cases{
+      {"plain", v + "f 1 2 3\n", "OFF", false, false},
+      {"uv", v + "vt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n", "STOFF", false, true},
+      {"normal", v + "vn 0 0 1\nvn 0 0 1\nvn 0 0 1\nf 1//1 2//2 3//3\n", "NOFF", true, false},
+      {"unused-vn", v + "vn 0 0 1\nf 1 2 3\n", "OFF", false, false},
+  };
+  for (const Case& c : cases) {
+    spit(dir / (c.name + ".obj"), c.text);
+    const UserMesh m = readUserMesh(dir / (c.name + ".obj"));
+    const std::string off = dir / (c.name + ".off"), ply = dir / (c.name + ".ply");
+    writeUserMeshAs(m, m.positions, nullptr, off, morph::UpAxis::Z);
+    writeUserMeshAs(m, m.positions, nullptr, ply, morph::UpAxis::Z);
+    const std::string offText = fixtures::slurp(off), plyText = fixtures::slurp(ply);
+    EXPECT_EQ(offText.substr(0, offText.find('\n')), c.offHeader) << c.name;
+    const std::string header = plyText.substr(0, plyText.find("end_header"));
+    EXPECT_EQ(header.find("property float nx") != std::string::npos, c.normals) << header;
+    EXPECT_EQ(header.find("property float s\nproperty float t") != std::string::npos, c.uvs)
+        << header;
+    for (const std::string& out : {off, ply}) {
+      const UserMesh r = readUserMesh(out);
+      EXPECT_EQ(r.positions, m.positions) << out;
+      EXPECT_EQ(r.normals.size(), c.normals ? m.vertexCount() : 0u) << out;
+      EXPECT_EQ(r.uvs.size(), c.uvs ? m.vertexCount() : 0u) << out;
+    }
+  }
+}

@@ -71,11 +71,14 @@ void requireOneAVertex(const UserMesh& m, const std::vector<int>& corners, Same 
 }
 
 // Per vertex (PLY, OFF): the value of its corners (requireCarried: one), `none` where no face
-// uses it. A PLY or OFF input's are its own, one a vertex already.
+// uses it; empty when no corner has one (an OBJ without `vt`, or whose `vn` no face uses: the
+// file gets no such property, not made-up zeros). A PLY or OFF input's are its own, one a
+// vertex already.
 template <class T>
 std::vector<T> perVertex(const UserMesh& m, const std::vector<T>& values,
                          const std::vector<int>& corners, const T& none) {
   if (m.format != io::Format::Obj) return values;
+  if (std::none_of(corners.begin(), corners.end(), [](int c) { return c >= 0; })) return {};
   std::vector<T> out(m.vertexCount(), none);
   for (std::size_t c = corners.size(); c-- > 0;)  // the first corner's wins (all the same)
     if (corners[c] >= 0) out[std::size_t(m.faceVertices[c])] = values[std::size_t(corners[c])];

@@ -122,8 +122,10 @@ void requireCarried(const UserMesh& mesh, io::Format to);
 /// is not carried. OBJ: `v`, `vt` and `vn` lines and `f v/vt/vn` with the corners' own
 /// indices, shortest round-trip doubles. PLY: binary little endian, `x y z` (and `nx ny nz`)
 /// floats or doubles (`precision`), `s t` floats, faces `uchar int` lists (`uint` past 255
-/// corners). OFF: `OFF`, `NOFF`, `STOFF` or `STNOFF` text. A vertex no face uses gets the
-/// texture coordinate 0 0 and the normal 0 0 0 in PLY and OFF. Refuses what requireCarried
+/// corners). OFF: `OFF`, `NOFF`, `STOFF` or `STNOFF` text. PLY and OFF get normals (texture
+/// coordinates) only when the mesh has them: an OBJ's when some face corner has one (no `vn`
+/// used, no `vt`: none written, not zeros); a vertex no face uses then gets the texture
+/// coordinate 0 0 and the normal 0 0 0. Refuses what requireCarried
 /// refuses, and everything writeUserMesh refuses, before any file is made; atomic.
 void writeUserMeshAs(const UserMesh& mesh, const std::vector<Vec3>& positions,
                      const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
