@@ -225,3 +225,19 @@ TEST(UserMeshFormats, PlyAndOffCarryOnlyWhatTheObjHas) {
     }
   }
 }
+
+// The formats a user mesh is read from and written to, one table (skin::kUserMeshFormats):
+// its names are the formats' extensions, and each path format is checked against it.
+TEST(UserMeshFormats, OneTableOfFormats) {
+  for (const auto& f : skin::kUserMeshFormats) {
+    EXPECT_STREQ(f.name, io::extension(f.value));
+    EXPECT_EQ(skin::requireUserMeshFormat(std::string("a.") + f.name, "mesh"), f.value);
+  }
+  try {
+    skin::requireUserMeshFormat("out/a.stl", "output mesh");
+    ADD_FAILURE() << "a.stl accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "out/a.stl: unknown output mesh format '.stl' (expected .obj, .ply or .off)");
+  }
+}

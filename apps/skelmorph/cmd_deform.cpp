@@ -69,9 +69,8 @@ void printSummary(const std::string& mesh, const skin::AxialSummary& s) {
 
 void deform(const DeformArgs& args) {
   const morph::UpAxis up = args.up;
-  io::requireFormat(args.mesh, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
-  const io::Format outFormat = io::requireFormat(
-      args.out, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "output mesh");
+  skin::requireUserMeshFormat(args.mesh, "mesh");
+  const io::Format outFormat = skin::requireUserMeshFormat(args.out, "output mesh");
   std::optional<std::string> object;
   if (args.objectGiven) object = args.object;
   const skin::UserMesh mesh = skin::readUserMesh(args.mesh, object, up);

@@ -98,10 +98,15 @@ class Parser {
   E choice(const toml::node& n, const std::string& what, const io::NameTable<E, N>& table) const {
     const std::string v = text(n, what);
     if (const std::optional<E> e = io::valueOf(table, v)) return *e;
+    fail(n.source(), what + " is '" + v + "'; expected one of " + quoted(table));
+  }
+  // A table's names: "'a', 'b', 'c'".
+  template <class E, std::size_t N>
+  static std::string quoted(const io::NameTable<E, N>& table) {
     std::string list;
     for (const auto& o : table)
       list += (list.empty() ? "" : ", ") + ("'" + std::string(o.name) + "'");
-    fail(n.source(), what + " is '" + v + "'; expected one of " + list);
+    return list;
   }
   Vec3 vec3(const toml::node& n, const std::string& what) const {
     const toml::array* a = n.as_array();
@@ -765,8 +770,9 @@ class Parser {
     if (list) {
       const toml::array* a = list->as_array();
       if (!a || a->empty())
-        fail(list->source(), w + " formats must be a non-empty array of names: 'obj', 'ply', "
-                                 "'off' (frame files), 'pc2', 'mdd' (point caches)");
+        fail(list->source(),
+             w + " formats must be a non-empty array of names: " + quoted(kDeformFormatNames) +
+                 " (frame files), " + quoted(kPointCacheNames) + " (point caches)");
       d.frames.clear();
       d.listed = true, d.pc2 = false, d.mdd = false;
       std::vector<io::Format> seen;
@@ -817,8 +823,7 @@ class Parser {
     const toml::node* o = t.get("object");
     if (o) d.object = text(*o, w + " object");
     try {
-      const io::Format f = io::requireFormat(
-          d.meshPath, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
+      const io::Format f = skin::requireUserMeshFormat(d.meshPath, "mesh");
       if (o && f != io::Format::Obj)
         fail(o->source(), w + ": 'object' picks an object of an OBJ mesh; " + d.meshPath + " is " +
                               io::extension(f));

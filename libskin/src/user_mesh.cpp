@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include "skelmorph/io/atomic_file.h"
 #include "skelmorph/io/error.h"
@@ -86,10 +87,23 @@ void perVertexCorners(UserMesh& m) {
   if (!m.normals.empty()) m.cornerNormals = m.faceVertices;
 }
 
+namespace {
+
+template <std::size_t... I>
+io::Format requireOneOf(const std::string& path, const std::string& what,
+                        std::index_sequence<I...>) {
+  return io::requireFormat(path, {kUserMeshFormats[I].value...}, what);
+}
+
+}  // namespace
+
+io::Format requireUserMeshFormat(const std::string& path, const std::string& what) {
+  return requireOneOf(path, what, std::make_index_sequence<kUserMeshFormats.size()>());
+}
+
 UserMesh readUserMesh(const std::string& path, const std::optional<std::string>& object,
                       morph::UpAxis up) {
-  const io::Format format =
-      io::requireFormat(path, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
+  const io::Format format = requireUserMeshFormat(path, "mesh");
   if (format != io::Format::Obj && object)
     throw io::InputError(path + ": a ." + io::extension(format) + " file holds one mesh; object '" +
                          *object + "' applies to .obj files only");
@@ -270,8 +284,7 @@ void writeUserMesh(const UserMesh& mesh, const std::vector<Vec3>& positions,
   if (!mesh.file) throw InvalidOptions(path + ": the mesh was not read from a file");
   const UserMeshFile& f = *mesh.file;
   checkCounts(mesh, positions, normals, path);
-  const io::Format format =
-      io::requireFormat(path, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
+  const io::Format format = requireUserMeshFormat(path, "mesh");
   if (format != mesh.format)
     throw io::InputError(path + ": a mesh read from " + mesh.path + " is written as ." +
                          io::extension(mesh.format) + ", its own format");

@@ -229,8 +229,7 @@ void requireCarried(const UserMesh& m, io::Format to) {
 void writeUserMeshAs(const UserMesh& mesh, const std::vector<Vec3>& positions,
                      const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
                      Precision precision, const io::Interrupter* interrupter) {
-  const io::Format format =
-      io::requireFormat(path, {io::Format::Obj, io::Format::Ply, io::Format::Off}, "mesh");
+  const io::Format format = requireUserMeshFormat(path, "mesh");
   if (format == mesh.format && mesh.file) {
     writeUserMesh(mesh, positions, normals, path, up, interrupter);
     return;

@@ -127,7 +127,7 @@ struct Deform {
   std::vector<morph::Vec3> restPoints;
   skin::AxialOptions options;               ///< zone and falloff (world units)
   io::Format format = io::Format::Unknown;  ///< the mesh file's (its records hash it)
-  /// The frame files' formats (Obj, Ply, Off), in the order `formats` lists them; without
+  /// The frame files' formats (kDeformFormatNames), in the order `formats` lists them; without
   /// `formats`, the one of `format` or, without it, the mesh file's own.
   std::vector<io::Format> frames;
   /// The point caches: without `formats` (listed false) a PC2, and an MDD with [output] mdd;
@@ -136,16 +136,24 @@ struct Deform {
   int line = 0, column = 0;  ///< its table in the scene file
 };
 
-/// The names a [[deform]]'s `format` takes (the mesh file's own format is the only one its
-/// template writes).
-inline constexpr io::NameTable<io::Format, 3> kDeformFormatNames{
-    {{io::Format::Obj, "obj"}, {io::Format::Ply, "ply"}, {io::Format::Off, "off"}}};
-/// The names a [[deform]]'s `formats` takes: the frame files' and the point caches'.
-inline constexpr io::NameTable<io::Format, 5> kDeformOutputNames{{{io::Format::Obj, "obj"},
-                                                                  {io::Format::Ply, "ply"},
-                                                                  {io::Format::Off, "off"},
-                                                                  {io::Format::Pc2, "pc2"},
-                                                                  {io::Format::Mdd, "mdd"}}};
+/// The names a [[deform]]'s `format` takes, the frame files' formats: those a user mesh is
+/// written in (skin::kUserMeshFormats; skin::writeUserMeshAs writes any of them, whatever the
+/// mesh file's own, but what skin::requireCarried refuses).
+inline constexpr const auto& kDeformFormatNames = skin::kUserMeshFormats;
+/// The point caches a [[deform]]'s `formats` names.
+inline constexpr io::NameTable<io::Format, 2> kPointCacheNames{
+    {{io::Format::Pc2, "pc2"}, {io::Format::Mdd, "mdd"}}};
+/// The names a [[deform]]'s `formats` takes: the frame files' (kDeformFormatNames), then the
+/// point caches' (kPointCacheNames).
+inline constexpr auto kDeformOutputNames = [] {
+  io::NameTable<io::Format, kDeformFormatNames.size() + kPointCacheNames.size()> t{};
+  std::size_t k = 0;
+  for (const auto& e : kDeformFormatNames)
+    t[k++] = e;
+  for (const auto& e : kPointCacheNames)
+    t[k++] = e;
+  return t;
+}();
 
 struct Preview {
   bool enabled = false;           ///< [preview] enabled; `run --preview` / `--no-preview` override

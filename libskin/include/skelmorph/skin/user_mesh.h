@@ -17,11 +17,22 @@
 
 #include "skelmorph/io/format.h"
 #include "skelmorph/io/interrupter.h"
+#include "skelmorph/io/names.h"
 #include "skelmorph/morph/axes.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/skin/mesh_io.h"
 
 namespace skelmorph::skin {
+
+/// The formats a user mesh is read from (readUserMesh) and written to (writeUserMesh its own,
+/// writeUserMeshAs any of them, whatever the input's), with their names (the extensions, as
+/// a scene's [[deform]] `format` and `formats` give them), in the order messages list them.
+inline constexpr io::NameTable<io::Format, 3> kUserMeshFormats{
+    {{io::Format::Obj, "obj"}, {io::Format::Ply, "ply"}, {io::Format::Off, "off"}}};
+
+/// The format of `path`, one of kUserMeshFormats; otherwise throws io::InputError
+/// "PATH: unknown WHAT format '.EXT' (expected .obj, .ply or .off)" (io::requireFormat).
+io::Format requireUserMeshFormat(const std::string& path, const std::string& what);
 
 /// What writeUserMesh keeps of the file read (its bytes and where each vertex and normal
 /// lies in them); opaque, shared by the copies of a UserMesh and never changed.
