@@ -17,11 +17,22 @@
 
 #include "skelmorph/io/format.h"
 #include "skelmorph/io/interrupter.h"
+#include "skelmorph/io/names.h"
 #include "skelmorph/morph/axes.h"
 #include "skelmorph/skin/mesh.h"
 #include "skelmorph/skin/mesh_io.h"
 
 namespace skelmorph::skin {
+
+/// The formats a user mesh is read from (readUserMesh) and written to (writeUserMesh its own,
+/// writeUserMeshAs any of them, whatever the input's), with their names (the extensions, as
+/// a scene's [[deform]] `format` and `formats` give them), in the order messages list them.
+inline constexpr io::NameTable<io::Format, 3> kUserMeshFormats{
+    {{io::Format::Obj, "obj"}, {io::Format::Ply, "ply"}, {io::Format::Off, "off"}}};
+
+/// The format of `path`, one of kUserMeshFormats; otherwise throws io::InputError
+/// "PATH: unknown WHAT format '.EXT' (expected .obj, .ply or .off)" (io::requireFormat).
+io::Format requireUserMeshFormat(const std::string& path, const std::string& what);
 
 /// What writeUserMesh keeps of the file read (its bytes and where each vertex and normal
 /// lies in them); opaque, shared by the copies of a UserMesh and never changed.
@@ -122,8 +133,10 @@ void requireCarried(const UserMesh& mesh, io::Format to);
 /// is not carried. OBJ: `v`, `vt` and `vn` lines and `f v/vt/vn` with the corners' own
 /// indices, shortest round-trip doubles. PLY: binary little endian, `x y z` (and `nx ny nz`)
 /// floats or doubles (`precision`), `s t` floats, faces `uchar int` lists (`uint` past 255
-/// corners). OFF: `OFF`, `NOFF`, `STOFF` or `STNOFF` text. A vertex no face uses gets the
-/// texture coordinate 0 0 and the normal 0 0 0 in PLY and OFF. Refuses what requireCarried
+/// corners). OFF: `OFF`, `NOFF`, `STOFF` or `STNOFF` text. PLY and OFF get normals (texture
+/// coordinates) only when the mesh has them: an OBJ's when some face corner has one (no `vn`
+/// used, no `vt`: none written, not zeros); a vertex no face uses then gets the texture
+/// coordinate 0 0 and the normal 0 0 0. Refuses what requireCarried
 /// refuses, and everything writeUserMesh refuses, before any file is made; atomic.
 void writeUserMeshAs(const UserMesh& mesh, const std::vector<Vec3>& positions,
                      const std::vector<Vec3>* normals, const std::string& path, morph::UpAxis up,
