@@ -142,6 +142,11 @@ TEST(UserMeshFormats, PerCornerValuesPlyAndOffCannotHoldAreRefused) {
       // a hard edge: vertex 0's corners have two normals
       {v + "vn 0 0 1\nvn 0 1 0\nf 1//1 2//1 3//1\nf 1//2 3//1 4//1\n",
        "vertex 0 (from 0, in file order) has, on its face corners, two different normals"},
+      // normals on one face's vertices, none on the other's own vertex 3: no made-up 0 0 0
+      {v + "vn 0 0 1\nf 1//1 2//1 3//1\nf 4 1 3\n",
+       "(from 0, in file order) has, on its face corners, a normal on some and none on others"},
+      {v + "v 2 2 0\nv 3 3 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 4 5 6\n",
+       "vertex 3 (from 0, in file order) has no normal on its face corners, vertex 0 has"},
   };
   for (const Case& c : refused) {
     spit(dir / "c.obj", c.text);

@@ -68,6 +68,16 @@ void requireOneAVertex(const UserMesh& m, const std::vector<int>& corners, Same 
                          "the point caches follow: write it as " +
                          writable + ", or give each vertex's corners one " + what);
   }
+  // Some vertices with one and others (on faces) with none: the file would make one up.
+  const auto some = std::find_if(first.begin(), first.end(), [](int f) { return f >= 0; });
+  const auto none = std::find(first.begin(), first.end(), -1);
+  if (some != first.end() && none != first.end())
+    throw io::InputError(m.path + ": vertex " + std::to_string(none - first.begin()) +
+                         " (from 0, in file order) has no " + what +
+                         " on its face corners, vertex " + std::to_string(some - first.begin()) +
+                         " has " + text(*some) + "; a ." + std::string(io::extension(to)) +
+                         " file holds one " + what +
+                         " for every vertex or none: write it as .obj, or give every vertex one");
 }
 
 // Per vertex (PLY, OFF): the value of its corners (requireCarried: one), `none` where no face
