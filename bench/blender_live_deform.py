@@ -18,7 +18,6 @@
 # that deform and this one in turn, frame change after frame change in the same run (the
 # load of a shared machine falls on both alike), the medians and their ratio.
 import os
-import statistics
 import sys
 import time
 
@@ -172,17 +171,8 @@ parts.append(("mesh.update()", median_of(lambda f: me.update())))
 parts.append(("mesh.update_tag()", median_of(lambda f: me.update_tag())))
 
 
-def evaluate(f):
-    me.vertices.foreach_set("co", co[f])
-    me.update()
-    t = time.perf_counter()
-    bpy.context.view_layer.update()
-    return time.perf_counter() - t
-
-
-evaluate(FRAMES[-1])
 parts.append(("the depsgraph's evaluation of the mesh (positions changed)",
-              statistics.median(evaluate(f) for f in FRAMES)))
+              snake.evaluation_median(me, co, FRAMES)))
 saved = {w: list(getattr(bpy.app.handlers, w)) for w in ("frame_change_post", "depsgraph_update_post")}
 for w in saved:
     getattr(bpy.app.handlers, w).clear()

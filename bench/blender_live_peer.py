@@ -208,15 +208,8 @@ def parts(value, curve_value):
     out.append(("mesh.update()", median_of(lambda f: me.update(), FRAMES)))
     only(tube)
 
-    def evaluate(f):
-        me.vertices.foreach_set("co", co[f])
-        me.update()
-        t = time.perf_counter()
-        bpy.context.view_layer.update()
-        return time.perf_counter() - t
-
-    evaluate(FRAMES[-1])
-    out.append(("the depsgraph's evaluation of the tube (positions changed)", statistics.median(evaluate(f) for f in FRAMES)))
+    out.append(("the depsgraph's evaluation of the tube (positions changed)",
+                snake.evaluation_median(me, co, FRAMES)))
     return out, co
 
 

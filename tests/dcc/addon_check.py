@@ -884,33 +884,7 @@ check(ok, "blend_shapes of cyclic curves: a loop = blend_weighted of the loops a
 
 
 
-class FakeLayout:
-    """Enough of UILayout to run a panel's draw headless: records the props it shows."""
-    active = True
-
-    def __init__(self, shown):
-        self.shown = shown
-
-    def prop(self, data, name, **kw):
-        assert hasattr(data, name), name
-        self.shown.append((data, name, kw.get("text"), kw.get("slider", False)))
-
-    def operator(self, idname, **kw):
-        mod, op = idname.split(".")
-        assert hasattr(getattr(bpy.ops, mod), op), idname
-        return type("Op", (), {})()
-
-    def label(self, **kw):
-        self.shown.append((None, "label", kw.get("text"), False))
-
-    def column(self, **kw):
-        return self
-
-    row = box = column
-
-    def split(self, **kw):
-        return self
-
+from panel_probe import FakeLayout  # noqa: E402  tests/dcc/panel_probe.py
 
 select(sh, sh)
 shown = []

@@ -51,27 +51,7 @@ def same_mesh(me, mesh):
             and np.array_equal(loops(me), mesh.faces.ravel()))
 
 
-class FakeLayout:
-    """Enough of UILayout to run a panel's draw headless: records the props it shows."""
-    active = True
-
-    def __init__(self, shown):
-        self.shown = shown
-
-    def prop(self, data, name, **kw):
-        assert hasattr(data, name), name
-        self.shown.append((data, name))
-
-    def operator(self, idname, **kw):
-        return type("Op", (), {})()
-
-    def label(self, **kw):
-        pass
-
-    def column(self, **kw):
-        return self
-
-    row = box = split = column
+from panel_probe import FakeLayout  # noqa: E402  tests/dcc/panel_probe.py
 
 
 bpy.context.preferences.filepaths.script_directory = os.path.join(prefix, "share", "skelmorph", "blender")
@@ -132,7 +112,7 @@ shown = []
 PT = bpy.types.SKELMORPH_PT_live
 PT.draw(type("P", (), {"layout": FakeLayout(shown), "find": staticmethod(PT.find),
                        "draw_object": staticmethod(PT.draw_object)})(), bpy.context)
-check([n for d, n in shown if d == c] == ["preview", "radius", "preview_voxel", "voxel"],
+check([n for d, n, *_ in shown if d == c] == ["preview", "radius", "preview_voxel", "voxel"],
       "the live blend's panel shows the preview's settings")
 
 # Saved and opened again: still previewed live.

@@ -26,6 +26,20 @@ def median_of(step, frames):
     return statistics.median(ts)
 
 
+def evaluation_median(me, positions, frames):
+    """The median time (s) of Blender's depsgraph evaluating mesh `me` (view_layer.update())
+    after positions[f] were written into it (foreach_set("co") and update(), not timed)."""
+    def evaluate(f):
+        me.vertices.foreach_set("co", positions[f])
+        me.update()
+        t = time.perf_counter()
+        bpy.context.view_layer.update()
+        return time.perf_counter() - t
+
+    evaluate(frames[-1])
+    return statistics.median(evaluate(f) for f in frames)
+
+
 def fig5_keys(sm):
     """scenes/fig5.toml's two keys (a segment along z, a spiral) as the scene evaluates them
     (40 points each) and their frames (1, 48)."""
