@@ -107,19 +107,8 @@ def element_radius(radius, spacing, resolution):
 
 
 skelmorph_blender.register()
-bpy.ops.wm.read_homefile(use_empty=True)
+r, blend, curves = snake.fig5_live_blend(skelmorph, "key", sides=16, caps="round")
 sc = bpy.context.scene
-col = sc.collection
-keys = snake.fig5_keys(skelmorph)
-sc.frame_start, sc.frame_end = keys[0][0], keys[-1][0]
-sc.frame_set(keys[0][0])
-curves = [snake.poly_curve(col, "key%d" % i, p) for i, (f, p) in enumerate(keys)]
-for o in curves:
-    o.select_set(True)
-bpy.context.view_layer.objects.active = curves[0]
-r = bpy.ops.skelmorph.blend_selected(frames="%d, %d" % (keys[0][0], keys[1][0]), samples=40,
-                                     radius_start=0.12, radius_end=0.12, sides=16, caps="round")
-blend = bpy.context.active_object
 assert r == {"FINISHED"} and not blend.skelmorph.error, blend.skelmorph.error
 c = blend.skelmorph_convolution
 c.radius, c.preview_voxel = RADIUS, VOXEL

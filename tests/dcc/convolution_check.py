@@ -62,19 +62,9 @@ import skelmorph_blender.live as live  # noqa: E402
 import skelmorph_blender.module as addon_module  # noqa: E402
 sm = addon_module.get()
 
-bpy.ops.wm.read_homefile(use_empty=True)
+r, blend, _ = snake.fig5_live_blend(sm, "k")
 sc = bpy.context.scene
 col = sc.collection
-keys = snake.fig5_keys(sm)
-sc.frame_start, sc.frame_end = keys[0][0], keys[-1][0]
-sc.frame_set(keys[0][0])
-objs = [snake.poly_curve(col, "k%d" % i, p) for i, (f, p) in enumerate(keys)]
-for o in objs:
-    o.select_set(True)
-bpy.context.view_layer.objects.active = objs[0]
-r = bpy.ops.skelmorph.blend_selected(frames="%d, %d" % (keys[0][0], keys[1][0]), samples=40,
-                                     radius_start=0.12, radius_end=0.12)
-blend = bpy.context.active_object
 c = blend.skelmorph_convolution
 check(r == {"FINISHED"} and not blend.skelmorph.error, "blend_selected of the demo's keys")
 check(not c.preview and c.object is None, "the preview is off by default, no mesh")

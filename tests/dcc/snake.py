@@ -47,6 +47,24 @@ def fig5_keys(sm):
     return [(sc.first, sc.frame(sc.first).curves["fig5"]), (sc.last, sc.frame(sc.last).curves["fig5"])]
 
 
+def fig5_live_blend(sm, name="key", **options):
+    """The demo's curves blended live in a new empty file: fig5_keys as poly curves NAME0,
+    NAME1, the frame range theirs, blend_selected of them (samples 40, radius 0.12, `options`
+    besides). Returns (the operator's result, the live blend, the key objects)."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    sc = bpy.context.scene
+    keys = fig5_keys(sm)
+    sc.frame_start, sc.frame_end = keys[0][0], keys[-1][0]
+    sc.frame_set(keys[0][0])
+    objs = [poly_curve(sc.collection, "%s%d" % (name, i), p) for i, (f, p) in enumerate(keys)]
+    for o in objs:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = objs[0]
+    r = bpy.ops.skelmorph.blend_selected(frames="%d, %d" % (keys[0][0], keys[1][0]), samples=40,
+                                         radius_start=0.12, radius_end=0.12, **options)
+    return r, bpy.context.active_object, objs
+
+
 def poly_curve(collection, name, pts):
     cu = bpy.data.curves.new(name, "CURVE")
     cu.dimensions = "3D"
