@@ -156,10 +156,8 @@ def tube_builder(obj):
     if hit is not None and hit[0] == sig:
         return hit[1]
     sm = module.get()
-    o = tube_options(s)  # Bake's [[tube]] options, the same rule
-    radius = o.pop("radius")
     try:
-        b = sm.TubeBuilder(np.array(radius, dtype=np.float64) if isinstance(radius, list) else radius, **o)
+        b = sm.TubeBuilder(**tube_options(s))  # Bake's [[tube]] options, the same rule
     except (sm.InputError, ValueError) as e:
         raise AddonError("%s: tube: %s" % (obj.name, e))
     state.builders[obj.name] = (sig, {"builder": b})

@@ -167,6 +167,12 @@ def check_cache(sm, path, points, first, samples):
 # (build_KIND(sm, item, sf) -> (id, name, data, point cache or None, a write of a file the
 # import makes, run once all data is made, or None)). KINDS lists them.
 
+def _require_cache(path):
+    if not os.path.isfile(path):
+        raise AddonError("missing point cache %s (a chunked run: `skelmorph cache SCENE "
+                         "--out DIR` writes it)" % path)
+
+
 def _plan_cached_meshes(kind, sf, at_first, warnings):
     """Frame meshes of `kind` ('tube', 'deform') with their point caches: (name, first
     frame's file, its format, cache)."""
@@ -181,9 +187,7 @@ def _plan_cached_meshes(kind, sf, at_first, warnings):
                             "(add \"pc2\" to them); skipped" % name)
             continue
         pc2 = caches.get(name, os.path.join(sf.out, name + ".pc2"))
-        if not os.path.isfile(pc2):
-            raise AddonError("missing point cache %s (a chunked run: `skelmorph cache SCENE "
-                             "--out DIR` writes it)" % pc2)
+        _require_cache(pc2)
         if not os.path.isfile(e["path"]):
             raise AddonError("missing file " + e["path"])
         items.append((name, e["path"], e["ext"], pc2))
@@ -203,9 +207,7 @@ def plan_deforms(sm, scene, sf, at_first, warnings):
     for c in sf.caches:
         if c["kind"] != "deform" or c["name"] in framed or c["format"] != "pc2":
             continue
-        if not os.path.isfile(c["path"]):
-            raise AddonError("missing point cache %s (a chunked run: `skelmorph cache SCENE "
-                             "--out DIR` writes it)" % c["path"])
+        _require_cache(c["path"])
         items.append((c["name"], (c["mesh"], c["object"]), "source", c["path"]))
     names = {i[0] for i in items} | framed
     for c in sf.caches:

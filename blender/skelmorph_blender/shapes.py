@@ -3,7 +3,6 @@
 # panel, keyable), re-evaluated on every frame change and slider change (docs/dcc.md). The
 # options are the live blend's (obj.skelmorph) where they apply to a mix (MIX_OPTIONS). The
 # operators are in operators.py, the frame handler in handlers.py.
-import numpy as np
 
 from . import live, module, state
 from .curves import stored_points
@@ -58,8 +57,7 @@ def mix(sm, m, s, w):
         if s.use_tube:
             o = tube_options(s)
             del o["rotation"]  # a scene's over time, not a mix's (scene_text.MIX_OPTIONS)
-            r = o.pop("radius")
-            tube = sm.tube(pts, np.array(r, dtype=np.float64) if isinstance(r, list) else r, **o)
+            tube = sm.tube(pts, **o)
     except (sm.InputError, sm.OutputError, ValueError) as e:
         raise AddonError(str(e))
     return pts, tube

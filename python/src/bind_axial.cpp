@@ -1,8 +1,9 @@
 // skelmorph.AxialBinding: a mesh's vertices bound to a rest curve (skin::AxialBinding,
 // docs/deform.md), deformed by curves of the same point count into new float64 arrays, or
 // into the caller's kept (V, 3) float64 / float32 array (`out=`: no positions allocated per
-// frame, what a live deform needs; the normals, when bound, are a new array each call). The numbers are the C++ call's, bit for bit: the same function
-// writes into the array (float32: each double rounded to nearest, as numpy's astype does).
+// frame, what a live deform needs; the normals, when bound, are a new array each call). The numbers
+// are the C++ call's, bit for bit: the same function writes into the array (float32: each double
+// rounded to nearest, as numpy's astype does).
 #include "bind_axial.h"
 
 #include <pybind11/numpy.h>

@@ -1,8 +1,7 @@
 """The module sets glibc's heap as the command line does (io::tuneHeap at import, docs/python.md
 "Memory"): the megabytes of a frame's arrays come back from the heap call after call instead
-of being mapped afresh and faulted in page by page (4x the time of skelmorph.tube of 160 k
-vertices in plain Python on the 2-core machine). Counted, not timed: the minor page faults of
-repeated calls against the pages their arrays take."""
+of being mapped afresh and faulted in page by page. Counted, not timed: the minor page
+faults of repeated calls against the pages their arrays take."""
 import os
 import resource
 import subprocess
