@@ -329,6 +329,13 @@ TEST(SceneEdit, KeyPointsGiveTheParsedScenesFrames) {
   EXPECT_EQ(&q->timelines.timeline(1), &p.timelines.timeline(1));  // shared
   EXPECT_EQ(&q->timelines.timeline(2), &p.timelines.timeline(2));
   EXPECT_NE(&q->timelines.timeline(0), &p.timelines.timeline(0));
+  // in it, keys 1 and 2 were not resampled again: their points are p's
+  const std::vector<morph::KeyPoints>& had = p.timelines.timeline(0).resampledKeys();
+  const std::vector<morph::KeyPoints>& now = q->timelines.timeline(0).resampledKeys();
+  ASSERT_EQ(now.size(), 3u);
+  EXPECT_NE(now[0], had[0]);
+  EXPECT_EQ(now[1], had[1]);
+  EXPECT_EQ(now[2], had[2]);
   for (std::size_t key : {1u, 2u}) {
     e = scene::withKeyPoints(e, 0, key, keys[key]);
     q = std::make_shared<scene::PreparedScene>(scene::reprepare(*q, e, 0));

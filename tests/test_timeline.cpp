@@ -98,6 +98,37 @@ TEST(Timeline, ResamplesKeysOfDifferentCounts) {
   EXPECT_LT(maxDistance(tl.evaluate(1).points, resampleArcLength(keys[1].points, 40)), 1e-10);
 }
 
+// A timeline given another's resampled keys for the keys that did not change (what
+// scene::Timelines::rebuild does after a key's edit) shares them, resamples the changed key
+// alone, and is bit for bit the timeline of the edited keys resampled in full.
+TEST(Timeline, ReusedResampledKeysGiveTheSameTimeline) {
+  std::vector<Key> keys{Key{fixtures::helix(17), {}}, Key{fixtures::knotLike(33), {}},
+                        Key{fixtures::planarArc(25), {}}};
+  TimelineOptions o;
+  o.samples = 40;
+  o.blend.roll = Roll::Minimal;
+  const Timeline before(keys, {0, 1, 3}, o);
+  ASSERT_EQ(before.resampledKeys().size(), 3u);
+  keys[1].points[7] += Vec3(0.1, -0.2, 0.05);
+  std::vector<KeyPoints> kept = before.resampledKeys();
+  kept[1] = nullptr;
+  const Timeline edited(keys, {0, 1, 3}, o, kept), fresh(keys, {0, 1, 3}, o);
+  EXPECT_EQ(edited.resampledKeys()[0], before.resampledKeys()[0]);  // shared, not made again
+  EXPECT_EQ(edited.resampledKeys()[2], before.resampledKeys()[2]);
+  EXPECT_NE(*edited.resampledKeys()[1], *before.resampledKeys()[1]);
+  EXPECT_EQ(*edited.resampledKeys()[1], *fresh.resampledKeys()[1]);
+  for (double t : {0.0, 0.3, 1.0, 1.7, 3.0}) {
+    const Curve a = edited.evaluate(t), b = fresh.evaluate(t);
+    EXPECT_EQ(a.points, b.points) << t;
+    for (std::size_t i = 0; i < a.frames.size(); ++i)
+      EXPECT_EQ(a.frames[i].coeffs(), b.frames[i].coeffs()) << t << " " << i;
+  }
+  kept[1] = std::make_shared<const std::vector<Vec3>>(keys[1].points);  // 33 points, not 40
+  EXPECT_THROW(Timeline(keys, {0, 1, 3}, o, kept), InvalidArgument);
+  o.samples = 0;  // nothing resampled: nothing held
+  EXPECT_TRUE(Timeline({keys[0], keys[0]}, {0, 1}, o).resampledKeys().empty());
+}
+
 TEST(Timeline, RejectsBadKeysAndTimes) {
   const std::vector<Key> keys = fourKeys(10);
   EXPECT_THROW(Timeline({keys[0]}, {0}), InvalidArgument);

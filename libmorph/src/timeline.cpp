@@ -105,6 +105,11 @@ Timeline& Timeline::operator=(Timeline&&) noexcept = default;
 
 Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
                    const TimelineOptions& options, const io::Interrupter* interrupter)
+    : Timeline(keys, times, options, {}, interrupter) {}
+
+Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
+                   const TimelineOptions& options, const std::vector<KeyPoints>& resampled,
+                   const io::Interrupter* interrupter)
     : times_(times), options_(options) {
   if (keys.size() < 2)
     throw InvalidArgument("a timeline needs at least 2 keys, got " + std::to_string(keys.size()));
@@ -131,11 +136,23 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
     const std::string name = "key " + std::to_string(k);
     validatePolyline(keys[k].points, name.c_str());
     keys[k].twist.validate((name + " twist field").c_str());
-    const std::vector<Vec3> pts =
-        options.samples >= 2 ? resampleArcLength(keys[k].points, options.samples) : keys[k].points;
-    if (options.samples >= 2)  // a loop that doubles back can resample onto itself
-      validatePolyline(
-          pts, (name + " resampled to " + std::to_string(options.samples) + " points").c_str());
+    if (options.samples >= 2) {
+      if (k < resampled.size() && resampled[k]) {
+        if (resampled[k]->size() != std::size_t(options.samples))
+          throw InvalidArgument(name + ": resampled points of " +
+                                std::to_string(resampled[k]->size()) +
+                                " given for samples = " + std::to_string(options.samples));
+        resampled_.push_back(resampled[k]);  // these points, validated when they were made
+      } else {
+        resampled_.push_back(std::make_shared<const std::vector<Vec3>>(
+            resampleArcLength(keys[k].points, options.samples)));
+        // a loop that doubles back can resample onto itself
+        validatePolyline(
+            *resampled_.back(),
+            (name + " resampled to " + std::to_string(options.samples) + " points").c_str());
+      }
+    }
+    const std::vector<Vec3>& pts = options.samples >= 2 ? *resampled_.back() : keys[k].points;
     if (options.blend.closed && !isClosed(pts))
       throw InvalidArgument(name +
                             " is not closed (its last point is not its first); the keys "

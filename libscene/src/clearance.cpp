@@ -171,7 +171,7 @@ std::vector<std::string> avoidSelfIntersections(Scene& s, Timelines& timelines,
     bool found = false;
     for (const morph::BlendOptions& b : choices) {
       sk.options.blend = b;
-      timelines.rebuild(s, i, interrupter);
+      timelines.rebuild(s, i, s, interrupter);  // the keys as they were
       double worst = 0;
       bool clear = true;
       for (int f = s.first; f <= s.last; ++f) {
@@ -196,7 +196,7 @@ std::vector<std::string> avoidSelfIntersections(Scene& s, Timelines& timelines,
     }
     if (!found) {
       sk.options.blend = original;
-      timelines.rebuild(s, i, interrupter);
+      timelines.rebuild(s, i, s, interrupter);  // the keys as they were
       lines.push_back("skeleton '" + sk.name +
                       "': self_intersection = \"avoid\": no choice of roll, twist mode and "
                       "method keeps it clear; kept " +

@@ -118,12 +118,12 @@ PreparedScene reprepare(const PreparedScene& p, const Scene& edited, std::size_t
                                  std::to_string(p.timelines.size()) +
                                  " skeletons for another scene");
   PreparedScene out{edited, p.timelines.share(), {}, {}};
-  out.timelines.rebuild(out.scene, skeleton, interrupter);
+  out.timelines.rebuild(out.scene, skeleton, p.scene, interrupter);
   bool avoid = false;
   for (std::size_t i = 0; i < n; ++i)
     if (edited.skeletons[i].selfIntersection == SelfIntersection::Avoid) {
       avoid = true;  // p's timeline holds p's choice: from the scene's own options again
-      if (i != skeleton) out.timelines.rebuild(out.scene, i, interrupter);
+      if (i != skeleton) out.timelines.rebuild(out.scene, i, p.scene, interrupter);
     }
   if (avoid) {
     out.choices = avoidSelfIntersections(out.scene, out.timelines, interrupter);

@@ -122,8 +122,9 @@ void requireShapesMixEveryFrame(const Scene& s, const Skeleton& sk, const morph:
 
 }  // namespace
 
-std::shared_ptr<const Timelines::Entry> Timelines::build(const Scene& s, std::size_t i,
-                                                         const io::Interrupter* interrupter) {
+std::shared_ptr<const Timelines::Entry> Timelines::build(
+    const Scene& s, std::size_t i, const io::Interrupter* interrupter,
+    const std::vector<morph::KeyPoints>& resampled) {
   const Skeleton& sk = s.skeletons[i];
   std::optional<morph::Mixer> mixer;
   if (!sk.shapes.empty()) {
@@ -136,13 +137,15 @@ std::shared_ptr<const Timelines::Entry> Timelines::build(const Scene& s, std::si
     keys.push_back({k.points, k.twist});
     times.push_back(k.frame);
   }
+  std::vector<morph::KeyPoints> kept = resampled;
   if (keys.size() == 1) {  // one key: the same curve on every frame
     keys.push_back(keys[0]);
     times.push_back(times[0] + 1);
+    if (!kept.empty()) kept.resize(2, kept[0]);
   }
   try {
     return std::make_shared<const Entry>(
-        Entry{morph::Timeline(keys, times, sk.options, interrupter), std::move(mixer)});
+        Entry{morph::Timeline(keys, times, sk.options, kept, interrupter), std::move(mixer)});
   } catch (const morph::Error& e) {
     requireValidKeys(s, sk);  // a key's curve: named by its line and column
     throw SceneError(s.path + ": skeleton '" + sk.name + "': " + e.what());
@@ -151,6 +154,18 @@ std::shared_ptr<const Timelines::Entry> Timelines::build(const Scene& s, std::si
 
 void Timelines::rebuild(const Scene& s, std::size_t i, const io::Interrupter* interrupter) {
   skeletons_.at(i) = build(s, i, interrupter);
+}
+
+void Timelines::rebuild(const Scene& s, std::size_t i, const Scene& before,
+                        const io::Interrupter* interrupter) {
+  const std::vector<morph::KeyPoints>& had = skeletons_.at(i)->timeline.resampledKeys();
+  const Skeleton& sk = s.skeletons.at(i);
+  const Skeleton& old = before.skeletons.at(i);
+  std::vector<morph::KeyPoints> kept(sk.keys.size());
+  if (sk.options.samples == old.options.samples && old.keys.size() <= had.size())
+    for (std::size_t k = 0; k < sk.keys.size() && k < old.keys.size(); ++k)
+      if (sk.keys[k].points == old.keys[k].points) kept[k] = had[k];
+  skeletons_.at(i) = build(s, i, interrupter, kept);
 }
 
 Timelines buildTimelines(const Scene& s, const io::Interrupter* interrupter) {

@@ -21,6 +21,9 @@ struct TimelineOptions {
 inline constexpr io::NameTable<TimelineOptions::Interp, 2> kTimelineInterpNames{
     {{TimelineOptions::Interp::Linear, "linear"}, {TimelineOptions::Interp::Smooth, "smooth"}}};
 
+/// A key's points as a timeline blends them (resampled), shared, never changed once made.
+using KeyPoints = std::shared_ptr<const std::vector<Vec3>>;
+
 /// Keys at strictly increasing times (any unit, typically frames). `Smooth` uses monotone
 /// cubic Hermite (Fritsch-Carlson, C1, no overshoot) in time on the edge lengths and
 /// angles and the twist, Catmull-Rom on the first point, and cubic Bezier quaternion
@@ -34,6 +37,14 @@ class Timeline {
   /// takes seconds for hundreds of points; io::Interrupted), and not kept.
   Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
            const TimelineOptions& options = {}, const io::Interrupter* interrupter = nullptr);
+  /// The same timeline, bit for bit, with key k's resampled points taken from `resampled[k]`
+  /// where it is not null instead of resampled again: what resampledKeys() of a timeline of
+  /// the same `samples` holds for the same key points (scene::Timelines::rebuild after one key
+  /// changed, or the blend options did). Entries past the keys, or all with samples = 0, are
+  /// not read.
+  Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
+           const TimelineOptions& options, const std::vector<KeyPoints>& resampled,
+           const io::Interrupter* interrupter = nullptr);
   ~Timeline();
   Timeline(Timeline&&) noexcept;
   Timeline& operator=(Timeline&&) noexcept;
@@ -46,14 +57,18 @@ class Timeline {
 
   const std::vector<double>& times() const { return times_; }
   int pointCount() const;
+  /// Every key's points resampled to options.samples (one a key, shared with the timelines
+  /// built from them); empty with samples = 0, where the keys' own points are blended.
+  const std::vector<KeyPoints>& resampledKeys() const { return resampled_; }
 
  private:
   struct Smooth;
   std::vector<double> times_;
   TimelineOptions options_;
-  std::vector<Blender> segments_;   // linear
-  std::unique_ptr<Smooth> smooth_;  // smooth
-  std::size_t seam_ = 0;            // loops: the keys' vertex their arrays start at (loopSeam)
+  std::vector<Blender> segments_;     // linear
+  std::unique_ptr<Smooth> smooth_;    // smooth
+  std::size_t seam_ = 0;              // loops: the keys' vertex their arrays start at (loopSeam)
+  std::vector<KeyPoints> resampled_;  // samples >= 2: each key resampled (resampledKeys)
   void evaluateOpen(double time, Curve& out) const;
   void evaluateSmoothLoop(std::size_t segment, double t, double time, Curve& out) const;
 };

@@ -51,6 +51,13 @@ class Timelines {
   /// scene::avoidSelfIntersections) or a key did (scene::reprepare). Throws SceneError naming it;
   /// `interrupter` as below.
   void rebuild(const Scene& s, std::size_t i, const io::Interrupter* interrupter = nullptr);
+  /// As above, where `before` is the scene skeleton i was last built from: its keys whose
+  /// points are those of `before`'s (same key, same `samples`) keep their resampled points
+  /// (morph::Timeline::resampledKeys), not resampled again. Bit for bit the same timeline;
+  /// what a key's edit or another blend option costs is then that skeleton's encoding and
+  /// the edited keys' resampling alone.
+  void rebuild(const Scene& s, std::size_t i, const Scene& before,
+               const io::Interrupter* interrupter = nullptr);
 
  private:
   struct Entry {
@@ -58,7 +65,8 @@ class Timelines {
     std::optional<morph::Mixer> mixer;
   };
   static std::shared_ptr<const Entry> build(const Scene& s, std::size_t i,
-                                            const io::Interrupter* interrupter);
+                                            const io::Interrupter* interrupter,
+                                            const std::vector<morph::KeyPoints>& resampled = {});
   friend Timelines buildTimelines(const Scene& s, const io::Interrupter* interrupter);
   std::vector<std::shared_ptr<const Entry>> skeletons_;  // immutable once built: shared
 };
