@@ -164,6 +164,24 @@ def tube_builder(obj):
     return state.builders[obj.name][1]
 
 
+def rest_uvs(kept, b, value, name):
+    """The UVs of the tube at the first key (UV map "rest") of the scene `value` into
+    kept["rest"], built again only when that curve or its frames changed (an edit of another
+    key leaves them), and kept as the same array when the build gives the same values (so
+    that the mesh's UV map is not written again). Returns whether the build wrote faces."""
+    first = scene_frame(value, value[2])[0]
+    curve, frames = first.curves[name], first.curve_frames[name]
+    kept["rest_of"] = value
+    had = kept.get("rest_curve")
+    if had is not None and np.array_equal(had[0], curve) and np.array_equal(had[1], frames):
+        return False
+    faces = b.build(curve, frames=frames)
+    kept["rest_curve"] = (curve, frames)
+    if not (isinstance(kept.get("rest"), np.ndarray) and np.array_equal(kept["rest"], b.uv)):
+        kept["rest"] = b.uv.copy()
+    return faces
+
+
 def build_tube(obj, value, fr, name):
     """The live tube at the frame `fr` of `value` (live_scene's): the kept builder built
     from the frame's curve and its own frames. Returns (builder, faces changed, uv): per
@@ -174,10 +192,8 @@ def build_tube(obj, value, fr, name):
     mode = getattr(obj.skelmorph, "uv_map", "rest")
     faces = False
     try:
-        if mode == "rest" and kept.get("rest_of") is not value:  # the first key's UVs, once
-            first = scene_frame(value, value[2])[0]
-            faces = b.build(first.curves[name], frames=first.curve_frames[name])
-            kept["rest"], kept["rest_of"] = b.uv.copy(), value
+        if mode == "rest" and kept.get("rest_of") is not value:
+            faces = rest_uvs(kept, b, value, name)
         faces = b.build(fr.curves[name], frames=fr.curve_frames[name]) or faces
     except (sm.InputError, sm.OutputError, ValueError) as e:
         raise AddonError("%s: tube: %s" % (obj.name, e))

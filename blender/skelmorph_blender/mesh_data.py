@@ -79,23 +79,23 @@ def set_tube(me, tube, s, closed, faces=False, uv=False):
     v = tube.vertices32 if hasattr(tube, "vertices32") else np.asarray(tube.vertices, dtype=np.float32)
     key = _topology(tube, s, closed)
     last = state.written.get(me.name)
-    if faces or last is None or last[0] != key or len(me.vertices) != len(v) or len(me.loops) != len(last[2]) \
-            or len(me.polygons) != last[3]:
+    if faces or last is None or last[0] != key or len(me.vertices) != len(v) \
+            or len(me.loops) != len(last[2].index) or len(me.polygons) != last[3]:
         loops, start, total = polygons(tube.faces)
         set_polygons(me, v, loops, start, total, smooth=True)
         me.use_auto_smooth = s.normals == "module"
-        held = None  # what the UV map holds: nothing known
+        corners, held = CornerUVs(loops), None  # what the UV map holds: nothing known
     else:
-        loops, held = last[2], last[1]
+        corners, held = last[2], last[1]
         me.vertices.foreach_set("co", v.reshape(-1))
-    held = _set_uv(me, tube, loops, held, uv)
-    state.written[me.name] = (key, held, loops, len(me.polygons))
+    held = _set_uv(me, tube, corners, held, uv)
+    state.written[me.name] = (key, held, corners, len(me.polygons))
     if s.normals == "module":
         me.normals_split_custom_set_from_vertices(np.asarray(tube.normals, dtype=np.float32))
     me.update()
 
 
-def _set_uv(me, tube, loops, held, uv):
+def _set_uv(me, tube, corners, held, uv):
     """set_tube's UV map (its `uv`); returns what the map holds now (state.written)."""
     layer = me.uv_layers.get("UVMap")
     if uv is None:  # no UV map in the live mesh
@@ -112,9 +112,25 @@ def _set_uv(me, tube, loops, held, uv):
         tag = lambda: what  # noqa: E731
     if len(values) and (write or layer is None):
         layer = layer or me.uv_layers.new(name="UVMap")
-        layer.data.foreach_set("uv", np.asarray(values, dtype=np.float32)[loops].ravel())
+        layer.data.foreach_set("uv", corners(values))
         return tag()
     return held if len(values) else None
+
+
+class CornerUVs:
+    """Per-vertex UVs (V, 2) gathered at a mesh's corners `loops` (their vertex indices) into
+    a buffer kept with the mesh's topology (state.written), flat float32 for foreach_set: one
+    8-byte item a vertex by np.take into that buffer, an order of magnitude faster in a live
+    update than numpy's row gather of (V, 2) into fresh memory (docs/performance.md)."""
+
+    def __init__(self, loops):
+        self.index = np.asarray(loops, dtype=np.intp)
+        self._out = np.empty(len(self.index), dtype=np.int64)
+
+    def __call__(self, values):
+        pairs = np.ascontiguousarray(values, dtype=np.float32).view(np.int64).reshape(-1)
+        np.take(pairs, self.index, out=self._out, mode="clip")  # loops index the vertices
+        return self._out.view(np.float32)
 
 
 def set_positions(me, local, loop_normals=None):

@@ -11,10 +11,12 @@ scenes = {}  # live object name -> (signature, (skelmorph.Scene, skeleton, first
 mixers = {}  # blend-shapes object name -> (signature, skelmorph.Mixer)
 bindings = {}  # deformed mesh object name -> (signature, binding, normal binding, loop map)
 # live object name -> (its tube options, {"builder": skelmorph.TubeBuilder, "rest": its UVs at
-# the first key, "rest_of": the scene they are of}): live.tube_builder
+# the first key, "rest_curve": that key's curve and frames, "rest_of": the last scene they
+# were checked for}): live.tube_builder, live.rest_uvs
 builders = {}
-# tube mesh name -> (topology key, what the UV map holds, loops, polygon count): what the
-# live tube's mesh holds, so that a frame change writes only the positions (mesh_data.py)
+# tube mesh name -> (topology key, what the UV map holds, its corners (mesh_data.CornerUVs),
+# polygon count): what the live tube's mesh holds, so that a frame change writes only the
+# positions (mesh_data.py)
 written = {}
 
 # Live keys (handlers.py): what the depsgraph handler did, counted (a test reads them):
