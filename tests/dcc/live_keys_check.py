@@ -140,14 +140,29 @@ def blend_matches(what, frame=F):
     t = (f - KEYF[i]) / (KEYF[i + 1] - KEYF[i])
     ref = sm.blend(now[i], now[i + 1], t, samples=SAMPLES)
     tref = sm.tube(ref, radius, sides=SIDES, caps="round", cap_rings=3)
+    # UV map "rest" (the default): the UVs of the tube at the first key, as that key is now
+    rest = sm.tube(sm.blend(now[0], now[1], 0.0, samples=SAMPLES), radius, sides=SIDES, caps="round",
+                   cap_rings=3)
+    tme = blend.skelmorph.tube_object.data
     stored = [np.array(k["points"].to_list()).reshape(-1, 3) for k in blend.skelmorph.keys]
     merr = maxdiff(mesh_vertices(blend.data), ref)
-    terr = maxdiff(mesh_vertices(blend.skelmorph.tube_object.data), tref.vertices)
+    terr = maxdiff(mesh_vertices(tme), tref.vertices)
+    lv, luv = loop_uv(tme)
+    uerr = maxdiff(luv, rest.uv[lv])
     serr = max(maxdiff(a, b) for a, b in zip(stored, now))
-    ok = merr < 1e-5 and terr < 1e-5 and serr < 1e-12 and not blend.skelmorph.error
+    ok = merr < 1e-5 and terr < 1e-5 and uerr < 1e-5 and serr < 1e-12 and not blend.skelmorph.error
     check(ok, "%s: live mesh = skelmorph.blend of the keys now (%.2g), tube = skelmorph.tube (%.2g), "
-          "stored keys = the curves (%.2g), error %r" % (what, merr, terr, serr, blend.skelmorph.error))
+          "its UVs the first key's tube's (%.2g), stored keys = the curves (%.2g), error %r"
+          % (what, merr, terr, uerr, serr, blend.skelmorph.error))
     return ok
+
+
+def loop_uv(tme):
+    """A mesh's corners' vertex indices and UVs (L, 2)."""
+    lv, luv = np.empty(len(tme.loops), dtype=np.int32), np.empty(2 * len(tme.loops), dtype=np.float32)
+    tme.loops.foreach_get("vertex_index", lv)
+    tme.uv_layers["UVMap"].data.foreach_get("uv", luv)
+    return lv, luv.reshape(-1, 2)
 
 
 def shapes_matches(what):
@@ -239,7 +254,14 @@ def same_as_text(what):
 same_as_text("poly key 0's point 5 moved")
 bp = k1.data.splines[0].bezier_points[1]
 bp.co = (1.6, 1.3, 0.2)
+uvs = objects()[0].skelmorph.tube_object.data.uv_layers["UVMap"].data
+was = tuple(uvs[0].uv)
+uvs[0].uv = (7.0, 7.0)  # a probe: kept unless the UVs are written
 bpy.context.view_layer.update()
+probe = tuple(uvs[0].uv)
+uvs[0].uv = was
+check(probe == (7.0, 7.0), "Bezier key 1's point 1 moved: no UVs written (UV map 'rest': the first key's "
+      "tube is as it was)")
 blend_matches("Bezier key 1's point 1 moved")
 bp.handle_right = (2.4, 0.5, 1.0)
 bpy.context.view_layer.update()
