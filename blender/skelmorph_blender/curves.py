@@ -90,15 +90,22 @@ def store_points(item, pts):
     read error of it, read_live's, cleared)."""
     if "error" in item:
         del item["error"]
-    item["points"] = np.asarray(pts, dtype=np.float64).ravel().tolist()
+    item["points"] = np.ascontiguousarray(pts, dtype=np.float64).ravel()  # a double array
     item["version"] = item.get("version", 0) + 1
 
 
-def stored_points(item, what):
+def stored_array(pts):
+    """An ID property array of points as a flat float64 copy (read through its buffer: no
+    Python list; a copy, since the property's memory goes with the property)."""
+    return np.array(pts, dtype=np.float64)
+
+
+def stored_points(item, what, hint="Re-read"):
+    """An item's stored points (n, 3) float64; AddonError naming `what` when it has none."""
     pts = item.get("points")
     if pts is None or len(pts) < 6:
-        raise AddonError("%s has no points (Re-read)" % what)
-    return np.asarray(pts.to_list(), dtype=np.float64).reshape(-1, 3)
+        raise AddonError("%s has no points (%s)" % (what, hint))
+    return stored_array(pts).reshape(-1, 3)
 
 
 def read_again(context, items):
@@ -151,7 +158,7 @@ def read_live(context, items, changed=None, depsgraph=None):
             del item["error"]
             any_change = True
         old = item.get("points")
-        if old is None or len(old) != pts.size or not np.array_equal(np.asarray(old.to_list()), pts.ravel()):
+        if old is None or len(old) != pts.size or not np.array_equal(stored_array(old), pts.ravel()):
             store_points(item, pts)
             any_change = True
     return read, any_change

@@ -13,7 +13,7 @@ import os
 import bpy
 import numpy as np
 
-from . import convolution, mesh_data, module, state
+from . import convolution, curves, mesh_data, module, state
 from .module import AddonError
 from .scene_text import SKELETON_KEYS, TUBE_KEYS, bake_range, key_file, scene_toml, tube_options
 
@@ -30,10 +30,7 @@ def frame_of(bscene):
 
 def key_points(obj, k):
     """A live object's key k (an item of its keys): its stored points, (n, 3) float64."""
-    pts = k.get("points")
-    if pts is None or len(pts) < 6:
-        raise AddonError("%s: key at frame %d has no points (Re-read keys)" % (obj.name, k.frame))
-    return np.asarray(pts.to_list(), dtype=np.float64).reshape(-1, 3)
+    return curves.stored_points(k, "%s: key at frame %d" % (obj.name, k.frame), "Re-read keys")
 
 
 def live_keys(obj):
