@@ -47,24 +47,6 @@ def curves(n):
 median_of = snake.median_of
 
 
-def curve_to_mesh(obj):
-    ng = bpy.data.node_groups.new("curve_to_mesh", "GeometryNodeTree")
-    ng.inputs.new("NodeSocketGeometry", "Geometry")
-    ng.outputs.new("NodeSocketGeometry", "Geometry")
-    gin, gout = ng.nodes.new("NodeGroupInput"), ng.nodes.new("NodeGroupOutput")
-    c2m = ng.nodes.new("GeometryNodeCurveToMesh")
-    circle = ng.nodes.new("GeometryNodeCurvePrimitiveCircle")
-    circle.inputs["Resolution"].default_value = SIDES
-    circle.inputs["Radius"].default_value = RADIUS
-    c2m.inputs["Fill Caps"].default_value = True
-    ng.links.new(gin.outputs[0], c2m.inputs["Curve"])
-    ng.links.new(circle.outputs["Curve"], c2m.inputs["Profile Curve"])
-    ng.links.new(c2m.outputs["Mesh"], gout.inputs[0])
-    mod = obj.modifiers.new("curve_to_mesh", "NODES")
-    mod.node_group = ng
-    return mod
-
-
 skelmorph_blender.register()
 bpy.ops.wm.read_homefile(use_empty=True)
 col = bpy.context.scene.collection
@@ -108,7 +90,7 @@ for o in (blend, tube):  # the peer's steps change no frame: the live objects st
     o.hide_viewport = True
 
 peer = snake.poly_curve(col, "peer", inbetween[FRAMES[0]])
-curve_to_mesh(peer)
+snake.curve_to_mesh(peer, SIDES, RADIUS)
 
 
 def peer_step(f):
@@ -276,6 +258,12 @@ if paired is not None:
               "depsgraph %.1f" % (what, *ms))
 print("  60 frames a second (16.7 ms) is %s on this machine: the floor is %.1f ms"
       % ("reachable" if floor < 1 / 60 else "NOT reachable by any add-on", 1e3 * floor))
+if "none" in uv_maps:  # Curve to Mesh makes no UV map: the like-for-like row
+    t = uv_maps["none"]
+    print("  the issue's targets, UV map 'none' (Curve to Mesh's output has no UV map either): "
+          "%.1f ms, 60 frames a second %s; %.2fx Curve to Mesh, 2x %s"
+          % (1e3 * t, "met" if t <= 1 / 60 else "NOT met", theirs / t,
+             "met" if theirs >= 2 * t else "NOT met"))
 print("where the live tube's frame goes (each part alone, ms):")
 for what, seconds in breakdown:
     print("  %-62s %8.1f" % (what, 1e3 * seconds))

@@ -13,12 +13,13 @@ def set_curve(me, pts):
     """The edge mesh of a curve: a chain, or a loop (one vertex a point, an edge closing it).
     Returns whether the curve is closed."""
     closed = module.get().is_closed(pts)
-    verts, edges = loop_edges(pts, closed)
-    if len(me.vertices) != len(verts) or len(me.edges) != len(edges) or len(me.polygons):
+    n = len(pts) - 1  # edges; vertices: one fewer for a loop
+    if len(me.vertices) != n + (not closed) or len(me.edges) != n or len(me.polygons):
+        verts, edges = loop_edges(pts, closed)  # the edges only when they change
         me.clear_geometry()
         me.from_pydata(verts.tolist(), edges, [])
     else:
-        me.vertices.foreach_set("co", verts.astype(np.float32).ravel())
+        me.vertices.foreach_set("co", np.asarray(pts[:n + (not closed)], dtype=np.float32).ravel())
     me.update()
     return closed
 

@@ -21,6 +21,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import curves  # noqa: E402  tests/dcc/curves.py
+import snake  # noqa: E402  tests/dcc/snake.py
 
 args = sys.argv[sys.argv.index("--") + 1:]
 prefix = args[0]
@@ -480,10 +481,24 @@ def bench(n, sides=16):
         live.changed_keys = fast
         edit.append(median_ms(key, 5))
     frame = median_ms(lambda i: bpy.context.scene.frame_set(5 + i % 9))
+    # Blender's own tool for the same job: a curve of the same n points with a Geometry Nodes
+    # Curve to Mesh of a `sides`-sided circle, one of its points edited (the live objects
+    # hidden: the depsgraph evaluates the peer alone)
+    peer = curves.add_curve(col, "peer", "POLY", [(4 * x, 0, 0) for x in u])
+    snake.curve_to_mesh(peer, sides, 0.1)
+    for o in (bpy.data.objects["bench"], bpy.data.objects["bench"].skelmorph.tube_object):
+        o.hide_viewport = True
+    vl.update()
+
+    def peer_edit(i):
+        peer.data.splines[0].points[n // 2].co = (2, 0.01 * (i % 7 + 1), 0, 1)
+        vl.update()
+
+    gn = median_ms(peer_edit, 15)
     print("note: n = %d, %d sides: a non-key edit's update %.3f ms with the handler, %.3f ms "
           "without; a key point's edit %.1f ms (%.1f ms with the scene made from text); a frame "
-          "change %.1f ms" % (n, sides, with_h, without_h, float(np.median(edit)),
-                              float(np.median(text)), frame))
+          "change %.1f ms; Geometry Nodes Curve to Mesh, a point of its curve edited: %.1f ms"
+          % (n, sides, with_h, without_h, float(np.median(edit)), float(np.median(text)), frame, gn))
 
 
 if "bench" in args[1:]:

@@ -1,7 +1,8 @@
 """The Blender side of docs/deform.md's checks, benchmark and pictures: the keys of
 scenes/fig5.toml as curve objects, scripts/make_snake_mesh.py's snake as a mesh object, a
 Curve-modifier copy of a mesh on a curve object (Blender's own axial deformation, the peer),
-and the measures both are compared by (edge stretch, flipped faces)."""
+and the measures both are compared by (edge stretch, flipped faces); and Blender's own tube
+of a curve (Geometry Nodes Curve to Mesh), the live tube's peer."""
 import importlib.util
 import os
 import statistics
@@ -63,6 +64,26 @@ def fig5_live_blend(sm, name="key", **options):
     r = bpy.ops.skelmorph.blend_selected(frames="%d, %d" % (keys[0][0], keys[1][0]), samples=40,
                                          radius_start=0.12, radius_end=0.12, **options)
     return r, bpy.context.active_object, objs
+
+
+def curve_to_mesh(obj, sides, radius):
+    """A Geometry Nodes modifier on curve object `obj`: Curve to Mesh with a Curve Circle of
+    `sides` and `radius` as its profile, caps filled (Blender's own tube of a curve)."""
+    ng = bpy.data.node_groups.new("curve_to_mesh", "GeometryNodeTree")
+    ng.inputs.new("NodeSocketGeometry", "Geometry")
+    ng.outputs.new("NodeSocketGeometry", "Geometry")
+    gin, gout = ng.nodes.new("NodeGroupInput"), ng.nodes.new("NodeGroupOutput")
+    c2m = ng.nodes.new("GeometryNodeCurveToMesh")
+    circle = ng.nodes.new("GeometryNodeCurvePrimitiveCircle")
+    circle.inputs["Resolution"].default_value = sides
+    circle.inputs["Radius"].default_value = radius
+    c2m.inputs["Fill Caps"].default_value = True
+    ng.links.new(gin.outputs[0], c2m.inputs["Curve"])
+    ng.links.new(circle.outputs["Curve"], c2m.inputs["Profile Curve"])
+    ng.links.new(c2m.outputs["Mesh"], gout.inputs[0])
+    mod = obj.modifiers.new("curve_to_mesh", "NODES")
+    mod.node_group = ng
+    return mod
 
 
 def poly_curve(collection, name, pts):
