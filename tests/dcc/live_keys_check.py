@@ -481,6 +481,11 @@ def bench(n, sides=16):
         live.changed_keys = fast
         edit.append(median_ms(key, 5))
     frame = median_ms(lambda i: bpy.context.scene.frame_set(5 + i % 9))
+    live_obj = bpy.data.objects["bench"]
+    live_obj.skelmorph.uv_map = "none"  # the 60-frames-a-second setting (docs/performance.md)
+    edit_none = median_ms(key, 15)
+    frame_none = median_ms(lambda i: bpy.context.scene.frame_set(5 + i % 9))
+    live_obj.skelmorph.uv_map = "rest"
     # Blender's own tool for the same job: a curve of the same n points with a Geometry Nodes
     # Curve to Mesh of a `sides`-sided circle, one of its points edited (the live objects
     # hidden: the depsgraph evaluates the peer alone)
@@ -497,8 +502,10 @@ def bench(n, sides=16):
     gn = median_ms(peer_edit, 15)
     print("note: n = %d, %d sides: a non-key edit's update %.3f ms with the handler, %.3f ms "
           "without; a key point's edit %.1f ms (%.1f ms with the scene made from text); a frame "
-          "change %.1f ms; Geometry Nodes Curve to Mesh, a point of its curve edited: %.1f ms"
-          % (n, sides, with_h, without_h, float(np.median(edit)), float(np.median(text)), frame, gn))
+          "change %.1f ms; with UV map 'none' a key point's edit %.1f ms, a frame change %.1f ms; "
+          "Geometry Nodes Curve to Mesh, a point of its curve edited: %.1f ms"
+          % (n, sides, with_h, without_h, float(np.median(edit)), float(np.median(text)), frame,
+             edit_none, frame_none, gn))
 
 
 if "bench" in args[1:]:
