@@ -3,8 +3,12 @@
 // .vdb and mesh) into a temporary folder, all cores.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <filesystem>
+#include <string>
+#include <vector>
 
+#include "skelmorph/scene/edit.h"
 #include "skelmorph/scene/evaluate.h"
 #include "skelmorph/scene/outputs.h"
 #include "skelmorph/scene/preview.h"
@@ -95,3 +99,60 @@ void BM_BlendShapesFrame(benchmark::State& state) {
 
 BENCHMARK(BM_BlendShapesCurves)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BlendShapesFrame)->Unit(benchmark::kMicrosecond);
+
+namespace {
+
+// A live key's edit (the add-on's live keys, docs/dcc.md): a scene of two keys of range(0)
+// points each (a segment and a helix, samples = range(0), frames 1-20), prepared; each
+// iteration moves key 0's middle point and makes the prepared scene of the edit
+// (scene::withKeyPoints + scene::reprepare: that skeleton encoded again, only the edited key
+// resampled). The baseline, BM_KeyEditPrepareAgain: the same edit prepared from nothing
+// (scene::prepare), as without reprepare.
+scene::Scene twoKeyScene(int n) {
+  std::vector<morph::Vec3> a(n), b(n);
+  for (int i = 0; i < n; ++i) {
+    const double t = double(i) / (n - 1);
+    a[i] = morph::Vec3(4 * t, 0, 0);
+    b[i] = morph::Vec3(std::cos(12 * t), std::sin(12 * t), 4 * t);
+  }
+  scene::Scene s = scene::parse(
+      "version = 1\n[timeline]\nframes = [1, 20]\n[[skeleton]]\nname = \"s\"\nsamples = " +
+          std::to_string(n) +
+          "\n  [[skeleton.key]]\n  frame = 1\n  line = { from = [0, 0, 0], to = [4, 0, 0] }\n"
+          "  [[skeleton.key]]\n  frame = 20\n  line = { from = [0, 0, 0], to = [4, 0, 0] }\n",
+      "<bench>", ".");
+  s = scene::withKeyPoints(s, 0, 0, a);
+  return scene::withKeyPoints(s, 0, 1, b);
+}
+
+template <bool kReprepare>
+void keyEdit(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const scene::Scene s = twoKeyScene(n);
+  const scene::PreparedScene p = scene::prepare(s);
+  std::vector<morph::Vec3> moved = s.skeletons[0].keys[0].points;
+  int i = 0;
+  for (auto _ : state) {
+    moved[n / 2].y() = 0.01 * (i++ % 7 + 1);
+    const scene::Scene e = scene::withKeyPoints(s, 0, 0, moved);
+    const scene::PreparedScene q = kReprepare ? scene::reprepare(p, e, 0) : scene::prepare(e);
+    benchmark::DoNotOptimize(&q.timelines.timeline(0));
+  }
+}
+
+void BM_KeyEdit(benchmark::State& state) {
+  keyEdit<true>(state);
+}
+
+void BM_KeyEditPrepareAgain(benchmark::State& state) {
+  keyEdit<false>(state);
+}
+
+}  // namespace
+
+BENCHMARK(BM_KeyEdit)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KeyEditPrepareAgain)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
