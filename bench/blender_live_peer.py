@@ -184,8 +184,13 @@ def parts(value, curve_value):
                 median_of(lambda f: np.asarray(meshes[f].vertices, dtype=np.float32).ravel(), FRAMES)))
     out.append(("mesh_data._topology (the faces' key)", median_of(lambda f: mesh_data._topology(meshes[f], blend.skelmorph, False), FRAMES)))
     out.append(("the UVs compared with the last ones", median_of(lambda f: np.array_equal(meshes[f].uv, meshes[FRAMES[0]].uv), FRAMES)))
-    out.append(("the UVs gathered per loop and foreach_set('uv')",
-                median_of(lambda f: layer.data.foreach_set("uv", meshes[f].uv[loops].ravel()), FRAMES)))
+    corners = mesh_data.CornerUVs(loops)
+    out.append(("the UVs gathered per loop, numpy's row gather (the way before)",
+                median_of(lambda f: meshes[f].uv[loops].ravel(), FRAMES)))
+    out.append(("the UVs gathered per loop, mesh_data.CornerUVs (the add-on's)",
+                median_of(lambda f: corners(meshes[f].uv), FRAMES)))
+    out.append(("  the same and foreach_set('uv')",
+                median_of(lambda f: layer.data.foreach_set("uv", corners(meshes[f].uv)), FRAMES)))
     out.append(("foreach_set('co') of float32", median_of(lambda f: me.vertices.foreach_set("co", co[f]), FRAMES)))
     out.append(("mesh.update()", median_of(lambda f: me.update(), FRAMES)))
     only(tube)
