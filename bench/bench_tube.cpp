@@ -8,6 +8,7 @@
 #include "skelmorph/morph/shapes.h"
 #include "skelmorph/skin/mesh_io.h"
 #include "skelmorph/skin/tube.h"
+#include "skelmorph/skin/tube_builder.h"
 
 using namespace skelmorph;
 
@@ -51,6 +52,29 @@ void BM_TubeCold(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 2 * state.range(0) * state.range(1));
 }
 
+// A live tube's frame (the Blender add-on's TubeBuilder, docs/performance.md "Live in
+// Blender"): the builder built again from a curve of range(0) points with range(1) sides,
+// every core, its faces kept; BM_TubeBuilderPositions writes the positions alone
+// (skin::TubeParts::Positions: the add-on's UV map "none" with Blender's normals).
+void tubeBuilderFrame(benchmark::State& state, skin::TubeParts parts) {
+  const morph::Curve c = helix(static_cast<int>(state.range(0)));
+  skin::TubeBuilder builder(tubeOptions(state), parts);
+  builder.build(c);  // the first frame: the faces
+  for (auto _ : state) {
+    builder.build(c);
+    benchmark::DoNotOptimize(builder.mesh().positions.data());
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));  // vertices
+}
+
+void BM_TubeBuilder(benchmark::State& state) {
+  tubeBuilderFrame(state, skin::TubeParts::All);
+}
+
+void BM_TubeBuilderPositions(benchmark::State& state) {
+  tubeBuilderFrame(state, skin::TubeParts::Positions);
+}
+
 void BM_TubeToFile(benchmark::State& state) {
   const morph::Curve c = helix(static_cast<int>(state.range(0)));
   const skin::TubeOptions o = tubeOptions(state);
@@ -68,4 +92,6 @@ BENCHMARK(BM_Tube)
     ->Args({100000, 32})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TubeCold)->Args({100000, 32})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TubeBuilder)->Args({10000, 16})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TubeBuilderPositions)->Args({10000, 16})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TubeToFile)->Args({10000, 32})->Unit(benchmark::kMillisecond);

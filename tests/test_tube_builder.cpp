@@ -55,14 +55,17 @@ morph::Blender helixToKnot(int n) {
 
 }  // namespace
 
-TEST(TubeBuilder, EveryBuildIsBuildTubeBitForBit) {
-  // Frames of a blend, then a change of point count, of options that keep the faces and of
-  // options that change them, of the profile (same sizes, other caps), a loop, and back.
-  struct Step {
-    Curve curve;
-    TubeOptions options;
-    std::string what;
-  };
+namespace {
+
+struct Step {
+  Curve curve;
+  TubeOptions options;
+  std::string what;
+};
+
+// Frames of a blend, then a change of point count, of options that keep the faces and of
+// options that change them, of the profile (same sizes, other caps), a loop, and back.
+std::vector<Step> builderSteps() {
   TubeOptions flat;
   flat.radius = morph::ScalarField::constant(0.1);
   TubeOptions wider = flat;
@@ -74,7 +77,7 @@ TEST(TubeBuilder, EveryBuildIsBuildTubeBitForBit) {
   TubeOptions ellA = flat, ellB = flat;
   ellA.profile = ell(0);
   ellB.profile = ell(2);
-  ASSERT_NE(buildTube(curveOf(fixtures::helix(20)), ellA).triangles,
+  EXPECT_NE(buildTube(curveOf(fixtures::helix(20)), ellA).triangles,
             buildTube(curveOf(fixtures::helix(20)), ellB).triangles);
   TubeOptions loop = flat;
   loop.closed = true;
@@ -96,12 +99,40 @@ TEST(TubeBuilder, EveryBuildIsBuildTubeBitForBit) {
       {b5000.evaluate(0.6), flat, "5000 points, t 0.6"},
       {b30.evaluate(1.0), flat, "back to 30"},
   };
+  return steps;
+}
+
+}  // namespace
+
+TEST(TubeBuilder, EveryBuildIsBuildTubeBitForBit) {
   TubeBuilder builder;
-  for (const Step& s : steps) {
+  for (const Step& s : builderSteps()) {
     builder.options() = s.options;
     builder.build(s.curve);
     expectSameBits(builder.mesh(), buildTube(s.curve, s.options), s.what);
   }
+}
+
+// TubeParts::Positions (a live preview shaded by its DCC, no UV map): every build's positions
+// and faces are buildTube's bit for bit, and nothing else is written.
+TEST(TubeBuilder, PositionsOnlyAreTheWholeBuildsPositions) {
+  TubeBuilder builder({}, TubeParts::Positions);
+  for (const Step& s : builderSteps()) {
+    builder.options() = s.options;
+    builder.build(s.curve);
+    const Mesh whole = buildTube(s.curve, s.options);
+    const Mesh& m = builder.mesh();
+    EXPECT_TRUE(sameBits(m.positions, whole.positions)) << s.what;
+    EXPECT_TRUE(sameBits(m.triangles, whole.triangles)) << s.what;
+    EXPECT_TRUE(sameBits(m.seamCorners, whole.seamCorners)) << s.what;
+    EXPECT_TRUE(m.normals.empty() && m.uv.empty() && m.seamU.empty() && m.seamV.empty()) << s.what;
+    EXPECT_FALSE(builder.uvChanged() && !builder.topologyChanged()) << s.what;
+  }
+  // a whole build's mesh is not a positions-only one: its vertices are refused
+  Mesh whole = buildTube(builderSteps()[0].curve, builderSteps()[0].options);
+  EXPECT_THROW(buildTubeVertices(builderSteps()[0].curve, builderSteps()[0].options, whole,
+                                 TubeParts::Positions),
+               InvalidOptions);
 }
 
 TEST(TubeBuilder, TellsWhenTheFacesAndUvChange) {

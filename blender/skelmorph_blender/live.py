@@ -146,15 +146,19 @@ def evaluate_scene(value, frame):
 
 def tube_builder(obj):
     """The live object's skelmorph.TubeBuilder of its tube options (kept while they stay:
-    its buffers and faces are reused frame after frame), with its rest UVs when made."""
+    its buffers and faces are reused frame after frame), with its rest UVs when made. With
+    UV map "none" and Blender's normals it writes positions and faces alone (positions_only:
+    the mesh takes neither its normals nor its UVs)."""
     s = obj.skelmorph
-    sig = tuple(getattr(s, o) for o in TUBE_KEYS)
+    positions_only = getattr(s, "uv_map", "rest") == "none" and s.normals != "module"
+    sig = tuple(getattr(s, o) for o in TUBE_KEYS) + (positions_only,)
     hit = state.builders.get(obj.name)
     if hit is not None and hit[0] == sig:
         return hit[1]
     sm = module.get()
     try:
-        b = sm.TubeBuilder(**tube_options(s))  # Bake's [[tube]] options, the same rule
+        # Bake's [[tube]] options, the same rule
+        b = sm.TubeBuilder(positions_only=positions_only, **tube_options(s))
     except (sm.InputError, ValueError) as e:
         raise AddonError("%s: tube: %s" % (obj.name, e))
     state.builders[obj.name] = (sig, {"builder": b})

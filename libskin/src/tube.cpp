@@ -244,8 +244,9 @@ struct TubeShape {
 // vBase_ + k and tBase_ + k.
 class TubeWriter {
  public:
-  TubeWriter(const TubeShape& shape, Mesh& mesh)
-      : shape_(shape),
+  TubeWriter(const TubeShape& shape, Mesh& mesh, TubeParts parts = TubeParts::All)
+      : positionsOnly_(parts == TubeParts::Positions),
+        shape_(shape),
         o_(shape.o),
         profile_(shape.profile),
         ring_(shape.ring),
@@ -260,11 +261,17 @@ class TubeWriter {
 
   void allocate(const TubeSize& size) {
     resizeLarge(mesh_.positions, size.vertices);
-    resizeLarge(mesh_.normals, size.vertices);
-    resizeLarge(mesh_.uv, size.vertices);
-    resizeLarge(mesh_.seamU, size.vertices);
     mesh_.seamV.clear();
-    if (closed_) resizeLarge(mesh_.seamV, size.vertices);
+    if (positionsOnly_) {  // nothing but the positions (and the faces below)
+      mesh_.normals.clear();
+      mesh_.uv.clear();
+      mesh_.seamU.clear();
+    } else {
+      resizeLarge(mesh_.normals, size.vertices);
+      resizeLarge(mesh_.uv, size.vertices);
+      resizeLarge(mesh_.seamU, size.vertices);
+      if (closed_) resizeLarge(mesh_.seamV, size.vertices);
+    }
     resizeLarge(mesh_.triangles, size.triangles);
     resizeLarge(mesh_.seamCorners, mesh_.triangles.size());
     std::fill(mesh_.seamCorners.begin(), mesh_.seamCorners.end(), std::uint8_t(0));
@@ -329,6 +336,7 @@ class TubeWriter {
   void store(std::size_t v, const detail::SourceVertex& x) {
     v -= vBase_;
     mesh_.positions[v] = x.position;
+    if (positionsOnly_) return;
     mesh_.normals[v] = x.normal;
     mesh_.uv[v] = x.uv;
     mesh_.seamU[v] = x.seamU;
@@ -338,7 +346,13 @@ class TubeWriter {
 
   void ringRange(int i0, int i1) {
     if (o_.interrupter && o_.interrupter->stopRequested()) return;  // checked after the loop
-    for (std::size_t v = std::size_t(i0) * M_, end = std::size_t(i1) * M_; v < end; ++v)
+    const std::size_t first = std::size_t(i0) * M_, end = std::size_t(i1) * M_;
+    if (positionsOnly_) {  // ringVertex(v).position, bit for bit
+      for (std::size_t v = first; v < end; ++v)
+        mesh_.positions[v - vBase_] = shape_.ringPosition(ring_[v / M_], static_cast<int>(v % M_));
+      return;
+    }
+    for (std::size_t v = first; v < end; ++v)
       store(v, shape_.ringVertex(v));
   }
 
@@ -374,6 +388,7 @@ class TubeWriter {
   int apex(const Vec3& p, const Vec3& D, double radius, double arc) {
     const std::size_t v = vert_ - vBase_;
     mesh_.positions[v] = p;
+    if (positionsOnly_) return static_cast<int>(vert_++);
     mesh_.normals[v] = D.cast<float>();
     mesh_.uv[v] = Vector2f(static_cast<float>(0.5 * (world_ ? perimeter_ * radius : 1.0)),
                            static_cast<float>(vOf(arc)));
@@ -424,6 +439,7 @@ class TubeWriter {
     fan(prev, apex(f.center + f.radius * D, D, f.radius, poleArc), flip);
   }
 
+  const bool positionsOnly_;  // TubeParts::Positions
   const TubeShape& shape_;
   const TubeOptions& o_;
   const Profile& profile_;
@@ -606,10 +622,10 @@ void tellTightBends(const TubeOptions& o, const Rings& r) {
 
 }  // namespace
 
-void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
+void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh, TubeParts parts) {
   const Rings r = ringsOf(curve, o);
   const TubeShape shape(o, r.ring, r.length);
-  TubeWriter builder(shape, mesh);
+  TubeWriter builder(shape, mesh, parts);
   builder.allocate(r.size);
   builder.rings();
   io::reportProgress(o.interrupter, 0.5);
@@ -618,17 +634,20 @@ void buildTube(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
   tellTightBends(o, r);
 }
 
-void buildTubeVertices(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh) {
+void buildTubeVertices(const morph::Curve& curve, const TubeOptions& o, Mesh& mesh,
+                       TubeParts parts) {
   const Rings r = ringsOf(curve, o);
+  const std::size_t attributes = parts == TubeParts::All ? r.size.vertices : 0;
   if (mesh.vertexCount() != r.size.vertices || mesh.triangleCount() != r.size.triangles ||
-      mesh.seamCorners.size() != r.size.triangles || mesh.normals.size() != r.size.vertices ||
-      mesh.uv.size() != r.size.vertices || mesh.seamU.size() != r.size.vertices ||
-      mesh.seamV.size() != (o.closed ? r.size.vertices : 0))
+      mesh.seamCorners.size() != r.size.triangles || mesh.normals.size() != attributes ||
+      mesh.uv.size() != attributes || mesh.seamU.size() != attributes ||
+      mesh.seamV.size() != (o.closed ? attributes : 0))
     throw InvalidOptions("buildTubeVertices: the mesh does not hold a tube of " +
                          std::to_string(r.size.vertices) + " vertices and " +
-                         std::to_string(r.size.triangles) + " triangles");
+                         std::to_string(r.size.triangles) + " triangles" +
+                         (parts == TubeParts::All ? "" : " (positions only)"));
   const TubeShape shape(o, r.ring, r.length);
-  TubeWriter builder(shape, mesh);
+  TubeWriter builder(shape, mesh, parts);
   builder.rings();
   io::reportProgress(o.interrupter, 0.5);
   builder.caps();  // the caps' few triangles are written again (the same values)

@@ -32,9 +32,9 @@ bool TubeBuilder::build(const morph::Curve& curve) {
   const bool same = faces_ && *faces_ == faces;
   faces_.reset();  // until this build is done: a throw leaves the mesh unusable
   if (same)
-    buildTubeVertices(curve, options_, mesh_);
+    buildTubeVertices(curve, options_, mesh_, parts_);
   else
-    buildTube(curve, options_, mesh_);
+    buildTube(curve, options_, mesh_, parts_);
   faces_ = std::move(faces);
   topologyChanged_ = !same;
   const bool uv = copyIfChanged(mesh_.uv, lastUv_);

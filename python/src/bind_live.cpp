@@ -34,6 +34,7 @@ namespace {
 // are alive makes new buffers (the views keep these, unchanged); of the same size it writes
 // into these (the views see the new values).
 struct LiveBuffers {
+  explicit LiveBuffers(skin::TubeParts parts) : builder({}, parts) {}
   skin::TubeBuilder builder;
   std::vector<Eigen::Vector3f> positions32;  ///< builder.mesh().positions rounded to float
 };
@@ -42,8 +43,10 @@ class PyTubeBuilder {
  public:
   PyTubeBuilder(const py::handle& radius, int sides, const std::string& caps,
                 const py::handle& profile, int capRings, const std::string& uv, bool limitRadius,
-                std::optional<bool> closed, double rotation)
-      : closed_(closed), buffers_(std::make_shared<LiveBuffers>()) {
+                std::optional<bool> closed, double rotation, bool positionsOnly)
+      : closed_(closed),
+        parts_(positionsOnly ? skin::TubeParts::Positions : skin::TubeParts::All),
+        buffers_(std::make_shared<LiveBuffers>(parts_)) {
     buffers_->builder.options() =
         tubeOptionsArg(radius, sides, caps, profile, capRings, uv, limitRadius, rotation);
   }
@@ -66,7 +69,7 @@ class PyTubeBuilder {
     if (buffers_.use_count() > 1 &&
         (size.vertices != now.vertexCount() || size.triangles != now.triangleCount() ||
          o.closed != !now.seamV.empty())) {  // views of these are alive: keep them as they are
-      auto fresh = std::make_shared<LiveBuffers>();
+      auto fresh = std::make_shared<LiveBuffers>(parts_);
       fresh->builder.options() = o;
       buffers_ = std::move(fresh);
     }
@@ -117,6 +120,14 @@ class PyTubeBuilder {
                   columns, sizeof(V), owner);
   }
   const skin::Mesh& mesh() const { return buffers_->builder.mesh(); }
+  // Normals and uv: refused by a builder of positions alone (it writes none).
+  const skin::Mesh& attributes(const char* what) const {
+    if (parts_ == skin::TubeParts::Positions)
+      throw py::value_error(std::string("TubeBuilder.") + what +
+                            ": this builder writes positions and faces alone "
+                            "(positions_only=True)");
+    return mesh();
+  }
   const LiveBuffers& buffers() const { return *buffers_; }
   bool built() const { return built_; }
   bool facesChanged() const { return built_ && facesChanged_; }
@@ -124,6 +135,7 @@ class PyTubeBuilder {
 
  private:
   std::optional<bool> closed_;
+  skin::TubeParts parts_;
   std::shared_ptr<LiveBuffers> buffers_;
   mutable std::mutex busy_;  ///< held by build (the GIL is released meanwhile)
   bool built_ = false, facesChanged_ = false, uvChanged_ = false;
@@ -163,15 +175,19 @@ void bindLive(py::module_& m) {
       "build of another size the views taken before keep the old values (and their memory).")
       .def(py::init([](const py::handle& radius, int sides, const std::string& caps,
                        const py::handle& profile, int capRings, const std::string& uv,
-                       bool limitRadius, std::optional<bool> closed, double rotation) {
+                       bool limitRadius, std::optional<bool> closed, double rotation,
+                       bool positionsOnly) {
              return std::make_unique<PyTubeBuilder>(radius, sides, caps, profile, capRings, uv,
-                                                    limitRadius, closed, rotation);
+                                                    limitRadius, closed, rotation, positionsOnly);
            }),
            "radius"_a, py::kw_only(), "sides"_a = 16, "caps"_a = "flat", "profile"_a = py::none(),
            "cap_rings"_a = 8, "uv"_a = "world", "limit_radius"_a = false, "closed"_a = py::none(),
-           "rotation"_a = 0.0,
+           "rotation"_a = 0.0, "positions_only"_a = false,
            "The options of skelmorph.tube, checked as it checks them; `rotation` turns the "
-           "profile about the tangent (radians, a scene's [[tube]] rotation).")
+           "profile about the tangent (radians, a scene's [[tube]] rotation). `positions_only`: "
+           "each build writes the vertices and faces alone (skelmorph.tube's, bit for bit), no "
+           "normals or uv (a preview its DCC shades itself, with no UV map: about 2.5 times "
+           "faster); `normals` and `uv` are then refused.")
       .def(
           "build",
           [](py::handle self, const py::handle& curve, const py::handle& frames) {
@@ -193,16 +209,17 @@ void bindLive(py::module_& m) {
           guarded([](const PyTubeBuilder& b) { return b.view<float>(b.buffers().positions32, 3); }),
           "(V, 3) float32: vertices rounded to float (what Blender's foreach_set('co') takes)")
       .def_property_readonly("normals", guarded([](const PyTubeBuilder& b) {
-                               return b.view<float>(b.mesh().normals, 3);
+                               return b.view<float>(b.attributes("normals").normals, 3);
                              }),
                              "(V, 3) float32 unit outward normals")
       .def_property_readonly("faces", guarded([](const PyTubeBuilder& b) {
                                return b.view<int>(b.mesh().triangles, 3);
                              }),
                              "(F, 3) int32 triangles, counter-clockwise seen from outside")
-      .def_property_readonly(
-          "uv", guarded([](const PyTubeBuilder& b) { return b.view<float>(b.mesh().uv, 2); }),
-          "(V, 2) float32 texture coordinates")
+      .def_property_readonly("uv", guarded([](const PyTubeBuilder& b) {
+                               return b.view<float>(b.attributes("uv").uv, 2);
+                             }),
+                             "(V, 2) float32 texture coordinates")
       .def_property_readonly("topology_changed",
                              guarded([](const PyTubeBuilder& b) { return b.facesChanged(); }),
                              "the last build wrote the faces (what build returned)")

@@ -53,6 +53,23 @@ def test_every_build_is_tube_bit_for_bit():
         expect_same(b, skelmorph.tube(curve, 0.1, **options), "step %d" % k)
 
 
+def test_positions_only_are_the_tubes_positions():
+    """positions_only=True (the add-on's UV map "none" with Blender's normals): every build's
+    vertices and faces are skelmorph.tube's bit for bit; normals and uv are refused."""
+    options = dict(sides=12, caps="round", cap_rings=3)
+    b = skelmorph.TubeBuilder(0.1, positions_only=True, **options)
+    curves = blend_frames(40, [0.0, 0.3]) + [loop(30), loop(30) * 1.2] + blend_frames(6000, [0.2, 0.4])
+    for k, curve in enumerate(curves):
+        b.build(curve)
+        m = skelmorph.tube(curve, 0.1, **options)
+        assert np.array_equal(b.vertices, m.vertices), k
+        assert b.vertices32.tobytes() == m.vertices.astype(np.float32).tobytes(), k
+        assert b.faces.tobytes() == m.faces.tobytes(), k
+        for what in ("normals", "uv"):
+            with pytest.raises(ValueError, match="positions_only"):
+                getattr(b, what)
+
+
 @pytest.mark.parametrize("options", [
     dict(radius=np.array([[0.0, 0.05], [1.0, 0.2]]), caps="round", cap_rings=3, uv="normalized"),
     dict(radius=0.1, profile="square", caps="none"),

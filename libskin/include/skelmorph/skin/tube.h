@@ -92,15 +92,23 @@ TubeSize tubeSize(std::size_t points, const TubeOptions& options);
 /// Rings are built in parallel (TBB) for long curves.
 Mesh buildTube(const morph::Curve& curve, const TubeOptions& options = {});
 
-/// The same into `out`, reusing its buffers: frame after frame of an animation the sizes do
-/// not change, so nothing is allocated.
-void buildTube(const morph::Curve& curve, const TubeOptions& options, Mesh& out);
+/// What a build into a kept mesh writes: the whole tube, or its positions and faces alone
+/// (normals, uv, seamU and seamV left empty: a live preview that its DCC shades with its own
+/// normals and gives no UV map). The positions and faces are the whole build's, bit for bit.
+enum class TubeParts { All, Positions };
 
-/// buildTube(curve, options, out) less the strips' triangles and seam flags: `out` holds the
-/// tube of a curve of as many points from options that give the same faces (the same profile
-/// points, caps, capRings and closed: TubeBuilder tells), whose triangles and seam flags are
-/// kept; the vertices (positions, normals, uv, seamU, seamV) are written. The same mesh as
-/// buildTube, bit for bit. InvalidOptions when `out`'s sizes are not the tube's.
-void buildTubeVertices(const morph::Curve& curve, const TubeOptions& options, Mesh& out);
+/// The same into `out`, reusing its buffers: frame after frame of an animation the sizes do
+/// not change, so nothing is allocated. `parts`: what is written (above).
+void buildTube(const morph::Curve& curve, const TubeOptions& options, Mesh& out,
+               TubeParts parts = TubeParts::All);
+
+/// buildTube(curve, options, out, parts) less the strips' triangles and seam flags: `out`
+/// holds the tube of a curve of as many points from options that give the same faces (the
+/// same profile points, caps, capRings and closed: TubeBuilder tells), built with the same
+/// `parts`, whose triangles and seam flags are kept; the vertices (positions, and with
+/// TubeParts::All normals, uv, seamU, seamV) are written. The same mesh as buildTube, bit for
+/// bit. InvalidOptions when `out`'s sizes are not the tube's.
+void buildTubeVertices(const morph::Curve& curve, const TubeOptions& options, Mesh& out,
+                       TubeParts parts = TubeParts::All);
 
 }  // namespace skelmorph::skin

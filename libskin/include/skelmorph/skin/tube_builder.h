@@ -15,17 +15,23 @@
 namespace skelmorph::skin {
 
 /// Builds tubes into one Mesh it keeps: each build's mesh is buildTube(curve, options()), bit
-/// for bit. The faces (triangles and seam flags) are written only when they may differ from
-/// the last build's: on the first build, after a failed one, or when the point count or an
-/// option that shapes them (the profile's points, caps, capRings of round caps, closed)
-/// changed. With the same sizes nothing is allocated: the mesh's buffers stay where they are.
+/// for bit (with TubeParts::Positions its positions and faces). The faces (triangles and seam
+/// flags) are written only when they may differ from the last build's: on the first build, after a
+/// failed one, or when the point count or an option that shapes them (the profile's points, caps,
+/// capRings of round caps, closed) changed. With the same sizes nothing is allocated: the mesh's
+/// buffers stay where they are.
 class TubeBuilder {
  public:
-  explicit TubeBuilder(TubeOptions options = {}) : options_(std::move(options)) {}
+  /// `parts`: what each build writes (TubeParts::Positions: the positions and faces alone,
+  /// the mesh's normals, uv and seams empty).
+  explicit TubeBuilder(TubeOptions options = {}, TubeParts parts = TubeParts::All)
+      : options_(std::move(options)), parts_(parts) {}
 
   /// The options of the next build; they may be changed between builds.
   TubeOptions& options() { return options_; }
   const TubeOptions& options() const { return options_; }
+  /// What each build writes.
+  TubeParts parts() const { return parts_; }
 
   /// Builds the tube of `curve` (buildTube's checks and exceptions; after one the mesh is
   /// unusable and the next build writes everything). Returns topologyChanged().
@@ -58,6 +64,7 @@ class TubeBuilder {
   Faces facesOf(const morph::Curve& curve) const;
 
   TubeOptions options_;
+  TubeParts parts_ = TubeParts::All;
   Mesh mesh_;
   std::optional<Faces> faces_;  ///< those of mesh_ (none: mesh_ unusable)
   std::vector<Eigen::Vector2f> lastUv_;
