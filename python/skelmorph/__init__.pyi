@@ -211,7 +211,9 @@ class TubeBuilder:
     def __init__(self, radius: Field, *, sides: int = 16, caps: str = "flat",
                  profile: Union[None, str, npt.NDArray[np.floating]] = None, cap_rings: int = 8,
                  uv: str = "world", limit_radius: bool = False,
-                 closed: Optional[bool] = None, rotation: float = 0.0) -> None: ...
+                 closed: Optional[bool] = None, rotation: float = 0.0,
+                 positions_only: bool = False) -> None: ...
+    # positions_only: vertices and faces alone (normals and uv then raise ValueError).
     # True when the faces were written (the first build, after a failed one, another point
     # count, closed or not); False: only the vertices changed. The GIL is released.
     # frames: the curve's own (n - 1, 3, 3) edge frames (Scene.frame's curve_frames); None: RPAF.
