@@ -144,21 +144,23 @@ def evaluate_scene(value, frame):
     return fr.curves[name], fr.tubes.get(name + "_tube")
 
 
-def tube_builder(obj):
-    """The live object's skelmorph.TubeBuilder of its tube options (kept while they stay:
-    its buffers and faces are reused frame after frame), with its rest UVs when made. With
-    UV map "none" and Blender's normals it writes positions and faces alone (positions_only:
-    the mesh takes neither its normals nor its UVs)."""
+def tube_builder(obj, mix=False):
+    """The live (or blend-shapes: `mix`) object's skelmorph.TubeBuilder of its tube options
+    (kept while they stay: its buffers and faces are reused frame after frame), with its rest
+    UVs when made. With UV map "none" and Blender's normals it writes positions and faces
+    alone (positions_only: the mesh takes neither its normals nor its UVs)."""
     s = obj.skelmorph
     positions_only = getattr(s, "uv_map", "rest") == "none" and s.normals != "module"
-    sig = tuple(getattr(s, o) for o in TUBE_KEYS) + (positions_only,)
+    sig = tuple(getattr(s, o) for o in TUBE_KEYS) + (positions_only, mix)
     hit = state.builders.get(obj.name)
     if hit is not None and hit[0] == sig:
         return hit[1]
     sm = module.get()
+    options = tube_options(s)  # Bake's [[tube]] options, the same rule
+    if mix:
+        del options["rotation"]  # a scene's over time, not a mix's (scene_text.MIX_OPTIONS)
     try:
-        # Bake's [[tube]] options, the same rule
-        b = sm.TubeBuilder(positions_only=positions_only, **tube_options(s))
+        b = sm.TubeBuilder(positions_only=positions_only, **options)
     except (sm.InputError, ValueError) as e:
         raise AddonError("%s: tube: %s" % (obj.name, e))
     state.builders[obj.name] = (sig, {"builder": b})

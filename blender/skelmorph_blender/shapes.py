@@ -63,19 +63,36 @@ def mix(sm, m, s, w):
     return pts, tube
 
 
-def evaluate(obj, w=None):
-    """The mix's (points (n, 3) float64, tube skelmorph.Mesh or None) at weights w (default:
-    the sliders')."""
-    shapes = obj.skelmorph_shapes
-    if w is None:
-        w = checked_weights([t.name for t in shapes], [t.weight for t in shapes])
-    return mix(module.get(), mixer(obj), obj.skelmorph, w)
+def build_tube(obj, pts):
+    """The mix's tube built by the object's kept skelmorph.TubeBuilder (live.tube_builder),
+    as the live blend's is: (builder, faces changed, uv for mesh_data.set_tube). UV map
+    "rest" is "changed" for a mix (it has no first key): the UVs written when they change."""
+    sm = module.get()
+    b = live.tube_builder(obj, mix=True)["builder"]
+    try:
+        faces = b.build(pts)
+    except (sm.InputError, sm.OutputError, ValueError) as e:
+        raise AddonError(str(e))
+    if getattr(obj.skelmorph, "uv_map", "rest") == "none":
+        return b, faces, None
+    return b, faces, (b.uv, b.uv_changed, b)
 
 
 def refresh(obj, scene):
-    """Mixes at the sliders' weights (handlers.refresh keeps a failure: an extrapolation that
-    is refused, say; the meshes keep their last good shape)."""
-    live.write(obj, *evaluate(obj))
+    """Mixes at the sliders' weights and writes the meshes, the tube by the object's kept
+    builder (handlers.refresh keeps a failure: an extrapolation that is refused, say; the
+    meshes keep their last good shape)."""
+    sm = module.get()
+    shapes = obj.skelmorph_shapes
+    w = checked_weights([t.name for t in shapes], [t.weight for t in shapes])
+    try:
+        pts = mixer(obj).evaluate(w)
+    except (sm.InputError, sm.OutputError, ValueError) as e:
+        raise AddonError(str(e))
+    if obj.skelmorph.use_tube:
+        live.write(obj, pts, *build_tube(obj, pts))
+    else:
+        live.write(obj, pts, None)
 
 
 def active_shapes(context):

@@ -778,9 +778,11 @@ def shape_check(w1, w2, what):
     err = maxdiff(mesh_vertices(sh.data), ref)
     tref = sm.tube(ref, radius, sides=SIDES, caps="round", cap_rings=3)
     terr = maxdiff(mesh_vertices(sh.skelmorph.tube_object.data), tref.vertices)
-    check(err < 1e-6 and terr < 1e-5 and not sh.skelmorph.error,
-          "%s: mesh = blend_weighted(w = %.4g, %.4g, %.4g) (%.2g), tube = skelmorph.tube of it (%.2g)"
-          % (what, 1 - w1 - w2, w1, w2, err, terr))
+    lv, luv = loop_uv(sh.skelmorph.tube_object.data)  # a mix's UV map "rest" follows the mix
+    uerr = maxdiff(luv, tref.uv[lv])
+    check(err < 1e-6 and terr < 1e-5 and uerr < 1e-5 and not sh.skelmorph.error,
+          "%s: mesh = blend_weighted(w = %.4g, %.4g, %.4g) (%.2g), tube = skelmorph.tube of it (%.2g), "
+          "its UVs (%.2g)" % (what, 1 - w1 - w2, w1, w2, err, terr, uerr))
     return ref
 
 
