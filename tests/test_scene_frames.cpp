@@ -2,6 +2,8 @@
 // sub-frames that motion blur and sub-frame simulation evaluate (docs/scene-format.md).
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -357,6 +359,28 @@ TEST(SceneEdit, KeyPointsGiveTheParsedScenesFrames) {
   const scene::PreparedScene before =
       scene::prepare(scene::parse(editedText(editedKeys()), "", "."));
   expectSameFrame(scene::evaluateFrame(p, 4.5), scene::evaluateFrame(before, 4.5), 4.5);
+}
+
+// A key edited from 0.0 to -0.0 (a DCC's curves give both) is a changed key: resampled
+// again, so that the frames are those of the scene prepared from nothing, bit for bit (a
+// numeric compare would take -0.0 for 0.0 and keep the old resampled points).
+TEST(SceneEdit, AKeyWhoseZerosTurnNegativeIsResampledAgain) {
+  std::vector<std::vector<Vec3>> keys = editedKeys();
+  const scene::Scene s = scene::parse(editedText(keys), "<edit>", ".");
+  const scene::PreparedScene p = scene::prepare(s);
+  std::vector<Vec3> negative = s.skeletons[0].keys[0].points;
+  ASSERT_EQ(negative[0], Vec3(0, 0, 0));
+  negative[0] = Vec3(-0.0, -0.0, -0.0);
+  const scene::Scene e = scene::withKeyPoints(s, 0, 0, negative);
+  const scene::PreparedScene q = scene::reprepare(p, e, 0), fresh = scene::prepare(e);
+  EXPECT_NE(q.timelines.timeline(0).resampledKeys()[0], p.timelines.timeline(0).resampledKeys()[0]);
+  for (double f : {1.0, 2.5, 5.0}) {
+    const morph::Curve a = q.timelines.timeline(0).evaluate(f),
+                       b = fresh.timelines.timeline(0).evaluate(f);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    EXPECT_EQ(0, std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)))
+        << "frame " << f;
+  }
 }
 
 // A key that closes or opens the skeleton makes it a loop (every key closed) or open, its

@@ -144,14 +144,28 @@ def evaluate_scene(value, frame):
     return fr.curves[name], fr.tubes.get(name + "_tube")
 
 
-def tube_builder(obj, mix=False):
+def skeleton_closed(obj, value):
+    """Whether the live object's skeleton is a loop: every key closed (scene::withKeyPoints'
+    rule), for its scene `value` (live_scene's, cached with it). Its tube is a loop then, and
+    open (capped) otherwise, even at the frame of a key that closes, as the scene's tube."""
+    hit = state.closed.get(obj.name)
+    if hit is not None and hit[0] is value:
+        return hit[1]
+    sm = module.get()
+    closed = all(sm.is_closed(p) for _, p in live_keys(obj))
+    state.closed[obj.name] = (value, closed)
+    return closed
+
+
+def tube_builder(obj, mix=False, closed=None):
     """The live (or blend-shapes: `mix`) object's skelmorph.TubeBuilder of its tube options
     (kept while they stay: its buffers and faces are reused frame after frame), with its rest
-    UVs when made. With UV map "none" and Blender's normals it writes positions and faces
-    alone (positions_only: the mesh takes neither its normals nor its UVs)."""
+    UVs when made; `closed`: the skeleton's (skeleton_closed; None: each curve's own). With
+    UV map "none" and Blender's normals it writes positions and faces alone (positions_only:
+    the mesh takes neither its normals nor its UVs)."""
     s = obj.skelmorph
     positions_only = getattr(s, "uv_map", "rest") == "none" and s.normals != "module"
-    sig = tuple(getattr(s, o) for o in TUBE_KEYS) + (positions_only, mix)
+    sig = tuple(getattr(s, o) for o in TUBE_KEYS) + (positions_only, mix, closed)
     hit = state.builders.get(obj.name)
     if hit is not None and hit[0] == sig:
         return hit[1]
@@ -160,7 +174,7 @@ def tube_builder(obj, mix=False):
     if mix:
         del options["rotation"]  # a scene's over time, not a mix's (scene_text.MIX_OPTIONS)
     try:
-        b = sm.TubeBuilder(positions_only=positions_only, **options)
+        b = sm.TubeBuilder(positions_only=positions_only, closed=closed, **options)
     except (sm.InputError, ValueError) as e:
         raise AddonError("%s: tube: %s" % (obj.name, e))
     state.builders[obj.name] = (sig, {"builder": b})
@@ -174,14 +188,14 @@ def rest_uvs(kept, b, value, name):
     that the mesh's UV map is not written again). Returns whether the build wrote faces."""
     first = scene_frame(value, value[2])[0]
     curve, frames = first.curves[name], first.curve_frames[name]
-    kept["rest_of"] = value
     had = kept.get("rest_curve")
     if had is not None and np.array_equal(had[0], curve) and np.array_equal(had[1], frames):
+        kept["rest_of"] = value
         return False
     faces = b.build(curve, frames=frames)
-    kept["rest_curve"] = (curve, frames)
     if not (isinstance(kept.get("rest"), np.ndarray) and np.array_equal(kept["rest"], b.uv)):
         kept["rest"] = b.uv.copy()
+    kept["rest_curve"], kept["rest_of"] = (curve, frames), value  # once built: a failure retries
     return faces
 
 
@@ -190,7 +204,7 @@ def build_tube(obj, value, fr, name):
     from the frame's curve and its own frames. Returns (builder, faces changed, uv): per
     s.uv_map, (UVs, changed, what they are) for mesh_data.set_tube, or None for no UV map."""
     sm = module.get()
-    kept = tube_builder(obj)
+    kept = tube_builder(obj, closed=skeleton_closed(obj, value))
     b = kept["builder"]
     mode = getattr(obj.skelmorph, "uv_map", "rest")
     faces = False

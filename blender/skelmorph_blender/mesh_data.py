@@ -127,10 +127,13 @@ class CornerUVs:
     def __init__(self, loops):
         self.index = np.asarray(loops, dtype=np.intp)
         self._out = np.empty(len(self.index), dtype=np.int64)
+        self._vertices = int(self.index.max()) + 1 if len(self.index) else 0
 
     def __call__(self, values):
+        if len(values) < self._vertices:  # np.take's "clip" would write other vertices' UVs
+            raise module.AddonError("tube: %d UVs for a mesh of %d vertices" % (len(values), self._vertices))
         pairs = np.ascontiguousarray(values, dtype=np.float32).view(np.int64).reshape(-1)
-        np.take(pairs, self.index, out=self._out, mode="clip")  # loops index the vertices
+        np.take(pairs, self.index, out=self._out, mode="clip")  # every index is in range now
         return self._out.view(np.float32)
 
 

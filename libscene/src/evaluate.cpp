@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "skelmorph/morph/mix.h"
@@ -156,6 +157,16 @@ void Timelines::rebuild(const Scene& s, std::size_t i, const io::Interrupter* in
   skeletons_.at(i) = build(s, i, interrupter);
 }
 
+namespace {
+
+// Bit for bit, not by value: -0.0 == 0.0, and the resampled points of one are not the other's.
+bool sameBits(const std::vector<morph::Vec3>& a, const std::vector<morph::Vec3>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(morph::Vec3)) == 0);
+}
+
+}  // namespace
+
 void Timelines::rebuild(const Scene& s, std::size_t i, const Scene& before,
                         const io::Interrupter* interrupter) {
   const std::vector<morph::KeyPoints>& had = skeletons_.at(i)->timeline.resampledKeys();
@@ -164,7 +175,7 @@ void Timelines::rebuild(const Scene& s, std::size_t i, const Scene& before,
   std::vector<morph::KeyPoints> kept(sk.keys.size());
   if (sk.options.samples == old.options.samples && old.keys.size() <= had.size())
     for (std::size_t k = 0; k < sk.keys.size() && k < old.keys.size(); ++k)
-      if (sk.keys[k].points == old.keys[k].points) kept[k] = had[k];
+      if (sameBits(sk.keys[k].points, old.keys[k].points)) kept[k] = had[k];
   skeletons_.at(i) = build(s, i, interrupter, kept);
 }
 

@@ -68,7 +68,7 @@ class PyTubeBuilder {
     const skin::Mesh& now = buffers_->builder.mesh();
     if (buffers_.use_count() > 1 &&
         (size.vertices != now.vertexCount() || size.triangles != now.triangleCount() ||
-         o.closed != !now.seamV.empty())) {  // views of these are alive: keep them as they are
+         o.closed != buffers_->builder.options().closed)) {  // views alive: keep these as they are
       auto fresh = std::make_shared<LiveBuffers>(parts_);
       fresh->builder.options() = o;
       buffers_ = std::move(fresh);

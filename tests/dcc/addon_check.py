@@ -910,6 +910,39 @@ fc = sh.animation_data.action.fcurves.find("skelmorph_shapes[0].weight")
 err = maxdiff(mesh_vertices(sh.data), shape_ref(fc.evaluate(9), 0.5))
 check(err < 1e-6, "after saving and opening the .blend: frame 9 = the keyed mix (%.2g)" % err)
 
+# A first key that closes (a loop) and a second that does not: the skeleton is open, so the
+# live tube is open and capped at every frame, the loop key's too, as the scene's tube (the
+# builder told the skeleton's closure, live.skeleton_closed), and its UV map "rest" is that
+# open tube's (a closed one has fewer vertices: its UVs fitted no frame's mesh).
+for o in bpy.context.selected_objects:
+    o.select_set(False)
+ring = curves.add_curve(bscene.collection, "zz_a_ring", "POLY",
+                        [(np.cos(a), np.sin(a), 0.1 * np.sin(2 * a)) for a in np.linspace(0, 2 * np.pi, 17)[:-1]])
+ring.data.splines[0].use_cyclic_u = True
+arc = curves.add_curve(bscene.collection, "zz_b_arc", "POLY",
+                       [(0.2 * i, 0.3 * np.sin(0.4 * i), 0.05 * i) for i in range(16)])
+ring.select_set(True)
+arc.select_set(True)
+bscene.frame_set(1)
+r = bpy.ops.skelmorph.blend_selected(frames="1, 12", name="zz_ringblend", samples=24, sides=6, caps="flat")
+ro = bpy.data.objects.get("zz_ringblend")
+made = r == {"FINISHED"} and ro is not None and ro.skelmorph.tube_object is not None
+check(made, "blend_selected of a loop key (frame 1) and an open one (frame 12)")
+if made:
+    rfull = live.scene_of(sm, ro.skelmorph.skeleton, ro.skelmorph, live.live_keys(ro), 24, "check")[0]
+    tname = ro.skelmorph.skeleton + "_tube"
+    rest = rfull.frame(1).tubes[tname]
+    for f in (1, 6, 1):
+        bscene.frame_set(f)
+        ref, tm = rfull.frame(f).tubes[tname], ro.skelmorph.tube_object.data
+        same = len(tm.vertices) == len(ref.vertices)
+        lv, luv = loop_uv(tm) if same else (None, None)
+        check(same and not ro.skelmorph.error and maxdiff(mesh_vertices(tm), ref.vertices) < 1e-6
+              and maxdiff(luv, rest.uv[lv]) < 1e-6,
+              "a loop key and an open one, frame %d: the live tube is the scene's open tube (%d vertices, "
+              "the scene's %d), UVs the first key's open tube's, error %r"
+              % (f, len(tm.vertices), len(ref.vertices), ro.skelmorph.error))
+
 # Disabled: the handler and the properties go; enabled again, one handler.
 addon_utils.disable("skelmorph_blender", default_set=True)
 gone = all(getattr(h, "__module__", "").split(".")[0] != "skelmorph_blender"

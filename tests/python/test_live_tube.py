@@ -70,6 +70,18 @@ def test_positions_only_are_the_tubes_positions():
                 getattr(b, what)
 
 
+@pytest.mark.parametrize("positions_only", [False, True])
+def test_a_loops_next_build_writes_into_the_views(positions_only):
+    """A loop built again at the same size, a view of it held: the faces are kept and the
+    view sees the new positions (with positions_only too, whose mesh has no seams to tell a
+    loop by)."""
+    b = skelmorph.TubeBuilder(0.1, sides=8, positions_only=positions_only)
+    assert b.build(loop(30)) is True
+    view = b.vertices
+    assert b.build(loop(30) * 1.5) is False and b.topology_changed is False
+    assert np.array_equal(view, skelmorph.tube(loop(30) * 1.5, 0.1, sides=8).vertices)
+
+
 @pytest.mark.parametrize("options", [
     dict(radius=np.array([[0.0, 0.05], [1.0, 0.2]]), caps="round", cap_rings=3, uv="normalized"),
     dict(radius=0.1, profile="square", caps="none"),

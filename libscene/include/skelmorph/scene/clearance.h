@@ -45,7 +45,9 @@ std::vector<SkinContact> rangeContacts(const Scene& s, const Timelines& timeline
 /// leaves no contact in the skins that hold the skeleton; the scene's skeleton options and
 /// `timelines` are changed to it. Returns one line per such skeleton: the choice made, or
 /// that none keeps it clear (the scene's choice is kept then, and its contacts are reported
-/// like "warn").
+/// like "warn"). `timelines` must be those of `s` as it is (buildTimelines(s), or rebuilt
+/// with it): a choice is encoded from the keys' resampled points they hold
+/// (Timelines::rebuild(s, i, s)), not resampled again.
 std::vector<std::string> avoidSelfIntersections(Scene& s, Timelines& timelines,
                                                 const io::Interrupter* interrupter = nullptr);
 

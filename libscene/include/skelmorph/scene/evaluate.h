@@ -51,8 +51,9 @@ class Timelines {
   /// scene::avoidSelfIntersections) or a key did (scene::reprepare). Throws SceneError naming it;
   /// `interrupter` as below.
   void rebuild(const Scene& s, std::size_t i, const io::Interrupter* interrupter = nullptr);
-  /// As above, where `before` is the scene skeleton i was last built from: its keys whose
-  /// points are those of `before`'s (same key, same `samples`) keep their resampled points
+  /// As above, where `before` is the scene skeleton i was last built from (the caller's
+  /// promise: nothing else can tell): its keys whose points are those of `before`'s bit for
+  /// bit (same key, same `samples`; -0.0 is not 0.0) keep their resampled points
   /// (morph::Timeline::resampledKeys), not resampled again. Bit for bit the same timeline;
   /// what a key's edit or another blend option costs is then that skeleton's encoding and
   /// the edited keys' resampling alone.
