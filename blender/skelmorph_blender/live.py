@@ -170,11 +170,8 @@ def tube_builder(obj, mix=False, closed=None):
     if hit is not None and hit[0] == sig:
         return hit[1]
     sm = module.get()
-    options = tube_options(s)  # Bake's [[tube]] options, the same rule
-    if mix:
-        del options["rotation"]  # a scene's over time, not a mix's (scene_text.MIX_OPTIONS)
-    try:
-        b = sm.TubeBuilder(positions_only=positions_only, closed=closed, **options)
+    try:  # Bake's [[tube]] options, the same rule
+        b = sm.TubeBuilder(positions_only=positions_only, closed=closed, **tube_options(s, mix))
     except (sm.InputError, ValueError) as e:
         raise AddonError("%s: tube: %s" % (obj.name, e))
     state.builders[obj.name] = (sig, {"builder": b})

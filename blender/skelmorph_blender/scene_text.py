@@ -34,14 +34,19 @@ def _points_toml(p):
     return "[" + ", ".join("[%s, %s, %s]" % (_num(a), _num(b), _num(c)) for a, b, c in p) + "]"
 
 
-def tube_options(s):
+def tube_options(s, mix=False):
     """The [[tube]] options of `s` (TUBE_KEYS' attributes) as the module's TubeBuilder and a
     scene's table take them, one rule for both (the live tube and Bake): the radius a number,
-    or a field [(position, value)] from radius_start at 0 to radius_end at 1 when they differ."""
+    or a field [(position, value)] from radius_start at 0 to radius_end at 1 when they differ.
+    `mix`: a blend-shapes object's, without rotation (a scene's over time, not a mix's:
+    MIX_OPTIONS)."""
     r0, r1 = float(s.radius_start), float(s.radius_end)
-    return {"radius": r0 if r0 == r1 else [(0.0, r0), (1.0, r1)], "sides": s.sides,
-            "profile": s.profile, "rotation": float(s.rotation), "caps": s.caps,
-            "cap_rings": s.cap_rings, "uv": s.uv, "limit_radius": bool(s.limit_radius)}
+    o = {"radius": r0 if r0 == r1 else [(0.0, r0), (1.0, r1)], "sides": s.sides,
+         "profile": s.profile, "rotation": float(s.rotation), "caps": s.caps,
+         "cap_rings": s.cap_rings, "uv": s.uv, "limit_radius": bool(s.limit_radius)}
+    if mix:
+        del o["rotation"]
+    return o
 
 
 def _tube_lines(name, s):

@@ -55,9 +55,7 @@ def mix(sm, m, s, w):
         pts = m.evaluate(w)
         tube = None
         if s.use_tube:
-            o = tube_options(s)
-            del o["rotation"]  # a scene's over time, not a mix's (scene_text.MIX_OPTIONS)
-            tube = sm.tube(pts, **o)
+            tube = sm.tube(pts, **tube_options(s, mix=True))
     except (sm.InputError, sm.OutputError, ValueError) as e:
         raise AddonError(str(e))
     return pts, tube

@@ -14,7 +14,7 @@ bindings = {}  # deformed mesh object name -> (signature, binding, normal bindin
 # the first key, "rest_curve": that key's curve and frames, "rest_of": the last scene they
 # were checked for}): live.tube_builder, live.rest_uvs
 builders = {}
-# live object name -> (its scene, live_scene's value, whether every key is a loop): live.skeleton_closed
+# live object name -> (live_scene's value, whether every key of it is a loop): live.skeleton_closed
 closed = {}
 # tube mesh name -> (topology key, what the UV map holds, its corners (mesh_data.CornerUVs),
 # polygon count): what the live tube's mesh holds, so that a frame change writes only the

@@ -72,7 +72,9 @@ def blender_key(o):
 bpy.context.preferences.filepaths.script_directory = os.path.join(prefix, "share", "skelmorph", "blender")
 bpy.utils.refresh_script_paths()
 addon_utils.enable("skelmorph_blender", default_set=True, handle_error=None)
+import skelmorph_blender.curves as addon_curves  # noqa: E402
 import skelmorph_blender.handlers as handlers  # noqa: E402
+import skelmorph_blender.scene_text as scene_text  # noqa: E402
 import skelmorph_blender.live as live  # noqa: E402
 import skelmorph_blender.module as addon_module  # noqa: E402
 import skelmorph_blender.state as addon_state  # noqa: E402
@@ -506,6 +508,39 @@ def bench(n, sides=16):
           "Geometry Nodes Curve to Mesh, a point of its curve edited: %.1f ms"
           % (n, sides, with_h, without_h, float(np.median(edit)), float(np.median(text)), frame,
              edit_none, frame_none, gn))
+    print("note: n = %d, where a key edit goes (each part alone, medians of 15, ms): %s"
+          % (n, "; ".join("%s %.1f" % p for p in edit_parts(a, live_obj, key))))
+
+
+def edit_parts(a, obj, key):
+    """The parts of an edit of key curve `a` of live object `obj` (UV map "rest"), each timed
+    alone: [(what, ms)]."""
+    sm = addon_module.get()
+    dg = bpy.app.handlers.depsgraph_update_post
+    dg.remove(handlers.on_depsgraph_update)
+    parts = [("Blender's update of the edited curve (no handler)", median_ms(key))]
+    dg.append(handlers.on_depsgraph_update)
+    item = next(k for k in obj.skelmorph.keys if k.object == a)
+    pts = addon_curves.curve_points(bpy.context, a)
+    parts.append(("reading the curve", median_ms(lambda i: addon_curves.curve_points(bpy.context, a))))
+    parts.append(("storing its points and reading them back", median_ms(
+        lambda i: (addon_curves.store_points(item, pts), live.key_points(obj, item)))))
+    scene, name = live.live_scene(obj, live.fps_of(bpy.context.scene))[:2]
+    moved = [pts.copy() for _ in range(7)]  # key 0 edited: its points differ from the scene's
+    for j, m in enumerate(moved):
+        m[len(m) // 2, 1] += 1e-3 * (j + 1)
+    parts.append(("Scene.with_key_points of a moved point and the frame", median_ms(
+        lambda i: scene.with_key_points(name, 0, moved[i % 7]).frame(7))))
+    rest = sm.TubeBuilder(**scene_text.tube_options(obj.skelmorph))
+    first = scene.frame(1)
+    rest.build(first.curves[name], frames=first.curve_frames[name])
+    parts.append(("the first key's tube for UV map 'rest' (TubeBuilder.build)", median_ms(
+        lambda i: rest.build(first.curves[name], frames=first.curve_frames[name]))))
+    me = obj.skelmorph.tube_object.data
+    corners, layer = addon_state.written[me.name][2], me.uv_layers["UVMap"]
+    parts.append(("its UVs gathered and written (CornerUVs, foreach_set('uv'))", median_ms(
+        lambda i: layer.data.foreach_set("uv", corners(rest.uv)))))
+    return parts
 
 
 if "bench" in args[1:]:
