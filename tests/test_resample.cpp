@@ -6,6 +6,7 @@
 
 #include "fixtures.h"
 #include "skelmorph/morph/error.h"
+#include "skelmorph/morph/quadrature.h"
 #include "skelmorph/morph/resample.h"
 
 using namespace skelmorph;
@@ -27,6 +28,31 @@ TEST(Spline, StraightLineIsExact) {
   const std::vector<Vec3> r = resampleArcLength(pts, 10);
   for (int k = 0; k < 10; ++k)
     EXPECT_LT((r[k] - Vec3(1, 2, 2) * (k / 3.0)).norm(), 1e-12);
+}
+
+// The arc-length table's speeds are computed several at a time (detail::splineSpeeds): its
+// entries must be, bit for bit, the 8-point rule of derivative(u).norm() on each sub-interval,
+// summed in order (what every key's resampling, and so every output file, rests on).
+TEST(Spline, ArcLengthIsTheGaussRuleOfTheDerivativesNormBitForBit) {
+  for (const auto& c : fixtures::testCurves(40)) {
+    const CubicSpline s(c.points);
+    const std::vector<double>& u = s.knots();
+    double table = 0;
+    const auto speed = [&](double x) { return s.derivative(x).norm(); };
+    for (std::size_t k = 0; k + 1 < u.size(); ++k) {
+      const double sub = (u[k + 1] - u[k]) / CubicSpline::kSub;
+      double atFifth = 0;
+      for (int j = 0; j < CubicSpline::kSub; ++j) {
+        const double u0 = u[k] + j * sub;
+        if (j == 4) atFifth = table;
+        table += gaussLegendre8(speed, u0, u0 + sub);
+      }
+      ASSERT_EQ(s.arcLengthAt(u[k + 1]), table) << c.name << " knot " << k + 1;
+      const double u4 = u[k] + 4 * sub, mid = u4 + 0.5 * sub;  // inside the fifth sub-interval
+      ASSERT_EQ(s.arcLengthAt(mid), atFifth + gaussLegendre8(speed, u4, mid)) << c.name << k;
+    }
+    EXPECT_EQ(s.length(), table) << c.name;
+  }
 }
 
 TEST(Spline, ArcLengthInverse) {

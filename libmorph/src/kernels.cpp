@@ -150,4 +150,17 @@ SKELMORPH_CLONES void mixValues(std::size_t count, std::size_t m, std::size_t K,
   }
 }
 
+SKELMORPH_CLONES void splineSpeeds(std::size_t count, double knot, const Vec3& b, const Vec3& c2,
+                                   const Vec3& d, const double* u, double* out) {
+  const double bx = b.x(), by = b.y(), bz = b.z(), cx = c2.x(), cy = c2.y(), cz = c2.z();
+  const double dx = d.x(), dy = d.y(), dz = d.z();
+  for (std::size_t i = 0; i < count; ++i) {
+    const double h = u[i] - knot, h3 = 3 * h;
+    const double x = bx + h * (cx + h3 * dx);
+    const double y = by + h * (cy + h3 * dy);
+    const double z = bz + h * (cz + h3 * dz);
+    out[i] = std::sqrt(x * x + y * y + z * z);
+  }
+}
+
 }  // namespace skelmorph::morph::detail

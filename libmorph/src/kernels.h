@@ -144,6 +144,13 @@ void mixJointsQ(std::size_t m, std::size_t K, const double* weights, std::size_t
 void mixValues(std::size_t count, std::size_t m, std::size_t K, const double* weights,
                std::size_t stride, const double* values, double* out);
 
+/// The speeds |b + h (2 c + 3 h d)|, h = u[i] - knot, of a cubic segment P(u) = a + b h +
+/// c h^2 + d h^3 (resample.cpp's CubicSpline) at count parameters u, c2 = 2 c: the operations
+/// of Eigen's (b + h * (2 * c + 3 * h * d)).norm() in the same order, so the same bits, two or
+/// four at a time.
+void splineSpeeds(std::size_t count, double knot, const Vec3& b, const Vec3& c2, const Vec3& d,
+                  const double* u, double* out);
+
 /// q unchanged, but opaque to the optimiser: an empty asm that takes and gives back its four
 /// values in SSE registers (no instruction). Stored as frames[i] in the chain below, R would
 /// otherwise start GCC 12's SLP vectoriser (-O3) on the four adjacent stores: it rebuilt the

@@ -7,6 +7,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "kernels.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/quadrature.h"
 
@@ -72,13 +73,8 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
   // bits on any number of threads.
   table_.assign((n - 1) * kSub + 1, 0.0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n - 1, 256), [&](const auto& r) {
-    for (std::size_t k = r.begin(); k < r.end(); ++k) {
-      const double sub = (knots_[k + 1] - knots_[k]) / kSub;
-      for (int j = 0; j < kSub; ++j) {
-        const double u0 = knots_[k] + j * sub;
-        table_[k * kSub + j + 1] = segmentArcLength(static_cast<int>(k), u0, u0 + sub);
-      }
-    }
+    for (std::size_t k = r.begin(); k < r.end(); ++k)
+      subLengths(static_cast<int>(k), &table_[k * kSub + 1]);
   });
   cumulative_.assign(n, 0.0);
   for (std::size_t k = 0; k + 1 < n; ++k) {
@@ -107,13 +103,52 @@ Vec3 CubicSpline::derivative(double u) const {
   return b_[k] + h * (2 * c_[k] + 3 * h * d_[k]);
 }
 
+// The speeds |P'(u)| of segment k at count parameters: derivative(u).norm(), bit for bit
+// (detail::splineSpeeds), several at a time; the arc-length table's 128 a segment are most
+// of a key's resampling (docs/performance.md, "A key's edit").
+void CubicSpline::speeds(int k, const double* u, double* out, int count) const {
+  detail::splineSpeeds(static_cast<std::size_t>(count), knots_[k], b_[k], 2 * c_[k], d_[k], u, out);
+}
+
+namespace {
+
+// The 8 Gauss-Legendre nodes of [u0, u1], in the order gaussLegendre8 sums them.
+void gaussNodes(double u0, double u1, double* u) {
+  const double mid = 0.5 * (u0 + u1), half = 0.5 * (u1 - u0);
+  for (int j = 0; j < 4; ++j) {
+    u[2 * j] = mid - half * kGaussNode[j];
+    u[2 * j + 1] = mid + half * kGaussNode[j];
+  }
+}
+
+// gaussLegendre8's sum of the speeds f at gaussNodes(u0, u1): the same operations.
+double gaussSum(double u0, double u1, const double* f) {
+  const double half = 0.5 * (u1 - u0);
+  double total = 0;
+  for (int j = 0; j < 4; ++j)
+    total += kGaussWeight[j] * (f[2 * j] + f[2 * j + 1]);
+  return total * half;
+}
+
+}  // namespace
+
 double CubicSpline::segmentArcLength(int k, double u0, double u1) const {
-  return gaussLegendre8(
-      [&](double u) {
-        const double h = u - knots_[k];
-        return (b_[k] + h * (2 * c_[k] + 3 * h * d_[k])).norm();
-      },
-      u0, u1);
+  double u[8], f[8];
+  gaussNodes(u0, u1, u);
+  speeds(k, u, f, 8);
+  return gaussSum(u0, u1, f);
+}
+
+void CubicSpline::subLengths(int k, double* out) const {
+  double u[8 * kSub], f[8 * kSub], ends[kSub + 1];
+  const double sub = (knots_[k + 1] - knots_[k]) / kSub;
+  for (int j = 0; j <= kSub; ++j)
+    ends[j] = knots_[k] + j * sub;
+  for (int j = 0; j < kSub; ++j)
+    gaussNodes(ends[j], ends[j] + sub, u + 8 * j);
+  speeds(k, u, f, 8 * kSub);
+  for (int j = 0; j < kSub; ++j)
+    out[j] = gaussSum(ends[j], ends[j] + sub, f + 8 * j);
 }
 
 double CubicSpline::arcLengthAt(double u) const {

@@ -30,13 +30,18 @@ class CubicSpline {
 
   const std::vector<double>& knots() const { return knots_; }
 
+  /// Arc-length table entries per segment: the arc length at the ends of kSub equal
+  /// sub-intervals, each by the 8-point Gauss-Legendre rule of |derivative(u)|.
+  static constexpr int kSub = 16;
+
  private:
   int segmentOf(double u) const;
   double segmentArcLength(int seg, double u0, double u1) const;
+  void speeds(int seg, const double* u, double* out, int count) const;
+  void subLengths(int seg, double* out) const;  // kSub sub-intervals' arc lengths
 
   std::vector<double> knots_;
   std::vector<Vec3> a_, b_, c_, d_;  // P(u) = a + b h + c h^2 + d h^3, h = u - knot
-  static constexpr int kSub = 16;    // arc-length table entries per segment
   std::vector<double> table_;        // arc length at sub-knots, kSub per segment + 1
   std::vector<double> cumulative_;   // arc length at knots
 };
