@@ -9,7 +9,7 @@ pybind11_add_module(skelmorph_python MODULE src/module.cpp src/arrays.cpp src/wo
                     src/bind_live.cpp)
 set_target_properties(skelmorph_python PROPERTIES OUTPUT_NAME _skelmorph
                       LIBRARY_OUTPUT_DIRECTORY ${SKELMORPH_PYTHON_DIR})
-target_link_libraries(skelmorph_python PRIVATE skelmorph::scene skelmorph_warnings)
+target_link_libraries(skelmorph_python PRIVATE skelmorph::scene TBB::tbb skelmorph_warnings)
 
 set(SKELMORPH_PYTHON_FILES __init__.py __init__.pyi py.typed)
 foreach(f ${SKELMORPH_PYTHON_FILES})

@@ -1,6 +1,11 @@
 // Timelines of K keys: linear (the paper's pairwise blend) and smooth (C1 in time).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <optional>
+
+#include <tbb/task_group.h>
+
 #include "fixtures.h"
 #include "skelmorph/morph/error.h"
 #include "skelmorph/morph/resample.h"
@@ -127,6 +132,56 @@ TEST(Timeline, ReusedResampledKeysGiveTheSameTimeline) {
   EXPECT_THROW(Timeline(keys, {0, 1, 3}, o, kept), InvalidArgument);
   o.samples = 0;  // nothing resampled: nothing held
   EXPECT_TRUE(Timeline({keys[0], keys[0]}, {0, 1}, o).resampledKeys().empty());
+}
+
+// The keys are resampled and encoded in parallel; a bad key is still told as if they had been
+// prepared in order: the first key's first error.
+TEST(Timeline, AKeysErrorIsToldInKeyOrder) {
+  std::vector<Key> keys{Key{fixtures::helix(17), {}}, Key{fixtures::knotLike(33), {}},
+                        Key{fixtures::planarArc(25), {}}};
+  auto message = [&](const TimelineOptions& o) {
+    try {
+      Timeline(keys, {0, 1, 3}, o);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const TimelineOptions kept;  // samples 0: each key's own points, counts must agree
+  EXPECT_NE(message(kept).find("key 1 has 33 points but key 0 has 17"), std::string::npos)
+      << message(kept);
+  keys[2].points[3].x() = std::nan("");  // key 2 bad too: key 1's count comes first
+  EXPECT_NE(message(kept).find("key 1 has 33 points"), std::string::npos) << message(kept);
+  keys[1].points[4] = keys[1].points[5];  // key 1 has a duplicate point: that, before counts
+  EXPECT_EQ(message(kept).rfind("key 1", 0), 0u) << message(kept);
+  EXPECT_EQ(message(kept).find("points but key 0"), std::string::npos) << message(kept);
+  TimelineOptions resampled;
+  resampled.samples = 40;
+  keys[1] = Key{fixtures::knotLike(33), {}};  // only key 2 bad now
+  EXPECT_EQ(message(resampled).rfind("key 2", 0), 0u) << message(resampled);
+}
+
+// Built in a task whose group was cancelled (another frame of a run failing), a timeline is
+// still whole: its keys' parallel resampling and encoding are isolated from the caller's.
+TEST(Timeline, ACancelledCallersTimelineIsWhole) {
+  const std::vector<Key> keys{Key{fixtures::helix(300), {}}, Key{fixtures::knotLike(500), {}}};
+  TimelineOptions o;
+  o.samples = 2000;
+  const Timeline outside(keys, {0, 1}, o);
+  tbb::task_group g;
+  std::optional<Curve> inside;
+  g.run_and_wait([&] {
+    g.cancel();
+    inside = Timeline(keys, {0, 1}, o).evaluate(0.4);
+  });
+  ASSERT_TRUE(inside);
+  EXPECT_EQ(inside->points, outside.evaluate(0.4).points);
+  std::vector<Vec3> resampled;
+  g.run_and_wait([&] {
+    g.cancel();
+    resampled = resampleArcLength(keys[1].points, 3000);
+  });
+  EXPECT_EQ(resampled, resampleArcLength(keys[1].points, 3000));
 }
 
 TEST(Timeline, RejectsBadKeysAndTimes) {

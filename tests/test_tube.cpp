@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -571,6 +572,49 @@ TEST(TubeIo, WrittenAsSweptIsTheMeshWrittenByteForByte) {
   EXPECT_EQ(sweptError, heldError);
   EXPECT_FALSE(fs::exists(dir / "h.ply"));
   fs::remove_all(dir);
+}
+
+// checkMeshValues (the module's tube and TubeBuilder) reads a mesh that fits straight from
+// its arrays and names the first bad value by the writers' scan: each kind of value, bad at a
+// vertex past the first blocks, is found and named; FLT_MAX itself fits.
+TEST(MeshIo, CheckMeshValuesNamesEachKindOfBadValue) {
+  const TubeOptions o = tubeOptions(0.2, Profile::circle(64));
+  const Mesh good = buildTube(curveOf(fixtures::helix(800)), o);
+  ASSERT_GT(good.positions.size(), 40000u);
+  ASSERT_FALSE(good.seamU.empty());
+  const std::size_t v = good.positions.size() - 7;
+  const double nan = std::nan(""), inf = INFINITY, fmax = std::numeric_limits<float>::max();
+  EXPECT_NO_THROW(checkMeshValues(good, "t"));
+  Mesh edge = good;
+  edge.positions[v].y() = -fmax;
+  EXPECT_NO_THROW(checkMeshValues(edge, "t"));
+  auto message = [](const Mesh& m) {
+    try {
+      checkMeshValues(m, "t");
+    } catch (const io::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("nothing refused");
+  };
+  const std::string at = "vertex " + std::to_string(v);
+  for (double bad : {nan, inf, 3.5e38}) {
+    Mesh m = good;
+    m.positions[v].z() = bad;
+    EXPECT_NE(message(m).find("t: " + at + " is at ("), std::string::npos) << message(m);
+  }
+  Mesh m = good;
+  m.normals[v].x() = nan;
+  EXPECT_EQ(message(m).find("t: the normal of " + at + " is not finite"), 0u) << message(m);
+  m = good;
+  m.uv[v].y() = inf;
+  EXPECT_EQ(message(m).find("t: the texture coordinate of " + at), 0u) << message(m);
+  m = good;
+  m.seamU[v] = nan;
+  EXPECT_EQ(message(m).find("t: the texture coordinate of " + at), 0u) << message(m);
+  m = good;  // the first bad one of two, wherever the blocks are scanned
+  m.normals[v].x() = nan;
+  m.normals[5].z() = inf;
+  EXPECT_EQ(message(m).find("t: the normal of vertex 5 is not finite"), 0u) << message(m);
 }
 
 // What does not fit single precision is refused and no file is left (OBJ,

@@ -68,7 +68,8 @@ def curve_points(context, obj, depsgraph=None):
             n = len(me.vertices)
             co = np.empty(3 * n, dtype=np.float32)
             me.vertices.foreach_get("co", co)
-            ed = np.empty(2 * len(me.edges), dtype=np.int32)
+            # uint32, Blender's own type, is read at once (int32 one by one: 25 times slower)
+            ed = np.empty(2 * len(me.edges), dtype=np.uint32)
             me.edges.foreach_get("vertices", ed)
             m = np.array(ev.matrix_world, dtype=np.float64)
         finally:
@@ -87,11 +88,26 @@ def curve_points(context, obj, depsgraph=None):
 
 def store_points(item, pts):
     """A key's (or target's) points, as the ID property "points", its version counted (a
-    read error of it, read_live's, cleared)."""
+    read error of it, read_live's, cleared). Points of the same count are written into the
+    property's own array (a new array property costs 0.6 ms at 1e4 points, a key's edit)."""
     if "error" in item:
         del item["error"]
-    item["points"] = np.ascontiguousarray(pts, dtype=np.float64).ravel()  # a double array
+    flat = np.ascontiguousarray(pts, dtype=np.float64).ravel()
+    held = _doubles(item.get("points"))
+    if held is not None and held.shape == flat.shape:
+        held[:] = flat
+    else:
+        item["points"] = flat  # a double array
     item["version"] = item.get("version", 0) + 1
+
+
+def _doubles(prop):
+    """A writable float64 view of an ID property double array, else None."""
+    try:
+        view = memoryview(prop)
+    except TypeError:
+        return None
+    return np.asarray(view) if view.format == "d" and not view.readonly and view.ndim == 1 else None
 
 
 def stored_array(pts):

@@ -61,7 +61,7 @@ def set_polygons(me, vertices, loops, start, total, smooth=False):
     me.vertices.add(len(vertices))
     me.loops.add(len(loops))
     me.polygons.add(len(total))
-    me.loops.foreach_set("vertex_index", np.asarray(loops, dtype=np.int32))
+    me.loops.foreach_set("vertex_index", np.asarray(loops, dtype=np.uint32))  # Blender's type: fast
     me.polygons.foreach_set("loop_start", np.asarray(start, dtype=np.int32))
     me.polygons.foreach_set("loop_total", np.asarray(total, dtype=np.int32))
     if smooth:
@@ -188,6 +188,6 @@ def store_vectors(me, name, domain, values):
 
 
 def loop_vertices(me):
-    lv = np.empty(len(me.loops), dtype=np.int32)
+    lv = np.empty(len(me.loops), dtype=np.uint32)  # Blender's type: read at once
     me.loops.foreach_get("vertex_index", lv)
-    return lv
+    return lv.view(np.int32)

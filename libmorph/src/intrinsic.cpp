@@ -6,6 +6,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include "frames_detail.h"
 #include "skelmorph/morph/closure.h"
@@ -213,10 +214,14 @@ double minimalRoll(const Intrinsic& k0, const Intrinsic& k1) {
   constexpr int kGrid = 720;
   const double step = 2.0 * M_PI / kGrid;
   std::vector<double> grid(kGrid);  // each value alone, in parallel: the same bits on any threads
-  tbb::parallel_for(tbb::blocked_range<int>(0, kGrid, 8), [&](const auto& r) {
-    for (int k = r.begin(); k < r.end(); ++k)
-      grid[k] = measure(-M_PI + step * k);
-  });
+  tbb::task_group_context own(tbb::task_group_context::isolated);  // never cut short
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, kGrid, 8),
+      [&](const auto& r) {
+        for (int k = r.begin(); k < r.end(); ++k)
+          grid[k] = measure(-M_PI + step * k);
+      },
+      own);
   std::vector<std::pair<double, double>> minima;  // (measure, rho)
   for (int k = 0; k < kGrid; ++k) {
     const double prev = grid[(k + kGrid - 1) % kGrid], next = grid[(k + 1) % kGrid];

@@ -6,6 +6,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include "kernels.h"
 #include "skelmorph/morph/error.h"
@@ -72,10 +73,14 @@ CubicSpline::CubicSpline(const std::vector<Vec3>& points) {
   // The sub-intervals' arc lengths in parallel (each alone), then summed in order: the same
   // bits on any number of threads.
   table_.assign((n - 1) * kSub + 1, 0.0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n - 1, 256), [&](const auto& r) {
-    for (std::size_t k = r.begin(); k < r.end(); ++k)
-      subLengths(static_cast<int>(k), &table_[k * kSub + 1]);
-  });
+  tbb::task_group_context own(tbb::task_group_context::isolated);  // never cut short
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, n - 1, 256),
+      [&](const auto& r) {
+        for (std::size_t k = r.begin(); k < r.end(); ++k)
+          subLengths(static_cast<int>(k), &table_[k * kSub + 1]);
+      },
+      own);
   cumulative_.assign(n, 0.0);
   for (std::size_t k = 0; k + 1 < n; ++k) {
     for (int j = 0; j < kSub; ++j)
@@ -91,14 +96,29 @@ int CubicSpline::segmentOf(double u) const {
   return std::clamp(k, 0, last);
 }
 
+int CubicSpline::segmentNear(double u, int k) const {
+  const int last = static_cast<int>(knots_.size()) - 2;
+  while (k < last && knots_[k + 1] <= u)
+    ++k;
+  while (k > 0 && knots_[k] > u)
+    --k;
+  return k;
+}
+
 Vec3 CubicSpline::eval(double u) const {
-  const int k = segmentOf(u);
+  return evalIn(segmentOf(u), u);
+}
+
+Vec3 CubicSpline::evalIn(int k, double u) const {
   const double h = u - knots_[k];
   return a_[k] + h * (b_[k] + h * (c_[k] + h * d_[k]));
 }
 
 Vec3 CubicSpline::derivative(double u) const {
-  const int k = segmentOf(u);
+  return derivativeIn(segmentOf(u), u);
+}
+
+Vec3 CubicSpline::derivativeIn(int k, double u) const {
   const double h = u - knots_[k];
   return b_[k] + h * (2 * c_[k] + 3 * h * d_[k]);
 }
@@ -161,11 +181,25 @@ double CubicSpline::arcLengthAt(double u) const {
 }
 
 double CubicSpline::parameterAtArcLength(double s) const {
+  int k = 0;
+  return parameterAtArcLength(s, k);
+}
+
+Vec3 CubicSpline::pointAtArcLength(double s) const {
+  int k = 0;
+  const double u = parameterAtArcLength(s, k);
+  return evalIn(segmentNear(u, k), u);  // eval(u), without its search
+}
+
+double CubicSpline::parameterAtArcLength(double s, int& seg) const {
+  seg = 0;
   if (s <= 0) return knots_.front();
+  seg = static_cast<int>(knots_.size()) - 2;
   if (s >= length()) return knots_.back();
   const std::size_t idx = std::min<std::size_t>(
       std::upper_bound(table_.begin(), table_.end(), s) - table_.begin() - 1, table_.size() - 2);
   const int k = static_cast<int>(idx / kSub), j = static_cast<int>(idx % kSub);
+  seg = k;
   const double h = (knots_[k + 1] - knots_[k]) / kSub;
   double lo = knots_[k] + j * h, hi = lo + h;
   const double base = table_[idx], uStart = lo;
@@ -179,7 +213,7 @@ double CubicSpline::parameterAtArcLength(double s) const {
     const double f = base + segmentArcLength(k, uStart, u) - s;
     if (f == 0) return u;
     (f > 0 ? hi : lo) = u;
-    const double speed = derivative(u).norm();
+    const double speed = derivativeIn(segmentNear(u, k), u).norm();  // derivative(u)
     if (speed > 0) {
       const double next = u - f / speed;
       if (std::abs(next - u) <= tol) return next;
@@ -205,10 +239,14 @@ std::vector<Vec3> resampleArcLength(const std::vector<Vec3>& points, int count) 
   const CubicSpline spline(points);
   std::vector<Vec3> out(count);
   const double L = spline.length();
-  tbb::parallel_for(tbb::blocked_range<int>(0, count, 256), [&](const auto& r) {
-    for (int k = r.begin(); k < r.end(); ++k)
-      out[k] = spline.eval(spline.parameterAtArcLength(L * k / (count - 1)));
-  });
+  tbb::task_group_context own(tbb::task_group_context::isolated);  // never cut short
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, count, 256),
+      [&](const auto& r) {
+        for (int k = r.begin(); k < r.end(); ++k)
+          out[k] = spline.pointAtArcLength(L * k / (count - 1));
+      },
+      own);
   out.front() = points.front();
   out.back() = points.back();
   return out;

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <string>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include "skelmorph/io/text.h"
 #include "skelmorph/morph/closure.h"
@@ -130,38 +134,67 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   if (smooth && !options.blend.speed.empty())
     throw InvalidArgument("a speed field applies to linear timelines only");
 
-  // Encode every key once; with Roll::Minimal each key is rolled against the previous one.
-  std::vector<Intrinsic> enc;
-  for (std::size_t k = 0; k < keys.size(); ++k) {
+  // Encode every key once: the keys resampled, then encoded, each key in parallel with the
+  // others (each alone: the same bits on any number of threads; an encoding is a serial chain,
+  // so two keys' take two cores); a key's error is told in key order, as if they had been
+  // prepared one after the other. With Roll::Minimal each key is then rolled against the
+  // previous one.
+  const std::size_t K = keys.size();
+  resampled_.resize(options.samples >= 2 ? K : 0);
+  std::vector<Intrinsic> enc(K);
+  std::vector<std::exception_ptr> before(K), encoding(K);  // errors before its encoding, of it
+  auto pointsOf = [&](std::size_t k) -> const std::vector<Vec3>& {
+    return options.samples >= 2 ? *resampled_[k] : keys[k].points;
+  };
+  auto resampleKey = [&](std::size_t k) {
     const std::string name = "key " + std::to_string(k);
-    validatePolyline(keys[k].points, name.c_str());
-    keys[k].twist.validate((name + " twist field").c_str());
-    if (options.samples >= 2) {
-      if (k < resampled.size() && resampled[k]) {
-        if (resampled[k]->size() != std::size_t(options.samples))
-          throw InvalidArgument(name + ": resampled points of " +
-                                std::to_string(resampled[k]->size()) +
-                                " given for samples = " + std::to_string(options.samples));
-        resampled_.push_back(resampled[k]);  // these points, validated when they were made
-      } else {
-        resampled_.push_back(std::make_shared<const std::vector<Vec3>>(
-            resampleArcLength(keys[k].points, options.samples)));
-        // a loop that doubles back can resample onto itself
-        validatePolyline(
-            *resampled_.back(),
-            (name + " resampled to " + std::to_string(options.samples) + " points").c_str());
+    try {
+      validatePolyline(keys[k].points, name.c_str());
+      keys[k].twist.validate((name + " twist field").c_str());
+      if (options.samples >= 2) {
+        if (k < resampled.size() && resampled[k]) {
+          if (resampled[k]->size() != std::size_t(options.samples))
+            throw InvalidArgument(name + ": resampled points of " +
+                                  std::to_string(resampled[k]->size()) +
+                                  " given for samples = " + std::to_string(options.samples));
+          resampled_[k] = resampled[k];  // these points, validated when they were made
+        } else {
+          resampled_[k] = std::make_shared<const std::vector<Vec3>>(
+              resampleArcLength(keys[k].points, options.samples));
+          // a loop that doubles back can resample onto itself
+          validatePolyline(
+              *resampled_[k],
+              (name + " resampled to " + std::to_string(options.samples) + " points").c_str());
+        }
       }
+      if (options.blend.closed && !isClosed(pointsOf(k)))
+        throw InvalidArgument(name +
+                              " is not closed (its last point is not its first); the keys "
+                              "of a closed skeleton must all be closed");
+    } catch (...) {
+      before[k] = std::current_exception();
     }
-    const std::vector<Vec3>& pts = options.samples >= 2 ? *resampled_.back() : keys[k].points;
-    if (options.blend.closed && !isClosed(pts))
-      throw InvalidArgument(name +
-                            " is not closed (its last point is not its first); the keys "
-                            "of a closed skeleton must all be closed");
-    if (k > 0 && pts.size() != enc[0].length.size() + 1)
-      throw InvalidArgument(name + " has " + std::to_string(pts.size()) + " points but key 0 has " +
-                            std::to_string(enc[0].length.size() + 1) +
+  };
+  auto encodeKey = [&](std::size_t k) {
+    if (before[k]) return;
+    try {
+      enc[k] = encode(pointsOf(k), options.blend.frame, keys[k].twist, options.blend.closed);
+    } catch (...) {
+      encoding[k] = std::current_exception();
+    }
+  };
+  // Isolated: a cancelled caller cannot skip a key's work and leave it unmade.
+  tbb::task_group_context own(tbb::task_group_context::isolated);
+  tbb::parallel_for(std::size_t(0), K, resampleKey, own);
+  tbb::parallel_for(std::size_t(0), K, encodeKey, own);
+  for (std::size_t k = 0; k < K; ++k) {
+    if (before[k]) std::rethrow_exception(before[k]);
+    if (k > 0 && pointsOf(k).size() != pointsOf(0).size())
+      throw InvalidArgument("key " + std::to_string(k) + " has " +
+                            std::to_string(pointsOf(k).size()) + " points but key 0 has " +
+                            std::to_string(pointsOf(0).size()) +
                             "; set samples to resample the keys to one count");
-    enc.push_back(encode(pts, options.blend.frame, keys[k].twist, options.blend.closed));
+    if (encoding[k]) std::rethrow_exception(encoding[k]);
   }
   if (options.blend.closed) {
     // Every loop started at the vertex that does not depend on where their first point is,
@@ -193,7 +226,6 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   smooth_ = std::make_unique<Smooth>();
   Smooth& s = *smooth_;
   s.method = pair.method;
-  const std::size_t K = enc.size();
   std::vector<std::vector<double>> len(K), al(K), th(K), ph(K), tw(K), px(K), py(K), pz(K);
   std::vector<std::vector<Quat>> qs(K), r0(K);
   for (std::size_t k = 0; k < K; ++k) {

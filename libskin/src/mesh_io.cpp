@@ -262,6 +262,10 @@ void checkIndices(const MeshSource& m, const std::string& path) {
 // The first vertex with a bad position is named, else the first with a bad normal, else the
 // first with a bad texture coordinate. Vertices are scanned in blocks (ValueScan::scan, in
 // any order) and the firsts kept (a block's scan stops at its first bad position).
+bool fitsFloat(double v) {
+  return std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max();
+}
+
 class ValueScan {
  public:
   explicit ValueScan(const MeshSource& m)
@@ -276,11 +280,9 @@ class ValueScan {
 
   // Vertices [begin, end), x[0] being vertex begin.
   void scan(std::size_t begin, std::size_t end, const SourceVertex* x) {
-    constexpr double kMax = std::numeric_limits<float>::max();
-    auto fits = [&](double v) { return std::isfinite(v) && std::abs(v) <= kMax; };
     for (std::size_t v = begin; v < end && v < position_; ++v, ++x) {
       const Vec3& p = x->position;
-      if (!fits(p.x()) || !fits(p.y()) || !fits(p.z())) lower(position_, v);
+      if (!fitsFloat(p.x()) || !fitsFloat(p.y()) || !fitsFloat(p.z())) lower(position_, v);
       if (normals_ && !x->normal.allFinite()) lower(normal_, v);
       if (uv_ && (!x->uv.allFinite() || (seams_ && !std::isfinite(x->seamU)))) lower(uvFirst_, v);
     }
@@ -597,8 +599,32 @@ void writeMesh(const std::string& path, const Mesh& mesh, const io::Interrupter*
   detail::writeSource(path, detail::HeldMesh(mesh), interrupter, up, precision);
 }
 
+namespace {
+
+// Whether every value of a held mesh passes ValueScan's checks, read straight from its arrays
+// (no SourceVertex blocks): a live tube is checked on every build, and it fits.
+bool valuesFit(const Mesh& m) {
+  const detail::HeldMesh held(m);
+  const bool normals = held.hasNormals(), uv = held.hasUv(), seams = uv && held.hasSeams();
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, m.positions.size(), kCheckBlock), true,
+      [&](const tbb::blocked_range<std::size_t>& r, bool ok) {
+        for (std::size_t v = r.begin(); v < r.end(); ++v) {
+          const Vec3& p = m.positions[v];
+          ok &= fitsFloat(p.x()) & fitsFloat(p.y()) & fitsFloat(p.z());
+          if (normals) ok &= m.normals[v].allFinite();
+          if (uv) ok &= m.uv[v].allFinite() & (!seams || std::isfinite(m.seamU[v]));
+        }
+        return ok;
+      },
+      [](bool a, bool b) { return a && b; });
+}
+
+}  // namespace
+
 void checkMeshValues(const Mesh& mesh, const std::string& what) {
-  checkValues(detail::HeldMesh(mesh), what);
+  if (valuesFit(mesh)) return;
+  checkValues(detail::HeldMesh(mesh), what);  // the first bad value named
 }
 
 std::vector<int> fileVertices(const Mesh& mesh, io::Format format) {

@@ -12,6 +12,9 @@
 #include <optional>
 #include <string>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "arrays.h"
 #include "bind_axial.h"
 #include "bind_mesh.h"
@@ -94,8 +97,11 @@ class PyTubeBuilder {
       const skin::Mesh& mesh = b.builder.mesh();
       skin::checkMeshValues(mesh, "tube");  // skelmorph.tube's refusal (a UV beyond a float)
       b.positions32.resize(mesh.positions.size());
-      for (std::size_t v = 0; v < mesh.positions.size(); ++v)
-        b.positions32[v] = mesh.positions[v].cast<float>();
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.positions.size(), 1 << 14),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t v = r.begin(); v < r.end(); ++v)
+                            b.positions32[v] = mesh.positions[v].cast<float>();
+                        });
     });
     built_ = true;
     facesChanged_ = b.builder.topologyChanged() || !seen;

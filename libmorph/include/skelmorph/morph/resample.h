@@ -27,6 +27,8 @@ class CubicSpline {
   double length() const { return cumulative_.back(); }
   /// Parameter u where the arc length from the start equals s (s clamped to [0, length()]).
   double parameterAtArcLength(double s) const;
+  /// eval(parameterAtArcLength(s)), bit for bit, without searching the knots again.
+  Vec3 pointAtArcLength(double s) const;
 
   const std::vector<double>& knots() const { return knots_; }
 
@@ -36,6 +38,10 @@ class CubicSpline {
 
  private:
   int segmentOf(double u) const;
+  int segmentNear(double u, int k) const;  // segmentOf(u), searched from segment k
+  Vec3 evalIn(int k, double u) const;      // eval and derivative on segment k
+  Vec3 derivativeIn(int k, double u) const;
+  double parameterAtArcLength(double s, int& seg) const;  // seg: its segment, near u
   double segmentArcLength(int seg, double u0, double u1) const;
   void speeds(int seg, const double* u, double* out, int count) const;
   void subLengths(int seg, double* out) const;  // kSub sub-intervals' arc lengths
