@@ -9,6 +9,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -16,6 +17,9 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "arrays.h"
 #include "skelmorph/io/error.h"
@@ -88,17 +92,28 @@ std::vector<Quat> framesArg(const py::handle& value, const std::string& what, st
   if (static_cast<std::size_t>(r.shape(0)) != edges)
     throw io::InputError(what + ": " + std::to_string(r.shape(0)) + " frames for " +
                          std::to_string(edges) + " edges");
+  // Each frame alone, in parallel (a live tube's 1e4 on every build); the first bad one named.
   std::vector<Quat> out(edges);
-  for (std::size_t i = 0; i < edges; ++i) {
-    Eigen::Matrix3d R;
-    for (int row = 0; row < 3; ++row)
-      for (int col = 0; col < 3; ++col)
-        R(row, col) = r(i, row, col);
-    if (!R.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-        R.determinant() < 0)
-      throw io::InputError(what + ": frame " + std::to_string(i) + " is not a rotation matrix");
-    out[i] = Quat(R);
-  }
+  std::atomic<std::size_t> bad{edges};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges, 1024), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i < range.end(); ++i) {
+      Eigen::Matrix3d R;
+      for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col)
+          R(row, col) = r(i, row, col);
+      if (!R.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+          R.determinant() < 0) {
+        std::size_t first = bad.load();
+        while (i < first && !bad.compare_exchange_weak(first, i)) {
+        }
+        return;
+      }
+      out[i] = Quat(R);
+    }
+  });
+  if (bad < edges)
+    throw io::InputError(what + ": frame " + std::to_string(bad.load()) +
+                         " is not a rotation matrix");
   return out;
 }
 

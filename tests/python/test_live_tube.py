@@ -292,6 +292,17 @@ def test_frames_refused(frames, message):
     expect_same(b, skelmorph.tube(helix(10), 0.1), "refused before building: the last tube stays")
 
 
+def test_the_first_bad_frame_is_named():
+    """Frames are checked in parallel blocks: the first bad one is named, wherever it is."""
+    b = skelmorph.TubeBuilder(0.1)
+    frames = np.tile(np.eye(3), (4999, 1, 1))
+    for bad in ([4500, 1500, 3001], [4998], [0, 4998]):
+        f = frames.copy()
+        f[bad] = 2 * np.eye(3)
+        with pytest.raises(skelmorph.InputError, match="frames: frame %d is not" % min(bad)):
+            b.build(helix(5000), frames=f)
+
+
 def test_rotation_turns_the_profile():
     b = skelmorph.TubeBuilder(0.1, sides=4, rotation=0.5)
     b.build(helix(10))
