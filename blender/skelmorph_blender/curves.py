@@ -56,33 +56,70 @@ def curve_points(context, obj, depsgraph=None):
         if tmp is not None or depsgraph is None:
             depsgraph = context.evaluated_depsgraph_get()
         ev = (tmp or obj).evaluated_get(depsgraph)
-        me = ev.to_mesh()
-        try:
-            if me is None:
-                raise NotEvaluated("%s is not evaluated (disabled in viewports, or its collection "
-                                   "excluded): enable it to read it" % obj.name)
-            if len(me.vertices) < 2:
-                raise AddonError("%s: its evaluated curve has fewer than 2 points" % obj.name)
-            if len(me.polygons):
-                raise AddonError("%s: evaluates to a surface (%d faces)" % (obj.name, len(me.polygons)))
-            n = len(me.vertices)
-            co = np.empty(3 * n, dtype=np.float32)
-            me.vertices.foreach_get("co", co)
-            # uint32, Blender's own type, is read at once (int32 one by one: 25 times slower)
-            ed = np.empty(2 * len(me.edges), dtype=np.uint32)
-            me.edges.foreach_get("vertices", ed)
-            m = np.array(ev.matrix_world, dtype=np.float64)
-        finally:
-            ev.to_mesh_clear()
+        if tmp is None and _points_as_evaluated(obj, ev):
+            return _poly_points(ev)
+        return _mesh_points(obj, ev)
     finally:
         if tmp is not None:
             d = tmp.data
             bpy.data.objects.remove(tmp)
             bpy.data.curves.remove(d)
+
+
+def _mesh_points(obj, ev):
+    """curve_points of the evaluated curve object ev (of obj, or of its centre-line copy),
+    read from the mesh Blender makes of it (to_mesh), its vertices ordered along its edges."""
+    me = ev.to_mesh()
+    try:
+        if me is None:
+            raise NotEvaluated("%s is not evaluated (disabled in viewports, or its collection "
+                               "excluded): enable it to read it" % obj.name)
+        if len(me.vertices) < 2:
+            raise AddonError("%s: its evaluated curve has fewer than 2 points" % obj.name)
+        if len(me.polygons):
+            raise AddonError("%s: evaluates to a surface (%d faces)" % (obj.name, len(me.polygons)))
+        n = len(me.vertices)
+        co = np.empty(3 * n, dtype=np.float32)
+        me.vertices.foreach_get("co", co)
+        # uint32, Blender's own type, is read at once (int32 one by one: 25 times slower)
+        ed = np.empty(2 * len(me.edges), dtype=np.uint32)
+        me.edges.foreach_get("vertices", ed)
+        m = np.array(ev.matrix_world, dtype=np.float64)
+    finally:
+        ev.to_mesh_clear()
     order = _chain_order(n, ed.reshape(-1, 2))
     if order is None:
         order = ordered_path(n, ed.reshape(-1, 2).tolist(), obj.name)
     local = co.reshape(-1, 3).astype(np.float64)[order]
+    return local @ m[:3, :3].T + m[:3, 3]
+
+
+def _points_as_evaluated(obj, ev):
+    """Whether the evaluated curve's spline points are the points Blender shows (the mesh
+    to_mesh makes of it, vertex for vertex, bit for bit): one 3D poly spline, visible (so
+    evaluated: one disabled in viewports keeps a stale evaluated copy), nothing that moves
+    its points after animation (no modifier, hook or deforming parent, no shape key). Read
+    so, a key's edit skips to_mesh (0.7 ms at 1e4 points)."""
+    if not (ev.is_evaluated and obj.visible_get()) or obj.modifiers or obj.data.shape_keys is not None:
+        return False
+    if obj.parent is not None and obj.parent_type in {"LATTICE", "ARMATURE"}:
+        return False
+    splines = ev.data.splines
+    return (obj.data.dimensions == "3D" and len(splines) == 1 and splines[0].type == "POLY"
+            and len(splines[0].points) >= (3 if splines[0].use_cyclic_u else 2))
+
+
+def _poly_points(ev):
+    """curve_points of a curve read as _points_as_evaluated allows: its poly spline's points
+    (a cyclic one closed by its first point), in world space."""
+    sp = ev.data.splines[0]
+    n = len(sp.points)
+    co = np.empty(4 * n, dtype=np.float32)
+    sp.points.foreach_get("co", co)
+    local = co.reshape(-1, 4)[:, :3].astype(np.float64)
+    if sp.use_cyclic_u:  # to_mesh's loop: its edge back to the first point
+        local = np.vstack([local, local[:1]])
+    m = np.array(ev.matrix_world, dtype=np.float64)
     return local @ m[:3, :3].T + m[:3, 3]
 
 

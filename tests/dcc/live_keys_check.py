@@ -428,6 +428,78 @@ blend_matches("undo, then key 0's point 8 moved elsewhere")
 shapes_matches("undo, then key 0's point 8 moved elsewhere")
 
 
+# 6. Reading a key curve (every edit reads one): a 3D poly spline that nothing moves after
+# its animation is read from its evaluated spline points, without to_mesh; that reading must
+# be the mesh's, bit for bit, and every curve where it would not be (a hook, a shape key) or
+# might not be (2D, a deforming parent, other spline types, not evaluated) must go by to_mesh.
+def reads(o):
+    """(read as spline points, curve_points, the mesh's reading, spline points read anyway)."""
+    dg = bpy.context.evaluated_depsgraph_get()
+    ev = o.evaluated_get(dg)
+    fast = addon_curves._points_as_evaluated(o, ev)
+    got = addon_curves.curve_points(bpy.context, o, dg)
+    return fast, got, addon_curves._mesh_points(o, ev), addon_curves._poly_points(ev)
+
+
+col, bscene = bpy.context.scene.collection, bpy.context.scene  # undo made new ones
+rd = [(0.3 * i, 0.1 * i * i, 0.05 * i) for i in range(9)]
+r_open = curves.add_curve(col, "r_open", "POLY", rd, loc=(1, 2, 3), rot=(0.3, 0.2, 0.1), scale=(1, 2, 0.5))
+r_loop = curves.add_curve(col, "r_loop", "POLY", [(np.cos(a), np.sin(a), 0.1 * a) for a in np.arange(7)])
+r_loop.data.splines[0].use_cyclic_u = True
+r_anim = curves.add_curve(col, "r_anim", "POLY", rd)
+pt = r_anim.data.splines[0].points[4]
+pt.co = (1, 1, 1, 1)
+pt.keyframe_insert("co", frame=1)
+pt.co = (2, -1, 0.5, 1)
+pt.keyframe_insert("co", frame=11)
+r_child = curves.add_curve(col, "r_child", "POLY", rd)
+empty = bpy.data.objects.new("r_empty", None)
+col.objects.link(empty)
+r_child.parent, empty.location, empty.rotation_euler = empty, (0.5, -1, 2), (0.4, 0, 0.9)
+bscene.frame_set(4)
+for o, what in ((r_open, "an open poly curve, moved, turned and scaled"), (r_loop, "a cyclic poly curve"),
+                (r_anim, "a poly curve with an animated point, between its keys"),
+                (r_child, "a poly curve parented to a moved empty")):
+    fast, got, mesh, _ = reads(o)
+    check(fast and got.shape == mesh.shape and np.array_equal(got, mesh),
+          "reading %s: its spline points, the mesh's reading bit for bit (%s points)" % (what, len(got)))
+check(np.array_equal(reads(r_loop)[1][-1], reads(r_loop)[1][0]), "the cyclic one read closed, as a loop key")
+r_hook = curves.add_curve(col, "r_hook", "POLY", rd)
+hook_to = bpy.data.objects.new("r_hook_to", None)
+col.objects.link(hook_to)
+hm = r_hook.modifiers.new("hook", "HOOK")
+hm.object = hook_to
+hook_to.location = (0, 0, 1.5)
+hm.vertex_indices_set([3])
+r_shape = curves.add_curve(col, "r_shape", "POLY", rd)
+r_shape.shape_key_add(name="Basis")
+sk = r_shape.shape_key_add(name="up")
+sk.data[2].co = (0.6, 0.4, 2.0)
+sk.value = 0.5
+bpy.context.view_layer.update()
+for o, what in ((r_hook, "a hook modifier"), (r_shape, "a shape key")):
+    fast, got, mesh, spline = reads(o)
+    check(not fast and np.array_equal(got, mesh) and not np.array_equal(spline, mesh),
+          "a poly curve with %s: read from its mesh (its spline points are not what Blender shows)" % what)
+r_2d = curves.add_curve(col, "r_2d", "POLY", rd)
+r_2d.data.dimensions = "2D"
+r_nurbs = curves.add_curve(col, "r_nurbs", "NURBS", rd)
+lat = bpy.data.objects.new("r_lattice", bpy.data.lattices.new("r_lattice"))
+col.objects.link(lat)
+r_lat = curves.add_curve(col, "r_lat", "POLY", rd)
+r_lat.parent, r_lat.parent_type = lat, "LATTICE"
+r_hidden = curves.add_curve(col, "r_hidden", "POLY", rd)
+r_hidden.hide_viewport = True
+r_eye = curves.add_curve(col, "r_eye", "POLY", rd)
+bpy.context.view_layer.update()
+r_eye.hide_set(True)  # hidden (H): still evaluated, but not visible
+for o, what in ((r_2d, "a 2D poly curve"), (r_nurbs, "a NURBS curve"), (r_lat, "a lattice-parented poly curve"),
+                (r_hidden, "a poly curve disabled in viewports"), (r_eye, "a hidden poly curve")):
+    dg = bpy.context.evaluated_depsgraph_get()
+    check(not addon_curves._points_as_evaluated(o, o.evaluated_get(dg)), "%s: read from its mesh" % what)
+for o in (r_open, r_loop, r_anim, r_child, empty, r_hook, hook_to, r_shape, r_2d, r_nurbs, r_lat, lat, r_hidden, r_eye):
+    bpy.data.objects.remove(o)
+
 
 def median_ms(step, reps=15):
     ts = []
