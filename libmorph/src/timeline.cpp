@@ -134,11 +134,12 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   if (smooth && !options.blend.speed.empty())
     throw InvalidArgument("a speed field applies to linear timelines only");
 
-  // Encode every key once: the keys resampled, then encoded, each key in parallel with the
-  // others (each alone: the same bits on any number of threads; an encoding is a serial chain,
-  // so two keys' take two cores); a key's error is told in key order, as if they had been
-  // prepared one after the other. With Roll::Minimal each key is then rolled against the
-  // previous one.
+  // Encode every key once: the keys resampled one after the other (each resampling runs on
+  // every core, and holds a spline table of about 240 bytes a point: one at a time), then
+  // encoded in parallel (each alone: the same bits on any number of threads; an encoding is a
+  // serial chain, so two keys' take two cores). A key's error is told in key order, as if
+  // they had been prepared one after the other. With Roll::Minimal each key is then rolled
+  // against the previous one.
   const std::size_t K = keys.size();
   resampled_.resize(options.samples >= 2 ? K : 0);
   std::vector<Intrinsic> enc(K);
@@ -185,7 +186,8 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   };
   // Isolated: a cancelled caller cannot skip a key's work and leave it unmade.
   tbb::task_group_context own(tbb::task_group_context::isolated);
-  tbb::parallel_for(std::size_t(0), K, resampleKey, own);
+  for (std::size_t k = 0; k < K; ++k)
+    resampleKey(k);
   tbb::parallel_for(std::size_t(0), K, encodeKey, own);
   for (std::size_t k = 0; k < K; ++k) {
     if (before[k]) std::rethrow_exception(before[k]);
