@@ -164,7 +164,9 @@ bench-blender-deform: build
 # (bench/blender_convolution_peer.py, "Live convolution preview"; VOXEL= the preview voxel).
 # Then a 1e5-vertex mesh following a live blend against the Curve modifier on it
 # (bench/blender_live_deform.py, docs/deform.md "Time per frame"): scene.frame_set, its
-# parts, the floor, medians of 46.
+# parts, the floor, medians of 46. Last, live keys (tests/dcc/live_keys_check.py bench,
+# docs/dcc.md "Live keys"): a key point's edit against a frame change and Curve to Mesh's
+# edit, each part of an edit alone, and the issue's targets for an edit.
 bench-blender-live: build
 	@command -v blender >/dev/null 2>&1 || { echo "bench-blender-live: blender is not installed (make dcc-test installs it)"; exit 1; }
 	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
@@ -173,6 +175,10 @@ bench-blender-live: build
 	  --python bench/blender_convolution_peer.py 2>&1 | grep -v -E '^(Blender |Read |Info: |$$)'
 	PYTHONPATH=$(BUILD_DIR)/python blender -b --factory-startup --python-exit-code 1 \
 	  --python bench/blender_live_deform.py 2>&1 | grep -v -E '^(Blender |Read |Info: |$$)'
+	@P=$$(mktemp -d); cmake --install $(BUILD_DIR) --prefix $$P/P >/dev/null && \
+	  env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 \
+	    --python tests/dcc/live_keys_check.py -- $$P/P bench > $$P/out.txt 2>&1; s=$$?; \
+	  grep -E '^(note: n = |FAIL)' $$P/out.txt; rm -rf $$P; exit $$s
 
 clean:
 	rm -rf $(BUILD_DIR) $(SAN_DIR) build-tsan build-fuzz out

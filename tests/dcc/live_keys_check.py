@@ -582,6 +582,12 @@ def bench(n, sides=16):
              edit_none, frame_none, gn))
     print("note: n = %d, where a key edit goes (each part alone, medians of 15, ms): %s"
           % (n, "; ".join("%s %.1f" % p for p in edit_parts(a, live_obj, key))))
+    print("note: n = %d, the issue's targets for a key edit, UV map 'none' (as the live tube's): "
+          "%.1f ms, 60 a second %s; %.2f times a frame change (%.1f ms), the same budget %s; "
+          "%.2fx Curve to Mesh's edit, 2x %s"
+          % (n, edit_none, "met" if edit_none <= 1e3 / 60 else "NOT met", edit_none / frame_none,
+             frame_none, "met" if edit_none <= 1.1 * frame_none else "NOT met", gn / edit_none,
+             "met" if gn >= 2 * edit_none else "NOT met"))
 
 
 def edit_parts(a, obj, key):
