@@ -464,6 +464,15 @@ for o, what in ((r_open, "an open poly curve, moved, turned and scaled"), (r_loo
     check(fast and got.shape == mesh.shape and np.array_equal(got, mesh),
           "reading %s: its spline points, the mesh's reading bit for bit (%s points)" % (what, len(got)))
 check(np.array_equal(reads(r_loop)[1][-1], reads(r_loop)[1][0]), "the cyclic one read closed, as a loop key")
+bpy.context.view_layer.objects.active = r_open  # in edit mode the points are the edit curve's
+bpy.ops.object.mode_set(mode="EDIT")
+r_open.data.splines[0].points[4].co = (1.5, -0.5, 2.0, 1.0)
+bpy.context.view_layer.update()
+fast, got, mesh, _ = reads(r_open)
+moved_to = (np.array(r_open.matrix_world) @ np.array([1.5, -0.5, 2.0, 1.0]))[:3]
+check(r_open.mode == "EDIT" and fast and np.array_equal(got, mesh) and np.abs(got[4] - moved_to).max() < 1e-6,
+      "reading a poly curve in edit mode, a point moved: its spline points, the mesh's reading bit for bit")
+bpy.ops.object.mode_set(mode="OBJECT")
 r_hook = curves.add_curve(col, "r_hook", "POLY", rd)
 hook_to = bpy.data.objects.new("r_hook_to", None)
 col.objects.link(hook_to)
