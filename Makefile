@@ -178,7 +178,7 @@ bench-blender-live: build
 	@P=$$(mktemp -d); cmake --install $(BUILD_DIR) --prefix $$P/P >/dev/null && \
 	  env -u PYTHONPATH blender -b --factory-startup --python-exit-code 1 \
 	    --python tests/dcc/live_keys_check.py -- $$P/P bench > $$P/out.txt 2>&1; s=$$?; \
-	  grep -E '^(note: n = |FAIL)' $$P/out.txt; rm -rf $$P; exit $$s
+	  grep -E '^(note: n = |FAIL)' $$P/out.txt; [ $$s = 0 ] || tail -20 $$P/out.txt; rm -rf $$P; exit $$s
 
 clean:
 	rm -rf $(BUILD_DIR) $(SAN_DIR) build-tsan build-fuzz out

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include <tbb/global_control.h>
+#include <tbb/task_group.h>
 
 #include "fixtures.h"
 #include "skelmorph/io/error.h"
@@ -611,6 +612,15 @@ TEST(MeshIo, CheckMeshValuesNamesEachKindOfBadValue) {
   m = good;
   m.seamU[v] = nan;
   EXPECT_EQ(message(m).find("t: the texture coordinate of " + at), 0u) << message(m);
+  m = good;  // in a cancelled caller's context too (its scan is isolated: no block skipped)
+  m.positions[v].x() = nan;
+  tbb::task_group g;
+  std::string inCancelled;
+  g.run_and_wait([&] {
+    g.cancel();
+    inCancelled = message(m);
+  });
+  EXPECT_NE(inCancelled.find("t: " + at + " is at ("), std::string::npos) << inCancelled;
   m = good;  // the first bad one of two, wherever the blocks are scanned
   m.normals[v].x() = nan;
   m.normals[5].z() = inf;

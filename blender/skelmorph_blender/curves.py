@@ -98,12 +98,13 @@ def _points_as_evaluated(obj, ev):
     """Whether the evaluated curve's spline points are the points Blender shows (the mesh
     to_mesh makes of it, vertex for vertex, bit for bit): one 3D poly spline, visible (so
     evaluated: one disabled in viewports keeps a stale evaluated copy), nothing that moves
-    its points after animation (no modifier, hook or deforming parent, no shape key). Read
+    its points after animation (no modifier or hook, no shape key, a parent only of the kinds
+    that move the object alone). Read
     so, a key's edit skips to_mesh (0.7 ms at 1e4 points)."""
     if not (ev.is_evaluated and obj.visible_get()) or obj.modifiers or obj.data.shape_keys is not None:
         return False
-    if obj.parent is not None and obj.parent_type in {"LATTICE", "ARMATURE"}:
-        return False
+    if obj.parent is not None and obj.parent_type not in {"OBJECT", "VERTEX", "VERTEX_3", "BONE"}:
+        return False  # a deforming parent: a lattice, an armature, a curve (a file's Curve Deform)
     splines = ev.data.splines
     return (obj.data.dimensions == "3D" and len(splines) == 1 and splines[0].type == "POLY"
             and len(splines[0].points) >= (3 if splines[0].use_cyclic_u else 2))

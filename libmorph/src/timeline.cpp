@@ -134,70 +134,70 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   if (smooth && !options.blend.speed.empty())
     throw InvalidArgument("a speed field applies to linear timelines only");
 
-  // Encode every key once: the keys resampled one after the other (each resampling runs on
-  // every core, and holds a spline table of about 240 bytes a point: one at a time), then
-  // encoded in parallel (each alone: the same bits on any number of threads; an encoding is a
-  // serial chain, so two keys' take two cores). A key's error is told in key order, as if
-  // they had been prepared one after the other. With Roll::Minimal each key is then rolled
-  // against the previous one.
+  // Encode every key once: the keys checked and resampled one after the other, up to the
+  // first that fails (each resampling runs on every core, and holds a spline table of about
+  // 240 bytes a point: one at a time), then the keys before it encoded in parallel (each
+  // alone: the same bits on any number of threads; an encoding is a serial chain, so two
+  // keys' take two cores). A key's error is told in key order, as if they had been prepared
+  // one after the other: an encoding's error before a later key's check. With Roll::Minimal
+  // each key is then rolled against the previous one.
   const std::size_t K = keys.size();
   resampled_.resize(options.samples >= 2 ? K : 0);
   std::vector<Intrinsic> enc(K);
-  std::vector<std::exception_ptr> before(K), encoding(K);  // errors before its encoding, of it
+  std::vector<std::exception_ptr> encoding(K);  // each key's encoding's error
+  std::exception_ptr checked;                   // the first key's that failed its checks
   auto pointsOf = [&](std::size_t k) -> const std::vector<Vec3>& {
     return options.samples >= 2 ? *resampled_[k] : keys[k].points;
   };
-  auto resampleKey = [&](std::size_t k) {
+  auto checkKey = [&](std::size_t k) {  // its checks, its resampling, its count
     const std::string name = "key " + std::to_string(k);
-    try {
-      validatePolyline(keys[k].points, name.c_str());
-      keys[k].twist.validate((name + " twist field").c_str());
-      if (options.samples >= 2) {
-        if (k < resampled.size() && resampled[k]) {
-          if (resampled[k]->size() != std::size_t(options.samples))
-            throw InvalidArgument(name + ": resampled points of " +
-                                  std::to_string(resampled[k]->size()) +
-                                  " given for samples = " + std::to_string(options.samples));
-          resampled_[k] = resampled[k];  // these points, validated when they were made
-        } else {
-          resampled_[k] = std::make_shared<const std::vector<Vec3>>(
-              resampleArcLength(keys[k].points, options.samples));
-          // a loop that doubles back can resample onto itself
-          validatePolyline(
-              *resampled_[k],
-              (name + " resampled to " + std::to_string(options.samples) + " points").c_str());
-        }
+    validatePolyline(keys[k].points, name.c_str());
+    keys[k].twist.validate((name + " twist field").c_str());
+    if (options.samples >= 2) {
+      if (k < resampled.size() && resampled[k]) {
+        if (resampled[k]->size() != std::size_t(options.samples))
+          throw InvalidArgument(name + ": resampled points of " +
+                                std::to_string(resampled[k]->size()) +
+                                " given for samples = " + std::to_string(options.samples));
+        resampled_[k] = resampled[k];  // these points, validated when they were made
+      } else {
+        resampled_[k] = std::make_shared<const std::vector<Vec3>>(
+            resampleArcLength(keys[k].points, options.samples));
+        // a loop that doubles back can resample onto itself
+        validatePolyline(
+            *resampled_[k],
+            (name + " resampled to " + std::to_string(options.samples) + " points").c_str());
       }
-      if (options.blend.closed && !isClosed(pointsOf(k)))
-        throw InvalidArgument(name +
-                              " is not closed (its last point is not its first); the keys "
-                              "of a closed skeleton must all be closed");
-    } catch (...) {
-      before[k] = std::current_exception();
     }
+    if (options.blend.closed && !isClosed(pointsOf(k)))
+      throw InvalidArgument(name +
+                            " is not closed (its last point is not its first); the keys "
+                            "of a closed skeleton must all be closed");
+    if (k > 0 && pointsOf(k).size() != pointsOf(0).size())
+      throw InvalidArgument(name + " has " + std::to_string(pointsOf(k).size()) +
+                            " points but key 0 has " + std::to_string(pointsOf(0).size()) +
+                            "; set samples to resample the keys to one count");
   };
   auto encodeKey = [&](std::size_t k) {
-    if (before[k]) return;
     try {
       enc[k] = encode(pointsOf(k), options.blend.frame, keys[k].twist, options.blend.closed);
     } catch (...) {
       encoding[k] = std::current_exception();
     }
   };
+  std::size_t good = 0;  // the keys before the first that fails its checks
+  try {
+    for (; good < K; ++good)
+      checkKey(good);
+  } catch (...) {
+    checked = std::current_exception();
+  }
   // Isolated: a cancelled caller cannot skip a key's work and leave it unmade.
   tbb::task_group_context own(tbb::task_group_context::isolated);
-  for (std::size_t k = 0; k < K; ++k)
-    resampleKey(k);
-  tbb::parallel_for(std::size_t(0), K, encodeKey, own);
-  for (std::size_t k = 0; k < K; ++k) {
-    if (before[k]) std::rethrow_exception(before[k]);
-    if (k > 0 && pointsOf(k).size() != pointsOf(0).size())
-      throw InvalidArgument("key " + std::to_string(k) + " has " +
-                            std::to_string(pointsOf(k).size()) + " points but key 0 has " +
-                            std::to_string(pointsOf(0).size()) +
-                            "; set samples to resample the keys to one count");
+  tbb::parallel_for(std::size_t(0), good, encodeKey, own);
+  for (std::size_t k = 0; k < good; ++k)
     if (encoding[k]) std::rethrow_exception(encoding[k]);
-  }
+  if (checked) std::rethrow_exception(checked);
   if (options.blend.closed) {
     // Every loop started at the vertex that does not depend on where their first point is,
     // before the rolls and windings (a winding is a roll ramp from the first vertex); the

@@ -257,15 +257,16 @@ void checkIndices(const MeshSource& m, const std::string& path) {
                             std::to_string(v) + " of " + std::to_string(nv));
 }
 
+// A value that single precision holds (finite, at most FLT_MAX in magnitude).
+bool fitsFloat(double v) {
+  return std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max();
+}
+
 // Every coordinate finite and within single precision, the precision DCC tools read meshes
 // in (and STL and the point caches store): a radius of 1e300 or a NaN must not reach a file.
 // The first vertex with a bad position is named, else the first with a bad normal, else the
 // first with a bad texture coordinate. Vertices are scanned in blocks (ValueScan::scan, in
 // any order) and the firsts kept (a block's scan stops at its first bad position).
-bool fitsFloat(double v) {
-  return std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max();
-}
-
 class ValueScan {
  public:
   explicit ValueScan(const MeshSource& m)
@@ -606,6 +607,8 @@ namespace {
 bool valuesFit(const Mesh& m) {
   const detail::HeldMesh held(m);
   const bool normals = held.hasNormals(), uv = held.hasUv(), seams = uv && held.hasSeams();
+  // Isolated: in a cancelled caller's context, skipped blocks would count as fitting.
+  tbb::task_group_context own(tbb::task_group_context::isolated);
   return tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, m.positions.size(), kCheckBlock), true,
       [&](const tbb::blocked_range<std::size_t>& r, bool ok) {
@@ -617,7 +620,7 @@ bool valuesFit(const Mesh& m) {
         }
         return ok;
       },
-      [](bool a, bool b) { return a && b; });
+      [](bool a, bool b) { return a && b; }, tbb::auto_partitioner(), own);
 }
 
 }  // namespace

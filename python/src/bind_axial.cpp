@@ -20,6 +20,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include "arrays.h"
 #include "skelmorph/io/error.h"
@@ -95,22 +96,26 @@ std::vector<Quat> framesArg(const py::handle& value, const std::string& what, st
   // Each frame alone, in parallel (a live tube's 1e4 on every build); the first bad one named.
   std::vector<Quat> out(edges);
   std::atomic<std::size_t> bad{edges};
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges, 1024), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i < range.end(); ++i) {
-      Eigen::Matrix3d R;
-      for (int row = 0; row < 3; ++row)
-        for (int col = 0; col < 3; ++col)
-          R(row, col) = r(i, row, col);
-      if (!R.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-          R.determinant() < 0) {
-        std::size_t first = bad.load();
-        while (i < first && !bad.compare_exchange_weak(first, i)) {
+  tbb::task_group_context own(tbb::task_group_context::isolated);  // never cut short
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, edges, 1024),
+      [&](const auto& range) {
+        for (std::size_t i = range.begin(); i < range.end(); ++i) {
+          Eigen::Matrix3d R;
+          for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 3; ++col)
+              R(row, col) = r(i, row, col);
+          if (!R.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+              R.determinant() < 0) {
+            std::size_t first = bad.load();
+            while (i < first && !bad.compare_exchange_weak(first, i)) {
+            }
+            return;
+          }
+          out[i] = Quat(R);
         }
-        return;
-      }
-      out[i] = Quat(R);
-    }
-  });
+      },
+      own);
   if (bad < edges)
     throw io::InputError(what + ": frame " + std::to_string(bad.load()) +
                          " is not a rotation matrix");

@@ -14,6 +14,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include "arrays.h"
 #include "bind_axial.h"
@@ -97,11 +98,14 @@ class PyTubeBuilder {
       const skin::Mesh& mesh = b.builder.mesh();
       skin::checkMeshValues(mesh, "tube");  // skelmorph.tube's refusal (a UV beyond a float)
       b.positions32.resize(mesh.positions.size());
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.positions.size(), 1 << 14),
-                        [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t v = r.begin(); v < r.end(); ++v)
-                            b.positions32[v] = mesh.positions[v].cast<float>();
-                        });
+      tbb::task_group_context own(tbb::task_group_context::isolated);  // never cut short
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, mesh.positions.size(), 1 << 14),
+          [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t v = r.begin(); v < r.end(); ++v)
+              b.positions32[v] = mesh.positions[v].cast<float>();
+          },
+          own);
     });
     built_ = true;
     facesChanged_ = b.builder.topologyChanged() || !seen;

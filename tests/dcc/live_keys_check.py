@@ -486,7 +486,17 @@ sk = r_shape.shape_key_add(name="up")
 sk.data[2].co = (0.6, 0.4, 2.0)
 sk.value = 0.5
 bpy.context.view_layer.update()
-for o, what in ((r_hook, "a hook modifier"), (r_shape, "a shape key")):
+# a curve parented as an armature's deform, then given a path curve for parent (what a file's
+# legacy Curve Deform parent is): Blender bends it along that curve, and parent_type reads ''
+arm = bpy.data.objects.new("r_arm", bpy.data.armatures.new("r_arm"))
+col.objects.link(arm)
+path = curves.add_curve(col, "r_path", "POLY", [(0, 0, 0), (1, 2, 0), (3, 2, 1), (4, 0, 2)])
+path.data.use_path = True
+r_bent = curves.add_curve(col, "r_bent", "POLY", rd)
+r_bent.parent, r_bent.parent_type = arm, "ARMATURE"
+r_bent.parent = path
+bpy.context.view_layer.update()
+for o, what in ((r_hook, "a hook modifier"), (r_shape, "a shape key"), (r_bent, "a Curve Deform parent")):
     fast, got, mesh, spline = reads(o)
     check(not fast and np.array_equal(got, mesh) and not np.array_equal(spline, mesh),
           "a poly curve with %s: read from its mesh (its spline points are not what Blender shows)" % what)
@@ -506,7 +516,7 @@ for o, what in ((r_2d, "a 2D poly curve"), (r_nurbs, "a NURBS curve"), (r_lat, "
                 (r_hidden, "a poly curve disabled in viewports"), (r_eye, "a hidden poly curve")):
     dg = bpy.context.evaluated_depsgraph_get()
     check(not addon_curves._points_as_evaluated(o, o.evaluated_get(dg)), "%s: read from its mesh" % what)
-for o in (r_open, r_loop, r_anim, r_child, empty, r_hook, hook_to, r_shape, r_2d, r_nurbs, r_lat, lat, r_hidden, r_eye):
+for o in (r_open, r_loop, r_anim, r_child, empty, r_hook, hook_to, r_shape, r_2d, r_nurbs, r_lat, lat, r_hidden, r_eye, arm, path, r_bent):
     bpy.data.objects.remove(o)
 
 
