@@ -183,6 +183,23 @@ TEST(Mix, ExtrapolatesAndRefusesAnEdgeOfZeroLength) {
   EXPECT_THROW(mix.evaluate({NAN, 1.0}), morph::InvalidArgument);
 }
 
+// Keys of one edge (two points, as `samples = 2` makes them) have no joint: weight fields
+// along them (masks, relative blend shapes) mix their lengths alone. The fields' sampling
+// pointed past an empty joint row (UBSan in the fuzzed scene parser, a blend-shapes scene of
+// samples 2).
+TEST(Mix, KeysOfOneEdgeMixTheirLengthsUnderWeightFields) {
+  const std::vector<Vec3> one{Vec3(0, 0, 0), Vec3(1, 0, 0)}, three{Vec3(0, 0, 0), Vec3(3, 0, 0)};
+  const morph::Mixer mix({{one, {}}, {three, {}}});
+  morph::Curve c;
+  mix.evaluate({morph::ScalarField::constant(0.5), morph::ScalarField::constant(0.5)}, c);
+  ASSERT_EQ(c.points.size(), 2u);
+  EXPECT_LT((c.points[1] - Vec3(2, 0, 0)).norm(), 1e-12);
+  mix.evaluateRelative({morph::ScalarField::constant(0.25)}, c);  // 0.75 of 1, 0.25 of 3
+  ASSERT_EQ(c.points.size(), 2u);
+  EXPECT_LT((c.points[0] - Vec3(0, 0, 0)).norm(), 1e-12);
+  EXPECT_LT((c.points[1] - Vec3(1.5, 0, 0)).norm(), 1e-12);
+}
+
 // The sum check says what the sum is. A sum of 1.00000001 is not "1.000000";
 // weights whose sum overflows, or so large that 1 is lost beside them (3.4e38 and 1 - 3.4e38
 // sum to 0 in doubles), are named as such; a sum within 1e-9 of 1 is accepted.

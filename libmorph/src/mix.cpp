@@ -286,7 +286,8 @@ Mixer::Sampled Mixer::sample(const std::vector<ScalarField>& fields, bool relati
   for (std::size_t k = relative ? 1 : 0; k < K; ++k) {
     fields[k].sampleIncreasing(&origin, 1, w.start.data() + k, 1);
     fields[k].sampleIncreasing(edgeU_.data(), edgeU_.size(), w.edge.data() + k, K);
-    fields[k].sampleIncreasing(jointU_.data(), jointU_.size(), w.joint.data() + k, K);
+    if (!jointU_.empty())  // a curve of one edge has no joint: no row to point into
+      fields[k].sampleIncreasing(jointU_.data(), jointU_.size(), w.joint.data() + k, K);
   }
   if (relative)  // the base takes the rest, row by row
     for (std::vector<double>* rows : {&w.start, &w.edge, &w.joint})
