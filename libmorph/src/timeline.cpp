@@ -111,29 +111,10 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
                    const TimelineOptions& options, const io::Interrupter* interrupter)
     : Timeline(keys, times, options, {}, interrupter) {}
 
-Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
-                   const TimelineOptions& options, const std::vector<KeyPoints>& resampled,
-                   const io::Interrupter* interrupter)
-    : times_(times), options_(options) {
-  if (keys.size() < 2)
-    throw InvalidArgument("a timeline needs at least 2 keys, got " + std::to_string(keys.size()));
-  if (times.size() != keys.size())
-    throw InvalidArgument("a timeline needs one time per key: " + std::to_string(keys.size()) +
-                          " keys, " + std::to_string(times.size()) + " times");
-  for (std::size_t k = 0; k < times.size(); ++k) {
-    if (!std::isfinite(times[k]))
-      throw InvalidArgument("time of key " + std::to_string(k) + " is not finite");
-    if (k > 0 && !(times[k] > times[k - 1]))
-      throw InvalidArgument("key times must increase strictly: key " + std::to_string(k) + " at " +
-                            io::exact(times[k]) + " follows " + io::exact(times[k - 1]));
-  }
-  if (options.samples != 0 && options.samples < 2)
-    throw InvalidArgument("samples must be >= 2 (or 0 to keep the points), got " +
-                          std::to_string(options.samples));
-  const bool smooth = options.interp == TimelineOptions::Interp::Smooth;
-  if (smooth && !options.blend.speed.empty())
-    throw InvalidArgument("a speed field applies to linear timelines only");
-
+// Every key encoded once (the constructor's first step), resampled_ filled.
+std::vector<Intrinsic> Timeline::encodeKeys(const std::vector<Key>& keys,
+                                            const std::vector<KeyPoints>& resampled) {
+  const TimelineOptions& options = options_;
   // Encode every key once: the keys checked and resampled one after the other, up to the
   // first that fails (each resampling runs on every core, and holds a spline table of about
   // 240 bytes a point: one at a time), then the keys before it encoded in parallel (each
@@ -198,6 +179,33 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   for (std::size_t k = 0; k < good; ++k)
     if (encoding[k]) std::rethrow_exception(encoding[k]);
   if (checked) std::rethrow_exception(checked);
+  return enc;
+}
+
+Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& times,
+                   const TimelineOptions& options, const std::vector<KeyPoints>& resampled,
+                   const io::Interrupter* interrupter)
+    : times_(times), options_(options) {
+  if (keys.size() < 2)
+    throw InvalidArgument("a timeline needs at least 2 keys, got " + std::to_string(keys.size()));
+  if (times.size() != keys.size())
+    throw InvalidArgument("a timeline needs one time per key: " + std::to_string(keys.size()) +
+                          " keys, " + std::to_string(times.size()) + " times");
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    if (!std::isfinite(times[k]))
+      throw InvalidArgument("time of key " + std::to_string(k) + " is not finite");
+    if (k > 0 && !(times[k] > times[k - 1]))
+      throw InvalidArgument("key times must increase strictly: key " + std::to_string(k) + " at " +
+                            io::exact(times[k]) + " follows " + io::exact(times[k - 1]));
+  }
+  if (options.samples != 0 && options.samples < 2)
+    throw InvalidArgument("samples must be >= 2 (or 0 to keep the points), got " +
+                          std::to_string(options.samples));
+  const bool smooth = options.interp == TimelineOptions::Interp::Smooth;
+  if (smooth && !options.blend.speed.empty())
+    throw InvalidArgument("a speed field applies to linear timelines only");
+
+  std::vector<Intrinsic> enc = encodeKeys(keys, resampled);
   if (options.blend.closed) {
     // Every loop started at the vertex that does not depend on where their first point is,
     // before the rolls and windings (a winding is a roll ramp from the first vertex); the
@@ -228,6 +236,7 @@ Timeline::Timeline(const std::vector<Key>& keys, const std::vector<double>& time
   smooth_ = std::make_unique<Smooth>();
   Smooth& s = *smooth_;
   s.method = pair.method;
+  const std::size_t K = enc.size();
   std::vector<std::vector<double>> len(K), al(K), th(K), ph(K), tw(K), px(K), py(K), pz(K);
   std::vector<std::vector<Quat>> qs(K), r0(K);
   for (std::size_t k = 0; k < K; ++k) {

@@ -69,6 +69,8 @@ class Timeline {
   std::unique_ptr<Smooth> smooth_;    // smooth
   std::size_t seam_ = 0;              // loops: the keys' vertex their arrays start at (loopSeam)
   std::vector<KeyPoints> resampled_;  // samples >= 2: each key resampled (resampledKeys)
+  std::vector<Intrinsic> encodeKeys(const std::vector<Key>& keys,
+                                    const std::vector<KeyPoints>& resampled);
   void evaluateOpen(double time, Curve& out) const;
   void evaluateSmoothLoop(std::size_t segment, double t, double time, Curve& out) const;
 };
